@@ -5,7 +5,7 @@ use cl_stats::{Estimate, SimilarityTest};
 use rand::Rng;
 
 use crate::introspect::{Census, Condition, Counters, RuleInfo};
-use crate::store::{NONE, Rule, Store};
+use crate::store::{NONE, Rule, Store, order};
 use crate::{
     ConfigError, EliminationSchedule, LearnError, LearnerConfig, Problem, Situation, TargetWinner,
     WinnerRule,
@@ -13,7 +13,7 @@ use crate::{
 
 thread_local! {
     /// Scratch buffers of [`Learner::greedy`] (which takes `&self`): no allocation per call in the steady state.
-    static SCRATCH: std::cell::RefCell<(Vec<u32>, Vec<Cand>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+    static SCRATCH: std::cell::RefCell<(Vec<u32>, Vec<Cand>, Vec<Comp>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
 }
 
 /// The per-action result of winner selection.
@@ -123,6 +123,7 @@ pub struct Learner {
     active: Vec<u32>,
     next_active: Vec<u32>,
     cands: Vec<Cand>,
+    comp: Vec<Comp>,
     updates: Vec<(u32, Estimate, f32, f32)>,
     removals: Vec<u32>,
     gen_masks: Vec<u16>,
@@ -176,6 +177,7 @@ impl Learner {
             active: Vec::with_capacity(64),
             next_active: Vec::with_capacity(64),
             cands: vec![Cand::EMPTY; actions],
+            comp: Vec::with_capacity(64),
             updates: Vec::with_capacity(16),
             removals: Vec::with_capacity(16),
             gen_masks: Vec::with_capacity(16),
@@ -251,7 +253,8 @@ impl Learner {
             self.full,
             self.config.specific_min_samples,
             &mut cands,
-            Some(&mut |e: &Estimate| e.sample_dispersion(rng).unwrap_or(0.0)),
+            &mut self.comp,
+            &mut |e: &Estimate| e.sample_dispersion(rng).unwrap_or(0.0),
         );
         // Equation 2 for every action's winner; the highest draw wins, ties uniformly at random.
         let mut best = 0usize;
@@ -294,7 +297,7 @@ impl Learner {
             .unwrap_or_else(|| self.problem.key_lenient(situation));
         SCRATCH.with(|cell| {
             let mut guard = cell.borrow_mut();
-            let (active, cands) = &mut *guard;
+            let (active, cands, comp) = &mut *guard;
             cands.clear();
             cands.resize(self.problem.num_actions(), Cand::EMPTY);
             self.store.active(key, self.problem.key_bits_all(), active);
@@ -309,7 +312,8 @@ impl Learner {
                 self.full,
                 min_specific,
                 cands,
-                None,
+                comp,
+                &mut dispersion_upper,
             );
             let k = self.config.greedy_lower_bound;
             let mut best = 0usize;
@@ -521,7 +525,8 @@ impl Learner {
                 self.full,
                 self.config.specific_min_samples,
                 &mut cands,
-                Some(&mut |e: &Estimate| e.sample_dispersion(rng).unwrap_or(0.0)),
+                &mut self.comp,
+                &mut |e: &Estimate| e.sample_dispersion(rng).unwrap_or(0.0),
             ),
             TargetWinner::Deterministic => winners(
                 &self.store,
@@ -530,7 +535,8 @@ impl Learner {
                 self.full,
                 self.config.specific_min_samples,
                 &mut cands,
-                None,
+                &mut self.comp,
+                &mut dispersion_upper,
             ),
         }
         let mut best = f64::NEG_INFINITY;
@@ -879,25 +885,39 @@ fn habituation_level(h: f32, delta: u32, tau: f64) -> f64 {
     f64::from(h) * (-f64::from(delta) / tau).exp() + 1.0
 }
 
+/// A competing rule, as collected by the first pass of [`winners`] for the passes that draw.
+#[derive(Debug, Clone, Copy)]
+struct Comp {
+    id: u32,
+    action: u16,
+    mask: u16,
+}
+
 /// Fills `cands` (one per action) with each action's winner among `active`.
 ///
-/// `draw` samples a rule's dispersion (equation 1); `None` uses its upper confidence bound instead (deterministic).
+/// `draw` gives a rule's dispersion: a draw of equation 1, or [`dispersion_upper`] (deterministic).
+/// `comp` is scratch space (the competing rules in canonical order, so that the passes that draw do not walk
+/// the non-competing rules again).
 /// Rules compete from `min_samples_winner` samples (those of order ≥ 2 from `min_specific` if that is more);
 /// among competitors, [`WinnerRule::Dispersion`] takes the lowest
 /// dispersion, [`WinnerRule::MostSpecific`] the highest order with the lowest dispersion breaking ties,
 /// [`WinnerRule::Maximal`] the rules whose view no other competing view includes, lowest dispersion among them.
 /// A draw is made only where there is a choice; ties keep the earlier rule in canonical order (the more general).
-fn winners(
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn winners<D: FnMut(&Estimate) -> f64>(
     store: &Store,
     active: &[u32],
     config: &LearnerConfig,
     full: u16,
     min_specific: u32,
     cands: &mut [Cand],
-    mut draw: Option<&mut dyn FnMut(&Estimate) -> f64>,
+    comp: &mut Vec<Comp>,
+    draw: &mut D,
 ) {
-    let (rules, hot) = (&store.rules, &store.hot);
+    let (rules, hot) = (&store.rules[..], &store.hot[..]);
     cands.fill(Cand::EMPTY);
+    comp.clear();
     let min = config.min_samples_winner;
     let min_spec = min.max(min_specific);
     // The samples a rule needs to compete: order-1 rules (one bit in the mask) from `min`, the others from `min_spec`.
@@ -911,6 +931,42 @@ fn winners(
     let specific = config.winner == WinnerRule::MostSpecific;
     let maximal = config.winner == WinnerRule::Maximal;
     let mut any_ties = false;
+    if !specific && !maximal {
+        // Lowest dispersion among all competitors: the first one wins unless a draw beats it.
+        for &id in active {
+            let r = &hot[id as usize];
+            let c = &mut cands[usize::from(r.action)];
+            let n = r.n;
+            if c.fallback == NONE || n > c.fallback_n {
+                c.fallback = id;
+                c.fallback_n = n;
+            }
+            if n < need(r.mask) {
+                continue;
+            }
+            if c.rule == NONE {
+                c.rule = id;
+            }
+            c.ties += 1;
+            comp.push(Comp {
+                id,
+                action: r.action,
+                mask: r.mask,
+            });
+        }
+        for &Comp { id, action, .. } in comp.iter() {
+            let c = &mut cands[usize::from(action)];
+            if c.ties < 2 {
+                continue;
+            }
+            let s = draw(&rules[id as usize].est);
+            if s < c.score {
+                c.score = s;
+                c.rule = id;
+            }
+        }
+        return;
+    }
     for &id in active {
         let r = &hot[id as usize];
         let c = &mut cands[usize::from(r.action)];
@@ -922,11 +978,16 @@ fn winners(
         if n < need(r.mask) {
             continue;
         }
+        comp.push(Comp {
+            id,
+            action: r.action,
+            mask: r.mask,
+        });
         if maximal {
             c.masks[usize::from(r.mask >> 6)] |= 1u64 << (r.mask & 63);
             continue;
         }
-        let o = if specific { r.order() } else { 0 };
+        let o = r.order();
         if c.rule == NONE || o > c.order {
             c.rule = id;
             c.order = o;
@@ -945,11 +1006,7 @@ fn winners(
         if any_ties {
             for c in cands.iter_mut().filter(|c| c.ties >= 2) {
                 for &id in &c.tied[..c.ties as usize] {
-                    let e = &rules[id as usize].est;
-                    let s = match draw.as_mut() {
-                        Some(d) => d(e),
-                        None => dispersion_upper(e),
-                    };
+                    let s = draw(&rules[id as usize].est);
                     if s < c.score {
                         c.score = s;
                         c.rule = id;
@@ -960,10 +1017,9 @@ fn winners(
         return;
     }
     if maximal {
-        for &id in active {
-            let r = &hot[id as usize];
-            let c = &mut cands[usize::from(r.action)];
-            if r.n < need(r.mask) || c.has_superset(r.mask, full) {
+        for &Comp { id, action, mask } in comp.iter() {
+            let c = &mut cands[usize::from(action)];
+            if c.has_superset(mask, full) {
                 continue;
             }
             if c.rule == NONE {
@@ -976,21 +1032,15 @@ fn winners(
     if !any_ties {
         return;
     }
-    for &id in active {
-        let r = &hot[id as usize];
-        let c = &mut cands[usize::from(r.action)];
+    for &Comp { id, action, mask } in comp.iter() {
+        let c = &mut cands[usize::from(action)];
         if c.ties < 2
-            || r.n < need(r.mask)
-            || (specific && r.order() != c.order)
-            || (maximal && c.has_superset(r.mask, full))
+            || (specific && order(mask) != c.order)
+            || (maximal && c.has_superset(mask, full))
         {
             continue;
         }
-        let e = &rules[id as usize].est;
-        let s = match draw.as_mut() {
-            Some(d) => d(e),
-            None => dispersion_upper(e),
-        };
+        let s = draw(&rules[id as usize].est);
         if s < c.score {
             c.score = s;
             c.rule = id;
