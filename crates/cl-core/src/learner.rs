@@ -27,7 +27,7 @@ struct Cand {
     ties: u32,
     /// The lowest dispersion score seen in the tie-break pass.
     score: f64,
-    /// The active rule of the action with the most samples (used when no rule competes).
+    /// The active rule of the action with the most samples, set by [`fallbacks`] when no rule competes.
     fallback: u32,
     fallback_n: u32,
     /// Detector masks of the competing rules ([`WinnerRule::Maximal`]), a 256-bit set.
@@ -124,6 +124,11 @@ pub struct Learner {
     next_active: Vec<u32>,
     cands: Vec<Cand>,
     comp: Vec<Comp>,
+    /// Each action's first candidate and the plan of draws after [`classify`] in the last target (equation 3), for
+    /// the next situation: `select` reuses them when `classified` (the same active rules, no threshold crossed since).
+    class_rules: Vec<u32>,
+    class_plan: Plan,
+    classified: bool,
     updates: Vec<(u32, Estimate, f32, f32)>,
     removals: Vec<u32>,
     gen_masks: Vec<u16>,
@@ -178,6 +183,9 @@ impl Learner {
             next_active: Vec::with_capacity(64),
             cands: vec![Cand::EMPTY; actions],
             comp: Vec::with_capacity(64),
+            class_rules: vec![NONE; actions],
+            class_plan: Plan::None,
+            classified: false,
             updates: Vec::with_capacity(16),
             removals: Vec::with_capacity(16),
             gen_masks: Vec::with_capacity(16),
@@ -246,14 +254,31 @@ impl Learner {
             return index(rng, na);
         }
         let mut cands = std::mem::take(&mut self.cands);
-        winners(
+        // The classification of the last target is that of these active rules unless a threshold was crossed.
+        let plan = if self.classified {
+            for (c, &rule) in cands.iter_mut().zip(&self.class_rules) {
+                c.rule = rule;
+                c.score = f64::INFINITY;
+            }
+            self.class_plan
+        } else {
+            classify(
+                &self.store,
+                &self.active,
+                &self.config,
+                self.full,
+                self.config.specific_min_samples,
+                &mut cands,
+                &mut self.comp,
+            )
+        };
+        choose(
             &self.store,
-            &self.active,
             &self.config,
             self.full,
-            self.config.specific_min_samples,
             &mut cands,
-            &mut self.comp,
+            &self.comp,
+            plan,
             &mut |e: &Estimate| e.sample_dispersion(rng).unwrap_or(0.0),
         );
         // Equation 2 for every action's winner; the highest draw wins, ties uniformly at random.
@@ -315,6 +340,7 @@ impl Learner {
                 comp,
                 &mut dispersion_upper,
             );
+            fallbacks(&self.store, active, cands);
             let k = self.config.greedy_lower_bound;
             let mut best = 0usize;
             let mut best_v = f64::NEG_INFINITY;
@@ -346,6 +372,7 @@ impl Learner {
         if self.cache_key == Some(key) && self.cache_epoch == self.epoch {
             return;
         }
+        self.classified = false;
         let mut active = std::mem::take(&mut self.active);
         self.store
             .active(key, self.problem.key_bits_all(), &mut active);
@@ -446,7 +473,10 @@ impl Learner {
             updates.push((id, est, habit, weight));
         }
         let step = self.step;
+        let (min, min_spec) = thresholds(&self.config, self.config.specific_min_samples);
+        let mut crossed = false;
         for &(id, est, habit, weight) in &updates {
+            crossed |= est.n() == min || est.n() == min_spec;
             self.store.set_estimate(id, est);
             let r = &mut self.store.rules[id as usize];
             r.habit = habit;
@@ -472,6 +502,8 @@ impl Learner {
             std::mem::swap(&mut self.active, &mut self.next_active);
             self.cache_key = Some(next_key);
             self.cache_epoch = self.epoch;
+            // The target classified these rules; an update that crossed a threshold may have changed which compete.
+            self.classified = !crossed;
         }
         Ok(())
     }
@@ -517,28 +549,40 @@ impl Learner {
         self.store
             .active(next_key, self.problem.key_bits_all(), &mut next_active);
         let mut cands = std::mem::take(&mut self.cands);
+        self.classified = false;
+        let plan = classify(
+            &self.store,
+            &next_active,
+            &self.config,
+            self.full,
+            self.config.specific_min_samples,
+            &mut cands,
+            &mut self.comp,
+        );
+        self.class_rules.clear();
+        self.class_rules.extend(cands.iter().map(|c| c.rule));
+        self.class_plan = plan;
         match self.config.target_winner {
-            TargetWinner::Sampled => winners(
+            TargetWinner::Sampled => choose(
                 &self.store,
-                &next_active,
                 &self.config,
                 self.full,
-                self.config.specific_min_samples,
                 &mut cands,
-                &mut self.comp,
+                &self.comp,
+                plan,
                 &mut |e: &Estimate| e.sample_dispersion(rng).unwrap_or(0.0),
             ),
-            TargetWinner::Deterministic => winners(
+            TargetWinner::Deterministic => choose(
                 &self.store,
-                &next_active,
                 &self.config,
                 self.full,
-                self.config.specific_min_samples,
                 &mut cands,
-                &mut self.comp,
+                &self.comp,
+                plan,
                 &mut dispersion_upper,
             ),
         }
+        fallbacks(&self.store, &next_active, &mut cands);
         let mut best = f64::NEG_INFINITY;
         let k = self.config.target_lower_bound;
         for c in &cands {
@@ -893,7 +937,7 @@ struct Comp {
     mask: u16,
 }
 
-/// Fills `cands` (one per action) with each action's winner among `active`.
+/// Fills `cands` (one per action) with each action's winner among `active`: [`classify`], then [`choose`].
 ///
 /// `draw` gives a rule's dispersion: a draw of equation 1, or [`dispersion_upper`] (deterministic).
 /// `comp` is scratch space (the competing rules in canonical order, so that the passes that draw do not walk
@@ -915,19 +959,42 @@ fn winners<D: FnMut(&Estimate) -> f64>(
     comp: &mut Vec<Comp>,
     draw: &mut D,
 ) {
-    let (rules, hot) = (&store.rules[..], &store.hot[..]);
+    let plan = classify(store, active, config, full, min_specific, cands, comp);
+    choose(store, config, full, cands, comp, plan, draw);
+}
+
+/// The draws that [`choose`] has to make after [`classify`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Plan {
+    /// No action has a choice: every winner is known.
+    None,
+    /// Draw among the tied rules remembered per action ([`WinnerRule::MostSpecific`]), action by action.
+    Tied,
+    /// Draw for every competing rule of an action with a choice, in canonical order.
+    Pass,
+}
+
+/// The part of [`winners`] that makes no draw: which rules compete (into `comp`), and per action the first
+/// candidate, the number of candidates and what they are; it depends on the rules' sample counts only through the
+/// thresholds `min_samples_winner` and `min_specific`.
+#[inline]
+fn classify(
+    store: &Store,
+    active: &[u32],
+    config: &LearnerConfig,
+    full: u16,
+    min_specific: u32,
+    cands: &mut [Cand],
+    comp: &mut Vec<Comp>,
+) -> Plan {
+    let hot = &store.hot[..];
     cands.fill(Cand::EMPTY);
     comp.clear();
-    let min = config.min_samples_winner;
-    let min_spec = min.max(min_specific);
-    // The samples a rule needs to compete: order-1 rules (one bit in the mask) from `min`, the others from `min_spec`.
-    let need = |mask: u16| {
-        if mask & mask.wrapping_sub(1) == 0 {
-            min
-        } else {
-            min_spec
-        }
-    };
+    let (min, min_spec) = thresholds(config, min_specific);
+    // The samples a rule needs to compete: order-1 rules (one bit in the mask) from `min`, the others from
+    // `min_spec` (≥ `min`, so a rule with `min_spec` samples competes whatever its order).
+    let competes =
+        |n: u32, mask: u16| n >= min_spec || (n >= min && mask & mask.wrapping_sub(1) == 0);
     let specific = config.winner == WinnerRule::MostSpecific;
     let maximal = config.winner == WinnerRule::Maximal;
     let mut any_ties = false;
@@ -936,12 +1003,7 @@ fn winners<D: FnMut(&Estimate) -> f64>(
         for &id in active {
             let r = &hot[id as usize];
             let c = &mut cands[usize::from(r.action)];
-            let n = r.n;
-            if c.fallback == NONE || n > c.fallback_n {
-                c.fallback = id;
-                c.fallback_n = n;
-            }
-            if n < need(r.mask) {
+            if !competes(r.n, r.mask) {
                 continue;
             }
             if c.rule == NONE {
@@ -954,28 +1016,12 @@ fn winners<D: FnMut(&Estimate) -> f64>(
                 mask: r.mask,
             });
         }
-        for &Comp { id, action, .. } in comp.iter() {
-            let c = &mut cands[usize::from(action)];
-            if c.ties < 2 {
-                continue;
-            }
-            let s = draw(&rules[id as usize].est);
-            if s < c.score {
-                c.score = s;
-                c.rule = id;
-            }
-        }
-        return;
+        return Plan::Pass;
     }
     for &id in active {
         let r = &hot[id as usize];
         let c = &mut cands[usize::from(r.action)];
-        let n = r.n;
-        if c.fallback == NONE || n > c.fallback_n {
-            c.fallback = id;
-            c.fallback_n = n;
-        }
-        if n < need(r.mask) {
+        if !competes(r.n, r.mask) {
             continue;
         }
         comp.push(Comp {
@@ -1003,18 +1049,7 @@ fn winners<D: FnMut(&Estimate) -> f64>(
     }
     if specific && cands.iter().all(|c| c.ties as usize <= TIED) {
         // Every tie is remembered: draw among the tied rules only.
-        if any_ties {
-            for c in cands.iter_mut().filter(|c| c.ties >= 2) {
-                for &id in &c.tied[..c.ties as usize] {
-                    let s = draw(&rules[id as usize].est);
-                    if s < c.score {
-                        c.score = s;
-                        c.rule = id;
-                    }
-                }
-            }
-        }
-        return;
+        return if any_ties { Plan::Tied } else { Plan::None };
     }
     if maximal {
         for &Comp { id, action, mask } in comp.iter() {
@@ -1029,21 +1064,75 @@ fn winners<D: FnMut(&Estimate) -> f64>(
             any_ties |= c.ties > 1;
         }
     }
-    if !any_ties {
+    if any_ties { Plan::Pass } else { Plan::None }
+}
+
+/// The sample thresholds of [`classify`]: (order-1 rules, rules of order ≥ 2).
+#[inline]
+fn thresholds(config: &LearnerConfig, min_specific: u32) -> (u32, u32) {
+    let min = config.min_samples_winner;
+    (min, min.max(min_specific))
+}
+
+/// The part of [`winners`] that draws: the dispersion of every candidate of an action with a choice, lowest wins
+/// (the first candidate on equal draws).
+#[inline]
+fn choose<D: FnMut(&Estimate) -> f64>(
+    store: &Store,
+    config: &LearnerConfig,
+    full: u16,
+    cands: &mut [Cand],
+    comp: &[Comp],
+    plan: Plan,
+    draw: &mut D,
+) {
+    let rules = &store.rules[..];
+    match plan {
+        Plan::None => {}
+        Plan::Tied => {
+            for c in cands.iter_mut().filter(|c| c.ties >= 2) {
+                for &id in &c.tied[..c.ties as usize] {
+                    let s = draw(&rules[id as usize].est);
+                    if s < c.score {
+                        c.score = s;
+                        c.rule = id;
+                    }
+                }
+            }
+        }
+        Plan::Pass => {
+            let specific = config.winner == WinnerRule::MostSpecific;
+            let maximal = config.winner == WinnerRule::Maximal;
+            for &Comp { id, action, mask } in comp {
+                let c = &mut cands[usize::from(action)];
+                if c.ties < 2
+                    || (specific && order(mask) != c.order)
+                    || (maximal && c.has_superset(mask, full))
+                {
+                    continue;
+                }
+                let s = draw(&rules[id as usize].est);
+                if s < c.score {
+                    c.score = s;
+                    c.rule = id;
+                }
+            }
+        }
+    }
+}
+
+/// Sets the fallback of every action that has no winner in `cands`: its active rule with the most samples (the
+/// first of them in canonical order). Only [`Learner::value`] reads it, so [`winners`] leaves it to this pass.
+fn fallbacks(store: &Store, active: &[u32], cands: &mut [Cand]) {
+    if cands.iter().all(|c| c.rule != NONE) {
         return;
     }
-    for &Comp { id, action, mask } in comp.iter() {
-        let c = &mut cands[usize::from(action)];
-        if c.ties < 2
-            || (specific && order(mask) != c.order)
-            || (maximal && c.has_superset(mask, full))
-        {
-            continue;
-        }
-        let s = draw(&rules[id as usize].est);
-        if s < c.score {
-            c.score = s;
-            c.rule = id;
+    for &id in active {
+        let r = &store.hot[id as usize];
+        let c = &mut cands[usize::from(r.action)];
+        if c.rule == NONE && (c.fallback == NONE || r.n > c.fallback_n) {
+            c.fallback = id;
+            c.fallback_n = r.n;
         }
     }
 }
@@ -1221,6 +1310,66 @@ mod tests {
             s = next;
         }
         (l, actions)
+    }
+
+    /// `select` reusing the target's classification of the same rules draws exactly as classifying them afresh.
+    #[test]
+    fn reused_classification_draws_the_same() {
+        use rand::RngExt;
+        let configs = [
+            LearnerConfig::paper(),
+            LearnerConfig::recommended(),
+            LearnerConfig::compact(),
+            LearnerConfig {
+                specific_min_samples: 4,
+                ..LearnerConfig::recommended()
+            },
+            LearnerConfig {
+                winner: WinnerRule::Maximal,
+                min_samples_winner: 3,
+                ..LearnerConfig::recommended()
+            },
+        ];
+        let p = Problem::new(
+            (0..3)
+                .map(|i| Detector::uniform(format!("d{i}"), 3, 0.0, 3.0).unwrap())
+                .collect(),
+            vec!["a".into(), "b".into(), "c".into()],
+            &[],
+        )
+        .unwrap();
+        for (k, config) in configs.into_iter().enumerate() {
+            let config = LearnerConfig {
+                generation_min_samples: config.generation_min_samples.min(3),
+                ..config
+            };
+            let mut l = Learner::new(p.clone(), config).unwrap();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(k as u64);
+            let mut f = [1u16, 1, 1];
+            let mut s = p.situation_from_features(&f).unwrap();
+            let mut reused = 0;
+            for step in 0..1500 {
+                let mut fresh = l.clone();
+                fresh.classified = false;
+                let mut fresh_rng = rng.clone();
+                reused += usize::from(l.classified);
+                let a = l.select(&s, &mut rng);
+                assert_eq!(
+                    a,
+                    fresh.select(&s, &mut fresh_rng),
+                    "config {k}, step {step}"
+                );
+                assert_eq!(rng, fresh_rng, "config {k}, step {step}");
+                let good = usize::from((f[0] + f[1]) % 3);
+                let r = if a == good { 0.0 } else { -1.0 } + rng.random::<f64>() * 0.1;
+                let d = rng.random_range(0..3usize);
+                f[d] = (f[d] + rng.random_range(0..3u16)) % 3;
+                let next = p.situation_from_features(&f).unwrap();
+                l.learn(&s, a, r, &next, &mut rng).unwrap();
+                s = next;
+            }
+            assert!(reused > 500, "config {k}: reused {reused} times");
+        }
     }
 
     fn listing(l: &Learner) -> Vec<(Vec<u16>, usize, f64, u32)> {
