@@ -1100,23 +1100,38 @@ fn choose<D: FnMut(&Estimate) -> f64>(
                 }
             }
         }
-        Plan::Pass => {
-            let specific = config.winner == WinnerRule::MostSpecific;
-            let maximal = config.winner == WinnerRule::Maximal;
-            for &Comp { id, action, mask } in comp {
-                let c = &mut cands[usize::from(action)];
-                if c.ties < 2
-                    || (specific && order(mask) != c.order)
-                    || (maximal && c.has_superset(mask, full))
-                {
-                    continue;
-                }
-                let s = draw(&rules[id as usize].est);
-                if s < c.score {
-                    c.score = s;
-                    c.rule = id;
-                }
+        // One loop per winner rule, so that the lowest-dispersion loop tests nothing but the number of candidates.
+        Plan::Pass => match config.winner {
+            WinnerRule::Dispersion => draw_pass(rules, comp, cands, draw, |_, _| true),
+            WinnerRule::MostSpecific => {
+                draw_pass(rules, comp, cands, draw, |c, m| order(m) == c.order)
             }
+            WinnerRule::Maximal => {
+                draw_pass(rules, comp, cands, draw, |c, m| !c.has_superset(m, full))
+            }
+        },
+    }
+}
+
+/// The draws of [`Plan::Pass`]: every competing rule of an action with a choice that `candidate` (given the action's
+/// [`Cand`] and the rule's mask) accepts, in canonical order.
+#[inline(always)]
+fn draw_pass<D: FnMut(&Estimate) -> f64>(
+    rules: &[Rule],
+    comp: &[Comp],
+    cands: &mut [Cand],
+    draw: &mut D,
+    candidate: impl Fn(&Cand, u16) -> bool,
+) {
+    for &Comp { id, action, mask } in comp {
+        let c = &mut cands[usize::from(action)];
+        if c.ties < 2 || !candidate(c, mask) {
+            continue;
+        }
+        let s = draw(&rules[id as usize].est);
+        if s < c.score {
+            c.score = s;
+            c.rule = id;
         }
     }
 }
