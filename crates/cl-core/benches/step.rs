@@ -3,6 +3,8 @@
 //!
 //! Fixed seeds. The rule set is grown on random situations, then capped (`max_rules`) at its size so that it stays
 //! the same during the measurement; the measured stream is a random walk in feature space, like a tracking task.
+//! Configurations `recommended()`, `compact()` and `paper()`, each at about 7 500 and 75 000 rules; the bytes per rule
+//! (`Learner::memory_bytes`) are printed when each learner is built and after its measurement.
 
 use std::hint::black_box;
 
@@ -103,6 +105,12 @@ fn step(c: &mut Criterion) {
                     i += 1;
                 })
             });
+            // Elimination (paper(), compact()) shrinks the rule set during the run; the slab keeps its capacity.
+            eprintln!(
+                "after {name}/{rules}: {} rules, {:.1} bytes per rule",
+                l.rules_total(),
+                l.memory_bytes() as f64 / l.rules_total() as f64
+            );
         }
     }
     group.finish();

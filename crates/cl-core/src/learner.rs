@@ -859,13 +859,18 @@ impl Learner {
     /// The rules with readable labels and statistics, in canonical order (order, detector combination, features,
     /// action), the same in every process and after save and load.
     pub fn rules(&self) -> impl Iterator<Item = RuleInfo<'_>> {
-        self.store
-            .canonical_ids()
-            .into_iter()
-            .map(move |id| self.rule_info(&self.store.rules[id as usize]))
+        // Each detector combination is named once, not once per rule.
+        let mut names = vec![String::new(); self.problem.subsets()];
+        for &m in &self.store.live {
+            names[usize::from(m)] = self.problem.combination_name(m);
+        }
+        self.store.canonical_ids().into_iter().map(move |id| {
+            let r = &self.store.rules[id as usize];
+            self.rule_info(r, names[usize::from(r.mask)].clone())
+        })
     }
 
-    fn rule_info<'a>(&'a self, r: &Rule) -> RuleInfo<'a> {
+    fn rule_info<'a>(&'a self, r: &Rule, detectors: String) -> RuleInfo<'a> {
         let dets = self.problem.detectors();
         let conditions = (0..dets.len())
             .filter(|&i| r.mask & (1 << i) != 0)
@@ -881,7 +886,7 @@ impl Learner {
             .collect();
         RuleInfo {
             conditions,
-            detectors: self.problem.combination_name(r.mask),
+            detectors,
             order: r.order(),
             action: usize::from(r.action),
             action_label: &self.problem.actions()[usize::from(r.action)],
