@@ -27,7 +27,7 @@ struct Cand {
     ties: u32,
     /// The lowest dispersion score seen in the tie-break pass.
     score: f64,
-    /// The active rule of the action with the most samples, set by [`fallbacks`] when no rule competes.
+    /// The active rule of the action with the most samples (used when no rule competes).
     fallback: u32,
     fallback_n: u32,
     /// Detector masks of the competing rules ([`WinnerRule::Maximal`]), a 256-bit set.
@@ -340,7 +340,6 @@ impl Learner {
                 comp,
                 &mut dispersion_upper,
             );
-            fallbacks(&self.store, active, cands);
             let k = self.config.greedy_lower_bound;
             let mut best = 0usize;
             let mut best_v = f64::NEG_INFINITY;
@@ -582,7 +581,6 @@ impl Learner {
                 &mut dispersion_upper,
             ),
         }
-        fallbacks(&self.store, &next_active, &mut cands);
         let mut best = f64::NEG_INFINITY;
         let k = self.config.target_lower_bound;
         for c in &cands {
@@ -979,9 +977,10 @@ enum Plan {
     Pass,
 }
 
-/// The part of [`winners`] that makes no draw: which rules compete (into `comp`), and per action the first
-/// candidate, the number of candidates and what they are; it depends on the rules' sample counts only through the
-/// thresholds `min_samples_winner` and `min_specific`.
+/// The part of [`winners`] that makes no draw: which rules compete (into `comp`, unless the draws are among the
+/// remembered ties), and per action the first candidate, the number of candidates and what they are; all of this
+/// depends on the rules' sample counts only through the thresholds `min_samples_winner` and `min_specific`.
+/// Also each action's fallback (its most-sampled active rule), read only by the target and `greedy`.
 #[inline]
 fn classify(
     store: &Store,
@@ -1021,20 +1020,35 @@ fn classify(
                 mask: r.mask,
             });
         }
+        // The fallbacks only where there is no competitor (rare once every action has been tried).
+        if cands.iter().any(|c| c.rule == NONE) {
+            for &id in active {
+                let r = &hot[id as usize];
+                let c = &mut cands[usize::from(r.action)];
+                if c.rule == NONE && (c.fallback == NONE || r.n > c.fallback_n) {
+                    c.fallback = id;
+                    c.fallback_n = r.n;
+                }
+            }
+        }
         return Plan::Pass;
     }
     for &id in active {
         let r = &hot[id as usize];
         let c = &mut cands[usize::from(r.action)];
+        if c.fallback == NONE || r.n > c.fallback_n {
+            c.fallback = id;
+            c.fallback_n = r.n;
+        }
         if !competes(r.n, r.mask) {
             continue;
         }
-        comp.push(Comp {
-            id,
-            action: r.action,
-            mask: r.mask,
-        });
         if maximal {
+            comp.push(Comp {
+                id,
+                action: r.action,
+                mask: r.mask,
+            });
             c.masks[usize::from(r.mask >> 6)] |= 1u64 << (r.mask & 63);
             continue;
         }
@@ -1052,9 +1066,22 @@ fn classify(
             any_ties = true;
         }
     }
-    if specific && cands.iter().all(|c| c.ties as usize <= TIED) {
-        // Every tie is remembered: draw among the tied rules only.
-        return if any_ties { Plan::Tied } else { Plan::None };
+    if specific {
+        if cands.iter().all(|c| c.ties as usize <= TIED) {
+            // Every tie is remembered: draw among the tied rules only.
+            return if any_ties { Plan::Tied } else { Plan::None };
+        }
+        // More ties than remembered: the draws walk the competing rules.
+        for &id in active {
+            let r = &hot[id as usize];
+            if competes(r.n, r.mask) {
+                comp.push(Comp {
+                    id,
+                    action: r.action,
+                    mask: r.mask,
+                });
+            }
+        }
     }
     if maximal {
         for &Comp { id, action, mask } in comp.iter() {
@@ -1137,22 +1164,6 @@ fn draw_pass<D: FnMut(&Estimate) -> f64>(
         if s < c.score {
             c.score = s;
             c.rule = id;
-        }
-    }
-}
-
-/// Sets the fallback of every action that has no winner in `cands`: its active rule with the most samples (the
-/// first of them in canonical order). Only [`Learner::value`] reads it, so [`winners`] leaves it to this pass.
-fn fallbacks(store: &Store, active: &[u32], cands: &mut [Cand]) {
-    if cands.iter().all(|c| c.rule != NONE) {
-        return;
-    }
-    for &id in active {
-        let r = &store.hot[id as usize];
-        let c = &mut cands[usize::from(r.action)];
-        if c.rule == NONE && (c.fallback == NONE || r.n > c.fallback_n) {
-            c.fallback = id;
-            c.fallback_n = r.n;
         }
     }
 }
