@@ -163,7 +163,7 @@ impl Learner {
     /// A learner with no rule at all (persistence fills it).
     pub(crate) fn empty(problem: Problem, config: LearnerConfig) -> Result<Self, ConfigError> {
         config.validate()?;
-        let test = SimilarityTest::new(config.elimination_level).map_err(|_| {
+        let test = similarity_test(config.elimination_level).ok_or_else(|| {
             ConfigError::field("elimination_level", config.elimination_level, "in (0, 1)")
         })?;
         let subsets = problem.subsets();
@@ -912,6 +912,23 @@ impl Learner {
     pub fn steps(&self) -> u32 {
         self.step
     }
+}
+
+/// The similarity test at `level`, built once per level and process (its critical values take 1–2 ms) and cloned
+/// (the first 16 levels are kept); `None` for a level `SimilarityTest::new` refuses.
+fn similarity_test(level: f64) -> Option<SimilarityTest> {
+    static TESTS: std::sync::Mutex<Vec<(u64, SimilarityTest)>> = std::sync::Mutex::new(Vec::new());
+    let mut tests = TESTS
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((_, t)) = tests.iter().find(|(bits, _)| *bits == level.to_bits()) {
+        return Some(t.clone());
+    }
+    let t = SimilarityTest::new(level).ok()?;
+    if tests.len() < 16 {
+        tests.push((level.to_bits(), t.clone()));
+    }
+    Some(t)
 }
 
 /// Equivalence of two estimates within δ: |q_a − q_b| + z · sqrt(e_a²/n_a + e_b²/n_b) ≤ δ, z = 1.645
