@@ -142,6 +142,44 @@ pub struct LearnerConfig {
     /// `prune_min_samples` samples is pruned; at least 8 when pruning is on.
     #[serde(default)]
     pub prune_age: u32,
+    /// Need-driven generation: k ≥ 0, finite. A new view is generated only at a step where the executed action's
+    /// winner (the deterministic winner among its active rules, before the update) mispredicted the target by more
+    /// than its own dispersion explains: |target − q_w| > k · sqrt(e²_w) + `need_floor`; with no winner (no rule of
+    /// the action competes yet) the need is always there. `None`: generation whenever the sample condition holds
+    /// (the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub need_factor: Option<f64>,
+    /// The absolute part of the need test of `need_factor`, ≥ 0 and finite, in units of the return
+    /// (0: the test is relative to the winner's dispersion only).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub need_floor: f64,
+    /// With `need_factor` and `materialize_on_use`: a generated view's rule for the executed action is also
+    /// materialized only at a step with a need (otherwise at the action's first use in the view).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub materialize_on_need: bool,
+    /// With `materialize_on_use`: the probability p in (0, 1] that a generated view's missing rule for the executed
+    /// action is created at a use (1: at the first use). A rule that would be used once and never again is then
+    /// stored with probability p only; the others start about (1 − p) / p uses later.
+    #[serde(
+        default = "one",
+        skip_serializing_if = "is_one"
+    )]
+    pub materialize_probability: f64,
+}
+
+/// Serde default of `materialize_probability`.
+fn one() -> f64 {
+    1.0
+}
+
+/// Serde helper: a field at its default 1 is left out of the serialized configuration.
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+
+/// Serde helper: a zero `f64` field is left out of the serialized configuration (it is the default).
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl LearnerConfig {
@@ -184,6 +222,10 @@ impl LearnerConfig {
             target_lower_bound: 0.0,
             prune_min_samples: 0,
             prune_age: 0,
+            need_factor: None,
+            need_floor: 0.0,
+            materialize_on_need: false,
+            materialize_probability: 1.0,
         }
     }
 
@@ -228,6 +270,10 @@ impl LearnerConfig {
             target_lower_bound: 0.0,
             prune_min_samples: 0,
             prune_age: 0,
+            need_factor: None,
+            need_floor: 0.0,
+            materialize_on_need: false,
+            materialize_probability: 1.0,
         }
     }
 
@@ -359,6 +405,21 @@ impl LearnerConfig {
                 "at least 8 when prune_min_samples > 0",
             ));
         }
+        if let Some(k) = self.need_factor
+            && !(k >= 0.0 && k.is_finite())
+        {
+            return Err(e("need_factor", k, "finite and >= 0"));
+        }
+        if !(self.need_floor >= 0.0 && self.need_floor.is_finite()) {
+            return Err(e("need_floor", self.need_floor, "finite and >= 0"));
+        }
+        if !(self.materialize_probability > 0.0 && self.materialize_probability <= 1.0) {
+            return Err(e(
+                "materialize_probability",
+                self.materialize_probability,
+                "in (0, 1]",
+            ));
+        }
         if self.elimination_min_samples < 2 {
             return Err(e(
                 "elimination_min_samples",
@@ -433,6 +494,15 @@ mod tests {
                 c.prune_min_samples = 2;
                 c.prune_age = 7
             }),
+            ("need_factor", |c| c.need_factor = Some(-1.0)),
+            ("need_factor", |c| c.need_factor = Some(f64::NAN)),
+            ("need_floor", |c| c.need_floor = -0.1),
+            ("need_floor", |c| c.need_floor = f64::INFINITY),
+            ("materialize_probability", |c| c.materialize_probability = 0.0),
+            ("materialize_probability", |c| c.materialize_probability = 1.5),
+            ("materialize_probability", |c| {
+                c.materialize_probability = f64::NAN
+            }),
         ];
         for (field, edit) in cases {
             let mut c = LearnerConfig::recommended();
@@ -459,6 +529,10 @@ mod tests {
             "target_lower_bound",
             "prune_min_samples",
             "prune_age",
+            "need_factor",
+            "need_floor",
+            "materialize_on_need",
+            "materialize_probability",
         ] {
             old.as_object_mut().unwrap().remove(f);
         }

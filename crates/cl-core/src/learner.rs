@@ -405,8 +405,12 @@ impl Learner {
         let target_epoch = self.epoch;
         self.refresh_active(key);
         let a = action as u16;
-        if self.config.generate_all_actions && self.config.materialize_on_use {
-            self.materialize(a);
+        let need = self.need(a, target);
+        if self.config.generate_all_actions
+            && self.config.materialize_on_use
+            && (need || !self.config.materialize_on_need)
+        {
+            self.materialize(a, rng);
         }
 
         // Equation 4 on every used rule, computed first so that an overflow leaves the learner unchanged.
@@ -457,7 +461,9 @@ impl Learner {
             self.eliminate_updated(&updates);
         }
         self.updates = updates;
-        self.generate(key, a, rng);
+        if need {
+            self.generate(key, a, rng);
+        }
         if self.config.prune_min_samples > 0
             && self.step.is_multiple_of((self.config.prune_age / 8).max(1))
         {
@@ -475,7 +481,9 @@ impl Learner {
     /// Creates the rule for action `a` of every active generated view (order ≥ 2) that lacks one.
     ///
     /// The active list is sorted by (mask, action), so each view's rules are consecutive.
-    fn materialize(&mut self, a: u16) {
+    /// With `materialize_probability` p < 1, each missing rule is created with probability p (one draw each).
+    fn materialize<R: Rng + ?Sized>(&mut self, a: u16, rng: &mut R) {
+        let p = self.config.materialize_probability;
         let mut created = false;
         let mut i = 0;
         while i < self.active.len() {
@@ -487,6 +495,9 @@ impl Learner {
                 i += 1;
             }
             if has || crate::store::order(mask) < 2 {
+                continue;
+            }
+            if p < 1.0 && uniform01(rng) >= p {
                 continue;
             }
             if let Some(cap) = self.config.max_rules
@@ -684,6 +695,42 @@ impl Learner {
             self.eliminate(id);
         }
         before - self.store.total()
+    }
+
+    /// Need-driven generation (`need_factor` k, `need_floor` c): whether the executed action `a`'s winner among its
+    /// active rules (deterministic, before the update) mispredicted `target`: |target − q_w| > k · sqrt(e²_w) + c.
+    /// Always true when the option is off or when no rule of the action competes yet.
+    fn need(&mut self, a: u16, target: f64) -> bool {
+        let Some(k) = self.config.need_factor else {
+            return true;
+        };
+        let mut used = std::mem::take(&mut self.gen_used);
+        used.clear();
+        let hot = &self.store.hot;
+        used.extend(
+            self.active
+                .iter()
+                .copied()
+                .filter(|&id| hot[id as usize].action == a),
+        );
+        let mut cands = std::mem::take(&mut self.cands);
+        winners(
+            &self.store,
+            &used,
+            &self.config,
+            self.full,
+            self.config.specific_min_samples,
+            &mut cands,
+            None,
+        );
+        let w = cands[usize::from(a)].rule;
+        self.cands = cands;
+        self.gen_used = used;
+        if w == NONE {
+            return true;
+        }
+        let e = &self.store.rules[w as usize].est;
+        (target - e.q()).abs() > k * e.e2().sqrt() + self.config.need_floor
     }
 
     /// Generation: combine two used rules of the situation with packed key `key` and action `a`.
