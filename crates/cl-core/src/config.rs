@@ -160,11 +160,19 @@ pub struct LearnerConfig {
     /// With `materialize_on_use`: the probability p in (0, 1] that a generated view's missing rule for the executed
     /// action is created at a use (1: at the first use). A rule that would be used once and never again is then
     /// stored with probability p only; the others start about (1 − p) / p uses later.
-    #[serde(
-        default = "one",
-        skip_serializing_if = "is_one"
-    )]
+    #[serde(default = "one", skip_serializing_if = "is_one")]
     pub materialize_probability: f64,
+    /// With `materialize_on_use`: M ≥ 0, finite. A generated view's missing rule for the executed action is
+    /// materialized only when the action is competitive in the situation (its winner's q at most M below the best
+    /// action's winner's q) or, with `need_factor`, its prediction missed the target; an action that is clearly
+    /// worse and predicted well does not need specific rules. `None`: off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub materialize_margin: Option<f64>,
+    /// With `elimination` off: the redundancy test still runs on its schedule, and its verdict moves the generation
+    /// probability of the tested rule's detector combination (down by `generation_probability_decrease` when
+    /// redundant, up by `generation_probability_increase` when not), but no rule is removed.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub generation_feedback: bool,
 }
 
 /// Serde default of `materialize_probability`.
@@ -226,6 +234,8 @@ impl LearnerConfig {
             need_floor: 0.0,
             materialize_on_need: false,
             materialize_probability: 1.0,
+            materialize_margin: None,
+            generation_feedback: false,
         }
     }
 
@@ -274,6 +284,8 @@ impl LearnerConfig {
             need_floor: 0.0,
             materialize_on_need: false,
             materialize_probability: 1.0,
+            materialize_margin: None,
+            generation_feedback: false,
         }
     }
 
@@ -420,6 +432,11 @@ impl LearnerConfig {
                 "in (0, 1]",
             ));
         }
+        if let Some(m) = self.materialize_margin
+            && !(m >= 0.0 && m.is_finite())
+        {
+            return Err(e("materialize_margin", m, "finite and >= 0"));
+        }
         if self.elimination_min_samples < 2 {
             return Err(e(
                 "elimination_min_samples",
@@ -498,8 +515,16 @@ mod tests {
             ("need_factor", |c| c.need_factor = Some(f64::NAN)),
             ("need_floor", |c| c.need_floor = -0.1),
             ("need_floor", |c| c.need_floor = f64::INFINITY),
-            ("materialize_probability", |c| c.materialize_probability = 0.0),
-            ("materialize_probability", |c| c.materialize_probability = 1.5),
+            ("materialize_probability", |c| {
+                c.materialize_probability = 0.0
+            }),
+            ("materialize_margin", |c| c.materialize_margin = Some(-1.0)),
+            ("materialize_margin", |c| {
+                c.materialize_margin = Some(f64::NAN)
+            }),
+            ("materialize_probability", |c| {
+                c.materialize_probability = 1.5
+            }),
             ("materialize_probability", |c| {
                 c.materialize_probability = f64::NAN
             }),
@@ -533,12 +558,27 @@ mod tests {
             "need_floor",
             "materialize_on_need",
             "materialize_probability",
+            "materialize_margin",
+            "generation_feedback",
         ] {
             old.as_object_mut().unwrap().remove(f);
         }
         let old_config: LearnerConfig = serde_json::from_value(old).unwrap();
         assert_eq!(old_config.prune_min_samples, 0);
         assert_eq!(old_config.elimination_tolerance, None);
+        // The options that are left out when off round-trip when on.
+        let on = LearnerConfig {
+            need_factor: Some(0.5),
+            need_floor: 0.02,
+            materialize_on_need: true,
+            materialize_probability: 0.5,
+            materialize_margin: Some(0.2),
+            generation_feedback: true,
+            ..LearnerConfig::recommended()
+        };
+        let on_text = serde_json::to_string(&on).unwrap();
+        assert_eq!(serde_json::from_str::<LearnerConfig>(&on_text).unwrap(), on);
+        assert!(!text.contains("need_factor") && on_text.contains("need_factor"));
         let bad = text.replacen('{', "{\"bogus\":1,", 1);
         assert!(serde_json::from_str::<LearnerConfig>(&bad).is_err());
     }

@@ -409,6 +409,7 @@ impl Learner {
         if self.config.generate_all_actions
             && self.config.materialize_on_use
             && (need || !self.config.materialize_on_need)
+            && self.competitive(a, self.config.need_factor.is_some() && need)
         {
             self.materialize(a, rng);
         }
@@ -457,7 +458,7 @@ impl Learner {
         self.counters.updates += updates.len() as u64;
         self.step = self.step.saturating_add(1);
 
-        if self.config.elimination {
+        if self.config.elimination || self.config.generation_feedback {
             self.eliminate_updated(&updates);
         }
         self.updates = updates;
@@ -640,7 +641,14 @@ impl Learner {
             }
             self.counters.elimination_tests += 1;
             if self.redundant(id) {
-                removals.push(id);
+                if self.config.elimination {
+                    removals.push(id);
+                } else {
+                    // `generation_feedback`: the verdict only lowers the combination's probability.
+                    let mask = usize::from(r.mask);
+                    let p = self.gen_p[mask] * (1.0 - self.config.generation_probability_decrease);
+                    self.gen_p[mask] = p.max(self.config.generation_probability_min);
+                }
             } else {
                 let mask = usize::from(r.mask);
                 let inc = self.config.generation_probability_increase;
@@ -697,40 +705,68 @@ impl Learner {
         before - self.store.total()
     }
 
-    /// Need-driven generation (`need_factor` k, `need_floor` c): whether the executed action `a`'s winner among its
-    /// active rules (deterministic, before the update) mispredicted `target`: |target − q_w| > k · sqrt(e²_w) + c.
+    /// Need-driven generation (`need_factor` k, `need_floor` c): whether the most precise competing rule of the
+    /// executed action `a` (the lowest upper confidence bound of the dispersion, the deterministic counterpart of
+    /// equation 1; before the update) mispredicted `target`: |target − q_p| > k · sqrt(e²_p) + c.
     /// Always true when the option is off or when no rule of the action competes yet.
-    fn need(&mut self, a: u16, target: f64) -> bool {
+    fn need(&self, a: u16, target: f64) -> bool {
         let Some(k) = self.config.need_factor else {
             return true;
         };
-        let mut used = std::mem::take(&mut self.gen_used);
-        used.clear();
-        let hot = &self.store.hot;
-        used.extend(
-            self.active
-                .iter()
-                .copied()
-                .filter(|&id| hot[id as usize].action == a),
-        );
+        let min = self.config.min_samples_winner;
+        let (hot, rules) = (&self.store.hot, &self.store.rules);
+        let mut best = NONE;
+        let mut best_s = f64::INFINITY;
+        for &id in &self.active {
+            let r = &hot[id as usize];
+            if r.action != a || r.n < min {
+                continue;
+            }
+            let s = dispersion_upper(&rules[id as usize].est);
+            if s < best_s {
+                best_s = s;
+                best = id;
+            }
+        }
+        if best == NONE {
+            return true;
+        }
+        let e = &rules[best as usize].est;
+        (target - e.q()).abs() > k * e.e2().sqrt() + self.config.need_floor
+    }
+
+    /// `materialize_margin` M: whether the executed action `a` is competitive in the current situation, its winner's
+    /// q at most M below the best action's winner's q (deterministic winners, before the update), or `mispredicted`.
+    /// Always true when the option is off or when `a` has no competing rule.
+    fn competitive(&mut self, a: u16, mispredicted: bool) -> bool {
+        let Some(m) = self.config.materialize_margin else {
+            return true;
+        };
+        if mispredicted {
+            return true;
+        }
         let mut cands = std::mem::take(&mut self.cands);
         winners(
             &self.store,
-            &used,
+            &self.active,
             &self.config,
             self.full,
             self.config.specific_min_samples,
             &mut cands,
             None,
         );
-        let w = cands[usize::from(a)].rule;
+        let q = |c: &Cand| {
+            if c.rule == NONE {
+                f64::NEG_INFINITY
+            } else {
+                self.store.rules[c.rule as usize].est.q()
+            }
+        };
+        let own = cands[usize::from(a)];
+        let best = cands.iter().map(q).fold(f64::NEG_INFINITY, f64::max);
+        let ok = own.rule == NONE || q(&own) >= best - m;
         self.cands = cands;
-        self.gen_used = used;
-        if w == NONE {
-            return true;
-        }
-        let e = &self.store.rules[w as usize].est;
-        (target - e.q()).abs() > k * e.e2().sqrt() + self.config.need_floor
+        ok
     }
 
     /// Generation: combine two used rules of the situation with packed key `key` and action `a`.
@@ -1386,6 +1422,151 @@ mod tests {
             let t = l.target(1.0, key, &mut rng);
             assert!((t - (1.0 + 0.5 * want)).abs() < 1e-12, "k {k}: {t}");
         }
+    }
+
+    /// Two detectors × 2 features, 2 actions, γ = 0; every order-1 rule of action a has q = `q[a]`, e² = 0.01
+    /// (dispersion 0.1) and 10 samples; with `view`, the view over both detectors exists for action 0.
+    fn primed(config: LearnerConfig, q: [f64; 2], view: bool) -> (Learner, Situation) {
+        let p = Problem::new(
+            vec![
+                Detector::uniform("x", 2, 0.0, 2.0).unwrap(),
+                Detector::uniform("y", 2, 0.0, 2.0).unwrap(),
+            ],
+            vec!["a".into(), "b".into()],
+            &[],
+        )
+        .unwrap();
+        let s = p.situation_from_features(&[0, 0]).unwrap();
+        let mut l = Learner::new(
+            p,
+            LearnerConfig {
+                gamma: 0.0,
+                exploration_epsilon: 0.0,
+                ..config
+            },
+        )
+        .unwrap();
+        let key = l.problem.key(&s).unwrap();
+        if view {
+            l.create_view(0b11, key & l.problem.key_bits(0b11), 0);
+        }
+        for id in l.store.canonical_ids() {
+            let r = l.store.rules[id as usize];
+            let est = Estimate::from_parts(q[usize::from(r.action)], 0.01, 10).unwrap();
+            l.store.set_estimate(id, est);
+        }
+        l.epoch += 1;
+        (l, s)
+    }
+
+    #[test]
+    fn need_driven_generation() {
+        // Threshold k · 0.1 + c = 0.15 around q = 0 (γ = 0: the target is the reward).
+        let need = LearnerConfig {
+            need_factor: Some(1.0),
+            need_floor: 0.05,
+            ..LearnerConfig::recommended()
+        };
+        // (config, reward, views generated)
+        let cases = [
+            (need.clone(), 0.1, 0),
+            (need.clone(), -0.14, 0),
+            (need.clone(), 0.2, 1),
+            (need.clone(), -0.5, 1),
+            (LearnerConfig::recommended(), 0.0, 1),
+        ];
+        for (i, (cfg, reward, want)) in cases.into_iter().enumerate() {
+            let (mut l, s) = primed(cfg, [0.0, 0.0], false);
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
+            l.learn(&s, 0, reward, &s, &mut rng).unwrap();
+            assert_eq!(l.counters().generation_events, want, "case {i}");
+            assert_eq!(l.rules_total(), 8 + want as usize, "case {i}");
+        }
+    }
+
+    #[test]
+    fn need_and_margin_gate_materialization() {
+        let rec = LearnerConfig::recommended;
+        let on_need = LearnerConfig {
+            need_factor: Some(1.0),
+            need_floor: 0.05,
+            materialize_on_need: true,
+            ..rec()
+        };
+        let margin = |m: f64, need: bool| LearnerConfig {
+            materialize_margin: Some(m),
+            need_factor: need.then_some(1.0),
+            need_floor: 0.05,
+            ..rec()
+        };
+        // Action 1 (executed) has q = −1 everywhere, action 0 has q = 0: (config, reward, rules materialized).
+        let cases = [
+            (rec(), -1.0, 1),
+            (on_need.clone(), -1.1, 0),
+            (on_need.clone(), -0.5, 1),
+            (
+                LearnerConfig {
+                    need_factor: Some(1.0),
+                    need_floor: 0.05,
+                    ..rec()
+                },
+                -1.0,
+                1,
+            ),
+            (margin(0.5, false), -1.0, 0),
+            (margin(0.5, false), 0.5, 0),
+            (margin(1.5, false), -1.0, 1),
+            (margin(0.5, true), -1.1, 0),
+            (margin(0.5, true), 0.5, 1),
+        ];
+        for (i, (cfg, reward, want)) in cases.into_iter().enumerate() {
+            let (mut l, s) = primed(cfg, [0.0, -1.0], true);
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
+            l.learn(&s, 1, reward, &s, &mut rng).unwrap();
+            assert_eq!(l.counters().rules_materialized, want, "case {i}");
+        }
+    }
+
+    #[test]
+    fn materialize_probability_thins_out_rules_of_generated_views() {
+        let (all, _) = walk(LearnerConfig::recommended(), 3000, 3);
+        let (thin, _) = walk(
+            LearnerConfig {
+                materialize_probability: 0.3,
+                ..LearnerConfig::recommended()
+            },
+            3000,
+            3,
+        );
+        let (a, t) = (all.counters(), thin.counters());
+        assert!(a.rules_materialized > 0);
+        assert!(
+            (t.rules_materialized as f64) < 0.8 * a.rules_materialized as f64,
+            "{} against {}",
+            t.rules_materialized,
+            a.rules_materialized
+        );
+    }
+
+    #[test]
+    fn generation_feedback_moves_probabilities_and_removes_nothing() {
+        let cfg = LearnerConfig {
+            generation_feedback: true,
+            elimination_min_samples: 5,
+            generation_probability_increase: 0.1,
+            ..LearnerConfig::recommended()
+        };
+        let (l, _) = walk(cfg, 4000, 5);
+        let c = l.counters();
+        assert!(c.elimination_tests > 0);
+        assert_eq!(c.eliminations, 0);
+        let p: Vec<f64> = (1u16..8)
+            .filter_map(|m| l.generation_probability(m))
+            .collect();
+        assert!(p.iter().any(|&p| p < 1.0), "{p:?}");
+        let (off, _) = walk(LearnerConfig::recommended(), 4000, 5);
+        assert_eq!(off.counters().elimination_tests, 0);
+        assert!((1u16..8).all(|m| off.generation_probability(m).is_none_or(|p| p == 1.0)));
     }
 
     #[test]

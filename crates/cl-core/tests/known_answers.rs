@@ -22,6 +22,25 @@ fn configs() -> Vec<(&'static str, LearnerConfig)> {
                 ..LearnerConfig::compact()
             },
         ),
+        // Need-driven generation and materialization (docs/algorithm.md): passes the bandit, costs on the task.
+        (
+            "need",
+            LearnerConfig {
+                need_factor: Some(1.0),
+                need_floor: 0.05,
+                materialize_on_need: true,
+                ..LearnerConfig::recommended()
+            },
+        ),
+        // The need-driven generation measured on the task at no loss (docs/algorithm.md): the bandit grows.
+        (
+            "need_task",
+            LearnerConfig {
+                need_factor: Some(0.5),
+                need_floor: 0.02,
+                ..LearnerConfig::recommended()
+            },
+        ),
     ]
 }
 
@@ -70,11 +89,12 @@ fn categorizable_bandit() {
             "{name}: mean {mean} rules of order >= 2 over an irrelevant detector (of 264 possible)"
         );
         match name {
-            "paper" | "lean" => assert!(
+            "paper" | "lean" | "need" => assert!(
                 mean < 0.2 * 264.0,
                 "{name} grows rules over irrelevant detectors: {mean}"
             ),
-            // Recorded in docs/algorithm.md: generating every action's rules lets untested rules accumulate.
+            // Recorded in docs/algorithm.md: generating every action's rules lets untested rules accumulate, and a
+            // need floor below the bandit's noise (need_task) does not stop it.
             _ => assert!(
                 mean > 0.2 * 264.0,
                 "{name}: the count in docs/algorithm.md is out of date: {mean}"
