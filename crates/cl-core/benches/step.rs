@@ -89,6 +89,14 @@ fn step(c: &mut Criterion) {
         ("recommended", LearnerConfig::recommended()),
         ("compact", LearnerConfig::compact()),
         ("paper", LearnerConfig::paper()),
+        (
+            "need",
+            LearnerConfig {
+                need_factor: Some(0.5),
+                need_floor: 0.02,
+                ..LearnerConfig::recommended()
+            },
+        ),
     ] {
         for rules in [7_500, 75_000] {
             let mut l = learner(&config, rules);
