@@ -142,6 +142,52 @@ pub struct LearnerConfig {
     /// `prune_min_samples` samples is pruned; at least 8 when pruning is on.
     #[serde(default)]
     pub prune_age: u32,
+    /// Need-driven generation: k ≥ 0, finite. A new view is generated only at a step where the executed action's
+    /// winner (the deterministic winner among its active rules, before the update) mispredicted the target by more
+    /// than its own dispersion explains: |target − q_w| > k · sqrt(e²_w) + `need_floor`; with no winner (no rule of
+    /// the action competes yet) the need is always there. `None`: generation whenever the sample condition holds
+    /// (the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub need_factor: Option<f64>,
+    /// The absolute part of the need test of `need_factor`, ≥ 0 and finite, in units of the return
+    /// (0: the test is relative to the winner's dispersion only).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub need_floor: f64,
+    /// With `need_factor` and `materialize_on_use`: a generated view's rule for the executed action is also
+    /// materialized only at a step with a need (otherwise at the action's first use in the view).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub materialize_on_need: bool,
+    /// With `materialize_on_use`: the probability p in (0, 1] that a generated view's missing rule for the executed
+    /// action is created at a use (1: at the first use). A rule that would be used once and never again is then
+    /// stored with probability p only; the others start about (1 − p) / p uses later.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub materialize_probability: f64,
+    /// With `materialize_on_use`: M ≥ 0, finite. A generated view's missing rule for the executed action is
+    /// materialized only when the action is competitive in the situation (its winner's q at most M below the best
+    /// action's winner's q) or, with `need_factor`, its prediction missed the target; an action that is clearly
+    /// worse and predicted well does not need specific rules. `None`: off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub materialize_margin: Option<f64>,
+    /// With `elimination` off: the redundancy test still runs on its schedule, and its verdict moves the generation
+    /// probability of the tested rule's detector combination (down by `generation_probability_decrease` when
+    /// redundant, up by `generation_probability_increase` when not), but no rule is removed.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub generation_feedback: bool,
+}
+
+/// Serde default of `materialize_probability`.
+fn one() -> f64 {
+    1.0
+}
+
+/// Serde helper: a field at its default 1 is left out of the serialized configuration.
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+
+/// Serde helper: a zero `f64` field is left out of the serialized configuration (it is the default).
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl LearnerConfig {
@@ -184,6 +230,12 @@ impl LearnerConfig {
             target_lower_bound: 0.0,
             prune_min_samples: 0,
             prune_age: 0,
+            need_factor: None,
+            need_floor: 0.0,
+            materialize_on_need: false,
+            materialize_probability: 1.0,
+            materialize_margin: None,
+            generation_feedback: false,
         }
     }
 
@@ -228,6 +280,12 @@ impl LearnerConfig {
             target_lower_bound: 0.0,
             prune_min_samples: 0,
             prune_age: 0,
+            need_factor: None,
+            need_floor: 0.0,
+            materialize_on_need: false,
+            materialize_probability: 1.0,
+            materialize_margin: None,
+            generation_feedback: false,
         }
     }
 
@@ -359,6 +417,26 @@ impl LearnerConfig {
                 "at least 8 when prune_min_samples > 0",
             ));
         }
+        if let Some(k) = self.need_factor
+            && !(k >= 0.0 && k.is_finite())
+        {
+            return Err(e("need_factor", k, "finite and >= 0"));
+        }
+        if !(self.need_floor >= 0.0 && self.need_floor.is_finite()) {
+            return Err(e("need_floor", self.need_floor, "finite and >= 0"));
+        }
+        if !(self.materialize_probability > 0.0 && self.materialize_probability <= 1.0) {
+            return Err(e(
+                "materialize_probability",
+                self.materialize_probability,
+                "in (0, 1]",
+            ));
+        }
+        if let Some(m) = self.materialize_margin
+            && !(m >= 0.0 && m.is_finite())
+        {
+            return Err(e("materialize_margin", m, "finite and >= 0"));
+        }
         if self.elimination_min_samples < 2 {
             return Err(e(
                 "elimination_min_samples",
@@ -433,6 +511,23 @@ mod tests {
                 c.prune_min_samples = 2;
                 c.prune_age = 7
             }),
+            ("need_factor", |c| c.need_factor = Some(-1.0)),
+            ("need_factor", |c| c.need_factor = Some(f64::NAN)),
+            ("need_floor", |c| c.need_floor = -0.1),
+            ("need_floor", |c| c.need_floor = f64::INFINITY),
+            ("materialize_probability", |c| {
+                c.materialize_probability = 0.0
+            }),
+            ("materialize_margin", |c| c.materialize_margin = Some(-1.0)),
+            ("materialize_margin", |c| {
+                c.materialize_margin = Some(f64::NAN)
+            }),
+            ("materialize_probability", |c| {
+                c.materialize_probability = 1.5
+            }),
+            ("materialize_probability", |c| {
+                c.materialize_probability = f64::NAN
+            }),
         ];
         for (field, edit) in cases {
             let mut c = LearnerConfig::recommended();
@@ -459,12 +554,31 @@ mod tests {
             "target_lower_bound",
             "prune_min_samples",
             "prune_age",
+            "need_factor",
+            "need_floor",
+            "materialize_on_need",
+            "materialize_probability",
+            "materialize_margin",
+            "generation_feedback",
         ] {
             old.as_object_mut().unwrap().remove(f);
         }
         let old_config: LearnerConfig = serde_json::from_value(old).unwrap();
         assert_eq!(old_config.prune_min_samples, 0);
         assert_eq!(old_config.elimination_tolerance, None);
+        // The options that are left out when off round-trip when on.
+        let on = LearnerConfig {
+            need_factor: Some(0.5),
+            need_floor: 0.02,
+            materialize_on_need: true,
+            materialize_probability: 0.5,
+            materialize_margin: Some(0.2),
+            generation_feedback: true,
+            ..LearnerConfig::recommended()
+        };
+        let on_text = serde_json::to_string(&on).unwrap();
+        assert_eq!(serde_json::from_str::<LearnerConfig>(&on_text).unwrap(), on);
+        assert!(!text.contains("need_factor") && on_text.contains("need_factor"));
         let bad = text.replacen('{', "{\"bogus\":1,", 1);
         assert!(serde_json::from_str::<LearnerConfig>(&bad).is_err());
     }
