@@ -793,7 +793,9 @@ impl Learner {
         if mispredicted {
             return true;
         }
-        let mut cands = std::mem::take(&mut self.cands);
+        // Own scratch: `self.cands` and `self.comp` hold the target's classification, which the next `select` may reuse.
+        let mut cands = vec![Cand::EMPTY; self.problem.num_actions()];
+        let mut comp = Vec::new();
         winners(
             &self.store,
             &self.active,
@@ -801,7 +803,8 @@ impl Learner {
             self.full,
             self.config.specific_min_samples,
             &mut cands,
-            None,
+            &mut comp,
+            &mut dispersion_upper,
         );
         let q = |c: &Cand| {
             if c.rule == NONE {
@@ -812,9 +815,7 @@ impl Learner {
         };
         let own = cands[usize::from(a)];
         let best = cands.iter().map(q).fold(f64::NEG_INFINITY, f64::max);
-        let ok = own.rule == NONE || q(&own) >= best - m;
-        self.cands = cands;
-        ok
+        own.rule == NONE || q(&own) >= best - m
     }
 
     /// Generation: combine two used rules of the situation with packed key `key` and action `a`.
