@@ -292,18 +292,97 @@ impl Arm {
             [x.theta, x.omega],
             dt,
         );
-        let mut next = ArmState::new(y[0], y[1]);
+        let next = ArmState::new(y[0], y[1]);
         let sc1 = rotate(theta0, sin0, cos0, next.theta);
-        // θ̇ changed sign within the step: if the torque at rest is inside the friction band the arm stops there.
+        (self.settle(x, next, sc1.1, volt), sc1)
+    }
+
+    /// [`Arm::step`] out of line: with [`Arm::rk4_slipping`] taking the common case, the general step's
+    /// libm calls stay off the hot loop, whose values can then stay in registers.
+    #[cold]
+    #[inline(never)]
+    fn step_out_of_line<I: Integrator>(
+        &self,
+        integrator: &I,
+        x: ArmState,
+        sc: (f64, f64),
+        volt: f64,
+        dt: f64,
+    ) -> (ArmState, (f64, f64)) {
+        self.step(integrator, x, sc, volt, dt)
+    }
+
+    /// The end of a step from `x` to `next` (`cos_next` = cos of its angle): if θ̇ changed sign within the step and
+    /// the torque at rest there is inside the friction band, the arm stops (θ̇ = 0).
+    #[inline(always)]
+    fn settle(&self, x: ArmState, mut next: ArmState, cos_next: f64, volt: f64) -> ArmState {
         if self.friction > 0.0
             && x.omega != 0.0
             && next.omega != 0.0
             && (next.omega > 0.0) != (x.omega > 0.0)
-            && self.applied_torque_cos(sc1.1, 0.0, volt).abs() <= self.friction
+            && self.applied_torque_cos(cos_next, 0.0, volt).abs() <= self.friction
         {
             next.omega = 0.0;
         }
-        (next, sc1)
+        next
+    }
+
+    /// One classical RK4 step of equations 5–6 written out for the arm while it slips one way, with the new
+    /// angle's sine and cosine, or `None` when the step leaves that regime (then the general [`Arm::step`] runs).
+    ///
+    /// While every stage velocity is outside the stick band with the sign of θ̇₀ (or friction is off), the
+    /// friction is the constant `n M_R sign(θ̇₀)` and θ̈ = `k − b θ̇ − G cos θ` with `k`, `b`, `G` fixed over the step.
+    /// The RK4 stages then are, with `h` the step and `ω = θ̇`:
+    /// `a₁ = f(θ₀, ω₀)`, `a₂ = f(θ₀ + hω₀/2, ω₀ + h a₁/2)`, `a₃ = f(θ₀ + hω₀/2 + h²a₁/4, ω₀ + h a₂/2)`,
+    /// `a₄ = f(θ₀ + hω₀ + h²a₂/2, ω₀ + h a₃)`, and the step ends at
+    /// `θ₁ = θ₀ + hω₀ + h²(a₁ + a₂ + a₃)/6`, `ω₁ = ω₀ + h(a₁ + 2a₂ + 2a₃ + a₄)/6`:
+    /// the same scheme as [`Rk4`] on [`Arm::derivative`], the sums regrouped.
+    /// The stage angles are `θ₀ + d` and `θ₀ + 2d` (`d = hω₀/2`, one series for `sin d`, `cos d`) plus offsets
+    /// `ε` proportional to the stage accelerations, whose sines and cosines are corrected to `ε³` (see [`cos_near`]).
+    /// This is the hot path: its chain of dependent operations is about half that of the general step.
+    /// `None` too when `|d|` ≥ [`SERIES_LIMIT`] or an `|ε|` ≥ [`NEAR_LIMIT`] (at 1 ms, beyond 20 rad/s or 240 rad/s²),
+    /// and near a stop: the test that every stage slips, `|θ̇₀| − h max|θ̈ₖ| ≥` band, is conservative.
+    #[inline(always)]
+    fn rk4_slipping(
+        &self,
+        k: &SlipKernel,
+        x: ArmState,
+        (s0, c0): (f64, f64),
+    ) -> Option<(ArmState, (f64, f64))> {
+        let w0 = x.omega;
+        let sign = 1.0f64.copysign(w0);
+        let (b, g) = (self.acc_per_omega, self.acc_gravity);
+        // θ̈ without gravity at ω₀; the velocity terms of later stages are added as −b h a.
+        let base = (k.drive - self.acc_friction * sign) - b * w0;
+        // Stage 1 at θ₀.
+        let a1 = base - g * c0;
+        // Stage 2 at θ₀ + d, ω₀ + h a₁ / 2; the sines and cosines of θ₀ + d and θ₀ + 2d do not wait for a₁.
+        let d = k.h2 * w0;
+        let (sd, cd) = small_sin_cos(d);
+        let (s2, c2) = (s0 * cd + c0 * sd, c0 * cd - s0 * sd);
+        let (s4, c4) = (s2 * cd + c2 * sd, c2 * cd - s2 * sd);
+        let a2 = (base - g * c2) - k.bh2 * a1;
+        // Stage 3 at θ₀ + d + ε₃, ω₀ + h a₂ / 2 (the gravity term last: it waits longest).
+        let a3 = (base - k.bh2 * a2) - cos_near(g * s2, g * c2, k.hh4 * a1);
+        // Stage 4 at θ₀ + 2d + ε₄, ω₀ + h a₃.
+        let a4 = (base - cos_near(g * s4, g * c4, k.hh2 * a2)) - k.bh * a3;
+        // End at θ₀ + 2d + ε₁.
+        let e1 = k.hh6 * ((a1 + a2) + a3);
+        let next = ArmState::new(
+            x.theta + (2.0 * d + e1),
+            (w0 + k.h6 * (a1 + 2.0 * (a2 + a3))) + k.h6 * a4,
+        );
+        let sc1 = sin_cos_near(s4, c4, e1);
+        // The regime: |d| and every |ε| within their series' range, and every stage velocity
+        // (ω₀ + h a₁/2, ω₀ + h a₂/2, ω₀ + h a₃) slipping with the sign of ω₀, which `|ω₀| − h max|aₖ| ≥` band ensures.
+        let (speed, acc) = (w0.abs(), a1.abs().max(a2.abs()).max(a3.abs()));
+        let regime = speed < k.omega_limit
+            && acc < k.acc_limit
+            && (self.friction == 0.0 || speed - k.h * acc >= k.band);
+        if !regime {
+            return None;
+        }
+        Some((self.settle(x, next, sc1.1, k.volt), sc1))
     }
 
     /// Holds `volt` (saturated) for `period` seconds in steps of `dt` with the default integrator ([`Rk4`]).
@@ -387,10 +466,21 @@ impl Arm {
             });
         }
         let volt = self.saturate(volt);
+        let kernel = SlipKernel::new(self, volt, dt);
         let mut x = *state;
         let mut sc = x.theta.sin_cos();
         for k in 0..steps {
-            let (next, sc1) = self.step(integrator, x, sc, volt, dt);
+            // The kernel takes a slipping arm; a stuck or slow one, or a step it declines, goes to the general step.
+            let (next, sc1) = if !I::CLASSICAL_RK4 {
+                self.step(integrator, x, sc, volt, dt)
+            } else if let Some(fast) = (self.friction == 0.0 || x.omega.abs() >= kernel.band)
+                .then(|| self.rk4_slipping(&kernel, x, sc))
+                .flatten()
+            {
+                fast
+            } else {
+                self.step_out_of_line(integrator, x, sc, volt, dt)
+            };
             sc = sc1;
             if !next.is_finite() {
                 *state = x;
@@ -409,6 +499,80 @@ impl Arm {
 
 /// Largest angle offset for which [`rotate`] uses its series.
 const SERIES_LIMIT: f64 = 0.01;
+
+/// 1/6 as a constant: a division would cost the hot path more than a multiplication.
+const SIXTH: f64 = 1.0 / 6.0;
+
+/// Largest offset for [`cos_near`] and [`sin_cos_near`]: their truncation `ε⁴/24` is below 1e-17 there.
+const NEAR_LIMIT: f64 = 1.2e-4;
+
+/// `cos(x + ε)` from `sin x`, `cos x` and a small `ε`: `(cos x − ε sin x) − ε² (cos x / 2 − ε sin x / 6)`,
+/// the angle-addition formula with `cos ε` and `sin ε` to `ε³` (truncation below `ε⁴/24`),
+/// grouped so that three dependent operations follow `ε`'s square.
+/// Linear in `(sin x, cos x)`: scaled inputs give the scaled cosine.
+#[inline(always)]
+fn cos_near(sin_x: f64, cos_x: f64, e: f64) -> f64 {
+    (cos_x - e * sin_x) - (e * e) * (0.5 * cos_x - e * (SIXTH * sin_x))
+}
+
+/// `(sin(x + ε), cos(x + ε))` as [`cos_near`], with `sin(x + ε) = (sin x + ε cos x) − ε² (sin x / 2 + ε cos x / 6)`.
+#[inline(always)]
+fn sin_cos_near(sin_x: f64, cos_x: f64, e: f64) -> (f64, f64) {
+    let sin = (sin_x + e * cos_x) - (e * e) * (0.5 * sin_x + e * (SIXTH * cos_x));
+    (sin, cos_near(sin_x, cos_x, e))
+}
+
+/// The constants of [`Arm::rk4_slipping`] for one held voltage and step `h`, computed once per [`Arm::advance_with`].
+#[derive(Clone, Copy, Debug)]
+struct SlipKernel {
+    /// The held (saturated) voltage, V.
+    volt: f64,
+    /// `n k_M Volt / (R J)`, rad/s².
+    drive: f64,
+    /// `h`, s.
+    h: f64,
+    /// `h/2`, s.
+    h2: f64,
+    /// `h/6`, s.
+    h6: f64,
+    /// `h²/2`, s².
+    hh2: f64,
+    /// `h²/4`, s².
+    hh4: f64,
+    /// `h²/6`, s².
+    hh6: f64,
+    /// `b h` with `b = n k_M · k_M n / (R J)` the back-EMF damping, 1.
+    bh: f64,
+    /// `b h/2`, 1.
+    bh2: f64,
+    /// The stick band, at least the smallest normal number (θ̇ = 0 never slips), rad/s.
+    band: f64,
+    /// `|θ̇|` below which `|d| = |θ̇| h/2` < [`SERIES_LIMIT`], rad/s.
+    omega_limit: f64,
+    /// `|θ̈|` below which every `|ε| ≤ h² |θ̈| / 2` < [`NEAR_LIMIT`], rad/s².
+    acc_limit: f64,
+}
+
+impl SlipKernel {
+    fn new(arm: &Arm, volt: f64, h: f64) -> Self {
+        let hh = h * h;
+        Self {
+            volt,
+            drive: arm.acc_per_volt * volt,
+            h,
+            h2: 0.5 * h,
+            h6: SIXTH * h,
+            hh2: 0.5 * hh,
+            hh4: 0.25 * hh,
+            hh6: SIXTH * hh,
+            bh: arm.acc_per_omega * h,
+            bh2: arm.acc_per_omega * (0.5 * h),
+            band: arm.band.max(f64::MIN_POSITIVE),
+            omega_limit: SERIES_LIMIT / (0.5 * h),
+            acc_limit: NEAR_LIMIT / (0.5 * hh),
+        }
+    }
+}
 
 /// `(sin θ, cos θ)` from `sin θ₀`, `cos θ₀` and the offset `δ = θ − θ₀` by the angle-addition formulas,
 /// with `cos δ` and `sin δ` from their Taylor series when `|δ| < 0.01` (truncation below 3e-18),
@@ -543,6 +707,113 @@ mod tests {
             (fast.theta - plain.theta).abs() < 1e-12 && (fast.omega - plain.omega).abs() < 1e-12,
             "{fast:?} vs {plain:?}"
         );
+    }
+
+    #[test]
+    fn near_corrections_match_sin_cos() {
+        for x in [-7.0, -1.3, 0.0, 0.4, 1.5707963, 2.9, 100.0] {
+            let (s0, c0) = f64::sin_cos(x);
+            for e in [-1.19e-4, -3e-5, -1e-7, 0.0, 2e-6, 5e-5, 9e-5, 1.199e-4] {
+                // The offset that `x + e` represents exactly.
+                let e = (x + e) - x;
+                let (s, c) = sin_cos_near(s0, c0, e);
+                let (ws, wc) = (x + e).sin_cos();
+                assert!(
+                    (s - ws).abs() < 4e-16 && (c - wc).abs() < 4e-16,
+                    "x {x}, e {e}: {s} {c} vs {ws} {wc}"
+                );
+                assert_eq!(cos_near(s0, c0, e), c);
+            }
+        }
+    }
+
+    /// One 1 ms step of the slipping kernel from `x`, if it takes it: the new state and its sine and cosine.
+    fn kernel_step(arm: &Arm, x: ArmState, volt: f64) -> Option<(ArmState, (f64, f64))> {
+        arm.rk4_slipping(&SlipKernel::new(arm, volt, 1e-3), x, x.theta.sin_cos())
+    }
+
+    /// One plain RK4 step on the public `derivative`.
+    fn plain_rk4(arm: &Arm, x: ArmState, volt: f64, dt: f64) -> ArmState {
+        let y = Rk4.step(
+            |s| {
+                let (a, b) = arm.derivative(ArmState::new(s[0], s[1]), volt);
+                [a, b]
+            },
+            [x.theta, x.omega],
+            dt,
+        );
+        ArmState::new(y[0], y[1])
+    }
+
+    #[test]
+    fn slipping_kernel_agrees_with_plain_rk4_step_by_step() {
+        // With friction on, from the states of a large, reversing motion: wherever the kernel applies,
+        // its step equals plain RK4 on `derivative` (which evaluates the Karnopp friction at every stage).
+        let arm = Arm::new(ArmParams::paper()).unwrap();
+        let mut x = ArmState::new(0.2, 0.0);
+        let (mut used, mut declined) = (0, 0);
+        for k in 0..6000 {
+            let volt = arm.saturate(60.0 * (f64::from(k) * 0.0021).sin());
+            let sc = x.theta.sin_cos();
+            match kernel_step(&arm, x, volt) {
+                Some((fast, (s1, c1))) => {
+                    used += 1;
+                    let plain = arm.settle(x, plain_rk4(&arm, x, volt, 1e-3), c1, volt);
+                    assert!(
+                        (fast.theta - plain.theta).abs() < 1e-14
+                            && (fast.omega - plain.omega).abs() < 1e-13,
+                        "step {k}: {fast:?} vs {plain:?}"
+                    );
+                    let (ws, wc) = fast.theta.sin_cos();
+                    assert!((s1 - ws).abs() < 1e-15 && (c1 - wc).abs() < 1e-15);
+                }
+                None => declined += 1,
+            }
+            (x, _) = arm.step(&Rk4, x, sc, volt, 1e-3);
+        }
+        // The kernel handles the motion; the general step takes the stops and reversals.
+        assert!(
+            used > 5000 && declined > 0,
+            "used {used}, declined {declined}"
+        );
+    }
+
+    #[test]
+    fn advance_agrees_with_plain_rk4_over_a_long_motion() {
+        // The whole hot path (kernel, fallback, carried sine and cosine) against plain RK4, friction off.
+        let mut p = ArmParams::paper();
+        p.motor.friction_torque = 0.0;
+        let arm = Arm::new(p).unwrap();
+        let mut fast = ArmState::new(-0.3, 2.0);
+        let mut plain = fast;
+        for k in 0..60 {
+            let volt = 40.0 * (f64::from(k) * 0.15).sin();
+            arm.advance(&mut fast, volt, 0.05, 1e-3).unwrap();
+            for _ in 0..50 {
+                plain = plain_rk4(&arm, plain, volt, 1e-3);
+            }
+        }
+        assert!(fast.theta.abs() > 1.0);
+        assert!(
+            (fast.theta - plain.theta).abs() < 1e-12 && (fast.omega - plain.omega).abs() < 1e-12,
+            "{fast:?} vs {plain:?}"
+        );
+    }
+
+    #[test]
+    fn kernel_declines_outside_its_regime() {
+        let arm = Arm::new(ArmParams::paper()).unwrap();
+        let hold = arm.holding_voltage(0.3);
+        let at = |theta: f64, omega: f64| ArmState::new(theta, omega);
+        for (name, x, volt) in [
+            ("at rest", at(0.3, 0.0), hold),
+            ("inside the stick band", at(0.3, 5e-4), hold),
+            ("reversing within the step", at(0.3, 1e-3), -48.0),
+            ("beyond the series", at(0.3, 25.0), 0.0),
+        ] {
+            assert!(kernel_step(&arm, x, volt).is_none(), "{name}");
+        }
+        assert!(kernel_step(&arm, at(0.3, 1.0), hold).is_some());
     }
 
     #[test]

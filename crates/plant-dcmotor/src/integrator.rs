@@ -10,6 +10,13 @@ pub trait Integrator {
     /// Global order of accuracy: halving `dt` divides the error by about `2^order`.
     fn order(&self) -> u32;
 
+    /// Whether the scheme is the classical fourth-order Runge–Kutta method, `false` unless a scheme says so.
+    ///
+    /// A plant may then step with a kernel that writes the same scheme out for its own equations:
+    /// [`Arm::advance_with`](crate::Arm::advance_with) does (see its documentation).
+    /// Set it only for a scheme whose step equals [`Rk4`]'s up to rounding.
+    const CLASSICAL_RK4: bool = false;
+
     /// Advances `x` by one step `dt`.
     fn step<const N: usize, F>(&self, f: F, x: [f64; N], dt: f64) -> [f64; N]
     where
@@ -27,6 +34,8 @@ fn axpy<const N: usize>(x: &[f64; N], h: f64, k: &[f64; N]) -> [f64; N] {
 pub struct Rk4;
 
 impl Integrator for Rk4 {
+    const CLASSICAL_RK4: bool = true;
+
     fn order(&self) -> u32 {
         4
     }
