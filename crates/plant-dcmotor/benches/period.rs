@@ -22,6 +22,27 @@ fn period(c: &mut Criterion) {
             }
         });
     });
+    // The same motion through the general step (RK4 applied to `derivative` stage by stage), for the kernel's gain.
+    group.bench_function("advance_50_general_rk4_steps_moving", |b| {
+        let mut state = ArmState::at_rest(0.0);
+        let mut k = 0u32;
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let volt = 40.0 * (f64::from(k % 64) / 32.0 - 1.0) - 20.0 * state.theta;
+            arm.advance_with(
+                &GeneralRk4,
+                black_box(&mut state),
+                black_box(volt),
+                0.0,
+                CONTROL_PERIOD,
+                DT,
+            )
+            .expect("finite");
+            if !state.theta.is_finite() || state.theta.abs() > 100.0 {
+                state = ArmState::at_rest(0.0);
+            }
+        });
+    });
     // A held arm: every step takes the stiction shortcut.
     group.bench_function("advance_50_rk4_steps_stuck", |b| {
         let hold = arm.holding_voltage(0.3);
@@ -42,6 +63,22 @@ fn period(c: &mut Criterion) {
         });
     });
     group.finish();
+}
+
+/// [`Rk4`] without its `CLASSICAL_RK4` mark: the arm steps it through the general path.
+struct GeneralRk4;
+
+impl Integrator for GeneralRk4 {
+    fn order(&self) -> u32 {
+        4
+    }
+
+    fn step<const N: usize, F>(&self, f: F, x: [f64; N], dt: f64) -> [f64; N]
+    where
+        F: Fn(&[f64; N]) -> [f64; N],
+    {
+        Rk4.step(f, x, dt)
+    }
 }
 
 criterion_group!(benches, period);

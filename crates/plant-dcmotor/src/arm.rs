@@ -301,15 +301,16 @@ impl Arm {
     /// libm calls stay off the hot loop, whose values can then stay in registers.
     #[cold]
     #[inline(never)]
+    /// Returns the new state, its angle's sine and cosine, and the next kernel step's `(sin d, cos d)`.
     fn step_out_of_line<I: Integrator>(
         &self,
         integrator: &I,
+        kernel: &SlipKernel,
         x: ArmState,
-        sc: (f64, f64),
-        volt: f64,
-        dt: f64,
-    ) -> (ArmState, (f64, f64)) {
-        self.step(integrator, x, sc, volt, dt)
+        sc: SinCos,
+    ) -> (ArmState, SinCos, SinCos) {
+        let (next, sc1) = self.step(integrator, x, sc, kernel.volt, kernel.h);
+        (next, sc1, kernel.half_angle(next.omega))
     }
 
     /// The end of a step from `x` to `next` (`cos_next` = cos of its angle): if θ̇ changed sign within the step and
@@ -337,8 +338,10 @@ impl Arm {
     /// `a₄ = f(θ₀ + hω₀ + h²a₂/2, ω₀ + h a₃)`, and the step ends at
     /// `θ₁ = θ₀ + hω₀ + h²(a₁ + a₂ + a₃)/6`, `ω₁ = ω₀ + h(a₁ + 2a₂ + 2a₃ + a₄)/6`:
     /// the same scheme as [`Rk4`] on [`Arm::derivative`], the sums regrouped.
-    /// The stage angles are `θ₀ + d` and `θ₀ + 2d` (`d = hω₀/2`, one series for `sin d`, `cos d`) plus offsets
-    /// `ε` proportional to the stage accelerations, whose sines and cosines are corrected to `ε³` (see [`cos_near`]).
+    /// The stage angles are `θ₀ + d` and `θ₀ + 2d` (`d = hω₀/2`) plus offsets `ε` proportional to the stage
+    /// accelerations, whose sines and cosines are corrected to `ε³` (see [`NearAngle`]).
+    /// `half` is `(sin d, cos d)`; the step returns the next step's, from the change of `d`, `h (ω₁ − ω₀) / 2`,
+    /// another small offset: no series and no libm call sits on the chain from one step's θ̇ to the next.
     /// This is the hot path: its chain of dependent operations is about half that of the general step.
     /// `None` too when `|d|` ≥ [`SERIES_LIMIT`] or an `|ε|` ≥ [`NEAR_LIMIT`] (at 1 ms, beyond 20 rad/s or 240 rad/s²),
     /// and near a stop: the test that every stage slips, `|θ̇₀| − h max|θ̈ₖ| ≥` band, is conservative.
@@ -347,8 +350,9 @@ impl Arm {
         &self,
         k: &SlipKernel,
         x: ArmState,
-        (s0, c0): (f64, f64),
-    ) -> Option<(ArmState, (f64, f64))> {
+        (s0, c0): SinCos,
+        (sd, cd): SinCos,
+    ) -> Option<(ArmState, SinCos, SinCos)> {
         let w0 = x.omega;
         let sign = 1.0f64.copysign(w0);
         let (b, g) = (self.acc_per_omega, self.acc_gravity);
@@ -358,31 +362,32 @@ impl Arm {
         let a1 = base - g * c0;
         // Stage 2 at θ₀ + d, ω₀ + h a₁ / 2; the sines and cosines of θ₀ + d and θ₀ + 2d do not wait for a₁.
         let d = k.h2 * w0;
-        let (sd, cd) = small_sin_cos(d);
         let (s2, c2) = (s0 * cd + c0 * sd, c0 * cd - s0 * sd);
         let (s4, c4) = (s2 * cd + c2 * sd, c2 * cd - s2 * sd);
         let a2 = (base - g * c2) - k.bh2 * a1;
         // Stage 3 at θ₀ + d + ε₃, ω₀ + h a₂ / 2 (the gravity term last: it waits longest).
-        let a3 = (base - k.bh2 * a2) - cos_near(g * s2, g * c2, k.hh4 * a1);
+        let a3 = (base - k.bh2 * a2) - k.stage3.cos(g * s2, g * c2, a1);
         // Stage 4 at θ₀ + 2d + ε₄, ω₀ + h a₃.
-        let a4 = (base - cos_near(g * s4, g * c4, k.hh2 * a2)) - k.bh * a3;
+        let a4 = (base - k.stage4.cos(g * s4, g * c4, a2)) - k.bh * a3;
         // End at θ₀ + 2d + ε₁.
-        let e1 = k.hh6 * ((a1 + a2) + a3);
-        let next = ArmState::new(
-            x.theta + (2.0 * d + e1),
-            (w0 + k.h6 * (a1 + 2.0 * (a2 + a3))) + k.h6 * a4,
-        );
-        let sc1 = sin_cos_near(s4, c4, e1);
+        let sum = (a1 + a2) + a3;
+        let e1 = k.end.offset * sum;
+        // 6 (ω₁ − ω₀) / h; the next step's d is this one's plus h (ω₁ − ω₀) / 2.
+        let dw = (a1 + 2.0 * (a2 + a3)) + a4;
+        let next = ArmState::new(x.theta + (2.0 * d + e1), w0 + k.h6 * dw);
+        let sc1 = k.end.sin_cos(s4, c4, sum);
+        let half1 = k.half_change.sin_cos(sd, cd, dw);
         // The regime: |d| and every |ε| within their series' range, and every stage velocity
-        // (ω₀ + h a₁/2, ω₀ + h a₂/2, ω₀ + h a₃) slipping with the sign of ω₀, which `|ω₀| − h max|aₖ| ≥` band ensures.
-        let (speed, acc) = (w0.abs(), a1.abs().max(a2.abs()).max(a3.abs()));
+        // (ω₀ + h a₁/2, ω₀ + h a₂/2, ω₀ + h a₃) and the end velocity ω₁ slipping with the sign of ω₀,
+        // which `|ω₀| − h max|aₖ| ≥` band ensures; so θ̇ keeps its sign and the zero-crossing stop cannot apply.
+        let (speed, acc) = (w0.abs(), a1.abs().max(a2.abs()).max(a3.abs()).max(a4.abs()));
         let regime = speed < k.omega_limit
             && acc < k.acc_limit
             && (self.friction == 0.0 || speed - k.h * acc >= k.band);
         if !regime {
             return None;
         }
-        Some((self.settle(x, next, sc1.1, k.volt), sc1))
+        Some((next, sc1, half1))
     }
 
     /// Holds `volt` (saturated) for `period` seconds in steps of `dt` with the default integrator ([`Rk4`]).
@@ -469,17 +474,23 @@ impl Arm {
         let kernel = SlipKernel::new(self, volt, dt);
         let mut x = *state;
         let mut sc = x.theta.sin_cos();
+        let mut half = if I::CLASSICAL_RK4 {
+            kernel.half_angle(x.omega)
+        } else {
+            (0.0, 1.0)
+        };
         for k in 0..steps {
             // The kernel takes a slipping arm; a stuck or slow one, or a step it declines, goes to the general step.
             let (next, sc1) = if !I::CLASSICAL_RK4 {
                 self.step(integrator, x, sc, volt, dt)
-            } else if let Some(fast) = (self.friction == 0.0 || x.omega.abs() >= kernel.band)
-                .then(|| self.rk4_slipping(&kernel, x, sc))
-                .flatten()
-            {
-                fast
             } else {
-                self.step_out_of_line(integrator, x, sc, volt, dt)
+                let fast = (self.friction == 0.0 || x.omega.abs() >= kernel.band)
+                    .then(|| self.rk4_slipping(&kernel, x, sc, half))
+                    .flatten();
+                let (next, sc1, half1) =
+                    fast.unwrap_or_else(|| self.step_out_of_line(integrator, &kernel, x, sc));
+                half = half1;
+                (next, sc1)
             };
             sc = sc1;
             if !next.is_finite() {
@@ -497,29 +508,57 @@ impl Arm {
     }
 }
 
+/// `(sin x, cos x)` of an angle.
+type SinCos = (f64, f64);
+
 /// Largest angle offset for which [`rotate`] uses its series.
 const SERIES_LIMIT: f64 = 0.01;
 
 /// 1/6 as a constant: a division would cost the hot path more than a multiplication.
 const SIXTH: f64 = 1.0 / 6.0;
 
-/// Largest offset for [`cos_near`] and [`sin_cos_near`]: their truncation `ε⁴/24` is below 1e-17 there.
+/// Largest offset for [`NearAngle`]: its truncation `ε⁴/24` is below 1e-17 there.
 const NEAR_LIMIT: f64 = 1.2e-4;
 
-/// `cos(x + ε)` from `sin x`, `cos x` and a small `ε`: `(cos x − ε sin x) − ε² (cos x / 2 − ε sin x / 6)`,
-/// the angle-addition formula with `cos ε` and `sin ε` to `ε³` (truncation below `ε⁴/24`),
-/// grouped so that three dependent operations follow `ε`'s square.
-/// Linear in `(sin x, cos x)`: scaled inputs give the scaled cosine.
-#[inline(always)]
-fn cos_near(sin_x: f64, cos_x: f64, e: f64) -> f64 {
-    (cos_x - e * sin_x) - (e * e) * (0.5 * cos_x - e * (SIXTH * sin_x))
+/// The sine and cosine of `x + ε` from those of `x`, for a small offset `ε = κ a` proportional to an acceleration `a`:
+/// the angle-addition formula with `cos ε` and `sin ε` to `ε³` (truncation below `ε⁴/24`, 1e-17 within [`NEAR_LIMIT`]),
+/// `cos(x + ε) = (cos x − ε sin x) − ε² (cos x / 2 − ε sin x / 6)` and
+/// `sin(x + ε) = (sin x + ε cos x) − ε² (sin x / 2 + ε cos x / 6)`.
+/// The powers of `κ` are folded into the constants, so that few dependent operations follow `a`.
+/// Linear in `(sin x, cos x)`: scaled inputs give scaled outputs.
+#[derive(Clone, Copy, Debug)]
+struct NearAngle {
+    /// `κ`.
+    offset: f64,
+    /// `κ²/2`.
+    half_square: f64,
+    /// `κ³/6`.
+    sixth_cube: f64,
 }
 
-/// `(sin(x + ε), cos(x + ε))` as [`cos_near`], with `sin(x + ε) = (sin x + ε cos x) − ε² (sin x / 2 + ε cos x / 6)`.
-#[inline(always)]
-fn sin_cos_near(sin_x: f64, cos_x: f64, e: f64) -> (f64, f64) {
-    let sin = (sin_x + e * cos_x) - (e * e) * (0.5 * sin_x + e * (SIXTH * cos_x));
-    (sin, cos_near(sin_x, cos_x, e))
+impl NearAngle {
+    fn new(kappa: f64) -> Self {
+        Self {
+            offset: kappa,
+            half_square: 0.5 * kappa * kappa,
+            sixth_cube: SIXTH * kappa * kappa * kappa,
+        }
+    }
+
+    /// `cos(x + κ a)`.
+    #[inline(always)]
+    fn cos(&self, sin_x: f64, cos_x: f64, a: f64) -> f64 {
+        (cos_x - a * (self.offset * sin_x))
+            - (a * a) * (self.half_square * cos_x - a * (self.sixth_cube * sin_x))
+    }
+
+    /// `(sin(x + κ a), cos(x + κ a))`.
+    #[inline(always)]
+    fn sin_cos(&self, sin_x: f64, cos_x: f64, a: f64) -> (f64, f64) {
+        let sin = (sin_x + a * (self.offset * cos_x))
+            - (a * a) * (self.half_square * sin_x + a * (self.sixth_cube * cos_x));
+        (sin, self.cos(sin_x, cos_x, a))
+    }
 }
 
 /// The constants of [`Arm::rk4_slipping`] for one held voltage and step `h`, computed once per [`Arm::advance_with`].
@@ -535,12 +574,14 @@ struct SlipKernel {
     h2: f64,
     /// `h/6`, s.
     h6: f64,
-    /// `h²/2`, s².
-    hh2: f64,
-    /// `h²/4`, s².
-    hh4: f64,
-    /// `h²/6`, s².
-    hh6: f64,
+    /// Stage 3's angle offset from `θ₀ + d`, `h² a₁ / 4`.
+    stage3: NearAngle,
+    /// Stage 4's angle offset from `θ₀ + 2d`, `h² a₂ / 2`.
+    stage4: NearAngle,
+    /// The end angle's offset from `θ₀ + 2d`, `h² (a₁ + a₂ + a₃) / 6`.
+    end: NearAngle,
+    /// The change of `d` from one step to the next, `h (ω₁ − ω₀) / 2 = h² (a₁ + 2a₂ + 2a₃ + a₄) / 12`.
+    half_change: NearAngle,
     /// `b h` with `b = n k_M · k_M n / (R J)` the back-EMF damping, 1.
     bh: f64,
     /// `b h/2`, 1.
@@ -554,6 +595,16 @@ struct SlipKernel {
 }
 
 impl SlipKernel {
+    /// `(sin d, cos d)` for `d = h θ̇ / 2`: by the series while `|d| <` [`SERIES_LIMIT`], by libm beyond.
+    fn half_angle(&self, omega: f64) -> (f64, f64) {
+        let d = self.h2 * omega;
+        if d.abs() < SERIES_LIMIT {
+            small_sin_cos(d)
+        } else {
+            d.sin_cos()
+        }
+    }
+
     fn new(arm: &Arm, volt: f64, h: f64) -> Self {
         let hh = h * h;
         Self {
@@ -562,9 +613,10 @@ impl SlipKernel {
             h,
             h2: 0.5 * h,
             h6: SIXTH * h,
-            hh2: 0.5 * hh,
-            hh4: 0.25 * hh,
-            hh6: SIXTH * hh,
+            stage3: NearAngle::new(0.25 * hh),
+            stage4: NearAngle::new(0.5 * hh),
+            end: NearAngle::new(SIXTH * hh),
+            half_change: NearAngle::new(SIXTH * 0.5 * hh),
             bh: arm.acc_per_omega * h,
             bh2: arm.acc_per_omega * (0.5 * h),
             band: arm.band.max(f64::MIN_POSITIVE),
@@ -711,25 +763,28 @@ mod tests {
 
     #[test]
     fn near_corrections_match_sin_cos() {
-        for x in [-7.0, -1.3, 0.0, 0.4, 1.5707963, 2.9, 100.0] {
+        for x in [-7.0, -1.3, 0.0, 0.4, 1.57, 2.9, 100.0] {
             let (s0, c0) = f64::sin_cos(x);
             for e in [-1.19e-4, -3e-5, -1e-7, 0.0, 2e-6, 5e-5, 9e-5, 1.199e-4] {
                 // The offset that `x + e` represents exactly.
                 let e = (x + e) - x;
-                let (s, c) = sin_cos_near(s0, c0, e);
+                let near = NearAngle::new(1e-7);
+                let (s, c) = near.sin_cos(s0, c0, e / 1e-7);
                 let (ws, wc) = (x + e).sin_cos();
                 assert!(
                     (s - ws).abs() < 4e-16 && (c - wc).abs() < 4e-16,
                     "x {x}, e {e}: {s} {c} vs {ws} {wc}"
                 );
-                assert_eq!(cos_near(s0, c0, e), c);
+                assert_eq!(near.cos(s0, c0, e / 1e-7), c);
             }
         }
     }
 
     /// One 1 ms step of the slipping kernel from `x`, if it takes it: the new state and its sine and cosine.
     fn kernel_step(arm: &Arm, x: ArmState, volt: f64) -> Option<(ArmState, (f64, f64))> {
-        arm.rk4_slipping(&SlipKernel::new(arm, volt, 1e-3), x, x.theta.sin_cos())
+        let k = SlipKernel::new(arm, volt, 1e-3);
+        arm.rk4_slipping(&k, x, x.theta.sin_cos(), k.half_angle(x.omega))
+            .map(|(next, sc, _)| (next, sc))
     }
 
     /// One plain RK4 step on the public `derivative`.
