@@ -224,9 +224,15 @@ impl Arm {
     /// friction is on, `|θ̇|` is inside the stick band (or zero) and the applied torque at rest is within `±n M_R`.
     #[inline(always)]
     pub fn sticks(&self, state: ArmState, volt: f64) -> bool {
+        self.sticks_cos(state, state.theta.cos(), volt)
+    }
+
+    /// [`Arm::sticks`] given `cos θ`.
+    #[inline(always)]
+    fn sticks_cos(&self, state: ArmState, cos_theta: f64, volt: f64) -> bool {
         self.friction > 0.0
             && (state.omega.abs() < self.band || state.omega == 0.0)
-            && self.applied_torque(state.theta, 0.0, volt).abs() <= self.friction
+            && self.applied_torque_cos(cos_theta, 0.0, volt).abs() <= self.friction
     }
 
     /// The voltage that holds the arm at rest at `theta` against gravity, V: `R m l g cos θ / (n k_M)`.
@@ -269,10 +275,7 @@ impl Arm {
         dt: f64,
     ) -> (ArmState, (f64, f64)) {
         let (sin0, cos0) = sc;
-        if self.friction > 0.0
-            && (x.omega.abs() < self.band || x.omega == 0.0)
-            && self.applied_torque_cos(cos0, 0.0, volt).abs() <= self.friction
-        {
+        if self.sticks_cos(x, cos0, volt) {
             // Stuck (see `Arm::sticks`): θ̇ = 0 exactly, θ unchanged.
             return (ArmState::at_rest(x.theta), sc);
         }
@@ -483,6 +486,10 @@ impl Arm {
             // The kernel takes a slipping arm; a stuck or slow one, or a step it declines, goes to the general step.
             let (next, sc1) = if !I::CLASSICAL_RK4 {
                 self.step(integrator, x, sc, volt, dt)
+            } else if self.sticks_cos(x, sc.1, volt) {
+                // Stuck, as the general step would find first: θ̇ = 0 exactly, θ unchanged, d = 0.
+                half = (0.0, 1.0);
+                (ArmState::at_rest(x.theta), sc)
             } else {
                 let fast = (self.friction == 0.0 || x.omega.abs() >= kernel.band)
                     .then(|| self.rk4_slipping(&kernel, x, sc, half))
