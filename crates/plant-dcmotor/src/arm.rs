@@ -152,12 +152,6 @@ impl Arm {
         self.motor_torque(omega, volt) - self.mlg * cos_theta
     }
 
-    /// [`Arm::applied_torque_cos`] at angle `theta`.
-    #[inline(always)]
-    fn applied_torque(&self, theta: f64, omega: f64, volt: f64) -> f64 {
-        self.applied_torque_cos(theta.cos(), omega, volt)
-    }
-
     /// Friction torque of the Karnopp model given the applied torque, N·m.
     #[inline(always)]
     fn friction_torque(&self, omega: f64, applied: f64) -> f64 {
