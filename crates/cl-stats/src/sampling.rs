@@ -2,7 +2,7 @@
 //!
 //! Every draw takes its own `f` (the learner draws once per active rule, each rule with its own `f = n − 1`),
 //! so the set-up is part of the cost of each draw: for the posterior draws (equations 1 and 2) it is read from
-//! a table computed once for f ≤ 255 by the same expressions, and computed on the spot above that.
+//! a table computed once for f ≤ 4095 by the same expressions, and computed on the spot above that.
 //! The χ² draw is `2 · Γ(f/2)` by the method of Marsaglia & Tsang (2000), which needs one square root
 //! and one division of set-up, one standard normal and one uniform per attempt (more than 95 % of the
 //! attempts are accepted at every shape ≥ 1); χ²(1) is the square of a standard normal, and the other
@@ -133,21 +133,24 @@ impl Setup {
     }
 }
 
-/// Largest number of degrees of freedom whose [`Setup`] is precomputed (a table of 8 KiB).
+/// Largest number of degrees of freedom whose [`Setup`] is precomputed (a table of 128 KiB, built on first use).
 ///
-/// Most of the learner's rules have few samples (f = n − 1 small); above this the set-up is computed per draw.
-const TABLE_MAX_F: u64 = 255;
+/// Most of the learner's rules have few samples (f = n − 1 small), but the ones that win most are sampled
+/// hundreds to thousands of times; above this the set-up is computed per draw (two divisions and a square root).
+const TABLE_MAX_F: u64 = 4095;
 
 /// [`Setup::of`] for f = 0 … [`TABLE_MAX_F`], computed once by the same expressions (so bit for bit the same);
 /// entries 0 and 1 are unused.
-static SETUPS: LazyLock<[Setup; TABLE_MAX_F as usize + 1]> = LazyLock::new(|| {
-    std::array::from_fn(|f| {
-        if f >= 2 {
-            Setup::of(f as f64)
-        } else {
-            Setup::default()
-        }
-    })
+static SETUPS: LazyLock<Box<[Setup]>> = LazyLock::new(|| {
+    (0..=TABLE_MAX_F)
+        .map(|f| {
+            if f >= 2 {
+                Setup::of(f as f64)
+            } else {
+                Setup::default()
+            }
+        })
+        .collect()
 });
 
 /// sqrt(k2 · scale / (2 d w³ / f)) = sqrt(k2 · scale) / (w √w) with `w` from the Marsaglia–Tsang draw of `s`.
