@@ -1605,8 +1605,8 @@ mod tests {
         assert!(welch.similar(&cases[3].0, &cases[3].1));
     }
 
-    /// Two detectors × 2 features, 2 actions; the view over both detectors exists for both actions.
-    fn two_level_learner(config: LearnerConfig) -> (Learner, Situation) {
+    /// Two detectors × 2 features, 2 actions, and the situation (0, 0).
+    fn two_by_two() -> (Problem, Situation) {
         let p = Problem::new(
             vec![
                 Detector::uniform("x", 2, 0.0, 2.0).unwrap(),
@@ -1617,6 +1617,12 @@ mod tests {
         )
         .unwrap();
         let s = p.situation_from_features(&[0, 0]).unwrap();
+        (p, s)
+    }
+
+    /// Two detectors × 2 features, 2 actions; the view over both detectors exists for both actions.
+    fn two_level_learner(config: LearnerConfig) -> (Learner, Situation) {
+        let (p, s) = two_by_two();
         let mut l = Learner::new(p, config).unwrap();
         let key = l.problem.key(&s).unwrap();
         l.create_view(0b11, key & l.problem.key_bits(0b11), 0);
@@ -1675,16 +1681,7 @@ mod tests {
     /// Two detectors × 2 features, 2 actions, γ = 0; every order-1 rule of action a has q = `q[a]`, e² = 0.01
     /// (dispersion 0.1) and 10 samples; with `view`, the view over both detectors exists for action 0.
     fn primed(config: LearnerConfig, q: [f64; 2], view: bool) -> (Learner, Situation) {
-        let p = Problem::new(
-            vec![
-                Detector::uniform("x", 2, 0.0, 2.0).unwrap(),
-                Detector::uniform("y", 2, 0.0, 2.0).unwrap(),
-            ],
-            vec!["a".into(), "b".into()],
-            &[],
-        )
-        .unwrap();
-        let s = p.situation_from_features(&[0, 0]).unwrap();
+        let (p, s) = two_by_two();
         let mut l = Learner::new(
             p,
             LearnerConfig {
