@@ -279,7 +279,7 @@ impl Learner {
             &mut cands,
             &self.comp,
             plan,
-            &mut |e: &Estimate| e.sample_dispersion(rng).unwrap_or(0.0),
+            &mut |e: &Estimate| e.sample_dispersion_squared(rng).unwrap_or(0.0),
         );
         // Equation 2 for every action's winner; the highest draw wins, ties uniformly at random.
         let mut best = 0usize;
@@ -581,7 +581,7 @@ impl Learner {
                 &mut cands,
                 &self.comp,
                 plan,
-                &mut |e: &Estimate| e.sample_dispersion(rng).unwrap_or(0.0),
+                &mut |e: &Estimate| e.sample_dispersion_squared(rng).unwrap_or(0.0),
             ),
             TargetWinner::Deterministic => choose(
                 &self.store,
@@ -1208,7 +1208,8 @@ fn thresholds(config: &LearnerConfig, min_specific: u32) -> (u32, u32) {
 }
 
 /// The part of [`winners`] that draws: the dispersion of every candidate of an action with a choice, lowest wins
-/// (the first candidate on equal draws).
+/// (the first candidate on equal draws). `draw` may return any increasing function of the dispersion: the learner
+/// draws its square (`Estimate::sample_dispersion_squared`, the same draw of equation 1 without square roots).
 #[inline]
 fn choose<D: FnMut(&Estimate) -> f64>(
     store: &Store,

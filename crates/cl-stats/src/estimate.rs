@@ -225,7 +225,21 @@ impl Estimate {
     /// Agostini & Celaya (2005), equation 1; computed by [`crate::sample_dispersion`].
     #[inline]
     pub fn sample_dispersion<R: Rng + ?Sized>(&self, rng: &mut R) -> Option<f64> {
-        dispersion(self.e2, u64::from(self.n), rng)
+        dispersion::<false, R>(self.e2, u64::from(self.n), rng)
+    }
+
+    /// The square σ² of [`Estimate::sample_dispersion`]'s draw, from the same random numbers, without its square roots:
+    /// e² · f / χ²(f) (up to rounding, `sample_dispersion(rng)²` with the generator in the same state).
+    ///
+    /// Squares order draws as the dispersions do, so a caller that only compares dispersions (the winner of
+    /// equation 1) may compare these instead. `+∞` only if e² · f / χ² overflows (e² near `f64::MAX`).
+    ///
+    /// # References
+    ///
+    /// Agostini & Celaya (2005), equation 1.
+    #[inline]
+    pub fn sample_dispersion_squared<R: Rng + ?Sized>(&self, rng: &mut R) -> Option<f64> {
+        dispersion::<true, R>(self.e2, u64::from(self.n), rng)
     }
 
     /// Equation 2: one draw of the mean μ ~ q + t(f) · sqrt(e² / n), f = n − 1; `None` while `n < 2`.

@@ -153,12 +153,22 @@ static SETUPS: LazyLock<Box<[Setup]>> = LazyLock::new(|| {
         .collect()
 });
 
-/// sqrt(k2 · scale / (2 d w³ / f)) = sqrt(k2 · scale) / (w √w) with `w` from the Marsaglia–Tsang draw of `s`.
+/// sqrt(k2 · scale / (2 d w³ / f)) = sqrt(k2 · scale) / (w √w) with `w` from the Marsaglia–Tsang draw of `s`,
+/// or its square `k2 · scale / w³` when `SQUARE` (no square root).
 ///
 /// With `scale` = f/(2d) this is sqrt(k2 · f / χ²(f)); see [`root_k2_f_over_chi_squared`].
 #[inline(always)]
-fn root_large<R: Rng + ?Sized>(s: &Setup, scale: f64, k2: f64, rng: &mut R) -> f64 {
+fn root_large<const SQUARE: bool, R: Rng + ?Sized>(
+    s: &Setup,
+    scale: f64,
+    k2: f64,
+    rng: &mut R,
+) -> f64 {
     let kk = k2 * scale;
+    if SQUARE {
+        let w = marsaglia_tsang_w(s.d, s.c, rng);
+        return kk / (w * w * w);
+    }
     let k = if kk.is_finite() {
         kk.sqrt()
     } else {
@@ -168,9 +178,11 @@ fn root_large<R: Rng + ?Sized>(s: &Setup, scale: f64, k2: f64, rng: &mut R) -> f
     k / (w * w.sqrt())
 }
 
-/// sqrt(k2 · f / χ²(f)) for a finite `f > 0` and a finite `k2 ≥ 0`: the common core of equations 1 and 2.
+/// sqrt(k2 · f / χ²(f)) for a finite `f > 0` and a finite `k2 ≥ 0`: the common core of equations 1 and 2;
+/// with `SQUARE`, its square `k2 · f / χ²(f)` from the same draw, without square roots.
 ///
-/// The result is finite, and positive for `k2 > 0` (an exact zero of χ² is redrawn, as in [`chi_squared_positive`]).
+/// The root is finite, and positive for `k2 > 0` (an exact zero of χ² is redrawn, as in [`chi_squared_positive`]);
+/// the square is positive too, and `+∞` only where `k2 · f / χ²` overflows (`k2` near `f64::MAX`).
 /// It consumes the random stream exactly as `chi_squared_positive(f)` does and equals
 /// `(k2 * f / chi_squared_positive(f)).sqrt()` up to rounding, but it is arranged so that little
 /// arithmetic waits on the random draw:
@@ -178,21 +190,31 @@ fn root_large<R: Rng + ?Sized>(s: &Setup, scale: f64, k2: f64, rng: &mut R) -> f
 /// with K = sqrt(k2 · f / (2d)) computed from `f` alone, alongside the normal draw;
 /// for f = 1, χ² = z², so the result is sqrt(k2) / |z|.
 #[inline]
-fn root_k2_f_over_chi_squared<R: Rng + ?Sized>(f: f64, k2: f64, rng: &mut R) -> f64 {
+fn root_k2_f_over_chi_squared<const SQUARE: bool, R: Rng + ?Sized>(
+    f: f64,
+    k2: f64,
+    rng: &mut R,
+) -> f64 {
     if f >= 2.0 {
         let s = Setup::of(f);
-        root_large(&s, s.scale, k2, rng)
+        root_large::<SQUARE, R>(&s, s.scale, k2, rng)
     } else if f == 1.0 {
         loop {
             let z = normal(rng);
             if z != 0.0 {
-                break k2.sqrt() / z.abs();
+                break if SQUARE {
+                    k2 / (z * z)
+                } else {
+                    k2.sqrt() / z.abs()
+                };
             }
         }
     } else {
         let ratio = f / chi_squared_positive(f, rng);
         let s2 = k2 * ratio;
-        if s2.is_finite() {
+        if SQUARE {
+            s2
+        } else if s2.is_finite() {
             s2.sqrt()
         } else {
             k2.sqrt() * ratio.sqrt()
@@ -201,19 +223,25 @@ fn root_k2_f_over_chi_squared<R: Rng + ?Sized>(f: f64, k2: f64, rng: &mut R) -> 
 }
 
 /// sqrt(e² · f / χ²(f)) (`mean == false`, equation 1) or sqrt((e²/n) · f / χ²(f)) (`mean == true`, equation 2)
-/// at f = n − 1 for a count `n ≥ 2`, with the set-up from [`SETUPS`] for 2 ≤ f ≤ [`TABLE_MAX_F`].
+/// at f = n − 1 for a count `n ≥ 2`, with the set-up from [`SETUPS`] for 2 ≤ f ≤ [`TABLE_MAX_F`];
+/// squared when `SQUARE`.
 ///
 /// Same draws and same stream as [`root_k2_f_over_chi_squared`]; the 1/n of equation 2 is folded into the scale.
 #[inline]
-fn root_over_chi_squared_n<R: Rng + ?Sized>(n: u64, e2: f64, mean: bool, rng: &mut R) -> f64 {
+fn root_over_chi_squared_n<const SQUARE: bool, R: Rng + ?Sized>(
+    n: u64,
+    e2: f64,
+    mean: bool,
+    rng: &mut R,
+) -> f64 {
     let f = n - 1;
     if (2..=TABLE_MAX_F).contains(&f) {
         let s = &SETUPS[f as usize];
-        root_large(s, if mean { s.scale_mean } else { s.scale }, e2, rng)
+        root_large::<SQUARE, R>(s, if mean { s.scale_mean } else { s.scale }, e2, rng)
     } else if mean {
-        root_k2_f_over_chi_squared(f as f64, e2 / n as f64, rng)
+        root_k2_f_over_chi_squared::<SQUARE, R>(f as f64, e2 / n as f64, rng)
     } else {
-        root_k2_f_over_chi_squared(f as f64, e2, rng)
+        root_k2_f_over_chi_squared::<SQUARE, R>(f as f64, e2, rng)
     }
 }
 
@@ -276,7 +304,7 @@ pub fn sample_student_t<R: Rng + ?Sized>(f: f64, rng: &mut R) -> Option<f64> {
 #[inline]
 fn student_t<R: Rng + ?Sized>(f: f64, rng: &mut R) -> f64 {
     let z = normal(rng);
-    z * root_k2_f_over_chi_squared(f, 1.0, rng)
+    z * root_k2_f_over_chi_squared::<false, R>(f, 1.0, rng)
 }
 
 /// Equation 1: a dispersion σ ~ sqrt(e² · f / χ²(f)), f = n − 1.
@@ -316,7 +344,7 @@ pub fn sample_dispersion<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<Option<f64>, StatsError> {
     non_negative("e2", e2)?;
-    Ok(dispersion(e2, n, rng))
+    Ok(dispersion::<false, R>(e2, n, rng))
 }
 
 /// Equation 2: a mean μ ~ q + t(f) · sqrt(e² / n), f = n − 1.
@@ -360,15 +388,22 @@ pub fn sample_mean<R: Rng + ?Sized>(
 }
 
 /// Equation 1 on validated input: the one place where equation 1 is computed.
+///
+/// The dispersion σ, or with `SQUARE` its square σ² from the same draw (no square roots: the learner compares
+/// dispersions, and squares order them the same way).
 #[inline]
-pub(crate) fn dispersion<R: Rng + ?Sized>(e2: f64, n: u64, rng: &mut R) -> Option<f64> {
+pub(crate) fn dispersion<const SQUARE: bool, R: Rng + ?Sized>(
+    e2: f64,
+    n: u64,
+    rng: &mut R,
+) -> Option<f64> {
     if n < 2 {
         return None;
     }
     if e2 == 0.0 {
         return Some(0.0);
     }
-    Some(root_over_chi_squared_n(n, e2, false, rng))
+    Some(root_over_chi_squared_n::<SQUARE, R>(n, e2, false, rng))
 }
 
 /// Equation 2 on validated input: the one place where equation 2 is computed.
@@ -382,7 +417,7 @@ pub(crate) fn mean<R: Rng + ?Sized>(q: f64, e2: f64, n: u64, rng: &mut R) -> Opt
     }
     // t(f) · sqrt(e²/n) = Z · sqrt((e²/n) · f / χ²(f)), with Z drawn first as in `student_t`.
     let z = normal(rng);
-    Some(q + z * root_over_chi_squared_n(n, e2, true, rng))
+    Some(q + z * root_over_chi_squared_n::<false, R>(n, e2, true, rng))
 }
 
 #[cfg(test)]
@@ -405,14 +440,14 @@ mod tests {
                     );
                     let f = (n - 1) as f64;
                     for _ in 0..20 {
-                        let got = root_over_chi_squared_n(n, e2, mean, &mut a);
+                        let got = root_over_chi_squared_n::<false, _>(n, e2, mean, &mut a);
                         let setup = Setup::of(f);
                         let scale = if mean { setup.scale_mean } else { setup.scale };
                         let k2 = if mean { e2 / n as f64 } else { e2 };
                         let expect = if (2..=TABLE_MAX_F).contains(&(n - 1)) {
-                            root_large(&setup, scale, e2, &mut b)
+                            root_large::<false, _>(&setup, scale, e2, &mut b)
                         } else {
-                            root_k2_f_over_chi_squared(f, k2, &mut b)
+                            root_k2_f_over_chi_squared::<false, _>(f, k2, &mut b)
                         };
                         assert_eq!(got.to_bits(), expect.to_bits(), "n {n}, e2 {e2}");
                         let direct = k2.sqrt() * (f / chi_squared_positive(f, &mut c)).sqrt();
@@ -427,6 +462,47 @@ mod tests {
         }
     }
 
+    /// The squared draw is the square of the root's draw, from the same stream, at every path (table, computed
+    /// set-up, f = 1, f < 2) and for equations 1 and 2's scales.
+    #[test]
+    fn squared_draw_is_the_square_of_the_root() {
+        for n in [2u64, 3, 20, 256, 4096, 4097, 100_000] {
+            for e2 in [1e-300, 0.04, 7.0, 1e300] {
+                for mean in [false, true] {
+                    let (mut a, mut b) = (
+                        Xoshiro256PlusPlus::seed_from_u64(n),
+                        Xoshiro256PlusPlus::seed_from_u64(n),
+                    );
+                    for _ in 0..50 {
+                        let root = root_over_chi_squared_n::<false, _>(n, e2, mean, &mut a);
+                        let square = root_over_chi_squared_n::<true, _>(n, e2, mean, &mut b);
+                        if (root * root).is_finite() && root * root > f64::MIN_POSITIVE {
+                            assert!(
+                                (square / (root * root) - 1.0).abs() < 1e-14,
+                                "n {n}, e2 {e2}: {square} vs {root}²"
+                            );
+                        }
+                    }
+                    assert_eq!(a, b, "n {n}: the two consume the stream differently");
+                }
+            }
+        }
+        for f in [0.5, 1.0, 1.5] {
+            let (mut a, mut b) = (
+                Xoshiro256PlusPlus::seed_from_u64(9),
+                Xoshiro256PlusPlus::seed_from_u64(9),
+            );
+            for _ in 0..50 {
+                let root = root_k2_f_over_chi_squared::<false, _>(f, 0.3, &mut a);
+                let square = root_k2_f_over_chi_squared::<true, _>(f, 0.3, &mut b);
+                if (root * root).is_finite() && root * root > f64::MIN_POSITIVE {
+                    assert!((square / (root * root) - 1.0).abs() < 1e-14, "f {f}");
+                }
+            }
+            assert_eq!(a, b, "f {f}");
+        }
+    }
+
     /// The shared core equals sqrt(k2 · f / χ²(f)) computed from the χ² draw of the same stream.
     #[test]
     fn root_core_matches_the_direct_formula() {
@@ -437,7 +513,7 @@ mod tests {
                     Xoshiro256PlusPlus::seed_from_u64(11),
                 );
                 for _ in 0..100 {
-                    let got = root_k2_f_over_chi_squared(f, k2, &mut a);
+                    let got = root_k2_f_over_chi_squared::<false, _>(f, k2, &mut a);
                     let chi2 = chi_squared_positive(f, &mut b);
                     let expect = k2.sqrt() * (f / chi2).sqrt();
                     assert!(
