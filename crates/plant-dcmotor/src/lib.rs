@@ -31,9 +31,8 @@
 //!
 //! # Performance
 //!
-//! One control period (50 RK4 steps) of the moving arm measured 3.2 µs of thread CPU time (4.7 µs wall in the criterion
-//! bench `period`) on a heavily loaded 2-core machine, 1.5 × a linear 2-state RK4 reference measured alongside,
-//! which projects to about 1.1–1.5 µs on an idle one; a stuck arm costs 0.2 µs.
+//! One control period (50 RK4 steps) of the moving arm costs 1.3 µs on a 2-core machine at rest (criterion bench
+//! `period`), through the RK4 kernel [`Arm::advance`] uses for a slipping arm; a stuck arm costs 0.2 µs.
 //! See `docs/plant.md`. [`Arm::advance`] does not allocate.
 //!
 //! # Example
