@@ -250,42 +250,19 @@ impl LearnerConfig {
     /// Elimination is off: on a tracking task shaped like the paper's it cost about 1.5× the tracking error for
     /// 2.8× fewer rules (`docs/algorithm.md`); [`LearnerConfig::compact`] turns it on.
     pub fn recommended() -> Self {
+        // The completions of the literal reading, field by field; everything else is `paper()`'s.
         LearnerConfig {
             gamma: 0.7,
             winner: WinnerRule::MostSpecific,
-            min_samples_winner: 2,
             exploration_epsilon: 0.15,
             target_winner: TargetWinner::Deterministic,
             greedy_lower_bound: 1.0,
-            learning_rate_floor: 0.0,
             habituation: false,
-            habituation_time: 20.0,
             generation_min_samples: 5,
             generate_all_actions: true,
             materialize_on_use: true,
-            generation_probability: 1.0,
-            generation_probability_decrease: 0.1,
-            generation_probability_increase: 0.0,
-            generation_probability_min: 0.01,
-            tight_parent_dispersion: None,
-            max_rules: None,
             elimination: false,
-            eliminate_untested_siblings: false,
-            elimination_level: 0.05,
-            elimination_min_samples: 20,
-            elimination_schedule: EliminationSchedule::Doubling,
-            elimination_tolerance: None,
-            specific_min_samples: 0,
-            greedy_min_samples: 0,
-            target_lower_bound: 0.0,
-            prune_min_samples: 0,
-            prune_age: 0,
-            need_factor: None,
-            need_floor: 0.0,
-            materialize_on_need: false,
-            materialize_probability: 1.0,
-            materialize_margin: None,
-            generation_feedback: false,
+            ..Self::paper()
         }
     }
 
