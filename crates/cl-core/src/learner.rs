@@ -1414,18 +1414,23 @@ mod tests {
         }
     }
 
-    /// A problem of 3 detectors × 3 features and 3 actions, trained on a random walk with a reward that depends on
-    /// a conjunction; returns the learner and the actions it selected.
-    fn walk(config: LearnerConfig, steps: usize, seed: u64) -> (Learner, Vec<usize>) {
-        use rand::RngExt;
-        let p = Problem::new(
+    /// Three detectors × 3 features, 3 actions.
+    fn three_by_three() -> Problem {
+        Problem::new(
             (0..3)
                 .map(|i| Detector::uniform(format!("d{i}"), 3, 0.0, 3.0).unwrap())
                 .collect(),
             vec!["a".into(), "b".into(), "c".into()],
             &[],
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    /// A problem of 3 detectors × 3 features and 3 actions, trained on a random walk with a reward that depends on
+    /// a conjunction; returns the learner and the actions it selected.
+    fn walk(config: LearnerConfig, steps: usize, seed: u64) -> (Learner, Vec<usize>) {
+        use rand::RngExt;
+        let p = three_by_three();
         let mut l = Learner::new(p.clone(), config).unwrap();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let mut f = [1u16, 1, 1];
@@ -1463,14 +1468,7 @@ mod tests {
                 ..LearnerConfig::recommended()
             },
         ];
-        let p = Problem::new(
-            (0..3)
-                .map(|i| Detector::uniform(format!("d{i}"), 3, 0.0, 3.0).unwrap())
-                .collect(),
-            vec!["a".into(), "b".into(), "c".into()],
-            &[],
-        )
-        .unwrap();
+        let p = three_by_three();
         for (k, config) in configs.into_iter().enumerate() {
             let config = LearnerConfig {
                 generation_min_samples: config.generation_min_samples.min(3),
