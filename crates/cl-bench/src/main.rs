@@ -77,6 +77,13 @@ struct ReproduceArgs {
     /// Worker threads (default: all cores); the results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    #[command(flatten)]
+    checkpoints: RunsArgs,
+}
+
+/// The checkpoint and resume options of `reproduce` and `train`, for the runs in `<out>/runs/`.
+#[derive(Args)]
+struct RunsArgs {
     /// Save each run's checkpoint every N iterations in <out>/runs/ (default 0: never; finished runs are kept either way); it does not change the results.
     #[arg(long, default_value_t = 0)]
     checkpoint_every: u64,
@@ -86,6 +93,30 @@ struct ReproduceArgs {
     /// Stop every run after N iterations, saving its checkpoint (to train in slices; continue with --resume).
     #[arg(long)]
     stop_after: Option<u64>,
+}
+
+impl RunsArgs {
+    /// The run options, and `<out>/runs/` made ready: emptied unless resuming, with `invocation.json` recording
+    /// `what` (on `--resume`, runs made with anything else are refused).
+    fn prepare(
+        &self,
+        keep_rules: bool,
+        out: &Path,
+        what: serde_json::Value,
+    ) -> Result<(RunOptions, PathBuf)> {
+        let options = run_options(
+            keep_rules,
+            self.checkpoint_every,
+            self.stop_after,
+            self.resume,
+        )?;
+        let runs_dir = out.join("runs");
+        if !self.resume {
+            clear_runs(&runs_dir)?;
+        }
+        record_invocation(&runs_dir, self.resume, what)?;
+        Ok((options, runs_dir))
+    }
 }
 
 #[derive(Args)]
@@ -128,15 +159,8 @@ struct TrainArgs {
     /// Name of the configuration in the outputs.
     #[arg(long, default_value = "train")]
     name: String,
-    /// Save each run's checkpoint every N iterations in <out>/runs/ (default 0: never; finished runs are kept either way); it does not change the results.
-    #[arg(long, default_value_t = 0)]
-    checkpoint_every: u64,
-    /// Keep the runs an earlier, interrupted invocation with the same arguments finished, and continue the others from their checkpoints.
-    #[arg(long)]
-    resume: bool,
-    /// Stop every run after N iterations, saving its checkpoint (to train in slices; continue with --resume).
-    #[arg(long)]
-    stop_after: Option<u64>,
+    #[command(flatten)]
+    checkpoints: RunsArgs,
 }
 
 #[derive(Args)]
@@ -323,15 +347,10 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
         .golden
         .clone()
         .unwrap_or_else(|| workspace_root().join("docs/results").join(mode));
-    let options = run_options(false, a.checkpoint_every, a.stop_after, a.resume)?;
-    let runs_dir = a.out.join("runs");
-    if !a.resume {
-        clear_runs(&runs_dir)?;
-    }
     let learners: Vec<_> = spec.learners.iter().map(|(n, l)| (n, l)).collect();
-    record_invocation(
-        &runs_dir,
-        a.resume,
+    let (options, runs_dir) = a.checkpoints.prepare(
+        false,
+        &a.out,
         serde_json::json!({"task": spec.task, "protocol": spec.protocol, "learners": learners}),
     )?;
     let p = &spec.protocol;
@@ -468,14 +487,9 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
     let task = Task::new(cfg.task.clone())?;
     let pid = pid_baseline::tune(&task, &PidTuningConfig::default())?;
     let pid_eval = pid_baseline::evaluate(&task, pid.gains)?;
-    let options = run_options(true, a.checkpoint_every, a.stop_after, a.resume)?;
-    let runs_dir = a.out.join("runs");
-    if !a.resume {
-        clear_runs(&runs_dir)?;
-    }
-    record_invocation(
-        &runs_dir,
-        a.resume,
+    let (options, runs_dir) = a.checkpoints.prepare(
+        true,
+        &a.out,
         serde_json::json!({"config": cfg, "name": a.name}),
     )?;
     eprintln!(
