@@ -84,7 +84,7 @@ pub fn checkpoint_path(runs_dir: &Path, config: &str, run: usize) -> PathBuf {
     runs_dir.join(format!("{config}-{run}.checkpoint.json"))
 }
 
-/// What a checkpoint must match to be continued: the run and its configuration.
+/// One run and its configuration: what [`crate::protocol::train_run`] runs, and what a checkpoint must match to be continued.
 #[derive(Clone, Copy, Debug)]
 pub struct Expected<'a> {
     /// The task.

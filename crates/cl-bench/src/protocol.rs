@@ -151,25 +151,22 @@ pub fn run_protocol(
             } else {
                 None
             };
+            let run = Expected {
+                task,
+                config: name,
+                learner,
+                protocol,
+                run: k,
+            };
             let result = match saved {
                 Some(Saved::Finished(r)) => {
                     let kept = check_kept(*r, name, protocol, k, seeds).map_err(fail)?;
                     observer.kept(name, &kept);
                     return Ok(kept);
                 }
-                Some(Saved::Checkpoint { path, text }) => {
-                    let expected = Expected {
-                        task,
-                        config: name,
-                        learner,
-                        protocol,
-                        run: k,
-                    };
-                    RunState::parse(&text, &path, &expected).and_then(|(state, l)| {
-                        resume_run(task, learner, state, l, options, observer)
-                    })
-                }
-                None => train_run(task, name, learner, protocol, k, seeds, options, observer),
+                Some(Saved::Checkpoint { path, text }) => RunState::parse(&text, &path, &run)
+                    .and_then(|(state, l)| resume_run(task, learner, state, l, options, observer)),
+                None => train_run(&run, seeds, options, observer),
             };
             let result = result.map_err(fail)?;
             if let Err(e) = observer.finished(name, &result) {
@@ -236,34 +233,19 @@ pub fn evaluate_learner(task: &Task, learner: &Learner) -> Result<Evaluation, Be
     })
 }
 
-/// One training run (run `k` with `seeds`), from the start, with its evaluations (and its checkpoints if `options` asks).
+/// One training run (`run`, with `seeds`), from the start, with its evaluations (and its checkpoints if `options` asks).
 ///
 /// # Errors
 /// [`BenchError::Diverged`] naming the configuration, the run, the iteration and the state;
 /// [`BenchError::Stopped`] when `options.stop_after` is reached (after the checkpoint is saved);
 /// the observer's error if a checkpoint cannot be saved.
-#[allow(clippy::too_many_arguments)]
 pub fn train_run(
-    task: &Task,
-    name: &str,
-    learner_config: &LearnerConfig,
-    protocol: &ProtocolConfig,
-    k: usize,
+    run: &Expected<'_>,
     seeds: RunSeeds,
     options: RunOptions,
     observer: &dyn Observer,
 ) -> Result<RunResult, BenchError> {
-    run_from(
-        task,
-        name,
-        learner_config,
-        protocol,
-        k,
-        seeds,
-        options,
-        observer,
-        None,
-    )
+    run_from(run, seeds, options, observer, None)
 }
 
 /// Continues a run from a checkpoint (see [`RunState::parse`]) to the end of its protocol.
@@ -280,37 +262,31 @@ pub fn resume_run(
     options: RunOptions,
     observer: &dyn Observer,
 ) -> Result<RunResult, BenchError> {
-    let (name, protocol, k, seeds) = (
-        state.config.clone(),
-        state.protocol.clone(),
-        state.run,
-        state.seeds,
-    );
-    run_from(
+    let (name, protocol, seeds) = (state.config.clone(), state.protocol.clone(), state.seeds);
+    let run = Expected {
         task,
-        &name,
-        learner_config,
-        &protocol,
-        k,
-        seeds,
-        options,
-        observer,
-        Some((state, learner)),
-    )
+        config: &name,
+        learner: learner_config,
+        protocol: &protocol,
+        run: state.run,
+    };
+    run_from(&run, seeds, options, observer, Some((state, learner)))
 }
 
-#[allow(clippy::too_many_arguments)]
 fn run_from(
-    task: &Task,
-    name: &str,
-    learner_config: &LearnerConfig,
-    protocol: &ProtocolConfig,
-    k: usize,
+    run: &Expected<'_>,
     seeds: RunSeeds,
     options: RunOptions,
     observer: &dyn Observer,
     start: Option<(RunState, Learner)>,
 ) -> Result<RunResult, BenchError> {
+    let &Expected {
+        task,
+        config: name,
+        learner: learner_config,
+        protocol,
+        run: k,
+    } = run;
     let started = Instant::now();
     let diverged = |iteration: u64, detail: String| BenchError::Diverged {
         config: name.to_string(),
