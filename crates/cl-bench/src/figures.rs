@@ -68,6 +68,24 @@ pub struct Curve<'a, T> {
 
 type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
+/// Draws the series' legend at `position`, in the style the figures share.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((FAMILY, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
 fn fig_err(path: &Path, e: impl std::fmt::Display) -> BenchError {
     BenchError::Figure {
         path: path.to_path_buf(),
@@ -292,13 +310,7 @@ where
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .label_font((FAMILY, 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     root.present()?;
     Ok(())
 }
@@ -409,13 +421,7 @@ where
         ))?
         .label(format!("Ziegler–Nichols PID, MSE = {pid_mse:.3e} rad²"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PID_COLOR.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FAMILY, 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present()?;
     Ok(())
 }
