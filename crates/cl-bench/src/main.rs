@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use cl_bench::config::BenchConfig;
+use cl_bench::config::{BenchConfig, ProtocolConfig};
 use cl_bench::error::BenchError;
 use cl_bench::golden;
 use cl_bench::io::{read_text, write_json};
@@ -272,6 +272,25 @@ fn resume_command() -> String {
     out.join(" ")
 }
 
+/// Applies `--runs`, `--iterations` and `--seed` to `protocol` (the reward window no longer than the run).
+fn override_protocol(
+    protocol: &mut ProtocolConfig,
+    runs: Option<usize>,
+    iterations: Option<u64>,
+    seed: Option<u64>,
+) {
+    if let Some(r) = runs {
+        protocol.runs = r;
+    }
+    if let Some(i) = iterations {
+        protocol.iterations = i;
+        protocol.reward_window = protocol.reward_window.min(i);
+    }
+    if let Some(s) = seed {
+        protocol.seed = s;
+    }
+}
+
 fn run_options(
     keep_rules: bool,
     checkpoint_every: u64,
@@ -331,16 +350,7 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
         bail!("--check and --bless exclude each other");
     }
     let mut spec = ReproduceSpec::new(a.quick);
-    if let Some(r) = a.runs {
-        spec.protocol.runs = r;
-    }
-    if let Some(i) = a.iterations {
-        spec.protocol.iterations = i;
-        spec.protocol.reward_window = spec.protocol.reward_window.min(i);
-    }
-    if let Some(s) = a.seed {
-        spec.protocol.seed = s;
-    }
+    override_protocol(&mut spec.protocol, a.runs, a.iterations, a.seed);
     spec.protocol.validate()?;
     let mode = if a.quick { "quick" } else { "full" };
     let golden_dir = a
@@ -470,16 +480,7 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
     if let Some(p) = a.learner {
         cfg.learner = preset(p);
     }
-    if let Some(r) = a.runs {
-        cfg.protocol.runs = r;
-    }
-    if let Some(i) = a.iterations {
-        cfg.protocol.iterations = i;
-        cfg.protocol.reward_window = cfg.protocol.reward_window.min(i);
-    }
-    if let Some(s) = a.seed {
-        cfg.protocol.seed = s;
-    }
+    override_protocol(&mut cfg.protocol, a.runs, a.iterations, a.seed);
     cfg.validate()?;
     if a.name.is_empty() || a.name.contains(['/', '\\']) {
         bail!("--name must be a non-empty file-name part");
