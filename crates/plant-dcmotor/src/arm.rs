@@ -709,7 +709,8 @@ mod tests {
 
     #[test]
     fn paper_sanity_figures() {
-        // READING.md: ≈ 9.4 V to hold the load horizontal, ≈ 8 rad/s no-load joint speed at 48 V.
+        // The stand-in motor's sanity figures (docs/plant.md): m l g / n at standstill needs ≈ 9.4 V,
+        // and the no-load joint speed at 48 V is ≈ 8 rad/s.
         let arm = Arm::new(ArmParams::paper()).unwrap();
         assert!((arm.holding_voltage(0.0) - 9.436).abs() < 1e-3);
         let kn = arm.params().motor.torque_constant * arm.params().gear_ratio;

@@ -31,9 +31,10 @@
 //!
 //! # Performance
 //!
-//! One control period (50 RK4 steps) of the moving arm costs 1.3 µs on a 2-core machine at rest (criterion bench
-//! `period`), through the RK4 kernel [`Arm::advance`] uses for a slipping arm; a stuck arm costs 0.2 µs.
-//! See `docs/plant.md`. [`Arm::advance`] does not allocate.
+//! [`Arm::advance`] does not allocate. With [`Rk4`] it steps a slipping arm through an RK4 kernel written out for
+//! equations 5 and 6, with no libm call on the chain from one step's θ̇ to the next, and a stuck arm through the
+//! stiction shortcut; the bench `period` (`cargo bench -p plant-dcmotor --bench period`) times both.
+//! See `docs/plant.md`.
 //!
 //! # Example
 //!
