@@ -14,7 +14,7 @@
 //! - [`sample_dispersion`] (equation 1) and [`sample_mean`] (equation 2), also as methods of [`Estimate`]:
 //!   `None` while `n < 2`, exactly 0 and exactly `q` when `e² = 0`.
 //! - [`sample_chi_squared`] and [`sample_student_t`]: exact χ²(f) and t(f) draws for any real `f > 0`
-//!   (Marsaglia–Tsang gamma, built for each draw's own `f`).
+//!   (Marsaglia–Tsang gamma for each draw's own `f`).
 //! - [`SimilarityTest`]: Welch's t-test of equal means with cached critical values, the redundancy criterion.
 //! - [`StatsError`]: every rejected input, naming the field.
 //!
@@ -42,17 +42,9 @@
 //!
 //! # Performance
 //!
-//! One draw, including the set-up of its distribution from its own `f`, release build, `Xoshiro256PlusPlus`,
-//! draws cycling over f = 1, 4, 19, 99, 999 (`cargo bench -p cl-stats`, fastest batch of 500 draws;
-//! the machine was shared, a uniform draw measured 1.7 ns and a normal draw 4.4 ns in the same run):
-//!
-//! | draw | this crate | `rand_distr` distribution built per draw |
-//! |---|---|---|
-//! | dispersion, equation 1 | 32.9 ns | 38.0 ns |
-//! | mean, equation 2 | 41.4 ns | 48.6 ns |
-//!
-//! At a single f: dispersion 11.3 ns at f = 1 and 28–29 ns at f = 4 … 999; mean 22.8 ns and 38–40 ns.
-//! See `docs/statistics.md` for the full table.
+//! The dispersion and mean draws of an estimate (f = n − 1) read the Marsaglia–Tsang set-up of f ≤ 4 095 from a
+//! table built on first use by the same expressions, so the draws and the random stream are those of the set-up
+//! computed per draw. `cargo bench -p cl-stats` times the draws; see `docs/statistics.md`.
 //!
 //! # References
 //!
