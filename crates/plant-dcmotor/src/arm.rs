@@ -1,5 +1,7 @@
 //! The arm: equations 5 and 6, Karnopp stiction, saturation and the fixed-step simulation loop.
 
+use std::cell::Cell;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ParamError, SimError};
@@ -259,6 +261,7 @@ impl Arm {
     /// `sc` is `(sin θ, cos θ)` of the step's starting angle; the returned pair is that of the end angle.
     /// The stages evaluate [`Arm::derivative`]'s equations with `cos θ` from `sc` and the angle-addition formula
     /// (see [`rotate`]), so that a step costs no libm call while the angle moves by less than 0.01 rad.
+    /// A step in which a stage velocity has the sign opposite to θ̇₀ may stop within it (see [`Arm::stop_in_step`]).
     #[inline(always)]
     fn step<I: Integrator>(
         &self,
@@ -276,8 +279,10 @@ impl Arm {
         let theta0 = x.theta;
         // m l g cos(θ₀ + δ) / J = g_c cos δ − g_s sin δ.
         let (g_c, g_s) = (self.acc_gravity * cos0, self.acc_gravity * sin0);
+        let stage_reversed = Cell::new(false);
         let y = integrator.step(
             |s| {
+                stage_reversed.set(stage_reversed.get() | opposite_signs(s[1], x.omega));
                 let (sin_d, cos_d) = small_sin_cos(s[0] - theta0);
                 let gravity = if (s[0] - theta0).abs() < SERIES_LIMIT {
                     g_c * cos_d - g_s * sin_d
@@ -291,7 +296,39 @@ impl Arm {
         );
         let next = ArmState::new(y[0], y[1]);
         let sc1 = rotate(theta0, sin0, cos0, next.theta);
+        if stage_reversed.get()
+            && !opposite_signs(next.omega, x.omega)
+            && let Some(stop) = self.stop_in_step(x, sc, volt, dt)
+        {
+            return stop;
+        }
         (self.settle(x, next, sc1.1, volt), sc1)
+    }
+
+    /// The stop of a step from `x` in which a stage velocity, but not the end velocity, has the sign opposite to θ̇₀:
+    /// the friction's sign flipped between stages, and the scheme averaged kinetic friction of both signs, which
+    /// can leave a small θ̇ of the starting sign step after step (for RK4 about `h n M_R / (6 J)`) instead of a stop.
+    /// θ̇ reached zero within the step; if the torque at rest is inside the friction band where it did, the arm
+    /// stops there: `θ₀ + θ̇₀² / (2 |a|)` on the side of θ̇₀, under the step's starting slip acceleration
+    /// `a = θ̈(θ₀, θ̇₀)` with friction `n M_R sign(θ̇₀)`, and no farther than `|θ̇₀| h`.
+    /// Returns the stopped state and its angle's sine and cosine, or `None` when friction cannot hold the arm there.
+    #[cold]
+    fn stop_in_step(
+        &self,
+        x: ArmState,
+        (sin0, cos0): SinCos,
+        volt: f64,
+        h: f64,
+    ) -> Option<(ArmState, SinCos)> {
+        let slip = self.acc_per_volt * volt
+            - self.acc_per_omega * x.omega
+            - self.acc_gravity * cos0
+            - self.acc_friction.copysign(x.omega);
+        let reach = (x.omega * x.omega / (2.0 * slip.abs())).min(x.omega.abs() * h);
+        let theta = x.theta + reach.copysign(x.omega);
+        let sc = rotate(x.theta, sin0, cos0, theta);
+        (self.applied_torque_cos(sc.1, 0.0, volt).abs() <= self.friction)
+            .then_some((ArmState::at_rest(theta), sc))
     }
 
     /// [`Arm::step`] out of line: with [`Arm::rk4_slipping`] taking the common case, the general step's
@@ -315,9 +352,7 @@ impl Arm {
     #[inline(always)]
     fn settle(&self, x: ArmState, mut next: ArmState, cos_next: f64, volt: f64) -> ArmState {
         if self.friction > 0.0
-            && x.omega != 0.0
-            && next.omega != 0.0
-            && (next.omega > 0.0) != (x.omega > 0.0)
+            && opposite_signs(next.omega, x.omega)
             && self.applied_torque_cos(cos_next, 0.0, volt).abs() <= self.friction
         {
             next.omega = 0.0;
@@ -511,6 +546,12 @@ impl Arm {
 
 /// `(sin x, cos x)` of an angle.
 type SinCos = (f64, f64);
+
+/// Whether `a` and `b` are non-zero with opposite signs.
+#[inline(always)]
+fn opposite_signs(a: f64, b: f64) -> bool {
+    (a > 0.0 && b < 0.0) || (a < 0.0 && b > 0.0)
+}
 
 /// Largest angle offset for which [`rotate`] uses its series.
 const SERIES_LIMIT: f64 = 0.01;
