@@ -296,7 +296,8 @@ impl Arm {
         );
         let next = ArmState::new(y[0], y[1]);
         let sc1 = rotate(theta0, sin0, cos0, next.theta);
-        if stage_reversed.get()
+        if self.friction > 0.0
+            && stage_reversed.get()
             && !opposite_signs(next.omega, x.omega)
             && let Some(stop) = self.stop_in_step(x, sc, volt, dt)
         {
@@ -411,7 +412,7 @@ impl Arm {
         let half1 = k.half_change.sin_cos(sd, cd, dw);
         // The regime: |d| and every |ε| within their series' range, and every stage velocity
         // (ω₀ + h a₁/2, ω₀ + h a₂/2, ω₀ + h a₃) and the end velocity ω₁ slipping with the sign of ω₀,
-        // which `|ω₀| − h max|aₖ| ≥` band ensures; so θ̇ keeps its sign and the zero-crossing stop cannot apply.
+        // which `|ω₀| − h max|aₖ| ≥` band ensures; so no velocity reverses and no zero-crossing stop can apply.
         let (speed, acc) = (w0.abs(), a1.abs().max(a2.abs()).max(a3.abs()).max(a4.abs()));
         let regime = speed < k.omega_limit
             && acc < k.acc_limit

@@ -139,7 +139,8 @@ pub struct ArmParams {
     pub voltage_limit: f64,
     /// Half-width of the Karnopp stick band in joint velocity, rad/s.
     /// While `|θ̇|` is below it and the applied torque is inside `±n M_R`, the arm sticks (`θ̇ = 0` exactly).
-    /// Zero leaves only the zero-crossing test (see the crate documentation).
+    /// Zero leaves only the zero-crossing tests, which stop an arm whose θ̇ reaches zero within a step
+    /// (see the crate documentation).
     pub stick_velocity: f64,
     /// Whether the back-EMF term `−k_M n θ̇` of equation 6 is present.
     /// Always `true` for the real motor; `false` gives the conservative system used to check energy conservation.
