@@ -1,7 +1,5 @@
 //! The arm: equations 5 and 6, Karnopp stiction, saturation and the fixed-step simulation loop.
 
-use std::cell::Cell;
-
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ParamError, SimError};
@@ -261,7 +259,7 @@ impl Arm {
     /// `sc` is `(sin θ, cos θ)` of the step's starting angle; the returned pair is that of the end angle.
     /// The stages evaluate [`Arm::derivative`]'s equations with `cos θ` from `sc` and the angle-addition formula
     /// (see [`rotate`]), so that a step costs no libm call while the angle moves by less than 0.01 rad.
-    /// A step in which a stage velocity has the sign opposite to θ̇₀ may stop within it (see [`Arm::stop_in_step`]).
+    /// A step that friction brings to θ̇ = 0 before its end stops there (see [`Arm::stop_within_step`]).
     #[inline(always)]
     fn step<I: Integrator>(
         &self,
@@ -279,10 +277,8 @@ impl Arm {
         let theta0 = x.theta;
         // m l g cos(θ₀ + δ) / J = g_c cos δ − g_s sin δ.
         let (g_c, g_s) = (self.acc_gravity * cos0, self.acc_gravity * sin0);
-        let stage_reversed = Cell::new(false);
         let y = integrator.step(
             |s| {
-                stage_reversed.set(stage_reversed.get() | opposite_signs(s[1], x.omega));
                 let (sin_d, cos_d) = small_sin_cos(s[0] - theta0);
                 let gravity = if (s[0] - theta0).abs() < SERIES_LIMIT {
                     g_c * cos_d - g_s * sin_d
@@ -296,36 +292,35 @@ impl Arm {
         );
         let next = ArmState::new(y[0], y[1]);
         let sc1 = rotate(theta0, sin0, cos0, next.theta);
-        if self.friction > 0.0
-            && stage_reversed.get()
-            && !opposite_signs(next.omega, x.omega)
-            && let Some(stop) = self.stop_in_step(x, sc, volt, dt)
-        {
-            return stop;
+        if self.friction > 0.0 && !opposite_signs(next.omega, x.omega) {
+            // Friction stops the arm within the step if the starting deceleration brings θ̇ to zero before its end.
+            let a0 = self.acceleration_from_gravity(g_c, x.omega, volt);
+            if opposite_signs(a0, x.omega)
+                && x.omega.abs() <= dt * a0.abs()
+                && let Some(stop) = self.stop_within_step(x, sc, a0, volt)
+            {
+                return stop;
+            }
         }
         (self.settle(x, next, sc1.1, volt), sc1)
     }
 
-    /// The stop of a step from `x` in which a stage velocity, but not the end velocity, has the sign opposite to θ̇₀:
-    /// the friction's sign flipped between stages, and the scheme averaged kinetic friction of both signs, which
-    /// can leave a small θ̇ of the starting sign step after step (for RK4 about `h n M_R / (6 J)`) instead of a stop.
-    /// θ̇ reached zero within the step; if the torque at rest is inside the friction band where it did, the arm
-    /// stops there: `θ₀ + θ̇₀² / (2 |a|)` on the side of θ̇₀, under the step's starting slip acceleration
-    /// `a = θ̈(θ₀, θ̇₀)` with friction `n M_R sign(θ̇₀)`, and no farther than `|θ̇₀| h`.
+    /// The stop of a step from `x` whose starting acceleration `a0 = θ̈(θ₀, θ̇₀)` (against θ̇₀) brings θ̇ to zero before
+    /// the step's end (`|θ̇₀| ≤ h |a0|`) while the end velocity keeps the sign of θ̇₀: the scheme's later stages then
+    /// saw the friction reversed and averaged kinetic friction of both signs, which can leave a small θ̇ of the
+    /// starting sign step after step (for RK4 about `h n M_R / (6 J)`) instead of a stop.
+    /// If the torque at rest is inside the friction band where the arm stops under the constant deceleration `a0`,
+    /// `θ₀ + θ̇₀² / (2 |a0|)` on the side of θ̇₀ (at most `|θ̇₀| h / 2`), it stops there with θ̇ = 0.
     /// Returns the stopped state and its angle's sine and cosine, or `None` when friction cannot hold the arm there.
-    #[cold]
-    fn stop_in_step(
+    #[inline(always)]
+    fn stop_within_step(
         &self,
         x: ArmState,
         (sin0, cos0): SinCos,
+        a0: f64,
         volt: f64,
-        h: f64,
     ) -> Option<(ArmState, SinCos)> {
-        let slip = self.acc_per_volt * volt
-            - self.acc_per_omega * x.omega
-            - self.acc_gravity * cos0
-            - self.acc_friction.copysign(x.omega);
-        let reach = (x.omega * x.omega / (2.0 * slip.abs())).min(x.omega.abs() * h);
+        let reach = x.omega * x.omega / (2.0 * a0.abs());
         let theta = x.theta + reach.copysign(x.omega);
         let sc = rotate(x.theta, sin0, cos0, theta);
         (self.applied_torque_cos(sc.1, 0.0, volt).abs() <= self.friction)

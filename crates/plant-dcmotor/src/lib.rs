@@ -22,7 +22,7 @@
 //! The arm uses a Karnopp stick band: when `|θ̇| <` [`ArmParams::stick_velocity`] (1e-3 rad/s) and the applied torque
 //! at rest `n k_M Volt / R − m l g cos θ` is inside `±n M_R`, the arm sticks and the step sets `θ̇ = 0` exactly.
 //! In addition, a step across θ̇ = 0 with the torque inside the band ends stuck, whatever `dt` and the band (zero too):
-//! a step whose end velocity reverses, or one whose stage velocities reverse (its friction flipped between stages).
+//! a step whose end velocity reverses, or one whose starting friction deceleration brings θ̇ to zero before its end.
 //! Outside the band kinetic friction `n M_R` opposes the motion (or, when breaking away, the applied torque).
 //!
 //! # Saturation and errors
