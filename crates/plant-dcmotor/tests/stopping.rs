@@ -50,12 +50,11 @@ fn run_to_rest<I: Integrator>(
     None
 }
 
-/// Asserts that `arm` stays exactly at `rest` under `volt` for 5 s of control periods of `period`.
-fn assert_stays<I: Integrator>(arm: &Arm, integrator: &I, rest: ArmState, volt: f64, period: f64) {
+/// Asserts that `arm` stays exactly at `rest` under `volt` for 5 s of the paper's control periods.
+fn assert_stays(arm: &Arm, rest: ArmState, volt: f64) {
     let mut s = rest;
-    for _ in 0..(5.0 / period).round() as u32 {
-        arm.advance_with(integrator, &mut s, volt, 0.0, period, period.min(DT))
-            .unwrap();
+    for _ in 0..100 {
+        arm.advance(&mut s, volt, CONTROL_PERIOD, DT).unwrap();
     }
     assert_eq!(s, rest, "creeping after the stop");
 }
@@ -85,7 +84,7 @@ fn without_a_stick_band_a_coasting_arm_comes_to_rest_and_stays() {
                     stop.unwrap_or_else(|| panic!("{name}, dt {dt}, w0 {w0}: no stop in 0.4 s"));
                 assert_eq!(stop.sign_changes, 0, "{name}, dt {dt}, w0 {w0}");
                 assert!(w0 * stop.state.theta >= 0.0, "{name}, dt {dt}, w0 {w0}");
-                assert_stays(&arm, &Rk4, stop.state, volt, CONTROL_PERIOD);
+                assert_stays(&arm, stop.state, volt);
             }
         }
     }
@@ -156,7 +155,7 @@ fn the_stop_matches_the_closed_form() {
                 "dt {dt}, band {band}: stopped at {} rad, closed form {angle} rad",
                 stop.state.theta
             );
-            assert_stays(&arm, &Rk4, stop.state, 0.0, CONTROL_PERIOD);
+            assert_stays(&arm, stop.state, 0.0);
         }
     }
 }
@@ -196,8 +195,44 @@ fn a_pushed_arm_sticks_inside_the_static_equilibrium() {
                     "{case}: moved {moved}, coast {coast}"
                 );
                 assert!(arm.sticks(stop.state, volt), "{case}");
-                assert_stays(&arm, &Rk4, stop.state, volt, CONTROL_PERIOD);
+                assert_stays(&arm, stop.state, volt);
             }
         }
+    }
+}
+
+proptest::proptest! {
+    #[test]
+    fn every_band_and_step_stops_at_the_closed_form_time(
+        band in proptest::sample::select(vec![0.0, 1e-3]),
+        steps_per_period in proptest::sample::select(vec![1u32, 2, 5, 10, 25, 50]),
+        w0 in -2.0f64..2.0,
+        frac in -0.9f64..0.9,
+    ) {
+        // Without gravity the torque at rest is `n k_M V / R` = frac · n M_R whatever θ, and a slipping arm
+        // decelerates at `a' + b |θ̇|` with `a' = (n M_R − frac n M_R sign θ̇₀) / J`: it stops at
+        // `t* = ln(1 + b |θ̇₀| / a') / b`, or up to `band / a'` sooner when a band catches it.
+        proptest::prop_assume!(w0.abs() > 1e-6);
+        let mut p = ArmParams::paper();
+        p.gravity = 0.0;
+        p.stick_velocity = band;
+        let arm = Arm::new(p).unwrap();
+        let friction = p.gear_ratio * p.motor.friction_torque;
+        let kn = p.motor.torque_constant * p.gear_ratio;
+        let volt = frac * friction * p.motor.terminal_resistance / kn;
+        let b = kn * kn / (p.motor.terminal_resistance * p.joint_inertia());
+        let a = friction * (1.0 - frac * w0.signum()) / p.joint_inertia();
+        let t_stop = (1.0 + b * w0.abs() / a).ln() / b;
+        let dt = CONTROL_PERIOD / f64::from(steps_per_period);
+        let stop = run_to_rest(&arm, &Rk4, ArmState::new(0.0, w0), volt, dt, t_stop + 3.0 * dt);
+        let stop = stop.expect("no stop by the closed-form time and three steps");
+        proptest::prop_assert_eq!(stop.sign_changes, 0);
+        proptest::prop_assert!(
+            stop.time >= t_stop - dt - band / a,
+            "stopped at {} s, closed form {} s", stop.time, t_stop
+        );
+        let mut s = stop.state;
+        arm.advance(&mut s, volt, CONTROL_PERIOD, dt).unwrap();
+        proptest::prop_assert_eq!(s, stop.state);
     }
 }
