@@ -259,6 +259,7 @@ impl Arm {
     /// `sc` is `(sin θ, cos θ)` of the step's starting angle; the returned pair is that of the end angle.
     /// The stages evaluate [`Arm::derivative`]'s equations with `cos θ` from `sc` and the angle-addition formula
     /// (see [`rotate`]), so that a step costs no libm call while the angle moves by less than 0.01 rad.
+    /// A step that friction brings to θ̇ = 0 before its end stops there (see [`Arm::stop_within_step`]).
     #[inline(always)]
     fn step<I: Integrator>(
         &self,
@@ -291,7 +292,39 @@ impl Arm {
         );
         let next = ArmState::new(y[0], y[1]);
         let sc1 = rotate(theta0, sin0, cos0, next.theta);
+        if self.friction > 0.0 && !opposite_signs(next.omega, x.omega) {
+            // Friction stops the arm within the step if the starting deceleration brings θ̇ to zero before its end.
+            let a0 = self.acceleration_from_gravity(g_c, x.omega, volt);
+            if opposite_signs(a0, x.omega)
+                && x.omega.abs() <= dt * a0.abs()
+                && let Some(stop) = self.stop_within_step(x, sc, a0, volt)
+            {
+                return stop;
+            }
+        }
         (self.settle(x, next, sc1.1, volt), sc1)
+    }
+
+    /// The stop of a step from `x` whose starting acceleration `a0 = θ̈(θ₀, θ̇₀)` (against θ̇₀) brings θ̇ to zero before
+    /// the step's end (`|θ̇₀| ≤ h |a0|`) while the end velocity keeps the sign of θ̇₀: the scheme's later stages then
+    /// saw the friction reversed and averaged kinetic friction of both signs, which can leave a small θ̇ of the
+    /// starting sign step after step (for RK4 about `h n M_R / (6 J)`) instead of a stop.
+    /// If the torque at rest is inside the friction band where the arm stops under the constant deceleration `a0`,
+    /// `θ₀ + θ̇₀² / (2 |a0|)` on the side of θ̇₀ (at most `|θ̇₀| h / 2`), it stops there with θ̇ = 0.
+    /// Returns the stopped state and its angle's sine and cosine, or `None` when friction cannot hold the arm there.
+    #[inline(always)]
+    fn stop_within_step(
+        &self,
+        x: ArmState,
+        (sin0, cos0): SinCos,
+        a0: f64,
+        volt: f64,
+    ) -> Option<(ArmState, SinCos)> {
+        let reach = x.omega * x.omega / (2.0 * a0.abs());
+        let theta = x.theta + reach.copysign(x.omega);
+        let sc = rotate(x.theta, sin0, cos0, theta);
+        (self.applied_torque_cos(sc.1, 0.0, volt).abs() <= self.friction)
+            .then_some((ArmState::at_rest(theta), sc))
     }
 
     /// [`Arm::step`] out of line: with [`Arm::rk4_slipping`] taking the common case, the general step's
@@ -315,9 +348,7 @@ impl Arm {
     #[inline(always)]
     fn settle(&self, x: ArmState, mut next: ArmState, cos_next: f64, volt: f64) -> ArmState {
         if self.friction > 0.0
-            && x.omega != 0.0
-            && next.omega != 0.0
-            && (next.omega > 0.0) != (x.omega > 0.0)
+            && opposite_signs(next.omega, x.omega)
             && self.applied_torque_cos(cos_next, 0.0, volt).abs() <= self.friction
         {
             next.omega = 0.0;
@@ -376,7 +407,7 @@ impl Arm {
         let half1 = k.half_change.sin_cos(sd, cd, dw);
         // The regime: |d| and every |ε| within their series' range, and every stage velocity
         // (ω₀ + h a₁/2, ω₀ + h a₂/2, ω₀ + h a₃) and the end velocity ω₁ slipping with the sign of ω₀,
-        // which `|ω₀| − h max|aₖ| ≥` band ensures; so θ̇ keeps its sign and the zero-crossing stop cannot apply.
+        // which `|ω₀| − h max|aₖ| ≥` band ensures; so no velocity reverses and no zero-crossing stop can apply.
         let (speed, acc) = (w0.abs(), a1.abs().max(a2.abs()).max(a3.abs()).max(a4.abs()));
         let regime = speed < k.omega_limit
             && acc < k.acc_limit
@@ -511,6 +542,12 @@ impl Arm {
 
 /// `(sin x, cos x)` of an angle.
 type SinCos = (f64, f64);
+
+/// Whether `a` and `b` are non-zero with opposite signs.
+#[inline(always)]
+fn opposite_signs(a: f64, b: f64) -> bool {
+    (a > 0.0 && b < 0.0) || (a < 0.0 && b > 0.0)
+}
 
 /// Largest angle offset for which [`rotate`] uses its series.
 const SERIES_LIMIT: f64 = 0.01;
