@@ -84,3 +84,14 @@ fn leaves_may_depend_on_no_project_crate() {
     let found = check_manifest("m", "cl-stats", &text, true);
     assert_eq!(found.len(), 1, "{found:?}");
 }
+
+#[test]
+fn eval_stats_is_a_leaf() {
+    let text = GOOD.replace("name = \"cl-core\"", "name = \"eval-stats\"");
+    let found = check_manifest("m", "eval-stats", &text, true);
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert!(
+        found[0].message.contains("depends on `cl-stats`"),
+        "{found:?}"
+    );
+}
