@@ -20,8 +20,24 @@
 //! on every platform (see [`Bootstrap`] for the generator).
 //! Bad input is a typed [`EvalStatsError`] naming what and where, never a panic.
 //!
-//! The point estimates, the intervals and the profile agree with rliable 1.2 on fixed score matrices
-//! (`tests/rliable.rs`; `docs/evaluation.md` of the repository says how to regenerate the fixtures).
+//! # Cross-check against rliable
+//!
+//! `tests/rliable.rs` asserts agreement with rliable 1.2 on the fixed matrices of `tests/data/rliable.json`:
+//! point estimates to relative 1e-12, interval end points to within four standard deviations of bootstrap noise
+//! (the fixture records rliable's spread over 20 generator seeds). Python is needed only to regenerate the fixtures:
+//!
+//! ```sh
+//! python3 -m venv .venv-rliable
+//! .venv-rliable/bin/pip install "rliable==1.2.0" "pandas<3" numpy scipy
+//! .venv-rliable/bin/python crates/eval-stats/tests/data/rliable_fixtures.py
+//! ```
+//!
+//! `docs/evaluation.md` of the repository explains every statistic, the intervals and the tolerances.
+//!
+//! # Performance
+//!
+//! [`Bootstrap::summary`] with 2 000 resamples of a 10 × 8 matrix takes about 14 ms, a 33-point profile about 13 ms
+//! (`cargo bench -p eval-stats`, release, one thread of a shared 2-core machine).
 //!
 //! # Example
 //!
