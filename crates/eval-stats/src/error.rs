@@ -1,28 +1,6 @@
-//! The error type of this crate, and the position of one score.
+//! The error type of this crate.
 
-use std::fmt;
-
-/// Where one score sits: its master seed, its run within that seed, and its reference (task).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Cell {
-    /// Index of the master seed (0 when the scores have no seed axis).
-    pub seed: usize,
-    /// Index of the run within its master seed.
-    pub run: usize,
-    /// Index of the reference (task).
-    pub reference: usize,
-}
-
-impl fmt::Display for Cell {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "seed {}, run {}, reference {}",
-            self.seed, self.run, self.reference
-        )
-    }
-}
+use crate::scores::Cell;
 
 /// What was wrong with the input of a statistics call.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -76,9 +76,9 @@ mod summary;
 
 pub use bootstrap::{Bootstrap, DEFAULT_CONFIDENCE, DEFAULT_RESAMPLES};
 pub use curve::Curve;
-pub use error::{Cell, EvalStatsError};
+pub use error::EvalStatsError;
 pub use estimate::{Estimate, Interval};
 pub use profile::{Profile, log_grid};
-pub use scores::{Scores, WorstRun};
+pub use scores::{Cell, Scores, WorstRun};
 pub use statistic::Statistic;
 pub use summary::Summary;

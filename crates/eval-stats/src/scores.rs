@@ -1,6 +1,30 @@
 //! The score matrix: runs × references, optionally × master seeds, validated once.
 
-use crate::error::{Cell, EvalStatsError};
+use std::fmt;
+
+use crate::error::EvalStatsError;
+
+/// Where one score sits: its master seed, its run within that seed, and its reference (task).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Cell {
+    /// Index of the master seed (0 when the scores have no seed axis).
+    pub seed: usize,
+    /// Index of the run within its master seed.
+    pub run: usize,
+    /// Index of the reference (task).
+    pub reference: usize,
+}
+
+impl fmt::Display for Cell {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "seed {}, run {}, reference {}",
+            self.seed, self.run, self.reference
+        )
+    }
+}
 
 /// A rectangular matrix of finite scores, every run scoring every reference (task).
 ///
