@@ -12,6 +12,7 @@ fn summaries_profiles_and_curves_round_trip_through_json() {
         serde_json::from_str::<Summary>(&json).expect("parses"),
         summary
     );
+    // 0.7 and 0.9 beat the baseline of 1 and 1.0 ties it: (2 + 1/2) / 6.
     assert!(
         json.contains("\"probability_of_improvement\":{\"point\":0.4166666666666667"),
         "{json}"
