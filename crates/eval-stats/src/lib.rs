@@ -36,8 +36,8 @@
 //!
 //! # Performance
 //!
-//! [`Bootstrap::summary`] with 2 000 resamples of a 10 × 8 matrix takes about 14 ms, a 33-point profile about 13 ms
-//! (`cargo bench -p eval-stats`, release, one thread of a shared 2-core machine).
+//! [`Bootstrap::summary`] with 2 000 resamples of a 10 × 8 matrix costs about 4 ms of CPU time on one thread, release build
+//! (`cargo bench -p eval-stats` measured 14 ms wall for it, and 13 ms for a 33-point profile, on a 2-core machine at a load average of 12).
 //!
 //! # Example
 //!
