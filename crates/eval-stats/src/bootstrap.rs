@@ -26,7 +26,11 @@ pub const DEFAULT_CONFIDENCE: f64 = 0.95;
 /// Results therefore depend only on the seed, the number of resamples and the input, never on how
 /// the resamples are scheduled, and are the same on every platform.
 /// A run index is drawn as `⌊u · runs / 2⁶⁴⌋` from one 64-bit output `u` (bias below `runs / 2⁶⁴`).
+///
+/// With the `serde` feature it serializes (as `{"resamples", "confidence", "seed"}`, for a report to record
+/// how its intervals were made); it is built only through its validating constructors.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Bootstrap {
     resamples: usize,
     confidence: f64,

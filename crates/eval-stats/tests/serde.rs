@@ -32,4 +32,6 @@ fn summaries_profiles_and_curves_round_trip_through_json() {
         "{json}"
     );
     assert_eq!(serde_json::from_str::<Curve>(&json).expect("parses"), curve);
+    let made = serde_json::to_string(&bootstrap).expect("serializes");
+    assert_eq!(made, r#"{"resamples":2000,"confidence":0.95,"seed":3}"#);
 }
