@@ -73,8 +73,9 @@ fn bootstrap(f: &Value) -> Bootstrap {
     Bootstrap::new(2021).with_resamples(reps).expect("reps > 0")
 }
 
-#[test]
-fn aggregates_agree_with_rliable() {
+/// Runs `body` on every fixture matrix with its scores, a check (steps of a fraction when `fraction`)
+/// and a bootstrap of the fixture's number of resamples.
+fn each_matrix(fraction: bool, mut body: impl FnMut(&Value, &Scores, &Check<'_>, &Bootstrap)) {
     let f = fixtures();
     let bootstrap = bootstrap(&f);
     for m in f["matrices"].as_array().expect("matrices") {
@@ -82,8 +83,19 @@ fn aggregates_agree_with_rliable() {
         let check = Check {
             name: m["name"].as_str().expect("a name"),
             seeds: f["seeds"].as_f64().expect("seeds"),
-            step: 0.0,
+            step: if fraction {
+                1.0 / scores.len() as f64
+            } else {
+                0.0
+            },
         };
+        body(m, &scores, &check, &bootstrap);
+    }
+}
+
+#[test]
+fn aggregates_agree_with_rliable() {
+    each_matrix(false, |m, scores, check, bootstrap| {
         for (key, statistic) in [
             ("iqm", Statistic::Iqm),
             ("mean", Statistic::Mean),
@@ -92,27 +104,19 @@ fn aggregates_agree_with_rliable() {
                 Statistic::MedianOfReferenceMeans,
             ),
         ] {
-            let ours = bootstrap.estimate(&scores, statistic).expect("valid");
+            let ours = bootstrap.estimate(scores, statistic).expect("valid");
             check.point(key, ours.point, m[key]["point"].as_f64().expect("point"));
             check.interval(key, &ours.interval, spread(&m[key]["interval"], 0));
         }
-    }
+    });
 }
 
 #[test]
 fn probability_of_improvement_agrees_with_rliable() {
-    let f = fixtures();
-    let bootstrap = bootstrap(&f);
-    for m in f["matrices"].as_array().expect("matrices") {
-        let scores = Scores::from_runs(&matrix(&m["scores"])).expect("a valid matrix");
-        let check = Check {
-            name: m["name"].as_str().expect("a name"),
-            seeds: f["seeds"].as_f64().expect("seeds"),
-            step: 1.0 / scores.len() as f64,
-        };
+    each_matrix(true, |m, scores, check, bootstrap| {
         let theirs = &m["probability_of_improvement"];
         let ours = bootstrap
-            .estimate(&scores, Statistic::ProbabilityOfImprovement)
+            .estimate(scores, Statistic::ProbabilityOfImprovement)
             .expect("valid");
         check.point(
             "probability of improvement",
@@ -124,24 +128,16 @@ fn probability_of_improvement_agrees_with_rliable() {
             &ours.interval,
             spread(&theirs["interval"], 0),
         );
-    }
+    });
 }
 
 #[test]
 fn profile_is_the_complement_of_rliables_score_distribution() {
-    let f = fixtures();
-    let bootstrap = bootstrap(&f);
-    for m in f["matrices"].as_array().expect("matrices") {
-        let scores = Scores::from_runs(&matrix(&m["scores"])).expect("a valid matrix");
-        let check = Check {
-            name: m["name"].as_str().expect("a name"),
-            seeds: f["seeds"].as_f64().expect("seeds"),
-            step: 1.0 / scores.len() as f64,
-        };
+    each_matrix(true, |m, scores, check, bootstrap| {
         let taus = floats(&m["taus"]);
         let theirs = &m["profile_above"];
         let above = floats(&theirs["point"]);
-        let ours = bootstrap.profile(&scores, &taus).expect("valid");
+        let ours = bootstrap.profile(scores, &taus).expect("valid");
         for (k, estimate) in ours.fractions.iter().enumerate() {
             let what = format!("profile at tau = {}", taus[k]);
             check.point(&what, estimate.point, 1.0 - above[k]);
@@ -150,7 +146,7 @@ fn profile_is_the_complement_of_rliables_score_distribution() {
             let complement = [(1.0 - hi_mean, hi_std), (1.0 - lo_mean, lo_std)];
             check.interval(&what, &estimate.interval, complement);
         }
-    }
+    });
 }
 
 #[test]
