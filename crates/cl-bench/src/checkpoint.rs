@@ -6,10 +6,13 @@
 //! reference stream's, as the four words of `Xoshiro256PlusPlus`), the arm's state, the integral of the position error,
 //! the detector values of the current situation, the iteration count, the reward curve so far and the evaluations so far.
 //! The task and the protocol it was written for are stored too, so a checkpoint is never continued under another configuration.
+//! The file is sealed ([`crate::checksum`]): a CRC-32 of its content is its first member, so a changed bit is refused.
+//! On load every value that bounds what follows is checked (the iteration count, the reward curve, the evaluations,
+//! the reference stream's current segment), so a hand-edited file gives an error rather than a hang.
 //!
 //! ```text
 //! {
-//!   "format": "cl-bench/checkpoint", "version": 1,
+//!   "checksum": "crc32:…", "format": "cl-bench/checkpoint", "version": 2,
 //!   "config": "cl", "run": 0, "seeds": {...}, "protocol": {...}, "task": {...},
 //!   "done": 5000, "arm": {"theta": ..., "omega": ...}, "integral": ..., "values": [...],
 //!   "stream": {...}, "learner_rng": {"s": [...]}, "window_sum": ..., "window_n": ...,
@@ -23,6 +26,7 @@ use cl_core::{Learner, LearnerConfig};
 use plant_dcmotor::ArmState;
 use serde::{Deserialize, Serialize};
 
+use crate::checksum::{SealError, seal, unseal};
 use crate::config::{ProtocolConfig, TaskConfig};
 use crate::error::BenchError;
 use crate::reference::ReferenceStream;
@@ -33,7 +37,7 @@ use crate::task::Task;
 /// The `format` field of a checkpoint file.
 pub const CHECKPOINT_FORMAT: &str = "cl-bench/checkpoint";
 /// The checkpoint version written by this build.
-pub const CHECKPOINT_VERSION: u64 = 1;
+pub const CHECKPOINT_VERSION: u64 = 2;
 
 /// The saved state of one training run after `done` iterations.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -106,17 +110,16 @@ struct Header {
 }
 
 impl RunState {
-    /// The checkpoint as compact JSON with a final newline (pretty printing tripled the cost of a checkpoint).
+    /// The checkpoint as compact, sealed JSON with a final newline (pretty printing tripled the cost of a checkpoint).
     ///
     /// # Errors
     /// [`BenchError::Format`] (naming `path`) if serialization fails.
     pub fn to_json(&self, path: &Path) -> Result<String, BenchError> {
-        let mut text = serde_json::to_string(self).map_err(|e| BenchError::Format {
+        let text = serde_json::to_string(self).map_err(|e| BenchError::Format {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
-        text.push('\n');
-        Ok(text)
+        Ok(seal(&text))
     }
 
     /// Parses a checkpoint read from `path` and checks it against the run it is to continue.
@@ -125,7 +128,8 @@ impl RunState {
     ///
     /// # Errors
     /// [`BenchError::Format`] naming `path` for a file that is not JSON, truncated, of another format or version,
-    /// inconsistent, or written for another run, configuration, protocol or task.
+    /// without its checksum or with a checksum that does not match, inconsistent,
+    /// or written for another run, configuration, protocol or task.
     pub fn parse(
         text: &str,
         path: &Path,
@@ -135,6 +139,11 @@ impl RunState {
             path: path.to_path_buf(),
             message,
         };
+        let unsealed = unseal(text);
+        if let Err(e @ SealError::Mismatch { .. }) = &unsealed {
+            return Err(err(e.to_string()));
+        }
+        let text = unsealed.as_deref().unwrap_or(text);
         let header: Header = serde_json::from_str(text)
             .map_err(|e| err(format!("not a checkpoint (corrupt or truncated JSON): {e}")))?;
         if header.format.as_deref() != Some(CHECKPOINT_FORMAT) {
@@ -148,6 +157,9 @@ impl RunState {
                 "checkpoint version {}, this build reads version {CHECKPOINT_VERSION}",
                 header.version.map_or("<missing>".into(), |v| v.to_string())
             )));
+        }
+        if let Err(e) = &unsealed {
+            return Err(err(format!("not a checkpoint of this build: {e}")));
         }
         let state: Self =
             serde_json::from_str(text).map_err(|e| err(format!("invalid checkpoint: {e}")))?;
@@ -245,6 +257,10 @@ impl RunState {
                 p.checkpoint_every
             ));
         }
+        // The training loop last asked the stream for the time of iteration `done`, computed the same way.
+        self.stream
+            .check_resumable(self.done as f64 * e.task.config().control_period)
+            .map_err(|m| format!("its reference stream: {m}"))?;
         Ok(())
     }
 }

@@ -2,6 +2,7 @@
 //!
 //! Every table rejects unknown fields, and [`BenchConfig::validate`] checks every value's range,
 //! naming the field (as a dotted TOML path), the value and the allowed range on error.
+//! Every count, duration and size that bounds a loop or an allocation has an upper limit ([`crate::limits`]).
 //! The embedded default ([`BenchConfig::paper`]) is the paper's experiment: Table 1's detectors and actions,
 //! the 50 ms control period, the 1 ms integration step, 10 runs of 50 000 iterations, with the recommended learner.
 
@@ -10,6 +11,13 @@ use serde::{Deserialize, Serialize};
 use cl_core::LearnerConfig;
 
 use crate::error::BenchError;
+use crate::limits::{
+    MAX_ACCEPTABLE_FACTOR, MAX_ANGLE, MAX_CONTROL_PERIOD, MAX_DETECTOR_BOUND, MAX_EVAL_SEGMENTS,
+    MAX_EVAL_STEPS, MAX_EVALUATIONS, MAX_FEATURES, MAX_INTEGRAL_PARAMETER, MAX_ITERATIONS,
+    MAX_REWARD_WINDOWS, MAX_RUNS, MAX_SEGMENT_DURATION, MAX_STEEPNESS, MAX_SUBSTEPS, MAX_VOLTAGE,
+    MIN_CONTROL_PERIOD, MIN_DETECTOR_SPAN, MIN_STEEPNESS, compact, count_in, in_range, num,
+    positive_at_most,
+};
 use crate::observe::IntegralConfig;
 use crate::reference::ReferenceConfig;
 
@@ -68,6 +76,7 @@ pub struct TaskConfig {
     /// The learner's detectors, in order (Table 1).
     pub detectors: Vec<DetectorSpec>,
     /// Pairs of detectors (by name) that no rule combines (the paper's two position detectors).
+    #[serde(deserialize_with = "exclusive_pairs")]
     pub exclusive: Vec<[String; 2]>,
 }
 
@@ -221,7 +230,7 @@ pub fn validate_learner(prefix: &str, learner: &LearnerConfig) -> Result<(), Ben
             field,
             value,
             allowed,
-        } => BenchError::config(format!("{prefix}.{field}"), value, allowed),
+        } => BenchError::config(format!("{prefix}.{field}"), compact(&value), allowed),
         other => BenchError::config(prefix, "?", other.to_string()),
     })
 }
@@ -232,20 +241,39 @@ fn validate_reference(
     control_period: f64,
 ) -> Result<(), BenchError> {
     let f = |name: &str| format!("{prefix}.{name}");
-    positive(&f("steepness"), r.steepness)?;
-    positive(&f("duration_min"), r.duration_min)?;
+    in_range(
+        &f("steepness"),
+        r.steepness,
+        MIN_STEEPNESS,
+        MAX_STEEPNESS,
+        " 1/s",
+    )?;
+    in_range(
+        &f("duration_min"),
+        r.duration_min,
+        control_period,
+        MAX_SEGMENT_DURATION,
+        " s (at least task.control_period)",
+    )?;
     below(
         &f("duration_max"),
         r.duration_min,
         r.duration_max,
         &f("duration_min"),
     )?;
-    if r.duration_min < control_period {
-        return Err(BenchError::config(
-            f("duration_min"),
-            r.duration_min,
-            format!("at least task.control_period = {control_period}"),
-        ));
+    in_range(
+        &f("duration_max"),
+        r.duration_max,
+        r.duration_min,
+        MAX_SEGMENT_DURATION,
+        " s",
+    )?;
+    for (name, v) in [
+        ("target_min", r.target_min),
+        ("target_max", r.target_max),
+        ("start_angle", r.start_angle),
+    ] {
+        in_range(&f(name), v, -MAX_ANGLE, MAX_ANGLE, " rad")?;
     }
     below(
         &f("target_max"),
@@ -253,30 +281,28 @@ fn validate_reference(
         r.target_max,
         &f("target_min"),
     )?;
-    if r.eval_segments == 0 || r.eval_segments > 100_000 {
+    count_in(
+        &f("eval_segments"),
+        r.eval_segments as u64,
+        1,
+        MAX_EVAL_SEGMENTS as u64,
+    )?;
+    let steps = r.eval_segments as f64 * r.duration_max / control_period;
+    if steps > MAX_EVAL_STEPS {
         return Err(BenchError::config(
             f("eval_segments"),
             r.eval_segments,
-            "an integer in 1..=100000",
+            format!(
+                "at most {} control periods of evaluation ({} × duration_max / task.control_period = {}): lower {} or {}",
+                num(MAX_EVAL_STEPS),
+                r.eval_segments,
+                num(steps),
+                f("eval_segments"),
+                f("duration_max")
+            ),
         ));
     }
-    finite(&f("start_angle"), r.start_angle)
-}
-
-fn finite(field: &str, v: f64) -> Result<(), BenchError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(BenchError::config(field, v, "a finite number"))
-    }
-}
-
-fn positive(field: &str, v: f64) -> Result<(), BenchError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(BenchError::config(field, v, "a finite number > 0"))
-    }
+    Ok(())
 }
 
 fn below(field: &str, lo: f64, hi: f64, lo_name: &str) -> Result<(), BenchError> {
@@ -287,39 +313,34 @@ fn below(field: &str, lo: f64, hi: f64, lo_name: &str) -> Result<(), BenchError>
     } else {
         Err(BenchError::config(
             field,
-            hi,
-            format!("greater than {lo_name} = {lo}"),
+            num(hi),
+            format!("greater than {lo_name} = {}", num(lo)),
         ))
     }
 }
 
+fn finite(field: &str, v: f64) -> Result<(), BenchError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(BenchError::config(field, v, "a finite number"))
+    }
+}
+
 impl ProtocolConfig {
-    /// Checks every field.
+    /// Checks every field, and that the run's reward curve and evaluations stay within their limits.
     ///
     /// # Errors
-    /// [`BenchError::Config`] naming the first field out of range.
+    /// [`BenchError::Config`] naming the first field out of range (and, for a count that is too large, which field to change).
     pub fn validate(&self) -> Result<(), BenchError> {
-        if self.runs == 0 || self.runs > 10_000 {
-            return Err(BenchError::config(
-                "protocol.runs",
-                self.runs,
-                "an integer in 1..=10000",
-            ));
-        }
-        if self.iterations == 0 {
-            return Err(BenchError::config(
-                "protocol.iterations",
-                self.iterations,
-                "an integer >= 1",
-            ));
-        }
-        if self.checkpoint_every == 0 {
-            return Err(BenchError::config(
-                "protocol.checkpoint_every",
-                self.checkpoint_every,
-                "an integer >= 1",
-            ));
-        }
+        count_in("protocol.runs", self.runs as u64, 1, MAX_RUNS as u64)?;
+        count_in("protocol.iterations", self.iterations, 1, MAX_ITERATIONS)?;
+        count_in(
+            "protocol.checkpoint_every",
+            self.checkpoint_every,
+            1,
+            u64::MAX,
+        )?;
         if self.reward_window == 0 || self.reward_window > self.iterations {
             return Err(BenchError::config(
                 "protocol.reward_window",
@@ -330,14 +351,35 @@ impl ProtocolConfig {
                 ),
             ));
         }
-        if !(self.acceptable_factor.is_finite() && self.acceptable_factor >= 1.0) {
+        let windows = self.iterations / self.reward_window;
+        if windows > MAX_REWARD_WINDOWS {
             return Err(BenchError::config(
-                "protocol.acceptable_factor",
-                self.acceptable_factor,
-                "a finite number >= 1",
+                "protocol.reward_window",
+                self.reward_window,
+                format!(
+                    "at least protocol.iterations / {MAX_REWARD_WINDOWS} = {} (at most {MAX_REWARD_WINDOWS} reward windows): raise it or lower protocol.iterations",
+                    self.iterations.div_ceil(MAX_REWARD_WINDOWS)
+                ),
             ));
         }
-        Ok(())
+        let evaluations = self.iterations / self.checkpoint_every;
+        if evaluations > MAX_EVALUATIONS {
+            return Err(BenchError::config(
+                "protocol.checkpoint_every",
+                self.checkpoint_every,
+                format!(
+                    "at least protocol.iterations / {MAX_EVALUATIONS} = {} (at most {MAX_EVALUATIONS} evaluations): raise it or lower protocol.iterations",
+                    self.iterations.div_ceil(MAX_EVALUATIONS)
+                ),
+            ));
+        }
+        in_range(
+            "protocol.acceptable_factor",
+            self.acceptable_factor,
+            1.0,
+            MAX_ACCEPTABLE_FACTOR,
+            "",
+        )
     }
 }
 
@@ -347,48 +389,60 @@ impl TaskConfig {
     /// # Errors
     /// [`BenchError::Config`] naming the first field out of range.
     pub fn validate(&self) -> Result<(), BenchError> {
-        positive("task.control_period", self.control_period)?;
-        positive("task.integration_step", self.integration_step)?;
-        let ratio = self.control_period / self.integration_step;
-        if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 * ratio || ratio > 1e6 {
-            return Err(BenchError::config(
-                "task.integration_step",
-                self.integration_step,
-                format!(
-                    "a divisor of task.control_period = {} (a whole number of steps, at most 10^6)",
-                    self.control_period
-                ),
-            ));
-        }
-        positive("task.voltage_limit", self.voltage_limit)?;
-        if self.actions < 2 {
-            return Err(BenchError::config(
-                "task.actions",
-                self.actions,
-                "an integer in 2..=256",
-            ));
-        }
-        if self.actions > 256 {
-            return Err(BenchError::config(
-                "task.actions",
-                self.actions,
-                "an integer in 2..=256",
-            ));
-        }
+        self.validate_timing()?;
+        positive_at_most("task.voltage_limit", self.voltage_limit, MAX_VOLTAGE, " V")?;
+        count_in("task.actions", u64::from(self.actions), 2, 256)?;
         validate_reference("task.reference", &self.reference, self.control_period)?;
         if let Some(t) = &self.training_reference {
             validate_reference("task.training_reference", t, self.control_period)?;
         }
         if let Some(c) = self.integral.clamp {
-            positive("task.integral.clamp", c)?;
+            positive_at_most("task.integral.clamp", c, MAX_INTEGRAL_PARAMETER, " rad·s")?;
         }
-        if !(self.integral.leak.is_finite() && self.integral.leak >= 0.0) {
+        in_range(
+            "task.integral.leak",
+            self.integral.leak,
+            0.0,
+            MAX_INTEGRAL_PARAMETER,
+            " 1/s",
+        )?;
+        self.validate_detectors()?;
+        self.validate_exclusive()
+    }
+
+    fn validate_timing(&self) -> Result<(), BenchError> {
+        in_range(
+            "task.control_period",
+            self.control_period,
+            MIN_CONTROL_PERIOD,
+            MAX_CONTROL_PERIOD,
+            " s",
+        )?;
+        positive_at_most(
+            "task.integration_step",
+            self.integration_step,
+            self.control_period,
+            " s (task.control_period)",
+        )?;
+        let ratio = self.control_period / self.integration_step;
+        if ratio < 1.0 - 1e-9
+            || (ratio - ratio.round()).abs() > 1e-6 * ratio
+            || ratio > MAX_SUBSTEPS
+        {
             return Err(BenchError::config(
-                "task.integral.leak",
-                self.integral.leak,
-                "a finite number >= 0",
+                "task.integration_step",
+                num(self.integration_step),
+                format!(
+                    "a divisor of task.control_period = {} (a whole number of steps, at most {})",
+                    num(self.control_period),
+                    num(MAX_SUBSTEPS)
+                ),
             ));
         }
+        Ok(())
+    }
+
+    fn validate_detectors(&self) -> Result<(), BenchError> {
         if self.detectors.is_empty() || self.detectors.len() > cl_core::MAX_DETECTORS {
             return Err(BenchError::config(
                 "task.detectors",
@@ -412,15 +466,43 @@ impl TaskConfig {
                     "a name not used by another detector",
                 ));
             }
-            if d.features == 0 || d.features > 4096 {
+            count_in(
+                &f("features"),
+                u64::from(d.features),
+                1,
+                u64::from(MAX_FEATURES),
+            )?;
+            in_range(
+                &f("min"),
+                d.min,
+                -MAX_DETECTOR_BOUND,
+                MAX_DETECTOR_BOUND,
+                "",
+            )?;
+            in_range(
+                &f("max"),
+                d.max,
+                -MAX_DETECTOR_BOUND,
+                MAX_DETECTOR_BOUND,
+                "",
+            )?;
+            if d.max - d.min < MIN_DETECTOR_SPAN {
                 return Err(BenchError::config(
-                    f("features"),
-                    d.features,
-                    "an integer in 1..=4096",
+                    f("max"),
+                    num(d.max),
+                    format!(
+                        "at least {} = {} + {}",
+                        f("min"),
+                        num(d.min),
+                        num(MIN_DETECTOR_SPAN)
+                    ),
                 ));
             }
-            below(&f("max"), d.min, d.max, &f("min"))?;
         }
+        Ok(())
+    }
+
+    fn validate_exclusive(&self) -> Result<(), BenchError> {
         for (i, pair) in self.exclusive.iter().enumerate() {
             for name in pair {
                 if !self.detectors.iter().any(|d| &d.name == name) {
@@ -441,6 +523,26 @@ impl TaskConfig {
         }
         Ok(())
     }
+}
+
+/// Reads `task.exclusive` as pairs, refusing a list of any other length (rather than cutting it to two names).
+fn exclusive_pairs<'de, D>(d: D) -> Result<Vec<[String; 2]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    let lists: Vec<Vec<String>> = Vec::deserialize(d)?;
+    lists
+        .into_iter()
+        .enumerate()
+        .map(|(i, list)| {
+            <[String; 2]>::try_from(list).map_err(|list| {
+                serde::de::Error::custom(format!(
+                    "task.exclusive[{i}] names {} detectors ({list:?}); an exclusive pair names exactly two",
+                    list.len()
+                ))
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -614,6 +716,79 @@ mod tests {
                 |c| c.learner.elimination_level = 0.0,
                 "learner.elimination_level",
             ),
+            (
+                |c| c.protocol.iterations = 1_000_000_000_000,
+                "protocol.iterations",
+            ),
+            (|c| c.protocol.iterations = u64::MAX, "protocol.iterations"),
+            (|c| c.protocol.runs = 1_000_000, "protocol.runs"),
+            (
+                |c| {
+                    c.protocol.iterations = 1_000_000_000;
+                    c.protocol.reward_window = 1;
+                },
+                "protocol.reward_window",
+            ),
+            (
+                |c| {
+                    c.protocol.iterations = 1_000_000_000;
+                    c.protocol.reward_window = 1_000_000;
+                    c.protocol.checkpoint_every = 1;
+                },
+                "protocol.checkpoint_every",
+            ),
+            (
+                |c| c.task.reference.duration_max = 1e7,
+                "task.reference.duration_max",
+            ),
+            (
+                |c| c.task.reference.duration_max = 1e308,
+                "task.reference.duration_max",
+            ),
+            (
+                |c| {
+                    c.task.reference.duration_max = 5000.0;
+                    c.task.reference.eval_segments = 100_000;
+                },
+                "task.reference.eval_segments",
+            ),
+            (
+                |c| c.task.reference.target_max = 1e308,
+                "task.reference.target_max",
+            ),
+            (
+                |c| c.task.reference.start_angle = 1e308,
+                "task.reference.start_angle",
+            ),
+            (
+                |c| c.task.reference.start_angle = -1e308,
+                "task.reference.start_angle",
+            ),
+            (
+                |c| c.task.reference.steepness = 1e-300,
+                "task.reference.steepness",
+            ),
+            (
+                |c| {
+                    c.task.detectors[0].min = -1.7e308;
+                    c.task.detectors[0].max = 1.7e308;
+                },
+                "task.detectors[0].min",
+            ),
+            (
+                |c| c.task.detectors[1].max = c.task.detectors[1].min + 1e-300,
+                "task.detectors[1].max",
+            ),
+            (|c| c.task.voltage_limit = 1e308, "task.voltage_limit"),
+            (|c| c.task.control_period = 1e9, "task.control_period"),
+            (
+                |c| c.task.integral.clamp = Some(1e300),
+                "task.integral.clamp",
+            ),
+            (
+                |c| c.protocol.acceptable_factor = 1e300,
+                "protocol.acceptable_factor",
+            ),
         ];
         for (edit, field) in cases {
             let mut cfg = BenchConfig::paper();
@@ -622,6 +797,31 @@ mod tests {
                 Err(BenchError::Config { field: got, .. }) => assert_eq!(&got, field),
                 other => panic!("expected an error naming {field}, got {other:?}"),
             }
+        }
+    }
+
+    #[test]
+    fn messages_print_numbers_compactly() {
+        let mut cfg = BenchConfig::paper();
+        cfg.task.reference.target_max = 1e308;
+        let text = cfg.validate().unwrap_err().to_string();
+        assert!(text.contains("= 1e308") && text.len() < 200, "{text}");
+        assert!(text.contains("[-1000, 1000] rad"), "{text}");
+    }
+
+    #[test]
+    fn an_exclusive_list_of_three_names_is_refused() {
+        let good = BenchConfig::paper().to_toml().unwrap();
+        let bad = good.replace(
+            "exclusive = [[\"e_theta0\", \"e_theta\"]]",
+            "exclusive = [[\"e_theta0\", \"e_theta\", \"nope\"]]",
+        );
+        assert_ne!(bad, good);
+        match BenchConfig::from_toml(&bad) {
+            Err(BenchError::ConfigParse(m)) => {
+                assert!(m.contains("task.exclusive[0] names 3 detectors"), "{m}")
+            }
+            other => panic!("expected a parse error, got {other:?}"),
         }
     }
 

@@ -58,6 +58,14 @@ pub enum BenchError {
         /// The cause (printed in the message, so not chained as a source).
         cause: std::io::Error,
     },
+    /// The output directory cannot be used (refused, or locked by another process).
+    #[error("output directory {path}: {message}")]
+    Output {
+        /// The directory.
+        path: PathBuf,
+        /// Why, and what to do.
+        message: String,
+    },
     /// A report or rule file could not be serialized or parsed.
     #[error("{path}: {message}")]
     Format {
@@ -90,6 +98,14 @@ impl BenchError {
             field: field.into(),
             value: value.to_string(),
             allowed: allowed.into(),
+        }
+    }
+
+    /// A [`BenchError::Output`] for the directory `path`.
+    pub fn output(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::Output {
+            path: path.into(),
+            message: message.into(),
         }
     }
 

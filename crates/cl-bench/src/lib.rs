@@ -10,8 +10,10 @@
 //! - [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
 //! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]).
 //! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]) and [`output`]: `report.json`, `REPORT.md`, figures, CSV.
-//! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit.
+//! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with a [`checksum`].
 //! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types.
+//! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
+//! - [`limits`]: the upper limit of every count, duration and size that bounds a loop or an allocation.
 //!
 //! The `cl-bench` binary wraps these as `reproduce`, `train`, `eval`, `tune-pid`, `config` and `bench`;
 //! `cargo xtask reproduce` runs `cl-bench reproduce`. The decisions behind the task are in `docs/reproduction.md`.
@@ -34,12 +36,15 @@
 //! ```
 
 pub mod checkpoint;
+pub mod checksum;
 pub mod config;
 pub mod error;
 pub mod figures;
 pub mod golden;
 pub mod io;
+pub mod limits;
 pub mod observe;
+pub mod outdir;
 pub mod output;
 pub mod perf;
 pub mod pid_baseline;

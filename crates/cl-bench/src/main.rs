@@ -11,6 +11,8 @@ use cl_bench::config::{BenchConfig, ProtocolConfig};
 use cl_bench::error::BenchError;
 use cl_bench::golden;
 use cl_bench::io::{read_text, write_json};
+use cl_bench::limits::{MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, max_threads};
+use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
 use cl_bench::output::write_outputs;
 use cl_bench::perf::{PerfConfig, measure};
 use cl_bench::pid_baseline::{self, PidTuningConfig};
@@ -93,29 +95,31 @@ struct RunsArgs {
     /// Stop every run after N iterations, saving its checkpoint (to train in slices; continue with --resume).
     #[arg(long)]
     stop_after: Option<u64>,
+    /// Write into a non-empty output directory that cl-bench did not write (its files of the same names are replaced).
+    #[arg(long)]
+    force: bool,
 }
 
 impl RunsArgs {
-    /// The run options, and `<out>/runs/` made ready: emptied unless resuming, with `invocation.json` recording
-    /// `what` (on `--resume`, runs made with anything else are refused).
+    /// The run options (checked first), and the output directory claimed for `invocation` (see [`OutputDir::open`]):
+    /// locked, its stale temporaries and the earlier invocation's run files removed unless resuming.
     fn prepare(
         &self,
         keep_rules: bool,
         out: &Path,
-        what: serde_json::Value,
-    ) -> Result<(RunOptions, PathBuf)> {
+        invocation: &Invocation,
+    ) -> Result<(RunOptions, OutputDir)> {
         let options = run_options(
             keep_rules,
             self.checkpoint_every,
             self.stop_after,
             self.resume,
         )?;
-        let runs_dir = out.join("runs");
-        if !self.resume {
-            clear_runs(&runs_dir)?;
-        }
-        record_invocation(&runs_dir, self.resume, what)?;
-        Ok((options, runs_dir))
+        let mode = OpenMode {
+            resume: self.resume,
+            force: self.force,
+        };
+        Ok((options, OutputDir::open(out, mode, invocation)?))
     }
 }
 
@@ -191,11 +195,26 @@ struct BenchArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    ignore_file_size_signal();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
+        }
+    }
+}
+
+/// Makes a write past the file-size limit (`ulimit -f`) fail with an error (EFBIG) that is reported,
+/// instead of the default action of SIGXFSZ, which kills the process without a message.
+fn ignore_file_size_signal() {
+    #[cfg(unix)]
+    {
+        let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        if let Err(e) = signal_hook::flag::register(signal_hook::consts::SIGXFSZ, flag) {
+            eprintln!(
+                "warning: cannot handle SIGXFSZ ({e}); a write past the file-size limit stops the process"
+            );
         }
     }
 }
@@ -224,6 +243,13 @@ fn preset(p: Preset) -> LearnerConfig {
     }
 }
 
+/// Where a configuration came from, for error messages.
+fn config_source(path: Option<&Path>) -> String {
+    path.map_or("in the embedded configuration".into(), |p| {
+        format!("in {}", p.display())
+    })
+}
+
 fn load_config(path: Option<&Path>) -> Result<BenchConfig> {
     match path {
         None => Ok(BenchConfig::paper()),
@@ -244,15 +270,63 @@ fn workspace_root() -> PathBuf {
     }
 }
 
+/// The worker pool of `--threads`, refused outside 1..=[`max_threads`] before any thread or file is made.
 fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
-        if n == 0 {
-            bail!("--threads must be at least 1");
+        let max = max_threads();
+        if !(1..=max).contains(&n) {
+            bail!(
+                "--threads {n}: an integer in 1..={max} ({THREADS_PER_CORE} per available core, at most {MAX_THREADS})"
+            );
         }
         b = b.num_threads(n);
     }
     b.build().context("cannot start the worker threads")
+}
+
+/// Checks the protocol after `--runs` and `--iterations`, naming the flag that set a refused value.
+fn validate_protocol(
+    protocol: &ProtocolConfig,
+    runs: Option<usize>,
+    iterations: Option<u64>,
+) -> Result<()> {
+    protocol
+        .validate()
+        .map_err(|e| flag_context(e, runs, iterations))
+}
+
+/// Adds the flag to an error about a field that `--runs` or `--iterations` set.
+fn flag_context(e: BenchError, runs: Option<usize>, iterations: Option<u64>) -> anyhow::Error {
+    let flag = match &e {
+        BenchError::Config { field, .. } if field == "protocol.runs" && runs.is_some() => "--runs",
+        BenchError::Config { field, .. }
+            if iterations.is_some()
+                && [
+                    "protocol.iterations",
+                    "protocol.reward_window",
+                    "protocol.checkpoint_every",
+                ]
+                .contains(&field.as_str()) =>
+        {
+            "--iterations"
+        }
+        _ => return e.into(),
+    };
+    anyhow::Error::new(e).context(format!("the value set by {flag} is refused"))
+}
+
+/// Refuses a `--name` that is not a short, plain file-name part.
+fn check_name(name: &str) -> Result<()> {
+    let plain = name
+        .bytes()
+        .all(|b| b.is_ascii_alphanumeric() || b"_-.".contains(&b));
+    if name.is_empty() || name.len() > MAX_NAME_LEN || !plain || name.starts_with('.') {
+        bail!(
+            "--name {name:?}: 1 to {MAX_NAME_LEN} letters, digits, `_`, `-` or `.`, not starting with `.`"
+        );
+    }
+    Ok(())
 }
 
 /// The command line of this invocation with `--resume` added and any `--stop-after` removed: how to continue it.
@@ -309,41 +383,6 @@ fn run_options(
     })
 }
 
-/// Records what the runs in `dir` are made with (`invocation.json`); on `--resume`, refuses runs made with anything else.
-fn record_invocation(dir: &Path, resume: bool, what: serde_json::Value) -> Result<()> {
-    let path = dir.join("invocation.json");
-    if resume && path.is_file() {
-        let text = read_text(&path)?;
-        let before: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| BenchError::Format {
-                path: path.clone(),
-                message: e.to_string(),
-            })?;
-        if before != what {
-            bail!(
-                "{}: the kept runs were made with another task, protocol or learner; run without --resume, or with another --out",
-                path.display()
-            );
-        }
-        return Ok(());
-    }
-    write_json(&path, &what)?;
-    Ok(())
-}
-
-fn clear_runs(dir: &Path) -> Result<()> {
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            let p = e.path();
-            if p.extension().is_some_and(|x| x == "json") {
-                std::fs::remove_file(&p)
-                    .with_context(|| format!("removing the stale {}", p.display()))?;
-            }
-        }
-    }
-    Ok(())
-}
-
 fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
     let started = Instant::now();
     if a.check && a.bless {
@@ -351,18 +390,21 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
     }
     let mut spec = ReproduceSpec::new(a.quick);
     override_protocol(&mut spec.protocol, a.runs, a.iterations, a.seed);
-    spec.protocol.validate()?;
+    validate_protocol(&spec.protocol, a.runs, a.iterations)?;
+    let pool = pool(a.threads)?;
     let mode = if a.quick { "quick" } else { "full" };
     let golden_dir = a
         .golden
         .clone()
         .unwrap_or_else(|| workspace_root().join("docs/results").join(mode));
     let learners: Vec<_> = spec.learners.iter().map(|(n, l)| (n, l)).collect();
-    let (options, runs_dir) = a.checkpoints.prepare(
-        false,
-        &a.out,
+    let invocation = Invocation::new(
+        spec.learners.iter().map(|(n, _)| n.to_string()).collect(),
+        spec.protocol.runs,
         serde_json::json!({"task": spec.task, "protocol": spec.protocol, "learners": learners}),
-    )?;
+    );
+    let (options, out_dir) = a.checkpoints.prepare(false, &a.out, &invocation)?;
+    let runs_dir = out_dir.runs().to_path_buf();
     let p = &spec.protocol;
     eprintln!(
         "cl-bench reproduce: {} runs × {} iterations for `cl` and `cl_paper`{}, master seed {}",
@@ -377,7 +419,7 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
         resume_command()
     );
     let progress = Progress::new(Some(runs_dir), None);
-    let rep = pool(a.threads)?
+    let rep = pool
         .install(|| reproduce_with(&spec, options, &progress))
         .with_context(|| {
             format!(
@@ -481,18 +523,20 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
         cfg.learner = preset(p);
     }
     override_protocol(&mut cfg.protocol, a.runs, a.iterations, a.seed);
-    cfg.validate()?;
-    if a.name.is_empty() || a.name.contains(['/', '\\']) {
-        bail!("--name must be a non-empty file-name part");
-    }
+    cfg.validate()
+        .map_err(|e| flag_context(e, a.runs, a.iterations))
+        .with_context(|| config_source(a.config.as_deref()))?;
+    check_name(&a.name)?;
     let task = Task::new(cfg.task.clone())?;
     let pid = pid_baseline::tune(&task, &PidTuningConfig::default())?;
     let pid_eval = pid_baseline::evaluate(&task, pid.gains)?;
-    let (options, runs_dir) = a.checkpoints.prepare(
-        true,
-        &a.out,
+    let invocation = Invocation::new(
+        vec![a.name.clone()],
+        cfg.protocol.runs,
         serde_json::json!({"config": cfg, "name": a.name}),
-    )?;
+    );
+    let (options, out_dir) = a.checkpoints.prepare(true, &a.out, &invocation)?;
+    let runs_dir = out_dir.runs().to_path_buf();
     eprintln!(
         "finished runs and checkpoints go to {}; if this is interrupted, continue with: {}",
         runs_dir.display(),

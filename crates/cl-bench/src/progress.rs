@@ -4,7 +4,8 @@
 //! otherwise it prints plain, sparse lines: one when a run ends (or fails), nothing else.
 //! Either way, each finished run's result is written at once to `<out>/runs/<config>-<k>.json`,
 //! so a later failure loses nothing already computed.
-//! It also keeps each run's checkpoint in `<out>/runs/<config>-<k>.checkpoint.json` (removed once the run's result is written),
+//! It also keeps each run's checkpoint in `<out>/runs/<config>-<k>.checkpoint.json` (removed once the run's result is written;
+//! the rule set, if kept, is written before the result, so a result file means a complete run),
 //! and on `--resume` hands back what an earlier invocation kept.
 
 use std::collections::HashMap;
@@ -133,17 +134,22 @@ impl Observer for Progress {
             self.line(format!("{config} run {}: {text}", s.run));
         }
         if let Some(dir) = &self.runs_dir {
-            write_json(&dir.join(format!("{config}-{}.json", s.run)), result)?;
+            // The rule set first: the result file marks the run finished, so it is written only when all else is.
             if let Some(rules) = &result.rules_json {
                 crate::io::write_atomic(
                     &dir.join(format!("{config}-{}.rules.json", s.run)),
                     rules.as_bytes(),
                 )?;
             }
-            // The result is on disk: the run's checkpoint is no longer needed.
-            let ck = checkpoint_path(dir, config, s.run);
-            if ck.exists() {
-                std::fs::remove_file(&ck).map_err(|e| BenchError::io(&ck, e))?;
+            write_json(&dir.join(format!("{config}-{}.json", s.run)), result)?;
+            // The result is on disk: the run's checkpoint and an earlier failure are no longer needed.
+            for stale in [
+                checkpoint_path(dir, config, s.run),
+                dir.join(format!("{config}-{}.failed.json", s.run)),
+            ] {
+                if stale.exists() {
+                    std::fs::remove_file(&stale).map_err(|e| BenchError::io(&stale, e))?;
+                }
             }
         }
         Ok(())

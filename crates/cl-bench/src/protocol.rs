@@ -159,14 +159,15 @@ pub fn run_protocol(
                 run: k,
             };
             let result = match saved {
-                Some(Saved::Finished(r)) => {
+                // A result kept without the rule set it must have is a run to do again.
+                Some(Saved::Finished(r)) if !(options.keep_rules && r.rules_json.is_none()) => {
                     let kept = check_kept(*r, name, protocol, k, seeds).map_err(fail)?;
                     observer.kept(name, &kept);
                     return Ok(kept);
                 }
                 Some(Saved::Checkpoint { path, text }) => RunState::parse(&text, &path, &run)
                     .and_then(|(state, l)| resume_run(task, learner, state, l, options, observer)),
-                None => train_run(&run, seeds, options, observer),
+                Some(Saved::Finished(_)) | None => train_run(&run, seeds, options, observer),
             };
             let result = result.map_err(fail)?;
             if let Err(e) = observer.finished(name, &result) {
@@ -176,6 +177,7 @@ pub fn run_protocol(
                     error: format!("saving the result: {e}"),
                 };
                 observer.failed(name, &failure);
+                return Err(Some(failure));
             }
             Ok(result)
         })

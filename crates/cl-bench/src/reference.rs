@@ -14,6 +14,7 @@
 use rand::{Rng, RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use crate::limits::num;
 use crate::rng::BenchRng;
 
 /// Shape and random ranges of the reference trajectory.
@@ -231,6 +232,51 @@ impl ReferenceStream {
     /// The distribution the stream draws from.
     pub fn config(&self) -> &ReferenceConfig {
         &self.config
+    }
+
+    /// Checks a stream read back from a file for continuing at time `t`: its current segment must be one this
+    /// distribution can draw (duration, target, steepness) and must span `t`, so the next query draws at most one segment.
+    ///
+    /// # Errors
+    /// What is inconsistent, with the values found.
+    pub fn check_resumable(&self, t: f64) -> Result<(), String> {
+        let (c, s) = (&self.config, &self.current);
+        // The draws are affine maps of a uniform number in [0, 1): allow their rounding.
+        let slack = |hi: f64| 1e-9 * (hi.abs() + 1.0);
+        if !(c.duration_min..=c.duration_max + slack(c.duration_max)).contains(&s.duration) {
+            return Err(format!(
+                "the current segment's duration {} is outside [{}, {}] s",
+                num(s.duration),
+                num(c.duration_min),
+                num(c.duration_max)
+            ));
+        }
+        let targets = c.target_min - slack(c.target_min)..=c.target_max + slack(c.target_max);
+        if !targets.contains(&s.to) || !s.from.is_finite() {
+            return Err(format!(
+                "the current segment moves from {} to {}, outside the targets [{}, {}] rad",
+                num(s.from),
+                num(s.to),
+                num(c.target_min),
+                num(c.target_max)
+            ));
+        }
+        if s.steepness != c.steepness {
+            return Err(format!(
+                "the current segment's steepness {} is not the distribution's {}",
+                num(s.steepness),
+                num(c.steepness)
+            ));
+        }
+        if !(s.start_time <= t && t < s.end_time()) {
+            return Err(format!(
+                "the current segment spans [{}, {}) s, which does not contain the run's time {} s",
+                num(s.start_time),
+                num(s.end_time()),
+                num(t)
+            ));
+        }
+        Ok(())
     }
 
     /// The reference at time `t`; `t` must not decrease from one call to the next.

@@ -82,10 +82,12 @@ fn parse_with(
     RunState::parse(text, Path::new("ck.json"), &expected)
 }
 
+/// The fixture edited as JSON and sealed again, so the edit reaches the checks behind the checksum.
 fn edit(f: impl FnOnce(&mut serde_json::Value)) -> String {
-    let mut v: serde_json::Value = serde_json::from_str(&fixture().text).unwrap();
+    let object = cl_bench::checksum::unseal(&fixture().text).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&object).unwrap();
     f(&mut v);
-    serde_json::to_string(&v).unwrap()
+    cl_bench::checksum::seal(&serde_json::to_string(&v).unwrap())
 }
 
 #[test]
@@ -119,8 +121,33 @@ fn bad_checkpoints_give_clear_errors() {
         ),
         (
             "future version",
-            edit(|v| v["version"] = 2.into()),
-            "version 2",
+            edit(|v| v["version"] = 3.into()),
+            "version 3",
+        ),
+        (
+            "no checksum",
+            cl_bench::checksum::unseal(good).unwrap(),
+            "no checksum",
+        ),
+        (
+            "stream before its time",
+            edit(|v| v["stream"]["current"]["start_time"] = (-1e300).into()),
+            "does not contain the run's time",
+        ),
+        (
+            "stream after its time",
+            edit(|v| v["stream"]["current"]["start_time"] = 1e300.into()),
+            "does not contain the run's time",
+        ),
+        (
+            "segment too long",
+            edit(|v| v["stream"]["current"]["duration"] = 1e300.into()),
+            "duration",
+        ),
+        (
+            "segment target",
+            edit(|v| v["stream"]["current"]["to"] = 7.0.into()),
+            "outside the targets",
         ),
         (
             "no version",
@@ -213,6 +240,35 @@ fn bad_checkpoints_give_clear_errors() {
             Ok(_) => panic!("case {name}: accepted"),
         }
     }
+}
+
+#[test]
+fn flipped_bits_are_refused_by_the_checksum() {
+    let good = fixture().text.as_bytes();
+    let stride = (good.len() / 400).max(1);
+    for i in (0..good.len()).step_by(stride) {
+        for bit in 0..8 {
+            let mut bytes = good.to_vec();
+            bytes[i] ^= 1 << bit;
+            let text = String::from_utf8_lossy(&bytes);
+            match parse(&text) {
+                Err(BenchError::Format { path, .. }) => assert_eq!(path, Path::new("ck.json")),
+                Err(other) => panic!("bit {bit} of byte {i}: not a format error: {other}"),
+                Ok(_) => panic!("bit {bit} of byte {i} flipped: accepted"),
+            }
+        }
+    }
+    let mut bytes = good.to_vec();
+    let digit = good.len() / 2
+        + good[good.len() / 2..]
+            .iter()
+            .position(u8::is_ascii_digit)
+            .unwrap();
+    bytes[digit] ^= 1;
+    let Err(BenchError::Format { message, .. }) = parse(&String::from_utf8(bytes).unwrap()) else {
+        panic!("a changed digit was accepted");
+    };
+    assert!(message.contains("checksum mismatch"), "{message}");
 }
 
 #[test]

@@ -66,17 +66,29 @@ impl Observer for Record {
 
 #[test]
 fn a_diverging_run_is_reported_with_its_iteration_and_state() {
-    // An absurd actuator (±f64::MAX V) overflows the arm's state at its first non-zero action.
+    // An absurd actuator (±f64::MAX V), which would overflow the arm's state, is refused up front ...
     let mut spec = tiny();
     spec.task.voltage_limit = f64::MAX;
+    match Task::new(spec.task.clone()) {
+        Err(cl_bench::error::BenchError::Config { field, .. }) => {
+            assert_eq!(field, "task.voltage_limit")
+        }
+        other => panic!("an absurd actuator was accepted: {other:?}"),
+    }
+    // ... so a NaN voltage is injected to make a run diverge.
+    let spec = tiny();
     let task = Task::new(spec.task.clone()).unwrap();
     let record = Record::default();
+    let options = RunOptions {
+        fault: Some((2, 40)),
+        ..RunOptions::default()
+    };
     let outcome = run_protocol(
         &task,
         "cl",
         &LearnerConfig::recommended(),
         &spec.protocol,
-        RunOptions::default(),
+        options,
         &record,
     );
     assert_eq!(outcome.runs.len() + outcome.failed.len(), 3);

@@ -1,0 +1,153 @@
+//! The upper limits of every count, duration and size that bounds a loop or an allocation, and the range checks that enforce them.
+//!
+//! Each limit is checked when a configuration or the command line is read, so memory and time of a run are bounded
+//! by its configuration, and a value that would fail later (an overflowing step count, a non-finite span) is refused
+//! up front with its field, its value and the allowed range. `docs/reliability.md` tabulates them.
+
+use crate::error::BenchError;
+
+/// Most training runs of one configuration (`protocol.runs`, `--runs`).
+pub const MAX_RUNS: usize = 10_000;
+/// Most iterations of one run (`protocol.iterations`, `--iterations`).
+pub const MAX_ITERATIONS: u64 = 1_000_000_000;
+/// Most windows of a run's reward curve (`protocol.iterations / protocol.reward_window`).
+pub const MAX_REWARD_WINDOWS: u64 = 1_000_000;
+/// Most evaluations of one run (`protocol.iterations / protocol.checkpoint_every`, plus the last).
+pub const MAX_EVALUATIONS: u64 = 10_000;
+/// Largest factor of `protocol.acceptable_factor`.
+pub const MAX_ACCEPTABLE_FACTOR: f64 = 1e6;
+/// Shortest control period, s.
+pub const MIN_CONTROL_PERIOD: f64 = 1e-4;
+/// Longest control period, s.
+pub const MAX_CONTROL_PERIOD: f64 = 10.0;
+/// Most integration steps per control period.
+pub const MAX_SUBSTEPS: f64 = 1e6;
+/// Largest voltage limit, V.
+pub const MAX_VOLTAGE: f64 = 1e4;
+/// Least steepness of a reference transition, 1/s.
+pub const MIN_STEEPNESS: f64 = 1e-3;
+/// Largest steepness of a reference transition, 1/s.
+pub const MAX_STEEPNESS: f64 = 1e4;
+/// Longest reference segment, s.
+pub const MAX_SEGMENT_DURATION: f64 = 1e4;
+/// Largest magnitude of a target or start angle, rad.
+pub const MAX_ANGLE: f64 = 1e3;
+/// Most segments of the evaluation reference.
+pub const MAX_EVAL_SEGMENTS: usize = 100_000;
+/// Most control periods of the evaluation reference (`eval_segments × duration_max / control_period`): the evaluation trace's length.
+pub const MAX_EVAL_STEPS: f64 = 1e6;
+/// Largest magnitude of an integral clamp, rad·s, and of a leak rate, 1/s.
+pub const MAX_INTEGRAL_PARAMETER: f64 = 1e6;
+/// Most features of one detector.
+pub const MAX_FEATURES: u16 = 4096;
+/// Largest magnitude of a detector's range end.
+pub const MAX_DETECTOR_BOUND: f64 = 1e6;
+/// Narrowest detector range (`max − min`).
+pub const MIN_DETECTOR_SPAN: f64 = 1e-9;
+/// Most worker threads, whatever the machine (`--threads`).
+pub const MAX_THREADS: usize = 1024;
+/// Most worker threads per available core (`--threads`).
+pub const THREADS_PER_CORE: usize = 4;
+/// Longest `--name`, bytes.
+pub const MAX_NAME_LEN: usize = 64;
+
+/// A number as printed in messages: plain when short, in exponent form when very large or very small (`1e308`, not 309 digits).
+pub fn num(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e6).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// `value` if it is a number spelled in more than 24 characters, reprinted with [`num`]; else unchanged.
+pub fn compact(value: &str) -> String {
+    match value.parse::<f64>() {
+        Ok(v) if value.len() > 24 => num(v),
+        _ => value.to_string(),
+    }
+}
+
+/// Checks `lo <= v <= hi` for a finite `v`; `unit` follows the range in the message.
+///
+/// # Errors
+/// [`BenchError::Config`] naming `field`, the value and the range.
+pub fn in_range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), BenchError> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(BenchError::config(
+            field,
+            num(v),
+            format!("a number in [{}, {}]{unit}", num(lo), num(hi)),
+        ))
+    }
+}
+
+/// Checks `0 < v <= hi` for a finite `v`.
+///
+/// # Errors
+/// [`BenchError::Config`] naming `field`, the value and the range.
+pub fn positive_at_most(field: &str, v: f64, hi: f64, unit: &str) -> Result<(), BenchError> {
+    if v.is_finite() && v > 0.0 && v <= hi {
+        Ok(())
+    } else {
+        Err(BenchError::config(
+            field,
+            num(v),
+            format!("a number in (0, {}]{unit}", num(hi)),
+        ))
+    }
+}
+
+/// Checks `lo <= v <= hi` for an integer.
+///
+/// # Errors
+/// [`BenchError::Config`] naming `field`, the value and the range.
+pub fn count_in(field: &str, v: u64, lo: u64, hi: u64) -> Result<(), BenchError> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(BenchError::config(
+            field,
+            v,
+            format!("an integer in {lo}..={hi}"),
+        ))
+    }
+}
+
+/// The most worker threads on this machine: [`THREADS_PER_CORE`] per available core, at most [`MAX_THREADS`].
+pub fn max_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    (cores * THREADS_PER_CORE).min(MAX_THREADS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_in_messages_are_compact() {
+        assert_eq!(num(1e308), "1e308");
+        assert_eq!(num(-1.7e308), "-1.7e308");
+        assert_eq!(num(1e-300), "1e-300");
+        assert_eq!(num(0.05), "0.05");
+        assert_eq!(num(48.0), "48");
+        assert_eq!(num(f64::NAN), "NaN");
+        assert_eq!(compact(&format!("{}", 1e308)), "1e308");
+        assert_eq!(compact("0.7"), "0.7");
+    }
+
+    #[test]
+    fn range_checks_refuse_out_of_range_and_non_finite() {
+        assert!(in_range("f", 1.0, 0.0, 2.0, "").is_ok());
+        for v in [f64::NAN, f64::INFINITY, -0.5, 2.5] {
+            assert!(in_range("f", v, 0.0, 2.0, "").is_err(), "{v}");
+        }
+        assert!(positive_at_most("f", 0.0, 1.0, "").is_err());
+        assert!(positive_at_most("f", 1.0, 1.0, "").is_ok());
+        assert!(count_in("f", 0, 1, 3).is_err() && count_in("f", 3, 1, 3).is_ok());
+        assert!((1..=MAX_THREADS).contains(&max_threads()));
+    }
+}
