@@ -6,7 +6,7 @@
 //! and without the final newline: for `{"checksum":"crc32:…",REST` it is the CRC-32 of `{REST`.
 //! Writing is therefore: serialize the object compactly, compute the CRC-32, insert the member; reading is the reverse,
 //! on the bytes as they are, so the check needs no canonical form of the JSON.
-//! Any JSON file format can adopt the scheme; the CRC-32 detects every single-bit and every two-bit error of such files.
+//! Any JSON file format can adopt the scheme; the CRC-32 detects every single-bit error and every burst of up to 32 bits.
 
 use std::fmt;
 

@@ -12,11 +12,11 @@ use cl_core::LearnerConfig;
 
 use crate::error::BenchError;
 use crate::limits::{
-    MAX_ACCEPTABLE_FACTOR, MAX_ANGLE, MAX_CONTROL_PERIOD, MAX_DETECTOR_BOUND, MAX_EVAL_SEGMENTS,
-    MAX_EVAL_STEPS, MAX_EVALUATIONS, MAX_FEATURES, MAX_INTEGRAL_PARAMETER, MAX_ITERATIONS,
-    MAX_REWARD_WINDOWS, MAX_RUNS, MAX_SEGMENT_DURATION, MAX_STEEPNESS, MAX_SUBSTEPS, MAX_VOLTAGE,
-    MIN_CONTROL_PERIOD, MIN_DETECTOR_SPAN, MIN_STEEPNESS, compact, count_in, in_range, num,
-    positive_at_most,
+    MAX_ACCEPTABLE_FACTOR, MAX_ANGLE, MAX_CONTROL_PERIOD, MAX_DETECTOR_BOUND,
+    MAX_EVAL_INTEGRATION_STEPS, MAX_EVAL_SEGMENTS, MAX_EVAL_STEPS, MAX_EVALUATIONS, MAX_FEATURES,
+    MAX_INTEGRAL_PARAMETER, MAX_ITERATIONS, MAX_REWARD_WINDOWS, MAX_RUNS, MAX_SEGMENT_DURATION,
+    MAX_STEEPNESS, MAX_SUBSTEPS, MAX_VOLTAGE, MIN_CONTROL_PERIOD, MIN_DETECTOR_SPAN, MIN_STEEPNESS,
+    compact, count_in, in_range, num, positive_at_most,
 };
 use crate::observe::IntegralConfig;
 use crate::reference::ReferenceConfig;
@@ -238,8 +238,9 @@ pub fn validate_learner(prefix: &str, learner: &LearnerConfig) -> Result<(), Ben
 fn validate_reference(
     prefix: &str,
     r: &ReferenceConfig,
-    control_period: f64,
+    task: &TaskConfig,
 ) -> Result<(), BenchError> {
+    let control_period = task.control_period;
     let f = |name: &str| format!("{prefix}.{name}");
     in_range(
         &f("steepness"),
@@ -288,15 +289,18 @@ fn validate_reference(
         MAX_EVAL_SEGMENTS as u64,
     )?;
     let steps = r.eval_segments as f64 * r.duration_max / control_period;
-    if steps > MAX_EVAL_STEPS {
+    let integration_steps = r.eval_segments as f64 * r.duration_max / task.integration_step;
+    if steps > MAX_EVAL_STEPS || integration_steps > MAX_EVAL_INTEGRATION_STEPS {
         return Err(BenchError::config(
             f("eval_segments"),
             r.eval_segments,
             format!(
-                "at most {} control periods of evaluation ({} × duration_max / task.control_period = {}): lower {} or {}",
+                "at most {} control periods and {} integration steps of evaluation ({} × duration_max: {} periods, {} steps): lower {} or {}",
                 num(MAX_EVAL_STEPS),
+                num(MAX_EVAL_INTEGRATION_STEPS),
                 r.eval_segments,
                 num(steps),
+                num(integration_steps),
                 f("eval_segments"),
                 f("duration_max")
             ),
@@ -392,9 +396,9 @@ impl TaskConfig {
         self.validate_timing()?;
         positive_at_most("task.voltage_limit", self.voltage_limit, MAX_VOLTAGE, " V")?;
         count_in("task.actions", u64::from(self.actions), 2, 256)?;
-        validate_reference("task.reference", &self.reference, self.control_period)?;
+        validate_reference("task.reference", &self.reference, self)?;
         if let Some(t) = &self.training_reference {
-            validate_reference("task.training_reference", t, self.control_period)?;
+            validate_reference("task.training_reference", t, self)?;
         }
         if let Some(c) = self.integral.clamp {
             positive_at_most("task.integral.clamp", c, MAX_INTEGRAL_PARAMETER, " rad·s")?;

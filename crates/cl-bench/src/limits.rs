@@ -36,6 +36,8 @@ pub const MAX_ANGLE: f64 = 1e3;
 pub const MAX_EVAL_SEGMENTS: usize = 100_000;
 /// Most control periods of the evaluation reference (`eval_segments × duration_max / control_period`): the evaluation trace's length.
 pub const MAX_EVAL_STEPS: f64 = 1e6;
+/// Most integration steps of one evaluation (`eval_segments × duration_max / integration_step`): its time.
+pub const MAX_EVAL_INTEGRATION_STEPS: f64 = 1e8;
 /// Largest magnitude of an integral clamp, rad·s, and of a leak rate, 1/s.
 pub const MAX_INTEGRAL_PARAMETER: f64 = 1e6;
 /// Most features of one detector.

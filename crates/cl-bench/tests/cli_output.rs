@@ -79,10 +79,13 @@ fn write_config(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> Path
     p
 }
 
+/// An edit of the configuration's text.
+type Edit = fn(String) -> String;
+
 #[test]
 fn values_that_would_abort_or_hang_later_are_refused_with_field_value_and_range() {
     let dir = scratch("bounds");
-    let cases: [(&str, fn(String) -> String, &str, &str); 9] = [
+    let cases: [(&str, Edit, &str, &str); 9] = [
         (
             "iterations",
             |t| t.replace("iterations = 50000", "iterations = 1000000000000"),
