@@ -204,6 +204,11 @@ impl RunState {
         if self.seeds != run_seeds(e.protocol.seed, e.run) {
             return Err("its seeds are not the run's seeds".into());
         }
+        self.check_progress(e)
+    }
+
+    /// Checks that the saved progress is consistent, so that continuing it neither fails nor hangs.
+    fn check_progress(&self, e: &Expected<'_>) -> Result<(), String> {
         let p = &self.protocol;
         if self.done == 0 || self.done >= p.iterations {
             return Err(format!(
