@@ -244,9 +244,9 @@ fn a_run_whose_rule_set_cannot_be_written_fails_and_is_redone_on_resume() {
         "the run was kept as finished"
     );
     fs::remove_dir(&blocker).unwrap();
-    let (code, text, err) = train(&dir, &["--resume"]);
+    let (code, _, err) = train(&dir, &["--resume"]);
     assert_eq!(code, 0, "{err}");
-    assert!(!text.contains("kept from an earlier"), "{text}");
+    assert!(err.contains("t run 0: done"), "{err}");
     assert!(dir.join("runs/t-0.rules.json").is_file());
     assert!(!dir.join("runs/t-0.failed.json").exists());
     fs::remove_dir_all(&dir).unwrap();
@@ -416,5 +416,23 @@ fn a_checkpoint_with_a_flipped_bit_is_refused_naming_the_file() {
         err.contains("t-0.checkpoint.json") && err.contains("checksum mismatch"),
         "{err}"
     );
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_kept_run_without_its_rule_set_is_done_again_on_resume() {
+    let dir = scratch("norules");
+    let (code, _, err) = train(&dir, &[]);
+    assert_eq!(code, 0, "{err}");
+    let rules = dir.join("runs/t-0.rules.json");
+    let before = fs::read(&rules).unwrap();
+    fs::remove_file(&rules).unwrap();
+    let (code, _, err) = train(&dir, &["--resume"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("t run 0: done") && !err.contains("kept from an earlier"),
+        "{err}"
+    );
+    assert_eq!(fs::read(&rules).unwrap(), before, "the redone run differs");
     fs::remove_dir_all(&dir).unwrap();
 }
