@@ -100,10 +100,11 @@ impl Command {
                 }
             }
             Command::Package => {
-                for krate in tidy::LEAF_CRATES {
-                    cargo(root, &["package", "--quiet", "-p", krate], args)?;
+                let mut command = vec!["package", "--quiet"];
+                for krate in tidy::PACKAGED_CRATES {
+                    command.extend(["-p", krate]);
                 }
-                Ok(())
+                cargo(root, &command, args)
             }
         }
     }

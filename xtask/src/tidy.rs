@@ -9,7 +9,8 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 5] = [
+pub const LIBRARY_CRATES: [&str; 6] = [
+    "control-traits",
     "cl-stats",
     "cl-core",
     "plant-dcmotor",
@@ -18,13 +19,17 @@ pub const LIBRARY_CRATES: [&str; 5] = [
 ];
 
 /// The crates that depend on no other project crate.
-pub const LEAF_CRATES: [&str; 3] = ["cl-stats", "plant-dcmotor", "ctrl-pid"];
+pub const LEAF_CRATES: [&str; 2] = ["control-traits", "cl-stats"];
+
+/// The crates `cargo xtask package` packages, in one `cargo package` call (so each can depend on the ones before it).
+pub const PACKAGED_CRATES: [&str; 4] = ["control-traits", "cl-stats", "plant-dcmotor", "ctrl-pid"];
 
 /// The project crates each member may depend on (in any dependency section).
 pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
     match krate {
         "cl-core" => &["cl-stats"],
-        "cl-bench" => &["cl-stats", "cl-core", "plant-dcmotor", "ctrl-pid"],
+        "plant-dcmotor" | "ctrl-pid" => &["control-traits"],
+        "cl-bench" => &["cl-core", "control-traits", "plant-dcmotor", "ctrl-pid"],
         // The leaves, and xtask, which drives cargo and links no project crate.
         _ => &[],
     }

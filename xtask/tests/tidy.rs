@@ -84,3 +84,27 @@ fn leaves_may_depend_on_no_project_crate() {
     let found = check_manifest("m", "cl-stats", &text, true);
     assert_eq!(found.len(), 1, "{found:?}");
 }
+
+#[test]
+fn plant_and_controller_crates_may_depend_only_on_the_traits() {
+    for name in ["plant-dcmotor", "ctrl-pid"] {
+        let text = GOOD
+            .replace("name = \"cl-core\"", &format!("name = \"{name}\""))
+            .replace(
+                "cl-stats.workspace = true",
+                "control-traits.workspace = true",
+            );
+        assert!(
+            check_manifest("m", name, &text, true).is_empty(),
+            "{name} may use the traits"
+        );
+        let text = GOOD.replace("name = \"cl-core\"", &format!("name = \"{name}\""));
+        let found = check_manifest("m", name, &text, true);
+        assert!(
+            found
+                .iter()
+                .any(|v| v.message.contains("depends on `cl-stats`")),
+            "{name} must not depend on cl-stats: {found:?}"
+        );
+    }
+}

@@ -62,6 +62,7 @@
 //! K. J. Åström and T. Hägglund (1984), Automatica 20(5), 645–651.
 //! The design decisions are written down in `docs/pid.md`.
 
+mod controller;
 mod error;
 mod gains;
 mod pid;
@@ -70,6 +71,7 @@ mod trace;
 mod ultimate;
 mod zn;
 
+pub use controller::ErrorSignal;
 pub use error::{PidError, TuneError};
 pub use gains::{ParallelGains, PidGains};
 pub use pid::{AntiWindup, Pid, PidConfig, PidOutput};

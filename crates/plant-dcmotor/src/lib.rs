@@ -60,6 +60,7 @@ mod error;
 mod integrator;
 mod linear;
 mod params;
+mod sampled;
 mod simulator;
 
 pub use arm::{Arm, ArmState, Torques};
@@ -67,6 +68,7 @@ pub use error::{ParamError, SimError};
 pub use integrator::{Euler, Heun, Integrator, Rk4};
 pub use linear::Linearization;
 pub use params::{ArmParams, MotorParams};
+pub use sampled::SampledArm;
 pub use simulator::Simulator;
 
 /// The paper's integration step, 1 ms.
