@@ -5,14 +5,15 @@
 //! the timed iterations continue that run.
 //! The plant bench replays 512 voltages that the run chose after its warm-up, from the state it was in,
 //! so both benches integrate the same kind of motion; their ratio is the "iteration ≤ 6 × plant period".
-//! `cl_bench::perf::measure` takes both in alternating batches of one run, which is the figure to quote on a
+//! `cl-bench bench` takes both in alternating batches of one run, which is the figure to quote on a
 //! shared machine; these benches are the criterion view of the same work.
 
 use std::hint::black_box;
 
 use cl_bench::config::TaskConfig;
-use cl_bench::perf::TrainingLoop;
+use cl_bench::rng::run_seeds;
 use cl_bench::task::Task;
+use cl_bench::training::TrainingRun;
 use cl_core::LearnerConfig;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
@@ -26,13 +27,13 @@ fn iteration(c: &mut Criterion) {
         ("recommended", LearnerConfig::recommended()),
         ("paper", LearnerConfig::paper()),
     ] {
-        let mut run = TrainingLoop::new(&task, &config, 2005).expect("valid learner");
+        let mut run = TrainingRun::new(&task, &config, run_seeds(2005, 0)).expect("valid learner");
         for _ in 0..WARM_UP {
             run.iterate().expect("the paper's task does not diverge");
         }
         let start = run.state();
         let volts: Vec<f64> = (0..512)
-            .map(|_| run.iterate().expect("no divergence"))
+            .map(|_| task.voltages()[run.iterate().expect("no divergence").action])
             .collect();
         group.bench_function(BenchmarkId::new("iteration", name), |b| {
             b.iter(|| run.iterate().expect("no divergence"))

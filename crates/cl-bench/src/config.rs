@@ -187,7 +187,7 @@ impl BenchConfig {
     /// [`BenchError::ConfigParse`] for malformed TOML, an unknown field or a wrong type;
     /// [`BenchError::Config`] naming the first value out of range.
     pub fn from_toml(text: &str) -> Result<Self, BenchError> {
-        let cfg: Self = toml::from_str(text).map_err(|e| BenchError::ConfigParse(e.to_string()))?;
+        let cfg: Self = toml::from_str(text)?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -195,9 +195,9 @@ impl BenchConfig {
     /// The configuration as TOML.
     ///
     /// # Errors
-    /// [`BenchError::ConfigParse`] if serialization fails (it does not for a valid configuration).
+    /// [`BenchError::ConfigWrite`] if serialization fails (it does not for a valid configuration).
     pub fn to_toml(&self) -> Result<String, BenchError> {
-        toml::to_string(self).map_err(|e| BenchError::ConfigParse(e.to_string()))
+        Ok(toml::to_string(self)?)
     }
 
     /// Checks every field.

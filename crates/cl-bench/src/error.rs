@@ -17,10 +17,13 @@ pub enum BenchError {
         allowed: String,
     },
     /// A configuration file is not valid TOML or does not match the schema.
-    #[error("cannot read the configuration: {0}")]
-    ConfigParse(String),
-    /// A simulation produced a non-finite state or failed.
-    #[error("{config} run {run} diverged at iteration {iteration}: {detail}")]
+    #[error("cannot read the configuration")]
+    ConfigParse(#[from] toml::de::Error),
+    /// A configuration could not be written as TOML.
+    #[error("cannot write the configuration")]
+    ConfigWrite(#[from] toml::ser::Error),
+    /// A training run's arm or learner failed (a non-finite state, an observation without situation, a failed update).
+    #[error("{config} run {run} diverged at iteration {iteration} ({state})")]
     Diverged {
         /// The learner configuration's name (`cl`, `cl_paper`, ...).
         config: String,
@@ -28,8 +31,11 @@ pub enum BenchError {
         run: usize,
         /// The iteration at which it happened.
         iteration: u64,
-        /// The state and the cause.
-        detail: String,
+        /// The arm's state (and the action) when it happened.
+        state: String,
+        /// The cause.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A run was stopped on request (`--stop-after`) after saving its checkpoint.
     #[error("{config} run {run} stopped after iteration {iteration}; its checkpoint is saved")]
@@ -42,20 +48,45 @@ pub enum BenchError {
         iteration: u64,
     },
     /// The arm failed outside a training run (PID tuning or evaluation).
-    #[error("simulation failed: {0}")]
-    Simulation(String),
-    /// The learner rejected its problem, its configuration or an update.
-    #[error("learner: {0}")]
-    Learner(String),
+    #[error("{context}")]
+    Simulation {
+        /// Which simulation, at which sample and state.
+        context: String,
+        /// The plant's error.
+        #[source]
+        source: plant_dcmotor::SimError,
+    },
+    /// The arm's timing was rejected.
+    #[error("the arm's timing")]
+    Plant(#[from] plant_dcmotor::SimError),
+    /// The arm's parameters were rejected.
+    #[error("the arm's parameters")]
+    ArmParams(#[from] plant_dcmotor::ParamError),
+    /// `cl-core` rejected the learner's problem or an observation.
+    #[error("the learner's problem")]
+    Problem(#[from] cl_core::ProblemError),
+    /// `cl-core` rejected a learner configuration.
+    #[error("the learner's configuration")]
+    LearnerConfig(#[from] cl_core::ConfigError),
+    /// The learner rejected an update.
+    #[error("learning")]
+    Learner(#[from] cl_core::LearnError),
+    /// A learner could not be written or read as a rule file.
+    #[error("the rule file")]
+    Persist(#[from] cl_core::PersistError),
+    /// The PID rejected its gains, configuration or an input.
+    #[error("the PID")]
+    Pid(#[from] ctrl_pid::PidError),
     /// The Ziegler–Nichols tuning of the PID failed.
-    #[error("PID tuning: {0}")]
-    Pid(String),
+    #[error("tuning the PID")]
+    Tuning(#[from] ctrl_pid::TuneError),
     /// A file could not be read or written.
-    #[error("{path}: {cause}")]
+    #[error("{}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause (printed in the message, so not chained as a source).
+        /// The cause.
+        #[source]
         cause: std::io::Error,
     },
     /// A report or rule file could not be serialized or parsed.
@@ -74,6 +105,11 @@ pub enum BenchError {
         /// What went wrong.
         message: String,
     },
+    /// A report lacks a learner that its output needs.
+    #[error(
+        "the report has no learner named `{0}` (a reproduction's report holds `cl` and `cl_paper`)"
+    )]
+    MissingLearner(String),
     /// The produced report differs from the committed golden copy.
     #[error("{0}")]
     GoldenMismatch(String),
@@ -100,4 +136,16 @@ impl BenchError {
             cause: source,
         }
     }
+}
+
+/// `error` and its chain of sources, joined by `: ` (how a failed run's error is recorded).
+pub fn chain(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(e) = source {
+        text.push_str(": ");
+        text.push_str(&e.to_string());
+        source = e.source();
+    }
+    text
 }

@@ -35,13 +35,13 @@
 
 pub mod checkpoint;
 pub mod config;
+pub mod control;
 pub mod error;
 pub mod figures;
 pub mod golden;
 pub mod io;
 pub mod observe;
 pub mod output;
-pub mod perf;
 pub mod pid_baseline;
 pub mod progress;
 pub mod protocol;
@@ -51,3 +51,4 @@ pub mod reproduce;
 pub mod rng;
 pub mod stats;
 pub mod task;
+pub mod training;

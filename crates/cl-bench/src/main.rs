@@ -1,5 +1,7 @@
 //! The `cl-bench` command: the paper's reproduction and the tools for one's own experiments.
 
+mod perf;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -12,14 +14,15 @@ use cl_bench::error::BenchError;
 use cl_bench::golden;
 use cl_bench::io::{read_text, write_json};
 use cl_bench::output::write_outputs;
-use cl_bench::perf::{PerfConfig, measure};
 use cl_bench::pid_baseline::{self, PidTuningConfig};
 use cl_bench::progress::Progress;
-use cl_bench::protocol::{RunOptions, evaluate_learner, run_protocol};
+use cl_bench::protocol::{CheckpointInterval, RunOptions, run_protocol};
 use cl_bench::report::LearnerReport;
 use cl_bench::reproduce::{ReproduceSpec, reproduce_with};
 use cl_bench::task::Task;
+use cl_bench::training::evaluate_learner;
 use cl_core::{Learner, LearnerConfig};
+use perf::{PerfConfig, measure};
 
 #[derive(Parser)]
 #[command(
@@ -302,7 +305,7 @@ fn run_options(
     }
     Ok(RunOptions {
         keep_rules,
-        checkpoint_every,
+        checkpoints: CheckpointInterval::every(checkpoint_every),
         stop_after,
         resume,
         fault: None,
@@ -399,7 +402,7 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
         "PID (Ziegler–Nichols): K_u = {:.2} V/rad, T_u = {:.4} s, MSE = {:.3e} rad²",
         r.pid.ku, r.pid.tu, r.pid.mse
     );
-    for lr in [&r.cl, &r.cl_paper] {
+    for lr in &r.learners {
         println!(
             "{:<8} mean MSE {:.3e} rad² ({:.2} × PID), best {:.3e} ({:.2} ×), last 3 checkpoints {:.2} ×, {:.0} rules, {} of {} runs finished",
             lr.name,
@@ -461,7 +464,7 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
         }
     }
     println!("took {:.1} s", started.elapsed().as_secs_f64());
-    let failed: usize = r.cl.failed.len() + r.cl_paper.failed.len();
+    let failed: usize = r.learners.iter().map(|l| l.failed.len()).sum();
     if let Some(f) = failure {
         bail!(f);
     }
@@ -518,7 +521,7 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
     }
     let report = LearnerReport::summarize(
         &a.name,
-        serde_json::to_value(&cfg.learner)?,
+        cfg.learner.clone(),
         outcome.runs.iter().map(|r| r.summary.clone()).collect(),
         outcome.failed.clone(),
         pid_eval.mse,
@@ -618,7 +621,7 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
     let config = if a.quick {
         PerfConfig::quick()
     } else {
-        PerfConfig::issue()
+        PerfConfig::full()
     };
     let started = Instant::now();
     let table = measure(&config)?;

@@ -4,11 +4,13 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::config::{Signal, TaskConfig};
 use crate::error::BenchError;
 use crate::figures::{self, Curve, Figure2Data};
 use crate::io::{write_atomic, write_json};
+use crate::protocol::RunResult;
 use crate::report::{LearnerReport, Report};
-use crate::reproduce::Reproduction;
+use crate::reproduce::{CL, CL_PAPER, Reproduction};
 
 /// Writes every output of `rep` into `out`; returns the files written.
 ///
@@ -20,7 +22,7 @@ pub fn write_outputs(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, Ben
     write_json(&p, &rep.report)?;
     files.push(p);
     let p = out.join("REPORT.md");
-    write_atomic(&p, markdown(&rep.report).as_bytes())?;
+    write_atomic(&p, markdown(&rep.report)?.as_bytes())?;
     files.push(p);
     files.extend(write_csvs(out, rep)?);
     files.extend(write_figures(out, rep)?);
@@ -54,7 +56,7 @@ fn write_csvs(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchError
         "iteration_end".into(),
         "mean_reward".into(),
     ]];
-    for lr in [&r.cl, &r.cl_paper] {
+    for lr in &r.learners {
         for run in &lr.runs {
             for (i, v) in run.reward_curve.iter().enumerate() {
                 let w = r.protocol.reward_window;
@@ -82,7 +84,7 @@ fn write_csvs(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchError
         "ratio_to_pid".into(),
         "rules_total".into(),
     ]];
-    for lr in [&r.cl, &r.cl_paper] {
+    for lr in &r.learners {
         for run in &lr.runs {
             for c in &run.checkpoints {
                 rows.push(vec![
@@ -101,12 +103,7 @@ fn write_csvs(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchError
     files.push(path);
     // Evaluation traces: the reference, the PID and the best run of each configuration.
     let path = out.join("eval_traces.csv");
-    let best = |i: usize| {
-        let lr = if i == 0 { &r.cl } else { &r.cl_paper };
-        lr.best_run
-            .and_then(|b| rep.outcomes[i].runs.iter().find(|x| x.summary.run == b))
-    };
-    let (b0, b1) = (best(0), best(1));
+    let (b0, b1) = (best_run(rep, CL), best_run(rep, CL_PAPER));
     let mut rows = vec![vec![
         "time_s".into(),
         "reference_rad".into(),
@@ -143,13 +140,33 @@ fn write_csvs(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchError
     Ok(files)
 }
 
+/// The reproduction's two learner reports: the recommended configuration and the literal reading.
+fn headline(r: &Report) -> Result<[&LearnerReport; 2], BenchError> {
+    let get = |name: &str| {
+        r.learner(name)
+            .ok_or_else(|| BenchError::MissingLearner(name.into()))
+    };
+    Ok([get(CL)?, get(CL_PAPER)?])
+}
+
+/// The best run of the learner named `name`, with its evaluation trace.
+fn best_run<'a>(rep: &'a Reproduction, name: &str) -> Option<&'a RunResult> {
+    let (lr, outcome) = rep
+        .report
+        .learners
+        .iter()
+        .zip(&rep.outcomes)
+        .find(|(lr, _)| lr.name == name)?;
+    let best = lr.best_run?;
+    outcome.runs.iter().find(|x| x.summary.run == best)
+}
+
 fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchError> {
     let r = &rep.report;
     let mut files = Vec::new();
     let trace = &rep.pid_evaluation.trace;
-    let best =
-        r.cl.best_run
-            .and_then(|b| rep.outcomes[0].runs.iter().find(|x| x.summary.run == b));
+    let [cl, cl_paper] = headline(r)?;
+    let best = best_run(rep, CL);
     let data = Figure2Data {
         time: trace.iter().map(|t| t.time).collect(),
         reference: trace.iter().map(|t| t.reference).collect(),
@@ -159,17 +176,17 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
             .map(|b| b.evaluation.trace.iter().map(|t| t.error).collect())
             .unwrap_or_default(),
         cl_mse: best.map_or(f64::NAN, |b| b.evaluation.mse),
-        cl_label: format!("CL (recommended), best of {} runs", r.cl.runs.len()),
+        cl_label: format!("CL (recommended), best of {} runs", cl.runs.len()),
     };
     files.extend(figures::figure2(&out.join("figure2"), &data)?);
     let curves = [
         Curve {
             label: "CL (recommended)".into(),
-            points: &r.cl.reward_curve[..],
+            points: &cl.reward_curve[..],
         },
         Curve {
             label: "CL (paper, literal)".into(),
-            points: &r.cl_paper.reward_curve[..],
+            points: &cl_paper.reward_curve[..],
         },
     ];
     files.extend(figures::figure3(
@@ -180,11 +197,11 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
     let curves = [
         Curve {
             label: "CL (recommended)".into(),
-            points: &r.cl.checkpoints[..],
+            points: &cl.checkpoints[..],
         },
         Curve {
             label: "CL (paper, literal)".into(),
-            points: &r.cl_paper.checkpoints[..],
+            points: &cl_paper.checkpoints[..],
         },
     ];
     files.extend(figures::checkpoint_figure(
@@ -243,7 +260,11 @@ fn order1(r: &LearnerReport) -> f64 {
 }
 
 /// The Markdown report: the paper's numbers and ours side by side.
-pub fn markdown(r: &Report) -> String {
+///
+/// # Errors
+/// [`BenchError::MissingLearner`] if the report lacks `cl` or `cl_paper`.
+pub fn markdown(r: &Report) -> Result<String, BenchError> {
+    let [cl, cl_paper] = headline(r)?;
     let p = &r.paper;
     let mut s = String::new();
     let _ = writeln!(s, "# Reproduction of Agostini & Celaya (2005): results\n");
@@ -292,25 +313,21 @@ pub fn markdown(r: &Report) -> String {
             lr.rules_mean
         )
     };
-    let _ = writeln!(s, "{}", verdict(&r.cl, "Recommended configuration (`cl`)"));
-    let _ = writeln!(
-        s,
-        "{}",
-        verdict(&r.cl_paper, "Literal reading (`cl_paper`)")
-    );
+    let _ = writeln!(s, "{}", verdict(cl, "Recommended configuration (`cl`)"));
+    let _ = writeln!(s, "{}", verdict(cl_paper, "Literal reading (`cl_paper`)"));
     let _ = writeln!(
         s,
         "- The independent prototype's best (READING.md): mean 0.83 × at 50 000 iterations, 0.94 × over the last three checkpoints, about 40 000 rules."
     );
-    if !r.cl.runs.is_empty() {
+    if !cl.runs.is_empty() {
         let yes_no = |b: bool| if b { "yes" } else { "no" };
         let _ = writeln!(
             s,
             "- Against the goal, for `cl`: mean below the PID's: {}; mean below the prototype's 0.83 ×: {}; last three checkpoints below its 0.94 ×: {}; fewer rules than its 40 000: {}.",
-            yes_no(r.cl.ratio_mean < 1.0),
-            yes_no(r.cl.ratio_mean < 0.83),
-            yes_no(r.cl.ratio_last3 < 0.94),
-            yes_no(r.cl.rules_mean < 40_000.0)
+            yes_no(cl.ratio_mean < 1.0),
+            yes_no(cl.ratio_mean < 0.83),
+            yes_no(cl.ratio_last3 < 0.94),
+            yes_no(cl.rules_mean < 40_000.0)
         );
     }
     let _ = writeln!(
@@ -318,7 +335,7 @@ pub fn markdown(r: &Report) -> String {
         "- These are the runs of one master seed ({}); the mean of ten runs varies a lot from one master seed to another, the median run much less (`docs/reproduction.md`); `cargo xtask reproduce --seed S` runs another.",
         r.seed
     );
-    for lr in [&r.cl, &r.cl_paper] {
+    for lr in &r.learners {
         for f in &lr.failed {
             let _ = writeln!(
                 s,
@@ -345,52 +362,52 @@ pub fn markdown(r: &Report) -> String {
         s,
         "| CL mean MSE (rad²) | {} | {} | {} |",
         e(p.cl_mse_mean),
-        e(r.cl.mse_mean),
-        e(r.cl_paper.mse_mean)
+        e(cl.mse_mean),
+        e(cl_paper.mse_mean)
     );
     let _ = writeln!(
         s,
         "| CL best MSE (rad²) | {} | {} | {} |",
         e(p.cl_mse_best),
-        e(r.cl.mse_best),
-        e(r.cl_paper.mse_best)
+        e(cl.mse_best),
+        e(cl_paper.mse_best)
     );
     let _ = writeln!(
         s,
         "| CL median MSE (rad²) | – | {} | {} |",
-        e(r.cl.mse_median),
-        e(r.cl_paper.mse_median)
+        e(cl.mse_median),
+        e(cl_paper.mse_median)
     );
     let _ = writeln!(
         s,
         "| CL worst MSE (rad²) | – | {} | {} |",
-        e(r.cl.mse_worst),
-        e(r.cl_paper.mse_worst)
+        e(cl.mse_worst),
+        e(cl_paper.mse_worst)
     );
     let _ = writeln!(
         s,
         "| mean CL / PID | {} | {} | {} |",
         x(p.cl_mse_mean / p.pid_mse),
-        x(r.cl.ratio_mean),
-        x(r.cl_paper.ratio_mean)
+        x(cl.ratio_mean),
+        x(cl_paper.ratio_mean)
     );
     let _ = writeln!(
         s,
         "| best CL / PID | {} | {} | {} |",
         x(p.cl_mse_best / p.pid_mse),
-        x(r.cl.ratio_best),
-        x(r.cl_paper.ratio_best)
+        x(cl.ratio_best),
+        x(cl_paper.ratio_best)
     );
     let _ = writeln!(
         s,
         "| mean of the last 3 checkpoints / PID | – | {} | {} |",
-        x(r.cl.ratio_last3),
-        x(r.cl_paper.ratio_last3)
+        x(cl.ratio_last3),
+        x(cl_paper.ratio_last3)
     );
     let _ = writeln!(
         s,
         "| mean number of rules | {:.0} | {:.0} | {:.0} |",
-        p.rules_total, r.cl.rules_mean, r.cl_paper.rules_mean
+        p.rules_total, cl.rules_mean, cl_paper.rules_mean
     );
     let _ = writeln!(
         s,
@@ -402,8 +419,8 @@ pub fn markdown(r: &Report) -> String {
         s,
         "| first acceptable iteration | about {} (Figure 3) | {} | {} |",
         p.acceptable_iteration,
-        opt(r.cl.acceptable_iteration),
-        opt(r.cl_paper.acceptable_iteration)
+        opt(cl.acceptable_iteration),
+        opt(cl_paper.acceptable_iteration)
     );
     let _ = writeln!(
         s,
@@ -456,17 +473,16 @@ pub fn markdown(r: &Report) -> String {
         s,
         "| order 1 | {:.0} | {:.0} | {:.0} |",
         p.rules_by_detectors.get("order 1").copied().unwrap_or(0.0),
-        order1(&r.cl),
-        order1(&r.cl_paper)
+        order1(cl),
+        order1(cl_paper)
     );
-    for key in table2_rows(&[&r.cl, &r.cl_paper], &paper_keys) {
+    for key in table2_rows(&[cl, cl_paper], &paper_keys) {
         let pv = p
             .rules_by_detectors
             .get(&key)
             .map_or("–".into(), |v| format!("{v:.0}"));
-        let a = r.cl.rules_by_detectors.get(&key).copied().unwrap_or(0.0);
-        let b = r
-            .cl_paper
+        let a = cl.rules_by_detectors.get(&key).copied().unwrap_or(0.0);
+        let b = cl_paper
             .rules_by_detectors
             .get(&key)
             .copied()
@@ -480,7 +496,7 @@ pub fn markdown(r: &Report) -> String {
     let _ = writeln!(
         s,
         "| total | {:.0} | {:.0} | {:.0} |\n",
-        p.rules_total, r.cl.rules_mean, r.cl_paper.rules_mean
+        p.rules_total, cl.rules_mean, cl_paper.rules_mean
     );
 
     let _ = writeln!(s, "## Checkpoint curve: evaluation MSE during training\n");
@@ -493,10 +509,10 @@ pub fn markdown(r: &Report) -> String {
         "| iteration | `cl` mean | `cl` median | `cl` min–max | `cl` rules | `cl_paper` mean | `cl_paper` median | `cl_paper` rules |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
-    let n = r.cl.checkpoints.len().max(r.cl_paper.checkpoints.len());
+    let n = cl.checkpoints.len().max(cl_paper.checkpoints.len());
     for i in 0..n {
-        let a = r.cl.checkpoints.get(i);
-        let b = r.cl_paper.checkpoints.get(i);
+        let a = cl.checkpoints.get(i);
+        let b = cl_paper.checkpoints.get(i);
         let it = a.or(b).map_or(0, |c| c.iteration);
         let cell =
             |c: Option<f64>| c.map_or("–".into(), |v| format!("{} ({})", e(v), x(v / r.pid.mse)));
@@ -524,7 +540,7 @@ pub fn markdown(r: &Report) -> String {
         "| configuration | run | seed | final MSE (rad²) | / PID | rules |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|");
-    for lr in [&r.cl, &r.cl_paper] {
+    for lr in &r.learners {
         for run in &lr.runs {
             let _ = writeln!(
                 s,
@@ -555,66 +571,61 @@ pub fn markdown(r: &Report) -> String {
         "\nCSV: `learning_curves.csv`, `checkpoints.csv`, `eval_traces.csv`; each run's result: `runs/<config>-<k>.json`.\n"
     );
 
-    let _ = writeln!(s, "## Decisions that shape these numbers\n");
-    let t = &r.task;
-    let get = |path: &[&str]| -> String {
-        let mut v = t;
-        for k in path {
-            match v.get(k) {
-                Some(n) => v = n,
-                None => return "?".into(),
-            }
-        }
-        v.to_string()
-    };
-    let _ = writeln!(
-        s,
-        "- Reference: logistic transitions of steepness {} 1/s centred in segments of {}–{} s, targets uniform in [{}, {}] rad; calibrated so that the PID's MSE is of the paper's order.",
-        get(&["reference", "steepness"]),
-        get(&["reference", "duration_min"]),
-        get(&["reference", "duration_max"]),
-        get(&["reference", "target_min"]),
-        get(&["reference", "target_max"])
-    );
-    let training = match t.get("training_reference") {
-        Some(tr) if !tr.is_null() => {
-            let f = |k: &str| tr.get(k).map_or("?".into(), |v| v.to_string());
-            format!(
-                "the same shape with targets uniform in [{}, {}] rad and segments of {}–{} s (the evaluation reference stays as above)",
-                f("target_min"),
-                f("target_max"),
-                f("duration_min"),
-                f("duration_max")
-            )
-        }
-        _ => "the same distribution as the evaluation reference".into(),
-    };
-    let _ = writeln!(s, "- Training reference: {training}.");
-    let _ = writeln!(
-        s,
-        "- Position error wrapped to (−π, π]: {}.",
-        get(&["wrap_position_error"])
-    );
-    let _ = writeln!(
-        s,
-        "- Integral of the position error: integrator clamp {} rad·s, leak {} 1/s; detector range ±{} rad·s.",
-        get(&["integral", "clamp"]),
-        get(&["integral", "leak"]),
-        t.get("detectors")
-            .and_then(|d| d.as_array())
-            .and_then(|d| d
-                .iter()
-                .find(|x| x.get("signal").and_then(|s| s.as_str()) == Some("integral_error")))
-            .and_then(|d| d.get("max"))
-            .map_or("?".into(), |v| v.to_string())
-    );
+    decisions(&mut s, &r.task);
     let _ = writeln!(
         s,
         "- Reward r = −|e_θ| (equation 7) with the wrapped error after each action; one endless training episode per run, no resets."
     );
     let _ = writeln!(
         s,
-        "- The learner configurations are recorded in full in `report.json` (`cl.learner`, `cl_paper.learner`); their completions are explained in `docs/algorithm.md`."
+        "- The learner configurations are recorded in full in `report.json` (each entry of `learners`, field `learner`); their completions are explained in `docs/algorithm.md`."
     );
-    s
+    Ok(s)
+}
+
+/// A configuration value as `report.json` writes it.
+fn json<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string(v).unwrap_or_else(|_| "?".into())
+}
+
+/// The section "Decisions that shape these numbers": the task's reference, training reference, wrapping and integral.
+fn decisions(s: &mut String, t: &TaskConfig) {
+    let _ = writeln!(s, "## Decisions that shape these numbers\n");
+    let r = &t.reference;
+    let _ = writeln!(
+        s,
+        "- Reference: logistic transitions of steepness {} 1/s centred in segments of {}–{} s, targets uniform in [{}, {}] rad; calibrated so that the PID's MSE is of the paper's order.",
+        json(&r.steepness),
+        json(&r.duration_min),
+        json(&r.duration_max),
+        json(&r.target_min),
+        json(&r.target_max)
+    );
+    let training = match &t.training_reference {
+        Some(tr) => format!(
+            "the same shape with targets uniform in [{}, {}] rad and segments of {}–{} s (the evaluation reference stays as above)",
+            json(&tr.target_min),
+            json(&tr.target_max),
+            json(&tr.duration_min),
+            json(&tr.duration_max)
+        ),
+        None => "the same distribution as the evaluation reference".into(),
+    };
+    let _ = writeln!(s, "- Training reference: {training}.");
+    let _ = writeln!(
+        s,
+        "- Position error wrapped to (−π, π]: {}.",
+        json(&t.wrap_position_error)
+    );
+    let integral_max = t
+        .detectors
+        .iter()
+        .find(|d| d.signal == Signal::IntegralError)
+        .map_or("?".into(), |d| json(&d.max));
+    let _ = writeln!(
+        s,
+        "- Integral of the position error: integrator clamp {} rad·s, leak {} 1/s; detector range ±{integral_max} rad·s.",
+        json(&t.integral.clamp),
+        json(&t.integral.leak),
+    );
 }

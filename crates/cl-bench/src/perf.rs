@@ -1,4 +1,4 @@
-//! The performance figures of issue 7, measured in one run and returned as a table.
+//! The performance table of `cl-bench bench`, measured in one run.
 //!
 //! [`measure`] times, on the paper's task ([`TaskConfig::paper`]):
 //!
@@ -9,6 +9,8 @@
 //!   and the ratios to the paper's size (the paper's task holds at most 404 668 rules, 54 ×: see [`possible_rules`]);
 //! - one greedy evaluation on the fixed reference.
 //!
+//! The training iterations are those of the protocol ([`TrainingRun`]): the same loop is timed that the reproduction runs.
+//!
 //! # Method
 //!
 //! Every figure is the fastest of several timed batches (a batch is [`PerfConfig::batch`] iterations).
@@ -18,33 +20,18 @@
 //! alternating batches of the same run, so a change of load affects both sides of a ratio alike.
 //! The plant batch replays, on a copy of the arm's state, the voltages that the training batch just chose:
 //! both sides integrate the same motion.
-//!
-//! # Example
-//!
-//! ```
-//! use cl_bench::perf::{PerfConfig, measure};
-//!
-//! let table = measure(&PerfConfig::smoke())?;
-//! assert!(table.rows.iter().all(|r| r.figure.is_finite() && r.figure > 0.0));
-//! println!("{table}");
-//! # Ok::<(), cl_bench::error::BenchError>(())
-//! ```
 
 use std::fmt;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
+use cl_bench::config::TaskConfig;
+use cl_bench::error::BenchError;
+use cl_bench::rng::{BenchRng, run_seeds};
+use cl_bench::task::Task;
+use cl_bench::training::{TrainingRun, evaluate_learner};
 use cl_core::{Learner, LearnerConfig, Problem, Situation};
-use plant_dcmotor::ArmState;
 use rand::{RngExt, SeedableRng};
-
-use crate::config::TaskConfig;
-use crate::error::BenchError;
-use crate::observe::{ErrorTracker, reward};
-use crate::protocol::evaluate_learner;
-use crate::reference::ReferenceStream;
-use crate::rng::BenchRng;
-use crate::task::Task;
 
 /// The paper's rule count at the end of a run (≈ 7 500, section 4), the base of the rule-count scaling.
 pub const PAPER_RULES: usize = 7_500;
@@ -60,7 +47,7 @@ pub struct PerfConfig {
     pub batches: usize,
     /// Rule-set sizes of the learner-step scaling; the first is the base of the ratios.
     pub rule_counts: Vec<usize>,
-    /// Targets of the ratios of `rule_counts[1..]` to `rule_counts[0]` (issue 7: 2 at 10 ×, 3 at 100 ×).
+    /// Targets of the ratios of `rule_counts[1..]` to `rule_counts[0]` (2 at 10 ×, 3 at 100 ×).
     pub rule_ratio_targets: Vec<Option<f64>>,
     /// Evaluations timed (the fastest is the figure).
     pub evaluations: usize,
@@ -69,10 +56,10 @@ pub struct PerfConfig {
 }
 
 impl PerfConfig {
-    /// The issue's measurements: a 50 000-iteration run, rule sets of 7 500, 75 000 and 750 000 rules.
+    /// The full measurements: a 50 000-iteration run, rule sets of 7 500, 75 000 and 750 000 rules.
     ///
     /// It takes one to two minutes on one core (most of it building the largest rule set) and about 0.6 GB of memory.
-    pub fn issue() -> Self {
+    pub fn full() -> Self {
         Self {
             train_iterations: 50_000,
             batch: 500,
@@ -93,11 +80,15 @@ impl PerfConfig {
             rule_counts: vec![PAPER_RULES, 10 * PAPER_RULES],
             rule_ratio_targets: vec![Some(2.0)],
             evaluations: 3,
-            ..Self::issue()
+            ..Self::full()
         }
     }
 
     /// A tiny run that exercises every measurement (tests and doc examples; its figures mean little).
+    #[cfg_attr(
+        not(test),
+        allow(dead_code, reason = "the perf_table bench's check run")
+    )]
     pub fn smoke() -> Self {
         Self {
             train_iterations: 200,
@@ -106,7 +97,7 @@ impl PerfConfig {
             rule_counts: vec![2_000, 3_000],
             rule_ratio_targets: vec![None],
             evaluations: 1,
-            ..Self::issue()
+            ..Self::full()
         }
     }
 
@@ -175,7 +166,7 @@ pub struct PerfRow {
     pub median: Option<f64>,
     /// The unit of `figure`: `ns`, `µs`, `ms` or `×`.
     pub unit: &'static str,
-    /// The target, if the issue sets one.
+    /// The target, if the figure has one.
     pub target: Option<Target>,
 }
 
@@ -199,11 +190,6 @@ impl PerfTable {
     /// Whether every row with a target meets it.
     pub fn all_pass(&self) -> bool {
         self.rows.iter().all(|r| r.pass() != Some(false))
-    }
-
-    /// The table in Markdown: columns what, figure, median, target, pass.
-    pub fn to_markdown(&self) -> String {
-        self.to_string()
     }
 }
 
@@ -292,122 +278,17 @@ fn ratio_row(what: String, num: &Timings, den: &Timings, target: Option<f64>) ->
     }
 }
 
-/// A training run on the task, stepped by hand so that its iterations can be timed.
-///
-/// It is the loop of [`crate::protocol::train_run`] without checkpoints: select, hold the voltage for one
-/// control period, observe, reward, learn.
-/// The reference stream and the learner's generator are seeded from `seed` alone.
-///
-/// # Example
-///
-/// ```
-/// use cl_bench::config::TaskConfig;
-/// use cl_bench::perf::TrainingLoop;
-/// use cl_bench::task::Task;
-/// use cl_core::LearnerConfig;
-///
-/// let task = Task::new(TaskConfig::paper())?;
-/// let mut run = TrainingLoop::new(&task, &LearnerConfig::recommended(), 7)?;
-/// for _ in 0..100 {
-///     run.iterate()?;
-/// }
-/// assert_eq!(run.iteration(), 100);
-/// assert!(run.learner().rules_total() > 0);
-/// # Ok::<(), cl_bench::error::BenchError>(())
-/// ```
-pub struct TrainingLoop<'a> {
-    task: &'a Task,
-    learner: Learner,
-    stream: ReferenceStream,
-    rng: BenchRng,
-    tracker: ErrorTracker,
-    state: ArmState,
-    values: Vec<f64>,
-    situation: Situation,
-    iteration: u64,
-}
-
-impl<'a> TrainingLoop<'a> {
-    /// A fresh run of `config` on `task`: the arm at rest on the training reference's start, the integral at 0.
-    ///
-    /// # Errors
-    /// [`BenchError::Learner`] if `cl-core` rejects the configuration or the first observation.
-    pub fn new(task: &'a Task, config: &LearnerConfig, seed: u64) -> Result<Self, BenchError> {
-        let learner = Learner::new(task.problem().clone(), config.clone())
-            .map_err(|e| BenchError::Learner(e.to_string()))?;
-        let cfg = task.config();
-        let training = cfg.training_reference.as_ref().unwrap_or(&cfg.reference);
-        let mut stream = ReferenceStream::new(training, seed);
-        let mut tracker = task.tracker();
-        let state = ArmState::at_rest(training.start_angle);
-        let mut values = vec![0.0; cfg.detectors.len()];
-        let errors = tracker.observe(stream.at(0.0), state.theta, state.omega);
-        task.detector_values(&errors, &mut values);
-        let situation = task
-            .problem()
-            .situation(&values)
-            .map_err(|e| BenchError::Learner(e.to_string()))?;
-        Ok(Self {
-            task,
-            learner,
-            stream,
-            rng: BenchRng::seed_from_u64(seed ^ 0x5EED),
-            tracker,
-            state,
-            values,
-            situation,
-            iteration: 0,
-        })
-    }
-
-    /// The learner.
-    pub fn learner(&self) -> &Learner {
-        &self.learner
-    }
-
-    /// The arm's state now.
-    pub fn state(&self) -> ArmState {
-        self.state
-    }
-
-    /// Iterations done.
-    pub fn iteration(&self) -> u64 {
-        self.iteration
-    }
-
-    /// One training iteration; returns the voltage held over the period.
-    ///
-    /// # Errors
-    /// [`BenchError::Simulation`] if the arm diverges, [`BenchError::Learner`] if the learner fails.
-    pub fn iterate(&mut self) -> Result<f64, BenchError> {
-        let action = self.learner.select(&self.situation, &mut self.rng);
-        let volt = self.task.voltages()[action];
-        self.task
-            .advance(&mut self.state, volt)
-            .map_err(BenchError::Simulation)?;
-        self.iteration += 1;
-        let t = self.iteration as f64 * self.task.config().control_period;
-        let errors = self
-            .tracker
-            .observe(self.stream.at(t), self.state.theta, self.state.omega);
-        self.task.detector_values(&errors, &mut self.values);
-        let next = self
-            .task
-            .problem()
-            .situation(&self.values)
-            .map_err(|e| BenchError::Learner(e.to_string()))?;
-        self.learner
-            .learn(
-                &self.situation,
-                action,
-                reward(errors.position),
-                &next,
-                &mut self.rng,
-            )
-            .map_err(|e| BenchError::Learner(e.to_string()))?;
-        self.situation = next;
-        Ok(volt)
-    }
+/// One training iteration of `run`; returns the voltage held over the period.
+fn iterate(task: &Task, run: &mut TrainingRun<'_>) -> Result<f64, BenchError> {
+    let state = run.state();
+    let step = run.iterate().map_err(|e| BenchError::Diverged {
+        config: "perf".into(),
+        run: 0,
+        iteration: run.done(),
+        state: format!("theta = {} rad, omega = {} rad/s", state.theta, state.omega),
+        source: Box::new(e),
+    })?;
+    Ok(task.voltages()[step.action])
 }
 
 /// Times `batches` interleaved batches of training iterations and of the same batches' plant periods alone.
@@ -416,30 +297,29 @@ fn iteration_and_plant(
     learner: &LearnerConfig,
     config: &PerfConfig,
 ) -> Result<(Timings, Timings, Learner), BenchError> {
-    let mut run = TrainingLoop::new(task, learner, config.seed)?;
+    let mut run = TrainingRun::new(task, learner, run_seeds(config.seed, 0))?;
     for _ in 0..config.train_iterations {
-        run.iterate()?;
+        iterate(task, &mut run)?;
     }
     let mut volts = Vec::with_capacity(config.batch);
     let (mut iter_t, mut plant_t) = (Timings::default(), Timings::default());
     for _ in 0..config.batches {
         volts.clear();
-        let start_state = run.state;
+        let start_state = run.state();
         let t0 = Instant::now();
         for _ in 0..config.batch {
-            volts.push(run.iterate()?);
+            volts.push(iterate(task, &mut run)?);
         }
         iter_t.push(t0.elapsed(), config.batch);
         let mut state = start_state;
         let t0 = Instant::now();
         for &v in &volts {
-            task.advance(black_box(&mut state), black_box(v))
-                .map_err(BenchError::Simulation)?;
+            task.advance(black_box(&mut state), black_box(v))?;
         }
         plant_t.push(t0.elapsed(), config.batch);
         black_box(state);
     }
-    Ok((iter_t, plant_t, run.learner))
+    Ok((iter_t, plant_t, run.into_learner()))
 }
 
 /// The number of distinct rules `problem` can hold: one per view (a feature of each detector of a combinable
@@ -468,9 +348,7 @@ fn random_situation(problem: &Problem, rng: &mut BenchRng) -> Result<Situation, 
         .iter()
         .map(|d| rng.random_range(0..d.features()))
         .collect();
-    problem
-        .situation_from_features(&f)
-        .map_err(|e| BenchError::Learner(e.to_string()))
+    Ok(problem.situation_from_features(&f)?)
 }
 
 /// A learner under `config` with about `rules` rules (capped there so that the size stays put while it is timed).
@@ -484,7 +362,7 @@ fn filled_learner(
     rules: usize,
     seed: u64,
 ) -> Result<Learner, BenchError> {
-    let learner_err = |e: &dyn fmt::Display| BenchError::Learner(e.to_string());
+    let json = |e: serde_json::Error| BenchError::Persist(e.into());
     let actions = problem.num_actions();
     let fill = LearnerConfig {
         generation_min_samples: 1,
@@ -494,7 +372,7 @@ fn filled_learner(
         max_rules: Some(rules),
         ..LearnerConfig::recommended()
     };
-    let mut l = Learner::new(problem.clone(), fill).map_err(|e| learner_err(&e))?;
+    let mut l = Learner::new(problem.clone(), fill)?;
     let mut rng = BenchRng::seed_from_u64(seed);
     let mut s = random_situation(problem, &mut rng)?;
     let mut stalled = 0u32;
@@ -502,8 +380,7 @@ fn filled_learner(
         let before = l.rules_total();
         let a = l.select(&s, &mut rng);
         let next = random_situation(problem, &mut rng)?;
-        l.learn(&s, a, -rng.random::<f64>(), &next, &mut rng)
-            .map_err(|e| learner_err(&e))?;
+        l.learn(&s, a, -rng.random::<f64>(), &next, &mut rng)?;
         s = next;
         stalled = if l.rules_total() == before {
             stalled + 1
@@ -511,14 +388,13 @@ fn filled_learner(
             0
         };
     }
-    let mut v: serde_json::Value = serde_json::from_str(&l.to_json().map_err(|e| learner_err(&e))?)
-        .map_err(|e| learner_err(&e))?;
+    let mut v: serde_json::Value = serde_json::from_str(&l.to_json()?).map_err(json)?;
     let cfg = LearnerConfig {
         max_rules: Some(l.rules_total()),
         ..config.clone()
     };
-    v["config"] = serde_json::to_value(&cfg).map_err(|e| learner_err(&e))?;
-    Learner::from_json(&v.to_string()).map_err(|e| learner_err(&e))
+    v["config"] = serde_json::to_value(&cfg).map_err(json)?;
+    Ok(Learner::from_json(&v.to_string())?)
 }
 
 /// A random walk in feature space (each detector's feature moves by −1, 0 or +1 per step), as a tracking task moves.
@@ -535,9 +411,7 @@ fn walk(problem: &Problem, len: usize, seed: u64) -> Result<Vec<Situation>, Benc
                 *x = (*x + rng.random_range(-1..=1)).clamp(0, i32::from(d.features()) - 1);
             }
             let g: Vec<u16> = f.iter().map(|&x| x as u16).collect();
-            problem
-                .situation_from_features(&g)
-                .map_err(|e| BenchError::Learner(e.to_string()))
+            Ok(problem.situation_from_features(&g)?)
         })
         .collect()
 }
@@ -562,8 +436,7 @@ fn step_scaling(task: &Task, config: &PerfConfig) -> Result<Vec<(usize, Timings)
             for _ in 0..config.batch {
                 let (s, next) = (&sits[*i % len], &sits[(*i + 1) % len]);
                 let a = l.select(black_box(s), &mut rng);
-                l.learn(s, a, -0.1, next, &mut rng)
-                    .map_err(|e| BenchError::Learner(e.to_string()))?;
+                l.learn(s, a, -0.1, next, &mut rng)?;
                 *i += 1;
             }
             t.push(t0.elapsed(), config.batch);
@@ -576,16 +449,16 @@ fn step_scaling(task: &Task, config: &PerfConfig) -> Result<Vec<(usize, Timings)
         .collect())
 }
 
-/// Runs the measurements of issue 7 on the paper's task and returns them as a table.
+/// Runs the measurements on the paper's task and returns them as a table.
 ///
 /// Rows, in order: the plant period and the training iteration of `recommended()` (with its ratio to the plant period),
 /// the same for `paper()`, the learner step at each of [`PerfConfig::rule_counts`] with the ratios to the first size,
 /// and one greedy evaluation on the reference with the `recommended()` learner trained for the iteration rows.
-/// Targets (issue 7): plant period ≤ 1.5 µs, iteration ≤ 6 × the plant period, step ratios ≤ 2 × and ≤ 3 ×
+/// Targets: plant period ≤ 1.5 µs, iteration ≤ 6 × the plant period, step ratios ≤ 2 × and ≤ 3 ×
 /// (from [`PerfConfig::rule_ratio_targets`]).
 ///
 /// # Errors
-/// [`BenchError::Config`] for an invalid `config`; [`BenchError::Simulation`] or [`BenchError::Learner`] if the
+/// [`BenchError::Config`] for an invalid `config`; [`BenchError::Diverged`], [`BenchError::Simulation`] or a learner's error if the
 /// task or the learner fails (which would be a bug: the paper's task does not diverge).
 pub fn measure(config: &PerfConfig) -> Result<PerfTable, BenchError> {
     config.validate()?;
@@ -704,11 +577,7 @@ mod tests {
                 other => panic!("{field}: {other:?}"),
             }
         }
-        for c in [
-            PerfConfig::issue(),
-            PerfConfig::quick(),
-            PerfConfig::smoke(),
-        ] {
+        for c in [PerfConfig::full(), PerfConfig::quick(), PerfConfig::smoke()] {
             assert!(c.validate().is_ok());
         }
     }
@@ -731,7 +600,7 @@ mod tests {
             method: "m".into(),
         };
         assert!(!table.all_pass());
-        let md = table.to_markdown();
+        let md = table.to_string();
         assert!(md.starts_with("| what | figure |"), "{md}");
         assert!(md.contains("| x | 3.00 × |  | ≤ 2.00 × | **no** |"), "{md}");
     }

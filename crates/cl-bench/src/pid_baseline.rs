@@ -9,17 +9,17 @@
 //! and the integral of the position error, which `ctrl-pid` accumulates itself (rectangular rule, unclamped: the classic PID).
 //! Its output is clipped at ±48 V, without anti-windup (`ctrl-pid`'s paper-faithful default).
 
-use std::collections::BTreeMap;
-
+use control_traits::Controller;
 use ctrl_pid::{
-    ExperimentTrace, Pid, PidConfig, PidGains, UltimateGain, UltimateGainOptions, ZnRule,
-    find_ultimate_gain, ziegler_nichols,
+    ErrorSignal, ExperimentTrace, Pid, PidConfig, PidError, PidGains, UltimateGain,
+    UltimateGainOptions, ZnRule, find_ultimate_gain, ziegler_nichols,
 };
 use plant_dcmotor::ArmState;
 use serde::{Deserialize, Serialize};
 
 use crate::error::BenchError;
-use crate::report::PidReport;
+use crate::observe::Errors;
+use crate::report::{PidReport, PidTuningRecord};
 use crate::task::{Evaluation, Task};
 
 /// How the ultimate-gain experiment is run on the arm.
@@ -84,11 +84,11 @@ pub fn proportional_experiment(
         output.push(state.theta);
         let raw = kp * (tuning.setpoint - state.theta);
         saturated.push(raw.abs() > limit);
-        task.advance(&mut state, raw).map_err(|e| {
-            BenchError::Simulation(format!(
-                "P experiment at K = {kp} V/rad diverged at sample {k}: {e}"
-            ))
-        })?;
+        task.advance(&mut state, raw)
+            .map_err(|source| BenchError::Simulation {
+                context: format!("P experiment at K = {kp} V/rad diverged at sample {k}"),
+                source,
+            })?;
     }
     Ok(ExperimentTrace::new(ts, output).with_saturation(saturated))
 }
@@ -96,20 +96,12 @@ pub fn proportional_experiment(
 /// Finds K_u and T_u on the arm and applies the classic Ziegler–Nichols PID rule.
 ///
 /// # Errors
-/// [`BenchError::Pid`] if the tuner finds no ultimate point (no oscillation, saturation hides it, …).
+/// [`BenchError::Tuning`] if the tuner finds no ultimate point (no oscillation, saturation hides it, …).
 pub fn tune(task: &Task, tuning: &PidTuningConfig) -> Result<PidBaseline, BenchError> {
     let options = UltimateGainOptions::new(tuning.kp_start, tuning.kp_max)
         .with_settle_time(tuning.settle_time);
-    let ultimate = find_ultimate_gain(
-        |kp| {
-            proportional_experiment(task, tuning, kp)
-                .map_err(|e| std::io::Error::other(e.to_string()))
-        },
-        &options,
-    )
-    .map_err(|e| BenchError::Pid(e.to_string()))?;
-    let gains = ziegler_nichols(ultimate.ku, ultimate.tu, ZnRule::ClassicPid)
-        .map_err(|e| BenchError::Pid(e.to_string()))?;
+    let ultimate = find_ultimate_gain(|kp| proportional_experiment(task, tuning, kp), &options)?;
+    let gains = ziegler_nichols(ultimate.ku, ultimate.tu, ZnRule::ClassicPid)?;
     Ok(PidBaseline {
         ultimate,
         gains,
@@ -124,27 +116,40 @@ pub fn tune(task: &Task, tuning: &PidTuningConfig) -> Result<PidBaseline, BenchE
 pub fn evaluate(task: &Task, gains: PidGains) -> Result<Evaluation, BenchError> {
     let limit = task.config().voltage_limit;
     let config = PidConfig::new(task.config().control_period).with_limits(-limit, limit);
-    let mut pid = Pid::new(gains, config).map_err(|e| BenchError::Pid(e.to_string()))?;
-    task.evaluate(|e| {
-        pid.update(e.position, Some(e.velocity))
-            .map_err(|err| BenchError::Pid(err.to_string()))
-    })
+    let mut pid = ErrorsPid(Pid::new(gains, config)?);
+    task.evaluate(&mut pid)
+}
+
+/// The PID fed the tracking errors: the position error, with the velocity error as its rate.
+struct ErrorsPid(Pid);
+
+impl Controller<Errors> for ErrorsPid {
+    type Action = f64;
+    type Error = PidError;
+
+    fn act(&mut self, e: &Errors) -> Result<f64, PidError> {
+        self.0.act(&ErrorSignal {
+            error: e.position,
+            rate: Some(e.velocity),
+        })
+    }
 }
 
 impl PidBaseline {
     /// The report's PID section, with the evaluation on the reference.
     pub fn report(&self, evaluation: &Evaluation) -> PidReport {
         let u = &self.ultimate;
-        let mut tuning = BTreeMap::new();
-        tuning.insert("setpoint".into(), self.tuning.setpoint);
-        tuning.insert("start_angle".into(), self.tuning.start_angle);
-        tuning.insert("experiment_duration".into(), self.tuning.duration);
-        tuning.insert("ku_uncertainty".into(), u.ku_uncertainty);
-        tuning.insert("tu_uncertainty".into(), u.tu_uncertainty);
-        tuning.insert("bracket_low".into(), u.bracket.0);
-        tuning.insert("bracket_high".into(), u.bracket.1);
-        tuning.insert("experiments".into(), u.experiments as f64);
-        tuning.insert("half_cycles".into(), u.half_cycles as f64);
+        let tuning = PidTuningRecord {
+            setpoint: self.tuning.setpoint,
+            start_angle: self.tuning.start_angle,
+            experiment_duration: self.tuning.duration,
+            ku_uncertainty: u.ku_uncertainty,
+            tu_uncertainty: u.tu_uncertainty,
+            bracket_low: u.bracket.0,
+            bracket_high: u.bracket.1,
+            experiments: u.experiments,
+            half_cycles: u.half_cycles,
+        };
         PidReport {
             ku: u.ku,
             tu: u.tu,

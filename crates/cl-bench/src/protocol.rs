@@ -8,23 +8,24 @@
 //! Runs execute in parallel with `rayon`; each run's randomness comes only from its own seeds ([`run_seeds`]),
 //! and results are collected in run order, so the outcome does not depend on the number of threads.
 
+use std::num::NonZeroU64;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use cl_core::{Learner, LearnerConfig};
-use plant_dcmotor::ArmState;
-use rand::SeedableRng;
+use control_traits::Plant;
+use plant_dcmotor::{ArmState, SampledArm, SimError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Expected, RunState};
 use crate::config::ProtocolConfig;
-use crate::error::BenchError;
-use crate::observe::reward;
-use crate::reference::ReferenceStream;
+use crate::control::StepError;
+use crate::error::{BenchError, chain};
 use crate::report::{Checkpoint, FailedRun, RunSummary};
-use crate::rng::{BenchRng, RunSeeds, run_seeds};
+use crate::rng::{RunSeeds, run_seeds};
 use crate::task::{Evaluation, Task};
+use crate::training::{Restore, TrainingRun};
 
 /// Receives progress and results while runs execute (from several threads at once).
 pub trait Observer: Sync {
@@ -43,7 +44,7 @@ pub trait Observer: Sync {
     }
     /// A run failed.
     fn failed(&self, _config: &str, _failure: &FailedRun) {}
-    /// A run saved its state ([`RunOptions::checkpoint_every`], [`RunOptions::stop_after`]); the observer stores it.
+    /// A run saved its state ([`RunOptions::checkpoints`], [`RunOptions::stop_after`]); the observer stores it.
     ///
     /// # Errors
     /// An error (the checkpoint could not be written) fails the run.
@@ -92,13 +93,38 @@ pub struct RunResult {
     pub rules_json: Option<String>,
 }
 
+/// How often a run saves its state ([`Observer::save_state`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CheckpointInterval {
+    /// Never (a run still saves its state when it stops at [`RunOptions::stop_after`]).
+    #[default]
+    Never,
+    /// Every this many iterations.
+    Every(NonZeroU64),
+}
+
+impl CheckpointInterval {
+    /// Every `n` iterations; [`CheckpointInterval::Never`] for 0.
+    pub fn every(n: u64) -> Self {
+        NonZeroU64::new(n).map_or(Self::Never, Self::Every)
+    }
+
+    /// Whether a run saves its state after `done` iterations.
+    pub fn is_due(self, done: u64) -> bool {
+        match self {
+            Self::Never => false,
+            Self::Every(n) => done.is_multiple_of(n.get()),
+        }
+    }
+}
+
 /// Options of [`run_protocol`] beyond the protocol itself; none of them changes the results.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RunOptions {
     /// Keep each run's rule set as JSON in [`RunResult::rules_json`].
     pub keep_rules: bool,
-    /// Save each run's state ([`Observer::save_state`]) every this many iterations; 0: never.
-    pub checkpoint_every: u64,
+    /// When each run saves its state.
+    pub checkpoints: CheckpointInterval,
     /// Stop each run after this many iterations (counted from the run's start), saving its state first.
     pub stop_after: Option<u64>,
     /// Keep the runs an earlier invocation finished and continue those it checkpointed ([`Observer::saved`]).
@@ -141,7 +167,7 @@ pub fn run_protocol(
                 let failure = FailedRun {
                     run: k,
                     seed: seeds.seed,
-                    error: e.to_string(),
+                    error: chain(&e),
                 };
                 observer.failed(name, &failure);
                 Some(failure)
@@ -173,7 +199,7 @@ pub fn run_protocol(
                 let failure = FailedRun {
                     run: k,
                     seed: seeds.seed,
-                    error: format!("saving the result: {e}"),
+                    error: format!("saving the result: {}", chain(&e)),
                 };
                 observer.failed(name, &failure);
             }
@@ -217,22 +243,6 @@ fn check_kept(
     Ok(r)
 }
 
-/// Evaluates the greedy policy of `learner` on the task's reference.
-///
-/// # Errors
-/// [`BenchError::Learner`] if an observation cannot be discretized; [`BenchError::Simulation`] if the arm diverges.
-pub fn evaluate_learner(task: &Task, learner: &Learner) -> Result<Evaluation, BenchError> {
-    let mut values = vec![0.0; task.config().detectors.len()];
-    let problem = learner.problem();
-    task.evaluate(|errors| {
-        task.detector_values(errors, &mut values);
-        let s = problem
-            .situation(&values)
-            .map_err(|e| BenchError::Learner(e.to_string()))?;
-        Ok(task.voltages()[learner.greedy(&s)])
-    })
-}
-
 /// One training run (`run`, with `seeds`), from the start, with its evaluations (and its checkpoints if `options` asks).
 ///
 /// # Errors
@@ -273,6 +283,135 @@ pub fn resume_run(
     run_from(&run, seeds, options, observer, Some((state, learner)))
 }
 
+/// The bookkeeping of a run beside its training state: reward windows, evaluations and the clock.
+struct Record {
+    window_sum: f64,
+    window_n: u64,
+    reward_curve: Vec<f64>,
+    checkpoints: Vec<Checkpoint>,
+    wall_before: f64,
+    started: Instant,
+    last_eval: Option<Evaluation>,
+}
+
+impl Record {
+    /// Adds one iteration's reward to the open window, closing it when full.
+    fn reward(&mut self, reward: f64, window: u64) {
+        self.window_sum += reward;
+        self.window_n += 1;
+        if self.window_n == window {
+            self.reward_curve
+                .push(self.window_sum / self.window_n as f64);
+            self.window_sum = 0.0;
+            self.window_n = 0;
+        }
+    }
+
+    /// Wall-clock time of the run so far, s.
+    fn wall_seconds(&self) -> f64 {
+        self.wall_before + self.started.elapsed().as_secs_f64()
+    }
+}
+
+/// The arm of `plant` with every voltage replaced by NaN: the fault injected by [`RunOptions::fault`].
+struct NanVoltage<'p>(&'p SampledArm);
+
+impl Plant for NanVoltage<'_> {
+    type State = ArmState;
+    type Input = f64;
+    type Error = SimError;
+
+    fn step(&self, state: &mut ArmState, _volt: f64) -> Result<(), SimError> {
+        self.0.step(state, f64::NAN)
+    }
+}
+
+/// The training run and its record at the start: fresh, or continued from a checkpoint.
+fn start_run<'t>(
+    run: &Expected<'t>,
+    seeds: RunSeeds,
+    start: Option<(RunState, Learner)>,
+) -> Result<(TrainingRun<'t>, Record), BenchError> {
+    let protocol = run.protocol;
+    let mut record = Record {
+        window_sum: 0.0,
+        window_n: 0,
+        reward_curve: Vec::new(),
+        checkpoints: Vec::new(),
+        wall_before: 0.0,
+        started: Instant::now(),
+        last_eval: None,
+    };
+    let Some((saved, learner)) = start else {
+        record.reward_curve =
+            Vec::with_capacity((protocol.iterations / protocol.reward_window) as usize + 1);
+        return Ok((TrainingRun::new(run.task, run.learner, seeds)?, record));
+    };
+    record.window_sum = saved.window_sum;
+    record.window_n = saved.window_n;
+    record.reward_curve = saved.reward_curve;
+    record.checkpoints = saved.checkpoints;
+    record.wall_before = saved.wall_seconds;
+    let restore = Restore {
+        learner,
+        rng: saved.learner_rng,
+        stream: saved.stream,
+        arm: saved.arm,
+        integral: saved.integral,
+        values: saved.values,
+        done: saved.done,
+    };
+    Ok((TrainingRun::resume(run.task, restore)?, record))
+}
+
+/// The [`BenchError::Diverged`] of iteration `iteration` of `run`, with the arm's state `state`.
+fn diverged(
+    run: &Expected<'_>,
+    iteration: u64,
+    state: ArmState,
+    source: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+) -> BenchError {
+    BenchError::Diverged {
+        config: run.config.to_string(),
+        run: run.run,
+        iteration,
+        state: format!("theta = {} rad, omega = {} rad/s", state.theta, state.omega),
+        source: source.into(),
+    }
+}
+
+/// The state of `training` and `record` after `done` iterations, as a checkpoint.
+fn run_state(
+    run: &Expected<'_>,
+    seeds: RunSeeds,
+    training: &TrainingRun<'_>,
+    record: &Record,
+) -> Result<RunState, BenchError> {
+    let learner = serde_json::from_str(&training.learner().to_json()?)
+        .map_err(|e| BenchError::Persist(cl_core::PersistError::Json(e)))?;
+    Ok(RunState {
+        format: CHECKPOINT_FORMAT.into(),
+        version: CHECKPOINT_VERSION,
+        config: run.config.to_string(),
+        run: run.run,
+        seeds,
+        protocol: run.protocol.clone(),
+        task: run.task.config().clone(),
+        done: training.done(),
+        arm: training.state(),
+        integral: training.integral(),
+        values: training.values().to_vec(),
+        stream: training.stream().clone(),
+        learner_rng: training.rng().clone(),
+        window_sum: record.window_sum,
+        window_n: record.window_n,
+        reward_curve: record.reward_curve.clone(),
+        checkpoints: record.checkpoints.clone(),
+        wall_seconds: record.wall_seconds(),
+        learner,
+    })
+}
+
 fn run_from(
     run: &Expected<'_>,
     seeds: RunSeeds,
@@ -280,165 +419,42 @@ fn run_from(
     observer: &dyn Observer,
     start: Option<(RunState, Learner)>,
 ) -> Result<RunResult, BenchError> {
-    let &Expected {
-        task,
-        config: name,
-        learner: learner_config,
-        protocol,
-        run: k,
-    } = run;
-    let started = Instant::now();
-    let diverged = |iteration: u64, detail: String| BenchError::Diverged {
-        config: name.to_string(),
-        run: k,
-        iteration,
-        detail,
-    };
-    let cfg = task.config();
-    let ts = cfg.control_period;
-    let training = cfg.training_reference.as_ref().unwrap_or(&cfg.reference);
-    let problem = task.problem();
-    let mut tracker = task.tracker();
-    let mut values = vec![0.0; cfg.detectors.len()];
-    let mut last_eval = None;
-    let (
-        mut learner,
-        mut stream,
-        mut rng,
-        mut state,
-        first,
-        mut window_sum,
-        mut window_n,
-        mut reward_curve,
-        mut checkpoints,
-        wall_before,
-    ) = match start {
-        None => {
-            let learner = Learner::new(task.problem().clone(), learner_config.clone())
-                .map_err(|e| BenchError::Learner(e.to_string()))?;
-            let mut stream = ReferenceStream::new(training, seeds.reference_seed);
-            let state = ArmState::at_rest(training.start_angle);
-            let errors = tracker.observe(stream.at(0.0), state.theta, state.omega);
-            task.detector_values(&errors, &mut values);
-            (
-                learner,
-                stream,
-                BenchRng::seed_from_u64(seeds.learner_seed),
-                state,
-                0,
-                0.0,
-                0u64,
-                Vec::with_capacity((protocol.iterations / protocol.reward_window) as usize + 1),
-                Vec::new(),
-                0.0,
-            )
-        }
-        Some((saved, learner)) => {
-            tracker.set_integral(saved.integral);
-            values.copy_from_slice(&saved.values);
-            (
-                learner,
-                saved.stream,
-                saved.learner_rng,
-                saved.arm,
-                saved.done,
-                saved.window_sum,
-                saved.window_n,
-                saved.reward_curve,
-                saved.checkpoints,
-                saved.wall_seconds,
-            )
-        }
-    };
-    let mut situation = problem
-        .situation(&values)
-        .map_err(|e| diverged(first, e.to_string()))?;
-    for it in first..protocol.iterations {
-        let action = learner.select(&situation, &mut rng);
-        let before = state;
-        let volt = if options.fault == Some((k, it)) {
-            f64::NAN
+    let (name, protocol, k) = (run.config, run.protocol, run.run);
+    let (mut training, mut record) = start_run(run, seeds, start)?;
+    let plant = run.task.control().plant();
+    while training.done() < protocol.iterations {
+        let it = training.done();
+        let before = training.state();
+        let step = if options.fault == Some((k, it)) {
+            training.iterate_on(&NanVoltage(plant))
         } else {
-            task.voltages()[action]
+            training.iterate()
         };
-        task.advance(&mut state, volt).map_err(|e| {
-            diverged(
-                it,
-                format!(
-                    "theta = {} rad, omega = {} rad/s, action {action}: {e}",
-                    before.theta, before.omega
-                ),
-            )
+        let step = step.map_err(|e| match e {
+            StepError::Plant(_) => diverged(run, it, before, e),
+            _ => diverged(run, it, training.state(), e),
         })?;
-        let t = (it + 1) as f64 * ts;
-        let errors = tracker.observe(stream.at(t), state.theta, state.omega);
-        let r = reward(errors.position);
-        task.detector_values(&errors, &mut values);
-        let next = problem.situation(&values).map_err(|e| {
-            diverged(
-                it,
-                format!(
-                    "theta = {} rad, omega = {} rad/s: {e}",
-                    state.theta, state.omega
-                ),
-            )
-        })?;
-        learner
-            .learn(&situation, action, r, &next, &mut rng)
-            .map_err(|e| diverged(it, format!("learning: {e}")))?;
-        situation = next;
-        window_sum += r;
-        window_n += 1;
-        if window_n == protocol.reward_window {
-            reward_curve.push(window_sum / window_n as f64);
-            window_sum = 0.0;
-            window_n = 0;
-        }
+        record.reward(step.reward, protocol.reward_window);
         let done = it + 1;
         if done % protocol.checkpoint_every == 0 || done == protocol.iterations {
-            let ev = evaluate_learner(task, &learner)
-                .map_err(|e| diverged(done, format!("evaluation: {e}")))?;
+            let ev = training
+                .evaluate()
+                .map_err(|e| diverged(run, done, training.state(), e))?;
             let ck = Checkpoint {
                 iteration: done,
                 mse: ev.mse,
-                rules_total: learner.rules_total(),
+                rules_total: training.learner().rules_total(),
             };
             observer.checkpoint(name, k, &ck);
-            checkpoints.push(ck);
-            last_eval = Some(ev);
+            record.checkpoints.push(ck);
+            record.last_eval = Some(ev);
         }
         if done % 500 == 0 {
             observer.progress(name, k, done);
         }
         let stop = options.stop_after == Some(done);
-        let save = options.checkpoint_every > 0 && done % options.checkpoint_every == 0;
-        if done < protocol.iterations && (save || stop) {
-            let learner_json = learner
-                .to_json()
-                .map_err(|e| BenchError::Learner(e.to_string()))?;
-            let saved = RunState {
-                format: CHECKPOINT_FORMAT.into(),
-                version: CHECKPOINT_VERSION,
-                config: name.to_string(),
-                run: k,
-                seeds,
-                protocol: protocol.clone(),
-                task: cfg.clone(),
-                done,
-                arm: state,
-                integral: tracker.integral(),
-                values: values.clone(),
-                stream: stream.clone(),
-                learner_rng: rng.clone(),
-                window_sum,
-                window_n,
-                reward_curve: reward_curve.clone(),
-                checkpoints: checkpoints.clone(),
-                wall_seconds: wall_before + started.elapsed().as_secs_f64(),
-                learner: serde_json::from_str(&learner_json)
-                    .map_err(|e| BenchError::Learner(e.to_string()))?,
-            };
-            observer.save_state(&saved)?;
+        if done < protocol.iterations && (options.checkpoints.is_due(done) || stop) {
+            observer.save_state(&run_state(run, seeds, &training, &record)?)?;
             if stop {
                 return Err(BenchError::Stopped {
                     config: name.to_string(),
@@ -448,40 +464,34 @@ fn run_from(
             }
         }
     }
+    finish_run(run, seeds, options, training, record)
+}
+
+/// The result of a run after its last iteration: the last evaluation, the summary and the rules if kept.
+fn finish_run(
+    run: &Expected<'_>,
+    seeds: RunSeeds,
+    options: RunOptions,
+    training: TrainingRun<'_>,
+    mut record: Record,
+) -> Result<RunResult, BenchError> {
     // The last iteration is always evaluated: its evaluation is the run's final one.
-    let evaluation = match last_eval {
+    let evaluation = match record.last_eval.take() {
         Some(ev) => ev,
-        None => evaluate_learner(task, &learner)
-            .map_err(|e| diverged(protocol.iterations, format!("evaluation: {e}")))?,
+        None => training
+            .evaluate()
+            .map_err(|e| diverged(run, run.protocol.iterations, training.state(), e))?,
     };
+    let wall_seconds = record.wall_seconds();
+    let learner = training.into_learner();
     let census = learner.census();
-    let c = learner.counters();
-    let counters = [
-        ("steps", c.steps),
-        ("selections", c.selections),
-        ("explorations", c.explorations),
-        ("updates", c.updates),
-        ("generation_events", c.generation_events),
-        ("rules_generated", c.rules_generated),
-        ("generation_refused", c.generation_refused),
-        ("generation_capped", c.generation_capped),
-        ("elimination_tests", c.elimination_tests),
-        ("eliminations", c.eliminations),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect();
     let rules_json = if options.keep_rules {
-        Some(
-            learner
-                .to_json()
-                .map_err(|e| BenchError::Learner(e.to_string()))?,
-        )
+        Some(learner.to_json()?)
     } else {
         None
     };
     let summary = RunSummary {
-        run: k,
+        run: run.run,
         seed: seeds.seed,
         seeds,
         mse: evaluation.mse,
@@ -492,10 +502,10 @@ fn run_from(
             .iter()
             .map(|(k, v)| (k.to_string(), *v))
             .collect(),
-        counters,
-        checkpoints,
-        reward_curve,
-        wall_seconds: wall_before + started.elapsed().as_secs_f64(),
+        counters: learner.counters(),
+        checkpoints: record.checkpoints,
+        reward_curve: record.reward_curve,
+        wall_seconds,
     };
     Ok(RunResult {
         summary,

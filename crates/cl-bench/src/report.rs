@@ -4,13 +4,16 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use cl_core::{Counters, LearnerConfig};
+
+use crate::config::TaskConfig;
 use crate::rng::RunSeeds;
 use crate::stats::Spread;
 
 /// Identifies the report format.
 pub const REPORT_FORMAT: &str = "cl-bench/report";
 /// Version of the report format; bumped on any incompatible change of the schema.
-pub const REPORT_VERSION: u32 = 1;
+pub const REPORT_VERSION: u32 = 2;
 
 /// The paper's published figures, printed beside ours.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -56,6 +59,29 @@ impl PaperFigures {
     }
 }
 
+/// How the PID's ultimate-gain experiment was set up and how sure its result is.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PidTuningRecord {
+    /// The experiment's set-point θ*, rad.
+    pub setpoint: f64,
+    /// The arm's angle at rest at the start of each experiment, rad.
+    pub start_angle: f64,
+    /// The length of each experiment, s.
+    pub experiment_duration: f64,
+    /// Half the width of the final bracket of K_u, V/rad.
+    pub ku_uncertainty: f64,
+    /// The uncertainty of T_u, s.
+    pub tu_uncertainty: f64,
+    /// The final bracket of K_u, low end, V/rad.
+    pub bracket_low: f64,
+    /// The final bracket of K_u, high end, V/rad.
+    pub bracket_high: f64,
+    /// The number of proportional experiments run.
+    pub experiments: usize,
+    /// The number of half cycles T_u was measured over.
+    pub half_cycles: usize,
+}
+
 /// The PID baseline: its Ziegler–Nichols tuning on the arm and its MSE on the reference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PidReport {
@@ -74,7 +100,7 @@ pub struct PidReport {
     /// Mean reward −|e_θ| per control period over the evaluation reference, rad.
     pub mean_reward: f64,
     /// How the ultimate-gain experiment was set up and how sure its result is.
-    pub tuning: BTreeMap<String, f64>,
+    pub tuning: PidTuningRecord,
 }
 
 /// One evaluation of a learner during training.
@@ -106,7 +132,7 @@ pub struct RunSummary {
     /// Number of rules by order at the end (`"1"`, `"2"`, ...).
     pub rules_by_order: BTreeMap<String, usize>,
     /// The learner's counters at the end (generations, eliminations, ...).
-    pub counters: BTreeMap<String, u64>,
+    pub counters: Counters,
     /// Evaluations during training, the last one at the final iteration.
     pub checkpoints: Vec<Checkpoint>,
     /// Mean reward per iteration in consecutive windows of training (Figure 3).
@@ -143,7 +169,7 @@ pub struct LearnerReport {
     /// Name of the configuration (`cl`, `cl_paper`).
     pub name: String,
     /// The learner configuration, as given to `cl-core`.
-    pub learner: serde_json::Value,
+    pub learner: LearnerConfig,
     /// The finished runs, in run order.
     pub runs: Vec<RunSummary>,
     /// The runs that stopped with an error.
@@ -190,7 +216,7 @@ impl LearnerReport {
     /// Summarizes `runs` (sorted by run index) against the PID's MSE.
     pub fn summarize(
         name: &str,
-        learner: serde_json::Value,
+        learner: LearnerConfig,
         mut runs: Vec<RunSummary>,
         mut failed: Vec<FailedRun>,
         pid_mse: f64,
@@ -326,17 +352,23 @@ pub struct Report {
     /// The protocol.
     pub protocol: ProtocolSummary,
     /// The task configuration (reference, integral detector, detectors, actions).
-    pub task: serde_json::Value,
+    pub task: TaskConfig,
     /// Number of possible situations × actions, computed from the discretization.
     pub situations_total: u64,
     /// The paper's figures.
     pub paper: PaperFigures,
     /// The PID baseline.
     pub pid: PidReport,
-    /// The recommended learner configuration (the headline).
-    pub cl: LearnerReport,
-    /// The literal reading of the paper (`LearnerConfig::paper()`).
-    pub cl_paper: LearnerReport,
+    /// The learner configurations, each with its name, configuration and results
+    /// (the reproduction's: `cl`, the recommended configuration, then `cl_paper`, the literal reading).
+    pub learners: Vec<LearnerReport>,
+}
+
+impl Report {
+    /// The learner report named `name`.
+    pub fn learner(&self, name: &str) -> Option<&LearnerReport> {
+        self.learners.iter().find(|l| l.name == name)
+    }
 }
 
 #[cfg(test)]
@@ -377,6 +409,9 @@ mod tests {
     fn paper_table_2_rows() {
         let p = PaperFigures::agostini_celaya_2005();
         let sum: f64 = p.rules_by_detectors.values().sum();
-        assert_eq!(sum, 7430.0, "the printed rows add up to 7430 (READING.md)");
+        assert_eq!(
+            sum, 7430.0,
+            "the rows printed in Table 2 add up to 7430, not the printed total 7457"
+        );
     }
 }

@@ -4,6 +4,8 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use cl_core::LearnerConfig;
 
 use crate::config::{ProtocolConfig, TaskConfig};
@@ -65,8 +67,8 @@ pub struct Reproduction {
     pub pid_evaluation: Evaluation,
     /// The tuned PID.
     pub pid: PidBaseline,
-    /// Each configuration's runs (`cl`, `cl_paper`).
-    pub outcomes: [ProtocolOutcome; 2],
+    /// Each configuration's runs, in the order of [`Report::learners`].
+    pub outcomes: Vec<ProtocolOutcome>,
     /// The task (for the reference trace).
     pub task: Task,
 }
@@ -74,7 +76,7 @@ pub struct Reproduction {
 /// Runs the whole reproduction in the current rayon pool.
 ///
 /// # Errors
-/// [`BenchError::Config`] for an invalid specification, [`BenchError::Pid`] if the PID cannot be tuned,
+/// [`BenchError::Config`] for an invalid specification, [`BenchError::Tuning`] if the PID cannot be tuned,
 /// [`BenchError::Simulation`] if the PID's evaluation diverges.
 /// Failed training runs are not errors: they are listed in the report.
 pub fn reproduce(
@@ -104,50 +106,29 @@ pub fn reproduce_with(
     let pid = pid_baseline::tune(&task, &spec.pid_tuning)?;
     let pid_evaluation = pid_baseline::evaluate(&task, pid.gains)?;
     let pid_report = pid.report(&pid_evaluation);
-    let mut outcomes = Vec::with_capacity(2);
-    let mut reports = Vec::with_capacity(2);
-    // Both configurations' runs go into one parallel pool: 2 × runs independent jobs.
-    let (a, b) = rayon::join(
-        || {
-            run_protocol(
-                &task,
-                &spec.learners[0].0,
-                &spec.learners[0].1,
-                &spec.protocol,
-                options,
-                observer,
+    // Every configuration's runs go into one parallel pool: learners × runs independent jobs.
+    let outcomes: Vec<ProtocolOutcome> = spec
+        .learners
+        .par_iter()
+        .map(|(name, learner)| {
+            run_protocol(&task, name, learner, &spec.protocol, options, observer)
+        })
+        .collect();
+    let learners = spec
+        .learners
+        .iter()
+        .zip(&outcomes)
+        .map(|((name, learner), outcome)| {
+            LearnerReport::summarize(
+                name,
+                learner.clone(),
+                outcome.runs.iter().map(|r| r.summary.clone()).collect(),
+                outcome.failed.clone(),
+                pid_report.mse,
+                spec.protocol.acceptable_factor,
             )
-        },
-        || {
-            run_protocol(
-                &task,
-                &spec.learners[1].0,
-                &spec.learners[1].1,
-                &spec.protocol,
-                options,
-                observer,
-            )
-        },
-    );
-    for ((name, learner), outcome) in spec.learners.iter().zip([a, b]) {
-        let learner_json =
-            serde_json::to_value(learner).map_err(|e| BenchError::Learner(e.to_string()))?;
-        reports.push(LearnerReport::summarize(
-            name,
-            learner_json,
-            outcome.runs.iter().map(|r| r.summary.clone()).collect(),
-            outcome.failed.clone(),
-            pid_report.mse,
-            spec.protocol.acceptable_factor,
-        ));
-        outcomes.push(outcome);
-    }
-    let cl_paper = reports
-        .pop()
-        .ok_or_else(|| BenchError::Learner("missing report".into()))?;
-    let cl = reports
-        .pop()
-        .ok_or_else(|| BenchError::Learner("missing report".into()))?;
+        })
+        .collect();
     let ts = spec.task.control_period;
     let report = Report {
         format: REPORT_FORMAT.into(),
@@ -165,16 +146,12 @@ pub fn reproduce_with(
             eval_steps: task.reference().steps(ts),
             eval_duration: task.reference().duration(),
         },
-        task: serde_json::to_value(&spec.task).map_err(|e| BenchError::Learner(e.to_string()))?,
+        task: spec.task.clone(),
         situations_total: task.situations_total(),
         paper: PaperFigures::agostini_celaya_2005(),
         pid: pid_report,
-        cl,
-        cl_paper,
+        learners,
     };
-    let outcomes: [ProtocolOutcome; 2] = outcomes
-        .try_into()
-        .map_err(|_| BenchError::Learner("missing outcome".into()))?;
     Ok(Reproduction {
         report,
         pid_evaluation,

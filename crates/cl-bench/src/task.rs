@@ -5,21 +5,24 @@
 //! The evaluation MSE is the mean of e_θ(t_k)² over the samples k = 1 … N after each action, N = ⌊duration / T_s⌋.
 
 use cl_core::{Detector, Problem};
-use plant_dcmotor::{Arm, ArmParams, ArmState};
+use control_traits::Controller;
+use plant_dcmotor::{Arm, ArmParams, ArmState, SampledArm, SimError};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Signal, TaskConfig};
+use crate::control::{ControlTask, RunError, StepError, run_controller};
 use crate::error::BenchError;
 use crate::observe::{ErrorTracker, Errors, reward, wrap_angle};
 use crate::reference::{RefPoint, Reference};
+
+/// The arm tracking task as a [`ControlTask`]: the arm sampled at the task's period, observed through the tracking [`Errors`].
+pub type ArmTask = ControlTask<SampledArm, Errors>;
 
 /// The tracking task, built once from a validated [`TaskConfig`].
 #[derive(Clone, Debug)]
 pub struct Task {
     config: TaskConfig,
-    arm: Arm,
-    problem: Problem,
-    voltages: Vec<f64>,
+    control: ArmTask,
     reference: Reference,
 }
 
@@ -51,46 +54,71 @@ pub struct TraceRow {
     pub volt: f64,
 }
 
+/// The value of `signal` in `errors`: the detector mapping of the tracking task.
+fn signal_value(signal: Signal, errors: &Errors) -> f64 {
+    match signal {
+        Signal::PositionError => errors.position,
+        Signal::VelocityError => errors.velocity,
+        Signal::IntegralError => errors.integral,
+        Signal::Angle => errors.angle,
+    }
+}
+
+/// The learner's problem of the configuration: its detectors, exclusive pairs and one action per voltage.
+fn problem(config: &TaskConfig, voltages: &[f64]) -> Result<Problem, BenchError> {
+    let detectors = config
+        .detectors
+        .iter()
+        .map(|d| Detector::uniform(d.name.clone(), d.features, d.min, d.max))
+        .collect::<Result<Vec<_>, _>>()?;
+    let index = |name: &str| {
+        config
+            .detectors
+            .iter()
+            .position(|d| d.name == name)
+            .unwrap_or(usize::MAX)
+    };
+    let exclusive: Vec<(usize, usize)> = config
+        .exclusive
+        .iter()
+        .map(|[a, b]| (index(a), index(b)))
+        .collect();
+    let actions = voltages.iter().map(|v| format!("{v:+} V")).collect();
+    Ok(Problem::new(detectors, actions, &exclusive)?)
+}
+
 impl Task {
     /// Builds the task: the arm ([`ArmParams::paper`] with the task's voltage limit), the learner's problem and the evaluation reference.
     ///
     /// # Errors
-    /// [`BenchError::Config`] if the configuration is invalid; [`BenchError::Learner`] if `cl-core` rejects the problem.
+    /// [`BenchError::Config`] if the configuration is invalid; [`BenchError::Problem`] if `cl-core` rejects the problem;
+    /// [`BenchError::ArmParams`] or [`BenchError::Plant`] if the arm rejects its parameters or timing.
     pub fn new(config: TaskConfig) -> Result<Self, BenchError> {
         config.validate()?;
         let params = ArmParams {
             voltage_limit: config.voltage_limit,
             ..ArmParams::paper()
         };
-        let arm = Arm::new(params).map_err(|e| BenchError::Simulation(e.to_string()))?;
+        let plant = SampledArm::new(
+            Arm::new(params)?,
+            config.control_period,
+            config.integration_step,
+        )?;
         let voltages = config.action_voltages();
-        let detectors = config
-            .detectors
-            .iter()
-            .map(|d| Detector::uniform(d.name.clone(), d.features, d.min, d.max))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| BenchError::Learner(e.to_string()))?;
-        let index = |name: &str| {
-            config
-                .detectors
-                .iter()
-                .position(|d| d.name == name)
-                .unwrap_or(usize::MAX)
+        let problem = problem(&config, &voltages)?;
+        let signals: Vec<Signal> = config.detectors.iter().map(|d| d.signal).collect();
+        let detectors = move |errors: &Errors, out: &mut [f64]| {
+            for (o, &s) in out.iter_mut().zip(&signals) {
+                *o = signal_value(s, errors);
+            }
         };
-        let exclusive: Vec<(usize, usize)> = config
-            .exclusive
-            .iter()
-            .map(|[a, b]| (index(a), index(b)))
-            .collect();
-        let actions = voltages.iter().map(|v| format!("{v:+} V")).collect();
-        let problem = Problem::new(detectors, actions, &exclusive)
-            .map_err(|e| BenchError::Learner(e.to_string()))?;
+        let control = ControlTask::new(plant, problem, voltages, detectors, |e: &Errors| {
+            reward(e.position)
+        })?;
         let reference = Reference::evaluation(&config.reference);
         Ok(Self {
             config,
-            arm,
-            problem,
-            voltages,
+            control,
             reference,
         })
     }
@@ -100,19 +128,24 @@ impl Task {
         &self.config
     }
 
+    /// The task as a [`ControlTask`]: plant, problem, voltages, detector mapping and reward.
+    pub fn control(&self) -> &ArmTask {
+        &self.control
+    }
+
     /// The arm.
     pub fn arm(&self) -> &Arm {
-        &self.arm
+        self.control.plant().arm()
     }
 
     /// The learner's problem (Table 1).
     pub fn problem(&self) -> &Problem {
-        &self.problem
+        self.control.problem()
     }
 
     /// The action voltages, V.
     pub fn voltages(&self) -> &[f64] {
-        &self.voltages
+        self.control.inputs()
     }
 
     /// The fixed evaluation reference.
@@ -122,7 +155,7 @@ impl Task {
 
     /// Number of possible situations × actions, computed from the discretization (see [`Problem::situations_total`]).
     pub fn situations_total(&self) -> u64 {
-        u64::try_from(self.problem.situations_total()).unwrap_or(u64::MAX)
+        u64::try_from(self.problem().situations_total()).unwrap_or(u64::MAX)
     }
 
     /// A fresh error tracker (integral at 0).
@@ -136,14 +169,7 @@ impl Task {
 
     /// The detector values of one observation, in detector order, written into `out` (one value per detector).
     pub fn detector_values(&self, errors: &Errors, out: &mut [f64]) {
-        for (o, d) in out.iter_mut().zip(&self.config.detectors) {
-            *o = match d.signal {
-                Signal::PositionError => errors.position,
-                Signal::VelocityError => errors.velocity,
-                Signal::IntegralError => errors.integral,
-                Signal::Angle => errors.angle,
-            };
-        }
+        self.control.detector_values(errors, out);
     }
 
     /// The position error of the arm at `theta` against `reference`, wrapped if the task wraps.
@@ -159,27 +185,22 @@ impl Task {
     /// Advances the arm by one control period under `volt`.
     ///
     /// # Errors
-    /// The plant's error text (non-finite voltage or state) on failure; the state keeps its last finite value.
-    pub fn advance(&self, state: &mut ArmState, volt: f64) -> Result<(), String> {
-        self.arm
-            .advance(
-                state,
-                volt,
-                self.config.control_period,
-                self.config.integration_step,
-            )
-            .map_err(|e| e.to_string())
+    /// The plant's error (non-finite voltage or state); the state keeps its last finite value.
+    pub fn advance(&self, state: &mut ArmState, volt: f64) -> Result<(), SimError> {
+        use control_traits::Plant;
+        self.control.plant().step(state, volt)
     }
 
     /// Runs `controller` over the evaluation reference, from the arm at rest on the reference's start with the integral at 0.
     ///
-    /// `controller(errors)` returns the voltage to hold for the next period (saturated by the arm).
+    /// The controller's voltage is held for the next period (saturated by the arm).
     ///
     /// # Errors
     /// [`BenchError::Simulation`] if the arm diverges (naming the sample and the state), or the controller's own error.
-    pub fn evaluate<F>(&self, mut controller: F) -> Result<Evaluation, BenchError>
+    pub fn evaluate<C>(&self, controller: &mut C) -> Result<Evaluation, BenchError>
     where
-        F: FnMut(&Errors) -> Result<f64, BenchError>,
+        C: Controller<Errors, Action = f64>,
+        BenchError: From<C::Error>,
     {
         let ts = self.config.control_period;
         let steps = self.reference.steps(ts);
@@ -187,35 +208,49 @@ impl Task {
         let mut tracker = self.tracker();
         let mut trace = Vec::with_capacity(steps + 1);
         let (mut sq, mut abs_sum, mut max_abs) = (0.0, 0.0, 0.0f64);
-        for k in 0..=steps {
-            let t = k as f64 * ts;
-            let r = self.reference.at(t);
-            let errors = tracker.observe(r, state.theta, state.omega);
-            if k > 0 {
-                sq += errors.position * errors.position;
-                abs_sum -= reward(errors.position);
-                max_abs = max_abs.max(errors.position.abs());
-            }
-            let volt = if k < steps {
-                self.arm.saturate(controller(&errors)?)
-            } else {
-                0.0
+        let arm = self.arm();
+        let observe = |k: usize, s: &ArmState| {
+            let r = self.reference.at(k as f64 * ts);
+            (r, tracker.observe(r, s.theta, s.omega), s.theta)
+        };
+        let mut controller = Observed(controller);
+        let record =
+            |k: usize, &(r, errors, theta): &(RefPoint, Errors, f64), volt: Option<&f64>| {
+                if k > 0 {
+                    sq += errors.position * errors.position;
+                    abs_sum -= reward(errors.position);
+                    max_abs = max_abs.max(errors.position.abs());
+                }
+                trace.push(TraceRow {
+                    time: k as f64 * ts,
+                    reference: r.theta,
+                    theta,
+                    error: errors.position,
+                    volt: volt.map_or(0.0, |&v| arm.saturate(v)),
+                });
             };
-            trace.push(TraceRow {
-                time: t,
-                reference: r.theta,
-                theta: state.theta,
-                error: errors.position,
-                volt,
+        let run = run_controller(
+            self.control.plant(),
+            &mut state,
+            steps,
+            &mut controller,
+            observe,
+            record,
+        );
+        if let Err(RunError { sample, error }) = run {
+            return Err(match error {
+                StepError::Plant(source) => BenchError::Simulation {
+                    context: format!(
+                        "evaluation diverged at sample {sample} (t = {:.2} s, theta = {}, omega = {})",
+                        sample as f64 * ts,
+                        state.theta,
+                        state.omega
+                    ),
+                    source,
+                },
+                StepError::Controller(e) => e,
+                StepError::Observation(e) => e.into(),
             });
-            if k < steps {
-                self.advance(&mut state, volt).map_err(|e| {
-                    BenchError::Simulation(format!(
-                        "evaluation diverged at sample {k} (t = {t:.2} s, theta = {}, omega = {}): {e}",
-                        state.theta, state.omega
-                    ))
-                })?;
-            }
         }
         let n = steps.max(1) as f64;
         Ok(Evaluation {
@@ -227,9 +262,36 @@ impl Task {
     }
 }
 
+/// A controller of [`Errors`] seen as a controller of the evaluation's samples (reference point, errors, angle).
+struct Observed<'c, C>(&'c mut C);
+
+impl<C> Controller<(RefPoint, Errors, f64)> for Observed<'_, C>
+where
+    C: Controller<Errors, Action = f64>,
+    BenchError: From<C::Error>,
+{
+    type Action = f64;
+    type Error = BenchError;
+
+    fn act(&mut self, sample: &(RefPoint, Errors, f64)) -> Result<f64, BenchError> {
+        Ok(self.0.act(&sample.1)?)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A controller that always applies 0 V.
+    struct Zero;
+
+    impl Controller<Errors> for Zero {
+        type Action = f64;
+        type Error = BenchError;
+        fn act(&mut self, _: &Errors) -> Result<f64, BenchError> {
+            Ok(0.0)
+        }
+    }
 
     #[test]
     fn paper_task_has_362_032_situations() {
@@ -254,7 +316,7 @@ mod tests {
     #[test]
     fn a_zero_controller_lets_the_arm_fall_and_the_error_is_wrapped() {
         let task = Task::new(TaskConfig::paper()).unwrap();
-        let ev = task.evaluate(|_| Ok(0.0)).unwrap();
+        let ev = task.evaluate(&mut Zero).unwrap();
         assert_eq!(ev.trace.len(), task.reference().steps(0.05) + 1);
         assert!(ev.max_abs_error <= std::f64::consts::PI + 1e-12);
         assert!(ev.mse > 0.1, "an uncontrolled arm tracks badly: {}", ev.mse);

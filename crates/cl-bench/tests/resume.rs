@@ -4,7 +4,9 @@
 use cl_bench::config::ProtocolConfig;
 use cl_bench::golden::without_timing;
 use cl_bench::progress::Progress;
-use cl_bench::protocol::{ProtocolOutcome, RunOptions, RunResult, Silent, run_protocol};
+use cl_bench::protocol::{
+    CheckpointInterval, ProtocolOutcome, RunOptions, RunResult, Silent, run_protocol,
+};
 use cl_bench::reproduce::{ReproduceSpec, reproduce_with};
 use cl_bench::task::Task;
 use cl_core::LearnerConfig;
@@ -63,7 +65,7 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
         for (stop, every) in [(Some(250), 100), (Some(430), 0), (None, 150)] {
             let options = RunOptions {
                 keep_rules: true,
-                checkpoint_every: every,
+                checkpoints: CheckpointInterval::every(every),
                 stop_after: stop,
                 resume: stop != Some(250),
                 ..RunOptions::default()
@@ -114,7 +116,7 @@ fn an_interrupted_reproduction_resumes_to_the_same_report() {
     let progress = Progress::new(Some(d.join("runs")), None).quiet();
     // Every run stops after 300 iterations with its checkpoint saved.
     let stop = RunOptions {
-        checkpoint_every: 200,
+        checkpoints: CheckpointInterval::every(200),
         stop_after: Some(300),
         ..RunOptions::default()
     };
@@ -124,7 +126,7 @@ fn an_interrupted_reproduction_resumes_to_the_same_report() {
     // Simulate a crash that lost nothing but the state after 300 iterations of run 1: remove its checkpoint.
     std::fs::remove_file(d.join("runs/cl-1.checkpoint.json")).unwrap();
     let resume = RunOptions {
-        checkpoint_every: 200,
+        checkpoints: CheckpointInterval::every(200),
         resume: true,
         ..RunOptions::default()
     };

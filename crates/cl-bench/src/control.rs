@@ -1,0 +1,419 @@
+//! Any plant as a learning task: [`ControlTask`] ties a [`Plant`] to the learner's [`Problem`], with the caller's
+//! mapping from observations to detector values and the caller's reward; [`Episode`] is the one training loop and
+//! [`run_controller`] the one evaluation loop.
+//!
+//! One step is one control period: the controller (or the agent) sees the observation at t_k, the plant holds the
+//! chosen input over [t_k, t_{k+1}), and the observation at t_{k+1} gives the reward and the next situation.
+//! What an observation is (a plant state, tracking errors) and how it is produced (from a reference, a clock)
+//! stays with the caller: the loops only ask for it through a closure.
+
+use std::fmt;
+use std::sync::Arc;
+
+use cl_core::{LearnError, Learner, Problem, ProblemError, Situation};
+use control_traits::{Agent, Controller, Plant, Transition};
+use rand::Rng;
+
+use crate::rng::BenchRng;
+
+/// The observation → detector values mapping of a task: writes one value per detector, in detector order.
+pub type DetectorValues<O> = Arc<dyn Fn(&O, &mut [f64]) + Send + Sync>;
+/// The reward of a task: the reward for arriving at an observation.
+pub type Reward<O> = Arc<dyn Fn(&O) -> f64 + Send + Sync>;
+
+/// A plant with a finite set of inputs, the learner's problem over them, what the detectors read from an
+/// observation of type `O` and the reward.
+pub struct ControlTask<P: Plant, O> {
+    plant: P,
+    problem: Problem,
+    inputs: Vec<P::Input>,
+    detectors: DetectorValues<O>,
+    reward: Reward<O>,
+}
+
+impl<P: Plant + Clone, O> Clone for ControlTask<P, O>
+where
+    P::Input: Clone,
+{
+    fn clone(&self) -> Self {
+        Self {
+            plant: self.plant.clone(),
+            problem: self.problem.clone(),
+            inputs: self.inputs.clone(),
+            detectors: Arc::clone(&self.detectors),
+            reward: Arc::clone(&self.reward),
+        }
+    }
+}
+
+impl<P: Plant + fmt::Debug, O> fmt::Debug for ControlTask<P, O>
+where
+    P::Input: fmt::Debug,
+{
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("ControlTask")
+            .field("plant", &self.plant)
+            .field("problem", &self.problem)
+            .field("inputs", &self.inputs)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<P: Plant, O> ControlTask<P, O>
+where
+    P::Input: Clone,
+{
+    /// The task of driving `plant` with one of `inputs` (action `a` applies `inputs[a]`), discretized by `problem`.
+    ///
+    /// `detectors(observation, out)` writes the value of each of the problem's detectors; `reward(observation)` is
+    /// the reward for arriving at `observation`.
+    ///
+    /// # Errors
+    /// [`ProblemError::Actions`] if the problem's number of actions is not the number of inputs.
+    pub fn new(
+        plant: P,
+        problem: Problem,
+        inputs: Vec<P::Input>,
+        detectors: impl Fn(&O, &mut [f64]) + Send + Sync + 'static,
+        reward: impl Fn(&O) -> f64 + Send + Sync + 'static,
+    ) -> Result<Self, ProblemError> {
+        if problem.num_actions() != inputs.len() {
+            return Err(ProblemError::Actions {
+                reason: format!(
+                    "the problem has {} actions but the task {} inputs",
+                    problem.num_actions(),
+                    inputs.len()
+                ),
+            });
+        }
+        Ok(Self {
+            plant,
+            problem,
+            inputs,
+            detectors: Arc::new(detectors),
+            reward: Arc::new(reward),
+        })
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &P {
+        &self.plant
+    }
+
+    /// The learner's problem.
+    pub fn problem(&self) -> &Problem {
+        &self.problem
+    }
+
+    /// The inputs, one per action.
+    pub fn inputs(&self) -> &[P::Input] {
+        &self.inputs
+    }
+
+    /// Writes the detector values of `observation` into `out` (one per detector).
+    pub fn detector_values(&self, observation: &O, out: &mut [f64]) {
+        (self.detectors)(observation, out);
+    }
+
+    /// The reward for arriving at `observation`.
+    pub fn reward(&self, observation: &O) -> f64 {
+        (self.reward)(observation)
+    }
+
+    /// The learner's situation for `observation`, with its detector values left in `values`.
+    ///
+    /// # Errors
+    /// [`ProblemError`] for a wrong number of values or a non-finite value.
+    pub fn situation(
+        &self,
+        observation: &O,
+        values: &mut [f64],
+    ) -> Result<Situation, ProblemError> {
+        self.detector_values(observation, values);
+        self.problem.situation(values)
+    }
+
+    /// Advances `state` by one control period under action `action`'s input.
+    ///
+    /// # Errors
+    /// The plant's error.
+    ///
+    /// # Panics
+    /// If `action` is not below the number of inputs.
+    pub fn step(&self, state: &mut P::State, action: usize) -> Result<(), P::Error> {
+        self.plant.step(state, self.inputs[action].clone())
+    }
+}
+
+/// The CL learner as an [`Agent`] on situations: it explores with [`Learner::select`] and acts greedily with
+/// [`Learner::greedy`]; the actions are indices into the task's inputs.
+#[derive(Clone, Debug)]
+pub struct ClAgent<R: Rng = BenchRng> {
+    learner: Learner,
+    rng: R,
+}
+
+impl<R: Rng> ClAgent<R> {
+    /// The agent learning with `learner` and drawing from `rng`.
+    pub fn new(learner: Learner, rng: R) -> Self {
+        Self { learner, rng }
+    }
+
+    /// The learner.
+    pub fn learner(&self) -> &Learner {
+        &self.learner
+    }
+
+    /// The generator.
+    pub fn rng(&self) -> &R {
+        &self.rng
+    }
+
+    /// The learner and the generator.
+    pub fn into_parts(self) -> (Learner, R) {
+        (self.learner, self.rng)
+    }
+}
+
+impl<R: Rng> Controller<Situation> for ClAgent<R> {
+    type Action = usize;
+    type Error = LearnError;
+
+    fn act(&mut self, situation: &Situation) -> Result<usize, LearnError> {
+        Ok(self.learner.greedy(situation))
+    }
+}
+
+impl<R: Rng> Agent<Situation> for ClAgent<R> {
+    fn explore(&mut self, situation: &Situation) -> Result<usize, LearnError> {
+        Ok(self.learner.select(situation, &mut self.rng))
+    }
+
+    fn learn(&mut self, t: Transition<'_, Situation, usize>) -> Result<(), LearnError> {
+        self.learner
+            .learn(t.observation, t.action, t.reward, t.next, &mut self.rng)
+    }
+}
+
+/// A learner's greedy policy as a [`Controller`] of a task's observations: detector values → situation → action → input.
+pub struct Greedy<'a, P: Plant, O> {
+    task: &'a ControlTask<P, O>,
+    learner: &'a Learner,
+    values: Vec<f64>,
+}
+
+impl<'a, P: Plant, O> Greedy<'a, P, O>
+where
+    P::Input: Clone,
+{
+    /// The greedy policy of `learner` on `task`.
+    pub fn new(task: &'a ControlTask<P, O>, learner: &'a Learner) -> Self {
+        let values = vec![0.0; task.problem().detectors().len()];
+        Self {
+            task,
+            learner,
+            values,
+        }
+    }
+}
+
+impl<P: Plant, O> Controller<O> for Greedy<'_, P, O>
+where
+    P::Input: Clone,
+{
+    type Action = P::Input;
+    type Error = ProblemError;
+
+    fn act(&mut self, observation: &O) -> Result<P::Input, ProblemError> {
+        let s = self.task.situation(observation, &mut self.values)?;
+        Ok(self.task.inputs()[self.learner.greedy(&s)].clone())
+    }
+}
+
+/// Why a step of [`Episode`] or [`run_controller`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum StepError<PE, CE> {
+    /// The plant failed (the state keeps the value the plant documents).
+    #[error("plant: {0}")]
+    Plant(#[source] PE),
+    /// The observation after the step has no situation (a non-finite detector value).
+    #[error("observation: {0}")]
+    Observation(#[source] ProblemError),
+    /// The controller or the agent failed.
+    #[error("controller: {0}")]
+    Controller(#[source] CE),
+}
+
+/// What one learning step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// The action taken.
+    pub action: usize,
+    /// The reward received.
+    pub reward: f64,
+}
+
+/// One training episode on a [`ControlTask`]: the plant's state, the current situation and its detector values.
+///
+/// [`Episode::step`] is one control period of learning: the agent explores, the plant steps, the observation after
+/// the step gives the reward and the next situation, and the agent learns from the transition.
+pub struct Episode<'t, P: Plant, O> {
+    task: &'t ControlTask<P, O>,
+    state: P::State,
+    values: Vec<f64>,
+    situation: Situation,
+}
+
+impl<'t, P: Plant, O> Episode<'t, P, O>
+where
+    P::Input: Clone,
+{
+    /// An episode from `state`, first observed as `observation`.
+    ///
+    /// # Errors
+    /// [`ProblemError`] if the observation has no situation.
+    pub fn new(
+        task: &'t ControlTask<P, O>,
+        state: P::State,
+        observation: &O,
+    ) -> Result<Self, ProblemError> {
+        let mut values = vec![0.0; task.problem().detectors().len()];
+        let situation = task.situation(observation, &mut values)?;
+        Ok(Self {
+            task,
+            state,
+            values,
+            situation,
+        })
+    }
+
+    /// An episode continued from `state` with the detector values `values` of its current situation.
+    ///
+    /// # Errors
+    /// [`ProblemError`] if the values have no situation.
+    pub fn resume(
+        task: &'t ControlTask<P, O>,
+        state: P::State,
+        values: Vec<f64>,
+    ) -> Result<Self, ProblemError> {
+        let situation = task.problem().situation(&values)?;
+        Ok(Self {
+            task,
+            state,
+            values,
+            situation,
+        })
+    }
+
+    /// The plant's state.
+    pub fn state(&self) -> &P::State {
+        &self.state
+    }
+
+    /// The detector values of the current situation.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// One learning step on the task's plant; `observe(state)` is the observation after the step.
+    ///
+    /// # Errors
+    /// [`StepError`]: the plant's, the observation's or the agent's error. After a plant error the state is the plant's.
+    pub fn step<A>(
+        &mut self,
+        agent: &mut A,
+        observe: impl FnOnce(&P::State) -> O,
+    ) -> Result<Step, StepError<P::Error, A::Error>>
+    where
+        A: Agent<Situation, Action = usize>,
+    {
+        self.step_on(self.task.plant(), agent, observe)
+    }
+
+    /// As [`Episode::step`], with the task's inputs applied to `plant` instead of the task's plant
+    /// (a perturbed or instrumented copy of it).
+    ///
+    /// # Errors
+    /// As [`Episode::step`].
+    pub fn step_on<Q, A>(
+        &mut self,
+        plant: &Q,
+        agent: &mut A,
+        observe: impl FnOnce(&P::State) -> O,
+    ) -> Result<Step, StepError<Q::Error, A::Error>>
+    where
+        Q: Plant<State = P::State, Input = P::Input>,
+        A: Agent<Situation, Action = usize>,
+    {
+        let action = agent
+            .explore(&self.situation)
+            .map_err(StepError::Controller)?;
+        let input = self.task.inputs()[action].clone();
+        plant
+            .step(&mut self.state, input)
+            .map_err(StepError::Plant)?;
+        let observation = observe(&self.state);
+        let reward = self.task.reward(&observation);
+        let next = self
+            .task
+            .situation(&observation, &mut self.values)
+            .map_err(StepError::Observation)?;
+        let transition = Transition {
+            observation: &self.situation,
+            action,
+            reward,
+            next: &next,
+        };
+        agent.learn(transition).map_err(StepError::Controller)?;
+        self.situation = next;
+        Ok(Step { action, reward })
+    }
+}
+
+/// A [`StepError`] of [`run_controller`] at sample `sample`.
+#[derive(Debug, thiserror::Error)]
+#[error("at sample {sample}: {error}")]
+pub struct RunError<PE, CE> {
+    /// The sample k at which the step failed.
+    pub sample: usize,
+    /// What failed.
+    #[source]
+    pub error: StepError<PE, CE>,
+}
+
+/// Runs `controller` on `plant` for `periods` control periods from `state`.
+///
+/// At each sample k = 0 … `periods` the observation is `observe(k, &state)`; for k < `periods` the controller's
+/// input is held for one period. `record(k, &observation, input)` sees every sample (`input` is `None` on the last).
+///
+/// # Errors
+/// [`RunError`] naming the sample; `state` is then the plant's state after the failure.
+pub fn run_controller<P, O, C>(
+    plant: &P,
+    state: &mut P::State,
+    periods: usize,
+    controller: &mut C,
+    mut observe: impl FnMut(usize, &P::State) -> O,
+    mut record: impl FnMut(usize, &O, Option<&P::Input>),
+) -> Result<(), RunError<P::Error, C::Error>>
+where
+    P: Plant,
+    C: Controller<O, Action = P::Input>,
+{
+    for k in 0..=periods {
+        let observation = observe(k, state);
+        if k == periods {
+            record(k, &observation, None);
+            break;
+        }
+        let fail = |error| RunError { sample: k, error };
+        let input = controller
+            .act(&observation)
+            .map_err(|e| fail(StepError::Controller(e)))?;
+        record(k, &observation, Some(&input));
+        plant
+            .step(state, input)
+            .map_err(|e| fail(StepError::Plant(e)))?;
+    }
+    Ok(())
+}
