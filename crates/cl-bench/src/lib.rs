@@ -37,7 +37,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod control;
 pub mod error;
-pub mod figures;
+mod figures;
 pub mod golden;
 pub mod io;
 pub mod observe;
