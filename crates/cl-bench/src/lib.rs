@@ -40,6 +40,7 @@ pub mod error;
 mod figures;
 pub mod golden;
 pub mod io;
+mod markdown;
 pub mod observe;
 pub mod output;
 pub mod pid_baseline;

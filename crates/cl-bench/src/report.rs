@@ -35,24 +35,29 @@ pub struct PaperFigures {
 }
 
 impl PaperFigures {
+    /// Table 2's rows as printed, in the paper's order, keyed with this harness's detector names (order 1 summed).
+    pub const TABLE_2: [(&'static str, f64); 8] = [
+        ("order 1", 1469.0),
+        ("e_theta0+e_theta_dot", 2085.0),
+        ("e_theta+e_theta_dot", 388.0),
+        ("e_theta0+e_theta_int", 269.0),
+        ("e_theta+e_theta_int", 444.0),
+        ("e_theta_dot+e_theta_int", 58.0),
+        ("e_theta0+e_theta_dot+e_theta_int", 2485.0),
+        ("e_theta+e_theta_dot+e_theta_int", 232.0),
+    ];
+
     /// The figures of Agostini & Celaya (2005), keyed with this harness's detector names.
     pub fn agostini_celaya_2005() -> Self {
-        let rows = [
-            ("order 1", 1469.0),
-            ("e_theta0+e_theta_dot", 2085.0),
-            ("e_theta+e_theta_dot", 388.0),
-            ("e_theta0+e_theta_int", 269.0),
-            ("e_theta+e_theta_int", 444.0),
-            ("e_theta_dot+e_theta_int", 58.0),
-            ("e_theta0+e_theta_dot+e_theta_int", 2485.0),
-            ("e_theta+e_theta_dot+e_theta_int", 232.0),
-        ];
         Self {
             pid_mse: 3.226e-3,
             cl_mse_mean: 2.704e-3,
             cl_mse_best: 1.488e-3,
             rules_total: 7457.0,
-            rules_by_detectors: rows.iter().map(|(k, v)| ((*k).to_string(), *v)).collect(),
+            rules_by_detectors: Self::TABLE_2
+                .iter()
+                .map(|(k, v)| ((*k).to_string(), *v))
+                .collect(),
             situations_total: 362e3,
             acceptable_iteration: 15_000,
         }

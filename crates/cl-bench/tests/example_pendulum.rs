@@ -8,7 +8,10 @@ mod pendulum;
 fn the_learner_balances_the_pendulum_near_the_pd_law() {
     let [cl, pd, zero] = pendulum::compare(5000).expect("the example runs");
     assert!(zero > 1.0, "without torque the pendulum falls: {zero}");
-    assert!(cl < zero / 100.0, "CL learns to balance: {cl} against {zero} without torque");
+    assert!(
+        cl < zero / 100.0,
+        "CL learns to balance: {cl} against {zero} without torque"
+    );
     assert!(cl < 2.0 * pd, "CL comes near the PD law: {cl} against {pd}");
 }
 
@@ -16,6 +19,9 @@ fn the_learner_balances_the_pendulum_near_the_pd_law() {
 fn the_pendulum_rejects_a_non_finite_torque() {
     use control_traits::Plant;
     let task = pendulum::task().expect("a valid task");
-    let mut s = pendulum::State { theta: 0.1, omega: 0.0 };
+    let mut s = pendulum::State {
+        theta: 0.1,
+        omega: 0.0,
+    };
     assert!(task.plant().step(&mut s, f64::NAN).is_err());
 }
