@@ -1,10 +1,56 @@
-//! The golden-copy check of `--check`: compares a produced `report.json` with the committed one, timing fields aside.
+//! The golden copy: `--bless` writes it, `--check` compares a produced `report.json` with the committed one, timing fields aside.
 //!
 //! The comparison walks both JSON documents and lists the paths of the leaves that differ (numbers compared exactly:
 //! the protocol is deterministic, so any difference is a change of behaviour).
 //! Fields named `wall_seconds`, anywhere, are timing fields and are ignored.
 
+use std::path::{Path, PathBuf};
+
 use serde_json::Value;
+
+use crate::error::BenchError;
+use crate::io::{read_text, write_atomic};
+use crate::report::Report;
+
+/// `--bless`: copies the produced `files` into the golden directory `golden_dir`.
+///
+/// # Errors
+/// [`BenchError::Io`] naming the file that cannot be read or written.
+pub fn bless(files: &[PathBuf], golden_dir: &Path) -> Result<(), BenchError> {
+    for f in files {
+        let name = f.file_name().map(PathBuf::from).unwrap_or_default();
+        let bytes = std::fs::read(f).map_err(|e| BenchError::io(f, e))?;
+        write_atomic(&golden_dir.join(&name), &bytes)?;
+    }
+    Ok(())
+}
+
+/// `--check`: compares `report` with the golden `report.json` in `golden_dir`, timing fields aside;
+/// returns the golden file's path when they match.
+///
+/// # Errors
+/// [`BenchError::GoldenMismatch`] listing the first differences (and how to bless an intended change);
+/// [`BenchError::Io`] or [`BenchError::Format`] if the golden copy cannot be read.
+pub fn check(report: &Report, golden_dir: &Path, quick: bool) -> Result<PathBuf, BenchError> {
+    let path = golden_dir.join("report.json");
+    let quick = if quick { " --quick" } else { "" };
+    let text = read_text(&path)?;
+    let format = |e: serde_json::Error| BenchError::Format {
+        path: path.clone(),
+        message: e.to_string(),
+    };
+    let golden: Value = serde_json::from_str(&text).map_err(format)?;
+    let produced = serde_json::to_value(report).map_err(format)?;
+    let diffs = differences(&produced, &golden, 10);
+    if diffs.is_empty() {
+        return Ok(path);
+    }
+    Err(BenchError::GoldenMismatch(format!(
+        "report.json differs from the golden copy {}:\n  {}\nIf the change is intended, update the golden copy with `cargo xtask reproduce{quick} --bless` and commit docs/results/.",
+        path.display(),
+        diffs.join("\n  "),
+    )))
+}
 
 /// Names of the fields that `--check` ignores (wall-clock timings).
 pub const TIMING_FIELDS: &[&str] = &["wall_seconds"];

@@ -423,44 +423,26 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
     );
     let mut failure = None;
     if a.bless {
-        for f in &files {
-            let name = f.file_name().map(PathBuf::from).unwrap_or_default();
-            let dest = golden_dir.join(&name);
-            let bytes = std::fs::read(f).with_context(|| format!("reading {}", f.display()))?;
-            cl_bench::io::write_atomic(&dest, &bytes)?;
-        }
+        golden::bless(&files, &golden_dir)?;
         println!(
             "blessed: the golden copy in {} is now this run's outputs",
             golden_dir.display()
         );
     }
     if a.check {
-        let golden_path = golden_dir.join("report.json");
-        let golden_text = read_text(&golden_path).with_context(|| {
-            format!(
-                "no golden copy to check against; create it with `cargo xtask reproduce{} --bless`",
-                if a.quick { " --quick" } else { "" }
-            )
-        })?;
-        let golden: serde_json::Value =
-            serde_json::from_str(&golden_text).map_err(|e| BenchError::Format {
-                path: golden_path.clone(),
-                message: e.to_string(),
-            })?;
-        let produced = serde_json::to_value(r).context("serializing the report")?;
-        let diffs = golden::differences(&produced, &golden, 10);
-        if diffs.is_empty() {
-            println!(
+        match golden::check(r, &golden_dir, a.quick) {
+            Ok(path) => println!(
                 "check: report.json matches {} (timing fields aside)",
-                golden_path.display()
-            );
-        } else {
-            failure = Some(format!(
-                "report.json differs from the golden copy {}:\n  {}\nIf the change is intended, update the golden copy with `cargo xtask reproduce{} --bless` and commit docs/results/.",
-                golden_path.display(),
-                diffs.join("\n  "),
-                if a.quick { " --quick" } else { "" }
-            ));
+                path.display()
+            ),
+            Err(e @ BenchError::GoldenMismatch(_)) => failure = Some(e),
+            Err(e @ BenchError::Io { .. }) => {
+                return Err(anyhow::Error::new(e).context(format!(
+                    "no golden copy to check against; create it with `cargo xtask reproduce{} --bless`",
+                    if a.quick { " --quick" } else { "" }
+                )));
+            }
+            Err(e) => return Err(e.into()),
         }
     }
     println!("took {:.1} s", started.elapsed().as_secs_f64());
