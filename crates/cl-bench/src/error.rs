@@ -149,3 +149,29 @@ pub fn chain(error: &dyn std::error::Error) -> String {
     }
     text
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_chain_names_every_source() {
+        let source = plant_dcmotor::SimError::NonFiniteVoltage {
+            time: 1.5,
+            value: f64::NAN,
+        };
+        let e = BenchError::Simulation {
+            context: "evaluation diverged at sample 30".into(),
+            source,
+        };
+        let text = chain(&e);
+        assert!(
+            text.starts_with("evaluation diverged at sample 30: non-finite voltage NaN V"),
+            "{text}"
+        );
+        assert!(
+            std::error::Error::source(&e).is_some(),
+            "the cause stays a typed source"
+        );
+    }
+}

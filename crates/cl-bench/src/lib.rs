@@ -50,6 +50,7 @@ pub mod reference;
 pub mod report;
 pub mod reproduce;
 pub mod rng;
+pub mod run_files;
 pub mod stats;
 pub mod task;
 pub mod training;

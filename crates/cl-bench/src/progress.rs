@@ -1,11 +1,9 @@
-//! Progress reporting and per-run result files.
+//! Progress display of running runs, together with their files.
 //!
 //! On a terminal, [`Progress`] shows one progress bar per run (indicatif), with the last checkpoint's MSE;
 //! otherwise it prints plain, sparse lines: one when a run ends (or fails), nothing else.
-//! Either way, each finished run's result is written at once to `<out>/runs/<config>-<k>.json`,
-//! so a later failure loses nothing already computed.
-//! It also keeps each run's checkpoint in `<out>/runs/<config>-<k>.checkpoint.json` (removed once the run's result is written),
-//! and on `--resume` hands back what an earlier invocation kept.
+//! It shows the [`Events`] of a protocol and keeps its runs in [`RunFiles`] (`<out>/runs/`), so one value observes a
+//! whole invocation.
 
 use std::collections::HashMap;
 use std::io::IsTerminal;
@@ -14,19 +12,19 @@ use std::sync::Mutex;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::checkpoint::{RunState, checkpoint_path};
+use crate::checkpoint::RunState;
 use crate::error::BenchError;
-use crate::io::{read_text, write_json};
-use crate::protocol::{Observer, RunResult, Saved};
+use crate::protocol::{Events, RunResult, RunStore, Saved};
 use crate::report::{Checkpoint, FailedRun};
+use crate::run_files::RunFiles;
 
 /// The bars of the runs, keyed by configuration name and run index.
 type Bars = Mutex<HashMap<(String, usize), ProgressBar>>;
 
-/// Progress display plus per-run files.
+/// The progress display of a protocol, with the files of its runs.
 pub struct Progress {
     bars: Option<(MultiProgress, Bars)>,
-    runs_dir: Option<PathBuf>,
+    files: RunFiles,
     pid_mse: Option<f64>,
     quiet: bool,
 }
@@ -42,7 +40,7 @@ impl Progress {
         });
         Self {
             bars,
-            runs_dir,
+            files: RunFiles::new(runs_dir),
             pid_mse,
             quiet: false,
         }
@@ -87,7 +85,18 @@ impl Progress {
     }
 }
 
-impl Observer for Progress {
+impl Progress {
+    /// Ends a run's bar, or prints a line, with `text`.
+    fn run_line(&self, config: &str, run: usize, text: String) {
+        if self.bars.is_some() {
+            self.with_bar(config, run, |b| b.finish_with_message(text));
+        } else {
+            self.line(format!("{config} run {run}: {text}"));
+        }
+    }
+}
+
+impl Events for Progress {
     fn started(&self, config: &str, run: usize, iterations: u64) {
         if let Some((m, bars)) = &self.bars {
             let bar = m.add(ProgressBar::new(iterations));
@@ -118,7 +127,7 @@ impl Observer for Progress {
         self.with_bar(config, run, |b| b.set_message(text));
     }
 
-    fn finished(&self, config: &str, result: &RunResult) -> Result<(), BenchError> {
+    fn finished(&self, config: &str, result: &RunResult) {
         let s = &result.summary;
         let text = format!(
             "done in {:.1} s: MSE {:.3e}{}, {} rules",
@@ -127,60 +136,7 @@ impl Observer for Progress {
             self.ratio(s.mse),
             s.rules_total
         );
-        if self.bars.is_some() {
-            self.with_bar(config, s.run, |b| b.finish_with_message(text));
-        } else {
-            self.line(format!("{config} run {}: {text}", s.run));
-        }
-        if let Some(dir) = &self.runs_dir {
-            write_json(&dir.join(format!("{config}-{}.json", s.run)), result)?;
-            if let Some(rules) = &result.rules_json {
-                crate::io::write_atomic(
-                    &dir.join(format!("{config}-{}.rules.json", s.run)),
-                    rules.as_bytes(),
-                )?;
-            }
-            // The result is on disk: the run's checkpoint is no longer needed.
-            let ck = checkpoint_path(dir, config, s.run);
-            if ck.exists() {
-                std::fs::remove_file(&ck).map_err(|e| BenchError::io(&ck, e))?;
-            }
-        }
-        Ok(())
-    }
-
-    fn save_state(&self, state: &RunState) -> Result<(), BenchError> {
-        if let Some(dir) = &self.runs_dir {
-            let path = checkpoint_path(dir, &state.config, state.run);
-            crate::io::write_atomic(&path, state.to_json(&path)?.as_bytes())?;
-        }
-        Ok(())
-    }
-
-    fn saved(&self, config: &str, run: usize) -> Result<Option<Saved>, BenchError> {
-        let Some(dir) = &self.runs_dir else {
-            return Ok(None);
-        };
-        let finished = dir.join(format!("{config}-{run}.json"));
-        if finished.is_file() {
-            let text = read_text(&finished)?;
-            let mut result: RunResult =
-                serde_json::from_str(&text).map_err(|e| BenchError::Format {
-                    path: finished.clone(),
-                    message: format!("not a run result (corrupt or truncated): {e}"),
-                })?;
-            let rules = dir.join(format!("{config}-{run}.rules.json"));
-            if rules.is_file() {
-                result.rules_json = Some(read_text(&rules)?);
-            }
-            return Ok(Some(Saved::Finished(Box::new(result))));
-        }
-        let path = checkpoint_path(dir, config, run);
-        if path.is_file() {
-            let text = read_text(&path)?;
-            return Ok(Some(Saved::Checkpoint { path, text }));
-        }
-        Ok(None)
+        self.run_line(config, s.run, text);
     }
 
     fn kept(&self, config: &str, result: &RunResult) {
@@ -191,18 +147,30 @@ impl Observer for Progress {
             self.ratio(s.mse),
             s.rules_total
         );
-        if self.bars.is_some() {
-            self.with_bar(config, s.run, |b| b.finish_with_message(text));
-        } else {
-            self.line(format!("{config} run {}: {text}", s.run));
-        }
+        self.run_line(config, s.run, text);
     }
 
     fn failed(&self, config: &str, f: &FailedRun) {
         self.with_bar(config, f.run, |b| b.abandon_with_message("failed"));
         self.line(format!("{config} run {} FAILED: {}", f.run, f.error));
-        if let Some(dir) = &self.runs_dir {
-            let _ = write_json(&dir.join(format!("{config}-{}.failed.json", f.run)), f);
-        }
+    }
+}
+
+/// The run files of [`Progress::new`]'s directory.
+impl RunStore for Progress {
+    fn save_result(&self, config: &str, result: &RunResult) -> Result<(), BenchError> {
+        self.files.save_result(config, result)
+    }
+
+    fn save_state(&self, state: &RunState) -> Result<(), BenchError> {
+        self.files.save_state(state)
+    }
+
+    fn save_failure(&self, config: &str, failure: &FailedRun) {
+        self.files.save_failure(config, failure);
+    }
+
+    fn saved(&self, config: &str, run: usize) -> Result<Option<Saved>, BenchError> {
+        self.files.saved(config, run)
     }
 }

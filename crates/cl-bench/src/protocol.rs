@@ -27,30 +27,41 @@ use crate::rng::{RunSeeds, run_seeds};
 use crate::task::{Evaluation, Task};
 use crate::training::{Restore, TrainingRun};
 
-/// Receives progress and results while runs execute (from several threads at once).
-pub trait Observer: Sync {
+/// The progress events of running runs, for a display (called from several threads at once).
+pub trait Events: Sync {
     /// A run started.
     fn started(&self, _config: &str, _run: usize, _iterations: u64) {}
     /// A run has done `done` iterations (called every few hundred iterations).
     fn progress(&self, _config: &str, _run: usize, _done: u64) {}
     /// A run evaluated a checkpoint.
     fn checkpoint(&self, _config: &str, _run: usize, _checkpoint: &Checkpoint) {}
-    /// A run finished; its result can be saved at once.
+    /// A run finished (its result is already stored).
+    fn finished(&self, _config: &str, _result: &RunResult) {}
+    /// A run finished by an earlier invocation was kept instead of run again.
+    fn kept(&self, _config: &str, _result: &RunResult) {}
+    /// A run failed.
+    fn failed(&self, _config: &str, _failure: &FailedRun) {}
+}
+
+/// Where runs are kept: their results, checkpoints and failures, and what an earlier invocation kept
+/// (called from several threads at once).
+pub trait RunStore: Sync {
+    /// Stores a finished run's result at once, so a later failure loses nothing.
     ///
     /// # Errors
     /// An error stops nothing but is reported with the run.
-    fn finished(&self, _config: &str, _result: &RunResult) -> Result<(), BenchError> {
+    fn save_result(&self, _config: &str, _result: &RunResult) -> Result<(), BenchError> {
         Ok(())
     }
-    /// A run failed.
-    fn failed(&self, _config: &str, _failure: &FailedRun) {}
-    /// A run saved its state ([`RunOptions::checkpoints`], [`RunOptions::stop_after`]); the observer stores it.
+    /// Stores a run's state ([`RunOptions::checkpoints`], [`RunOptions::stop_after`]).
     ///
     /// # Errors
     /// An error (the checkpoint could not be written) fails the run.
     fn save_state(&self, _state: &RunState) -> Result<(), BenchError> {
         Ok(())
     }
+    /// Stores a failed run's record (best effort).
+    fn save_failure(&self, _config: &str, _failure: &FailedRun) {}
     /// What an earlier invocation kept of run `run` of `config`: asked only when [`RunOptions::resume`] is set.
     ///
     /// # Errors
@@ -58,9 +69,12 @@ pub trait Observer: Sync {
     fn saved(&self, _config: &str, _run: usize) -> Result<Option<Saved>, BenchError> {
         Ok(None)
     }
-    /// A run finished by an earlier invocation was kept instead of run again.
-    fn kept(&self, _config: &str, _result: &RunResult) {}
 }
+
+/// An observer of a protocol: its progress events and its store of runs.
+pub trait Observer: Events + RunStore {}
+
+impl<T: Events + RunStore> Observer for T {}
 
 /// What an earlier invocation kept of a run.
 #[derive(Clone, Debug)]
@@ -76,10 +90,11 @@ pub enum Saved {
     },
 }
 
-/// An observer that does nothing.
+/// An observer that shows nothing and stores nothing.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Silent;
-impl Observer for Silent {}
+impl Events for Silent {}
+impl RunStore for Silent {}
 
 /// The complete result of one run: the summary kept in the report, the final evaluation trace and, if asked, the rule set.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -93,7 +108,7 @@ pub struct RunResult {
     pub rules_json: Option<String>,
 }
 
-/// How often a run saves its state ([`Observer::save_state`]).
+/// How often a run saves its state ([`RunStore::save_state`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum CheckpointInterval {
     /// Never (a run still saves its state when it stops at [`RunOptions::stop_after`]).
@@ -127,7 +142,7 @@ pub struct RunOptions {
     pub checkpoints: CheckpointInterval,
     /// Stop each run after this many iterations (counted from the run's start), saving its state first.
     pub stop_after: Option<u64>,
-    /// Keep the runs an earlier invocation finished and continue those it checkpointed ([`Observer::saved`]).
+    /// Keep the runs an earlier invocation finished and continue those it checkpointed ([`RunStore::saved`]).
     pub resume: bool,
     /// Fault injection for tests of divergence handling: run `.0` applies a NaN voltage at iteration `.1`.
     pub fault: Option<(usize, u64)>,
@@ -170,6 +185,7 @@ pub fn run_protocol(
                     error: chain(&e),
                 };
                 observer.failed(name, &failure);
+                observer.save_failure(name, &failure);
                 Some(failure)
             };
             let saved = if options.resume {
@@ -195,13 +211,17 @@ pub fn run_protocol(
                 None => train_run(&run, seeds, options, observer),
             };
             let result = result.map_err(fail)?;
-            if let Err(e) = observer.finished(name, &result) {
-                let failure = FailedRun {
-                    run: k,
-                    seed: seeds.seed,
-                    error: format!("saving the result: {}", chain(&e)),
-                };
-                observer.failed(name, &failure);
+            match observer.save_result(name, &result) {
+                Ok(()) => observer.finished(name, &result),
+                Err(e) => {
+                    let failure = FailedRun {
+                        run: k,
+                        seed: seeds.seed,
+                        error: format!("saving the result: {}", chain(&e)),
+                    };
+                    observer.failed(name, &failure);
+                    observer.save_failure(name, &failure);
+                }
             }
             Ok(result)
         })
@@ -512,4 +532,18 @@ fn finish_run(
         evaluation,
         rules_json,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checkpoint_interval_zero_is_never_and_every_n_is_due_on_multiples() {
+        assert_eq!(CheckpointInterval::every(0), CheckpointInterval::Never);
+        assert!(!CheckpointInterval::Never.is_due(100));
+        let every = CheckpointInterval::every(50);
+        let due: Vec<u64> = (1..=160).filter(|&d| every.is_due(d)).collect();
+        assert_eq!(due, vec![50, 100, 150]);
+    }
 }

@@ -2,7 +2,7 @@
 
 use cl_bench::config::ProtocolConfig;
 use cl_bench::golden::without_timing;
-use cl_bench::protocol::{Observer, RunOptions, RunResult, Silent, run_protocol};
+use cl_bench::protocol::{Events, RunOptions, RunResult, RunStore, Silent, run_protocol};
 use cl_bench::report::FailedRun;
 use cl_bench::reproduce::{ReproduceSpec, reproduce};
 use cl_bench::task::Task;
@@ -50,14 +50,11 @@ struct Record {
     failed: Mutex<Vec<FailedRun>>,
 }
 
-impl Observer for Record {
-    fn finished(
-        &self,
-        _config: &str,
-        result: &RunResult,
-    ) -> Result<(), cl_bench::error::BenchError> {
+impl RunStore for Record {}
+
+impl Events for Record {
+    fn finished(&self, _config: &str, result: &RunResult) {
         self.finished.lock().unwrap().push(result.summary.run);
-        Ok(())
     }
     fn failed(&self, _config: &str, failure: &FailedRun) {
         self.failed.lock().unwrap().push(failure.clone());
