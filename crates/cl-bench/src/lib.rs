@@ -4,17 +4,21 @@
 //! reference trajectories, controlled either by the CL learner of `cl-core` or by a Ziegler–Nichols PID of `ctrl-pid`,
 //! and it runs the paper's protocol (section 4): independent training runs, evaluations on one fixed reference, a report with the paper's numbers beside ours.
 //!
+//! - [`control`]: any [`control_traits::Plant`] as a learning task ([`control::ControlTask`]: detectors, actions, reward),
+//!   the one training loop ([`control::Episode`]), the one evaluation loop ([`control::run_controller`]), the CL learner as an agent.
 //! - [`reference`](mod@reference): the sigma-shaped sub-trajectories, the endless training stream and the fixed evaluation reference.
 //! - [`observe`]: the errors the controllers see (wrapped position error, velocity error, integral of the position error) and the reward of equation (7).
-//! - [`task`]: the tracking task (the learner's [`cl_core::Problem`] of Table 1, the closed loop, [`task::Task::evaluate`]).
-//! - [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
-//! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]).
-//! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]) and [`output`]: `report.json`, `REPORT.md`, figures, CSV.
+//! - [`task`]: the tracking task (the learner's [`cl_core::Problem`] of Table 1 on the arm, [`task::Task::evaluate`]).
+//! - [`training`]: one training run on the tracking task; [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
+//! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
+//!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`], [`progress`]).
+//! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]) and [`output`]: `report.json`, `REPORT.md`, figures, CSV; [`golden`]: `--bless` and `--check`.
 //! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit.
-//! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types.
+//! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types; [`error`]: [`error::BenchError`].
 //!
 //! The `cl-bench` binary wraps these as `reproduce`, `train`, `eval`, `tune-pid`, `config` and `bench`;
 //! `cargo xtask reproduce` runs `cl-bench reproduce`. The decisions behind the task are in `docs/reproduction.md`.
+//! `examples/pendulum.rs` builds a task on another plant from this public API.
 //!
 //! # Example
 //!
