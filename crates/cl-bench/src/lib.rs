@@ -4,19 +4,23 @@
 //! reference trajectories, controlled either by the CL learner of `cl-core` or by a Ziegler–Nichols PID of `ctrl-pid`,
 //! and it runs the paper's protocol (section 4): independent training runs, evaluations on one fixed reference, a report with the paper's numbers beside ours.
 //!
+//! - [`control`]: any [`control_traits::Plant`] as a learning task ([`control::ControlTask`]: detectors, actions, reward),
+//!   the one training loop ([`control::Episode`]), the one evaluation loop ([`control::run_controller`]), the CL learner as an agent.
 //! - [`reference`](mod@reference): the sigma-shaped sub-trajectories, the endless training stream and the fixed evaluation reference.
 //! - [`observe`]: the errors the controllers see (wrapped position error, velocity error, integral of the position error) and the reward of equation (7).
-//! - [`task`]: the tracking task (the learner's [`cl_core::Problem`] of Table 1, the closed loop, [`task::Task::evaluate`]).
-//! - [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
-//! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]).
-//! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]) and [`output`]: `report.json`, `REPORT.md`, figures, CSV.
+//! - [`task`]: the tracking task (the learner's [`cl_core::Problem`] of Table 1 on the arm, [`task::Task::evaluate`]).
+//! - [`training`]: one training run on the tracking task; [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
+//! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
+//!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`], [`progress`]).
+//! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]) and [`output`]: `report.json`, `REPORT.md`, figures, CSV; [`golden`]: `--bless` and `--check`.
 //! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with a [`checksum`].
-//! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types.
+//! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types; [`error`]: [`error::BenchError`].
 //! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
 //! - [`limits`]: the upper limit of every count, duration and size that bounds a loop or an allocation.
 //!
 //! The `cl-bench` binary wraps these as `reproduce`, `train`, `eval`, `tune-pid`, `config` and `bench`;
 //! `cargo xtask reproduce` runs `cl-bench reproduce`. The decisions behind the task are in `docs/reproduction.md`.
+//! `examples/pendulum.rs` builds a task on another plant from this public API.
 //!
 //! # Example
 //!
@@ -38,15 +42,16 @@
 pub mod checkpoint;
 pub mod checksum;
 pub mod config;
+pub mod control;
 pub mod error;
-pub mod figures;
+mod figures;
 pub mod golden;
 pub mod io;
 pub mod limits;
+mod markdown;
 pub mod observe;
 pub mod outdir;
 pub mod output;
-pub mod perf;
 pub mod pid_baseline;
 pub mod progress;
 pub mod protocol;
@@ -54,5 +59,7 @@ pub mod reference;
 pub mod report;
 pub mod reproduce;
 pub mod rng;
+pub mod run_files;
 pub mod stats;
 pub mod task;
+pub mod training;

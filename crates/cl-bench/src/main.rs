@@ -1,5 +1,7 @@
 //! The `cl-bench` command: the paper's reproduction and the tools for one's own experiments.
 
+mod perf;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -14,14 +16,15 @@ use cl_bench::io::{read_text, write_json};
 use cl_bench::limits::{MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, max_threads};
 use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
 use cl_bench::output::write_outputs;
-use cl_bench::perf::{PerfConfig, measure};
 use cl_bench::pid_baseline::{self, PidTuningConfig};
 use cl_bench::progress::Progress;
-use cl_bench::protocol::{RunOptions, evaluate_learner, run_protocol};
+use cl_bench::protocol::{CheckpointInterval, RunOptions, run_protocol};
 use cl_bench::report::LearnerReport;
 use cl_bench::reproduce::{ReproduceSpec, reproduce_with};
 use cl_bench::task::Task;
+use cl_bench::training::evaluate_learner;
 use cl_core::{Learner, LearnerConfig};
+use perf::{PerfConfig, measure};
 
 #[derive(Parser)]
 #[command(
@@ -376,7 +379,7 @@ fn run_options(
     }
     Ok(RunOptions {
         keep_rules,
-        checkpoint_every,
+        checkpoints: CheckpointInterval::every(checkpoint_every),
         stop_after,
         resume,
         fault: None,
@@ -441,7 +444,7 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
         "PID (Ziegler–Nichols): K_u = {:.2} V/rad, T_u = {:.4} s, MSE = {:.3e} rad²",
         r.pid.ku, r.pid.tu, r.pid.mse
     );
-    for lr in [&r.cl, &r.cl_paper] {
+    for lr in &r.learners {
         println!(
             "{:<8} mean MSE {:.3e} rad² ({:.2} × PID), best {:.3e} ({:.2} ×), last 3 checkpoints {:.2} ×, {:.0} rules, {} of {} runs finished",
             lr.name,
@@ -462,48 +465,30 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
     );
     let mut failure = None;
     if a.bless {
-        for f in &files {
-            let name = f.file_name().map(PathBuf::from).unwrap_or_default();
-            let dest = golden_dir.join(&name);
-            let bytes = std::fs::read(f).with_context(|| format!("reading {}", f.display()))?;
-            cl_bench::io::write_atomic(&dest, &bytes)?;
-        }
+        golden::bless(&files, &golden_dir)?;
         println!(
             "blessed: the golden copy in {} is now this run's outputs",
             golden_dir.display()
         );
     }
     if a.check {
-        let golden_path = golden_dir.join("report.json");
-        let golden_text = read_text(&golden_path).with_context(|| {
-            format!(
-                "no golden copy to check against; create it with `cargo xtask reproduce{} --bless`",
-                if a.quick { " --quick" } else { "" }
-            )
-        })?;
-        let golden: serde_json::Value =
-            serde_json::from_str(&golden_text).map_err(|e| BenchError::Format {
-                path: golden_path.clone(),
-                message: e.to_string(),
-            })?;
-        let produced = serde_json::to_value(r).context("serializing the report")?;
-        let diffs = golden::differences(&produced, &golden, 10);
-        if diffs.is_empty() {
-            println!(
+        match golden::check(r, &golden_dir, a.quick) {
+            Ok(path) => println!(
                 "check: report.json matches {} (timing fields aside)",
-                golden_path.display()
-            );
-        } else {
-            failure = Some(format!(
-                "report.json differs from the golden copy {}:\n  {}\nIf the change is intended, update the golden copy with `cargo xtask reproduce{} --bless` and commit docs/results/.",
-                golden_path.display(),
-                diffs.join("\n  "),
-                if a.quick { " --quick" } else { "" }
-            ));
+                path.display()
+            ),
+            Err(e @ BenchError::GoldenMismatch(_)) => failure = Some(e),
+            Err(e @ BenchError::Io { .. }) => {
+                return Err(anyhow::Error::new(e).context(format!(
+                    "no golden copy to check against; create it with `cargo xtask reproduce{} --bless`",
+                    if a.quick { " --quick" } else { "" }
+                )));
+            }
+            Err(e) => return Err(e.into()),
         }
     }
     println!("took {:.1} s", started.elapsed().as_secs_f64());
-    let failed: usize = r.cl.failed.len() + r.cl_paper.failed.len();
+    let failed: usize = r.learners.iter().map(|l| l.failed.len()).sum();
     if let Some(f) = failure {
         bail!(f);
     }
@@ -562,7 +547,7 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
     }
     let report = LearnerReport::summarize(
         &a.name,
-        serde_json::to_value(&cfg.learner)?,
+        cfg.learner.clone(),
         outcome.runs.iter().map(|r| r.summary.clone()).collect(),
         outcome.failed.clone(),
         pid_eval.mse,
@@ -662,7 +647,7 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
     let config = if a.quick {
         PerfConfig::quick()
     } else {
-        PerfConfig::issue()
+        PerfConfig::full()
     };
     let started = Instant::now();
     let table = measure(&config)?;

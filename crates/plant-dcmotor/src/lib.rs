@@ -62,6 +62,7 @@ mod error;
 mod integrator;
 mod linear;
 mod params;
+mod sampled;
 mod simulator;
 
 pub use arm::{Arm, ArmState, Torques};
@@ -69,6 +70,7 @@ pub use error::{ParamError, SimError};
 pub use integrator::{Euler, Heun, Integrator, Rk4};
 pub use linear::Linearization;
 pub use params::{ArmParams, MotorParams};
+pub use sampled::SampledArm;
 pub use simulator::Simulator;
 
 /// The paper's integration step, 1 ms.
