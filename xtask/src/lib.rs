@@ -40,7 +40,7 @@ impl Command {
         (
             Command::Package,
             "package",
-            "run `cargo package` on each leaf crate (cl-stats, plant-dcmotor, ctrl-pid)",
+            "run `cargo package` on each leaf crate (those with no project dependency)",
         ),
     ];
 

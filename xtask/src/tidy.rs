@@ -9,16 +9,17 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 5] = [
+pub const LIBRARY_CRATES: [&str; 6] = [
     "cl-stats",
     "cl-core",
     "plant-dcmotor",
     "ctrl-pid",
+    "rl-baselines",
     "cl-bench",
 ];
 
 /// The crates that depend on no other project crate.
-pub const LEAF_CRATES: [&str; 3] = ["cl-stats", "plant-dcmotor", "ctrl-pid"];
+pub const LEAF_CRATES: [&str; 4] = ["cl-stats", "plant-dcmotor", "ctrl-pid", "rl-baselines"];
 
 /// The project crates each member may depend on (in any dependency section).
 pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {

@@ -1,0 +1,131 @@
+//! Sparse eligibility traces: the list of weights whose trace is above a cut-off, with an index into it.
+
+use serde::{Deserialize, Serialize};
+
+/// How the trace of an active feature is raised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceKind {
+    /// `z ← 1` (Singh & Sutton 1996): a trace never exceeds 1.
+    Replacing,
+    /// `z ← z + 1`: a feature active on consecutive steps accumulates, up to `1 / (1 − γλ)`.
+    Accumulating,
+}
+
+/// Marks a weight that has no entry in the active list.
+const NONE: u32 = u32::MAX;
+
+/// The non-zero traces of a weight table, kept as a list so that decaying them costs the list's length, not the
+/// table's.
+#[derive(Debug, Clone)]
+pub(crate) struct Traces {
+    /// `(weight, trace)` pairs, every trace at or above the cut-off after each decay.
+    active: Vec<(u32, f64)>,
+    /// For each weight, its position in `active`, or [`NONE`].
+    position: Vec<u32>,
+}
+
+impl Traces {
+    /// No traces, for a table of `weights` weights (fewer than `u32::MAX`).
+    pub(crate) fn new(weights: usize) -> Self {
+        Self {
+            active: Vec::new(),
+            position: vec![NONE; weights],
+        }
+    }
+
+    /// Raises the trace of `weight` as `kind` says.
+    pub(crate) fn raise(&mut self, weight: usize, kind: TraceKind) {
+        match self.position[weight] {
+            NONE => {
+                self.position[weight] = self.active.len() as u32;
+                self.active.push((weight as u32, 1.0));
+            }
+            at => {
+                let z = &mut self.active[at as usize].1;
+                *z = match kind {
+                    TraceKind::Replacing => 1.0,
+                    TraceKind::Accumulating => *z + 1.0,
+                };
+            }
+        }
+    }
+
+    /// The active `(weight, trace)` pairs.
+    pub(crate) fn active(&self) -> &[(u32, f64)] {
+        &self.active
+    }
+
+    /// Multiplies every trace by `factor` and drops those that fall below `cutoff`.
+    pub(crate) fn decay(&mut self, factor: f64, cutoff: f64) {
+        let mut i = 0;
+        while i < self.active.len() {
+            let z = &mut self.active[i].1;
+            *z *= factor;
+            if *z < cutoff {
+                self.remove_at(i);
+            } else {
+                i += 1;
+            }
+        }
+    }
+
+    /// Drops every trace.
+    pub(crate) fn clear(&mut self) {
+        for &(w, _) in &self.active {
+            self.position[w as usize] = NONE;
+        }
+        self.active.clear();
+    }
+
+    /// The bytes held: the active list's capacity and the position index.
+    pub(crate) fn memory_bytes(&self) -> usize {
+        self.active.capacity() * std::mem::size_of::<(u32, f64)>()
+            + self.position.capacity() * std::mem::size_of::<u32>()
+    }
+
+    fn remove_at(&mut self, i: usize) {
+        let (gone, _) = self.active.swap_remove(i);
+        self.position[gone as usize] = NONE;
+        if let Some(&(moved, _)) = self.active.get(i) {
+            self.position[moved as usize] = i as u32;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn consistent(t: &Traces) -> bool {
+        let listed = t
+            .active
+            .iter()
+            .enumerate()
+            .all(|(i, &(w, _))| t.position[w as usize] == i as u32);
+        let indexed = t.position.iter().filter(|&&p| p != NONE).count() == t.active.len();
+        listed && indexed
+    }
+
+    #[test]
+    fn raise_decay_and_cut() {
+        let mut t = Traces::new(10);
+        t.raise(3, TraceKind::Accumulating);
+        t.raise(3, TraceKind::Accumulating);
+        t.raise(7, TraceKind::Replacing);
+        t.raise(7, TraceKind::Replacing);
+        assert_eq!(t.active(), &[(3, 2.0), (7, 1.0)]);
+        t.decay(0.5, 0.3);
+        assert_eq!(t.active(), &[(3, 1.0), (7, 0.5)]);
+        t.decay(0.5, 0.3);
+        // 7's trace, 0.25, falls below the cut-off and is dropped; 3 stays.
+        assert_eq!(t.active(), &[(3, 0.5)]);
+        assert!(consistent(&t));
+        t.raise(1, TraceKind::Replacing);
+        t.decay(0.5, 0.3);
+        assert_eq!(t.active(), &[(1, 0.5)]);
+        assert!(consistent(&t));
+        t.clear();
+        assert!(t.active().is_empty() && consistent(&t));
+    }
+}
