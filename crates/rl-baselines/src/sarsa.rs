@@ -144,6 +144,8 @@ struct Scratch {
     next_slots: Vec<usize>,
     /// The values of every action of one input.
     values: Vec<f64>,
+    /// The weights whose traces this step raised, with their previous traces, to undo them on divergence.
+    raised: Vec<(usize, Option<f64>)>,
 }
 
 impl SarsaLambda {
@@ -173,6 +175,7 @@ impl SarsaLambda {
                 slots: vec![0; coder.tilings()],
                 next_slots: vec![0; coder.tilings()],
                 values: vec![0.0; actions],
+                raised: Vec::with_capacity(coder.tilings()),
             },
             weights: vec![initial; weights],
             traces: Traces::new(weights),
@@ -225,6 +228,7 @@ impl SarsaLambda {
             + (self.scratch.slots.capacity() + self.scratch.next_slots.capacity())
                 * std::mem::size_of::<usize>()
             + self.scratch.values.capacity() * std::mem::size_of::<f64>()
+            + self.scratch.raised.capacity() * std::mem::size_of::<(usize, Option<f64>)>()
     }
 
     /// The values of every action for `input`, written into `out` (of length [`SarsaLambda::actions`]).
@@ -295,7 +299,8 @@ impl SarsaLambda {
     /// # Errors
     ///
     /// As [`TileCoder::tiles`] for either input; [`StepError::ActionOutOfRange`]; [`StepError::NonFinite`]
-    /// for the reward; [`StepError::Diverged`] when δ is not finite. On an error nothing has changed.
+    /// for the reward; [`StepError::Diverged`] when δ or a new weight would not be finite.
+    /// On an error nothing has changed: neither the weights nor the traces.
     pub fn learn(
         &mut self,
         input: &[f64],
@@ -320,11 +325,28 @@ impl SarsaLambda {
                 value: delta,
             });
         }
-        for &slot in &s.slots {
-            self.traces
-                .raise(slot * self.actions + action, self.config.trace);
-        }
         let step = self.config.alpha / self.coder.tilings() as f64 * delta;
+        s.raised.clear();
+        for &slot in &s.slots {
+            let weight = slot * self.actions + action;
+            s.raised
+                .push((weight, self.traces.raise(weight, self.config.trace)));
+        }
+        let overflow = self
+            .traces
+            .active()
+            .iter()
+            .map(|&(w, z)| self.weights[w as usize] + step * z)
+            .find(|v| !v.is_finite());
+        if let Some(value) = overflow {
+            for &(weight, previous) in s.raised.iter().rev() {
+                self.traces.undo_raise(weight, previous);
+            }
+            return Err(StepError::Diverged {
+                what: "weight",
+                value,
+            });
+        }
         for &(w, z) in self.traces.active() {
             self.weights[w as usize] += step * z;
         }

@@ -34,19 +34,35 @@ impl Traces {
         }
     }
 
-    /// Raises the trace of `weight` as `kind` says.
-    pub(crate) fn raise(&mut self, weight: usize, kind: TraceKind) {
+    /// Raises the trace of `weight` as `kind` says; returns its previous value (`None` when it had no entry),
+    /// for [`Traces::undo_raise`].
+    pub(crate) fn raise(&mut self, weight: usize, kind: TraceKind) -> Option<f64> {
         match self.position[weight] {
             NONE => {
                 self.position[weight] = self.active.len() as u32;
                 self.active.push((weight as u32, 1.0));
+                None
             }
             at => {
                 let z = &mut self.active[at as usize].1;
+                let previous = *z;
                 *z = match kind {
                     TraceKind::Replacing => 1.0,
-                    TraceKind::Accumulating => *z + 1.0,
+                    TraceKind::Accumulating => previous + 1.0,
                 };
+                Some(previous)
+            }
+        }
+    }
+
+    /// Undoes the last [`Traces::raise`] not yet undone, of `weight`, which returned `previous`.
+    /// Undoing raises in the reverse order restores the traces exactly.
+    pub(crate) fn undo_raise(&mut self, weight: usize, previous: Option<f64>) {
+        match previous {
+            Some(z) => self.active[self.position[weight] as usize].1 = z,
+            None => {
+                self.active.pop();
+                self.position[weight] = NONE;
             }
         }
     }
@@ -110,8 +126,8 @@ mod tests {
     #[test]
     fn raise_decay_and_cut() {
         let mut t = Traces::new(10);
-        t.raise(3, TraceKind::Accumulating);
-        t.raise(3, TraceKind::Accumulating);
+        assert_eq!(t.raise(3, TraceKind::Accumulating), None);
+        assert_eq!(t.raise(3, TraceKind::Accumulating), Some(1.0));
         t.raise(7, TraceKind::Replacing);
         t.raise(7, TraceKind::Replacing);
         assert_eq!(t.active(), &[(3, 2.0), (7, 1.0)]);
@@ -127,5 +143,23 @@ mod tests {
         assert!(consistent(&t));
         t.clear();
         assert!(t.active().is_empty() && consistent(&t));
+    }
+
+    #[test]
+    fn undoing_raises_in_reverse_restores_the_traces() {
+        let mut t = Traces::new(10);
+        t.raise(2, TraceKind::Accumulating);
+        t.raise(5, TraceKind::Accumulating);
+        let before = t.active().to_vec();
+        let raised: Vec<_> = [5, 8, 8, 2]
+            .iter()
+            .map(|&w| (w, t.raise(w, TraceKind::Accumulating)))
+            .collect();
+        assert_eq!(t.active(), &[(2, 2.0), (5, 2.0), (8, 2.0)]);
+        for &(w, previous) in raised.iter().rev() {
+            t.undo_raise(w, previous);
+        }
+        assert_eq!(t.active(), &before[..]);
+        assert!(consistent(&t));
     }
 }
