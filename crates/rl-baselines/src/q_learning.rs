@@ -338,10 +338,7 @@ mod tests {
             q.learn(0, 0, f64::NAN, Successor::Terminal),
             Err(StepError::NonFinite { .. })
         ));
-        assert!(matches!(
-            q.learn(0, 0, f64::MAX, Successor::Terminal),
-            Ok(_)
-        ));
+        assert!(q.learn(0, 0, f64::MAX, Successor::Terminal).is_ok());
         // Q(0, 0) = MAX / 2; a second reward of MAX overflows.
         assert!(matches!(
             q.learn(0, 0, f64::MAX, Successor::Continue(0)),

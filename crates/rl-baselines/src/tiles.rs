@@ -235,7 +235,8 @@ mod tests {
             err.contains("tiling.dimensions[0]: low = 0 must be below high = -1"),
             "{err}"
         );
-        let cases: &[(fn(&mut TilingConfig), &str)] = &[
+        type Case = (fn(&mut TilingConfig), &'static str);
+        let cases: &[Case] = &[
             (|c| c.tilings = 0, "tiling.tilings = 0"),
             (|c| c.slots = 0, "tiling.slots = 0"),
             (

@@ -27,9 +27,12 @@ fn sarsa() -> SarsaLambdaConfig {
     }
 }
 
+/// An edit of the good configuration and a phrase its error must contain.
+type Case = (fn(&mut SarsaLambdaConfig), &'static str);
+
 #[test]
 fn bad_sarsa_configurations_name_the_field_value_and_range() {
-    let cases: &[(fn(&mut SarsaLambdaConfig), &str)] = &[
+    let cases: &[Case] = &[
         (
             |c| c.alpha = 0.0,
             "alpha = 0 is outside its allowed range (0, 2]",
