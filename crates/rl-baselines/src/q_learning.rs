@@ -115,7 +115,7 @@ impl QLearning {
         config: QLearningConfig,
     ) -> Result<Self, ConfigError> {
         config.validate()?;
-        crate::error::count_in("states", states, 1, usize::MAX, "[1, 2^32]")?;
+        crate::error::count_in("states", states, 1, usize::MAX, "[1, ∞)")?;
         crate::error::count_in("actions", actions, 1, u16::MAX as usize, "[1, 65535]")?;
         let cells = states
             .checked_mul(actions)
@@ -231,8 +231,8 @@ impl QLearning {
         finite(|| "reward".into(), reward)?;
         let bootstrap = match next {
             Successor::Continue(s) => {
-                let best = self.values(s)?[self.greedy(s)?];
-                self.config.discount * best
+                let values = self.values(s)?;
+                self.config.discount * values[argmax_first(values)]
             }
             Successor::Terminal => 0.0,
         };
