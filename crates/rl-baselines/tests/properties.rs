@@ -118,6 +118,12 @@ proptest! {
             x = next;
             prop_assert!(l.trace_values().all(|z| z >= cutoff && z <= bound * (1.0 + 1e-12)));
             prop_assert!(l.active_traces() <= l.weights());
+            if trace == TraceKind::Replacing {
+                // Each step raises at most `tilings` traces to 1, and a trace outlives k decays only while
+                // (γλ)^k ≥ cutoff.
+                let lives = if decay > 0.0 { (cutoff.ln() / decay.ln()).floor() } else { 0.0 };
+                prop_assert!(l.active_traces() as f64 <= 4.0 * (1.0 + lives));
+            }
         }
         prop_assert_eq!(l.weights(), weights);
         prop_assert!(l.weight_values().iter().all(|w| w.is_finite()));
