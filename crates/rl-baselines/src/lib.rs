@@ -69,8 +69,8 @@ mod traces;
 
 pub use error::{ConfigError, StepError};
 pub use policy::{Successor, epsilon_greedy};
-pub use q_learning::{LearningRate, QLearning, QLearningConfig};
-pub use sarsa::{NextStep, SarsaLambda, SarsaLambdaConfig};
+pub use q_learning::{LearningRate, MAX_CELLS, QLearning, QLearningConfig};
+pub use sarsa::{MAX_WEIGHTS, NextStep, SarsaLambda, SarsaLambdaConfig};
 pub use space::StateSpace;
 pub use tiles::{Dimension, MAX_SLOTS, TileCoder, TilingConfig};
 pub use traces::TraceKind;

@@ -6,6 +6,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ConfigError, StepError, check_action, finite, in_closed, in_half_open};
 use crate::policy::{Successor, argmax_first, epsilon_greedy};
 
+/// The largest table [`QLearning::new`] builds: 2²⁸ cells (2 GiB of `f64`), so that a mistaken size is a
+/// [`ConfigError::TooLarge`], not an allocation failure.
+pub const MAX_CELLS: usize = 1 << 28;
+
 /// How the learning rate α of a cell is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
@@ -108,7 +112,7 @@ impl QLearning {
     /// # Errors
     ///
     /// An invalid `config` ([`QLearningConfig::validate`]); [`ConfigError::CountOutOfRange`] when `states` or
-    /// `actions` is zero; [`ConfigError::TooLarge`] when the table would have more than 2³² cells.
+    /// `actions` is zero; [`ConfigError::TooLarge`] when the table would have more than [`MAX_CELLS`] cells.
     pub fn new(
         states: usize,
         actions: usize,
@@ -119,11 +123,11 @@ impl QLearning {
         crate::error::count_in("actions", actions, 1, u16::MAX as usize, "[1, 65535]")?;
         let cells = states
             .checked_mul(actions)
-            .filter(|&c| c as u64 <= 1 << 32)
+            .filter(|&c| c <= MAX_CELLS)
             .ok_or(ConfigError::TooLarge {
                 field: "states".into(),
                 what: "the table (states × actions)",
-                max: 1 << 32,
+                max: MAX_CELLS as u64,
             })?;
         let q = vec![config.initial_value; cells];
         let visits = match config.rate {
@@ -311,7 +315,7 @@ mod tests {
             Err(ConfigError::CountOutOfRange { .. })
         ));
         assert!(matches!(
-            QLearning::new(1 << 31, 4, config()),
+            QLearning::new(MAX_CELLS / 4 + 1, 4, config()),
             Err(ConfigError::TooLarge { .. })
         ));
     }

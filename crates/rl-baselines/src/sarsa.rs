@@ -8,6 +8,10 @@ use crate::policy::{Successor, argmax_first, epsilon_greedy};
 use crate::tiles::{TileCoder, TilingConfig};
 use crate::traces::{TraceKind, Traces};
 
+/// The largest weight table [`SarsaLambda::new`] builds: 2²⁸ weights (2 GiB of `f64`, and 1 GiB of trace
+/// index), so that a mistaken size is a [`ConfigError::TooLarge`], not an allocation failure.
+pub const MAX_WEIGHTS: usize = 1 << 28;
+
 /// The parameters of [`SarsaLambda`].
 ///
 /// There is no `Default`: every field is a choice of the experiment.
@@ -155,7 +159,7 @@ impl SarsaLambda {
     ///
     /// An invalid `config` ([`SarsaLambdaConfig::validate`], [`TileCoder::new`]);
     /// [`ConfigError::CountOutOfRange`] when `actions` is zero; [`ConfigError::TooLarge`] when the table
-    /// (`tiling.slots × actions`) would reach 2³² − 1 weights.
+    /// (`tiling.slots × actions`) would have more than [`MAX_WEIGHTS`] weights.
     pub fn new(actions: usize, config: SarsaLambdaConfig) -> Result<Self, ConfigError> {
         config.validate()?;
         let coder = TileCoder::new(&config.tiling)?;
@@ -163,11 +167,11 @@ impl SarsaLambda {
         let weights = coder
             .slots()
             .checked_mul(actions)
-            .filter(|&w| w < u32::MAX as usize)
+            .filter(|&w| w <= MAX_WEIGHTS)
             .ok_or(ConfigError::TooLarge {
                 field: "tiling.slots".into(),
                 what: "the weight table (slots × actions)",
-                max: u64::from(u32::MAX) - 1,
+                max: MAX_WEIGHTS as u64,
             })?;
         let initial = config.initial_value / coder.tilings() as f64;
         Ok(Self {

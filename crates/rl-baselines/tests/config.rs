@@ -78,11 +78,12 @@ fn bad_sarsa_configurations_name_the_field_value_and_range() {
         Err(ConfigError::CountOutOfRange { .. })
     ));
     let mut big = sarsa();
-    big.tiling.slots = 1 << 30;
-    assert!(matches!(
-        SarsaLambda::new(8, big),
-        Err(ConfigError::TooLarge { .. })
-    ));
+    big.tiling.slots = rl_baselines::MAX_WEIGHTS / 8 + 1;
+    let err = SarsaLambda::new(8, big).unwrap_err();
+    assert!(
+        matches!(err, ConfigError::TooLarge { ref field, .. } if field == "tiling.slots"),
+        "{err}"
+    );
 }
 
 #[test]
