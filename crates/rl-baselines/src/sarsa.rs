@@ -351,15 +351,17 @@ impl SarsaLambda {
                 value,
             });
         }
-        for &(w, z) in self.traces.active() {
-            self.weights[w as usize] += step * z;
-        }
         match next {
-            Successor::Continue(_) => self.traces.decay(
+            Successor::Continue(_) => self.traces.apply_and_decay(
+                &mut self.weights,
+                step,
                 self.config.discount * self.config.lambda,
                 self.config.trace_cutoff,
             ),
-            Successor::Terminal => self.traces.clear(),
+            Successor::Terminal => {
+                self.traces.apply(&mut self.weights, step);
+                self.traces.clear();
+            }
         }
         Ok(delta)
     }

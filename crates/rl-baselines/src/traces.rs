@@ -72,11 +72,27 @@ impl Traces {
         &self.active
     }
 
-    /// Multiplies every trace by `factor` and drops those that fall below `cutoff`.
-    pub(crate) fn decay(&mut self, factor: f64, cutoff: f64) {
+    /// Adds `step · z` to the weight of every trace `z`.
+    pub(crate) fn apply(&self, weights: &mut [f64], step: f64) {
+        for &(w, z) in &self.active {
+            weights[w as usize] += step * z;
+        }
+    }
+
+    /// Adds `step · z` to the weight of every trace `z`, then multiplies the trace by `factor` and drops it if it
+    /// falls below `cutoff`: [`Traces::apply`] and the decay in one pass over the list.
+    pub(crate) fn apply_and_decay(
+        &mut self,
+        weights: &mut [f64],
+        step: f64,
+        factor: f64,
+        cutoff: f64,
+    ) {
         let mut i = 0;
+        // A removal moves the last, not yet visited, entry to `i`, which is visited next.
         while i < self.active.len() {
-            let z = &mut self.active[i].1;
+            let (w, z) = &mut self.active[i];
+            weights[*w as usize] += step * *z;
             *z *= factor;
             if *z < cutoff {
                 self.remove_at(i);
@@ -131,18 +147,37 @@ mod tests {
         t.raise(7, TraceKind::Replacing);
         t.raise(7, TraceKind::Replacing);
         assert_eq!(t.active(), &[(3, 2.0), (7, 1.0)]);
-        t.decay(0.5, 0.3);
+        t.apply_and_decay(&mut [0.0; 10], 0.0, 0.5, 0.3);
         assert_eq!(t.active(), &[(3, 1.0), (7, 0.5)]);
-        t.decay(0.5, 0.3);
+        t.apply_and_decay(&mut [0.0; 10], 0.0, 0.5, 0.3);
         // 7's trace, 0.25, falls below the cut-off and is dropped; 3 stays.
         assert_eq!(t.active(), &[(3, 0.5)]);
         assert!(consistent(&t));
         t.raise(1, TraceKind::Replacing);
-        t.decay(0.5, 0.3);
+        t.apply_and_decay(&mut [0.0; 10], 0.0, 0.5, 0.3);
         assert_eq!(t.active(), &[(1, 0.5)]);
         assert!(consistent(&t));
         t.clear();
         assert!(t.active().is_empty() && consistent(&t));
+    }
+
+    #[test]
+    fn apply_and_decay_updates_each_traced_weight_once() {
+        let mut t = Traces::new(4);
+        for w in [0, 1, 2, 3] {
+            t.raise(w, TraceKind::Replacing);
+        }
+        t.apply_and_decay(&mut [0.0; 4], 0.0, 0.5, 0.1);
+        t.raise(1, TraceKind::Replacing);
+        t.raise(3, TraceKind::Replacing);
+        // Traces 0.5, 1, 0.5, 1: the 0.5 entries fall below the cut-off 0.3 and are swapped out mid-pass.
+        let mut w = [0.0; 4];
+        t.apply_and_decay(&mut w, 2.0, 0.5, 0.3);
+        assert_eq!(w, [1.0, 2.0, 1.0, 2.0]);
+        let mut left: Vec<_> = t.active().to_vec();
+        left.sort_by_key(|&(w, _)| w);
+        assert_eq!(left, [(1, 0.5), (3, 0.5)]);
+        assert!(consistent(&t));
     }
 
     #[test]
