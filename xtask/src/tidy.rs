@@ -9,26 +9,28 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 7] = [
+pub const LIBRARY_CRATES: [&str; 8] = [
     "control-traits",
     "cl-stats",
     "cl-core",
     "plant-dcmotor",
     "ctrl-pid",
+    "rl-baselines",
     "cl-bench",
     "eval-stats",
 ];
 
 /// The crates that depend on no other project crate.
-pub const LEAF_CRATES: [&str; 3] = ["control-traits", "cl-stats", "eval-stats"];
+pub const LEAF_CRATES: [&str; 4] = ["control-traits", "cl-stats", "eval-stats", "rl-baselines"];
 
 /// The crates `cargo xtask package` packages, in one `cargo package` call (so each can depend on the ones before it).
-pub const PACKAGED_CRATES: [&str; 5] = [
+pub const PACKAGED_CRATES: [&str; 6] = [
     "control-traits",
     "cl-stats",
     "eval-stats",
     "plant-dcmotor",
     "ctrl-pid",
+    "rl-baselines",
 ];
 
 /// The project crates each member may depend on (in any dependency section).
