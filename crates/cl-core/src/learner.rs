@@ -397,7 +397,8 @@ impl Learner {
     ///
     /// [`LearnError::Action`], [`LearnError::NonFiniteReward`], [`LearnError::ForeignSituation`], or
     /// [`LearnError::Overflow`] when a finite but huge reward overflows the statistics.
-    /// On error the learner is unchanged.
+    /// On error the learner is unchanged: every check comes before the first change to the rule set.
+    /// Only the target's own draws (with [`TargetWinner::Sampled`]) may have advanced the generator.
     ///
     /// # References
     ///
@@ -436,45 +437,35 @@ impl Learner {
         self.refresh_active(key);
         let a = action as u16;
         let need = self.need(a, target);
-        if self.config.generate_all_actions
+        let materialize = self.config.generate_all_actions
             && self.config.materialize_on_use
             && (need || !self.config.materialize_on_need)
-            && self.competitive(a, self.config.need_factor.is_some() && need)
-        {
-            self.materialize(a, rng);
-        }
+            && self.competitive(a, self.config.need_factor.is_some() && need);
 
-        // Equation 4 on every used rule, computed first so that an overflow leaves the learner unchanged.
+        // Equation 4 on every used rule, computed before any change so that an overflow leaves the learner unchanged.
         let mut updates = std::mem::take(&mut self.updates);
         updates.clear();
-        let tau = self.config.habituation_time;
-        let floor = self.config.learning_rate_floor;
         for &id in &self.active {
             if self.store.hot[id as usize].action != a {
                 continue;
             }
-            let r = &self.store.rules[id as usize];
-            let mut est = r.est;
-            // Habituation: the sample weighs w = 1/h; α = w / (W + w) keeps q a weighted mean of the targets
-            // (α = 1/(1 + n) of equation 4 when every weight is 1).
-            let (alpha, habit, weight) = if self.config.habituation {
-                let h = habituation_level(r.habit, self.step.wrapping_sub(r.last_used), tau);
-                let w = 1.0 / h;
-                let total = f64::from(r.weight) + w;
-                (w / total, h as f32, total as f32)
-            } else {
-                (est.alpha(), 0.0, 0.0)
-            };
-            let alpha = if est.n() == 0 {
-                1.0
-            } else {
-                alpha.max(floor).clamp(f64::MIN_POSITIVE, 1.0)
-            };
-            if est.update_with_rate(target, alpha).is_err() {
-                self.updates = updates;
-                return Err(LearnError::Overflow { reward, target });
+            match self.updated(id, target) {
+                Some((est, habit, weight)) => updates.push((id, est, habit, weight)),
+                None => {
+                    self.updates = updates;
+                    return Err(LearnError::Overflow { reward, target });
+                }
             }
-            updates.push((id, est, habit, weight));
+        }
+        if materialize {
+            // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
+            let created = self.materialize(a, rng);
+            for &id in &created {
+                if let Some((est, habit, weight)) = self.updated(id, target) {
+                    updates.push((id, est, habit, weight));
+                }
+            }
+            self.gen_used = created;
         }
         let step = self.step;
         let (min, min_spec) = thresholds(&self.config, self.config.specific_min_samples);
@@ -518,9 +509,11 @@ impl Learner {
     ///
     /// The active list is sorted by (mask, action), so each view's rules are consecutive.
     /// With `materialize_probability` p < 1, each missing rule is created with probability p (one draw each).
-    fn materialize<R: Rng + ?Sized>(&mut self, a: u16, rng: &mut R) {
+    /// Returns the ids of the rules created (the scratch buffer of generation, to be handed back).
+    fn materialize<R: Rng + ?Sized>(&mut self, a: u16, rng: &mut R) -> Vec<u32> {
         let p = self.config.materialize_probability;
-        let mut created = false;
+        let mut created = std::mem::take(&mut self.gen_used);
+        created.clear();
         let mut i = 0;
         while i < self.active.len() {
             let r = &self.store.rules[self.active[i] as usize];
@@ -542,16 +535,47 @@ impl Learner {
                 self.counters.generation_capped += 1;
                 continue;
             }
-            self.store.insert(mask, vkey, a, self.step);
+            created.push(self.store.insert(mask, vkey, a, self.step));
             self.counters.rules_materialized += 1;
-            created = true;
         }
-        if created {
+        if !created.is_empty() {
             self.epoch += 1;
             let key = self.cache_key.unwrap_or(0);
             self.cache_key = None;
             self.refresh_active(key);
         }
+        created
+    }
+
+    /// Equation 4 on the rule in slot `id` towards `target`, not yet stored: its estimate, habituation level and
+    /// total weight after the update; `None` when the statistics overflow.
+    ///
+    /// Habituation: the sample weighs w = 1/h; α = w / (W + w) keeps q a weighted mean of the targets
+    /// (α = 1/(1 + n) of equation 4 when every weight is 1).
+    fn updated(&self, id: u32, target: f64) -> Option<(Estimate, f32, f32)> {
+        let r = &self.store.rules[id as usize];
+        let mut est = r.est;
+        let (alpha, habit, weight) = if self.config.habituation {
+            let h = habituation_level(
+                r.habit,
+                self.step.wrapping_sub(r.last_used),
+                self.config.habituation_time,
+            );
+            let w = 1.0 / h;
+            let total = f64::from(r.weight) + w;
+            (w / total, h as f32, total as f32)
+        } else {
+            (est.alpha(), 0.0, 0.0)
+        };
+        let alpha = if est.n() == 0 {
+            1.0
+        } else {
+            alpha
+                .max(self.config.learning_rate_floor)
+                .clamp(f64::MIN_POSITIVE, 1.0)
+        };
+        est.update_with_rate(target, alpha).ok()?;
+        Some((est, habit, weight))
     }
 
     /// Equation 3: r + γ · max over actions of the next situation's winners' q.

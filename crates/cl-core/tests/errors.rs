@@ -147,3 +147,48 @@ fn problem_spec_round_trips_through_json_and_toml_config() {
     let bad = text.replace("\"features\":3", "\"features\":0");
     assert!(serde_json::from_str::<Problem>(&bad).is_err());
 }
+
+/// A step refused for an overflowing reward stores no rule, even where the step would have stored the executed
+/// action's rule of a generated view (with `recommended()`, on first use), and draws nothing from the generator.
+#[test]
+fn overflow_stores_no_rule_and_draws_nothing() {
+    let p = problem(&[3, 3, 3], 3, &[]);
+    let mut l = Learner::new(p.clone(), LearnerConfig::recommended()).unwrap();
+    let mut r = rng(7);
+    train_bandit(&mut l, 300, &mut r, |f, a, _| {
+        if usize::from((f[0] + f[1]) % 3) == a {
+            0.0
+        } else {
+            -1.0
+        }
+    });
+    let before = l.to_json().unwrap();
+    let mut would_store = 0;
+    for f in 0..27u16 {
+        let s = situation(&p, &[f % 3, f / 3 % 3, f / 9]);
+        for a in 0..3 {
+            let mut ok = l.clone();
+            ok.learn(&s, a, 0.0, &s, &mut r.clone()).unwrap();
+            would_store += ok.counters().rules_materialized - l.counters().rules_materialized;
+            let mut refused = l.clone();
+            let mut draws = r.clone();
+            assert!(matches!(
+                refused.learn(&s, a, 1e300, &s, &mut draws),
+                Err(LearnError::Overflow { .. })
+            ));
+            assert_eq!(
+                refused.to_json().unwrap(),
+                before,
+                "situation {f}, action {a}"
+            );
+            assert_eq!(
+                draws, r,
+                "situation {f}, action {a}: the generator advanced"
+            );
+        }
+    }
+    assert!(
+        would_store > 0,
+        "no step of the sweep stores a rule: the test is vacuous"
+    );
+}
