@@ -216,12 +216,17 @@ impl BenchConfig {
 /// # Errors
 /// [`BenchError::Config`] naming the first field out of range.
 pub fn validate_learner(prefix: &str, learner: &LearnerConfig) -> Result<(), BenchError> {
-    learner.validate().map_err(|e| match e {
+    learner.check().map(drop).map_err(|e| match e {
         cl_core::ConfigError::Field {
             field,
             value,
             allowed,
         } => BenchError::config(format!("{prefix}.{field}"), value, allowed),
+        cl_core::ConfigError::Conflict { field, needs } => BenchError::config(
+            format!("{prefix}.{field}"),
+            "set",
+            format!("left out unless {prefix}.{needs} is set"),
+        ),
         other => BenchError::config(prefix, "?", other.to_string()),
     })
 }
@@ -599,20 +604,31 @@ mod tests {
                 },
                 "task.training_reference.duration_max",
             ),
-            (|c| c.learner.gamma = 1.0, "learner.gamma"),
-            (|c| c.learner.gamma = -0.1, "learner.gamma"),
-            (|c| c.learner.gamma = f64::NAN, "learner.gamma"),
+            (|c| c.learner.target.gamma = 1.0, "learner.target.gamma"),
+            (|c| c.learner.target.gamma = -0.1, "learner.target.gamma"),
             (
-                |c| c.learner.exploration_epsilon = 1.5,
-                "learner.exploration_epsilon",
+                |c| c.learner.target.gamma = f64::NAN,
+                "learner.target.gamma",
             ),
             (
-                |c| c.learner.min_samples_winner = 1,
-                "learner.min_samples_winner",
+                |c| c.learner.selection.exploration = 1.5,
+                "learner.selection.exploration",
             ),
             (
-                |c| c.learner.elimination_level = 0.0,
-                "learner.elimination_level",
+                |c| c.learner.selection.min_samples = 1,
+                "learner.selection.min_samples",
+            ),
+            (
+                |c| {
+                    c.learner.elimination = cl_core::Elimination::Remove {
+                        test: cl_core::RedundancyTest {
+                            similarity: cl_core::Similarity::Welch { level: 0.0 },
+                            ..cl_core::RedundancyTest::default()
+                        },
+                        untested_siblings: false,
+                    }
+                },
+                "learner.elimination.test.similarity.level",
             ),
         ];
         for (edit, field) in cases {

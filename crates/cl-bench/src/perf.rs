@@ -333,8 +333,10 @@ impl<'a> TrainingLoop<'a> {
     /// # Errors
     /// [`BenchError::Learner`] if `cl-core` rejects the configuration or the first observation.
     pub fn new(task: &'a Task, config: &LearnerConfig, seed: u64) -> Result<Self, BenchError> {
-        let learner = Learner::new(task.problem().clone(), config.clone())
+        let config = config
+            .check()
             .map_err(|e| BenchError::Learner(e.to_string()))?;
+        let learner = Learner::new(task.problem().clone(), config);
         let cfg = task.config();
         let training = cfg.training_reference.as_ref().unwrap_or(&cfg.reference);
         let mut stream = ReferenceStream::new(training, seed);
@@ -486,15 +488,11 @@ fn filled_learner(
 ) -> Result<Learner, BenchError> {
     let learner_err = |e: &dyn fmt::Display| BenchError::Learner(e.to_string());
     let actions = problem.num_actions();
-    let fill = LearnerConfig {
-        generation_min_samples: 1,
-        elimination: false,
-        materialize_on_use: false,
-        generate_all_actions: true,
-        max_rules: Some(rules),
-        ..LearnerConfig::recommended()
-    };
-    let mut l = Learner::new(problem.clone(), fill).map_err(|e| learner_err(&e))?;
+    let mut fill = LearnerConfig::recommended();
+    fill.generation.min_samples = 1;
+    fill.generation.rules = cl_core::NewViewRules::AllActions;
+    fill.generation.max_rules = Some(rules);
+    let mut l = Learner::new(problem.clone(), fill.check().map_err(|e| learner_err(&e))?);
     let mut rng = BenchRng::seed_from_u64(seed);
     let mut s = random_situation(problem, &mut rng)?;
     let mut stalled = 0u32;
@@ -511,14 +509,10 @@ fn filled_learner(
             0
         };
     }
-    let mut v: serde_json::Value = serde_json::from_str(&l.to_json().map_err(|e| learner_err(&e))?)
-        .map_err(|e| learner_err(&e))?;
-    let cfg = LearnerConfig {
-        max_rules: Some(l.rules_total()),
-        ..config.clone()
-    };
-    v["config"] = serde_json::to_value(&cfg).map_err(|e| learner_err(&e))?;
-    Learner::from_json(&v.to_string()).map_err(|e| learner_err(&e))
+    let mut cfg = config.clone();
+    cfg.generation.max_rules = Some(l.rules_total());
+    l.with_config(cfg.check().map_err(|e| learner_err(&e))?)
+        .map_err(|e| learner_err(&e))
 }
 
 /// A random walk in feature space (each detector's feature moves by −1, 0 or +1 per step), as a tracking task moves.
@@ -765,7 +759,7 @@ mod tests {
             "{}",
             l.rules_total()
         );
-        assert_eq!(l.config().max_rules, Some(l.rules_total()));
+        assert_eq!(l.config().generation.max_rules, Some(l.rules_total()));
     }
 
     #[test]

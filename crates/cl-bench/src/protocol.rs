@@ -314,8 +314,10 @@ fn run_from(
         wall_before,
     ) = match start {
         None => {
-            let learner = Learner::new(task.problem().clone(), learner_config.clone())
+            let checked = learner_config
+                .check()
                 .map_err(|e| BenchError::Learner(e.to_string()))?;
+            let learner = Learner::new(task.problem().clone(), checked);
             let mut stream = ReferenceStream::new(training, seeds.reference_seed);
             let state = ArmState::at_rest(training.start_angle);
             let errors = tracker.observe(stream.at(0.0), state.theta, state.omega);

@@ -198,8 +198,9 @@ fn bad_checkpoints_give_clear_errors() {
         ),
         (
             "learner config",
-            edit(|v| v["learner"]["config"]["gamma"] = 0.5.into()),
-            "another configuration",
+            // The embedded rule file's checksum refuses the edit before the configurations are compared.
+            edit(|v| v["learner"]["config"]["target"]["gamma"] = 0.5.into()),
+            "checksum",
         ),
     ];
     for (name, text, needle) in cases {

@@ -45,7 +45,7 @@ fn bad_configurations_fail_with_the_field_and_no_panic() {
         (
             "gamma",
             good.replace("gamma = 0.7", "gamma = 1.5"),
-            "learner.gamma",
+            "learner.target.gamma",
         ),
         (
             "features",
@@ -81,7 +81,7 @@ fn bad_configurations_fail_with_the_field_and_no_panic() {
         (
             "gamma-negative",
             good.replace("gamma = 0.7", "gamma = -0.1"),
-            "learner.gamma",
+            "learner.target.gamma",
         ),
     ];
     for (name, text, field) in cases {
@@ -237,8 +237,13 @@ fn bad_rule_sets_fail_clearly() {
         ("empty", String::new(), "r-empty"),
         (
             "version",
-            text.replacen("\"version\": 1", "\"version\": 7", 1),
+            text.replacen("\"version\": 2", "\"version\": 7", 1),
             "version",
+        ),
+        (
+            "changed digit",
+            text.replacen("\"gamma\": 0.7", "\"gamma\": 0.8", 1),
+            "checksum",
         ),
         (
             "format",

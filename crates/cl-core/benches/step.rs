@@ -8,7 +8,7 @@
 
 use std::hint::black_box;
 
-use cl_core::{Detector, Learner, LearnerConfig, Problem, Situation};
+use cl_core::{Detector, Learner, LearnerConfig, Need, NewViewRules, Problem, Situation};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
@@ -30,16 +30,12 @@ fn paper_problem() -> Problem {
 
 /// A learner with about `rules` rules, under `config` (capped at that size).
 fn learner(config: &LearnerConfig, rules: usize) -> Learner {
-    let fill = LearnerConfig {
-        generation_min_samples: 1,
-        elimination: false,
-        materialize_on_use: false,
-        generate_all_actions: true,
-        max_rules: Some(rules),
-        ..LearnerConfig::recommended()
-    };
+    let mut fill = LearnerConfig::recommended();
+    fill.generation.min_samples = 1;
+    fill.generation.rules = NewViewRules::AllActions;
+    fill.generation.max_rules = Some(rules);
     let p = paper_problem();
-    let mut l = Learner::new(p.clone(), fill).unwrap();
+    let mut l = Learner::new(p.clone(), fill.check().unwrap());
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
     let random = |rng: &mut Xoshiro256PlusPlus| {
         let f: Vec<u16> = (0..4).map(|_| rng.random_range(0..22)).collect();
@@ -54,13 +50,9 @@ fn learner(config: &LearnerConfig, rules: usize) -> Learner {
         s = next;
     }
     // Same rules, the measured configuration, capped at this size.
-    let mut v: serde_json::Value = serde_json::from_str(&l.to_json().unwrap()).unwrap();
-    let cfg = LearnerConfig {
-        max_rules: Some(l.rules_total()),
-        ..config.clone()
-    };
-    v["config"] = serde_json::to_value(&cfg).unwrap();
-    let l = Learner::from_json(&v.to_string()).unwrap();
+    let mut cfg = config.clone();
+    cfg.generation.max_rules = Some(l.rules_total());
+    let l = l.with_config(cfg.check().unwrap()).unwrap();
     eprintln!(
         "{} rules, {} bytes, {:.1} bytes per rule",
         l.rules_total(),
@@ -91,14 +83,14 @@ fn step(c: &mut Criterion) {
         ("recommended", LearnerConfig::recommended()),
         ("compact", LearnerConfig::compact()),
         ("paper", LearnerConfig::paper()),
-        (
-            "need",
-            LearnerConfig {
-                need_factor: Some(0.5),
-                need_floor: 0.02,
-                ..LearnerConfig::recommended()
-            },
-        ),
+        ("need", {
+            let mut c = LearnerConfig::recommended();
+            c.generation.need = Some(Need {
+                factor: 0.5,
+                floor: 0.02,
+            });
+            c
+        }),
     ] {
         for rules in [7_500, 75_000] {
             let mut l = learner(&config, rules);

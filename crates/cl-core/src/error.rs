@@ -73,7 +73,7 @@ pub enum ProblemError {
     },
 }
 
-/// A learner configuration field is out of its allowed range.
+/// A learner configuration field is out of its allowed range, or needs another field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ConfigError {
@@ -86,6 +86,20 @@ pub enum ConfigError {
         value: String,
         /// The allowed range.
         allowed: &'static str,
+    },
+    /// The named field is set but only means something together with another field, which is not set.
+    #[error("config field `{field}` needs `{needs}`, which is not set")]
+    Conflict {
+        /// The field set (dotted).
+        field: &'static str,
+        /// The field it needs (dotted).
+        needs: &'static str,
+    },
+    /// A version-1 (flat) configuration sets an option that no longer exists.
+    #[error("config field `{field}` is no longer supported (leave it out or at its off value)")]
+    Removed {
+        /// The field's name in the version-1 form.
+        field: &'static str,
     },
 }
 
@@ -145,8 +159,18 @@ pub enum PersistError {
     #[error("rule file format is {0:?}, expected \"cl-core/rules\"")]
     Format(String),
     /// The `version` field is not a supported version.
-    #[error("rule file version {0} is not supported (this build reads version 1)")]
+    #[error("rule file version {0} is not supported (this build reads versions 1 and 2)")]
     Version(u64),
+    /// The checksum of a version-2 file does not match its content (a changed or corrupted file).
+    #[error(
+        "rule file checksum {found} does not match its content ({computed}): the file is corrupt or was edited"
+    )]
+    Checksum {
+        /// The checksum the file carries.
+        found: String,
+        /// The checksum of its content.
+        computed: String,
+    },
     /// The embedded configuration is invalid.
     #[error("rule file config: {0}")]
     Config(#[from] ConfigError),

@@ -35,7 +35,7 @@ pub struct Counters {
     pub generation_events: u64,
     /// Rules created by generation (more than the events when a view gets rules for every action).
     pub rules_generated: u64,
-    /// Rules of generated views created at their action's first use (`materialize_on_use`).
+    /// Rules of generated views created at their action's first use ([`crate::NewViewRules::OnFirstUse`]).
     pub rules_materialized: u64,
     /// Generation candidates refused by their combination's probability.
     pub generation_refused: u64,
@@ -45,7 +45,7 @@ pub struct Counters {
     pub elimination_tests: u64,
     /// Rules eliminated as redundant.
     pub eliminations: u64,
-    /// Stale rules removed by pruning (`prune_min_samples`).
+    /// Stale rules removed by pruning ([`crate::Pruning`]).
     #[serde(default)]
     pub pruned: u64,
 }

@@ -4,10 +4,11 @@
 use cl_stats::{Estimate, SimilarityTest};
 use rand::Rng;
 
+use crate::config::Params;
 use crate::introspect::{Census, Condition, Counters, RuleInfo};
 use crate::store::{NONE, Rule, Store, order};
 use crate::{
-    ConfigError, EliminationSchedule, LearnError, LearnerConfig, Problem, Situation, TargetWinner,
+    EliminationSchedule, LearnError, LearnerConfig, Problem, Situation, TargetWinner, ValidConfig,
     WinnerRule,
 };
 
@@ -76,7 +77,7 @@ impl Cand {
 
 /// The CL (Categorization and Learning) learner of Agostini & Celaya (2005), section 2.
 ///
-/// It owns a [`Problem`], a validated [`LearnerConfig`] and the rule set.
+/// It owns a [`Problem`], a checked configuration ([`ValidConfig`]) and the rule set.
 /// The caller owns the loop: [`Learner::select`] an action in a situation, execute it, then [`Learner::learn`]
 /// from the reward and the next situation; [`Learner::greedy`] is the deterministic evaluation policy.
 /// Randomness is injected: both learning-mode methods take the caller's generator, so the same seed gives the
@@ -94,7 +95,7 @@ impl Cand {
 ///     vec!["stay".into(), "go".into()],
 ///     &[],
 /// )?;
-/// let mut learner = Learner::new(problem, LearnerConfig::recommended())?;
+/// let mut learner = Learner::new(problem, LearnerConfig::recommended().check()?);
 /// let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
 /// let s = learner.problem().situation(&[0.3])?;
 /// for _ in 0..200 {
@@ -108,8 +109,7 @@ impl Cand {
 #[derive(Debug, Clone)]
 pub struct Learner {
     pub(crate) problem: Problem,
-    pub(crate) config: LearnerConfig,
-    test: SimilarityTest,
+    pub(crate) config: ValidConfig,
     pub(crate) store: Store,
     /// Generation probability per detector mask.
     pub(crate) gen_p: Vec<f64>,
@@ -139,12 +139,8 @@ pub struct Learner {
 
 impl Learner {
     /// A learner with every order-1 rule (every feature of every detector × every action), statistics empty.
-    ///
-    /// # Errors
-    ///
-    /// [`ConfigError::Field`] naming the first invalid configuration field.
-    pub fn new(problem: Problem, config: LearnerConfig) -> Result<Self, ConfigError> {
-        let mut l = Self::empty(problem, config)?;
+    pub fn new(problem: Problem, config: ValidConfig) -> Self {
+        let mut l = Self::empty(problem, config);
         let actions = l.problem.num_actions() as u16;
         for i in 0..l.problem.detectors().len() {
             let mask = 1u16 << i;
@@ -157,23 +153,18 @@ impl Learner {
                 }
             }
         }
-        Ok(l)
+        l
     }
 
     /// A learner with no rule at all (persistence fills it).
-    pub(crate) fn empty(problem: Problem, config: LearnerConfig) -> Result<Self, ConfigError> {
-        config.validate()?;
-        let test = similarity_test(config.elimination_level).ok_or_else(|| {
-            ConfigError::field("elimination_level", config.elimination_level, "in (0, 1)")
-        })?;
+    pub(crate) fn empty(problem: Problem, config: ValidConfig) -> Self {
         let subsets = problem.subsets();
         let actions = problem.num_actions();
-        Ok(Learner {
-            gen_p: vec![config.generation_probability; subsets],
+        Learner {
+            gen_p: vec![config.p.generation_probability; subsets],
             store: Store::new(subsets),
             problem,
             config,
-            test,
             counters: Counters::default(),
             step: 0,
             epoch: 0,
@@ -191,7 +182,7 @@ impl Learner {
             gen_masks: Vec::with_capacity(16),
             gen_used: Vec::with_capacity(16),
             full: (subsets - 1) as u16,
-        })
+        }
     }
 
     /// The problem.
@@ -199,16 +190,21 @@ impl Learner {
         &self.problem
     }
 
-    /// The configuration.
+    /// The configuration, in sections.
     pub fn config(&self) -> &LearnerConfig {
+        self.config.sections()
+    }
+
+    /// The checked configuration.
+    pub fn valid_config(&self) -> &ValidConfig {
         &self.config
     }
 
     /// Learning mode: the action to execute in `situation` (equations 1 and 2, plus the configured exploration).
     ///
-    /// With probability ε ([`LearnerConfig::exploration_epsilon`]) a uniformly random action.
-    /// Otherwise, for every action, its winner among the active rules (by [`LearnerConfig::winner`], from rules with at
-    /// least `min_samples_winner` samples), a mean drawn from the winner's posterior (equation 2), and the action with
+    /// With probability ε ([`Selection::exploration`](crate::Selection::exploration)) a uniformly random action.
+    /// Otherwise, for every action, its winner among the active rules (by [`Selection::winner`](crate::Selection::winner), from rules
+    /// with at least `selection.min_samples` samples), a mean drawn from the winner's posterior (equation 2), and the action with
     /// the highest draw.
     /// An action none of whose active rules has enough samples to compete counts as untried and is preferred
     /// (draw +∞), so every action gets its first samples; ties are broken uniformly at random.
@@ -248,7 +244,7 @@ impl Learner {
         self.counters.selections += 1;
         self.refresh_active(key);
         let na = self.problem.num_actions();
-        let eps = self.config.exploration_epsilon;
+        let eps = self.config.p.exploration_epsilon;
         if eps > 0.0 && uniform01(rng) < eps {
             self.counters.explorations += 1;
             return index(rng, na);
@@ -265,16 +261,15 @@ impl Learner {
             classify(
                 &self.store,
                 &self.active,
-                &self.config,
+                &self.config.p,
                 self.full,
-                self.config.specific_min_samples,
                 &mut cands,
                 &mut self.comp,
             )
         };
         choose(
             &self.store,
-            &self.config,
+            &self.config.p,
             self.full,
             &mut cands,
             &self.comp,
@@ -309,9 +304,9 @@ impl Learner {
 
     /// Evaluation mode: the deterministic greedy action in `situation`.
     ///
-    /// For every action, its winner by the deterministic counterpart of [`LearnerConfig::winner`] (the sampled
+    /// For every action, its winner by the deterministic counterpart of [`Selection::winner`](crate::Selection::winner) (the sampled
     /// dispersion replaced by its upper 95 % confidence bound, ties to the more general rule), valued
-    /// q − k · sqrt(e²/n) with k = [`LearnerConfig::greedy_lower_bound`]; the highest value wins, ties to the lowest index.
+    /// q − k · sqrt(e²/n) with k = [`Evaluation::lower_bound`](crate::Evaluation::lower_bound); the highest value wins, ties to the lowest index.
     /// An action with no competing rule is valued by the q of its most-sampled active rule if that has a sample,
     /// and is never chosen otherwise (unless no action has any sample: then action 0).
     /// A situation from another problem has its features clamped into range.
@@ -326,21 +321,16 @@ impl Learner {
             cands.clear();
             cands.resize(self.problem.num_actions(), Cand::EMPTY);
             self.store.active(key, self.problem.key_bits_all(), active);
-            let min_specific = self
-                .config
-                .specific_min_samples
-                .max(self.config.greedy_min_samples);
             winners(
                 &self.store,
                 active,
-                &self.config,
+                &self.config.p,
                 self.full,
-                min_specific,
                 cands,
                 comp,
                 &mut dispersion_upper,
             );
-            let k = self.config.greedy_lower_bound;
+            let k = self.config.p.greedy_lower_bound;
             let mut best = 0usize;
             let mut best_v = f64::NEG_INFINITY;
             for (a, c) in cands.iter().enumerate() {
@@ -388,7 +378,7 @@ impl Learner {
     ///    α = 1/(1 + n) (equation 4); with habituation, each sample weighs 1/h and α = w / (W + w).
     /// 3. Elimination: each updated rule of order ≥ 2 whose test is due is compared with its existing
     ///    generalizations (same action); if similar to one of them, it is removed.
-    /// 4. Generation: when every used rule has `generation_min_samples`, a new view is made by combining two used
+    /// 4. Generation: when every used rule has `generation.min_samples`, a new view is made by combining two used
     ///    rules and created with its combination's probability.
     ///
     /// The active rules found by the last [`Learner::select`] are reused when `situation` is the same one.
@@ -437,10 +427,9 @@ impl Learner {
         self.refresh_active(key);
         let a = action as u16;
         let need = self.need(a, target);
-        let materialize = self.config.generate_all_actions
-            && self.config.materialize_on_use
-            && (need || !self.config.materialize_on_need)
-            && self.competitive(a, self.config.need_factor.is_some() && need);
+        let materialize = self.config.p.generate_all_actions
+            && self.config.p.materialize_on_use
+            && (need || !self.config.p.materialize_on_need);
 
         // Equation 4 on every used rule, computed before any change so that an overflow leaves the learner unchanged.
         let mut updates = std::mem::take(&mut self.updates);
@@ -459,7 +448,7 @@ impl Learner {
         }
         if materialize {
             // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
-            let created = self.materialize(a, rng);
+            let created = self.materialize(a);
             for &id in &created {
                 if let Some((est, habit, weight)) = self.updated(id, target) {
                     updates.push((id, est, habit, weight));
@@ -468,10 +457,10 @@ impl Learner {
             self.gen_used = created;
         }
         let step = self.step;
-        let (min, min_spec) = thresholds(&self.config, self.config.specific_min_samples);
+        let min = self.config.p.min_samples_winner;
         let mut crossed = false;
         for &(id, est, habit, weight) in &updates {
-            crossed |= est.n() == min || est.n() == min_spec;
+            crossed |= est.n() == min;
             self.store.set_estimate(id, est);
             let r = &mut self.store.rules[id as usize];
             r.habit = habit;
@@ -482,17 +471,17 @@ impl Learner {
         self.counters.updates += updates.len() as u64;
         self.step = self.step.saturating_add(1);
 
-        if self.config.elimination || self.config.generation_feedback {
+        if self.config.p.redundancy_test {
             self.eliminate_updated(&updates);
         }
         self.updates = updates;
         if need {
             self.generate(key, a, rng);
         }
-        if self.config.prune_min_samples > 0
-            && self.step.is_multiple_of((self.config.prune_age / 8).max(1))
+        if let Some((min, age)) = self.config.p.pruning
+            && self.step.is_multiple_of((age / 8).max(1))
         {
-            self.prune();
+            self.prune(min, age);
         }
         // The next situation's active rules are still valid if the rule set did not change: the next `select` reuses them.
         if self.epoch == target_epoch {
@@ -508,10 +497,8 @@ impl Learner {
     /// Creates the rule for action `a` of every active generated view (order ≥ 2) that lacks one.
     ///
     /// The active list is sorted by (mask, action), so each view's rules are consecutive.
-    /// With `materialize_probability` p < 1, each missing rule is created with probability p (one draw each).
     /// Returns the ids of the rules created (the scratch buffer of generation, to be handed back).
-    fn materialize<R: Rng + ?Sized>(&mut self, a: u16, rng: &mut R) -> Vec<u32> {
-        let p = self.config.materialize_probability;
+    fn materialize(&mut self, a: u16) -> Vec<u32> {
         let mut created = std::mem::take(&mut self.gen_used);
         created.clear();
         let mut i = 0;
@@ -526,10 +513,7 @@ impl Learner {
             if has || crate::store::order(mask) < 2 {
                 continue;
             }
-            if p < 1.0 && uniform01(rng) >= p {
-                continue;
-            }
-            if let Some(cap) = self.config.max_rules
+            if let Some(cap) = self.config.p.max_rules
                 && self.store.total() >= cap
             {
                 self.counters.generation_capped += 1;
@@ -555,12 +539,8 @@ impl Learner {
     fn updated(&self, id: u32, target: f64) -> Option<(Estimate, f32, f32)> {
         let r = &self.store.rules[id as usize];
         let mut est = r.est;
-        let (alpha, habit, weight) = if self.config.habituation {
-            let h = habituation_level(
-                r.habit,
-                self.step.wrapping_sub(r.last_used),
-                self.config.habituation_time,
-            );
+        let (alpha, habit, weight) = if let Some(tau) = self.config.p.habituation_time {
+            let h = habituation_level(r.habit, self.step.wrapping_sub(r.last_used), tau);
             let w = 1.0 / h;
             let total = f64::from(r.weight) + w;
             (w / total, h as f32, total as f32)
@@ -570,9 +550,7 @@ impl Learner {
         let alpha = if est.n() == 0 {
             1.0
         } else {
-            alpha
-                .max(self.config.learning_rate_floor)
-                .clamp(f64::MIN_POSITIVE, 1.0)
+            alpha.clamp(f64::MIN_POSITIVE, 1.0)
         };
         est.update_with_rate(target, alpha).ok()?;
         Some((est, habit, weight))
@@ -588,19 +566,18 @@ impl Learner {
         let plan = classify(
             &self.store,
             &next_active,
-            &self.config,
+            &self.config.p,
             self.full,
-            self.config.specific_min_samples,
             &mut cands,
             &mut self.comp,
         );
         self.class_rules.clear();
         self.class_rules.extend(cands.iter().map(|c| c.rule));
         self.class_plan = plan;
-        match self.config.target_winner {
+        match self.config.p.target_winner {
             TargetWinner::Sampled => choose(
                 &self.store,
-                &self.config,
+                &self.config.p,
                 self.full,
                 &mut cands,
                 &self.comp,
@@ -609,7 +586,7 @@ impl Learner {
             ),
             TargetWinner::Deterministic => choose(
                 &self.store,
-                &self.config,
+                &self.config.p,
                 self.full,
                 &mut cands,
                 &self.comp,
@@ -618,23 +595,22 @@ impl Learner {
             ),
         }
         let mut best = f64::NEG_INFINITY;
-        let k = self.config.target_lower_bound;
         for c in &cands {
-            best = best.max(self.value(c, k));
+            best = best.max(self.value(c, 0.0));
         }
         self.cands = cands;
         self.next_active = next_active;
         if best == f64::NEG_INFINITY {
             reward
         } else {
-            reward + self.config.gamma * best
+            reward + self.config.p.gamma * best
         }
     }
 
     /// Whether the redundancy test of a rule with `n` samples is due.
     fn test_due(&self, n: u32) -> bool {
-        let m = self.config.elimination_min_samples;
-        match self.config.elimination_schedule {
+        let m = self.config.p.elimination_min_samples;
+        match self.config.p.elimination_schedule {
             EliminationSchedule::EveryUpdate => n >= m,
             EliminationSchedule::Doubling => {
                 n >= m && n.is_multiple_of(m) && (n / m).is_power_of_two()
@@ -643,10 +619,10 @@ impl Learner {
     }
 
     /// Whether the rule in slot `id` is redundant with one of its existing generalizations (same action, proper
-    /// sub-view), both with at least `elimination_min_samples` samples, by the similarity test.
+    /// sub-view), both with at least the test's `min_samples` samples, by the similarity test.
     fn redundant(&self, id: u32) -> bool {
         let r = &self.store.rules[id as usize];
-        let m = self.config.elimination_min_samples;
+        let m = self.config.p.elimination_min_samples;
         if r.order() < 2 || r.est.n() < m {
             return false;
         }
@@ -668,20 +644,16 @@ impl Learner {
 
     /// The similarity criterion of elimination: Welch's test, or equivalence within `elimination_tolerance`.
     fn similar(&self, a: &Estimate, b: &Estimate) -> bool {
-        match self.config.elimination_tolerance {
-            None => self.test.similar(a, b),
+        match self.config.p.elimination_tolerance {
+            None => self.config.test.as_ref().is_some_and(|t| t.similar(a, b)),
             Some(delta) => equivalent(a, b, delta),
         }
     }
 
-    /// Removes every rule of order ≥ 2 with fewer than `prune_min_samples` samples that has not been used for
-    /// `prune_age` steps (the decision is made for every rule on the set as it is, then the rules are removed).
-    fn prune(&mut self) {
-        let (min, age, now) = (
-            self.config.prune_min_samples,
-            self.config.prune_age,
-            self.step,
-        );
+    /// Pruning: removes every rule of order ≥ 2 with fewer than `min` samples that has not been used for `age`
+    /// steps (the decision is made for every rule on the set as it is, then the rules are removed).
+    fn prune(&mut self, min: u32, age: u32) {
+        let now = self.step;
         let mut removals = std::mem::take(&mut self.removals);
         removals.clear();
         for (id, r) in self.store.rules.iter().enumerate() {
@@ -713,17 +685,18 @@ impl Learner {
             }
             self.counters.elimination_tests += 1;
             if self.redundant(id) {
-                if self.config.elimination {
+                if self.config.p.elimination {
                     removals.push(id);
                 } else {
                     // `generation_feedback`: the verdict only lowers the combination's probability.
                     let mask = usize::from(r.mask);
-                    let p = self.gen_p[mask] * (1.0 - self.config.generation_probability_decrease);
-                    self.gen_p[mask] = p.max(self.config.generation_probability_min);
+                    let p =
+                        self.gen_p[mask] * (1.0 - self.config.p.generation_probability_decrease);
+                    self.gen_p[mask] = p.max(self.config.p.generation_probability_min);
                 }
             } else {
                 let mask = usize::from(r.mask);
-                let inc = self.config.generation_probability_increase;
+                let inc = self.config.p.generation_probability_increase;
                 self.gen_p[mask] += inc * (1.0 - self.gen_p[mask]);
             }
         }
@@ -740,8 +713,8 @@ impl Learner {
         }
         let mask = usize::from(r.mask);
         self.store.remove(id);
-        if self.config.eliminate_untested_siblings {
-            let min = self.config.elimination_min_samples;
+        if self.config.p.eliminate_untested_siblings {
+            let min = self.config.p.elimination_min_samples;
             let mut s = self.store.head(r.mask, r.key);
             while s != NONE {
                 let next = self.store.hot[s as usize].next;
@@ -754,8 +727,8 @@ impl Learner {
         }
         self.epoch += 1;
         self.counters.eliminations += 1;
-        let p = self.gen_p[mask] * (1.0 - self.config.generation_probability_decrease);
-        self.gen_p[mask] = p.max(self.config.generation_probability_min);
+        let p = self.gen_p[mask] * (1.0 - self.config.p.generation_probability_decrease);
+        self.gen_p[mask] = p.max(self.config.p.generation_probability_min);
     }
 
     /// Removes every rule redundant with one of its generalizations, deciding on the rule set as it is
@@ -763,7 +736,13 @@ impl Learner {
     ///
     /// Learning runs the same test on each updated rule when it is due; this sweep applies it to the whole rule set,
     /// for example before saving. Afterwards no remaining pair of rules is redundant by the same test.
+    ///
+    /// With elimination off, the test is the paper's ([`crate::RedundancyTest::default`]).
     pub fn eliminate_redundant(&mut self) -> usize {
+        if self.config.test.is_none() && self.config.p.elimination_tolerance.is_none() {
+            // Elimination off: the paper's Welch test at 0.05, built for this sweep.
+            self.config.test = SimilarityTest::new(0.05).ok().map(std::sync::Arc::new);
+        }
         let ids: Vec<u32> = self
             .store
             .canonical_ids()
@@ -777,15 +756,15 @@ impl Learner {
         before - self.store.total()
     }
 
-    /// Need-driven generation (`need_factor` k, `need_floor` c): whether the most precise competing rule of the
+    /// Need-driven generation ([`crate::Need`]: factor k, floor c): whether the most precise competing rule of the
     /// executed action `a` (the lowest upper confidence bound of the dispersion, the deterministic counterpart of
     /// equation 1; before the update) mispredicted `target`: |target − q_p| > k · sqrt(e²_p) + c.
     /// Always true when the option is off or when no rule of the action competes yet.
     fn need(&self, a: u16, target: f64) -> bool {
-        let Some(k) = self.config.need_factor else {
+        let Some((k, floor)) = self.config.p.need else {
             return true;
         };
-        let min = self.config.min_samples_winner;
+        let min = self.config.p.min_samples_winner;
         let (hot, rules) = (&self.store.hot, &self.store.rules);
         let mut best = NONE;
         let mut best_s = f64::INFINITY;
@@ -804,50 +783,13 @@ impl Learner {
             return true;
         }
         let e = &rules[best as usize].est;
-        (target - e.q()).abs() > k * e.e2().sqrt() + self.config.need_floor
-    }
-
-    /// `materialize_margin` M: whether the executed action `a` is competitive in the current situation, its winner's
-    /// q at most M below the best action's winner's q (deterministic winners, before the update), or `mispredicted`.
-    /// Always true when the option is off or when `a` has no competing rule.
-    fn competitive(&mut self, a: u16, mispredicted: bool) -> bool {
-        let Some(m) = self.config.materialize_margin else {
-            return true;
-        };
-        if mispredicted {
-            return true;
-        }
-        // Own scratch: `self.cands` and `self.comp` hold the target's classification, which the next `select` may reuse.
-        let mut cands = vec![Cand::EMPTY; self.problem.num_actions()];
-        let mut comp = Vec::new();
-        winners(
-            &self.store,
-            &self.active,
-            &self.config,
-            self.full,
-            self.config.specific_min_samples,
-            &mut cands,
-            &mut comp,
-            &mut dispersion_upper,
-        );
-        let q = |c: &Cand| {
-            if c.rule == NONE {
-                f64::NEG_INFINITY
-            } else {
-                self.store.rules[c.rule as usize].est.q()
-            }
-        };
-        let own = cands[usize::from(a)];
-        let best = cands.iter().map(q).fold(f64::NEG_INFINITY, f64::max);
-        own.rule == NONE || q(&own) >= best - m
+        (target - e.q()).abs() > k * e.e2().sqrt() + floor
     }
 
     /// Generation: combine two used rules of the situation with packed key `key` and action `a`.
     fn generate<R: Rng + ?Sized>(&mut self, key: u64, a: u16, rng: &mut R) {
         self.refresh_active(key);
-        let min = self.config.generation_min_samples;
-        let tight = self.config.tight_parent_dispersion;
-        let rules = &self.store.rules;
+        let min = self.config.p.generation_min_samples;
         let mut used = std::mem::take(&mut self.gen_used);
         used.clear();
         // Detector masks of the used rules: the union of two used views already exists iff its mask is here.
@@ -866,18 +808,8 @@ impl Learner {
         let mut masks = std::mem::take(&mut self.gen_masks);
         masks.clear();
         let hot = &self.store.hot;
-        let loose = |id: u32| match tight {
-            Some(t) => {
-                let e = &rules[id as usize].est;
-                !(e.n() >= 2 && e.e2().sqrt() <= t)
-            }
-            None => true,
-        };
         for (i, &id1) in used.iter().enumerate() {
             let m1 = hot[id1 as usize].mask;
-            if !loose(id1) {
-                continue;
-            }
             for &id2 in &used[i + 1..] {
                 let m2 = hot[id2 as usize].mask;
                 let m = m1 | m2;
@@ -886,7 +818,6 @@ impl Learner {
                     || present[usize::from(m >> 6)] & (1u64 << (m & 63)) != 0
                     || !self.problem.combinable(m)
                     || masks.contains(&m)
-                    || !loose(id2)
                 {
                     continue;
                 }
@@ -913,7 +844,7 @@ impl Learner {
     fn create_view(&mut self, mask: u16, vkey: u64, a: u16) {
         let na = self.problem.num_actions() as u16;
         // With `materialize_on_use` the other actions' rules are created at their first use (`materialize`).
-        let actions = if self.config.generate_all_actions && !self.config.materialize_on_use {
+        let actions = if self.config.p.generate_all_actions && !self.config.p.materialize_on_use {
             0..na
         } else {
             a..a + 1
@@ -922,7 +853,7 @@ impl Learner {
             .clone()
             .filter(|&b| self.store.find(mask, vkey, b) == NONE)
             .count();
-        if let Some(cap) = self.config.max_rules
+        if let Some(cap) = self.config.p.max_rules
             && self.store.total() + missing > cap
         {
             self.counters.generation_capped += 1;
@@ -1022,23 +953,6 @@ impl Learner {
     }
 }
 
-/// The similarity test at `level`, built once per level and process (its critical values take 1–2 ms) and cloned
-/// (the first 16 levels are kept); `None` for a level `SimilarityTest::new` refuses.
-fn similarity_test(level: f64) -> Option<SimilarityTest> {
-    static TESTS: std::sync::Mutex<Vec<(u64, SimilarityTest)>> = std::sync::Mutex::new(Vec::new());
-    let mut tests = TESTS
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    if let Some((_, t)) = tests.iter().find(|(bits, _)| *bits == level.to_bits()) {
-        return Some(t.clone());
-    }
-    let t = SimilarityTest::new(level).ok()?;
-    if tests.len() < 16 {
-        tests.push((level.to_bits(), t.clone()));
-    }
-    Some(t)
-}
-
 /// Equivalence of two estimates within δ: |q_a − q_b| + z · sqrt(e_a²/n_a + e_b²/n_b) ≤ δ, z = 1.645
 /// (the two one-sided tests of a TOST at 5 %, normal approximation). Fewer than 2 samples: never equivalent.
 #[inline]
@@ -1070,7 +984,7 @@ struct Comp {
 /// `draw` gives a rule's dispersion: a draw of equation 1, or [`dispersion_upper`] (deterministic).
 /// `comp` is scratch space (the competing rules in canonical order, so that the passes that draw do not walk
 /// the non-competing rules again).
-/// Rules compete from `min_samples_winner` samples (those of order ≥ 2 from `min_specific` if that is more);
+/// Rules compete from `selection.min_samples` samples;
 /// among competitors, [`WinnerRule::Dispersion`] takes the lowest
 /// dispersion, [`WinnerRule::MostSpecific`] the highest order with the lowest dispersion breaking ties,
 /// [`WinnerRule::Maximal`] the rules whose view no other competing view includes, lowest dispersion among them.
@@ -1080,14 +994,13 @@ struct Comp {
 fn winners<D: FnMut(&Estimate) -> f64>(
     store: &Store,
     active: &[u32],
-    config: &LearnerConfig,
+    config: &Params,
     full: u16,
-    min_specific: u32,
     cands: &mut [Cand],
     comp: &mut Vec<Comp>,
     draw: &mut D,
 ) {
-    let plan = classify(store, active, config, full, min_specific, cands, comp);
+    let plan = classify(store, active, config, full, cands, comp);
     choose(store, config, full, cands, comp, plan, draw);
 }
 
@@ -1104,26 +1017,22 @@ enum Plan {
 
 /// The part of [`winners`] that makes no draw: which rules compete (into `comp`, unless the draws are among the
 /// remembered ties), and per action the first candidate, the number of candidates and what they are; all of this
-/// depends on the rules' sample counts only through the thresholds `min_samples_winner` and `min_specific`.
+/// depends on the rules' sample counts only through the threshold `selection.min_samples`.
 /// Also each action's fallback (its most-sampled active rule), read only by the target and `greedy`.
 #[inline]
 fn classify(
     store: &Store,
     active: &[u32],
-    config: &LearnerConfig,
+    config: &Params,
     full: u16,
-    min_specific: u32,
     cands: &mut [Cand],
     comp: &mut Vec<Comp>,
 ) -> Plan {
     let hot = &store.hot[..];
     cands.fill(Cand::EMPTY);
     comp.clear();
-    let (min, min_spec) = thresholds(config, min_specific);
-    // The samples a rule needs to compete: order-1 rules (one bit in the mask) from `min`, the others from
-    // `min_spec` (≥ `min`, so a rule with `min_spec` samples competes whatever its order).
-    let competes =
-        |n: u32, mask: u16| n >= min_spec || (n >= min && mask & mask.wrapping_sub(1) == 0);
+    let min = config.min_samples_winner;
+    let competes = |n: u32| n >= min;
     let specific = config.winner == WinnerRule::MostSpecific;
     let maximal = config.winner == WinnerRule::Maximal;
     let mut any_ties = false;
@@ -1132,7 +1041,7 @@ fn classify(
         for &id in active {
             let r = &hot[id as usize];
             let c = &mut cands[usize::from(r.action)];
-            if !competes(r.n, r.mask) {
+            if !competes(r.n) {
                 continue;
             }
             if c.rule == NONE {
@@ -1165,7 +1074,7 @@ fn classify(
             c.fallback = id;
             c.fallback_n = r.n;
         }
-        if !competes(r.n, r.mask) {
+        if !competes(r.n) {
             continue;
         }
         if maximal {
@@ -1199,7 +1108,7 @@ fn classify(
         // More ties than remembered: the draws walk the competing rules.
         for &id in active {
             let r = &hot[id as usize];
-            if competes(r.n, r.mask) {
+            if competes(r.n) {
                 comp.push(Comp {
                     id,
                     action: r.action,
@@ -1224,20 +1133,13 @@ fn classify(
     if any_ties { Plan::Pass } else { Plan::None }
 }
 
-/// The sample thresholds of [`classify`]: (order-1 rules, rules of order ≥ 2).
-#[inline]
-fn thresholds(config: &LearnerConfig, min_specific: u32) -> (u32, u32) {
-    let min = config.min_samples_winner;
-    (min, min.max(min_specific))
-}
-
 /// The part of [`winners`] that draws: the dispersion of every candidate of an action with a choice, lowest wins
 /// (the first candidate on equal draws). `draw` may return any increasing function of the dispersion: the learner
 /// draws its square (`Estimate::sample_dispersion_squared`, the same draw of equation 1 without square roots).
 #[inline]
 fn choose<D: FnMut(&Estimate) -> f64>(
     store: &Store,
-    config: &LearnerConfig,
+    config: &Params,
     full: u16,
     cands: &mut [Cand],
     comp: &[Comp],
@@ -1321,7 +1223,7 @@ pub(crate) fn index<R: Rng + ?Sized>(rng: &mut R, n: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Detector;
+    use crate::{Detector, Elimination, Habituation, Need, NewViewRules, Pruning, RedundancyTest};
     use rand::SeedableRng;
     use rand::rngs::Xoshiro256PlusPlus;
 
@@ -1333,17 +1235,9 @@ mod tests {
         )
         .unwrap();
         let s = p.situation(&[0.5]).unwrap();
-        (
-            Learner::new(
-                p,
-                LearnerConfig {
-                    gamma: 0.0,
-                    ..config
-                },
-            )
-            .unwrap(),
-            s,
-        )
+        let mut config = config;
+        config.target.gamma = 0.0;
+        (Learner::new(p, config.check().unwrap()), s)
     }
 
     fn q_after(config: LearnerConfig, targets: &[f64]) -> f64 {
@@ -1356,26 +1250,15 @@ mod tests {
     }
 
     #[test]
-    fn learning_rate_of_equation_4_and_its_completions() {
-        let paper = LearnerConfig {
-            habituation: false,
-            ..LearnerConfig::paper()
-        };
+    fn learning_rate_of_equation_4_and_habituation() {
+        let mut paper = LearnerConfig::paper();
+        paper.learning_rate.habituation = None;
         // α = 1/(1+n): the mean of the targets.
         assert_eq!(q_after(paper.clone(), &[0.0, 3.0, 6.0]), 3.0);
-        // A floor of 0.5: 0 (first sample, α = 1) → 1.5 (α = 1/2) → 3.75 (α = 1/2 instead of 1/3).
-        let floored = LearnerConfig {
-            learning_rate_floor: 0.5,
-            ..paper.clone()
-        };
-        assert_eq!(q_after(floored, &[0.0, 3.0, 6.0]), 3.75);
         // Habituation with consecutive uses: a weighted mean, each sample weighing 1/h.
         let tau = 20.0;
-        let habituated = LearnerConfig {
-            habituation: true,
-            habituation_time: tau,
-            ..paper
-        };
+        let mut habituated = paper;
+        habituated.learning_rate.habituation = Some(Habituation { time: tau });
         let h1 = 1.0;
         let h2 = h1 * (-1.0f64 / tau).exp() + 1.0;
         let (w1, w2) = (1.0 / h1, 1.0 / h2);
@@ -1397,8 +1280,11 @@ mod tests {
                 &[],
             )
             .unwrap();
-            let cfg = LearnerConfig { gamma: 0.0, elimination: false, elimination_min_samples: min, ..LearnerConfig::recommended() };
-            let mut l = Learner::new(p.clone(), cfg).unwrap();
+            let mut cfg = LearnerConfig::recommended();
+            cfg.target.gamma = 0.0;
+            cfg.elimination = Elimination::FeedbackOnly { test: RedundancyTest { min_samples: min, ..RedundancyTest::default() } };
+            cfg.generation.probability.decrease = 0.0;
+            let mut l = Learner::new(p.clone(), cfg.check().unwrap());
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
             let sit = |rng: &mut Xoshiro256PlusPlus| {
                 let f: Vec<u16> = (0..3).map(|_| rng.random_range(0..3u16)).collect();
@@ -1425,7 +1311,7 @@ mod tests {
                         && gr.key == r.key & l.problem.key_bits(gr.mask)
                         && r.est.n() >= min
                         && gr.est.n() >= min
-                        && l.test.similar(&r.est, &gr.est)
+                        && l.config.test.as_ref().unwrap().similar(&r.est, &gr.est)
                 });
                 proptest::prop_assert_eq!(l.redundant(id), by_definition);
                 if r.order() == 1 {
@@ -1455,7 +1341,7 @@ mod tests {
     fn walk(config: LearnerConfig, steps: usize, seed: u64) -> (Learner, Vec<usize>) {
         use rand::RngExt;
         let p = three_by_three();
-        let mut l = Learner::new(p.clone(), config).unwrap();
+        let mut l = Learner::new(p.clone(), config.check().unwrap());
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let mut f = [1u16, 1, 1];
         let mut s = p.situation_from_features(&f).unwrap();
@@ -1482,23 +1368,18 @@ mod tests {
             LearnerConfig::paper(),
             LearnerConfig::recommended(),
             LearnerConfig::compact(),
-            LearnerConfig {
-                specific_min_samples: 4,
-                ..LearnerConfig::recommended()
-            },
-            LearnerConfig {
-                winner: WinnerRule::Maximal,
-                min_samples_winner: 3,
-                ..LearnerConfig::recommended()
+            {
+                let mut c = LearnerConfig::recommended();
+                c.selection.winner = WinnerRule::Maximal;
+                c.selection.min_samples = 3;
+                c
             },
         ];
         let p = three_by_three();
         for (k, config) in configs.into_iter().enumerate() {
-            let config = LearnerConfig {
-                generation_min_samples: config.generation_min_samples.min(3),
-                ..config
-            };
-            let mut l = Learner::new(p.clone(), config).unwrap();
+            let mut config = config;
+            config.generation.min_samples = config.generation.min_samples.min(3);
+            let mut l = Learner::new(p.clone(), config.check().unwrap());
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(k as u64);
             let mut f = [1u16, 1, 1];
             let mut s = p.situation_from_features(&f).unwrap();
@@ -1548,14 +1429,9 @@ mod tests {
 
     #[test]
     fn materialize_on_use_stores_only_used_rules_and_decides_the_same() {
-        let all = LearnerConfig {
-            materialize_on_use: false,
-            ..LearnerConfig::recommended()
-        };
-        let on_use = LearnerConfig {
-            materialize_on_use: true,
-            ..all.clone()
-        };
+        let mut all = LearnerConfig::recommended();
+        all.generation.rules = NewViewRules::AllActions;
+        let on_use = LearnerConfig::recommended();
         for seed in 0..3 {
             let (la, aa) = walk(all.clone(), 1000, seed);
             let (lb, ab) = walk(on_use.clone(), 1000, seed);
@@ -1580,11 +1456,11 @@ mod tests {
 
     #[test]
     fn pruning_removes_exactly_the_stale_rules() {
-        let cfg = LearnerConfig {
-            prune_min_samples: 3,
-            prune_age: 400,
-            ..LearnerConfig::recommended()
-        };
+        let mut cfg = LearnerConfig::recommended();
+        cfg.pruning = Some(Pruning {
+            min_samples: 3,
+            age: 400,
+        });
         let (l, _) = walk(cfg.clone(), 4000, 7); // 4000 is a multiple of the sweep period 400 / 8
         assert!(l.counters().pruned > 0);
         let order1 = 3 * 3 * 3;
@@ -1643,77 +1519,14 @@ mod tests {
         (p, s)
     }
 
-    /// Two detectors × 2 features, 2 actions; the view over both detectors exists for both actions.
-    fn two_level_learner(config: LearnerConfig) -> (Learner, Situation) {
-        let (p, s) = two_by_two();
-        let mut l = Learner::new(p, config).unwrap();
-        let key = l.problem.key(&s).unwrap();
-        l.create_view(0b11, key & l.problem.key_bits(0b11), 0);
-        let mut act = Vec::new();
-        l.store.active(key, l.problem.key_bits_all(), &mut act);
-        for id in act {
-            let r = l.store.rules[id as usize];
-            // Action a: general rules −1 (well sampled), its specific rule 0 with 3 samples; action b: −0.5.
-            let est = match (r.action, r.order()) {
-                (0, 1) => Estimate::from_parts(-1.0, 0.01, 50),
-                (0, _) => Estimate::from_parts(0.0, 0.01, 3),
-                _ => Estimate::from_parts(-0.5, 0.01, 50),
-            };
-            l.store.set_estimate(id, est.unwrap());
-        }
-        l.epoch += 1;
-        (l, s)
-    }
-
-    #[test]
-    fn sample_thresholds_of_specific_winners() {
-        // (specific_min_samples, greedy_min_samples, greedy action)
-        let cases = [(0, 0, 0), (0, 3, 0), (0, 4, 1), (4, 0, 1), (2, 0, 0)];
-        for (spec, greedy, want) in cases {
-            let cfg = LearnerConfig {
-                specific_min_samples: spec,
-                greedy_min_samples: greedy,
-                ..LearnerConfig::recommended()
-            };
-            let (l, s) = two_level_learner(cfg);
-            assert_eq!(l.greedy(&s), want, "specific {spec}, greedy {greedy}");
-        }
-    }
-
-    #[test]
-    fn lower_bound_target() {
-        // The next situation's best winner: action a's specific rule, q = 0, e² = 0.01, n = 3 → se ≈ 0.0577.
-        for (k, want) in [
-            (0.0, 0.0),
-            (1.0, -(0.01f64 / 3.0).sqrt()),
-            (2.0, -2.0 * (0.01f64 / 3.0).sqrt()),
-        ] {
-            let cfg = LearnerConfig {
-                gamma: 0.5,
-                target_lower_bound: k,
-                ..LearnerConfig::recommended()
-            };
-            let (mut l, s) = two_level_learner(cfg);
-            let key = l.problem.key(&s).unwrap();
-            let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
-            let t = l.target(1.0, key, &mut rng);
-            assert!((t - (1.0 + 0.5 * want)).abs() < 1e-12, "k {k}: {t}");
-        }
-    }
-
     /// Two detectors × 2 features, 2 actions, γ = 0; every order-1 rule of action a has q = `q[a]`, e² = 0.01
     /// (dispersion 0.1) and 10 samples; with `view`, the view over both detectors exists for action 0.
     fn primed(config: LearnerConfig, q: [f64; 2], view: bool) -> (Learner, Situation) {
         let (p, s) = two_by_two();
-        let mut l = Learner::new(
-            p,
-            LearnerConfig {
-                gamma: 0.0,
-                exploration_epsilon: 0.0,
-                ..config
-            },
-        )
-        .unwrap();
+        let mut config = config;
+        config.target.gamma = 0.0;
+        config.selection.exploration = 0.0;
+        let mut l = Learner::new(p, config.check().unwrap());
         let key = l.problem.key(&s).unwrap();
         if view {
             l.create_view(0b11, key & l.problem.key_bits(0b11), 0);
@@ -1730,11 +1543,11 @@ mod tests {
     #[test]
     fn need_driven_generation() {
         // Threshold k · 0.1 + c = 0.15 around q = 0 (γ = 0: the target is the reward).
-        let need = LearnerConfig {
-            need_factor: Some(1.0),
-            need_floor: 0.05,
-            ..LearnerConfig::recommended()
-        };
+        let mut need = LearnerConfig::recommended();
+        need.generation.need = Some(Need {
+            factor: 1.0,
+            floor: 0.05,
+        });
         // (config, reward, views generated)
         let cases = [
             (need.clone(), 0.1, 0),
@@ -1753,39 +1566,23 @@ mod tests {
     }
 
     #[test]
-    fn need_and_margin_gate_materialization() {
+    fn need_gates_materialization() {
         let rec = LearnerConfig::recommended;
-        let on_need = LearnerConfig {
-            need_factor: Some(1.0),
-            need_floor: 0.05,
-            materialize_on_need: true,
-            ..rec()
-        };
-        let margin = |m: f64, need: bool| LearnerConfig {
-            materialize_margin: Some(m),
-            need_factor: need.then_some(1.0),
-            need_floor: 0.05,
-            ..rec()
+        let with_need = |only_on_need: bool| {
+            let mut c = rec();
+            c.generation.need = Some(Need {
+                factor: 1.0,
+                floor: 0.05,
+            });
+            c.generation.rules = NewViewRules::OnFirstUse { only_on_need };
+            c
         };
         // Action 1 (executed) has q = −1 everywhere, action 0 has q = 0: (config, reward, rules materialized).
         let cases = [
             (rec(), -1.0, 1),
-            (on_need.clone(), -1.1, 0),
-            (on_need.clone(), -0.5, 1),
-            (
-                LearnerConfig {
-                    need_factor: Some(1.0),
-                    need_floor: 0.05,
-                    ..rec()
-                },
-                -1.0,
-                1,
-            ),
-            (margin(0.5, false), -1.0, 0),
-            (margin(0.5, false), 0.5, 0),
-            (margin(1.5, false), -1.0, 1),
-            (margin(0.5, true), -1.1, 0),
-            (margin(0.5, true), 0.5, 1),
+            (with_need(true), -1.1, 0),
+            (with_need(true), -0.5, 1),
+            (with_need(false), -1.0, 1),
         ];
         for (i, (cfg, reward, want)) in cases.into_iter().enumerate() {
             let (mut l, s) = primed(cfg, [0.0, -1.0], true);
@@ -1796,34 +1593,15 @@ mod tests {
     }
 
     #[test]
-    fn materialize_probability_thins_out_rules_of_generated_views() {
-        let (all, _) = walk(LearnerConfig::recommended(), 3000, 3);
-        let (thin, _) = walk(
-            LearnerConfig {
-                materialize_probability: 0.3,
-                ..LearnerConfig::recommended()
-            },
-            3000,
-            3,
-        );
-        let (a, t) = (all.counters(), thin.counters());
-        assert!(a.rules_materialized > 0);
-        assert!(
-            (t.rules_materialized as f64) < 0.8 * a.rules_materialized as f64,
-            "{} against {}",
-            t.rules_materialized,
-            a.rules_materialized
-        );
-    }
-
-    #[test]
     fn generation_feedback_moves_probabilities_and_removes_nothing() {
-        let cfg = LearnerConfig {
-            generation_feedback: true,
-            elimination_min_samples: 5,
-            generation_probability_increase: 0.1,
-            ..LearnerConfig::recommended()
+        let mut cfg = LearnerConfig::recommended();
+        cfg.elimination = Elimination::FeedbackOnly {
+            test: RedundancyTest {
+                min_samples: 5,
+                ..RedundancyTest::default()
+            },
         };
+        cfg.generation.probability.increase = 0.1;
         let (l, _) = walk(cfg, 4000, 5);
         let c = l.counters();
         assert!(c.elimination_tests > 0);

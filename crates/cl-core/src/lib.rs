@@ -44,7 +44,7 @@
 //!     vec!["low".into(), "high".into()],
 //!     &[],
 //! )?;
-//! let mut learner = Learner::new(problem, LearnerConfig::recommended())?;
+//! let mut learner = Learner::new(problem, LearnerConfig::recommended().check()?);
 //! let mut rng = Xoshiro256PlusPlus::seed_from_u64(42);
 //! for t in 0..2000u32 {
 //!     let x = f64::from(t % 2) * 0.5 + 0.25;
@@ -72,7 +72,12 @@ mod persist;
 mod problem;
 mod store;
 
-pub use config::{EliminationSchedule, LearnerConfig, TargetWinner, WinnerRule};
+pub use cl_stats::Estimate;
+pub use config::{
+    Elimination, EliminationSchedule, Evaluation, FlatConfig, Generation, GenerationProbability,
+    Habituation, LearnerConfig, LearningRate, Need, NewViewRules, Pruning, RedundancyTest,
+    Selection, Similarity, Target, TargetWinner, ValidConfig, WinnerRule,
+};
 pub use error::{ConfigError, LearnError, PersistError, ProblemError};
 pub use introspect::{Census, Condition, Counters, RuleInfo};
 pub use learner::Learner;

@@ -4,8 +4,9 @@
 //! ```text
 //! {
 //!   "format": "cl-core/rules",
-//!   "version": 1,
-//!   "config": { ...LearnerConfig... },
+//!   "version": 2,
+//!   "checksum": "fnv1a64:5c1f0e9a7d3b2c41",
+//!   "config": { "selection": { ... }, "target": { ... }, ... },
 //!   "problem": { "detectors": [...], "actions": [...], "exclusive": [[0, 1]] },
 //!   "steps": 50000,
 //!   "counters": { "steps": 50000, ... },
@@ -18,6 +19,15 @@
 //! `features` has one entry per detector: the feature index, or `null` when the view does not include that detector.
 //! Rules are listed in canonical order (order, combination, features, action).
 //! Every number is written so that it reads back bit for bit.
+//!
+//! `checksum` is the 64-bit FNV-1a hash of the *canonical payload*: every field after it, written as compact JSON
+//! in this order. A loader parses the file, writes the payload again the same way and compares: any change to a
+//! value (a flipped bit in a digit, a changed name) is refused, while whitespace and indentation are free.
+//! FNV-1a is a bijection of its state for each input byte, so two payloads of the same length that differ in one
+//! byte always hash differently; other changes collide with probability about 2⁻⁶⁴. It guards against corruption,
+//! not against a deliberate forgery.
+//!
+//! Version 1 (no checksum, the configuration as one flat list of fields, [`crate::FlatConfig`]) still loads.
 
 use serde::{Deserialize, Serialize};
 
@@ -25,19 +35,63 @@ use cl_stats::Estimate;
 
 use crate::introspect::Counters;
 use crate::store::NONE;
-use crate::{Learner, LearnerConfig, PersistError, Problem};
+use crate::{FlatConfig, Learner, LearnerConfig, PersistError, Problem, ValidConfig};
 
 /// The `format` field of a rule file.
 pub const FORMAT: &str = "cl-core/rules";
 /// The version written by this build.
-pub const VERSION: u64 = 1;
+pub const VERSION: u64 = 2;
+/// The prefix of the `checksum` field.
+const CHECKSUM_PREFIX: &str = "fnv1a64:";
 
+/// Everything a rule file holds besides its header, generic over the form of the configuration.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct FileRepr {
-    format: String,
+struct Payload<C> {
+    config: C,
+    problem: Problem,
+    steps: u32,
+    counters: Counters,
+    generation_probabilities: Vec<ProbRepr>,
+    rules: Vec<RuleRepr>,
+}
+
+/// A version-2 file as written: the header, then the payload's fields.
+#[derive(Serialize)]
+struct FileOut<'a> {
+    format: &'static str,
     version: u64,
+    checksum: String,
+    #[serde(flatten)]
+    payload: &'a Payload<LearnerConfig>,
+}
+
+/// A version-2 file as read.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileV2 {
+    #[allow(dead_code)]
+    format: String,
+    #[allow(dead_code)]
+    version: u64,
+    checksum: String,
     config: LearnerConfig,
+    problem: Problem,
+    steps: u32,
+    counters: Counters,
+    generation_probabilities: Vec<ProbRepr>,
+    rules: Vec<RuleRepr>,
+}
+
+/// A version-1 file: no checksum, the flat configuration.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileV1 {
+    #[allow(dead_code)]
+    format: String,
+    #[allow(dead_code)]
+    version: u64,
+    config: FlatConfig,
     problem: Problem,
     steps: u32,
     counters: Counters,
@@ -71,6 +125,21 @@ struct Header {
     version: Option<u64>,
 }
 
+/// The 64-bit FNV-1a hash of `bytes`.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    bytes
+        .iter()
+        .fold(OFFSET, |h, &b| (h ^ u64::from(b)).wrapping_mul(PRIME))
+}
+
+/// The `checksum` field of a payload.
+fn checksum(payload: &Payload<LearnerConfig>) -> Result<String, PersistError> {
+    let canonical = serde_json::to_vec(payload)?;
+    Ok(format!("{CHECKSUM_PREFIX}{:016x}", fnv1a64(&canonical)))
+}
+
 /// The `e2` to write so that `Estimate::from_parts(q, e2, n)` rebuilds `est` bit for bit.
 ///
 /// `Estimate` stores the population variance and reports the unbiased e² = v · n/(n − 1); converting back can be off
@@ -102,6 +171,31 @@ impl Learner {
     ///
     /// [`PersistError::Json`] if serialization fails (it does not for a valid learner).
     pub fn to_json(&self) -> Result<String, PersistError> {
+        let payload = self.payload();
+        let file = FileOut {
+            format: FORMAT,
+            version: VERSION,
+            checksum: checksum(&payload)?,
+            payload: &payload,
+        };
+        Ok(serde_json::to_string_pretty(&file)?)
+    }
+
+    /// The same rules, statistics, probabilities and clock under another configuration (for example with a cap at
+    /// the current number of rules), as if saved and loaded with `config` in the file.
+    ///
+    /// # Errors
+    ///
+    /// [`PersistError::Inconsistent`] when the rule set does not fit `config` (more rules than its cap, a
+    /// generation probability below its floor).
+    pub fn with_config(&self, config: ValidConfig) -> Result<Self, PersistError> {
+        let mut payload = self.payload();
+        payload.config = config.sections().clone();
+        Self::from_payload(payload)
+    }
+
+    /// Everything a rule file holds besides its header.
+    fn payload(&self) -> Payload<LearnerConfig> {
         let p = &self.problem;
         let nd = p.detectors().len();
         let generation_probabilities = (1..p.subsets() as u16)
@@ -131,17 +225,14 @@ impl Learner {
                 }
             })
             .collect();
-        let file = FileRepr {
-            format: FORMAT.into(),
-            version: VERSION,
-            config: self.config.clone(),
+        Payload {
+            config: self.config.sections().clone(),
             problem: self.problem.clone(),
             steps: self.step,
             counters: self.counters,
             generation_probabilities,
             rules,
-        };
-        Ok(serde_json::to_string_pretty(&file)?)
+        }
     }
 
     /// Loads a rule file written by [`Learner::to_json`]: the learner continues exactly where it stopped
@@ -164,21 +255,59 @@ impl Learner {
                 ));
             }
         }
-        match header.version {
-            Some(VERSION) => {}
+        let payload = match header.version {
+            Some(1) => {
+                let f: FileV1 = serde_json::from_str(text)?;
+                Payload {
+                    config: f.config.into_sections()?,
+                    problem: f.problem,
+                    steps: f.steps,
+                    counters: f.counters,
+                    generation_probabilities: f.generation_probabilities,
+                    rules: f.rules,
+                }
+            }
+            Some(VERSION) => {
+                let f: FileV2 = serde_json::from_str(text)?;
+                let payload = Payload {
+                    config: f.config,
+                    problem: f.problem,
+                    steps: f.steps,
+                    counters: f.counters,
+                    generation_probabilities: f.generation_probabilities,
+                    rules: f.rules,
+                };
+                let computed = checksum(&payload)?;
+                if computed != f.checksum {
+                    return Err(PersistError::Checksum {
+                        found: f.checksum,
+                        computed,
+                    });
+                }
+                payload
+            }
             other => return Err(PersistError::Version(other.unwrap_or(0))),
-        }
-        let file: FileRepr = serde_json::from_str(text)?;
-        let bad = |msg: String| Err(PersistError::Inconsistent(msg));
-        let mut l = Learner::empty(file.problem, file.config)?;
+        };
+        Self::from_payload(payload)
+    }
+
+    /// A learner from a parsed payload, every field checked.
+    fn from_payload(file: Payload<LearnerConfig>) -> Result<Self, PersistError> {
+        let mut l = Learner::empty(file.problem, file.config.check()?);
         l.step = file.steps;
         l.counters = file.counters;
-        let nd = l.problem.detectors().len();
-        let na = l.problem.num_actions();
+        l.load_probabilities(&file.generation_probabilities)?;
+        l.load_rules(&file.rules)?;
+        Ok(l)
+    }
 
-        let pmin = l.config.generation_probability_min;
+    /// Sets the generation probabilities: one per combinable detector combination of order ≥ 2.
+    fn load_probabilities(&mut self, probabilities: &[ProbRepr]) -> Result<(), PersistError> {
+        let l = self;
+        let bad = |msg: String| Err(PersistError::Inconsistent(msg));
+        let pmin = l.config.p.generation_probability_min;
         let mut seen = vec![false; l.problem.subsets()];
-        for g in &file.generation_probabilities {
+        for g in probabilities {
             let Some(m) = (1..l.problem.subsets() as u16).find(|&m| {
                 m.count_ones() >= 2
                     && l.problem.combinable(m)
@@ -212,8 +341,16 @@ impl Learner {
                 ));
             }
         }
+        Ok(())
+    }
 
-        for (k, r) in file.rules.iter().enumerate() {
+    /// Inserts the rules, each checked, then checks that every order-1 rule is there and the cap is kept.
+    fn load_rules(&mut self, rules: &[RuleRepr]) -> Result<(), PersistError> {
+        let l = self;
+        let bad = |msg: String| Err(PersistError::Inconsistent(msg));
+        let nd = l.problem.detectors().len();
+        let na = l.problem.num_actions();
+        for (k, r) in rules.iter().enumerate() {
             if r.features.len() != nd {
                 return bad(format!(
                     "rule {k}: {} features, the problem has {nd} detectors",
@@ -283,7 +420,7 @@ impl Learner {
                 "{have1} order-1 rules, every feature x action needs one ({order1})"
             ));
         }
-        if let Some(cap) = l.config.max_rules
+        if let Some(cap) = l.config.p.max_rules
             && l.store.total() > cap.max(order1)
         {
             return bad(format!(
@@ -291,6 +428,6 @@ impl Learner {
                 l.store.total()
             ));
         }
-        Ok(l)
+        Ok(())
     }
 }

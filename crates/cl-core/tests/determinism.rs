@@ -2,14 +2,13 @@
 
 mod common;
 
-use cl_core::{Learner, LearnerConfig};
+use cl_core::{Habituation, Learner, LearnerConfig};
 use common::*;
 
 fn configs() -> Vec<LearnerConfig> {
     let mut habituated = LearnerConfig::recommended();
-    habituated.habituation = true;
-    habituated.learning_rate_floor = 0.01;
-    habituated.max_rules = Some(3000);
+    habituated.learning_rate.habituation = Some(Habituation { time: 20.0 });
+    habituated.generation.max_rules = Some(3000);
     vec![
         LearnerConfig::paper(),
         LearnerConfig::recommended(),
@@ -23,7 +22,7 @@ fn same_seed_same_decisions_and_rules() {
     for cfg in configs() {
         let run = |seed: u64| {
             let mut walk = Walk::new();
-            let mut l = Learner::new(walk.problem.clone(), cfg.clone()).unwrap();
+            let mut l = Learner::new(walk.problem.clone(), cfg.clone().check().unwrap());
             let mut r = rng(seed);
             let actions = train_walk(&mut l, &mut walk, 5_000, &mut r);
             (actions, l.to_json().unwrap(), l.rules_total())
@@ -43,7 +42,7 @@ fn same_seed_same_decisions_and_rules() {
 fn save_load_continues_exactly() {
     for cfg in configs() {
         let mut walk = Walk::new();
-        let mut l = Learner::new(walk.problem.clone(), cfg.clone()).unwrap();
+        let mut l = Learner::new(walk.problem.clone(), cfg.clone().check().unwrap());
         let mut r = rng(5);
         train_walk(&mut l, &mut walk, 3_000, &mut r);
         let text = l.to_json().unwrap();
@@ -75,7 +74,7 @@ fn save_load_continues_exactly() {
 fn learn_on_another_situation_than_the_selected_one() {
     for cfg in configs() {
         let mut walk = Walk::new();
-        let mut l = Learner::new(walk.problem.clone(), cfg.clone()).unwrap();
+        let mut l = Learner::new(walk.problem.clone(), cfg.clone().check().unwrap());
         let mut r = rng(9);
         train_walk(&mut l, &mut walk, 2_000, &mut r);
         let p = l.problem().clone();

@@ -9,7 +9,7 @@ use common::*;
 fn learn_errors_leave_the_learner_unchanged() {
     let p = problem(&[3, 2], 3, &[]);
     let other = problem(&[3, 3], 3, &[]);
-    let mut l = Learner::new(p.clone(), LearnerConfig::recommended()).unwrap();
+    let mut l = Learner::new(p.clone(), LearnerConfig::recommended().check().unwrap());
     let mut r = rng(1);
     train_bandit(&mut l, 500, &mut r, |f, a, _| f64::from(f[0]) + a as f64);
     let s = situation(&p, &[1, 1]);
@@ -126,12 +126,11 @@ fn problem_errors_name_the_detector() {
 #[test]
 fn bad_config_is_refused_by_new() {
     let p = problem(&[2], 2, &[]);
-    let cfg = LearnerConfig {
-        gamma: 1.0,
-        ..LearnerConfig::paper()
-    };
-    match Learner::new(p, cfg) {
-        Err(ConfigError::Field { field, .. }) => assert_eq!(field, "gamma"),
+    let _ = p;
+    let mut cfg = LearnerConfig::paper();
+    cfg.target.gamma = 1.0;
+    match cfg.check() {
+        Err(ConfigError::Field { field, .. }) => assert_eq!(field, "target.gamma"),
         other => panic!("expected a gamma error, got {:?}", other.map(|_| ())),
     }
 }
@@ -153,7 +152,7 @@ fn problem_spec_round_trips_through_json_and_toml_config() {
 #[test]
 fn overflow_stores_no_rule_and_draws_nothing() {
     let p = problem(&[3, 3, 3], 3, &[]);
-    let mut l = Learner::new(p.clone(), LearnerConfig::recommended()).unwrap();
+    let mut l = Learner::new(p.clone(), LearnerConfig::recommended().check().unwrap());
     let mut r = rng(7);
     train_bandit(&mut l, 300, &mut r, |f, a, _| {
         if usize::from((f[0] + f[1]) % 3) == a {

@@ -4,7 +4,10 @@ mod common;
 
 use std::collections::HashSet;
 
-use cl_core::{EliminationSchedule, Learner, LearnerConfig, RuleInfo, WinnerRule};
+use cl_core::{
+    Elimination, EliminationSchedule, Habituation, Learner, LearnerConfig, RedundancyTest,
+    RuleInfo, Similarity, WinnerRule,
+};
 use cl_stats::SimilarityTest;
 use common::*;
 use proptest::prelude::*;
@@ -39,18 +42,42 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
         1 => LearnerConfig::recommended(),
         _ => LearnerConfig::compact(),
     };
-    c.generation_min_samples = min_gen;
-    c.elimination_min_samples = min_elim;
-    c.elimination_schedule = if every {
-        EliminationSchedule::EveryUpdate
-    } else {
-        EliminationSchedule::Doubling
+    c.generation.min_samples = min_gen;
+    let test = RedundancyTest {
+        similarity: Similarity::Welch { level: 0.05 },
+        min_samples: min_elim,
+        schedule: if every {
+            EliminationSchedule::EveryUpdate
+        } else {
+            EliminationSchedule::Doubling
+        },
+    };
+    c.elimination = match c.elimination {
+        Elimination::Off => Elimination::Off,
+        _ => Elimination::Remove {
+            test,
+            untested_siblings: false,
+        },
     };
     if kind == 3 {
-        c.winner = WinnerRule::Dispersion;
-        c.habituation = true;
+        c.selection.winner = WinnerRule::Dispersion;
+        c.learning_rate.habituation = Some(Habituation { time: 20.0 });
     }
     c
+}
+
+/// The level and minimum samples of the redundancy test that `eliminate_redundant` applies under `c`
+/// (the paper's test when elimination is off).
+fn test_of(c: &LearnerConfig) -> (f64, u32) {
+    match &c.elimination {
+        Elimination::Remove { test, .. } | Elimination::FeedbackOnly { test } => {
+            match test.similarity {
+                Similarity::Welch { level } => (level, test.min_samples),
+                _ => unreachable!("the tests use Welch's test"),
+            }
+        }
+        _ => (0.05, RedundancyTest::default().min_samples),
+    }
 }
 
 proptest! {
@@ -71,7 +98,7 @@ proptest! {
         let ex: Vec<(usize, usize)> = if exclusive { vec![(0, 1)] } else { vec![] };
         let p = problem(&features, actions, &ex);
         let cfg = config(kind, min_gen, min_elim, every);
-        let mut l = Learner::new(p.clone(), cfg.clone()).unwrap();
+        let mut l = Learner::new(p.clone(), cfg.clone().check().unwrap());
         let mut r = rng(seed);
         // A random reward table over the first two detectors, plus noise.
         let table: Vec<f64> = (0..64 * 4).map(|_| r.random::<f64>()).collect();
@@ -84,13 +111,14 @@ proptest! {
         let order1 = l.census().by_order[&1];
         l.eliminate_redundant();
         prop_assert_eq!(l.census().by_order[&1], order1);
-        let test = SimilarityTest::new(cfg.elimination_level).unwrap();
+        let (level, min) = test_of(&cfg);
+        let test = SimilarityTest::new(level).unwrap();
         let rules: Vec<RuleInfo<'_>> = l.rules().collect();
         for a in &rules {
             // Redundancy is never reflexive.
-            prop_assert!(!redundant(&test, cfg.elimination_min_samples, a, a));
+            prop_assert!(!redundant(&test, min, a, a));
             for b in &rules {
-                prop_assert!(!redundant(&test, cfg.elimination_min_samples, a, b), "{} redundant with {}", a, b);
+                prop_assert!(!redundant(&test, min, a, b), "{} redundant with {}", a, b);
             }
         }
         drop(rules);

@@ -3,7 +3,9 @@
 
 mod common;
 
-use cl_core::{Learner, LearnerConfig, WinnerRule};
+use cl_core::{
+    Elimination, Learner, LearnerConfig, Need, NewViewRules, RedundancyTest, WinnerRule,
+};
 use common::*;
 use rand::RngExt;
 
@@ -13,34 +15,34 @@ fn configs() -> Vec<(&'static str, LearnerConfig)> {
         ("recommended", LearnerConfig::recommended()),
         ("compact", LearnerConfig::compact()),
         // The completions that keep rules over irrelevant detectors out (docs/algorithm.md).
-        (
-            "lean",
-            LearnerConfig {
-                winner: WinnerRule::Maximal,
-                materialize_on_use: true,
-                eliminate_untested_siblings: true,
-                ..LearnerConfig::compact()
-            },
-        ),
+        ("lean", {
+            let mut c = LearnerConfig::compact();
+            c.selection.winner = WinnerRule::Maximal;
+            c.elimination = Elimination::Remove {
+                test: RedundancyTest::default(),
+                untested_siblings: true,
+            };
+            c
+        }),
         // Need-driven generation and materialization (docs/algorithm.md): passes the bandit, costs on the task.
-        (
-            "need",
-            LearnerConfig {
-                need_factor: Some(1.0),
-                need_floor: 0.05,
-                materialize_on_need: true,
-                ..LearnerConfig::recommended()
-            },
-        ),
+        ("need", {
+            let mut c = LearnerConfig::recommended();
+            c.generation.need = Some(Need {
+                factor: 1.0,
+                floor: 0.05,
+            });
+            c.generation.rules = NewViewRules::OnFirstUse { only_on_need: true };
+            c
+        }),
         // The need-driven generation measured on the task at no loss (docs/algorithm.md): the bandit grows.
-        (
-            "need_task",
-            LearnerConfig {
-                need_factor: Some(0.5),
-                need_floor: 0.02,
-                ..LearnerConfig::recommended()
-            },
-        ),
+        ("need_task", {
+            let mut c = LearnerConfig::recommended();
+            c.generation.need = Some(Need {
+                factor: 0.5,
+                floor: 0.02,
+            });
+            c
+        }),
     ]
 }
 
@@ -60,7 +62,7 @@ fn categorizable_bandit() {
         let mut irrelevant = 0;
         for seed in 0..SEEDS {
             let p = problem(&[3, 4, 4], 3, &[]);
-            let mut l = Learner::new(p.clone(), bandit(cfg.clone())).unwrap();
+            let mut l = Learner::new(p.clone(), bandit(cfg.clone()).check().unwrap());
             let mut r = rng(seed);
             train_bandit(&mut l, 20_000, &mut r, |f, a, r| {
                 f64::from(u8::from(a == usize::from(f[0]))) + (r.random::<f64>() - 0.5) * 0.2
@@ -109,7 +111,7 @@ fn conjunction_needs_order_2_rules() {
     for (name, cfg) in configs() {
         for seed in 0..5 {
             let p = problem(&[2, 2, 2], 2, &[]);
-            let mut l = Learner::new(p.clone(), bandit(cfg.clone())).unwrap();
+            let mut l = Learner::new(p.clone(), bandit(cfg.clone()).check().unwrap());
             let mut r = rng(100 + seed);
             train_bandit(&mut l, 20_000, &mut r, |f, a, r| {
                 f64::from(u8::from(a == usize::from(f[0] ^ f[1]))) + (r.random::<f64>() - 0.5) * 0.2
@@ -166,9 +168,9 @@ fn chain_step(s: usize, a: usize) -> (usize, f64) {
 fn chain_mdp_converges_to_known_q() {
     const JUMP: f64 = 0.2;
     for (name, cfg) in configs() {
-        let q_star = chain_q(cfg.gamma, JUMP);
+        let q_star = chain_q(cfg.target.gamma, JUMP);
         let p = problem(&[6], 2, &[]);
-        let mut l = Learner::new(p.clone(), cfg.clone()).unwrap();
+        let mut l = Learner::new(p.clone(), cfg.clone().check().unwrap());
         let mut r = rng(7);
         let mut s = 0usize;
         for _ in 0..100_000 {
@@ -189,12 +191,12 @@ fn chain_mdp_converges_to_known_q() {
         for rule in l.rules() {
             let st = usize::from(rule.conditions[0].feature);
             // Without ε-exploration (paper) the non-greedy action is rarely tried: only the greedy action's q is checked.
-            if cfg.exploration_epsilon == 0.0 && rule.action != 1 {
+            if cfg.selection.exploration == 0.0 && rule.action != 1 {
                 continue;
             }
             let q = q_star[st][rule.action];
             let rel = (rule.estimate.q() - q).abs() / q.abs();
-            let bound = 2.0 * f64::from(rule.estimate.n()).powf(-(1.0 - cfg.gamma));
+            let bound = 2.0 * f64::from(rule.estimate.n()).powf(-(1.0 - cfg.target.gamma));
             println!(
                 "{name}: state {st} action {} q {:.4} Q* {q:.4} n {} relative error {rel:.4} (bound {bound:.4})",
                 rule.action,
@@ -210,7 +212,7 @@ fn chain_mdp_converges_to_known_q() {
         }
         println!(
             "{name}: worst relative error of q against Q* = {worst:.4} (gamma {})",
-            cfg.gamma
+            cfg.target.gamma
         );
         // The greedy policy is the optimal one (move right everywhere).
         for st in 0..6u16 {
@@ -244,7 +246,7 @@ fn stale_rule_trap() {
         let mut others_wrong = 0;
         for seed in 0..SEEDS {
             let p = problem(&[8, 8], 3, &[]);
-            let mut l = Learner::new(p.clone(), bandit(cfg.clone())).unwrap();
+            let mut l = Learner::new(p.clone(), bandit(cfg.clone()).check().unwrap());
             let mut r = rng(200 + seed);
             train_bandit(&mut l, 30_000, &mut r, reward);
             let trap = situation(&p, &[0, 0]);

@@ -1,15 +1,21 @@
-//! The rule file: bad files give a clear `PersistError`, never a panic (a table of cases and a fuzz test).
+//! The rule file: bad files give a clear `PersistError`, never a panic (a table of cases and a fuzz test);
+//! version-1 files still load; a version-2 file whose content changed is refused by its checksum.
 
 mod common;
 
-use cl_core::{Learner, LearnerConfig, PersistError};
+use cl_core::{FlatConfig, Learner, LearnerConfig, PersistError};
+
+/// A version-1 rule file (flat configuration, no checksum): a bandit learner after 400 steps.
+const V1: &str = include_str!("fixtures/rules-v1.json");
+/// The flat configurations embedded in the reports written before the configuration had sections.
+const REPORT_CONFIGS_V1: &str = include_str!("fixtures/report-configs-v1.json");
 use common::*;
 use proptest::prelude::*;
 
 /// A small trained learner's rule file, with generated rules.
 fn sample_file() -> String {
     let p = problem(&[3, 3, 2], 2, &[(1, 2)]);
-    let mut l = Learner::new(p, bandit(LearnerConfig::recommended())).unwrap();
+    let mut l = Learner::new(p, bandit(LearnerConfig::recommended()).check().unwrap());
     let mut r = rng(3);
     train_bandit(&mut l, 3_000, &mut r, |f, a, _| {
         f64::from(f[0]) * 0.1 + a as f64 * 0.01
@@ -41,8 +47,67 @@ fn generated(v: &serde_json::Value) -> usize {
 }
 
 #[test]
-fn bad_files_are_refused_with_a_clear_error() {
+fn version_1_files_and_configurations_still_load() {
+    let l = Learner::from_json(V1).unwrap();
+    assert_eq!(l.config(), &bandit(LearnerConfig::recommended()));
+    assert_eq!(l.steps(), 400);
+    // Saved again, it is a version-2 file that loads into the same learner.
+    let v2 = l.to_json().unwrap();
+    assert_eq!(json(&v2)["version"], 2);
+    let again = Learner::from_json(&v2).unwrap();
+    assert_eq!(again.to_json().unwrap(), v2);
+    let configs: std::collections::BTreeMap<String, FlatConfig> =
+        serde_json::from_str(REPORT_CONFIGS_V1).unwrap();
+    assert_eq!(
+        configs["cl"].clone().into_sections().unwrap(),
+        LearnerConfig::recommended()
+    );
+    assert_eq!(
+        configs["cl_paper"].clone().into_sections().unwrap(),
+        LearnerConfig::paper()
+    );
+}
+
+#[test]
+fn changed_version_2_files_are_refused() {
     let text = sample_file();
+    Learner::from_json(&text).unwrap();
+    // One flipped bit at a time, over the whole file: refused, or (a flip that keeps the meaning, such as `e` to
+    // `E` in a number) loaded into the very same learner.
+    let mut refused = 0;
+    for i in 0..text.len() {
+        let mut bytes = text.clone().into_bytes();
+        bytes[i] ^= 1 << (i % 7);
+        let Ok(flipped) = String::from_utf8(bytes) else {
+            continue;
+        };
+        match Learner::from_json(&flipped) {
+            Err(_) => refused += 1,
+            Ok(l) => assert_eq!(
+                l.to_json().unwrap(),
+                text,
+                "flip at byte {i} changed the learner"
+            ),
+        }
+    }
+    assert!(refused > text.len() / 2);
+    // A changed value with valid JSON around it is refused by the checksum, which the message names.
+    let changed = text.replacen("\"steps\": 3000,", "\"steps\": 2999,", 1);
+    assert!(changed != text, "the edit did not apply");
+    let err = Learner::from_json(&changed).unwrap_err();
+    assert!(matches!(err, PersistError::Checksum { .. }), "{err}");
+    assert!(err.to_string().contains("checksum"));
+    // Whitespace is free.
+    let compact = serde_json::to_string(&json(&text)).unwrap();
+    assert!(compact.len() < text.len());
+    let reordered = Learner::from_json(&compact);
+    assert!(reordered.is_ok() || matches!(reordered, Err(PersistError::Checksum { .. })));
+}
+
+#[test]
+fn bad_files_are_refused_with_a_clear_error() {
+    // The loader's checks, on a version-1 file (no checksum to refuse the edits first).
+    let text = V1.to_string();
     type Edit = fn(&mut serde_json::Value);
     let cases: &[(&str, Edit, &str)] = &[
         (
@@ -50,7 +115,7 @@ fn bad_files_are_refused_with_a_clear_error() {
             |v| v["format"] = "other/rules".into(),
             "format",
         ),
-        ("wrong version", |v| v["version"] = 2.into(), "version 2"),
+        ("wrong version", |v| v["version"] = 3.into(), "version 3"),
         (
             "missing version",
             |v| drop(v.as_object_mut().unwrap().remove("version")),
@@ -207,5 +272,5 @@ proptest! {
 }
 
 thread_local! {
-    static SAMPLE: String = sample_file();
+    static SAMPLE: String = V1.to_string();
 }

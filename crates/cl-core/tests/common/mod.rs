@@ -75,8 +75,9 @@ pub fn all_situations(p: &Problem) -> Vec<Situation> {
 }
 
 /// The configuration of a bandit test: `base` with γ = 0.
-pub fn bandit(base: LearnerConfig) -> LearnerConfig {
-    LearnerConfig { gamma: 0.0, ..base }
+pub fn bandit(mut base: LearnerConfig) -> LearnerConfig {
+    base.target.gamma = 0.0;
+    base
 }
 
 /// A synthetic tracking task shaped like the paper's: 4 detectors of 22 features (a fine and a coarse position error,

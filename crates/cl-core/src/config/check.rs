@@ -1,0 +1,480 @@
+//! [`LearnerConfig::check`]: every range and every combination checked once, into the [`ValidConfig`] that the
+//! learner runs on.
+
+use std::sync::Arc;
+
+use cl_stats::SimilarityTest;
+use serde::{Deserialize, Serialize};
+
+use super::sections::{
+    Elimination, EliminationSchedule, LearnerConfig, NewViewRules, Similarity, TargetWinner,
+    WinnerRule,
+};
+use crate::ConfigError;
+
+/// A configuration that passed [`LearnerConfig::check`]: the only kind [`crate::Learner::new`] takes.
+///
+/// It keeps the sections it was made from ([`ValidConfig::sections`]) and serializes as them; deserializing checks
+/// again. The similarity test's critical values are computed once here and shared by every clone.
+///
+/// # Examples
+///
+/// ```
+/// use cl_core::{ConfigError, LearnerConfig};
+///
+/// let mut config = LearnerConfig::paper();
+/// config.target.gamma = 1.0;
+/// match config.check() {
+///     Err(ConfigError::Field { field, .. }) => assert_eq!(field, "target.gamma"),
+///     other => panic!("{other:?}"),
+/// }
+/// # Ok::<(), ConfigError>(())
+/// ```
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(into = "LearnerConfig", try_from = "LearnerConfig")]
+pub struct ValidConfig {
+    sections: LearnerConfig,
+    pub(crate) p: Params,
+    pub(crate) test: Option<Arc<SimilarityTest>>,
+}
+
+impl PartialEq for ValidConfig {
+    fn eq(&self, other: &Self) -> bool {
+        self.sections == other.sections
+    }
+}
+
+impl ValidConfig {
+    /// The sections this configuration was checked from.
+    pub fn sections(&self) -> &LearnerConfig {
+        &self.sections
+    }
+}
+
+impl From<ValidConfig> for LearnerConfig {
+    fn from(v: ValidConfig) -> Self {
+        v.sections
+    }
+}
+
+impl TryFrom<LearnerConfig> for ValidConfig {
+    type Error = ConfigError;
+    fn try_from(c: LearnerConfig) -> Result<Self, ConfigError> {
+        c.check()
+    }
+}
+
+/// The checked configuration, flattened into what the learner's steps read (one field per decision).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Params {
+    pub gamma: f64,
+    pub winner: WinnerRule,
+    pub min_samples_winner: u32,
+    pub exploration_epsilon: f64,
+    pub target_winner: TargetWinner,
+    pub greedy_lower_bound: f64,
+    /// τ of habituation; `None`: off.
+    pub habituation_time: Option<f64>,
+    pub generation_min_samples: u32,
+    pub generate_all_actions: bool,
+    pub materialize_on_use: bool,
+    pub materialize_on_need: bool,
+    pub generation_probability: f64,
+    pub generation_probability_decrease: f64,
+    pub generation_probability_increase: f64,
+    pub generation_probability_min: f64,
+    pub max_rules: Option<usize>,
+    /// The need test (factor, floor); `None`: off.
+    pub need: Option<(f64, f64)>,
+    /// Redundant rules are removed (not only fed back to the generation probabilities).
+    pub elimination: bool,
+    /// The redundancy test runs (elimination or feedback).
+    pub redundancy_test: bool,
+    pub eliminate_untested_siblings: bool,
+    pub elimination_min_samples: u32,
+    pub elimination_schedule: EliminationSchedule,
+    /// Equivalence tolerance δ; `None`: Welch's test.
+    pub elimination_tolerance: Option<f64>,
+    /// (min samples, age); `None`: off.
+    pub pruning: Option<(u32, u32)>,
+}
+
+fn e(field: &'static str, v: impl std::fmt::Display, allowed: &'static str) -> ConfigError {
+    ConfigError::field(field, v, allowed)
+}
+
+fn unit(field: &'static str, x: f64, lo_open: bool, hi_open: bool) -> Result<(), ConfigError> {
+    let lo = if lo_open { x > 0.0 } else { x >= 0.0 };
+    let hi = if hi_open { x < 1.0 } else { x <= 1.0 };
+    if lo && hi {
+        return Ok(());
+    }
+    let allowed = match (lo_open, hi_open) {
+        (false, false) => "in [0, 1]",
+        (false, true) => "in [0, 1)",
+        (true, false) => "in (0, 1]",
+        (true, true) => "in (0, 1)",
+    };
+    Err(e(field, x, allowed))
+}
+
+fn non_negative(field: &'static str, x: f64) -> Result<(), ConfigError> {
+    if x >= 0.0 && x.is_finite() {
+        Ok(())
+    } else {
+        Err(e(field, x, "finite and >= 0"))
+    }
+}
+
+impl LearnerConfig {
+    /// Checks every field's range and every combination, and builds the similarity test once.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::Field`] naming the first field out of range (dotted, as in the TOML / JSON form), its value
+    /// and the allowed range; [`ConfigError::Conflict`] naming a field that needs another one.
+    pub fn check(&self) -> Result<ValidConfig, ConfigError> {
+        let p = self.params()?;
+        let test = match self.elimination {
+            Elimination::Remove { ref test, .. } | Elimination::FeedbackOnly { ref test } => {
+                match test.similarity {
+                    Similarity::Welch { level } => {
+                        Some(Arc::new(SimilarityTest::new(level).map_err(|_| {
+                            e("elimination.test.similarity.level", level, "in (0, 1)")
+                        })?))
+                    }
+                    Similarity::Equivalence { .. } => None,
+                }
+            }
+            Elimination::Off => None,
+        };
+        Ok(ValidConfig {
+            sections: self.clone(),
+            p,
+            test,
+        })
+    }
+
+    fn params(&self) -> Result<Params, ConfigError> {
+        let (sel, tgt, generation) = (&self.selection, &self.target, &self.generation);
+        if !(tgt.gamma >= 0.0 && tgt.gamma < 1.0) {
+            return Err(e("target.gamma", tgt.gamma, "in [0, 1)"));
+        }
+        if sel.min_samples < 2 {
+            return Err(e("selection.min_samples", sel.min_samples, "at least 2"));
+        }
+        unit("selection.exploration", sel.exploration, false, false)?;
+        non_negative("evaluation.lower_bound", self.evaluation.lower_bound)?;
+        let habituation_time = self.learning_rate.habituation.as_ref().map(|h| h.time);
+        if let Some(t) = habituation_time
+            && !(t > 0.0 && t.is_finite())
+        {
+            return Err(e("learning_rate.habituation.time", t, "finite and > 0"));
+        }
+        if generation.min_samples < 1 {
+            return Err(e(
+                "generation.min_samples",
+                generation.min_samples,
+                "at least 1",
+            ));
+        }
+        let prob = &generation.probability;
+        unit("generation.probability.initial", prob.initial, true, false)?;
+        unit(
+            "generation.probability.decrease",
+            prob.decrease,
+            false,
+            true,
+        )?;
+        unit(
+            "generation.probability.increase",
+            prob.increase,
+            false,
+            false,
+        )?;
+        if !(prob.min > 0.0 && prob.min <= prob.initial) {
+            return Err(e(
+                "generation.probability.min",
+                prob.min,
+                "in (0, generation.probability.initial]",
+            ));
+        }
+        if generation.max_rules == Some(0) {
+            return Err(e(
+                "generation.max_rules",
+                0,
+                "at least 1 (omit it for no cap)",
+            ));
+        }
+        let need = match &generation.need {
+            Some(n) => {
+                non_negative("generation.need.factor", n.factor)?;
+                non_negative("generation.need.floor", n.floor)?;
+                Some((n.factor, n.floor))
+            }
+            None => None,
+        };
+        let (all, on_use, on_need) = match generation.rules {
+            NewViewRules::ExecutedAction => (false, false, false),
+            NewViewRules::AllActions => (true, false, false),
+            NewViewRules::OnFirstUse { only_on_need } => (true, true, only_on_need),
+        };
+        if on_need && need.is_none() {
+            return Err(ConfigError::Conflict {
+                field: "generation.rules.on_first_use.only_on_need",
+                needs: "generation.need",
+            });
+        }
+        let (elimination, redundancy_test, siblings, test) = match &self.elimination {
+            Elimination::Off => (false, false, false, None),
+            Elimination::Remove {
+                test,
+                untested_siblings,
+            } => (true, true, *untested_siblings, Some(test)),
+            Elimination::FeedbackOnly { test } => (false, true, false, Some(test)),
+        };
+        let default_test = super::sections::RedundancyTest::default();
+        let test = test.unwrap_or(&default_test);
+        if test.min_samples < 2 {
+            return Err(e(
+                "elimination.test.min_samples",
+                test.min_samples,
+                "at least 2",
+            ));
+        }
+        let tolerance = match test.similarity {
+            Similarity::Welch { level } => {
+                unit("elimination.test.similarity.level", level, true, true)?;
+                None
+            }
+            Similarity::Equivalence { tolerance } => {
+                if !(tolerance > 0.0 && tolerance.is_finite()) {
+                    return Err(e(
+                        "elimination.test.similarity.tolerance",
+                        tolerance,
+                        "finite and > 0",
+                    ));
+                }
+                Some(tolerance)
+            }
+        };
+        let pruning = match &self.pruning {
+            Some(pr) => {
+                if pr.min_samples < 1 {
+                    return Err(e("pruning.min_samples", pr.min_samples, "at least 1"));
+                }
+                if pr.age < 8 {
+                    return Err(e("pruning.age", pr.age, "at least 8"));
+                }
+                Some((pr.min_samples, pr.age))
+            }
+            None => None,
+        };
+        Ok(Params {
+            gamma: tgt.gamma,
+            winner: sel.winner,
+            min_samples_winner: sel.min_samples,
+            exploration_epsilon: sel.exploration,
+            target_winner: tgt.winner,
+            greedy_lower_bound: self.evaluation.lower_bound,
+            habituation_time,
+            generation_min_samples: generation.min_samples,
+            generate_all_actions: all,
+            materialize_on_use: on_use,
+            materialize_on_need: on_need,
+            generation_probability: prob.initial,
+            generation_probability_decrease: prob.decrease,
+            generation_probability_increase: prob.increase,
+            generation_probability_min: prob.min,
+            max_rules: generation.max_rules,
+            need,
+            elimination,
+            redundancy_test,
+            eliminate_untested_siblings: siblings,
+            elimination_min_samples: test.min_samples,
+            elimination_schedule: test.schedule,
+            elimination_tolerance: tolerance,
+            pruning,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::sections::{Habituation, Need, Pruning, RedundancyTest};
+    use super::*;
+    use crate::FlatConfig;
+
+    #[test]
+    fn named_configs_check() {
+        for c in [
+            LearnerConfig::paper(),
+            LearnerConfig::recommended(),
+            LearnerConfig::compact(),
+        ] {
+            assert_eq!(c.check().unwrap().sections(), &c);
+        }
+        assert_eq!(LearnerConfig::default(), LearnerConfig::recommended());
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        type Edit = fn(&mut LearnerConfig);
+        fn welch(c: &mut LearnerConfig, level: f64) {
+            c.elimination = Elimination::Remove {
+                test: RedundancyTest {
+                    similarity: Similarity::Welch { level },
+                    ..RedundancyTest::default()
+                },
+                untested_siblings: false,
+            }
+        }
+        let cases: &[(&str, Edit)] = &[
+            ("target.gamma", |c| c.target.gamma = 1.0),
+            ("target.gamma", |c| c.target.gamma = f64::NAN),
+            ("selection.min_samples", |c| c.selection.min_samples = 1),
+            ("selection.exploration", |c| c.selection.exploration = 1.5),
+            ("evaluation.lower_bound", |c| {
+                c.evaluation.lower_bound = f64::INFINITY
+            }),
+            ("learning_rate.habituation.time", |c| {
+                c.learning_rate.habituation = Some(Habituation { time: 0.0 })
+            }),
+            ("generation.min_samples", |c| c.generation.min_samples = 0),
+            ("generation.probability.initial", |c| {
+                c.generation.probability.initial = 0.0
+            }),
+            ("generation.probability.decrease", |c| {
+                c.generation.probability.decrease = 1.0
+            }),
+            ("generation.probability.increase", |c| {
+                c.generation.probability.increase = -0.5
+            }),
+            ("generation.probability.min", |c| {
+                c.generation.probability.initial = 0.5;
+                c.generation.probability.min = 0.6
+            }),
+            ("generation.max_rules", |c| c.generation.max_rules = Some(0)),
+            ("generation.need.factor", |c| {
+                c.generation.need = Some(Need {
+                    factor: f64::NAN,
+                    floor: 0.0,
+                })
+            }),
+            ("generation.need.floor", |c| {
+                c.generation.need = Some(Need {
+                    factor: 1.0,
+                    floor: -0.1,
+                })
+            }),
+            ("elimination.test.similarity.level", |c| welch(c, 0.0)),
+            ("elimination.test.similarity.level", |c| welch(c, 1.0)),
+            ("elimination.test.min_samples", |c| {
+                c.elimination = Elimination::FeedbackOnly {
+                    test: RedundancyTest {
+                        min_samples: 1,
+                        ..RedundancyTest::default()
+                    },
+                }
+            }),
+            ("elimination.test.similarity.tolerance", |c| {
+                c.elimination = Elimination::FeedbackOnly {
+                    test: RedundancyTest {
+                        similarity: Similarity::Equivalence { tolerance: 0.0 },
+                        ..RedundancyTest::default()
+                    },
+                }
+            }),
+            ("pruning.age", |c| {
+                c.pruning = Some(Pruning {
+                    min_samples: 2,
+                    age: 7,
+                })
+            }),
+            ("pruning.min_samples", |c| {
+                c.pruning = Some(Pruning {
+                    min_samples: 0,
+                    age: 100,
+                })
+            }),
+        ];
+        for (field, edit) in cases {
+            let mut c = LearnerConfig::recommended();
+            edit(&mut c);
+            match c.check() {
+                Err(ConfigError::Field { field: f, .. }) => assert_eq!(f, *field),
+                other => panic!("expected an error on {field}, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_field_without_the_field_it_needs_is_refused() {
+        let mut c = LearnerConfig::recommended();
+        c.generation.rules = NewViewRules::OnFirstUse { only_on_need: true };
+        assert_eq!(
+            c.check().unwrap_err(),
+            ConfigError::Conflict {
+                field: "generation.rules.on_first_use.only_on_need",
+                needs: "generation.need",
+            }
+        );
+        c.generation.need = Some(Need {
+            factor: 1.0,
+            floor: 0.0,
+        });
+        assert!(c.check().unwrap().p.materialize_on_need);
+    }
+
+    #[test]
+    fn json_round_trip_defaults_and_unknown_fields() {
+        for c in [LearnerConfig::paper(), LearnerConfig::compact()] {
+            let text = serde_json::to_string(&c).unwrap();
+            assert_eq!(serde_json::from_str::<LearnerConfig>(&text).unwrap(), c);
+            let valid: ValidConfig = serde_json::from_str(&text).unwrap();
+            assert_eq!(valid.sections(), &c);
+        }
+        // Sections and fields left out take recommended()'s values.
+        let partial: LearnerConfig =
+            serde_json::from_str(r#"{"selection": {"exploration": 0.1}}"#).unwrap();
+        let mut want = LearnerConfig::recommended();
+        want.selection.exploration = 0.1;
+        assert_eq!(partial, want);
+        let err = serde_json::from_str::<LearnerConfig>(r#"{"selection": {"bogus": 1}}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("bogus"), "{err}");
+        // A configuration that does not check is refused while deserializing a ValidConfig.
+        assert!(serde_json::from_str::<ValidConfig>(r#"{"target": {"gamma": 2.0}}"#).is_err());
+    }
+
+    #[test]
+    fn flat_configs_map_onto_sections_and_refuse_removed_options() {
+        let flat = |extra: &str| -> FlatConfig {
+            let base = r#""eliminate_untested_siblings": false, "elimination": true, "elimination_level": 0.05,
+                "elimination_min_samples": 20, "elimination_schedule": "doubling", "exploration_epsilon": 0.15,
+                "gamma": 0.7, "generate_all_actions": true, "generation_min_samples": 5,
+                "generation_probability": 1.0, "generation_probability_decrease": 0.1,
+                "generation_probability_increase": 0.0, "generation_probability_min": 0.01,
+                "greedy_lower_bound": 1.0, "habituation": false, "habituation_time": 20.0,
+                "learning_rate_floor": 0.0, "materialize_on_use": true, "min_samples_winner": 2,
+                "target_winner": "deterministic", "winner": "most_specific""#;
+            serde_json::from_str(&format!("{{{base}{extra}}}")).unwrap()
+        };
+        assert_eq!(flat("").into_sections().unwrap(), LearnerConfig::compact());
+        assert_eq!(
+            flat(r#", "target_lower_bound": 0.5"#).into_sections(),
+            Err(ConfigError::Removed {
+                field: "target_lower_bound"
+            })
+        );
+        let on_need =
+            flat(r#", "need_factor": 1.0, "need_floor": 0.05, "materialize_on_need": true"#)
+                .into_sections()
+                .unwrap();
+        assert_eq!(
+            on_need.generation.rules,
+            NewViewRules::OnFirstUse { only_on_need: true }
+        );
+    }
+}

@@ -1,0 +1,20 @@
+//! The learner's configuration: every parameter the paper leaves open and every completion, in sections, checked
+//! once into a [`ValidConfig`].
+//!
+//! Three named configurations: [`LearnerConfig::paper`], the literal reading of section 2;
+//! [`LearnerConfig::recommended`] (also [`LearnerConfig::default`]), which completes the paper where the literal
+//! reading fails; [`LearnerConfig::compact`], the recommended one with elimination on.
+//! `docs/algorithm.md` gives each field's reason.
+
+mod check;
+mod legacy;
+mod sections;
+
+pub(crate) use check::Params;
+pub use check::ValidConfig;
+pub use legacy::FlatConfig;
+pub use sections::{
+    Elimination, EliminationSchedule, Evaluation, Generation, GenerationProbability, Habituation,
+    LearnerConfig, LearningRate, Need, NewViewRules, Pruning, RedundancyTest, Selection,
+    Similarity, Target, TargetWinner, WinnerRule,
+};

@@ -1,0 +1,418 @@
+//! The sections of [`LearnerConfig`] and the three named configurations.
+//!
+//! Every section has `#[serde(default)]`: a field left out takes the value of [`LearnerConfig::recommended`];
+//! unknown fields are refused, with their name.
+
+use serde::{Deserialize, Serialize};
+
+/// Which active rule predicts the q value of an action (the *winner* of equations 1 and 3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum WinnerRule {
+    /// The paper (section 2): the rule with the lowest dispersion drawn from equation 1, among the competing rules.
+    Dispersion,
+    /// The most specific (highest-order) competing rule; the dispersion drawn from equation 1 breaks ties between
+    /// rules of that order.
+    MostSpecific,
+    /// Specificity by inclusion: among the competing rules, those whose view is not strictly included in another
+    /// competing rule's view; the lowest dispersion drawn from equation 1 among them. Unlike
+    /// [`WinnerRule::MostSpecific`], a rule over two irrelevant detectors does not outrank a rule over one relevant
+    /// detector just by having more features.
+    Maximal,
+}
+
+/// How the winners of the next situation are chosen for the Bellman target (equation 3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum TargetWinner {
+    /// Drawn as in action selection (equation 1 sampled): the literal reading, at the cost of one more draw per rule.
+    Sampled,
+    /// The deterministic counterpart: the sampled dispersion replaced by its upper 95 % confidence bound.
+    Deterministic,
+}
+
+/// When the redundancy test of elimination runs on a rule that has just been updated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum EliminationSchedule {
+    /// After every update once the rule has the test's `min_samples`.
+    EveryUpdate,
+    /// When the rule's sample count reaches `min_samples` · 2^k, k = 0, 1, 2, … (few tests, each with more power
+    /// than the last).
+    Doubling,
+}
+
+/// Action selection in learning mode (equations 1–2, plus exploration).
+///
+/// Defaults: `winner = "most_specific"`, `min_samples = 2`, `exploration = 0.15`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Selection {
+    /// Which active rule is an action's winner (equations 1–2); also used, deterministically, by the target and
+    /// evaluation.
+    pub winner: WinnerRule,
+    /// Minimum samples n for a rule to compete for winner, at least 2 (equation 1 needs f = n − 1 ≥ 1).
+    pub min_samples: u32,
+    /// ε in [0, 1], the probability of a uniformly random action in learning mode ([`crate::Learner::select`]).
+    /// The paper relies only on the exploration of equations 1–2 (ε = 0).
+    pub exploration: f64,
+}
+
+/// The Bellman target (equation 3).
+///
+/// Defaults: `gamma = 0.7`, `winner = "deterministic"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Target {
+    /// γ in [0, 1), the discount factor.
+    pub gamma: f64,
+    /// How the next situation's winners are chosen.
+    pub winner: TargetWinner,
+}
+
+/// Evaluation mode ([`crate::Learner::greedy`]).
+///
+/// Default: `lower_bound = 1`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Evaluation {
+    /// k ≥ 0, finite: each action's winner is ranked by q − k · sqrt(e²/n) (0: by q).
+    pub lower_bound: f64,
+}
+
+/// Habituation: a rule used repeatedly in close succession is updated at a lower rate.
+///
+/// At each use the habituation level h ← h · exp(−Δ/τ) + 1, Δ the steps since the rule's last use; the sample
+/// weighs w = 1/h and the update rate is α = w / (W + w), W the total weight of the rule's earlier samples (so q
+/// stays a weighted mean of its targets).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Habituation {
+    /// τ > 0, finite: habituation's memory in learning steps.
+    pub time: f64,
+}
+
+/// The learning rate of equation 4.
+///
+/// Default: no habituation, α = 1/(1 + n).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LearningRate {
+    /// Habituation on (`Some`) or off (`None`, every sample weighs 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub habituation: Option<Habituation>,
+}
+
+/// Which rules of a newly generated view are created, and when.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
+pub enum NewViewRules {
+    /// The paper: only the executed action's rule.
+    ExecutedAction,
+    /// Every action's rule, all created with the view.
+    AllActions,
+    /// Every action's rule, the executed action's created with the view and each other action's at its first use
+    /// in the view. A rule with no sample never competes, so the decisions are those of
+    /// [`NewViewRules::AllActions`]; only rules that are used are stored.
+    OnFirstUse {
+        /// With [`Generation::need`]: a rule is created at a use only at a step with a need (otherwise at the
+        /// action's first use in the view). Needs `need`.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        only_on_need: bool,
+    },
+}
+
+/// Need-driven generation: a new view is generated only at a step where the executed action's winner (the
+/// deterministic winner among its active rules, before the update) mispredicted the target by more than its own
+/// dispersion explains: |target − q_w| > `factor` · sqrt(e²_w) + `floor`. With no competing rule of the action,
+/// the need is always there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Need {
+    /// k ≥ 0, finite: the part relative to the winner's dispersion.
+    pub factor: f64,
+    /// ≥ 0, finite: the absolute part, in units of the return.
+    #[serde(default)]
+    pub floor: f64,
+}
+
+/// The probability of generating a rule of each detector combination, and how elimination moves it.
+///
+/// Defaults: `initial = 1`, `decrease = 0.1`, `increase = 0`, `min = 0.01`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GenerationProbability {
+    /// The initial probability of every combination, in (0, 1].
+    pub initial: f64,
+    /// On an elimination (or a redundant verdict of [`Elimination::FeedbackOnly`]), the combination's probability
+    /// is multiplied by (1 − this), in [0, 1).
+    pub decrease: f64,
+    /// When a rule passes the redundancy test (it is not redundant), its combination's probability p moves towards
+    /// 1: p ← p + this · (1 − p), in [0, 1].
+    pub increase: f64,
+    /// The floor of the probabilities, in (0, `initial`].
+    pub min: f64,
+}
+
+/// Rule generation (section 2).
+///
+/// Defaults: `min_samples = 5`, `rules = "on_first_use"`, the probabilities of [`GenerationProbability`], no cap,
+/// no need test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Generation {
+    /// Minimum samples of every used rule before a new view is generated (at least 1).
+    pub min_samples: u32,
+    /// Which rules of a new view are created, and when.
+    pub rules: NewViewRules,
+    /// The generation probabilities.
+    pub probability: GenerationProbability,
+    /// A cap (at least 1) on the total number of rules: generation stops at the cap; `None`: no cap.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_rules: Option<usize>,
+    /// Need-driven generation on (`Some`); `None`: generation whenever the sample condition holds (the paper).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub need: Option<Need>,
+}
+
+/// The similarity criterion of the redundancy test.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
+pub enum Similarity {
+    /// The paper: Welch's t-test of `cl-stats` fails to reject equal q at this two-sided level, in (0, 1).
+    /// A *higher* level rejects similarity more easily, so eliminates less.
+    Welch {
+        /// The two-sided level.
+        level: f64,
+    },
+    /// Equivalence within a tolerance δ (finite, > 0): |q − q_g| + 1.645 · sqrt(e²/n + e_g²/n_g) ≤ δ (both
+    /// one-sided tests of a TOST at 5 %, normal approximation). Well-sampled rules whose values agree within δ are
+    /// merged; poorly sampled ones are kept.
+    Equivalence {
+        /// δ.
+        tolerance: f64,
+    },
+}
+
+/// The redundancy test: a rule of order ≥ 2 is redundant with an existing generalization (same action, view
+/// strictly included) when both have `min_samples` samples and their estimates are similar.
+///
+/// Defaults: Welch's test at level 0.05, `min_samples = 20`, the doubling schedule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RedundancyTest {
+    /// The similarity criterion.
+    pub similarity: Similarity,
+    /// Minimum samples of both rules before their similarity is tested (at least 2).
+    pub min_samples: u32,
+    /// When the test runs on an updated rule.
+    pub schedule: EliminationSchedule,
+}
+
+/// Elimination of redundant rules (section 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
+pub enum Elimination {
+    /// No test, no elimination.
+    Off,
+    /// A redundant rule is removed and its combination's generation probability lowered.
+    Remove {
+        /// The redundancy test.
+        #[serde(default)]
+        test: RedundancyTest,
+        /// When a rule is eliminated, the rules of the same view with fewer than the test's `min_samples` samples
+        /// (never tested) are eliminated with it.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        untested_siblings: bool,
+    },
+    /// The verdicts only move the generation probabilities; no rule is removed.
+    FeedbackOnly {
+        /// The redundancy test.
+        #[serde(default)]
+        test: RedundancyTest,
+    },
+}
+
+/// Pruning of stale rules: a rule of order ≥ 2 with fewer than `min_samples` samples that has not been used
+/// (updated) for `age` learning steps is removed; the sweep runs every `age` / 8 steps.
+/// Unlike elimination it does not change the generation probabilities.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pruning {
+    /// Rules with fewer samples than this (at least 1) may be pruned.
+    pub min_samples: u32,
+    /// The age in learning steps (since creation or the last update), at least 8.
+    pub age: u32,
+}
+
+/// Every open parameter and completion of the CL algorithm (section 2), in sections; [`LearnerConfig::check`]
+/// turns it into the [`ValidConfig`](crate::ValidConfig) that [`crate::Learner::new`] takes.
+///
+/// Serializes with `deny_unknown_fields`, so it can be embedded in a TOML or JSON configuration; a section or field
+/// left out takes [`LearnerConfig::recommended`]'s value.
+///
+/// # Examples
+///
+/// ```
+/// use cl_core::{Elimination, LearnerConfig};
+///
+/// let mut config = LearnerConfig::recommended();
+/// config.selection.exploration = 0.1;
+/// assert_eq!(config.elimination, Elimination::Off);
+/// let valid = config.check()?;
+/// assert_eq!(valid.sections().selection.exploration, 0.1);
+/// # Ok::<(), cl_core::ConfigError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LearnerConfig {
+    /// Action selection (equations 1–2).
+    pub selection: Selection,
+    /// The Bellman target (equation 3).
+    pub target: Target,
+    /// Evaluation mode.
+    pub evaluation: Evaluation,
+    /// The learning rate (equation 4, habituation).
+    pub learning_rate: LearningRate,
+    /// Rule generation.
+    pub generation: Generation,
+    /// Elimination of redundant rules.
+    pub elimination: Elimination,
+    /// Pruning of stale rules (`None`: off).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pruning: Option<Pruning>,
+}
+
+impl Default for LearnerConfig {
+    /// [`LearnerConfig::recommended`].
+    fn default() -> Self {
+        Self::recommended()
+    }
+}
+
+macro_rules! default_from_recommended {
+    ($($section:ident: $ty:ty),*) => {
+        $(impl Default for $ty {
+            /// This section of [`LearnerConfig::recommended`].
+            fn default() -> Self {
+                LearnerConfig::recommended().$section
+            }
+        })*
+    };
+}
+default_from_recommended!(selection: Selection, target: Target, evaluation: Evaluation, generation: Generation);
+
+impl Default for GenerationProbability {
+    /// The probabilities of every named configuration.
+    fn default() -> Self {
+        LearnerConfig::recommended().generation.probability
+    }
+}
+
+impl Default for RedundancyTest {
+    /// The paper's test: Welch's test at level 0.05 once both rules have 20 samples, on the doubling schedule.
+    fn default() -> Self {
+        RedundancyTest {
+            similarity: Similarity::Welch { level: 0.05 },
+            min_samples: 20,
+            schedule: EliminationSchedule::Doubling,
+        }
+    }
+}
+
+impl LearnerConfig {
+    /// The literal reading of section 2; where the paper gives no value, the most neutral one.
+    ///
+    /// Winner by lowest sampled dispersion (eq. 1), its sampled mean (eq. 2), highest wins; target winners sampled
+    /// as in selection; rules generated for the executed action only, after 20 samples of every used rule;
+    /// no exploration beyond equations 1–2; α = 1/(1+n) with habituation (τ = 20 steps); elimination by Welch's
+    /// test at level 0.05 once both rules have 20 samples, on the doubling schedule;
+    /// each elimination multiplies the combination's generation probability by 0.9 (floor 0.01).
+    /// γ = 0.9 (the paper gives none).
+    pub fn paper() -> Self {
+        LearnerConfig {
+            selection: Selection {
+                winner: WinnerRule::Dispersion,
+                min_samples: 2,
+                exploration: 0.0,
+            },
+            target: Target {
+                gamma: 0.9,
+                winner: TargetWinner::Sampled,
+            },
+            evaluation: Evaluation { lower_bound: 0.0 },
+            learning_rate: LearningRate {
+                habituation: Some(Habituation { time: 20.0 }),
+            },
+            generation: Generation {
+                min_samples: 20,
+                rules: NewViewRules::ExecutedAction,
+                probability: GenerationProbability {
+                    initial: 1.0,
+                    decrease: 0.1,
+                    increase: 0.0,
+                    min: 0.01,
+                },
+                max_rules: None,
+                need: None,
+            },
+            elimination: Elimination::Remove {
+                test: RedundancyTest::default(),
+                untested_siblings: false,
+            },
+            pruning: None,
+        }
+    }
+
+    /// The project's recommended configuration: the paper completed where its literal reading fails.
+    ///
+    /// The best configuration of the independent prototype described beside the paper: a new view's rules for
+    /// every action; the most specific rule with at least 2 samples wins (sampled dispersion breaking ties);
+    /// generation after 5 samples; ε = 0.15 (the prototype's 0.1, raised after measuring on the paper's task);
+    /// γ = 0.7; greedy evaluation on q − sqrt(e²/n); no habituation.
+    /// A generated view's rule for an action is stored only from that action's first use in the view
+    /// ([`NewViewRules::OnFirstUse`]): the same decisions as creating all of them at once, with about half the
+    /// rules. Elimination is off: on a tracking task shaped like the paper's it cost about 1.5× the tracking error
+    /// for 2.8× fewer rules (`docs/algorithm.md`); [`LearnerConfig::compact`] turns it on.
+    pub fn recommended() -> Self {
+        let paper = Self::paper();
+        LearnerConfig {
+            selection: Selection {
+                winner: WinnerRule::MostSpecific,
+                min_samples: 2,
+                exploration: 0.15,
+            },
+            target: Target {
+                gamma: 0.7,
+                winner: TargetWinner::Deterministic,
+            },
+            evaluation: Evaluation { lower_bound: 1.0 },
+            learning_rate: LearningRate { habituation: None },
+            generation: Generation {
+                min_samples: 5,
+                rules: NewViewRules::OnFirstUse {
+                    only_on_need: false,
+                },
+                ..paper.generation
+            },
+            elimination: Elimination::Off,
+            pruning: None,
+        }
+    }
+
+    /// [`LearnerConfig::recommended`] with the paper's elimination on (Welch's test at level 0.05 once both rules
+    /// have 20 samples, on the doubling schedule): about 2.8× fewer rules for about 1.5× the tracking error on a
+    /// task shaped like the paper's (`docs/algorithm.md`).
+    pub fn compact() -> Self {
+        LearnerConfig {
+            elimination: Self::paper().elimination,
+            ..Self::recommended()
+        }
+    }
+}
