@@ -225,6 +225,38 @@ impl LearnerConfig {
                 needs: "generation.need",
             });
         }
+        let mut p = Params {
+            gamma: tgt.gamma,
+            winner: sel.winner,
+            min_samples_winner: sel.min_samples,
+            exploration_epsilon: sel.exploration,
+            target_winner: tgt.winner,
+            greedy_lower_bound: self.evaluation.lower_bound,
+            habituation_time,
+            generation_min_samples: generation.min_samples,
+            generate_all_actions: all,
+            materialize_on_use: on_use,
+            materialize_on_need: on_need,
+            generation_probability: prob.initial,
+            generation_probability_decrease: prob.decrease,
+            generation_probability_increase: prob.increase,
+            generation_probability_min: prob.min,
+            max_rules: generation.max_rules,
+            need,
+            elimination: false,
+            redundancy_test: false,
+            eliminate_untested_siblings: false,
+            elimination_min_samples: 0,
+            elimination_schedule: EliminationSchedule::Doubling,
+            elimination_tolerance: None,
+            pruning: self.pruning()?,
+        };
+        self.check_elimination(&mut p)?;
+        Ok(p)
+    }
+
+    /// The elimination section's part of [`Params`].
+    fn check_elimination(&self, p: &mut Params) -> Result<(), ConfigError> {
         let (elimination, redundancy_test, siblings, test) = match &self.elimination {
             Elimination::Off => (false, false, false, None),
             Elimination::Remove {
@@ -258,7 +290,18 @@ impl LearnerConfig {
                 Some(tolerance)
             }
         };
-        let pruning = match &self.pruning {
+        p.elimination = elimination;
+        p.redundancy_test = redundancy_test;
+        p.eliminate_untested_siblings = siblings;
+        p.elimination_min_samples = test.min_samples;
+        p.elimination_schedule = test.schedule;
+        p.elimination_tolerance = tolerance;
+        Ok(())
+    }
+
+    /// The pruning section, checked: (min samples, age).
+    fn pruning(&self) -> Result<Option<(u32, u32)>, ConfigError> {
+        Ok(match &self.pruning {
             Some(pr) => {
                 if pr.min_samples < 1 {
                     return Err(e("pruning.min_samples", pr.min_samples, "at least 1"));
@@ -269,32 +312,6 @@ impl LearnerConfig {
                 Some((pr.min_samples, pr.age))
             }
             None => None,
-        };
-        Ok(Params {
-            gamma: tgt.gamma,
-            winner: sel.winner,
-            min_samples_winner: sel.min_samples,
-            exploration_epsilon: sel.exploration,
-            target_winner: tgt.winner,
-            greedy_lower_bound: self.evaluation.lower_bound,
-            habituation_time,
-            generation_min_samples: generation.min_samples,
-            generate_all_actions: all,
-            materialize_on_use: on_use,
-            materialize_on_need: on_need,
-            generation_probability: prob.initial,
-            generation_probability_decrease: prob.decrease,
-            generation_probability_increase: prob.increase,
-            generation_probability_min: prob.min,
-            max_rules: generation.max_rules,
-            need,
-            elimination,
-            redundancy_test,
-            eliminate_untested_siblings: siblings,
-            elimination_min_samples: test.min_samples,
-            elimination_schedule: test.schedule,
-            elimination_tolerance: tolerance,
-            pruning,
         })
     }
 }

@@ -1,0 +1,270 @@
+//! The CL learner of section 2: the [`Learner`] type, its construction and introspection; one submodule per
+//! concern: action selection and evaluation (`select`, equations 1–2), winners (`winners`), learning
+//! (`update`, equations 3–4 and habituation), generation (`generate`) and elimination and pruning (`eliminate`).
+
+mod eliminate;
+mod generate;
+mod select;
+#[cfg(test)]
+mod tests;
+mod update;
+mod winners;
+
+use cl_stats::Estimate;
+use rand::Rng;
+
+use crate::introspect::{Census, Condition, Counters, RuleInfo};
+use crate::store::{NONE, Rule, Store};
+use crate::{LearnerConfig, Problem, ValidConfig};
+use winners::{Cand, Comp, Plan};
+
+/// The CL (Categorization and Learning) learner of Agostini & Celaya (2005), section 2.
+///
+/// It owns a [`Problem`], a checked configuration ([`ValidConfig`]) and the rule set.
+/// The caller owns the loop: [`Learner::select`] an action in a situation, execute it, then [`Learner::learn`]
+/// from the reward and the next situation; [`Learner::greedy`] is the deterministic evaluation policy.
+/// Randomness is injected: both learning-mode methods take the caller's generator, so the same seed gives the
+/// same decisions and the same rule set in every process.
+///
+/// # Examples
+///
+/// ```
+/// use cl_core::{Detector, Learner, LearnerConfig, Problem};
+/// use rand::SeedableRng;
+/// use rand::rngs::Xoshiro256PlusPlus;
+///
+/// let problem = Problem::new(
+///     vec![Detector::uniform("x", 4, 0.0, 1.0)?],
+///     vec!["stay".into(), "go".into()],
+///     &[],
+/// )?;
+/// let mut learner = Learner::new(problem, LearnerConfig::recommended().check()?);
+/// let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+/// let s = learner.problem().situation(&[0.3])?;
+/// for _ in 0..200 {
+///     let a = learner.select(&s, &mut rng);
+///     let reward = if a == 1 { 1.0 } else { 0.0 };
+///     learner.learn(&s, a, reward, &s, &mut rng)?;
+/// }
+/// assert_eq!(learner.greedy(&s), 1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Learner {
+    pub(crate) problem: Problem,
+    pub(crate) config: ValidConfig,
+    pub(crate) store: Store,
+    /// Generation probability per detector mask.
+    pub(crate) gen_p: Vec<f64>,
+    pub(crate) counters: Counters,
+    /// Learning steps so far (habituation clock), saturating.
+    pub(crate) step: u32,
+    /// The active rules of the current and the next situation, valid while the rule set is unchanged.
+    cache: ActiveCache,
+    /// Buffers reused by every step (no allocation per step in the steady state).
+    scratch: Scratch,
+    /// The mask of all detectors.
+    full: u16,
+}
+
+/// The active rules of a situation, kept while the rule set does not change, and the classification of the last
+/// target's winners, which the next [`Learner::select`] reuses.
+#[derive(Debug, Clone)]
+struct ActiveCache {
+    /// Incremented whenever the rule set changes: invalidates the cached active rules.
+    epoch: u64,
+    /// The packed key of the situation whose rules are in `active`.
+    key: Option<u64>,
+    /// The `epoch` at which `active` was filled.
+    key_epoch: u64,
+    /// The active rules of the situation `key`, in canonical order.
+    active: Vec<u32>,
+    /// The active rules of the last target's next situation.
+    next_active: Vec<u32>,
+    /// Each action's first candidate after [`winners::classify`] in the last target (equation 3).
+    class_rules: Vec<u32>,
+    /// The plan of draws of that classification.
+    class_plan: Plan,
+    /// Whether `class_rules` and `class_plan` hold for `active` (the same rules, no threshold crossed since).
+    classified: bool,
+}
+
+/// Buffers reused by every step.
+#[derive(Debug, Clone)]
+struct Scratch {
+    /// One winner candidate per action.
+    cands: Vec<Cand>,
+    /// The competing rules of a classification.
+    comp: Vec<Comp>,
+    /// The updates of a learning step, computed before any is applied.
+    updates: Vec<(u32, Estimate, f32, f32)>,
+    /// Rules to remove (elimination, pruning).
+    removals: Vec<u32>,
+    /// Candidate detector masks of generation.
+    gen_masks: Vec<u16>,
+    /// The used rules of generation, or the rules just stored at first use.
+    gen_used: Vec<u32>,
+}
+
+impl Learner {
+    /// A learner with every order-1 rule (every feature of every detector × every action), statistics empty.
+    pub fn new(problem: Problem, config: ValidConfig) -> Self {
+        let mut l = Self::empty(problem, config);
+        let actions = l.problem.num_actions() as u16;
+        for i in 0..l.problem.detectors().len() {
+            let mask = 1u16 << i;
+            for j in 0..l.problem.detectors()[i].features() {
+                let mut f = [0u16; crate::MAX_DETECTORS];
+                f[i] = j;
+                let key = l.problem.pack(mask, &f);
+                for a in 0..actions {
+                    l.store.insert(mask, key, a, 0);
+                }
+            }
+        }
+        l
+    }
+
+    /// A learner with no rule at all (persistence fills it).
+    pub(crate) fn empty(problem: Problem, config: ValidConfig) -> Self {
+        let subsets = problem.subsets();
+        let actions = problem.num_actions();
+        Learner {
+            gen_p: vec![config.p.generation_probability; subsets],
+            store: Store::new(subsets),
+            problem,
+            config,
+            counters: Counters::default(),
+            step: 0,
+            cache: ActiveCache {
+                epoch: 0,
+                key: None,
+                key_epoch: 0,
+                active: Vec::with_capacity(64),
+                next_active: Vec::with_capacity(64),
+                class_rules: vec![NONE; actions],
+                class_plan: Plan::None,
+                classified: false,
+            },
+            scratch: Scratch {
+                cands: vec![Cand::EMPTY; actions],
+                comp: Vec::with_capacity(64),
+                updates: Vec::with_capacity(16),
+                removals: Vec::with_capacity(16),
+                gen_masks: Vec::with_capacity(16),
+                gen_used: Vec::with_capacity(16),
+            },
+            full: (subsets - 1) as u16,
+        }
+    }
+
+    /// The problem.
+    pub fn problem(&self) -> &Problem {
+        &self.problem
+    }
+
+    /// The configuration, in sections.
+    pub fn config(&self) -> &LearnerConfig {
+        self.config.sections()
+    }
+
+    /// The checked configuration.
+    pub fn valid_config(&self) -> &ValidConfig {
+        &self.config
+    }
+
+    /// The number of rules by detector combination and by order (the paper's Table 2).
+    pub fn census(&self) -> Census {
+        let mut c = Census {
+            total: self.store.total(),
+            ..Census::default()
+        };
+        for &m in &self.store.live {
+            let n = self.store.counts[usize::from(m)] as usize;
+            c.by_detectors.insert(self.problem.combination_name(m), n);
+            *c.by_order.entry(m.count_ones()).or_insert(0) += n;
+        }
+        c
+    }
+
+    /// The total number of rules.
+    pub fn rules_total(&self) -> usize {
+        self.store.total()
+    }
+
+    /// The event counters.
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// The rules with readable labels and statistics, in canonical order (order, detector combination, features,
+    /// action), the same in every process and after save and load.
+    pub fn rules(&self) -> impl Iterator<Item = RuleInfo<'_>> {
+        // Each detector combination is named once, not once per rule.
+        let mut names = vec![String::new(); self.problem.subsets()];
+        for &m in &self.store.live {
+            names[usize::from(m)] = self.problem.combination_name(m);
+        }
+        self.store.canonical_ids().into_iter().map(move |id| {
+            let r = &self.store.rules[id as usize];
+            self.rule_info(r, names[usize::from(r.mask)].clone())
+        })
+    }
+
+    fn rule_info<'a>(&'a self, r: &Rule, detectors: String) -> RuleInfo<'a> {
+        let dets = self.problem.detectors();
+        let conditions = (0..dets.len())
+            .filter(|&i| r.mask & (1 << i) != 0)
+            .map(|i| {
+                let feature = self.problem.feature_in_key(r.key, i);
+                Condition {
+                    detector: i,
+                    detector_name: dets[i].name(),
+                    feature,
+                    label: dets[i].feature_label(feature),
+                }
+            })
+            .collect();
+        RuleInfo {
+            conditions,
+            detectors,
+            order: r.order(),
+            action: usize::from(r.action),
+            action_label: &self.problem.actions()[usize::from(r.action)],
+            estimate: r.est,
+            habituation: f64::from(r.habit),
+        }
+    }
+
+    /// The current probability of generating a rule over the detector combination `detectors` (bit mask,
+    /// bit i = detector i); `None` for a combination that rules cannot have.
+    pub fn generation_probability(&self, detectors: u16) -> Option<f64> {
+        if self.problem.combinable(detectors) && detectors.count_ones() >= 2 {
+            Some(self.gen_p[usize::from(detectors)])
+        } else {
+            None
+        }
+    }
+
+    /// Bytes held by the rule store (slab, index and bookkeeping, by container capacity).
+    pub fn memory_bytes(&self) -> usize {
+        self.store.heap_bytes()
+    }
+
+    /// The number of learning steps taken (the habituation clock; saturates at `u32::MAX`).
+    pub fn steps(&self) -> u32 {
+        self.step
+    }
+}
+
+/// A uniform draw in [0, 1) from the top 53 bits of one `u64` (portable).
+#[inline]
+pub(crate) fn uniform01<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A uniform index in 0..n (n ≥ 1) by the multiply-shift method on one `u64` (portable; bias below n / 2⁶⁴).
+#[inline]
+pub(crate) fn index<R: Rng + ?Sized>(rng: &mut R, n: usize) -> usize {
+    ((u128::from(rng.next_u64()) * n as u128) >> 64) as usize
+}

@@ -1,0 +1,180 @@
+//! Action selection in learning mode (equations 1–2, exploration) and the greedy evaluation policy.
+
+use cl_stats::Estimate;
+use rand::Rng;
+
+use super::winners::{Cand, choose, classify, dispersion_upper, winners};
+use super::{Learner, index, uniform01};
+use crate::store::NONE;
+use crate::{LearnError, Situation};
+
+impl Learner {
+    /// Learning mode: the action to execute in `situation` (equations 1 and 2, plus the configured exploration).
+    ///
+    /// With probability ε ([`Selection::exploration`](crate::Selection::exploration)) a uniformly random action.
+    /// Otherwise, for every action, its winner among the active rules (by [`Selection::winner`](crate::Selection::winner), from rules
+    /// with at least `selection.min_samples` samples), a mean drawn from the winner's posterior (equation 2), and the action with
+    /// the highest draw.
+    /// An action none of whose active rules has enough samples to compete counts as untried and is preferred
+    /// (draw +∞), so every action gets its first samples; ties are broken uniformly at random.
+    ///
+    /// A situation from another problem cannot be refused here: its features are clamped into range.
+    /// [`Learner::try_select`] refuses it, and [`Learner::learn`] always does.
+    ///
+    /// # References
+    ///
+    /// Agostini & Celaya (2005), equations 1 and 2.
+    pub fn select<R: Rng + ?Sized>(&mut self, situation: &Situation, rng: &mut R) -> usize {
+        let key = self
+            .problem
+            .key(situation)
+            .unwrap_or_else(|| self.problem.key_lenient(situation));
+        self.select_key(key, rng)
+    }
+
+    /// As [`Learner::select`], refusing a situation from another problem.
+    ///
+    /// # Errors
+    ///
+    /// [`LearnError::ForeignSituation`] when the situation was not made by this learner's problem.
+    pub fn try_select<R: Rng + ?Sized>(
+        &mut self,
+        situation: &Situation,
+        rng: &mut R,
+    ) -> Result<usize, LearnError> {
+        let key = self
+            .problem
+            .key(situation)
+            .ok_or(LearnError::ForeignSituation { which: "situation" })?;
+        Ok(self.select_key(key, rng))
+    }
+
+    pub(super) fn select_key<R: Rng + ?Sized>(&mut self, key: u64, rng: &mut R) -> usize {
+        self.counters.selections += 1;
+        self.refresh_active(key);
+        let na = self.problem.num_actions();
+        let eps = self.config.p.exploration_epsilon;
+        if eps > 0.0 && uniform01(rng) < eps {
+            self.counters.explorations += 1;
+            return index(rng, na);
+        }
+        let mut cands = std::mem::take(&mut self.scratch.cands);
+        // The classification of the last target is that of these active rules unless a threshold was crossed.
+        let plan = if self.cache.classified {
+            for (c, &rule) in cands.iter_mut().zip(&self.cache.class_rules) {
+                c.rule = rule;
+                c.score = f64::INFINITY;
+            }
+            self.cache.class_plan
+        } else {
+            classify(
+                &self.store,
+                &self.cache.active,
+                &self.config.p,
+                self.full,
+                &mut cands,
+                &mut self.scratch.comp,
+            )
+        };
+        choose(
+            &self.store,
+            &self.config.p,
+            self.full,
+            &mut cands,
+            &self.scratch.comp,
+            plan,
+            &mut |e: &Estimate| e.sample_dispersion_squared(rng).unwrap_or(0.0),
+        );
+        // Equation 2 for every action's winner; the highest draw wins, ties uniformly at random.
+        let mut best = 0usize;
+        let mut best_mu = f64::NEG_INFINITY;
+        let mut tied = 0u32;
+        for (a, c) in cands.iter().enumerate() {
+            let mu = if c.rule == NONE {
+                f64::INFINITY
+            } else {
+                let e = &self.store.rules[c.rule as usize].est;
+                e.sample_mean(rng).unwrap_or(e.q())
+            };
+            if mu > best_mu {
+                best = a;
+                best_mu = mu;
+                tied = 1;
+            } else if mu == best_mu {
+                tied += 1;
+                if index(rng, tied as usize) == 0 {
+                    best = a;
+                }
+            }
+        }
+        self.scratch.cands = cands;
+        best
+    }
+
+    /// Evaluation mode: the deterministic greedy action in `situation`.
+    ///
+    /// For every action, its winner by the deterministic counterpart of [`Selection::winner`](crate::Selection::winner) (the sampled
+    /// dispersion replaced by its upper 95 % confidence bound, ties to the more general rule), valued
+    /// q − k · sqrt(e²/n) with k = [`Evaluation::lower_bound`](crate::Evaluation::lower_bound); the highest value wins, ties to the lowest index.
+    /// An action with no competing rule is valued by the q of its most-sampled active rule if that has a sample,
+    /// and is never chosen otherwise (unless no action has any sample: then action 0).
+    /// A situation from another problem has its features clamped into range.
+    pub fn greedy(&self, situation: &Situation) -> usize {
+        let key = self
+            .problem
+            .key(situation)
+            .unwrap_or_else(|| self.problem.key_lenient(situation));
+        // Own scratch (the method takes `&self`): three small buffers per call.
+        let mut active = Vec::with_capacity(256);
+        let mut cands = vec![Cand::EMPTY; self.problem.num_actions()];
+        let mut comp = Vec::with_capacity(256);
+        self.store
+            .active(key, self.problem.key_bits_all(), &mut active);
+        winners(
+            &self.store,
+            &active,
+            &self.config.p,
+            self.full,
+            &mut cands,
+            &mut comp,
+            &mut dispersion_upper,
+        );
+        let k = self.config.p.greedy_lower_bound;
+        let mut best = 0usize;
+        let mut best_v = f64::NEG_INFINITY;
+        for (a, c) in cands.iter().enumerate() {
+            let v = self.value(c, k);
+            if v > best_v {
+                best = a;
+                best_v = v;
+            }
+        }
+        best
+    }
+
+    /// An action's value from its winner: q − k · standard error, or the fallback's q; −∞ without any sample.
+    #[inline]
+    pub(super) fn value(&self, c: &Cand, k: f64) -> f64 {
+        if c.rule != NONE {
+            let e = &self.store.rules[c.rule as usize].est;
+            e.q() - k * e.standard_error()
+        } else if c.fallback != NONE && c.fallback_n >= 1 {
+            self.store.rules[c.fallback as usize].est.q()
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+
+    pub(super) fn refresh_active(&mut self, key: u64) {
+        if self.cache.key == Some(key) && self.cache.key_epoch == self.cache.epoch {
+            return;
+        }
+        self.cache.classified = false;
+        let mut active = std::mem::take(&mut self.cache.active);
+        self.store
+            .active(key, self.problem.key_bits_all(), &mut active);
+        self.cache.active = active;
+        self.cache.key = Some(key);
+        self.cache.key_epoch = self.cache.epoch;
+    }
+}

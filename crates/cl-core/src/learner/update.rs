@@ -1,0 +1,280 @@
+//! Learning: the target of equation 3, the update of equation 4 with habituation, and the storing of a generated
+//! view's rules at their first use.
+
+use cl_stats::Estimate;
+use rand::Rng;
+
+use super::Learner;
+use super::winners::{choose, classify, dispersion_upper};
+use crate::{LearnError, Situation, TargetWinner};
+
+impl Learner {
+    /// Learning mode: learns from executing `action` in `situation`, receiving `reward` and reaching `next`.
+    ///
+    /// 1. The target q = r + γ · max over actions of the q of the next situation's winners (equation 3);
+    ///    actions whose winners have no sample are left out of the max, and without any, q = r.
+    /// 2. Every used rule (active in `situation`, with `action`) moves towards the target with
+    ///    α = 1/(1 + n) (equation 4); with habituation, each sample weighs 1/h and α = w / (W + w).
+    /// 3. Elimination: each updated rule of order ≥ 2 whose test is due is compared with its existing
+    ///    generalizations (same action); if similar to one of them, it is removed.
+    /// 4. Generation: when every used rule has `generation.min_samples`, a new view is made by combining two used
+    ///    rules and created with its combination's probability.
+    ///
+    /// The active rules found by the last [`Learner::select`] are reused when `situation` is the same one.
+    ///
+    /// # Errors
+    ///
+    /// [`LearnError::Action`], [`LearnError::NonFiniteReward`], [`LearnError::ForeignSituation`], or
+    /// [`LearnError::Overflow`] when a finite but huge reward overflows the statistics.
+    /// On error the learner is unchanged: every check comes before the first change to the rule set.
+    /// Only the target's own draws (with [`TargetWinner::Sampled`]) may have advanced the generator.
+    ///
+    /// # References
+    ///
+    /// Agostini & Celaya (2005), equations 3 and 4, and section 2 (habituation, generation, elimination).
+    pub fn learn<R: Rng + ?Sized>(
+        &mut self,
+        situation: &Situation,
+        action: usize,
+        reward: f64,
+        next: &Situation,
+        rng: &mut R,
+    ) -> Result<(), LearnError> {
+        let (key, next_key) = self.checked_keys(situation, action, reward, next)?;
+        let target = self.target(reward, next_key, rng);
+        if !target.is_finite() {
+            return Err(LearnError::Overflow { reward, target });
+        }
+        let target_epoch = self.cache.epoch;
+        self.refresh_active(key);
+        let a = action as u16;
+        let need = self.need(a, target);
+        let materialize = self.config.p.generate_all_actions
+            && self.config.p.materialize_on_use
+            && (need || !self.config.p.materialize_on_need);
+
+        // Equation 4 on every used rule, computed before any change so that an overflow leaves the learner unchanged.
+        let mut updates = std::mem::take(&mut self.scratch.updates);
+        updates.clear();
+        for &id in &self.cache.active {
+            if self.store.hot[id as usize].action != a {
+                continue;
+            }
+            match self.updated(id, target) {
+                Some((est, habit, weight)) => updates.push((id, est, habit, weight)),
+                None => {
+                    self.scratch.updates = updates;
+                    return Err(LearnError::Overflow { reward, target });
+                }
+            }
+        }
+        if materialize {
+            // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
+            let created = self.materialize(a);
+            for &id in &created {
+                if let Some((est, habit, weight)) = self.updated(id, target) {
+                    updates.push((id, est, habit, weight));
+                }
+            }
+            self.scratch.gen_used = created;
+        }
+        let crossed = self.apply(&updates);
+        self.counters.steps += 1;
+        self.counters.updates += updates.len() as u64;
+        self.step = self.step.saturating_add(1);
+
+        if self.config.p.redundancy_test {
+            self.eliminate_updated(&updates);
+        }
+        self.scratch.updates = updates;
+        if need {
+            self.generate(key, a, rng);
+        }
+        if let Some((min, age)) = self.config.p.pruning
+            && self.step.is_multiple_of((age / 8).max(1))
+        {
+            self.prune(min, age);
+        }
+        // The next situation's active rules are still valid if the rule set did not change: the next `select` reuses them.
+        if self.cache.epoch == target_epoch {
+            std::mem::swap(&mut self.cache.active, &mut self.cache.next_active);
+            self.cache.key = Some(next_key);
+            self.cache.key_epoch = self.cache.epoch;
+            // The target classified these rules; an update that crossed a threshold may have changed which compete.
+            self.cache.classified = !crossed;
+        }
+        Ok(())
+    }
+
+    /// The checks of [`Learner::learn`] on its arguments: the packed keys of `situation` and `next`.
+    fn checked_keys(
+        &self,
+        situation: &Situation,
+        action: usize,
+        reward: f64,
+        next: &Situation,
+    ) -> Result<(u64, u64), LearnError> {
+        let na = self.problem.num_actions();
+        if action >= na {
+            return Err(LearnError::Action {
+                action,
+                actions: na,
+            });
+        }
+        if !reward.is_finite() {
+            return Err(LearnError::NonFiniteReward(reward));
+        }
+        let key = self
+            .problem
+            .key(situation)
+            .ok_or(LearnError::ForeignSituation { which: "situation" })?;
+        let next_key = self
+            .problem
+            .key(next)
+            .ok_or(LearnError::ForeignSituation { which: "next" })?;
+        Ok((key, next_key))
+    }
+
+    /// Stores the computed updates (equation 4) and stamps the rules' last use; whether a rule's sample count reached
+    /// the competition threshold (which invalidates the cached classification).
+    fn apply(&mut self, updates: &[(u32, Estimate, f32, f32)]) -> bool {
+        let step = self.step;
+        let min = self.config.p.min_samples_winner;
+        let mut crossed = false;
+        for &(id, est, habit, weight) in updates {
+            crossed |= est.n() == min;
+            self.store.set_estimate(id, est);
+            let r = &mut self.store.rules[id as usize];
+            r.habit = habit;
+            r.weight = weight;
+            r.last_used = step;
+        }
+        crossed
+    }
+
+    /// Creates the rule for action `a` of every active generated view (order ≥ 2) that lacks one.
+    ///
+    /// The active list is sorted by (mask, action), so each view's rules are consecutive.
+    /// Returns the ids of the rules created (the scratch buffer of generation, to be handed back).
+    pub(super) fn materialize(&mut self, a: u16) -> Vec<u32> {
+        let mut created = std::mem::take(&mut self.scratch.gen_used);
+        created.clear();
+        let mut i = 0;
+        while i < self.cache.active.len() {
+            let r = &self.store.rules[self.cache.active[i] as usize];
+            let (mask, vkey) = (r.mask, r.key);
+            let mut has = false;
+            while i < self.cache.active.len()
+                && self.store.rules[self.cache.active[i] as usize].mask == mask
+            {
+                has |= self.store.rules[self.cache.active[i] as usize].action == a;
+                i += 1;
+            }
+            if has || crate::store::order(mask) < 2 {
+                continue;
+            }
+            if let Some(cap) = self.config.p.max_rules
+                && self.store.total() >= cap
+            {
+                self.counters.generation_capped += 1;
+                continue;
+            }
+            created.push(self.store.insert(mask, vkey, a, self.step));
+            self.counters.rules_materialized += 1;
+        }
+        if !created.is_empty() {
+            self.cache.epoch += 1;
+            let key = self.cache.key.unwrap_or(0);
+            self.cache.key = None;
+            self.refresh_active(key);
+        }
+        created
+    }
+
+    /// Equation 4 on the rule in slot `id` towards `target`, not yet stored: its estimate, habituation level and
+    /// total weight after the update; `None` when the statistics overflow.
+    ///
+    /// Habituation: the sample weighs w = 1/h; α = w / (W + w) keeps q a weighted mean of the targets
+    /// (α = 1/(1 + n) of equation 4 when every weight is 1).
+    pub(super) fn updated(&self, id: u32, target: f64) -> Option<(Estimate, f32, f32)> {
+        let r = &self.store.rules[id as usize];
+        let mut est = r.est;
+        let (alpha, habit, weight) = if let Some(tau) = self.config.p.habituation_time {
+            let h = habituation_level(r.habit, self.step.wrapping_sub(r.last_used), tau);
+            let w = 1.0 / h;
+            let total = f64::from(r.weight) + w;
+            (w / total, h as f32, total as f32)
+        } else {
+            (est.alpha(), 0.0, 0.0)
+        };
+        let alpha = if est.n() == 0 {
+            1.0
+        } else {
+            alpha.clamp(f64::MIN_POSITIVE, 1.0)
+        };
+        est.update_with_rate(target, alpha).ok()?;
+        Some((est, habit, weight))
+    }
+
+    /// Equation 3: r + γ · max over actions of the next situation's winners' q.
+    pub(super) fn target<R: Rng + ?Sized>(
+        &mut self,
+        reward: f64,
+        next_key: u64,
+        rng: &mut R,
+    ) -> f64 {
+        let mut next_active = std::mem::take(&mut self.cache.next_active);
+        self.store
+            .active(next_key, self.problem.key_bits_all(), &mut next_active);
+        let mut cands = std::mem::take(&mut self.scratch.cands);
+        self.cache.classified = false;
+        let plan = classify(
+            &self.store,
+            &next_active,
+            &self.config.p,
+            self.full,
+            &mut cands,
+            &mut self.scratch.comp,
+        );
+        self.cache.class_rules.clear();
+        self.cache.class_rules.extend(cands.iter().map(|c| c.rule));
+        self.cache.class_plan = plan;
+        match self.config.p.target_winner {
+            TargetWinner::Sampled => choose(
+                &self.store,
+                &self.config.p,
+                self.full,
+                &mut cands,
+                &self.scratch.comp,
+                plan,
+                &mut |e: &Estimate| e.sample_dispersion_squared(rng).unwrap_or(0.0),
+            ),
+            TargetWinner::Deterministic => choose(
+                &self.store,
+                &self.config.p,
+                self.full,
+                &mut cands,
+                &self.scratch.comp,
+                plan,
+                &mut dispersion_upper,
+            ),
+        }
+        let mut best = f64::NEG_INFINITY;
+        for c in &cands {
+            best = best.max(self.value(c, 0.0));
+        }
+        self.scratch.cands = cands;
+        self.cache.next_active = next_active;
+        if best == f64::NEG_INFINITY {
+            reward
+        } else {
+            reward + self.config.p.gamma * best
+        }
+    }
+}
+
+/// The habituation level after a use Δ steps after the previous one: h ← h · exp(−Δ/τ) + 1.
+#[inline]
+pub(super) fn habituation_level(h: f32, delta: u32, tau: f64) -> f64 {
+    f64::from(h) * (-f64::from(delta) / tau).exp() + 1.0
+}
