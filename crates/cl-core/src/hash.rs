@@ -61,9 +61,15 @@ mod tests {
     #[test]
     fn same_key_same_hash_pinned() {
         // Pinned values: a change here changes every index layout (not the decisions, which never depend on it).
-        let h = |k: u64| FixedState.hash_one(k);
-        assert_eq!(h(0), FixedState.hash_one(0u64));
-        assert_ne!(h(0), h(1));
+        // splitmix64's first output from state 0 (the published reference value).
         assert_eq!(splitmix64(0), 0xE220_A839_7B1D_CDAF);
+        // A u64 key hashes to splitmix64 of the fixed seed xor the key, the same in every process (no random state).
+        let h = |k: u64| FixedState.hash_one(k);
+        const SEED: u64 = 0x243F_6A88_85A3_08D3;
+        assert_eq!(h(0), splitmix64(SEED));
+        assert_eq!(h(12_345), splitmix64(SEED ^ 12_345));
+        // Keys that differ only in high bits (packed feature indices) spread over the low bits the map uses.
+        let low: std::collections::HashSet<u64> = (0..1024u64).map(|k| h(k << 40) & 1023).collect();
+        assert!(low.len() > 600, "{} distinct low-bit patterns", low.len());
     }
 }

@@ -9,11 +9,11 @@
 //! It knows nothing about any particular task.
 //!
 //! Main items: [`Problem`] (detectors, actions, exclusive detector pairs) and its [`Situation`]s;
-//! [`LearnerConfig`] with its two named configurations, [`LearnerConfig::paper`] (the literal reading) and
-//! [`LearnerConfig::recommended`] (the paper completed where the literal reading fails);
-//! [`Learner`] with [`Learner::select`], [`Learner::learn`], [`Learner::greedy`], introspection
+//! [`LearnerConfig`], in sections ([`Selection`], [`Target`], [`Evaluation`], [`LearningRate`], [`Generation`],
+//! [`Elimination`], [`Pruning`]), with three named configurations, checked by [`LearnerConfig::check`] into a
+//! [`ValidConfig`]; [`Learner`] with [`Learner::select`], [`Learner::learn`], [`Learner::greedy`], introspection
 //! ([`Learner::census`], [`Learner::rules`], [`Learner::counters`]) and persistence ([`Learner::to_json`],
-//! [`Learner::from_json`]).
+//! [`Learner::from_json`], a versioned rule file with a checksum).
 //! `docs/algorithm.md` maps every equation to its code and records every decision.
 //!
 //! # Named configurations
@@ -21,15 +21,11 @@
 //! | | winner | rules of a new view | exploration | elimination | habituation |
 //! |---|---|---|---|---|---|
 //! | [`LearnerConfig::paper`] | lowest sampled dispersion | executed action | equations 1–2 only | on | on |
-//! | [`LearnerConfig::recommended`] | most specific, dispersion breaks ties | every action, stored at first use | + ε = 0.15 | off | off |
+//! | [`LearnerConfig::recommended`] (the default) | most specific, dispersion breaks ties | every action, stored at first use | + ε = 0.15 | off | off |
 //! | [`LearnerConfig::compact`] | as recommended | every action, stored at first use | + ε = 0.15 | on | off |
 //!
-//! # Figures
-//!
-//! Criterion, `benches/step.rs`, on a shared 2-core machine under load (upper bounds): one `select` + `learn` on the
-//! paper's problem shape (4 detectors × 22 features, 17 actions) takes 4.9 µs at 7 497 rules and 7.3 µs at
-//! 74 987 rules with `recommended()` (9.3 and 13.1 µs with `paper()`); `greedy` 1.5 µs.
-//! Memory: 90.6 bytes per rule at 7 497 rules and 68.8 at 74 987, index included.
+//! The step cost and memory per rule are printed by the benchmark (`cargo bench -p cl-core`) and recorded in
+//! `docs/performance.md`.
 //!
 //! # Example
 //!

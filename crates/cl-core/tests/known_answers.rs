@@ -53,54 +53,70 @@ fn irrelevant_rules(l: &Learner) -> usize {
         .count()
 }
 
-/// Three detectors, only d0 matters: action d0 pays 1, the others 0, plus uniform noise of ±0.1.
+/// The configurations whose bandit learner still grows rules over the irrelevant detectors (measured, recorded in
+/// docs/algorithm.md): generating every action's rules lets untested rules accumulate, and a need floor below the
+/// bandit's noise (`need_task`) does not stop it.
+const GROWS_IRRELEVANT_RULES: [&str; 3] = ["recommended", "compact", "need_task"];
+
+/// Seeds of the bandit test.
+const SEEDS: u64 = 5;
+
+/// Trains the bandit (three detectors, only d0 matters: action d0 pays 1, the others 0, plus uniform noise of
+/// ±0.1) on every seed: (seeds whose greedy action is right in all 48 cells, mean number of rules of order ≥ 2
+/// over an irrelevant detector, of 264 possible = 3 actions × (12 + 12 + 16 + 48) views).
+fn bandit_outcome(name: &str, cfg: &LearnerConfig) -> (u64, f64) {
+    let mut solved = 0;
+    let mut irrelevant = 0;
+    for seed in 0..SEEDS {
+        let p = problem(&[3, 4, 4], 3, &[]);
+        let mut l = Learner::new(p.clone(), bandit(cfg.clone()).check().unwrap());
+        let mut r = rng(seed);
+        train_bandit(&mut l, 20_000, &mut r, |f, a, r| {
+            f64::from(u8::from(a == usize::from(f[0]))) + (r.random::<f64>() - 0.5) * 0.2
+        });
+        let cells = all_situations(&p);
+        let good = cells
+            .iter()
+            .filter(|s| l.greedy(s) == usize::from(s.features()[0]))
+            .count();
+        solved += u64::from(good == cells.len());
+        irrelevant += irrelevant_rules(&l);
+        println!("{name} seed {seed}: {good}/{} cells", cells.len());
+    }
+    (solved, irrelevant as f64 / SEEDS as f64)
+}
+
+/// Every configuration solves the bandit; those not listed in [`GROWS_IRRELEVANT_RULES`] also keep (almost) every
+/// rule over the irrelevant detectors out, as the categorization should.
 #[test]
 fn categorizable_bandit() {
-    const SEEDS: u64 = 5;
     for (name, cfg) in configs() {
-        let mut solved = 0;
-        let mut irrelevant = 0;
-        for seed in 0..SEEDS {
-            let p = problem(&[3, 4, 4], 3, &[]);
-            let mut l = Learner::new(p.clone(), bandit(cfg.clone()).check().unwrap());
-            let mut r = rng(seed);
-            train_bandit(&mut l, 20_000, &mut r, |f, a, r| {
-                f64::from(u8::from(a == usize::from(f[0]))) + (r.random::<f64>() - 0.5) * 0.2
-            });
-            let cells = all_situations(&p);
-            let good = cells
-                .iter()
-                .filter(|s| l.greedy(s) == usize::from(s.features()[0]))
-                .count();
-            solved += usize::from(good == cells.len());
-            irrelevant += irrelevant_rules(&l);
-            println!(
-                "{name} seed {seed}: {good}/{} cells, census {:?}",
-                cells.len(),
-                l.census().by_detectors
-            );
-        }
+        let (solved, mean) = bandit_outcome(name, &cfg);
         // Every seed but at most one finds the best action in every one of the 48 cells.
-        assert!(
-            solved as u64 >= SEEDS - 1,
-            "{name}: solved {solved}/{SEEDS}"
-        );
-        // 264 rules of order >= 2 over an irrelevant detector are possible (3 actions x (12 + 12 + 16 + 48) views).
-        let mean = irrelevant as f64 / SEEDS as f64;
-        println!(
-            "{name}: mean {mean} rules of order >= 2 over an irrelevant detector (of 264 possible)"
-        );
-        match name {
-            "paper" | "lean" | "need" => assert!(
+        assert!(solved >= SEEDS - 1, "{name}: solved {solved}/{SEEDS}");
+        println!("{name}: mean {mean} rules over an irrelevant detector (of 264 possible)");
+        if !GROWS_IRRELEVANT_RULES.contains(&name) {
+            assert!(
                 mean < 0.2 * 264.0,
                 "{name} grows rules over irrelevant detectors: {mean}"
-            ),
-            // Recorded in docs/algorithm.md: generating every action's rules lets untested rules accumulate, and a
-            // need floor below the bandit's noise (need_task) does not stop it.
-            _ => assert!(
-                mean > 0.2 * 264.0,
-                "{name}: the count in docs/algorithm.md is out of date: {mean}"
-            ),
+            );
+        }
+    }
+}
+
+/// The wanted behaviour for the configurations of [`GROWS_IRRELEVANT_RULES`]: fewer than a fifth of the possible
+/// rules over the irrelevant detectors. A measured limitation (they grow about 250 of 264), so ignored; run it with
+/// `cargo test -p cl-core --release --test known_answers -- --ignored` to see whether a change fixes it.
+#[test]
+#[ignore = "measured limitation: generating every action's rules grows rules over irrelevant detectors"]
+fn categorizable_bandit_keeps_irrelevant_rules_out_everywhere() {
+    for (name, cfg) in configs() {
+        if GROWS_IRRELEVANT_RULES.contains(&name) {
+            let (_, mean) = bandit_outcome(name, &cfg);
+            assert!(
+                mean < 0.2 * 264.0,
+                "{name} grows rules over irrelevant detectors: {mean}"
+            );
         }
     }
 }
@@ -271,4 +287,33 @@ fn stale_rule_trap() {
             assert_eq!(found as u64, SEEDS, "{name} falls into the trap");
         }
     }
+}
+
+/// An episodic chain s0 → s1 → end with rewards 0 then 1: at the end the target is the reward alone, so s1's rules
+/// learn 1 and s0's learn γ · 1 (all but the first target, made before s1 had a sample).
+#[test]
+fn terminal_transitions_end_the_bootstrap() {
+    let p = problem(&[2], 1, &[]);
+    let cfg = LearnerConfig::recommended();
+    let gamma = cfg.target.gamma;
+    let mut l = Learner::new(p.clone(), cfg.check().unwrap());
+    let mut r = rng(4);
+    let (s0, s1) = (situation(&p, &[0]), situation(&p, &[1]));
+    const EPISODES: u32 = 200;
+    for _ in 0..EPISODES {
+        let a = l.select(&s0, &mut r);
+        l.learn(&s0, a, 0.0, &s1, &mut r).unwrap();
+        let a = l.select(&s1, &mut r);
+        l.learn_terminal(&s1, a, 1.0, &mut r).unwrap();
+    }
+    let q = |f: u16| {
+        l.rules()
+            .find(|x| x.conditions[0].feature == f)
+            .unwrap()
+            .estimate
+            .q()
+    };
+    assert_eq!(q(1), 1.0);
+    let want = gamma * f64::from(EPISODES - 1) / f64::from(EPISODES);
+    assert!((q(0) - want).abs() < 1e-9, "{} against {want}", q(0));
 }

@@ -40,8 +40,59 @@ impl Learner {
         next: &Situation,
         rng: &mut R,
     ) -> Result<(), LearnError> {
+        self.step(situation, action, reward, Some(next), rng)
+    }
+
+    /// Learning mode, at the end of an episode: as [`Learner::learn`] for a transition into a terminal state, whose
+    /// value is 0, so the target is the reward alone (equation 3 without its second term).
+    ///
+    /// # Errors
+    ///
+    /// As [`Learner::learn`]; on error the learner is unchanged.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use cl_core::{Detector, Learner, LearnerConfig, Problem};
+    /// use rand::SeedableRng;
+    /// use rand::rngs::Xoshiro256PlusPlus;
+    ///
+    /// let problem = Problem::new(vec![Detector::uniform("x", 2, 0.0, 1.0)?], vec!["stop".into()], &[])?;
+    /// let mut learner = Learner::new(problem, LearnerConfig::recommended().check()?);
+    /// let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    /// let s = learner.problem().situation(&[0.2])?;
+    /// learner.learn_terminal(&s, 0, 1.0, &mut rng)?;
+    /// assert!(learner.rules().all(|r| r.estimate.n() == 0 || r.estimate.q() == 1.0));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn learn_terminal<R: Rng + ?Sized>(
+        &mut self,
+        situation: &Situation,
+        action: usize,
+        reward: f64,
+        rng: &mut R,
+    ) -> Result<(), LearnError> {
+        self.step(situation, action, reward, None, rng)
+    }
+
+    /// One learning step; `next` is `None` at a terminal transition.
+    fn step<R: Rng + ?Sized>(
+        &mut self,
+        situation: &Situation,
+        action: usize,
+        reward: f64,
+        next: Option<&Situation>,
+        rng: &mut R,
+    ) -> Result<(), LearnError> {
         let (key, next_key) = self.checked_keys(situation, action, reward, next)?;
-        let target = self.target(reward, next_key, rng);
+        let target = match next_key {
+            Some(next_key) => self.target(reward, next_key, rng),
+            None => {
+                // No target classification to hand over to the next `select`.
+                self.cache.classified = false;
+                reward
+            }
+        };
         if !target.is_finite() {
             return Err(LearnError::Overflow { reward, target });
         }
@@ -96,7 +147,9 @@ impl Learner {
             self.prune(min, age);
         }
         // The next situation's active rules are still valid if the rule set did not change: the next `select` reuses them.
-        if self.cache.epoch == target_epoch {
+        if let Some(next_key) = next_key
+            && self.cache.epoch == target_epoch
+        {
             std::mem::swap(&mut self.cache.active, &mut self.cache.next_active);
             self.cache.key = Some(next_key);
             self.cache.key_epoch = self.cache.epoch;
@@ -112,8 +165,8 @@ impl Learner {
         situation: &Situation,
         action: usize,
         reward: f64,
-        next: &Situation,
-    ) -> Result<(u64, u64), LearnError> {
+        next: Option<&Situation>,
+    ) -> Result<(u64, Option<u64>), LearnError> {
         let na = self.problem.num_actions();
         if action >= na {
             return Err(LearnError::Action {
@@ -128,10 +181,14 @@ impl Learner {
             .problem
             .key(situation)
             .ok_or(LearnError::ForeignSituation { which: "situation" })?;
-        let next_key = self
-            .problem
-            .key(next)
-            .ok_or(LearnError::ForeignSituation { which: "next" })?;
+        let next_key = match next {
+            Some(next) => Some(
+                self.problem
+                    .key(next)
+                    .ok_or(LearnError::ForeignSituation { which: "next" })?,
+            ),
+            None => None,
+        };
         Ok((key, next_key))
     }
 
