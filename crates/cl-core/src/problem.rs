@@ -510,6 +510,24 @@ impl Problem {
         s
     }
 
+    /// The number of partial rules the problem can hold: every view over a combinable detector subset (one feature
+    /// per detector of the subset) times every action, the order-1 rules included.
+    ///
+    /// For the paper's problem: 17 actions × (4 · 22 + 5 · 22² + 2 · 22³) = 404 668.
+    pub fn possible_rules(&self) -> u128 {
+        let n = self.detectors.len();
+        (1u16..(1 << n))
+            .filter(|&m| self.combinable(m))
+            .map(|m| {
+                (0..n)
+                    .filter(|i| m & (1 << i) != 0)
+                    .map(|i| u128::from(self.detectors[i].features()))
+                    .product::<u128>()
+            })
+            .sum::<u128>()
+            * self.num_actions() as u128
+    }
+
     /// The number of distinct (situation, action) pairs, counting exclusive detectors as describing one quantity.
     ///
     /// Detectors linked by exclusive pairs form groups; a group contributes the sum of its detectors' feature
@@ -753,6 +771,7 @@ mod tests {
         let actions = (0..17).map(|i| format!("a{i}")).collect();
         let p = Problem::new(vec![d("e0"), d("e"), d("de"), d("ie")], actions, &[(0, 1)]).unwrap();
         assert_eq!(p.situations_total(), 362_032);
+        assert_eq!(p.possible_rules(), 404_668);
         assert!(!p.combinable(0b0011));
         assert!(p.combinable(0b1101));
         assert_eq!(p.combination_name(0b1101), "e0+de+ie");
