@@ -3,7 +3,9 @@
 use super::eliminate::equivalent;
 use super::winners::dispersion_upper;
 use super::*;
-use crate::{Detector, Elimination, Habituation, Need, NewViewRules, Pruning, RedundancyTest};
+use crate::{
+    Detector, Elimination, Habituation, Need, NewViewRules, Pruning, RedundancyTest, Similarity,
+};
 use crate::{LearnerConfig, Problem, Situation, WinnerRule};
 use cl_stats::{Estimate, SimilarityTest};
 use rand::SeedableRng;
@@ -48,61 +50,165 @@ fn learning_rate_of_equation_4_and_habituation() {
     assert!((q_after(habituated, &[0.0, 3.0]) - expected).abs() < 1e-6);
 }
 
-proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig { cases: 32, ..Default::default() })]
+/// Whether the rule in slot `id` is redundant by the definition, checked by brute force over every rule: some other
+/// rule with the same action, a view strictly included, both with `min` samples, similar estimates.
+fn redundant_by_definition(l: &Learner, id: u32, min: u32) -> bool {
+    let r = l.store.rules[id as usize];
+    let similar = |a: &Estimate, b: &Estimate| match l.config.p.elimination_tolerance {
+        Some(delta) => equivalent(a, b, delta),
+        None => l.config.test.as_ref().unwrap().similar(a, b),
+    };
+    l.store.canonical_ids().into_iter().any(|g| {
+        let gr = &l.store.rules[g as usize];
+        g != id
+            && gr.action == r.action
+            && gr.mask & r.mask == gr.mask
+            && gr.mask != r.mask
+            && gr.key == r.key & l.problem.key_bits(gr.mask)
+            && r.est.n() >= min
+            && gr.est.n() >= min
+            && similar(&r.est, &gr.est)
+    })
+}
 
-    /// The internal redundancy test agrees with its definition: some existing rule with the same action, a view
-    /// strictly included, both tested, similar q. Hence never reflexive and never on an order-1 rule.
-    #[test]
-    fn redundancy_matches_its_definition(seed in 0u64..1000, min in 2u32..8, steps in 200usize..1500) {
-        use rand::RngExt;
-        let p = Problem::new(
-            (0..3).map(|i| Detector::uniform(format!("d{i}"), 3, 0.0, 3.0).unwrap()).collect(),
-            vec!["a".into(), "b".into()],
-            &[],
-        )
-        .unwrap();
-        let mut cfg = LearnerConfig::recommended();
-        cfg.target.gamma = 0.0;
-        cfg.elimination = Elimination::FeedbackOnly { test: RedundancyTest { min_samples: min, ..RedundancyTest::default() } };
-        cfg.generation.probability.decrease = 0.0;
-        let mut l = Learner::new(p.clone(), cfg.check().unwrap());
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        let sit = |rng: &mut Xoshiro256PlusPlus| {
-            let f: Vec<u16> = (0..3).map(|_| rng.random_range(0..3u16)).collect();
-            p.situation_from_features(&f).unwrap()
-        };
-        let mut s = sit(&mut rng);
-        for _ in 0..steps {
-            let a = l.select(&s, &mut rng);
-            let r = f64::from(s.features()[0]) * 0.3 + a as f64 * 0.1 + rng.random::<f64>() * 0.2;
-            let next = sit(&mut rng);
-            l.learn(&s, a, r, &next, &mut rng).unwrap();
-            s = next;
+/// The (view, action) of every rule, in canonical order.
+fn rule_keys(l: &Learner) -> Vec<(u16, u64, u16)> {
+    l.store
+        .canonical_ids()
+        .into_iter()
+        .map(|id| {
+            let r = &l.store.rules[id as usize];
+            (r.mask, r.key, r.action)
+        })
+        .collect()
+}
+
+/// Trains a 3 × 3 × 3 problem whose reward depends on d0 only (so rules over d1 and d2 are redundant) with the
+/// redundancy test `similarity` at `min` samples, removing redundant rules during learning when `remove`.
+/// During learning, every step is checked against the definition: no rule updated by the step with its test due
+/// that was kept is redundant.
+/// Afterwards the sweep is checked: it removes exactly the rules redundant by the definition, no more.
+/// Returns the number of redundant rules the sweep found and the number removed during learning.
+fn redundancy_case(
+    seed: u64,
+    min: u32,
+    steps: usize,
+    similarity: Similarity,
+    remove: bool,
+) -> (usize, u64) {
+    use rand::RngExt;
+    let p = three_by_three();
+    let test = RedundancyTest {
+        similarity,
+        min_samples: min,
+        ..RedundancyTest::default()
+    };
+    let mut cfg = LearnerConfig::recommended();
+    cfg.target.gamma = 0.0;
+    cfg.generation.min_samples = 2;
+    cfg.elimination = if remove {
+        Elimination::Remove {
+            test,
+            untested_siblings: false,
         }
-        let ids = l.store.canonical_ids();
-        let mut redundant_seen = 0;
-        for &id in &ids {
-            let r = l.store.rules[id as usize];
-            let by_definition = ids.iter().any(|&g| {
-                let gr = &l.store.rules[g as usize];
-                g != id
-                    && gr.action == r.action
-                    && gr.mask & r.mask == gr.mask
-                    && gr.mask != r.mask
-                    && gr.key == r.key & l.problem.key_bits(gr.mask)
-                    && r.est.n() >= min
-                    && gr.est.n() >= min
-                    && l.config.test.as_ref().unwrap().similar(&r.est, &gr.est)
-            });
-            proptest::prop_assert_eq!(l.redundant(id), by_definition);
-            if r.order() == 1 {
-                proptest::prop_assert!(!l.redundant(id));
+    } else {
+        Elimination::FeedbackOnly { test }
+    };
+    cfg.generation.probability.decrease = 0.0;
+    let mut l = Learner::new(p.clone(), cfg.check().unwrap());
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let sit = |rng: &mut Xoshiro256PlusPlus| {
+        let f: Vec<u16> = (0..3).map(|_| rng.random_range(0..3u16)).collect();
+        p.situation_from_features(&f).unwrap()
+    };
+    let mut s = sit(&mut rng);
+    for _ in 0..steps {
+        let a = l.select(&s, &mut rng);
+        let r = f64::from(s.features()[0]) * 0.3 + rng.random::<f64>() * 0.2;
+        let next = sit(&mut rng);
+        let key = l.problem.key(&s).unwrap();
+        let mut used = Vec::new();
+        l.store.active(key, l.problem.key_bits_all(), &mut used);
+        used.retain(|&id| usize::from(l.store.rules[id as usize].action) == a);
+        let before: Vec<_> = used
+            .iter()
+            .map(|&id| (id, l.store.rules[id as usize]))
+            .collect();
+        l.learn(&s, a, r, &next, &mut rng).unwrap();
+        let kept = rule_keys(&l);
+        for (id, rule) in before {
+            let due = rule.order() >= 2 && l.test_due(rule.est.n() + 1);
+            if kept.contains(&(rule.mask, rule.key, rule.action)) {
+                assert!(
+                    !(remove && due && redundant_by_definition(&l, id, min)),
+                    "a redundant rule was kept"
+                );
             }
-            redundant_seen += usize::from(by_definition);
         }
-        // The sweep removes exactly the redundant rules.
-        proptest::prop_assert_eq!(l.eliminate_redundant(), redundant_seen);
+        s = next;
+    }
+    let before = rule_keys(&l);
+    let ids = l.store.canonical_ids();
+    let redundant: Vec<_> = ids
+        .iter()
+        .map(|&id| redundant_by_definition(&l, id, min))
+        .collect();
+    for (&id, &by_definition) in ids.iter().zip(&redundant) {
+        assert_eq!(l.redundant(id), by_definition);
+        assert!(!(l.store.rules[id as usize].order() == 1 && by_definition));
+    }
+    let removed = l.eliminate_redundant();
+    let want: Vec<_> = before
+        .iter()
+        .zip(&redundant)
+        .filter(|(_, r)| !**r)
+        .map(|(k, _)| *k)
+        .collect();
+    assert_eq!(
+        rule_keys(&l),
+        want,
+        "the sweep removed other rules than the redundant ones"
+    );
+    assert_eq!(removed, before.len() - want.len());
+    (removed, l.counters().eliminations)
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 24, ..Default::default() })]
+
+    /// The redundancy test, the sweep and elimination during learning agree with the definition, for Welch's test
+    /// and for equivalence.
+    #[test]
+    fn redundancy_matches_its_definition(
+        seed in 0u64..1000,
+        min in 2u32..8,
+        steps in 200usize..1200,
+        equivalence in proptest::bool::ANY,
+        remove in proptest::bool::ANY,
+    ) {
+        let similarity = if equivalence {
+            Similarity::Equivalence { tolerance: 0.3 }
+        } else {
+            Similarity::Welch { level: 0.05 }
+        };
+        redundancy_case(seed, min, steps, similarity, remove);
+    }
+}
+
+/// The cases of the property above are not vacuous: they contain redundant rules for the sweep and for elimination
+/// during learning, under both criteria.
+#[test]
+fn redundancy_cases_contain_redundant_rules() {
+    for similarity in [
+        Similarity::Welch { level: 0.05 },
+        Similarity::Equivalence { tolerance: 0.3 },
+    ] {
+        let (swept, _) = redundancy_case(1, 3, 1200, similarity, false);
+        let (_, during) = redundancy_case(1, 3, 1200, similarity, true);
+        assert!(
+            swept > 0 && during > 0,
+            "{similarity:?}: {swept} swept, {during} during learning"
+        );
     }
 }
 
