@@ -431,3 +431,56 @@ impl Learner {
         Ok(())
     }
 }
+
+#[cfg(feature = "serde")]
+impl Serialize for Learner {
+    /// The rule file's content (format, version, checksum and payload), as [`Learner::to_json`] writes it.
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let payload = self.payload();
+        let checksum = checksum(&payload).map_err(serde::ser::Error::custom)?;
+        FileOut {
+            format: FORMAT,
+            version: VERSION,
+            checksum,
+            payload: &payload,
+        }
+        .serialize(serializer)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> Deserialize<'de> for Learner {
+    /// A rule file's content, checked as [`Learner::from_json`] checks it (any version it reads).
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let value = serde_json::Value::deserialize(deserializer)?;
+        Learner::from_json(&value.to_string()).map_err(serde::de::Error::custom)
+    }
+}
+
+#[cfg(all(test, feature = "serde"))]
+mod serde_tests {
+    use crate::{Detector, Learner, LearnerConfig, Problem};
+
+    #[test]
+    fn a_learner_round_trips_through_serde_and_a_changed_one_is_refused() {
+        let p = Problem::new(
+            vec![Detector::uniform("x", 3, 0.0, 1.0).unwrap()],
+            vec!["a".into(), "b".into()],
+            &[],
+        )
+        .unwrap();
+        let mut l = Learner::new(p, LearnerConfig::recommended().check().unwrap());
+        let mut rng = <rand::rngs::Xoshiro256PlusPlus as rand::SeedableRng>::seed_from_u64(1);
+        let s = l.problem().situation(&[0.4]).unwrap();
+        for _ in 0..50 {
+            let a = l.select(&s, &mut rng);
+            l.learn(&s, a, a as f64, &s, &mut rng).unwrap();
+        }
+        let value = serde_json::to_value(&l).unwrap();
+        let back: Learner = serde_json::from_value(value.clone()).unwrap();
+        assert_eq!(back.to_json().unwrap(), l.to_json().unwrap());
+        let mut changed = value;
+        changed["steps"] = 49.into();
+        assert!(serde_json::from_value::<Learner>(changed).is_err());
+    }
+}
