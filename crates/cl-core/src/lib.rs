@@ -60,6 +60,7 @@
 //! A. Agostini and E. Celaya (2005), ICINCO, pp. 284–287, section 2, equations 1–4.
 
 mod config;
+mod detectors;
 mod error;
 mod hash;
 mod introspect;
@@ -74,6 +75,7 @@ pub use config::{
     Habituation, LearnerConfig, LearningRate, Need, NewViewRules, Pruning, RedundancyTest,
     Selection, Similarity, Target, TargetWinner, ValidConfig, WinnerRule,
 };
+pub use detectors::DetectorSet;
 pub use error::{ConfigError, LearnError, PersistError, ProblemError};
 pub use introspect::{Census, Condition, Counters, RuleInfo};
 pub use learner::Learner;

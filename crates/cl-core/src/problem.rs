@@ -487,17 +487,18 @@ impl Problem {
         &self.exclusive
     }
 
-    /// Whether a rule may combine the detectors of the bit mask `detectors` (bit `i` = detector `i`):
+    /// Whether a rule may combine the detectors `detectors` (a [`crate::DetectorSet`] or its bit mask):
     /// non-empty, within the problem, and without an exclusive pair.
-    pub fn combinable(&self, detectors: u16) -> bool {
+    pub fn combinable(&self, detectors: impl Into<crate::DetectorSet>) -> bool {
         self.valid
-            .get(usize::from(detectors))
+            .get(usize::from(detectors.into().bits()))
             .copied()
             .unwrap_or(false)
     }
 
-    /// The detector names of a bit mask, joined with `+` in declaration order (the census key).
-    pub fn combination_name(&self, detectors: u16) -> String {
+    /// The detector names of a detector set, joined with `+` in declaration order (the census key).
+    pub fn combination_name(&self, detectors: impl Into<crate::DetectorSet>) -> String {
+        let detectors = detectors.into().bits();
         let mut s = String::new();
         for (i, d) in self.detectors.iter().enumerate() {
             if detectors & (1 << i) != 0 {

@@ -236,9 +236,10 @@ impl Learner {
         }
     }
 
-    /// The current probability of generating a rule over the detector combination `detectors` (bit mask,
-    /// bit i = detector i); `None` for a combination that rules cannot have.
-    pub fn generation_probability(&self, detectors: u16) -> Option<f64> {
+    /// The current probability of generating a rule over the detector combination `detectors` (a
+    /// [`crate::DetectorSet`] or its bit mask); `None` for a combination that rules cannot have.
+    pub fn generation_probability(&self, detectors: impl Into<crate::DetectorSet>) -> Option<f64> {
+        let detectors = detectors.into().bits();
         if self.problem.combinable(detectors) && detectors.count_ones() >= 2 {
             Some(self.gen_p[usize::from(detectors)])
         } else {
