@@ -168,7 +168,10 @@ pub fn train(
     episodes: usize,
     seed: u64,
 ) -> Result<Learner, Box<dyn std::error::Error>> {
-    let learner = Learner::new(task.problem().clone(), LearnerConfig::recommended())?;
+    let learner = Learner::new(
+        task.problem().clone(),
+        LearnerConfig::recommended().check()?,
+    );
     let mut agent = ClAgent::new(learner, BenchRng::seed_from_u64(seed));
     let mut starts = BenchRng::seed_from_u64(seed ^ 1);
     for _ in 0..episodes {

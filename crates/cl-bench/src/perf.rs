@@ -355,24 +355,20 @@ fn random_situation(problem: &Problem, rng: &mut BenchRng) -> Result<Situation, 
 ///
 /// The rules are grown on random situations and random rewards with generation after one sample, rules for
 /// every action of a new view and no elimination, as `crates/cl-core/benches/step.rs` does; then the same
-/// rule set is reloaded under `config` with `max_rules` at its size.
+/// rule set is reloaded under `config` with `generation.max_rules` at its size.
 fn filled_learner(
     problem: &Problem,
     config: &LearnerConfig,
     rules: usize,
     seed: u64,
 ) -> Result<Learner, BenchError> {
-    let json = |e: serde_json::Error| BenchError::Persist(e.into());
     let actions = problem.num_actions();
-    let fill = LearnerConfig {
-        generation_min_samples: 1,
-        elimination: false,
-        materialize_on_use: false,
-        generate_all_actions: true,
-        max_rules: Some(rules),
-        ..LearnerConfig::recommended()
-    };
-    let mut l = Learner::new(problem.clone(), fill)?;
+    let mut fill = LearnerConfig::recommended();
+    fill.generation.min_samples = 1;
+    fill.generation.rules = cl_core::NewViewRules::AllActions;
+    fill.generation.max_rules = Some(rules);
+    fill.elimination = cl_core::Elimination::Off;
+    let mut l = Learner::new(problem.clone(), fill.check()?);
     let mut rng = BenchRng::seed_from_u64(seed);
     let mut s = random_situation(problem, &mut rng)?;
     let mut stalled = 0u32;
@@ -388,13 +384,9 @@ fn filled_learner(
             0
         };
     }
-    let mut v: serde_json::Value = serde_json::from_str(&l.to_json()?).map_err(json)?;
-    let cfg = LearnerConfig {
-        max_rules: Some(l.rules_total()),
-        ..config.clone()
-    };
-    v["config"] = serde_json::to_value(&cfg).map_err(json)?;
-    Ok(Learner::from_json(&v.to_string())?)
+    let mut cfg = config.clone();
+    cfg.generation.max_rules = Some(l.rules_total());
+    Ok(l.with_config(cfg.check()?)?)
 }
 
 /// A random walk in feature space (each detector's feature moves by −1, 0 or +1 per step), as a tracking task moves.
@@ -634,7 +626,7 @@ mod tests {
             "{}",
             l.rules_total()
         );
-        assert_eq!(l.config().max_rules, Some(l.rules_total()));
+        assert_eq!(l.config().generation.max_rules, Some(l.rules_total()));
     }
 
     #[test]

@@ -59,7 +59,7 @@ impl<'t> TrainingRun<'t> {
         config: &LearnerConfig,
         seeds: RunSeeds,
     ) -> Result<Self, BenchError> {
-        let learner = Learner::new(task.problem().clone(), config.clone())?;
+        let learner = Learner::new(task.problem().clone(), config.check()?);
         let cfg = task.config();
         let training = cfg.training_reference.as_ref().unwrap_or(&cfg.reference);
         let mut stream = ReferenceStream::new(training, seeds.reference_seed);

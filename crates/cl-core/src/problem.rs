@@ -487,17 +487,18 @@ impl Problem {
         &self.exclusive
     }
 
-    /// Whether a rule may combine the detectors of the bit mask `detectors` (bit `i` = detector `i`):
+    /// Whether a rule may combine the detectors `detectors` (a [`crate::DetectorSet`] or its bit mask):
     /// non-empty, within the problem, and without an exclusive pair.
-    pub fn combinable(&self, detectors: u16) -> bool {
+    pub fn combinable(&self, detectors: impl Into<crate::DetectorSet>) -> bool {
         self.valid
-            .get(usize::from(detectors))
+            .get(usize::from(detectors.into().bits()))
             .copied()
             .unwrap_or(false)
     }
 
-    /// The detector names of a bit mask, joined with `+` in declaration order (the census key).
-    pub fn combination_name(&self, detectors: u16) -> String {
+    /// The detector names of a detector set, joined with `+` in declaration order (the census key).
+    pub fn combination_name(&self, detectors: impl Into<crate::DetectorSet>) -> String {
+        let detectors = detectors.into().bits();
         let mut s = String::new();
         for (i, d) in self.detectors.iter().enumerate() {
             if detectors & (1 << i) != 0 {
@@ -508,6 +509,24 @@ impl Problem {
             }
         }
         s
+    }
+
+    /// The number of partial rules the problem can hold: every view over a combinable detector subset (one feature
+    /// per detector of the subset) times every action, the order-1 rules included.
+    ///
+    /// For the paper's problem: 17 actions × (4 · 22 + 5 · 22² + 2 · 22³) = 404 668.
+    pub fn possible_rules(&self) -> u128 {
+        let n = self.detectors.len();
+        (1u16..(1 << n))
+            .filter(|&m| self.combinable(m))
+            .map(|m| {
+                (0..n)
+                    .filter(|i| m & (1 << i) != 0)
+                    .map(|i| u128::from(self.detectors[i].features()))
+                    .product::<u128>()
+            })
+            .sum::<u128>()
+            * self.num_actions() as u128
     }
 
     /// The number of distinct (situation, action) pairs, counting exclusive detectors as describing one quantity.
@@ -753,6 +772,7 @@ mod tests {
         let actions = (0..17).map(|i| format!("a{i}")).collect();
         let p = Problem::new(vec![d("e0"), d("e"), d("de"), d("ie")], actions, &[(0, 1)]).unwrap();
         assert_eq!(p.situations_total(), 362_032);
+        assert_eq!(p.possible_rules(), 404_668);
         assert!(!p.combinable(0b0011));
         assert!(p.combinable(0b1101));
         assert_eq!(p.combination_name(0b1101), "e0+de+ie");

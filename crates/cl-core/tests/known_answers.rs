@@ -3,7 +3,9 @@
 
 mod common;
 
-use cl_core::{Learner, LearnerConfig, WinnerRule};
+use cl_core::{
+    Elimination, Learner, LearnerConfig, Need, NewViewRules, RedundancyTest, WinnerRule,
+};
 use common::*;
 use rand::RngExt;
 
@@ -13,34 +15,34 @@ fn configs() -> Vec<(&'static str, LearnerConfig)> {
         ("recommended", LearnerConfig::recommended()),
         ("compact", LearnerConfig::compact()),
         // The completions that keep rules over irrelevant detectors out (docs/algorithm.md).
-        (
-            "lean",
-            LearnerConfig {
-                winner: WinnerRule::Maximal,
-                materialize_on_use: true,
-                eliminate_untested_siblings: true,
-                ..LearnerConfig::compact()
-            },
-        ),
+        ("lean", {
+            let mut c = LearnerConfig::compact();
+            c.selection.winner = WinnerRule::Maximal;
+            c.elimination = Elimination::Remove {
+                test: RedundancyTest::default(),
+                untested_siblings: true,
+            };
+            c
+        }),
         // Need-driven generation and materialization (docs/algorithm.md): passes the bandit, costs on the task.
-        (
-            "need",
-            LearnerConfig {
-                need_factor: Some(1.0),
-                need_floor: 0.05,
-                materialize_on_need: true,
-                ..LearnerConfig::recommended()
-            },
-        ),
+        ("need", {
+            let mut c = LearnerConfig::recommended();
+            c.generation.need = Some(Need {
+                factor: 1.0,
+                floor: 0.05,
+            });
+            c.generation.rules = NewViewRules::OnFirstUse { only_on_need: true };
+            c
+        }),
         // The need-driven generation measured on the task at no loss (docs/algorithm.md): the bandit grows.
-        (
-            "need_task",
-            LearnerConfig {
-                need_factor: Some(0.5),
-                need_floor: 0.02,
-                ..LearnerConfig::recommended()
-            },
-        ),
+        ("need_task", {
+            let mut c = LearnerConfig::recommended();
+            c.generation.need = Some(Need {
+                factor: 0.5,
+                floor: 0.02,
+            });
+            c
+        }),
     ]
 }
 
@@ -51,54 +53,70 @@ fn irrelevant_rules(l: &Learner) -> usize {
         .count()
 }
 
-/// Three detectors, only d0 matters: action d0 pays 1, the others 0, plus uniform noise of ±0.1.
+/// The configurations whose bandit learner still grows rules over the irrelevant detectors (measured, recorded in
+/// docs/algorithm.md): generating every action's rules lets untested rules accumulate, and a need floor below the
+/// bandit's noise (`need_task`) does not stop it.
+const GROWS_IRRELEVANT_RULES: [&str; 3] = ["recommended", "compact", "need_task"];
+
+/// Seeds of the bandit test.
+const SEEDS: u64 = 5;
+
+/// Trains the bandit (three detectors, only d0 matters: action d0 pays 1, the others 0, plus uniform noise of
+/// ±0.1) on every seed: (seeds whose greedy action is right in all 48 cells, mean number of rules of order ≥ 2
+/// over an irrelevant detector, of 264 possible = 3 actions × (12 + 12 + 16 + 48) views).
+fn bandit_outcome(name: &str, cfg: &LearnerConfig) -> (u64, f64) {
+    let mut solved = 0;
+    let mut irrelevant = 0;
+    for seed in 0..SEEDS {
+        let p = problem(&[3, 4, 4], 3, &[]);
+        let mut l = Learner::new(p.clone(), bandit(cfg.clone()).check().unwrap());
+        let mut r = rng(seed);
+        train_bandit(&mut l, 20_000, &mut r, |f, a, r| {
+            f64::from(u8::from(a == usize::from(f[0]))) + (r.random::<f64>() - 0.5) * 0.2
+        });
+        let cells = all_situations(&p);
+        let good = cells
+            .iter()
+            .filter(|s| l.greedy(s) == usize::from(s.features()[0]))
+            .count();
+        solved += u64::from(good == cells.len());
+        irrelevant += irrelevant_rules(&l);
+        println!("{name} seed {seed}: {good}/{} cells", cells.len());
+    }
+    (solved, irrelevant as f64 / SEEDS as f64)
+}
+
+/// Every configuration solves the bandit; those not listed in [`GROWS_IRRELEVANT_RULES`] also keep (almost) every
+/// rule over the irrelevant detectors out, as the categorization should.
 #[test]
 fn categorizable_bandit() {
-    const SEEDS: u64 = 5;
     for (name, cfg) in configs() {
-        let mut solved = 0;
-        let mut irrelevant = 0;
-        for seed in 0..SEEDS {
-            let p = problem(&[3, 4, 4], 3, &[]);
-            let mut l = Learner::new(p.clone(), bandit(cfg.clone())).unwrap();
-            let mut r = rng(seed);
-            train_bandit(&mut l, 20_000, &mut r, |f, a, r| {
-                f64::from(u8::from(a == usize::from(f[0]))) + (r.random::<f64>() - 0.5) * 0.2
-            });
-            let cells = all_situations(&p);
-            let good = cells
-                .iter()
-                .filter(|s| l.greedy(s) == usize::from(s.features()[0]))
-                .count();
-            solved += usize::from(good == cells.len());
-            irrelevant += irrelevant_rules(&l);
-            println!(
-                "{name} seed {seed}: {good}/{} cells, census {:?}",
-                cells.len(),
-                l.census().by_detectors
-            );
-        }
+        let (solved, mean) = bandit_outcome(name, &cfg);
         // Every seed but at most one finds the best action in every one of the 48 cells.
-        assert!(
-            solved as u64 >= SEEDS - 1,
-            "{name}: solved {solved}/{SEEDS}"
-        );
-        // 264 rules of order >= 2 over an irrelevant detector are possible (3 actions x (12 + 12 + 16 + 48) views).
-        let mean = irrelevant as f64 / SEEDS as f64;
-        println!(
-            "{name}: mean {mean} rules of order >= 2 over an irrelevant detector (of 264 possible)"
-        );
-        match name {
-            "paper" | "lean" | "need" => assert!(
+        assert!(solved >= SEEDS - 1, "{name}: solved {solved}/{SEEDS}");
+        println!("{name}: mean {mean} rules over an irrelevant detector (of 264 possible)");
+        if !GROWS_IRRELEVANT_RULES.contains(&name) {
+            assert!(
                 mean < 0.2 * 264.0,
                 "{name} grows rules over irrelevant detectors: {mean}"
-            ),
-            // Recorded in docs/algorithm.md: generating every action's rules lets untested rules accumulate, and a
-            // need floor below the bandit's noise (need_task) does not stop it.
-            _ => assert!(
-                mean > 0.2 * 264.0,
-                "{name}: the count in docs/algorithm.md is out of date: {mean}"
-            ),
+            );
+        }
+    }
+}
+
+/// The wanted behaviour for the configurations of [`GROWS_IRRELEVANT_RULES`]: fewer than a fifth of the possible
+/// rules over the irrelevant detectors. A measured limitation (they grow about 250 of 264), so ignored; run it with
+/// `cargo test -p cl-core --release --test known_answers -- --ignored` to see whether a change fixes it.
+#[test]
+#[ignore = "measured limitation: generating every action's rules grows rules over irrelevant detectors"]
+fn categorizable_bandit_keeps_irrelevant_rules_out_everywhere() {
+    for (name, cfg) in configs() {
+        if GROWS_IRRELEVANT_RULES.contains(&name) {
+            let (_, mean) = bandit_outcome(name, &cfg);
+            assert!(
+                mean < 0.2 * 264.0,
+                "{name} grows rules over irrelevant detectors: {mean}"
+            );
         }
     }
 }
@@ -109,7 +127,7 @@ fn conjunction_needs_order_2_rules() {
     for (name, cfg) in configs() {
         for seed in 0..5 {
             let p = problem(&[2, 2, 2], 2, &[]);
-            let mut l = Learner::new(p.clone(), bandit(cfg.clone())).unwrap();
+            let mut l = Learner::new(p.clone(), bandit(cfg.clone()).check().unwrap());
             let mut r = rng(100 + seed);
             train_bandit(&mut l, 20_000, &mut r, |f, a, r| {
                 f64::from(u8::from(a == usize::from(f[0] ^ f[1]))) + (r.random::<f64>() - 0.5) * 0.2
@@ -166,9 +184,9 @@ fn chain_step(s: usize, a: usize) -> (usize, f64) {
 fn chain_mdp_converges_to_known_q() {
     const JUMP: f64 = 0.2;
     for (name, cfg) in configs() {
-        let q_star = chain_q(cfg.gamma, JUMP);
+        let q_star = chain_q(cfg.target.gamma, JUMP);
         let p = problem(&[6], 2, &[]);
-        let mut l = Learner::new(p.clone(), cfg.clone()).unwrap();
+        let mut l = Learner::new(p.clone(), cfg.clone().check().unwrap());
         let mut r = rng(7);
         let mut s = 0usize;
         for _ in 0..100_000 {
@@ -189,12 +207,12 @@ fn chain_mdp_converges_to_known_q() {
         for rule in l.rules() {
             let st = usize::from(rule.conditions[0].feature);
             // Without ε-exploration (paper) the non-greedy action is rarely tried: only the greedy action's q is checked.
-            if cfg.exploration_epsilon == 0.0 && rule.action != 1 {
+            if cfg.selection.exploration == 0.0 && rule.action != 1 {
                 continue;
             }
             let q = q_star[st][rule.action];
             let rel = (rule.estimate.q() - q).abs() / q.abs();
-            let bound = 2.0 * f64::from(rule.estimate.n()).powf(-(1.0 - cfg.gamma));
+            let bound = 2.0 * f64::from(rule.estimate.n()).powf(-(1.0 - cfg.target.gamma));
             println!(
                 "{name}: state {st} action {} q {:.4} Q* {q:.4} n {} relative error {rel:.4} (bound {bound:.4})",
                 rule.action,
@@ -210,7 +228,7 @@ fn chain_mdp_converges_to_known_q() {
         }
         println!(
             "{name}: worst relative error of q against Q* = {worst:.4} (gamma {})",
-            cfg.gamma
+            cfg.target.gamma
         );
         // The greedy policy is the optimal one (move right everywhere).
         for st in 0..6u16 {
@@ -244,7 +262,7 @@ fn stale_rule_trap() {
         let mut others_wrong = 0;
         for seed in 0..SEEDS {
             let p = problem(&[8, 8], 3, &[]);
-            let mut l = Learner::new(p.clone(), bandit(cfg.clone())).unwrap();
+            let mut l = Learner::new(p.clone(), bandit(cfg.clone()).check().unwrap());
             let mut r = rng(200 + seed);
             train_bandit(&mut l, 30_000, &mut r, reward);
             let trap = situation(&p, &[0, 0]);
@@ -269,4 +287,33 @@ fn stale_rule_trap() {
             assert_eq!(found as u64, SEEDS, "{name} falls into the trap");
         }
     }
+}
+
+/// An episodic chain s0 → s1 → end with rewards 0 then 1: at the end the target is the reward alone, so s1's rules
+/// learn 1 and s0's learn γ · 1 (all but the first target, made before s1 had a sample).
+#[test]
+fn terminal_transitions_end_the_bootstrap() {
+    let p = problem(&[2], 1, &[]);
+    let cfg = LearnerConfig::recommended();
+    let gamma = cfg.target.gamma;
+    let mut l = Learner::new(p.clone(), cfg.check().unwrap());
+    let mut r = rng(4);
+    let (s0, s1) = (situation(&p, &[0]), situation(&p, &[1]));
+    const EPISODES: u32 = 200;
+    for _ in 0..EPISODES {
+        let a = l.select(&s0, &mut r);
+        l.learn(&s0, a, 0.0, &s1, &mut r).unwrap();
+        let a = l.select(&s1, &mut r);
+        l.learn_terminal(&s1, a, 1.0, &mut r).unwrap();
+    }
+    let q = |f: u16| {
+        l.rules()
+            .find(|x| x.conditions[0].feature == f)
+            .unwrap()
+            .estimate
+            .q()
+    };
+    assert_eq!(q(1), 1.0);
+    let want = gamma * f64::from(EPISODES - 1) / f64::from(EPISODES);
+    assert!((q(0) - want).abs() < 1e-9, "{} against {want}", q(0));
 }
