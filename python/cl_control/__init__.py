@@ -1,0 +1,58 @@
+"""cl-control from Python: the arm tracking task of Agostini & Celaya (2005) as a Gymnasium environment,
+the CL (Categorization and Learning) learner and the Ziegler–Nichols PID, backed by the Rust crates.
+
+- :class:`ArmTracking`, registered as ``cl_control/ArmTracking-v0`` (17 discrete voltages) and
+  ``cl_control/ArmTrackingContinuous-v0`` (a voltage in [-48, 48] V).
+- :class:`Learner`, the CL learner on any problem of detectors and actions.
+- :func:`tune_pid`, :func:`evaluate_pid` and :func:`replay`: the PID baseline and the Rust task's own evaluation loop.
+- :class:`ClError` and its subclasses: the Rust errors, with the same messages.
+
+>>> import gymnasium as gym
+>>> import cl_control
+>>> env = gym.make("cl_control/ArmTracking-v0")
+>>> obs, info = env.reset(seed=3)
+>>> obs.shape, env.action_space
+((3,), Discrete(17))
+"""
+
+from gymnasium.envs.registration import register
+
+from ._native import (
+    CONFIG_NAMES,
+    ClError,
+    ConfigError,
+    LearnError,
+    Learner,
+    PersistError,
+    ProblemError,
+    SimulationError,
+)
+from .env import REFERENCES, ArmTracking
+from .pid import PidResult, evaluate_pid, replay, tune_pid
+from .arm import arm_problem, arm_values
+
+__all__ = [
+    "ArmTracking",
+    "CONFIG_NAMES",
+    "ClError",
+    "ConfigError",
+    "LearnError",
+    "Learner",
+    "PersistError",
+    "PidResult",
+    "ProblemError",
+    "REFERENCES",
+    "SimulationError",
+    "arm_problem",
+    "arm_values",
+    "evaluate_pid",
+    "replay",
+    "tune_pid",
+]
+
+register(id="cl_control/ArmTracking-v0", entry_point="cl_control.env:ArmTracking")
+register(
+    id="cl_control/ArmTrackingContinuous-v0",
+    entry_point="cl_control.env:ArmTracking",
+    kwargs={"continuous": True},
+)

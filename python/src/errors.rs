@@ -1,0 +1,71 @@
+//! The Python exceptions: one base class, `ClError` (a `ValueError`), and one subclass per kind of Rust error.
+//!
+//! Each carries the Rust error's message unchanged.
+
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+create_exception!(
+    cl_control,
+    ClError,
+    PyValueError,
+    "Base class of every error raised by cl_control's Rust core."
+);
+create_exception!(
+    cl_control,
+    ConfigError,
+    ClError,
+    "A learner or task configuration field is out of its allowed range, or unknown."
+);
+create_exception!(
+    cl_control,
+    ProblemError,
+    ClError,
+    "A problem (detectors, actions, exclusive pairs) or an observation is invalid."
+);
+create_exception!(
+    cl_control,
+    LearnError,
+    ClError,
+    "A learning step was given input it cannot use; the learner is unchanged."
+);
+create_exception!(
+    cl_control,
+    PersistError,
+    ClError,
+    "A rule file could not be written or read (corrupt, another format or version, inconsistent)."
+);
+create_exception!(
+    cl_control,
+    SimulationError,
+    ClError,
+    "The arm diverged or was given a non-finite voltage, or an episode was stepped past its end."
+);
+
+/// Registers the exception classes in the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ClError", py.get_type::<ClError>())?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("ProblemError", py.get_type::<ProblemError>())?;
+    m.add("LearnError", py.get_type::<LearnError>())?;
+    m.add("PersistError", py.get_type::<PersistError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    Ok(())
+}
+
+/// The Python exception of a harness error, by its kind.
+pub fn bench(e: cl_bench::error::BenchError) -> PyErr {
+    use cl_bench::error::BenchError as B;
+    let msg = e.to_string();
+    match e {
+        B::Config { .. } => ConfigError::new_err(msg),
+        B::Problem(_) => ProblemError::new_err(msg),
+        B::Simulation { .. } | B::Plant(_) => SimulationError::new_err(msg),
+        B::LearnerConfig(_) | B::Pid(_) | B::ArmParams(_) => ConfigError::new_err(msg),
+        B::Learner(_) => LearnError::new_err(msg),
+        B::Persist(_) | B::Io { .. } => PersistError::new_err(msg),
+        _ => ClError::new_err(msg),
+    }
+}

@@ -1,0 +1,189 @@
+//! `cl_control.Learner`: the CL learner of `cl-core` with its own seeded generator.
+
+use cl_bench::rng::BenchRng;
+use cl_core::{Learner, Situation};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rand::SeedableRng;
+
+use crate::core_api::{self, DetectorArgs};
+use crate::errors::{ConfigError, LearnError, PersistError, ProblemError};
+
+/// The CL (Categorization and Learning) learner on a problem of detectors and actions.
+///
+/// Build it from the detectors ``(name, features, min, max)``, the action labels and a named configuration
+/// (``"paper"``, ``"recommended"`` or ``"compact"``), optionally with a mapping of configuration fields to override.
+/// Its random generator (exploration and equations 1–2) is seeded with ``seed``.
+///
+/// >>> from cl_control import Learner
+/// >>> learner = Learner([("x", 2, 0.0, 1.0)], ["low", "high"], config="recommended", seed=1)
+/// >>> for t in range(400):
+/// ...     x = 0.25 if t % 2 else 0.75
+/// ...     a = learner.select([x])
+/// ...     learner.learn([x], a, 1.0 if (a == 1) == (x > 0.5) else 0.0, [x])
+/// >>> learner.greedy([0.75]), learner.greedy([0.25])
+/// (1, 0)
+#[pyclass(name = "Learner", module = "cl_control")]
+pub struct PyLearner {
+    inner: Learner,
+    rng: BenchRng,
+}
+
+/// The learner's situation for the detector values `values`.
+fn situation(learner: &Learner, values: &[f64]) -> PyResult<Situation> {
+    learner
+        .problem()
+        .situation(values)
+        .map_err(|e| ProblemError::new_err(e.to_string()))
+}
+
+#[pymethods]
+impl PyLearner {
+    /// A new learner; see the class documentation.
+    #[new]
+    #[pyo3(signature = (detectors, actions, config = "recommended", overrides = None, exclusive = Vec::new(), seed = 0))]
+    fn new(
+        py: Python<'_>,
+        detectors: Vec<DetectorArgs>,
+        actions: Vec<String>,
+        config: &str,
+        overrides: Option<&Bound<'_, PyDict>>,
+        exclusive: Vec<(String, String)>,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let overrides = match overrides {
+            Some(d) => Some(
+                py.import("json")?
+                    .call_method1("dumps", (d,))?
+                    .extract::<String>()?,
+            ),
+            None => None,
+        };
+        let config = core_api::config(config, overrides.as_deref()).map_err(ConfigError::new_err)?;
+        let problem = core_api::problem(detectors, actions, &exclusive)
+            .map_err(|e| ProblemError::new_err(e.to_string()))?;
+        let inner = core_api::new_learner(problem, config)
+            .map_err(|e| ConfigError::new_err(e.to_string()))?;
+        Ok(Self {
+            inner,
+            rng: BenchRng::seed_from_u64(seed),
+        })
+    }
+
+    /// Reseeds the learner's generator.
+    fn seed(&mut self, seed: u64) {
+        self.rng = BenchRng::seed_from_u64(seed);
+    }
+
+    /// The action chosen in learning mode (exploration included) for the detector values.
+    fn select(&mut self, values: Vec<f64>) -> PyResult<usize> {
+        let s = situation(&self.inner, &values)?;
+        Ok(self.inner.select(&s, &mut self.rng))
+    }
+
+    /// The greedy (evaluation-mode) action for the detector values.
+    fn greedy(&self, values: Vec<f64>) -> PyResult<usize> {
+        let s = situation(&self.inner, &values)?;
+        Ok(self.inner.greedy(&s))
+    }
+
+    /// Learns from one transition: the values before, the action taken, the reward and the values after.
+    fn learn(&mut self, values: Vec<f64>, action: usize, reward: f64, next: Vec<f64>) -> PyResult<()> {
+        let s = situation(&self.inner, &values)?;
+        let n = situation(&self.inner, &next)?;
+        self.inner
+            .learn(&s, action, reward, &n, &mut self.rng)
+            .map_err(|e| LearnError::new_err(e.to_string()))
+    }
+
+    /// The number of rules.
+    fn rules_total(&self) -> usize {
+        self.inner.rules_total()
+    }
+
+    /// The rule census (the paper's Table 2): ``{"total", "by_detectors", "by_order"}``.
+    fn census<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.inner.census();
+        let d = PyDict::new(py);
+        d.set_item("total", c.total)?;
+        d.set_item("by_detectors", c.by_detectors)?;
+        d.set_item("by_order", c.by_order)?;
+        Ok(d)
+    }
+
+    /// The event counters since creation, as a dict.
+    fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let json = serde_json::to_string(&self.inner.counters()).unwrap_or_default();
+        py.import("json")?.call_method1("loads", (json,))
+    }
+
+    /// The configuration, as a dict of its fields.
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("json")?
+            .call_method1("loads", (core_api::config_json(self.inner.config()),))
+    }
+
+    /// Every rule as a dict: ``conditions`` (list of ``(detector, feature)``), ``detectors``, ``order``,
+    /// ``action``, ``action_label``, ``q``, ``e2``, ``n``.
+    fn rules<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for r in self.inner.rules() {
+            let d = PyDict::new(py);
+            let conditions: Vec<(String, u16)> = r
+                .conditions
+                .iter()
+                .map(|c| (c.detector_name.to_owned(), c.feature))
+                .collect();
+            d.set_item("conditions", conditions)?;
+            d.set_item("detectors", &r.detectors)?;
+            d.set_item("order", r.order)?;
+            d.set_item("action", r.action)?;
+            d.set_item("action_label", r.action_label)?;
+            d.set_item("q", r.estimate.q())?;
+            d.set_item("e2", r.estimate.e2())?;
+            d.set_item("n", r.estimate.n())?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// The learner in the versioned rule-file format (JSON text).
+    fn to_json(&self) -> PyResult<String> {
+        core_api::to_json(&self.inner).map_err(|e| PersistError::new_err(e.to_string()))
+    }
+
+    /// A learner read from rule-file text, with its generator seeded with ``seed`` (the file holds no generator).
+    #[staticmethod]
+    #[pyo3(signature = (text, seed = 0))]
+    fn from_json(text: &str, seed: u64) -> PyResult<Self> {
+        let inner = core_api::from_json(text).map_err(|e| PersistError::new_err(e.to_string()))?;
+        Ok(Self {
+            inner,
+            rng: BenchRng::seed_from_u64(seed),
+        })
+    }
+
+    /// Writes the rule file to ``path`` atomically (a complete file or none).
+    fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
+        let text = self.to_json()?;
+        cl_bench::io::write_atomic(&path, text.as_bytes())
+            .map_err(|e| PersistError::new_err(e.to_string()))
+    }
+
+    /// Reads a rule file written by ``save``, with the generator seeded with ``seed``.
+    #[staticmethod]
+    #[pyo3(signature = (path, seed = 0))]
+    fn load(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
+        let text = cl_bench::io::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
+        Self::from_json(&text, seed)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Learner({} detectors, {} actions, {} rules)",
+            self.inner.problem().detectors().len(),
+            self.inner.problem().num_actions(),
+            self.inner.rules_total()
+        )
+    }
+}
