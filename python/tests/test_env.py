@@ -1,0 +1,147 @@
+"""The ArmTracking environment: Gymnasium's checker, determinism, and identity with the Rust task."""
+
+import json
+import pathlib
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import cl_control
+from cl_control import ArmTracking
+
+REPORT = pathlib.Path(__file__).resolve().parents[2] / "docs" / "results" / "quick" / "report.json"
+
+
+@pytest.mark.filterwarnings("ignore:.*symmetric and normalized space")
+@pytest.mark.parametrize("env_id", ["cl_control/ArmTracking-v0", "cl_control/ArmTrackingContinuous-v0"])
+def test_passes_gymnasiums_checker(env_id):
+    env = gym.make(env_id)
+    check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_spaces_are_the_papers():
+    env = ArmTracking()
+    assert env.action_space == gym.spaces.Discrete(17)
+    assert env.voltages[0] == -48.0 and env.voltages[8] == 0.0 and env.voltages[16] == 48.0
+    np.testing.assert_allclose(env.observation_space.high, [np.pi / 2, 5.0, 0.0025])
+    np.testing.assert_allclose(env.observation_space.low, [-np.pi / 2, -5.0, -0.0025])
+    cont = ArmTracking(continuous=True)
+    assert cont.action_space.shape == (1,)
+    assert cont.action_space.low[0] == -48.0 and cont.action_space.high[0] == 48.0
+
+
+def rollout(env, actions, **reset):
+    obs, info = env.reset(**reset)
+    out = [(obs, 0.0, info)]
+    for a in actions:
+        obs, reward, terminated, truncated, info = env.step(a)
+        assert not terminated
+        out.append((obs, reward, info))
+    return out
+
+
+def test_same_seed_same_trajectory_and_different_seeds_differ():
+    actions = np.random.default_rng(0).integers(0, 17, size=200)
+    a = rollout(ArmTracking(), actions, seed=5)
+    b = rollout(ArmTracking(), actions, seed=5)
+    c = rollout(ArmTracking(), actions, seed=6)
+    for (oa, ra, _), (ob, rb, _) in zip(a, b):
+        assert np.array_equal(oa, ob) and ra == rb
+    assert any(not np.array_equal(oa, oc) for (oa, _, _), (oc, _, _) in zip(a, c))
+
+
+def test_unseeded_resets_follow_the_first_seed():
+    e1, e2 = ArmTracking(), ArmTracking()
+    e1.reset(seed=9)
+    e2.reset(seed=9)
+    _, i1 = e1.reset()
+    _, i2 = e2.reset()
+    assert i1["reference"] == i2["reference"] != 9
+
+
+def test_episode_is_truncated_at_its_length_then_needs_reset():
+    env = ArmTracking(steps=5)
+    env.reset(seed=1)
+    flags = [env.step(8)[3] for _ in range(5)]
+    assert flags == [False, False, False, False, True]
+    with pytest.raises(cl_control.SimulationError, match="call reset"):
+        env.step(8)
+    assert ArmTracking().steps == 1350
+
+
+def test_reward_is_minus_the_absolute_position_error():
+    env = ArmTracking()
+    env.reset(seed=2)
+    for a in [0, 16, 3, 12] * 20:
+        obs, reward, _, _, info = env.step(a)
+        assert reward == -abs(info["position_error"])
+        assert env.observation_space.contains(obs)
+
+
+@pytest.mark.parametrize("reference", [11, None])
+def test_trajectory_is_the_rust_tasks(reference):
+    """The environment's trajectory equals the one the Rust task's evaluation loop gives for the same voltages."""
+    steps = 300 if reference is not None else ArmTracking().steps
+    env = ArmTracking(steps=steps)
+    actions = np.random.default_rng(42).integers(0, 17, size=steps)
+    options = {"reference": "figure2" if reference is None else reference}
+    out = rollout(env, actions, options=options)
+    volts = [env.voltages[a] for a in actions]
+    rust = cl_control.replay(volts, reference=reference)
+    assert len(rust.trace) == steps + 1
+    for (obs, reward, info), (time, _ref, theta, error, _volt) in zip(out[1:], rust.trace[1:]):
+        assert info["position_error"] == error and info["theta"] == theta and info["time"] == pytest.approx(time)
+        assert reward == -abs(error)
+    mse = np.mean([info["position_error"] ** 2 for _, _, info in out[1:]])
+    assert mse == pytest.approx(rust.mse, rel=1e-12)
+
+
+def test_seeded_reference_is_the_default_reset_of_that_seed():
+    actions = [8, 16, 0, 4] * 25
+    a = rollout(ArmTracking(), actions, seed=17)
+    b = rollout(ArmTracking(), actions, options={"reference": 17})
+    assert all(np.array_equal(x[0], y[0]) for x, y in zip(a, b))
+
+
+def test_continuous_voltages_match_the_discrete_ones():
+    actions = [0, 16, 8, 3, 12] * 10
+    d = rollout(ArmTracking(), actions, seed=4)
+    c = rollout(ArmTracking(continuous=True), [np.array([6.0 * a - 48.0], np.float32) for a in actions], seed=4)
+    assert all(np.array_equal(x[0], y[0]) for x, y in zip(d, c))
+
+
+def test_bad_options_and_actions_are_clear_errors():
+    env = ArmTracking()
+    with pytest.raises(ValueError, match="options\\['reference'\\] = 'test' is invalid"):
+        env.reset(options={"reference": "test"})
+    with pytest.raises(ValueError, match="unknown reset options"):
+        env.reset(options={"seed": 3})
+    env.reset(seed=1)
+    with pytest.raises(cl_control.SimulationError, match="action 17 is out of range"):
+        env.step(17)
+    cont = ArmTracking(continuous=True)
+    cont.reset(seed=1)
+    with pytest.raises(cl_control.SimulationError, match="diverged"):
+        cont.step(np.array([np.nan], np.float32))
+    with pytest.raises(cl_control.ConfigError, match="episode steps = 0"):
+        ArmTracking(steps=0)
+
+
+def test_zn_pid_matches_the_committed_report():
+    gains = cl_control.tune_pid()
+    result = cl_control.evaluate_pid(gains.kp, gains.ti, gains.td)
+    pid = json.loads(REPORT.read_text())["pid"]
+    assert (gains.ku, gains.kp, gains.ti, gains.td) == (pid["ku"], pid["kp"], pid["ti"], pid["td"])
+    assert result.mse == pid["mse"] and result.mean_reward == pid["mean_reward"]
+
+
+def test_pid_on_a_seeded_reference_is_the_pid_through_the_environment():
+    """The PID evaluated on a seeded reference sees the trajectory the environment gives for its voltages."""
+    gains = cl_control.tune_pid()
+    result = cl_control.evaluate_pid(gains.kp, gains.ti, gains.td, reference=3, steps=200)
+    volts = [row[4] for row in result.trace[:-1]]
+    env = ArmTracking(steps=200, continuous=True)
+    out = rollout(env, [np.array([v]) for v in volts], options={"reference": 3})
+    assert [info["position_error"] for _, _, info in out[1:]] == [row[3] for row in result.trace[1:]]
