@@ -1,0 +1,88 @@
+"""Type stubs of the native module of cl_control (the Rust core)."""
+
+from os import PathLike
+from typing import Any, Mapping, Optional, Sequence, Union
+
+Row = tuple[float, float, float, float, float]
+Summary = tuple[float, float, float, list[Row]]
+Observation = tuple[float, float, float]
+StepResult = tuple[Observation, float, bool, float, float]
+
+CONFIG_NAMES: list[str]
+
+class ClError(ValueError): ...
+class ConfigError(ClError): ...
+class ProblemError(ClError): ...
+class LearnError(ClError): ...
+class PersistError(ClError): ...
+class SimulationError(ClError): ...
+
+class Learner:
+    """The CL (Categorization and Learning) learner on a problem of detectors and actions."""
+
+    def __init__(
+        self,
+        detectors: Sequence[tuple[str, int, float, float]],
+        actions: Sequence[str],
+        config: str = "recommended",
+        overrides: Optional[Mapping[str, Any]] = None,
+        exclusive: Sequence[tuple[str, str]] = ...,
+        seed: int = 0,
+    ) -> None: ...
+    def seed(self, seed: int) -> None:
+        """Reseeds the learner's generator."""
+    def select(self, values: Sequence[float]) -> int:
+        """The action chosen in learning mode (exploration included) for the detector values."""
+    def greedy(self, values: Sequence[float]) -> int:
+        """The greedy (evaluation-mode) action for the detector values."""
+    def learn(self, values: Sequence[float], action: int, reward: float, next: Sequence[float]) -> None:
+        """Learns from one transition."""
+    def rules_total(self) -> int:
+        """The number of rules."""
+    def census(self) -> dict[str, Any]:
+        """The rule census: ``{"total", "by_detectors", "by_order"}``."""
+    def counters(self) -> dict[str, int]:
+        """The event counters since creation."""
+    def config(self) -> dict[str, Any]:
+        """The configuration's fields."""
+    def rules(self) -> list[dict[str, Any]]:
+        """Every rule as a dict."""
+    def to_json(self) -> str:
+        """The learner in the versioned rule-file format."""
+    @staticmethod
+    def from_json(text: str, seed: int = 0) -> "Learner":
+        """A learner read from rule-file text."""
+    def save(self, path: Union[str, PathLike[str]]) -> None:
+        """Writes the rule file atomically."""
+    @staticmethod
+    def load(path: Union[str, PathLike[str]], seed: int = 0) -> "Learner":
+        """Reads a rule file written by ``save``."""
+
+class ArmCore:
+    """The arm tracking task stepped by the caller (the core of ``ArmTracking``)."""
+
+    def __init__(self, steps: Optional[int] = None) -> None: ...
+    def bounds(self) -> tuple[list[float], list[float]]: ...
+    def voltages(self) -> list[float]: ...
+    def voltage_limit(self) -> float: ...
+    def period(self) -> float: ...
+    def steps(self) -> int: ...
+    def reset(self, seed: Optional[int] = None) -> Observation: ...
+    def step(self, volt: float) -> StepResult: ...
+    def step_action(self, action: int) -> StepResult: ...
+
+def replay(volts: Sequence[float], seed: Optional[int] = None, steps: Optional[int] = None) -> Summary:
+    """Replays voltages through the Rust task's evaluation loop."""
+
+def evaluate_pid(
+    kp: float, ti: float, td: float, seed: Optional[int] = None, steps: Optional[int] = None
+) -> Summary:
+    """Evaluates a PID on a reference."""
+
+def tune_pid() -> tuple[float, float, float, float, float]:
+    """Ziegler–Nichols on the arm: (ku, tu, kp, ti, td)."""
+
+def arm_problem() -> tuple[
+    list[tuple[str, int, float, float]], list[str], list[tuple[str, str]]
+]:
+    """The learner's problem of the paper's task."""

@@ -1,0 +1,82 @@
+"""DQN and PPO (Stable-Baselines3) against CL and the Ziegler–Nichols PID on the arm tracking task.
+
+Each learner trains for the paper's 50 000 iterations (control periods) on seeded references of the training
+distribution, then is evaluated greedily on the fixed evaluation reference (``options={"reference": "figure2"}``),
+whose MSE of the position error is the figure of the paper's comparison. CL is trained through the same
+environment with ``cl_control.Learner``. Not run in CI (it needs Stable-Baselines3 and PyTorch).
+
+Reproduce (from the repository's root)::
+
+    python3 -m venv target/sb3-venv
+    target/sb3-venv/bin/pip install ./python stable-baselines3
+    target/sb3-venv/bin/python python/examples/sb3_compare.py --steps 50000 --seed 0
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import gymnasium as gym
+import numpy as np
+
+import cl_control
+
+
+def evaluate(policy, continuous: bool = False) -> float:
+    """The MSE of e_theta over the evaluation reference under ``policy(observation) -> action``."""
+    env = cl_control.ArmTracking(continuous=continuous)
+    obs, _ = env.reset(options={"reference": "figure2"})
+    errors = []
+    truncated = False
+    while not truncated:
+        obs, _, _, truncated, info = env.step(policy(obs))
+        errors.append(info["position_error"] ** 2)
+    return float(np.mean(errors))
+
+
+def train_cl(steps: int, seed: int) -> float:
+    """CL with the recommended configuration, trained through the environment; its greedy MSE."""
+    learner = cl_control.Learner(**cl_control.arm_problem(), config="recommended", seed=seed)
+    env = cl_control.ArmTracking()
+    obs, _ = env.reset(seed=seed)
+    for _ in range(steps):
+        values = cl_control.arm_values(obs)
+        action = learner.select(values)
+        obs, reward, _, truncated, _ = env.step(action)
+        learner.learn(values, action, reward, cl_control.arm_values(obs))
+        if truncated:
+            obs, _ = env.reset()
+    return evaluate(lambda o: learner.greedy(cl_control.arm_values(o)))
+
+
+def train_sb3(algorithm: str, steps: int, seed: int) -> float:
+    """DQN or PPO with Stable-Baselines3's defaults, trained on ``ArmTracking-v0``; its deterministic MSE."""
+    from stable_baselines3 import DQN, PPO
+
+    env = gym.make("cl_control/ArmTracking-v0")
+    env.reset(seed=seed)
+    model = {"dqn": DQN, "ppo": PPO}[algorithm]("MlpPolicy", env, seed=seed, verbose=0)
+    model.learn(total_timesteps=steps)
+    return evaluate(lambda o: int(model.predict(o, deterministic=True)[0]))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=50_000, help="training iterations per learner")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the references and the learners")
+    parser.add_argument("--skip-sb3", action="store_true", help="only CL and the PID")
+    args = parser.parse_args()
+
+    gains = cl_control.tune_pid()
+    results = {"ZN PID": cl_control.evaluate_pid(gains.kp, gains.ti, gains.td).mse}
+    results["CL (recommended)"] = train_cl(args.steps, args.seed)
+    if not args.skip_sb3:
+        results["DQN (SB3 defaults)"] = train_sb3("dqn", args.steps, args.seed)
+        results["PPO (SB3 defaults)"] = train_sb3("ppo", args.steps, args.seed)
+    print(f"MSE of e_theta on the evaluation reference after {args.steps} iterations (seed {args.seed}):")
+    for name, mse in results.items():
+        print(f"  {name:20s} {mse:.6f} rad^2")
+
+
+if __name__ == "__main__":
+    main()
