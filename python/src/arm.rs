@@ -11,6 +11,7 @@ use ctrl_pid::{ErrorSignal, Pid, PidConfig, PidGains};
 use plant_dcmotor::ArmState;
 use pyo3::prelude::*;
 
+use crate::core_api::DetectorArgs;
 use crate::errors::{self, ConfigError, SimulationError};
 
 /// Which reference an episode follows.
@@ -29,7 +30,10 @@ pub enum Choice {
 fn task_config(choice: Choice, steps: usize) -> TaskConfig {
     let mut config = TaskConfig::paper();
     if let Choice::Seeded(seed) = choice {
-        let training = config.training_reference.clone().unwrap_or_else(ReferenceConfig::training);
+        let training = config
+            .training_reference
+            .clone()
+            .unwrap_or_else(ReferenceConfig::training);
         let span = steps as f64 * config.control_period;
         config.reference = ReferenceConfig {
             eval_seed: seed,
@@ -62,6 +66,15 @@ fn signal_range(config: &TaskConfig, signal: Signal) -> (f64, f64) {
         })
 }
 
+/// The observation: position, velocity and integral errors, clipped.
+type Observation = (f64, f64, f64);
+
+/// One step's result: the observation, the reward, whether the episode ended, the unclipped position error, the angle.
+type StepResult = (Observation, f64, bool, f64, f64);
+
+/// The arm's learner problem: detectors `(name, features, min, max)`, action labels, exclusive pairs.
+type ProblemArgs = (Vec<DetectorArgs>, Vec<String>, Vec<(String, String)>);
+
 /// The arm tracking task stepped by the caller: one episode of a fixed number of control periods on one reference.
 ///
 /// The observation is the errors the learner sees (position, velocity, integral), each clipped to the widest range
@@ -81,7 +94,7 @@ pub struct ArmCore {
 
 impl ArmCore {
     /// The clipped observation of the current errors.
-    fn observation(&self) -> (f64, f64, f64) {
+    fn observation(&self) -> Observation {
         let e = &self.errors;
         let c = |i: usize, x: f64| x.clamp(self.low[i], self.high[i]);
         (c(0, e.position), c(1, e.velocity), c(2, e.integral))
@@ -89,7 +102,10 @@ impl ArmCore {
 
     /// The reference at sample k.
     fn observe(&mut self) {
-        let r = self.task.reference().at(self.k as f64 * self.task.config().control_period);
+        let r = self
+            .task
+            .reference()
+            .at(self.k as f64 * self.task.config().control_period);
         self.errors = self.tracker.observe(r, self.state.theta, self.state.omega);
     }
 }
@@ -102,12 +118,18 @@ impl ArmCore {
     fn new(steps: Option<usize>) -> PyResult<Self> {
         let steps = steps.unwrap_or_else(figure2_steps);
         if steps == 0 {
-            return Err(ConfigError::new_err("episode steps = 0 is invalid: must be at least 1"));
+            return Err(ConfigError::new_err(
+                "episode steps = 0 is invalid: must be at least 1",
+            ));
         }
         let task = task(Choice::Figure2, steps)?;
         let config = task.config().clone();
-        let ranges = [Signal::PositionError, Signal::VelocityError, Signal::IntegralError]
-            .map(|s| signal_range(&config, s));
+        let ranges = [
+            Signal::PositionError,
+            Signal::VelocityError,
+            Signal::IntegralError,
+        ]
+        .map(|s| signal_range(&config, s));
         let tracker = task.tracker();
         Ok(Self {
             task,
@@ -149,7 +171,7 @@ impl ArmCore {
 
     /// Starts an episode on the fixed evaluation reference (`seed` None) or on the reference drawn from `seed`.
     #[pyo3(signature = (seed = None))]
-    fn reset(&mut self, seed: Option<u64>) -> PyResult<(f64, f64, f64)> {
+    fn reset(&mut self, seed: Option<u64>) -> PyResult<Observation> {
         let choice = seed.map_or(Choice::Figure2, Choice::Seeded);
         self.task = task(choice, self.steps)?;
         self.state = ArmState::at_rest(self.task.reference().at(0.0).theta);
@@ -162,7 +184,7 @@ impl ArmCore {
 
     /// Holds `volt` (saturated by the arm) for one control period; returns the observation, the reward of
     /// equation (7), whether the episode has reached its length, the unclipped position error and the angle.
-    fn step(&mut self, volt: f64) -> PyResult<((f64, f64, f64), f64, bool, f64, f64)> {
+    fn step(&mut self, volt: f64) -> PyResult<StepResult> {
         if self.ended {
             return Err(SimulationError::new_err(
                 "the episode is over (or not started): call reset() first",
@@ -180,11 +202,17 @@ impl ArmCore {
         let truncated = self.k >= self.steps;
         self.ended = truncated;
         let e = self.errors;
-        Ok((self.observation(), reward(e.position), truncated, e.position, self.state.theta))
+        Ok((
+            self.observation(),
+            reward(e.position),
+            truncated,
+            e.position,
+            self.state.theta,
+        ))
     }
 
     /// Holds the voltage of action `action` for one control period; see `step`.
-    fn step_action(&mut self, action: usize) -> PyResult<((f64, f64, f64), f64, bool, f64, f64)> {
+    fn step_action(&mut self, action: usize) -> PyResult<StepResult> {
         let Some(&volt) = self.task.voltages().get(action) else {
             return Err(SimulationError::new_err(format!(
                 "action {action} is out of range: the task has {} actions",
@@ -294,20 +322,30 @@ pub fn tune_pid() -> PyResult<(f64, f64, f64, f64, f64)> {
     use cl_bench::pid_baseline::{PidTuningConfig, tune};
     let task = task(Choice::Figure2, figure2_steps())?;
     let b = tune(&task, &PidTuningConfig::default()).map_err(errors::bench)?;
-    Ok((b.ultimate.ku, b.ultimate.tu, b.gains.kp, b.gains.ti, b.gains.td))
+    Ok((
+        b.ultimate.ku,
+        b.ultimate.tu,
+        b.gains.kp,
+        b.gains.ti,
+        b.gains.td,
+    ))
 }
 
 /// The learner's problem of the paper's task (Table 1): detectors `(name, features, min, max)`, action labels
 /// and exclusive pairs, as the harness builds it.
 #[pyfunction]
-pub fn arm_problem() -> (Vec<(String, u16, f64, f64)>, Vec<String>, Vec<(String, String)>) {
+pub fn arm_problem() -> ProblemArgs {
     let config = TaskConfig::paper();
     let detectors = config
         .detectors
         .iter()
         .map(|d| (d.name.clone(), d.features, d.min, d.max))
         .collect();
-    let actions = config.action_voltages().iter().map(|v| format!("{v:+} V")).collect();
+    let actions = config
+        .action_voltages()
+        .iter()
+        .map(|v| format!("{v:+} V"))
+        .collect();
     let exclusive = config
         .exclusive
         .iter()

@@ -86,7 +86,10 @@ pub fn problem(
 ///
 /// # Errors
 /// `cl-core`'s configuration error.
-pub fn new_learner(problem: Problem, config: LearnerConfig) -> Result<Learner, cl_core::ConfigError> {
+pub fn new_learner(
+    problem: Problem,
+    config: LearnerConfig,
+) -> Result<Learner, cl_core::ConfigError> {
     Learner::new(problem, config)
 }
 

@@ -59,7 +59,8 @@ impl PyLearner {
             ),
             None => None,
         };
-        let config = core_api::config(config, overrides.as_deref()).map_err(ConfigError::new_err)?;
+        let config =
+            core_api::config(config, overrides.as_deref()).map_err(ConfigError::new_err)?;
         let problem = core_api::problem(detectors, actions, &exclusive)
             .map_err(|e| ProblemError::new_err(e.to_string()))?;
         let inner = core_api::new_learner(problem, config)
@@ -88,7 +89,13 @@ impl PyLearner {
     }
 
     /// Learns from one transition: the values before, the action taken, the reward and the values after.
-    fn learn(&mut self, values: Vec<f64>, action: usize, reward: f64, next: Vec<f64>) -> PyResult<()> {
+    fn learn(
+        &mut self,
+        values: Vec<f64>,
+        action: usize,
+        reward: f64,
+        next: Vec<f64>,
+    ) -> PyResult<()> {
         let s = situation(&self.inner, &values)?;
         let n = situation(&self.inner, &next)?;
         self.inner
@@ -174,7 +181,8 @@ impl PyLearner {
     #[staticmethod]
     #[pyo3(signature = (path, seed = 0))]
     fn load(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
-        let text = cl_bench::io::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
+        let text =
+            cl_bench::io::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
         Self::from_json(&text, seed)
     }
 
