@@ -86,3 +86,6 @@ def arm_problem() -> tuple[
     list[tuple[str, int, float, float]], list[str], list[tuple[str, str]]
 ]:
     """The learner's problem of the paper's task."""
+
+def training_stream(seed: int, steps: int) -> list[float]:
+    """The reference angle of the Rust training stream of ``seed`` at samples 0..steps."""

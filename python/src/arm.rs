@@ -353,3 +353,17 @@ pub fn arm_problem() -> ProblemArgs {
         .collect();
     (detectors, actions, exclusive)
 }
+
+/// The reference angle of the training stream of `seed` (the harness's `ReferenceStream`) at samples 0 … `steps`.
+#[pyfunction]
+pub fn training_stream(seed: u64, steps: usize) -> Vec<f64> {
+    let config = TaskConfig::paper();
+    let training = config
+        .training_reference
+        .clone()
+        .unwrap_or_else(ReferenceConfig::training);
+    let mut stream = cl_bench::reference::ReferenceStream::new(&training, seed);
+    (0..=steps)
+        .map(|k| stream.at(k as f64 * config.control_period).theta)
+        .collect()
+}

@@ -145,3 +145,10 @@ def test_pid_on_a_seeded_reference_is_the_pid_through_the_environment():
     env = ArmTracking(steps=200, continuous=True)
     out = rollout(env, [np.array([v]) for v in volts], options={"reference": 3})
     assert [info["position_error"] for _, _, info in out[1:]] == [row[3] for row in result.trace[1:]]
+
+
+def test_seeded_reference_is_the_rust_training_stream_of_that_seed():
+    steps = 2000
+    rust = cl_control.replay([0.0] * steps, reference=23)
+    stream = cl_control._native.training_stream(23, steps)
+    assert [row[1] for row in rust.trace] == stream
