@@ -98,8 +98,9 @@ class ArmTracking(gym.Env):
             volt = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
             obs, reward, truncated, error, theta = self._core.step(volt)
         else:
-            volt = self._voltages[int(action)] if 0 <= int(action) < len(self._voltages) else float("nan")
-            obs, reward, truncated, error, theta = self._core.step_action(int(action))
+            index = int(action)
+            obs, reward, truncated, error, theta = self._core.step_action(index)
+            volt = self._voltages[index]
         self._k += 1
         info = {"time": self._k * self._period, "theta": theta, "position_error": error, "volt": volt}
         return np.array(obs), reward, False, truncated, info

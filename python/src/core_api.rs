@@ -58,28 +58,28 @@ pub type DetectorArgs = (String, u16, f64, f64);
 /// A problem of uniform detectors, action labels and exclusive detector pairs (by name).
 ///
 /// # Errors
-/// `cl-core`'s error for an invalid detector, action list or pair; a pair naming an unknown detector is reported
-/// as a pair with a missing index.
+/// `cl-core`'s message for an invalid detector, action list or pair; a pair naming no detector is named with it.
 pub fn problem(
     detectors: Vec<DetectorArgs>,
     actions: Vec<String>,
     exclusive: &[(String, String)],
-) -> Result<Problem, ProblemError> {
+) -> Result<Problem, String> {
     let detectors = detectors
         .into_iter()
         .map(|(name, features, lo, hi)| Detector::uniform(name, features, lo, hi))
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, ProblemError>>()
+        .map_err(|e| e.to_string())?;
     let index = |name: &str| {
         detectors
             .iter()
             .position(|d| d.name() == name)
-            .unwrap_or(usize::MAX)
+            .ok_or_else(|| format!("exclusive pair names `{name}`, which is not a detector"))
     };
-    let pairs: Vec<(usize, usize)> = exclusive
+    let pairs = exclusive
         .iter()
-        .map(|(a, b)| (index(a), index(b)))
-        .collect();
-    Problem::new(detectors, actions, &pairs)
+        .map(|(a, b)| Ok((index(a)?, index(b)?)))
+        .collect::<Result<Vec<_>, String>>()?;
+    Problem::new(detectors, actions, &pairs).map_err(|e| e.to_string())
 }
 
 /// A new learner.

@@ -61,8 +61,8 @@ impl PyLearner {
         };
         let config =
             core_api::config(config, overrides.as_deref()).map_err(ConfigError::new_err)?;
-        let problem = core_api::problem(detectors, actions, &exclusive)
-            .map_err(|e| ProblemError::new_err(e.to_string()))?;
+        let problem =
+            core_api::problem(detectors, actions, &exclusive).map_err(ProblemError::new_err)?;
         let inner = core_api::new_learner(problem, config)
             .map_err(|e| ConfigError::new_err(e.to_string()))?;
         Ok(Self {

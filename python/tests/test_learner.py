@@ -72,6 +72,10 @@ def test_errors_carry_the_rust_messages():
         two_detector_learner(overrides={"gama": 0.5})
     with pytest.raises(cl_control.ProblemError):
         Learner([("x", 2, 0.0, 1.0), ("x", 2, 0.0, 1.0)], ["a"])
+    with pytest.raises(cl_control.ProblemError, match="exclusive pair names `y`, which is not a detector"):
+        Learner([("x", 2, 0.0, 1.0)], ["a"], exclusive=[("x", "y")])
+    with pytest.raises(cl_control.ProblemError, match="features"):
+        Learner([("x", 0, 0.0, 1.0)], ["a"])
     learner = two_detector_learner()
     with pytest.raises(cl_control.LearnError, match="action index 5 is out of range: the problem has 2 actions"):
         learner.learn([0.1, 0.1], 5, 0.0, [0.1, 0.1])
