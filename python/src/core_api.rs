@@ -23,28 +23,44 @@ pub fn named_config(name: &str) -> Result<LearnerConfig, String> {
     }
 }
 
-/// The named configuration `name` with the fields of the JSON object `overrides` replaced, then validated.
+/// The named configuration `name` with the fields of the JSON object `overrides` merged into its sections
+/// (`{"selection": {"exploration": 0.05}}` replaces that one field), then checked.
 ///
 /// # Errors
 /// A message naming the unknown field, the value of the wrong type, or the field out of its range.
 pub fn config(name: &str, overrides: Option<&str>) -> Result<LearnerConfig, String> {
     let base = named_config(name)?;
     let Some(text) = overrides else {
-        base.validate().map_err(|e| e.to_string())?;
+        base.check().map_err(|e| e.to_string())?;
         return Ok(base);
     };
     let mut value = serde_json::to_value(&base).map_err(|e| e.to_string())?;
     let patch: Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
-    let (Value::Object(fields), Value::Object(patch)) = (&mut value, patch) else {
-        return Err("configuration overrides must be a mapping of field names to values".into());
-    };
-    for (key, v) in patch {
-        fields.insert(key, v);
+    if !patch.is_object() {
+        return Err("configuration overrides must be a mapping of section names to fields".into());
     }
+    merge(&mut value, patch);
     let config: LearnerConfig =
         serde_json::from_value(value).map_err(|e| format!("config overrides: {e}"))?;
-    config.validate().map_err(|e| e.to_string())?;
+    config.check().map_err(|e| e.to_string())?;
     Ok(config)
+}
+
+/// Merges `patch` into `value`: mappings field by field, recursively; anything else replaces.
+fn merge(value: &mut Value, patch: Value) {
+    match (value, patch) {
+        (Value::Object(fields), Value::Object(patch)) => {
+            for (key, v) in patch {
+                match fields.get_mut(&key) {
+                    Some(existing) => merge(existing, v),
+                    None => {
+                        fields.insert(key, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
 }
 
 /// The configuration as JSON text (the form of the rule file).
@@ -90,7 +106,7 @@ pub fn new_learner(
     problem: Problem,
     config: LearnerConfig,
 ) -> Result<Learner, cl_core::ConfigError> {
-    Learner::new(problem, config)
+    Ok(Learner::new(problem, config.check()?))
 }
 
 /// The learner in the versioned rule-file format.

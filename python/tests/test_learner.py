@@ -59,17 +59,24 @@ def test_save_load_round_trip(tmp_path):
 
 
 def test_overrides_apply():
-    learner = two_detector_learner(overrides={"gamma": 0.5, "exploration_epsilon": 0.0})
-    assert learner.config()["gamma"] == 0.5 and learner.config()["exploration_epsilon"] == 0.0
+    learner = two_detector_learner(
+        overrides={"target": {"gamma": 0.5}, "selection": {"exploration": 0.0}}
+    )
+    config = learner.config()
+    assert config["target"]["gamma"] == 0.5 and config["selection"]["exploration"] == 0.0
+    # A section's other fields keep the named configuration's values.
+    assert config["selection"]["min_samples"] == cl_control.Learner(
+        [("x", 2, 0.0, 1.0)], ["a"]
+    ).config()["selection"]["min_samples"]
 
 
 def test_errors_carry_the_rust_messages():
     with pytest.raises(cl_control.ConfigError, match='unknown learner configuration "fast": must be one of paper, recommended, compact'):
         two_detector_learner(config="fast")
-    with pytest.raises(cl_control.ConfigError, match="config field `gamma` = 1.5 is invalid"):
-        two_detector_learner(overrides={"gamma": 1.5})
+    with pytest.raises(cl_control.ConfigError, match="`target.gamma` = 1.5"):
+        two_detector_learner(overrides={"target": {"gamma": 1.5}})
     with pytest.raises(cl_control.ConfigError, match="unknown field `gama`"):
-        two_detector_learner(overrides={"gama": 0.5})
+        two_detector_learner(overrides={"target": {"gama": 0.5}})
     with pytest.raises(cl_control.ProblemError):
         Learner([("x", 2, 0.0, 1.0), ("x", 2, 0.0, 1.0)], ["a"])
     with pytest.raises(cl_control.ProblemError, match="exclusive pair names `y`, which is not a detector"):
