@@ -186,7 +186,7 @@ impl<R: Rng> Controller<Situation> for ClAgent<R> {
 
 impl<R: Rng> Agent<Situation> for ClAgent<R> {
     fn explore(&mut self, situation: &Situation) -> Result<usize, LearnError> {
-        Ok(self.learner.select(situation, &mut self.rng))
+        self.learner.select(situation, &mut self.rng)
     }
 
     fn learn(&mut self, t: Transition<'_, Situation, usize>) -> Result<(), LearnError> {

@@ -374,7 +374,7 @@ fn filled_learner(
     let mut stalled = 0u32;
     while l.rules_total() + actions <= rules && stalled < 10_000 {
         let before = l.rules_total();
-        let a = l.select(&s, &mut rng);
+        let a = l.select(&s, &mut rng).unwrap();
         let next = random_situation(problem, &mut rng)?;
         l.learn(&s, a, -rng.random::<f64>(), &next, &mut rng)?;
         s = next;
@@ -427,7 +427,7 @@ fn step_scaling(task: &Task, config: &PerfConfig) -> Result<Vec<(usize, Timings)
             let t0 = Instant::now();
             for _ in 0..config.batch {
                 let (s, next) = (&sits[*i % len], &sits[(*i + 1) % len]);
-                let a = l.select(black_box(s), &mut rng);
+                let a = l.select(black_box(s), &mut rng).unwrap();
                 l.learn(s, a, -0.1, next, &mut rng)?;
                 *i += 1;
             }

@@ -43,7 +43,7 @@ fn learner(config: &LearnerConfig, rules: usize) -> Learner {
     };
     let mut s = random(&mut rng);
     while l.rules_total() + 17 <= rules {
-        let a = l.select(&s, &mut rng);
+        let a = l.select(&s, &mut rng).unwrap();
         let next = random(&mut rng);
         l.learn(&s, a, -rng.random::<f64>(), &next, &mut rng)
             .unwrap();
@@ -100,7 +100,7 @@ fn step(c: &mut Criterion) {
             group.bench_function(BenchmarkId::new(name, rules), |b| {
                 b.iter(|| {
                     let (s, next) = (&sits[i % 4096], &sits[(i + 1) % 4096]);
-                    let a = l.select(black_box(s), &mut rng);
+                    let a = l.select(black_box(s), &mut rng).unwrap();
                     l.learn(s, a, -0.1, next, &mut rng).unwrap();
                     i += 1;
                 })

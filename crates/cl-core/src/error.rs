@@ -146,6 +146,20 @@ pub enum LearnError {
         /// Which argument.
         which: &'static str,
     },
+    /// A situation from another problem has a feature index outside this problem's range for that detector.
+    #[error(
+        "the {which} situation does not belong to this learner's problem: detector {detector:?} has {features} features, the situation has feature index {feature}"
+    )]
+    ForeignFeature {
+        /// Which argument (`situation` or `next`).
+        which: &'static str,
+        /// The detector of this learner's problem.
+        detector: String,
+        /// That detector's number of features.
+        features: u16,
+        /// The feature index the situation carries.
+        feature: u16,
+    },
 }
 
 /// A rule set could not be saved or loaded.

@@ -45,7 +45,7 @@
 //! for t in 0..2000u32 {
 //!     let x = f64::from(t % 2) * 0.5 + 0.25;
 //!     let s = learner.problem().situation(&[x, f64::from(t % 3) / 3.0])?;
-//!     let a = learner.select(&s, &mut rng);
+//!     let a = learner.select(&s, &mut rng)?;
 //!     let reward = if (a == 1) == (x > 0.5) { 1.0 } else { 0.0 };
 //!     learner.learn(&s, a, reward, &s, &mut rng)?;
 //! }

@@ -473,7 +473,7 @@ mod serde_tests {
         let mut rng = <rand::rngs::Xoshiro256PlusPlus as rand::SeedableRng>::seed_from_u64(1);
         let s = l.problem().situation(&[0.4]).unwrap();
         for _ in 0..50 {
-            let a = l.select(&s, &mut rng);
+            let a = l.select(&s, &mut rng).unwrap();
             l.learn(&s, a, a as f64, &s, &mut rng).unwrap();
         }
         let value = serde_json::to_value(&l).unwrap();

@@ -7,8 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ProblemError;
 use crate::hash::splitmix64;
+use crate::{LearnError, ProblemError};
 
 /// The largest number of detectors of a problem.
 ///
@@ -632,7 +632,36 @@ impl Problem {
         Some(k)
     }
 
-    /// The key of a situation, clamping any out-of-range feature into range (used where an error cannot be returned).
+    /// The packed key of a situation, or the error that names why it is not from this problem (`which` names the argument).
+    #[inline]
+    pub(crate) fn key_checked(
+        &self,
+        s: &Situation,
+        which: &'static str,
+    ) -> Result<u64, LearnError> {
+        self.key(s).ok_or_else(|| self.foreign(s, which))
+    }
+
+    /// Why `s` is not from this problem: the first detector whose feature is out of range, else another problem's fingerprint.
+    #[cold]
+    fn foreign(&self, s: &Situation, which: &'static str) -> LearnError {
+        let out_of_range = self
+            .detectors
+            .iter()
+            .zip(s.features())
+            .find(|(d, f)| **f >= d.features);
+        match out_of_range {
+            Some((d, &feature)) => LearnError::ForeignFeature {
+                which,
+                detector: d.name.clone(),
+                features: d.features,
+                feature,
+            },
+            None => LearnError::ForeignSituation { which },
+        }
+    }
+
+    /// The key of a situation, clamping any out-of-range feature into range (the explicitly lenient entry points).
     #[inline]
     pub(crate) fn key_lenient(&self, s: &Situation) -> u64 {
         let mut k = 0u64;

@@ -85,8 +85,8 @@ fn learn_on_another_situation_than_the_selected_one() {
             let mut warm = l.clone();
             let mut cold = Learner::from_json(&l.to_json().unwrap()).unwrap();
             let (mut r1, mut r2) = (r.clone(), r.clone());
-            let a = warm.select(&s1, &mut r1);
-            let b = cold.select(&s1, &mut r2);
+            let a = warm.select(&s1, &mut r1).unwrap();
+            let b = cold.select(&s1, &mut r2).unwrap();
             assert_eq!(a, b);
             let cold = {
                 let mut c = Learner::from_json(&cold.to_json().unwrap()).unwrap();

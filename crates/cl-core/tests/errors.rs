@@ -72,12 +72,61 @@ fn learn_errors_leave_the_learner_unchanged() {
                 .all(|x| x.estimate.q().is_finite() && x.estimate.e2().is_finite())
         );
     }
-    // select and greedy never panic, even on a foreign situation; try_select refuses it.
-    assert!(l.select(&foreign, &mut r) < 3);
-    assert!(l.greedy(&foreign) < 3);
+    // select refuses a foreign situation and leaves the learner alone; select_clamped and greedy clamp it.
+    let before = l.to_json().unwrap();
     assert_eq!(
-        l.try_select(&foreign, &mut r),
+        l.select(&foreign, &mut r),
         Err(LearnError::ForeignSituation { which: "situation" })
+    );
+    assert_eq!(
+        l.to_json().unwrap(),
+        before,
+        "a refused select changed the learner"
+    );
+    assert!(l.select_clamped(&foreign, &mut r) < 3);
+    assert!(l.greedy(&foreign) < 3);
+}
+
+#[test]
+fn a_foreign_situation_out_of_range_names_the_detector_and_feature() {
+    let mut l = Learner::new(
+        problem(&[3, 2], 3, &[]),
+        LearnerConfig::default().check().unwrap(),
+    );
+    let wide = problem(&[5, 2], 3, &[]);
+    let foreign = wide.situation_from_features(&[4, 1]).unwrap();
+    let own = l.problem().situation_from_features(&[2, 1]).unwrap();
+    let mut r = rng(9);
+    let err = l.select(&foreign, &mut r).unwrap_err();
+    assert_eq!(
+        err,
+        LearnError::ForeignFeature {
+            which: "situation",
+            detector: "d0".into(),
+            features: 3,
+            feature: 4,
+        }
+    );
+    assert_eq!(
+        err.to_string(),
+        "the situation situation does not belong to this learner's problem: detector \"d0\" has 3 features, the situation has feature index 4"
+    );
+    assert_eq!(
+        l.learn(&own, 0, 0.0, &foreign, &mut r),
+        Err(LearnError::ForeignFeature {
+            which: "next",
+            detector: "d0".into(),
+            features: 3,
+            feature: 4,
+        })
+    );
+    // Clamped explicitly, the foreign situation is the own situation at the edge of the range.
+    let mut clamped = l.clone();
+    let mut r1 = rng(10);
+    let mut r2 = r1.clone();
+    assert_eq!(
+        clamped.select_clamped(&foreign, &mut r1),
+        l.select(&own, &mut r2).unwrap()
     );
 }
 

@@ -191,7 +191,7 @@ fn chain_mdp_converges_to_known_q() {
         let mut s = 0usize;
         for _ in 0..100_000 {
             let sit = situation(&p, &[s as u16]);
-            let a = l.select(&sit, &mut r);
+            let a = l.select(&sit, &mut r).unwrap();
             let (mut s2, reward) = chain_step(s, a);
             if r.random::<f64>() < JUMP {
                 s2 = r.random_range(0..6);
@@ -301,9 +301,9 @@ fn terminal_transitions_end_the_bootstrap() {
     let (s0, s1) = (situation(&p, &[0]), situation(&p, &[1]));
     const EPISODES: u32 = 200;
     for _ in 0..EPISODES {
-        let a = l.select(&s0, &mut r);
+        let a = l.select(&s0, &mut r).unwrap();
         l.learn(&s0, a, 0.0, &s1, &mut r).unwrap();
-        let a = l.select(&s1, &mut r);
+        let a = l.select(&s1, &mut r).unwrap();
         l.learn_terminal(&s1, a, 1.0, &mut r).unwrap();
     }
     let q = |f: u16| {

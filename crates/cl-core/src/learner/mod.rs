@@ -42,7 +42,7 @@ use winners::{Cand, Comp, Plan};
 /// let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
 /// let s = learner.problem().situation(&[0.3])?;
 /// for _ in 0..200 {
-///     let a = learner.select(&s, &mut rng);
+///     let a = learner.select(&s, &mut rng)?;
 ///     let reward = if a == 1 { 1.0 } else { 0.0 };
 ///     learner.learn(&s, a, reward, &s, &mut rng)?;
 /// }

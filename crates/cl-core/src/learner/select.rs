@@ -18,35 +18,32 @@ impl Learner {
     /// An action none of whose active rules has enough samples to compete counts as untried and is preferred
     /// (draw +∞), so every action gets its first samples; ties are broken uniformly at random.
     ///
-    /// A situation from another problem cannot be refused here: its features are clamped into range.
-    /// [`Learner::try_select`] refuses it, and [`Learner::learn`] always does.
+    /// # Errors
+    ///
+    /// [`LearnError::ForeignFeature`] (naming the detector and the feature index) or [`LearnError::ForeignSituation`]
+    /// when the situation was not made by this learner's problem; the learner and the generator are then untouched.
+    /// [`Learner::select_clamped`] clamps such a situation into range instead.
     ///
     /// # References
     ///
     /// Agostini & Celaya (2005), equations 1 and 2.
-    pub fn select<R: Rng + ?Sized>(&mut self, situation: &Situation, rng: &mut R) -> usize {
+    pub fn select<R: Rng + ?Sized>(
+        &mut self,
+        situation: &Situation,
+        rng: &mut R,
+    ) -> Result<usize, LearnError> {
+        let key = self.problem.key_checked(situation, "situation")?;
+        Ok(self.select_key(key, rng))
+    }
+
+    /// As [`Learner::select`], but a situation from another problem is accepted with every feature clamped into
+    /// its detector's range (the action is then that of the clamped situation); it cannot fail.
+    pub fn select_clamped<R: Rng + ?Sized>(&mut self, situation: &Situation, rng: &mut R) -> usize {
         let key = self
             .problem
             .key(situation)
             .unwrap_or_else(|| self.problem.key_lenient(situation));
         self.select_key(key, rng)
-    }
-
-    /// As [`Learner::select`], refusing a situation from another problem.
-    ///
-    /// # Errors
-    ///
-    /// [`LearnError::ForeignSituation`] when the situation was not made by this learner's problem.
-    pub fn try_select<R: Rng + ?Sized>(
-        &mut self,
-        situation: &Situation,
-        rng: &mut R,
-    ) -> Result<usize, LearnError> {
-        let key = self
-            .problem
-            .key(situation)
-            .ok_or(LearnError::ForeignSituation { which: "situation" })?;
-        Ok(self.select_key(key, rng))
     }
 
     pub(super) fn select_key<R: Rng + ?Sized>(&mut self, key: u64, rng: &mut R) -> usize {

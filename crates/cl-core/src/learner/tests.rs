@@ -123,7 +123,7 @@ fn redundancy_case(
     };
     let mut s = sit(&mut rng);
     for _ in 0..steps {
-        let a = l.select(&s, &mut rng);
+        let a = l.select(&s, &mut rng).unwrap();
         let r = f64::from(s.features()[0]) * 0.3 + rng.random::<f64>() * 0.2;
         let next = sit(&mut rng);
         let key = l.problem.key(&s).unwrap();
@@ -235,7 +235,7 @@ fn walk(config: LearnerConfig, steps: usize, seed: u64) -> (Learner, Vec<usize>)
     let mut s = p.situation_from_features(&f).unwrap();
     let mut actions = Vec::with_capacity(steps);
     for _ in 0..steps {
-        let a = l.select(&s, &mut rng);
+        let a = l.select(&s, &mut rng).unwrap();
         actions.push(a);
         let good = usize::from((f[0] + f[1]) % 3);
         let r = if a == good { 0.0 } else { -1.0 } + rng.random::<f64>() * 0.1;
@@ -277,10 +277,10 @@ fn reused_classification_draws_the_same() {
             fresh.cache.classified = false;
             let mut fresh_rng = rng.clone();
             reused += usize::from(l.cache.classified);
-            let a = l.select(&s, &mut rng);
+            let a = l.select(&s, &mut rng).unwrap();
             assert_eq!(
                 a,
-                fresh.select(&s, &mut fresh_rng),
+                fresh.select(&s, &mut fresh_rng).unwrap(),
                 "config {k}, step {step}"
             );
             assert_eq!(rng, fresh_rng, "config {k}, step {step}");

@@ -177,16 +177,9 @@ impl Learner {
         if !reward.is_finite() {
             return Err(LearnError::NonFiniteReward(reward));
         }
-        let key = self
-            .problem
-            .key(situation)
-            .ok_or(LearnError::ForeignSituation { which: "situation" })?;
+        let key = self.problem.key_checked(situation, "situation")?;
         let next_key = match next {
-            Some(next) => Some(
-                self.problem
-                    .key(next)
-                    .ok_or(LearnError::ForeignSituation { which: "next" })?,
-            ),
+            Some(next) => Some(self.problem.key_checked(next, "next")?),
             None => None,
         };
         Ok((key, next_key))

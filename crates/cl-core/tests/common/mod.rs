@@ -48,7 +48,7 @@ pub fn train_bandit<R: Rng>(
     let p = learner.problem().clone();
     let mut s = random_situation(&p, rng);
     for _ in 0..steps {
-        let a = learner.select(&s, rng);
+        let a = learner.select(&s, rng).unwrap();
         let r = reward(s.features(), a, rng);
         let next = random_situation(&p, rng);
         learner.learn(&s, a, r, &next, rng).unwrap();
@@ -146,7 +146,7 @@ pub fn train_walk<R: Rng>(
     let mut actions = Vec::with_capacity(steps);
     let mut s = walk.situation();
     for _ in 0..steps {
-        let a = learner.select(&s, rng);
+        let a = learner.select(&s, rng).unwrap();
         let r = walk.step(a, rng);
         let next = walk.situation();
         learner.learn(&s, a, r, &next, rng).unwrap();
