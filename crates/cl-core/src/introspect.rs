@@ -7,6 +7,32 @@ use cl_stats::Estimate;
 use serde::{Deserialize, Serialize};
 
 /// The number of rules by detector combination and by order (the paper's Table 2).
+///
+/// # Examples
+///
+/// ```
+/// use cl_core::{Detector, Learner, LearnerConfig, Problem};
+/// use rand::SeedableRng;
+///
+/// let problem = Problem::new(
+///     vec![Detector::uniform("x", 2, 0.0, 1.0)?, Detector::uniform("y", 2, 0.0, 1.0)?],
+///     vec!["a".into(), "b".into()],
+///     &[],
+/// )?;
+/// let mut learner = Learner::new(problem, LearnerConfig::recommended().check()?);
+/// let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
+/// let s = learner.problem().situation(&[0.2, 0.8])?;
+/// for _ in 0..100 {
+///     let a = learner.select(&s, &mut rng)?;
+///     learner.learn(&s, a, 1.0, &s, &mut rng)?;
+/// }
+/// let census = learner.census();
+/// assert_eq!(census.total, learner.rules_total());
+/// assert_eq!(census.by_order.values().sum::<usize>(), census.total);
+/// assert_eq!(census.by_detectors.values().sum::<usize>(), census.total);
+/// assert!(census.by_detectors["x+y"] > 0); // the order-2 view x & y was generated
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Census {
@@ -20,6 +46,26 @@ pub struct Census {
 }
 
 /// Event counters of a learner since its creation (they survive save and load).
+///
+/// # Examples
+///
+/// ```
+/// use cl_core::{Detector, Learner, LearnerConfig, Problem};
+/// use rand::SeedableRng;
+///
+/// let problem = Problem::new(vec![Detector::uniform("x", 2, 0.0, 1.0)?], vec!["a".into(), "b".into()], &[])?;
+/// let mut learner = Learner::new(problem, LearnerConfig::recommended().check()?);
+/// let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
+/// let s = learner.problem().situation(&[0.2])?;
+/// for _ in 0..10 {
+///     let a = learner.select(&s, &mut rng)?;
+///     learner.learn(&s, a, 1.0, &s, &mut rng)?;
+/// }
+/// let counters = learner.counters();
+/// assert_eq!((counters.steps, counters.selections), (10, 10));
+/// assert!(counters.explorations <= counters.selections);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Counters {

@@ -215,6 +215,9 @@ pub struct RedundancyTest {
 }
 
 /// Elimination of redundant rules (section 2).
+///
+/// Default: `Off` ([`LearnerConfig::recommended`]); [`LearnerConfig::paper`] and [`LearnerConfig::compact`] use
+/// `Remove` with the default [`RedundancyTest`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
@@ -242,6 +245,8 @@ pub enum Elimination {
 /// Pruning of stale rules: a rule of order ≥ 2 with fewer than `min_samples` samples that has not been used
 /// (updated) for `age` learning steps is removed; the sweep runs every `age` / 8 steps.
 /// Unlike elimination it does not change the generation probabilities.
+///
+/// Default: off (`LearnerConfig::pruning` is `None` in every named configuration).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Pruning {
@@ -256,6 +261,11 @@ pub struct Pruning {
 ///
 /// Serializes with `deny_unknown_fields`, so it can be embedded in a TOML or JSON configuration; a section or field
 /// left out takes [`LearnerConfig::recommended`]'s value.
+///
+/// The sections, each documented with its defaults: [`Selection`], [`Target`], [`Evaluation`], [`LearningRate`]
+/// (with [`Habituation`]), [`Generation`] (with [`NewViewRules`], [`GenerationProbability`], [`Need`]),
+/// [`Elimination`] (with [`RedundancyTest`], [`Similarity`]) and [`Pruning`]. The table of the three named
+/// configurations is in `docs/algorithm.md`.
 ///
 /// # Examples
 ///
