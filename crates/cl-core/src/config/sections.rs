@@ -389,7 +389,7 @@ impl LearnerConfig {
     /// A generated view's rule for an action is stored only from that action's first use in the view
     /// ([`NewViewRules::OnFirstUse`]): the same decisions as creating all of them at once, with about half the
     /// rules. Elimination is off: on a tracking task shaped like the paper's it cost about 1.5× the tracking error
-    /// for 2.8× fewer rules (`docs/algorithm.md`); [`LearnerConfig::compact`] turns it on.
+    /// for 2.8× fewer rules (`docs/experiments.md`); [`LearnerConfig::compact`] turns it on.
     pub fn recommended() -> Self {
         let paper = Self::paper();
         LearnerConfig {
@@ -418,7 +418,7 @@ impl LearnerConfig {
 
     /// [`LearnerConfig::recommended`] with the paper's elimination on (Welch's test at level 0.05 once both rules
     /// have 20 samples, on the doubling schedule): about 2.8× fewer rules for about 1.5× the tracking error on a
-    /// task shaped like the paper's (`docs/algorithm.md`).
+    /// task shaped like the paper's (`docs/experiments.md`).
     pub fn compact() -> Self {
         LearnerConfig {
             elimination: Self::paper().elimination,
