@@ -346,90 +346,115 @@ impl Learner {
 
     /// Inserts the rules, each checked, then checks that every order-1 rule is there and the cap is kept.
     fn load_rules(&mut self, rules: &[RuleRepr]) -> Result<(), PersistError> {
-        let l = self;
-        let bad = |msg: String| Err(PersistError::Inconsistent(msg));
-        let nd = l.problem.detectors().len();
-        let na = l.problem.num_actions();
         for (k, r) in rules.iter().enumerate() {
-            if r.features.len() != nd {
-                return bad(format!(
-                    "rule {k}: {} features, the problem has {nd} detectors",
-                    r.features.len()
-                ));
+            let (mask, features) = self.rule_view(k, r)?;
+            let est = self.rule_statistics(k, r)?;
+            let key = self.problem.pack(mask, &features);
+            if self.store.find(mask, key, r.action) != NONE {
+                return inconsistent(format!("rule {k}: duplicate of an earlier rule"));
             }
-            let mut mask = 0u16;
-            let mut f = [0u16; crate::MAX_DETECTORS];
-            for (i, x) in r.features.iter().enumerate() {
-                if let Some(j) = *x {
-                    let d = &l.problem.detectors()[i];
-                    if j >= d.features() {
-                        return bad(format!(
-                            "rule {k}: feature {j} of detector {:?} is out of range (it has {})",
-                            d.name(),
-                            d.features()
-                        ));
-                    }
-                    mask |= 1 << i;
-                    f[i] = j;
-                }
-            }
-            if !l.problem.combinable(mask) {
-                return bad(format!(
-                    "rule {k}: its view is empty or combines exclusive detectors"
-                ));
-            }
-            if usize::from(r.action) >= na {
-                return bad(format!(
-                    "rule {k}: action {} is out of range (the problem has {na})",
-                    r.action
-                ));
-            }
-            let est = Estimate::from_parts(r.q, r.e2, r.n)
-                .map_err(|e| PersistError::Inconsistent(format!("rule {k}: {e}")))?;
-            for (field, x) in [("habit", r.habit), ("weight", r.weight)] {
-                if !(x >= 0.0 && (x as f32).is_finite()) {
-                    return bad(format!("rule {k}: {field} {x} must be finite and >= 0"));
-                }
-            }
-            if r.last_used > l.step {
-                return bad(format!(
-                    "rule {k}: last_used {} is after the current step {}",
-                    r.last_used, l.step
-                ));
-            }
-            let key = l.problem.pack(mask, &f);
-            if l.store.find(mask, key, r.action) != NONE {
-                return bad(format!("rule {k}: duplicate of an earlier rule"));
-            }
-            let id = l.store.insert(mask, key, r.action, r.last_used);
-            l.store.set_estimate(id, est);
-            let rule = &mut l.store.rules[id as usize];
+            let id = self.store.insert(mask, key, r.action, r.last_used);
+            self.store.set_estimate(id, est);
+            let rule = &mut self.store.rules[id as usize];
             rule.habit = r.habit as f32;
             rule.weight = r.weight as f32;
         }
-        let order1: usize = l
+        self.check_rule_set()
+    }
+
+    /// Rule `k`'s view (detector mask and per-detector features), checked against the problem, and its action.
+    fn rule_view(
+        &self,
+        k: usize,
+        r: &RuleRepr,
+    ) -> Result<(u16, [u16; crate::MAX_DETECTORS]), PersistError> {
+        let nd = self.problem.detectors().len();
+        if r.features.len() != nd {
+            return inconsistent(format!(
+                "rule {k}: {} features, the problem has {nd} detectors",
+                r.features.len()
+            ));
+        }
+        let mut mask = 0u16;
+        let mut f = [0u16; crate::MAX_DETECTORS];
+        for (i, x) in r.features.iter().enumerate() {
+            if let Some(j) = *x {
+                let d = &self.problem.detectors()[i];
+                if j >= d.features() {
+                    return inconsistent(format!(
+                        "rule {k}: feature {j} of detector {:?} is out of range (it has {})",
+                        d.name(),
+                        d.features()
+                    ));
+                }
+                mask |= 1 << i;
+                f[i] = j;
+            }
+        }
+        if !self.problem.combinable(mask) {
+            return inconsistent(format!(
+                "rule {k}: its view is empty or combines exclusive detectors"
+            ));
+        }
+        let na = self.problem.num_actions();
+        if usize::from(r.action) >= na {
+            return inconsistent(format!(
+                "rule {k}: action {} is out of range (the problem has {na})",
+                r.action
+            ));
+        }
+        Ok((mask, f))
+    }
+
+    /// Rule `k`'s statistics and habituation state, checked; the last use must not be after the current step.
+    fn rule_statistics(&self, k: usize, r: &RuleRepr) -> Result<Estimate, PersistError> {
+        let est = Estimate::from_parts(r.q, r.e2, r.n)
+            .map_err(|e| PersistError::Inconsistent(format!("rule {k}: {e}")))?;
+        for (field, x) in [("habit", r.habit), ("weight", r.weight)] {
+            if !(x >= 0.0 && (x as f32).is_finite()) {
+                return inconsistent(format!("rule {k}: {field} {x} must be finite and >= 0"));
+            }
+        }
+        if r.last_used > self.step {
+            return inconsistent(format!(
+                "rule {k}: last_used {} is after the current step {}",
+                r.last_used, self.step
+            ));
+        }
+        Ok(est)
+    }
+
+    /// The loaded rule set as a whole: every order-1 rule present, the cap kept.
+    fn check_rule_set(&self) -> Result<(), PersistError> {
+        let nd = self.problem.detectors().len();
+        let order1: usize = self
             .problem
             .detectors()
             .iter()
             .map(|d| usize::from(d.features()))
             .sum::<usize>()
-            * na;
-        let have1: usize = (0..nd).map(|i| l.store.counts[1 << i] as usize).sum();
+            * self.problem.num_actions();
+        let have1: usize = (0..nd).map(|i| self.store.counts[1 << i] as usize).sum();
         if have1 != order1 {
-            return bad(format!(
+            return inconsistent(format!(
                 "{have1} order-1 rules, every feature x action needs one ({order1})"
             ));
         }
-        if let Some(cap) = l.config.p.max_rules
-            && l.store.total() > cap.max(order1)
+        if let Some(cap) = self.config.p.max_rules
+            && self.store.total() > cap.max(order1)
         {
-            return bad(format!(
+            return inconsistent(format!(
                 "{} rules exceed max_rules = {cap}",
-                l.store.total()
+                self.store.total()
             ));
         }
         Ok(())
     }
+}
+
+/// A [`PersistError::Inconsistent`] with the given message.
+fn inconsistent<T>(msg: String) -> Result<T, PersistError> {
+    Err(PersistError::Inconsistent(msg))
 }
 
 #[cfg(feature = "serde")]

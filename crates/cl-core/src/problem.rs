@@ -362,6 +362,109 @@ impl From<Problem> for ProblemSpec {
     }
 }
 
+/// 1 to [`MAX_DETECTORS`] detectors with valid, distinct names.
+fn check_detectors(detectors: &[Detector]) -> Result<(), ProblemError> {
+    if detectors.is_empty() || detectors.len() > MAX_DETECTORS {
+        return Err(ProblemError::DetectorCount {
+            got: detectors.len(),
+            max: MAX_DETECTORS,
+        });
+    }
+    for (i, d) in detectors.iter().enumerate() {
+        check_name(&d.name)?;
+        if detectors[..i].iter().any(|o| o.name == d.name) {
+            return Err(ProblemError::DetectorName {
+                name: d.name.clone(),
+                reason: "is used by two detectors",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// 1 to [`MAX_ACTIONS`] actions with non-empty, distinct labels.
+fn check_actions(actions: &[String]) -> Result<(), ProblemError> {
+    if actions.is_empty() || actions.len() > MAX_ACTIONS {
+        return Err(ProblemError::Actions {
+            reason: format!("need 1 to {MAX_ACTIONS} actions, got {}", actions.len()),
+        });
+    }
+    for (i, a) in actions.iter().enumerate() {
+        if a.is_empty() {
+            return Err(ProblemError::Actions {
+                reason: format!("action {i} has an empty label"),
+            });
+        }
+        if actions[..i].contains(a) {
+            return Err(ProblemError::Actions {
+                reason: format!("label {a:?} is used twice"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The exclusive pairs of `nd` detectors, each as (lower, higher) index, without duplicates, sorted.
+fn exclusive_pairs(
+    exclusive: &[(usize, usize)],
+    nd: usize,
+) -> Result<Vec<(usize, usize)>, ProblemError> {
+    let mut ex: Vec<(usize, usize)> = Vec::new();
+    for &(i, j) in exclusive {
+        if i >= nd || j >= nd || i == j {
+            return Err(ProblemError::ExclusivePair(i, j));
+        }
+        let p = (i.min(j), i.max(j));
+        if !ex.contains(&p) {
+            ex.push(p);
+        }
+    }
+    ex.sort_unstable();
+    Ok(ex)
+}
+
+/// The bit width and offset of each detector's feature index in a packed key (at most 64 bits in all).
+fn key_layout(detectors: &[Detector]) -> Result<(Vec<u32>, Vec<u32>), ProblemError> {
+    let widths: Vec<u32> = detectors
+        .iter()
+        .map(|d| u16::BITS - (d.features - 1).leading_zeros())
+        .collect();
+    let bits: u32 = widths.iter().sum();
+    if bits > 64 {
+        return Err(ProblemError::TooManyBits { bits });
+    }
+    let offsets = widths
+        .iter()
+        .scan(0, |off, &w| {
+            let o = *off;
+            *off += w;
+            Some(o)
+        })
+        .collect();
+    Ok((widths, offsets))
+}
+
+/// For every detector subset (by mask): the key bits of its detectors, and whether it is combinable (contains no
+/// exclusive pair).
+fn subset_tables(
+    widths: &[u32],
+    offsets: &[u32],
+    exclusive: &[(usize, usize)],
+) -> (Vec<u64>, Vec<bool>) {
+    let subsets = 1usize << widths.len();
+    let mut key_bits = vec![0u64; subsets];
+    let mut valid = vec![false; subsets];
+    for m in 1..subsets {
+        key_bits[m] = (0..widths.len())
+            .filter(|&i| m & (1 << i) != 0 && widths[i] > 0)
+            .fold(0u64, |b, i| b | (((1u64 << widths[i]) - 1) << offsets[i]));
+        valid[m] = !exclusive
+            .iter()
+            .any(|&(i, j)| m & (1 << i) != 0 && m & (1 << j) != 0);
+    }
+    (key_bits, valid)
+}
+
 impl Problem {
     /// A problem with the given detectors, action labels and exclusive detector pairs (indices into `detectors`).
     ///
@@ -377,83 +480,16 @@ impl Problem {
         actions: Vec<String>,
         exclusive: &[(usize, usize)],
     ) -> Result<Self, ProblemError> {
+        check_detectors(&detectors)?;
+        check_actions(&actions)?;
         let nd = detectors.len();
-        if nd == 0 || nd > MAX_DETECTORS {
-            return Err(ProblemError::DetectorCount {
-                got: nd,
-                max: MAX_DETECTORS,
-            });
-        }
-        for (i, d) in detectors.iter().enumerate() {
-            check_name(&d.name)?;
-            if detectors[..i].iter().any(|o| o.name == d.name) {
-                return Err(ProblemError::DetectorName {
-                    name: d.name.clone(),
-                    reason: "is used by two detectors",
-                });
-            }
-        }
-        if actions.is_empty() || actions.len() > MAX_ACTIONS {
-            return Err(ProblemError::Actions {
-                reason: format!("need 1 to {MAX_ACTIONS} actions, got {}", actions.len()),
-            });
-        }
-        for (i, a) in actions.iter().enumerate() {
-            if a.is_empty() {
-                return Err(ProblemError::Actions {
-                    reason: format!("action {i} has an empty label"),
-                });
-            }
-            if actions[..i].contains(a) {
-                return Err(ProblemError::Actions {
-                    reason: format!("label {a:?} is used twice"),
-                });
-            }
-        }
-        let mut ex: Vec<(usize, usize)> = Vec::new();
-        for &(i, j) in exclusive {
-            if i >= nd || j >= nd || i == j {
-                return Err(ProblemError::ExclusivePair(i, j));
-            }
-            let p = (i.min(j), i.max(j));
-            if !ex.contains(&p) {
-                ex.push(p);
-            }
-        }
-        ex.sort_unstable();
-        let widths: Vec<u32> = detectors
-            .iter()
-            .map(|d| u16::BITS - (d.features - 1).leading_zeros())
-            .collect();
-        let bits: u32 = widths.iter().sum();
-        if bits > 64 {
-            return Err(ProblemError::TooManyBits { bits });
-        }
-        let mut offsets = Vec::with_capacity(nd);
-        let mut off = 0;
-        for &w in &widths {
-            offsets.push(off);
-            off += w;
-        }
-        let subsets = 1usize << nd;
-        let mut key_bits = vec![0u64; subsets];
-        let mut valid = vec![false; subsets];
-        for m in 1..subsets {
-            let mut b = 0u64;
-            for i in 0..nd {
-                if m & (1 << i) != 0 && widths[i] > 0 {
-                    b |= ((1u64 << widths[i]) - 1) << offsets[i];
-                }
-            }
-            key_bits[m] = b;
-            valid[m] = !ex
-                .iter()
-                .any(|&(i, j)| m & (1 << i) != 0 && m & (1 << j) != 0);
-        }
+        let exclusive = exclusive_pairs(exclusive, nd)?;
+        let (widths, offsets) = key_layout(&detectors)?;
+        let (key_bits, valid) = subset_tables(&widths, &offsets, &exclusive);
         let mut p = Problem {
             detectors,
             actions,
-            exclusive: ex,
+            exclusive,
             offsets,
             widths,
             key_bits,

@@ -12,6 +12,18 @@ use super::sections::{
 };
 use crate::ConfigError;
 
+/// The generation section's checked decisions about a new view's rules.
+struct NewViewPlan {
+    /// Rules for every action, not just the executed one.
+    all_actions: bool,
+    /// The other actions' rules stored at their first use.
+    on_use: bool,
+    /// ... and only at a step with a need.
+    on_need: bool,
+    /// The need test (factor, floor), if on.
+    need: Option<(f64, f64)>,
+}
+
 /// A configuration that passed [`LearnerConfig::check`]: the only kind [`crate::Learner::new`] takes.
 ///
 /// It keeps the sections it was made from ([`ValidConfig::sections`]) and serializes as them; deserializing checks
@@ -156,7 +168,43 @@ impl LearnerConfig {
     }
 
     fn params(&self) -> Result<Params, ConfigError> {
+        let habituation_time = self.check_selection_and_learning()?;
+        let new_views = self.check_generation()?;
         let (sel, tgt, generation) = (&self.selection, &self.target, &self.generation);
+        let prob = &generation.probability;
+        let mut p = Params {
+            gamma: tgt.gamma,
+            winner: sel.winner,
+            min_samples_winner: sel.min_samples,
+            exploration_epsilon: sel.exploration,
+            target_winner: tgt.winner,
+            greedy_lower_bound: self.evaluation.lower_bound,
+            habituation_time,
+            generation_min_samples: generation.min_samples,
+            generate_all_actions: new_views.all_actions,
+            materialize_on_use: new_views.on_use,
+            materialize_on_need: new_views.on_need,
+            generation_probability: prob.initial,
+            generation_probability_decrease: prob.decrease,
+            generation_probability_increase: prob.increase,
+            generation_probability_min: prob.min,
+            max_rules: generation.max_rules,
+            need: new_views.need,
+            elimination: false,
+            redundancy_test: false,
+            eliminate_untested_siblings: false,
+            elimination_min_samples: 0,
+            elimination_schedule: EliminationSchedule::Doubling,
+            elimination_tolerance: None,
+            pruning: self.pruning()?,
+        };
+        self.check_elimination(&mut p)?;
+        Ok(p)
+    }
+
+    /// The selection, target, evaluation and learning-rate sections; returns habituation's time, if on.
+    fn check_selection_and_learning(&self) -> Result<Option<f64>, ConfigError> {
+        let (sel, tgt) = (&self.selection, &self.target);
         if !(tgt.gamma >= 0.0 && tgt.gamma < 1.0) {
             return Err(e("target.gamma", tgt.gamma, "in [0, 1)"));
         }
@@ -171,6 +219,12 @@ impl LearnerConfig {
         {
             return Err(e("learning_rate.habituation.time", t, "finite and > 0"));
         }
+        Ok(habituation_time)
+    }
+
+    /// The generation section: its ranges, and how a new view's rules are created.
+    fn check_generation(&self) -> Result<NewViewPlan, ConfigError> {
+        let generation = &self.generation;
         if generation.min_samples < 1 {
             return Err(e(
                 "generation.min_samples",
@@ -214,7 +268,7 @@ impl LearnerConfig {
             }
             None => None,
         };
-        let (all, on_use, on_need) = match generation.rules {
+        let (all_actions, on_use, on_need) = match generation.rules {
             NewViewRules::ExecutedAction => (false, false, false),
             NewViewRules::AllActions => (true, false, false),
             NewViewRules::OnFirstUse { only_on_need } => (true, true, only_on_need),
@@ -225,34 +279,12 @@ impl LearnerConfig {
                 needs: "generation.need",
             });
         }
-        let mut p = Params {
-            gamma: tgt.gamma,
-            winner: sel.winner,
-            min_samples_winner: sel.min_samples,
-            exploration_epsilon: sel.exploration,
-            target_winner: tgt.winner,
-            greedy_lower_bound: self.evaluation.lower_bound,
-            habituation_time,
-            generation_min_samples: generation.min_samples,
-            generate_all_actions: all,
-            materialize_on_use: on_use,
-            materialize_on_need: on_need,
-            generation_probability: prob.initial,
-            generation_probability_decrease: prob.decrease,
-            generation_probability_increase: prob.increase,
-            generation_probability_min: prob.min,
-            max_rules: generation.max_rules,
+        Ok(NewViewPlan {
+            all_actions,
+            on_use,
+            on_need,
             need,
-            elimination: false,
-            redundancy_test: false,
-            eliminate_untested_siblings: false,
-            elimination_min_samples: 0,
-            elimination_schedule: EliminationSchedule::Doubling,
-            elimination_tolerance: None,
-            pruning: self.pruning()?,
-        };
-        self.check_elimination(&mut p)?;
-        Ok(p)
+        })
     }
 
     /// The elimination section's part of [`Params`].

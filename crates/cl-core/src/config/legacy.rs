@@ -163,51 +163,9 @@ impl FlatConfig {
     ///
     /// [`ConfigError::Removed`] naming a removed option that is set (not at its "off" value).
     pub fn into_sections(self) -> Result<LearnerConfig, ConfigError> {
-        let removed = [
-            ("learning_rate_floor", self.learning_rate_floor != 0.0),
-            (
-                "tight_parent_dispersion",
-                self.tight_parent_dispersion.is_some(),
-            ),
-            ("specific_min_samples", self.specific_min_samples != 0),
-            ("greedy_min_samples", self.greedy_min_samples != 0),
-            ("target_lower_bound", self.target_lower_bound != 0.0),
-            (
-                "materialize_probability",
-                self.materialize_probability != 1.0,
-            ),
-            ("materialize_margin", self.materialize_margin.is_some()),
-        ];
-        if let Some((field, _)) = removed.into_iter().find(|(_, set)| *set) {
-            return Err(ConfigError::Removed { field });
-        }
-        let rules = match (self.generate_all_actions, self.materialize_on_use) {
-            (false, _) => NewViewRules::ExecutedAction,
-            (true, false) => NewViewRules::AllActions,
-            (true, true) => NewViewRules::OnFirstUse {
-                only_on_need: self.materialize_on_need && self.need_factor.is_some(),
-            },
-        };
-        let test = RedundancyTest {
-            similarity: match self.elimination_tolerance {
-                Some(tolerance) => Similarity::Equivalence { tolerance },
-                None => Similarity::Welch {
-                    level: self.elimination_level,
-                },
-            },
-            min_samples: self.elimination_min_samples,
-            schedule: self.elimination_schedule,
-        };
-        let elimination = if self.elimination {
-            Elimination::Remove {
-                test,
-                untested_siblings: self.eliminate_untested_siblings,
-            }
-        } else if self.generation_feedback {
-            Elimination::FeedbackOnly { test }
-        } else {
-            Elimination::Off
-        };
+        self.check_removed()?;
+        let rules = self.new_view_rules();
+        let elimination = self.elimination_section();
         Ok(LearnerConfig {
             selection: Selection {
                 winner: self.winner,
@@ -247,5 +205,63 @@ impl FlatConfig {
                 age: self.prune_age,
             }),
         })
+    }
+
+    /// Refuses a removed option that is set (not at its "off" value), naming it.
+    fn check_removed(&self) -> Result<(), ConfigError> {
+        let removed = [
+            ("learning_rate_floor", self.learning_rate_floor != 0.0),
+            (
+                "tight_parent_dispersion",
+                self.tight_parent_dispersion.is_some(),
+            ),
+            ("specific_min_samples", self.specific_min_samples != 0),
+            ("greedy_min_samples", self.greedy_min_samples != 0),
+            ("target_lower_bound", self.target_lower_bound != 0.0),
+            (
+                "materialize_probability",
+                self.materialize_probability != 1.0,
+            ),
+            ("materialize_margin", self.materialize_margin.is_some()),
+        ];
+        match removed.into_iter().find(|(_, set)| *set) {
+            Some((field, _)) => Err(ConfigError::Removed { field }),
+            None => Ok(()),
+        }
+    }
+
+    /// How a new view's rules are created, from the three flat flags (`materialize_on_need` needs `need_factor`).
+    fn new_view_rules(&self) -> NewViewRules {
+        match (self.generate_all_actions, self.materialize_on_use) {
+            (false, _) => NewViewRules::ExecutedAction,
+            (true, false) => NewViewRules::AllActions,
+            (true, true) => NewViewRules::OnFirstUse {
+                only_on_need: self.materialize_on_need && self.need_factor.is_some(),
+            },
+        }
+    }
+
+    /// The elimination section, from the flat elimination fields.
+    fn elimination_section(&self) -> Elimination {
+        let test = RedundancyTest {
+            similarity: match self.elimination_tolerance {
+                Some(tolerance) => Similarity::Equivalence { tolerance },
+                None => Similarity::Welch {
+                    level: self.elimination_level,
+                },
+            },
+            min_samples: self.elimination_min_samples,
+            schedule: self.elimination_schedule,
+        };
+        if self.elimination {
+            Elimination::Remove {
+                test,
+                untested_siblings: self.eliminate_untested_siblings,
+            }
+        } else if self.generation_feedback {
+            Elimination::FeedbackOnly { test }
+        } else {
+            Elimination::Off
+        }
     }
 }
