@@ -215,6 +215,9 @@ pub struct RedundancyTest {
 }
 
 /// Elimination of redundant rules (section 2).
+///
+/// Default: `Off` ([`LearnerConfig::recommended`]); [`LearnerConfig::paper`] and [`LearnerConfig::compact`] use
+/// `Remove` with the default [`RedundancyTest`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
@@ -242,6 +245,8 @@ pub enum Elimination {
 /// Pruning of stale rules: a rule of order ≥ 2 with fewer than `min_samples` samples that has not been used
 /// (updated) for `age` learning steps is removed; the sweep runs every `age` / 8 steps.
 /// Unlike elimination it does not change the generation probabilities.
+///
+/// Default: off (`LearnerConfig::pruning` is `None` in every named configuration).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Pruning {
@@ -256,6 +261,11 @@ pub struct Pruning {
 ///
 /// Serializes with `deny_unknown_fields`, so it can be embedded in a TOML or JSON configuration; a section or field
 /// left out takes [`LearnerConfig::recommended`]'s value.
+///
+/// The sections, each documented with its defaults: [`Selection`], [`Target`], [`Evaluation`], [`LearningRate`]
+/// (with [`Habituation`]), [`Generation`] (with [`NewViewRules`], [`GenerationProbability`], [`Need`]),
+/// [`Elimination`] (with [`RedundancyTest`], [`Similarity`]) and [`Pruning`]. The table of the three named
+/// configurations is in `docs/algorithm.md`.
 ///
 /// # Examples
 ///
@@ -379,7 +389,7 @@ impl LearnerConfig {
     /// A generated view's rule for an action is stored only from that action's first use in the view
     /// ([`NewViewRules::OnFirstUse`]): the same decisions as creating all of them at once, with about half the
     /// rules. Elimination is off: on a tracking task shaped like the paper's it cost about 1.5× the tracking error
-    /// for 2.8× fewer rules (`docs/algorithm.md`); [`LearnerConfig::compact`] turns it on.
+    /// for 2.8× fewer rules (`docs/experiments.md`); [`LearnerConfig::compact`] turns it on.
     pub fn recommended() -> Self {
         let paper = Self::paper();
         LearnerConfig {
@@ -408,7 +418,7 @@ impl LearnerConfig {
 
     /// [`LearnerConfig::recommended`] with the paper's elimination on (Welch's test at level 0.05 once both rules
     /// have 20 samples, on the doubling schedule): about 2.8× fewer rules for about 1.5× the tracking error on a
-    /// task shaped like the paper's (`docs/algorithm.md`).
+    /// task shaped like the paper's (`docs/experiments.md`).
     pub fn compact() -> Self {
         LearnerConfig {
             elimination: Self::paper().elimination,
