@@ -40,7 +40,7 @@ pub const CHECKPOINT_FORMAT: &str = "cl-bench/checkpoint";
 pub const CHECKPOINT_VERSION: u64 = 2;
 
 /// The saved state of one training run after `done` iterations.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunState {
     /// Always [`CHECKPOINT_FORMAT`].
@@ -79,8 +79,15 @@ pub struct RunState {
     pub checkpoints: Vec<Checkpoint>,
     /// Wall-clock time spent so far, s (a timing field).
     pub wall_seconds: f64,
-    /// The learner, as `cl-core`'s rule file.
-    pub learner: serde_json::Value,
+    /// The learner, stored as `cl-core`'s rule file (checksummed and checked on the way in).
+    #[serde(deserialize_with = "learner_field")]
+    pub learner: Learner,
+}
+
+/// The learner of a checkpoint, with the member named in the error of a rule file that does not load.
+fn learner_field<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Learner, D::Error> {
+    Learner::deserialize(deserializer)
+        .map_err(|e| serde::de::Error::custom(format!("the checkpoint's learner: {e}")))
 }
 
 /// The file of run `run` of configuration `config` in `runs_dir`.
@@ -115,37 +122,33 @@ impl RunState {
     /// # Errors
     /// [`BenchError::Format`] (naming `path`) if serialization fails.
     pub fn to_json(&self, path: &Path) -> Result<String, BenchError> {
-        let text = serde_json::to_string(self).map_err(|e| BenchError::Format {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let text = serde_json::to_string(self)
+            .map_err(|e| BenchError::format(path, "cannot serialize the checkpoint", e))?;
         Ok(seal(&text))
     }
 
     /// Parses a checkpoint read from `path` and checks it against the run it is to continue.
     ///
-    /// Returns the state and its learner, ready for [`resume_run`](crate::protocol::resume_run).
+    /// Returns the state with its learner, ready for [`resume_run`](crate::protocol::resume_run).
     ///
     /// # Errors
     /// [`BenchError::Format`] naming `path` for a file that is not JSON, truncated, of another format or version,
     /// without its checksum or with a checksum that does not match, inconsistent,
     /// or written for another run, configuration, protocol or task.
-    pub fn parse(
-        text: &str,
-        path: &Path,
-        expected: &Expected<'_>,
-    ) -> Result<(Self, Learner), BenchError> {
-        let err = |message: String| BenchError::Format {
-            path: path.to_path_buf(),
-            message,
-        };
+    pub fn parse(text: &str, path: &Path, expected: &Expected<'_>) -> Result<Self, BenchError> {
+        let err = |message: String| BenchError::invalid(path, message);
         let unsealed = unseal(text);
         if let Err(e @ SealError::Mismatch { .. }) = &unsealed {
-            return Err(err(e.to_string()));
+            return Err(BenchError::format(
+                path,
+                "not a checkpoint as written",
+                e.clone(),
+            ));
         }
         let text = unsealed.as_deref().unwrap_or(text);
-        let header: Header = serde_json::from_str(text)
-            .map_err(|e| err(format!("not a checkpoint (corrupt or truncated JSON): {e}")))?;
+        let header: Header = serde_json::from_str(text).map_err(|e| {
+            BenchError::format(path, "not a checkpoint (corrupt or truncated JSON)", e)
+        })?;
         if header.format.as_deref() != Some(CHECKPOINT_FORMAT) {
             return Err(err(format!(
                 "not a checkpoint: format {:?}, expected {CHECKPOINT_FORMAT:?}",
@@ -159,13 +162,16 @@ impl RunState {
             )));
         }
         if let Err(e) = &unsealed {
-            return Err(err(format!("not a checkpoint of this build: {e}")));
+            return Err(BenchError::format(
+                path,
+                "not a checkpoint of this build",
+                e.clone(),
+            ));
         }
-        let state: Self =
-            serde_json::from_str(text).map_err(|e| err(format!("invalid checkpoint: {e}")))?;
+        let state: Self = serde_json::from_str(text)
+            .map_err(|e| BenchError::format(path, "invalid checkpoint", e))?;
         state.check(expected).map_err(err)?;
-        let learner = Learner::from_json(&state.learner.to_string())
-            .map_err(|e| err(format!("the checkpoint's learner: {e}")))?;
+        let learner = &state.learner;
         if learner.problem() != expected.task.problem() {
             return Err(err(
                 "the checkpoint's learner was built for another problem (detectors or actions differ)".into(),
@@ -177,7 +183,7 @@ impl RunState {
                 expected.config
             )));
         }
-        Ok((state, learner))
+        Ok(state)
     }
 
     fn check(&self, e: &Expected<'_>) -> Result<(), String> {

@@ -27,6 +27,8 @@ pub enum SealError {
     },
 }
 
+impl std::error::Error for SealError {}
+
 impl fmt::Display for SealError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

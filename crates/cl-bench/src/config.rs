@@ -579,10 +579,22 @@ mod tests {
 
     type Edit = fn(&mut BenchConfig);
 
-    /// Every field's bad cases: (edit, field named in the error).
+    /// Applies each edit to the paper's configuration and checks that validation names the edited field.
+    fn assert_each_names_its_field(cases: &[(Edit, &str)]) {
+        for (edit, field) in cases {
+            let mut cfg = BenchConfig::paper();
+            edit(&mut cfg);
+            match cfg.validate() {
+                Err(BenchError::Config { field: got, .. }) => assert_eq!(&got, field),
+                other => panic!("expected an error naming {field}, got {other:?}"),
+            }
+        }
+    }
+
+    /// Bad values of the protocol: (edit, field named in the error).
     #[test]
-    fn bad_values_name_their_field() {
-        let cases: &[(Edit, &str)] = &[
+    fn bad_protocol_values_name_their_field() {
+        assert_each_names_its_field(&[
             (|c| c.protocol.runs = 0, "protocol.runs"),
             (|c| c.protocol.iterations = 0, "protocol.iterations"),
             (
@@ -602,6 +614,38 @@ mod tests {
                 |c| c.protocol.acceptable_factor = f64::NAN,
                 "protocol.acceptable_factor",
             ),
+            (
+                |c| c.protocol.iterations = 1_000_000_000_000,
+                "protocol.iterations",
+            ),
+            (|c| c.protocol.iterations = u64::MAX, "protocol.iterations"),
+            (|c| c.protocol.runs = 1_000_000, "protocol.runs"),
+            (
+                |c| {
+                    c.protocol.iterations = 1_000_000_000;
+                    c.protocol.reward_window = 1;
+                },
+                "protocol.reward_window",
+            ),
+            (
+                |c| {
+                    c.protocol.iterations = 1_000_000_000;
+                    c.protocol.reward_window = 1_000_000;
+                    c.protocol.checkpoint_every = 1;
+                },
+                "protocol.checkpoint_every",
+            ),
+            (
+                |c| c.protocol.acceptable_factor = 1e300,
+                "protocol.acceptable_factor",
+            ),
+        ]);
+    }
+
+    /// Bad values of the rest of the task: (edit, field named in the error).
+    #[test]
+    fn bad_task_values_name_their_field() {
+        assert_each_names_its_field(&[
             (|c| c.task.control_period = 0.0, "task.control_period"),
             (|c| c.task.control_period = -0.05, "task.control_period"),
             (
@@ -619,6 +663,37 @@ mod tests {
             (|c| c.task.voltage_limit = f64::NAN, "task.voltage_limit"),
             (|c| c.task.actions = 1, "task.actions"),
             (|c| c.task.actions = 300, "task.actions"),
+            (|c| c.task.integral.clamp = Some(0.0), "task.integral.clamp"),
+            (
+                |c| c.task.integral.clamp = Some(f64::NAN),
+                "task.integral.clamp",
+            ),
+            (|c| c.task.integral.leak = -1.0, "task.integral.leak"),
+            (
+                |c| c.task.integral.leak = f64::INFINITY,
+                "task.integral.leak",
+            ),
+            (
+                |c| c.task.exclusive[0][1] = "nope".into(),
+                "task.exclusive[0]",
+            ),
+            (
+                |c| c.task.exclusive[0][1] = "e_theta0".into(),
+                "task.exclusive[0]",
+            ),
+            (|c| c.task.voltage_limit = 1e308, "task.voltage_limit"),
+            (|c| c.task.control_period = 1e9, "task.control_period"),
+            (
+                |c| c.task.integral.clamp = Some(1e300),
+                "task.integral.clamp",
+            ),
+        ]);
+    }
+
+    /// Bad values of the reference distributions: (edit, field named in the error).
+    #[test]
+    fn bad_reference_values_name_their_field() {
+        assert_each_names_its_field(&[
             (
                 |c| c.task.reference.steepness = 0.0,
                 "task.reference.steepness",
@@ -659,49 +734,6 @@ mod tests {
                 |c| c.task.reference.start_angle = f64::NAN,
                 "task.reference.start_angle",
             ),
-            (|c| c.task.integral.clamp = Some(0.0), "task.integral.clamp"),
-            (
-                |c| c.task.integral.clamp = Some(f64::NAN),
-                "task.integral.clamp",
-            ),
-            (|c| c.task.integral.leak = -1.0, "task.integral.leak"),
-            (
-                |c| c.task.integral.leak = f64::INFINITY,
-                "task.integral.leak",
-            ),
-            (|c| c.task.detectors.clear(), "task.detectors"),
-            (
-                |c| c.task.detectors[0].name = String::new(),
-                "task.detectors[0].name",
-            ),
-            (
-                |c| c.task.detectors[1].name = "e_theta0".into(),
-                "task.detectors[1].name",
-            ),
-            (
-                |c| c.task.detectors[2].name = "a+b".into(),
-                "task.detectors[2].name",
-            ),
-            (
-                |c| c.task.detectors[2].features = 0,
-                "task.detectors[2].features",
-            ),
-            (
-                |c| c.task.detectors[3].max = c.task.detectors[3].min,
-                "task.detectors[3].max",
-            ),
-            (
-                |c| c.task.detectors[3].min = f64::NAN,
-                "task.detectors[3].min",
-            ),
-            (
-                |c| c.task.exclusive[0][1] = "nope".into(),
-                "task.exclusive[0]",
-            ),
-            (
-                |c| c.task.exclusive[0][1] = "e_theta0".into(),
-                "task.exclusive[0]",
-            ),
             (
                 |c| {
                     let mut t = ReferenceConfig::paper();
@@ -709,53 +741,6 @@ mod tests {
                     c.task.training_reference = Some(t);
                 },
                 "task.training_reference.duration_max",
-            ),
-            (|c| c.learner.target.gamma = 1.0, "learner.target.gamma"),
-            (|c| c.learner.target.gamma = -0.1, "learner.target.gamma"),
-            (
-                |c| c.learner.target.gamma = f64::NAN,
-                "learner.target.gamma",
-            ),
-            (
-                |c| c.learner.selection.exploration = 1.5,
-                "learner.selection.exploration",
-            ),
-            (
-                |c| c.learner.selection.min_samples = 1,
-                "learner.selection.min_samples",
-            ),
-            (
-                |c| {
-                    c.learner.elimination = cl_core::Elimination::Remove {
-                        test: cl_core::RedundancyTest {
-                            similarity: cl_core::Similarity::Welch { level: 0.0 },
-                            ..cl_core::RedundancyTest::default()
-                        },
-                        untested_siblings: false,
-                    }
-                },
-                "learner.elimination.test.similarity.level",
-            ),
-            (
-                |c| c.protocol.iterations = 1_000_000_000_000,
-                "protocol.iterations",
-            ),
-            (|c| c.protocol.iterations = u64::MAX, "protocol.iterations"),
-            (|c| c.protocol.runs = 1_000_000, "protocol.runs"),
-            (
-                |c| {
-                    c.protocol.iterations = 1_000_000_000;
-                    c.protocol.reward_window = 1;
-                },
-                "protocol.reward_window",
-            ),
-            (
-                |c| {
-                    c.protocol.iterations = 1_000_000_000;
-                    c.protocol.reward_window = 1_000_000;
-                    c.protocol.checkpoint_every = 1;
-                },
-                "protocol.checkpoint_every",
             ),
             (
                 |c| c.task.reference.duration_max = 1e7,
@@ -788,6 +773,38 @@ mod tests {
                 |c| c.task.reference.steepness = 1e-300,
                 "task.reference.steepness",
             ),
+        ]);
+    }
+
+    /// Bad values of the detectors: (edit, field named in the error).
+    #[test]
+    fn bad_detectors_values_name_their_field() {
+        assert_each_names_its_field(&[
+            (|c| c.task.detectors.clear(), "task.detectors"),
+            (
+                |c| c.task.detectors[0].name = String::new(),
+                "task.detectors[0].name",
+            ),
+            (
+                |c| c.task.detectors[1].name = "e_theta0".into(),
+                "task.detectors[1].name",
+            ),
+            (
+                |c| c.task.detectors[2].name = "a+b".into(),
+                "task.detectors[2].name",
+            ),
+            (
+                |c| c.task.detectors[2].features = 0,
+                "task.detectors[2].features",
+            ),
+            (
+                |c| c.task.detectors[3].max = c.task.detectors[3].min,
+                "task.detectors[3].max",
+            ),
+            (
+                |c| c.task.detectors[3].min = f64::NAN,
+                "task.detectors[3].min",
+            ),
             (
                 |c| {
                     c.task.detectors[0].min = -1.7e308;
@@ -799,25 +816,40 @@ mod tests {
                 |c| c.task.detectors[1].max = c.task.detectors[1].min + 1e-300,
                 "task.detectors[1].max",
             ),
-            (|c| c.task.voltage_limit = 1e308, "task.voltage_limit"),
-            (|c| c.task.control_period = 1e9, "task.control_period"),
+        ]);
+    }
+
+    /// Bad values of the learner: (edit, field named in the error).
+    #[test]
+    fn bad_learner_values_name_their_field() {
+        assert_each_names_its_field(&[
+            (|c| c.learner.target.gamma = 1.0, "learner.target.gamma"),
+            (|c| c.learner.target.gamma = -0.1, "learner.target.gamma"),
             (
-                |c| c.task.integral.clamp = Some(1e300),
-                "task.integral.clamp",
+                |c| c.learner.target.gamma = f64::NAN,
+                "learner.target.gamma",
             ),
             (
-                |c| c.protocol.acceptable_factor = 1e300,
-                "protocol.acceptable_factor",
+                |c| c.learner.selection.exploration = 1.5,
+                "learner.selection.exploration",
             ),
-        ];
-        for (edit, field) in cases {
-            let mut cfg = BenchConfig::paper();
-            edit(&mut cfg);
-            match cfg.validate() {
-                Err(BenchError::Config { field: got, .. }) => assert_eq!(&got, field),
-                other => panic!("expected an error naming {field}, got {other:?}"),
-            }
-        }
+            (
+                |c| c.learner.selection.min_samples = 1,
+                "learner.selection.min_samples",
+            ),
+            (
+                |c| {
+                    c.learner.elimination = cl_core::Elimination::Remove {
+                        test: cl_core::RedundancyTest {
+                            similarity: cl_core::Similarity::Welch { level: 0.0 },
+                            ..cl_core::RedundancyTest::default()
+                        },
+                        untested_siblings: false,
+                    }
+                },
+                "learner.elimination.test.similarity.level",
+            ),
+        ]);
     }
 
     #[test]

@@ -342,7 +342,7 @@ where
         observe: impl FnOnce(&P::State) -> O,
     ) -> Result<Step, StepError<Q::Error, A::Error>>
     where
-        Q: Plant<State = P::State, Input = P::Input>,
+        Q: Plant<State = P::State, Input = P::Input> + ?Sized,
         A: Agent<Situation, Action = usize>,
     {
         let action = agent

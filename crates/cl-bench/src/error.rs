@@ -97,21 +97,25 @@ pub enum BenchError {
         /// Why, and what to do.
         message: String,
     },
-    /// A report or rule file could not be serialized or parsed.
-    #[error("{path}: {message}")]
+    /// A file could not be serialized or parsed, or holds something else than expected.
+    #[error("{}: {message}", path.display())]
     Format {
         /// The file.
         path: PathBuf,
         /// What is wrong.
         message: String,
+        /// The parser's or writer's error, if one caused it.
+        #[source]
+        source: Option<FormatSource>,
     },
     /// A figure could not be drawn.
-    #[error("figure {path}: {message}")]
+    #[error("figure {}", path.display())]
     Figure {
         /// The figure's file.
         path: PathBuf,
-        /// What went wrong.
-        message: String,
+        /// The drawing library's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A report lacks a learner that its output needs.
     #[error(
@@ -123,7 +127,47 @@ pub enum BenchError {
     GoldenMismatch(String),
 }
 
+/// The error beneath a [`BenchError::Format`]: the parser or writer that failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum FormatSource {
+    /// JSON.
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+    /// CSV.
+    #[error(transparent)]
+    Csv(#[from] csv::Error),
+    /// A rule file of `cl-core`.
+    #[error(transparent)]
+    Rules(#[from] cl_core::PersistError),
+    /// A file's seal ([`crate::checksum`]).
+    #[error(transparent)]
+    Seal(#[from] crate::checksum::SealError),
+}
+
 impl BenchError {
+    /// A [`BenchError::Format`] for the file `path`: `message` says what is wrong, `source` is the error that caused it.
+    pub fn format(
+        path: impl Into<PathBuf>,
+        message: impl Into<String>,
+        source: impl Into<FormatSource>,
+    ) -> Self {
+        Self::Format {
+            path: path.into(),
+            message: message.into(),
+            source: Some(source.into()),
+        }
+    }
+
+    /// A [`BenchError::Format`] for the file `path` that no other error caused: `message` says what is wrong.
+    pub fn invalid(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::Format {
+            path: path.into(),
+            message: message.into(),
+            source: None,
+        }
+    }
+
     /// A [`BenchError::Config`] for `field`.
     pub fn config(
         field: impl Into<String>,

@@ -33,7 +33,7 @@ fn ensure_font() -> Result<(), BenchError> {
     } else {
         Err(BenchError::Figure {
             path: PathBuf::from("assets/DejaVuSans.ttf"),
-            message: "embedded font rejected".into(),
+            source: "the embedded font was rejected".into(),
         })
     }
 }
@@ -66,7 +66,7 @@ pub struct Curve<'a, T> {
     pub points: &'a [T],
 }
 
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
+type DrawResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
 
 /// Draws the series' legend at `position`, in the style the figures share.
 fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
@@ -86,10 +86,10 @@ where
     Ok(())
 }
 
-fn fig_err(path: &Path, e: impl std::fmt::Display) -> BenchError {
+fn fig_err(path: &Path, source: Box<dyn std::error::Error + Send + Sync>) -> BenchError {
     BenchError::Figure {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        source,
     }
 }
 
@@ -331,6 +331,30 @@ pub fn figure3(
     )
 }
 
+/// The checkpoint figure's extent: the last iteration, and the MSE axis (logarithmic) spanning every run and the PID
+/// with a margin (a fixed span when the data give none).
+fn checkpoints_extent(curves: &[Curve<'_, CheckpointSummary>], pid_mse: f64) -> (f64, f64, f64) {
+    let x_max = curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.iteration as f64))
+        .fold(1.0f64, f64::max);
+    let mut lo = pid_mse;
+    let mut hi = pid_mse;
+    for p in curves.iter().flat_map(|c| c.points) {
+        if p.mse.min.is_finite() && p.mse.min > 0.0 {
+            lo = lo.min(p.mse.min);
+        }
+        if p.mse.max.is_finite() {
+            hi = hi.max(p.mse.max);
+        }
+    }
+    if lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo {
+        (x_max, lo / 1.5, hi * 1.5)
+    } else {
+        (x_max, 1e-4, 1.0)
+    }
+}
+
 fn checkpoints_draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     curves: &[Curve<'_, CheckpointSummary>],
@@ -340,27 +364,7 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
-    let x_max = curves
-        .iter()
-        .flat_map(|c| c.points.iter().map(|p| p.iteration as f64))
-        .fold(1.0f64, f64::max);
-    let mut lo = pid_mse;
-    let mut hi = pid_mse;
-    for c in curves {
-        for p in c.points {
-            if p.mse.min.is_finite() && p.mse.min > 0.0 {
-                lo = lo.min(p.mse.min);
-            }
-            if p.mse.max.is_finite() {
-                hi = hi.max(p.mse.max);
-            }
-        }
-    }
-    let (lo, hi) = if lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo {
-        (lo / 1.5, hi * 1.5)
-    } else {
-        (1e-4, 1.0)
-    };
+    let (x_max, lo, hi) = checkpoints_extent(curves, pid_mse);
     let mut chart = ChartBuilder::on(&root)
         .caption(
             "Evaluation MSE at each checkpoint (greedy policy on the evaluation reference)",

@@ -35,10 +35,7 @@ pub fn check(report: &Report, golden_dir: &Path, quick: bool) -> Result<PathBuf,
     let path = golden_dir.join("report.json");
     let quick = if quick { " --quick" } else { "" };
     let text = read_text(&path)?;
-    let format = |e: serde_json::Error| BenchError::Format {
-        path: path.clone(),
-        message: e.to_string(),
-    };
+    let format = |e: serde_json::Error| BenchError::format(&path, "not a report", e);
     let golden: Value = serde_json::from_str(&text).map_err(format)?;
     let produced = serde_json::to_value(report).map_err(format)?;
     let diffs = differences(&produced, &golden, 10);

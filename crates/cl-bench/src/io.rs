@@ -41,10 +41,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BenchError> {
 /// # Errors
 /// [`BenchError::Format`] if serialization fails, [`BenchError::Io`] if writing fails.
 pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), BenchError> {
-    let mut text = serde_json::to_string_pretty(value).map_err(|e| BenchError::Format {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    let mut text = serde_json::to_string_pretty(value)
+        .map_err(|e| BenchError::format(path, "cannot serialize as JSON", e))?;
     text.push('\n');
     write_atomic(path, text.as_bytes())
 }

@@ -1,6 +1,7 @@
 //! The `cl-bench` command: the paper's reproduction and the tools for one's own experiments.
 
 mod perf;
+mod progress;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -17,7 +18,6 @@ use cl_bench::limits::{MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, max_threads}
 use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
 use cl_bench::output::write_outputs;
 use cl_bench::pid_baseline::{self, PidTuningConfig};
-use cl_bench::progress::Progress;
 use cl_bench::protocol::{CheckpointInterval, RunOptions, run_protocol};
 use cl_bench::report::LearnerReport;
 use cl_bench::reproduce::{ReproduceSpec, reproduce_with};
@@ -25,6 +25,7 @@ use cl_bench::task::Task;
 use cl_bench::training::evaluate_learner;
 use cl_core::{Learner, LearnerConfig};
 use perf::{PerfConfig, measure};
+use progress::Progress;
 
 #[derive(Parser)]
 #[command(
@@ -382,7 +383,6 @@ fn run_options(
         checkpoints: CheckpointInterval::every(checkpoint_every),
         stop_after,
         resume,
-        fault: None,
     })
 }
 
@@ -585,10 +585,8 @@ fn cmd_eval(a: EvalArgs) -> Result<()> {
     let cfg = load_config(a.config.as_deref())?;
     let task = Task::new(cfg.task)?;
     let text = read_text(&a.rules)?;
-    let learner = Learner::from_json(&text).map_err(|e| BenchError::Format {
-        path: a.rules.clone(),
-        message: e.to_string(),
-    })?;
+    let learner = Learner::from_json(&text)
+        .map_err(|e| BenchError::format(&a.rules, "not a rule file of this build", e))?;
     if learner.problem() != task.problem() {
         bail!(
             "{}: the rule set was learned on another problem (detectors or actions differ from the configuration's)",

@@ -208,15 +208,13 @@ fn remove_stale_temporaries(dir: &Path) -> Result<(), BenchError> {
 /// Reads a recorded invocation.
 fn read_invocation(path: &Path) -> Result<Invocation, BenchError> {
     let text = read_text(path)?;
-    let inv: Invocation = serde_json::from_str(&text).map_err(|e| BenchError::Format {
-        path: path.to_path_buf(),
-        message: format!("not an invocation record of this build: {e}"),
-    })?;
+    let inv: Invocation = serde_json::from_str(&text)
+        .map_err(|e| BenchError::format(path, "not an invocation record of this build", e))?;
     if inv.format != INVOCATION_FORMAT {
-        return Err(BenchError::Format {
-            path: path.to_path_buf(),
-            message: format!("format {:?}, expected {INVOCATION_FORMAT:?}", inv.format),
-        });
+        return Err(BenchError::invalid(
+            path,
+            format!("format {:?}, expected {INVOCATION_FORMAT:?}", inv.format),
+        ));
     }
     Ok(inv)
 }
@@ -226,10 +224,10 @@ fn check_same(path: &Path, before: Invocation, now: &Invocation) -> Result<(), B
     if &before == now {
         return Ok(());
     }
-    Err(BenchError::Format {
-        path: path.to_path_buf(),
-        message: "the kept runs were made with another task, protocol or learner; run without --resume, or with another --out".into(),
-    })
+    Err(BenchError::invalid(
+        path,
+        "the kept runs were made with another task, protocol or learner; run without --resume, or with another --out",
+    ))
 }
 
 /// Whether `file` is a run file `<name>-<k><suffix>` of `name`, with `k < runs` when the run count is known.

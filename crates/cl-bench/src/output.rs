@@ -29,14 +29,15 @@ pub fn write_outputs(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, Ben
 fn csv_bytes(rows: Vec<Vec<String>>, path: &Path) -> Result<Vec<u8>, BenchError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
-        w.write_record(&r).map_err(|e| BenchError::Format {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        w.write_record(&r)
+            .map_err(|e| BenchError::format(path, "cannot write the CSV", e))?;
     }
-    w.into_inner().map_err(|e| BenchError::Format {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+    w.into_inner().map_err(|e| {
+        BenchError::format(
+            path,
+            "cannot write the CSV",
+            csv::Error::from(e.into_error()),
+        )
     })
 }
 

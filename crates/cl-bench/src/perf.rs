@@ -6,7 +6,7 @@
 //! - one training iteration (select, plant period, learn) for `recommended()` and `paper()`, continuing a
 //!   training run of [`PerfConfig::train_iterations`] iterations, and its ratio to the plant period;
 //! - one learner step (select + learn) with rule sets of the paper's size (≈ 7 500 rules), 10 × and 100 × that,
-//!   and the ratios to the paper's size (the paper's task holds at most 404 668 rules, 54 ×: see [`possible_rules`]);
+//!   and the ratios to the paper's size (the paper's task holds at most 404 668 rules, 54 ×: see [`Problem::possible_rules`](cl_core::Problem::possible_rules));
 //! - one greedy evaluation on the fixed reference.
 //!
 //! The training iterations are those of the protocol ([`TrainingRun`]): the same loop is timed that the reproduction runs.
@@ -322,25 +322,6 @@ fn iteration_and_plant(
     Ok((iter_t, plant_t, run.into_learner()))
 }
 
-/// The number of distinct rules `problem` can hold: one per view (a feature of each detector of a combinable
-/// subset) and action.
-///
-/// The paper's task holds 404 668 (17 actions × (4 · 22 + 5 · 22² + 2 · 22³)), 54 × the paper's 7 500 rules,
-/// so a requested 100 × cannot be built on it: [`measure`] then fills the problem completely and says so.
-pub fn possible_rules(problem: &Problem) -> u128 {
-    let n = problem.detectors().len();
-    (1u16..(1 << n))
-        .filter(|&m| problem.combinable(m))
-        .map(|m| {
-            (0..n)
-                .filter(|i| m & (1 << i) != 0)
-                .map(|i| u128::from(problem.detectors()[i].features()))
-                .product::<u128>()
-        })
-        .sum::<u128>()
-        * problem.num_actions() as u128
-}
-
 /// A random situation of `problem`.
 fn random_situation(problem: &Problem, rng: &mut BenchRng) -> Result<Situation, BenchError> {
     let f: Vec<u16> = problem
@@ -455,13 +436,31 @@ fn step_scaling(task: &Task, config: &PerfConfig) -> Result<Vec<(usize, Timings)
 pub fn measure(config: &PerfConfig) -> Result<PerfTable, BenchError> {
     config.validate()?;
     let task = Task::new(TaskConfig::paper())?;
+    let (mut rows, trained) = iteration_rows(&task, config)?;
+    rows.extend(step_rows(&task, config)?);
+    if let Some(learner) = trained {
+        rows.push(evaluation_row(&task, &learner, config)?);
+    }
+    let method = format!(
+        "Fastest of {} batches of {} (median beside it); ratios from batches alternated in the same run; seed {}.",
+        config.batches, config.batch, config.seed
+    );
+    Ok(PerfTable { rows, method })
+}
+
+/// The plant period, the training iteration and their ratio for `recommended()` and `paper()`,
+/// and the learner `recommended()` trained (for the evaluation row).
+fn iteration_rows(
+    task: &Task,
+    config: &PerfConfig,
+) -> Result<(Vec<PerfRow>, Option<Learner>), BenchError> {
     let mut rows = Vec::new();
     let mut trained = None;
     for (name, learner) in [
         ("recommended()", LearnerConfig::recommended()),
         ("paper()", LearnerConfig::paper()),
     ] {
-        let (iter_t, plant_t, trained_learner) = iteration_and_plant(&task, &learner, config)?;
+        let (iter_t, plant_t, trained_learner) = iteration_and_plant(task, &learner, config)?;
         let rules = trained_learner.rules_total();
         rows.push(plant_t.row(
             format!("plant control period (50 RK4 steps), beside `{name}`"),
@@ -484,12 +483,16 @@ pub fn measure(config: &PerfConfig) -> Result<PerfTable, BenchError> {
             &plant_t,
             Some(6.0),
         ));
-        if trained.is_none() {
-            trained = Some(trained_learner);
-        }
+        trained.get_or_insert(trained_learner);
     }
-    let steps = step_scaling(&task, config)?;
-    let possible = possible_rules(task.problem());
+    Ok((rows, trained))
+}
+
+/// The learner step at each rule-set size, and the ratios of the larger sizes to the first.
+fn step_rows(task: &Task, config: &PerfConfig) -> Result<Vec<PerfRow>, BenchError> {
+    let mut rows = Vec::new();
+    let steps = step_scaling(task, config)?;
+    let possible = task.problem().possible_rules();
     for ((rules, t), requested) in steps.iter().zip(&config.rule_counts) {
         let note = if (*requested as u128) > possible {
             format!(
@@ -513,29 +516,29 @@ pub fn measure(config: &PerfConfig) -> Result<PerfTable, BenchError> {
             *target,
         ));
     }
-    if let Some(learner) = trained {
-        let mut eval_t = Timings::default();
-        let mut periods = 0;
-        for _ in 0..config.evaluations {
-            let t0 = Instant::now();
-            let ev = evaluate_learner(&task, &learner)?;
-            eval_t.push(t0.elapsed(), 1);
-            periods = ev.trace.len().saturating_sub(1);
-        }
-        rows.push(eval_t.row(
-            format!(
-                "greedy evaluation on the reference ({periods} periods, trained `recommended()`)"
-            ),
-            1e3,
-            "ms",
-            None,
-        ));
+    Ok(rows)
+}
+
+/// The greedy evaluation of `learner` on the reference.
+fn evaluation_row(
+    task: &Task,
+    learner: &Learner,
+    config: &PerfConfig,
+) -> Result<PerfRow, BenchError> {
+    let mut eval_t = Timings::default();
+    let mut periods = 0;
+    for _ in 0..config.evaluations {
+        let t0 = Instant::now();
+        let ev = evaluate_learner(task, learner)?;
+        eval_t.push(t0.elapsed(), 1);
+        periods = ev.trace.len().saturating_sub(1);
     }
-    let method = format!(
-        "Fastest of {} batches of {} (median beside it); ratios from batches alternated in the same run; seed {}.",
-        config.batches, config.batch, config.seed
-    );
-    Ok(PerfTable { rows, method })
+    Ok(eval_t.row(
+        format!("greedy evaluation on the reference ({periods} periods, trained `recommended()`)"),
+        1e3,
+        "ms",
+        None,
+    ))
 }
 
 #[cfg(test)]
@@ -611,7 +614,7 @@ mod tests {
     fn the_paper_task_holds_404_668_rules() {
         let task = Task::new(TaskConfig::paper()).unwrap();
         assert_eq!(
-            possible_rules(task.problem()),
+            task.problem().possible_rules(),
             17 * (4 * 22 + 5 * 22 * 22 + 2 * 22 * 22 * 22)
         );
     }

@@ -12,11 +12,11 @@ use std::sync::Mutex;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::checkpoint::RunState;
-use crate::error::BenchError;
-use crate::protocol::{Events, RunResult, RunStore, Saved};
-use crate::report::{Checkpoint, FailedRun};
-use crate::run_files::RunFiles;
+use cl_bench::checkpoint::RunState;
+use cl_bench::error::BenchError;
+use cl_bench::protocol::{Events, RunResult, RunStore, Saved};
+use cl_bench::report::{Checkpoint, FailedRun};
+use cl_bench::run_files::RunFiles;
 
 /// The bars of the runs, keyed by configuration name and run index.
 type Bars = Mutex<HashMap<(String, usize), ProgressBar>>;
@@ -26,7 +26,6 @@ pub struct Progress {
     bars: Option<(MultiProgress, Bars)>,
     files: RunFiles,
     pid_mse: Option<f64>,
-    quiet: bool,
 }
 
 impl Progress {
@@ -42,15 +41,7 @@ impl Progress {
             bars,
             files: RunFiles::new(runs_dir),
             pid_mse,
-            quiet: false,
         }
-    }
-
-    /// No output at all (files are still written).
-    pub fn quiet(mut self) -> Self {
-        self.bars = None;
-        self.quiet = true;
-        self
     }
 
     /// Sets the PID's MSE, so checkpoints are also shown as a ratio.
@@ -59,9 +50,6 @@ impl Progress {
     }
 
     fn line(&self, text: String) {
-        if self.quiet {
-            return;
-        }
         match &self.bars {
             Some((m, _)) => {
                 let _ = m.println(text);

@@ -12,7 +12,7 @@ use std::num::NonZeroU64;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cl_core::{Learner, LearnerConfig};
+use cl_core::LearnerConfig;
 use control_traits::Plant;
 use plant_dcmotor::{ArmState, SampledArm, SimError};
 use rayon::prelude::*;
@@ -144,8 +144,27 @@ pub struct RunOptions {
     pub stop_after: Option<u64>,
     /// Keep the runs an earlier invocation finished and continue those it checkpointed ([`RunStore::saved`]).
     pub resume: bool,
-    /// Fault injection for tests of divergence handling: run `.0` applies a NaN voltage at iteration `.1`.
-    pub fault: Option<(usize, u64)>,
+}
+
+/// The arm a training run steps, as a trait object.
+pub type ArmPlant<'a> = dyn Plant<State = ArmState, Input = f64, Error = SimError> + 'a;
+
+/// Chooses the arm each training run of [`run_protocol_on`] steps: the task's own, or a wrapper around it
+/// (an instrumented or perturbed arm, such as a fault injected to test divergence handling).
+/// Evaluations always use the task's arm.
+pub trait RunPlants: Sync {
+    /// The plant run `run` trains on, wrapping the task's `arm`; `None` for the task's arm itself.
+    fn plant<'a>(&'a self, run: usize, arm: &'a SampledArm) -> Option<Box<ArmPlant<'a>>>;
+}
+
+/// Every run trains on the task's arm (what [`run_protocol`] uses).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TaskArm;
+
+impl RunPlants for TaskArm {
+    fn plant<'a>(&'a self, _run: usize, _arm: &'a SampledArm) -> Option<Box<ArmPlant<'a>>> {
+        None
+    }
 }
 
 /// The outcome of one configuration's protocol.
@@ -170,61 +189,31 @@ pub fn run_protocol(
     options: RunOptions,
     observer: &dyn Observer,
 ) -> ProtocolOutcome {
+    run_protocol_on(task, name, learner, protocol, options, observer, &TaskArm)
+}
+
+/// As [`run_protocol`], each run training on the arm `plants` chooses for it.
+pub fn run_protocol_on(
+    task: &Task,
+    name: &str,
+    learner: &LearnerConfig,
+    protocol: &ProtocolConfig,
+    options: RunOptions,
+    observer: &dyn Observer,
+    plants: &dyn RunPlants,
+) -> ProtocolOutcome {
+    let runs = Runs {
+        task,
+        name,
+        learner,
+        protocol,
+        options,
+        observer,
+        plants,
+    };
     let results: Vec<Result<RunResult, Option<FailedRun>>> = (0..protocol.runs)
         .into_par_iter()
-        .map(|k| {
-            let seeds = run_seeds(protocol.seed, k);
-            observer.started(name, k, protocol.iterations);
-            let fail = |e: BenchError| {
-                if matches!(e, BenchError::Stopped { .. }) {
-                    return None;
-                }
-                let failure = FailedRun {
-                    run: k,
-                    seed: seeds.seed,
-                    error: chain(&e),
-                };
-                observer.failed(name, &failure);
-                observer.save_failure(name, &failure);
-                Some(failure)
-            };
-            let saved = if options.resume {
-                observer.saved(name, k).map_err(fail)?
-            } else {
-                None
-            };
-            let run = Expected {
-                task,
-                config: name,
-                learner,
-                protocol,
-                run: k,
-            };
-            let result = match saved {
-                // A result kept without the rule set it must have is a run to do again.
-                Some(Saved::Finished(r)) if !(options.keep_rules && r.rules_json.is_none()) => {
-                    let kept = check_kept(*r, name, protocol, k, seeds).map_err(fail)?;
-                    observer.kept(name, &kept);
-                    return Ok(kept);
-                }
-                Some(Saved::Checkpoint { path, text }) => RunState::parse(&text, &path, &run)
-                    .and_then(|(state, l)| resume_run(task, learner, state, l, options, observer)),
-                Some(Saved::Finished(_)) | None => train_run(&run, seeds, options, observer),
-            };
-            let result = result.map_err(fail)?;
-            if let Err(e) = observer.save_result(name, &result) {
-                let failure = FailedRun {
-                    run: k,
-                    seed: seeds.seed,
-                    error: format!("saving the result: {}", chain(&e)),
-                };
-                observer.failed(name, &failure);
-                observer.save_failure(name, &failure);
-                return Err(Some(failure));
-            }
-            observer.finished(name, &result);
-            Ok(result)
-        })
+        .map(|k| runs.run(k))
         .collect();
     let mut outcome = ProtocolOutcome {
         runs: Vec::new(),
@@ -241,6 +230,86 @@ pub fn run_protocol(
     outcome
 }
 
+/// The runs of one configuration's protocol: what each run needs.
+struct Runs<'a> {
+    task: &'a Task,
+    name: &'a str,
+    learner: &'a LearnerConfig,
+    protocol: &'a ProtocolConfig,
+    options: RunOptions,
+    observer: &'a dyn Observer,
+    plants: &'a dyn RunPlants,
+}
+
+impl Runs<'_> {
+    /// Run `k`: kept, continued or trained from the start, stored, and reported to the observer;
+    /// `Err(None)` when stopped by [`RunOptions::stop_after`].
+    fn run(&self, k: usize) -> Result<RunResult, Option<FailedRun>> {
+        let Runs {
+            task,
+            name,
+            learner,
+            protocol,
+            options,
+            observer,
+            plants,
+        } = *self;
+        let seeds = run_seeds(protocol.seed, k);
+        observer.started(name, k, protocol.iterations);
+        let fail = |e: BenchError| {
+            if matches!(e, BenchError::Stopped { .. }) {
+                return None;
+            }
+            let failure = FailedRun {
+                run: k,
+                seed: seeds.seed,
+                error: chain(&e),
+            };
+            observer.failed(name, &failure);
+            observer.save_failure(name, &failure);
+            Some(failure)
+        };
+        let saved = if options.resume {
+            observer.saved(name, k).map_err(fail)?
+        } else {
+            None
+        };
+        let run = Expected {
+            task,
+            config: name,
+            learner,
+            protocol,
+            run: k,
+        };
+        let result = match saved {
+            // A result kept without the rule set it must have is a run to do again.
+            Some(Saved::Finished(r)) if !(options.keep_rules && r.rules_json.is_none()) => {
+                let kept = check_kept(*r, name, protocol, k, seeds).map_err(fail)?;
+                observer.kept(name, &kept);
+                return Ok(kept);
+            }
+            Some(Saved::Checkpoint { path, text }) => RunState::parse(&text, &path, &run)
+                .and_then(|state| resume_on(task, learner, state, options, observer, plants)),
+            Some(Saved::Finished(_)) | None => {
+                run_from(&run, seeds, options, observer, None, plants)
+            }
+        };
+        let result = result.map_err(fail)?;
+        if let Err(e) = observer.save_result(name, &result) {
+            let failure = FailedRun {
+                run: k,
+                seed: seeds.seed,
+                error: format!("saving the result: {}", chain(&e)),
+            };
+            observer.failed(name, &failure);
+            observer.save_failure(name, &failure);
+            return Err(Some(failure));
+        }
+        observer.finished(name, &result);
+        Ok(result)
+    }
+}
+
 /// Checks that a result kept from an earlier invocation is run `k` of this protocol, finished.
 fn check_kept(
     r: RunResult,
@@ -252,13 +321,13 @@ fn check_kept(
     let s = &r.summary;
     let last = s.checkpoints.last().map(|c| c.iteration);
     if s.run != k || s.seeds != seeds || last != Some(protocol.iterations) {
-        return Err(BenchError::Format {
-            path: PathBuf::from(format!("{name}-{k}.json")),
-            message: format!(
+        return Err(BenchError::invalid(
+            format!("{name}-{k}.json"),
+            format!(
                 "the kept result of {name} run {k} belongs to another protocol (run {}, seed {}, last evaluation at {:?}); remove it or run without --resume",
                 s.run, s.seed, last
             ),
-        });
+        ));
     }
     Ok(r)
 }
@@ -275,7 +344,7 @@ pub fn train_run(
     options: RunOptions,
     observer: &dyn Observer,
 ) -> Result<RunResult, BenchError> {
-    run_from(run, seeds, options, observer, None)
+    run_from(run, seeds, options, observer, None, &TaskArm)
 }
 
 /// Continues a run from a checkpoint (see [`RunState::parse`]) to the end of its protocol.
@@ -288,9 +357,20 @@ pub fn resume_run(
     task: &Task,
     learner_config: &LearnerConfig,
     state: RunState,
-    learner: Learner,
     options: RunOptions,
     observer: &dyn Observer,
+) -> Result<RunResult, BenchError> {
+    resume_on(task, learner_config, state, options, observer, &TaskArm)
+}
+
+/// As [`resume_run`], training on the arm `plants` chooses.
+fn resume_on(
+    task: &Task,
+    learner_config: &LearnerConfig,
+    state: RunState,
+    options: RunOptions,
+    observer: &dyn Observer,
+    plants: &dyn RunPlants,
 ) -> Result<RunResult, BenchError> {
     let (name, protocol, seeds) = (state.config.clone(), state.protocol.clone(), state.seeds);
     let run = Expected {
@@ -300,7 +380,7 @@ pub fn resume_run(
         protocol: &protocol,
         run: state.run,
     };
-    run_from(&run, seeds, options, observer, Some((state, learner)))
+    run_from(&run, seeds, options, observer, Some(state), plants)
 }
 
 /// The bookkeeping of a run beside its training state: reward windows, evaluations and the clock.
@@ -333,24 +413,11 @@ impl Record {
     }
 }
 
-/// The arm of `plant` with every voltage replaced by NaN: the fault injected by [`RunOptions::fault`].
-struct NanVoltage<'p>(&'p SampledArm);
-
-impl Plant for NanVoltage<'_> {
-    type State = ArmState;
-    type Input = f64;
-    type Error = SimError;
-
-    fn step(&self, state: &mut ArmState, _volt: f64) -> Result<(), SimError> {
-        self.0.step(state, f64::NAN)
-    }
-}
-
 /// The training run and its record at the start: fresh, or continued from a checkpoint.
 fn start_run<'t>(
     run: &Expected<'t>,
     seeds: RunSeeds,
-    start: Option<(RunState, Learner)>,
+    start: Option<RunState>,
 ) -> Result<(TrainingRun<'t>, Record), BenchError> {
     let protocol = run.protocol;
     let mut record = Record {
@@ -362,7 +429,7 @@ fn start_run<'t>(
         started: Instant::now(),
         last_eval: None,
     };
-    let Some((saved, learner)) = start else {
+    let Some(saved) = start else {
         record.reward_curve =
             Vec::with_capacity((protocol.iterations / protocol.reward_window) as usize + 1);
         return Ok((TrainingRun::new(run.task, run.learner, seeds)?, record));
@@ -373,7 +440,7 @@ fn start_run<'t>(
     record.checkpoints = saved.checkpoints;
     record.wall_before = saved.wall_seconds;
     let restore = Restore {
-        learner,
+        learner: saved.learner,
         rng: saved.learner_rng,
         stream: saved.stream,
         arm: saved.arm,
@@ -406,10 +473,8 @@ fn run_state(
     seeds: RunSeeds,
     training: &TrainingRun<'_>,
     record: &Record,
-) -> Result<RunState, BenchError> {
-    let learner = serde_json::from_str(&training.learner().to_json()?)
-        .map_err(|e| BenchError::Persist(cl_core::PersistError::Json(e)))?;
-    Ok(RunState {
+) -> RunState {
+    RunState {
         format: CHECKPOINT_FORMAT.into(),
         version: CHECKPOINT_VERSION,
         config: run.config.to_string(),
@@ -428,8 +493,8 @@ fn run_state(
         reward_curve: record.reward_curve.clone(),
         checkpoints: record.checkpoints.clone(),
         wall_seconds: record.wall_seconds(),
-        learner,
-    })
+        learner: training.learner().clone(),
+    }
 }
 
 fn run_from(
@@ -437,18 +502,18 @@ fn run_from(
     seeds: RunSeeds,
     options: RunOptions,
     observer: &dyn Observer,
-    start: Option<(RunState, Learner)>,
+    start: Option<RunState>,
+    plants: &dyn RunPlants,
 ) -> Result<RunResult, BenchError> {
     let (name, protocol, k) = (run.config, run.protocol, run.run);
     let (mut training, mut record) = start_run(run, seeds, start)?;
-    let plant = run.task.control().plant();
+    let plant = plants.plant(k, run.task.control().plant());
     while training.done() < protocol.iterations {
         let it = training.done();
         let before = training.state();
-        let step = if options.fault == Some((k, it)) {
-            training.iterate_on(&NanVoltage(plant))
-        } else {
-            training.iterate()
+        let step = match &plant {
+            Some(p) => training.iterate_on(&**p),
+            None => training.iterate(),
         };
         let step = step.map_err(|e| match e {
             StepError::Plant(_) => diverged(run, it, before, e),
@@ -474,7 +539,7 @@ fn run_from(
         }
         let stop = options.stop_after == Some(done);
         if done < protocol.iterations && (options.checkpoints.is_due(done) || stop) {
-            observer.save_state(&run_state(run, seeds, &training, &record)?)?;
+            observer.save_state(&run_state(run, seeds, &training, &record))?;
             if stop {
                 return Err(BenchError::Stopped {
                     config: name.to_string(),

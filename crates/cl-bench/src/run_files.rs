@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use crate::checkpoint::{RunState, checkpoint_path};
 use crate::error::BenchError;
 use crate::io::{read_text, write_atomic, write_json};
-use crate::protocol::{RunResult, RunStore, Saved};
+use crate::protocol::{Events, RunResult, RunStore, Saved};
 use crate::report::FailedRun;
 
 /// A [`RunStore`] in a directory (`None`: stores nothing and finds nothing).
@@ -30,6 +30,9 @@ impl RunFiles {
         self.dir.as_ref()
     }
 }
+
+/// Run files show nothing: alone, they observe a protocol silently.
+impl Events for RunFiles {}
 
 impl RunStore for RunFiles {
     fn save_result(&self, config: &str, result: &RunResult) -> Result<(), BenchError> {
@@ -78,11 +81,9 @@ impl RunStore for RunFiles {
         let finished = dir.join(format!("{config}-{run}.json"));
         if finished.is_file() {
             let text = read_text(&finished)?;
-            let mut result: RunResult =
-                serde_json::from_str(&text).map_err(|e| BenchError::Format {
-                    path: finished.clone(),
-                    message: format!("not a run result (corrupt or truncated): {e}"),
-                })?;
+            let mut result: RunResult = serde_json::from_str(&text).map_err(|e| {
+                BenchError::format(&finished, "not a run result (corrupt or truncated)", e)
+            })?;
             let rules = dir.join(format!("{config}-{run}.rules.json"));
             if rules.is_file() {
                 result.rules_json = Some(read_text(&rules)?);

@@ -110,7 +110,7 @@ impl<'t> TrainingRun<'t> {
     /// As [`TrainingRun::iterate`].
     pub fn iterate_on<Q>(&mut self, plant: &Q) -> Result<Step, IterationError>
     where
-        Q: Plant<State = ArmState, Input = f64, Error = SimError>,
+        Q: Plant<State = ArmState, Input = f64, Error = SimError> + ?Sized,
     {
         let t = (self.done + 1) as f64 * self.task.config().control_period;
         let (stream, tracker) = (&mut self.stream, &mut self.tracker);

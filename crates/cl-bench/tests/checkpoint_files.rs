@@ -2,9 +2,9 @@
 
 use cl_bench::checkpoint::{Expected, RunState, checkpoint_path};
 use cl_bench::config::{ProtocolConfig, TaskConfig};
-use cl_bench::error::BenchError;
-use cl_bench::progress::Progress;
+use cl_bench::error::{BenchError, chain};
 use cl_bench::protocol::{RunOptions, run_protocol};
+use cl_bench::run_files::RunFiles;
 use cl_bench::task::Task;
 use cl_core::LearnerConfig;
 use proptest::prelude::*;
@@ -43,7 +43,7 @@ fn fixture() -> &'static Fixture {
         let learner = LearnerConfig::recommended();
         let protocol = protocol();
         let dir = std::env::temp_dir().join(format!("cl-bench-ckfiles-{}", std::process::id()));
-        let progress = Progress::new(Some(dir.clone()), None).quiet();
+        let progress = RunFiles::new(Some(dir.clone()));
         let options = RunOptions {
             stop_after: Some(150),
             ..RunOptions::default()
@@ -61,7 +61,7 @@ fn fixture() -> &'static Fixture {
     })
 }
 
-fn parse(text: &str) -> Result<(RunState, cl_core::Learner), BenchError> {
+fn parse(text: &str) -> Result<RunState, BenchError> {
     parse_with(text, &fixture().task, &fixture().protocol, 0)
 }
 
@@ -70,7 +70,7 @@ fn parse_with(
     task: &Task,
     protocol: &ProtocolConfig,
     run: usize,
-) -> Result<(RunState, cl_core::Learner), BenchError> {
+) -> Result<RunState, BenchError> {
     let f = fixture();
     let expected = Expected {
         task,
@@ -92,10 +92,10 @@ fn edit(f: impl FnOnce(&mut serde_json::Value)) -> String {
 
 #[test]
 fn the_valid_checkpoint_loads() {
-    let (state, learner) = parse(&fixture().text).unwrap();
+    let state = parse(&fixture().text).unwrap();
     assert_eq!(state.done, 150);
     assert_eq!(state.checkpoints.len(), 1);
-    assert_eq!(learner.problem(), fixture().task.problem());
+    assert_eq!(state.learner.problem(), fixture().task.problem());
 }
 
 #[test]
@@ -233,8 +233,12 @@ fn bad_checkpoints_give_clear_errors() {
     for (name, text, needle) in cases {
         assert_ne!(&text, good, "case {name} did not change the file");
         match parse(&text) {
-            Err(BenchError::Format { path, message }) => {
+            Err(e @ BenchError::Format { .. }) => {
+                let BenchError::Format { path, .. } = &e else {
+                    unreachable!()
+                };
                 assert_eq!(path, Path::new("ck.json"), "case {name}");
+                let message = chain(&e);
                 assert!(message.contains(needle), "case {name}: {message}");
             }
             Err(other) => panic!("case {name}: not a format error: {other}"),
@@ -266,9 +270,10 @@ fn flipped_bits_are_refused_by_the_checksum() {
             .position(u8::is_ascii_digit)
             .unwrap();
     bytes[digit] ^= 1;
-    let Err(BenchError::Format { message, .. }) = parse(&String::from_utf8(bytes).unwrap()) else {
+    let Err(e @ BenchError::Format { .. }) = parse(&String::from_utf8(bytes).unwrap()) else {
         panic!("a changed digit was accepted");
     };
+    let message = chain(&e);
     assert!(message.contains("checksum mismatch"), "{message}");
 }
 
@@ -310,7 +315,7 @@ proptest! {
         }
         let text = String::from_utf8_lossy(&bytes);
         // Either a clear error or a checkpoint that passes every check: never a panic.
-        if let Ok((state, _)) = parse(&text) {
+        if let Ok(state) = parse(&text) {
             prop_assert!(state.done > 0 && state.done < 300);
         }
     }

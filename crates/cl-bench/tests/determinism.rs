@@ -2,12 +2,54 @@
 
 use cl_bench::config::ProtocolConfig;
 use cl_bench::golden::without_timing;
-use cl_bench::protocol::{Events, RunOptions, RunResult, RunStore, Silent, run_protocol};
+use cl_bench::protocol::{
+    ArmPlant, Events, RunOptions, RunPlants, RunResult, RunStore, Silent, run_protocol_on,
+};
 use cl_bench::report::FailedRun;
 use cl_bench::reproduce::{ReproduceSpec, reproduce};
 use cl_bench::task::Task;
 use cl_core::LearnerConfig;
+use control_traits::Plant;
+use plant_dcmotor::{ArmState, SampledArm, SimError};
+use std::cell::Cell;
 use std::sync::Mutex;
+
+/// The task's arm with a NaN voltage at training iteration `at` (0-based): a fault that makes the run diverge.
+struct NanAt<'a> {
+    arm: &'a SampledArm,
+    at: u64,
+    steps: Cell<u64>,
+}
+
+impl Plant for NanAt<'_> {
+    type State = ArmState;
+    type Input = f64;
+    type Error = SimError;
+
+    fn step(&self, state: &mut ArmState, volt: f64) -> Result<(), SimError> {
+        let step = self.steps.replace(self.steps.get() + 1);
+        self.arm
+            .step(state, if step == self.at { f64::NAN } else { volt })
+    }
+}
+
+/// Run `run` trains on [`NanAt`] with the fault at iteration `at`; the other runs on the task's arm.
+struct FaultAt {
+    run: usize,
+    at: u64,
+}
+
+impl RunPlants for FaultAt {
+    fn plant<'a>(&'a self, run: usize, arm: &'a SampledArm) -> Option<Box<ArmPlant<'a>>> {
+        (run == self.run).then(|| {
+            Box::new(NanAt {
+                arm,
+                at: self.at,
+                steps: Cell::new(0),
+            }) as Box<ArmPlant<'a>>
+        })
+    }
+}
 
 fn tiny() -> ReproduceSpec {
     let mut spec = ReproduceSpec::new(true);
@@ -76,17 +118,15 @@ fn a_diverging_run_is_reported_with_its_iteration_and_state() {
     let spec = tiny();
     let task = Task::new(spec.task.clone()).unwrap();
     let record = Record::default();
-    let options = RunOptions {
-        fault: Some((2, 40)),
-        ..RunOptions::default()
-    };
-    let outcome = run_protocol(
+    let fault = FaultAt { run: 2, at: 40 };
+    let outcome = run_protocol_on(
         &task,
         "cl",
         &LearnerConfig::recommended(),
         &spec.protocol,
-        options,
+        RunOptions::default(),
         &record,
+        &fault,
     );
     assert_eq!(outcome.runs.len() + outcome.failed.len(), 3);
     assert!(!outcome.failed.is_empty());
@@ -108,18 +148,16 @@ fn a_diverging_run_keeps_the_other_runs_and_their_files() {
     let task = Task::new(spec.task.clone()).unwrap();
     let dir = std::env::temp_dir().join(format!("cl-bench-diverge-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let progress = cl_bench::progress::Progress::new(Some(dir.clone()), None).quiet();
-    let options = RunOptions {
-        fault: Some((1, 123)),
-        ..RunOptions::default()
-    };
-    let outcome = run_protocol(
+    let progress = cl_bench::run_files::RunFiles::new(Some(dir.clone()));
+    let fault = FaultAt { run: 1, at: 123 };
+    let outcome = run_protocol_on(
         &task,
         "cl",
         &LearnerConfig::recommended(),
         &spec.protocol,
-        options,
+        RunOptions::default(),
         &progress,
+        &fault,
     );
     let finished: Vec<usize> = outcome.runs.iter().map(|r| r.summary.run).collect();
     assert_eq!(finished, vec![0, 2]);

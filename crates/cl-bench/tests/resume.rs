@@ -3,11 +3,11 @@
 
 use cl_bench::config::ProtocolConfig;
 use cl_bench::golden::without_timing;
-use cl_bench::progress::Progress;
 use cl_bench::protocol::{
     CheckpointInterval, ProtocolOutcome, RunOptions, RunResult, Silent, run_protocol,
 };
 use cl_bench::reproduce::{ReproduceSpec, reproduce_with};
+use cl_bench::run_files::RunFiles;
 use cl_bench::task::Task;
 use cl_core::LearnerConfig;
 use std::path::PathBuf;
@@ -61,14 +61,13 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
         assert_eq!(whole.runs.len(), 2);
         // Stop between two evaluations and between two reward windows, then again after a resume, then finish.
         let d = dir(name);
-        let progress = Progress::new(Some(d.join("runs")), None).quiet();
+        let progress = RunFiles::new(Some(d.join("runs")));
         for (stop, every) in [(Some(250), 100), (Some(430), 0), (None, 150)] {
             let options = RunOptions {
                 keep_rules: true,
                 checkpoints: CheckpointInterval::every(every),
                 stop_after: stop,
                 resume: stop != Some(250),
-                ..RunOptions::default()
             };
             let o = run_protocol(&task, name, &learner, &spec.protocol, options, &progress);
             if stop.is_some() {
@@ -113,7 +112,7 @@ fn an_interrupted_reproduction_resumes_to_the_same_report() {
     };
     let whole = reproduce_with(&spec, RunOptions::default(), &Silent).unwrap();
     let d = dir("reproduce");
-    let progress = Progress::new(Some(d.join("runs")), None).quiet();
+    let progress = RunFiles::new(Some(d.join("runs")));
     // Every run stops after 300 iterations with its checkpoint saved.
     let stop = RunOptions {
         checkpoints: CheckpointInterval::every(200),
