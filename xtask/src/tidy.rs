@@ -138,8 +138,8 @@ pub fn check_manifest(manifest: &str, name: &str, text: &str, publishable: bool)
                     "depends on `{dep}` in [{section}]: {name} may depend only on {allowed:?} (docs/architecture.md)"
                 ));
             }
-            if !(key.ends_with(".workspace") || value.contains("path") && value.contains("version"))
-            {
+            let from_workspace = key.ends_with(".workspace") || value.contains("workspace = true");
+            if !(from_workspace || value.contains("path") && value.contains("version")) {
                 fail(format!(
                     "`{dep}` must come from the workspace, or carry both `path` and `version`"
                 ));
