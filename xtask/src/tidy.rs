@@ -38,7 +38,13 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
     match krate {
         "cl-core" => &["cl-stats"],
         "plant-dcmotor" | "ctrl-pid" => &["control-traits"],
-        "cl-bench" => &["cl-core", "control-traits", "plant-dcmotor", "ctrl-pid"],
+        "cl-bench" => &[
+            "cl-core",
+            "control-traits",
+            "plant-dcmotor",
+            "ctrl-pid",
+            "eval-stats",
+        ],
         // The leaves, and xtask, which drives cargo and links no project crate.
         _ => &[],
     }

@@ -15,11 +15,11 @@ use crate::limits::{
     MAX_ACCEPTABLE_FACTOR, MAX_ANGLE, MAX_CONTROL_PERIOD, MAX_DETECTOR_BOUND,
     MAX_EVAL_INTEGRATION_STEPS, MAX_EVAL_SEGMENTS, MAX_EVAL_STEPS, MAX_EVALUATIONS, MAX_FEATURES,
     MAX_INTEGRAL_PARAMETER, MAX_ITERATIONS, MAX_REWARD_WINDOWS, MAX_RUNS, MAX_SEGMENT_DURATION,
-    MAX_STEEPNESS, MAX_SUBSTEPS, MAX_VOLTAGE, MIN_CONTROL_PERIOD, MIN_DETECTOR_SPAN, MIN_STEEPNESS,
-    compact, count_in, in_range, num, positive_at_most,
+    MAX_SET_REFERENCES, MAX_STEEPNESS, MAX_SUBSTEPS, MAX_VOLTAGE, MIN_CONTROL_PERIOD,
+    MIN_DETECTOR_SPAN, MIN_STEEPNESS, compact, count_in, in_range, num, positive_at_most,
 };
 use crate::observe::IntegralConfig;
-use crate::reference::ReferenceConfig;
+use crate::reference::{ReferenceConfig, ReferenceSets, SeedSequence};
 
 /// Which tracking quantity a detector measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -71,6 +71,9 @@ pub struct TaskConfig {
     /// A different distribution for the training stream (its `eval_segments` and `eval_seed` are unused); `None`: the same as `reference`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub training_reference: Option<ReferenceConfig>,
+    /// The held-out evaluation references: the tuning set and the test set (default: [`ReferenceSets::paper`]).
+    #[serde(default)]
+    pub reference_sets: ReferenceSets,
     /// The integral of the position error.
     pub integral: IntegralConfig,
     /// The learner's detectors, in order (Table 1).
@@ -99,6 +102,7 @@ impl TaskConfig {
             wrap_position_error: true,
             reference: ReferenceConfig::paper(),
             training_reference: Some(ReferenceConfig::training()),
+            reference_sets: ReferenceSets::paper(),
             integral: IntegralConfig::recommended(),
             detectors: vec![
                 d("e_theta0", Signal::PositionError, -PI / 8.0, PI / 8.0),
@@ -309,6 +313,48 @@ fn validate_reference(
     Ok(())
 }
 
+/// Checks the reference sets: bounded, non-empty test set, no seed shared between the sets or with the Figure 2 reference.
+fn validate_sets(sets: &ReferenceSets, figure2_seed: u64) -> Result<(), BenchError> {
+    let check = |name: &str, q: &SeedSequence, least: u64| {
+        let field = format!("task.reference_sets.{name}");
+        count_in(
+            &format!("{field}.count"),
+            q.count as u64,
+            least,
+            MAX_SET_REFERENCES as u64,
+        )?;
+        if q.first.checked_add(q.count as u64).is_none() {
+            return Err(BenchError::config(
+                format!("{field}.first"),
+                q.first,
+                format!("at most {} (u64::MAX − count)", u64::MAX - q.count as u64),
+            ));
+        }
+        if q.contains(figure2_seed) {
+            return Err(BenchError::config(
+                format!("{field}.first"),
+                q.first,
+                format!("a sequence without task.reference.eval_seed = {figure2_seed}"),
+            ));
+        }
+        Ok(())
+    };
+    check("tuning", &sets.tuning, 0)?;
+    check("test", &sets.test, 1)?;
+    if sets.tuning.overlaps(&sets.test) {
+        return Err(BenchError::config(
+            "task.reference_sets.test.first",
+            sets.test.first,
+            format!(
+                "a sequence disjoint from the tuning seeds {}..{}",
+                sets.tuning.first,
+                sets.tuning.first + sets.tuning.count as u64
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn below(field: &str, lo: f64, hi: f64, lo_name: &str) -> Result<(), BenchError> {
     finite(lo_name, lo)?;
     finite(field, hi)?;
@@ -400,6 +446,7 @@ impl TaskConfig {
         if let Some(t) = &self.training_reference {
             validate_reference("task.training_reference", t, self)?;
         }
+        validate_sets(&self.reference_sets, self.reference.eval_seed)?;
         if let Some(c) = self.integral.clamp {
             positive_at_most("task.integral.clamp", c, MAX_INTEGRAL_PARAMETER, " rad·s")?;
         }

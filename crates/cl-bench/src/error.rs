@@ -118,6 +118,9 @@ pub enum BenchError {
         "the report has no learner named `{0}` (a reproduction's report holds `cl` and `cl_paper`)"
     )]
     MissingLearner(String),
+    /// The evaluation statistics refused their input (a ragged or non-finite score matrix, a bad PID MSE).
+    #[error("the evaluation statistics")]
+    Statistics(#[from] eval_stats::EvalStatsError),
     /// The produced report differs from the committed golden copy.
     #[error("{0}")]
     GoldenMismatch(String),

@@ -12,6 +12,7 @@
 //! - [`training`]: one training run on the tracking task; [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
 //! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
 //!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`], [`progress`]).
+//! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`).
 //! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]) and [`output`]: `report.json`, `REPORT.md`, figures, CSV; [`golden`]: `--bless` and `--check`.
 //! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with a [`checksum`].
 //! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types; [`error`]: [`error::BenchError`].
@@ -46,6 +47,7 @@ pub mod control;
 pub mod error;
 mod figures;
 pub mod golden;
+pub mod held_out;
 pub mod io;
 pub mod limits;
 mod markdown;

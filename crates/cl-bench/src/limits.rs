@@ -34,6 +34,10 @@ pub const MAX_SEGMENT_DURATION: f64 = 1e4;
 pub const MAX_ANGLE: f64 = 1e3;
 /// Most segments of the evaluation reference.
 pub const MAX_EVAL_SEGMENTS: usize = 100_000;
+/// Most master seeds of one reproduction (`--seeds`) or sweep.
+pub const MAX_MASTER_SEEDS: usize = 10_000;
+/// Most references of the tuning set and of the test set (`task.reference_sets.*.count`).
+pub const MAX_SET_REFERENCES: usize = 1_000;
 /// Most control periods of the evaluation reference (`eval_segments × duration_max / control_period`): the evaluation trace's length.
 pub const MAX_EVAL_STEPS: f64 = 1e6;
 /// Most integration steps of one evaluation (`eval_segments × duration_max / integration_step`): its time.

@@ -13,7 +13,9 @@ use cl_bench::config::{BenchConfig, ProtocolConfig};
 use cl_bench::error::BenchError;
 use cl_bench::golden;
 use cl_bench::io::{read_text, write_json};
-use cl_bench::limits::{MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, max_threads};
+use cl_bench::limits::{
+    MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, count_in, max_threads,
+};
 use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
 use cl_bench::output::write_outputs;
 use cl_bench::pid_baseline::{self, PidTuningConfig};
@@ -67,6 +69,9 @@ struct ReproduceArgs {
     /// Master seed of every run seed.
     #[arg(long)]
     seed: Option<u64>,
+    /// Run the protocol under K master seeds (the seed, seed + 1, …); the held-out figures pool all their runs.
+    #[arg(long, default_value_t = 1)]
+    seeds: usize,
     /// Output directory.
     #[arg(long, default_value = "target/reproduce")]
     out: PathBuf,
@@ -394,6 +399,8 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
     let mut spec = ReproduceSpec::new(a.quick);
     override_protocol(&mut spec.protocol, a.runs, a.iterations, a.seed);
     validate_protocol(&spec.protocol, a.runs, a.iterations)?;
+    count_in("--seeds", a.seeds as u64, 1, MAX_MASTER_SEEDS as u64)?;
+    spec.master_seeds = a.seeds;
     let pool = pool(a.threads)?;
     let mode = if a.quick { "quick" } else { "full" };
     let golden_dir = a
@@ -404,7 +411,7 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
     let invocation = Invocation::new(
         spec.learners.iter().map(|(n, _)| n.to_string()).collect(),
         spec.protocol.runs,
-        serde_json::json!({"task": spec.task, "protocol": spec.protocol, "learners": learners}),
+        serde_json::json!({"task": spec.task, "protocol": spec.protocol, "learners": learners, "master_seeds": spec.master_seeds}),
     );
     let (options, out_dir) = a.checkpoints.prepare(false, &a.out, &invocation)?;
     let runs_dir = out_dir.runs().to_path_buf();
@@ -457,6 +464,26 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
             lr.runs.len(),
             p.runs
         );
+    }
+    for lr in &r.learners {
+        for set in &lr.sets {
+            if let Some(sm) = &set.summary {
+                println!(
+                    "{:<8} {} set ({} references, {} runs): IQM {:.2} × PID [{:.2}, {:.2}], P(better than PID) {:.2} [{:.2}, {:.2}], worst {:.2} ×",
+                    lr.name,
+                    set.set.as_str(),
+                    set.reference_seeds.len(),
+                    set.rows.len(),
+                    sm.iqm.point,
+                    sm.iqm.interval.lower,
+                    sm.iqm.interval.upper,
+                    sm.probability_of_improvement.point,
+                    sm.probability_of_improvement.interval.lower,
+                    sm.probability_of_improvement.interval.upper,
+                    sm.worst.value
+                );
+            }
+        }
     }
     println!(
         "outputs in {} ({} files: report.json, REPORT.md, figures, CSV; runs/ holds each run)",

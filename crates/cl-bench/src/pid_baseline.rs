@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::BenchError;
 use crate::observe::Errors;
+use crate::reference::SetName;
 use crate::report::{PidReport, PidTuningRecord};
 use crate::task::{Evaluation, Task};
 
@@ -118,6 +119,16 @@ pub fn evaluate(task: &Task, gains: PidGains) -> Result<Evaluation, BenchError> 
     let config = PidConfig::new(task.config().control_period).with_limits(-limit, limit);
     let mut pid = ErrorsPid(Pid::new(gains, config)?);
     task.evaluate(&mut pid)
+}
+
+/// The MSE of a PID with `gains` on each reference of `set`, in seed order, each run from a fresh PID.
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_set(task: &Task, gains: PidGains, set: SetName) -> Result<Vec<f64>, BenchError> {
+    let limit = task.config().voltage_limit;
+    let config = PidConfig::new(task.config().control_period).with_limits(-limit, limit);
+    task.set_mse(set, || Ok(ErrorsPid(Pid::new(gains, config)?)))
 }
 
 /// The PID fed the tracking errors: the position error, with the velocity error as its rate.

@@ -20,8 +20,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Expected, RunState};
 use crate::config::ProtocolConfig;
-use crate::control::StepError;
+use crate::control::{Greedy, StepError};
 use crate::error::{BenchError, chain};
+use crate::reference::SetName;
 use crate::report::{Checkpoint, FailedRun, RunSummary};
 use crate::rng::{RunSeeds, run_seeds};
 use crate::task::{Evaluation, Task};
@@ -201,8 +202,11 @@ pub fn run_protocol(
                 run: k,
             };
             let result = match saved {
-                // A result kept without the rule set it must have is a run to do again.
-                Some(Saved::Finished(r)) if !(options.keep_rules && r.rules_json.is_none()) => {
+                // A result kept without the rule set or the set evaluations it must have is a run to do again.
+                Some(Saved::Finished(r))
+                    if !(options.keep_rules && r.rules_json.is_none())
+                        && has_set_evaluations(task, &r.summary) =>
+                {
                     let kept = check_kept(*r, name, protocol, k, seeds).map_err(fail)?;
                     observer.kept(name, &kept);
                     return Ok(kept);
@@ -239,6 +243,12 @@ pub fn run_protocol(
         }
     }
     outcome
+}
+
+/// Whether `summary` holds one final MSE per reference of the task's tuning and test sets.
+fn has_set_evaluations(task: &Task, summary: &RunSummary) -> bool {
+    summary.tuning_mse.len() == task.set(SetName::Tuning).len()
+        && summary.test_mse.len() == task.set(SetName::Test).len()
 }
 
 /// Checks that a result kept from an earlier invocation is run `k` of this protocol, finished.
@@ -502,8 +512,20 @@ fn finish_run(
             .evaluate()
             .map_err(|e| diverged(run, run.protocol.iterations, training.state(), e))?,
     };
-    let wall_seconds = record.wall_seconds();
     let learner = training.into_learner();
+    let task = run.task;
+    let on_set = |set| {
+        task.set_mse(set, || Ok(Greedy::new(task.control(), &learner)))
+            .map_err(|e| BenchError::Diverged {
+                config: run.config.to_string(),
+                run: run.run,
+                iteration: run.protocol.iterations,
+                state: format!("the final policy on the {} set", set.as_str()),
+                source: Box::new(e),
+            })
+    };
+    let (tuning_mse, test_mse) = (on_set(SetName::Tuning)?, on_set(SetName::Test)?);
+    let wall_seconds = record.wall_seconds();
     let census = learner.census();
     let rules_json = if options.keep_rules {
         Some(learner.to_json()?)
@@ -524,6 +546,8 @@ fn finish_run(
             .collect(),
         counters: learner.counters(),
         checkpoints: record.checkpoints,
+        tuning_mse,
+        test_mse,
         reward_curve: record.reward_curve,
         wall_seconds,
     };

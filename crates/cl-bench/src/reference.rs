@@ -84,6 +84,101 @@ impl ReferenceConfig {
     }
 }
 
+/// A documented sequence of reference seeds: `first`, `first + 1`, …, `first + count − 1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeedSequence {
+    /// The first seed.
+    pub first: u64,
+    /// How many seeds (references).
+    pub count: usize,
+}
+
+impl SeedSequence {
+    /// The seeds, in order (a `first + j` past `u64::MAX` wraps; validation refuses such a sequence).
+    pub fn seeds(&self) -> impl Iterator<Item = u64> + '_ {
+        (0..self.count as u64).map(|j| self.first.wrapping_add(j))
+    }
+
+    /// Whether `seed` is one of the sequence's seeds.
+    pub fn contains(&self, seed: u64) -> bool {
+        seed >= self.first && seed - self.first < self.count as u64
+    }
+
+    /// Whether the two sequences share a seed.
+    pub fn overlaps(&self, other: &SeedSequence) -> bool {
+        self.count > 0
+            && other.count > 0
+            && self.first < other.first.saturating_add(other.count as u64)
+            && other.first < self.first.saturating_add(self.count as u64)
+    }
+}
+
+/// The held-out evaluation references beside the Figure 2 reference: a tuning set and a test set, each from its own seed sequence.
+///
+/// Each reference is drawn as the Figure 2 reference is ([`Reference::evaluation`]) with its own seed in place of `eval_seed`.
+/// Parameters are chosen by looking at the tuning set only; the test set is what the headline reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSets {
+    /// The references every choice of a parameter may look at.
+    pub tuning: SeedSequence,
+    /// The references the headline figures come from; no choice looks at them.
+    pub test: SeedSequence,
+}
+
+impl ReferenceSets {
+    /// The reproduction's sets: tuning seeds 10 001–10 004 (4 references), test seeds 20 001–20 010 (10 references).
+    pub fn paper() -> Self {
+        Self {
+            tuning: SeedSequence {
+                first: 10_001,
+                count: 4,
+            },
+            test: SeedSequence {
+                first: 20_001,
+                count: 10,
+            },
+        }
+    }
+}
+
+/// One of the two held-out sets of [`ReferenceSets`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SetName {
+    /// The tuning set.
+    Tuning,
+    /// The test set.
+    Test,
+}
+
+impl SetName {
+    /// `"tuning"` or `"test"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Tuning => "tuning",
+            Self::Test => "test",
+        }
+    }
+}
+
+impl ReferenceSets {
+    /// The seed sequence of `set`.
+    pub fn seeds(&self, set: SetName) -> SeedSequence {
+        match set {
+            SetName::Tuning => self.tuning,
+            SetName::Test => self.test,
+        }
+    }
+}
+
+impl Default for ReferenceSets {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
 /// The reference angle and velocity at one instant.
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct RefPoint {
@@ -146,7 +241,12 @@ impl Reference {
     ///
     /// The generator is [`BenchRng`] seeded with `seed_from_u64(config.eval_seed)`.
     pub fn evaluation(config: &ReferenceConfig) -> Self {
-        let mut rng = BenchRng::seed_from_u64(config.eval_seed);
+        Self::evaluation_with_seed(config, config.eval_seed)
+    }
+
+    /// As [`Reference::evaluation`], drawn from `seed` instead of `config.eval_seed`: one reference of a [`ReferenceSets`] set.
+    pub fn evaluation_with_seed(config: &ReferenceConfig, seed: u64) -> Self {
+        let mut rng = BenchRng::seed_from_u64(seed);
         let mut segments = Vec::with_capacity(config.eval_segments);
         let mut t = 0.0;
         let mut from = config.start_angle;
@@ -365,5 +465,45 @@ mod tests {
             assert!(pa.theta.abs() <= 1.0 + 1e-12);
             prev = pa.theta;
         }
+    }
+
+    #[test]
+    fn seed_sequences_list_contain_and_overlap_as_documented() {
+        let a = SeedSequence {
+            first: 10,
+            count: 3,
+        };
+        assert_eq!(a.seeds().collect::<Vec<_>>(), [10, 11, 12]);
+        assert!(a.contains(12) && !a.contains(13) && !a.contains(9));
+        let b = SeedSequence {
+            first: 12,
+            count: 1,
+        };
+        let c = SeedSequence {
+            first: 13,
+            count: 5,
+        };
+        assert!(a.overlaps(&b) && b.overlaps(&a));
+        assert!(!a.overlaps(&c) && !c.overlaps(&a));
+        assert!(!a.overlaps(&SeedSequence {
+            first: 11,
+            count: 0
+        }));
+        let sets = ReferenceSets::paper();
+        assert!(!sets.tuning.overlaps(&sets.test));
+        assert!(!sets.tuning.contains(118_800) && !sets.test.contains(118_800));
+        assert!(sets.test.count >= 8);
+    }
+
+    #[test]
+    fn set_references_differ_from_each_other_and_from_figure_2() {
+        let cfg = ReferenceConfig::paper();
+        let fig2 = Reference::evaluation(&cfg);
+        assert_eq!(Reference::evaluation_with_seed(&cfg, cfg.eval_seed), fig2);
+        let a = Reference::evaluation_with_seed(&cfg, 20_001);
+        let b = Reference::evaluation_with_seed(&cfg, 20_002);
+        assert_ne!(a, fig2);
+        assert_ne!(a, b);
+        assert_eq!(a.segments().len(), cfg.eval_segments);
     }
 }

@@ -7,13 +7,14 @@ use serde::{Deserialize, Serialize};
 use cl_core::{Counters, LearnerConfig};
 
 use crate::config::TaskConfig;
+use crate::held_out::{BootstrapRecord, SetReport};
 use crate::rng::RunSeeds;
 use crate::stats::Spread;
 
 /// Identifies the report format.
 pub const REPORT_FORMAT: &str = "cl-bench/report";
 /// Version of the report format; bumped on any incompatible change of the schema.
-pub const REPORT_VERSION: u32 = 2;
+pub const REPORT_VERSION: u32 = 3;
 
 /// The paper's published figures, printed beside ours.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -140,6 +141,12 @@ pub struct RunSummary {
     pub counters: Counters,
     /// Evaluations during training, the last one at the final iteration.
     pub checkpoints: Vec<Checkpoint>,
+    /// MSE of the final greedy policy on each reference of the tuning set, in seed order, rad².
+    #[serde(default)]
+    pub tuning_mse: Vec<f64>,
+    /// MSE of the final greedy policy on each reference of the test set, in seed order, rad².
+    #[serde(default)]
+    pub test_mse: Vec<f64>,
     /// Mean reward per iteration in consecutive windows of training (Figure 3).
     pub reward_curve: Vec<f64>,
     /// Time the run took, s (a timing field: ignored by `--check`).
@@ -215,6 +222,8 @@ pub struct LearnerReport {
     pub reward_curve: Vec<Spread>,
     /// Index of the best run (lowest final MSE), if any finished.
     pub best_run: Option<usize>,
+    /// The figures on the held-out sets (the test set, then the tuning set), over every master seed.
+    pub sets: Vec<SetReport>,
 }
 
 impl LearnerReport {
@@ -303,6 +312,7 @@ impl LearnerReport {
             acceptable_iteration,
             reward_curve,
             best_run,
+            sets: Vec::new(),
         }
     }
 }
@@ -348,8 +358,12 @@ pub struct Report {
     pub format: String,
     /// [`REPORT_VERSION`].
     pub version: u32,
-    /// The master seed from which every run seed is derived.
+    /// The master seed from which every run seed is derived (of the Figure 2 figures: the first of `master_seeds`).
     pub seed: u64,
+    /// Every master seed whose runs the held-out figures pool (`seed`, `seed + 1`, …).
+    pub master_seeds: Vec<u64>,
+    /// How the intervals were computed.
+    pub bootstrap: BootstrapRecord,
     /// The random generator used for every draw.
     pub generator: String,
     /// Wall-clock time of the whole reproduction, s (a timing field: ignored by `--check`).
@@ -370,7 +384,7 @@ pub struct Report {
 }
 
 impl Report {
-    /// The learner report named `name`.
+    /// The learner report named `name` (its figures from the Figure 2 reference, its `sets` from the held-out sets).
     pub fn learner(&self, name: &str) -> Option<&LearnerReport> {
         self.learners.iter().find(|l| l.name == name)
     }

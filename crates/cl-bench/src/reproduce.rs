@@ -10,8 +10,11 @@ use cl_core::LearnerConfig;
 
 use crate::config::{ProtocolConfig, TaskConfig};
 use crate::error::BenchError;
+use crate::held_out::{BootstrapRecord, ScoredRun, SetReport, SetRow};
+use crate::limits::{MAX_MASTER_SEEDS, count_in};
 use crate::pid_baseline::{self, PidBaseline, PidTuningConfig};
 use crate::protocol::{Observer, ProtocolOutcome, RunOptions, run_protocol};
+use crate::reference::SetName;
 use crate::report::{
     LearnerReport, PaperFigures, ProtocolSummary, REPORT_FORMAT, REPORT_VERSION, Report,
 };
@@ -36,6 +39,8 @@ pub struct ReproduceSpec {
     pub pid_tuning: PidTuningConfig,
     /// The learner configurations, by report name (`cl`, then `cl_paper`).
     pub learners: [(String, LearnerConfig); 2],
+    /// Master seeds: `protocol.seed`, `protocol.seed + 1`, … (the held-out figures pool their runs; at least 1).
+    pub master_seeds: usize,
 }
 
 impl ReproduceSpec {
@@ -54,6 +59,7 @@ impl ReproduceSpec {
                 (CL.into(), LearnerConfig::recommended()),
                 (CL_PAPER.into(), LearnerConfig::paper()),
             ],
+            master_seeds: 1,
         }
     }
 }
@@ -67,10 +73,63 @@ pub struct Reproduction {
     pub pid_evaluation: Evaluation,
     /// The tuned PID.
     pub pid: PidBaseline,
-    /// Each configuration's runs, in the order of [`Report::learners`].
+    /// Each configuration's runs under the first master seed, in the order of [`Report::learners`].
     pub outcomes: Vec<ProtocolOutcome>,
     /// The task (for the reference trace).
     pub task: Task,
+}
+
+/// The master seeds `first`, `first + 1`, … (`count` of them).
+fn seed_list(first: u64, count: usize) -> Result<Vec<u64>, BenchError> {
+    if first.checked_add(count as u64).is_none() {
+        return Err(BenchError::config(
+            "--seed",
+            first,
+            format!(
+                "at most {} with {count} master seeds",
+                u64::MAX - count as u64
+            ),
+        ));
+    }
+    Ok((0..count as u64).map(|j| first + j).collect())
+}
+
+/// The name a configuration's runs under master seed `seed` are stored and shown under: the name itself under the first seed,
+/// `<name>.seed<seed>` under the others (so their run files do not collide).
+pub fn store_name(name: &str, seed: u64, first: u64) -> String {
+    if seed == first {
+        name.to_string()
+    } else {
+        format!("{name}.seed{seed}")
+    }
+}
+
+/// The figures of one learner's runs under every master seed on `set`.
+fn set_report(
+    task: &Task,
+    set: SetName,
+    pid_mse: &[f64],
+    per_seed: &[(u64, ProtocolOutcome)],
+    bootstrap: &eval_stats::Bootstrap,
+) -> Result<SetReport, BenchError> {
+    let rows = per_seed
+        .iter()
+        .flat_map(|(m, o)| {
+            o.runs.iter().map(move |r| SetRow {
+                source: ScoredRun {
+                    master_seed: *m,
+                    run: r.summary.run,
+                },
+                mse: match set {
+                    SetName::Test => r.summary.test_mse.clone(),
+                    SetName::Tuning => r.summary.tuning_mse.clone(),
+                },
+            })
+        })
+        .collect();
+    let failed = per_seed.iter().map(|(_, o)| o.failed.len()).sum();
+    let seeds = task.config().reference_sets.seeds(set).seeds().collect();
+    SetReport::summarize(set, seeds, pid_mse.to_vec(), rows, failed, bootstrap)
 }
 
 /// Runs the whole reproduction in the current rayon pool.
@@ -99,6 +158,12 @@ pub fn reproduce_with(
 ) -> Result<Reproduction, BenchError> {
     let started = Instant::now();
     spec.protocol.validate()?;
+    count_in(
+        "--seeds",
+        spec.master_seeds as u64,
+        1,
+        MAX_MASTER_SEEDS as u64,
+    )?;
     let task = Task::new(spec.task.clone())?;
     for (name, l) in &spec.learners {
         crate::config::validate_learner(name, l)?;
@@ -106,34 +171,62 @@ pub fn reproduce_with(
     let pid = pid_baseline::tune(&task, &spec.pid_tuning)?;
     let pid_evaluation = pid_baseline::evaluate(&task, pid.gains)?;
     let pid_report = pid.report(&pid_evaluation);
-    // Every configuration's runs go into one parallel pool: learners × runs independent jobs.
-    let outcomes: Vec<ProtocolOutcome> = spec
-        .learners
+    let pid_sets = [SetName::Test, SetName::Tuning]
+        .map(|set| pid_baseline::evaluate_set(&task, pid.gains, set).map(|mse| (set, mse)));
+    let master_seeds = seed_list(spec.protocol.seed, spec.master_seeds)?;
+    // Every configuration's runs under every master seed go into one parallel pool.
+    let jobs: Vec<(usize, u64)> = (0..spec.learners.len())
+        .flat_map(|l| master_seeds.iter().map(move |&m| (l, m)))
+        .collect();
+    let all: Vec<ProtocolOutcome> = jobs
         .par_iter()
-        .map(|(name, learner)| {
-            run_protocol(&task, name, learner, &spec.protocol, options, observer)
+        .map(|&(l, m)| {
+            let (name, learner) = &spec.learners[l];
+            let protocol = ProtocolConfig {
+                seed: m,
+                ..spec.protocol.clone()
+            };
+            let name = store_name(name, m, spec.protocol.seed);
+            run_protocol(&task, &name, learner, &protocol, options, observer)
         })
         .collect();
-    let learners = spec
-        .learners
-        .iter()
-        .zip(&outcomes)
-        .map(|((name, learner), outcome)| {
-            LearnerReport::summarize(
-                name,
-                learner.clone(),
-                outcome.runs.iter().map(|r| r.summary.clone()).collect(),
-                outcome.failed.clone(),
-                pid_report.mse,
-                spec.protocol.acceptable_factor,
-            )
-        })
-        .collect();
+    let bootstrap = BootstrapRecord::new(spec.protocol.seed);
+    let b = bootstrap.bootstrap()?;
+    let pid_sets = pid_sets.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let mut outcomes = Vec::with_capacity(spec.learners.len());
+    let mut learners = Vec::with_capacity(spec.learners.len());
+    let mut all = all.into_iter();
+    for (name, learner) in &spec.learners {
+        let mut per_seed: Vec<(u64, ProtocolOutcome)> = master_seeds
+            .iter()
+            .copied()
+            .zip(all.by_ref().take(master_seeds.len()))
+            .collect();
+        let sets = pid_sets
+            .iter()
+            .map(|(set, pid_mse)| set_report(&task, *set, pid_mse, &per_seed, &b))
+            .collect::<Result<_, _>>()?;
+        // The Figure 2 figures come from the first master seed (`seed_list` gives at least one).
+        let (_, first) = per_seed.swap_remove(0);
+        let mut report = LearnerReport::summarize(
+            name,
+            learner.clone(),
+            first.runs.iter().map(|r| r.summary.clone()).collect(),
+            first.failed.clone(),
+            pid_report.mse,
+            spec.protocol.acceptable_factor,
+        );
+        report.sets = sets;
+        learners.push(report);
+        outcomes.push(first);
+    }
     let ts = spec.task.control_period;
     let report = Report {
         format: REPORT_FORMAT.into(),
         version: REPORT_VERSION,
         seed: spec.protocol.seed,
+        master_seeds,
+        bootstrap,
         generator: GENERATOR.into(),
         wall_seconds: started.elapsed().as_secs_f64(),
         protocol: ProtocolSummary {

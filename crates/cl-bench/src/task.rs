@@ -13,7 +13,7 @@ use crate::config::{Signal, TaskConfig};
 use crate::control::{ControlTask, RunError, StepError, run_controller};
 use crate::error::BenchError;
 use crate::observe::{ErrorTracker, Errors, reward, wrap_angle};
-use crate::reference::{RefPoint, Reference};
+use crate::reference::{RefPoint, Reference, SetName};
 
 /// The arm tracking task as a [`ControlTask`]: the arm sampled at the task's period, observed through the tracking [`Errors`].
 pub type ArmTask = ControlTask<SampledArm, Errors>;
@@ -24,6 +24,8 @@ pub struct Task {
     config: TaskConfig,
     control: ArmTask,
     reference: Reference,
+    tuning: Vec<Reference>,
+    test: Vec<Reference>,
 }
 
 /// One controller's run over the evaluation reference.
@@ -116,10 +118,21 @@ impl Task {
             reward(e.position)
         })?;
         let reference = Reference::evaluation(&config.reference);
+        let set = |name| {
+            config
+                .reference_sets
+                .seeds(name)
+                .seeds()
+                .map(|seed| Reference::evaluation_with_seed(&config.reference, seed))
+                .collect()
+        };
+        let (tuning, test) = (set(SetName::Tuning), set(SetName::Test));
         Ok(Self {
             config,
             control,
             reference,
+            tuning,
+            test,
         })
     }
 
@@ -151,6 +164,30 @@ impl Task {
     /// The fixed evaluation reference.
     pub fn reference(&self) -> &Reference {
         &self.reference
+    }
+
+    /// The references of `set`, in seed order ([`crate::reference::ReferenceSets`]).
+    pub fn set(&self, set: SetName) -> &[Reference] {
+        match set {
+            SetName::Tuning => &self.tuning,
+            SetName::Test => &self.test,
+        }
+    }
+
+    /// The MSE of a fresh controller from `make` on each reference of `set`, in seed order.
+    ///
+    /// # Errors
+    /// As [`Task::evaluate`], or `make`'s error.
+    pub fn set_mse<C, F>(&self, set: SetName, mut make: F) -> Result<Vec<f64>, BenchError>
+    where
+        C: Controller<Errors, Action = f64>,
+        BenchError: From<C::Error>,
+        F: FnMut() -> Result<C, BenchError>,
+    {
+        self.set(set)
+            .iter()
+            .map(|r| Ok(self.evaluate_on(r, &mut make()?)?.mse))
+            .collect()
     }
 
     /// Number of possible situations × actions, computed from the discretization (see [`Problem::situations_total`]).
@@ -202,15 +239,31 @@ impl Task {
         C: Controller<Errors, Action = f64>,
         BenchError: From<C::Error>,
     {
+        self.evaluate_on(&self.reference, controller)
+    }
+
+    /// [`Task::evaluate`] on another reference (one of a [`crate::reference::ReferenceSets`] set).
+    ///
+    /// # Errors
+    /// As [`Task::evaluate`].
+    pub fn evaluate_on<C>(
+        &self,
+        reference: &Reference,
+        controller: &mut C,
+    ) -> Result<Evaluation, BenchError>
+    where
+        C: Controller<Errors, Action = f64>,
+        BenchError: From<C::Error>,
+    {
         let ts = self.config.control_period;
-        let steps = self.reference.steps(ts);
-        let mut state = ArmState::at_rest(self.reference.at(0.0).theta);
+        let steps = reference.steps(ts);
+        let mut state = ArmState::at_rest(reference.at(0.0).theta);
         let mut tracker = self.tracker();
         let mut trace = Vec::with_capacity(steps + 1);
         let (mut sq, mut abs_sum, mut max_abs) = (0.0, 0.0, 0.0f64);
         let arm = self.arm();
         let observe = |k: usize, s: &ArmState| {
-            let r = self.reference.at(k as f64 * ts);
+            let r = reference.at(k as f64 * ts);
             (r, tracker.observe(r, s.theta, s.omega), s.theta)
         };
         let mut controller = Observed(controller);
