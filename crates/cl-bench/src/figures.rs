@@ -13,6 +13,8 @@ use plotters::style::FontStyle;
 
 use crate::error::BenchError;
 use crate::io::write_atomic;
+use eval_stats::Profile;
+
 use crate::report::CheckpointSummary;
 use crate::stats::Spread;
 
@@ -439,5 +441,91 @@ pub fn checkpoint_figure(
         base,
         |root| checkpoints_draw(root, curves, pid_mse),
         |root| checkpoints_draw(root, curves, pid_mse),
+    )
+}
+
+fn profile_draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    curves: &[Curve<'_, Profile>],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let taus = curves
+        .iter()
+        .flat_map(|c| c.points.iter().flat_map(|p| p.taus.iter()));
+    let (lo, hi) = taus.fold((f64::INFINITY, 0.0f64), |(lo, hi), &t| {
+        (lo.min(t), hi.max(t))
+    });
+    let (lo, hi) = if lo.is_finite() && lo > 0.0 && hi > lo {
+        (lo, hi)
+    } else {
+        (0.125, 8.0)
+    };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FAMILY, 20))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d((lo..hi).log_scale(), 0.0..1.02)?;
+    chart
+        .configure_mesh()
+        .x_desc("τ: ratio of the learner's MSE to the PID's on the same reference")
+        .x_labels(8)
+        .x_label_formatter(&|v| format!("{v:.3}"))
+        .y_desc("fraction of run–reference pairs with ratio ≤ τ")
+        .y_label_formatter(&|v| format!("{v:.1}"))
+        .label_style((FAMILY, 15))
+        .axis_desc_style((FAMILY, 16))
+        .draw()?;
+    for (i, c) in curves.iter().enumerate() {
+        let color = series_color(i);
+        for p in c.points {
+            let pts = p.taus.iter().zip(&p.fractions);
+            let mut band: Vec<(f64, f64)> =
+                pts.clone().map(|(&t, f)| (t, f.interval.upper)).collect();
+            band.extend(pts.clone().rev().map(|(&t, f)| (t, f.interval.lower)));
+            chart.draw_series(std::iter::once(Polygon::new(
+                band,
+                color.mix(0.15).filled(),
+            )))?;
+            chart
+                .draw_series(LineSeries::new(
+                    pts.map(|(&t, f)| (t, f.point)),
+                    color.stroke_width(2),
+                ))?
+                .label(format!("{} (shaded: 95 % interval)", c.label))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+    }
+    chart
+        .draw_series(LineSeries::new(
+            [(1.0, 0.0), (1.0, 1.02)],
+            PID_COLOR.stroke_width(1),
+        ))?
+        .label("τ = 1: as good as the PID")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PID_COLOR.stroke_width(1)));
+    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    root.present()?;
+    Ok(())
+}
+
+/// Draws performance profiles (one curve per learner, with its interval band) to `<base>.svg` and `<base>.png`.
+///
+/// # Errors
+/// [`BenchError::Figure`] or [`BenchError::Io`] if drawing or writing fails.
+pub fn profile_figure(
+    base: &Path,
+    title: &str,
+    curves: &[Curve<'_, Profile>],
+) -> Result<Vec<PathBuf>, BenchError> {
+    render(
+        base,
+        |root| profile_draw(root, title, curves),
+        |root| profile_draw(root, title, curves),
     )
 }

@@ -16,6 +16,7 @@
 //! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]) and [`output`]: `report.json`, `REPORT.md`, figures, CSV; [`golden`]: `--bless` and `--check`.
 //! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with a [`checksum`].
 //! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types; [`error`]: [`error::BenchError`].
+//! - [`sweep`]: grids of learner configurations × master seeds, their shards and their merged report; [`sweep_run`]: running a shard into a directory, merging directories.
 //! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
 //! - [`limits`]: the upper limit of every count, duration and size that bounds a loop or an allocation.
 //!
@@ -62,6 +63,10 @@ pub mod report;
 pub mod reproduce;
 pub mod rng;
 pub mod run_files;
+mod set_tables;
 pub mod stats;
+pub mod sweep;
+mod sweep_markdown;
+pub mod sweep_run;
 pub mod task;
 pub mod training;

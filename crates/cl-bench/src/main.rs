@@ -1,6 +1,7 @@
 //! The `cl-bench` command: the paper's reproduction and the tools for one's own experiments.
 
 mod perf;
+mod sweep_cmd;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -51,6 +52,10 @@ enum Command {
     TunePid(ConfigArg),
     /// Print the default configuration as TOML.
     Config(ConfigCmd),
+    /// Run a grid of learner configurations × master seeds (or one shard of it), one result file per cell.
+    Sweep(sweep_cmd::SweepArgs),
+    /// Merge the output directories of a sweep's shards into one sweep report.
+    Merge(sweep_cmd::MergeArgs),
     /// Measure the performance targets (plant period, training iteration and its ratio, learner step at 1×/10×/100× the paper's rule count, evaluation) and print one table.
     Bench(BenchArgs),
 }
@@ -240,6 +245,11 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Bench(a) => cmd_bench(a),
+        Command::Sweep(a) => {
+            let pool = pool(a.threads())?;
+            sweep_cmd::cmd_sweep(a, pool)
+        }
+        Command::Merge(a) => sweep_cmd::cmd_merge(a),
     }
 }
 

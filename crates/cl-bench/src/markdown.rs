@@ -5,8 +5,10 @@ use std::fmt::Write as _;
 
 use crate::config::{Signal, TaskConfig};
 use crate::error::BenchError;
+use crate::reference::SetName;
 use crate::report::{LearnerReport, PaperFigures, Report};
 use crate::reproduce::{CL, CL_PAPER};
+use crate::set_tables::{Column, provenance, set_table};
 
 /// The best result of an independent prototype of the algorithm, run on a similar task before this implementation:
 /// the goal the recommended configuration is held against.
@@ -73,6 +75,7 @@ pub fn markdown(r: &Report) -> Result<String, BenchError> {
     };
     let mut s = String::new();
     header(&mut s, &c);
+    held_out(&mut s, &c);
     verdict(&mut s, &c);
     paper_and_ours(&mut s, &c);
     pid_baseline(&mut s, &c);
@@ -103,7 +106,7 @@ fn header(s: &mut String, c: &Sections<'_>) {
     );
     let _ = writeln!(
         s,
-        "Evaluation: one fixed reference of {:.1} s ({} control periods), the same for every run and for the PID.",
+        "Figure 2 reference: one fixed reference of {:.1} s ({} control periods), the same for every run and for the PID; every section after the held-out figures comes from it.",
         r.protocol.eval_duration, r.protocol.eval_steps
     );
     let _ = writeln!(s, "Wall time: {:.1} s.", r.wall_seconds);
@@ -111,6 +114,59 @@ fn header(s: &mut String, c: &Sections<'_>) {
         s,
         "How the experiment is set up and why: `docs/reproduction.md`; the fields of `report.json`: `docs/report-schema.md`.\n"
     );
+}
+
+/// The held-out figures: the test set first, with the paper's figure beside them, then the tuning set.
+fn held_out(s: &mut String, c: &Sections<'_>) {
+    let Sections { r, p, .. } = *c;
+    for (set, title, paper) in [
+        (
+            SetName::Test,
+            "## Test set (held out: no choice looks at it)",
+            true,
+        ),
+        (
+            SetName::Tuning,
+            "## Tuning set (what parameter choices look at)",
+            false,
+        ),
+    ] {
+        let columns: Vec<Column<'_>> = r
+            .learners
+            .iter()
+            .filter_map(|lr| {
+                Some(Column {
+                    name: &lr.name,
+                    set: lr.sets.iter().find(|x| x.set == set)?,
+                })
+            })
+            .collect();
+        let Some(first) = columns.first() else {
+            continue;
+        };
+        let _ = writeln!(
+            s,
+            "{title}
+"
+        );
+        provenance(s, first.set, &r.bootstrap);
+        if r.master_seeds.len() > 1 {
+            let _ = writeln!(
+                s,
+                "Runs of {} master seeds ({}–{}) are pooled; the sections after this one show the first master seed's runs.\n",
+                r.master_seeds.len(),
+                r.master_seeds[0],
+                r.master_seeds[r.master_seeds.len() - 1]
+            );
+        }
+        set_table(s, &columns, paper.then_some(p.cl_mse_mean / p.pid_mse));
+        if set == SetName::Test {
+            let _ = writeln!(
+                s,
+                "The paper reports the mean of its 10 runs on its one reference; the performance profile of the test set: ![Performance profile](profile.svg)\n"
+            );
+        }
+    }
 }
 
 /// The verdict: each headline configuration against the PID, the paper and the prototype; failed runs.

@@ -7,6 +7,8 @@ use crate::figures::{self, Curve, Figure2Data};
 use crate::io::{write_atomic, write_json};
 use crate::markdown::{headline, markdown};
 use crate::protocol::RunResult;
+use crate::reference::SetName;
+use crate::report::LearnerReport;
 use crate::reproduce::{CL, CL_PAPER, Reproduction};
 
 /// Writes every output of `rep` into `out`; returns the files written.
@@ -210,5 +212,28 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
         &curves,
         r.pid.mse,
     )?);
+    files.extend(test_profile(out, &r.learners)?);
     Ok(files)
+}
+
+/// The performance profile of every learner on the test set, as `profile.svg` and `profile.png`.
+///
+/// # Errors
+/// As [`figures::profile_figure`].
+pub fn test_profile(out: &Path, learners: &[LearnerReport]) -> Result<Vec<PathBuf>, BenchError> {
+    let curves: Vec<Curve<'_, eval_stats::Profile>> = learners
+        .iter()
+        .filter_map(|lr| {
+            let set = lr.sets.iter().find(|s| s.set == SetName::Test)?;
+            Some(Curve {
+                label: format!("{} ({} runs)", lr.name, set.rows.len()),
+                points: std::slice::from_ref(set.profile.as_ref()?),
+            })
+        })
+        .collect();
+    figures::profile_figure(
+        &out.join("profile"),
+        "Performance profile on the test set (ratio to the PID per reference)",
+        &curves,
+    )
 }

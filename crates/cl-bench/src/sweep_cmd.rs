@@ -1,0 +1,117 @@
+//! `cl-bench sweep` and `cl-bench merge`: the command-line side of [`cl_bench::sweep`].
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use cl_bench::io::read_text;
+use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
+use cl_bench::progress::Progress;
+use cl_bench::sweep::{Shard, SweepSpec};
+use cl_bench::sweep_run::{merge_dirs, run_shard, write_sweep_report};
+
+/// The arguments of `cl-bench sweep`.
+#[derive(Args)]
+pub struct SweepArgs {
+    /// The sweep specification (TOML: protocol, runs, iterations, seeds, [[learners]]; see docs/reproduction.md).
+    #[arg(long)]
+    spec: PathBuf,
+    /// Output directory: the specification, one file per cell in cells/, and (for the whole sweep) the report.
+    #[arg(long)]
+    out: PathBuf,
+    /// Run only shard I of N (0-based: 0 <= I < N); default: SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN of SLURM_ARRAY_TASK_COUNT when set, else the whole sweep.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Worker threads (default: all cores); the results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write into a non-empty output directory that cl-bench did not write.
+    #[arg(long)]
+    force: bool,
+}
+
+impl SweepArgs {
+    /// `--threads`.
+    pub fn threads(&self) -> Option<usize> {
+        self.threads
+    }
+}
+
+/// The arguments of `cl-bench merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The output directories of the shards.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Where to write the sweep report (report.json, REPORT.md, profile.svg).
+    #[arg(long)]
+    out: PathBuf,
+    /// Write into a non-empty output directory that cl-bench did not write.
+    #[arg(long)]
+    force: bool,
+}
+
+/// `cl-bench sweep`.
+pub fn cmd_sweep(a: SweepArgs, pool: rayon::ThreadPool) -> Result<()> {
+    let text = read_text(&a.spec)?;
+    let spec = SweepSpec::from_toml(&text).with_context(|| format!("in {}", a.spec.display()))?;
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s)?,
+        None => Shard::from_slurm(|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
+    };
+    let cells = spec.cells()?;
+    let mine = cells.iter().filter(|c| shard.runs(c.index)).count();
+    eprintln!(
+        "cl-bench sweep: shard {}/{}: {mine} of {} cells into {}",
+        shard.index,
+        shard.count,
+        cells.len(),
+        a.out.display()
+    );
+    let progress = Progress::new(None, None);
+    let files = pool.install(|| run_shard(&spec, shard, &a.out, a.force, &progress))?;
+    println!(
+        "{} cell file(s) in {}",
+        files.len(),
+        a.out.join("cells").display()
+    );
+    if shard == Shard::ALL {
+        let report = merge_dirs(std::slice::from_ref(&a.out))?;
+        let written = write_sweep_report(&a.out, &report)?;
+        println!(
+            "sweep report: {} files in {}",
+            written.len(),
+            a.out.display()
+        );
+    } else {
+        println!("merge the shards with: cl-bench merge DIR... --out DIR");
+    }
+    Ok(())
+}
+
+/// `cl-bench merge`.
+pub fn cmd_merge(a: MergeArgs) -> Result<()> {
+    let report = merge_dirs(&a.dirs)?;
+    let invocation = Invocation::new(
+        Vec::new(),
+        0,
+        serde_json::json!({ "merge": serde_json::to_value(&report.spec)? }),
+    );
+    let _dir = OutputDir::open(
+        &a.out,
+        OpenMode {
+            resume: false,
+            force: a.force,
+        },
+        &invocation,
+    )?;
+    let written = write_sweep_report(&a.out, &report)?;
+    println!(
+        "merged {} director(ies): {} files in {}",
+        a.dirs.len(),
+        written.len(),
+        a.out.display()
+    );
+    Ok(())
+}
