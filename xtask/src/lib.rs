@@ -25,7 +25,7 @@ impl Command {
         (
             Command::Reproduce,
             "reproduce",
-            "regenerate the paper's tables and figures (options: --quick --runs N --iterations N --seed S --out DIR --check --bless)",
+            "regenerate the paper's tables and figures (options: --quick --runs N --iterations N --seed S --seeds K --out DIR --check --bless)",
         ),
         (
             Command::Bench,
