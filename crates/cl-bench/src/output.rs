@@ -219,7 +219,7 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
 /// The performance profile of every learner on the test set, as `profile.svg` and `profile.png`.
 ///
 /// # Errors
-/// As [`figures::profile_figure`].
+/// [`BenchError::Figure`] or [`BenchError::Io`] if drawing or writing fails.
 pub fn test_profile(out: &Path, learners: &[LearnerReport]) -> Result<Vec<PathBuf>, BenchError> {
     let curves: Vec<Curve<'_, eval_stats::Profile>> = learners
         .iter()
