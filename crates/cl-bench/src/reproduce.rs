@@ -132,6 +132,51 @@ fn set_report(
     SetReport::summarize(set, seeds, pid_mse.to_vec(), rows, failed, bootstrap)
 }
 
+/// Each learner's report (Figure 2 figures from the first master seed, held-out figures from all) and its first seed's outcome.
+///
+/// `all` holds the outcomes learner-major, one per master seed.
+fn summarize_learners(
+    spec: &ReproduceSpec,
+    task: &Task,
+    pid_mse: f64,
+    pid_sets: &[(SetName, Vec<f64>)],
+    master_seeds: &[u64],
+    all: Vec<ProtocolOutcome>,
+    b: &eval_stats::Bootstrap,
+) -> Result<(Vec<LearnerReport>, Vec<ProtocolOutcome>), BenchError> {
+    let mut outcomes = Vec::with_capacity(spec.learners.len());
+    let mut learners = Vec::with_capacity(spec.learners.len());
+    let mut all = all.into_iter();
+    for (name, learner) in &spec.learners {
+        let mut per_seed: Vec<(u64, ProtocolOutcome)> = master_seeds
+            .iter()
+            .copied()
+            .zip(all.by_ref().take(master_seeds.len()))
+            .collect();
+        let sets = pid_sets
+            .iter()
+            .map(|(set, pid_set_mse)| set_report(task, *set, pid_set_mse, &per_seed, b))
+            .collect::<Result<_, _>>()?;
+        // The Figure 2 figures come from the first master seed.
+        if per_seed.is_empty() {
+            return Err(BenchError::config("--seeds", 0, "at least 1"));
+        }
+        let (_, first) = per_seed.swap_remove(0);
+        let mut report = LearnerReport::summarize(
+            name,
+            learner.clone(),
+            first.runs.iter().map(|r| r.summary.clone()).collect(),
+            first.failed.clone(),
+            pid_mse,
+            spec.protocol.acceptable_factor,
+        );
+        report.sets = sets;
+        learners.push(report);
+        outcomes.push(first);
+    }
+    Ok((learners, outcomes))
+}
+
 /// Runs the whole reproduction in the current rayon pool.
 ///
 /// # Errors
@@ -193,33 +238,15 @@ pub fn reproduce_with(
     let bootstrap = BootstrapRecord::new(spec.protocol.seed);
     let b = bootstrap.bootstrap()?;
     let pid_sets = pid_sets.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let mut outcomes = Vec::with_capacity(spec.learners.len());
-    let mut learners = Vec::with_capacity(spec.learners.len());
-    let mut all = all.into_iter();
-    for (name, learner) in &spec.learners {
-        let mut per_seed: Vec<(u64, ProtocolOutcome)> = master_seeds
-            .iter()
-            .copied()
-            .zip(all.by_ref().take(master_seeds.len()))
-            .collect();
-        let sets = pid_sets
-            .iter()
-            .map(|(set, pid_mse)| set_report(&task, *set, pid_mse, &per_seed, &b))
-            .collect::<Result<_, _>>()?;
-        // The Figure 2 figures come from the first master seed (`seed_list` gives at least one).
-        let (_, first) = per_seed.swap_remove(0);
-        let mut report = LearnerReport::summarize(
-            name,
-            learner.clone(),
-            first.runs.iter().map(|r| r.summary.clone()).collect(),
-            first.failed.clone(),
-            pid_report.mse,
-            spec.protocol.acceptable_factor,
-        );
-        report.sets = sets;
-        learners.push(report);
-        outcomes.push(first);
-    }
+    let (learners, outcomes) = summarize_learners(
+        spec,
+        &task,
+        pid_report.mse,
+        &pid_sets,
+        &master_seeds,
+        all,
+        &b,
+    )?;
     let ts = spec.task.control_period;
     let report = Report {
         format: REPORT_FORMAT.into(),
