@@ -12,9 +12,11 @@
 //! - [`training`]: one training run on the tracking task; [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
 //! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
 //!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`]; the binary's progress display observes both).
+//! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`).
 //! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]) and [`output`]: `report.json`, `REPORT.md`, figures, CSV; [`golden`]: `--bless` and `--check`.
 //! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with a [`checksum`].
 //! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types; [`error`]: [`error::BenchError`].
+//! - [`sweep`]: grids of learner configurations × master seeds, their shards and their merged report; [`sweep_run`]: running a shard into a directory, merging directories.
 //! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
 //! - [`limits`]: the upper limit of every count, duration and size that bounds a loop or an allocation.
 //!
@@ -46,6 +48,7 @@ pub mod control;
 pub mod error;
 mod figures;
 pub mod golden;
+pub mod held_out;
 pub mod io;
 pub mod limits;
 mod markdown;
@@ -59,6 +62,10 @@ pub mod report;
 pub mod reproduce;
 pub mod rng;
 pub mod run_files;
+mod set_tables;
 pub mod stats;
+pub mod sweep;
+mod sweep_markdown;
+pub mod sweep_run;
 pub mod task;
 pub mod training;
