@@ -79,7 +79,9 @@ impl PyLearner {
     /// The action chosen in learning mode (exploration included) for the detector values.
     fn select(&mut self, values: Vec<f64>) -> PyResult<usize> {
         let s = situation(&self.inner, &values)?;
-        Ok(self.inner.select(&s, &mut self.rng))
+        self.inner
+            .select(&s, &mut self.rng)
+            .map_err(|e| LearnError::new_err(e.to_string()))
     }
 
     /// The greedy (evaluation-mode) action for the detector values.
