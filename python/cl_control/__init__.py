@@ -29,6 +29,7 @@ from ._native import (
 )
 from .env import REFERENCES, ArmTracking
 from .pid import PidResult, evaluate_pid, replay, tune_pid
+from .references import REFERENCE_SETS
 from .arm import arm_problem, arm_values
 
 __all__ = [
@@ -42,6 +43,7 @@ __all__ = [
     "PidResult",
     "ProblemError",
     "REFERENCES",
+    "REFERENCE_SETS",
     "SimulationError",
     "arm_problem",
     "arm_values",

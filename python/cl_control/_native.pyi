@@ -7,6 +7,8 @@ Row = tuple[float, float, float, float, float]
 Summary = tuple[float, float, float, list[Row]]
 Observation = tuple[float, float, float]
 StepResult = tuple[Observation, float, bool, float, float]
+#: A reference: a seed, or a held-out set's name (``"tuning"`` or ``"test"``) and an index into it.
+Reference = Union[int, tuple[str, int]]
 
 CONFIG_NAMES: list[str]
 
@@ -67,15 +69,15 @@ class ArmCore:
     def voltage_limit(self) -> float: ...
     def period(self) -> float: ...
     def steps(self) -> int: ...
-    def reset(self, seed: Optional[int] = None) -> Observation: ...
+    def reset(self, reference: Optional[Reference] = None) -> Observation: ...
     def step(self, volt: float) -> StepResult: ...
     def step_action(self, action: int) -> StepResult: ...
 
-def replay(volts: Sequence[float], seed: Optional[int] = None, steps: Optional[int] = None) -> Summary:
+def replay(volts: Sequence[float], reference: Optional[Reference] = None, steps: Optional[int] = None) -> Summary:
     """Replays voltages through the Rust task's evaluation loop."""
 
 def evaluate_pid(
-    kp: float, ti: float, td: float, seed: Optional[int] = None, steps: Optional[int] = None
+    kp: float, ti: float, td: float, reference: Optional[Reference] = None, steps: Optional[int] = None
 ) -> Summary:
     """Evaluates a PID on a reference."""
 
@@ -89,3 +91,6 @@ def arm_problem() -> tuple[
 
 def training_stream(seed: int, steps: int) -> list[float]:
     """The reference angle of the Rust training stream of ``seed`` at samples 0..steps."""
+
+def reference_sets() -> dict[str, tuple[int, int]]:
+    """The held-out reference sets: ``{"tuning": (first seed, count), "test": (first seed, count)}``."""

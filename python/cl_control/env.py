@@ -9,10 +9,12 @@ import numpy as np
 from gymnasium import spaces
 
 from ._native import ArmCore
+from .references import REFERENCE_SETS, native_reference
 
 #: The references an episode can follow, by ``options["reference"]``: ``"random"`` (drawn from the seed),
-#: ``"figure2"`` (the fixed evaluation reference), or an ``int`` (the reference drawn from that seed).
-REFERENCES = ("random", "figure2")
+#: ``"figure2"`` (the fixed evaluation reference), ``"tuning"`` or ``"test"`` with ``options["index"]`` (that
+#: held-out reference of the Rust report), or an ``int`` (the reference drawn from that seed).
+REFERENCES = ("random", "figure2", *REFERENCE_SETS)
 
 
 class ArmTracking(gym.Env):
@@ -23,15 +25,16 @@ class ArmTracking(gym.Env):
     - Action: ``Discrete(17)``, the paper's voltages -48, -42, ..., 48 V; with ``continuous=True`` a
       ``Box(-48, 48, (1,))`` voltage.
     - Reward: ``-|e_theta|`` after the action (equation 7), with the unclipped position error.
-    - Episodes: ``steps`` control periods of 50 ms (default: the evaluation reference's length), then
-      ``truncated`` is true; ``terminated`` is never true.
+    - Episodes: ``steps`` control periods of 50 ms (default: a held-out reference's own length, otherwise the
+      evaluation reference's), then ``truncated`` is true; ``terminated`` is never true.
     - ``reset(seed=s)`` follows the reference the Rust training stream of seed ``s`` draws (the training
       distribution); ``reset()`` without a seed draws the reference's seed from the environment's generator.
       ``options={"reference": "figure2"}`` selects the fixed evaluation reference, ``{"reference": n}`` the
-      reference of seed ``n``.
+      reference of seed ``n``, ``{"reference": "test", "index": j}`` the test reference ``j`` of the Rust report
+      (``"tuning"`` likewise; ``REFERENCE_SETS`` gives each set's seeds and size), exactly as the report evaluates it.
 
     ``info`` holds ``time`` (s), ``theta`` (rad), ``position_error`` (unclipped, rad), ``volt`` (V, as given)
-    and, after ``reset``, ``reference`` (the seed, or ``"figure2"``).
+    and, after ``reset``, ``reference`` (the seed, ``"figure2"``, or the set's name with its ``index``).
 
     >>> env = ArmTracking()
     >>> obs, info = env.reset(options={"reference": "figure2"})
@@ -74,23 +77,24 @@ class ArmTracking(gym.Env):
         super().reset(seed=seed)
         options = dict(options or {})
         choice = options.pop("reference", "random")
+        index = options.pop("index", None)
         if options:
-            raise ValueError(f"unknown reset options {sorted(options)}: the only option is 'reference'")
-        if choice == "figure2":
-            reference: int | str = "figure2"
-            obs = self._core.reset(None)
-        elif choice == "random":
-            reference = seed if seed is not None else int(self.np_random.integers(0, 2**63))
-            obs = self._core.reset(reference)
-        elif isinstance(choice, (int, np.integer)) and not isinstance(choice, bool) and choice >= 0:
-            reference = int(choice)
-            obs = self._core.reset(reference)
+            raise ValueError(f"unknown reset options {sorted(options)}: the options are 'reference' and 'index'")
+        info: dict[str, Any] = {"time": 0.0}
+        if choice == "random" and index is None:
+            info["reference"] = seed if seed is not None else int(self.np_random.integers(0, 2**63))
+            obs = self._core.reset(info["reference"])
         else:
-            raise ValueError(
-                f"options['reference'] = {choice!r} is invalid: must be one of {REFERENCES} or a seed (int >= 0)"
-            )
+            native = native_reference(choice, index, ("options['reference']", "options['index']"))
+            if native is None:
+                info["reference"] = "figure2"
+            elif isinstance(native, tuple):
+                info["reference"], info["index"] = native
+            else:
+                info["reference"] = native
+            obs = self._core.reset(native)
         self._k = 0
-        return np.array(obs), {"reference": reference, "time": 0.0}
+        return np.array(obs), info
 
     def step(self, action):
         """Holds the action's voltage for one control period (50 ms)."""

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from typing import NamedTuple, Optional, Sequence
+from typing import NamedTuple, Optional, Sequence, Union
 
 from . import _native
+from .references import native_reference
 
 
 class PidResult(NamedTuple):
@@ -38,21 +39,32 @@ def tune_pid() -> ZnGains:
 
 
 def evaluate_pid(
-    kp: float, ti: float, td: float, reference: Optional[int] = None, steps: Optional[int] = None
+    kp: float,
+    ti: float,
+    td: float,
+    reference: Union[None, int, str] = None,
+    steps: Optional[int] = None,
+    index: Optional[int] = None,
 ) -> PidResult:
-    """Evaluates the PID (output clipped at ±48 V) on the evaluation reference (``reference=None``) or on the
-    reference of seed ``reference``, for ``steps`` periods (default: the evaluation reference's length), through
-    the Rust task's evaluation loop.
+    """Evaluates the PID (output clipped at ±48 V) through the Rust task's evaluation loop on the evaluation
+    reference (``reference=None`` or ``"figure2"``), the reference of seed ``reference`` (an ``int``), or the
+    held-out reference ``index`` of the Rust report's ``"tuning"`` or ``"test"`` set, for ``steps`` periods
+    (default: a held-out reference's own length, otherwise the evaluation reference's).
 
     >>> g = tune_pid()
     >>> r = evaluate_pid(g.kp, g.ti, g.td)
     >>> 0.0 < r.mse < 0.1
     True
+    >>> 0.0 < evaluate_pid(g.kp, g.ti, g.td, "test", index=0).mse < 0.1
+    True
     """
-    return PidResult(*_native.evaluate_pid(kp, ti, td, reference, steps))
+    return PidResult(*_native.evaluate_pid(kp, ti, td, native_reference(reference, index), steps))
 
 
-def replay(volts: Sequence[float], reference: Optional[int] = None) -> PidResult:
-    """Replays the voltages ``volts`` (one per period) on a reference through the Rust task's evaluation loop,
-    for ``len(volts)`` periods: the trajectory the environment gives for the same actions and reference."""
-    return PidResult(*_native.replay(list(map(float, volts)), reference, len(volts)))
+def replay(
+    volts: Sequence[float], reference: Union[None, int, str] = None, index: Optional[int] = None
+) -> PidResult:
+    """Replays the voltages ``volts`` (one per period) on a reference (named as in :func:`evaluate_pid`) through
+    the Rust task's evaluation loop, for ``len(volts)`` periods: the trajectory the environment gives for the same
+    actions and reference."""
+    return PidResult(*_native.replay(list(map(float, volts)), native_reference(reference, index), len(volts)))

@@ -4,7 +4,7 @@
 use cl_bench::config::{Signal, TaskConfig};
 use cl_bench::error::BenchError;
 use cl_bench::observe::{ErrorTracker, Errors, reward};
-use cl_bench::reference::{Reference, ReferenceConfig};
+use cl_bench::reference::{Reference, ReferenceConfig, SetName};
 use cl_bench::task::{Evaluation, Task};
 use control_traits::Controller;
 use ctrl_pid::{ErrorSignal, Pid, PidConfig, PidGains};
@@ -21,6 +21,39 @@ pub enum Choice {
     Figure2,
     /// A reference drawn from the training distribution with this seed, as the training stream of the same seed.
     Seeded(u64),
+    /// The reference of this index in a held-out set of the task (`task.reference_sets`), as the report evaluates it.
+    Held(SetName, usize),
+}
+
+/// A reference as Python names it: a seed, or a held-out set's name and an index into it.
+#[derive(FromPyObject)]
+pub enum ReferenceArg {
+    /// The reference drawn from this seed.
+    Seed(u64),
+    /// `("tuning" | "test", index)`.
+    Held(String, usize),
+}
+
+impl Choice {
+    /// The choice named by `arg` (None: the fixed evaluation reference).
+    fn from_arg(arg: Option<ReferenceArg>) -> PyResult<Self> {
+        Ok(match arg {
+            None => Self::Figure2,
+            Some(ReferenceArg::Seed(seed)) => Self::Seeded(seed),
+            Some(ReferenceArg::Held(name, j)) => {
+                let set = match name.as_str() {
+                    "tuning" => SetName::Tuning,
+                    "test" => SetName::Test,
+                    _ => {
+                        return Err(ConfigError::new_err(format!(
+                            "reference set {name:?} is invalid: must be \"tuning\" or \"test\""
+                        )));
+                    }
+                };
+                Self::Held(set, j)
+            }
+        })
+    }
 }
 
 /// The reference of `choice`, long enough for `steps` control periods of the paper's task.
@@ -47,6 +80,44 @@ fn task_config(choice: Choice, steps: usize) -> TaskConfig {
 /// The paper's task on the reference of `choice`.
 fn task(choice: Choice, steps: usize) -> PyResult<Task> {
     Task::new(task_config(choice, steps)).map_err(errors::bench)
+}
+
+/// An episode's task, reference and length.
+struct Episode {
+    task: Task,
+    reference: Reference,
+    steps: usize,
+}
+
+/// The episode on the reference of `choice`, `steps` control periods long (default: a held-out reference's own
+/// length, otherwise the evaluation reference's).
+fn episode(choice: Choice, steps: Option<usize>) -> PyResult<Episode> {
+    let Choice::Held(set, j) = choice else {
+        let steps = steps.unwrap_or_else(figure2_steps);
+        let task = task(choice, steps)?;
+        let reference = task.reference().clone();
+        return Ok(Episode {
+            task,
+            reference,
+            steps,
+        });
+    };
+    let task = task(choice, 1)?;
+    let references = task.set(set);
+    let Some(reference) = references.get(j).cloned() else {
+        return Err(ConfigError::new_err(format!(
+            "reference index = {j} is out of range for the {} set: must be in 0..={} ({} references)",
+            set.as_str(),
+            references.len().saturating_sub(1),
+            references.len()
+        )));
+    };
+    let steps = steps.unwrap_or_else(|| reference.steps(task.config().control_period));
+    Ok(Episode {
+        task,
+        reference,
+        steps,
+    })
 }
 
 /// The number of control periods of the fixed evaluation reference: the default episode length.
@@ -82,6 +153,8 @@ type ProblemArgs = (Vec<DetectorArgs>, Vec<String>, Vec<(String, String)>);
 #[pyclass(module = "cl_control._native")]
 pub struct ArmCore {
     task: Task,
+    reference: Reference,
+    requested: Option<usize>,
     steps: usize,
     low: [f64; 3],
     high: [f64; 3],
@@ -103,8 +176,7 @@ impl ArmCore {
     /// The reference at sample k.
     fn observe(&mut self) {
         let r = self
-            .task
-            .reference()
+            .reference
             .at(self.k as f64 * self.task.config().control_period);
         self.errors = self.tracker.observe(r, self.state.theta, self.state.omega);
     }
@@ -112,17 +184,20 @@ impl ArmCore {
 
 #[pymethods]
 impl ArmCore {
-    /// A task whose episodes last `steps` control periods (default: the evaluation reference's length).
+    /// A task whose episodes last `steps` control periods (default: the reference's length, see `episode`).
     #[new]
     #[pyo3(signature = (steps = None))]
     fn new(steps: Option<usize>) -> PyResult<Self> {
-        let steps = steps.unwrap_or_else(figure2_steps);
-        if steps == 0 {
+        if steps == Some(0) {
             return Err(ConfigError::new_err(
                 "episode steps = 0 is invalid: must be at least 1",
             ));
         }
-        let task = task(Choice::Figure2, steps)?;
+        let Episode {
+            task,
+            reference,
+            steps: length,
+        } = episode(Choice::Figure2, steps)?;
         let config = task.config().clone();
         let ranges = [
             Signal::PositionError,
@@ -133,7 +208,9 @@ impl ArmCore {
         let tracker = task.tracker();
         Ok(Self {
             task,
-            steps,
+            reference,
+            requested: steps,
+            steps: length,
             low: ranges.map(|r| r.0),
             high: ranges.map(|r| r.1),
             state: ArmState::at_rest(0.0),
@@ -164,17 +241,20 @@ impl ArmCore {
         self.task.config().control_period
     }
 
-    /// The number of control periods of an episode.
+    /// The number of control periods of the current (or last) episode.
     fn steps(&self) -> usize {
         self.steps
     }
 
-    /// Starts an episode on the fixed evaluation reference (`seed` None) or on the reference drawn from `seed`.
-    #[pyo3(signature = (seed = None))]
-    fn reset(&mut self, seed: Option<u64>) -> PyResult<Observation> {
-        let choice = seed.map_or(Choice::Figure2, Choice::Seeded);
-        self.task = task(choice, self.steps)?;
-        self.state = ArmState::at_rest(self.task.reference().at(0.0).theta);
+    /// Starts an episode on the fixed evaluation reference (`reference` None), on the reference drawn from a seed,
+    /// or on the reference `(set, index)` of a held-out set.
+    #[pyo3(signature = (reference = None))]
+    fn reset(&mut self, reference: Option<ReferenceArg>) -> PyResult<Observation> {
+        let ep = episode(Choice::from_arg(reference)?, self.requested)?;
+        self.task = ep.task;
+        self.reference = ep.reference;
+        self.steps = ep.steps;
+        self.state = ArmState::at_rest(self.reference.at(0.0).theta);
         self.tracker = self.task.tracker();
         self.k = 0;
         self.ended = false;
@@ -275,35 +355,46 @@ fn summarize(ev: &Evaluation, steps: usize) -> Summary {
     (sq / n, -abs_sum / n, max_abs, trace)
 }
 
-/// Runs `controller` with `Task::evaluate` on the reference of `seed` (None: the evaluation reference).
-fn evaluate_on<C>(seed: Option<u64>, steps: Option<usize>, controller: &mut C) -> PyResult<Summary>
+/// Runs `controller` with `Task::evaluate_on` (the report's evaluation loop) on the reference named by `reference`.
+fn evaluate_on<C>(
+    reference: Option<ReferenceArg>,
+    steps: Option<usize>,
+    controller: &mut C,
+) -> PyResult<Summary>
 where
     C: Controller<Errors, Action = f64, Error = BenchError>,
 {
-    let steps = steps.unwrap_or_else(figure2_steps);
-    let task = task(seed.map_or(Choice::Figure2, Choice::Seeded), steps)?;
-    let ev = task.evaluate(controller).map_err(errors::bench)?;
-    Ok(summarize(&ev, steps))
+    let ep = episode(Choice::from_arg(reference)?, steps)?;
+    let ev = ep
+        .task
+        .evaluate_on(&ep.reference, controller)
+        .map_err(errors::bench)?;
+    Ok(summarize(&ev, ep.steps))
 }
 
-/// Replays `volts` on the reference of `seed` (None: the evaluation reference) through the Rust task's own
-/// evaluation loop; returns (mse, mean reward, max |e|, trace of (time, reference, theta, error, volt)).
+/// Replays `volts` on the reference named by `reference` (None: the evaluation reference; a seed; or
+/// `(set, index)`) through the Rust task's own evaluation loop; returns (mse, mean reward, max |e|, trace of
+/// (time, reference, theta, error, volt)).
 #[pyfunction]
-#[pyo3(signature = (volts, seed = None, steps = None))]
-pub fn replay(volts: Vec<f64>, seed: Option<u64>, steps: Option<usize>) -> PyResult<Summary> {
+#[pyo3(signature = (volts, reference = None, steps = None))]
+pub fn replay(
+    volts: Vec<f64>,
+    reference: Option<ReferenceArg>,
+    steps: Option<usize>,
+) -> PyResult<Summary> {
     let steps = steps.or(Some(volts.len()));
-    evaluate_on(seed, steps, &mut Replay { volts, k: 0 })
+    evaluate_on(reference, steps, &mut Replay { volts, k: 0 })
 }
 
-/// Evaluates the PID of gains (kp, ti, td), output clipped at the voltage limit, on the reference of `seed`
-/// (None: the evaluation reference); returns (mse, mean reward, max |e|, trace) as `replay`.
+/// Evaluates the PID of gains (kp, ti, td), output clipped at the voltage limit, on the reference named by
+/// `reference` (as `replay`); returns (mse, mean reward, max |e|, trace) as `replay`.
 #[pyfunction]
-#[pyo3(signature = (kp, ti, td, seed = None, steps = None))]
+#[pyo3(signature = (kp, ti, td, reference = None, steps = None))]
 pub fn evaluate_pid(
     kp: f64,
     ti: f64,
     td: f64,
-    seed: Option<u64>,
+    reference: Option<ReferenceArg>,
     steps: Option<usize>,
 ) -> PyResult<Summary> {
     let bad = |e: ctrl_pid::PidError| ConfigError::new_err(e.to_string());
@@ -312,7 +403,7 @@ pub fn evaluate_pid(
     let limit = config.voltage_limit;
     let pid_config = PidConfig::new(config.control_period).with_limits(-limit, limit);
     let pid = Pid::new(gains, pid_config).map_err(bad)?;
-    evaluate_on(seed, steps, &mut ErrorsPid(pid))
+    evaluate_on(reference, steps, &mut ErrorsPid(pid))
 }
 
 /// Ziegler–Nichols on the arm (the reproduction's ultimate-gain experiment and classic PID rule):
@@ -365,5 +456,18 @@ pub fn training_stream(seed: u64, steps: usize) -> Vec<f64> {
     let mut stream = cl_bench::reference::ReferenceStream::new(&training, seed);
     (0..=steps)
         .map(|k| stream.at(k as f64 * config.control_period).theta)
+        .collect()
+}
+
+/// The held-out reference sets of the paper's task: `{"tuning": (first seed, count), "test": (first seed, count)}`.
+#[pyfunction]
+pub fn reference_sets() -> std::collections::BTreeMap<&'static str, (u64, usize)> {
+    let sets = TaskConfig::paper().reference_sets;
+    [SetName::Tuning, SetName::Test]
+        .into_iter()
+        .map(|set| {
+            let q = sets.seeds(set);
+            (set.as_str(), (q.first, q.count))
+        })
         .collect()
 }

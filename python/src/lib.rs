@@ -19,6 +19,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arm::tune_pid, m)?)?;
     m.add_function(wrap_pyfunction!(arm::arm_problem, m)?)?;
     m.add_function(wrap_pyfunction!(arm::training_stream, m)?)?;
+    m.add_function(wrap_pyfunction!(arm::reference_sets, m)?)?;
     m.add("CONFIG_NAMES", core_api::CONFIG_NAMES.to_vec())?;
     Ok(())
 }

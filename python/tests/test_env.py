@@ -114,8 +114,8 @@ def test_continuous_voltages_match_the_discrete_ones():
 
 def test_bad_options_and_actions_are_clear_errors():
     env = ArmTracking()
-    with pytest.raises(ValueError, match="options\\['reference'\\] = 'test' is invalid"):
-        env.reset(options={"reference": "test"})
+    with pytest.raises(ValueError, match="options\\['reference'\\] = 'bogus' is invalid"):
+        env.reset(options={"reference": "bogus"})
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"seed": 3})
     env.reset(seed=1)
@@ -152,3 +152,63 @@ def test_seeded_reference_is_the_rust_training_stream_of_that_seed():
     rust = cl_control.replay([0.0] * steps, reference=23)
     stream = cl_control._native.training_stream(23, steps)
     assert [row[1] for row in rust.trace] == stream
+
+
+TEST_COUNT = cl_control.REFERENCE_SETS["test"][1]
+
+
+def test_reference_sets_are_the_reports():
+    task = json.loads(REPORT.read_text())["task"]["reference_sets"]
+    assert cl_control.REFERENCE_SETS == {name: (q["first"], q["count"]) for name, q in task.items()}
+
+
+@pytest.mark.parametrize("index", [0, TEST_COUNT - 1])
+def test_test_reference_episode_is_the_rust_replay_on_it(index):
+    """A test-reference episode lasts that reference and is bit-identical to the Rust loop's replay on it."""
+    env = ArmTracking()
+    _, info = env.reset(options={"reference": "test", "index": index})
+    assert (info["reference"], info["index"]) == ("test", index)
+    steps = env.steps
+    pid = cl_control.evaluate_pid(1.0, 1.0, 0.0, "test", index=index)
+    assert steps == len(pid.trace) - 1
+    actions = np.random.default_rng(index).integers(0, 17, size=steps)
+    out = rollout(env, actions, options={"reference": "test", "index": index})
+    assert out[-1][2]["time"] == pytest.approx(pid.trace[-1][0])
+    rust = cl_control.replay([env.voltages[a] for a in actions], "test", index=index)
+    assert [info["position_error"] for _, _, info in out[1:]] == [row[3] for row in rust.trace[1:]]
+    assert [info["theta"] for _, _, info in out[1:]] == [row[2] for row in rust.trace[1:]]
+
+
+def test_held_out_references_differ_from_each_other_and_from_figure2():
+    firsts = [cl_control.replay([0.0] * 40, name, index=0).trace for name in ("tuning", "test")]
+    firsts.append(cl_control.replay([0.0] * 40, "test", index=1).trace)
+    firsts.append(cl_control.replay([0.0] * 40).trace)
+    refs = [tuple(row[1] for row in t) for t in firsts]
+    assert len(set(refs)) == len(refs)
+
+
+@pytest.mark.parametrize("name", ["test", "tuning"])
+def test_zn_pid_on_the_held_out_sets_matches_the_committed_report(name):
+    gains = cl_control.tune_pid()
+    report = json.loads(REPORT.read_text())
+    (pid_mse,) = [s["pid_mse"] for s in report["learners"][0]["sets"] if s["set"] == name]
+    count = cl_control.REFERENCE_SETS[name][1]
+    assert [cl_control.evaluate_pid(gains.kp, gains.ti, gains.td, name, index=j).mse for j in range(count)] == pid_mse
+
+
+def test_bad_held_out_index_is_refused_with_its_range():
+    env = ArmTracking()
+    last = TEST_COUNT - 1
+    for bad in [TEST_COUNT, -1, None, 1.5]:
+        with pytest.raises(ValueError, match=f"options\\['index'\\] = .* must be an int in 0..={last}"):
+            env.reset(options={"reference": "test", "index": bad})
+    with pytest.raises(ValueError, match="options\\['index'\\] = 2 is only valid with"):
+        env.reset(options={"reference": "figure2", "index": 2})
+    with pytest.raises(ValueError, match="index = 4 is out of range for the tuning set: must be an int in 0..=3"):
+        cl_control.evaluate_pid(1.0, 1.0, 0.0, "tuning", index=4)
+    with pytest.raises(ValueError, match=f"index = {TEST_COUNT} is out of range"):
+        cl_control.replay([0.0], "test", index=TEST_COUNT)
+    with pytest.raises(cl_control.ConfigError, match=f"must be in 0..={last}"):
+        cl_control._native.replay([0.0], ("test", TEST_COUNT))
+    with pytest.raises(cl_control.ConfigError, match="reference set \"bogus\" is invalid"):
+        cl_control._native.evaluate_pid(1.0, 1.0, 0.0, ("bogus", 0))
