@@ -2,7 +2,8 @@
 
 Each learner trains for the paper's 50 000 iterations (control periods) on seeded references of the training
 distribution, then is evaluated greedily on the fixed evaluation reference (``options={"reference": "figure2"}``),
-whose MSE of the position error is the figure of the paper's comparison. CL is trained through the same
+whose MSE of the position error is the figure of the paper's comparison, and on each test reference of the Rust
+report (``options={"reference": "test", "index": j}``), whose mean MSE is the report's headline figure. CL is trained through the same
 environment with ``cl_control.Learner``. Not run in CI (it needs Stable-Baselines3 and PyTorch).
 
 Reproduce (from the repository's root)::
@@ -22,10 +23,10 @@ import numpy as np
 import cl_control
 
 
-def evaluate(policy, continuous: bool = False) -> float:
-    """The MSE of e_theta over the evaluation reference under ``policy(observation) -> action``."""
-    env = cl_control.ArmTracking(continuous=continuous)
-    obs, _ = env.reset(options={"reference": "figure2"})
+def episode_mse(policy, options: dict) -> float:
+    """The MSE of e_theta over the reference of ``options`` under ``policy(observation) -> action``."""
+    env = cl_control.ArmTracking()
+    obs, _ = env.reset(options=options)
     errors = []
     truncated = False
     while not truncated:
@@ -34,7 +35,14 @@ def evaluate(policy, continuous: bool = False) -> float:
     return float(np.mean(errors))
 
 
-def train_cl(steps: int, seed: int) -> float:
+def evaluate(policy) -> tuple[float, float]:
+    """The MSE on the evaluation reference and the mean MSE over the test references."""
+    count = cl_control.REFERENCE_SETS["test"][1]
+    test = [episode_mse(policy, {"reference": "test", "index": j}) for j in range(count)]
+    return episode_mse(policy, {"reference": "figure2"}), float(np.mean(test))
+
+
+def train_cl(steps: int, seed: int) -> tuple[float, float]:
     """CL with the recommended configuration, trained through the environment; its greedy MSE."""
     learner = cl_control.Learner(**cl_control.arm_problem(), config="recommended", seed=seed)
     env = cl_control.ArmTracking()
@@ -49,7 +57,7 @@ def train_cl(steps: int, seed: int) -> float:
     return evaluate(lambda o: learner.greedy(cl_control.arm_values(o)))
 
 
-def train_sb3(algorithm: str, steps: int, seed: int) -> float:
+def train_sb3(algorithm: str, steps: int, seed: int) -> tuple[float, float]:
     """DQN or PPO with Stable-Baselines3's defaults, trained on ``ArmTracking-v0``; its deterministic MSE."""
     from stable_baselines3 import DQN, PPO
 
@@ -68,14 +76,17 @@ def main() -> None:
     args = parser.parse_args()
 
     gains = cl_control.tune_pid()
-    results = {"ZN PID": cl_control.evaluate_pid(gains.kp, gains.ti, gains.td).mse}
+    count = cl_control.REFERENCE_SETS["test"][1]
+    pid_test = [cl_control.evaluate_pid(gains.kp, gains.ti, gains.td, "test", index=j).mse for j in range(count)]
+    results = {"ZN PID": (cl_control.evaluate_pid(gains.kp, gains.ti, gains.td).mse, float(np.mean(pid_test)))}
     results["CL (recommended)"] = train_cl(args.steps, args.seed)
     if not args.skip_sb3:
         results["DQN (SB3 defaults)"] = train_sb3("dqn", args.steps, args.seed)
         results["PPO (SB3 defaults)"] = train_sb3("ppo", args.steps, args.seed)
-    print(f"MSE of e_theta on the evaluation reference after {args.steps} iterations (seed {args.seed}):")
-    for name, mse in results.items():
-        print(f"  {name:20s} {mse:.6f} rad^2")
+    print(f"MSE of e_theta (rad^2) after {args.steps} iterations (seed {args.seed}):")
+    print(f"  {'':20s} {'Figure 2':>10s} {'test mean':>10s}")
+    for name, (figure2, test) in results.items():
+        print(f"  {name:20s} {figure2:10.6f} {test:10.6f}")
 
 
 if __name__ == "__main__":
