@@ -64,7 +64,7 @@ class ArmTracking(gym.Env):
 
     @property
     def steps(self) -> int:
-        """The number of control periods of an episode."""
+        """The number of control periods of the current (or, before any reset, the default) episode."""
         return self._core.steps()
 
     @property
