@@ -10,7 +10,7 @@ use serde_json::Value;
 
 use crate::error::BenchError;
 use crate::io::{read_text, write_atomic};
-use crate::report::Report;
+use crate::report::{Report, TIMING_FIELDS};
 
 /// `--bless`: copies the produced `files` into the golden directory `golden_dir`.
 ///
@@ -49,11 +49,8 @@ pub fn check(report: &Report, golden_dir: &Path, quick: bool) -> Result<PathBuf,
     )))
 }
 
-/// Names of the fields that `--check` ignores (wall-clock timings).
-pub const TIMING_FIELDS: &[&str] = &["wall_seconds"];
-
 /// The paths (`cl.runs[3].mse`, …) where `produced` and `golden` differ, in document order, at most `limit` of them.
-pub fn differences(produced: &Value, golden: &Value, limit: usize) -> Vec<String> {
+pub(crate) fn differences(produced: &Value, golden: &Value, limit: usize) -> Vec<String> {
     let mut out = Vec::new();
     walk("", produced, golden, &mut out, limit);
     out
@@ -126,23 +123,10 @@ fn walk(path: &str, a: &Value, b: &Value, out: &mut Vec<String>, limit: usize) {
     }
 }
 
-/// A copy of `value` with every timing field removed (for byte-for-byte comparisons).
-pub fn without_timing(value: &Value) -> Value {
-    match value {
-        Value::Object(m) => Value::Object(
-            m.iter()
-                .filter(|(k, _)| !TIMING_FIELDS.contains(&k.as_str()))
-                .map(|(k, v)| (k.clone(), without_timing(v)))
-                .collect(),
-        ),
-        Value::Array(a) => Value::Array(a.iter().map(without_timing).collect()),
-        other => other.clone(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::report::without_timing;
     use serde_json::json;
 
     #[test]

@@ -9,6 +9,7 @@
 use eval_stats::{Bootstrap, Profile, Scores, Summary, log_grid};
 use serde::{Deserialize, Serialize};
 
+use crate::config::TaskConfig;
 use crate::error::BenchError;
 use crate::reference::SetName;
 
@@ -91,6 +92,40 @@ pub struct SetReport {
     pub worst_run: Option<ScoredRun>,
     /// The fraction of run–reference ratios ≤ τ, with its interval band.
     pub profile: Option<Profile>,
+}
+
+/// A finished run as a source of held-out figures: its index and its final MSE on each reference of a set.
+pub(crate) trait HeldOutRun {
+    /// The run's index under its master seed.
+    fn index(&self) -> usize;
+    /// Its final MSE on each reference of `set`, in seed order, rad².
+    fn held_out_mse(&self, set: SetName) -> &[f64];
+}
+
+/// One learner's report on `set` from its finished runs, each with its master seed; `failed` runs have no row.
+///
+/// # Errors
+/// As [`SetReport::summarize`].
+pub(crate) fn set_report<'a, R: HeldOutRun + 'a>(
+    set: SetName,
+    task: &TaskConfig,
+    pid_mse: Vec<f64>,
+    runs: impl IntoIterator<Item = (u64, &'a R)>,
+    failed: usize,
+    bootstrap: &Bootstrap,
+) -> Result<SetReport, BenchError> {
+    let rows = runs
+        .into_iter()
+        .map(|(master_seed, r)| SetRow {
+            source: ScoredRun {
+                master_seed,
+                run: r.index(),
+            },
+            mse: r.held_out_mse(set).to_vec(),
+        })
+        .collect();
+    let seeds = task.reference_sets.seeds(set).seeds().collect();
+    SetReport::summarize(set, seeds, pid_mse, rows, failed, bootstrap)
 }
 
 impl SetReport {

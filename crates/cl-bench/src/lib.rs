@@ -13,7 +13,9 @@
 //! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
 //!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`]; the binary's progress display observes both).
 //! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`).
-//! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]) and [`output`]: `report.json`, `REPORT.md`, figures, CSV; [`golden`]: `--bless` and `--check`.
+//! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]), its files ([`reproduce::write_outputs`]: `report.json`, `REPORT.md`, figures, CSV)
+//!   and the golden copy ([`reproduce::bless`], [`reproduce::check`]: `--bless` and `--check`).
+//! - [`read_text`] and [`write_json`]: reading a file and writing JSON atomically, with errors naming the path.
 //! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with a [`checksum`].
 //! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types; [`error`]: [`error::BenchError`].
 //! - [`sweep`]: grids of learner configurations × master seeds, their shards and their merged report; [`sweep_run`]: running a shard into a directory, merging directories.
@@ -47,14 +49,14 @@ pub mod config;
 pub mod control;
 pub mod error;
 mod figures;
-pub mod golden;
+mod golden;
 pub mod held_out;
-pub mod io;
+mod io;
 pub mod limits;
 mod markdown;
 pub mod observe;
 pub mod outdir;
-pub mod output;
+mod output;
 pub mod pid_baseline;
 pub mod protocol;
 pub mod reference;
@@ -69,3 +71,5 @@ mod sweep_markdown;
 pub mod sweep_run;
 pub mod task;
 pub mod training;
+
+pub use io::{read_text, write_json};

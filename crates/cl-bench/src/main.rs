@@ -13,19 +13,17 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use cl_bench::config::{BenchConfig, ProtocolConfig};
 use cl_bench::error::BenchError;
-use cl_bench::golden;
-use cl_bench::io::{read_text, write_json};
 use cl_bench::limits::{
     MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, count_in, max_threads,
 };
 use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
-use cl_bench::output::write_outputs;
 use cl_bench::pid_baseline::{self, PidTuningConfig};
 use cl_bench::protocol::{CheckpointInterval, RunOptions, run_protocol};
-use cl_bench::report::LearnerReport;
-use cl_bench::reproduce::{ReproduceSpec, reproduce_with};
+use cl_bench::report::{LearnerReport, Report};
+use cl_bench::reproduce::{self, ReproduceSpec, reproduce_with, write_outputs};
 use cl_bench::task::Task;
 use cl_bench::training::evaluate_learner;
+use cl_bench::{read_text, write_json};
 use cl_core::{Learner, LearnerConfig};
 use perf::{PerfConfig, measure};
 use progress::Progress;
@@ -406,38 +404,13 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
     if a.check && a.bless {
         bail!("--check and --bless exclude each other");
     }
-    let mut spec = ReproduceSpec::new(a.quick);
-    override_protocol(&mut spec.protocol, a.runs, a.iterations, a.seed);
-    validate_protocol(&spec.protocol, a.runs, a.iterations)?;
-    count_in("--seeds", a.seeds as u64, 1, MAX_MASTER_SEEDS as u64)?;
-    spec.master_seeds = a.seeds;
+    let spec = reproduce_spec(&a)?;
     let pool = pool(a.threads)?;
-    let mode = if a.quick { "quick" } else { "full" };
-    let golden_dir = a
-        .golden
-        .clone()
-        .unwrap_or_else(|| workspace_root().join("docs/results").join(mode));
-    let learners: Vec<_> = spec.learners.iter().map(|(n, l)| (n, l)).collect();
-    let invocation = Invocation::new(
-        spec.learners.iter().map(|(n, _)| n.to_string()).collect(),
-        spec.protocol.runs,
-        serde_json::json!({"task": spec.task, "protocol": spec.protocol, "learners": learners, "master_seeds": spec.master_seeds}),
-    );
-    let (options, out_dir) = a.checkpoints.prepare(false, &a.out, &invocation)?;
+    let (options, out_dir) = a
+        .checkpoints
+        .prepare(false, &a.out, &reproduce_invocation(&spec))?;
     let runs_dir = out_dir.runs().to_path_buf();
-    let p = &spec.protocol;
-    eprintln!(
-        "cl-bench reproduce: {} runs × {} iterations for `cl` and `cl_paper`{}, master seed {}",
-        p.runs,
-        p.iterations,
-        if a.quick { " (quick protocol)" } else { "" },
-        p.seed
-    );
-    eprintln!(
-        "finished runs and checkpoints go to {}; if this is interrupted, continue with: {}",
-        runs_dir.display(),
-        resume_command()
-    );
+    announce_reproduce(&spec, a.quick, &runs_dir);
     let progress = Progress::new(Some(runs_dir), None);
     let rep = pool
         .install(|| reproduce_with(&spec, options, &progress))
@@ -457,6 +430,66 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
     }
     let files = write_outputs(&a.out, &rep)?;
     let r = &rep.report;
+    print_reproduction(r, spec.protocol.runs);
+    println!(
+        "outputs in {} ({} files: report.json, REPORT.md, figures, CSV; runs/ holds each run)",
+        a.out.display(),
+        files.len()
+    );
+    let failure = golden_step(&a, &files, r)?;
+    println!("took {:.1} s", started.elapsed().as_secs_f64());
+    let failed: usize = r.learners.iter().map(|l| l.failed.len()).sum();
+    if let Some(f) = failure {
+        bail!(f);
+    }
+    if failed > 0 {
+        bail!(
+            "{failed} run(s) failed (see REPORT.md and {}/runs/*.failed.json); the other results are written; after a fix, `--resume` keeps the finished runs",
+            a.out.display()
+        );
+    }
+    Ok(())
+}
+
+/// The reproduction the command line asks for: the paper's (or the quick) protocol with the overrides, validated.
+fn reproduce_spec(a: &ReproduceArgs) -> Result<ReproduceSpec> {
+    let mut spec = ReproduceSpec::new(a.quick);
+    override_protocol(&mut spec.protocol, a.runs, a.iterations, a.seed);
+    validate_protocol(&spec.protocol, a.runs, a.iterations)?;
+    count_in("--seeds", a.seeds as u64, 1, MAX_MASTER_SEEDS as u64)?;
+    spec.master_seeds = a.seeds;
+    Ok(spec)
+}
+
+/// The record of a reproduction that `--resume` compares with the one in the output directory.
+fn reproduce_invocation(spec: &ReproduceSpec) -> Invocation {
+    let learners: Vec<_> = spec.learners.iter().map(|(n, l)| (n, l)).collect();
+    Invocation::new(
+        spec.learners.iter().map(|(n, _)| n.to_string()).collect(),
+        spec.protocol.runs,
+        serde_json::json!({"task": spec.task, "protocol": spec.protocol, "learners": learners, "master_seeds": spec.master_seeds}),
+    )
+}
+
+/// Tells what is about to run and how to continue it if it is interrupted.
+fn announce_reproduce(spec: &ReproduceSpec, quick: bool, runs_dir: &Path) {
+    let p = &spec.protocol;
+    eprintln!(
+        "cl-bench reproduce: {} runs × {} iterations for `cl` and `cl_paper`{}, master seed {}",
+        p.runs,
+        p.iterations,
+        if quick { " (quick protocol)" } else { "" },
+        p.seed
+    );
+    eprintln!(
+        "finished runs and checkpoints go to {}; if this is interrupted, continue with: {}",
+        runs_dir.display(),
+        resume_command()
+    );
+}
+
+/// Prints the PID, each learner's figures on the evaluation reference and its held-out set summaries.
+fn print_reproduction(r: &Report, runs: usize) {
     println!(
         "PID (Ziegler–Nichols): K_u = {:.2} V/rad, T_u = {:.4} s, MSE = {:.3e} rad²",
         r.pid.ku, r.pid.tu, r.pid.mse
@@ -472,7 +505,7 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
             lr.ratio_last3,
             lr.rules_mean,
             lr.runs.len(),
-            p.runs
+            runs
         );
     }
     for lr in &r.learners {
@@ -495,47 +528,40 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
             }
         }
     }
-    println!(
-        "outputs in {} ({} files: report.json, REPORT.md, figures, CSV; runs/ holds each run)",
-        a.out.display(),
-        files.len()
-    );
-    let mut failure = None;
+}
+
+/// `--bless` and `--check`: returns the golden mismatch, if any, so that the caller reports it after the timing line.
+fn golden_step(a: &ReproduceArgs, files: &[PathBuf], r: &Report) -> Result<Option<BenchError>> {
+    let mode = if a.quick { "quick" } else { "full" };
+    let golden_dir = a
+        .golden
+        .clone()
+        .unwrap_or_else(|| workspace_root().join("docs/results").join(mode));
     if a.bless {
-        golden::bless(&files, &golden_dir)?;
+        reproduce::bless(files, &golden_dir)?;
         println!(
             "blessed: the golden copy in {} is now this run's outputs",
             golden_dir.display()
         );
     }
-    if a.check {
-        match golden::check(r, &golden_dir, a.quick) {
-            Ok(path) => println!(
+    if !a.check {
+        return Ok(None);
+    }
+    match reproduce::check(r, &golden_dir, a.quick) {
+        Ok(path) => {
+            println!(
                 "check: report.json matches {} (timing fields aside)",
                 path.display()
-            ),
-            Err(e @ BenchError::GoldenMismatch(_)) => failure = Some(e),
-            Err(e @ BenchError::Io { .. }) => {
-                return Err(anyhow::Error::new(e).context(format!(
-                    "no golden copy to check against; create it with `cargo xtask reproduce{} --bless`",
-                    if a.quick { " --quick" } else { "" }
-                )));
-            }
-            Err(e) => return Err(e.into()),
+            );
+            Ok(None)
         }
+        Err(e @ BenchError::GoldenMismatch(_)) => Ok(Some(e)),
+        Err(e @ BenchError::Io { .. }) => Err(anyhow::Error::new(e).context(format!(
+            "no golden copy to check against; create it with `cargo xtask reproduce{} --bless`",
+            if a.quick { " --quick" } else { "" }
+        ))),
+        Err(e) => Err(e.into()),
     }
-    println!("took {:.1} s", started.elapsed().as_secs_f64());
-    let failed: usize = r.learners.iter().map(|l| l.failed.len()).sum();
-    if let Some(f) = failure {
-        bail!(f);
-    }
-    if failed > 0 {
-        bail!(
-            "{failed} run(s) failed (see REPORT.md and {}/runs/*.failed.json); the other results are written; after a fix, `--resume` keeps the finished runs",
-            a.out.display()
-        );
-    }
-    Ok(())
 }
 
 fn cmd_train(a: TrainArgs) -> Result<()> {

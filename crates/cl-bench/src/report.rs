@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 use cl_core::{Counters, LearnerConfig};
 
 use crate::config::TaskConfig;
-use crate::held_out::{BootstrapRecord, SetReport};
+use crate::held_out::{BootstrapRecord, HeldOutRun, SetReport};
+use crate::reference::SetName;
 use crate::rng::RunSeeds;
 use crate::stats::Spread;
 
@@ -387,6 +388,38 @@ impl Report {
     /// The learner report named `name` (its figures from the Figure 2 reference, its `sets` from the held-out sets).
     pub fn learner(&self, name: &str) -> Option<&LearnerReport> {
         self.learners.iter().find(|l| l.name == name)
+    }
+}
+
+impl HeldOutRun for RunSummary {
+    fn index(&self) -> usize {
+        self.run
+    }
+
+    fn held_out_mse(&self, set: SetName) -> &[f64] {
+        match set {
+            SetName::Test => &self.test_mse,
+            SetName::Tuning => &self.tuning_mse,
+        }
+    }
+}
+
+/// Names of the report fields that hold wall-clock timings; the golden comparison ignores them.
+pub const TIMING_FIELDS: &[&str] = &["wall_seconds"];
+
+/// A copy of `value` with every timing field removed (for byte-for-byte comparisons).
+pub fn without_timing(value: &serde_json::Value) -> serde_json::Value {
+    match value {
+        serde_json::Value::Object(m) => serde_json::Value::Object(
+            m.iter()
+                .filter(|(k, _)| !TIMING_FIELDS.contains(&k.as_str()))
+                .map(|(k, v)| (k.clone(), without_timing(v)))
+                .collect(),
+        ),
+        serde_json::Value::Array(a) => {
+            serde_json::Value::Array(a.iter().map(without_timing).collect())
+        }
+        other => other.clone(),
     }
 }
 

@@ -1,6 +1,7 @@
 //! The reproduction: the PID baseline and both learner configurations through the protocol, summarized in one [`Report`].
 //!
-//! [`reproduce`] computes; [`write_outputs`](crate::output::write_outputs) writes `report.json`, `REPORT.md`, the figures and the CSV files.
+//! [`reproduce`] computes; [`write_outputs`] writes `report.json`, `REPORT.md`, the figures and the CSV files;
+//! [`bless`] and [`check`] keep and compare the golden copy.
 
 use std::time::Instant;
 
@@ -10,7 +11,7 @@ use cl_core::LearnerConfig;
 
 use crate::config::{ProtocolConfig, TaskConfig};
 use crate::error::BenchError;
-use crate::held_out::{BootstrapRecord, ScoredRun, SetReport, SetRow};
+use crate::held_out::{self, BootstrapRecord, SetReport};
 use crate::limits::{MAX_MASTER_SEEDS, count_in};
 use crate::pid_baseline::{self, PidBaseline, PidTuningConfig};
 use crate::protocol::{Observer, ProtocolOutcome, RunOptions, run_protocol};
@@ -20,6 +21,9 @@ use crate::report::{
 };
 use crate::rng::GENERATOR;
 use crate::task::{Evaluation, Task};
+
+pub use crate::golden::{bless, check};
+pub use crate::output::write_outputs;
 
 /// Name of the recommended configuration in reports.
 pub const CL: &str = "cl";
@@ -112,24 +116,18 @@ fn set_report(
     per_seed: &[(u64, ProtocolOutcome)],
     bootstrap: &eval_stats::Bootstrap,
 ) -> Result<SetReport, BenchError> {
-    let rows = per_seed
+    let runs = per_seed
         .iter()
-        .flat_map(|(m, o)| {
-            o.runs.iter().map(move |r| SetRow {
-                source: ScoredRun {
-                    master_seed: *m,
-                    run: r.summary.run,
-                },
-                mse: match set {
-                    SetName::Test => r.summary.test_mse.clone(),
-                    SetName::Tuning => r.summary.tuning_mse.clone(),
-                },
-            })
-        })
-        .collect();
+        .flat_map(|(m, o)| o.runs.iter().map(move |r| (*m, &r.summary)));
     let failed = per_seed.iter().map(|(_, o)| o.failed.len()).sum();
-    let seeds = task.config().reference_sets.seeds(set).seeds().collect();
-    SetReport::summarize(set, seeds, pid_mse.to_vec(), rows, failed, bootstrap)
+    held_out::set_report(
+        set,
+        task.config(),
+        pid_mse.to_vec(),
+        runs,
+        failed,
+        bootstrap,
+    )
 }
 
 /// Each learner's report (Figure 2 figures from the first master seed, held-out figures from all) and its first seed's outcome.

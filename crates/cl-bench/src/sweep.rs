@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{ProtocolConfig, TaskConfig, validate_learner};
 use crate::error::BenchError;
-use crate::held_out::{BootstrapRecord, ScoredRun, SetReport, SetRow};
+use crate::held_out::{self, BootstrapRecord, HeldOutRun, SetReport};
 use crate::limits::{MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_RUNS, count_in};
 use crate::reference::{SeedSequence, SetName};
 
@@ -315,6 +315,19 @@ pub struct CellRun {
     pub rules_total: usize,
 }
 
+impl HeldOutRun for CellRun {
+    fn index(&self) -> usize {
+        self.run
+    }
+
+    fn held_out_mse(&self, set: SetName) -> &[f64] {
+        match set {
+            SetName::Test => &self.test_mse,
+            SetName::Tuning => &self.tuning_mse,
+        }
+    }
+}
+
 /// The PID's figures on the task, which every cell computes and [`merge`] checks to agree.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CellPid {
@@ -464,28 +477,15 @@ fn sweep_learner(
 ) -> Result<SweepLearner, BenchError> {
     let first = &cells[0];
     let set = |name: SetName| {
-        let rows = cells
+        let runs = cells
             .iter()
-            .flat_map(|c| {
-                c.runs.iter().map(move |r| SetRow {
-                    source: ScoredRun {
-                        master_seed: c.master_seed,
-                        run: r.run,
-                    },
-                    mse: match name {
-                        SetName::Test => r.test_mse.clone(),
-                        SetName::Tuning => r.tuning_mse.clone(),
-                    },
-                })
-            })
-            .collect();
+            .flat_map(|c| c.runs.iter().map(move |r| (c.master_seed, r)));
         let pid_mse = match name {
             SetName::Test => pid.test_mse.clone(),
             SetName::Tuning => pid.tuning_mse.clone(),
         };
         let failed = cells.iter().map(|c| c.failed.len()).sum();
-        let seeds = task.reference_sets.seeds(name).seeds().collect();
-        SetReport::summarize(name, seeds, pid_mse, rows, failed, b)
+        held_out::set_report(name, task, pid_mse, runs, failed, b)
     };
     Ok(SweepLearner {
         name: first.name.clone(),

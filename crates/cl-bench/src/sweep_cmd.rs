@@ -6,8 +6,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use crate::progress::Progress;
-use cl_bench::io::read_text;
 use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
+use cl_bench::read_text;
 use cl_bench::sweep::{Shard, SweepSpec};
 use cl_bench::sweep_run::{merge_dirs, run_shard, write_sweep_report};
 

@@ -1,11 +1,11 @@
 //! The result of a protocol does not depend on the number of threads, and a diverging run is reported, not fatal.
 
 use cl_bench::config::ProtocolConfig;
-use cl_bench::golden::without_timing;
 use cl_bench::protocol::{
     ArmPlant, Events, RunOptions, RunPlants, RunResult, RunStore, Silent, run_protocol_on,
 };
 use cl_bench::report::FailedRun;
+use cl_bench::report::without_timing;
 use cl_bench::reproduce::{ReproduceSpec, reproduce};
 use cl_bench::task::Task;
 use cl_core::LearnerConfig;

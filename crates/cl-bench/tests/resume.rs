@@ -2,10 +2,10 @@
 //! and an interrupted reproduction keeps its finished runs.
 
 use cl_bench::config::ProtocolConfig;
-use cl_bench::golden::without_timing;
 use cl_bench::protocol::{
     CheckpointInterval, ProtocolOutcome, RunOptions, RunResult, Silent, run_protocol,
 };
+use cl_bench::report::without_timing;
 use cl_bench::reproduce::{ReproduceSpec, reproduce_with};
 use cl_bench::run_files::RunFiles;
 use cl_bench::task::Task;
