@@ -254,38 +254,12 @@ impl LearnerReport {
             .collect();
         let last3_mean = Spread::of(&last3).map_or(nan, |s| s.mean);
         let n = runs.len().max(1) as f64;
-        let mut by_det: BTreeMap<String, f64> = BTreeMap::new();
-        let mut by_order: BTreeMap<String, f64> = BTreeMap::new();
-        for r in &runs {
-            for (k, v) in &r.rules_by_detectors {
-                *by_det.entry(k.clone()).or_default() += *v as f64 / n;
-            }
-            for (k, v) in &r.rules_by_order {
-                *by_order.entry(k.clone()).or_default() += *v as f64 / n;
-            }
-        }
+        let by_det = mean_rules_by(&runs, |r| &r.rules_by_detectors);
+        let by_order = mean_rules_by(&runs, |r| &r.rules_by_order);
         let rules_mean = runs.iter().map(|r| r.rules_total as f64).sum::<f64>() / n;
-        // Checkpoints: the runs share the same schedule; summarize by position.
-        let n_ck = runs.iter().map(|r| r.checkpoints.len()).min().unwrap_or(0);
-        let checkpoints: Vec<CheckpointSummary> = (0..n_ck)
-            .filter_map(|i| {
-                let mses: Vec<f64> = runs.iter().map(|r| r.checkpoints[i].mse).collect();
-                let rules: Vec<f64> = runs
-                    .iter()
-                    .map(|r| r.checkpoints[i].rules_total as f64)
-                    .collect();
-                Some(CheckpointSummary {
-                    iteration: runs[0].checkpoints[i].iteration,
-                    mse: Spread::of(&mses)?,
-                    rules_mean: Spread::of(&rules)?.mean,
-                })
-            })
-            .collect();
+        let checkpoints = checkpoint_summaries(&runs);
         let acceptable_iteration = acceptable_iteration(&checkpoints, acceptable_factor * pid_mse);
-        let n_w = runs.iter().map(|r| r.reward_curve.len()).min().unwrap_or(0);
-        let reward_curve = (0..n_w)
-            .filter_map(|i| Spread::of(&runs.iter().map(|r| r.reward_curve[i]).collect::<Vec<_>>()))
-            .collect();
+        let reward_curve = reward_curve_spread(&runs);
         let best_run = runs
             .iter()
             .min_by(|a, b| a.mse.total_cmp(&b.mse))
@@ -316,6 +290,48 @@ impl LearnerReport {
             sets: Vec::new(),
         }
     }
+}
+
+/// The mean over `runs` of a count of rules by key (detector combination or order); `runs.len()` is at least 1 in the divisor.
+fn mean_rules_by(
+    runs: &[RunSummary],
+    counts: impl Fn(&RunSummary) -> &BTreeMap<String, usize>,
+) -> BTreeMap<String, f64> {
+    let n = runs.len().max(1) as f64;
+    let mut mean: BTreeMap<String, f64> = BTreeMap::new();
+    for r in runs {
+        for (k, v) in counts(r) {
+            *mean.entry(k.clone()).or_default() += *v as f64 / n;
+        }
+    }
+    mean
+}
+
+/// The checkpoints summarized by position (the runs share one schedule), as far as every run has them.
+fn checkpoint_summaries(runs: &[RunSummary]) -> Vec<CheckpointSummary> {
+    let n_ck = runs.iter().map(|r| r.checkpoints.len()).min().unwrap_or(0);
+    (0..n_ck)
+        .filter_map(|i| {
+            let mses: Vec<f64> = runs.iter().map(|r| r.checkpoints[i].mse).collect();
+            let rules: Vec<f64> = runs
+                .iter()
+                .map(|r| r.checkpoints[i].rules_total as f64)
+                .collect();
+            Some(CheckpointSummary {
+                iteration: runs[0].checkpoints[i].iteration,
+                mse: Spread::of(&mses)?,
+                rules_mean: Spread::of(&rules)?.mean,
+            })
+        })
+        .collect()
+}
+
+/// The spread of the runs' reward curves, point by point, as far as every run has points.
+fn reward_curve_spread(runs: &[RunSummary]) -> Vec<Spread> {
+    let n_w = runs.iter().map(|r| r.reward_curve.len()).min().unwrap_or(0);
+    (0..n_w)
+        .filter_map(|i| Spread::of(&runs.iter().map(|r| r.reward_curve[i]).collect::<Vec<_>>()))
+        .collect()
 }
 
 /// The first checkpoint from which on the mean MSE stays at or below `threshold`.

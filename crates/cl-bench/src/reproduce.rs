@@ -108,6 +108,45 @@ pub fn store_name(name: &str, seed: u64, first: u64) -> String {
     }
 }
 
+/// Every configuration's runs under every master seed, in one parallel pool; the outcomes learner-major.
+fn run_all(
+    spec: &ReproduceSpec,
+    task: &Task,
+    master_seeds: &[u64],
+    options: RunOptions,
+    observer: &dyn Observer,
+) -> Vec<ProtocolOutcome> {
+    let jobs: Vec<(usize, u64)> = (0..spec.learners.len())
+        .flat_map(|l| master_seeds.iter().map(move |&m| (l, m)))
+        .collect();
+    jobs.par_iter()
+        .map(|&(l, m)| {
+            let (name, learner) = &spec.learners[l];
+            let protocol = ProtocolConfig {
+                seed: m,
+                ..spec.protocol.clone()
+            };
+            let name = store_name(name, m, spec.protocol.seed);
+            run_protocol(task, &name, learner, &protocol, options, observer)
+        })
+        .collect()
+}
+
+/// The protocol as the report records it.
+fn protocol_summary(spec: &ReproduceSpec, task: &Task) -> ProtocolSummary {
+    let ts = spec.task.control_period;
+    ProtocolSummary {
+        quick: spec.quick,
+        runs: spec.protocol.runs,
+        iterations: spec.protocol.iterations,
+        checkpoint_every: spec.protocol.checkpoint_every,
+        reward_window: spec.protocol.reward_window,
+        acceptable_factor: spec.protocol.acceptable_factor,
+        eval_steps: task.reference().steps(ts),
+        eval_duration: task.reference().duration(),
+    }
+}
+
 /// The figures of one learner's runs under every master seed on `set`.
 fn set_report(
     task: &Task,
@@ -217,22 +256,7 @@ pub fn reproduce_with(
     let pid_sets = [SetName::Test, SetName::Tuning]
         .map(|set| pid_baseline::evaluate_set(&task, pid.gains, set).map(|mse| (set, mse)));
     let master_seeds = seed_list(spec.protocol.seed, spec.master_seeds)?;
-    // Every configuration's runs under every master seed go into one parallel pool.
-    let jobs: Vec<(usize, u64)> = (0..spec.learners.len())
-        .flat_map(|l| master_seeds.iter().map(move |&m| (l, m)))
-        .collect();
-    let all: Vec<ProtocolOutcome> = jobs
-        .par_iter()
-        .map(|&(l, m)| {
-            let (name, learner) = &spec.learners[l];
-            let protocol = ProtocolConfig {
-                seed: m,
-                ..spec.protocol.clone()
-            };
-            let name = store_name(name, m, spec.protocol.seed);
-            run_protocol(&task, &name, learner, &protocol, options, observer)
-        })
-        .collect();
+    let all = run_all(spec, &task, &master_seeds, options, observer);
     let bootstrap = BootstrapRecord::new(spec.protocol.seed);
     let b = bootstrap.bootstrap()?;
     let pid_sets = pid_sets.into_iter().collect::<Result<Vec<_>, _>>()?;
@@ -245,7 +269,6 @@ pub fn reproduce_with(
         all,
         &b,
     )?;
-    let ts = spec.task.control_period;
     let report = Report {
         format: REPORT_FORMAT.into(),
         version: REPORT_VERSION,
@@ -254,16 +277,7 @@ pub fn reproduce_with(
         bootstrap,
         generator: GENERATOR.into(),
         wall_seconds: started.elapsed().as_secs_f64(),
-        protocol: ProtocolSummary {
-            quick: spec.quick,
-            runs: spec.protocol.runs,
-            iterations: spec.protocol.iterations,
-            checkpoint_every: spec.protocol.checkpoint_every,
-            reward_window: spec.protocol.reward_window,
-            acceptable_factor: spec.protocol.acceptable_factor,
-            eval_steps: task.reference().steps(ts),
-            eval_duration: task.reference().duration(),
-        },
+        protocol: protocol_summary(spec, &task),
         task: spec.task.clone(),
         situations_total: task.situations_total(),
         paper: PaperFigures::agostini_celaya_2005(),
