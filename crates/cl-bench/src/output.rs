@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::BenchError;
 use crate::figures::{self, Curve, Figure2Data};
+use crate::held_out::SetReport;
 use crate::io::{write_atomic, write_json};
 use crate::markdown::{headline, markdown};
 use crate::protocol::RunResult;
@@ -222,12 +223,28 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
 /// # Errors
 /// [`BenchError::Figure`] or [`BenchError::Io`] if drawing or writing fails.
 pub fn test_profile(out: &Path, learners: &[LearnerReport]) -> Result<Vec<PathBuf>, BenchError> {
+    test_set_profile(
+        out,
+        learners
+            .iter()
+            .map(|lr| (lr.name.as_str(), lr.sets.as_slice())),
+    )
+}
+
+/// Draws the performance profile on the test set of each learner (its name and held-out sets) to `profile.svg` and `profile.png`.
+///
+/// # Errors
+/// [`BenchError::Figure`] or [`BenchError::Io`] if drawing or writing fails.
+pub(crate) fn test_set_profile<'a>(
+    out: &Path,
+    learners: impl IntoIterator<Item = (&'a str, &'a [SetReport])>,
+) -> Result<Vec<PathBuf>, BenchError> {
     let curves: Vec<Curve<'_, eval_stats::Profile>> = learners
-        .iter()
-        .filter_map(|lr| {
-            let set = lr.sets.iter().find(|s| s.set == SetName::Test)?;
+        .into_iter()
+        .filter_map(|(name, sets)| {
+            let set = sets.iter().find(|s| s.set == SetName::Test)?;
             Some(Curve {
-                label: format!("{} ({} runs)", lr.name, set.rows.len()),
+                label: format!("{name} ({} runs)", set.rows.len()),
                 points: std::slice::from_ref(set.profile.as_ref()?),
             })
         })

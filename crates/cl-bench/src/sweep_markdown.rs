@@ -4,7 +4,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::error::BenchError;
-use crate::figures::{self, Curve};
 use crate::reference::SetName;
 use crate::report::PaperFigures;
 use crate::set_tables::{Column, provenance, set_table};
@@ -93,22 +92,12 @@ pub fn markdown(r: &SweepReport) -> String {
 /// Draws the test set's performance profile of every learner to `profile.svg` and `profile.png` in `out`.
 ///
 /// # Errors
-/// As [`figures::profile_figure`].
+/// As [`crate::figures::profile_figure`].
 pub fn profile(out: &Path, r: &SweepReport) -> Result<Vec<PathBuf>, BenchError> {
-    let curves: Vec<Curve<'_, eval_stats::Profile>> = r
-        .learners
-        .iter()
-        .filter_map(|l| {
-            let set = l.sets.iter().find(|s| s.set == SetName::Test)?;
-            Some(Curve {
-                label: format!("{} ({} runs)", l.name, set.rows.len()),
-                points: std::slice::from_ref(set.profile.as_ref()?),
-            })
-        })
-        .collect();
-    figures::profile_figure(
-        &out.join("profile"),
-        "Performance profile on the test set (ratio to the PID per reference)",
-        &curves,
+    crate::output::test_set_profile(
+        out,
+        r.learners
+            .iter()
+            .map(|l| (l.name.as_str(), l.sets.as_slice())),
     )
 }
