@@ -175,7 +175,7 @@ impl PyLearner {
     /// Writes the rule file to ``path`` atomically (a complete file or none).
     fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
         let text = self.to_json()?;
-        cl_bench::io::write_atomic(&path, text.as_bytes())
+        cl_bench::write_atomic(&path, text.as_bytes())
             .map_err(|e| PersistError::new_err(e.to_string()))
     }
 
@@ -184,7 +184,7 @@ impl PyLearner {
     #[pyo3(signature = (path, seed = 0))]
     fn load(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
         let text =
-            cl_bench::io::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
+            cl_bench::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
         Self::from_json(&text, seed)
     }
 

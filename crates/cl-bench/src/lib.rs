@@ -15,7 +15,7 @@
 //! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`).
 //! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]), its files ([`reproduce::write_outputs`]: `report.json`, `REPORT.md`, figures, CSV)
 //!   and the golden copy ([`reproduce::bless`], [`reproduce::check`]: `--bless` and `--check`).
-//! - [`read_text`] and [`write_json`]: reading a file and writing JSON atomically, with errors naming the path.
+//! - [`read_text`], [`write_atomic`] and [`write_json`]: reading a file, writing bytes or JSON atomically, with errors naming the path.
 //! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with a [`checksum`].
 //! - [`config`]: the TOML configuration of `cl-bench train`, validated field by field; [`report`]: the report's types; [`error`]: [`error::BenchError`].
 //! - [`sweep`]: grids of learner configurations × master seeds, their shards and their merged report; [`sweep_run`]: running a shard into a directory, merging directories.
@@ -72,4 +72,4 @@ pub mod sweep_run;
 pub mod task;
 pub mod training;
 
-pub use io::{read_text, write_json};
+pub use io::{read_text, write_atomic, write_json};
