@@ -1,6 +1,7 @@
 //! The reproduction: the PID baseline and both learner configurations through the protocol, summarized in one [`Report`].
 //!
-//! [`reproduce`] computes; [`write_outputs`](crate::output::write_outputs) writes `report.json`, `REPORT.md`, the figures and the CSV files.
+//! [`reproduce`] computes; [`write_outputs`] writes `report.json`, `REPORT.md`, the figures and the CSV files;
+//! [`bless`] and [`check`] keep and compare the golden copy.
 
 use std::time::Instant;
 
@@ -10,7 +11,7 @@ use cl_core::LearnerConfig;
 
 use crate::config::{ProtocolConfig, TaskConfig};
 use crate::error::BenchError;
-use crate::held_out::{BootstrapRecord, ScoredRun, SetReport, SetRow};
+use crate::held_out::{self, BootstrapRecord, SetReport};
 use crate::limits::{MAX_MASTER_SEEDS, count_in};
 use crate::pid_baseline::{self, PidBaseline, PidTuningConfig};
 use crate::protocol::{Observer, ProtocolOutcome, RunOptions, run_protocol};
@@ -20,6 +21,9 @@ use crate::report::{
 };
 use crate::rng::GENERATOR;
 use crate::task::{Evaluation, Task};
+
+pub use crate::golden::{bless, check};
+pub use crate::output::write_outputs;
 
 /// Name of the recommended configuration in reports.
 pub const CL: &str = "cl";
@@ -104,6 +108,45 @@ pub fn store_name(name: &str, seed: u64, first: u64) -> String {
     }
 }
 
+/// Every configuration's runs under every master seed, in one parallel pool; the outcomes learner-major.
+fn run_all(
+    spec: &ReproduceSpec,
+    task: &Task,
+    master_seeds: &[u64],
+    options: RunOptions,
+    observer: &dyn Observer,
+) -> Vec<ProtocolOutcome> {
+    let jobs: Vec<(usize, u64)> = (0..spec.learners.len())
+        .flat_map(|l| master_seeds.iter().map(move |&m| (l, m)))
+        .collect();
+    jobs.par_iter()
+        .map(|&(l, m)| {
+            let (name, learner) = &spec.learners[l];
+            let protocol = ProtocolConfig {
+                seed: m,
+                ..spec.protocol.clone()
+            };
+            let name = store_name(name, m, spec.protocol.seed);
+            run_protocol(task, &name, learner, &protocol, options, observer)
+        })
+        .collect()
+}
+
+/// The protocol as the report records it.
+fn protocol_summary(spec: &ReproduceSpec, task: &Task) -> ProtocolSummary {
+    let ts = spec.task.control_period;
+    ProtocolSummary {
+        quick: spec.quick,
+        runs: spec.protocol.runs,
+        iterations: spec.protocol.iterations,
+        checkpoint_every: spec.protocol.checkpoint_every,
+        reward_window: spec.protocol.reward_window,
+        acceptable_factor: spec.protocol.acceptable_factor,
+        eval_steps: task.reference().steps(ts),
+        eval_duration: task.reference().duration(),
+    }
+}
+
 /// The figures of one learner's runs under every master seed on `set`.
 fn set_report(
     task: &Task,
@@ -112,24 +155,18 @@ fn set_report(
     per_seed: &[(u64, ProtocolOutcome)],
     bootstrap: &eval_stats::Bootstrap,
 ) -> Result<SetReport, BenchError> {
-    let rows = per_seed
+    let runs = per_seed
         .iter()
-        .flat_map(|(m, o)| {
-            o.runs.iter().map(move |r| SetRow {
-                source: ScoredRun {
-                    master_seed: *m,
-                    run: r.summary.run,
-                },
-                mse: match set {
-                    SetName::Test => r.summary.test_mse.clone(),
-                    SetName::Tuning => r.summary.tuning_mse.clone(),
-                },
-            })
-        })
-        .collect();
+        .flat_map(|(m, o)| o.runs.iter().map(move |r| (*m, &r.summary)));
     let failed = per_seed.iter().map(|(_, o)| o.failed.len()).sum();
-    let seeds = task.config().reference_sets.seeds(set).seeds().collect();
-    SetReport::summarize(set, seeds, pid_mse.to_vec(), rows, failed, bootstrap)
+    held_out::set_report(
+        set,
+        task.config(),
+        pid_mse.to_vec(),
+        runs,
+        failed,
+        bootstrap,
+    )
 }
 
 /// Each learner's report (Figure 2 figures from the first master seed, held-out figures from all) and its first seed's outcome.
@@ -219,22 +256,7 @@ pub fn reproduce_with(
     let pid_sets = [SetName::Test, SetName::Tuning]
         .map(|set| pid_baseline::evaluate_set(&task, pid.gains, set).map(|mse| (set, mse)));
     let master_seeds = seed_list(spec.protocol.seed, spec.master_seeds)?;
-    // Every configuration's runs under every master seed go into one parallel pool.
-    let jobs: Vec<(usize, u64)> = (0..spec.learners.len())
-        .flat_map(|l| master_seeds.iter().map(move |&m| (l, m)))
-        .collect();
-    let all: Vec<ProtocolOutcome> = jobs
-        .par_iter()
-        .map(|&(l, m)| {
-            let (name, learner) = &spec.learners[l];
-            let protocol = ProtocolConfig {
-                seed: m,
-                ..spec.protocol.clone()
-            };
-            let name = store_name(name, m, spec.protocol.seed);
-            run_protocol(&task, &name, learner, &protocol, options, observer)
-        })
-        .collect();
+    let all = run_all(spec, &task, &master_seeds, options, observer);
     let bootstrap = BootstrapRecord::new(spec.protocol.seed);
     let b = bootstrap.bootstrap()?;
     let pid_sets = pid_sets.into_iter().collect::<Result<Vec<_>, _>>()?;
@@ -247,7 +269,6 @@ pub fn reproduce_with(
         all,
         &b,
     )?;
-    let ts = spec.task.control_period;
     let report = Report {
         format: REPORT_FORMAT.into(),
         version: REPORT_VERSION,
@@ -256,16 +277,7 @@ pub fn reproduce_with(
         bootstrap,
         generator: GENERATOR.into(),
         wall_seconds: started.elapsed().as_secs_f64(),
-        protocol: ProtocolSummary {
-            quick: spec.quick,
-            runs: spec.protocol.runs,
-            iterations: spec.protocol.iterations,
-            checkpoint_every: spec.protocol.checkpoint_every,
-            reward_window: spec.protocol.reward_window,
-            acceptable_factor: spec.protocol.acceptable_factor,
-            eval_steps: task.reference().steps(ts),
-            eval_duration: task.reference().duration(),
-        },
+        protocol: protocol_summary(spec, &task),
         task: spec.task.clone(),
         situations_total: task.situations_total(),
         paper: PaperFigures::agostini_celaya_2005(),
