@@ -183,8 +183,7 @@ impl PyLearner {
     #[staticmethod]
     #[pyo3(signature = (path, seed = 0))]
     fn load(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
-        let text =
-            cl_bench::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
+        let text = cl_bench::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
         Self::from_json(&text, seed)
     }
 
