@@ -184,3 +184,21 @@ pub(crate) fn check_action(action: usize, actions: usize) -> Result<(), StepErro
         Err(StepError::ActionOutOfRange { action, actions })
     }
 }
+
+/// The number of entries of a table of `rows × actions`, refused as [`ConfigError::TooLarge`] (naming `field` and
+/// `what`) above `max`.
+pub(crate) fn table_len(
+    rows: usize,
+    actions: usize,
+    max: usize,
+    field: &str,
+    what: &'static str,
+) -> Result<usize, ConfigError> {
+    rows.checked_mul(actions)
+        .filter(|&n| n <= max)
+        .ok_or(ConfigError::TooLarge {
+            field: field.to_owned(),
+            what,
+            max: max as u64,
+        })
+}

@@ -121,14 +121,13 @@ impl QLearning {
         config.validate()?;
         crate::error::count_in("states", states, 1, usize::MAX, "[1, ∞)")?;
         crate::error::count_in("actions", actions, 1, u16::MAX as usize, "[1, 65535]")?;
-        let cells = states
-            .checked_mul(actions)
-            .filter(|&c| c <= MAX_CELLS)
-            .ok_or(ConfigError::TooLarge {
-                field: "states".into(),
-                what: "the table (states × actions)",
-                max: MAX_CELLS as u64,
-            })?;
+        let cells = crate::error::table_len(
+            states,
+            actions,
+            MAX_CELLS,
+            "states",
+            "the table (states × actions)",
+        )?;
         let q = vec![config.initial_value; cells];
         let visits = match config.rate {
             LearningRate::Visits => vec![0; cells],

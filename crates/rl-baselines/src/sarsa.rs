@@ -164,15 +164,13 @@ impl SarsaLambda {
         config.validate()?;
         let coder = TileCoder::new(&config.tiling)?;
         count_in("actions", actions, 1, u16::MAX as usize, "[1, 65535]")?;
-        let weights = coder
-            .slots()
-            .checked_mul(actions)
-            .filter(|&w| w <= MAX_WEIGHTS)
-            .ok_or(ConfigError::TooLarge {
-                field: "tiling.slots".into(),
-                what: "the weight table (slots × actions)",
-                max: MAX_WEIGHTS as u64,
-            })?;
+        let weights = crate::error::table_len(
+            coder.slots(),
+            actions,
+            MAX_WEIGHTS,
+            "tiling.slots",
+            "the weight table (slots × actions)",
+        )?;
         let initial = config.initial_value / coder.tilings() as f64;
         Ok(Self {
             scratch: Scratch {
