@@ -15,7 +15,7 @@ use crate::error::BenchError;
 use crate::io::write_atomic;
 use eval_stats::Profile;
 
-use crate::report::CheckpointSummary;
+use crate::checkpoint_bands::CheckpointBand;
 use crate::stats::Spread;
 
 /// DejaVu Sans, embedded (licence: `assets/DejaVuSans-LICENSE.txt`).
@@ -333,9 +333,9 @@ pub fn figure3(
     )
 }
 
-/// The checkpoint figure's extent: the last iteration, and the MSE axis (logarithmic) spanning every run and the PID
+/// The checkpoint figure's extent: the last iteration, and the MSE axis (logarithmic) spanning every band and the PID
 /// with a margin (a fixed span when the data give none).
-fn checkpoints_extent(curves: &[Curve<'_, CheckpointSummary>], pid_mse: f64) -> (f64, f64, f64) {
+fn checkpoints_extent(curves: &[Curve<'_, CheckpointBand>], pid_mse: f64) -> (f64, f64, f64) {
     let x_max = curves
         .iter()
         .flat_map(|c| c.points.iter().map(|p| p.iteration as f64))
@@ -343,11 +343,15 @@ fn checkpoints_extent(curves: &[Curve<'_, CheckpointSummary>], pid_mse: f64) -> 
     let mut lo = pid_mse;
     let mut hi = pid_mse;
     for p in curves.iter().flat_map(|c| c.points) {
-        if p.mse.min.is_finite() && p.mse.min > 0.0 {
-            lo = lo.min(p.mse.min);
+        for v in [p.iqm.interval.lower, p.mean.interval.lower, p.mean.point] {
+            if v.is_finite() && v > 0.0 {
+                lo = lo.min(v * pid_mse);
+            }
         }
-        if p.mse.max.is_finite() {
-            hi = hi.max(p.mse.max);
+        for v in [p.iqm.interval.upper, p.mean.interval.upper, p.mean.point] {
+            if v.is_finite() {
+                hi = hi.max(v * pid_mse);
+            }
         }
     }
     if lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo {
@@ -359,7 +363,7 @@ fn checkpoints_extent(curves: &[Curve<'_, CheckpointSummary>], pid_mse: f64) -> 
 
 fn checkpoints_draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
-    curves: &[Curve<'_, CheckpointSummary>],
+    curves: &[Curve<'_, CheckpointBand>],
     pid_mse: f64,
 ) -> DrawResult
 where
@@ -369,7 +373,7 @@ where
     let (x_max, lo, hi) = checkpoints_extent(curves, pid_mse);
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            "Evaluation MSE at each checkpoint (greedy policy on the evaluation reference)",
+            "Evaluation MSE at each checkpoint (greedy policy on the Figure 2 reference)",
             (FAMILY, 20),
         )
         .margin(15)
@@ -385,40 +389,48 @@ where
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
         .draw()?;
+    let mse = |ratio: f64| (ratio * pid_mse).max(lo);
     for (i, c) in curves.iter().enumerate() {
         let color = series_color(i);
+        let at = |p: &CheckpointBand| p.iteration as f64;
         let mut band: Vec<(f64, f64)> = c
             .points
             .iter()
-            .map(|p| (p.iteration as f64, p.mse.max))
+            .map(|p| (at(p), mse(p.iqm.interval.upper)))
             .collect();
         band.extend(
             c.points
                 .iter()
                 .rev()
-                .map(|p| (p.iteration as f64, p.mse.min.max(lo))),
+                .map(|p| (at(p), mse(p.iqm.interval.lower))),
         );
         chart.draw_series(std::iter::once(Polygon::new(
             band,
-            color.mix(0.15).filled(),
+            color.mix(0.18).filled(),
         )))?;
         chart
             .draw_series(LineSeries::new(
-                c.points.iter().map(|p| (p.iteration as f64, p.mse.mean)),
+                c.points.iter().map(|p| (at(p), mse(p.iqm.point))),
                 color.stroke_width(2),
             ))?
-            .label(format!("{}: mean over runs (shaded: min–max)", c.label))
+            .label(format!(
+                "{}: IQM over runs (shaded: 95 % bootstrap interval)",
+                c.label
+            ))
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });
         chart
-            .draw_series(
-                c.points
-                    .iter()
-                    .map(|p| Circle::new((p.iteration as f64, p.mse.median), 4, color.filled())),
-            )?
-            .label(format!("{}: median", c.label))
-            .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+            .draw_series(DashedLineSeries::new(
+                c.points.iter().map(|p| (at(p), mse(p.mean.point))),
+                6,
+                4,
+                color.stroke_width(1),
+            ))?
+            .label(format!("{}: mean over runs", c.label))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(1))
+            });
     }
     chart
         .draw_series(LineSeries::new(
@@ -438,7 +450,7 @@ where
 /// [`BenchError::Figure`] or [`BenchError::Io`] if drawing or writing fails.
 pub fn checkpoint_figure(
     base: &Path,
-    curves: &[Curve<'_, CheckpointSummary>],
+    curves: &[Curve<'_, CheckpointBand>],
     pid_mse: f64,
 ) -> Result<Vec<PathBuf>, BenchError> {
     render(

@@ -44,6 +44,7 @@
 //! ```
 
 pub mod checkpoint;
+pub mod checkpoint_bands;
 pub mod checksum;
 pub mod config;
 pub mod control;

@@ -8,7 +8,7 @@ use crate::error::BenchError;
 use crate::reference::SetName;
 use crate::report::{LearnerReport, PaperFigures, Report};
 use crate::reproduce::{CL, CL_PAPER};
-use crate::set_tables::{Column, provenance, set_table};
+use crate::set_tables::{Column, provenance, set_table, with_interval};
 
 /// The best result of an independent prototype of the algorithm, run on a similar task before this implementation:
 /// the goal the recommended configuration is held against.
@@ -404,13 +404,14 @@ fn checkpoint_curve(s: &mut String, c: &Sections<'_>) {
     let _ = writeln!(s, "## Checkpoint curve: evaluation MSE during training\n");
     let _ = writeln!(
         s,
-        "Greedy policy on the evaluation reference; MSE in rad², ratio to the PID's in parentheses.\n"
+        "Greedy policy on the Figure 2 reference; MSE in rad², ratio to the PID's in parentheses. Mean and median over the first master seed's runs; IQM of the ratio to the PID over every master seed's runs ({} in all for `cl`), with its 95 % bootstrap interval (runs resampled with their whole curves).\n",
+        cl.sets.first().map_or(cl.runs.len(), |set| set.rows.len())
     );
     let _ = writeln!(
         s,
-        "| iteration | `cl` mean | `cl` median | `cl` min–max | `cl` rules | `cl_paper` mean | `cl_paper` median | `cl_paper` rules |"
+        "| iteration | `cl` mean | `cl` median | `cl` IQM / PID | `cl` rules | `cl_paper` mean | `cl_paper` median | `cl_paper` IQM / PID | `cl_paper` rules |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     let n = cl.checkpoints.len().max(cl_paper.checkpoints.len());
     for i in 0..n {
         let a = cl.checkpoints.get(i);
@@ -418,19 +419,22 @@ fn checkpoint_curve(s: &mut String, c: &Sections<'_>) {
         let it = a.or(b).map_or(0, |c| c.iteration);
         let cell =
             |c: Option<f64>| c.map_or("–".into(), |v| format!("{} ({})", e(v), x(v / r.pid.mse)));
+        let band = |l: &LearnerReport| {
+            l.checkpoint_bands
+                .iter()
+                .find(|b| b.iteration == it)
+                .map_or("–".into(), |b| with_interval(&b.iqm))
+        };
         let _ = writeln!(
             s,
-            "| {it} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {it} | {} | {} | {} | {} | {} | {} | {} | {} |",
             cell(a.map(|c| c.mse.mean)),
             cell(a.map(|c| c.mse.median)),
-            a.map_or("–".into(), |c| format!(
-                "{}–{}",
-                e(c.mse.min),
-                e(c.mse.max)
-            )),
+            band(cl),
             a.map_or("–".into(), |c| format!("{:.0}", c.rules_mean)),
             cell(b.map(|c| c.mse.mean)),
             cell(b.map(|c| c.mse.median)),
+            band(cl_paper),
             b.map_or("–".into(), |c| format!("{:.0}", c.rules_mean)),
         );
     }

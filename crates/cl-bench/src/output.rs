@@ -202,11 +202,11 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
     let curves = [
         Curve {
             label: "CL (recommended)".into(),
-            points: &cl.checkpoints[..],
+            points: &cl.checkpoint_bands[..],
         },
         Curve {
             label: "CL (paper, literal)".into(),
-            points: &cl_paper.checkpoints[..],
+            points: &cl_paper.checkpoint_bands[..],
         },
     ];
     files.extend(figures::checkpoint_figure(

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use cl_core::{Counters, LearnerConfig};
 
+use crate::checkpoint_bands::CheckpointBand;
 use crate::config::TaskConfig;
 use crate::held_out::{BootstrapRecord, HeldOutRun, SetReport};
 use crate::reference::SetName;
@@ -217,6 +218,9 @@ pub struct LearnerReport {
     pub rules_by_order: BTreeMap<String, f64>,
     /// The checkpoint curve: evaluation MSE across runs at each checkpoint.
     pub checkpoints: Vec<CheckpointSummary>,
+    /// The checkpoint curve over every master seed's runs: IQM and mean of the ratio to the PID with their intervals.
+    #[serde(default)]
+    pub checkpoint_bands: Vec<CheckpointBand>,
     /// The first checkpoint from which on the mean evaluation MSE stays at or below `acceptable_factor` × the PID's (`None` if never).
     pub acceptable_iteration: Option<u64>,
     /// Mean reward per window of training across runs (Figure 3).
@@ -284,6 +288,7 @@ impl LearnerReport {
             rules_by_detectors: by_det,
             rules_by_order: by_order,
             checkpoints,
+            checkpoint_bands: Vec::new(),
             acceptable_iteration,
             reward_curve,
             best_run,

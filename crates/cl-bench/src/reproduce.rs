@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use cl_core::LearnerConfig;
 
+use crate::checkpoint_bands::checkpoint_bands;
 use crate::config::{ProtocolConfig, TaskConfig};
 use crate::error::BenchError;
 use crate::held_out::{self, BootstrapRecord, SetReport};
@@ -194,6 +195,13 @@ fn summarize_learners(
             .iter()
             .map(|(set, pid_set_mse)| set_report(task, *set, pid_set_mse, &per_seed, b))
             .collect::<Result<_, _>>()?;
+        let bands = checkpoint_bands(
+            per_seed
+                .iter()
+                .flat_map(|(_, o)| o.runs.iter().map(|r| &r.summary)),
+            pid_mse,
+            b,
+        )?;
         // The Figure 2 figures come from the first master seed.
         if per_seed.is_empty() {
             return Err(BenchError::config("--seeds", 0, "at least 1"));
@@ -208,6 +216,7 @@ fn summarize_learners(
             spec.protocol.acceptable_factor,
         );
         report.sets = sets;
+        report.checkpoint_bands = bands;
         learners.push(report);
         outcomes.push(first);
     }

@@ -16,7 +16,7 @@ pub(crate) struct Column<'a> {
 }
 
 /// `point [lower, upper]`, two decimals; `–` for a non-finite point.
-fn with_interval(e: &Estimate) -> String {
+pub(crate) fn with_interval(e: &Estimate) -> String {
     if e.point.is_finite() {
         format!(
             "{:.2} [{:.2}, {:.2}]",
