@@ -10,6 +10,7 @@
 //! - [`observe`]: the errors the controllers see (wrapped position error, velocity error, integral of the position error) and the reward of equation (7).
 //! - [`task`]: the tracking task (the learner's [`cl_core::Problem`] of Table 1 on the arm, [`task::Task::evaluate`]).
 //! - [`training`]: one training run on the tracking task; [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
+//! - [`tuned_pid`]: the PID with gains searched on the tuning set (with or without anti-windup) and the relay-tuned PID, on the baseline's footing.
 //! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
 //!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`]; the binary's progress display observes both).
 //! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`).
@@ -71,5 +72,6 @@ mod sweep_markdown;
 pub mod sweep_run;
 pub mod task;
 pub mod training;
+pub mod tuned_pid;
 
 pub use io::{read_text, write_atomic, write_json};

@@ -153,6 +153,9 @@ pub enum TuneError {
         /// The experiment's own error.
         source: Box<dyn Error + Send + Sync + 'static>,
     },
+    /// The optimiser of [`crate::tune_gains`] reported an error.
+    #[error("the gain search failed: {0}")]
+    Optimizer(String),
     /// A controller error.
     #[error(transparent)]
     Pid(#[from] PidError),

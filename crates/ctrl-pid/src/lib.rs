@@ -12,6 +12,7 @@
 //! * [`find_ultimate_gain`]: the ultimate-gain experiment of the second method, by bracketing and bisection on
 //!   the growth of the oscillation, with the period measured to sub-sample precision.
 //! * [`relay_experiment`] and [`relay_estimate`]: the Åström–Hägglund relay method.
+//! * [`tune_gains`]: the gains that minimise a caller's closed-loop objective (Nelder–Mead from argmin, in log-gain space).
 //!
 //! Non-finite gains, periods and measurements are errors ([`PidError`], [`TuneError`]), never NaN outputs.
 //!
@@ -68,6 +69,7 @@ mod gains;
 mod pid;
 mod relay;
 mod trace;
+mod tune;
 mod ultimate;
 mod zn;
 
@@ -79,5 +81,6 @@ pub use relay::{Relay, RelayConfig, RelayOptions, relay_estimate, relay_experime
 pub use trace::{
     AnalysisOptions, ExperimentOutcome, ExperimentTrace, Oscillation, Response, analyze_oscillation,
 };
+pub use tune::{TuneOptions, TunedGains, tune_gains};
 pub use ultimate::{UltimateGain, UltimateGainOptions, UltimateMethod, find_ultimate_gain};
 pub use zn::{ZnRule, ziegler_nichols};
