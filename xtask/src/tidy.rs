@@ -9,12 +9,13 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 8] = [
+pub const LIBRARY_CRATES: [&str; 9] = [
     "control-traits",
     "cl-stats",
     "cl-core",
     "plant-dcmotor",
     "ctrl-pid",
+    "ctrl-rhc",
     "rl-baselines",
     "cl-bench",
     "eval-stats",
@@ -24,12 +25,13 @@ pub const LIBRARY_CRATES: [&str; 8] = [
 pub const LEAF_CRATES: [&str; 4] = ["control-traits", "cl-stats", "eval-stats", "rl-baselines"];
 
 /// The crates `cargo xtask package` packages, in one `cargo package` call (so each can depend on the ones before it).
-pub const PACKAGED_CRATES: [&str; 6] = [
+pub const PACKAGED_CRATES: [&str; 7] = [
     "control-traits",
     "cl-stats",
     "eval-stats",
     "plant-dcmotor",
     "ctrl-pid",
+    "ctrl-rhc",
     "rl-baselines",
 ];
 
@@ -37,12 +39,13 @@ pub const PACKAGED_CRATES: [&str; 6] = [
 pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
     match krate {
         "cl-core" => &["cl-stats"],
-        "plant-dcmotor" | "ctrl-pid" => &["control-traits"],
+        "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
         "cl-bench" => &[
             "cl-core",
             "control-traits",
             "plant-dcmotor",
             "ctrl-pid",
+            "ctrl-rhc",
             "eval-stats",
         ],
         // The leaves, and xtask, which drives cargo and links no project crate.

@@ -77,9 +77,12 @@ pub enum BenchError {
     /// The PID rejected its gains, configuration or an input.
     #[error("the PID")]
     Pid(#[from] ctrl_pid::PidError),
-    /// The Ziegler–Nichols tuning of the PID failed.
+    /// The tuning of a PID failed (the Ziegler–Nichols or relay experiment, or the gain search).
     #[error("tuning the PID")]
     Tuning(#[from] ctrl_pid::TuneError),
+    /// The receding-horizon controller was misconfigured or found no plan.
+    #[error("the receding-horizon controller")]
+    Rhc(#[from] ctrl_rhc::RhcError),
     /// A file could not be read or written.
     #[error("{}", path.display())]
     Io {

@@ -11,6 +11,7 @@
 //! - [`task`]: the tracking task (the learner's [`cl_core::Problem`] of Table 1 on the arm, [`task::Task::evaluate`]).
 //! - [`training`]: one training run on the tracking task; [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
 //! - [`tuned_pid`]: the PID with gains searched on the tuning set (with or without anti-windup) and the relay-tuned PID, on the baseline's footing.
+//! - [`rhc_baseline`]: the model-based bound, a receding-horizon controller that knows the arm exactly, with the reference held or previewed.
 //! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
 //!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`]; the binary's progress display observes both).
 //! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`).
@@ -63,6 +64,7 @@ pub mod protocol;
 pub mod reference;
 pub mod report;
 pub mod reproduce;
+pub mod rhc_baseline;
 pub mod rng;
 pub mod run_files;
 mod set_tables;

@@ -255,6 +255,36 @@ impl Task {
         C: Controller<Errors, Action = f64>,
         BenchError: From<C::Error>,
     {
+        self.evaluate_with(reference, &mut Observed(controller))
+    }
+
+    /// [`Task::evaluate_on`] for a controller that sees the whole [`Sample`]: the time, the reference, the errors and the arm's state.
+    ///
+    /// A model-based controller needs the state; the learner and the PID see only the errors.
+    ///
+    /// # Errors
+    /// As [`Task::evaluate`].
+    pub fn evaluate_samples_on<C>(
+        &self,
+        reference: &Reference,
+        controller: &mut C,
+    ) -> Result<Evaluation, BenchError>
+    where
+        C: Controller<Sample, Action = f64>,
+        BenchError: From<C::Error>,
+    {
+        self.evaluate_with(reference, &mut Converted(controller))
+    }
+
+    /// The evaluation loop of [`Task::evaluate_samples_on`], for a controller whose error is already a [`BenchError`].
+    fn evaluate_with<C>(
+        &self,
+        reference: &Reference,
+        controller: &mut C,
+    ) -> Result<Evaluation, BenchError>
+    where
+        C: Controller<Sample, Action = f64, Error = BenchError>,
+    {
         let ts = self.config.control_period;
         let steps = reference.steps(ts);
         let mut state = ArmState::at_rest(reference.at(0.0).theta);
@@ -264,29 +294,33 @@ impl Task {
         let arm = self.arm();
         let observe = |k: usize, s: &ArmState| {
             let r = reference.at(k as f64 * ts);
-            (r, tracker.observe(r, s.theta, s.omega), s.theta)
+            Sample {
+                index: k,
+                reference: r,
+                errors: tracker.observe(r, s.theta, s.omega),
+                state: *s,
+            }
         };
-        let mut controller = Observed(controller);
-        let record =
-            |k: usize, &(r, errors, theta): &(RefPoint, Errors, f64), volt: Option<&f64>| {
-                if k > 0 {
-                    sq += errors.position * errors.position;
-                    abs_sum -= reward(errors.position);
-                    max_abs = max_abs.max(errors.position.abs());
-                }
-                trace.push(TraceRow {
-                    time: k as f64 * ts,
-                    reference: r.theta,
-                    theta,
-                    error: errors.position,
-                    volt: volt.map_or(0.0, |&v| arm.saturate(v)),
-                });
-            };
+        let record = |k: usize, sample: &Sample, volt: Option<&f64>| {
+            let errors = sample.errors;
+            if k > 0 {
+                sq += errors.position * errors.position;
+                abs_sum -= reward(errors.position);
+                max_abs = max_abs.max(errors.position.abs());
+            }
+            trace.push(TraceRow {
+                time: k as f64 * ts,
+                reference: sample.reference.theta,
+                theta: sample.state.theta,
+                error: errors.position,
+                volt: volt.map_or(0.0, |&v| arm.saturate(v)),
+            });
+        };
         let run = run_controller(
             self.control.plant(),
             &mut state,
             steps,
-            &mut controller,
+            controller,
             observe,
             record,
         );
@@ -315,10 +349,39 @@ impl Task {
     }
 }
 
-/// A controller of [`Errors`] seen as a controller of the evaluation's samples (reference point, errors, angle).
+/// What a controller may see at sample k of an evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// The sample index k (time k · T_s).
+    pub index: usize,
+    /// The reference at t_k.
+    pub reference: RefPoint,
+    /// The tracking errors at t_k (what the learner and the PID see).
+    pub errors: Errors,
+    /// The arm's state at t_k.
+    pub state: ArmState,
+}
+
+/// A controller of [`Sample`]s with its error converted into a [`BenchError`].
+struct Converted<'c, C>(&'c mut C);
+
+impl<C> Controller<Sample> for Converted<'_, C>
+where
+    C: Controller<Sample, Action = f64>,
+    BenchError: From<C::Error>,
+{
+    type Action = f64;
+    type Error = BenchError;
+
+    fn act(&mut self, sample: &Sample) -> Result<f64, BenchError> {
+        Ok(self.0.act(sample)?)
+    }
+}
+
+/// A controller of [`Errors`] seen as a controller of the evaluation's [`Sample`]s.
 struct Observed<'c, C>(&'c mut C);
 
-impl<C> Controller<(RefPoint, Errors, f64)> for Observed<'_, C>
+impl<C> Controller<Sample> for Observed<'_, C>
 where
     C: Controller<Errors, Action = f64>,
     BenchError: From<C::Error>,
@@ -326,8 +389,8 @@ where
     type Action = f64;
     type Error = BenchError;
 
-    fn act(&mut self, sample: &(RefPoint, Errors, f64)) -> Result<f64, BenchError> {
-        Ok(self.0.act(&sample.1)?)
+    fn act(&mut self, sample: &Sample) -> Result<f64, BenchError> {
+        Ok(self.0.act(&sample.errors)?)
     }
 }
 
