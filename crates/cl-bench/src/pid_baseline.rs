@@ -9,19 +9,18 @@
 //! and the integral of the position error, which `ctrl-pid` accumulates itself (rectangular rule, unclamped: the classic PID).
 //! Its output is clipped at ±48 V, without anti-windup (`ctrl-pid`'s paper-faithful default).
 
-use control_traits::Controller;
 use ctrl_pid::{
-    ErrorSignal, ExperimentTrace, Pid, PidConfig, PidError, PidGains, UltimateGain,
-    UltimateGainOptions, ZnRule, find_ultimate_gain, ziegler_nichols,
+    ExperimentTrace, Pid, PidConfig, PidGains, UltimateGain, UltimateGainOptions, ZnRule,
+    find_ultimate_gain, ziegler_nichols,
 };
 use plant_dcmotor::ArmState;
 use serde::{Deserialize, Serialize};
 
 use crate::error::BenchError;
-use crate::observe::Errors;
 use crate::reference::SetName;
 use crate::report::{PidReport, PidTuningRecord};
 use crate::task::{Evaluation, Task};
+use crate::tuned_pid::ErrorsPid;
 
 /// How the ultimate-gain experiment is run on the arm.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -117,7 +116,7 @@ pub fn tune(task: &Task, tuning: &PidTuningConfig) -> Result<PidBaseline, BenchE
 pub fn evaluate(task: &Task, gains: PidGains) -> Result<Evaluation, BenchError> {
     let limit = task.config().voltage_limit;
     let config = PidConfig::new(task.config().control_period).with_limits(-limit, limit);
-    let mut pid = ErrorsPid(Pid::new(gains, config)?);
+    let mut pid = ErrorsPid::new(Pid::new(gains, config)?);
     task.evaluate(&mut pid)
 }
 
@@ -128,22 +127,7 @@ pub fn evaluate(task: &Task, gains: PidGains) -> Result<Evaluation, BenchError> 
 pub fn evaluate_set(task: &Task, gains: PidGains, set: SetName) -> Result<Vec<f64>, BenchError> {
     let limit = task.config().voltage_limit;
     let config = PidConfig::new(task.config().control_period).with_limits(-limit, limit);
-    task.set_mse(set, || Ok(ErrorsPid(Pid::new(gains, config)?)))
-}
-
-/// The PID fed the tracking errors: the position error, with the velocity error as its rate.
-struct ErrorsPid(Pid);
-
-impl Controller<Errors> for ErrorsPid {
-    type Action = f64;
-    type Error = PidError;
-
-    fn act(&mut self, e: &Errors) -> Result<f64, PidError> {
-        self.0.act(&ErrorSignal {
-            error: e.position,
-            rate: Some(e.velocity),
-        })
-    }
+    task.set_mse(set, || Ok(ErrorsPid::new(Pid::new(gains, config)?)))
 }
 
 impl PidBaseline {

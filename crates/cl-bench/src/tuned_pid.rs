@@ -51,13 +51,20 @@ impl PidSetup {
         let config = PidConfig::new(task.config().control_period)
             .with_limits(-limit, limit)
             .with_anti_windup(self.anti_windup);
-        Ok(ErrorsPid(Pid::from_parallel(self.gains, config)?))
+        Ok(ErrorsPid::new(Pid::from_parallel(self.gains, config)?))
     }
 }
 
-/// A PID fed the tracking errors: the position error, with the velocity error as its rate (as [`crate::pid_baseline`] feeds it).
+/// A PID fed the tracking errors: the position error, with the velocity error as its rate (every PID of the harness, the baseline's too).
 #[derive(Clone, Debug)]
 pub struct ErrorsPid(Pid);
+
+impl ErrorsPid {
+    /// `pid` as a controller of the tracking errors.
+    pub fn new(pid: Pid) -> Self {
+        Self(pid)
+    }
+}
 
 impl Controller<Errors> for ErrorsPid {
     type Action = f64;
