@@ -1,7 +1,7 @@
 //! The model-based bound: a receding-horizon controller that knows the arm exactly and searches the task's actions.
 //!
-//! At every sample the controller clones nothing but the state: its model is a copy of the task's own [`SampledArm`]
-//! (equations 5 and 6, stiction, saturation, the same RK4 steps), so its predictions are the plant's, bit for bit.
+//! The controller's model is a copy of the task's own [`SampledArm`], made once when the controller is built
+//! (equations 5 and 6, stiction, saturation, the same RK4 steps), so its predictions are the plant's, bit for bit; a search clones only states.
 //! `ctrl-rhc`'s branch and bound finds the sequence of [`RhcConfig::stages`] actions, each held [`RhcConfig::hold`] periods,
 //! that minimises the sum of the squared (wrapped) position errors e_θ² at every period of the horizon, and applies its first action.
 //! The stage cost is e_θ², not the learner's reward |e_θ|, because the comparison's figure is the MSE: the bound minimises what is scored.
