@@ -5,6 +5,8 @@ the CL (Categorization and Learning) learner and the Ziegler–Nichols PID, back
   ``cl_control/ArmTrackingContinuous-v0`` (a voltage in [-48, 48] V).
 - :class:`Learner`, the CL learner on any problem of detectors and actions.
 - :func:`tune_pid`, :func:`evaluate_pid` and :func:`replay`: the PID baseline and the Rust task's own evaluation loop.
+- :mod:`cl_control.stats`: the harness's evaluation statistics (IQM, mean, median, probability of improvement with
+  stratified bootstrap intervals, the worst run, performance profiles, curves) for scores computed in Python.
 - :class:`ClError` and its subclasses: the Rust errors, with the same messages.
 
 >>> import gymnasium as gym
@@ -26,11 +28,13 @@ from ._native import (
     PersistError,
     ProblemError,
     SimulationError,
+    StatsError,
 )
 from .env import REFERENCES, ArmTracking
 from .pid import PidResult, evaluate_pid, replay, tune_pid
 from .references import REFERENCE_SETS
 from .arm import arm_problem, arm_values
+from . import stats
 
 __all__ = [
     "ArmTracking",
@@ -45,10 +49,12 @@ __all__ = [
     "REFERENCES",
     "REFERENCE_SETS",
     "SimulationError",
+    "StatsError",
     "arm_problem",
     "arm_values",
     "evaluate_pid",
     "replay",
+    "stats",
     "tune_pid",
 ]
 

@@ -11,6 +11,9 @@ StepResult = tuple[Observation, float, bool, float, float]
 Reference = Union[int, tuple[str, int]]
 
 CONFIG_NAMES: list[str]
+STATISTICS: list[str]
+DEFAULT_RESAMPLES: int
+DEFAULT_CONFIDENCE: float
 
 class ClError(ValueError): ...
 class ConfigError(ClError): ...
@@ -18,6 +21,7 @@ class ProblemError(ClError): ...
 class LearnError(ClError): ...
 class PersistError(ClError): ...
 class SimulationError(ClError): ...
+class StatsError(ClError): ...
 
 class Learner:
     """The CL (Categorization and Learning) learner on a problem of detectors and actions."""
@@ -94,3 +98,42 @@ def training_stream(seed: int, steps: int) -> list[float]:
 
 def reference_sets() -> dict[str, tuple[int, int]]:
     """The held-out reference sets: ``{"tuning": (first seed, count), "test": (first seed, count)}``."""
+
+Rows = list[list[float]]
+
+def stats_summary(
+    rows: Rows, baseline: Optional[list[float]], seed: int, resamples: int, confidence: float
+) -> str:
+    """The summary of a score matrix, as JSON text (see ``cl_control.stats.summary``)."""
+
+def stats_estimate(
+    rows: Rows,
+    baseline: Optional[list[float]],
+    name: str,
+    threshold: Optional[float],
+    seed: int,
+    resamples: int,
+    confidence: float,
+) -> str:
+    """One statistic with its interval, as JSON text."""
+
+def stats_profile(
+    rows: Rows, baseline: Optional[list[float]], taus: Optional[list[float]], seed: int, resamples: int, confidence: float
+) -> str:
+    """The performance profile, as JSON text."""
+
+def stats_curve(
+    checkpoints: list[Rows],
+    baseline: Optional[list[float]],
+    name: str,
+    threshold: Optional[float],
+    seed: int,
+    resamples: int,
+    confidence: float,
+) -> str:
+    """One statistic at each checkpoint with its band, as JSON text."""
+
+def stats_set_report(
+    set: str, reference_seeds: list[int], pid_mse: list[float], rows: list[tuple[int, int, list[float]]], seed: int
+) -> str:
+    """A held-out set's figures as the harness's report computes them, as JSON text."""

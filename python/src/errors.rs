@@ -42,6 +42,12 @@ create_exception!(
     ClError,
     "The arm diverged or was given a non-finite voltage, or an episode was stepped past its end."
 );
+create_exception!(
+    cl_control,
+    StatsError,
+    ClError,
+    "A score matrix, baseline or statistics parameter is invalid (empty, ragged, non-finite, out of range)."
+);
 
 /// Registers the exception classes in the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -52,6 +58,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LearnError", py.get_type::<LearnError>())?;
     m.add("PersistError", py.get_type::<PersistError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("StatsError", py.get_type::<StatsError>())?;
     Ok(())
 }
 

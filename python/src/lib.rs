@@ -1,10 +1,11 @@
-//! The native module of the `cl_control` Python package: the arm tracking task, the CL learner and the PID of the
-//! cl-control crates. The Python layer (`cl_control/`) builds the Gymnasium environment on [`arm::ArmCore`].
+//! The native module of the `cl_control` Python package: the arm tracking task, the CL learner, the PID and the evaluation
+//! statistics of the cl-control crates. The Python layer (`cl_control/`) builds the Gymnasium environment on [`arm::ArmCore`].
 
 mod arm;
 mod core_api;
 mod errors;
 mod learner;
+mod stats;
 
 use pyo3::prelude::*;
 
@@ -20,6 +21,14 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arm::arm_problem, m)?)?;
     m.add_function(wrap_pyfunction!(arm::training_stream, m)?)?;
     m.add_function(wrap_pyfunction!(arm::reference_sets, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::stats_summary, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::stats_estimate, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::stats_profile, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::stats_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(stats::stats_set_report, m)?)?;
+    m.add("STATISTICS", stats::STATISTICS.to_vec())?;
+    m.add("DEFAULT_RESAMPLES", eval_stats::DEFAULT_RESAMPLES)?;
+    m.add("DEFAULT_CONFIDENCE", eval_stats::DEFAULT_CONFIDENCE)?;
     m.add("CONFIG_NAMES", core_api::CONFIG_NAMES.to_vec())?;
     Ok(())
 }
