@@ -53,6 +53,10 @@ class Learner:
         """The configuration's fields."""
     def rules(self) -> list[dict[str, Any]]:
         """Every rule as a dict."""
+    def rules_table(self, structured: bool = False) -> Any:
+        """Every rule as a row of columns (a dict of equal-length lists: ``order``, ``action``, ``action_label``,
+        ``detectors``, ``q``, ``e2``, ``n``, ``habituation``, ``feature.<detector>`` with -1 for no condition), or with
+        ``structured=True`` a NumPy structured array of the same fields."""
     def to_json(self) -> str:
         """The learner in the versioned rule-file format."""
     @staticmethod

@@ -37,6 +37,80 @@ fn situation(learner: &Learner, values: &[f64]) -> PyResult<Situation> {
         .map_err(|e| ProblemError::new_err(e.to_string()))
 }
 
+impl PyLearner {
+    /// The columns of [`PyLearner::rules_table`].
+    fn rule_columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let detectors = self.inner.problem().detectors();
+        let total = self.inner.rules_total();
+        let mut table = RuleColumns::with_capacity(total, detectors.len());
+        for r in self.inner.rules() {
+            table.push(&r);
+        }
+        let d = PyDict::new(py);
+        d.set_item("order", table.order)?;
+        d.set_item("action", table.action)?;
+        d.set_item("action_label", table.action_label)?;
+        d.set_item("detectors", table.detectors)?;
+        d.set_item("q", table.q)?;
+        d.set_item("e2", table.e2)?;
+        d.set_item("n", table.n)?;
+        d.set_item("habituation", table.habituation)?;
+        for (detector, column) in detectors.iter().zip(table.features) {
+            d.set_item(format!("feature.{}", detector.name()), column)?;
+        }
+        Ok(d)
+    }
+}
+
+/// The rules of a learner as columns, one entry per rule.
+struct RuleColumns<'a> {
+    order: Vec<u32>,
+    action: Vec<usize>,
+    action_label: Vec<&'a str>,
+    detectors: Vec<String>,
+    q: Vec<f64>,
+    e2: Vec<f64>,
+    n: Vec<u32>,
+    habituation: Vec<f64>,
+    /// `features[d][i]`: rule `i`'s feature of detector `d`, or -1.
+    features: Vec<Vec<i32>>,
+}
+
+impl<'a> RuleColumns<'a> {
+    fn with_capacity(rules: usize, detectors: usize) -> Self {
+        Self {
+            order: Vec::with_capacity(rules),
+            action: Vec::with_capacity(rules),
+            action_label: Vec::with_capacity(rules),
+            detectors: Vec::with_capacity(rules),
+            q: Vec::with_capacity(rules),
+            e2: Vec::with_capacity(rules),
+            n: Vec::with_capacity(rules),
+            habituation: Vec::with_capacity(rules),
+            features: vec![Vec::with_capacity(rules); detectors],
+        }
+    }
+
+    fn push(&mut self, r: &cl_core::RuleInfo<'a>) {
+        self.order.push(r.order);
+        self.action.push(r.action);
+        self.action_label.push(r.action_label);
+        self.detectors.push(r.detectors.clone());
+        self.q.push(r.estimate.q());
+        self.e2.push(r.estimate.e2());
+        self.n.push(r.estimate.n());
+        self.habituation.push(r.habituation);
+        for column in &mut self.features {
+            column.push(-1);
+        }
+        for c in &r.conditions {
+            if let Some(slot) = self.features[c.detector].last_mut() {
+                *slot = i32::from(c.feature);
+            }
+        }
+    }
+}
+
 #[pymethods]
 impl PyLearner {
     /// A new learner; see the class documentation.
@@ -154,6 +228,21 @@ impl PyLearner {
             list.append(d)?;
         }
         Ok(list)
+    }
+
+    /// Every rule as one row of a table of columns, in the order of ``rules``: a dict of equal-length lists
+    /// ``order``, ``action``, ``action_label``, ``detectors``, ``q``, ``e2``, ``n``, ``habituation`` and, for each
+    /// detector ``d`` of the problem, ``feature.d`` (the rule's feature of ``d``, or -1 when it has no condition on
+    /// ``d``). With ``structured=True``, a NumPy structured array of the same columns (NumPy must be importable).
+    #[pyo3(signature = (structured = false))]
+    fn rules_table<'py>(&self, py: Python<'py>, structured: bool) -> PyResult<Bound<'py, PyAny>> {
+        let columns = self.rule_columns(py)?;
+        if structured {
+            py.import("cl_control.rules")?
+                .call_method1("structured", (columns,))
+        } else {
+            Ok(columns.into_any())
+        }
     }
 
     /// The learner in the versioned rule-file format (JSON text).

@@ -106,3 +106,43 @@ def test_learner_on_the_arm_problem():
         obs, reward, _, truncated, _ = env.step(a)
         learner.learn(values, a, reward, cl_control.arm_values(obs))
     assert truncated and learner.counters()["steps"] == 200
+
+
+def test_rules_table_holds_the_rules_as_columns():
+    learner = train(two_detector_learner())
+    rules = learner.rules()
+    table = learner.rules_table()
+    assert set(table) == {
+        "order", "action", "action_label", "detectors", "q", "e2", "n", "habituation", "feature.x", "feature.noise"
+    }
+    assert all(len(column) == len(rules) for column in table.values())
+    for i, rule in enumerate(rules):
+        for key in ("order", "action", "action_label", "detectors", "q", "e2", "n"):
+            assert table[key][i] == rule[key], (i, key)
+        features = dict(rule["conditions"])
+        assert table["feature.x"][i] == features.get("x", -1)
+        assert table["feature.noise"][i] == features.get("noise", -1)
+    # Order-1 rules on `x` have no condition on `noise`; order-2 rules have both.
+    assert {table["feature.noise"][i] for i in range(len(rules)) if table["detectors"][i] == "x"} == {-1}
+
+
+def test_rules_table_as_a_structured_array():
+    np = pytest.importorskip("numpy")
+    learner = train(two_detector_learner())
+    columns = learner.rules_table()
+    table = learner.rules_table(structured=True)
+    assert isinstance(table, np.ndarray) and table.shape == (learner.rules_total(),)
+    assert list(table.dtype.names) == list(columns)
+    for name, column in columns.items():
+        assert table[name].tolist() == column, name
+    best = table[(table["feature.x"] == 1) & (table["action"] == 1) & (table["order"] == 1)]
+    assert best["q"].max() > 0.5
+    assert table["q"].dtype == np.float64 and table["feature.x"].dtype == np.int32
+
+
+def test_rules_table_of_a_fresh_learner():
+    learner = Learner([("x", 2, 0.0, 1.0)], ["a", "b"])
+    table = learner.rules_table()
+    assert table["order"] == [1] * 4 and table["feature.x"] == [0, 0, 1, 1] and table["action_label"] == ["a", "b"] * 2
+    assert table["n"] == [0] * 4
+    assert learner.rules_table(structured=True)["detectors"].tolist() == ["x"] * 4
