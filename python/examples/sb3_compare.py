@@ -4,12 +4,16 @@ Each learner trains for the paper's 50 000 iterations (control periods) on seede
 distribution, then is evaluated greedily on the fixed evaluation reference (``options={"reference": "figure2"}``),
 whose MSE of the position error is the figure of the paper's comparison, and on each test reference of the Rust
 report (``options={"reference": "test", "index": j}``), whose mean MSE is the report's headline figure. CL is trained through the same
-environment with ``cl_control.Learner``. Not run in CI (it needs Stable-Baselines3 and PyTorch).
+environment with ``cl_control.Learner``. DQN and PPO use Stable-Baselines3's defaults and stop after exactly
+``--steps`` environment steps: PPO's last rollout (of 2 048 steps) is then cut short and not trained on.
+``python/benchmarks/deep_rl.py`` is the comparison over several seeds with tuned settings and the report's statistics.
+Not run in CI (it needs Stable-Baselines3 and PyTorch).
 
-Reproduce (from the repository's root)::
+Reproduce (from the repository's root; PyTorch from its CPU-only index, see ``docs/python.md``)::
 
     python3 -m venv target/sb3-venv
-    target/sb3-venv/bin/pip install ./python stable-baselines3
+    target/sb3-venv/bin/pip install torch --index-url https://download.pytorch.org/whl/cpu
+    target/sb3-venv/bin/pip install "./python[examples]"
     target/sb3-venv/bin/python python/examples/sb3_compare.py --steps 50000 --seed 0
 """
 
@@ -60,11 +64,19 @@ def train_cl(steps: int, seed: int) -> tuple[float, float]:
 def train_sb3(algorithm: str, steps: int, seed: int) -> tuple[float, float]:
     """DQN or PPO with Stable-Baselines3's defaults, trained on ``ArmTracking-v0``; its deterministic MSE."""
     from stable_baselines3 import DQN, PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class StopAt(BaseCallback):
+        """Ends training after exactly ``steps`` environment steps."""
+
+        def _on_step(self) -> bool:
+            return self.num_timesteps < steps
 
     env = gym.make("cl_control/ArmTracking-v0")
-    env.reset(seed=seed)
-    model = {"dqn": DQN, "ppo": PPO}[algorithm]("MlpPolicy", env, seed=seed, verbose=0)
-    model.learn(total_timesteps=steps)
+    model = {"dqn": DQN, "ppo": PPO}[algorithm]("MlpPolicy", env, seed=seed, verbose=0, device="cpu")
+    model.learn(total_timesteps=steps, callback=StopAt())
+    if model.num_timesteps != steps:
+        raise RuntimeError(f"{algorithm} took {model.num_timesteps} environment steps, not {steps}")
     return evaluate(lambda o: int(model.predict(o, deterministic=True)[0]))
 
 
@@ -73,7 +85,12 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=50_000, help="training iterations per learner")
     parser.add_argument("--seed", type=int, default=0, help="seed of the references and the learners")
     parser.add_argument("--skip-sb3", action="store_true", help="only CL and the PID")
+    parser.add_argument("--threads", type=int, default=1, help="PyTorch CPU threads")
     args = parser.parse_args()
+    if not args.skip_sb3:
+        import torch
+
+        torch.set_num_threads(args.threads)
 
     gains = cl_control.tune_pid()
     count = cl_control.REFERENCE_SETS["test"][1]
