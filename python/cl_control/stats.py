@@ -68,8 +68,8 @@ def summary(
 def estimate(
     scores: Matrix,
     statistic: str,
-    *,
     baseline: Optional[Sequence[float]] = None,
+    *,
     threshold: Optional[float] = None,
     seed: int = 0,
     resamples: int = DEFAULT_RESAMPLES,

@@ -63,6 +63,12 @@ def train_cl(steps: int, seed: int) -> tuple[float, float]:
 
 def train_sb3(algorithm: str, steps: int, seed: int) -> tuple[float, float]:
     """DQN or PPO with Stable-Baselines3's defaults, trained on ``ArmTracking-v0``; its deterministic MSE."""
+    model = fit_sb3(algorithm, steps, seed)
+    return evaluate(lambda o: int(model.predict(o, deterministic=True)[0]))
+
+
+def fit_sb3(algorithm: str, steps: int, seed: int):
+    """DQN or PPO with Stable-Baselines3's defaults, trained on ``ArmTracking-v0`` for exactly ``steps`` steps."""
     from stable_baselines3 import DQN, PPO
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -77,7 +83,7 @@ def train_sb3(algorithm: str, steps: int, seed: int) -> tuple[float, float]:
     model.learn(total_timesteps=steps, callback=StopAt())
     if model.num_timesteps != steps:
         raise RuntimeError(f"{algorithm} took {model.num_timesteps} environment steps, not {steps}")
-    return evaluate(lambda o: int(model.predict(o, deterministic=True)[0]))
+    return model
 
 
 def main() -> None:
