@@ -71,9 +71,10 @@ mod store;
 
 pub use cl_stats::Estimate;
 pub use config::{
-    Elimination, EliminationSchedule, Evaluation, FlatConfig, Generation, GenerationProbability,
-    Habituation, LearnerConfig, LearningRate, Need, NewViewRules, Pruning, RedundancyTest,
-    Selection, Similarity, Target, TargetWinner, ValidConfig, WinnerRule,
+    Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Evaluation, FlatConfig,
+    Generation, GenerationProbability, Habituation, LearnerConfig, LearningRate, Need,
+    NewViewRules, Parents, Pruning, RedundancyTest, Selection, Similarity, Target, TargetWinner,
+    ValidConfig, Victim, WinnerRule,
 };
 pub use detectors::DetectorSet;
 pub use error::{ConfigError, LearnError, PersistError, ProblemError};

@@ -109,6 +109,8 @@ pub(crate) struct Params {
     pub elimination_tolerance: Option<f64>,
     /// (min samples, age); `None`: off.
     pub pruning: Option<(u32, u32)>,
+    /// The rule-economy options (capacity, error trigger, parents' bias).
+    pub economy: super::Economy,
 }
 
 fn e(field: &'static str, v: impl std::fmt::Display, allowed: &'static str) -> ConfigError {
@@ -197,6 +199,7 @@ impl LearnerConfig {
             elimination_schedule: EliminationSchedule::Doubling,
             elimination_tolerance: None,
             pruning: self.pruning()?,
+            economy: self.economy()?,
         };
         self.check_elimination(&mut p)?;
         Ok(p)
@@ -273,7 +276,7 @@ impl LearnerConfig {
             NewViewRules::AllActions => (true, false, false),
             NewViewRules::OnFirstUse { only_on_need } => (true, true, only_on_need),
         };
-        if on_need && need.is_none() {
+        if on_need && need.is_none() && generation.trigger.is_none() {
             return Err(ConfigError::Conflict {
                 field: "generation.rules.on_first_use.only_on_need",
                 needs: "generation.need",

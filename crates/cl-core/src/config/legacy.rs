@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::sections::{
     Elimination, EliminationSchedule, Evaluation, Generation, GenerationProbability, Habituation,
-    LearnerConfig, LearningRate, Need, NewViewRules, Pruning, RedundancyTest, Selection,
+    LearnerConfig, LearningRate, Need, NewViewRules, Parents, Pruning, RedundancyTest, Selection,
     Similarity, Target, TargetWinner, WinnerRule,
 };
 use crate::ConfigError;
@@ -198,7 +198,10 @@ impl FlatConfig {
                     factor,
                     floor: self.need_floor,
                 }),
+                trigger: None,
+                parents: Parents::Uniform,
             },
+            capacity: None,
             elimination,
             pruning: (self.prune_min_samples > 0).then_some(Pruning {
                 min_samples: self.prune_min_samples,

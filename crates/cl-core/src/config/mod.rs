@@ -7,14 +7,16 @@
 //! `docs/algorithm.md` gives each field's reason.
 
 mod check;
+mod economy;
 mod legacy;
 mod sections;
 
 pub(crate) use check::Params;
 pub use check::ValidConfig;
+pub(crate) use economy::Economy;
 pub use legacy::FlatConfig;
 pub use sections::{
-    Elimination, EliminationSchedule, Evaluation, Generation, GenerationProbability, Habituation,
-    LearnerConfig, LearningRate, Need, NewViewRules, Pruning, RedundancyTest, Selection,
-    Similarity, Target, TargetWinner, WinnerRule,
+    Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Evaluation, Generation,
+    GenerationProbability, Habituation, LearnerConfig, LearningRate, Need, NewViewRules, Parents,
+    Pruning, RedundancyTest, Selection, Similarity, Target, TargetWinner, Victim, WinnerRule,
 };

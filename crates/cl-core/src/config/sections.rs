@@ -119,8 +119,8 @@ pub enum NewViewRules {
     /// in the view. A rule with no sample never competes, so the decisions are those of
     /// [`NewViewRules::AllActions`]; only rules that are used are stored.
     OnFirstUse {
-        /// With [`Generation::need`]: a rule is created at a use only at a step with a need (otherwise at the
-        /// action's first use in the view). Needs `need`.
+        /// With [`Generation::need`] or [`Generation::trigger`]: a rule is created at a use only at a step with a
+        /// need (otherwise at the action's first use in the view). Needs `need` or `trigger`.
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         only_on_need: bool,
     },
@@ -177,6 +177,112 @@ pub struct Generation {
     /// Need-driven generation on (`Some`); `None`: generation whenever the sample condition holds (the paper).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub need: Option<Need>,
+    /// Error-triggered generation on (`Some`, the parent algorithm's trigger); `None`: off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trigger: Option<ErrorTrigger>,
+    /// How the pair of used rules combined into a new view is chosen.
+    #[serde(default, skip_serializing_if = "Parents::is_uniform")]
+    pub parents: Parents,
+}
+
+/// The scale against which [`ErrorTrigger`] judges a prediction error, and [`Parents::Closer`] a parent's error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum ErrorScale {
+    /// The dispersion sqrt(e²) of the empty rule: a rule with no feature, always active and in accordance with
+    /// every action, updated towards every target (the parent algorithm's average error ē).
+    EmptyRule,
+    /// The running mean of the errors |target − q_p| measured so far (every step with a competing rule).
+    MeanError,
+}
+
+/// Error-triggered generation (the parent algorithm's trigger, Porta & Celaya 2005): views are generated only at a
+/// step where the executed action's most precise competing rule p (the lowest upper confidence bound of the
+/// dispersion, before the update) mispredicted the target by more than `factor` times the average error:
+/// |target − q_p| > `factor` · scale. At most `views` views are generated at such a step. With no competing rule
+/// of the action, the trigger always fires. Conflicts with [`Generation::need`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ErrorTrigger {
+    /// k > 0, finite: the multiple of the scale above which an error triggers generation.
+    pub factor: f64,
+    /// τ ≥ 1: the most views generated at one triggering step (distinct detector combinations).
+    #[serde(default = "one")]
+    pub views: u32,
+    /// The average error.
+    #[serde(default = "empty_rule")]
+    pub scale: ErrorScale,
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn empty_rule() -> ErrorScale {
+    ErrorScale::EmptyRule
+}
+
+/// How generation chooses the two used rules whose views are combined.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
+pub enum Parents {
+    /// Every new combination of two used rules' views equally likely (the paper).
+    #[default]
+    Uniform,
+    /// Biased towards rules whose prediction was closer to the target (the parent algorithm): a pair weighs
+    /// w₁ · w₂ with w = 1 / (1 + |target − q| / s), s the [`ErrorScale`]; a combination weighs its best pair.
+    Closer {
+        /// The scale s.
+        scale: ErrorScale,
+    },
+}
+
+impl Parents {
+    fn is_uniform(&self) -> bool {
+        *self == Parents::Uniform
+    }
+}
+
+/// Which rule a full rule set removes to make room for a new one ([`Capacity`]). Order-1 rules are never removed,
+/// nor any rule active in the current situation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Victim {
+    /// The candidate with the fewest samples; the least recently updated among equals.
+    LeastSamples,
+    /// The least recently updated (or created) candidate.
+    LeastRecent,
+    /// The most redundant candidate by the similarity test: the lowest Welch statistic
+    /// |q − q_g| / sqrt(e²/n + e_g²/n_g) against its existing generalizations (same action); a rule or
+    /// generalization with fewer than 2 samples counts as a statistic of 2.
+    Redundant,
+    /// XCS's deletion vote: the candidate whose combination holds the most rules, weighted by how poorly it
+    /// predicts, (rules of its combination) · (1 + sqrt(e²) / sqrt(e²_∅)), e²_∅ the empty rule's dispersion.
+    Crowded,
+}
+
+/// A fixed maximum of rules with eviction while generation goes on (the parent algorithm's μ): at the cap, each
+/// new rule replaces one judged least useful among `candidates` rules of order ≥ 2 examined in turn by a
+/// rotating hand over the rule slots. Conflicts with [`Generation::max_rules`] (which stops generation instead).
+///
+/// Default: off (`LearnerConfig::capacity` is `None` in every named configuration).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Capacity {
+    /// The most rules (at least 1).
+    pub max_rules: usize,
+    /// Which rule is removed.
+    pub victim: Victim,
+    /// How many rules (1 to 1 024) are examined per eviction.
+    #[serde(default = "default_candidates")]
+    pub candidates: u32,
+}
+
+fn default_candidates() -> u32 {
+    16
 }
 
 /// The similarity criterion of the redundancy test.
@@ -292,6 +398,9 @@ pub struct LearnerConfig {
     pub learning_rate: LearningRate,
     /// Rule generation.
     pub generation: Generation,
+    /// A maximum of rules with eviction (`None`: off).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub capacity: Option<Capacity>,
     /// Elimination of redundant rules.
     pub elimination: Elimination,
     /// Pruning of stale rules (`None`: off).
@@ -371,7 +480,10 @@ impl LearnerConfig {
                 },
                 max_rules: None,
                 need: None,
+                trigger: None,
+                parents: Parents::Uniform,
             },
+            capacity: None,
             elimination: Elimination::Remove {
                 test: RedundancyTest::default(),
                 untested_siblings: false,
@@ -411,6 +523,7 @@ impl LearnerConfig {
                 },
                 ..paper.generation
             },
+            capacity: None,
             elimination: Elimination::Off,
             pruning: None,
         }

@@ -1,20 +1,45 @@
-//! Generation of new views (section 2), with the optional need test.
+//! Generation of new views (section 2), with the optional need test, the error trigger and the parents' bias.
 
 use rand::Rng;
 
+use super::trigger::parent_weight;
 use super::winners::dispersion_upper;
 use super::{Learner, index, uniform01};
 use crate::store::NONE;
 
 impl Learner {
-    /// Need-driven generation ([`crate::Need`]: factor k, floor c): whether the most precise competing rule of the
-    /// executed action `a` (the lowest upper confidence bound of the dispersion, the deterministic counterpart of
-    /// equation 1; before the update) mispredicted `target`: |target − q_p| > k · sqrt(e²_p) + c.
-    /// Always true when the option is off or when no rule of the action competes yet.
-    pub(super) fn need(&self, a: u16, target: f64) -> bool {
-        let Some((k, floor)) = self.config.p.need else {
+    /// Whether this step generates: the need test ([`crate::Need`]: factor k, floor c; the most precise competing
+    /// rule p of the executed action `a` missed `target` by |target − q_p| > k · sqrt(e²_p) + c) or the error
+    /// trigger ([`crate::ErrorTrigger`]: |target − q_p| > k · scale). p is the competing rule with the lowest upper
+    /// confidence bound of the dispersion (the deterministic counterpart of equation 1), before the update.
+    /// Always true when both are off or when no rule of the action competes yet.
+    /// Records the step in the empty rule and the mean error when an option reads them.
+    pub(super) fn need(&mut self, a: u16, target: f64) -> bool {
+        let economy = self.config.p.economy;
+        let need = self.config.p.need;
+        if need.is_none() && !economy.track_errors {
             return true;
+        }
+        let best = self.most_precise(a);
+        let error =
+            (best != NONE).then(|| (target - self.store.rules[best as usize].est.q()).abs());
+        let fires = match (error, economy.trigger, need) {
+            (None, _, _) => true,
+            (Some(err), Some((k, _, scale)), _) => err > k * self.errors.scale(scale),
+            (Some(err), None, Some((k, floor))) => {
+                err > k * self.store.rules[best as usize].est.e2().sqrt() + floor
+            }
+            (Some(_), None, None) => true,
         };
+        if economy.track_errors {
+            self.errors.record(target, error);
+        }
+        fires
+    }
+
+    /// The competing rule of action `a` in the current situation with the lowest upper confidence bound of the
+    /// dispersion, or [`NONE`].
+    fn most_precise(&self, a: u16) -> u32 {
         let min = self.config.p.min_samples_winner;
         let (hot, rules) = (&self.store.hot, &self.store.rules);
         let mut best = NONE;
@@ -30,16 +55,54 @@ impl Learner {
                 best = id;
             }
         }
-        if best == NONE {
-            return true;
-        }
-        let e = &rules[best as usize].est;
-        (target - e.q()).abs() > k * e.e2().sqrt() + floor
+        best
     }
 
-    /// Generation: combine two used rules of the situation with packed key `key` and action `a`.
-    pub(super) fn generate<R: Rng + ?Sized>(&mut self, key: u64, a: u16, rng: &mut R) {
+    /// Generation: combine two used rules of the situation with packed key `key` and action `a` (whose target was
+    /// `target`); with the error trigger, up to its `views` distinct combinations.
+    pub(super) fn generate<R: Rng + ?Sized>(&mut self, key: u64, a: u16, target: f64, rng: &mut R) {
         self.refresh_active(key);
+        if !self.candidate_masks(a, target) {
+            return;
+        }
+        let mut masks = std::mem::take(&mut self.scratch.gen_masks);
+        let mut weights = std::mem::take(&mut self.scratch.gen_weights);
+        let views = self
+            .config
+            .p
+            .economy
+            .trigger
+            .map_or(1, |(_, views, _)| views);
+        for _ in 0..views {
+            if masks.is_empty() {
+                break;
+            }
+            let i = if !weights.is_empty() {
+                weighted_index(&weights, uniform01(rng))
+            } else if masks.len() > 1 {
+                index(rng, masks.len())
+            } else {
+                0
+            };
+            let m = masks.swap_remove(i);
+            if !weights.is_empty() {
+                weights.swap_remove(i);
+            }
+            let p = self.gen_p[usize::from(m)];
+            if p < 1.0 && uniform01(rng) >= p {
+                self.counters.generation_refused += 1;
+            } else {
+                self.create_view(m, key & self.problem.key_bits(m), a);
+            }
+        }
+        self.scratch.gen_masks = masks;
+        self.scratch.gen_weights = weights;
+    }
+
+    /// Fills the scratch list of candidate masks (the new unions of two used rules' views of action `a`) and, with
+    /// [`crate::Parents::Closer`], their weights (each mask's best pair); false when some used rule has fewer than
+    /// `generation.min_samples` samples (no generation).
+    fn candidate_masks(&mut self, a: u16, target: f64) -> bool {
         let min = self.config.p.generation_min_samples;
         let mut used = std::mem::take(&mut self.scratch.gen_used);
         used.clear();
@@ -50,14 +113,22 @@ impl Learner {
             if r.action == a {
                 if r.n < min {
                     self.scratch.gen_used = used;
-                    return;
+                    return false;
                 }
                 used.push(id);
                 present[usize::from(r.mask >> 6)] |= 1u64 << (r.mask & 63);
             }
         }
+        let scale = self.config.p.economy.parents.map(|s| self.errors.scale(s));
+        let weight = |id: u32| {
+            scale.map_or(1.0, |s| {
+                parent_weight((target - self.store.rules[id as usize].est.q()).abs(), s)
+            })
+        };
         let mut masks = std::mem::take(&mut self.scratch.gen_masks);
+        let mut weights = std::mem::take(&mut self.scratch.gen_weights);
         masks.clear();
+        weights.clear();
         let hot = &self.store.hot;
         for (i, &id1) in used.iter().enumerate() {
             let m1 = hot[id1 as usize].mask;
@@ -68,28 +139,30 @@ impl Learner {
                     || m == m2
                     || present[usize::from(m >> 6)] & (1u64 << (m & 63)) != 0
                     || !self.problem.combinable(m)
-                    || masks.contains(&m)
                 {
                     continue;
                 }
-                masks.push(m);
+                let w = if scale.is_some() {
+                    weight(id1) * weight(id2)
+                } else {
+                    0.0
+                };
+                match masks.iter().position(|&x| x == m) {
+                    Some(j) if scale.is_some() => weights[j] = weights[j].max(w),
+                    Some(_) => {}
+                    None => {
+                        masks.push(m);
+                        if scale.is_some() {
+                            weights.push(w);
+                        }
+                    }
+                }
             }
         }
         self.scratch.gen_used = used;
-        if !masks.is_empty() {
-            let m = masks[if masks.len() > 1 {
-                index(rng, masks.len())
-            } else {
-                0
-            }];
-            let p = self.gen_p[usize::from(m)];
-            if p < 1.0 && uniform01(rng) >= p {
-                self.counters.generation_refused += 1;
-            } else {
-                self.create_view(m, key & self.problem.key_bits(m), a);
-            }
-        }
         self.scratch.gen_masks = masks;
+        self.scratch.gen_weights = weights;
+        true
     }
 
     pub(super) fn create_view(&mut self, mask: u16, vkey: u64, a: u16) {
@@ -104,10 +177,8 @@ impl Learner {
             .clone()
             .filter(|&b| self.store.find(mask, vkey, b) == NONE)
             .count();
-        if let Some(cap) = self.config.p.max_rules
-            && self.store.total() + missing > cap
-        {
-            self.counters.generation_capped += 1;
+        let situation = self.cache.key.unwrap_or(vkey);
+        if !self.room_for(missing, situation) {
             return;
         }
         for b in actions {
@@ -118,5 +189,42 @@ impl Learner {
         self.cache.epoch += 1;
         self.counters.generation_events += 1;
         self.counters.rules_generated += missing as u64;
+    }
+}
+
+/// The index i drawn with probability weights[i] / Σ weights from the uniform `u` in [0, 1) (the first index when
+/// every weight is 0).
+fn weighted_index(weights: &[f64], u: f64) -> usize {
+    let total: f64 = weights.iter().sum();
+    if !(total > 0.0) {
+        return 0;
+    }
+    let mut left = u * total;
+    for (i, &w) in weights.iter().enumerate() {
+        if left < w {
+            return i;
+        }
+        left -= w;
+    }
+    weights.len() - 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::weighted_index;
+
+    #[test]
+    fn weighted_draws_follow_the_weights() {
+        let w = [1.0, 0.0, 3.0];
+        assert_eq!(weighted_index(&w, 0.0), 0);
+        assert_eq!(weighted_index(&w, 0.2499), 0);
+        assert_eq!(weighted_index(&w, 0.25), 2);
+        assert_eq!(weighted_index(&w, 0.999_999), 2);
+        assert_eq!(weighted_index(&[0.0, 0.0], 0.5), 0);
+        // Frequencies on a fine grid of u match the weights.
+        let hits = (0..4000)
+            .filter(|k| weighted_index(&w, (*k as f64 + 0.5) / 4000.0) == 2)
+            .count();
+        assert_eq!(hits, 3000);
     }
 }

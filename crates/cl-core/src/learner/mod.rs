@@ -3,10 +3,12 @@
 //! (`update`, equations 3–4 and habituation), generation (`generate`) and elimination and pruning (`eliminate`).
 
 mod eliminate;
+mod evict;
 mod generate;
 mod select;
 #[cfg(test)]
 mod tests;
+mod trigger;
 mod update;
 mod winners;
 
@@ -65,6 +67,10 @@ pub struct Learner {
     scratch: Scratch,
     /// The mask of all detectors.
     full: u16,
+    /// The empty rule and the running mean error (error trigger, parents' bias, crowding).
+    errors: trigger::ErrorTrack,
+    /// The next rule slot eviction examines ([`crate::Capacity`]).
+    evict_hand: usize,
 }
 
 /// The active rules of a situation, kept while the rule set does not change, and the classification of the last
@@ -104,6 +110,8 @@ struct Scratch {
     gen_masks: Vec<u16>,
     /// The used rules of generation, or the rules just stored at first use.
     gen_used: Vec<u32>,
+    /// The weights of the candidate masks of generation ([`crate::Parents::Closer`]).
+    gen_weights: Vec<f64>,
 }
 
 impl Learner {
@@ -153,8 +161,11 @@ impl Learner {
                 removals: Vec::with_capacity(16),
                 gen_masks: Vec::with_capacity(16),
                 gen_used: Vec::with_capacity(16),
+                gen_weights: Vec::new(),
             },
             full: (subsets - 1) as u16,
+            errors: trigger::ErrorTrack::default(),
+            evict_hand: 0,
         }
     }
 

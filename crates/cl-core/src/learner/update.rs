@@ -139,7 +139,7 @@ impl Learner {
         }
         self.scratch.updates = updates;
         if need {
-            self.generate(key, a, rng);
+            self.generate(key, a, target, rng);
         }
         if let Some((min, age)) = self.config.p.pruning
             && self.step.is_multiple_of((age / 8).max(1))
@@ -209,6 +209,7 @@ impl Learner {
     pub(super) fn materialize(&mut self, a: u16) -> Vec<u32> {
         let mut created = std::mem::take(&mut self.scratch.gen_used);
         created.clear();
+        let situation = self.cache.key.unwrap_or(0);
         let mut i = 0;
         while i < self.cache.active.len() {
             let r = &self.store.rules[self.cache.active[i] as usize];
@@ -223,10 +224,7 @@ impl Learner {
             if has || crate::store::order(mask) < 2 {
                 continue;
             }
-            if let Some(cap) = self.config.p.max_rules
-                && self.store.total() >= cap
-            {
-                self.counters.generation_capped += 1;
+            if !self.room_for(1, situation) {
                 continue;
             }
             created.push(self.store.insert(mask, vkey, a, self.step));

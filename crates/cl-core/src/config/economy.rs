@@ -1,0 +1,84 @@
+//! The checks of the rule-economy options: the capacity section, error-triggered generation and the parents' bias.
+
+use super::sections::{Capacity, ErrorScale, LearnerConfig, Parents, Victim};
+use crate::ConfigError;
+
+/// The rule-economy options, checked and flattened for the learner's steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Economy {
+    /// The capacity: (most rules, victim choice, candidates examined per eviction); `None`: off.
+    pub capacity: Option<(usize, Victim, u32)>,
+    /// Error-triggered generation: (factor, views per trigger, scale); `None`: off.
+    pub trigger: Option<(f64, u32, ErrorScale)>,
+    /// The scale of the parents' bias; `None`: uniform parents.
+    pub parents: Option<ErrorScale>,
+    /// Whether the empty rule and the running mean error are kept (some option reads them).
+    pub track_errors: bool,
+}
+
+fn field(field: &'static str, v: impl std::fmt::Display, allowed: &'static str) -> ConfigError {
+    ConfigError::field(field, v, allowed)
+}
+
+impl LearnerConfig {
+    /// The capacity section and the generation section's trigger and parents, checked.
+    pub(super) fn economy(&self) -> Result<Economy, ConfigError> {
+        let capacity = match &self.capacity {
+            Some(Capacity {
+                max_rules,
+                victim,
+                candidates,
+            }) => {
+                if *max_rules < 1 {
+                    return Err(field("capacity.max_rules", max_rules, "at least 1"));
+                }
+                if !(1..=1024).contains(candidates) {
+                    return Err(field("capacity.candidates", candidates, "in 1..=1024"));
+                }
+                if let Some(m) = self.generation.max_rules {
+                    return Err(field(
+                        "generation.max_rules",
+                        m,
+                        "unset with a capacity section (capacity.max_rules evicts instead of stopping)",
+                    ));
+                }
+                Some((*max_rules, *victim, *candidates))
+            }
+            None => None,
+        };
+        let trigger = match &self.generation.trigger {
+            Some(t) => {
+                if !(t.factor > 0.0 && t.factor.is_finite()) {
+                    return Err(field(
+                        "generation.trigger.factor",
+                        t.factor,
+                        "finite and > 0",
+                    ));
+                }
+                if t.views < 1 {
+                    return Err(field("generation.trigger.views", t.views, "at least 1"));
+                }
+                if let Some(n) = &self.generation.need {
+                    return Err(field(
+                        "generation.need.factor",
+                        n.factor,
+                        "unset with generation.trigger (both decide when to generate)",
+                    ));
+                }
+                Some((t.factor, t.views, t.scale))
+            }
+            None => None,
+        };
+        let parents = match self.generation.parents {
+            Parents::Uniform => None,
+            Parents::Closer { scale } => Some(scale),
+        };
+        let crowded = matches!(capacity, Some((_, Victim::Crowded, _)));
+        Ok(Economy {
+            capacity,
+            trigger,
+            parents,
+            track_errors: trigger.is_some() || parents.is_some() || crowded,
+        })
+    }
+}

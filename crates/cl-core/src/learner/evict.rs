@@ -1,0 +1,115 @@
+//! A fixed maximum of rules with eviction while generation goes on ([`crate::Capacity`], the parent algorithm's μ),
+//! and the stopping cap of [`crate::Generation::max_rules`].
+
+use super::Learner;
+use crate::Victim;
+use crate::store::{NONE, order};
+
+impl Learner {
+    /// Makes room for `n` new rules while the situation with packed key `key` is current; whether they fit.
+    ///
+    /// Under `generation.max_rules` the rules fit below the cap, and a refusal is counted. Under a capacity, rules
+    /// are evicted (never an order-1 rule, nor a rule active in `key`) until the `n` fit; a refusal is counted only
+    /// when no rule can be evicted.
+    pub(super) fn room_for(&mut self, n: usize, key: u64) -> bool {
+        if let Some(cap) = self.config.p.max_rules {
+            if self.store.total() + n > cap {
+                self.counters.generation_capped += 1;
+                return false;
+            }
+            return true;
+        }
+        let Some((cap, victim, candidates)) = self.config.p.economy.capacity else {
+            return true;
+        };
+        while self.store.total() + n > cap {
+            let Some(id) = self.victim(key, victim, candidates) else {
+                self.counters.generation_capped += 1;
+                return false;
+            };
+            self.store.remove(id);
+            self.cache.epoch += 1;
+            self.counters.evictions += 1;
+        }
+        true
+    }
+
+    /// The rule to evict: of the next `candidates` evictable rules (order ≥ 2, not active in the situation `key`)
+    /// met by the rotating hand over the slots, the one that `victim` ranks first; `None` when no rule is evictable.
+    fn victim(&mut self, key: u64, victim: Victim, candidates: u32) -> Option<u32> {
+        let len = self.store.rules.len();
+        let (mut best, mut best_score) = (NONE, f64::NEG_INFINITY);
+        let mut seen = 0;
+        for _ in 0..len {
+            let id = self.evict_hand % len;
+            self.evict_hand = id + 1;
+            let r = &self.store.rules[id];
+            if r.mask == 0 || order(r.mask) < 2 || key & self.problem.key_bits(r.mask) == r.key {
+                continue;
+            }
+            let score = self.eviction_score(id as u32, victim);
+            if score > best_score {
+                (best, best_score) = (id as u32, score);
+            }
+            seen += 1;
+            if seen == candidates {
+                break;
+            }
+        }
+        (best != NONE).then_some(best)
+    }
+
+    /// How strongly `victim` wants the rule in slot `id` evicted (higher: sooner).
+    fn eviction_score(&self, id: u32, victim: Victim) -> f64 {
+        let r = &self.store.rules[id as usize];
+        let age = f64::from(self.step.wrapping_sub(r.last_used));
+        match victim {
+            Victim::LeastSamples => age - f64::from(r.est.n()) * 4_294_967_296.0,
+            Victim::LeastRecent => age,
+            Victim::Redundant => -self.least_distinction(id),
+            Victim::Crowded => {
+                let s = self.errors.scale(crate::ErrorScale::EmptyRule);
+                let poor = if s > 0.0 {
+                    1.0 + r.est.e2().sqrt() / s
+                } else {
+                    1.0
+                };
+                f64::from(self.store.counts[usize::from(r.mask)]) * poor
+            }
+        }
+    }
+
+    /// The lowest Welch statistic |q − q_g| / sqrt(e²/n + e_g²/n_g) of the rule in slot `id` against its existing
+    /// generalizations (same action, proper sub-view); a statistic with fewer than 2 samples on either side is 2.
+    fn least_distinction(&self, id: u32) -> f64 {
+        const UNTESTED: f64 = 2.0;
+        let r = &self.store.rules[id as usize];
+        let mut least = f64::INFINITY;
+        let mut s = (r.mask - 1) & r.mask;
+        while s != 0 {
+            let g = self
+                .store
+                .find(s, r.key & self.problem.key_bits(s), r.action);
+            if g != NONE {
+                let ge = &self.store.rules[g as usize].est;
+                let t = if r.est.n() < 2 || ge.n() < 2 {
+                    UNTESTED
+                } else {
+                    let se =
+                        (r.est.e2() / f64::from(r.est.n()) + ge.e2() / f64::from(ge.n())).sqrt();
+                    let diff = (r.est.q() - ge.q()).abs();
+                    if se > 0.0 {
+                        diff / se
+                    } else if diff == 0.0 {
+                        0.0
+                    } else {
+                        f64::INFINITY
+                    }
+                };
+                least = least.min(t);
+            }
+            s = (s - 1) & r.mask;
+        }
+        least
+    }
+}
