@@ -5,8 +5,8 @@ mod common;
 use std::collections::HashSet;
 
 use cl_core::{
-    Elimination, EliminationSchedule, Habituation, Learner, LearnerConfig, RedundancyTest,
-    RuleInfo, Similarity, WinnerRule,
+    Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Habituation, Learner,
+    LearnerConfig, Parents, RedundancyTest, RuleInfo, Similarity, Victim, WinnerRule,
 };
 use cl_stats::SimilarityTest;
 use common::*;
@@ -38,8 +38,8 @@ fn redundant(test: &SimilarityTest, min: u32, r: &RuleInfo<'_>, g: &RuleInfo<'_>
 
 fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
     let mut c = match kind {
-        0 => LearnerConfig::paper(),
-        1 => LearnerConfig::recommended(),
+        0 | 5 => LearnerConfig::paper(),
+        1 | 4 => LearnerConfig::recommended(),
         _ => LearnerConfig::compact(),
     };
     c.generation.min_samples = min_gen;
@@ -62,6 +62,34 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
     if kind == 3 {
         c.selection.winner = WinnerRule::Dispersion;
         c.learning_rate.habituation = Some(Habituation { time: 20.0 });
+    }
+    if kind >= 4 {
+        // The rule-economy options: a capacity (its size set by the caller), and for the paper's learner the error
+        // trigger and the parents' bias.
+        let victims = [
+            Victim::LeastSamples,
+            Victim::LeastRecent,
+            Victim::Redundant,
+            Victim::Crowded,
+        ];
+        c.capacity = Some(Capacity {
+            max_rules: usize::MAX,
+            victim: victims[(min_gen + min_elim) as usize % victims.len()],
+            candidates: 1 + min_elim % 5,
+        });
+        if kind == 5 {
+            let scale = if every {
+                ErrorScale::MeanError
+            } else {
+                ErrorScale::EmptyRule
+            };
+            c.generation.trigger = Some(ErrorTrigger {
+                factor: 0.5,
+                views: min_gen,
+                scale,
+            });
+            c.generation.parents = Parents::Closer { scale };
+        }
     }
     c
 }
@@ -88,7 +116,7 @@ proptest! {
         features in proptest::collection::vec(1u16..5, 2..5),
         actions in 1usize..4,
         exclusive in any::<bool>(),
-        kind in 0u8..4,
+        kind in 0u8..6,
         min_gen in 1u32..6,
         min_elim in 2u32..12,
         every in any::<bool>(),
@@ -97,14 +125,31 @@ proptest! {
     ) {
         let ex: Vec<(usize, usize)> = if exclusive { vec![(0, 1)] } else { vec![] };
         let p = problem(&features, actions, &ex);
-        let cfg = config(kind, min_gen, min_elim, every);
+        let mut cfg = config(kind, min_gen, min_elim, every);
+        let order1 = features.iter().map(|&f| usize::from(f)).sum::<usize>() * actions;
+        let cap = order1 + usize::from(features[0]) * 7;
+        if let Some(c) = cfg.capacity.as_mut() {
+            c.max_rules = cap;
+        }
         let mut l = Learner::new(p.clone(), cfg.clone().check().unwrap());
         let mut r = rng(seed);
         // A random reward table over the first two detectors, plus noise.
         let table: Vec<f64> = (0..64 * 4).map(|_| r.random::<f64>()).collect();
-        train_bandit(&mut l, steps, &mut r, |f, a, r| {
+        let reward = |f: &[u16], a: usize, r: &mut rand::rngs::Xoshiro256PlusPlus| {
             table[(usize::from(f[0]) * 8 + usize::from(f[1])) * 4 + a] + (r.random::<f64>() - 0.5) * 0.3
-        });
+        };
+        // The bandit of `train_bandit`, with the capacity checked after every step.
+        let mut s = random_situation(&p, &mut r);
+        for _ in 0..steps {
+            let a = l.select(&s, &mut r).unwrap();
+            let x = reward(s.features(), a, &mut r);
+            let next = random_situation(&p, &mut r);
+            l.learn(&s, a, x, &next, &mut r).unwrap();
+            if cfg.capacity.is_some() {
+                prop_assert!(l.rules_total() <= cap, "{} rules, capacity {}", l.rules_total(), cap);
+            }
+            s = next;
+        }
         check_invariants(&l, &ex)?;
 
         // After a full sweep, no remaining pair is redundant by the same test, and no order-1 rule was removed.

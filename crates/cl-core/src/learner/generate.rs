@@ -212,6 +212,58 @@ fn weighted_index(weights: &[f64], u: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::weighted_index;
+    use crate::{Detector, ErrorScale, Learner, LearnerConfig, Parents, Problem};
+    use cl_stats::Estimate;
+
+    #[test]
+    fn parents_closer_to_the_target_weigh_more() {
+        // Three detectors of 2 features, 1 action: the three order-1 rules of a situation predict 0, 1 and 3.
+        let p = Problem::new(
+            ["x", "y", "z"]
+                .iter()
+                .map(|n| Detector::uniform(*n, 2, 0.0, 1.0).unwrap())
+                .collect(),
+            vec!["a".into()],
+            &[],
+        )
+        .unwrap();
+        let mut c = LearnerConfig::recommended();
+        c.generation.parents = Parents::Closer {
+            scale: ErrorScale::MeanError,
+        };
+        let mut l = Learner::new(p, c.check().unwrap());
+        let s = l.problem.situation_from_features(&[0, 0, 0]).unwrap();
+        let key = l.problem.key(&s).unwrap();
+        for id in l.store.canonical_ids() {
+            let r = l.store.rules[id as usize];
+            let q = match r.mask {
+                0b001 => 0.0,
+                0b010 => 1.0,
+                _ => 3.0,
+            };
+            l.store
+                .set_estimate(id, Estimate::from_parts(q, 0.1, 10).unwrap());
+        }
+        l.errors.record(0.0, Some(1.0));
+        l.cache.epoch += 1;
+        l.refresh_active(key);
+        assert!(l.candidate_masks(0, 0.0));
+        // Target 0, scale 1: w = 1, 1/2, 1/4 for the rules of x, y and z; a pair weighs the product.
+        let mut got: Vec<(u16, f64)> = l
+            .scratch
+            .gen_masks
+            .iter()
+            .copied()
+            .zip(l.scratch.gen_weights.iter().copied())
+            .collect();
+        got.sort_by_key(|&(m, _)| m);
+        assert_eq!(got, vec![(0b011, 0.5), (0b101, 0.25), (0b110, 0.125)]);
+        // Uniform parents: no weights.
+        l.config = LearnerConfig::recommended().check().unwrap();
+        assert!(l.candidate_masks(0, 0.0));
+        assert!(l.scratch.gen_weights.is_empty());
+        assert_eq!(l.scratch.gen_masks.len(), 3);
+    }
 
     #[test]
     fn weighted_draws_follow_the_weights() {

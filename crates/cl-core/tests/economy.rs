@@ -1,0 +1,233 @@
+//! The rule-economy options: the capacity (eviction while generation goes on), error-triggered generation and the
+//! checks of their fields.
+
+mod common;
+
+use cl_core::{
+    Capacity, ConfigError, ErrorScale, ErrorTrigger, Learner, LearnerConfig, Need, Parents, Victim,
+};
+use common::*;
+use rand::RngExt;
+
+const VICTIMS: [Victim; 4] = [
+    Victim::LeastSamples,
+    Victim::LeastRecent,
+    Victim::Redundant,
+    Victim::Crowded,
+];
+
+fn capped(victim: Victim, max_rules: usize) -> LearnerConfig {
+    let mut c = LearnerConfig::recommended();
+    c.generation.min_samples = 2;
+    c.capacity = Some(Capacity {
+        max_rules,
+        victim,
+        candidates: 8,
+    });
+    c
+}
+
+/// Trains on a noisy reward table over the first two detectors, checking after every step that the cap holds.
+fn train_checked(l: &mut Learner, steps: usize, seed: u64, cap: usize) {
+    let mut r = rng(seed);
+    let table: Vec<f64> = (0..64 * 4).map(|_| r.random::<f64>()).collect();
+    let p = l.problem().clone();
+    let mut s = random_situation(&p, &mut r);
+    for _ in 0..steps {
+        let a = l.select(&s, &mut r).unwrap();
+        let f = s.features();
+        let reward = table[(usize::from(f[0]) * 8 + usize::from(f[1])) * 4 + a]
+            + (r.random::<f64>() - 0.5) * 0.3;
+        let next = random_situation(&p, &mut r);
+        l.learn(&s, a, reward, &next, &mut r).unwrap();
+        assert!(
+            l.rules_total() <= cap,
+            "{} rules above the cap {cap}",
+            l.rules_total()
+        );
+        s = next;
+    }
+}
+
+#[test]
+fn the_capacity_is_never_exceeded_and_generation_goes_on() {
+    let p = problem(&[4, 4, 3], 3, &[]);
+    for victim in VICTIMS {
+        let order1 = Learner::new(p.clone(), LearnerConfig::recommended().check().unwrap())
+            .census()
+            .by_order[&1];
+        let cap = order1 + 40;
+        let mut l = Learner::new(p.clone(), capped(victim, cap).check().unwrap());
+        train_checked(&mut l, 3000, 7, cap);
+        let c = l.counters();
+        assert_eq!(
+            l.rules_total(),
+            cap,
+            "{victim:?}: the set fills up to the cap"
+        );
+        assert!(c.evictions > 0, "{victim:?}: {c:?}");
+        assert_eq!(
+            c.rules_generated + c.rules_materialized,
+            (cap - order1) as u64 + c.evictions,
+            "{victim:?}: generation went on at the cap, every new rule replacing an evicted one"
+        );
+        // Order-1 rules are never evicted.
+        assert_eq!(l.census().by_order[&1], order1, "{victim:?}");
+    }
+}
+
+#[test]
+fn the_stopping_cap_stops_where_the_capacity_evicts() {
+    let p = problem(&[4, 4, 3], 3, &[]);
+    let order1 = 11 * 3;
+    let mut stop = LearnerConfig::recommended();
+    stop.generation.min_samples = 2;
+    stop.generation.max_rules = Some(order1 + 40);
+    let mut l = Learner::new(p.clone(), stop.check().unwrap());
+    train_checked(&mut l, 3000, 7, order1 + 40);
+    assert_eq!(l.counters().evictions, 0);
+    assert!(l.counters().generation_capped > 0);
+    assert_eq!(
+        l.counters().rules_generated + l.counters().rules_materialized,
+        40
+    );
+}
+
+#[test]
+fn a_capacity_below_the_order_one_rules_refuses_every_new_rule() {
+    let p = problem(&[3, 3], 2, &[]);
+    let mut l = Learner::new(p.clone(), capped(Victim::LeastRecent, 5).check().unwrap());
+    let order1 = l.rules_total();
+    train_checked(&mut l, 500, 3, order1);
+    assert_eq!(l.rules_total(), order1);
+    assert_eq!(l.counters().evictions, 0);
+    assert!(l.counters().generation_capped > 0);
+}
+
+/// The deterministic bandit: the reward is a function of the first detector's feature and the action only.
+fn deterministic_events(trigger: Option<ErrorTrigger>, parents: Parents) -> (u64, usize) {
+    let p = problem(&[4, 4, 4], 2, &[]);
+    let mut c = LearnerConfig::recommended();
+    c.target.gamma = 0.0;
+    c.generation.trigger = trigger;
+    c.generation.parents = parents;
+    let mut l = Learner::new(p.clone(), c.check().unwrap());
+    let mut r = rng(11);
+    for _ in 0..4000 {
+        let s = random_situation(&p, &mut r);
+        let a = l.select(&s, &mut r).unwrap();
+        let reward = f64::from(s.features()[0]) * 0.25 + a as f64;
+        l.learn_terminal(&s, a, reward, &mut r).unwrap();
+    }
+    (l.counters().generation_events, l.rules_total())
+}
+
+#[test]
+fn the_error_trigger_generates_only_where_predictions_are_wrong() {
+    let (always, rules_always) = deterministic_events(None, Parents::Uniform);
+    for scale in [ErrorScale::EmptyRule, ErrorScale::MeanError] {
+        let trigger = |factor| {
+            Some(ErrorTrigger {
+                factor,
+                views: 1,
+                scale,
+            })
+        };
+        // The order-1 rules of the first detector predict every reward exactly: once they compete, no error is
+        // above any multiple of the average error, so generation stops early.
+        let (triggered, rules) = deterministic_events(trigger(1.0), Parents::Uniform);
+        assert!(
+            triggered * 3 < always,
+            "{scale:?}: {triggered} against {always}"
+        );
+        assert!(rules < rules_always, "{scale:?}");
+        let (biased, _) = deterministic_events(trigger(1.0), Parents::Closer { scale });
+        assert!(biased * 3 < always, "{scale:?}: {biased} against {always}");
+    }
+}
+
+#[test]
+fn the_trigger_makes_up_to_tau_views_per_error() {
+    let p = problem(&[3, 3, 3, 3], 1, &[]);
+    let events = |views| {
+        let mut c = LearnerConfig::recommended();
+        c.generation.min_samples = 1;
+        c.generation.trigger = Some(ErrorTrigger {
+            factor: 1e-9,
+            views,
+            scale: ErrorScale::MeanError,
+        });
+        let mut l = Learner::new(p.clone(), c.check().unwrap());
+        let mut r = rng(5);
+        let s = random_situation(&p, &mut r);
+        // One step in a fresh situation: four used order-1 rules, six new pairs.
+        l.learn_terminal(&s, 0, 1.0, &mut r).unwrap();
+        l.counters().generation_events
+    };
+    assert_eq!(events(1), 1);
+    assert_eq!(events(3), 3);
+    assert_eq!(events(10), 6);
+}
+
+#[test]
+fn economy_fields_are_checked_and_named() {
+    let field = |c: LearnerConfig| match c.check() {
+        Err(ConfigError::Field { field, .. }) => field,
+        other => panic!("{other:?}"),
+    };
+    let mut c = capped(Victim::LeastRecent, 0);
+    assert_eq!(field(c.clone()), "capacity.max_rules");
+    c.capacity.as_mut().unwrap().max_rules = 10;
+    c.capacity.as_mut().unwrap().candidates = 0;
+    assert_eq!(field(c.clone()), "capacity.candidates");
+    c.capacity.as_mut().unwrap().candidates = 8;
+    c.generation.max_rules = Some(10);
+    assert_eq!(field(c.clone()), "generation.max_rules");
+    let trigger = |factor, views| {
+        let mut c = LearnerConfig::recommended();
+        c.generation.trigger = Some(ErrorTrigger {
+            factor,
+            views,
+            scale: ErrorScale::EmptyRule,
+        });
+        c
+    };
+    assert_eq!(field(trigger(0.0, 1)), "generation.trigger.factor");
+    assert_eq!(field(trigger(f64::NAN, 1)), "generation.trigger.factor");
+    assert_eq!(field(trigger(1.0, 0)), "generation.trigger.views");
+    let mut both = trigger(1.0, 1);
+    both.generation.need = Some(Need {
+        factor: 1.0,
+        floor: 0.0,
+    });
+    assert_eq!(field(both), "generation.need.factor");
+}
+
+#[test]
+fn economy_sections_round_trip_and_stay_out_of_the_named_configurations() {
+    for c in [
+        LearnerConfig::recommended(),
+        LearnerConfig::paper(),
+        LearnerConfig::compact(),
+    ] {
+        let text = serde_json::to_string(&c).unwrap();
+        assert!(
+            !text.contains("trigger") && !text.contains("parents"),
+            "{text}"
+        );
+    }
+    let text = r#"{"capacity": {"max_rules": 7457, "victim": "least_recent"},
+        "generation": {"trigger": {"factor": 1.5, "views": 2, "scale": "mean_error"},
+                       "parents": {"closer": {"scale": "empty_rule"}}}}"#;
+    let c: LearnerConfig = serde_json::from_str(text).unwrap();
+    assert_eq!(c.capacity.as_ref().unwrap().candidates, 16);
+    assert_eq!(c.generation.trigger.as_ref().unwrap().views, 2);
+    let back: LearnerConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+    assert_eq!(back, c);
+    let bad = serde_json::from_str::<LearnerConfig>(
+        r#"{"capacity": {"max_rules": 9, "victim": "oldest"}}"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(bad.contains("oldest"), "{bad}");
+}
