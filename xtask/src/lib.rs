@@ -17,11 +17,19 @@ pub enum Command {
     Tidy,
     /// Run `cargo package` on every crate that depends on no other project crate.
     Package,
+    /// Draw the rule-economy Pareto figure from its committed data, or collect the data from sweeps first
+    /// (`cl-bench pareto`).
+    Pareto,
 }
+
+/// The committed data of the Pareto figure.
+pub const PARETO_DATA: &str = "docs/results/pareto/pareto.json";
+/// The Pareto figure, without its extension.
+pub const PARETO_FIGURE: &str = "docs/results/pareto/pareto";
 
 impl Command {
     /// Every command with its one-line description, in the order `cargo xtask` lists them.
-    pub const ALL: [(Command, &'static str, &'static str); 4] = [
+    pub const ALL: [(Command, &'static str, &'static str); 5] = [
         (
             Command::Reproduce,
             "reproduce",
@@ -41,6 +49,11 @@ impl Command {
             Command::Package,
             "package",
             "run `cargo package` on each leaf crate (those with no project dependency)",
+        ),
+        (
+            Command::Pareto,
+            "pareto",
+            "draw docs/results/pareto/pareto.svg from its committed data (options: --sweep DIR, repeatable, collects the data from sweep outputs first)",
         ),
     ];
 
@@ -106,6 +119,23 @@ impl Command {
                 }
                 cargo(root, &command, args)
             }
+            Command::Pareto => cargo(
+                root,
+                &[
+                    "run",
+                    "--release",
+                    "--quiet",
+                    "-p",
+                    "cl-bench",
+                    "--",
+                    "pareto",
+                    "--data",
+                    PARETO_DATA,
+                    "--figure",
+                    PARETO_FIGURE,
+                ],
+                args,
+            ),
         }
     }
 }

@@ -57,6 +57,8 @@ mod markdown;
 pub mod observe;
 pub mod outdir;
 mod output;
+pub mod pareto;
+mod pareto_figure;
 pub mod pid_baseline;
 pub mod protocol;
 pub mod reference;

@@ -55,6 +55,8 @@ enum Command {
     Sweep(sweep_cmd::SweepArgs),
     /// Merge the output directories of a sweep's shards into one sweep report.
     Merge(sweep_cmd::MergeArgs),
+    /// Collect sweeps into the rule-economy Pareto data (rules against the test-set ratio) and draw its figure.
+    Pareto(sweep_cmd::ParetoArgs),
     /// Measure the performance targets (plant period, training iteration and its ratio, learner step at 1×/10×/100× the paper's rule count, evaluation) and print one table.
     Bench(BenchArgs),
 }
@@ -249,6 +251,7 @@ fn run(cli: Cli) -> Result<()> {
             sweep_cmd::cmd_sweep(a, pool)
         }
         Command::Merge(a) => sweep_cmd::cmd_merge(a),
+        Command::Pareto(a) => sweep_cmd::cmd_pareto(a),
     }
 }
 

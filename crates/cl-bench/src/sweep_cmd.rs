@@ -1,4 +1,5 @@
-//! `cl-bench sweep` and `cl-bench merge`: the command-line side of [`cl_bench::sweep`].
+//! `cl-bench sweep`, `cl-bench merge` and `cl-bench pareto`: the command-line side of [`cl_bench::sweep`] and
+//! [`cl_bench::pareto`].
 
 use std::path::PathBuf;
 
@@ -7,6 +8,7 @@ use clap::Args;
 
 use crate::progress::Progress;
 use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
+use cl_bench::pareto;
 use cl_bench::read_text;
 use cl_bench::sweep::{Shard, SweepSpec};
 use cl_bench::sweep_run::{merge_dirs, run_shard, write_sweep_report};
@@ -113,5 +115,35 @@ pub fn cmd_merge(a: MergeArgs) -> Result<()> {
         written.len(),
         a.out.display()
     );
+    Ok(())
+}
+
+/// The arguments of `cl-bench pareto`.
+#[derive(Args)]
+pub struct ParetoArgs {
+    /// The Pareto data file (JSON): written from the sweeps when `--sweep` is given, read otherwise.
+    #[arg(long)]
+    data: PathBuf,
+    /// The figure's path without its extension (`.svg` and `.png` are written).
+    #[arg(long)]
+    figure: PathBuf,
+    /// A sweep output directory to collect (repeatable; a learner name met again replaces the earlier one).
+    #[arg(long = "sweep")]
+    sweeps: Vec<PathBuf>,
+}
+
+/// `cl-bench pareto`.
+pub fn cmd_pareto(a: ParetoArgs) -> Result<()> {
+    let data = if a.sweeps.is_empty() {
+        pareto::read_data(&a.data)?
+    } else {
+        let data = pareto::collect(&a.sweeps)?;
+        pareto::write_data(&a.data, &data)?;
+        println!("{} learners into {}", data.points.len(), a.data.display());
+        data
+    };
+    for p in pareto::draw(&a.figure, &data)? {
+        println!("wrote {}", p.display());
+    }
     Ok(())
 }

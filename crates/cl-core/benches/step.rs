@@ -3,12 +3,15 @@
 //!
 //! Fixed seeds. The rule set is grown on random situations, then capped (`max_rules`) at its size so that it stays
 //! the same during the measurement; the measured stream is a random walk in feature space, like a tracking task.
-//! Configurations `recommended()`, `compact()` and `paper()`, each at about 7 500 and 75 000 rules; the bytes per rule
+//! Configurations `recommended()`, `compact()` and `paper()`, need-driven generation, and a capacity (eviction at the
+//! cap while generation goes on), each at about 7 500 and 75 000 rules; the bytes per rule
 //! (`Learner::memory_bytes`) are printed when each learner is built and after its measurement.
 
 use std::hint::black_box;
 
-use cl_core::{Detector, Learner, LearnerConfig, Need, NewViewRules, Problem, Situation};
+use cl_core::{
+    Capacity, Detector, Learner, LearnerConfig, Need, NewViewRules, Problem, Situation, Victim,
+};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
@@ -49,9 +52,12 @@ fn learner(config: &LearnerConfig, rules: usize) -> Learner {
             .unwrap();
         s = next;
     }
-    // Same rules, the measured configuration, capped at this size.
+    // Same rules, the measured configuration, capped at this size (with a capacity: evicting at it).
     let mut cfg = config.clone();
-    cfg.generation.max_rules = Some(l.rules_total());
+    match cfg.capacity.as_mut() {
+        Some(c) => c.max_rules = l.rules_total(),
+        None => cfg.generation.max_rules = Some(l.rules_total()),
+    }
     let l = l.with_config(cfg.check().unwrap()).unwrap();
     eprintln!(
         "{} rules, {} bytes, {:.1} bytes per rule",
@@ -88,6 +94,16 @@ fn step(c: &mut Criterion) {
             c.generation.need = Some(Need {
                 factor: 0.5,
                 floor: 0.02,
+            });
+            c
+        }),
+        ("capacity", {
+            // Generation goes on at the cap: every new rule evicts one (the eviction bookkeeping is measured).
+            let mut c = LearnerConfig::recommended();
+            c.capacity = Some(Capacity {
+                max_rules: usize::MAX,
+                victim: Victim::LeastSamples,
+                candidates: 256,
             });
             c
         }),

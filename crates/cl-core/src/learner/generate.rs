@@ -196,7 +196,7 @@ impl Learner {
 /// every weight is 0).
 fn weighted_index(weights: &[f64], u: f64) -> usize {
     let total: f64 = weights.iter().sum();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return 0;
     }
     let mut left = u * total;
