@@ -18,11 +18,11 @@
 //!
 //! # Named configurations
 //!
-//! | | winner | rules of a new view | exploration | elimination | habituation |
-//! |---|---|---|---|---|---|
-//! | [`LearnerConfig::paper`] | lowest sampled dispersion | executed action | equations 1–2 only | on | on |
-//! | [`LearnerConfig::recommended`] (the default) | most specific, dispersion breaks ties | every action, stored at first use | + ε = 0.15 | off | off |
-//! | [`LearnerConfig::compact`] | as recommended | every action, stored at first use | + ε = 0.15 | on | off |
+//! | | winner | rules of a new view | exploration | elimination | habituation | rules |
+//! |---|---|---|---|---|---|---|
+//! | [`LearnerConfig::paper`] | lowest sampled dispersion | executed action | equations 1–2 only | on | on | unbounded |
+//! | [`LearnerConfig::recommended`] (the default) | most specific, dispersion breaks ties | every action, stored at first use | + ε = 0.15 | off | off | unbounded |
+//! | [`LearnerConfig::compact`] | as recommended | every action, stored at first use | + ε = 0.35 | off | off | at most 7 457, evicting |
 //!
 //! The step cost and memory per rule are printed by the benchmark (`cargo bench -p cl-core`) and recorded in
 //! `docs/performance.md`.

@@ -231,3 +231,19 @@ fn economy_sections_round_trip_and_stay_out_of_the_named_configurations() {
     .to_string();
     assert!(bad.contains("oldest"), "{bad}");
 }
+
+#[test]
+fn eviction_is_deterministic_for_a_seed() {
+    let p = problem(&[4, 4, 3], 3, &[]);
+    let listing = |victim| {
+        let mut l = Learner::new(p.clone(), capped(victim, 33 + 40).check().unwrap());
+        train_checked(&mut l, 2000, 9, 33 + 40);
+        assert!(l.counters().evictions > 0);
+        l.rules()
+            .map(|r| (r.to_string(), r.estimate.n(), r.estimate.q().to_bits()))
+            .collect::<Vec<_>>()
+    };
+    for victim in VICTIMS {
+        assert_eq!(listing(victim), listing(victim), "{victim:?}");
+    }
+}

@@ -16,7 +16,7 @@ fn configs() -> Vec<(&'static str, LearnerConfig)> {
         ("compact", LearnerConfig::compact()),
         // The completions that keep rules over irrelevant detectors out (docs/algorithm.md).
         ("lean", {
-            let mut c = LearnerConfig::compact();
+            let mut c = LearnerConfig::recommended();
             c.selection.winner = WinnerRule::Maximal;
             c.elimination = Elimination::Remove {
                 test: RedundancyTest::default(),

@@ -513,7 +513,12 @@ mod tests {
                 "target_winner": "deterministic", "winner": "most_specific""#;
             serde_json::from_str(&format!("{{{base}{extra}}}")).unwrap()
         };
-        assert_eq!(flat("").into_sections().unwrap(), LearnerConfig::compact());
+        // A flat file of recommended() with the paper's elimination (compact() before its capacity).
+        let welch = LearnerConfig {
+            elimination: LearnerConfig::paper().elimination,
+            ..LearnerConfig::recommended()
+        };
+        assert_eq!(flat("").into_sections().unwrap(), welch);
         assert_eq!(
             flat(r#", "target_lower_bound": 0.5"#).into_sections(),
             Err(ConfigError::Removed {

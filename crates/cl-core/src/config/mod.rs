@@ -3,7 +3,7 @@
 //!
 //! Three named configurations: [`LearnerConfig::paper`], the literal reading of section 2;
 //! [`LearnerConfig::recommended`] (also [`LearnerConfig::default`]), which completes the paper where the literal
-//! reading fails; [`LearnerConfig::compact`], the recommended one with elimination on.
+//! reading fails; [`LearnerConfig::compact`], the recommended one with at most the paper's 7 457 rules (a [`Capacity`]).
 //! `docs/algorithm.md` gives each field's reason.
 
 mod check;

@@ -268,7 +268,8 @@ pub enum Victim {
 /// new rule replaces one judged least useful among `candidates` rules of order ≥ 2 examined in turn by a
 /// rotating hand over the rule slots. Conflicts with [`Generation::max_rules`] (which stops generation instead).
 ///
-/// Default: off (`LearnerConfig::capacity` is `None` in every named configuration).
+/// Default: off (`LearnerConfig::capacity` is `None` in [`LearnerConfig::paper`] and [`LearnerConfig::recommended`];
+/// [`LearnerConfig::compact`] holds 7 457 rules).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Capacity {
@@ -322,7 +323,7 @@ pub struct RedundancyTest {
 
 /// Elimination of redundant rules (section 2).
 ///
-/// Default: `Off` ([`LearnerConfig::recommended`]); [`LearnerConfig::paper`] and [`LearnerConfig::compact`] use
+/// Default: `Off` ([`LearnerConfig::recommended`], [`LearnerConfig::compact`]); [`LearnerConfig::paper`] uses
 /// `Remove` with the default [`RedundancyTest`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
@@ -501,7 +502,7 @@ impl LearnerConfig {
     /// A generated view's rule for an action is stored only from that action's first use in the view
     /// ([`NewViewRules::OnFirstUse`]): the same decisions as creating all of them at once, with about half the
     /// rules. Elimination is off: on a tracking task shaped like the paper's it cost about 1.5× the tracking error
-    /// for 2.8× fewer rules (`docs/experiments.md`); [`LearnerConfig::compact`] turns it on.
+    /// for 2.8× fewer rules (`docs/experiments.md`). [`LearnerConfig::compact`] bounds the rules with a [`Capacity`].
     pub fn recommended() -> Self {
         let paper = Self::paper();
         LearnerConfig {
@@ -529,13 +530,23 @@ impl LearnerConfig {
         }
     }
 
-    /// [`LearnerConfig::recommended`] with the paper's elimination on (Welch's test at level 0.05 once both rules
-    /// have 20 samples, on the doubling schedule): about 2.8× fewer rules for about 1.5× the tracking error on a
-    /// task shaped like the paper's (`docs/experiments.md`).
+    /// The best configuration measured at or below the paper's 7 457 rules: [`LearnerConfig::recommended`] with a
+    /// [`Capacity`] of 7 457 rules (generation goes on, each new rule evicting the rule with the fewest samples among
+    /// 256 examined; never an order-1 rule) and ε = 0.35, chosen on the tuning references (`docs/algorithm.md` gives
+    /// its test-set figures, `docs/experiments.md` the measurements).
     pub fn compact() -> Self {
+        let recommended = Self::recommended();
         LearnerConfig {
-            elimination: Self::paper().elimination,
-            ..Self::recommended()
+            selection: Selection {
+                exploration: 0.35,
+                ..recommended.selection
+            },
+            capacity: Some(Capacity {
+                max_rules: 7457,
+                victim: Victim::LeastSamples,
+                candidates: 256,
+            }),
+            ..recommended
         }
     }
 }
