@@ -150,7 +150,7 @@ enum Preset {
     Recommended,
     /// The literal reading of the paper.
     Paper,
-    /// The recommended learner with the paper's elimination on (fewer rules).
+    /// The recommended learner with at most the paper's 7 457 rules (eviction at a capacity).
     Compact,
 }
 

@@ -13,6 +13,9 @@ use crate::pareto::{ParetoData, SetFigures, front};
 const NAMED: RGBColor = RGBColor(0, 90, 181);
 const VARIANT: RGBColor = RGBColor(90, 90, 90);
 const PAPER: RGBColor = RGBColor(220, 50, 32);
+const SCREEN: RGBColor = RGBColor(170, 170, 170);
+/// Points with fewer master seeds are screens: drawn small and unlabelled, and left out of the front.
+const FRONT_MIN_SEEDS: usize = 5;
 
 /// Which figure of a set a panel plots.
 type Pick = fn(&SetFigures) -> &eval_stats::Estimate;
@@ -69,7 +72,7 @@ where
         .x_label_area_size(45)
         .y_label_area_size(55)
         .build_cartesian_2d(
-            ((x_lo * 0.8)..(x_hi * 1.25)).log_scale(),
+            ((x_lo * 0.8)..(x_hi * 1.6)).log_scale(),
             ((y_lo * 0.85)..(y_hi * 1.2)).log_scale(),
         )?;
     chart
@@ -77,6 +80,7 @@ where
         .x_desc("mean rules after training")
         .y_desc(format!("{what} of the ratios to the PID"))
         .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_labels(14)
         .y_label_formatter(&|v| format!("{v:.2}"))
         .label_style((FAMILY, 13))
         .axis_desc_style((FAMILY, 15))
@@ -84,11 +88,15 @@ where
         .draw()?;
     // The PID's level.
     chart.draw_series(LineSeries::new(
-        [(x_lo * 0.8, 1.0), (x_hi * 1.25, 1.0)],
+        [(x_lo * 0.8, 1.0), (x_hi * 1.6, 1.0)],
         BLACK.mix(0.4).stroke_width(1),
     ))?;
-    let pts: Vec<(f64, f64)> = data
+    let full: Vec<&crate::pareto::ParetoPoint> = data
         .points
+        .iter()
+        .filter(|p| p.master_seeds.len() >= FRONT_MIN_SEEDS)
+        .collect();
+    let pts: Vec<(f64, f64)> = full
         .iter()
         .map(|p| (p.rules_mean, stat(&p.test).point))
         .collect();
@@ -98,11 +106,23 @@ where
             on_front.iter().map(|&i| pts[i]),
             series_color(2).stroke_width(2),
         ))?
-        .label("front of the configurations measured")
+        .label(format!(
+            "front of the configurations with >= {FRONT_MIN_SEEDS} master seeds"
+        ))
         .legend(|(x, y)| {
             PathElement::new(vec![(x, y), (x + 20, y)], series_color(2).stroke_width(2))
         });
-    for p in &data.points {
+    let screens = data
+        .points
+        .iter()
+        .filter(|p| p.master_seeds.len() < FRONT_MIN_SEEDS);
+    chart
+        .draw_series(
+            screens.map(|p| Circle::new((p.rules_mean, stat(&p.test).point), 2, SCREEN.filled())),
+        )?
+        .label("screens (2-3 master seeds)")
+        .legend(|(x, y)| Circle::new((x + 10, y), 2, SCREEN.filled()));
+    for p in full {
         let e = stat(&p.test);
         let named = matches!(p.name.as_str(), "recommended" | "compact" | "paper");
         let color = if named { NAMED } else { VARIANT };
@@ -118,7 +138,7 @@ where
             if named { 5 } else { 3 },
             color.filled(),
         )))?;
-        let font = (FAMILY, if named { 13 } else { 10 })
+        let font = (FAMILY, if named { 13 } else { 11 })
             .into_font()
             .color(&color);
         chart.draw_series(std::iter::once(
