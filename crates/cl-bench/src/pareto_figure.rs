@@ -91,6 +91,40 @@ where
         [(x_lo * 0.8, 1.0), (x_hi * 1.6, 1.0)],
         BLACK.mix(0.4).stroke_width(1),
     ))?;
+    draw_points(&mut chart, data, stat)?;
+    chart
+        .draw_series(std::iter::once(TriangleMarker::new(
+            (paper_rules, paper_ratio),
+            8,
+            PAPER.filled(),
+        )))?
+        .label(format!(
+            "the paper ({paper_rules:.0} rules, {paper_ratio} ×, one reference)"
+        ))
+        .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, PAPER.filled()));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font((FAMILY, 12))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// The chart of one panel: rules and ratio, both on log scales.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// The points of `data` on one panel: the front of those with enough master seeds, the screens small and unlabelled,
+/// every other point with its interval and its name.
+fn draw_points<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    data: &ParetoData,
+    stat: Pick,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
     let full: Vec<&crate::pareto::ParetoPoint> = data
         .points
         .iter()
@@ -145,22 +179,5 @@ where
             EmptyElement::at((p.rules_mean, e.point)) + Text::new(p.name.clone(), (6, -5), font),
         ))?;
     }
-    chart
-        .draw_series(std::iter::once(TriangleMarker::new(
-            (paper_rules, paper_ratio),
-            8,
-            PAPER.filled(),
-        )))?
-        .label(format!(
-            "the paper ({paper_rules:.0} rules, {paper_ratio} ×, one reference)"
-        ))
-        .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, PAPER.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FAMILY, 12))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
     Ok(())
 }
