@@ -109,6 +109,8 @@ pub(crate) struct Params {
     pub elimination_tolerance: Option<f64>,
     /// (min samples, age); `None`: off.
     pub pruning: Option<(u32, u32)>,
+    /// The rule-economy options (capacity, error trigger, parents' bias).
+    pub economy: super::Economy,
 }
 
 fn e(field: &'static str, v: impl std::fmt::Display, allowed: &'static str) -> ConfigError {
@@ -197,6 +199,7 @@ impl LearnerConfig {
             elimination_schedule: EliminationSchedule::Doubling,
             elimination_tolerance: None,
             pruning: self.pruning()?,
+            economy: self.economy()?,
         };
         self.check_elimination(&mut p)?;
         Ok(p)
@@ -273,7 +276,7 @@ impl LearnerConfig {
             NewViewRules::AllActions => (true, false, false),
             NewViewRules::OnFirstUse { only_on_need } => (true, true, only_on_need),
         };
-        if on_need && need.is_none() {
+        if on_need && need.is_none() && generation.trigger.is_none() {
             return Err(ConfigError::Conflict {
                 field: "generation.rules.on_first_use.only_on_need",
                 needs: "generation.need",
@@ -510,7 +513,12 @@ mod tests {
                 "target_winner": "deterministic", "winner": "most_specific""#;
             serde_json::from_str(&format!("{{{base}{extra}}}")).unwrap()
         };
-        assert_eq!(flat("").into_sections().unwrap(), LearnerConfig::compact());
+        // A flat file of recommended() with the paper's elimination (compact() before its capacity).
+        let welch = LearnerConfig {
+            elimination: LearnerConfig::paper().elimination,
+            ..LearnerConfig::recommended()
+        };
+        assert_eq!(flat("").into_sections().unwrap(), welch);
         assert_eq!(
             flat(r#", "target_lower_bound": 0.5"#).into_sections(),
             Err(ConfigError::Removed {

@@ -3,18 +3,20 @@
 //!
 //! Three named configurations: [`LearnerConfig::paper`], the literal reading of section 2;
 //! [`LearnerConfig::recommended`] (also [`LearnerConfig::default`]), which completes the paper where the literal
-//! reading fails; [`LearnerConfig::compact`], the recommended one with elimination on.
+//! reading fails; [`LearnerConfig::compact`], the recommended one with at most the paper's 7 457 rules (a [`Capacity`]).
 //! `docs/algorithm.md` gives each field's reason.
 
 mod check;
+mod economy;
 mod legacy;
 mod sections;
 
 pub(crate) use check::Params;
 pub use check::ValidConfig;
+pub(crate) use economy::Economy;
 pub use legacy::FlatConfig;
 pub use sections::{
-    Elimination, EliminationSchedule, Evaluation, Generation, GenerationProbability, Habituation,
-    LearnerConfig, LearningRate, Need, NewViewRules, Pruning, RedundancyTest, Selection,
-    Similarity, Target, TargetWinner, WinnerRule,
+    Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Evaluation, Generation,
+    GenerationProbability, Habituation, LearnerConfig, LearningRate, Need, NewViewRules, Parents,
+    Pruning, RedundancyTest, Selection, Similarity, Target, TargetWinner, Victim, WinnerRule,
 };
