@@ -94,6 +94,13 @@ pub struct Counters {
     /// Stale rules removed by pruning ([`crate::Pruning`]).
     #[serde(default)]
     pub pruned: u64,
+    /// Transitions learned again by experience replay ([`crate::Replay`]).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub replayed: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 /// One condition of a rule's view: a detector and its feature.

@@ -66,14 +66,16 @@ mod hash;
 mod introspect;
 mod learner;
 mod persist;
+mod persist_memory;
 mod problem;
 mod store;
 
 pub use cl_stats::Estimate;
 pub use config::{
     Elimination, EliminationSchedule, Evaluation, FlatConfig, Generation, GenerationProbability,
-    Habituation, LearnerConfig, LearningRate, Need, NewViewRules, Pruning, RedundancyTest,
-    Selection, Similarity, Target, TargetWinner, ValidConfig, WinnerRule,
+    Habituation, LearnerConfig, LearningRate, MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP,
+    MAX_TARGET_STEPS, Need, NewViewRules, Pruning, RedundancyTest, Replay, Selection, Similarity,
+    Target, TargetWinner, ValidConfig, WinnerRule,
 };
 pub use detectors::DetectorSet;
 pub use error::{ConfigError, LearnError, PersistError, ProblemError};

@@ -34,6 +34,7 @@ use serde::{Deserialize, Serialize};
 use cl_stats::Estimate;
 
 use crate::introspect::Counters;
+use crate::persist_memory::MemoryRepr;
 use crate::store::NONE;
 use crate::{FlatConfig, Learner, LearnerConfig, PersistError, Problem, ValidConfig};
 
@@ -54,6 +55,9 @@ struct Payload<C> {
     counters: Counters,
     generation_probabilities: Vec<ProbRepr>,
     rules: Vec<RuleRepr>,
+    /// Replayed and waiting transitions (`crate::persist_memory`), only when there are any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    memory: Option<MemoryRepr>,
 }
 
 /// A version-2 file as written: the header, then the payload's fields.
@@ -81,6 +85,8 @@ struct FileV2 {
     counters: Counters,
     generation_probabilities: Vec<ProbRepr>,
     rules: Vec<RuleRepr>,
+    #[serde(default)]
+    memory: Option<MemoryRepr>,
 }
 
 /// A version-1 file: no checksum, the flat configuration.
@@ -232,6 +238,7 @@ impl Learner {
             counters: self.counters,
             generation_probabilities,
             rules,
+            memory: self.memory_repr(),
         }
     }
 
@@ -265,6 +272,7 @@ impl Learner {
                     counters: f.counters,
                     generation_probabilities: f.generation_probabilities,
                     rules: f.rules,
+                    memory: None,
                 }
             }
             Some(VERSION) => {
@@ -276,6 +284,7 @@ impl Learner {
                     counters: f.counters,
                     generation_probabilities: f.generation_probabilities,
                     rules: f.rules,
+                    memory: f.memory,
                 };
                 let computed = checksum(&payload)?;
                 if computed != f.checksum {
@@ -298,6 +307,7 @@ impl Learner {
         l.counters = file.counters;
         l.load_probabilities(&file.generation_probabilities)?;
         l.load_rules(&file.rules)?;
+        l.load_memory(file.memory.as_ref())?;
         Ok(l)
     }
 

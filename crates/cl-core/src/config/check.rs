@@ -6,6 +6,7 @@ use std::sync::Arc;
 use cl_stats::SimilarityTest;
 use serde::{Deserialize, Serialize};
 
+use super::ReplayParams;
 use super::sections::{
     Elimination, EliminationSchedule, LearnerConfig, NewViewRules, Similarity, TargetWinner,
     WinnerRule,
@@ -109,7 +110,14 @@ pub(crate) struct Params {
     pub elimination_tolerance: Option<f64>,
     /// (min samples, age); `None`: off.
     pub pruning: Option<(u32, u32)>,
+    /// n of the n-step target (1: equation 3).
+    pub target_steps: u32,
+    /// Experience replay; `None`: off.
+    pub replay: Option<ReplayParams>,
 }
+
+/// The longest n-step target (`target.steps`).
+pub const MAX_TARGET_STEPS: u32 = 16;
 
 fn e(field: &'static str, v: impl std::fmt::Display, allowed: &'static str) -> ConfigError {
     ConfigError::field(field, v, allowed)
@@ -197,6 +205,8 @@ impl LearnerConfig {
             elimination_schedule: EliminationSchedule::Doubling,
             elimination_tolerance: None,
             pruning: self.pruning()?,
+            target_steps: tgt.steps,
+            replay: self.replay.as_ref().map(|r| r.check()).transpose()?,
         };
         self.check_elimination(&mut p)?;
         Ok(p)
@@ -207,6 +217,9 @@ impl LearnerConfig {
         let (sel, tgt) = (&self.selection, &self.target);
         if !(tgt.gamma >= 0.0 && tgt.gamma < 1.0) {
             return Err(e("target.gamma", tgt.gamma, "in [0, 1)"));
+        }
+        if !(1..=MAX_TARGET_STEPS).contains(&tgt.steps) {
+            return Err(e("target.steps", tgt.steps, "in 1..=16"));
         }
         if sel.min_samples < 2 {
             return Err(e("selection.min_samples", sel.min_samples, "at least 2"));

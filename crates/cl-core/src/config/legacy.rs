@@ -175,6 +175,7 @@ impl FlatConfig {
             target: Target {
                 gamma: self.gamma,
                 winner: self.target_winner,
+                steps: 1,
             },
             evaluation: Evaluation {
                 lower_bound: self.greedy_lower_bound,
@@ -204,6 +205,7 @@ impl FlatConfig {
                 min_samples: self.prune_min_samples,
                 age: self.prune_age,
             }),
+            replay: None,
         })
     }
 

@@ -8,11 +8,14 @@
 
 mod check;
 mod legacy;
+mod replay;
 mod sections;
 
 pub(crate) use check::Params;
-pub use check::ValidConfig;
+pub use check::{MAX_TARGET_STEPS, ValidConfig};
 pub use legacy::FlatConfig;
+pub(crate) use replay::ReplayParams;
+pub use replay::{MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, Replay};
 pub use sections::{
     Elimination, EliminationSchedule, Evaluation, Generation, GenerationProbability, Habituation,
     LearnerConfig, LearningRate, Need, NewViewRules, Pruning, RedundancyTest, Selection,

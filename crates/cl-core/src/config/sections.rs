@@ -63,7 +63,7 @@ pub struct Selection {
 
 /// The Bellman target (equation 3).
 ///
-/// Defaults: `gamma = 0.7`, `winner = "deterministic"`.
+/// Defaults: `gamma = 0.7`, `winner = "deterministic"`, `steps = 1`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Target {
@@ -71,6 +71,14 @@ pub struct Target {
     pub gamma: f64,
     /// How the next situation's winners are chosen.
     pub winner: TargetWinner,
+    /// n in 1..=16: the target of a transition sums the n rewards from it on, discounted, and bootstraps on the
+    /// winners of the situation n steps later (1: equation 3). Learning is delayed by n − 1 steps.
+    #[serde(skip_serializing_if = "is_one")]
+    pub steps: u32,
+}
+
+fn is_one(n: &u32) -> bool {
+    *n == 1
 }
 
 /// Evaluation mode ([`crate::Learner::greedy`]).
@@ -297,6 +305,9 @@ pub struct LearnerConfig {
     /// Pruning of stale rules (`None`: off).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pruning: Option<Pruning>,
+    /// Experience replay (`None`: off).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub replay: Option<super::replay::Replay>,
 }
 
 impl Default for LearnerConfig {
@@ -355,6 +366,7 @@ impl LearnerConfig {
             target: Target {
                 gamma: 0.9,
                 winner: TargetWinner::Sampled,
+                steps: 1,
             },
             evaluation: Evaluation { lower_bound: 0.0 },
             learning_rate: LearningRate {
@@ -377,6 +389,7 @@ impl LearnerConfig {
                 untested_siblings: false,
             },
             pruning: None,
+            replay: None,
         }
     }
 
@@ -401,6 +414,7 @@ impl LearnerConfig {
             target: Target {
                 gamma: 0.7,
                 winner: TargetWinner::Deterministic,
+                steps: 1,
             },
             evaluation: Evaluation { lower_bound: 1.0 },
             learning_rate: LearningRate { habituation: None },
@@ -413,6 +427,7 @@ impl LearnerConfig {
             },
             elimination: Elimination::Off,
             pruning: None,
+            replay: None,
         }
     }
 

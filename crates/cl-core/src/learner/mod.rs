@@ -4,6 +4,8 @@
 
 mod eliminate;
 mod generate;
+mod nstep;
+mod replay;
 mod select;
 #[cfg(test)]
 mod tests;
@@ -16,6 +18,8 @@ use rand::Rng;
 use crate::introspect::{Census, Condition, Counters, RuleInfo};
 use crate::store::{NONE, Rule, Store};
 use crate::{LearnerConfig, Problem, ValidConfig};
+pub(crate) use nstep::Waiting;
+pub(crate) use replay::{ReplayBuffer, Transition};
 use winners::{Cand, Comp, Plan};
 
 /// The CL (Categorization and Learning) learner of Agostini & Celaya (2005), section 2.
@@ -65,6 +69,12 @@ pub struct Learner {
     scratch: Scratch,
     /// The mask of all detectors.
     full: u16,
+    /// Experience replay's transitions (empty when replay is off).
+    pub(crate) replay: replay::ReplayBuffer,
+    /// The active rules of a replayed transition (scratch).
+    replay_active: Vec<u32>,
+    /// The transitions waiting for their n-step targets (empty with one-step targets).
+    pub(crate) pending: nstep::Pending,
 }
 
 /// The active rules of a situation, kept while the rule set does not change, and the classification of the last
@@ -155,6 +165,9 @@ impl Learner {
                 gen_used: Vec::with_capacity(16),
             },
             full: (subsets - 1) as u16,
+            replay: replay::ReplayBuffer::default(),
+            replay_active: Vec::new(),
+            pending: nstep::Pending::default(),
         }
     }
 
@@ -247,9 +260,14 @@ impl Learner {
         }
     }
 
-    /// Bytes held by the rule store (slab, index and bookkeeping, by container capacity).
+    /// Bytes held by the rule store (slab, index and bookkeeping, by container capacity) and the replay buffer.
     pub fn memory_bytes(&self) -> usize {
-        self.store.heap_bytes()
+        self.store.heap_bytes() + self.replay.heap_bytes()
+    }
+
+    /// The number of transitions held by the replay buffer (0 when replay is off).
+    pub fn replay_len(&self) -> usize {
+        self.replay.len()
     }
 
     /// The number of learning steps taken (the habituation clock; saturates at `u32::MAX`).

@@ -85,20 +85,68 @@ impl Learner {
         rng: &mut R,
     ) -> Result<(), LearnError> {
         let (key, next_key) = self.checked_keys(situation, action, reward, next)?;
-        let target = match next_key {
+        let a = action as u16;
+        if self.config.p.target_steps > 1 {
+            if !self.step_n(key, a, reward, next_key, rng)? {
+                self.tick();
+            }
+        } else {
+            let target = self.one_step_target(reward, next_key, rng);
+            if !target.is_finite() {
+                return Err(LearnError::Overflow { reward, target });
+            }
+            self.learn_at(key, a, reward, target, next_key, true, rng)?;
+        }
+        if self.config.p.replay.is_some() {
+            self.remember_and_replay(key, a, reward, next_key, rng);
+        }
+        Ok(())
+    }
+
+    /// Equation 3 for a transition with `reward` into `next_key` (`None`: terminal, the target is the reward).
+    pub(super) fn one_step_target<R: Rng + ?Sized>(
+        &mut self,
+        reward: f64,
+        next_key: Option<u64>,
+        rng: &mut R,
+    ) -> f64 {
+        match next_key {
             Some(next_key) => self.target(reward, next_key, rng),
             None => {
                 // No target classification to hand over to the next `select`.
                 self.cache.classified = false;
                 reward
             }
-        };
-        if !target.is_finite() {
-            return Err(LearnError::Overflow { reward, target });
         }
+    }
+
+    /// Advances the learning clock and the step counter by one.
+    pub(super) fn tick(&mut self) {
+        self.counters.steps += 1;
+        self.step = self.step.saturating_add(1);
+    }
+
+    /// Equation 4 towards `target` on the rules used by action `a` in the situation `key`, then elimination,
+    /// generation and pruning; `tick` advances the learning clock after the update. When `handoff` names the
+    /// situation whose winners the last [`Learner::target`] classified and the rule set did not change, its active
+    /// rules are kept for the next [`Learner::select`].
+    ///
+    /// # Errors
+    ///
+    /// [`LearnError::Overflow`] (`reward` is the transition's, for the message); the learner is then unchanged.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn learn_at<R: Rng + ?Sized>(
+        &mut self,
+        key: u64,
+        a: u16,
+        reward: f64,
+        target: f64,
+        handoff: Option<u64>,
+        tick: bool,
+        rng: &mut R,
+    ) -> Result<(), LearnError> {
         let target_epoch = self.cache.epoch;
         self.refresh_active(key);
-        let a = action as u16;
         let need = self.need(a, target);
         let materialize = self.config.p.generate_all_actions
             && self.config.p.materialize_on_use
@@ -130,9 +178,10 @@ impl Learner {
             self.scratch.gen_used = created;
         }
         let crossed = self.apply(&updates);
-        self.counters.steps += 1;
         self.counters.updates += updates.len() as u64;
-        self.step = self.step.saturating_add(1);
+        if tick {
+            self.tick();
+        }
 
         if self.config.p.redundancy_test {
             self.eliminate_updated(&updates);
@@ -147,7 +196,7 @@ impl Learner {
             self.prune(min, age);
         }
         // The next situation's active rules are still valid if the rule set did not change: the next `select` reuses them.
-        if let Some(next_key) = next_key
+        if let Some(next_key) = handoff
             && self.cache.epoch == target_epoch
         {
             std::mem::swap(&mut self.cache.active, &mut self.cache.next_active);
@@ -267,6 +316,8 @@ impl Learner {
     }
 
     /// Equation 3: r + γ · max over actions of the next situation's winners' q.
+    ///
+    /// Leaves the next situation's active rules and their classification in the cache for the next `select`.
     pub(super) fn target<R: Rng + ?Sized>(
         &mut self,
         reward: f64,
@@ -276,19 +327,44 @@ impl Learner {
         let mut next_active = std::mem::take(&mut self.cache.next_active);
         self.store
             .active(next_key, self.problem.key_bits_all(), &mut next_active);
-        let mut cands = std::mem::take(&mut self.scratch.cands);
         self.cache.classified = false;
+        let best = self.best_winner_value(&next_active, true, rng);
+        self.cache.next_active = next_active;
+        self.discounted(reward, best)
+    }
+
+    /// r + γ · `best`, or r when no winner has a sample (`best` = −∞).
+    #[inline]
+    pub(super) fn discounted(&self, reward: f64, best: f64) -> f64 {
+        if best == f64::NEG_INFINITY {
+            reward
+        } else {
+            reward + self.config.p.gamma * best
+        }
+    }
+
+    /// The max over actions of the q of each action's winner among `active` (the rules of one situation), −∞ when
+    /// no winner has a sample; with `keep`, the classification is stored for the next `select`.
+    pub(super) fn best_winner_value<R: Rng + ?Sized>(
+        &mut self,
+        active: &[u32],
+        keep: bool,
+        rng: &mut R,
+    ) -> f64 {
+        let mut cands = std::mem::take(&mut self.scratch.cands);
         let plan = classify(
             &self.store,
-            &next_active,
+            active,
             &self.config.p,
             self.full,
             &mut cands,
             &mut self.scratch.comp,
         );
-        self.cache.class_rules.clear();
-        self.cache.class_rules.extend(cands.iter().map(|c| c.rule));
-        self.cache.class_plan = plan;
+        if keep {
+            self.cache.class_rules.clear();
+            self.cache.class_rules.extend(cands.iter().map(|c| c.rule));
+            self.cache.class_plan = plan;
+        }
         match self.config.p.target_winner {
             TargetWinner::Sampled => choose(
                 &self.store,
@@ -314,12 +390,7 @@ impl Learner {
             best = best.max(self.value(c, 0.0));
         }
         self.scratch.cands = cands;
-        self.cache.next_active = next_active;
-        if best == f64::NEG_INFINITY {
-            reward
-        } else {
-            reward + self.config.p.gamma * best
-        }
+        best
     }
 }
 

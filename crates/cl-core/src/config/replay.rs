@@ -1,0 +1,76 @@
+//! The `replay` section: experience replay (ours; off in every named configuration).
+
+use serde::{Deserialize, Serialize};
+
+use crate::ConfigError;
+
+/// The most transitions a replay buffer may hold.
+pub const MAX_REPLAY_CAPACITY: usize = 1 << 22;
+/// The most replayed transitions per learning step.
+pub const MAX_REPLAY_PER_STEP: u32 = 64;
+
+/// Experience replay: a bounded buffer of the last `capacity` transitions (situation, action, reward, next
+/// situation); after each learning step, `per_step` transitions drawn uniformly from it (with replacement, from the
+/// learner's generator) are learned again with the current winners' values in their Bellman target (equation 3).
+///
+/// A replayed transition moves only the q of its used rules, with the rate `rate` / (1 + n): n and e² stay as the
+/// real samples made them, so the confidence of equations 1–2 does not grow from one sample seen many times.
+/// Replayed transitions neither generate, eliminate, prune nor create rules, and leave habituation untouched.
+///
+/// Defaults: `capacity = 50 000`, `per_step = 4`, `rate = 1`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Replay {
+    /// The buffer's size in transitions, in 1..=2²²; the oldest transition is overwritten when it is full.
+    pub capacity: usize,
+    /// Transitions replayed after each learning step, in 1..=64.
+    pub per_step: u32,
+    /// The scale ρ in (0, 1] of a replayed update's rate ρ / (1 + n).
+    pub rate: f64,
+}
+
+impl Default for Replay {
+    fn default() -> Self {
+        Replay {
+            capacity: 50_000,
+            per_step: 4,
+            rate: 1.0,
+        }
+    }
+}
+
+/// A checked replay section, as the learner reads it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ReplayParams {
+    pub capacity: usize,
+    pub per_step: u32,
+    pub rate: f64,
+}
+
+impl Replay {
+    /// Checks the ranges, naming the dotted field.
+    pub(crate) fn check(&self) -> Result<ReplayParams, ConfigError> {
+        if !(1..=MAX_REPLAY_CAPACITY).contains(&self.capacity) {
+            return Err(ConfigError::field(
+                "replay.capacity",
+                self.capacity,
+                "in 1..=4194304",
+            ));
+        }
+        if !(1..=MAX_REPLAY_PER_STEP).contains(&self.per_step) {
+            return Err(ConfigError::field(
+                "replay.per_step",
+                self.per_step,
+                "in 1..=64",
+            ));
+        }
+        if !(self.rate > 0.0 && self.rate <= 1.0) {
+            return Err(ConfigError::field("replay.rate", self.rate, "in (0, 1]"));
+        }
+        Ok(ReplayParams {
+            capacity: self.capacity,
+            per_step: self.per_step,
+            rate: self.rate,
+        })
+    }
+}

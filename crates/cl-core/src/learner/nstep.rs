@@ -1,0 +1,144 @@
+//! n-step targets (ours, `target.steps` > 1): the transitions of the last n − 1 steps wait until n rewards are
+//! known, then the oldest learns r₀ + γ r₁ + … + γⁿ⁻¹ rₙ₋₁ + γⁿ · max over actions of the winners' q n steps later.
+
+use std::collections::VecDeque;
+
+use rand::Rng;
+
+use super::Learner;
+use crate::LearnError;
+
+/// One transition whose n-step target is not complete yet.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Waiting {
+    /// The situation's key.
+    pub key: u64,
+    /// The action executed.
+    pub action: u16,
+    /// The reward received.
+    pub reward: f64,
+}
+
+/// The transitions waiting for their n-step targets, oldest first, and where the newest one ended.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Pending {
+    /// At most n − 1 transitions, oldest first.
+    pub items: VecDeque<Waiting>,
+    /// The next situation's key of the newest item (meaningful while `items` is not empty).
+    pub end: u64,
+}
+
+impl Learner {
+    /// One learning step with n-step targets; whether the learning clock was advanced (by an update).
+    ///
+    /// A transition that does not start where the previous one ended (`situation` is not the last `next`) first
+    /// closes the waiting trajectory: each waiting transition learns its truncated target, bootstrapped on the
+    /// winners of the last `next`. A terminal transition closes it with no bootstrap.
+    ///
+    /// # Errors
+    ///
+    /// [`LearnError::Overflow`]. The waiting transitions learned before the error stay learned.
+    pub(super) fn step_n<R: Rng + ?Sized>(
+        &mut self,
+        key: u64,
+        a: u16,
+        reward: f64,
+        next_key: Option<u64>,
+        rng: &mut R,
+    ) -> Result<bool, LearnError> {
+        let mut ticked = false;
+        if !self.pending.items.is_empty() && self.pending.end != key {
+            let end = self.pending.end;
+            self.close(Some(end), &mut ticked, rng)?;
+        }
+        let newest = Waiting {
+            key,
+            action: a,
+            reward,
+        };
+        let Some(next) = next_key else {
+            self.pending.items.push_back(newest);
+            self.close(None, &mut ticked, rng)?;
+            return Ok(ticked);
+        };
+        let last = self.target(reward, next, rng);
+        if self.pending.items.len() + 1 < self.config.p.target_steps as usize {
+            if !last.is_finite() {
+                return Err(LearnError::Overflow {
+                    reward,
+                    target: last,
+                });
+            }
+        } else {
+            // The oldest waiting transition's target: its rewards and those after it, then `last` n − 1 steps on.
+            let gamma = self.config.p.gamma;
+            let target = self
+                .pending
+                .items
+                .iter()
+                .rev()
+                .fold(last, |g, w| w.reward + gamma * g);
+            let oldest = self.pending.items[0];
+            if !target.is_finite() {
+                return Err(LearnError::Overflow {
+                    reward: oldest.reward,
+                    target,
+                });
+            }
+            self.learn_at(
+                oldest.key,
+                oldest.action,
+                oldest.reward,
+                target,
+                Some(next),
+                true,
+                rng,
+            )?;
+            ticked = true;
+            self.pending.items.pop_front();
+        }
+        self.pending.items.push_back(newest);
+        self.pending.end = next;
+        Ok(ticked)
+    }
+
+    /// Learns every waiting transition, oldest first, with its truncated target: its reward and those after it,
+    /// discounted, bootstrapped on the winners of `end` (`None`: no bootstrap, the trajectory ended in a terminal
+    /// state). The targets are computed once, before any update.
+    fn close<R: Rng + ?Sized>(
+        &mut self,
+        end: Option<u64>,
+        ticked: &mut bool,
+        rng: &mut R,
+    ) -> Result<(), LearnError> {
+        let Some(newest) = self.pending.items.back().copied() else {
+            return Ok(());
+        };
+        let last = match end {
+            Some(end) => self.target(newest.reward, end, rng),
+            None => newest.reward,
+        };
+        // Its classification would be handed over only with the last update; the next `select` classifies afresh.
+        self.cache.classified = false;
+        let gamma = self.config.p.gamma;
+        let mut targets = Vec::with_capacity(self.pending.items.len());
+        targets.push(last);
+        for w in self.pending.items.iter().rev().skip(1) {
+            targets.push(w.reward + gamma * targets[targets.len() - 1]);
+        }
+        targets.reverse();
+        while let Some(w) = self.pending.items.front().copied() {
+            let target = targets[targets.len() - self.pending.items.len()];
+            if !target.is_finite() {
+                return Err(LearnError::Overflow {
+                    reward: w.reward,
+                    target,
+                });
+            }
+            self.learn_at(w.key, w.action, w.reward, target, None, !*ticked, rng)?;
+            *ticked = true;
+            self.pending.items.pop_front();
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,129 @@
+//! Experience replay (ours, `replay` section): a bounded buffer of transitions, some of which are learned again
+//! after each learning step with the current winners' values in their target. A replayed transition moves q only.
+
+use cl_stats::Estimate;
+use rand::Rng;
+
+use super::{Learner, index};
+
+/// One transition as the learner saw it: the packed keys of its situations, the action and the reward.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Transition {
+    /// The situation's key.
+    pub key: u64,
+    /// The action executed.
+    pub action: u16,
+    /// The reward received.
+    pub reward: f64,
+    /// The next situation's key; `None` for a terminal transition.
+    pub next: Option<u64>,
+}
+
+/// A ring buffer of at most `capacity` transitions; when full, each new transition overwrites the oldest.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct ReplayBuffer {
+    /// The transitions, in slot order.
+    slots: Vec<Transition>,
+    /// The slot written next once the buffer is full (the oldest transition).
+    head: usize,
+}
+
+impl ReplayBuffer {
+    /// A buffer with these slots and this head (as saved); `None` if the head is not a slot of a full buffer
+    /// (or not 0 for a buffer that is not full) or there are more slots than `capacity`.
+    pub(crate) fn from_slots(slots: Vec<Transition>, head: usize, capacity: usize) -> Option<Self> {
+        let full = slots.len() == capacity;
+        let head_ok = if full { head < capacity } else { head == 0 };
+        (slots.len() <= capacity && head_ok).then_some(ReplayBuffer { slots, head })
+    }
+
+    /// Stores `t`, overwriting the oldest transition when `capacity` are held.
+    pub(crate) fn push(&mut self, t: Transition, capacity: usize) {
+        if self.slots.len() < capacity {
+            self.slots.push(t);
+        } else {
+            self.slots[self.head] = t;
+            self.head = (self.head + 1) % capacity;
+        }
+    }
+
+    /// The number of transitions held.
+    pub(crate) fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// The transitions in slot order.
+    pub(crate) fn slots(&self) -> &[Transition] {
+        &self.slots
+    }
+
+    /// The slot written next once full.
+    pub(crate) fn head(&self) -> usize {
+        self.head
+    }
+
+    /// Bytes held by the buffer (by capacity).
+    pub(crate) fn heap_bytes(&self) -> usize {
+        self.slots.capacity() * std::mem::size_of::<Transition>()
+    }
+}
+
+impl Learner {
+    /// Stores the transition just learned and replays `replay.per_step` transitions drawn uniformly (with
+    /// replacement) from the buffer, the new one included.
+    pub(super) fn remember_and_replay<R: Rng + ?Sized>(
+        &mut self,
+        key: u64,
+        action: u16,
+        reward: f64,
+        next: Option<u64>,
+        rng: &mut R,
+    ) {
+        let Some(p) = self.config.p.replay else {
+            return;
+        };
+        let t = Transition {
+            key,
+            action,
+            reward,
+            next,
+        };
+        self.replay.push(t, p.capacity);
+        for _ in 0..p.per_step {
+            let t = self.replay.slots()[index(rng, self.replay.len())];
+            self.replay_one(t, p.rate, rng);
+        }
+    }
+
+    /// Learns `t` again: its target (equation 3) with the current winners of its next situation, and each used rule
+    /// with a sample moved towards it by `rate` / (1 + n), q only (n and e² unchanged). Neither the rule set nor
+    /// any sample count changes, so the cached active rules and their classification stay valid.
+    fn replay_one<R: Rng + ?Sized>(&mut self, t: Transition, rate: f64, rng: &mut R) {
+        let mut active = std::mem::take(&mut self.replay_active);
+        let best = match t.next {
+            Some(next) => {
+                self.store
+                    .active(next, self.problem.key_bits_all(), &mut active);
+                self.best_winner_value(&active, false, rng)
+            }
+            None => f64::NEG_INFINITY,
+        };
+        let target = self.discounted(t.reward, best);
+        self.store
+            .active(t.key, self.problem.key_bits_all(), &mut active);
+        for &id in &active {
+            let hot = &self.store.hot[id as usize];
+            if hot.action != t.action || hot.n == 0 {
+                continue;
+            }
+            let est = self.store.rules[id as usize].est;
+            let alpha = rate / (1.0 + f64::from(est.n()));
+            let q = est.q() + alpha * (target - est.q());
+            if let Ok(moved) = Estimate::from_parts(q, est.e2(), est.n()) {
+                self.store.rules[id as usize].est = moved;
+            }
+        }
+        self.counters.replayed += 1;
+        self.replay_active = active;
+    }
+}
