@@ -5,7 +5,7 @@ mod common;
 use std::collections::HashSet;
 
 use cl_core::{
-    Elimination, EliminationSchedule, Habituation, Learner, LearnerConfig, RedundancyTest,
+    Elimination, EliminationSchedule, Habituation, Learner, LearnerConfig, RedundancyTest, Replay,
     RuleInfo, Similarity, WinnerRule,
 };
 use cl_stats::SimilarityTest;
@@ -39,7 +39,7 @@ fn redundant(test: &SimilarityTest, min: u32, r: &RuleInfo<'_>, g: &RuleInfo<'_>
 fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
     let mut c = match kind {
         0 => LearnerConfig::paper(),
-        1 => LearnerConfig::recommended(),
+        1 | 4 | 5 => LearnerConfig::recommended(),
         _ => LearnerConfig::compact(),
     };
     c.generation.min_samples = min_gen;
@@ -62,6 +62,15 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
     if kind == 3 {
         c.selection.winner = WinnerRule::Dispersion;
         c.learning_rate.habituation = Some(Habituation { time: 20.0 });
+    }
+    if kind >= 4 {
+        // Replay on a small buffer; with n-step targets for kind 5.
+        c.replay = Some(Replay {
+            capacity: 64,
+            per_step: 4,
+            rate: 1.0,
+        });
+        c.target.steps = if kind == 5 { 3 } else { 1 };
     }
     c
 }
@@ -88,7 +97,7 @@ proptest! {
         features in proptest::collection::vec(1u16..5, 2..5),
         actions in 1usize..4,
         exclusive in any::<bool>(),
-        kind in 0u8..4,
+        kind in 0u8..6,
         min_gen in 1u32..6,
         min_elim in 2u32..12,
         every in any::<bool>(),

@@ -71,8 +71,8 @@ pub struct Learner {
     full: u16,
     /// Experience replay's transitions (empty when replay is off).
     pub(crate) replay: replay::ReplayBuffer,
-    /// The active rules of a replayed transition (scratch).
-    replay_active: Vec<u32>,
+    /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.
+    replay_scratch: replay::ReplayScratch,
     /// The transitions waiting for their n-step targets (empty with one-step targets).
     pub(crate) pending: nstep::Pending,
 }
@@ -166,7 +166,7 @@ impl Learner {
             },
             full: (subsets - 1) as u16,
             replay: replay::ReplayBuffer::default(),
-            replay_active: Vec::new(),
+            replay_scratch: replay::ReplayScratch::new(actions),
             pending: nstep::Pending::default(),
         }
     }

@@ -4,6 +4,7 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
+use super::winners::{Cand, Comp};
 use super::{Learner, index};
 
 /// One transition as the learner saw it: the packed keys of its situations, the action and the reward.
@@ -68,6 +69,25 @@ impl ReplayBuffer {
     }
 }
 
+/// A replayed transition's buffers. The last target's winner candidates and competing rules stay in the learner's
+/// own scratch buffers, where the next `select` reuses them.
+#[derive(Debug, Clone)]
+pub(crate) struct ReplayScratch {
+    active: Vec<u32>,
+    cands: Vec<Cand>,
+    comp: Vec<Comp>,
+}
+
+impl ReplayScratch {
+    pub(crate) fn new(actions: usize) -> Self {
+        ReplayScratch {
+            active: Vec::new(),
+            cands: vec![Cand::EMPTY; actions],
+            comp: Vec::new(),
+        }
+    }
+}
+
 impl Learner {
     /// Stores the transition just learned and replays `replay.per_step` transitions drawn uniformly (with
     /// replacement) from the buffer, the new one included.
@@ -99,12 +119,15 @@ impl Learner {
     /// with a sample moved towards it by `rate` / (1 + n), q only (n and e² unchanged). Neither the rule set nor
     /// any sample count changes, so the cached active rules and their classification stay valid.
     fn replay_one<R: Rng + ?Sized>(&mut self, t: Transition, rate: f64, rng: &mut R) {
-        let mut active = std::mem::take(&mut self.replay_active);
+        let mut active = std::mem::take(&mut self.replay_scratch.active);
         let best = match t.next {
             Some(next) => {
                 self.store
                     .active(next, self.problem.key_bits_all(), &mut active);
-                self.best_winner_value(&active, false, rng)
+                self.swap_replay_scratch();
+                let best = self.best_winner_value(&active, false, rng);
+                self.swap_replay_scratch();
+                best
             }
             None => f64::NEG_INFINITY,
         };
@@ -124,6 +147,49 @@ impl Learner {
             }
         }
         self.counters.replayed += 1;
-        self.replay_active = active;
+        self.replay_scratch.active = active;
+    }
+
+    /// Exchanges the winner buffers of the learner's scratch with replay's.
+    fn swap_replay_scratch(&mut self) {
+        std::mem::swap(&mut self.scratch.cands, &mut self.replay_scratch.cands);
+        std::mem::swap(&mut self.scratch.comp, &mut self.replay_scratch.comp);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+    use rand::rngs::Xoshiro256PlusPlus;
+
+    use crate::{Detector, Learner, LearnerConfig, Problem, Replay};
+
+    #[test]
+    fn one_replayed_transition_moves_q_only() {
+        let p = Problem::new(
+            vec![Detector::uniform("x", 3, 0.0, 3.0).unwrap()],
+            vec!["a".into(), "b".into()],
+            &[],
+        )
+        .unwrap();
+        let mut c = LearnerConfig::recommended();
+        c.replay = Some(Replay::default());
+        let mut l = Learner::new(p.clone(), c.check().unwrap());
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);
+        let s = |x: f64| p.situation(&[x]).unwrap();
+        for k in 0..30 {
+            let x = (k % 3) as f64;
+            l.learn(&s(x), k % 2, x - 1.0, &s((x + 1.0) % 3.0), &mut rng)
+                .unwrap();
+        }
+        let before: Vec<_> = l.store.rules.iter().map(|r| r.est).collect();
+        let t = l.replay.slots()[0];
+        l.replay_one(t, 1.0, &mut rng);
+        let mut moved = 0;
+        for (b, r) in before.iter().zip(&l.store.rules) {
+            assert_eq!((b.n(), b.e2().to_bits()), (r.est.n(), r.est.e2().to_bits()));
+            moved += usize::from(b.q() != r.est.q());
+        }
+        assert!(moved > 0);
     }
 }
