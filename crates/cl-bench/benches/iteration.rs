@@ -1,5 +1,5 @@
 //! Cost of one training iteration (select, one plant control period, learn) on the paper's task, and of the plant
-//! period alone under the same voltages, for `recommended()` and `paper()`.
+//! period alone under the same voltages, for `recommended()`, `paper()` and `sample_efficient()`.
 //!
 //! Each learner first trains for 10 000 iterations (seed 2005), so the rule set is past its first growth;
 //! the timed iterations continue that run.
@@ -26,6 +26,7 @@ fn iteration(c: &mut Criterion) {
     for (name, config) in [
         ("recommended", LearnerConfig::recommended()),
         ("paper", LearnerConfig::paper()),
+        ("sample_efficient", LearnerConfig::sample_efficient()),
     ] {
         let mut run = TrainingRun::new(&task, &config, run_seeds(2005, 0)).expect("valid learner");
         for _ in 0..WARM_UP {

@@ -150,6 +150,8 @@ enum Preset {
     Paper,
     /// The recommended learner with the paper's elimination on (fewer rules).
     Compact,
+    /// The recommended learner with experience replay and γ = 0.8 (more learning per iteration).
+    SampleEfficient,
 }
 
 #[derive(Args)]
@@ -257,6 +259,7 @@ fn preset(p: Preset) -> LearnerConfig {
         Preset::Recommended => LearnerConfig::recommended(),
         Preset::Paper => LearnerConfig::paper(),
         Preset::Compact => LearnerConfig::compact(),
+        Preset::SampleEfficient => LearnerConfig::sample_efficient(),
     }
 }
 

@@ -52,6 +52,8 @@ pub enum LearnerPreset {
     Paper,
     /// `LearnerConfig::compact()`.
     Compact,
+    /// `LearnerConfig::sample_efficient()`.
+    SampleEfficient,
 }
 
 impl LearnerPreset {
@@ -61,6 +63,7 @@ impl LearnerPreset {
             Self::Recommended => LearnerConfig::recommended(),
             Self::Paper => LearnerConfig::paper(),
             Self::Compact => LearnerConfig::compact(),
+            Self::SampleEfficient => LearnerConfig::sample_efficient(),
         }
     }
 }
@@ -94,6 +97,10 @@ pub struct SweepSpec {
     pub seeds: SeedSequence,
     /// The learners.
     pub learners: Vec<LearnerSpec>,
+    /// Fields laid over the paper's task ([`TaskConfig::paper`]) as in a `[task]` table of `cl-bench train`
+    /// (for example other detectors); every learner of the sweep runs on this one task. Empty: the paper's task.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub task: toml::Table,
 }
 
 /// One cell of a sweep.
@@ -150,12 +157,26 @@ impl SweepSpec {
         Ok(p)
     }
 
+    /// The task of every cell: the paper's with the `task` fields laid over it, validated.
+    ///
+    /// # Errors
+    /// [`BenchError::Config`] naming the bad field of `task`.
+    pub fn task(&self) -> Result<TaskConfig, BenchError> {
+        let bad = |e: &dyn std::fmt::Display| BenchError::config("task", "(table)", e.to_string());
+        let mut base = toml::Table::try_from(TaskConfig::paper()).map_err(|e| bad(&e))?;
+        merge_tables(&mut base, &self.task);
+        let task: TaskConfig = toml::Value::Table(base).try_into().map_err(|e| bad(&e))?;
+        task.validate()?;
+        Ok(task)
+    }
+
     /// Every cell, validated: names, learner configurations with their overrides, seeds.
     ///
     /// # Errors
     /// [`BenchError::Config`] naming the first bad field (`learners[i].name`, `learners[i].overrides.<field>`, `seeds.count`, …).
     pub fn cells(&self) -> Result<Vec<Cell>, BenchError> {
         self.protocol()?;
+        self.task()?;
         let s = self.seeds;
         count_in("seeds.count", s.count as u64, 1, MAX_MASTER_SEEDS as u64)?;
         if s.first.checked_add(s.count as u64).is_none() {
@@ -441,7 +462,7 @@ pub fn merge(spec: &SweepSpec, results: Vec<CellResult>) -> Result<SweepReport, 
     }
     let bootstrap = BootstrapRecord::new(spec.seeds.first);
     let b = bootstrap.bootstrap()?;
-    let task = TaskConfig::paper();
+    let task = spec.task()?;
     let learners = ordered
         .chunks(spec.seeds.count)
         .map(|chunk| sweep_learner(chunk, &pid, &task, &b))
@@ -541,6 +562,49 @@ preset = "paper"
                 let owners = (0..n).filter(|&i| Shard::new(i, n).unwrap().runs(c.index));
                 assert_eq!(owners.count(), 1);
             }
+        }
+    }
+
+    #[test]
+    fn a_task_table_is_laid_over_the_paper_task_and_checked() {
+        let spec = SweepSpec::from_toml(SPEC).unwrap();
+        assert_eq!(spec.task().unwrap(), TaskConfig::paper());
+        assert!(!serde_json::to_string(&spec).unwrap().contains("\"task\""));
+        let offset = format!(
+            "{SPEC}\n[task]\nexclusive = [[\"e_theta0\", \"e_theta\"], [\"e_theta0\", \"off\"], [\"e_theta\", \"off\"]]\n{}",
+            r#"
+[[task.detectors]]
+name = "e_theta0"
+signal = "position_error"
+features = 22
+min = -0.39
+max = 0.39
+
+[[task.detectors]]
+name = "e_theta"
+signal = "position_error"
+features = 22
+min = -1.57
+max = 1.57
+
+[[task.detectors]]
+name = "off"
+signal = "position_error"
+features = 22
+min = -0.37
+max = 0.41
+"#
+        );
+        let task = SweepSpec::from_toml(&offset).unwrap().task().unwrap();
+        assert_eq!(task.detectors.len(), 3);
+        assert_eq!(task.exclusive.len(), 3);
+        assert_eq!(task.control_period, TaskConfig::paper().control_period);
+        let bad = offset.replace("features = 22\nmin = -0.37", "features = 0\nmin = -0.37");
+        match SweepSpec::from_toml(&bad) {
+            Err(BenchError::Config { field, .. }) => {
+                assert!(field.starts_with("task.detectors[2]"), "{field}")
+            }
+            other => panic!("{other:?}"),
         }
     }
 

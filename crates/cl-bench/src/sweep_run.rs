@@ -7,7 +7,6 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::config::TaskConfig;
 use crate::error::BenchError;
 use crate::io::{read_text, write_atomic, write_json};
 use crate::outdir::{Invocation, OpenMode, OutputDir};
@@ -47,7 +46,7 @@ pub fn run_shard(
         &invocation,
     )?;
     claim_spec(out, spec)?;
-    let task = Task::new(TaskConfig::paper())?;
+    let task = Task::new(spec.task()?)?;
     let pid = pid_figures(&task)?;
     let mut files = Vec::new();
     for cell in cells.iter().filter(|c| shard.runs(c.index)) {

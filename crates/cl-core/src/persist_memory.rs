@@ -4,13 +4,15 @@
 //!
 //! ```text
 //! "memory": {
-//!   "replay": { "head": 0, "transitions": [ { "situation": [3, 9, 10, 11], "action": 5, "reward": -0.2,
-//!                                              "next": [3, 9, 11, 11] }, ... ] },
+//!   "replay": { "head": 0, "transitions": [ "3 9 10 11;5;-0.2;3 9 11 11", ... ] },
 //!   "waiting": [ { "situation": [...], "action": 2, "reward": -0.1 } ], "waiting_end": [...]
 //! }
 //! ```
 //!
-//! A situation is its feature index per detector; `next` is `null` for a terminal transition.
+//! A situation is its feature index per detector. A replayed transition is one string (a buffer holds up to
+//! millions of them): the situation's features separated by spaces, the action, the reward (written so that it
+//! reads back bit for bit) and the next situation's features, separated by `;`; the last part is empty for a
+//! terminal transition.
 
 use serde::{Deserialize, Serialize};
 
@@ -33,16 +35,7 @@ pub(crate) struct MemoryRepr {
 #[serde(deny_unknown_fields)]
 struct ReplayRepr {
     head: usize,
-    transitions: Vec<TransitionRepr>,
-}
-
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TransitionRepr {
-    situation: Vec<u16>,
-    action: u16,
-    reward: f64,
-    next: Option<Vec<u16>>,
+    transitions: Vec<String>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -61,17 +54,22 @@ impl Learner {
                 .map(|i| self.problem.feature_in_key(key, i))
                 .collect::<Vec<u16>>()
         };
+        let words = |key: u64| {
+            features(key)
+                .iter()
+                .map(u16::to_string)
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
         let replay = (self.replay.len() > 0).then(|| ReplayRepr {
             head: self.replay.head(),
             transitions: self
                 .replay
                 .slots()
                 .iter()
-                .map(|t| TransitionRepr {
-                    situation: features(t.key),
-                    action: t.action,
-                    reward: t.reward,
-                    next: t.next.map(features),
+                .map(|t| {
+                    let next = t.next.map(words).unwrap_or_default();
+                    format!("{};{};{:?};{next}", words(t.key), t.action, t.reward)
                 })
                 .collect(),
         });
@@ -108,16 +106,7 @@ impl Learner {
             };
             let mut slots = Vec::with_capacity(r.transitions.len());
             for (k, t) in r.transitions.iter().enumerate() {
-                let at = format!("memory.replay.transitions[{k}]");
-                slots.push(Transition {
-                    key: self.situation_key(&t.situation, &at)?,
-                    action: self.checked_action(t.action, &at)?,
-                    reward: checked_reward(t.reward, &at)?,
-                    next: match &t.next {
-                        Some(n) => Some(self.situation_key(n, &format!("{at}.next"))?),
-                        None => None,
-                    },
-                });
+                slots.push(self.parse_transition(t, &format!("memory.replay.transitions[{k}]"))?);
             }
             let len = slots.len();
             self.replay = ReplayBuffer::from_slots(slots, r.head, p.capacity).ok_or_else(|| {
@@ -160,6 +149,39 @@ impl Learner {
             }
         }
         Ok(())
+    }
+
+    /// A replayed transition from its string form, every part checked.
+    fn parse_transition(&self, text: &str, at: &str) -> Result<Transition, PersistError> {
+        let parts: Vec<&str> = text.split(';').collect();
+        let [situation, action, reward, next] = parts[..] else {
+            return bad(format!(
+                "{at}: {text:?} is not \"situation;action;reward;next\""
+            ));
+        };
+        let features = |words: &str, what: &str| {
+            words
+                .split(' ')
+                .map(|w| w.parse::<u16>())
+                .collect::<Result<Vec<u16>, _>>()
+                .map_err(|_| PersistError::Inconsistent(format!("{at}: bad {what} {words:?}")))
+        };
+        let action = action
+            .parse::<u16>()
+            .map_err(|_| PersistError::Inconsistent(format!("{at}: bad action {action:?}")))?;
+        let reward = reward
+            .parse::<f64>()
+            .map_err(|_| PersistError::Inconsistent(format!("{at}: bad reward {reward:?}")))?;
+        Ok(Transition {
+            key: self.situation_key(&features(situation, "situation")?, at)?,
+            action: self.checked_action(action, at)?,
+            reward: checked_reward(reward, at)?,
+            next: if next.is_empty() {
+                None
+            } else {
+                Some(self.situation_key(&features(next, "next situation")?, at)?)
+            },
+        })
     }
 
     /// The packed key of a saved situation, every feature checked against its detector.

@@ -221,7 +221,11 @@ fn a_corrupt_memory_field_is_refused_with_its_place() {
     let mut r = rng(5);
     train_walk_like(&mut l, 100, &mut r, |f, a, _| f64::from(f[0]) - a as f64);
     let mut v: serde_json::Value = serde_json::from_str(&l.to_json().unwrap()).unwrap();
-    v["memory"]["replay"]["transitions"][3]["situation"][0] = 9.into();
+    let t = v["memory"]["replay"]["transitions"][3]
+        .as_str()
+        .unwrap()
+        .to_string();
+    v["memory"]["replay"]["transitions"][3] = format!("9{t}").into();
     let text = recheck(v);
     match Learner::from_json(&text) {
         Err(PersistError::Inconsistent(msg)) => {

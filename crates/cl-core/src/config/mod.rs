@@ -1,9 +1,10 @@
 //! The learner's configuration: every parameter the paper leaves open and every completion, in sections, checked
 //! once into a [`ValidConfig`].
 //!
-//! Three named configurations: [`LearnerConfig::paper`], the literal reading of section 2;
+//! Four named configurations: [`LearnerConfig::paper`], the literal reading of section 2;
 //! [`LearnerConfig::recommended`] (also [`LearnerConfig::default`]), which completes the paper where the literal
-//! reading fails; [`LearnerConfig::compact`], the recommended one with elimination on.
+//! reading fails; [`LearnerConfig::compact`], the recommended one with elimination on;
+//! [`LearnerConfig::sample_efficient`], the recommended one with experience replay.
 //! `docs/algorithm.md` gives each field's reason.
 
 mod check;

@@ -440,4 +440,24 @@ impl LearnerConfig {
             ..Self::recommended()
         }
     }
+
+    /// [`LearnerConfig::recommended`] with experience replay ([`Replay`](super::replay::Replay): 4 transitions
+    /// replayed per step from a buffer of the last 50 000, moving q only) and γ = 0.8 (replay carries the longer
+    /// horizon's values back through the holds): more learning from the same experience, at about twice the cost
+    /// of a training iteration. Chosen on the tuning references (`docs/experiments.md`).
+    pub fn sample_efficient() -> Self {
+        let recommended = Self::recommended();
+        LearnerConfig {
+            target: Target {
+                gamma: 0.8,
+                ..recommended.target.clone()
+            },
+            replay: Some(super::replay::Replay {
+                capacity: 50_000,
+                per_step: 4,
+                rate: 1.0,
+            }),
+            ..recommended
+        }
+    }
 }
