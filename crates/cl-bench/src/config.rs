@@ -114,6 +114,24 @@ impl TaskConfig {
         }
     }
 
+    /// [`TaskConfig::paper`] with a fifth detector, `e_theta00`: the position error over ±π/32 rad in 22 features
+    /// (0.0071 rad each, a fifth of `e_theta0`'s), exclusive with both position detectors, for the task of
+    /// `LearnerConfig::sample_efficient()`. Not Table 1: finer features where the holds' ripple is.
+    pub fn sample_efficient() -> Self {
+        use std::f64::consts::PI;
+        let mut task = Self::paper();
+        task.detectors.push(DetectorSpec {
+            name: "e_theta00".into(),
+            signal: Signal::PositionError,
+            features: 22,
+            min: -PI / 32.0,
+            max: PI / 32.0,
+        });
+        task.exclusive.push(["e_theta0".into(), "e_theta00".into()]);
+        task.exclusive.push(["e_theta".into(), "e_theta00".into()]);
+        task
+    }
+
     /// The action voltages, V: `actions` values evenly spaced from −`voltage_limit` to +`voltage_limit`.
     pub fn action_voltages(&self) -> Vec<f64> {
         let n = usize::from(self.actions.max(2));

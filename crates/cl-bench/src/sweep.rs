@@ -609,6 +609,14 @@ max = 0.41
     }
 
     #[test]
+    fn the_committed_sample_efficient_sweep_runs_the_named_task() {
+        let text = include_str!("../../../docs/results/sample-efficient/sweep.toml");
+        let spec = SweepSpec::from_toml(text).unwrap();
+        assert_eq!(spec.task().unwrap(), TaskConfig::sample_efficient());
+        assert_eq!(spec.cells().unwrap()[0].learner, LearnerConfig::sample_efficient());
+    }
+
+    #[test]
     fn shards_parse_and_come_from_slurm() {
         assert_eq!(Shard::parse("2/4").unwrap(), Shard { index: 2, count: 4 });
         for bad in ["4/4", "1", "a/2", "0/0", "-1/3"] {

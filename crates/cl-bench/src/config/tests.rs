@@ -343,3 +343,12 @@ fn parse_errors_are_errors() {
         );
     }
 }
+
+#[test]
+fn the_committed_sample_efficient_configuration_is_the_named_one() {
+    let text = include_str!("../../../../docs/results/sample-efficient/train.toml");
+    let cfg = BenchConfig::from_toml(text).unwrap();
+    assert_eq!(cfg.task, TaskConfig::sample_efficient());
+    assert_eq!(cfg.learner, LearnerConfig::sample_efficient());
+    assert_eq!(cfg.protocol, ProtocolConfig::paper());
+}

@@ -40,6 +40,10 @@ impl ReplayBuffer {
 
     /// Stores `t`, overwriting the oldest transition when `capacity` are held.
     pub(crate) fn push(&mut self, t: Transition, capacity: usize) {
+        if self.slots.capacity() == 0 {
+            // One allocation of the whole buffer: no growth by doubling past the capacity.
+            self.slots.reserve_exact(capacity);
+        }
         if self.slots.len() < capacity {
             self.slots.push(t);
         } else {
@@ -163,6 +167,22 @@ mod tests {
     use rand::rngs::Xoshiro256PlusPlus;
 
     use crate::{Detector, Learner, LearnerConfig, Problem, Replay};
+
+    #[test]
+    fn a_transition_takes_40_bytes_and_the_buffer_its_capacity() {
+        assert_eq!(std::mem::size_of::<super::Transition>(), 40);
+        let mut b = super::ReplayBuffer::default();
+        let t = super::Transition {
+            key: 1,
+            action: 0,
+            reward: 0.0,
+            next: None,
+        };
+        for _ in 0..30 {
+            b.push(t, 20);
+        }
+        assert_eq!((b.len(), b.head(), b.heap_bytes()), (20, 10, 20 * 40));
+    }
 
     #[test]
     fn one_replayed_transition_moves_q_only() {
