@@ -613,7 +613,10 @@ max = 0.41
         let text = include_str!("../../../docs/results/sample-efficient/sweep.toml");
         let spec = SweepSpec::from_toml(text).unwrap();
         assert_eq!(spec.task().unwrap(), TaskConfig::sample_efficient());
-        assert_eq!(spec.cells().unwrap()[0].learner, LearnerConfig::sample_efficient());
+        assert_eq!(
+            spec.cells().unwrap()[0].learner,
+            LearnerConfig::sample_efficient()
+        );
     }
 
     #[test]

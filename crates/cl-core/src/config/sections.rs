@@ -441,7 +441,7 @@ impl LearnerConfig {
         }
     }
 
-    /// [`LearnerConfig::recommended`] with experience replay ([`Replay`](super::replay::Replay): 4 transitions
+    /// [`LearnerConfig::recommended`] with experience replay ([`Replay`](crate::Replay): 4 transitions
     /// replayed per step from a buffer of the last 50 000, moving q only) and γ = 0.8 (replay carries the longer
     /// horizon's values back through the holds): more learning from the same experience, at about twice the cost
     /// of a training iteration. Chosen on the tuning references (`docs/experiments.md`).
