@@ -49,9 +49,14 @@ fn canonical_all(o: &ProtocolOutcome) -> Vec<(String, String)> {
 fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
     let spec = tiny();
     let task = Task::new(spec.task.clone()).unwrap();
+    // Replay and n-step targets: the checkpoint carries the replay buffer and the waiting transitions.
+    let mut n_step = LearnerConfig::sample_efficient();
+    n_step.target.steps = 3;
     for (name, learner) in [
         ("cl", LearnerConfig::recommended()),
         ("cl_paper", LearnerConfig::paper()),
+        ("cl_sample_efficient", LearnerConfig::sample_efficient()),
+        ("cl_n_step", n_step),
     ] {
         let keep = RunOptions {
             keep_rules: true,

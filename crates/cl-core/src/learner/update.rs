@@ -20,6 +20,11 @@ impl Learner {
     /// 4. Generation: when every used rule has `generation.min_samples`, a new view is made by combining two used
     ///    rules and created with its combination's probability.
     ///
+    /// 5. With [`LearnerConfig::replay`](crate::LearnerConfig::replay): the transition is stored in the replay buffer
+    ///    and `replay.per_step` transitions drawn from it move the q of their used rules (not n, not e²).
+    ///
+    /// With `target.steps` = n > 1 the transition waits, and steps 1–4 apply to the transition of n − 1 calls ago
+    /// with its n-step target (`docs/algorithm.md`).
     /// The active rules found by the last [`Learner::select`] are reused when `situation` is the same one.
     ///
     /// # Errors
