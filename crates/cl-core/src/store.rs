@@ -256,6 +256,26 @@ impl Store {
         }
     }
 
+    /// Appends the active rules with action `a` of the situation with packed key `key` to `out`, in canonical order:
+    /// those of [`Store::active`] with that action, each view's list walked only up to `a` (it is sorted by action).
+    #[inline]
+    pub fn active_with_action(&self, key: u64, key_bits: &[u64], a: u16, out: &mut Vec<u32>) {
+        out.clear();
+        for &m in &self.live {
+            let mut id = self.head(m, key & key_bits[usize::from(m)]);
+            while id != NONE {
+                let h = &self.hot[id as usize];
+                if h.action >= a {
+                    if h.action == a {
+                        out.push(id);
+                    }
+                    break;
+                }
+                id = h.next;
+            }
+        }
+    }
+
     /// Live slots in canonical order: (order, mask, key, action).
     pub fn canonical_ids(&self) -> Vec<u32> {
         let mut ids: Vec<u32> = (0..self.rules.len() as u32)

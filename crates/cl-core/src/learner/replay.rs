@@ -137,10 +137,9 @@ impl Learner {
         };
         let target = self.discounted(t.reward, best);
         self.store
-            .active(t.key, self.problem.key_bits_all(), &mut active);
+            .active_with_action(t.key, self.problem.key_bits_all(), t.action, &mut active);
         for &id in &active {
-            let hot = &self.store.hot[id as usize];
-            if hot.action != t.action || hot.n == 0 {
+            if self.store.hot[id as usize].n == 0 {
                 continue;
             }
             let est = self.store.rules[id as usize].est;
@@ -182,6 +181,48 @@ mod tests {
             b.push(t, 20);
         }
         assert_eq!((b.len(), b.head(), b.heap_bytes()), (20, 10, 20 * 40));
+    }
+
+    #[test]
+    fn the_used_rules_of_an_action_are_the_active_rules_with_that_action() {
+        let p = Problem::new(
+            vec![
+                Detector::uniform("x", 3, 0.0, 3.0).unwrap(),
+                Detector::uniform("y", 2, 0.0, 2.0).unwrap(),
+            ],
+            vec!["a".into(), "b".into(), "c".into()],
+            &[],
+        )
+        .unwrap();
+        let mut c = LearnerConfig::recommended();
+        c.generation.min_samples = 1;
+        let mut l = Learner::new(p.clone(), c.check().unwrap());
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
+        let s = |x: f64, y: f64| p.situation(&[x, y]).unwrap();
+        for k in 0..300 {
+            let (x, y) = ((k % 3) as f64, (k / 3 % 2) as f64);
+            let a = l.select(&s(x, y), &mut rng).unwrap();
+            l.learn(&s(x, y), a, x - y, &s(y, x % 2.0), &mut rng)
+                .unwrap();
+        }
+        assert!(l.census().by_order.get(&2).is_some_and(|&n| n > 0));
+        let (mut all, mut some) = (Vec::new(), Vec::new());
+        for x in 0..3 {
+            for y in 0..2 {
+                let key = p.key(&s(f64::from(x), f64::from(y))).unwrap();
+                l.store.active(key, p.key_bits_all(), &mut all);
+                for a in 0..3u16 {
+                    l.store
+                        .active_with_action(key, p.key_bits_all(), a, &mut some);
+                    let want: Vec<u32> = all
+                        .iter()
+                        .copied()
+                        .filter(|&id| l.store.hot[id as usize].action == a)
+                        .collect();
+                    assert_eq!(some, want);
+                }
+            }
+        }
     }
 
     #[test]
