@@ -152,6 +152,8 @@ enum Preset {
     Paper,
     /// The recommended learner with at most the paper's 7 457 rules (eviction at a capacity).
     Compact,
+    /// The recommended learner with experience replay and γ = 0.8 (more learning per iteration).
+    SampleEfficient,
 }
 
 #[derive(Args)]
@@ -260,6 +262,7 @@ fn preset(p: Preset) -> LearnerConfig {
         Preset::Recommended => LearnerConfig::recommended(),
         Preset::Paper => LearnerConfig::paper(),
         Preset::Compact => LearnerConfig::compact(),
+        Preset::SampleEfficient => LearnerConfig::sample_efficient(),
     }
 }
 

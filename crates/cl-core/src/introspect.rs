@@ -97,6 +97,9 @@ pub struct Counters {
     /// Rules evicted to make room at the capacity ([`crate::Capacity`]); left out of the serialized form when 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub evictions: u64,
+    /// Transitions learned again by experience replay ([`crate::Replay`]).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub replayed: u64,
 }
 
 fn is_zero(n: &u64) -> bool {

@@ -66,15 +66,17 @@ mod hash;
 mod introspect;
 mod learner;
 mod persist;
+mod persist_memory;
 mod problem;
 mod store;
 
 pub use cl_stats::Estimate;
 pub use config::{
     Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Evaluation, FlatConfig,
-    Generation, GenerationProbability, Habituation, LearnerConfig, LearningRate, Need,
-    NewViewRules, Parents, Pruning, RedundancyTest, Selection, Similarity, Target, TargetWinner,
-    ValidConfig, Victim, WinnerRule,
+    Generation, GenerationProbability, Habituation, LearnerConfig, LearningRate,
+    MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, MAX_TARGET_STEPS, Need, NewViewRules, Parents,
+    Pruning, RedundancyTest, Replay, Selection, Similarity, Target, TargetWinner, ValidConfig,
+    Victim, WinnerRule,
 };
 pub use detectors::DetectorSet;
 pub use error::{ConfigError, LearnError, PersistError, ProblemError};

@@ -6,7 +6,7 @@ use std::collections::HashSet;
 
 use cl_core::{
     Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Habituation, Learner,
-    LearnerConfig, Parents, RedundancyTest, RuleInfo, Similarity, Victim, WinnerRule,
+    LearnerConfig, Parents, RedundancyTest, Replay, RuleInfo, Similarity, Victim, WinnerRule,
 };
 use cl_stats::SimilarityTest;
 use common::*;
@@ -39,7 +39,7 @@ fn redundant(test: &SimilarityTest, min: u32, r: &RuleInfo<'_>, g: &RuleInfo<'_>
 fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
     let mut c = match kind {
         0 | 5 => LearnerConfig::paper(),
-        1 | 4 => LearnerConfig::recommended(),
+        1 | 4 | 6 | 7 => LearnerConfig::recommended(),
         _ => LearnerConfig::compact(),
     };
     c.generation.min_samples = min_gen;
@@ -91,6 +91,15 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
             c.generation.parents = Parents::Closer { scale };
         }
     }
+    if kind >= 6 {
+        // Replay on a small buffer; with n-step targets for kind 7.
+        c.replay = Some(Replay {
+            capacity: 64,
+            per_step: 4,
+            rate: 1.0,
+        });
+        c.target.steps = if kind == 7 { 3 } else { 1 };
+    }
     c
 }
 
@@ -116,7 +125,7 @@ proptest! {
         features in proptest::collection::vec(1u16..5, 2..5),
         actions in 1usize..4,
         exclusive in any::<bool>(),
-        kind in 0u8..6,
+        kind in 0u8..8,
         min_gen in 1u32..6,
         min_elim in 2u32..12,
         every in any::<bool>(),

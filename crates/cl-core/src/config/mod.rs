@@ -1,20 +1,24 @@
 //! The learner's configuration: every parameter the paper leaves open and every completion, in sections, checked
 //! once into a [`ValidConfig`].
 //!
-//! Three named configurations: [`LearnerConfig::paper`], the literal reading of section 2;
+//! Four named configurations: [`LearnerConfig::paper`], the literal reading of section 2;
 //! [`LearnerConfig::recommended`] (also [`LearnerConfig::default`]), which completes the paper where the literal
-//! reading fails; [`LearnerConfig::compact`], the recommended one with at most the paper's 7 457 rules (a [`Capacity`]).
+//! reading fails; [`LearnerConfig::compact`], the recommended one with at most the paper's 7 457 rules (a [`Capacity`]);
+//! [`LearnerConfig::sample_efficient`], the recommended one with experience replay.
 //! `docs/algorithm.md` gives each field's reason.
 
 mod check;
 mod economy;
 mod legacy;
+mod replay;
 mod sections;
 
 pub(crate) use check::Params;
-pub use check::ValidConfig;
+pub use check::{MAX_TARGET_STEPS, ValidConfig};
 pub(crate) use economy::Economy;
 pub use legacy::FlatConfig;
+pub(crate) use replay::ReplayParams;
+pub use replay::{MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, Replay};
 pub use sections::{
     Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Evaluation, Generation,
     GenerationProbability, Habituation, LearnerConfig, LearningRate, Need, NewViewRules, Parents,

@@ -63,7 +63,7 @@ pub struct Selection {
 
 /// The Bellman target (equation 3).
 ///
-/// Defaults: `gamma = 0.7`, `winner = "deterministic"`.
+/// Defaults: `gamma = 0.7`, `winner = "deterministic"`, `steps = 1`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Target {
@@ -71,6 +71,14 @@ pub struct Target {
     pub gamma: f64,
     /// How the next situation's winners are chosen.
     pub winner: TargetWinner,
+    /// n in 1..=16: the target of a transition sums the n rewards from it on, discounted, and bootstraps on the
+    /// winners of the situation n steps later (1: equation 3). Learning is delayed by n − 1 steps.
+    #[serde(skip_serializing_if = "is_one")]
+    pub steps: u32,
+}
+
+fn is_one(n: &u32) -> bool {
+    *n == 1
 }
 
 /// Evaluation mode ([`crate::Learner::greedy`]).
@@ -407,6 +415,9 @@ pub struct LearnerConfig {
     /// Pruning of stale rules (`None`: off).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pruning: Option<Pruning>,
+    /// Experience replay (`None`: off).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub replay: Option<super::replay::Replay>,
 }
 
 impl Default for LearnerConfig {
@@ -465,6 +476,7 @@ impl LearnerConfig {
             target: Target {
                 gamma: 0.9,
                 winner: TargetWinner::Sampled,
+                steps: 1,
             },
             evaluation: Evaluation { lower_bound: 0.0 },
             learning_rate: LearningRate {
@@ -490,6 +502,7 @@ impl LearnerConfig {
                 untested_siblings: false,
             },
             pruning: None,
+            replay: None,
         }
     }
 
@@ -514,6 +527,7 @@ impl LearnerConfig {
             target: Target {
                 gamma: 0.7,
                 winner: TargetWinner::Deterministic,
+                steps: 1,
             },
             evaluation: Evaluation { lower_bound: 1.0 },
             learning_rate: LearningRate { habituation: None },
@@ -527,6 +541,7 @@ impl LearnerConfig {
             capacity: None,
             elimination: Elimination::Off,
             pruning: None,
+            replay: None,
         }
     }
 
@@ -545,6 +560,26 @@ impl LearnerConfig {
                 max_rules: 7457,
                 victim: Victim::LeastSamples,
                 candidates: 256,
+            }),
+            ..recommended
+        }
+    }
+
+    /// [`LearnerConfig::recommended`] with experience replay ([`Replay`](crate::Replay): 4 transitions
+    /// replayed per step from a buffer of the last 50 000, moving q only) and γ = 0.8 (replay carries the longer
+    /// horizon's values back through the holds): more learning from the same experience, at about twice the cost
+    /// of a training iteration. Chosen on the tuning references (`docs/experiments.md`).
+    pub fn sample_efficient() -> Self {
+        let recommended = Self::recommended();
+        LearnerConfig {
+            target: Target {
+                gamma: 0.8,
+                ..recommended.target.clone()
+            },
+            replay: Some(super::replay::Replay {
+                capacity: 50_000,
+                per_step: 4,
+                rate: 1.0,
             }),
             ..recommended
         }

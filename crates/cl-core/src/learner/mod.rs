@@ -5,6 +5,8 @@
 mod eliminate;
 mod evict;
 mod generate;
+mod nstep;
+mod replay;
 mod select;
 #[cfg(test)]
 mod tests;
@@ -18,6 +20,8 @@ use rand::Rng;
 use crate::introspect::{Census, Condition, Counters, RuleInfo};
 use crate::store::{NONE, Rule, Store};
 use crate::{LearnerConfig, Problem, ValidConfig};
+pub(crate) use nstep::Waiting;
+pub(crate) use replay::{ReplayBuffer, Transition};
 use winners::{Cand, Comp, Plan};
 
 /// The CL (Categorization and Learning) learner of Agostini & Celaya (2005), section 2.
@@ -71,6 +75,12 @@ pub struct Learner {
     errors: trigger::ErrorTrack,
     /// The next rule slot eviction examines ([`crate::Capacity`]).
     evict_hand: usize,
+    /// Experience replay's transitions (empty when replay is off).
+    pub(crate) replay: replay::ReplayBuffer,
+    /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.
+    replay_scratch: replay::ReplayScratch,
+    /// The transitions waiting for their n-step targets (empty with one-step targets).
+    pub(crate) pending: nstep::Pending,
 }
 
 /// The active rules of a situation, kept while the rule set does not change, and the classification of the last
@@ -166,6 +176,9 @@ impl Learner {
             full: (subsets - 1) as u16,
             errors: trigger::ErrorTrack::default(),
             evict_hand: 0,
+            replay: replay::ReplayBuffer::default(),
+            replay_scratch: replay::ReplayScratch::new(actions),
+            pending: nstep::Pending::default(),
         }
     }
 
@@ -258,9 +271,14 @@ impl Learner {
         }
     }
 
-    /// Bytes held by the rule store (slab, index and bookkeeping, by container capacity).
+    /// Bytes held by the rule store (slab, index and bookkeeping, by container capacity) and the replay buffer.
     pub fn memory_bytes(&self) -> usize {
-        self.store.heap_bytes()
+        self.store.heap_bytes() + self.replay.heap_bytes()
+    }
+
+    /// The number of transitions held by the replay buffer (0 when replay is off).
+    pub fn replay_len(&self) -> usize {
+        self.replay.len()
     }
 
     /// The number of learning steps taken (the habituation clock; saturates at `u32::MAX`).

@@ -1,0 +1,220 @@
+//! The `memory` field of a rule file: the transitions a learner holds besides its rules, so that a loaded
+//! learner continues exactly: the replay buffer ([`crate::Replay`]) and the transitions waiting for their n-step
+//! targets (`target.steps`). Written only when one of them is not empty.
+//!
+//! ```text
+//! "memory": {
+//!   "replay": { "head": 0, "transitions": [ "3 9 10 11;5;-0.2;3 9 11 11", ... ] },
+//!   "waiting": [ { "situation": [...], "action": 2, "reward": -0.1 } ], "waiting_end": [...]
+//! }
+//! ```
+//!
+//! A situation is its feature index per detector. A replayed transition is one string (a buffer holds up to
+//! millions of them): the situation's features separated by spaces, the action, the reward (written so that it
+//! reads back bit for bit) and the next situation's features, separated by `;`; the last part is empty for a
+//! terminal transition.
+
+use serde::{Deserialize, Serialize};
+
+use crate::learner::{ReplayBuffer, Transition, Waiting};
+use crate::{Learner, PersistError};
+
+/// The transitions of a learner.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct MemoryRepr {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    replay: Option<ReplayRepr>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    waiting: Vec<WaitingRepr>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    waiting_end: Option<Vec<u16>>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReplayRepr {
+    head: usize,
+    transitions: Vec<String>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WaitingRepr {
+    situation: Vec<u16>,
+    action: u16,
+    reward: f64,
+}
+
+impl Learner {
+    /// The `memory` field, `None` when there is nothing to keep.
+    pub(crate) fn memory_repr(&self) -> Option<MemoryRepr> {
+        let features = |key: u64| {
+            (0..self.problem.detectors().len())
+                .map(|i| self.problem.feature_in_key(key, i))
+                .collect::<Vec<u16>>()
+        };
+        let words = |key: u64| {
+            features(key)
+                .iter()
+                .map(u16::to_string)
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let replay = (self.replay.len() > 0).then(|| ReplayRepr {
+            head: self.replay.head(),
+            transitions: self
+                .replay
+                .slots()
+                .iter()
+                .map(|t| {
+                    let next = t.next.map(words).unwrap_or_default();
+                    format!("{};{};{:?};{next}", words(t.key), t.action, t.reward)
+                })
+                .collect(),
+        });
+        let waiting: Vec<WaitingRepr> = self
+            .pending
+            .items
+            .iter()
+            .map(|w| WaitingRepr {
+                situation: features(w.key),
+                action: w.action,
+                reward: w.reward,
+            })
+            .collect();
+        if replay.is_none() && waiting.is_empty() {
+            return None;
+        }
+        let waiting_end = (!waiting.is_empty()).then(|| features(self.pending.end));
+        Some(MemoryRepr {
+            replay,
+            waiting,
+            waiting_end,
+        })
+    }
+
+    /// Restores the `memory` field, every situation, action and reward checked against the problem and the
+    /// configuration.
+    pub(crate) fn load_memory(&mut self, memory: Option<&MemoryRepr>) -> Result<(), PersistError> {
+        let Some(m) = memory else {
+            return Ok(());
+        };
+        if let Some(r) = &m.replay {
+            let Some(p) = self.config.p.replay else {
+                return bad("memory.replay: the configuration has no replay section".into());
+            };
+            let mut slots = Vec::with_capacity(r.transitions.len());
+            for (k, t) in r.transitions.iter().enumerate() {
+                slots.push(self.parse_transition(t, &format!("memory.replay.transitions[{k}]"))?);
+            }
+            let len = slots.len();
+            self.replay = ReplayBuffer::from_slots(slots, r.head, p.capacity).ok_or_else(|| {
+                PersistError::Inconsistent(format!(
+                    "memory.replay: {len} transitions with head {} do not fit replay.capacity = {}",
+                    r.head, p.capacity
+                ))
+            })?;
+        }
+        self.load_waiting(m)
+    }
+
+    /// The waiting transitions of n-step targets: at most `target.steps` − 1, with the situation they end in.
+    fn load_waiting(&mut self, m: &MemoryRepr) -> Result<(), PersistError> {
+        if m.waiting.len() >= self.config.p.target_steps as usize {
+            return bad(format!(
+                "memory.waiting: {} transitions, target.steps = {} allows at most {}",
+                m.waiting.len(),
+                self.config.p.target_steps,
+                self.config.p.target_steps - 1
+            ));
+        }
+        for (k, w) in m.waiting.iter().enumerate() {
+            let at = format!("memory.waiting[{k}]");
+            self.pending.items.push_back(Waiting {
+                key: self.situation_key(&w.situation, &at)?,
+                action: self.checked_action(w.action, &at)?,
+                reward: checked_reward(w.reward, &at)?,
+            });
+        }
+        match (&m.waiting_end, m.waiting.is_empty()) {
+            (Some(end), false) => {
+                self.pending.end = self.situation_key(end, "memory.waiting_end")?
+            }
+            (None, true) => {}
+            _ => {
+                return bad(
+                    "memory.waiting_end: given exactly when memory.waiting is not empty".into(),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// A replayed transition from its string form, every part checked.
+    fn parse_transition(&self, text: &str, at: &str) -> Result<Transition, PersistError> {
+        let parts: Vec<&str> = text.split(';').collect();
+        let [situation, action, reward, next] = parts[..] else {
+            return bad(format!(
+                "{at}: {text:?} is not \"situation;action;reward;next\""
+            ));
+        };
+        let features = |words: &str, what: &str| {
+            words
+                .split(' ')
+                .map(|w| w.parse::<u16>())
+                .collect::<Result<Vec<u16>, _>>()
+                .map_err(|_| PersistError::Inconsistent(format!("{at}: bad {what} {words:?}")))
+        };
+        let action = action
+            .parse::<u16>()
+            .map_err(|_| PersistError::Inconsistent(format!("{at}: bad action {action:?}")))?;
+        let reward = reward
+            .parse::<f64>()
+            .map_err(|_| PersistError::Inconsistent(format!("{at}: bad reward {reward:?}")))?;
+        Ok(Transition {
+            key: self.situation_key(&features(situation, "situation")?, at)?,
+            action: self.checked_action(action, at)?,
+            reward: checked_reward(reward, at)?,
+            next: if next.is_empty() {
+                None
+            } else {
+                Some(self.situation_key(&features(next, "next situation")?, at)?)
+            },
+        })
+    }
+
+    /// The packed key of a saved situation, every feature checked against its detector.
+    fn situation_key(&self, features: &[u16], at: &str) -> Result<u64, PersistError> {
+        let s = self
+            .problem
+            .situation_from_features(features)
+            .map_err(|e| PersistError::Inconsistent(format!("{at}: {e}")))?;
+        self.problem.key(&s).ok_or_else(|| {
+            PersistError::Inconsistent(format!("{at}: not a situation of the problem"))
+        })
+    }
+
+    fn checked_action(&self, action: u16, at: &str) -> Result<u16, PersistError> {
+        let na = self.problem.num_actions();
+        if usize::from(action) < na {
+            Ok(action)
+        } else {
+            bad(format!(
+                "{at}: action {action} is out of range (the problem has {na})"
+            ))
+        }
+    }
+}
+
+fn checked_reward(reward: f64, at: &str) -> Result<f64, PersistError> {
+    if reward.is_finite() {
+        Ok(reward)
+    } else {
+        bad(format!("{at}: reward {reward} is not finite"))
+    }
+}
+
+fn bad<T>(msg: String) -> Result<T, PersistError> {
+    Err(PersistError::Inconsistent(msg))
+}
