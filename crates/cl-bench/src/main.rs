@@ -2,11 +2,14 @@
 
 mod perf;
 mod progress;
+mod stdout;
 mod sweep_cmd;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
+
+use crate::stdout::{say, say_raw};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -244,7 +247,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Config(a) => {
             let mut cfg = BenchConfig::paper();
             cfg.learner = preset(a.learner);
-            print!("{}", cfg.to_toml()?);
+            say_raw!("{}", cfg.to_toml()?);
             Ok(())
         }
         Command::Bench(a) => cmd_bench(a),
@@ -428,7 +431,7 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
         })?;
     let stopped: usize = rep.outcomes.iter().map(|o| o.stopped.len()).sum();
     if stopped > 0 {
-        println!(
+        say!(
             "{stopped} run(s) stopped at --stop-after with their checkpoints saved; continue with: {}",
             resume_command()
         );
@@ -437,13 +440,13 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
     let files = write_outputs(&a.out, &rep)?;
     let r = &rep.report;
     print_reproduction(r, spec.protocol.runs);
-    println!(
+    say!(
         "outputs in {} ({} files: report.json, REPORT.md, figures, CSV; runs/ holds each run)",
         a.out.display(),
         files.len()
     );
     let failure = golden_step(&a, &files, r)?;
-    println!("took {:.1} s", started.elapsed().as_secs_f64());
+    say!("took {:.1} s", started.elapsed().as_secs_f64());
     let failed: usize = r.learners.iter().map(|l| l.failed.len()).sum();
     if let Some(f) = failure {
         bail!(f);
@@ -496,12 +499,14 @@ fn announce_reproduce(spec: &ReproduceSpec, quick: bool, runs_dir: &Path) {
 
 /// Prints the PID, each learner's figures on the evaluation reference and its held-out set summaries.
 fn print_reproduction(r: &Report, runs: usize) {
-    println!(
+    say!(
         "PID (Ziegler–Nichols): K_u = {:.2} V/rad, T_u = {:.4} s, MSE = {:.3e} rad²",
-        r.pid.ku, r.pid.tu, r.pid.mse
+        r.pid.ku,
+        r.pid.tu,
+        r.pid.mse
     );
     for lr in &r.learners {
-        println!(
+        say!(
             "{:<8} mean MSE {:.3e} rad² ({:.2} × PID), best {:.3e} ({:.2} ×), last 3 checkpoints {:.2} ×, {:.0} rules, {} of {} runs finished",
             lr.name,
             lr.mse_mean,
@@ -517,7 +522,7 @@ fn print_reproduction(r: &Report, runs: usize) {
     for lr in &r.learners {
         for set in &lr.sets {
             if let Some(sm) = &set.summary {
-                println!(
+                say!(
                     "{:<8} {} set ({} references, {} runs): IQM {:.2} × PID [{:.2}, {:.2}], P(better than PID) {:.2} [{:.2}, {:.2}], worst {:.2} ×",
                     lr.name,
                     set.set.as_str(),
@@ -545,7 +550,7 @@ fn golden_step(a: &ReproduceArgs, files: &[PathBuf], r: &Report) -> Result<Optio
         .unwrap_or_else(|| workspace_root().join("docs/results").join(mode));
     if a.bless {
         reproduce::bless(files, &golden_dir)?;
-        println!(
+        say!(
             "blessed: the golden copy in {} is now this run's outputs",
             golden_dir.display()
         );
@@ -555,7 +560,7 @@ fn golden_step(a: &ReproduceArgs, files: &[PathBuf], r: &Report) -> Result<Optio
     }
     match reproduce::check(r, &golden_dir, a.quick) {
         Ok(path) => {
-            println!(
+            say!(
                 "check: report.json matches {} (timing fields aside)",
                 path.display()
             );
@@ -607,7 +612,7 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
         &progress,
     );
     if !outcome.stopped.is_empty() {
-        println!(
+        say!(
             "{} run(s) stopped at --stop-after with their checkpoints saved; continue with: {}",
             outcome.stopped.len(),
             resume_command()
@@ -632,8 +637,8 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
         "wall_seconds": started.elapsed().as_secs_f64(),
     });
     write_json(&a.out.join("train.json"), &out)?;
-    println!("PID MSE {:.3e} rad²", pid_eval.mse);
-    println!(
+    say!("PID MSE {:.3e} rad²", pid_eval.mse);
+    say!(
         "{}: mean MSE {:.3e} rad² ({:.2} × PID), best {:.3e} ({:.2} ×), {:.0} rules",
         a.name,
         report.mse_mean,
@@ -642,8 +647,8 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
         report.ratio_best,
         report.rules_mean
     );
-    println!("outputs in {} (train.json, runs/)", a.out.display());
-    println!("took {:.1} s", started.elapsed().as_secs_f64());
+    say!("outputs in {} (train.json, runs/)", a.out.display());
+    say!("took {:.1} s", started.elapsed().as_secs_f64());
     if !report.failed.is_empty() {
         bail!("{} run(s) failed", report.failed.len());
     }
@@ -665,7 +670,7 @@ fn cmd_eval(a: EvalArgs) -> Result<()> {
     let ev = evaluate_learner(&task, &learner)?;
     let pid = pid_baseline::tune(&task, &PidTuningConfig::default())?;
     let pid_eval = pid_baseline::evaluate(&task, pid.gains)?;
-    println!(
+    say!(
         "MSE {:.3e} rad² on the evaluation reference ({:.2} × the PID's {:.3e}), max |e| {:.3} rad, {} rules",
         ev.mse,
         ev.mse / pid_eval.mse,
@@ -675,7 +680,7 @@ fn cmd_eval(a: EvalArgs) -> Result<()> {
     );
     if let Some(p) = a.trace {
         write_json(&p, &ev)?;
-        println!("trace in {}", p.display());
+        say!("trace in {}", p.display());
     }
     Ok(())
 }
@@ -687,25 +692,31 @@ fn cmd_tune_pid(a: ConfigArg) -> Result<()> {
     let b = pid_baseline::tune(&task, &t)?;
     let ev = pid_baseline::evaluate(&task, b.gains)?;
     let u = &b.ultimate;
-    println!(
+    say!(
         "ultimate-gain experiment: P loop at {} s, ±{} V, set-point {} rad from rest at {} rad",
         task.config().control_period,
         task.config().voltage_limit,
         t.setpoint,
         t.start_angle
     );
-    println!("K_u = {:.3} ± {:.3} V/rad", u.ku, u.ku_uncertainty);
-    println!(
+    say!("K_u = {:.3} ± {:.3} V/rad", u.ku, u.ku_uncertainty);
+    say!(
         "T_u = {:.4} ± {:.4} s ({} half-cycles, {} experiments)",
-        u.tu, u.tu_uncertainty, u.half_cycles, u.experiments
+        u.tu,
+        u.tu_uncertainty,
+        u.half_cycles,
+        u.experiments
     );
-    println!(
+    say!(
         "Ziegler–Nichols classic PID: K_p = {:.3} V/rad, T_i = {:.4} s, T_d = {:.4} s",
-        b.gains.kp, b.gains.ti, b.gains.td
+        b.gains.kp,
+        b.gains.ti,
+        b.gains.td
     );
-    println!(
+    say!(
         "MSE on the evaluation reference: {:.4e} rad² (max |e| {:.3} rad)",
-        ev.mse, ev.max_abs_error
+        ev.mse,
+        ev.max_abs_error
     );
     Ok(())
 }
@@ -718,13 +729,13 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
     };
     let started = Instant::now();
     let table = measure(&config)?;
-    println!("{table}");
-    println!(
+    say!("{table}");
+    say!(
         "took {:.1} s; figures and method: docs/performance.md",
         started.elapsed().as_secs_f64()
     );
     if !table.all_pass() {
-        println!("some targets are not met on this machine (rows marked **no**)");
+        say!("some targets are not met on this machine (rows marked **no**)");
     }
     Ok(())
 }

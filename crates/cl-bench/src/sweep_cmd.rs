@@ -1,6 +1,7 @@
 //! `cl-bench sweep`, `cl-bench merge` and `cl-bench pareto`: the command-line side of [`cl_bench::sweep`] and
 //! [`cl_bench::pareto`].
 
+use crate::stdout::say;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
@@ -73,7 +74,7 @@ pub fn cmd_sweep(a: SweepArgs, pool: rayon::ThreadPool) -> Result<()> {
     );
     let progress = Progress::new(None, None);
     let files = pool.install(|| run_shard(&spec, shard, &a.out, a.force, &progress))?;
-    println!(
+    say!(
         "{} cell file(s) in {}",
         files.len(),
         a.out.join("cells").display()
@@ -81,13 +82,13 @@ pub fn cmd_sweep(a: SweepArgs, pool: rayon::ThreadPool) -> Result<()> {
     if shard == Shard::ALL {
         let report = merge_dirs(std::slice::from_ref(&a.out))?;
         let written = write_sweep_report(&a.out, &report)?;
-        println!(
+        say!(
             "sweep report: {} files in {}",
             written.len(),
             a.out.display()
         );
     } else {
-        println!("merge the shards with: cl-bench merge DIR... --out DIR");
+        say!("merge the shards with: cl-bench merge DIR... --out DIR");
     }
     Ok(())
 }
@@ -109,7 +110,7 @@ pub fn cmd_merge(a: MergeArgs) -> Result<()> {
         &invocation,
     )?;
     let written = write_sweep_report(&a.out, &report)?;
-    println!(
+    say!(
         "merged {} director(ies): {} files in {}",
         a.dirs.len(),
         written.len(),
@@ -139,11 +140,11 @@ pub fn cmd_pareto(a: ParetoArgs) -> Result<()> {
     } else {
         let data = pareto::collect(&a.sweeps)?;
         pareto::write_data(&a.data, &data)?;
-        println!("{} learners into {}", data.points.len(), a.data.display());
+        say!("{} learners into {}", data.points.len(), a.data.display());
         data
     };
     for p in pareto::draw(&a.figure, &data)? {
-        println!("wrote {}", p.display());
+        say!("wrote {}", p.display());
     }
     Ok(())
 }
