@@ -44,6 +44,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "plant-dcmotor",
             "ctrl-pid",
             "eval-stats",
+            "rl-baselines",
         ],
         // The leaves, and xtask, which drives cargo and links no project crate.
         _ => &[],

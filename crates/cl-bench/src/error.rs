@@ -128,6 +128,12 @@ pub enum BenchError {
     /// The produced report differs from the committed golden copy.
     #[error("{0}")]
     GoldenMismatch(String),
+    /// A baseline learner refused its configuration (naming the field, its value and its range).
+    #[error("the baseline learner's configuration")]
+    BaselineConfig(#[from] rl_baselines::ConfigError),
+    /// A baseline learner refused a step (an input out of its range, a non-finite value, a divergence).
+    #[error("the baseline learner")]
+    Baseline(#[from] rl_baselines::StepError),
 }
 
 /// The error beneath a [`BenchError::Format`]: the parser or writer that failed.

@@ -20,7 +20,7 @@ use crate::stats::Spread;
 
 /// DejaVu Sans, embedded (licence: `assets/DejaVuSans-LICENSE.txt`).
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 const SIZE: (u32, u32) = (1000, 750);
 
 fn ensure_font() -> Result<(), BenchError> {
@@ -68,10 +68,10 @@ pub struct Curve<'a, T> {
     pub points: &'a [T],
 }
 
-type DrawResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
+pub(crate) type DrawResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
 
 /// Draws the series' legend at `position`, in the style the figures share.
-fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
 ) -> DrawResult
@@ -96,7 +96,7 @@ fn fig_err(path: &Path, source: Box<dyn std::error::Error + Send + Sync>) -> Ben
 }
 
 /// Renders `draw` to `<base>.svg` and `<base>.png`, each written atomically.
-fn render(
+pub(crate) fn render(
     base: &Path,
     draw: impl Fn(DrawingArea<SVGBackend<'_>, Shift>) -> DrawResult + Copy,
     draw_png: impl Fn(DrawingArea<BitMapBackend<'_>, Shift>) -> DrawResult,
@@ -130,9 +130,9 @@ fn render(
 
 const CL_COLOR: RGBColor = RGBColor(0, 90, 181);
 const PAPER_COLOR: RGBColor = RGBColor(220, 50, 32);
-const PID_COLOR: RGBColor = RGBColor(40, 40, 40);
+pub(crate) const PID_COLOR: RGBColor = RGBColor(40, 40, 40);
 
-fn series_color(i: usize) -> RGBColor {
+pub(crate) fn series_color(i: usize) -> RGBColor {
     [
         CL_COLOR,
         PAPER_COLOR,

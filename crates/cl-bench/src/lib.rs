@@ -43,8 +43,11 @@
 //! # Ok::<(), cl_bench::error::BenchError>(())
 //! ```
 
+pub mod agent_run;
+pub mod baseline_agents;
 pub mod checkpoint;
 pub mod checksum;
+pub mod compare;
 pub mod config;
 pub mod control;
 pub mod error;

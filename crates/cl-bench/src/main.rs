@@ -1,5 +1,6 @@
 //! The `cl-bench` command: the paper's reproduction and the tools for one's own experiments.
 
+mod compare_cmd;
 mod perf;
 mod progress;
 mod sweep_cmd;
@@ -55,6 +56,8 @@ enum Command {
     Sweep(sweep_cmd::SweepArgs),
     /// Merge the output directories of a sweep's shards into one sweep report.
     Merge(sweep_cmd::MergeArgs),
+    /// Compare every method (ZN PID, CL, tabular Q-learning, SARSA(λ), fixed and external methods) on the test references.
+    Compare(compare_cmd::CompareArgs),
     /// Measure the performance targets (plant period, training iteration and its ratio, learner step at 1×/10×/100× the paper's rule count, evaluation) and print one table.
     Bench(BenchArgs),
 }
@@ -249,6 +252,10 @@ fn run(cli: Cli) -> Result<()> {
             sweep_cmd::cmd_sweep(a, pool)
         }
         Command::Merge(a) => sweep_cmd::cmd_merge(a),
+        Command::Compare(a) => {
+            let pool = pool(a.threads())?;
+            compare_cmd::cmd_compare(a, pool, &workspace_root())
+        }
     }
 }
 

@@ -134,6 +134,11 @@ impl<'t> TrainingRun<'t> {
         self.done
     }
 
+    /// The task.
+    pub fn task(&self) -> &'t Task {
+        self.task
+    }
+
     /// The arm's state.
     pub fn state(&self) -> ArmState {
         *self.episode.state()

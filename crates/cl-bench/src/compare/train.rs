@@ -1,0 +1,202 @@
+//! One training run of a learner of the comparison, evaluated on the test references at its checkpoints.
+//!
+//! Every learner trains through one loop: CL through [`TrainingRun`] (its `Episode` and `ClAgent`), the baselines
+//! through [`AgentRun`]; run `k` of every learner has the same seeds ([`run_seeds`]), so the same training stream.
+
+use std::time::Instant;
+
+use cl_core::LearnerConfig;
+use control_traits::Agent;
+
+use crate::agent_run::AgentRun;
+use crate::baseline_agents::{QAgent, SarsaAgent, Shared};
+use crate::control::{Greedy, StepError};
+use crate::error::BenchError;
+use crate::reference::{Reference, SetName};
+use crate::rng::run_seeds;
+use crate::task::{Evaluation, Task};
+use crate::training::TrainingRun;
+
+use super::method::{LearnerMethod, Learning, Memory, MemoryKind};
+
+/// A run of one learner, stepped and evaluated by [`train`].
+trait Trainee {
+    /// One training iteration.
+    fn iterate(&mut self) -> Result<(), BenchError>;
+    /// The greedy policy on `reference`.
+    fn evaluate_on(&mut self, reference: &Reference) -> Result<Evaluation, BenchError>;
+    /// What the learner keeps now.
+    fn memory(&self) -> Memory;
+}
+
+impl Trainee for TrainingRun<'_> {
+    fn iterate(&mut self) -> Result<(), BenchError> {
+        match TrainingRun::iterate(self) {
+            Ok(_) => Ok(()),
+            Err(StepError::Plant(source)) => Err(BenchError::Simulation {
+                context: format!("training diverged at iteration {}", self.done()),
+                source,
+            }),
+            Err(StepError::Observation(e)) => Err(e.into()),
+            Err(StepError::Controller(e)) => Err(e.into()),
+        }
+    }
+
+    fn evaluate_on(&mut self, reference: &Reference) -> Result<Evaluation, BenchError> {
+        let task = self.task();
+        task.evaluate_on(reference, &mut Greedy::new(task.control(), self.learner()))
+    }
+
+    fn memory(&self) -> Memory {
+        Memory {
+            kind: MemoryKind::Rules,
+            count: self.learner().rules_total() as u64,
+            bytes: self.learner().memory_bytes() as u64,
+        }
+    }
+}
+
+/// The memory of a baseline agent.
+trait AgentMemory {
+    fn memory(&self) -> Memory;
+}
+
+impl AgentMemory for QAgent {
+    fn memory(&self) -> Memory {
+        Memory {
+            kind: MemoryKind::Cells,
+            count: self.learner().cells() as u64,
+            bytes: self.learner().memory_bytes() as u64,
+        }
+    }
+}
+
+impl AgentMemory for SarsaAgent {
+    fn memory(&self) -> Memory {
+        Memory {
+            kind: MemoryKind::Weights,
+            count: self.learner().weights() as u64,
+            bytes: self.learner().memory_bytes() as u64,
+        }
+    }
+}
+
+impl<A> Trainee for AgentRun<'_, A>
+where
+    A: Agent<[f64], Action = usize, Error = BenchError> + AgentMemory,
+{
+    fn iterate(&mut self) -> Result<(), BenchError> {
+        AgentRun::iterate(self).map(|_| ())
+    }
+
+    fn evaluate_on(&mut self, reference: &Reference) -> Result<Evaluation, BenchError> {
+        AgentRun::evaluate_on(self, reference)
+    }
+
+    fn memory(&self) -> Memory {
+        self.agent().memory()
+    }
+}
+
+/// What one finished run of a learner gives the comparison.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnerRun {
+    /// The run's index.
+    pub run: usize,
+    /// Its MSE on each test reference at each checkpoint (checkpoint-major), rad².
+    pub curve: Vec<Vec<f64>>,
+    /// Its final MSE on each tuning reference, rad².
+    pub tuning_mse: Vec<f64>,
+    /// Its final evaluation on the first test reference (for the figure of one reference).
+    pub figure: Evaluation,
+    /// Its memory at the end.
+    pub memory: Memory,
+    /// Seconds the run took on its thread (training and evaluations).
+    pub seconds: f64,
+}
+
+impl LearnerRun {
+    /// Its final MSE on each test reference (the last checkpoint's), rad².
+    pub fn test_mse(&self) -> &[f64] {
+        self.curve.last().map_or(&[], Vec::as_slice)
+    }
+}
+
+/// The iterations at which a run of `iterations` is evaluated: `points` evenly spaced, the last at `iterations`.
+pub fn checkpoints(iterations: u64, points: u64) -> Vec<u64> {
+    let points = points.clamp(1, iterations.max(1));
+    (1..=points).map(|k| iterations * k / points).collect()
+}
+
+/// Run `k` of `method` under master seed `master`: `iterations` of training, evaluated on the test set at each
+/// of `at` (increasing, the last `iterations`).
+///
+/// # Errors
+/// The run's error: divergence, or a learner's error.
+pub fn train(
+    task: &Task,
+    method: &LearnerMethod,
+    cl: &LearnerConfig,
+    master: u64,
+    k: usize,
+    at: &[u64],
+) -> Result<LearnerRun, BenchError> {
+    let started = Instant::now();
+    let seeds = run_seeds(master, k);
+    let shared = Shared::of(cl);
+    let mut run = match &method.learning {
+        Learning::Cl(config) => drive(task, TrainingRun::new(task, config, seeds)?, at),
+        Learning::Q(rate) => {
+            let agent = QAgent::new(
+                task.config(),
+                QAgent::config(shared, *rate),
+                seeds.learner_seed,
+            )?;
+            drive(task, AgentRun::new(task, agent, seeds.reference_seed), at)
+        }
+        Learning::Sarsa(tuning) => {
+            let (config, inputs) = SarsaAgent::config(task.config(), shared, *tuning)?;
+            let actions = task.voltages().len();
+            let agent = SarsaAgent::new(config, inputs, actions, seeds.learner_seed)?;
+            drive(task, AgentRun::new(task, agent, seeds.reference_seed), at)
+        }
+    }?;
+    run.run = k;
+    run.seconds = started.elapsed().as_secs_f64();
+    Ok(run)
+}
+
+/// Trains `trainee` to the last of `at`, evaluating the test set at each.
+fn drive(task: &Task, mut trainee: impl Trainee, at: &[u64]) -> Result<LearnerRun, BenchError> {
+    let test = task.set(SetName::Test);
+    let mut curve = Vec::with_capacity(at.len());
+    let mut done = 0;
+    for &until in at {
+        while done < until {
+            trainee.iterate()?;
+            done += 1;
+        }
+        curve.push(
+            test.iter()
+                .map(|r| Ok(trainee.evaluate_on(r)?.mse))
+                .collect::<Result<Vec<_>, BenchError>>()?,
+        );
+    }
+    let tuning_mse = task
+        .set(SetName::Tuning)
+        .iter()
+        .map(|r| Ok(trainee.evaluate_on(r)?.mse))
+        .collect::<Result<Vec<_>, BenchError>>()?;
+    let figure = match test.first() {
+        Some(r) => trainee.evaluate_on(r)?,
+        None => Evaluation::default(),
+    };
+    Ok(LearnerRun {
+        run: 0,
+        curve,
+        tuning_mse,
+        figure,
+        memory: trainee.memory(),
+        seconds: 0.0,
+    })
+}

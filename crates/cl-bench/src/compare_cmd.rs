@@ -1,0 +1,160 @@
+//! `cl-bench compare`: the command-line side of [`cl_bench::compare`].
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use cl_bench::compare::{
+    CompareSpec, ExternalMethod, FixedMethod, compare, comparison_without_timing, write_comparison,
+};
+use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
+use cl_bench::read_text;
+
+/// The arguments of `cl-bench compare`.
+#[derive(Args)]
+pub struct CompareArgs {
+    /// The reduced comparison (3 runs × 10 000 iterations, five checkpoints), for CI and a first look.
+    #[arg(long)]
+    quick: bool,
+    /// Training runs per learner (default: 10, or 3 with --quick).
+    #[arg(long)]
+    runs: Option<usize>,
+    /// Iterations per run at 1× budget (default: 50 000, or 10 000 with --quick).
+    #[arg(long)]
+    iterations: Option<u64>,
+    /// Master seed of every run's seeds.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// A method trained outside the harness (format cl-control/external-method/1); repeatable.
+    /// Default: every *.json in docs/results/deep-rl/ of the workspace, if any.
+    #[arg(long)]
+    external: Vec<PathBuf>,
+    /// Read no external method, not even the default ones.
+    #[arg(long, conflicts_with = "external")]
+    no_external: bool,
+    /// Output directory.
+    #[arg(long, default_value = "target/compare")]
+    out: PathBuf,
+    /// Compare comparison.json (timing fields aside) with the committed golden copy and fail on a difference.
+    #[arg(long)]
+    check: bool,
+    /// Write the outputs as the new golden copy (docs/results/compare/quick/ or docs/results/compare/full/).
+    #[arg(long)]
+    bless: bool,
+    /// Worker threads (default: all cores); the results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write into a non-empty output directory that cl-bench did not write.
+    #[arg(long)]
+    force: bool,
+}
+
+impl CompareArgs {
+    /// `--threads`.
+    pub fn threads(&self) -> Option<usize> {
+        self.threads
+    }
+}
+
+/// The external method files: `--external`, or the workspace's committed ones.
+fn external_files(a: &CompareArgs, root: &Path) -> Result<Vec<PathBuf>> {
+    if a.no_external {
+        return Ok(Vec::new());
+    }
+    if !a.external.is_empty() {
+        return Ok(a.external.clone());
+    }
+    let dir = root.join("docs/results/deep-rl");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return Ok(Vec::new());
+    };
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// `cl-bench compare`.
+pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Result<()> {
+    let mut spec = CompareSpec::new(a.quick);
+    if let Some(r) = a.runs {
+        if !(1..=cl_bench::limits::MAX_RUNS).contains(&r) {
+            bail!(
+                "--runs {r}: an integer in 1..={}",
+                cl_bench::limits::MAX_RUNS
+            );
+        }
+        spec.runs = r;
+    }
+    if let Some(i) = a.iterations {
+        if !(1..=cl_bench::limits::MAX_ITERATIONS).contains(&i) {
+            bail!(
+                "--iterations {i}: an integer in 1..={}",
+                cl_bench::limits::MAX_ITERATIONS
+            );
+        }
+        spec.iterations = i;
+    }
+    if let Some(s) = a.seed {
+        spec.seed = s;
+    }
+    let externals = external_files(&a, root)?
+        .iter()
+        .map(|p| ExternalMethod::read(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let invocation = Invocation::new(Vec::new(), 0, serde_json::json!({ "compare": a.quick }));
+    let _dir = OutputDir::open(
+        &a.out,
+        OpenMode {
+            resume: false,
+            force: a.force,
+        },
+        &invocation,
+    )?;
+    let fixed: Vec<&dyn FixedMethod> = Vec::new();
+    eprintln!(
+        "cl-bench compare: {} learners × {} runs, {} fixed method(s), {} external, into {}",
+        spec.learners.len(),
+        spec.runs,
+        fixed.len() + 1,
+        externals.len(),
+        a.out.display()
+    );
+    let outcome = pool.install(|| compare(&spec, &fixed, &externals))?;
+    write_comparison(&a.out, &outcome)?;
+    println!("{}", outcome.comparison.headline.text);
+    println!(
+        "comparison: {} in {:.1} s",
+        a.out.join("COMPARISON.md").display(),
+        outcome.comparison.wall_seconds
+    );
+    let golden = root
+        .join("docs/results/compare")
+        .join(if a.quick { "quick" } else { "full" });
+    if a.bless {
+        write_comparison(&golden, &outcome)?;
+        println!("blessed: {}", golden.display());
+    }
+    if a.check {
+        let path = golden.join("comparison.json");
+        let text = read_text(&path)?;
+        let kept: serde_json::Value =
+            serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+        let now = serde_json::to_value(&outcome.comparison)?;
+        if comparison_without_timing(kept) != comparison_without_timing(now) {
+            bail!(
+                "comparison.json differs from the golden copy {} (timing fields aside): compare {} with it, and re-bless with --bless if the change is intended",
+                path.display(),
+                a.out.join("comparison.json").display()
+            );
+        }
+        println!(
+            "check: comparison.json matches {} (timing fields aside)",
+            path.display()
+        );
+    }
+    Ok(())
+}
