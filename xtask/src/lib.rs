@@ -11,6 +11,8 @@ pub mod tidy;
 pub enum Command {
     /// Regenerate the paper's tables and figures (`cl-bench reproduce`).
     Reproduce,
+    /// Compare every method on the test references (`cl-bench compare`).
+    Compare,
     /// Run the benchmarks that carry the project's performance targets (`cl-bench bench`).
     Bench,
     /// Check the architecture invariants: dependency direction and crate manifests.
@@ -21,11 +23,16 @@ pub enum Command {
 
 impl Command {
     /// Every command with its one-line description, in the order `cargo xtask` lists them.
-    pub const ALL: [(Command, &'static str, &'static str); 4] = [
+    pub const ALL: [(Command, &'static str, &'static str); 5] = [
         (
             Command::Reproduce,
             "reproduce",
             "regenerate the paper's tables and figures (options: --quick --runs N --iterations N --seed S --seeds K --out DIR --check --bless)",
+        ),
+        (
+            Command::Compare,
+            "compare",
+            "compare ZN PID, CL, tabular Q-learning, SARSA(λ) and the other methods on the test references (options: --quick --runs N --iterations N --seed S --external FILE --out DIR --check --bless)",
         ),
         (
             Command::Bench,
@@ -69,6 +76,19 @@ impl Command {
                     "cl-bench",
                     "--",
                     "reproduce",
+                ],
+                args,
+            ),
+            Command::Compare => cargo(
+                root,
+                &[
+                    "run",
+                    "--release",
+                    "--quiet",
+                    "-p",
+                    "cl-bench",
+                    "--",
+                    "compare",
                 ],
                 args,
             ),

@@ -18,10 +18,11 @@ use crate::config::{Signal, TaskConfig};
 use crate::error::BenchError;
 use crate::rng::BenchRng;
 
-/// The learning rate of tabular Q-learning on the arm, chosen on the tuning references (docs/experiments.md).
-pub const Q_RATE: LearningRate = LearningRate::Constant(0.2);
+/// The learning rate of tabular Q-learning on the arm, α = 1/(1 + n): chosen on the tuning references
+/// (`cl-bench tune-baselines`; the grid and its scores are in docs/experiments.md).
+pub const Q_RATE: LearningRate = LearningRate::Visits;
 /// The step size α of SARSA(λ) on the arm, chosen on the tuning references.
-pub const SARSA_ALPHA: f64 = 0.1;
+pub const SARSA_ALPHA: f64 = 0.2;
 /// The trace decay λ of SARSA(λ) on the arm, chosen on the tuning references.
 pub const SARSA_LAMBDA: f64 = 0.5;
 /// The number of tilings of SARSA(λ) on the arm, chosen on the tuning references.

@@ -6,7 +6,8 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use cl_bench::compare::{
-    CompareSpec, ExternalMethod, FixedMethod, compare, comparison_without_timing, write_comparison,
+    CompareSpec, ExternalMethod, FixedMethod, compare, comparison_without_timing, tuning,
+    write_comparison,
 };
 use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
 use cl_bench::read_text;
@@ -55,6 +56,71 @@ impl CompareArgs {
     pub fn threads(&self) -> Option<usize> {
         self.threads
     }
+}
+
+/// The arguments of `cl-bench tune-baselines`.
+#[derive(Args)]
+pub struct TuneBaselinesArgs {
+    /// Runs per candidate.
+    #[arg(long, default_value_t = 3)]
+    runs: usize,
+    /// Iterations per run (default: the comparison's budget, 50 000).
+    #[arg(long)]
+    iterations: Option<u64>,
+    /// Worker threads (default: all cores); the results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+impl TuneBaselinesArgs {
+    /// `--threads`.
+    pub fn threads(&self) -> Option<usize> {
+        self.threads
+    }
+}
+
+/// `cl-bench tune-baselines`: scores the baselines' grid on the tuning references and prints a Markdown table.
+pub fn cmd_tune_baselines(a: TuneBaselinesArgs, pool: rayon::ThreadPool) -> Result<()> {
+    let mut spec = CompareSpec::new(false);
+    if !(1..=cl_bench::limits::MAX_RUNS).contains(&a.runs) {
+        bail!(
+            "--runs {}: an integer in 1..={}",
+            a.runs,
+            cl_bench::limits::MAX_RUNS
+        );
+    }
+    if let Some(i) = a.iterations {
+        if !(1..=cl_bench::limits::MAX_ITERATIONS).contains(&i) {
+            bail!(
+                "--iterations {i}: an integer in 1..={}",
+                cl_bench::limits::MAX_ITERATIONS
+            );
+        }
+        spec.iterations = i;
+    }
+    let grid = tuning::grid();
+    let scored = pool.install(|| tuning::score(&spec, &grid, a.runs))?;
+    println!(
+        "{} runs × {} iterations per candidate, master seed {}, scored on the tuning references\n",
+        a.runs,
+        spec.iterations,
+        tuning::TUNING_SEED
+    );
+    println!(
+        "| candidate | IQM of the tuning-set ratio to the ZN PID [95 %] | mean | failed runs |"
+    );
+    println!("|---|---|---|---|");
+    for c in scored {
+        let iqm = c.iqm.map_or("–".into(), |e| {
+            format!(
+                "{:.3} [{:.3}, {:.3}]",
+                e.point, e.interval.lower, e.interval.upper
+            )
+        });
+        let mean = c.mean.map_or("–".into(), |m| format!("{m:.3}"));
+        println!("| {} | {iqm} | {mean} | {} |", c.name, c.failed);
+    }
+    Ok(())
 }
 
 /// The external method files: `--external`, or the workspace's committed ones.

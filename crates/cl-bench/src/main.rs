@@ -58,6 +58,8 @@ enum Command {
     Merge(sweep_cmd::MergeArgs),
     /// Compare every method (ZN PID, CL, tabular Q-learning, SARSA(λ), fixed and external methods) on the test references.
     Compare(compare_cmd::CompareArgs),
+    /// Score the learning baselines' hyper-parameter grid on the tuning references and print the table.
+    TuneBaselines(compare_cmd::TuneBaselinesArgs),
     /// Measure the performance targets (plant period, training iteration and its ratio, learner step at 1×/10×/100× the paper's rule count, evaluation) and print one table.
     Bench(BenchArgs),
 }
@@ -255,6 +257,10 @@ fn run(cli: Cli) -> Result<()> {
         Command::Compare(a) => {
             let pool = pool(a.threads())?;
             compare_cmd::cmd_compare(a, pool, &workspace_root())
+        }
+        Command::TuneBaselines(a) => {
+            let pool = pool(a.threads())?;
+            compare_cmd::cmd_tune_baselines(a, pool)
         }
     }
 }

@@ -98,9 +98,8 @@ pub(super) fn comparison_markdown(c: &Comparison) -> String {
     let _ = writeln!(s);
     let _ = writeln!(
         s,
-        "- *Acceptable*: the first checkpoint at which the mean of the test-set ratios is at most {} (the protocol's acceptable factor); checkpoints are evenly spaced, ten per run ({} with `--quick`).",
-        c.acceptable_factor,
-        if c.quick { "five" } else { "ten" }
+        "- *Acceptable*: the first checkpoint at which the mean of the test-set ratios is at most {} (the protocol's acceptable factor); {} checkpoints per run, evenly spaced.",
+        c.acceptable_factor, c.checkpoints
     );
     let _ = writeln!(
         s,
@@ -108,7 +107,7 @@ pub(super) fn comparison_markdown(c: &Comparison) -> String {
     );
     let _ = writeln!(
         s,
-        "- *CPU s*: all runs of the method together, each run timed on its own thread (training and every evaluation)."
+        "- *CPU s*: all runs of the method together, each run's CPU time on its own thread (training and every evaluation)."
     );
     if c.methods
         .iter()

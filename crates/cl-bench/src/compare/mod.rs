@@ -14,6 +14,7 @@ mod markdown;
 mod method;
 mod outcome;
 mod train;
+pub mod tuning;
 
 use std::path::Path;
 use std::time::Instant;
@@ -33,7 +34,7 @@ pub use method::{FixedMethod, LearnerMethod, Learning, Memory, MemoryKind, ZN_PI
 pub use outcome::{
     COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult, Origin,
 };
-pub use train::{LearnerRun, checkpoints, train};
+pub use train::{LearnerRun, checkpoints, thread_cpu_seconds, train};
 
 /// What to compare, and how.
 #[derive(Clone, Debug, PartialEq)]
@@ -139,9 +140,9 @@ pub fn compare(
     let fixed_runs = all_fixed
         .par_iter()
         .map(|m| {
-            let t = Instant::now();
+            let clock = train::RunClock::start();
             let evaluations = m.evaluate(&task, SetName::Test)?;
-            Ok((evaluations, t.elapsed().as_secs_f64()))
+            Ok((evaluations, clock.seconds()))
         })
         .collect::<Result<Vec<_>, BenchError>>()?;
     let pid_mse: Vec<f64> = fixed_runs[0].0.iter().map(|e| e.mse).collect();
@@ -153,8 +154,15 @@ pub fn compare(
         .map(|&(m, k)| {
             let method = &spec.learners[m];
             let at = checkpoints(spec.iterations * method.budget_factor, spec.checkpoints);
-            train(&task, method, &spec.shared, spec.seed, k, &at)
-                .map_err(|e| format!("run {k}: {}", chain(&e)))
+            train(
+                &task,
+                method,
+                &spec.shared,
+                (spec.seed, k),
+                &at,
+                SetName::Test,
+            )
+            .map_err(|e| format!("run {k}: {}", chain(&e)))
         })
         .collect();
     let bootstrap = BootstrapRecord::new(spec.seed);

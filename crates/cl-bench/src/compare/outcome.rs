@@ -61,7 +61,7 @@ pub struct MethodResult {
     pub acceptable_iteration: Option<u64>,
     /// The failed runs' errors.
     pub failures: Vec<String>,
-    /// CPU seconds of all its runs (each run on one thread), s.
+    /// CPU seconds of all its runs (each run on one thread; the wall clock where the thread's CPU time cannot be read), s.
     pub cpu_seconds: f64,
 }
 
@@ -90,6 +90,8 @@ pub struct Comparison {
     pub iterations: u64,
     /// The master seed.
     pub seed: u64,
+    /// Checkpoints per learner run, evenly spaced.
+    pub checkpoints: u64,
     /// The acceptable factor of [`MethodResult::acceptable_iteration`].
     pub acceptable_factor: f64,
     /// The test references' seeds.
@@ -356,6 +358,7 @@ impl<'a> Assembly<'a> {
             runs: self.spec.runs,
             iterations: self.spec.iterations,
             seed: self.spec.seed,
+            checkpoints: self.spec.checkpoints,
             acceptable_factor: self.spec.acceptable_factor,
             test_reference_seeds: self
                 .spec

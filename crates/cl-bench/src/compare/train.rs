@@ -103,22 +103,54 @@ where
 pub struct LearnerRun {
     /// The run's index.
     pub run: usize,
-    /// Its MSE on each test reference at each checkpoint (checkpoint-major), rad².
+    /// Its MSE on each reference of the scored set at each checkpoint (checkpoint-major), rad².
     pub curve: Vec<Vec<f64>>,
     /// Its final MSE on each tuning reference, rad².
     pub tuning_mse: Vec<f64>,
-    /// Its final evaluation on the first test reference (for the figure of one reference).
+    /// Its final evaluation on the first reference of the scored set (for the figure of one reference).
     pub figure: Evaluation,
     /// Its memory at the end.
     pub memory: Memory,
-    /// Seconds the run took on its thread (training and evaluations).
+    /// CPU seconds the run took on its thread (training and evaluations; see [`thread_cpu_seconds`]).
     pub seconds: f64,
 }
 
 impl LearnerRun {
-    /// Its final MSE on each test reference (the last checkpoint's), rad².
+    /// Its final MSE on each reference of the scored set (the last checkpoint's), rad².
     pub fn test_mse(&self) -> &[f64] {
         self.curve.last().map_or(&[], Vec::as_slice)
+    }
+}
+
+/// The CPU time the calling thread has run, s: the first field of `/proc/thread-self/schedstat` (Linux);
+/// `None` where it cannot be read.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
+
+/// The clock of one run: its thread's CPU time, or the wall clock where that cannot be read.
+pub(super) struct RunClock {
+    cpu: Option<f64>,
+    wall: Instant,
+}
+
+impl RunClock {
+    /// Starts the clock.
+    pub(super) fn start() -> Self {
+        Self {
+            cpu: thread_cpu_seconds(),
+            wall: Instant::now(),
+        }
+    }
+
+    /// Seconds since [`RunClock::start`]: CPU time of this thread if it could be read at both ends, else wall time.
+    pub(super) fn seconds(&self) -> f64 {
+        match (self.cpu, thread_cpu_seconds()) {
+            (Some(a), Some(b)) => b - a,
+            _ => self.wall.elapsed().as_secs_f64(),
+        }
     }
 }
 
@@ -128,8 +160,11 @@ pub fn checkpoints(iterations: u64, points: u64) -> Vec<u64> {
     (1..=points).map(|k| iterations * k / points).collect()
 }
 
-/// Run `k` of `method` under master seed `master`: `iterations` of training, evaluated on the test set at each
-/// of `at` (increasing, the last `iterations`).
+/// Run `k` of `method` under master seed `master`, trained to the last of `at` (increasing) and evaluated on
+/// every reference of `set` at each of `at`, then on the tuning references.
+///
+/// The comparison scores the test set; the choice of parameters scores the tuning set, and then no test
+/// reference is ever evaluated.
 ///
 /// # Errors
 /// The run's error: divergence, or a learner's error.
@@ -137,38 +172,53 @@ pub fn train(
     task: &Task,
     method: &LearnerMethod,
     cl: &LearnerConfig,
-    master: u64,
-    k: usize,
+    (master, k): (u64, usize),
     at: &[u64],
+    set: SetName,
 ) -> Result<LearnerRun, BenchError> {
-    let started = Instant::now();
+    let clock = RunClock::start();
     let seeds = run_seeds(master, k);
     let shared = Shared::of(cl);
     let mut run = match &method.learning {
-        Learning::Cl(config) => drive(task, TrainingRun::new(task, config, seeds)?, at),
+        Learning::Cl(config) => drive(task, TrainingRun::new(task, config, seeds)?, at, set),
         Learning::Q(rate) => {
             let agent = QAgent::new(
                 task.config(),
                 QAgent::config(shared, *rate),
                 seeds.learner_seed,
             )?;
-            drive(task, AgentRun::new(task, agent, seeds.reference_seed), at)
+            drive(
+                task,
+                AgentRun::new(task, agent, seeds.reference_seed),
+                at,
+                set,
+            )
         }
         Learning::Sarsa(tuning) => {
             let (config, inputs) = SarsaAgent::config(task.config(), shared, *tuning)?;
             let actions = task.voltages().len();
             let agent = SarsaAgent::new(config, inputs, actions, seeds.learner_seed)?;
-            drive(task, AgentRun::new(task, agent, seeds.reference_seed), at)
+            drive(
+                task,
+                AgentRun::new(task, agent, seeds.reference_seed),
+                at,
+                set,
+            )
         }
     }?;
     run.run = k;
-    run.seconds = started.elapsed().as_secs_f64();
+    run.seconds = clock.seconds();
     Ok(run)
 }
 
-/// Trains `trainee` to the last of `at`, evaluating the test set at each.
-fn drive(task: &Task, mut trainee: impl Trainee, at: &[u64]) -> Result<LearnerRun, BenchError> {
-    let test = task.set(SetName::Test);
+/// Trains `trainee` to the last of `at`, evaluating `set` at each.
+fn drive(
+    task: &Task,
+    mut trainee: impl Trainee,
+    at: &[u64],
+    set: SetName,
+) -> Result<LearnerRun, BenchError> {
+    let test = task.set(set);
     let mut curve = Vec::with_capacity(at.len());
     let mut done = 0;
     for &until in at {
@@ -182,11 +232,14 @@ fn drive(task: &Task, mut trainee: impl Trainee, at: &[u64]) -> Result<LearnerRu
                 .collect::<Result<Vec<_>, BenchError>>()?,
         );
     }
-    let tuning_mse = task
-        .set(SetName::Tuning)
-        .iter()
-        .map(|r| Ok(trainee.evaluate_on(r)?.mse))
-        .collect::<Result<Vec<_>, BenchError>>()?;
+    let tuning_mse = match (set, curve.last()) {
+        (SetName::Tuning, Some(last)) => last.clone(),
+        _ => task
+            .set(SetName::Tuning)
+            .iter()
+            .map(|r| Ok(trainee.evaluate_on(r)?.mse))
+            .collect::<Result<Vec<_>, BenchError>>()?,
+    };
     let figure = match test.first() {
         Some(r) => trainee.evaluate_on(r)?,
         None => Evaluation::default(),

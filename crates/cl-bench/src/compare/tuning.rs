@@ -1,0 +1,133 @@
+//! The choice of the baselines' hyper-parameters on the tuning references only: a small grid, a few runs each,
+//! scored by the IQM of the ratios to the ZN PID on the tuning references. No test reference is evaluated.
+
+use rayon::prelude::*;
+use rl_baselines::LearningRate;
+use serde::{Deserialize, Serialize};
+
+use crate::baseline_agents::SarsaTuning;
+use crate::error::{BenchError, chain};
+use crate::held_out::{BootstrapRecord, ScoredRun, SetReport, SetRow};
+use crate::reference::SetName;
+use crate::task::Task;
+
+use super::CompareSpec;
+use super::method::{FixedMethod, LearnerMethod, Learning, ZnPid};
+use super::train::train;
+
+/// The master seed of the tuning runs: not the comparison's, so that the parameters are not fitted to the
+/// comparison's training streams either.
+pub const TUNING_SEED: u64 = 1;
+
+/// The grid: Q-learning's rate (five constants and 1/(1 + n)); SARSA(λ)'s α × λ × tilings (4 × 2 × 2).
+pub fn grid() -> Vec<LearnerMethod> {
+    let mut grid = Vec::new();
+    let q =
+        |rate: LearningRate, name: String| LearnerMethod::new(&name, &name, Learning::Q(rate), 1);
+    for alpha in [0.05, 0.1, 0.2, 0.5, 1.0] {
+        grid.push(q(LearningRate::Constant(alpha), format!("q alpha={alpha}")));
+    }
+    grid.push(q(LearningRate::Visits, "q alpha=1/(1+n)".into()));
+    for alpha in [0.1, 0.2, 0.4, 0.8] {
+        for lambda in [0.5, 0.9] {
+            for tilings in [4, 8] {
+                let name = format!("sarsa alpha={alpha} lambda={lambda} tilings={tilings}");
+                let t = SarsaTuning {
+                    alpha,
+                    lambda,
+                    tilings,
+                };
+                grid.push(LearnerMethod::new(&name, &name, Learning::Sarsa(t), 1));
+            }
+        }
+    }
+    grid
+}
+
+/// One candidate's score on the tuning references.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// The candidate.
+    pub name: String,
+    /// IQM of the tuning-set ratios to the ZN PID, with its interval (`None` if every run failed).
+    pub iqm: Option<eval_stats::Estimate>,
+    /// Mean of the same ratios.
+    pub mean: Option<f64>,
+    /// Failed runs.
+    pub failed: usize,
+}
+
+/// Scores every candidate of `grid` over `runs` runs of `spec.iterations` under [`TUNING_SEED`], on the tuning set.
+///
+/// # Errors
+/// As [`ZnPid::tune`], or the statistics' error.
+pub fn score(
+    spec: &CompareSpec,
+    grid: &[LearnerMethod],
+    runs: usize,
+) -> Result<Vec<Candidate>, BenchError> {
+    let task = Task::new(spec.task.clone())?;
+    let pid: Vec<f64> = ZnPid::tune(&task)?
+        .evaluate(&task, SetName::Tuning)?
+        .iter()
+        .map(|e| e.mse)
+        .collect();
+    let jobs: Vec<(usize, usize)> = (0..grid.len())
+        .flat_map(|m| (0..runs).map(move |k| (m, k)))
+        .collect();
+    let results: Vec<Result<Vec<f64>, String>> = jobs
+        .par_iter()
+        .map(|&(m, k)| {
+            train(
+                &task,
+                &grid[m],
+                &spec.shared,
+                (TUNING_SEED, k),
+                &[spec.iterations],
+                SetName::Tuning,
+            )
+            .map(|r| r.tuning_mse)
+            .map_err(|e| chain(&e))
+        })
+        .collect();
+    let b = BootstrapRecord::new(TUNING_SEED).bootstrap()?;
+    let seeds: Vec<u64> = spec
+        .task
+        .reference_sets
+        .seeds(SetName::Tuning)
+        .seeds()
+        .collect();
+    let mut results = results.into_iter();
+    grid.iter()
+        .map(|m| {
+            let mine: Vec<_> = results.by_ref().take(runs).collect();
+            let failed = mine.iter().filter(|r| r.is_err()).count();
+            let rows = mine
+                .into_iter()
+                .filter_map(Result::ok)
+                .enumerate()
+                .map(|(run, mse)| SetRow {
+                    source: ScoredRun {
+                        master_seed: TUNING_SEED,
+                        run,
+                    },
+                    mse,
+                })
+                .collect();
+            let r = SetReport::summarize(
+                SetName::Tuning,
+                seeds.clone(),
+                pid.clone(),
+                rows,
+                failed,
+                &b,
+            )?;
+            Ok(Candidate {
+                name: m.name.clone(),
+                iqm: r.summary.map(|s| s.iqm),
+                mean: r.summary.map(|s| s.mean.point),
+                failed,
+            })
+        })
+        .collect()
+}
