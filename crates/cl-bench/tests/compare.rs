@@ -11,6 +11,9 @@ fn tiny() -> CompareSpec {
     spec.runs = 2;
     spec.iterations = 1_000;
     spec.checkpoints = 2;
+    spec.fixed
+        .retain(|f| ["relay_pid", "rhc_held"].contains(&f.name.as_str()));
+    spec.bound = Some("rhc_held".into());
     spec
 }
 
@@ -29,7 +32,21 @@ fn every_method_has_a_row_and_the_result_does_not_depend_on_the_thread_count() {
     let one = run(&spec, 1);
     let c = &one.comparison;
     let names: Vec<&str> = c.methods.iter().map(|m| m.name.as_str()).collect();
-    assert_eq!(names, [ZN_PID, CL, "q_1x", "q_5x", "q_20x", "sarsa"]);
+    assert_eq!(
+        names,
+        [
+            ZN_PID,
+            "relay_pid",
+            "rhc_held",
+            CL,
+            "cl_compact",
+            "cl_paper",
+            "q_1x",
+            "q_5x",
+            "q_20x",
+            "sarsa"
+        ]
+    );
     let pid = c.method(ZN_PID).unwrap();
     assert_eq!(
         pid.test.summary.unwrap().iqm.point,

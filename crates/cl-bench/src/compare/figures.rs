@@ -142,8 +142,8 @@ pub(super) fn curves_figure(base: &Path, c: &Comparison) -> Result<Vec<PathBuf>,
     )
 }
 
-/// The methods of the figure of one reference: the ZN PID, CL, the best harness baseline and the bound, each with
-/// its trace.
+/// The methods of the figure of one reference: the ZN PID, CL, the best learning baseline of the harness (lowest
+/// IQM) and the bound, each with its trace.
 fn reference_series<'a>(
     c: &'a Comparison,
     traces: &'a [(String, Evaluation)],
@@ -158,12 +158,7 @@ fn reference_series<'a>(
     let best_baseline = c
         .methods
         .iter()
-        .filter(|m| {
-            m.name != CL
-                && m.name != ZN_PID
-                && Some(m.name.as_str()) != c.bound.as_deref()
-                && m.origin == Origin::Harness
-        })
+        .filter(|m| m.curve.is_some() && !m.name.starts_with(CL) && m.origin == Origin::Harness)
         .min_by(|a, b| iqm(a).total_cmp(&iqm(b)));
     let names = [
         Some(ZN_PID),

@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 
 use eval_stats::Estimate;
 
+use super::method::MemoryKind;
 use super::outcome::{Comparison, MethodResult, Origin};
 
 /// `point [lower, upper]` with three decimals; `–` without an estimate.
@@ -28,6 +29,19 @@ fn bytes(b: u64) -> String {
     }
 }
 
+/// The memory cell: count, unit and bytes; the model-based controllers learn nothing.
+fn memory(m: &MethodResult) -> String {
+    match m.memory.kind {
+        MemoryKind::Model => "none (simulates the exact model)".into(),
+        kind => format!(
+            "{} {} ({})",
+            m.memory.count,
+            kind.noun(),
+            bytes(m.memory.bytes)
+        ),
+    }
+}
+
 /// One row of the table.
 fn row(s: &mut String, m: &MethodResult) {
     let summary = m.test.summary.as_ref();
@@ -43,16 +57,14 @@ fn row(s: &mut String, m: &MethodResult) {
     };
     let _ = writeln!(
         s,
-        "| {}{origin} | {}{failed} | {} | {} | {} | {} | {} {} ({}) | {} | {:.1} |",
+        "| {}{origin} | {}{failed} | {} | {} | {} | {} | {} | {} | {:.1} |",
         m.label,
         runs,
         estimate(summary.map(|s| &s.iqm)),
         summary.map_or("–".into(), |s| format!("{:.3}", s.mean.point)),
         summary.map_or("–".into(), |s| format!("{:.3}", s.worst.value)),
         estimate(summary.map(|s| &s.probability_of_improvement)),
-        m.memory.count,
-        m.memory.kind.noun(),
-        bytes(m.memory.bytes),
+        memory(m),
         m.iterations
             .map_or("–".into(), |i| match m.acceptable_iteration {
                 Some(a) => format!("{a} of {i}"),
@@ -107,7 +119,7 @@ pub(super) fn comparison_markdown(c: &Comparison) -> String {
     );
     let _ = writeln!(
         s,
-        "- *CPU s*: all runs of the method together, each run's CPU time on its own thread (training and every evaluation)."
+        "- *CPU s*: a learner's runs together, each run's CPU time on its own thread (training and every evaluation); a fixed controller's tuning on the tuning references and its evaluation (the process's CPU time). The ZN PID's ultimate-gain experiment is not counted."
     );
     if c.methods
         .iter()

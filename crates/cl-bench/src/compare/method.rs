@@ -33,6 +33,8 @@ pub enum MemoryKind {
     Weights,
     /// A controller's gains or parameters.
     Parameters,
+    /// Nothing learned: the controller simulates the exact model of the plant.
+    Model,
 }
 
 impl MemoryKind {
@@ -43,6 +45,7 @@ impl MemoryKind {
             Self::Cells => "cells",
             Self::Weights => "weights",
             Self::Parameters => "parameters",
+            Self::Model => "(the exact model)",
         }
     }
 }

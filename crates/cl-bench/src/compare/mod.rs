@@ -10,6 +10,7 @@
 
 mod external;
 mod figures;
+mod fixed;
 mod markdown;
 mod method;
 mod outcome;
@@ -30,11 +31,12 @@ use crate::reference::SetName;
 use crate::task::{Evaluation, Task};
 
 pub use external::{EXTERNAL_FORMAT, ExternalMethod};
+pub use fixed::{Fixed, FixedKind, RHC_EXACT};
 pub use method::{FixedMethod, LearnerMethod, Learning, Memory, MemoryKind, ZN_PID, ZnPid};
 pub use outcome::{
     COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult, Origin,
 };
-pub use train::{LearnerRun, checkpoints, thread_cpu_seconds, train};
+pub use train::{LearnerRun, checkpoints, process_cpu_seconds, thread_cpu_seconds, train};
 
 /// What to compare, and how.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,6 +59,8 @@ pub struct CompareSpec {
     pub shared: LearnerConfig,
     /// The learners.
     pub learners: Vec<LearnerMethod>,
+    /// The fixed controllers beside the ZN PID.
+    pub fixed: Vec<Fixed>,
     /// Name of the method the headline measures the gap to (the model-based bound), if any.
     pub bound: Option<String>,
 }
@@ -66,7 +70,7 @@ pub const CL: &str = "cl";
 
 impl CompareSpec {
     /// The comparison of the paper's task: 10 runs of 50 000 iterations (or 3 of 10 000 with `quick`), the CL
-    /// learner, Q-learning at 1, 5 and 20 times the budget and SARSA(λ), each with its chosen parameters.
+    /// learner (recommended, compact and the paper's literal reading), Q-learning at 1, 5 and 20 times the budget and SARSA(λ), each with its chosen parameters.
     pub fn new(quick: bool) -> Self {
         let (runs, iterations, checkpoints) = if quick {
             (3, 10_000, 5)
@@ -97,6 +101,18 @@ impl CompareSpec {
                     Learning::Cl(LearnerConfig::recommended()),
                     1,
                 ),
+                LearnerMethod::new(
+                    "cl_compact",
+                    "CL, compact",
+                    Learning::Cl(LearnerConfig::compact()),
+                    1,
+                ),
+                LearnerMethod::new(
+                    "cl_paper",
+                    "CL, the paper's literal reading",
+                    Learning::Cl(LearnerConfig::paper()),
+                    1,
+                ),
                 q(1),
                 q(5),
                 q(20),
@@ -107,7 +123,8 @@ impl CompareSpec {
                     1,
                 ),
             ],
-            bound: None,
+            fixed: Fixed::standard(),
+            bound: Some(RHC_EXACT.into()),
         }
     }
 }
@@ -121,7 +138,8 @@ pub struct CompareOutcome {
     pub traces: Vec<(String, Evaluation)>,
 }
 
-/// Runs the comparison: the ZN PID, every fixed method and every learner of `spec`, then the external methods.
+/// Runs the comparison: the ZN PID, the fixed methods of `spec` and `fixed`, every learner of `spec`, then the
+/// external methods.
 ///
 /// # Errors
 /// [`BenchError::Tuning`] if the ZN PID cannot be tuned; a fixed method's error; [`BenchError::Format`] if an
@@ -136,11 +154,13 @@ pub fn compare(
     let task = Task::new(spec.task.clone())?;
     let zn = ZnPid::tune(&task)?;
     let mut all_fixed: Vec<&dyn FixedMethod> = vec![&zn];
+    all_fixed.extend(spec.fixed.iter().map(|f| f as &dyn FixedMethod));
     all_fixed.extend_from_slice(fixed);
+    // One method at a time, each parallel over its references inside: the process's CPU time is the method's.
     let fixed_runs = all_fixed
-        .par_iter()
+        .iter()
         .map(|m| {
-            let clock = train::RunClock::start();
+            let clock = train::ProcessClock::start();
             let evaluations = m.evaluate(&task, SetName::Test)?;
             Ok((evaluations, clock.seconds()))
         })

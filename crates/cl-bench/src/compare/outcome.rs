@@ -432,11 +432,11 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
             };
             Headline {
                 text: format!(
-                    "CL closes {:.0} % [{:.0}, {:.0}] of the gap between the ZN PID and the {} (test-set IQM of the MSE ratio to the ZN PID: CL {:.3}, bound {:.3}), with {rules} rules against {q_cells}.",
+                    "CL closes {:.0} % [{:.0}, {:.0}] of the gap between the ZN PID and the receding-horizon bound `{}` (test-set IQM of the MSE ratio to the ZN PID: CL {:.3}, bound {:.3}), with {rules} rules against {q_cells}.",
                     100.0 * point,
                     100.0 * interval.lower,
                     100.0 * interval.upper,
-                    b.label,
+                    b.name,
                     cl_iqm.point,
                     b_iqm.point
                 ),

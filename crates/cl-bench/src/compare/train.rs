@@ -130,6 +130,41 @@ pub fn thread_cpu_seconds() -> Option<f64> {
     Some(ns as f64 * 1e-9)
 }
 
+/// The CPU time of the whole process, s: user and system time of `/proc/self/stat` in clock ticks of 1/100 s
+/// (Linux's fixed `USER_HZ`); `None` where it cannot be read.
+pub fn process_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after_name = &text[text.rfind(')')? + 1..];
+    let mut fields = after_name.split_whitespace().skip(11);
+    let user: u64 = fields.next()?.parse().ok()?;
+    let system: u64 = fields.next()?.parse().ok()?;
+    Some((user + system) as f64 / 100.0)
+}
+
+/// The clock of a step that may use every thread: the process's CPU time, or the wall clock where that cannot be read.
+pub(super) struct ProcessClock {
+    cpu: Option<f64>,
+    wall: Instant,
+}
+
+impl ProcessClock {
+    /// Starts the clock.
+    pub(super) fn start() -> Self {
+        Self {
+            cpu: process_cpu_seconds(),
+            wall: Instant::now(),
+        }
+    }
+
+    /// Seconds since [`ProcessClock::start`]: the process's CPU time if it could be read at both ends, else wall time.
+    pub(super) fn seconds(&self) -> f64 {
+        match (self.cpu, process_cpu_seconds()) {
+            (Some(a), Some(b)) => b - a,
+            _ => self.wall.elapsed().as_secs_f64(),
+        }
+    }
+}
+
 /// The clock of one run: its thread's CPU time, or the wall clock where that cannot be read.
 pub(super) struct RunClock {
     cpu: Option<f64>,
