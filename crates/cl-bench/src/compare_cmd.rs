@@ -28,7 +28,7 @@ pub struct CompareArgs {
     #[arg(long)]
     seed: Option<u64>,
     /// A method trained outside the harness (format cl-control/external-method/1); repeatable.
-    /// Default: every *.json in docs/results/deep-rl/ of the workspace, if any.
+    /// Default (not with --quick, whose budget they do not share): every *.json in docs/results/deep-rl/ of the workspace, if any.
     #[arg(long)]
     external: Vec<PathBuf>,
     /// Read no external method, not even the default ones.
@@ -123,13 +123,16 @@ pub fn cmd_tune_baselines(a: TuneBaselinesArgs, pool: rayon::ThreadPool) -> Resu
     Ok(())
 }
 
-/// The external method files: `--external`, or the workspace's committed ones.
+/// The external method files: `--external`, or the workspace's committed ones (none for `--quick`).
 fn external_files(a: &CompareArgs, root: &Path) -> Result<Vec<PathBuf>> {
     if a.no_external {
         return Ok(Vec::new());
     }
     if !a.external.is_empty() {
         return Ok(a.external.clone());
+    }
+    if a.quick {
+        return Ok(Vec::new());
     }
     let dir = root.join("docs/results/deep-rl");
     let Ok(entries) = std::fs::read_dir(&dir) else {
@@ -185,7 +188,7 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
         "cl-bench compare: {} learners × {} runs, {} fixed method(s), {} external, into {}",
         spec.learners.len(),
         spec.runs,
-        fixed.len() + 1,
+        spec.fixed.len() + fixed.len() + 1,
         externals.len(),
         a.out.display()
     );

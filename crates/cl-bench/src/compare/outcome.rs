@@ -430,15 +430,25 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
                 upper: (1.0 - cl_iqm.interval.lower) / gap,
                 confidence: cl_iqm.interval.confidence,
             };
-            Headline {
-                text: format!(
-                    "CL closes {:.0} % [{:.0}, {:.0}] of the gap between the ZN PID and the receding-horizon bound `{}` (test-set IQM of the MSE ratio to the ZN PID: CL {:.3}, bound {:.3}), with {rules} rules against {q_cells}.",
+            let closes = if point >= 0.0 {
+                format!(
+                    "CL closes {:.0} % [{:.0}, {:.0}] of the gap",
                     100.0 * point,
                     100.0 * interval.lower,
-                    100.0 * interval.upper,
-                    b.name,
-                    cl_iqm.point,
-                    b_iqm.point
+                    100.0 * interval.upper
+                )
+            } else {
+                format!(
+                    "CL closes none of the gap (it is {:.0} % [{:.0}, {:.0}] of it behind the ZN PID)",
+                    -100.0 * point,
+                    -100.0 * interval.upper,
+                    -100.0 * interval.lower
+                )
+            };
+            Headline {
+                text: format!(
+                    "{closes} between the ZN PID and the receding-horizon bound `{}` (test-set IQM of the MSE ratio to the ZN PID: CL {:.3}, bound {:.3}), with {rules} rules against {q_cells}.",
+                    b.name, cl_iqm.point, b_iqm.point
                 ),
                 gap_closed: Some(Estimate { point, interval }),
             }
