@@ -208,22 +208,32 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
         println!("blessed: {}", golden.display());
     }
     if a.check {
-        let path = golden.join("comparison.json");
-        let text = read_text(&path)?;
-        let kept: serde_json::Value =
-            serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
-        let now = serde_json::to_value(&outcome.comparison)?;
-        if comparison_without_timing(kept) != comparison_without_timing(now) {
-            bail!(
-                "comparison.json differs from the golden copy {} (timing fields aside): compare {} with it, and re-bless with --bless if the change is intended",
-                path.display(),
-                a.out.join("comparison.json").display()
-            );
-        }
-        println!(
-            "check: comparison.json matches {} (timing fields aside)",
-            path.display()
+        check_golden(&golden, &a.out, &outcome.comparison)?;
+    }
+    Ok(())
+}
+
+/// `--check`: fails unless `comparison` equals the golden `comparison.json` in `golden`, timing fields aside.
+fn check_golden(
+    golden: &Path,
+    out: &Path,
+    comparison: &cl_bench::compare::Comparison,
+) -> Result<()> {
+    let path = golden.join("comparison.json");
+    let text = read_text(&path)?;
+    let kept: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+    let now = serde_json::to_value(comparison)?;
+    if comparison_without_timing(kept) != comparison_without_timing(now) {
+        bail!(
+            "comparison.json differs from the golden copy {} (timing fields aside): compare {} with it, and re-bless with --bless if the change is intended",
+            path.display(),
+            out.join("comparison.json").display()
         );
     }
+    println!(
+        "check: comparison.json matches {} (timing fields aside)",
+        path.display()
+    );
     Ok(())
 }

@@ -25,6 +25,16 @@ const COLORS: [RGBColor; 7] = [
     RGBColor(120, 120, 120),
 ];
 
+/// Colours of the fixed controllers' dashed lines, darker than the learners'.
+const FIXED_COLORS: [RGBColor; 6] = [
+    RGBColor(140, 20, 20),
+    RGBColor(20, 100, 40),
+    RGBColor(30, 30, 130),
+    RGBColor(130, 80, 20),
+    RGBColor(100, 30, 120),
+    RGBColor(90, 90, 20),
+];
+
 fn color(i: usize) -> RGBColor {
     COLORS[i % COLORS.len()]
 }
@@ -32,6 +42,14 @@ fn color(i: usize) -> RGBColor {
 /// The x and y extents of the curves (positive, for log axes).
 fn extent(c: &Comparison) -> ((f64, f64), (f64, f64)) {
     let (mut x, mut y) = ((f64::INFINITY, 0.0f64), (1.0f64, 1.0f64));
+    for m in c.methods.iter().filter(|m| m.curve.is_none()) {
+        if let Some(v) = m.test.summary.as_ref().map(|s| s.iqm.point)
+            && v.is_finite()
+            && v > 0.0
+        {
+            y = (y.0.min(v), y.1.max(v));
+        }
+    }
     for curve in c.methods.iter().filter_map(|m| m.curve.as_ref()) {
         for (&i, e) in curve.iterations.iter().zip(&curve.iqm) {
             x = (x.0.min(i as f64), x.1.max(i as f64));
@@ -107,7 +125,7 @@ where
         let Some(iqm) = m.test.summary.as_ref().map(|s| s.iqm.point) else {
             continue;
         };
-        let col = color(COLORS.len() - 1 - i);
+        let col = FIXED_COLORS[i % FIXED_COLORS.len()];
         chart
             .draw_series(DashedLineSeries::new(
                 [(x0, iqm), (x1, iqm)],
@@ -115,7 +133,7 @@ where
                 6,
                 col.stroke_width(2),
             ))?
-            .label(m.label.clone())
+            .label(format!("{} (dashed)", m.label))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
     }
     chart

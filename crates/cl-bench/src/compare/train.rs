@@ -288,3 +288,37 @@ fn drive(
         seconds: 0.0,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checkpoints_are_evenly_spaced_and_end_at_the_budget() {
+        assert_eq!(checkpoints(50_000, 10)[..3], [5_000, 10_000, 15_000]);
+        assert_eq!(checkpoints(50_000, 10).last(), Some(&50_000));
+        assert_eq!(
+            checkpoints(3, 10),
+            [1, 2, 3],
+            "no more checkpoints than iterations"
+        );
+        assert_eq!(checkpoints(7, 0), [7]);
+    }
+
+    #[test]
+    fn the_cpu_clocks_advance_with_work_where_they_can_be_read() {
+        let (thread, process) = (thread_cpu_seconds(), process_cpu_seconds());
+        let mut x = 0u64;
+        let wall = Instant::now();
+        while wall.elapsed().as_millis() < 50 {
+            x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        }
+        std::hint::black_box(x);
+        if let (Some(a), Some(b)) = (thread, thread_cpu_seconds()) {
+            assert!(b > a, "thread clock {a} -> {b}");
+        }
+        if let (Some(a), Some(b)) = (process, process_cpu_seconds()) {
+            assert!(b >= a, "process clock {a} -> {b}");
+        }
+    }
+}
