@@ -9,6 +9,7 @@ use cl_bench::compare::{
     CompareSpec, ExternalMethod, FixedMethod, compare, comparison_without_timing, tuning,
     write_comparison,
 };
+use cl_bench::limits::{MAX_ITERATIONS, MAX_RUNS};
 use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
 use cl_bench::read_text;
 
@@ -79,27 +80,27 @@ impl TuneBaselinesArgs {
     }
 }
 
+/// `value` if it lies in 1..=`max`, else an error naming `flag`.
+fn in_range<T: PartialOrd + From<u8> + std::fmt::Display + Copy>(
+    flag: &str,
+    value: T,
+    max: T,
+) -> Result<T> {
+    if !(T::from(1)..=max).contains(&value) {
+        bail!("{flag} {value}: an integer in 1..={max}");
+    }
+    Ok(value)
+}
+
 /// `cl-bench tune-baselines`: scores the baselines' grid on the tuning references and prints a Markdown table.
 pub fn cmd_tune_baselines(a: TuneBaselinesArgs, pool: rayon::ThreadPool) -> Result<()> {
     let mut spec = CompareSpec::new(false);
-    if !(1..=cl_bench::limits::MAX_RUNS).contains(&a.runs) {
-        bail!(
-            "--runs {}: an integer in 1..={}",
-            a.runs,
-            cl_bench::limits::MAX_RUNS
-        );
-    }
+    let runs = in_range("--runs", a.runs, MAX_RUNS)?;
     if let Some(i) = a.iterations {
-        if !(1..=cl_bench::limits::MAX_ITERATIONS).contains(&i) {
-            bail!(
-                "--iterations {i}: an integer in 1..={}",
-                cl_bench::limits::MAX_ITERATIONS
-            );
-        }
-        spec.iterations = i;
+        spec.iterations = in_range("--iterations", i, MAX_ITERATIONS)?;
     }
     let grid = tuning::grid();
-    let scored = pool.install(|| tuning::score(&spec, &grid, a.runs))?;
+    let scored = pool.install(|| tuning::score(&spec, &grid, runs))?;
     println!(
         "{} runs × {} iterations per candidate, master seed {}, scored on the tuning references\n",
         a.runs,
@@ -150,22 +151,10 @@ fn external_files(a: &CompareArgs, root: &Path) -> Result<Vec<PathBuf>> {
 pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Result<()> {
     let mut spec = CompareSpec::new(a.quick);
     if let Some(r) = a.runs {
-        if !(1..=cl_bench::limits::MAX_RUNS).contains(&r) {
-            bail!(
-                "--runs {r}: an integer in 1..={}",
-                cl_bench::limits::MAX_RUNS
-            );
-        }
-        spec.runs = r;
+        spec.runs = in_range("--runs", r, MAX_RUNS)?;
     }
     if let Some(i) = a.iterations {
-        if !(1..=cl_bench::limits::MAX_ITERATIONS).contains(&i) {
-            bail!(
-                "--iterations {i}: an integer in 1..={}",
-                cl_bench::limits::MAX_ITERATIONS
-            );
-        }
-        spec.iterations = i;
+        spec.iterations = in_range("--iterations", i, MAX_ITERATIONS)?;
     }
     if let Some(s) = a.seed {
         spec.seed = s;

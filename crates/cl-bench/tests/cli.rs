@@ -270,3 +270,34 @@ fn bad_rule_sets_fail_clearly() {
     );
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+#[test]
+fn compare_refuses_bad_counts_and_a_bad_external_file_before_writing() {
+    let out = std::env::temp_dir().join(format!("cl-bench-cli-compare-{}", std::process::id()));
+    let out = out.to_str().unwrap();
+    for (args, needle) in [
+        (
+            vec!["compare", "--runs", "0", "--out", out],
+            "--runs 0: an integer in 1..=",
+        ),
+        (
+            vec!["compare", "--iterations", "0", "--out", out],
+            "--iterations 0: an integer in 1..=",
+        ),
+        (vec!["tune-baselines", "--runs", "0"], "--runs 0"),
+    ] {
+        let (ok, _, err) = cl_bench(&args);
+        assert!(!ok && err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let bad = temp(
+        "external.json",
+        "{\"format\": \"cl-control/external-method/1\"}",
+    );
+    let (ok, _, err) = cl_bench(&["compare", "--external", bad.to_str().unwrap(), "--out", out]);
+    assert!(!ok && err.contains("external.json"), "{err}");
+    assert!(
+        !std::path::Path::new(out).exists(),
+        "nothing is written before the inputs are checked"
+    );
+}
