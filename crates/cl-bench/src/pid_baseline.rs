@@ -131,20 +131,6 @@ pub fn evaluate_set(task: &Task, gains: PidGains, set: SetName) -> Result<Vec<f6
     task.set_mse(set, || Ok(ErrorsPid(Pid::new(gains, config)?)))
 }
 
-/// Evaluates a fresh PID with `gains` on `reference` (one of the task's reference sets).
-///
-/// # Errors
-/// As [`evaluate`].
-pub fn evaluate_on(
-    task: &Task,
-    gains: PidGains,
-    reference: &crate::reference::Reference,
-) -> Result<Evaluation, BenchError> {
-    let limit = task.config().voltage_limit;
-    let config = PidConfig::new(task.config().control_period).with_limits(-limit, limit);
-    task.evaluate_on(reference, &mut ErrorsPid(Pid::new(gains, config)?))
-}
-
 /// The PID fed the tracking errors: the position error, with the velocity error as its rate.
 struct ErrorsPid(Pid);
 

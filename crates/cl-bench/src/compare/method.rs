@@ -1,6 +1,7 @@
 //! The methods of the comparison: learners trained by the harness, fixed controllers, and what each keeps in memory.
 
 use cl_core::LearnerConfig;
+use ctrl_pid::AntiWindup;
 use rl_baselines::LearningRate;
 use serde::{Deserialize, Serialize};
 
@@ -9,6 +10,7 @@ use crate::error::BenchError;
 use crate::pid_baseline::{self, PidBaseline, PidTuningConfig};
 use crate::reference::SetName;
 use crate::task::{Evaluation, Task};
+use crate::tuned_pid::PidSetup;
 
 /// What a method keeps to act: its unit and count, and the bytes they take.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -145,10 +147,12 @@ impl FixedMethod for ZnPid {
         }
     }
 
+    /// A fresh PID of the ZN gains, without anti-windup, on each reference: the baseline's PID bit for bit.
     fn evaluate(&self, task: &Task, set: SetName) -> Result<Vec<Evaluation>, BenchError> {
+        let setup = PidSetup::new(self.pid.gains, AntiWindup::None);
         task.set(set)
             .iter()
-            .map(|r| pid_baseline::evaluate_on(task, self.pid.gains, r))
+            .map(|r| task.evaluate_on(r, &mut setup.controller(task)?))
             .collect()
     }
 }
