@@ -47,6 +47,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "ctrl-pid",
             "ctrl-rhc",
             "eval-stats",
+            "rl-baselines",
         ],
         // The leaves, and xtask, which drives cargo and links no project crate.
         _ => &[],

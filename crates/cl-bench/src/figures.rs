@@ -71,7 +71,7 @@ pub struct Curve<'a, T> {
 pub(crate) type DrawResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
 
 /// Draws the series' legend at `position`, in the style the figures share.
-fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
 ) -> DrawResult
@@ -130,7 +130,7 @@ pub(crate) fn render(
 
 const CL_COLOR: RGBColor = RGBColor(0, 90, 181);
 const PAPER_COLOR: RGBColor = RGBColor(220, 50, 32);
-const PID_COLOR: RGBColor = RGBColor(40, 40, 40);
+pub(crate) const PID_COLOR: RGBColor = RGBColor(40, 40, 40);
 
 pub(crate) fn series_color(i: usize) -> RGBColor {
     [

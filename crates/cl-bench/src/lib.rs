@@ -45,9 +45,12 @@
 //! # Ok::<(), cl_bench::error::BenchError>(())
 //! ```
 
+pub mod agent_run;
+pub mod baseline_agents;
 pub mod checkpoint;
 pub mod checkpoint_bands;
 pub mod checksum;
+pub mod compare;
 pub mod config;
 pub mod control;
 pub mod error;

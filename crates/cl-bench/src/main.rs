@@ -1,5 +1,6 @@
 //! The `cl-bench` command: the paper's reproduction and the tools for one's own experiments.
 
+mod compare_cmd;
 mod perf;
 mod progress;
 mod stdout;
@@ -60,6 +61,10 @@ enum Command {
     Merge(sweep_cmd::MergeArgs),
     /// Collect sweeps into the rule-economy Pareto data (rules against the test-set ratio) and draw its figure.
     Pareto(sweep_cmd::ParetoArgs),
+    /// Compare every method (ZN PID, CL, tabular Q-learning, SARSA(λ), fixed and external methods) on the test references.
+    Compare(compare_cmd::CompareArgs),
+    /// Score the learning baselines' hyper-parameter grid on the tuning references and print the table.
+    TuneBaselines(compare_cmd::TuneBaselinesArgs),
     /// Measure the performance targets (plant period, training iteration and its ratio, learner step at 1×/10×/100× the paper's rule count, evaluation) and print one table.
     Bench(BenchArgs),
 }
@@ -257,6 +262,14 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Merge(a) => sweep_cmd::cmd_merge(a),
         Command::Pareto(a) => sweep_cmd::cmd_pareto(a),
+        Command::Compare(a) => {
+            let pool = pool(a.threads())?;
+            compare_cmd::cmd_compare(a, pool, &workspace_root())
+        }
+        Command::TuneBaselines(a) => {
+            let pool = pool(a.threads())?;
+            compare_cmd::cmd_tune_baselines(a, pool)
+        }
     }
 }
 
