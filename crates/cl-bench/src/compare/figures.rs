@@ -14,8 +14,9 @@ use super::CL;
 use super::method::ZN_PID;
 use super::outcome::{Comparison, MethodResult, Origin};
 
-/// Colours of the series, in order (the Okabe–Ito palette without its yellow).
-const COLORS: [RGBColor; 7] = [
+/// Colours of the series, in order: the Okabe–Ito palette without its yellow, then five more, so that the
+/// comparison's learners and external methods each have their own.
+const COLORS: [RGBColor; 12] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -23,6 +24,11 @@ const COLORS: [RGBColor; 7] = [
     RGBColor(86, 180, 233),
     RGBColor(230, 159, 0),
     RGBColor(120, 120, 120),
+    RGBColor(170, 20, 120),
+    RGBColor(0, 100, 100),
+    RGBColor(110, 60, 10),
+    RGBColor(150, 150, 0),
+    RGBColor(40, 40, 40),
 ];
 
 /// Colours of the fixed controllers' dashed lines, darker than the learners'.
