@@ -5,7 +5,7 @@ use cl_core::{Detector, Learner, LearnerConfig, Problem, ProblemError};
 use serde_json::Value;
 
 /// The named learner configurations.
-pub const CONFIG_NAMES: [&str; 3] = ["paper", "recommended", "compact"];
+pub const CONFIG_NAMES: [&str; 4] = ["paper", "recommended", "compact", "sample_efficient"];
 
 /// The named configuration `name`.
 ///
@@ -16,6 +16,7 @@ pub fn named_config(name: &str) -> Result<LearnerConfig, String> {
         "paper" => Ok(LearnerConfig::paper()),
         "recommended" => Ok(LearnerConfig::recommended()),
         "compact" => Ok(LearnerConfig::compact()),
+        "sample_efficient" => Ok(LearnerConfig::sample_efficient()),
         _ => Err(format!(
             "unknown learner configuration {name:?}: must be one of {}",
             CONFIG_NAMES.join(", ")

@@ -12,7 +12,7 @@ use crate::errors::{ConfigError, LearnError, PersistError, ProblemError};
 /// The CL (Categorization and Learning) learner on a problem of detectors and actions.
 ///
 /// Build it from the detectors ``(name, features, min, max)``, the action labels and a named configuration
-/// (``"paper"``, ``"recommended"`` or ``"compact"``), optionally with a mapping of configuration fields to override.
+/// (``"paper"``, ``"recommended"``, ``"compact"`` or ``"sample_efficient"``), optionally with a mapping of configuration fields to override.
 /// Its random generator (exploration and equations 1–2) is seeded with ``seed``.
 ///
 /// >>> from cl_control import Learner

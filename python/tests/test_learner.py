@@ -22,7 +22,7 @@ def train(learner, steps=2000):
     return learner
 
 
-@pytest.mark.parametrize("config", ["paper", "recommended", "compact"])
+@pytest.mark.parametrize("config", ["paper", "recommended", "compact", "sample_efficient"])
 def test_known_answer_problem(config):
     learner = train(two_detector_learner(config=config))
     assert learner.greedy([0.75, 0.5]) == 1
