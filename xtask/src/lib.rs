@@ -79,45 +79,9 @@ impl Command {
     /// When the command it drives fails, or a check finds a violation.
     pub fn run(self, root: &Path, args: &[String]) -> Result<()> {
         match self {
-            Command::Reproduce => cargo(
-                root,
-                &[
-                    "run",
-                    "--release",
-                    "--quiet",
-                    "-p",
-                    "cl-bench",
-                    "--",
-                    "reproduce",
-                ],
-                args,
-            ),
-            Command::Compare => cargo(
-                root,
-                &[
-                    "run",
-                    "--release",
-                    "--quiet",
-                    "-p",
-                    "cl-bench",
-                    "--",
-                    "compare",
-                ],
-                args,
-            ),
-            Command::Bench => cargo(
-                root,
-                &[
-                    "run",
-                    "--release",
-                    "--quiet",
-                    "-p",
-                    "cl-bench",
-                    "--",
-                    "bench",
-                ],
-                args,
-            ),
+            Command::Reproduce => cl_bench(root, &["reproduce"], args),
+            Command::Compare => cl_bench(root, &["compare"], args),
+            Command::Bench => cl_bench(root, &["bench"], args),
             Command::Tidy => {
                 let violations = tidy::check(root)?;
                 if violations.is_empty() {
@@ -139,21 +103,9 @@ impl Command {
                 }
                 cargo(root, &command, args)
             }
-            Command::Pareto => cargo(
+            Command::Pareto => cl_bench(
                 root,
-                &[
-                    "run",
-                    "--release",
-                    "--quiet",
-                    "-p",
-                    "cl-bench",
-                    "--",
-                    "pareto",
-                    "--data",
-                    PARETO_DATA,
-                    "--figure",
-                    PARETO_FIGURE,
-                ],
+                &["pareto", "--data", PARETO_DATA, "--figure", PARETO_FIGURE],
                 args,
             ),
         }
@@ -175,6 +127,13 @@ pub fn project_root() -> PathBuf {
         .parent()
         .expect("xtask lives one level below the workspace root")
         .to_path_buf()
+}
+
+/// `cargo run --release --quiet -p cl-bench -- <command…> <extra…>` from `root`.
+fn cl_bench(root: &Path, command: &[&str], extra: &[String]) -> Result<()> {
+    let mut fixed = vec!["run", "--release", "--quiet", "-p", "cl-bench", "--"];
+    fixed.extend_from_slice(command);
+    cargo(root, &fixed, extra)
 }
 
 fn cargo(root: &Path, fixed: &[&str], extra: &[String]) -> Result<()> {
