@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use eval_stats::Estimate;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -72,13 +73,28 @@ fn extent(c: &Comparison) -> ((f64, f64), (f64, f64)) {
     ((x.0 * 0.9, x.1 * 1.1), (y.0 * 0.8, y.1 * 1.25))
 }
 
+/// One entry of the curves figure's legend: its label, colour, and whether its line is dashed.
+struct Entry {
+    label: String,
+    color: RGBColor,
+    dashed: bool,
+}
+
+/// The legend's columns and the height of one of its rows, in pixels.
+const LEGEND_COLUMNS: usize = 2;
+const LEGEND_ROW: i32 = 20;
+
 fn curves_draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Comparison) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
+    let entries = curve_entries(c);
+    let rows = entries.len().div_ceil(LEGEND_COLUMNS) as i32;
+    let (height, width) = (root.dim_in_pixel().1 as i32, root.dim_in_pixel().0 as i32);
+    let (plot, below) = root.split_vertically(height - rows * LEGEND_ROW - 20);
     let ((x0, x1), (y0, y1)) = extent(c);
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(&plot)
         .caption(
             "Test-set IQM of the MSE ratio to the ZN PID during training",
             (FAMILY, 20),
@@ -96,61 +112,127 @@ where
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
         .draw()?;
-    for (i, (m, curve)) in c
+    let learners = c
         .methods
         .iter()
-        .filter_map(|m| Some((m, m.curve.as_ref()?)))
-        .enumerate()
-    {
-        let col = color(i);
-        let pts = curve.iterations.iter().zip(&curve.iqm);
+        .filter_map(|m| m.curve.as_ref())
+        .zip(&entries);
+    for (curve, entry) in learners {
+        let pts: Vec<(f64, &Estimate)> = curve
+            .iterations
+            .iter()
+            .zip(&curve.iqm)
+            .map(|(&x, e)| (x as f64, e))
+            .collect();
         let mut band: Vec<(f64, f64)> = pts
-            .clone()
-            .map(|(&x, e)| (x as f64, e.interval.upper.max(y0)))
+            .iter()
+            .map(|&(x, e)| (x, e.interval.upper.max(y0)))
             .collect();
         band.extend(
-            pts.clone()
+            pts.iter()
                 .rev()
-                .map(|(&x, e)| (x as f64, e.interval.lower.max(y0))),
+                .map(|&(x, e)| (x, e.interval.lower.max(y0))),
         );
+        let col = entry.color;
         chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.15).filled())))?;
-        chart
-            .draw_series(LineSeries::new(
-                pts.map(|(&x, e)| (x as f64, e.point.max(y0))),
-                col.stroke_width(2),
-            ))?
-            .label(m.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+        chart.draw_series(LineSeries::new(
+            pts.iter().map(|&(x, e)| (x, e.point.max(y0))),
+            col.stroke_width(2),
+        ))?;
     }
-    for (i, m) in c
+    for (iqm, entry) in fixed_levels(c)
+        .into_iter()
+        .zip(entries.iter().filter(|e| e.dashed))
+    {
+        chart.draw_series(DashedLineSeries::new(
+            [(x0, iqm), (x1, iqm)],
+            8,
+            6,
+            entry.color.stroke_width(2),
+        ))?;
+    }
+    chart.draw_series(LineSeries::new(
+        [(x0, 1.0), (x1, 1.0)],
+        PID_COLOR.stroke_width(1),
+    ))?;
+    legend_below(&below, &entries, width)?;
+    root.present()?;
+    Ok(())
+}
+
+/// The legend's entries, in drawing order: the learners' curves, the fixed methods' levels, the ZN PID's ratio 1.
+fn curve_entries(c: &Comparison) -> Vec<Entry> {
+    let mut entries: Vec<Entry> = c
         .methods
         .iter()
-        .filter(|m| m.curve.is_none() && m.name != ZN_PID)
+        .filter(|m| m.curve.is_some())
         .enumerate()
-    {
-        let Some(iqm) = m.test.summary.as_ref().map(|s| s.iqm.point) else {
-            continue;
-        };
-        let col = FIXED_COLORS[i % FIXED_COLORS.len()];
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(x0, iqm), (x1, iqm)],
-                8,
-                6,
-                col.stroke_width(2),
-            ))?
-            .label(format!("{} (dashed)", m.label))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+        .map(|(i, m)| Entry {
+            label: m.label.clone(),
+            color: color(i),
+            dashed: false,
+        })
+        .collect();
+    let fixed = c
+        .methods
+        .iter()
+        .filter(|m| m.curve.is_none() && m.name != ZN_PID && fixed_level(m).is_some());
+    entries.extend(fixed.enumerate().map(|(i, m)| Entry {
+        label: m.label.clone(),
+        color: FIXED_COLORS[i % FIXED_COLORS.len()],
+        dashed: true,
+    }));
+    entries.push(Entry {
+        label: "ZN PID (ratio 1)".into(),
+        color: PID_COLOR,
+        dashed: false,
+    });
+    entries
+}
+
+/// The test-set IQM of a fixed method, drawn as a level line.
+fn fixed_level(m: &MethodResult) -> Option<f64> {
+    m.test.summary.as_ref().map(|s| s.iqm.point)
+}
+
+/// The levels of the fixed methods other than the ZN PID, in the order of [`curve_entries`].
+fn fixed_levels(c: &Comparison) -> Vec<f64> {
+    c.methods
+        .iter()
+        .filter(|m| m.curve.is_none() && m.name != ZN_PID)
+        .filter_map(fixed_level)
+        .collect()
+}
+
+/// Draws `entries` in columns in the area below the chart, so that no label covers a curve.
+fn legend_below<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[Entry],
+    width: i32,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let rows = entries.len().div_ceil(LEGEND_COLUMNS);
+    let column = (width - 100) / LEGEND_COLUMNS as i32;
+    for (i, e) in entries.iter().enumerate() {
+        let x = 85 + (i / rows) as i32 * column;
+        let y = 5 + (i % rows) as i32 * LEGEND_ROW + LEGEND_ROW / 2;
+        let line = [(x, y), (x + 28, y)];
+        if e.dashed {
+            area.draw(&PathElement::new(
+                vec![line[0], (x + 10, y)],
+                e.color.stroke_width(2),
+            ))?;
+            area.draw(&PathElement::new(
+                vec![(x + 18, y), line[1]],
+                e.color.stroke_width(2),
+            ))?;
+        } else {
+            area.draw(&PathElement::new(line.to_vec(), e.color.stroke_width(2)))?;
+        }
+        area.draw(&Text::new(e.label.clone(), (x + 36, y - 8), (FAMILY, 15)))?;
     }
-    chart
-        .draw_series(LineSeries::new(
-            [(x0, 1.0), (x1, 1.0)],
-            PID_COLOR.stroke_width(1),
-        ))?
-        .label("ZN PID (ratio 1)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PID_COLOR.stroke_width(1)));
-    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    root.present()?;
     Ok(())
 }
 
