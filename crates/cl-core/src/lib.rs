@@ -67,6 +67,7 @@ mod introspect;
 mod learner;
 mod persist;
 mod persist_memory;
+mod persist_state;
 mod problem;
 mod store;
 

@@ -35,6 +35,7 @@ use cl_stats::Estimate;
 
 use crate::introspect::Counters;
 use crate::persist_memory::MemoryRepr;
+use crate::persist_state::{ErrorsRepr, SlotsRepr, slot_order};
 use crate::store::NONE;
 use crate::{FlatConfig, Learner, LearnerConfig, PersistError, Problem, ValidConfig};
 
@@ -55,6 +56,12 @@ struct Payload<C> {
     counters: Counters,
     generation_probabilities: Vec<ProbRepr>,
     rules: Vec<RuleRepr>,
+    /// The slot layout and the eviction hand (`crate::persist_state`), only with a capacity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    slots: Option<SlotsRepr>,
+    /// The empty rule and the mean error (`crate::persist_state`), only when an option reads them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    errors: Option<ErrorsRepr>,
     /// Replayed and waiting transitions (`crate::persist_memory`), only when there are any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     memory: Option<MemoryRepr>,
@@ -85,6 +92,10 @@ struct FileV2 {
     counters: Counters,
     generation_probabilities: Vec<ProbRepr>,
     rules: Vec<RuleRepr>,
+    #[serde(default)]
+    slots: Option<SlotsRepr>,
+    #[serde(default)]
+    errors: Option<ErrorsRepr>,
     #[serde(default)]
     memory: Option<MemoryRepr>,
 }
@@ -123,6 +134,9 @@ struct RuleRepr {
     habit: f64,
     weight: f64,
     last_used: u32,
+    /// The rule's slot (`crate::persist_state`), only with a capacity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    slot: Option<u32>,
 }
 
 #[derive(Deserialize)]
@@ -150,7 +164,7 @@ fn checksum(payload: &Payload<LearnerConfig>) -> Result<String, PersistError> {
 ///
 /// `Estimate` stores the population variance and reports the unbiased e² = v · n/(n − 1); converting back can be off
 /// by one unit in the last place, so the neighbours of e² are tried.
-fn exact_e2(est: &Estimate) -> f64 {
+pub(crate) fn exact_e2(est: &Estimate) -> f64 {
     let e2 = est.e2();
     let same = |x: f64| Estimate::from_parts(est.q(), x, est.n()).is_ok_and(|b| b == *est);
     if same(e2) {
@@ -228,6 +242,7 @@ impl Learner {
                     habit: f64::from(r.habit),
                     weight: f64::from(r.weight),
                     last_used: r.last_used,
+                    slot: self.saves_slots().then_some(id),
                 }
             })
             .collect();
@@ -238,6 +253,8 @@ impl Learner {
             counters: self.counters,
             generation_probabilities,
             rules,
+            slots: self.slots_repr(),
+            errors: self.errors_repr(),
             memory: self.memory_repr(),
         }
     }
@@ -272,6 +289,8 @@ impl Learner {
                     counters: f.counters,
                     generation_probabilities: f.generation_probabilities,
                     rules: f.rules,
+                    slots: None,
+                    errors: None,
                     memory: None,
                 }
             }
@@ -284,6 +303,8 @@ impl Learner {
                     counters: f.counters,
                     generation_probabilities: f.generation_probabilities,
                     rules: f.rules,
+                    slots: f.slots,
+                    errors: f.errors,
                     memory: f.memory,
                 };
                 let computed = checksum(&payload)?;
@@ -306,7 +327,8 @@ impl Learner {
         l.step = file.steps;
         l.counters = file.counters;
         l.load_probabilities(&file.generation_probabilities)?;
-        l.load_rules(&file.rules)?;
+        l.load_rules(&file.rules, file.slots.as_ref())?;
+        l.load_errors(file.errors.as_ref())?;
         l.load_memory(file.memory.as_ref())?;
         Ok(l)
     }
@@ -354,22 +376,38 @@ impl Learner {
         Ok(())
     }
 
-    /// Inserts the rules, each checked, then checks that every order-1 rule is there and the cap is kept.
-    fn load_rules(&mut self, rules: &[RuleRepr]) -> Result<(), PersistError> {
-        for (k, r) in rules.iter().enumerate() {
-            let (mask, features) = self.rule_view(k, r)?;
-            let est = self.rule_statistics(k, r)?;
-            let key = self.problem.pack(mask, &features);
-            if self.store.find(mask, key, r.action) != NONE {
-                return inconsistent(format!("rule {k}: duplicate of an earlier rule"));
+    /// Puts the rules in their slots (the saved layout, or the first slots in file order), each checked, then
+    /// checks that every order-1 rule is there and the cap is kept.
+    fn load_rules(
+        &mut self,
+        rules: &[RuleRepr],
+        slots: Option<&SlotsRepr>,
+    ) -> Result<(), PersistError> {
+        let rule_slots: Vec<Option<u32>> = rules.iter().map(|r| r.slot).collect();
+        for entry in slot_order(&rule_slots, slots)? {
+            match entry {
+                Some(k) => self.load_rule(k, &rules[k])?,
+                None => self.store.push_vacant(),
             }
-            let id = self.store.insert(mask, key, r.action, r.last_used);
-            self.store.set_estimate(id, est);
-            let rule = &mut self.store.rules[id as usize];
-            rule.habit = r.habit as f32;
-            rule.weight = r.weight as f32;
         }
+        self.load_slots(slots);
         self.check_rule_set()
+    }
+
+    /// Inserts rule `k` of the file, checked, in the next slot.
+    fn load_rule(&mut self, k: usize, r: &RuleRepr) -> Result<(), PersistError> {
+        let (mask, features) = self.rule_view(k, r)?;
+        let est = self.rule_statistics(k, r)?;
+        let key = self.problem.pack(mask, &features);
+        if self.store.find(mask, key, r.action) != NONE {
+            return inconsistent(format!("rule {k}: duplicate of another rule"));
+        }
+        let id = self.store.insert(mask, key, r.action, r.last_used);
+        self.store.set_estimate(id, est);
+        let rule = &mut self.store.rules[id as usize];
+        rule.habit = r.habit as f32;
+        rule.weight = r.weight as f32;
+        Ok(())
     }
 
     /// Rule `k`'s view (detector mask and per-detector features), checked against the problem, and its action.

@@ -162,12 +162,7 @@ impl Store {
                 id
             }
             None => {
-                if self.rules.len() == self.rules.capacity() {
-                    // Grow by 1.5× rather than 2× to bound the slab's slack (memory per rule, docs/algorithm.md).
-                    let extra = (self.rules.len() / 2).max(64);
-                    self.rules.reserve_exact(extra);
-                    self.hot.reserve_exact(extra);
-                }
+                self.reserve_slot();
                 self.rules.push(rule);
                 self.hot.push(hot);
                 (self.rules.len() - 1) as u32
@@ -198,6 +193,48 @@ impl Store {
         self.counts[m] += 1;
         self.total += 1;
         id
+    }
+
+    /// The free slots, in the order they were freed: [`Store::insert`] takes the last one first.
+    pub fn free_slots(&self) -> &[u32] {
+        &self.free
+    }
+
+    /// Appends an empty slot to the slab, not on the free list (a loaded layout's hole; see [`Store::set_free`]).
+    pub fn push_vacant(&mut self) {
+        self.reserve_slot();
+        self.rules.push(Rule {
+            est: Estimate::new(),
+            key: 0,
+            last_used: 0,
+            habit: 0.0,
+            weight: 0.0,
+            mask: 0,
+            action: 0,
+        });
+        self.hot.push(Hot {
+            next: NONE,
+            n: 0,
+            mask: 0,
+            action: 0,
+        });
+    }
+
+    /// Replaces the free list: `free` must list every empty slot once (a loaded layout).
+    pub fn set_free(&mut self, free: Vec<u32>) {
+        debug_assert!(free.iter().all(|&id| self.rules[id as usize].mask == 0));
+        debug_assert_eq!(free.len() + self.total, self.rules.len());
+        self.free = free;
+    }
+
+    /// Room for one more slot at the end of the slab.
+    fn reserve_slot(&mut self) {
+        if self.rules.len() == self.rules.capacity() {
+            // Grow by 1.5× rather than 2× to bound the slab's slack (memory per rule, docs/algorithm.md).
+            let extra = (self.rules.len() / 2).max(64);
+            self.rules.reserve_exact(extra);
+            self.hot.reserve_exact(extra);
+        }
     }
 
     /// Sets the statistics of the rule in slot `id` (keeping the hot copy of n in step).

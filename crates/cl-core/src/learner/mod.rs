@@ -22,6 +22,7 @@ use crate::store::{NONE, Rule, Store};
 use crate::{LearnerConfig, Problem, ValidConfig};
 pub(crate) use nstep::Waiting;
 pub(crate) use replay::{ReplayBuffer, Transition};
+pub(crate) use trigger::ErrorTrack;
 use winners::{Cand, Comp, Plan};
 
 /// The CL (Categorization and Learning) learner of Agostini & Celaya (2005), section 2.
@@ -72,9 +73,9 @@ pub struct Learner {
     /// The mask of all detectors.
     full: u16,
     /// The empty rule and the running mean error (error trigger, parents' bias, crowding).
-    errors: trigger::ErrorTrack,
+    pub(crate) errors: trigger::ErrorTrack,
     /// The next rule slot eviction examines ([`crate::Capacity`]).
-    evict_hand: usize,
+    pub(crate) evict_hand: usize,
     /// Experience replay's transitions (empty when replay is off).
     pub(crate) replay: replay::ReplayBuffer,
     /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.

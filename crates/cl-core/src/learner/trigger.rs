@@ -6,8 +6,8 @@ use cl_stats::Estimate;
 use crate::ErrorScale;
 
 /// The empty rule (no feature, always active, every action) and the running mean of the prediction errors.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct ErrorTrack {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ErrorTrack {
     /// The empty rule's statistics, updated towards every target with α = 1/(1 + n) (equation 4).
     empty: Estimate,
     /// The mean of the errors |target − q_p| recorded so far.
@@ -27,6 +27,16 @@ impl Default for ErrorTrack {
 }
 
 impl ErrorTrack {
+    /// A track with these parts (as saved): the empty rule, the mean error and how many errors it averages.
+    pub(crate) fn from_parts(empty: Estimate, mean: f64, count: u64) -> Self {
+        ErrorTrack { empty, mean, count }
+    }
+
+    /// The empty rule, the mean error and how many errors it averages (as [`ErrorTrack::from_parts`] takes them).
+    pub(crate) fn parts(&self) -> (Estimate, f64, u64) {
+        (self.empty, self.mean, self.count)
+    }
+
     /// The scale s: the empty rule's dispersion sqrt(e²), or the mean error; 0 before any sample.
     #[inline]
     pub fn scale(&self, scale: ErrorScale) -> f64 {

@@ -1,0 +1,178 @@
+//! The `slots` and `errors` fields of a rule file and each rule's `slot`: the run-level state that a learner with a
+//! capacity or an option reading the average error needs to continue exactly.
+//!
+//! ```text
+//! "rules": [ { "features": [...], ..., "slot": 12 }, ... ],
+//! "slots": { "hand": 37, "free": [40, 3] },
+//! "errors": { "empty_rule": { "q": -0.31, "e2": 0.02, "n": 1200 }, "mean_error": 0.12, "count": 1187 }
+//! ```
+//!
+//! - With a capacity ([`crate::Capacity`]) eviction's rotating hand walks the rule slots, so the file keeps the
+//!   slot layout: every rule's `slot`, the empty slots in `slots.free` (in the order they were freed: the last one
+//!   is filled first) and the next slot the hand examines, `slots.hand`. The rules stay in canonical order.
+//! - With the error trigger, the parents' bias or the crowding victim the file keeps the empty rule and the running
+//!   mean error (`errors`: its statistics, the mean and how many errors it averages).
+//!
+//! Each is written only when the configuration uses it, so other learners' files do not change. A file without
+//! them loads as before they existed: the rules in canonical order in the first slots, the hand at slot 0, the
+//! empty rule and the mean error empty.
+
+use serde::{Deserialize, Deserializer, Serialize};
+
+use cl_stats::Estimate;
+
+use crate::learner::ErrorTrack;
+use crate::{Learner, PersistError};
+
+/// The `slots` field: the next slot eviction examines and the empty slots.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SlotsRepr {
+    hand: usize,
+    free: Vec<u32>,
+}
+
+/// The `errors` field: the empty rule and the running mean error. A `null` number reads as NaN, refused with
+/// its field named.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ErrorsRepr {
+    empty_rule: EmptyRuleRepr,
+    #[serde(deserialize_with = "number_or_null")]
+    mean_error: f64,
+    count: u64,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EmptyRuleRepr {
+    #[serde(deserialize_with = "number_or_null")]
+    q: f64,
+    #[serde(deserialize_with = "number_or_null")]
+    e2: f64,
+    n: u32,
+}
+
+/// A number, or NaN for `null` (how JSON writes a non-finite number), for the check to name the field.
+fn number_or_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+impl Learner {
+    /// Whether the file keeps the slot layout: eviction walks the slots only under a capacity.
+    pub(crate) fn saves_slots(&self) -> bool {
+        self.config.p.economy.capacity.is_some()
+    }
+
+    /// The `slots` field, `None` when the configuration has no capacity.
+    pub(crate) fn slots_repr(&self) -> Option<SlotsRepr> {
+        self.saves_slots().then(|| SlotsRepr {
+            hand: self.evict_hand,
+            free: self.store.free_slots().to_vec(),
+        })
+    }
+
+    /// The `errors` field, `None` when no option reads the empty rule or the mean error.
+    pub(crate) fn errors_repr(&self) -> Option<ErrorsRepr> {
+        self.config.p.economy.track_errors.then(|| {
+            let (empty, mean_error, count) = self.errors.parts();
+            ErrorsRepr {
+                empty_rule: EmptyRuleRepr {
+                    q: empty.q(),
+                    e2: crate::persist::exact_e2(&empty),
+                    n: empty.n(),
+                },
+                mean_error,
+                count,
+            }
+        })
+    }
+
+    /// Restores the `errors` field, checked.
+    pub(crate) fn load_errors(&mut self, errors: Option<&ErrorsRepr>) -> Result<(), PersistError> {
+        let Some(e) = errors else {
+            return Ok(());
+        };
+        let r = &e.empty_rule;
+        let empty = Estimate::from_parts(r.q, r.e2, r.n)
+            .map_err(|err| PersistError::Inconsistent(format!("errors.empty_rule: {err}")))?;
+        if !(e.mean_error.is_finite() && e.mean_error >= 0.0) {
+            return bad(format!(
+                "errors.mean_error = {} must be finite and >= 0",
+                e.mean_error
+            ));
+        }
+        if e.count == 0 && e.mean_error != 0.0 {
+            return bad(format!(
+                "errors.mean_error = {} with errors.count = 0 (no error recorded) must be 0",
+                e.mean_error
+            ));
+        }
+        self.errors = ErrorTrack::from_parts(empty, e.mean_error, e.count);
+        Ok(())
+    }
+
+    /// Restores the free list and the hand after the rules were put in their slots.
+    pub(crate) fn load_slots(&mut self, slots: Option<&SlotsRepr>) {
+        if let Some(s) = slots {
+            self.store.set_free(s.free.clone());
+            self.evict_hand = s.hand;
+        }
+    }
+}
+
+/// Per slot, the index of the rule in it (`None`: an empty slot), from each rule's `slot` and the `slots` field,
+/// checked: every slot below rules + free holds one rule or is listed free once, the hand is at most the slot count.
+/// Without a `slots` field the rules fill the first slots in file order.
+pub(crate) fn slot_order(
+    rule_slots: &[Option<u32>],
+    slots: Option<&SlotsRepr>,
+) -> Result<Vec<Option<usize>>, PersistError> {
+    let Some(s) = slots else {
+        if let Some(k) = rule_slots.iter().position(Option::is_some) {
+            return bad(format!(
+                "rules[{k}].slot: given, but the file has no slots field"
+            ));
+        }
+        return Ok((0..rule_slots.len()).map(Some).collect());
+    };
+    let n = rule_slots.len() + s.free.len();
+    if s.hand > n {
+        return bad(format!(
+            "slots.hand = {} is beyond the {n} slots (rules + slots.free)",
+            s.hand
+        ));
+    }
+    // Per slot: who holds it (rule k or free entry i).
+    let mut holder: Vec<Option<String>> = vec![None; n];
+    let mut order = vec![None; n];
+    let mut claim = |slot: u32, who: String| -> Result<usize, PersistError> {
+        let i = slot as usize;
+        if i >= n {
+            return bad(format!(
+                "{who} = {slot} is out of range (the file has {n} slots: rules + slots.free)"
+            ));
+        }
+        if let Some(other) = &holder[i] {
+            return bad(format!("{who} = {slot}: slot already taken by {other}"));
+        }
+        holder[i] = Some(who.replace(".slot", ""));
+        Ok(i)
+    };
+    for (k, slot) in rule_slots.iter().enumerate() {
+        let Some(slot) = *slot else {
+            return bad(format!(
+                "rules[{k}].slot is missing (the file has a slots field)"
+            ));
+        };
+        order[claim(slot, format!("rules[{k}].slot"))?] = Some(k);
+    }
+    for (i, &slot) in s.free.iter().enumerate() {
+        claim(slot, format!("slots.free[{i}]"))?;
+    }
+    Ok(order)
+}
+
+fn bad<T>(msg: String) -> Result<T, PersistError> {
+    Err(PersistError::Inconsistent(msg))
+}
