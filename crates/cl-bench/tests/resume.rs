@@ -1,4 +1,5 @@
-//! Checkpoint and resume: a run stopped and continued from its checkpoint gives bit for bit the result of the uninterrupted run,
+//! Checkpoint and resume: a run stopped and continued from its checkpoint gives bit for bit the result of the uninterrupted run
+//! (also with a capacity that evicts, the replay buffer and n-step targets),
 //! and an interrupted reproduction keeps its finished runs.
 
 use cl_bench::config::ProtocolConfig;
@@ -9,7 +10,7 @@ use cl_bench::report::without_timing;
 use cl_bench::reproduce::{ReproduceSpec, reproduce_with};
 use cl_bench::run_files::RunFiles;
 use cl_bench::task::Task;
-use cl_core::LearnerConfig;
+use cl_core::{Capacity, LearnerConfig, Victim};
 use std::path::PathBuf;
 
 fn tiny() -> ReproduceSpec {
@@ -52,11 +53,33 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
     // Replay and n-step targets: the checkpoint carries the replay buffer and the waiting transitions.
     let mut n_step = LearnerConfig::sample_efficient();
     n_step.target.steps = 3;
+    // A capacity: the checkpoint carries the slot layout and the eviction hand. compact() itself, a capacity that the
+    // runs reach early, and the same with the crowding victim, which also reads the empty rule.
+    let order1 = cl_core::Learner::new(
+        task.problem().clone(),
+        LearnerConfig::recommended().check().unwrap(),
+    )
+    .rules_total();
+    let mut small = LearnerConfig::compact();
+    small.generation.min_samples = 2;
+    small.capacity = Some(Capacity {
+        max_rules: order1 + 20,
+        victim: Victim::LeastSamples,
+        candidates: 16,
+    });
+    let mut crowded = small.clone();
+    crowded.capacity = Some(Capacity {
+        victim: Victim::Crowded,
+        ..small.capacity.clone().unwrap()
+    });
     for (name, learner) in [
         ("cl", LearnerConfig::recommended()),
         ("cl_paper", LearnerConfig::paper()),
         ("cl_sample_efficient", LearnerConfig::sample_efficient()),
         ("cl_n_step", n_step),
+        ("cl_compact", LearnerConfig::compact()),
+        ("cl_compact_small", small),
+        ("cl_compact_crowded", crowded),
     ] {
         let keep = RunOptions {
             keep_rules: true,
@@ -64,6 +87,19 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
         };
         let whole = run_protocol(&task, name, &learner, &spec.protocol, keep, &Silent);
         assert_eq!(whole.runs.len(), 2);
+        if name.starts_with("cl_compact_") {
+            for r in &whole.runs {
+                let rules: serde_json::Value =
+                    serde_json::from_str(r.rules_json.as_ref().unwrap()).unwrap();
+                let evictions = rules["counters"]["evictions"].as_u64();
+                assert!(
+                    evictions.is_some_and(|n| n > 0),
+                    "{name}: no eviction: {} rules, {}",
+                    rules["rules"].as_array().unwrap().len(),
+                    rules["counters"]
+                );
+            }
+        }
         // Stop between two evaluations and between two reward windows, then again after a resume, then finish.
         let d = dir(name);
         let progress = RunFiles::new(Some(d.join("runs")));
