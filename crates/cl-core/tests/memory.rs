@@ -243,19 +243,6 @@ fn a_corrupt_memory_field_is_refused_with_its_place() {
     }
 }
 
-/// The file with its checksum recomputed after an edit (so that the check under test is the memory's).
-fn recheck(mut v: serde_json::Value) -> String {
-    v["checksum"] = "fnv1a64:0000000000000000".into();
-    let text = v.to_string();
-    match Learner::from_json(&text) {
-        Err(PersistError::Checksum { computed, .. }) => {
-            v["checksum"] = computed.into();
-            v.to_string()
-        }
-        other => panic!("expected a checksum error, got {other:?}"),
-    }
-}
-
 #[test]
 fn bad_replay_and_step_values_name_their_field() {
     let field = |c: LearnerConfig| match c.check() {

@@ -6,7 +6,8 @@
 mod common;
 
 use cl_core::{
-    Capacity, ErrorScale, ErrorTrigger, Learner, LearnerConfig, Parents, Problem, Victim,
+    Capacity, ErrorScale, ErrorTrigger, Learner, LearnerConfig, Parents, PersistError, Problem,
+    Pruning, Victim,
 };
 use common::*;
 use proptest::prelude::*;
@@ -37,6 +38,18 @@ fn trigger(scale: ErrorScale) -> Option<ErrorTrigger> {
         views: 2,
         scale,
     })
+}
+
+/// A capacity that pruning keeps the set below, so that its layout has free slots, and the error trigger.
+fn pruned_with_trigger() -> LearnerConfig {
+    let mut c = capped(LearnerConfig::compact(), Victim::LeastRecent);
+    c.capacity.as_mut().unwrap().max_rules = 1_000;
+    c.generation.trigger = trigger(ErrorScale::MeanError);
+    c.pruning = Some(Pruning {
+        min_samples: 3,
+        age: 16,
+    });
+    c
 }
 
 /// Every configuration under test, named.
@@ -70,6 +83,15 @@ fn cases() -> Vec<(String, LearnerConfig)> {
         c.generation.parents = Parents::Closer { scale };
         out.push((format!("closer parents, {scale:?}"), c));
     }
+    // Elimination and pruning leave free slots, which the capacity's layout keeps.
+    out.push((
+        "paper, capacity 63, LeastRecent".into(),
+        capped(LearnerConfig::paper(), Victim::LeastRecent),
+    ));
+    out.push((
+        "capacity 1000, pruning, error trigger".into(),
+        pruned_with_trigger(),
+    ));
     let mut all = capped(LearnerConfig::sample_efficient(), Victim::Crowded);
     all.target.steps = 2;
     all.generation.trigger = trigger(ErrorScale::MeanError);
@@ -204,11 +226,148 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
     #[test]
-    fn any_save_step_and_seed_continue_exactly(case in 0usize..15, seed in 0u64..1_000, first in 0usize..700) {
+    fn any_save_step_and_seed_continue_exactly(case in 0usize..17, seed in 0u64..1_000, first in 0usize..700) {
         let cases = cases();
         let (name, config) = &cases[case % cases.len()];
         if let Err(e) = compare(config, seed, first, 300) {
             prop_assert!(false, "{name}, seed {seed}, saved after {first} steps: {e}");
         }
+    }
+}
+
+/// A file of a learner with a capacity, pruning (so that its layout has free slots) and the error trigger.
+fn layout_file() -> serde_json::Value {
+    let c = pruned_with_trigger();
+    let mut r = rng(4);
+    let mut task = Task::new(&mut r);
+    let mut l = Learner::new(small_problem(), c.check().unwrap());
+    task.run(&mut l, 100, &mut r);
+    // Run on to a step at which pruning has left free slots that generation has not filled again.
+    for _ in 0..2_000 {
+        task.run(&mut l, 1, &mut r);
+        let v: serde_json::Value = serde_json::from_str(&l.to_json().unwrap()).unwrap();
+        if !v["slots"]["free"].as_array().unwrap().is_empty() {
+            return v;
+        }
+    }
+    panic!("the layout never had a free slot: {:?}", l.counters());
+}
+
+#[test]
+fn a_file_without_the_layout_and_the_errors_loads_into_the_canonical_layout() {
+    let mut v = layout_file();
+    let object = v.as_object_mut().unwrap();
+    object.remove("slots");
+    object.remove("errors");
+    for rule in v["rules"].as_array_mut().unwrap() {
+        rule.as_object_mut().unwrap().remove("slot");
+    }
+    let l = Learner::from_json(&recheck(v.clone())).unwrap();
+    // The rules fill the first slots in canonical (file) order, the hand is at slot 0, the error track is empty.
+    let again: serde_json::Value = serde_json::from_str(&l.to_json().unwrap()).unwrap();
+    let rules = again["rules"].as_array().unwrap();
+    for (k, rule) in rules.iter().enumerate() {
+        assert_eq!(rule["slot"], k, "rule {k}");
+    }
+    assert_eq!(again["slots"], serde_json::json!({ "hand": 0, "free": [] }));
+    assert_eq!(again["errors"]["count"], 0);
+    assert_eq!(again["errors"]["empty_rule"]["n"], 0);
+    assert_eq!(
+        again["rules"].as_array().unwrap().len(),
+        v["rules"].as_array().unwrap().len()
+    );
+}
+
+#[test]
+fn a_corrupt_layout_or_error_track_is_refused_naming_the_field() {
+    let v = layout_file();
+    let n = v["rules"].as_array().unwrap().len() + v["slots"]["free"].as_array().unwrap().len();
+    let slot0 = v["rules"][0]["slot"].clone();
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
+        (
+            "hand beyond the slots",
+            Box::new(move |v| v["slots"]["hand"] = (n + 1).into()),
+            "slots.hand",
+        ),
+        (
+            "slot out of range",
+            Box::new(move |v| v["rules"][0]["slot"] = n.into()),
+            "rules[0].slot",
+        ),
+        (
+            "duplicate slot",
+            Box::new(move |v| v["rules"][1]["slot"] = slot0.clone()),
+            "slot already taken by rules[0]",
+        ),
+        (
+            "a free slot holding a rule",
+            {
+                let slot0 = v["rules"][0]["slot"].clone();
+                Box::new(move |v| v["slots"]["free"][0] = slot0.clone())
+            },
+            "slots.free[0]",
+        ),
+        (
+            "free slot out of range",
+            Box::new(move |v| v["slots"]["free"][0] = (n + 5).into()),
+            "slots.free[0]",
+        ),
+        (
+            "a rule without its slot",
+            Box::new(|v| drop(v["rules"][2].as_object_mut().unwrap().remove("slot"))),
+            "rules[2].slot is missing",
+        ),
+        (
+            "slots without the slots field",
+            Box::new(|v| drop(v.as_object_mut().unwrap().remove("slots"))),
+            "rules[0].slot",
+        ),
+        (
+            "NaN mean error",
+            Box::new(|v| v["errors"]["mean_error"] = serde_json::Value::Null),
+            "errors.mean_error",
+        ),
+        (
+            "negative mean error",
+            Box::new(|v| v["errors"]["mean_error"] = (-0.5).into()),
+            "errors.mean_error",
+        ),
+        (
+            "a mean of no error",
+            Box::new(|v| v["errors"]["count"] = 0.into()),
+            "errors.count = 0",
+        ),
+        (
+            "NaN in the empty rule",
+            Box::new(|v| v["errors"]["empty_rule"]["q"] = serde_json::Value::Null),
+            "errors.empty_rule",
+        ),
+        (
+            "negative e2 of the empty rule",
+            Box::new(|v| v["errors"]["empty_rule"]["e2"] = (-1.0).into()),
+            "errors.empty_rule",
+        ),
+    ];
+    for (what, edit, needle) in &cases {
+        let mut bad = v.clone();
+        edit(&mut bad);
+        match Learner::from_json(&recheck(bad)) {
+            Err(PersistError::Inconsistent(msg)) => {
+                assert!(
+                    msg.contains(needle),
+                    "{what}: {msg:?} does not name {needle:?}"
+                )
+            }
+            other => panic!("{what}: {other:?}"),
+        }
+    }
+    // An unknown field in the new objects is refused by the parser.
+    let mut bad = v.clone();
+    bad["slots"]["extra"] = 1.into();
+    bad["checksum"] = "fnv1a64:0000000000000000".into();
+    match Learner::from_json(&bad.to_string()) {
+        Err(PersistError::Json(e)) => assert!(e.to_string().contains("unknown field"), "{e}"),
+        other => panic!("{other:?}"),
     }
 }

@@ -2,7 +2,7 @@
 
 #![allow(dead_code)]
 
-use cl_core::{Detector, Learner, LearnerConfig, Problem, Situation};
+use cl_core::{Detector, Learner, LearnerConfig, PersistError, Problem, Situation};
 use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{Rng, RngExt};
@@ -154,4 +154,17 @@ pub fn train_walk<R: Rng>(
         s = next;
     }
     actions
+}
+
+/// The file with its checksum recomputed after an edit (so that the check under test is another than the checksum).
+pub fn recheck(mut v: serde_json::Value) -> String {
+    v["checksum"] = "fnv1a64:0000000000000000".into();
+    let text = v.to_string();
+    match Learner::from_json(&text) {
+        Err(PersistError::Checksum { computed, .. }) => {
+            v["checksum"] = computed.into();
+            v.to_string()
+        }
+        other => panic!("expected a checksum error, got {other:?}"),
+    }
 }
