@@ -12,13 +12,21 @@
 //!   "counters": { "steps": 50000, ... },
 //!   "generation_probabilities": [ { "detectors": "e0+de", "p": 0.9 }, ... ],
 //!   "rules": [ { "features": [3, null, 10, null], "action": 5, "q": -0.21, "e2": 0.003, "n": 41,
-//!                "habit": 0.0, "weight": 0.0, "last_used": 49990 }, ... ]
+//!                "habit": 0.0, "weight": 0.0, "last_used": 49990 }, ... ],
+//!   "slots": { ... }, "errors": { ... }, "memory": { ... }
 //! }
 //! ```
 //!
 //! `features` has one entry per detector: the feature index, or `null` when the view does not include that detector.
 //! Rules are listed in canonical order (order, combination, features, action).
 //! Every number is written so that it reads back bit for bit.
+//!
+//! Three optional fields hold run-level state, each written only when the configuration uses it, so that other
+//! learners' files do not change: with a capacity, each rule's `slot` and `slots` (the slot layout and the eviction
+//! hand); with an option reading the average error, `errors` (the empty rule and the mean error; both in
+//! `crate::persist_state`); with replay or n-step targets, `memory` (`crate::persist_memory`).
+//! A reader of version 2 from before a field existed refuses a file that has it (unknown field), rather than
+//! misreading it, so these fields did not change the version.
 //!
 //! `checksum` is the 64-bit FNV-1a hash of the *canonical payload*: every field after it, written as compact JSON
 //! in this order. A loader parses the file, writes the payload again the same way and compares: any change to a
@@ -268,7 +276,8 @@ impl Learner {
     /// [`PersistError::Format`] / [`PersistError::Version`] for another format or version,
     /// [`PersistError::Config`] / [`PersistError::Problem`] for an invalid configuration or problem,
     /// [`PersistError::Inconsistent`] for duplicate rules, out-of-range features or actions, views combining
-    /// exclusive detectors, missing order-1 rules, or invalid statistics or probabilities.
+    /// exclusive detectors, missing order-1 rules, invalid statistics or probabilities, or an inconsistent slot
+    /// layout, error track or memory (naming the field).
     pub fn from_json(text: &str) -> Result<Self, PersistError> {
         let header: Header = serde_json::from_str(text)?;
         match header.format.as_deref() {
