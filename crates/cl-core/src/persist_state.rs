@@ -143,33 +143,48 @@ pub(crate) fn slot_order(
             s.hand
         ));
     }
-    // Per slot: who holds it (rule k or free entry i).
-    let mut holder: Vec<Option<String>> = vec![None; n];
-    let mut order = vec![None; n];
-    let mut claim = |slot: u32, who: String| -> Result<usize, PersistError> {
-        let i = slot as usize;
-        if i >= n {
-            return bad(format!(
-                "{who} = {slot} is out of range (the file has {n} slots: rules + slots.free)"
-            ));
-        }
-        if let Some(other) = &holder[i] {
-            return bad(format!("{who} = {slot}: slot already taken by {other}"));
-        }
-        holder[i] = Some(who.replace(".slot", ""));
-        Ok(i)
+    // Per slot: who claimed it, rule k as k and free entry i as rules + i.
+    let rules = rule_slots.len();
+    let name = |owner: usize| match owner.checked_sub(rules) {
+        None => format!("rules[{owner}]"),
+        Some(i) => format!("slots.free[{i}]"),
     };
-    for (k, slot) in rule_slots.iter().enumerate() {
-        let Some(slot) = *slot else {
+    let mut holder = vec![usize::MAX; n];
+    let claimed = rule_slots
+        .iter()
+        .copied()
+        .chain(s.free.iter().map(|&f| Some(f)));
+    for (owner, slot) in claimed.enumerate() {
+        // The field that names the slot: `rules[k].slot` or `slots.free[i]`.
+        let field = || {
+            let suffix = if owner < rules { ".slot" } else { "" };
+            format!("{}{suffix}", name(owner))
+        };
+        let Some(slot) = slot else {
             return bad(format!(
-                "rules[{k}].slot is missing (the file has a slots field)"
+                "{} is missing (the file has a slots field)",
+                field()
             ));
         };
-        order[claim(slot, format!("rules[{k}].slot"))?] = Some(k);
+        let Some(h) = holder.get_mut(slot as usize) else {
+            return bad(format!(
+                "{} = {slot} is out of range (the file has {n} slots: rules + slots.free)",
+                field()
+            ));
+        };
+        if *h != usize::MAX {
+            return bad(format!(
+                "{} = {slot}: slot already taken by {}",
+                field(),
+                name(*h)
+            ));
+        }
+        *h = owner;
     }
-    for (i, &slot) in s.free.iter().enumerate() {
-        claim(slot, format!("slots.free[{i}]"))?;
-    }
+    let order = holder
+        .into_iter()
+        .map(|owner| (owner < rules).then_some(owner))
+        .collect();
     Ok(order)
 }
 

@@ -371,3 +371,37 @@ fn a_corrupt_layout_or_error_track_is_refused_naming_the_field() {
         other => panic!("{other:?}"),
     }
 }
+
+thread_local! {
+    static LAYOUT: serde_json::Value = layout_file();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Slots, free entries and the hand set to arbitrary numbers (checksum recomputed): a typed error or a learner
+    /// that saves, loads and steps again; never a panic.
+    #[test]
+    fn arbitrary_slot_numbers_never_panic(edits in proptest::collection::vec((0u8..3, any::<prop::sample::Index>(), 0u64..200), 1..4)) {
+        let mut v = LAYOUT.with(|v| v.clone());
+        for (what, at, value) in edits {
+            let rules = v["rules"].as_array().unwrap().len();
+            let free = v["slots"]["free"].as_array().unwrap().len();
+            match what {
+                0 => v["rules"][at.index(rules)]["slot"] = value.into(),
+                1 => v["slots"]["free"][at.index(free)] = value.into(),
+                _ => v["slots"]["hand"] = value.into(),
+            }
+        }
+        match Learner::from_json(&recheck(v)) {
+            Err(e) => prop_assert!(matches!(e, PersistError::Inconsistent(_)), "{e}"),
+            Ok(mut l) => {
+                let again = Learner::from_json(&l.to_json().unwrap()).unwrap();
+                prop_assert_eq!(again.to_json().unwrap(), l.to_json().unwrap());
+                let mut r = rng(1);
+                let mut task = Task::new(&mut r);
+                task.run(&mut l, 200, &mut r);
+            }
+        }
+    }
+}
