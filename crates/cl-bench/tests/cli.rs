@@ -202,6 +202,52 @@ fn train_stopped_and_resumed_gives_the_uninterrupted_rule_set() {
     std::fs::remove_dir_all(&base).unwrap();
 }
 
+/// `compact()` at its capacity: the rule set and `train.json` (timing fields aside) of a run stopped and resumed while
+/// it evicts are those of the uninterrupted run.
+#[test]
+fn a_compact_run_resumed_while_it_evicts_gives_the_uninterrupted_results() {
+    let base = std::env::temp_dir().join(format!("cl-bench-resume-compact-{}", std::process::id()));
+    let out = |name: &str| base.join(name).to_str().unwrap().to_string();
+    // The capacity (7 457 rules) is reached after about 11 600 iterations of the paper's task.
+    let train = |dir: &str, extra: &[&str]| {
+        let mut args = vec![
+            "train",
+            "--learner",
+            "compact",
+            "--runs",
+            "1",
+            "--iterations",
+            "14000",
+            "--out",
+            dir,
+        ];
+        args.extend_from_slice(extra);
+        let (ok, _, err) = cl_bench(&args);
+        assert!(ok, "{err}");
+    };
+    let (whole, sliced) = (out("whole"), out("sliced"));
+    train(&whole, &[]);
+    train(&sliced, &["--stop-after", "12500"]);
+    train(&sliced, &["--resume"]);
+    let read = |dir: &str, file: &str| std::fs::read_to_string(base.join(dir).join(file)).unwrap();
+    let rules = read("whole", "runs/train-0.rules.json");
+    let evictions: serde_json::Value = serde_json::from_str(&rules).unwrap();
+    assert!(
+        evictions["counters"]["evictions"].as_u64().unwrap() > 0,
+        "the run did not reach its capacity"
+    );
+    assert!(
+        rules == read("sliced", "runs/train-0.rules.json"),
+        "the resumed rule set differs"
+    );
+    let result = |dir: &str| {
+        let v: serde_json::Value = serde_json::from_str(&read(dir, "train.json")).unwrap();
+        cl_bench::report::without_timing(&v)
+    };
+    assert_eq!(result("whole"), result("sliced"));
+    std::fs::remove_dir_all(&base).unwrap();
+}
+
 #[test]
 fn bad_rule_sets_fail_clearly() {
     let base = std::env::temp_dir().join(format!("cl-bench-rules-{}", std::process::id()));
