@@ -6,7 +6,7 @@ use cl_stats::Estimate;
 use crate::ErrorScale;
 
 /// The empty rule (no feature, always active, every action) and the running mean of the prediction errors.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct ErrorTrack {
     /// The empty rule's statistics, updated towards every target with α = 1/(1 + n) (equation 4).
     empty: Estimate,
