@@ -104,6 +104,9 @@ fn step(c: &mut Criterion) {
                 max_rules: usize::MAX,
                 victim: Victim::LeastSamples,
                 candidates: 256,
+                protect: None,
+                subsume: None,
+                dominated: None,
             });
             c
         }),

@@ -4,7 +4,8 @@
 mod common;
 
 use cl_core::{
-    Capacity, ConfigError, ErrorScale, ErrorTrigger, Learner, LearnerConfig, Need, Parents, Victim,
+    Capacity, ConfigError, Dominated, ErrorScale, ErrorTrigger, Learner, LearnerConfig, Need,
+    Parents, Protect, Subsume, Victim,
 };
 use common::*;
 use rand::RngExt;
@@ -23,6 +24,9 @@ fn capped(victim: Victim, max_rules: usize) -> LearnerConfig {
         max_rules,
         victim,
         candidates: 8,
+        protect: None,
+        subsume: None,
+        dominated: None,
     });
     c
 }
@@ -201,6 +205,152 @@ fn economy_fields_are_checked_and_named() {
         floor: 0.0,
     });
     assert_eq!(field(both), "generation.need.factor");
+}
+
+/// `capped(victim, max_rules)` with the given victim preferences.
+fn preferring(
+    victim: Victim,
+    max_rules: usize,
+    protect: Option<Protect>,
+    subsume: Option<Subsume>,
+    dominated: Option<Dominated>,
+) -> LearnerConfig {
+    let mut c = capped(victim, max_rules);
+    let cap = c.capacity.as_mut().unwrap();
+    (cap.protect, cap.subsume, cap.dominated) = (protect, subsume, dominated);
+    c
+}
+
+#[test]
+fn victim_preference_fields_are_checked_and_named() {
+    let field = |c: LearnerConfig| match c.check() {
+        Err(ConfigError::Field { field, .. }) => field,
+        other => panic!("{other:?}"),
+    };
+    let v = Victim::LeastSamples;
+    let protect = |samples, age| preferring(v, 99, Some(Protect { samples, age }), None, None);
+    assert_eq!(field(protect(0, 10)), "capacity.protect.samples");
+    assert_eq!(field(protect(3, 0)), "capacity.protect.age");
+    let subsume = |min_samples, tolerance| {
+        let s = Subsume {
+            min_samples,
+            tolerance,
+        };
+        preferring(v, 99, None, Some(s), None)
+    };
+    assert_eq!(field(subsume(0, 0.1)), "capacity.subsume.min_samples");
+    assert_eq!(field(subsume(5, 0.0)), "capacity.subsume.tolerance");
+    assert_eq!(
+        field(subsume(5, f64::INFINITY)),
+        "capacity.subsume.tolerance"
+    );
+    let dominated = |gap, min_samples| {
+        let d = Dominated { gap, min_samples };
+        preferring(v, 99, None, None, Some(d))
+    };
+    assert_eq!(field(dominated(-0.1, 2)), "capacity.dominated.gap");
+    assert_eq!(field(dominated(f64::NAN, 2)), "capacity.dominated.gap");
+    assert_eq!(field(dominated(0.5, 0)), "capacity.dominated.min_samples");
+    assert!(
+        preferring(
+            v,
+            99,
+            Some(Protect::default()),
+            Some(Subsume::default()),
+            Some(Dominated::default())
+        )
+        .check()
+        .is_ok()
+    );
+}
+
+#[test]
+fn victim_preferences_hold_the_capacity_and_the_order_one_rules() {
+    let p = problem(&[4, 4, 3], 3, &[]);
+    let order1 = Learner::new(p.clone(), LearnerConfig::recommended().check().unwrap())
+        .census()
+        .by_order[&1];
+    let cap = order1 + 40;
+    let protect = Some(Protect {
+        samples: 3,
+        age: 500,
+    });
+    let subsume = Some(Subsume {
+        min_samples: 10,
+        tolerance: 0.1,
+    });
+    let dominated = Some(Dominated {
+        gap: 0.2,
+        min_samples: 2,
+    });
+    for victim in VICTIMS {
+        for (pr, su, dom) in [
+            (protect, None, None),
+            (None, subsume, None),
+            (None, None, dominated),
+            (protect, subsume, dominated),
+        ] {
+            let c = preferring(victim, cap, pr, su, dom);
+            let mut l = Learner::new(p.clone(), c.check().unwrap());
+            train_checked(&mut l, 3000, 7, cap);
+            let n = l.counters();
+            assert_eq!(
+                l.rules_total(),
+                cap,
+                "{victim:?}: the set fills up to the cap"
+            );
+            assert!(n.evictions > 0, "{victim:?}: {n:?}");
+            assert_eq!(
+                l.census().by_order[&1],
+                order1,
+                "{victim:?}: no order-1 rule evicted"
+            );
+        }
+    }
+}
+
+#[test]
+fn victim_preferences_change_the_victims_and_stay_out_of_the_named_configurations() {
+    for c in [
+        LearnerConfig::recommended(),
+        LearnerConfig::paper(),
+        LearnerConfig::compact(),
+    ] {
+        let text = serde_json::to_string(&c).unwrap();
+        assert!(
+            !text.contains("protect") && !text.contains("subsume") && !text.contains("dominated"),
+            "{text}"
+        );
+    }
+    let text = r#"{"capacity": {"max_rules": 73, "victim": "least_samples", "protect": {"samples": 3},
+        "subsume": {"tolerance": 0.1}, "dominated": {"gap": 0.25}}}"#;
+    let c: LearnerConfig = serde_json::from_str(text).unwrap();
+    let cap = c.capacity.as_ref().unwrap();
+    assert_eq!(cap.protect.unwrap().age, u32::MAX);
+    assert_eq!(cap.subsume.unwrap().min_samples, 20);
+    assert_eq!(cap.dominated.unwrap().min_samples, 2);
+    let back: LearnerConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+    assert_eq!(back, c);
+    // Protection keeps more young rules than the plain least-sampled victim does.
+    let p = problem(&[4, 4, 3], 3, &[]);
+    let young = |protect| {
+        let c = preferring(Victim::LeastSamples, 73, protect, None, None);
+        let mut l = Learner::new(p.clone(), c.check().unwrap());
+        train_checked(&mut l, 3000, 7, 73);
+        l.rules()
+            .filter(|r| r.conditions.len() >= 2 && r.estimate.n() < 3)
+            .count()
+    };
+    let protect = Protect {
+        samples: 3,
+        age: u32::MAX,
+    };
+    assert!(
+        young(Some(protect)) > young(None),
+        "{} against {}",
+        young(Some(protect)),
+        young(None)
+    );
 }
 
 #[test]

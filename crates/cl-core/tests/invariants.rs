@@ -5,8 +5,9 @@ mod common;
 use std::collections::HashSet;
 
 use cl_core::{
-    Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Habituation, Learner,
-    LearnerConfig, Parents, RedundancyTest, Replay, RuleInfo, Similarity, Victim, WinnerRule,
+    Capacity, Dominated, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Habituation,
+    Learner, LearnerConfig, Parents, Protect, RedundancyTest, Replay, RuleInfo, Similarity,
+    Subsume, Victim, WinnerRule,
 };
 use cl_stats::SimilarityTest;
 use common::*;
@@ -76,6 +77,19 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
             max_rules: usize::MAX,
             victim: victims[(min_gen + min_elim) as usize % victims.len()],
             candidates: 1 + min_elim % 5,
+            // The victim preferences, in every combination over the cases.
+            protect: (min_gen % 2 == 0).then_some(Protect {
+                samples: min_gen,
+                age: 50 * min_elim,
+            }),
+            subsume: (min_elim % 3 == 0).then_some(Subsume {
+                min_samples: min_elim,
+                tolerance: 0.1,
+            }),
+            dominated: (min_elim % 2 == 1).then_some(Dominated {
+                gap: 0.2,
+                min_samples: 2,
+            }),
         });
         if kind == 5 {
             let scale = if every {

@@ -1,5 +1,6 @@
 //! The checks of the rule-economy options: the capacity section, error-triggered generation and the parents' bias.
 
+use super::eviction::Preferences;
 use super::sections::{Capacity, ErrorScale, LearnerConfig, Parents, Victim};
 use crate::ConfigError;
 
@@ -8,6 +9,8 @@ use crate::ConfigError;
 pub(crate) struct Economy {
     /// The capacity: (most rules, victim choice, candidates examined per eviction); `None`: off.
     pub capacity: Option<(usize, Victim, u32)>,
+    /// The capacity's victim preferences (all off without a capacity).
+    pub preferences: Preferences,
     /// Error-triggered generation: (factor, views per trigger, scale); `None`: off.
     pub trigger: Option<(f64, u32, ErrorScale)>,
     /// The scale of the parents' bias; `None`: uniform parents.
@@ -23,11 +26,15 @@ fn field(field: &'static str, v: impl std::fmt::Display, allowed: &'static str) 
 impl LearnerConfig {
     /// The capacity section and the generation section's trigger and parents, checked.
     pub(super) fn economy(&self) -> Result<Economy, ConfigError> {
+        let mut preferences = Preferences::default();
         let capacity = match &self.capacity {
             Some(Capacity {
                 max_rules,
                 victim,
                 candidates,
+                protect,
+                subsume,
+                dominated,
             }) => {
                 if *max_rules < 1 {
                     return Err(field("capacity.max_rules", max_rules, "at least 1"));
@@ -42,6 +49,8 @@ impl LearnerConfig {
                         "unset with a capacity section (capacity.max_rules evicts instead of stopping)",
                     ));
                 }
+                preferences =
+                    Preferences::check(protect.as_ref(), subsume.as_ref(), dominated.as_ref())?;
                 Some((*max_rules, *victim, *candidates))
             }
             None => None,
@@ -76,6 +85,7 @@ impl LearnerConfig {
         let crowded = matches!(capacity, Some((_, Victim::Crowded, _)));
         Ok(Economy {
             capacity,
+            preferences,
             trigger,
             parents,
             track_errors: trigger.is_some() || parents.is_some() || crowded,

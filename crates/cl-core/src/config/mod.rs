@@ -9,6 +9,7 @@
 
 mod check;
 mod economy;
+mod eviction;
 mod legacy;
 mod replay;
 mod sections;
@@ -16,6 +17,8 @@ mod sections;
 pub(crate) use check::Params;
 pub use check::{MAX_TARGET_STEPS, ValidConfig};
 pub(crate) use economy::Economy;
+pub(crate) use eviction::Preferences;
+pub use eviction::{Dominated, Protect, Subsume};
 pub use legacy::FlatConfig;
 pub(crate) use replay::ReplayParams;
 pub use replay::{MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, Replay};

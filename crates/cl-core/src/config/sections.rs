@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::eviction::{Dominated, Protect, Subsume};
+
 /// Which active rule predicts the q value of an action (the *winner* of equations 1 and 3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -275,6 +277,7 @@ pub enum Victim {
 /// A fixed maximum of rules with eviction while generation goes on (the parent algorithm's μ): at the cap, each
 /// new rule replaces one judged least useful among `candidates` rules of order ≥ 2 examined in turn by a
 /// rotating hand over the rule slots. Conflicts with [`Generation::max_rules`] (which stops generation instead).
+/// The optional [`Protect`], [`Subsume`] and [`Dominated`] sort the candidates into tiers before `victim` ranks them.
 ///
 /// Default: off (`LearnerConfig::capacity` is `None` in [`LearnerConfig::paper`] and [`LearnerConfig::recommended`];
 /// [`LearnerConfig::compact`] holds 7 457 rules).
@@ -288,6 +291,15 @@ pub struct Capacity {
     /// How many rules (1 to 1 024) are examined per eviction.
     #[serde(default = "default_candidates")]
     pub candidates: u32,
+    /// Protection of young rules (off when `None`, the default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub protect: Option<Protect>,
+    /// Subsumption by a well-sampled generalization (off when `None`, the default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subsume: Option<Subsume>,
+    /// The value-aware victim (off when `None`, the default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dominated: Option<Dominated>,
 }
 
 fn default_candidates() -> u32 {
@@ -560,6 +572,9 @@ impl LearnerConfig {
                 max_rules: 7457,
                 victim: Victim::LeastSamples,
                 candidates: 256,
+                protect: None,
+                subsume: None,
+                dominated: None,
             }),
             ..recommended
         }

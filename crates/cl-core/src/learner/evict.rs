@@ -35,10 +35,12 @@ impl Learner {
     }
 
     /// The rule to evict: of the next `candidates` evictable rules (order ≥ 2, not active in the situation `key`)
-    /// met by the rotating hand over the slots, the one that `victim` ranks first; `None` when no rule is evictable.
-    fn victim(&mut self, key: u64, victim: Victim, candidates: u32) -> Option<u32> {
+    /// met by the rotating hand over the slots, the one of the highest preference tier (`evict_tiers.rs`) that
+    /// `victim` ranks first within it; `None` when no rule is evictable.
+    pub(super) fn victim(&mut self, key: u64, victim: Victim, candidates: u32) -> Option<u32> {
         let len = self.store.rules.len();
-        let (mut best, mut best_score) = (NONE, f64::NEG_INFINITY);
+        let prefs = self.config.p.economy.preferences;
+        let (mut best, mut best_tier, mut best_score) = (NONE, 0, f64::NEG_INFINITY);
         let mut seen = 0;
         for _ in 0..len {
             let id = self.evict_hand % len;
@@ -47,11 +49,15 @@ impl Learner {
             if r.mask == 0 || order(r.mask) < 2 || key & self.problem.key_bits(r.mask) == r.key {
                 continue;
             }
-            let score = self.eviction_score(id as u32, victim);
-            if score > best_score {
-                (best, best_score) = (id as u32, score);
-            }
             seen += 1;
+            let tier = self.eviction_tier(id as u32, &prefs);
+            if tier >= best_tier {
+                // Lexicographic (tier, score); a candidate whose score is −∞ (or NaN) is never chosen.
+                let score = self.eviction_score(id as u32, victim);
+                if score > f64::NEG_INFINITY && (tier > best_tier || score > best_score) {
+                    (best, best_tier, best_score) = (id as u32, tier, score);
+                }
+            }
             if seen == candidates {
                 break;
             }

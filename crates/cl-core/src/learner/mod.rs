@@ -4,6 +4,7 @@
 
 mod eliminate;
 mod evict;
+mod evict_tiers;
 mod generate;
 mod nstep;
 mod replay;

@@ -1,0 +1,158 @@
+//! The capacity's victim preferences (ours; off in every named configuration): protection of young rules,
+//! subsumption by a general rule, and rules whose action is far from their view's best.
+//!
+//! Each sorts the candidates of an eviction into tiers before the [`Victim`](crate::Victim) ranks them within a
+//! tier: first the preferred victims (subsumed or dominated), then the ordinary ones, last the protected ones.
+
+use serde::{Deserialize, Serialize};
+
+use crate::ConfigError;
+
+/// Protection of young rules, as in XCS's deletion (its experience threshold θ_del): a rule with fewer than
+/// `samples` samples whose last update (or creation) is fewer than `age` steps ago is evicted only when every
+/// candidate is protected. The store keeps no creation step, so a young rule's age is counted from its last update:
+/// a rule that collects no sample for `age` steps loses its protection.
+///
+/// Defaults: `samples = 5`, `age = 4 294 967 295` (no limit).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Protect {
+    /// The threshold θ (at least 1): rules with fewer samples are protected.
+    pub samples: u32,
+    /// The age A in steps (at least 1) after its last update beyond which a young rule is no longer protected.
+    pub age: u32,
+}
+
+impl Default for Protect {
+    fn default() -> Self {
+        Protect {
+            samples: 5,
+            age: u32::MAX,
+        }
+    }
+}
+
+/// Subsumption, the analogue of a learning classifier system's: a rule is a preferred victim when one of its
+/// generalizations (the same action, a proper sub-view of order ≥ 1) has at least `min_samples` samples and either
+/// predicts every cell it covers within `tolerance` (sqrt(e²_g) ≤ δ) or, the rule having a sample, has its q within
+/// `tolerance` of the rule's (|q − q_g| ≤ δ). δ is in units of the return.
+///
+/// Defaults: `min_samples = 20`, `tolerance = 0.05`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Subsume {
+    /// The generalization's least sample count N (at least 1).
+    pub min_samples: u32,
+    /// The tolerance δ (finite, > 0), in units of the return.
+    pub tolerance: f64,
+}
+
+impl Default for Subsume {
+    fn default() -> Self {
+        Subsume {
+            min_samples: 20,
+            tolerance: 0.05,
+        }
+    }
+}
+
+/// A value-aware victim: a rule with at least `min_samples` samples whose q is more than `gap` below the highest q
+/// among its view's rules with at least `min_samples` samples is a preferred victim; its action is not its view's
+/// greedy choice by a margin, so it rarely decides what the greedy policy does. `gap` is in units of the return.
+///
+/// Defaults: `gap = 0.5`, `min_samples = 2`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Dominated {
+    /// The margin (finite, ≥ 0) below the view's best q, in units of the return.
+    pub gap: f64,
+    /// The least samples (at least 1) of the rule and of the view's rules it is compared with.
+    pub min_samples: u32,
+}
+
+impl Default for Dominated {
+    fn default() -> Self {
+        Dominated {
+            gap: 0.5,
+            min_samples: 2,
+        }
+    }
+}
+
+/// The victim preferences, checked, as the eviction reads them.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Preferences {
+    /// Protection of young rules: (θ, A).
+    pub protect: Option<(u32, u32)>,
+    /// Subsumption: (N, δ).
+    pub subsume: Option<(u32, f64)>,
+    /// The value-aware victim: (gap, least samples).
+    pub dominated: Option<(f64, u32)>,
+}
+
+impl Preferences {
+    /// Checks the three optional sections of `capacity`, naming the dotted field.
+    pub(crate) fn check(
+        protect: Option<&Protect>,
+        subsume: Option<&Subsume>,
+        dominated: Option<&Dominated>,
+    ) -> Result<Self, ConfigError> {
+        let protect = match protect {
+            Some(p) => {
+                if p.samples < 1 {
+                    return Err(field("capacity.protect.samples", p.samples, "at least 1"));
+                }
+                if p.age < 1 {
+                    return Err(field("capacity.protect.age", p.age, "at least 1"));
+                }
+                Some((p.samples, p.age))
+            }
+            None => None,
+        };
+        let subsume = match subsume {
+            Some(s) => {
+                if s.min_samples < 1 {
+                    return Err(field(
+                        "capacity.subsume.min_samples",
+                        s.min_samples,
+                        "at least 1",
+                    ));
+                }
+                if !(s.tolerance > 0.0 && s.tolerance.is_finite()) {
+                    return Err(field(
+                        "capacity.subsume.tolerance",
+                        s.tolerance,
+                        "finite and > 0",
+                    ));
+                }
+                Some((s.min_samples, s.tolerance))
+            }
+            None => None,
+        };
+        let dominated = match dominated {
+            Some(d) => {
+                if !(d.gap >= 0.0 && d.gap.is_finite()) {
+                    return Err(field("capacity.dominated.gap", d.gap, "finite and >= 0"));
+                }
+                if d.min_samples < 1 {
+                    return Err(field(
+                        "capacity.dominated.min_samples",
+                        d.min_samples,
+                        "at least 1",
+                    ));
+                }
+                Some((d.gap, d.min_samples))
+            }
+            None => None,
+        };
+        Ok(Preferences {
+            protect,
+            subsume,
+            dominated,
+        })
+    }
+}
+
+fn field(field: &'static str, v: impl std::fmt::Display, allowed: &'static str) -> ConfigError {
+    ConfigError::field(field, v, allowed)
+}
