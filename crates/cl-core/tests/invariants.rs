@@ -78,15 +78,15 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
             victim: victims[(min_gen + min_elim) as usize % victims.len()],
             candidates: 1 + min_elim % 5,
             // The victim preferences, in every combination over the cases.
-            protect: (min_gen % 2 == 0).then_some(Protect {
+            protect: min_gen.is_multiple_of(2).then_some(Protect {
                 samples: min_gen,
                 age: 50 * min_elim,
             }),
-            subsume: (min_elim % 3 == 0).then_some(Subsume {
+            subsume: min_elim.is_multiple_of(3).then_some(Subsume {
                 min_samples: min_elim,
                 tolerance: 0.1,
             }),
-            dominated: (min_elim % 2 == 1).then_some(Dominated {
+            dominated: (!min_elim.is_multiple_of(2)).then_some(Dominated {
                 gap: 0.2,
                 min_samples: 2,
             }),

@@ -18,10 +18,11 @@ impl Learner {
     #[inline]
     pub(super) fn eviction_tier(&self, id: u32, prefs: &Preferences) -> u8 {
         let r = &self.store.rules[id as usize];
-        if let Some((samples, age)) = prefs.protect {
-            if r.est.n() < samples && self.step.wrapping_sub(r.last_used) < age {
-                return PROTECTED;
-            }
+        if let Some((samples, age)) = prefs.protect
+            && r.est.n() < samples
+            && self.step.wrapping_sub(r.last_used) < age
+        {
+            return PROTECTED;
         }
         let preferred = prefs
             .dominated
