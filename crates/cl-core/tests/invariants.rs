@@ -92,13 +92,14 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
         }
     }
     if kind >= 6 {
-        // Replay on a small buffer; with n-step targets for kind 7.
+        // Replay on a small buffer; with n-step targets for kind 7, Watkins-corrected for kind 8.
         c.replay = Some(Replay {
             capacity: 64,
             per_step: 4,
             rate: 1.0,
         });
-        c.target.steps = if kind == 7 { 3 } else { 1 };
+        c.target.steps = if kind >= 7 { 3 } else { 1 };
+        c.target.watkins = kind == 8;
     }
     c
 }
@@ -125,7 +126,7 @@ proptest! {
         features in proptest::collection::vec(1u16..5, 2..5),
         actions in 1usize..4,
         exclusive in any::<bool>(),
-        kind in 0u8..8,
+        kind in 0u8..9,
         min_gen in 1u32..6,
         min_elim in 2u32..12,
         every in any::<bool>(),

@@ -172,11 +172,70 @@ fn a_broken_trajectory_closes_the_waiting_transitions() {
     assert_eq!(chain_q(&l)[1], 0.25);
 }
 
+/// The q of the rule of `state` and `action` on the one-detector chain problem.
+fn q_of(l: &Learner, state: u16, action: usize) -> f64 {
+    l.rules()
+        .find(|r| r.conditions[0].feature == state && r.action == action)
+        .map(|r| r.estimate.q())
+        .unwrap()
+}
+
+/// States 1 and 2 of a 3-state, 2-action chain learn known values (action 0 is the better one in state 1), then
+/// 0 → 1 (reward 1) and 1 → 2 (reward 2, by `second`) run with 2-step targets, γ = 0.5; the q state 0's action 0
+/// learns.
+fn two_step_after(watkins: bool, second: usize) -> f64 {
+    let p = problem(&[3], 2, &[]);
+    let mut c = with_steps(LearnerConfig::recommended(), 2);
+    c.target.gamma = 0.5;
+    c.target.watkins = watkins;
+    let mut l = Learner::new(p.clone(), c.check().unwrap());
+    let mut r = rng(3);
+    let s = |i: u16| situation(&p, &[i]);
+    for (state, action, value) in [(1, 0, 5.0), (1, 1, 1.0), (2, 0, 10.0), (2, 1, 4.0)] {
+        l.learn_terminal(&s(state), action, value, &mut r).unwrap();
+    }
+    l.learn(&s(0), 0, 1.0, &s(1), &mut r).unwrap();
+    assert_eq!(q_of(&l, 0, 0), 0.0, "the first transition waits");
+    l.learn(&s(1), second, 2.0, &s(2), &mut r).unwrap();
+    q_of(&l, 0, 0)
+}
+
+#[test]
+fn watkins_targets_on_a_chain_cut_the_return_at_an_exploratory_action() {
+    // The greedy action 0 in state 1: the full 2-step return 1 + 0.5 · 2 + 0.25 · max(10, 4).
+    assert_eq!(two_step_after(true, 0), 4.5);
+    assert_eq!(two_step_after(false, 0), 4.5);
+    // The exploratory action 1 (q 1 < 5): cut before it, 1 + 0.5 · max(5, 1); uncorrected, the full return.
+    assert_eq!(two_step_after(true, 1), 3.5);
+    assert_eq!(two_step_after(false, 1), 4.5);
+}
+
+#[test]
+fn watkins_needs_n_step_targets() {
+    let mut c = LearnerConfig::recommended();
+    c.target.watkins = true;
+    match c.check() {
+        Err(ConfigError::Field { field, .. }) => assert_eq!(field, "target.watkins"),
+        other => panic!("{other:?}"),
+    }
+    c.target.steps = 3;
+    assert!(c.check().is_ok());
+    let text = serde_json::to_string(&LearnerConfig::recommended()).unwrap();
+    assert!(!text.contains("watkins"), "{text}");
+}
+
 #[test]
 fn save_and_load_continue_exactly_with_replay_and_n_step_targets() {
+    for watkins in [false, true] {
+        let mut cfg = with_steps(with_replay(300, 4), 3);
+        cfg.target.watkins = watkins;
+        save_and_load_continue_exactly(cfg);
+    }
+}
+
+fn save_and_load_continue_exactly(cfg: LearnerConfig) {
     let p = problem(&[4, 3, 2], 3, &[]);
-    let cfg = with_steps(with_replay(300, 4), 3).check().unwrap();
-    let mut l = Learner::new(p.clone(), cfg);
+    let mut l = Learner::new(p.clone(), cfg.check().unwrap());
     let mut r = rng(11);
     let reward = |f: &[u16], a: usize, r: &mut rand::rngs::Xoshiro256PlusPlus| {
         f64::from(f[0] + f[2]) * 0.2 - a as f64 * 0.1 + r.random::<f64>() * 0.1

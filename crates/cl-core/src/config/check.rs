@@ -114,6 +114,8 @@ pub(crate) struct Params {
     pub economy: super::Economy,
     /// n of the n-step target (1: equation 3).
     pub target_steps: u32,
+    /// Watkins's correction of the n-step target.
+    pub watkins: bool,
     /// Experience replay; `None`: off.
     pub replay: Option<ReplayParams>,
 }
@@ -209,6 +211,7 @@ impl LearnerConfig {
             pruning: self.pruning()?,
             economy: self.economy()?,
             target_steps: tgt.steps,
+            watkins: tgt.watkins,
             replay: self.replay.as_ref().map(|r| r.check()).transpose()?,
         };
         self.check_elimination(&mut p)?;
@@ -223,6 +226,9 @@ impl LearnerConfig {
         }
         if !(1..=MAX_TARGET_STEPS).contains(&tgt.steps) {
             return Err(e("target.steps", tgt.steps, "in 1..=16"));
+        }
+        if tgt.watkins && tgt.steps == 1 {
+            return Err(e("target.watkins", true, "true only with target.steps > 1"));
         }
         if sel.min_samples < 2 {
             return Err(e("selection.min_samples", sel.min_samples, "at least 2"));
@@ -397,6 +403,7 @@ mod tests {
         let cases: &[(&str, Edit)] = &[
             ("target.gamma", |c| c.target.gamma = 1.0),
             ("target.gamma", |c| c.target.gamma = f64::NAN),
+            ("target.watkins", |c| c.target.watkins = true),
             ("selection.min_samples", |c| c.selection.min_samples = 1),
             ("selection.exploration", |c| c.selection.exploration = 1.5),
             ("evaluation.lower_bound", |c| {

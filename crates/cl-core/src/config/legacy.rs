@@ -176,6 +176,7 @@ impl FlatConfig {
                 gamma: self.gamma,
                 winner: self.target_winner,
                 steps: 1,
+                watkins: false,
             },
             evaluation: Evaluation {
                 lower_bound: self.greedy_lower_bound,

@@ -63,7 +63,7 @@ pub struct Selection {
 
 /// The Bellman target (equation 3).
 ///
-/// Defaults: `gamma = 0.7`, `winner = "deterministic"`, `steps = 1`.
+/// Defaults: `gamma = 0.7`, `winner = "deterministic"`, `steps = 1`, `watkins = false`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Target {
@@ -75,6 +75,11 @@ pub struct Target {
     /// winners of the situation n steps later (1: equation 3). Learning is delayed by n − 1 steps.
     #[serde(skip_serializing_if = "is_one")]
     pub steps: u32,
+    /// Watkins's correction of the n-step target (needs `steps` > 1): the return is cut at the first exploratory
+    /// action after the transition, an action whose deterministic winner's q is below the best action's in its
+    /// situation; the target then bootstraps on the winners' max at that situation. Off: the uncorrected return.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub watkins: bool,
 }
 
 fn is_one(n: &u32) -> bool {
@@ -477,6 +482,7 @@ impl LearnerConfig {
                 gamma: 0.9,
                 winner: TargetWinner::Sampled,
                 steps: 1,
+                watkins: false,
             },
             evaluation: Evaluation { lower_bound: 0.0 },
             learning_rate: LearningRate {
@@ -528,6 +534,7 @@ impl LearnerConfig {
                 gamma: 0.7,
                 winner: TargetWinner::Deterministic,
                 steps: 1,
+                watkins: false,
             },
             evaluation: Evaluation { lower_bound: 1.0 },
             learning_rate: LearningRate { habituation: None },

@@ -1,11 +1,14 @@
 //! n-step targets (ours, `target.steps` > 1): the transitions of the last n − 1 steps wait until n rewards are
 //! known, then the oldest learns r₀ + γ r₁ + … + γⁿ⁻¹ rₙ₋₁ + γⁿ · max over actions of the winners' q n steps later.
+//! With Watkins's correction (`target.watkins`) an exploratory action closes the waiting transitions first, so no
+//! return runs through it.
 
 use std::collections::VecDeque;
 
 use rand::Rng;
 
 use super::Learner;
+use super::winners::{choose, classify, dispersion_upper};
 use crate::LearnError;
 
 /// One transition whose n-step target is not complete yet.
@@ -33,7 +36,8 @@ impl Learner {
     ///
     /// A transition that does not start where the previous one ended (`situation` is not the last `next`) first
     /// closes the waiting trajectory: each waiting transition learns its truncated target, bootstrapped on the
-    /// winners of the last `next`. A terminal transition closes it with no bootstrap.
+    /// winners of the last `next`. So does, with Watkins's correction, a transition whose action is exploratory
+    /// ([`Learner::exploratory`]). A terminal transition closes it with no bootstrap.
     ///
     /// # Errors
     ///
@@ -47,7 +51,9 @@ impl Learner {
         rng: &mut R,
     ) -> Result<bool, LearnError> {
         let mut ticked = false;
-        if !self.pending.items.is_empty() && self.pending.end != key {
+        if !self.pending.items.is_empty()
+            && (self.pending.end != key || (self.config.p.watkins && self.exploratory(key, a)))
+        {
             let end = self.pending.end;
             self.close(Some(end), &mut ticked, rng)?;
         }
@@ -100,6 +106,38 @@ impl Learner {
         self.pending.items.push_back(newest);
         self.pending.end = next;
         Ok(ticked)
+    }
+
+    /// Whether action `a` is exploratory in the situation `key` under the current rules (those the action was
+    /// selected with): its deterministic winner's q (the winners of the target, each dispersion at its upper 95 %
+    /// bound) is below the best action's. With no winner of any action, no action is exploratory. Draws nothing.
+    fn exploratory(&mut self, key: u64, a: u16) -> bool {
+        self.refresh_active(key);
+        let mut cands = std::mem::take(&mut self.scratch.cands);
+        let plan = classify(
+            &self.store,
+            &self.cache.active,
+            &self.config.p,
+            self.full,
+            &mut cands,
+            &mut self.scratch.comp,
+        );
+        choose(
+            &self.store,
+            &self.config.p,
+            self.full,
+            &mut cands,
+            &self.scratch.comp,
+            plan,
+            &mut dispersion_upper,
+        );
+        let best = cands
+            .iter()
+            .map(|c| self.value(c, 0.0))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let own = self.value(&cands[usize::from(a)], 0.0);
+        self.scratch.cands = cands;
+        own < best
     }
 
     /// Learns every waiting transition, oldest first, with its truncated target: its reward and those after it,

@@ -24,7 +24,8 @@ impl Learner {
     ///    and `replay.per_step` transitions drawn from it move the q of their used rules (not n, not e²).
     ///
     /// With `target.steps` = n > 1 the transition waits, and steps 1–4 apply to the transition of n − 1 calls ago
-    /// with its n-step target (`docs/algorithm.md`).
+    /// with its n-step target (`docs/algorithm.md`); with `target.watkins` an exploratory `action` first cuts the
+    /// waiting transitions' returns.
     /// The active rules found by the last [`Learner::select`] are reused when `situation` is the same one.
     ///
     /// # Errors
