@@ -160,7 +160,7 @@ enum Preset {
     Paper,
     /// The recommended learner with at most the paper's 7 457 rules (eviction at a capacity).
     Compact,
-    /// The recommended learner with experience replay and γ = 0.8 (more learning per iteration).
+    /// The recommended learner with experience replay, γ = 0.8 and ε = 0.35 (more learning per iteration).
     SampleEfficient,
 }
 
