@@ -65,7 +65,7 @@ pub struct Selection {
 
 /// The Bellman target (equation 3).
 ///
-/// Defaults: `gamma = 0.7`, `winner = "deterministic"`, `steps = 1`.
+/// Defaults: `gamma = 0.7`, `winner = "deterministic"`, `steps = 1`, `watkins = false`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Target {
@@ -77,6 +77,11 @@ pub struct Target {
     /// winners of the situation n steps later (1: equation 3). Learning is delayed by n − 1 steps.
     #[serde(skip_serializing_if = "is_one")]
     pub steps: u32,
+    /// Watkins's correction of the n-step target (needs `steps` > 1): the return is cut at the first exploratory
+    /// action after the transition, an action whose deterministic winner's q is below the best action's in its
+    /// situation; the target then bootstraps on the winners' max at that situation. Off: the uncorrected return.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub watkins: bool,
 }
 
 fn is_one(n: &u32) -> bool {
@@ -489,6 +494,7 @@ impl LearnerConfig {
                 gamma: 0.9,
                 winner: TargetWinner::Sampled,
                 steps: 1,
+                watkins: false,
             },
             evaluation: Evaluation { lower_bound: 0.0 },
             learning_rate: LearningRate {
@@ -540,6 +546,7 @@ impl LearnerConfig {
                 gamma: 0.7,
                 winner: TargetWinner::Deterministic,
                 steps: 1,
+                watkins: false,
             },
             evaluation: Evaluation { lower_bound: 1.0 },
             learning_rate: LearningRate { habituation: None },
@@ -581,12 +588,18 @@ impl LearnerConfig {
     }
 
     /// [`LearnerConfig::recommended`] with experience replay ([`Replay`](crate::Replay): 4 transitions
-    /// replayed per step from a buffer of the last 50 000, moving q only) and γ = 0.8 (replay carries the longer
-    /// horizon's values back through the holds): more learning from the same experience, at about twice the cost
-    /// of a training iteration. Chosen on the tuning references (`docs/experiments.md`).
+    /// replayed per step from a buffer of the last 50 000, moving q only), γ = 0.8 (replay carries the longer
+    /// horizon's values back through the holds) and ε = 0.35 (replay learns from the wider experience that more
+    /// exploration gathers): more learning from the same number of iterations, at about 2.6 × the cost of a training
+    /// iteration. Chosen on the tuning references, on the task with the finer position detector
+    /// (`docs/experiments.md`).
     pub fn sample_efficient() -> Self {
         let recommended = Self::recommended();
         LearnerConfig {
+            selection: Selection {
+                exploration: 0.35,
+                ..recommended.selection
+            },
             target: Target {
                 gamma: 0.8,
                 ..recommended.target.clone()
