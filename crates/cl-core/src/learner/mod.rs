@@ -1,5 +1,6 @@
 //! The CL learner of section 2: the [`Learner`] type, its construction and introspection; one submodule per
-//! concern: action selection and evaluation (`select`, equations 1–2), winners (`winners`), learning
+//! concern: action selection and evaluation (`select`, equations 1–2), winners (`winners`, and `specific` for the
+//! deterministic most-specific winners read straight from the store), learning
 //! (`update`, equations 3–4 and habituation), generation (`generate`) and elimination and pruning (`eliminate`).
 
 mod eliminate;
@@ -8,6 +9,7 @@ mod generate;
 mod nstep;
 mod replay;
 mod select;
+mod specific;
 #[cfg(test)]
 mod tests;
 mod trigger;

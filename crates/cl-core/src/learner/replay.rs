@@ -4,8 +4,10 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
+use super::specific::{Specific, most_specific, winner_value};
 use super::winners::{Cand, Comp};
 use super::{Learner, index};
+use crate::{TargetWinner, WinnerRule};
 
 /// One transition as the learner saw it: the packed keys of its situations, the action and the reward.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,6 +82,8 @@ pub(crate) struct ReplayScratch {
     active: Vec<u32>,
     cands: Vec<Cand>,
     comp: Vec<Comp>,
+    /// The winners of the most-specific search, one per action.
+    specific: Vec<Specific>,
 }
 
 impl ReplayScratch {
@@ -88,6 +92,7 @@ impl ReplayScratch {
             active: Vec::new(),
             cands: vec![Cand::EMPTY; actions],
             comp: Vec::new(),
+            specific: vec![Specific::EMPTY; actions],
         }
     }
 }
@@ -123,19 +128,12 @@ impl Learner {
     /// with a sample moved towards it by `rate` / (1 + n), q only (n and e² unchanged). Neither the rule set nor
     /// any sample count changes, so the cached active rules and their classification stay valid.
     fn replay_one<R: Rng + ?Sized>(&mut self, t: Transition, rate: f64, rng: &mut R) {
-        let mut active = std::mem::take(&mut self.replay_scratch.active);
         let best = match t.next {
-            Some(next) => {
-                self.store
-                    .active(next, self.problem.key_bits_all(), &mut active);
-                self.swap_replay_scratch();
-                let best = self.best_winner_value(&active, false, rng);
-                self.swap_replay_scratch();
-                best
-            }
+            Some(next) => self.replay_best(next, rng),
             None => f64::NEG_INFINITY,
         };
         let target = self.discounted(t.reward, best);
+        let mut active = std::mem::take(&mut self.replay_scratch.active);
         self.store
             .active_with_action(t.key, self.problem.key_bits_all(), t.action, &mut active);
         for &id in &active {
@@ -151,6 +149,31 @@ impl Learner {
         }
         self.counters.replayed += 1;
         self.replay_scratch.active = active;
+    }
+
+    /// The max over actions of the q of the winners in the situation `next` (equation 3's second term), −∞ when no
+    /// winner has a sample; the deterministic most-specific winners come from the search of `specific`.
+    fn replay_best<R: Rng + ?Sized>(&mut self, next: u64, rng: &mut R) -> f64 {
+        let p = &self.config.p;
+        if p.winner == WinnerRule::MostSpecific && p.target_winner == TargetWinner::Deterministic {
+            let mut winners = std::mem::take(&mut self.replay_scratch.specific);
+            let bits = self.problem.key_bits_all();
+            most_specific(&self.store, next, bits, p.min_samples_winner, &mut winners);
+            let rules = &self.store.rules;
+            let best = winners.iter().fold(f64::NEG_INFINITY, |best, c| {
+                best.max(winner_value(rules, c.rule, c.fallback, c.fallback_n, 0.0))
+            });
+            self.replay_scratch.specific = winners;
+            return best;
+        }
+        let mut active = std::mem::take(&mut self.replay_scratch.active);
+        self.store
+            .active(next, self.problem.key_bits_all(), &mut active);
+        self.swap_replay_scratch();
+        let best = self.best_winner_value(&active, false, rng);
+        self.swap_replay_scratch();
+        self.replay_scratch.active = active;
+        best
     }
 
     /// Exchanges the winner buffers of the learner's scratch with replay's.

@@ -3,10 +3,11 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
+use super::specific::{Specific, most_specific, winner_value};
 use super::winners::{Cand, choose, classify, dispersion_upper, winners};
 use super::{Learner, index, uniform01};
 use crate::store::NONE;
-use crate::{LearnError, Situation};
+use crate::{LearnError, Situation, WinnerRule};
 
 impl Learner {
     /// Learning mode: the action to execute in `situation` (equations 1 and 2, plus the configured exploration).
@@ -121,6 +122,10 @@ impl Learner {
             .problem
             .key(situation)
             .unwrap_or_else(|| self.problem.key_lenient(situation));
+        let k = self.config.p.greedy_lower_bound;
+        if self.config.p.winner == WinnerRule::MostSpecific {
+            return self.greedy_most_specific(key, k);
+        }
         // Own scratch (the method takes `&self`): three small buffers per call.
         let mut active = Vec::with_capacity(256);
         let mut cands = vec![Cand::EMPTY; self.problem.num_actions()];
@@ -136,7 +141,6 @@ impl Learner {
             &mut comp,
             &mut dispersion_upper,
         );
-        let k = self.config.p.greedy_lower_bound;
         let mut best = 0usize;
         let mut best_v = f64::NEG_INFINITY;
         for (a, c) in cands.iter().enumerate() {
@@ -149,17 +153,30 @@ impl Learner {
         best
     }
 
+    /// [`Learner::greedy`] under [`WinnerRule::MostSpecific`]: the same winners, found by the search of `specific`.
+    fn greedy_most_specific(&self, key: u64, k: f64) -> usize {
+        let mut winners = vec![Specific::EMPTY; self.problem.num_actions()];
+        let (bits, min) = (
+            self.problem.key_bits_all(),
+            self.config.p.min_samples_winner,
+        );
+        most_specific(&self.store, key, bits, min, &mut winners);
+        let mut best = 0usize;
+        let mut best_v = f64::NEG_INFINITY;
+        for (a, c) in winners.iter().enumerate() {
+            let v = winner_value(&self.store.rules, c.rule, c.fallback, c.fallback_n, k);
+            if v > best_v {
+                best = a;
+                best_v = v;
+            }
+        }
+        best
+    }
+
     /// An action's value from its winner: q − k · standard error, or the fallback's q; −∞ without any sample.
     #[inline]
     pub(super) fn value(&self, c: &Cand, k: f64) -> f64 {
-        if c.rule != NONE {
-            let e = &self.store.rules[c.rule as usize].est;
-            e.q() - k * e.standard_error()
-        } else if c.fallback != NONE && c.fallback_n >= 1 {
-            self.store.rules[c.fallback as usize].est.q()
-        } else {
-            f64::NEG_INFINITY
-        }
+        winner_value(&self.store.rules, c.rule, c.fallback, c.fallback_n, k)
     }
 
     pub(super) fn refresh_active(&mut self, key: u64) {
