@@ -9,6 +9,9 @@ use super::winners::{Cand, Comp};
 use super::{Learner, index};
 use crate::{TargetWinner, WinnerRule};
 
+/// The transitions of a replay batch read from the buffer at once.
+const REPLAY_BATCH: usize = 4;
+
 /// One transition as the learner saw it: the packed keys of its situations, the action and the reward.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Transition {
@@ -118,10 +121,32 @@ impl Learner {
             next,
         };
         self.replay.push(t, p.capacity);
+        if !self.replay_draws() {
+            // The replayed targets draw nothing, so the slots can be drawn first: the transitions of a batch are
+            // read together (their cache misses overlap) and the random stream is the same.
+            let mut left = p.per_step as usize;
+            while left > 0 {
+                let mut batch = [t; REPLAY_BATCH];
+                let len = left.min(REPLAY_BATCH);
+                for b in &mut batch[..len] {
+                    *b = self.replay.slots()[index(rng, self.replay.len())];
+                }
+                for b in &batch[..len] {
+                    self.replay_one(*b, p.rate, rng);
+                }
+                left -= len;
+            }
+            return;
+        }
         for _ in 0..p.per_step {
             let t = self.replay.slots()[index(rng, self.replay.len())];
             self.replay_one(t, p.rate, rng);
         }
+    }
+
+    /// Whether a replayed target may draw: unless its winners are [`TargetWinner::Deterministic`].
+    fn replay_draws(&self) -> bool {
+        self.config.p.target_winner != TargetWinner::Deterministic
     }
 
     /// Learns `t` again: its target (equation 3) with the current winners of its next situation, and each used rule
@@ -155,7 +180,7 @@ impl Learner {
     /// winner has a sample; the deterministic most-specific winners come from the search of `specific`.
     fn replay_best<R: Rng + ?Sized>(&mut self, next: u64, rng: &mut R) -> f64 {
         let p = &self.config.p;
-        if p.winner == WinnerRule::MostSpecific && p.target_winner == TargetWinner::Deterministic {
+        if p.winner == WinnerRule::MostSpecific && !self.replay_draws() {
             let mut winners = std::mem::take(&mut self.replay_scratch.specific);
             let bits = self.problem.key_bits_all();
             most_specific(&self.store, next, bits, p.min_samples_winner, &mut winners);

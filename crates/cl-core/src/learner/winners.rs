@@ -335,10 +335,51 @@ pub(super) fn draw_pass<D: FnMut(&Estimate) -> f64>(
 /// e² · f / χ²₀.₀₅(f), f = n − 1, with the Wilson–Hilferty approximation of the χ² quantile.
 ///
 /// A rule with few samples is not trusted to be precise: two samples that happen to agree do not make a winner.
+/// The divisor c³ is read from a table for the common sample counts (the same expression, computed once).
 #[inline]
 pub(super) fn dispersion_upper(e: &Estimate) -> f64 {
-    let f = f64::from(e.n().saturating_sub(1).max(1));
+    let n = e.n();
+    let cube = match upper_cubes().get(n as usize) {
+        Some(&cube) => cube,
+        None => upper_cube(n),
+    };
+    e.e2() / cube
+}
+
+/// The divisor of [`dispersion_upper`] for `n` samples: c³, c = 1 − h − z₀.₀₅ √h, h = 2/(9f), f = max(n − 1, 1).
+fn upper_cube(n: u32) -> f64 {
+    let f = f64::from(n.saturating_sub(1).max(1));
     let h = 2.0 / (9.0 * f);
     let c = (1.0 - h - 1.644_853_626_951_472_2 * h.sqrt()).max(1e-4);
-    e.e2() / (c * c * c)
+    c * c * c
+}
+
+/// Sample counts below this read [`upper_cube`] from the table (16 KiB).
+const UPPER_TABLE: u32 = 2048;
+
+/// [`upper_cube`] for n = 0 … [`UPPER_TABLE`] − 1, built on first use.
+fn upper_cubes() -> &'static [f64] {
+    static TABLE: std::sync::OnceLock<Box<[f64]>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| (0..UPPER_TABLE).map(upper_cube).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use cl_stats::Estimate;
+
+    use super::{UPPER_TABLE, dispersion_upper};
+
+    #[test]
+    fn the_table_of_the_upper_bound_holds_the_computed_divisors() {
+        for n in (0..UPPER_TABLE + 40).chain([50_000, u32::MAX]) {
+            let e2 = if n < 2 { 0.0 } else { 0.37 + f64::from(n % 7) };
+            let e = Estimate::from_parts(-1.5, e2, n).unwrap();
+            // The bound computed in full, as `dispersion_upper` defines it.
+            let f = f64::from(n.saturating_sub(1).max(1));
+            let h = 2.0 / (9.0 * f);
+            let c = (1.0 - h - 1.644_853_626_951_472_2 * h.sqrt()).max(1e-4);
+            let want = e.e2() / (c * c * c);
+            assert_eq!(dispersion_upper(&e).to_bits(), want.to_bits(), "n = {n}");
+        }
+    }
 }
