@@ -258,22 +258,32 @@ impl Store {
 
     /// Appends the active rules with action `a` of the situation with packed key `key` to `out`, in canonical order:
     /// those of [`Store::active`] with that action, each view's list walked only up to `a` (it is sorted by action).
+    ///
+    /// Every view is looked up first, then the lists are walked side by side, one rule of each per round: the
+    /// look-ups and the lists are independent, so their cache misses overlap instead of following one another.
     #[inline]
     pub fn active_with_action(&self, key: u64, key_bits: &[u64], a: u16, out: &mut Vec<u32>) {
         out.clear();
-        for &m in &self.live {
-            let mut id = self.head(m, key & key_bits[usize::from(m)]);
-            while id != NONE {
-                let h = &self.hot[id as usize];
-                if h.action >= a {
-                    if h.action == a {
-                        out.push(id);
-                    }
-                    break;
+        out.extend(
+            self.live
+                .iter()
+                .map(|&m| self.head(m, key & key_bits[usize::from(m)])),
+        );
+        // Each cursor ends on its view's rule with action `a` or on NONE.
+        let mut moved = true;
+        while moved {
+            moved = false;
+            for id in out.iter_mut().filter(|id| **id != NONE) {
+                let h = &self.hot[*id as usize];
+                if h.action < a {
+                    *id = h.next;
+                    moved |= h.next != NONE;
+                } else if h.action > a {
+                    *id = NONE;
                 }
-                id = h.next;
             }
         }
+        out.retain(|&id| id != NONE);
     }
 
     /// Live slots in canonical order: (order, mask, key, action).
