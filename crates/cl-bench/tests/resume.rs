@@ -66,6 +66,9 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
         max_rules: order1 + 20,
         victim: Victim::LeastSamples,
         candidates: 16,
+        protect: None,
+        subsume: None,
+        dominated: None,
     });
     let mut crowded = small.clone();
     crowded.capacity = Some(Capacity {

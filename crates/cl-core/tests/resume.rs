@@ -6,8 +6,8 @@
 mod common;
 
 use cl_core::{
-    Capacity, ErrorScale, ErrorTrigger, Learner, LearnerConfig, Parents, PersistError, Problem,
-    Pruning, Victim,
+    Capacity, Dominated, ErrorScale, ErrorTrigger, Learner, LearnerConfig, Parents, PersistError,
+    Problem, Protect, Pruning, Subsume, Victim,
 };
 use common::*;
 use proptest::prelude::*;
@@ -28,6 +28,9 @@ fn capped(base: LearnerConfig, victim: Victim) -> LearnerConfig {
         max_rules: 63,
         victim,
         candidates: 5,
+        protect: None,
+        subsume: None,
+        dominated: None,
     });
     c
 }
@@ -99,6 +102,26 @@ fn cases() -> Vec<(String, LearnerConfig)> {
         scale: ErrorScale::EmptyRule,
     };
     out.push(("capacity, trigger, closer, replay, 2-step".into(), all));
+    // The victim preferences read only each rule's statistics and last update, which the file holds.
+    let mut tiers = capped(LearnerConfig::compact(), Victim::LeastSamples);
+    let capacity = tiers.capacity.as_mut().unwrap();
+    capacity.protect = Some(Protect { samples: 2, age: 8 });
+    capacity.subsume = Some(Subsume {
+        min_samples: 4,
+        tolerance: 0.1,
+    });
+    capacity.dominated = Some(Dominated {
+        gap: 0.3,
+        min_samples: 2,
+    });
+    out.push((
+        "compact, capacity 63, every victim preference".into(),
+        tiers,
+    ));
+    let mut watkins = LearnerConfig::sample_efficient();
+    watkins.target.steps = 3;
+    watkins.target.watkins = true;
+    out.push(("sample_efficient, 3-step Watkins targets".into(), watkins));
     out
 }
 

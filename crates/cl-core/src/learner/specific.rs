@@ -216,6 +216,9 @@ mod tests {
                 max_rules,
                 victim: Victim::LeastSamples,
                 candidates: 16,
+                protect: None,
+                subsume: None,
+                dominated: None,
             });
         }
         let mut l = Learner::new(p.clone(), c.check().unwrap());
