@@ -590,7 +590,7 @@ impl LearnerConfig {
     /// [`LearnerConfig::recommended`] with experience replay ([`Replay`](crate::Replay): 4 transitions
     /// replayed per step from a buffer of the last 50 000, moving q only), γ = 0.8 (replay carries the longer
     /// horizon's values back through the holds) and ε = 0.35 (replay learns from the wider experience that more
-    /// exploration gathers): more learning from the same number of iterations, at about 2.6 × the cost of a training
+    /// exploration gathers): more learning from the same number of iterations, at about 2.2 × the cost of a training
     /// iteration. Chosen on the tuning references, on the task with the finer position detector
     /// (`docs/experiments.md`).
     pub fn sample_efficient() -> Self {
