@@ -26,20 +26,28 @@ impl Learner {
         if r.order() < 2 || r.est.n() < m {
             return false;
         }
+        self.generalizations(id)
+            .any(|ge| ge.n() >= m && self.similar(&r.est, ge))
+    }
+
+    /// The statistics of the existing generalizations of the rule in slot `id`: the rules of the same action in
+    /// its proper sub-views of order ≥ 1 that match its condition, from the largest sub-view mask down.
+    pub(super) fn generalizations(&self, id: u32) -> impl Iterator<Item = &Estimate> + '_ {
+        let r = &self.store.rules[id as usize];
         let mut s = (r.mask - 1) & r.mask;
-        while s != 0 {
-            let g = self
-                .store
-                .find(s, r.key & self.problem.key_bits(s), r.action);
-            if g != NONE {
-                let ge = &self.store.rules[g as usize].est;
-                if ge.n() >= m && self.similar(&r.est, ge) {
-                    return true;
+        std::iter::from_fn(move || {
+            while s != 0 {
+                let sub = s;
+                s = (s - 1) & r.mask;
+                let g = self
+                    .store
+                    .find(sub, r.key & self.problem.key_bits(sub), r.action);
+                if g != NONE {
+                    return Some(&self.store.rules[g as usize].est);
                 }
             }
-            s = (s - 1) & r.mask;
-        }
-        false
+            None
+        })
     }
 
     /// The similarity criterion of elimination: Welch's test, or equivalence within `elimination_tolerance`.

@@ -90,32 +90,21 @@ impl Learner {
     fn least_distinction(&self, id: u32) -> f64 {
         const UNTESTED: f64 = 2.0;
         let r = &self.store.rules[id as usize];
-        let mut least = f64::INFINITY;
-        let mut s = (r.mask - 1) & r.mask;
-        while s != 0 {
-            let g = self
-                .store
-                .find(s, r.key & self.problem.key_bits(s), r.action);
-            if g != NONE {
-                let ge = &self.store.rules[g as usize].est;
-                let t = if r.est.n() < 2 || ge.n() < 2 {
-                    UNTESTED
+        self.generalizations(id)
+            .map(|ge| {
+                if r.est.n() < 2 || ge.n() < 2 {
+                    return UNTESTED;
+                }
+                let se = (r.est.e2() / f64::from(r.est.n()) + ge.e2() / f64::from(ge.n())).sqrt();
+                let diff = (r.est.q() - ge.q()).abs();
+                if se > 0.0 {
+                    diff / se
+                } else if diff == 0.0 {
+                    0.0
                 } else {
-                    let se =
-                        (r.est.e2() / f64::from(r.est.n()) + ge.e2() / f64::from(ge.n())).sqrt();
-                    let diff = (r.est.q() - ge.q()).abs();
-                    if se > 0.0 {
-                        diff / se
-                    } else if diff == 0.0 {
-                        0.0
-                    } else {
-                        f64::INFINITY
-                    }
-                };
-                least = least.min(t);
-            }
-            s = (s - 1) & r.mask;
-        }
-        least
+                    f64::INFINITY
+                }
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 }

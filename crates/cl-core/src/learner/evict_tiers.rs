@@ -37,23 +37,10 @@ impl Learner {
     /// least `min` samples and either a dispersion sqrt(e²) ≤ `tol` or, the rule having a sample, a q within `tol`.
     fn is_subsumed(&self, id: u32, min: u32, tol: f64) -> bool {
         let r = &self.store.rules[id as usize];
-        let mut s = (r.mask - 1) & r.mask;
-        while s != 0 {
-            let g = self
-                .store
-                .find(s, r.key & self.problem.key_bits(s), r.action);
-            if g != NONE {
-                let ge = &self.store.rules[g as usize].est;
-                if ge.n() >= min
-                    && (ge.e2().sqrt() <= tol
-                        || r.est.n() >= 1 && (r.est.q() - ge.q()).abs() <= tol)
-                {
-                    return true;
-                }
-            }
-            s = (s - 1) & r.mask;
-        }
-        false
+        self.generalizations(id).any(|ge| {
+            ge.n() >= min
+                && (ge.e2().sqrt() <= tol || r.est.n() >= 1 && (r.est.q() - ge.q()).abs() <= tol)
+        })
     }
 
     /// Whether the rule in slot `id` has at least `min` samples and a q more than `gap` below the highest q among
