@@ -43,7 +43,12 @@ impl Learner {
         let (mut best, mut best_tier, mut best_score) = (NONE, 0, f64::NEG_INFINITY);
         let mut seen = 0;
         for _ in 0..len {
-            let id = self.evict_hand % len;
+            // The hand is at most `len` after every step, so the remainder is needed only after a load.
+            let id = if self.evict_hand < len {
+                self.evict_hand
+            } else {
+                self.evict_hand % len
+            };
             self.evict_hand = id + 1;
             let r = &self.store.rules[id];
             if r.mask == 0 || order(r.mask) < 2 || key & self.problem.key_bits(r.mask) == r.key {
