@@ -8,7 +8,7 @@ use std::collections::VecDeque;
 use rand::Rng;
 
 use super::Learner;
-use super::winners::{choose, classify, dispersion_upper};
+use super::winners::{dispersion_upper, winners};
 use crate::LearnError;
 
 /// One transition whose n-step target is not complete yet.
@@ -114,21 +114,13 @@ impl Learner {
     fn exploratory(&mut self, key: u64, a: u16) -> bool {
         self.refresh_active(key);
         let mut cands = std::mem::take(&mut self.scratch.cands);
-        let plan = classify(
+        winners(
             &self.store,
             &self.cache.active,
             &self.config.p,
             self.full,
             &mut cands,
             &mut self.scratch.comp,
-        );
-        choose(
-            &self.store,
-            &self.config.p,
-            self.full,
-            &mut cands,
-            &self.scratch.comp,
-            plan,
             &mut dispersion_upper,
         );
         let best = cands
