@@ -14,6 +14,8 @@
 //! reads back bit for bit) and the next situation's features, separated by `;`; the last part is empty for a
 //! terminal transition.
 
+use std::fmt::Write;
+
 use serde::{Deserialize, Serialize};
 
 use crate::learner::{ReplayBuffer, Transition, Waiting};
@@ -54,12 +56,14 @@ impl Learner {
                 .map(|i| self.problem.feature_in_key(key, i))
                 .collect::<Vec<u16>>()
         };
-        let words = |key: u64| {
-            features(key)
-                .iter()
-                .map(u16::to_string)
-                .collect::<Vec<_>>()
-                .join(" ")
+        // Each transition is written into one string, with no allocation per feature.
+        let words = |out: &mut String, key: u64| {
+            for i in 0..self.problem.detectors().len() {
+                if i > 0 {
+                    out.push(' ');
+                }
+                let _ = write!(out, "{}", self.problem.feature_in_key(key, i));
+            }
         };
         let replay = (self.replay.len() > 0).then(|| ReplayRepr {
             head: self.replay.head(),
@@ -68,8 +72,13 @@ impl Learner {
                 .slots()
                 .iter()
                 .map(|t| {
-                    let next = t.next.map(words).unwrap_or_default();
-                    format!("{};{};{:?};{next}", words(t.key), t.action, t.reward)
+                    let mut s = String::with_capacity(48);
+                    words(&mut s, t.key);
+                    let _ = write!(s, ";{};{:?};", t.action, t.reward);
+                    if let Some(next) = t.next {
+                        words(&mut s, next);
+                    }
+                    s
                 })
                 .collect(),
         });

@@ -106,11 +106,12 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
         }
     }
     if kind >= 6 {
-        // Replay on a small buffer; with n-step targets for kind 7, Watkins-corrected for kind 8.
+        // Replay on a small buffer (after every second step for kind 6 half the time); with n-step targets for kind 7, Watkins-corrected for kind 8.
         c.replay = Some(Replay {
             capacity: 64,
             per_step: 4,
             rate: 1.0,
+            every: if kind == 6 && every { 2 } else { 1 },
         });
         c.target.steps = if kind >= 7 { 3 } else { 1 };
         c.target.watkins = kind == 8;

@@ -14,6 +14,7 @@ fn with_replay(capacity: usize, per_step: u32) -> LearnerConfig {
         capacity,
         per_step,
         rate: 1.0,
+        every: 1,
     });
     c
 }
@@ -303,6 +304,21 @@ fn a_corrupt_memory_field_is_refused_with_its_place() {
 }
 
 #[test]
+fn replay_every_round_trips_and_is_written_only_when_not_one() {
+    let mut c = with_replay(100, 2);
+    let text = serde_json::to_string(&c).unwrap();
+    assert!(!text.contains("every"), "{text}");
+    c.replay.as_mut().unwrap().every = 3;
+    let text = serde_json::to_string(&c).unwrap();
+    assert!(text.contains("\"every\":3"), "{text}");
+    let back: LearnerConfig = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, c);
+    let back: Replay = serde_json::from_str(r#"{"per_step": 1, "every": 4}"#).unwrap();
+    assert_eq!((back.per_step, back.every, back.capacity), (1, 4, 50_000));
+    assert!(LearnerConfig::paper().replay.is_none());
+}
+
+#[test]
 fn bad_replay_and_step_values_name_their_field() {
     let field = |c: LearnerConfig| match c.check() {
         Err(ConfigError::Field { field, .. }) => field,
@@ -311,6 +327,11 @@ fn bad_replay_and_step_values_name_their_field() {
     assert_eq!(field(with_replay(0, 4)), "replay.capacity");
     assert_eq!(field(with_replay(10, 0)), "replay.per_step");
     assert_eq!(field(with_replay(10, 65)), "replay.per_step");
+    for every in [0, 65_537] {
+        let mut c = with_replay(10, 1);
+        c.replay.as_mut().unwrap().every = every;
+        assert_eq!(field(c), "replay.every");
+    }
     let mut c = with_replay(10, 1);
     c.replay.as_mut().unwrap().rate = 0.0;
     assert_eq!(field(c), "replay.rate");
@@ -353,6 +374,28 @@ proptest! {
         train_bandit(&mut l, steps, &mut r, |f, a, r| f64::from(f[1]) * 0.3 - a as f64 * 0.2 + r.random::<f64>());
         prop_assert_eq!(l.replay_len(), steps.min(capacity));
         prop_assert_eq!(l.counters().replayed, u64::from(per_step) * steps as u64);
+        let n: u64 = l.rules().map(|r| u64::from(r.estimate.n())).sum();
+        prop_assert_eq!(n, l.counters().updates);
+    }
+
+    /// With `every = k` a batch follows only the steps whose count is a multiple of k: ⌊steps / k⌋ batches, and
+    /// every step's transition is still stored.
+    #[test]
+    fn replay_every_k_steps_replays_one_batch_per_k_steps(
+        capacity in 1usize..80,
+        per_step in 1u32..4,
+        every in 1u32..7,
+        steps in 1usize..300,
+        seed in any::<u64>(),
+    ) {
+        let p = problem(&[3, 3], 2, &[]);
+        let mut c = with_replay(capacity, per_step);
+        c.replay.as_mut().unwrap().every = every;
+        let mut l = Learner::new(p, c.check().unwrap());
+        let mut r = rng(seed);
+        train_bandit(&mut l, steps, &mut r, |f, a, r| f64::from(f[1]) * 0.3 - a as f64 * 0.2 + r.random::<f64>());
+        prop_assert_eq!(l.replay_len(), steps.min(capacity));
+        prop_assert_eq!(l.counters().replayed, u64::from(per_step) * (steps as u64 / u64::from(every)));
         let n: u64 = l.rules().map(|r| u64::from(r.estimate.n())).sum();
         prop_assert_eq!(n, l.counters().updates);
     }

@@ -7,7 +7,7 @@ mod common;
 
 use cl_core::{
     Capacity, Dominated, ErrorScale, ErrorTrigger, Learner, LearnerConfig, Parents, PersistError,
-    Problem, Protect, Pruning, Subsume, Victim,
+    Problem, Protect, Pruning, Replay, Subsume, Victim,
 };
 use common::*;
 use proptest::prelude::*;
@@ -118,6 +118,14 @@ fn cases() -> Vec<(String, LearnerConfig)> {
         "compact, capacity 63, every victim preference".into(),
         tiers,
     ));
+    // Replay after every third step: whether a step replays follows from the saved step count.
+    let mut sparse = capped(LearnerConfig::compact(), Victim::LeastSamples);
+    sparse.replay = Some(Replay {
+        per_step: 1,
+        every: 3,
+        ..Replay::default()
+    });
+    out.push(("compact, capacity 63, replay every 3rd step".into(), sparse));
     let mut watkins = LearnerConfig::sample_efficient();
     watkins.target.steps = 3;
     watkins.target.watkins = true;

@@ -608,6 +608,7 @@ impl LearnerConfig {
                 capacity: 50_000,
                 per_step: 4,
                 rate: 1.0,
+                every: 1,
             }),
             ..recommended
         }

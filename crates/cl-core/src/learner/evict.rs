@@ -3,7 +3,8 @@
 
 use super::Learner;
 use crate::Victim;
-use crate::store::{NONE, order};
+use crate::config::Preferences;
+use crate::store::{NONE, ORDER, order};
 
 impl Learner {
     /// Makes room for `n` new rules while the situation with packed key `key` is current; whether they fit.
@@ -37,25 +38,111 @@ impl Learner {
     /// The rule to evict: of the next `candidates` evictable rules (order ≥ 2, not active in the situation `key`)
     /// met by the rotating hand over the slots, the one of the highest preference tier (`evict_tiers.rs`) that
     /// `victim` ranks first within it; `None` when no rule is evictable.
+    ///
+    /// The scan reads each slot's hot record (its order and n) and a bit that marks the situation's active rules,
+    /// set before it from the situation's views and cleared after it, instead of testing each slot's key.
     pub(super) fn victim(&mut self, key: u64, victim: Victim, candidates: u32) -> Option<u32> {
-        let len = self.store.rules.len();
         let prefs = self.config.p.economy.preferences;
-        let (mut best, mut best_tier, mut best_score) = (NONE, 0, f64::NEG_INFINITY);
-        let mut seen = 0;
-        for _ in 0..len {
-            // The hand is at most `len` after every step, so the remainder is needed only after a load.
-            let id = if self.evict_hand < len {
-                self.evict_hand
-            } else {
-                self.evict_hand % len
-            };
-            self.evict_hand = id + 1;
-            let r = &self.store.rules[id];
-            if r.mask == 0 || order(r.mask) < 2 || key & self.problem.key_bits(r.mask) == r.key {
+        let mut marks = std::mem::take(&mut self.scratch.evict_marks);
+        let mut marked = std::mem::take(&mut self.scratch.evict_marked);
+        self.mark_active(key, &mut marks, &mut marked);
+        let plain = prefs.protect.is_none() && prefs.subsume.is_none() && prefs.dominated.is_none();
+        let best = if plain && victim == Victim::LeastSamples {
+            self.scan_least_samples(&marks, candidates)
+        } else {
+            self.scan(&marks, candidates, victim, &prefs)
+        };
+        for &id in &marked {
+            marks[id as usize >> 6] = 0;
+        }
+        self.scratch.evict_marks = marks;
+        self.scratch.evict_marked = marked;
+        (best != NONE).then_some(best)
+    }
+
+    /// Sets in `marks` (one bit per slot) the bit of every rule of order ≥ 2 active in the situation `key`, and lists
+    /// those rules in `marked`; `marks` is all clear on entry and grows to cover every slot.
+    fn mark_active(&self, key: u64, marks: &mut Vec<u64>, marked: &mut Vec<u32>) {
+        let words = self.store.rules.len().div_ceil(64);
+        if marks.len() < words {
+            marks.resize(words, 0);
+        }
+        marked.clear();
+        let bits = self.problem.key_bits_all();
+        for &m in &self.store.live {
+            if order(m) < 2 {
                 continue;
             }
-            seen += 1;
-            let tier = self.eviction_tier(id as u32, &prefs);
+            let mut id = self.store.head(m, key & bits[usize::from(m)]);
+            while id != NONE {
+                marks[id as usize >> 6] |= 1 << (id & 63);
+                marked.push(id);
+                id = self.store.hot[id as usize].next;
+            }
+        }
+    }
+
+    /// Walks the slots from the rotating hand on (wrapping once), calling `visit` on each evictable rule (order ≥ 2,
+    /// a free slot having order 0, and not marked active) until `candidates` are met or every slot was seen; the
+    /// hand's new position (the slot after the last one seen).
+    ///
+    /// The walk is two contiguous runs of slots (from the hand to the end, then from the start), so the loop reads
+    /// each slot's hot record and its mark with no test of the wrap.
+    #[inline(always)]
+    fn walk(&self, marks: &[u64], candidates: u32, mut visit: impl FnMut(usize)) -> usize {
+        let hot = &self.store.hot[..];
+        let len = hot.len();
+        if len == 0 {
+            return self.evict_hand;
+        }
+        // The hand is at most `len` after every step, so the remainder is needed only after a load.
+        let start = if self.evict_hand < len {
+            self.evict_hand
+        } else {
+            self.evict_hand % len
+        };
+        let mut seen = 0;
+        for (from, to) in [(start, len), (0, start)] {
+            for (id, h) in hot[from..to].iter().enumerate().map(|(i, h)| (from + i, h)) {
+                if ORDER[usize::from(h.mask & 0xFF)] < 2 || marks[id >> 6] >> (id & 63) & 1 != 0 {
+                    continue;
+                }
+                visit(id);
+                seen += 1;
+                if seen == candidates {
+                    return id + 1;
+                }
+            }
+        }
+        // Every slot seen: the hand is back where it started (or at the end, from the first slot).
+        if start == 0 { len } else { start }
+    }
+
+    /// The victim of [`Victim::LeastSamples`] without preferences: the candidate of the fewest samples, the
+    /// longest unused among those, the first met on ties; [`NONE`] without a candidate.
+    ///
+    /// The same rule as [`Learner::scan`] with the score of [`Learner::eviction_score`]: a candidate with more
+    /// samples than the best so far has a lower score (its age is below 2³²), so its last use is not read.
+    fn scan_least_samples(&mut self, marks: &[u64], candidates: u32) -> u32 {
+        let (mut best, mut best_n, mut best_score) = (NONE, u32::MAX, f64::NEG_INFINITY);
+        self.evict_hand = self.walk(marks, candidates, |id| {
+            let n = self.store.hot[id].n;
+            if n <= best_n {
+                let score = self.eviction_score(id as u32, Victim::LeastSamples);
+                if score > best_score {
+                    (best, best_n, best_score) = (id as u32, n, score);
+                }
+            }
+        });
+        best
+    }
+
+    /// The victim under any `victim` and preferences `prefs`: lexicographic (tier, score) among the next
+    /// `candidates` evictable rules; [`NONE`] without one.
+    fn scan(&mut self, marks: &[u64], candidates: u32, victim: Victim, prefs: &Preferences) -> u32 {
+        let (mut best, mut best_tier, mut best_score) = (NONE, 0, f64::NEG_INFINITY);
+        self.evict_hand = self.walk(marks, candidates, |id| {
+            let tier = self.eviction_tier(id as u32, prefs);
             if tier >= best_tier {
                 // Lexicographic (tier, score); a candidate whose score is −∞ (or NaN) is never chosen.
                 let score = self.eviction_score(id as u32, victim);
@@ -63,11 +150,8 @@ impl Learner {
                     (best, best_tier, best_score) = (id as u32, tier, score);
                 }
             }
-            if seen == candidates {
-                break;
-            }
-        }
-        (best != NONE).then_some(best)
+        });
+        best
     }
 
     /// How strongly `victim` wants the rule in slot `id` evicted (higher: sooner).

@@ -126,6 +126,11 @@ struct Scratch {
     gen_used: Vec<u32>,
     /// The weights of the candidate masks of generation ([`crate::Parents::Closer`]).
     gen_weights: Vec<f64>,
+    /// One bit per slot, set for the rules active in the situation of an eviction while its candidates are scanned
+    /// (all clear between evictions).
+    evict_marks: Vec<u64>,
+    /// The rules whose bits are set in `evict_marks`.
+    evict_marked: Vec<u32>,
 }
 
 impl Learner {
@@ -176,6 +181,8 @@ impl Learner {
                 gen_masks: Vec::with_capacity(16),
                 gen_used: Vec::with_capacity(16),
                 gen_weights: Vec::new(),
+                evict_marks: Vec::new(),
+                evict_marked: Vec::new(),
             },
             full: (subsets - 1) as u16,
             errors: trigger::ErrorTrack::default(),

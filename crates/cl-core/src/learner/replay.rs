@@ -101,8 +101,9 @@ impl ReplayScratch {
 }
 
 impl Learner {
-    /// Stores the transition just learned and replays `replay.per_step` transitions drawn uniformly (with
-    /// replacement) from the buffer, the new one included.
+    /// Stores the transition just learned and, after every `replay.every`-th learning step (by the learner's
+    /// step count), replays `replay.per_step` transitions drawn uniformly (with replacement) from the buffer, the
+    /// new one included.
     pub(super) fn remember_and_replay<R: Rng + ?Sized>(
         &mut self,
         key: u64,
@@ -121,6 +122,9 @@ impl Learner {
             next,
         };
         self.replay.push(t, p.capacity);
+        if p.every > 1 && self.step % p.every != 0 {
+            return;
+        }
         if !self.replay_draws() {
             // The replayed targets draw nothing, so the slots can be drawn first: the transitions of a batch are
             // read together (their cache misses overlap) and the random stream is the same.
