@@ -122,7 +122,7 @@ impl Learner {
             next,
         };
         self.replay.push(t, p.capacity);
-        if p.every > 1 && self.step % p.every != 0 {
+        if !self.step.is_multiple_of(p.every) {
             return;
         }
         if !self.replay_draws() {
