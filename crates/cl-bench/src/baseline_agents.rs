@@ -428,7 +428,7 @@ mod tests {
             config.tiling.dimensions[0].high,
             std::f64::consts::FRAC_PI_2
         );
-        assert_eq!((config.discount, config.epsilon), (0.7, 0.15));
+        assert_eq!((config.discount, config.epsilon), (0.7, 0.4));
         let mut cut = task.clone();
         cut.detectors.truncate(2);
         assert!(matches!(

@@ -21,7 +21,7 @@
 //! | | winner | rules of a new view | exploration | elimination | habituation | rules |
 //! |---|---|---|---|---|---|---|
 //! | [`LearnerConfig::paper`] | lowest sampled dispersion | executed action | equations 1–2 only | on | on | unbounded |
-//! | [`LearnerConfig::recommended`] (the default) | most specific, dispersion breaks ties | every action, stored at first use | + ε = 0.15 | off | off | unbounded |
+//! | [`LearnerConfig::recommended`] (the default) | most specific, dispersion breaks ties | every action, stored at first use | + ε = 0.4 | off | off | unbounded |
 //! | [`LearnerConfig::compact`] | as recommended | every action, stored at first use | + ε = 0.35 | off | off | at most 7 457, evicting |
 //!
 //! The step cost and memory per rule are printed by the benchmark (`cargo bench -p cl-core`) and recorded in

@@ -372,7 +372,7 @@ impl LearnerConfig {
 
 #[cfg(test)]
 mod tests {
-    use super::super::sections::{Habituation, Need, Pruning, RedundancyTest};
+    use super::super::sections::{Habituation, Need, Pruning, RedundancyTest, Selection};
     use super::*;
     use crate::FlatConfig;
 
@@ -533,10 +533,16 @@ mod tests {
                 "target_winner": "deterministic", "winner": "most_specific""#;
             serde_json::from_str(&format!("{{{base}{extra}}}")).unwrap()
         };
-        // A flat file of recommended() with the paper's elimination (compact() before its capacity).
+        // A flat file of recommended() as it was then (ε = 0.15) with the paper's elimination (compact() before its
+        // capacity).
+        let recommended = LearnerConfig::recommended();
         let welch = LearnerConfig {
+            selection: Selection {
+                exploration: 0.15,
+                ..recommended.selection.clone()
+            },
             elimination: LearnerConfig::paper().elimination,
-            ..LearnerConfig::recommended()
+            ..recommended
         };
         assert_eq!(flat("").into_sections().unwrap(), welch);
         assert_eq!(

@@ -49,7 +49,7 @@ pub enum EliminationSchedule {
 
 /// Action selection in learning mode (equations 1–2, plus exploration).
 ///
-/// Defaults: `winner = "most_specific"`, `min_samples = 2`, `exploration = 0.15`.
+/// Defaults: `winner = "most_specific"`, `min_samples = 2`, `exploration = 0.4`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Selection {
@@ -528,8 +528,8 @@ impl LearnerConfig {
     ///
     /// The best configuration of the independent prototype described beside the paper: a new view's rules for
     /// every action; the most specific rule with at least 2 samples wins (sampled dispersion breaking ties);
-    /// generation after 5 samples; ε = 0.15 (the prototype's 0.1, raised after measuring on the paper's task);
-    /// γ = 0.7; greedy evaluation on q − sqrt(e²/n); no habituation.
+    /// generation after 5 samples; ε = 0.4 (the prototype's 0.1, raised after measuring on the tuning references,
+    /// `docs/experiments.md`); γ = 0.7; greedy evaluation on q − sqrt(e²/n); no habituation.
     /// A generated view's rule for an action is stored only from that action's first use in the view
     /// ([`NewViewRules::OnFirstUse`]): the same decisions as creating all of them at once, with about half the
     /// rules. Elimination is off: on a tracking task shaped like the paper's it cost about 1.5× the tracking error
@@ -540,7 +540,7 @@ impl LearnerConfig {
             selection: Selection {
                 winner: WinnerRule::MostSpecific,
                 min_samples: 2,
-                exploration: 0.15,
+                exploration: 0.4,
             },
             target: Target {
                 gamma: 0.7,
@@ -566,8 +566,8 @@ impl LearnerConfig {
 
     /// The best configuration measured at or below the paper's 7 457 rules: [`LearnerConfig::recommended`] with a
     /// [`Capacity`] of 7 457 rules (generation goes on, each new rule evicting the rule with the fewest samples among
-    /// 256 examined; never an order-1 rule) and ε = 0.35, chosen on the tuning references (`docs/algorithm.md` gives
-    /// its test-set figures, `docs/experiments.md` the measurements).
+    /// 256 examined; never an order-1 rule) and its own ε = 0.35 (0.4 measured worse at the capacity), chosen on the
+    /// tuning references (`docs/algorithm.md` gives its test-set figures, `docs/experiments.md` the measurements).
     pub fn compact() -> Self {
         let recommended = Self::recommended();
         LearnerConfig {
@@ -589,9 +589,9 @@ impl LearnerConfig {
 
     /// [`LearnerConfig::recommended`] with experience replay ([`Replay`](crate::Replay): 4 transitions
     /// replayed per step from a buffer of the last 50 000, moving q only), γ = 0.8 (replay carries the longer
-    /// horizon's values back through the holds) and ε = 0.35 (replay learns from the wider experience that more
-    /// exploration gathers): more learning from the same number of iterations, at about 2.2 × the cost of a training
-    /// iteration. Chosen on the tuning references, on the task with the finer position detector
+    /// horizon's values back through the holds) and its own ε = 0.35 (the centre of the plateau 0.30–0.40 measured
+    /// with replay on its task): more learning from the same number of iterations, at about 2.2 × the cost of a
+    /// training iteration. Chosen on the tuning references, on the task with the finer position detector
     /// (`docs/experiments.md`).
     pub fn sample_efficient() -> Self {
         let recommended = Self::recommended();

@@ -317,9 +317,12 @@ fn listing(l: &Learner) -> Vec<(Vec<u16>, usize, f64, u32)> {
 
 #[test]
 fn materialize_on_use_stores_only_used_rules_and_decides_the_same() {
-    let mut all = LearnerConfig::recommended();
+    // ε = 0.15: with 3 actions, `recommended()`'s 0.4 tries every action of almost every view within the walk,
+    // which leaves no never-used rule for the comparison to count.
+    let mut on_use = LearnerConfig::recommended();
+    on_use.selection.exploration = 0.15;
+    let mut all = on_use.clone();
     all.generation.rules = NewViewRules::AllActions;
-    let on_use = LearnerConfig::recommended();
     for seed in 0..3 {
         let (la, aa) = walk(all.clone(), 1000, seed);
         let (lb, ab) = walk(on_use.clone(), 1000, seed);
@@ -344,7 +347,10 @@ fn materialize_on_use_stores_only_used_rules_and_decides_the_same() {
 
 #[test]
 fn pruning_removes_exactly_the_stale_rules() {
-    let mut cfg = LearnerConfig::recommended();
+    // ε = 0.15: with 3 actions, `recommended()`'s 0.4 gives almost every rule its samples before it goes stale.
+    let mut unpruned_cfg = LearnerConfig::recommended();
+    unpruned_cfg.selection.exploration = 0.15;
+    let mut cfg = unpruned_cfg.clone();
     cfg.pruning = Some(Pruning {
         min_samples: 3,
         age: 400,
@@ -366,7 +372,7 @@ fn pruning_removes_exactly_the_stale_rules() {
         }
     }
     assert_eq!(order1_seen, order1, "order-1 rules are never pruned");
-    let (unpruned, _) = walk(LearnerConfig::recommended(), 4000, 7);
+    let (unpruned, _) = walk(unpruned_cfg, 4000, 7);
     assert_eq!(unpruned.counters().pruned, 0);
     assert!(l.rules_total() < unpruned.rules_total());
 }
