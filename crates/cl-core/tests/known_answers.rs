@@ -25,8 +25,11 @@ fn configs() -> Vec<(&'static str, LearnerConfig)> {
             c
         }),
         // Need-driven generation and materialization (docs/algorithm.md): passes the bandit, costs on the task.
+        // Both need-driven configurations were measured with `recommended()`'s former ε = 0.15 and keep it (at 0.4
+        // `need` solves the bandit on 1 of 5 seeds, docs/experiments.md).
         ("need", {
             let mut c = LearnerConfig::recommended();
+            c.selection.exploration = 0.15;
             c.generation.need = Some(Need {
                 factor: 1.0,
                 floor: 0.05,
@@ -37,6 +40,7 @@ fn configs() -> Vec<(&'static str, LearnerConfig)> {
         // The need-driven generation measured on the task at no loss (docs/algorithm.md): the bandit grows.
         ("need_task", {
             let mut c = LearnerConfig::recommended();
+            c.selection.exploration = 0.15;
             c.generation.need = Some(Need {
                 factor: 0.5,
                 floor: 0.02,

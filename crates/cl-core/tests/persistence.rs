@@ -48,8 +48,11 @@ fn generated(v: &serde_json::Value) -> usize {
 
 #[test]
 fn version_1_files_and_configurations_still_load() {
+    // Version-1 files were written when `recommended()` explored with ε = 0.15.
+    let mut then = LearnerConfig::recommended();
+    then.selection.exploration = 0.15;
     let l = Learner::from_json(V1).unwrap();
-    assert_eq!(l.config(), &bandit(LearnerConfig::recommended()));
+    assert_eq!(l.config(), &bandit(then.clone()));
     assert_eq!(l.steps(), 400);
     // Saved again, it is a version-2 file that loads into the same learner.
     let v2 = l.to_json().unwrap();
@@ -58,10 +61,7 @@ fn version_1_files_and_configurations_still_load() {
     assert_eq!(again.to_json().unwrap(), v2);
     let configs: std::collections::BTreeMap<String, FlatConfig> =
         serde_json::from_str(REPORT_CONFIGS_V1).unwrap();
-    assert_eq!(
-        configs["cl"].clone().into_sections().unwrap(),
-        LearnerConfig::recommended()
-    );
+    assert_eq!(configs["cl"].clone().into_sections().unwrap(), then);
     assert_eq!(
         configs["cl_paper"].clone().into_sections().unwrap(),
         LearnerConfig::paper()
