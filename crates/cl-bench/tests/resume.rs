@@ -69,6 +69,7 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
         protect: None,
         subsume: None,
         dominated: None,
+        schedule: None,
     });
     let mut crowded = small.clone();
     crowded.capacity = Some(Capacity {

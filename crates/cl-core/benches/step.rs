@@ -107,6 +107,7 @@ fn step(c: &mut Criterion) {
                 protect: None,
                 subsume: None,
                 dominated: None,
+                schedule: None,
             });
             c
         }),

@@ -9,7 +9,9 @@
 //!
 //! - With a capacity ([`crate::Capacity`]) eviction's rotating hand walks the rule slots, so the file keeps the
 //!   slot layout: every rule's `slot`, the empty slots in `slots.free` (in the order they were freed: the last one
-//!   is filled first) and the next slot the hand examines, `slots.hand`. The rules stay in canonical order.
+//!   is filled first) and the next slot the hand examines, `slots.hand`. The rules stay in canonical order. Under a
+//!   [`crate::CapacitySchedule`] without `from` whose cap has begun to fall, `slots.fall_from` keeps the rule count
+//!   it falls from.
 //! - With the error trigger, the parents' bias or the crowding victim the file keeps the empty rule and the running
 //!   mean error (`errors`: its statistics, the mean and how many errors it averages).
 //!
@@ -30,6 +32,9 @@ use crate::{Learner, PersistError};
 pub(crate) struct SlotsRepr {
     hand: usize,
     free: Vec<u32>,
+    /// The rule count at which a capacity schedule without `from` began to fall, once it has.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fall_from: Option<usize>,
 }
 
 /// The `errors` field: the empty rule and the running mean error. A `null` number reads as NaN, refused with
@@ -69,6 +74,7 @@ impl Learner {
         self.saves_slots().then(|| SlotsRepr {
             hand: self.evict_hand,
             free: self.store.free_slots().to_vec(),
+            fall_from: self.cap_anchor,
         })
     }
 
@@ -117,6 +123,7 @@ impl Learner {
         if let Some(s) = slots {
             self.store.set_free(s.free.clone());
             self.evict_hand = s.hand;
+            self.cap_anchor = s.fall_from;
         }
     }
 }

@@ -27,6 +27,7 @@ fn capped(victim: Victim, max_rules: usize) -> LearnerConfig {
         protect: None,
         subsume: None,
         dominated: None,
+        schedule: None,
     });
     c
 }

@@ -5,9 +5,9 @@ mod common;
 use std::collections::HashSet;
 
 use cl_core::{
-    Capacity, Dominated, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Habituation,
-    Learner, LearnerConfig, Parents, Protect, RedundancyTest, Replay, RuleInfo, Similarity,
-    Subsume, Victim, WinnerRule,
+    Capacity, CapacitySchedule, Dominated, Elimination, EliminationSchedule, ErrorScale,
+    ErrorTrigger, Habituation, Learner, LearnerConfig, Parents, Protect, RedundancyTest, Replay,
+    RuleInfo, Similarity, Subsume, Victim, WinnerRule,
 };
 use cl_stats::SimilarityTest;
 use common::*;
@@ -90,6 +90,7 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
                 gap: 0.2,
                 min_samples: 2,
             }),
+            schedule: None,
         });
         if kind == 5 {
             let scale = if every {
@@ -154,6 +155,12 @@ proptest! {
         let cap = order1 + usize::from(features[0]) * 7;
         if let Some(c) = cfg.capacity.as_mut() {
             c.max_rules = cap;
+            // A cap that falls to `cap` during the run: from no cap, from a larger one, or none (fixed).
+            c.schedule = match min_gen % 3 {
+                0 => Some(CapacitySchedule { from: None, start: 100, end: 600 }),
+                1 => Some(CapacitySchedule { from: Some(cap + 40), start: 50, end: 300 }),
+                _ => None,
+            };
         }
         let mut l = Learner::new(p.clone(), cfg.clone().check().unwrap());
         let mut r = rng(seed);
@@ -170,7 +177,11 @@ proptest! {
             let next = random_situation(&p, &mut r);
             l.learn(&s, a, x, &next, &mut r).unwrap();
             if cfg.capacity.is_some() {
-                prop_assert!(l.rules_total() <= cap, "{} rules, capacity {}", l.rules_total(), cap);
+                let now = l.capacity_now().unwrap_or(usize::MAX);
+                prop_assert!(l.rules_total() <= now, "{} rules, cap {} now", l.rules_total(), now);
+                if l.steps() >= 600 {
+                    prop_assert!(l.rules_total() <= cap, "{} rules, capacity {}", l.rules_total(), cap);
+                }
             }
             s = next;
         }

@@ -1,13 +1,13 @@
 //! Save, load, continue: a learner loaded from its rule file at any step makes the decisions of the uninterrupted
 //! learner and ends with the same rule file, byte for byte, for every named configuration and every option that
 //! keeps run-level state (a capacity with each victim, the error trigger with each scale, the parents' bias,
-//! replay, n-step targets).
+//! replay, n-step targets, a capacity schedule).
 
 mod common;
 
 use cl_core::{
-    Capacity, Dominated, ErrorScale, ErrorTrigger, Learner, LearnerConfig, Parents, PersistError,
-    Problem, Protect, Pruning, Subsume, Victim,
+    Capacity, CapacitySchedule, Dominated, ErrorScale, ErrorTrigger, Learner, LearnerConfig,
+    Parents, PersistError, Problem, Protect, Pruning, Subsume, Victim,
 };
 use common::*;
 use proptest::prelude::*;
@@ -31,6 +31,7 @@ fn capped(base: LearnerConfig, victim: Victim) -> LearnerConfig {
         protect: None,
         subsume: None,
         dominated: None,
+        schedule: None,
     });
     c
 }
@@ -118,6 +119,16 @@ fn cases() -> Vec<(String, LearnerConfig)> {
         "compact, capacity 63, every victim preference".into(),
         tiers,
     ));
+    // A capacity schedule: without `from` the file keeps the rule count the cap falls from; saves before, during
+    // and after the fall.
+    for (from, start, end) in [(None, 120, 420), (Some(90), 60, 300)] {
+        let mut c = capped(LearnerConfig::compact(), Victim::LeastSamples);
+        c.capacity.as_mut().unwrap().schedule = Some(CapacitySchedule { from, start, end });
+        out.push((
+            format!("compact, capacity 63 from {from:?} over steps {start}-{end}"),
+            c,
+        ));
+    }
     let mut watkins = LearnerConfig::sample_efficient();
     watkins.target.steps = 3;
     watkins.target.watkins = true;
@@ -249,7 +260,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
     #[test]
-    fn any_save_step_and_seed_continue_exactly(case in 0usize..17, seed in 0u64..1_000, first in 0usize..700) {
+    fn any_save_step_and_seed_continue_exactly(case in 0usize..20, seed in 0u64..1_000, first in 0usize..700) {
         let cases = cases();
         let (name, config) = &cases[case % cases.len()];
         if let Err(e) = compare(config, seed, first, 300) {

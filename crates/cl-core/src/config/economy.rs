@@ -1,6 +1,6 @@
 //! The checks of the rule-economy options: the capacity section, error-triggered generation and the parents' bias.
 
-use super::eviction::Preferences;
+use super::eviction::{CapacitySchedule, Preferences};
 use super::sections::{Capacity, ErrorScale, LearnerConfig, Parents, Victim};
 use crate::ConfigError;
 
@@ -11,6 +11,8 @@ pub(crate) struct Economy {
     pub capacity: Option<(usize, Victim, u32)>,
     /// The capacity's victim preferences (all off without a capacity).
     pub preferences: Preferences,
+    /// The capacity's schedule; `None`: `max_rules` throughout (or no capacity).
+    pub schedule: Option<CapacitySchedule>,
     /// Error-triggered generation: (factor, views per trigger, scale); `None`: off.
     pub trigger: Option<(f64, u32, ErrorScale)>,
     /// The scale of the parents' bias; `None`: uniform parents.
@@ -27,6 +29,7 @@ impl LearnerConfig {
     /// The capacity section and the generation section's trigger and parents, checked.
     pub(super) fn economy(&self) -> Result<Economy, ConfigError> {
         let mut preferences = Preferences::default();
+        let mut schedule = None;
         let capacity = match &self.capacity {
             Some(Capacity {
                 max_rules,
@@ -35,6 +38,7 @@ impl LearnerConfig {
                 protect,
                 subsume,
                 dominated,
+                schedule: sched,
             }) => {
                 if *max_rules < 1 {
                     return Err(field("capacity.max_rules", max_rules, "at least 1"));
@@ -51,6 +55,7 @@ impl LearnerConfig {
                 }
                 preferences =
                     Preferences::check(protect.as_ref(), subsume.as_ref(), dominated.as_ref())?;
+                schedule = sched.map(|s| s.check(*max_rules)).transpose()?;
                 Some((*max_rules, *victim, *candidates))
             }
             None => None,
@@ -86,6 +91,7 @@ impl LearnerConfig {
         Ok(Economy {
             capacity,
             preferences,
+            schedule,
             trigger,
             parents,
             track_errors: trigger.is_some() || parents.is_some() || crowded,

@@ -79,6 +79,67 @@ impl Default for Dominated {
     }
 }
 
+/// A capacity that changes during training: the cap is `from` (no cap when `None`) until step `start`, falls
+/// linearly to [`Capacity::max_rules`](crate::Capacity) at step `end` and stays there. Without `from` the fall
+/// starts from the number of rules at `start`. While the cap falls, each step ends by evicting (with the
+/// capacity's victim, candidates and preferences) until the set fits, at most max(1, the cap's fall that step)
+/// rules; generation's own evictions keep new rules within the current cap. Steps are learning steps
+/// ([`Learner::steps`](crate::Learner::steps)).
+///
+/// Learning needs room that the learned controller does not: a large set collects its samples, and the final set
+/// has the size of `max_rules`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CapacitySchedule {
+    /// The cap before `start` (at least `max_rules`); `None` (the default): no cap before `start`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<usize>,
+    /// The step at which the cap starts to fall.
+    pub start: u32,
+    /// The step (greater than `start`) at which the cap reaches `max_rules`.
+    pub end: u32,
+}
+
+impl CapacitySchedule {
+    /// Checks the schedule against the capacity's `max_rules`, naming the dotted field.
+    pub(crate) fn check(&self, max_rules: usize) -> Result<Self, ConfigError> {
+        if let Some(from) = self.from
+            && from < max_rules
+        {
+            return Err(field(
+                "capacity.schedule.from",
+                from,
+                "at least capacity.max_rules",
+            ));
+        }
+        if self.end <= self.start {
+            return Err(field(
+                "capacity.schedule.end",
+                self.end,
+                "greater than capacity.schedule.start",
+            ));
+        }
+        Ok(*self)
+    }
+
+    /// The cap after `step` learning steps: `None` for no cap; `anchor` is the rule count at `start` (the fall's
+    /// origin without `from`; `None` before it is known).
+    pub(crate) fn cap(&self, max_rules: usize, step: u32, anchor: Option<usize>) -> Option<usize> {
+        if step >= self.end {
+            return Some(max_rules);
+        }
+        if step < self.start {
+            return self.from;
+        }
+        let from = self.from.or(anchor)?.max(max_rules);
+        // max_rules + (from − max_rules) · (end − step) / (end − start), rounded up: `from` at `start`.
+        let span = u128::from(self.end - self.start);
+        let left = u128::from(self.end - step);
+        let extra = ((from - max_rules) as u128 * left).div_ceil(span);
+        Some(max_rules + extra as usize)
+    }
+}
+
 /// The victim preferences, checked, as the eviction reads them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Preferences {

@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::eviction::{Dominated, Protect, Subsume};
+use super::eviction::{CapacitySchedule, Dominated, Protect, Subsume};
 
 /// Which active rule predicts the q value of an action (the *winner* of equations 1 and 3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -282,7 +282,8 @@ pub enum Victim {
 /// A fixed maximum of rules with eviction while generation goes on (the parent algorithm's μ): at the cap, each
 /// new rule replaces one judged least useful among `candidates` rules of order ≥ 2 examined in turn by a
 /// rotating hand over the rule slots. Conflicts with [`Generation::max_rules`] (which stops generation instead).
-/// The optional [`Protect`], [`Subsume`] and [`Dominated`] sort the candidates into tiers before `victim` ranks them.
+/// The optional [`Protect`], [`Subsume`] and [`Dominated`] sort the candidates into tiers before `victim` ranks them;
+/// the optional [`CapacitySchedule`] lets the cap fall to `max_rules` during training.
 ///
 /// Default: off (`LearnerConfig::capacity` is `None` in [`LearnerConfig::paper`] and [`LearnerConfig::recommended`];
 /// [`LearnerConfig::compact`] holds 7 457 rules).
@@ -305,6 +306,9 @@ pub struct Capacity {
     /// The value-aware victim (off when `None`, the default).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dominated: Option<Dominated>,
+    /// A cap that falls to `max_rules` during training (off when `None`, the default: `max_rules` throughout).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<CapacitySchedule>,
 }
 
 fn default_candidates() -> u32 {
@@ -582,6 +586,7 @@ impl LearnerConfig {
                 protect: None,
                 subsume: None,
                 dominated: None,
+                schedule: None,
             }),
             ..recommended
         }

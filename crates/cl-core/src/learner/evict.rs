@@ -1,5 +1,5 @@
-//! A fixed maximum of rules with eviction while generation goes on ([`crate::Capacity`], the parent algorithm's μ),
-//! and the stopping cap of [`crate::Generation::max_rules`].
+//! A maximum of rules with eviction while generation goes on ([`crate::Capacity`], the parent algorithm's μ), fixed
+//! or falling during training ([`crate::CapacitySchedule`]), and the stopping cap of [`crate::Generation::max_rules`].
 
 use super::Learner;
 use crate::Victim;
@@ -19,7 +19,10 @@ impl Learner {
             }
             return true;
         }
-        let Some((cap, victim, candidates)) = self.config.p.economy.capacity else {
+        let Some((_, victim, candidates)) = self.config.p.economy.capacity else {
+            return true;
+        };
+        let Some(cap) = self.capacity_now() else {
             return true;
         };
         while self.store.total() + n > cap {
@@ -32,6 +35,51 @@ impl Learner {
             self.counters.evictions += 1;
         }
         true
+    }
+
+    /// The capacity's cap after the steps taken so far: `max_rules`, or under a [`crate::CapacitySchedule`] the
+    /// scheduled cap; `None` when no cap holds now (no capacity, or a schedule without `from` before its `start`).
+    pub fn capacity_now(&self) -> Option<usize> {
+        let (max_rules, ..) = self.config.p.economy.capacity?;
+        match self.config.p.economy.schedule {
+            None => Some(max_rules),
+            Some(s) => s.cap(max_rules, self.step, self.cap_anchor),
+        }
+    }
+
+    /// The end of a learning step under a [`crate::CapacitySchedule`]: from `start` on, fixes the fall's origin
+    /// (without `from`, the rule count at the first step at or after `start`), then evicts (never an order-1 rule,
+    /// nor a rule active in the situation `key`) until the set fits the cap, at most max(1, the cap's fall this
+    /// step) rules.
+    pub(super) fn shrink(&mut self, key: u64) {
+        let (Some((max_rules, victim, candidates)), Some(s)) = (
+            self.config.p.economy.capacity,
+            self.config.p.economy.schedule,
+        ) else {
+            return;
+        };
+        if self.step < s.start {
+            return;
+        }
+        if s.from.is_none() && self.cap_anchor.is_none() {
+            self.cap_anchor = Some(self.store.total());
+        }
+        let Some(cap) = s.cap(max_rules, self.step, self.cap_anchor) else {
+            return;
+        };
+        let before = s
+            .cap(max_rules, self.step - 1, self.cap_anchor)
+            .unwrap_or(cap);
+        let mut budget = before.saturating_sub(cap).max(1);
+        while self.store.total() > cap && budget > 0 {
+            let Some(id) = self.victim(key, victim, candidates) else {
+                return;
+            };
+            self.store.remove(id);
+            self.cache.epoch += 1;
+            self.counters.evictions += 1;
+            budget -= 1;
+        }
     }
 
     /// The rule to evict: of the next `candidates` evictable rules (order ≥ 2, not active in the situation `key`)

@@ -87,6 +87,7 @@ mod tests {
             protect,
             subsume,
             dominated,
+            schedule: None,
         });
         Learner::new(p, c.check().unwrap())
     }

@@ -79,6 +79,8 @@ pub struct Learner {
     pub(crate) errors: trigger::ErrorTrack,
     /// The next rule slot eviction examines ([`crate::Capacity`]).
     pub(crate) evict_hand: usize,
+    /// The rule count when a capacity schedule without `from` began to fall ([`crate::CapacitySchedule`]).
+    pub(crate) cap_anchor: Option<usize>,
     /// Experience replay's transitions (empty when replay is off).
     pub(crate) replay: replay::ReplayBuffer,
     /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.
@@ -180,6 +182,7 @@ impl Learner {
             full: (subsets - 1) as u16,
             errors: trigger::ErrorTrack::default(),
             evict_hand: 0,
+            cap_anchor: None,
             replay: replay::ReplayBuffer::default(),
             replay_scratch: replay::ReplayScratch::new(actions),
             pending: nstep::Pending::default(),

@@ -219,6 +219,7 @@ mod tests {
                 protect: None,
                 subsume: None,
                 dominated: None,
+                schedule: None,
             });
         }
         let mut l = Learner::new(p.clone(), c.check().unwrap());

@@ -106,6 +106,9 @@ impl Learner {
         if self.config.p.replay.is_some() {
             self.remember_and_replay(key, a, reward, next_key, rng);
         }
+        if self.config.p.economy.schedule.is_some() {
+            self.shrink(next_key.unwrap_or(key));
+        }
         Ok(())
     }
 
