@@ -70,6 +70,7 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
         subsume: None,
         dominated: None,
         schedule: None,
+        consolidate: None,
     });
     let mut crowded = small.clone();
     crowded.capacity = Some(Capacity {

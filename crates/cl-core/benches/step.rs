@@ -108,6 +108,7 @@ fn step(c: &mut Criterion) {
                 subsume: None,
                 dominated: None,
                 schedule: None,
+                consolidate: None,
             });
             c
         }),

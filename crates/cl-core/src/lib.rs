@@ -73,11 +73,11 @@ mod store;
 
 pub use cl_stats::Estimate;
 pub use config::{
-    Capacity, CapacitySchedule, Dominated, Elimination, EliminationSchedule, ErrorScale,
-    ErrorTrigger, Evaluation, FlatConfig, Generation, GenerationProbability, Habituation,
-    LearnerConfig, LearningRate, MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, MAX_TARGET_STEPS, Need,
-    NewViewRules, Parents, Protect, Pruning, RedundancyTest, Replay, Selection, Similarity,
-    Subsume, Target, TargetWinner, ValidConfig, Victim, WinnerRule,
+    Capacity, CapacitySchedule, Consolidate, Dominated, Elimination, EliminationSchedule,
+    ErrorScale, ErrorTrigger, Evaluation, FlatConfig, Generation, GenerationProbability,
+    Habituation, LearnerConfig, LearningRate, MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP,
+    MAX_TARGET_STEPS, Need, NewViewRules, Parents, Protect, Pruning, RedundancyTest, Replay,
+    Selection, Similarity, Subsume, Target, TargetWinner, ValidConfig, Victim, WinnerRule,
 };
 pub use detectors::DetectorSet;
 pub use error::{ConfigError, LearnError, PersistError, ProblemError};

@@ -1,11 +1,13 @@
 //! The `memory` field of a rule file: the transitions a learner holds besides its rules, so that a loaded
 //! learner continues exactly: the replay buffer ([`crate::Replay`]) and the transitions waiting for their n-step
-//! targets (`target.steps`). Written only when one of them is not empty.
+//! targets (`target.steps`), and the situations kept for a one-time reduction ([`crate::Consolidate`]). Written only
+//! when one of them is not empty.
 //!
 //! ```text
 //! "memory": {
 //!   "replay": { "head": 0, "transitions": [ "3 9 10 11;5;-0.2;3 9 11 11", ... ] },
-//!   "waiting": [ { "situation": [...], "action": 2, "reward": -0.1 } ], "waiting_end": [...]
+//!   "waiting": [ { "situation": [...], "action": 2, "reward": -0.1 } ], "waiting_end": [...],
+//!   "recent": [ "3 9 10 11", ... ]
 //! }
 //! ```
 //!
@@ -29,6 +31,9 @@ pub(crate) struct MemoryRepr {
     waiting: Vec<WaitingRepr>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     waiting_end: Option<Vec<u16>>,
+    /// The situations kept for a one-time reduction, oldest first, each its features separated by spaces.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    recent: Vec<String>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -83,7 +88,8 @@ impl Learner {
                 reward: w.reward,
             })
             .collect();
-        if replay.is_none() && waiting.is_empty() {
+        let recent: Vec<String> = self.recent.iter().map(|&k| words(k)).collect();
+        if replay.is_none() && waiting.is_empty() && recent.is_empty() {
             return None;
         }
         let waiting_end = (!waiting.is_empty()).then(|| features(self.pending.end));
@@ -91,6 +97,7 @@ impl Learner {
             replay,
             waiting,
             waiting_end,
+            recent,
         })
     }
 
@@ -116,7 +123,39 @@ impl Learner {
                 ))
             })?;
         }
-        self.load_waiting(m)
+        self.load_waiting(m)?;
+        self.load_recent(m)
+    }
+
+    /// The situations kept for a one-time reduction: at most `capacity.consolidate.situations`.
+    fn load_recent(&mut self, m: &MemoryRepr) -> Result<(), PersistError> {
+        if m.recent.is_empty() {
+            return Ok(());
+        }
+        let Some(c) = self.config.p.economy.consolidate else {
+            return bad(
+                "memory.recent: the configuration has no capacity.consolidate section".into(),
+            );
+        };
+        if m.recent.len() > c.situations as usize {
+            return bad(format!(
+                "memory.recent: {} situations, more than capacity.consolidate.situations = {}",
+                m.recent.len(),
+                c.situations
+            ));
+        }
+        let mut recent = std::collections::VecDeque::with_capacity(m.recent.len());
+        for (k, text) in m.recent.iter().enumerate() {
+            let at = format!("memory.recent[{k}]");
+            let features = text
+                .split(' ')
+                .map(|w| w.parse::<u16>())
+                .collect::<Result<Vec<u16>, _>>()
+                .map_err(|e| PersistError::Inconsistent(format!("{at}: {e}")))?;
+            recent.push_back(self.situation_key(&features, &at)?);
+        }
+        self.recent = recent;
+        Ok(())
     }
 
     /// The waiting transitions of n-step targets: at most `target.steps` − 1, with the situation they end in.

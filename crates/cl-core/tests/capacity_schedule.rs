@@ -1,8 +1,11 @@
-//! The capacity schedule (`capacity.schedule`): a cap that falls linearly to `capacity.max_rules` during training.
+//! The capacity schedule (`capacity.schedule`), a cap that falls linearly to `capacity.max_rules` during training,
+//! and the one-time reduction by decisions (`capacity.consolidate`, `Learner::consolidate`).
 
 mod common;
 
-use cl_core::{Capacity, CapacitySchedule, ConfigError, Learner, LearnerConfig, Victim};
+use cl_core::{
+    Capacity, CapacitySchedule, ConfigError, Consolidate, Learner, LearnerConfig, Situation, Victim,
+};
 use common::*;
 use rand::RngExt;
 
@@ -20,6 +23,7 @@ fn scheduled(max_rules: usize, schedule: Option<CapacitySchedule>) -> LearnerCon
         subsume: None,
         dominated: None,
         schedule,
+        consolidate: None,
     });
     c
 }
@@ -213,4 +217,114 @@ fn the_schedule_round_trips_and_stays_out_of_the_named_configurations() {
     assert_eq!((s.from, s.start, s.end), (None, 5, 9));
     let bad = r#"{"capacity": {"max_rules": 7, "victim": "least_samples", "schedule": {"start": 5, "end": 9, "to": 3}}}"#;
     assert!(serde_json::from_str::<LearnerConfig>(bad).is_err());
+}
+
+/// `n` situations of the problem drawn with `seed`.
+fn situations(l: &Learner, n: usize, seed: u64) -> Vec<Situation> {
+    let mut r = rng(seed);
+    (0..n)
+        .map(|_| random_situation(l.problem(), &mut r))
+        .collect()
+}
+
+#[test]
+fn consolidation_keeps_every_greedy_choice_in_its_situations_where_the_victim_does_not() {
+    // Uncapped until step 2 999, then reduced to max at step 3 000: by decisions, or by the victim in one step.
+    let kept = situations(&new_learner(LearnerConfig::recommended()), 20, 1);
+    let mut big = LearnerConfig::recommended();
+    big.generation.min_samples = 2;
+    let mut l = new_learner(big);
+    train(&mut l, 3000, 4, |_, _, _| {});
+    let before: Vec<usize> = kept.iter().map(|s| l.greedy(s)).collect();
+    // 20 situations × 3 actions: at most 60 winners of order ≥ 2 decide the greedy choices in them.
+    let max = ORDER1 + 60;
+    let total = l.rules_total();
+    assert!(total > max + 100, "{total} rules");
+    let mut by_decisions = l.clone();
+    assert_eq!(by_decisions.consolidate(max, &kept), total - max);
+    assert_eq!(by_decisions.rules_total(), max);
+    assert_eq!(by_decisions.census().by_order[&1], ORDER1);
+    let after: Vec<usize> = kept.iter().map(|s| by_decisions.greedy(s)).collect();
+    assert_eq!(
+        after, before,
+        "only rules that decide nothing in the kept situations go"
+    );
+    // The least-sampled victim, reducing the same set to the same size, changes some of those choices.
+    let mut by_victim = l.clone();
+    by_victim.consolidate(max, &[]);
+    assert_eq!(by_victim.rules_total(), max);
+    let victim: Vec<usize> = kept.iter().map(|s| by_victim.greedy(s)).collect();
+    assert_ne!(
+        victim, before,
+        "without decisions, the reduction changes greedy choices"
+    );
+}
+
+#[test]
+fn the_configured_reduction_happens_once_at_its_step() {
+    let max = ORDER1 + 30;
+    let mut c = scheduled(max, None);
+    c.capacity.as_mut().unwrap().consolidate = Some(Consolidate {
+        from: None,
+        step: 1500,
+        situations: 400,
+    });
+    let mut l = new_learner(c);
+    let mut at_step = 0;
+    let mut peak = 0;
+    train(&mut l, 2500, 6, |step, rules, now| {
+        if step < 1500 {
+            assert_eq!(now, None);
+            peak = peak.max(rules);
+        } else {
+            assert_eq!(now, Some(max));
+            if step == 1500 {
+                at_step = rules;
+            }
+        }
+    });
+    assert!(
+        peak > max + 50,
+        "the set grows freely before the step: {peak}"
+    );
+    assert_eq!(at_step, max, "reduced to max_rules at the step");
+    assert_eq!(l.rules_total(), max);
+    assert!(
+        !l.to_json().unwrap().contains("\"recent\""),
+        "nothing kept after the step"
+    );
+}
+
+#[test]
+fn consolidation_fields_are_checked_and_named() {
+    let with = |from, step, situations| {
+        let mut c = scheduled(100, None);
+        c.capacity.as_mut().unwrap().consolidate = Some(Consolidate {
+            from,
+            step,
+            situations,
+        });
+        c
+    };
+    assert_eq!(field(with(Some(99), 10, 5)), "capacity.consolidate.from");
+    assert_eq!(field(with(None, 0, 5)), "capacity.consolidate.step");
+    assert_eq!(field(with(None, 10, 0)), "capacity.consolidate.situations");
+    assert_eq!(
+        field(with(None, 10, 1_000_001)),
+        "capacity.consolidate.situations"
+    );
+    let mut both = with(None, 10, 5);
+    both.capacity.as_mut().unwrap().schedule = Some(CapacitySchedule {
+        from: None,
+        start: 1,
+        end: 2,
+    });
+    assert_eq!(field(both), "capacity.consolidate.step");
+    assert!(with(Some(100), 1, 1).check().is_ok());
+    let text = r#"{"capacity": {"max_rules": 7457, "victim": "least_samples", "consolidate": {"step": 50000}}}"#;
+    let c: LearnerConfig = serde_json::from_str(text).unwrap();
+    let k = c.capacity.as_ref().unwrap().consolidate.unwrap();
+    assert_eq!((k.from, k.step, k.situations), (None, 50_000, 5_000));
+    let back: LearnerConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+    assert_eq!(back, c);
 }

@@ -28,6 +28,7 @@ fn capped(victim: Victim, max_rules: usize) -> LearnerConfig {
         subsume: None,
         dominated: None,
         schedule: None,
+        consolidate: None,
     });
     c
 }

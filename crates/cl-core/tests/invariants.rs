@@ -91,6 +91,7 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
                 min_samples: 2,
             }),
             schedule: None,
+            consolidate: None,
         });
         if kind == 5 {
             let scale = if every {

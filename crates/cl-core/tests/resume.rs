@@ -1,13 +1,13 @@
 //! Save, load, continue: a learner loaded from its rule file at any step makes the decisions of the uninterrupted
 //! learner and ends with the same rule file, byte for byte, for every named configuration and every option that
 //! keeps run-level state (a capacity with each victim, the error trigger with each scale, the parents' bias,
-//! replay, n-step targets, a capacity schedule).
+//! replay, n-step targets, a capacity schedule, a one-time reduction).
 
 mod common;
 
 use cl_core::{
-    Capacity, CapacitySchedule, Dominated, ErrorScale, ErrorTrigger, Learner, LearnerConfig,
-    Parents, PersistError, Problem, Protect, Pruning, Subsume, Victim,
+    Capacity, CapacitySchedule, Consolidate, Dominated, ErrorScale, ErrorTrigger, Learner,
+    LearnerConfig, Parents, PersistError, Problem, Protect, Pruning, Subsume, Victim,
 };
 use common::*;
 use proptest::prelude::*;
@@ -32,6 +32,7 @@ fn capped(base: LearnerConfig, victim: Victim) -> LearnerConfig {
         subsume: None,
         dominated: None,
         schedule: None,
+        consolidate: None,
     });
     c
 }
@@ -129,6 +130,17 @@ fn cases() -> Vec<(String, LearnerConfig)> {
             c,
         ));
     }
+    // A one-time reduction: the file keeps the situations it counts decisions in until its step.
+    let mut c = capped(LearnerConfig::compact(), Victim::LeastSamples);
+    c.capacity.as_mut().unwrap().consolidate = Some(Consolidate {
+        from: None,
+        step: 500,
+        situations: 200,
+    });
+    out.push((
+        "compact, capacity 63 reduced by decisions at step 500".into(),
+        c,
+    ));
     let mut watkins = LearnerConfig::sample_efficient();
     watkins.target.steps = 3;
     watkins.target.watkins = true;
@@ -260,7 +272,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
     #[test]
-    fn any_save_step_and_seed_continue_exactly(case in 0usize..20, seed in 0u64..1_000, first in 0usize..700) {
+    fn any_save_step_and_seed_continue_exactly(case in 0usize..21, seed in 0u64..1_000, first in 0usize..700) {
         let cases = cases();
         let (name, config) = &cases[case % cases.len()];
         if let Err(e) = compare(config, seed, first, 300) {

@@ -1,6 +1,6 @@
 //! The checks of the rule-economy options: the capacity section, error-triggered generation and the parents' bias.
 
-use super::eviction::{CapacitySchedule, Preferences};
+use super::eviction::{CapacitySchedule, Consolidate, Preferences};
 use super::sections::{Capacity, ErrorScale, LearnerConfig, Parents, Victim};
 use crate::ConfigError;
 
@@ -13,6 +13,8 @@ pub(crate) struct Economy {
     pub preferences: Preferences,
     /// The capacity's schedule; `None`: `max_rules` throughout (or no capacity).
     pub schedule: Option<CapacitySchedule>,
+    /// The capacity's one-time reduction by decisions; `None`: off.
+    pub consolidate: Option<Consolidate>,
     /// Error-triggered generation: (factor, views per trigger, scale); `None`: off.
     pub trigger: Option<(f64, u32, ErrorScale)>,
     /// The scale of the parents' bias; `None`: uniform parents.
@@ -30,6 +32,7 @@ impl LearnerConfig {
     pub(super) fn economy(&self) -> Result<Economy, ConfigError> {
         let mut preferences = Preferences::default();
         let mut schedule = None;
+        let mut consolidate = None;
         let capacity = match &self.capacity {
             Some(Capacity {
                 max_rules,
@@ -39,6 +42,7 @@ impl LearnerConfig {
                 subsume,
                 dominated,
                 schedule: sched,
+                consolidate: cons,
             }) => {
                 if *max_rules < 1 {
                     return Err(field("capacity.max_rules", max_rules, "at least 1"));
@@ -56,6 +60,14 @@ impl LearnerConfig {
                 preferences =
                     Preferences::check(protect.as_ref(), subsume.as_ref(), dominated.as_ref())?;
                 schedule = sched.map(|s| s.check(*max_rules)).transpose()?;
+                consolidate = cons.map(|c| c.check(*max_rules)).transpose()?;
+                if let (Some(_), Some(c)) = (schedule, consolidate) {
+                    return Err(field(
+                        "capacity.consolidate.step",
+                        c.step,
+                        "unset with capacity.schedule (both decide the cap)",
+                    ));
+                }
                 Some((*max_rules, *victim, *candidates))
             }
             None => None,
@@ -92,6 +104,7 @@ impl LearnerConfig {
             capacity,
             preferences,
             schedule,
+            consolidate,
             trigger,
             parents,
             track_errors: trigger.is_some() || parents.is_some() || crowded,

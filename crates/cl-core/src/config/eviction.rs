@@ -140,6 +140,72 @@ impl CapacitySchedule {
     }
 }
 
+/// A one-time reduction of the rule set to [`Capacity::max_rules`](crate::Capacity) at the end of learning step
+/// `step`, by the greedy decisions the rules make: the cap is `from` (no cap when `None`) before `step` and
+/// `max_rules` from it on. The learner keeps the situations of the last `situations` steps up to `step`; at `step`
+/// it removes first the rules (of order ≥ 2) that decide no greedy choice in those situations, then, in up to three
+/// rounds with the decisions counted again, those that decide the fewest (the winner of the greedy action counting
+/// a decision, the winner of another action a fraction of one); ties go to the fewest samples, then the least recently
+/// updated. After `step`, eviction is the capacity's victim.
+///
+/// Defaults: `from = None`, `situations = 5 000`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Consolidate {
+    /// The cap before `step` (at least `max_rules`); `None` (the default): no cap before `step`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<usize>,
+    /// The learning step (at least 1) at whose end the set is reduced.
+    pub step: u32,
+    /// How many of the last steps' situations (1 to 1 000 000) the decisions are counted in.
+    #[serde(default = "default_situations")]
+    pub situations: u32,
+}
+
+fn default_situations() -> u32 {
+    5_000
+}
+
+impl Consolidate {
+    /// Checks the section against the capacity's `max_rules`, naming the dotted field.
+    pub(crate) fn check(&self, max_rules: usize) -> Result<Self, ConfigError> {
+        if let Some(from) = self.from
+            && from < max_rules
+        {
+            return Err(field(
+                "capacity.consolidate.from",
+                from,
+                "at least capacity.max_rules",
+            ));
+        }
+        if self.step < 1 {
+            return Err(field("capacity.consolidate.step", self.step, "at least 1"));
+        }
+        if !(1..=1_000_000).contains(&self.situations) {
+            return Err(field(
+                "capacity.consolidate.situations",
+                self.situations,
+                "in 1..=1000000",
+            ));
+        }
+        Ok(*self)
+    }
+
+    /// The cap after `step` learning steps: `None` for no cap.
+    pub(crate) fn cap(&self, max_rules: usize, step: u32) -> Option<usize> {
+        if step >= self.step {
+            Some(max_rules)
+        } else {
+            self.from
+        }
+    }
+
+    /// Whether the situation of learning step `step` (counted after the step) is kept for the reduction.
+    pub(crate) fn records(&self, step: u32) -> bool {
+        step <= self.step && step > self.step.saturating_sub(self.situations)
+    }
+}
+
 /// The victim preferences, checked, as the eviction reads them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Preferences {

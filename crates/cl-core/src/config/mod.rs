@@ -18,7 +18,7 @@ pub(crate) use check::Params;
 pub use check::{MAX_TARGET_STEPS, ValidConfig};
 pub(crate) use economy::Economy;
 pub(crate) use eviction::Preferences;
-pub use eviction::{CapacitySchedule, Dominated, Protect, Subsume};
+pub use eviction::{CapacitySchedule, Consolidate, Dominated, Protect, Subsume};
 pub use legacy::FlatConfig;
 pub(crate) use replay::ReplayParams;
 pub use replay::{MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, Replay};

@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::eviction::{CapacitySchedule, Dominated, Protect, Subsume};
+use super::eviction::{CapacitySchedule, Consolidate, Dominated, Protect, Subsume};
 
 /// Which active rule predicts the q value of an action (the *winner* of equations 1 and 3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -283,7 +283,8 @@ pub enum Victim {
 /// new rule replaces one judged least useful among `candidates` rules of order ≥ 2 examined in turn by a
 /// rotating hand over the rule slots. Conflicts with [`Generation::max_rules`] (which stops generation instead).
 /// The optional [`Protect`], [`Subsume`] and [`Dominated`] sort the candidates into tiers before `victim` ranks them;
-/// the optional [`CapacitySchedule`] lets the cap fall to `max_rules` during training.
+/// the optional [`CapacitySchedule`] lets the cap fall to `max_rules` during training, the optional [`Consolidate`]
+/// reduces the set to `max_rules` once, by the rules' greedy decisions.
 ///
 /// Default: off (`LearnerConfig::capacity` is `None` in [`LearnerConfig::paper`] and [`LearnerConfig::recommended`];
 /// [`LearnerConfig::compact`] holds 7 457 rules).
@@ -309,6 +310,10 @@ pub struct Capacity {
     /// A cap that falls to `max_rules` during training (off when `None`, the default: `max_rules` throughout).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub schedule: Option<CapacitySchedule>,
+    /// A one-time reduction to `max_rules` by the rules' greedy decisions (off when `None`, the default; exclusive
+    /// with `schedule`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub consolidate: Option<Consolidate>,
 }
 
 fn default_candidates() -> u32 {
@@ -587,6 +592,7 @@ impl LearnerConfig {
                 subsume: None,
                 dominated: None,
                 schedule: None,
+                consolidate: None,
             }),
             ..recommended
         }

@@ -38,12 +38,15 @@ impl Learner {
     }
 
     /// The capacity's cap after the steps taken so far: `max_rules`, or under a [`crate::CapacitySchedule`] the
-    /// scheduled cap; `None` when no cap holds now (no capacity, or a schedule without `from` before its `start`).
+    /// scheduled cap, or under a [`crate::Consolidate`] `from` before its step; `None` when no cap holds now (no
+    /// capacity, or a schedule or a reduction without `from` before its `start` or `step`).
     pub fn capacity_now(&self) -> Option<usize> {
         let (max_rules, ..) = self.config.p.economy.capacity?;
-        match self.config.p.economy.schedule {
-            None => Some(max_rules),
-            Some(s) => s.cap(max_rules, self.step, self.cap_anchor),
+        let economy = &self.config.p.economy;
+        match (economy.schedule, economy.consolidate) {
+            (Some(s), _) => s.cap(max_rules, self.step, self.cap_anchor),
+            (None, Some(c)) => c.cap(max_rules, self.step),
+            (None, None) => Some(max_rules),
         }
     }
 

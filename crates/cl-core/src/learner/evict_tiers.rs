@@ -88,6 +88,7 @@ mod tests {
             subsume,
             dominated,
             schedule: None,
+            consolidate: None,
         });
         Learner::new(p, c.check().unwrap())
     }

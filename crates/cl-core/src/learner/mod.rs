@@ -3,6 +3,7 @@
 //! deterministic most-specific winners read straight from the store), learning
 //! (`update`, equations 3–4 and habituation), generation (`generate`) and elimination and pruning (`eliminate`).
 
+mod consolidate;
 mod eliminate;
 mod evict;
 mod evict_tiers;
@@ -81,6 +82,8 @@ pub struct Learner {
     pub(crate) evict_hand: usize,
     /// The rule count when a capacity schedule without `from` began to fall ([`crate::CapacitySchedule`]).
     pub(crate) cap_anchor: Option<usize>,
+    /// The situations of the last steps before a one-time reduction ([`crate::Consolidate`]), oldest first.
+    pub(crate) recent: std::collections::VecDeque<u64>,
     /// Experience replay's transitions (empty when replay is off).
     pub(crate) replay: replay::ReplayBuffer,
     /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.
@@ -183,6 +186,7 @@ impl Learner {
             errors: trigger::ErrorTrack::default(),
             evict_hand: 0,
             cap_anchor: None,
+            recent: std::collections::VecDeque::new(),
             replay: replay::ReplayBuffer::default(),
             replay_scratch: replay::ReplayScratch::new(actions),
             pending: nstep::Pending::default(),

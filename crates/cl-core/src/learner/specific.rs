@@ -220,6 +220,7 @@ mod tests {
                 subsume: None,
                 dominated: None,
                 schedule: None,
+                consolidate: None,
             });
         }
         let mut l = Learner::new(p.clone(), c.check().unwrap());

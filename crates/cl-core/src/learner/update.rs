@@ -109,6 +109,9 @@ impl Learner {
         if self.config.p.economy.schedule.is_some() {
             self.shrink(next_key.unwrap_or(key));
         }
+        if self.config.p.economy.consolidate.is_some() {
+            self.record_or_consolidate(key, next_key.unwrap_or(key));
+        }
         Ok(())
     }
 
