@@ -125,7 +125,7 @@ fn without_from_the_set_grows_freely_then_falls_from_its_size_at_start() {
         "the uncapped set grows beyond max_rules: {}",
         before.last().unwrap()
     );
-    assert_eq!(l.counters().evictions as usize >= at_start - max, true);
+    assert!(l.counters().evictions as usize >= at_start - max);
     // Halfway through the fall the cap is halfway between the size at start and max_rules.
     let half = during[499];
     assert_eq!(half.1, max + (at_start - max).div_ceil(2), "{half:?}");
