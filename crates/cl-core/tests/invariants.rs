@@ -5,9 +5,9 @@ mod common;
 use std::collections::HashSet;
 
 use cl_core::{
-    Capacity, CapacitySchedule, Dominated, Elimination, EliminationSchedule, ErrorScale,
-    ErrorTrigger, Habituation, Learner, LearnerConfig, Parents, Protect, RedundancyTest, Replay,
-    RuleInfo, Similarity, Subsume, Victim, WinnerRule,
+    Capacity, CapacitySchedule, Consolidate, Dominated, Elimination, EliminationSchedule,
+    ErrorScale, ErrorTrigger, Habituation, Learner, LearnerConfig, Parents, Protect,
+    RedundancyTest, Replay, RuleInfo, Similarity, Subsume, Victim, WinnerRule,
 };
 use cl_stats::SimilarityTest;
 use common::*;
@@ -156,12 +156,14 @@ proptest! {
         let cap = order1 + usize::from(features[0]) * 7;
         if let Some(c) = cfg.capacity.as_mut() {
             c.max_rules = cap;
-            // A cap that falls to `cap` during the run: from no cap, from a larger one, or none (fixed).
-            c.schedule = match min_gen % 3 {
+            // A cap that falls to `cap` during the run (from no cap, from a larger one), a one-time reduction by
+            // decisions, or neither (fixed).
+            c.schedule = match min_gen % 4 {
                 0 => Some(CapacitySchedule { from: None, start: 100, end: 600 }),
                 1 => Some(CapacitySchedule { from: Some(cap + 40), start: 50, end: 300 }),
                 _ => None,
             };
+            c.consolidate = (min_gen % 4 == 2).then_some(Consolidate { from: None, step: 400, situations: 150 });
         }
         let mut l = Learner::new(p.clone(), cfg.clone().check().unwrap());
         let mut r = rng(seed);
@@ -177,7 +179,11 @@ proptest! {
             let x = reward(s.features(), a, &mut r);
             let next = random_situation(&p, &mut r);
             l.learn(&s, a, x, &next, &mut r).unwrap();
-            if cfg.capacity.is_some() {
+            // A falling cap or a reduction evicts only rules inactive in the situation the step ended in.
+            let stuck = || l.rules().filter(|r| r.order >= 2).all(|r| {
+                r.conditions.iter().all(|c| next.features()[c.detector] == c.feature)
+            });
+            if cfg.capacity.is_some() && !stuck() {
                 let now = l.capacity_now().unwrap_or(usize::MAX);
                 prop_assert!(l.rules_total() <= now, "{} rules, cap {} now", l.rules_total(), now);
                 if l.steps() >= 600 {

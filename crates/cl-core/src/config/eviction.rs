@@ -82,8 +82,9 @@ impl Default for Dominated {
 /// A capacity that changes during training: the cap is `from` (no cap when `None`) until step `start`, falls
 /// linearly to [`Capacity::max_rules`](crate::Capacity) at step `end` and stays there. Without `from` the fall
 /// starts from the number of rules at `start`. While the cap falls, each step ends by evicting (with the
-/// capacity's victim, candidates and preferences) until the set fits, at most max(1, the cap's fall that step)
-/// rules; generation's own evictions keep new rules within the current cap. Steps are learning steps
+/// capacity's victim, candidates and preferences; never an order-1 rule, nor a rule active in the situation the
+/// step ended in) until the set fits: as many rules as the cap fell in that step, about
+/// (from − max_rules) / (end − start); generation's own evictions keep new rules within the current cap. Steps are learning steps
 /// ([`Learner::steps`](crate::Learner::steps)).
 ///
 /// Learning needs room that the learned controller does not: a large set collects its samples, and the final set

@@ -52,8 +52,8 @@ impl Learner {
 
     /// The end of a learning step under a [`crate::CapacitySchedule`]: from `start` on, fixes the fall's origin
     /// (without `from`, the rule count at the first step at or after `start`), then evicts (never an order-1 rule,
-    /// nor a rule active in the situation `key`) until the set fits the cap, at most max(1, the cap's fall this
-    /// step) rules.
+    /// nor a rule active in the situation `key`) until the set fits the cap: as many rules as the cap fell in this
+    /// step, unless an earlier step found no rule to evict (every rule of order ≥ 2 active in its situation).
     pub(super) fn shrink(&mut self, key: u64) {
         let (Some((max_rules, victim, candidates)), Some(s)) = (
             self.config.p.economy.capacity,
@@ -70,18 +70,13 @@ impl Learner {
         let Some(cap) = s.cap(max_rules, self.step, self.cap_anchor) else {
             return;
         };
-        let before = s
-            .cap(max_rules, self.step - 1, self.cap_anchor)
-            .unwrap_or(cap);
-        let mut budget = before.saturating_sub(cap).max(1);
-        while self.store.total() > cap && budget > 0 {
+        while self.store.total() > cap {
             let Some(id) = self.victim(key, victim, candidates) else {
                 return;
             };
             self.store.remove(id);
             self.cache.epoch += 1;
             self.counters.evictions += 1;
-            budget -= 1;
         }
     }
 
