@@ -107,6 +107,8 @@ fn step(c: &mut Criterion) {
                 protect: None,
                 subsume: None,
                 dominated: None,
+                schedule: None,
+                consolidate: None,
             });
             c
         }),

@@ -27,6 +27,8 @@ fn capped(victim: Victim, max_rules: usize) -> LearnerConfig {
         protect: None,
         subsume: None,
         dominated: None,
+        schedule: None,
+        consolidate: None,
     });
     c
 }

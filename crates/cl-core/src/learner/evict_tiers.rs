@@ -87,6 +87,8 @@ mod tests {
             protect,
             subsume,
             dominated,
+            schedule: None,
+            consolidate: None,
         });
         Learner::new(p, c.check().unwrap())
     }

@@ -219,6 +219,8 @@ mod tests {
                 protect: None,
                 subsume: None,
                 dominated: None,
+                schedule: None,
+                consolidate: None,
             });
         }
         let mut l = Learner::new(p.clone(), c.check().unwrap());
