@@ -97,7 +97,15 @@ impl Learner {
                 reward: w.reward,
             })
             .collect();
-        let recent: Vec<String> = self.recent.iter().map(|&k| words(k)).collect();
+        let recent: Vec<String> = self
+            .recent
+            .iter()
+            .map(|&k| {
+                let mut s = String::with_capacity(16);
+                words(&mut s, k);
+                s
+            })
+            .collect();
         if replay.is_none() && waiting.is_empty() && recent.is_empty() {
             return None;
         }
