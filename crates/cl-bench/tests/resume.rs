@@ -69,6 +69,8 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
         protect: None,
         subsume: None,
         dominated: None,
+        evict_order1: false,
+        share: false,
     });
     let mut crowded = small.clone();
     crowded.capacity = Some(Capacity {

@@ -107,6 +107,8 @@ fn step(c: &mut Criterion) {
                 protect: None,
                 subsume: None,
                 dominated: None,
+                evict_order1: false,
+                share: false,
             });
             c
         }),

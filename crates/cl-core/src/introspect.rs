@@ -81,7 +81,8 @@ pub struct Counters {
     pub generation_events: u64,
     /// Rules created by generation (more than the events when a view gets rules for every action).
     pub rules_generated: u64,
-    /// Rules of generated views created at their action's first use ([`crate::NewViewRules::OnFirstUse`]).
+    /// Rules of generated views created at their action's first use ([`crate::NewViewRules::OnFirstUse`]), and
+    /// evicted order-1 rules stored again at their next use ([`crate::Capacity::evict_order1`]).
     pub rules_materialized: u64,
     /// Generation candidates refused by their combination's probability.
     pub generation_refused: u64,

@@ -399,7 +399,7 @@ impl Learner {
                 None => self.store.push_vacant(),
             }
         }
-        self.load_slots(slots);
+        self.load_slots(slots)?;
         self.check_rule_set()
     }
 
@@ -492,7 +492,9 @@ impl Learner {
             .sum::<usize>()
             * self.problem.num_actions();
         let have1: usize = (0..nd).map(|i| self.store.counts[1 << i] as usize).sum();
-        if have1 != order1 {
+        // With evictable order-1 rules (`capacity.evict_order1`) some may be missing, never more than one each.
+        let evictable = self.config.p.economy.min_victim_order < 2;
+        if have1 > order1 || (have1 < order1 && !evictable) {
             return inconsistent(format!(
                 "{have1} order-1 rules, every feature x action needs one ({order1})"
             ));

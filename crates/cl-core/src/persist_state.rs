@@ -10,6 +10,8 @@
 //! - With a capacity ([`crate::Capacity`]) eviction's rotating hand walks the rule slots, so the file keeps the
 //!   slot layout: every rule's `slot`, the empty slots in `slots.free` (in the order they were freed: the last one
 //!   is filled first) and the next slot the hand examines, `slots.hand`. The rules stay in canonical order.
+//! - With `capacity.share` the `slots` field also keeps the decisions counted per detector combination
+//!   (`slots.wins`, indexed by the combination's mask).
 //! - With the error trigger, the parents' bias or the crowding victim the file keeps the empty rule and the running
 //!   mean error (`errors`: its statistics, the mean and how many errors it averages).
 //!
@@ -30,6 +32,10 @@ use crate::{Learner, PersistError};
 pub(crate) struct SlotsRepr {
     hand: usize,
     free: Vec<u32>,
+    /// Per detector combination (indexed by its mask), the decisions counted by `capacity.share`; written only
+    /// with that option.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    wins: Vec<u64>,
 }
 
 /// The `errors` field: the empty rule and the running mean error. A `null` number reads as NaN, refused with
@@ -69,6 +75,7 @@ impl Learner {
         self.saves_slots().then(|| SlotsRepr {
             hand: self.evict_hand,
             free: self.store.free_slots().to_vec(),
+            wins: self.view_wins.clone(),
         })
     }
 
@@ -112,12 +119,28 @@ impl Learner {
         Ok(())
     }
 
-    /// Restores the free list and the hand after the rules were put in their slots.
-    pub(crate) fn load_slots(&mut self, slots: Option<&SlotsRepr>) {
+    /// Restores the free list, the hand and the decisions per combination after the rules were put in their
+    /// slots; a file without `slots.wins` starts the counts at 0.
+    ///
+    /// # Errors
+    /// [`PersistError::Inconsistent`] when `slots.wins` is given without `capacity.share` or with a length other
+    /// than the number of detector combinations.
+    pub(crate) fn load_slots(&mut self, slots: Option<&SlotsRepr>) -> Result<(), PersistError> {
         if let Some(s) = slots {
             self.store.set_free(s.free.clone());
             self.evict_hand = s.hand;
+            if !s.wins.is_empty() {
+                if s.wins.len() != self.view_wins.len() {
+                    return bad(format!(
+                        "slots.wins has {} entries, the configuration needs {} (one per detector combination with capacity.share, none without)",
+                        s.wins.len(),
+                        self.view_wins.len()
+                    ));
+                }
+                self.view_wins.clone_from(&s.wins);
+            }
         }
+        Ok(())
     }
 }
 

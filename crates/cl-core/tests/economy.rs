@@ -27,6 +27,8 @@ fn capped(victim: Victim, max_rules: usize) -> LearnerConfig {
         protect: None,
         subsume: None,
         dominated: None,
+        evict_order1: false,
+        share: false,
     });
     c
 }
@@ -396,4 +398,93 @@ fn eviction_is_deterministic_for_a_seed() {
     for victim in VICTIMS {
         assert_eq!(listing(victim), listing(victim), "{victim:?}");
     }
+}
+
+#[test]
+fn evictable_order_one_rules_make_room_below_their_number_and_come_back_at_their_use() {
+    // 3 + 3 features × 2 actions: 12 order-1 rules, a capacity of 10.
+    let p = problem(&[3, 3], 2, &[]);
+    let cap = 10;
+    let run = |evictable: bool| {
+        let mut c = capped(Victim::LeastSamples, cap);
+        c.capacity.as_mut().unwrap().evict_order1 = evictable;
+        let mut l = Learner::new(p.clone(), c.check().unwrap());
+        let mut r = rng(5);
+        let mut s = random_situation(&p, &mut r);
+        for _ in 0..2000 {
+            let a = l.select(&s, &mut r).unwrap();
+            let f = s.features();
+            let reward = f64::from(f[0]) - f64::from(f[1]) * f64::from(a as u16);
+            let next = random_situation(&p, &mut r);
+            l.learn(&s, a, reward, &next, &mut r).unwrap();
+            s = next;
+        }
+        l
+    };
+    // Without the option the order-1 rules fill more than the capacity: no specific rule is ever stored.
+    let fixed = run(false);
+    assert_eq!(fixed.rules_total(), 12);
+    assert_eq!(fixed.counters().rules_generated, 0);
+    assert!(fixed.counters().generation_capped > 0);
+    // With it new rules take order-1 rules' places, and the set stays within the capacity.
+    let mut l = run(true);
+    assert!(l.rules_total() <= cap, "{} rules", l.rules_total());
+    assert!(l.census().by_order[&1] < 12, "{:?}", l.census());
+    assert!(l.counters().rules_generated > 0);
+    assert!(l.counters().evictions > 0);
+    // An order-1 rule missing now is stored again at its action's next use there, with that step's target.
+    let present = |l: &Learner, d: usize, f: u16, a: usize| {
+        l.rules()
+            .find(|r| {
+                r.order == 1
+                    && r.action == a
+                    && r.conditions[0].detector == d
+                    && r.conditions[0].feature == f
+            })
+            .map(|r| r.estimate)
+    };
+    let (d, f, a) = (0..2)
+        .flat_map(|d| (0..3u16).flat_map(move |f| (0..2).map(move |a| (d, f, a))))
+        .find(|&(d, f, a)| present(&l, d, f, a).is_none())
+        .expect("some order-1 rule is evicted");
+    let mut features = [0u16, 0];
+    features[d] = f;
+    let s = situation(&p, &features);
+    let mut r = rng(6);
+    l.learn_terminal(&s, a, -0.25, &mut r).unwrap();
+    let est = present(&l, d, f, a).expect("stored again at its use");
+    assert_eq!((est.n(), est.q()), (1, -0.25));
+    assert!(l.rules_total() <= cap);
+}
+
+#[test]
+fn the_budget_options_stay_out_of_the_named_configurations_and_round_trip() {
+    for c in [
+        LearnerConfig::recommended(),
+        LearnerConfig::paper(),
+        LearnerConfig::compact(),
+    ] {
+        let text = serde_json::to_string(&c).unwrap();
+        assert!(
+            !text.contains("evict_order1")
+                && !text.contains("share")
+                && !text.contains("same_order"),
+            "{text}"
+        );
+    }
+    let text = r#"{"capacity": {"max_rules": 73, "victim": "least_samples", "evict_order1": true, "share": true}}"#;
+    let c: LearnerConfig = serde_json::from_str(text).unwrap();
+    let cap = c.capacity.as_ref().unwrap();
+    assert!(cap.evict_order1 && cap.share);
+    let back: LearnerConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+    assert_eq!(back, c);
+    assert!(c.check().is_ok());
+    let bad = r#"{"capacity": {"max_rules": 73, "victim": "least_samples", "share": 1}}"#;
+    assert!(serde_json::from_str::<LearnerConfig>(bad).is_err());
+    // The evaluation's comparison at the highest order: default off, round-trips.
+    let c: LearnerConfig = serde_json::from_str(r#"{"evaluation": {"same_order": true}}"#).unwrap();
+    assert!(c.evaluation.same_order && c.evaluation.lower_bound == 1.0);
+    let back: LearnerConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+    assert_eq!(back, c);
+    assert!(!LearnerConfig::default().evaluation.same_order);
 }

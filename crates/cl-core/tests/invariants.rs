@@ -90,6 +90,8 @@ fn config(kind: u8, min_gen: u32, min_elim: u32, every: bool) -> LearnerConfig {
                 gap: 0.2,
                 min_samples: 2,
             }),
+            evict_order1: (min_gen + min_elim).is_multiple_of(3),
+            share: (min_gen * min_elim).is_multiple_of(2),
         });
         if kind == 5 {
             let scale = if every {
@@ -172,6 +174,19 @@ proptest! {
             if cfg.capacity.is_some() {
                 prop_assert!(l.rules_total() <= cap, "{} rules, capacity {}", l.rules_total(), cap);
             }
+            // Evictable order-1 rules: the executed action's order-1 rules of the situation exist after the step
+            // (with one-step targets, which learn the step at once).
+            if cfg.target.steps == 1 && cfg.capacity.as_ref().is_some_and(|c| c.evict_order1) {
+                for (d, &f) in s.features().iter().enumerate() {
+                    prop_assert!(
+                        l.rules().any(|q| q.order == 1
+                            && q.action == a
+                            && q.conditions[0].detector == d
+                            && q.conditions[0].feature == f),
+                        "order-1 rule of detector {} feature {} action {} missing after its use", d, f, a
+                    );
+                }
+            }
             s = next;
         }
         check_invariants(&l, &ex)?;
@@ -223,14 +238,19 @@ fn check_invariants(l: &Learner, ex: &[(usize, usize)]) -> Result<(), TestCaseEr
         );
         order1 += usize::from(r.order == 1);
     }
-    // Every order-1 rule exists, so every situation has an active rule for every action.
+    // Every order-1 rule exists, so every situation has an active rule for every action; with evictable order-1
+    // rules, at most every one.
     let expected: usize = p
         .detectors()
         .iter()
         .map(|d| usize::from(d.features()))
         .sum::<usize>()
         * na;
-    prop_assert_eq!(order1, expected);
+    if l.config().capacity.as_ref().is_some_and(|c| c.evict_order1) {
+        prop_assert!(order1 <= expected);
+    } else {
+        prop_assert_eq!(order1, expected);
+    }
     prop_assert_eq!(seen.len(), l.rules_total());
     prop_assert_eq!(l.census().total, l.rules_total());
     prop_assert_eq!(

@@ -31,6 +31,8 @@ fn capped(base: LearnerConfig, victim: Victim) -> LearnerConfig {
         protect: None,
         subsume: None,
         dominated: None,
+        evict_order1: false,
+        share: false,
     });
     c
 }
@@ -118,6 +120,19 @@ fn cases() -> Vec<(String, LearnerConfig)> {
         "compact, capacity 63, every victim preference".into(),
         tiers,
     ));
+    // Evictable order-1 rules: a capacity below the 39 order-1 rules, so the saved set lacks some of them.
+    let mut general = capped(LearnerConfig::compact(), Victim::LeastSamples);
+    let capacity = general.capacity.as_mut().unwrap();
+    capacity.max_rules = 30;
+    capacity.evict_order1 = true;
+    out.push((
+        "compact, capacity 30, order-1 rules evictable".into(),
+        general,
+    ));
+    // Shares learned from use: the decisions per combination are run-level state the file keeps.
+    let mut share = capped(LearnerConfig::compact(), Victim::LeastSamples);
+    share.capacity.as_mut().unwrap().share = true;
+    out.push(("compact, capacity 63, shares from use".into(), share));
     let mut watkins = LearnerConfig::sample_efficient();
     watkins.target.steps = 3;
     watkins.target.watkins = true;

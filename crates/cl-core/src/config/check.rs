@@ -86,6 +86,8 @@ pub(crate) struct Params {
     pub exploration_epsilon: f64,
     pub target_winner: TargetWinner,
     pub greedy_lower_bound: f64,
+    /// `evaluation.same_order`.
+    pub greedy_same_order: bool,
     /// τ of habituation; `None`: off.
     pub habituation_time: Option<f64>,
     pub generation_min_samples: u32,
@@ -191,6 +193,7 @@ impl LearnerConfig {
             exploration_epsilon: sel.exploration,
             target_winner: tgt.winner,
             greedy_lower_bound: self.evaluation.lower_bound,
+            greedy_same_order: self.evaluation.same_order,
             habituation_time,
             generation_min_samples: generation.min_samples,
             generate_all_actions: new_views.all_actions,

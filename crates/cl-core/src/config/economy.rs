@@ -11,6 +11,10 @@ pub(crate) struct Economy {
     pub capacity: Option<(usize, Victim, u32)>,
     /// The capacity's victim preferences (all off without a capacity).
     pub preferences: Preferences,
+    /// The lowest order an eviction may remove: 1 with `capacity.evict_order1`, else 2 (also without a capacity).
+    pub min_victim_order: u32,
+    /// Shares of the budget learned from use (`capacity.share`; off without a capacity).
+    pub share: bool,
     /// Error-triggered generation: (factor, views per trigger, scale); `None`: off.
     pub trigger: Option<(f64, u32, ErrorScale)>,
     /// The scale of the parents' bias; `None`: uniform parents.
@@ -27,6 +31,8 @@ impl LearnerConfig {
     /// The capacity section and the generation section's trigger and parents, checked.
     pub(super) fn economy(&self) -> Result<Economy, ConfigError> {
         let mut preferences = Preferences::default();
+        let mut min_victim_order = 2;
+        let mut share = false;
         let capacity = match &self.capacity {
             Some(Capacity {
                 max_rules,
@@ -35,6 +41,8 @@ impl LearnerConfig {
                 protect,
                 subsume,
                 dominated,
+                evict_order1,
+                share: by_use,
             }) => {
                 if *max_rules < 1 {
                     return Err(field("capacity.max_rules", max_rules, "at least 1"));
@@ -51,6 +59,10 @@ impl LearnerConfig {
                 }
                 preferences =
                     Preferences::check(protect.as_ref(), subsume.as_ref(), dominated.as_ref())?;
+                if *evict_order1 {
+                    min_victim_order = 1;
+                }
+                share = *by_use;
                 Some((*max_rules, *victim, *candidates))
             }
             None => None,
@@ -86,6 +98,8 @@ impl LearnerConfig {
         Ok(Economy {
             capacity,
             preferences,
+            min_victim_order,
+            share,
             trigger,
             parents,
             track_errors: trigger.is_some() || parents.is_some() || crowded,

@@ -180,6 +180,7 @@ impl FlatConfig {
             },
             evaluation: Evaluation {
                 lower_bound: self.greedy_lower_bound,
+                same_order: false,
             },
             learning_rate: LearningRate {
                 habituation: self.habituation.then_some(Habituation {

@@ -96,6 +96,11 @@ fn is_one(n: &u32) -> bool {
 pub struct Evaluation {
     /// k ≥ 0, finite: each action's winner is ranked by q − k · sqrt(e²/n) (0: by q).
     pub lower_bound: f64,
+    /// Whether the greedy action is chosen only among the actions whose winners are of the highest order any
+    /// action's winner has in the situation (ours; `false`, the default, is the paper's comparison of every
+    /// action's winner). An action valued only by a more general rule than the others is then not chosen over them.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub same_order: bool,
 }
 
 /// Habituation: a rule used repeatedly in close succession is updated at a lower rate.
@@ -260,8 +265,8 @@ impl Parents {
     }
 }
 
-/// Which rule a full rule set removes to make room for a new one ([`Capacity`]). Order-1 rules are never removed,
-/// nor any rule active in the current situation.
+/// Which rule a full rule set removes to make room for a new one ([`Capacity`]). Order-1 rules are never removed
+/// (unless [`Capacity::evict_order1`]), nor any rule active in the current situation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
@@ -280,8 +285,8 @@ pub enum Victim {
 }
 
 /// A fixed maximum of rules with eviction while generation goes on (the parent algorithm's μ): at the cap, each
-/// new rule replaces one judged least useful among `candidates` rules of order ≥ 2 examined in turn by a
-/// rotating hand over the rule slots. Conflicts with [`Generation::max_rules`] (which stops generation instead).
+/// new rule replaces one judged least useful among `candidates` rules of order ≥ 2 (of order ≥ 1 with
+/// `evict_order1`) examined in turn by a rotating hand over the rule slots. Conflicts with [`Generation::max_rules`] (which stops generation instead).
 /// The optional [`Protect`], [`Subsume`] and [`Dominated`] sort the candidates into tiers before `victim` ranks them.
 ///
 /// Default: off (`LearnerConfig::capacity` is `None` in [`LearnerConfig::paper`] and [`LearnerConfig::recommended`];
@@ -305,6 +310,19 @@ pub struct Capacity {
     /// The value-aware victim (off when `None`, the default).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dominated: Option<Dominated>,
+    /// Whether order-1 rules are candidates too (ours; `false`, the default, keeps every order-1 rule). An evicted
+    /// order-1 rule is stored again, with empty statistics, at its action's next execution in a situation it
+    /// covers (as a generated view's rule is stored at its action's first use), and takes that step's target as its
+    /// first sample.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub evict_order1: bool,
+    /// Shares of the budget learned from use (ours; `false`, the default, has none): a candidate of order ≥ 2 whose
+    /// detector combination holds a larger part of the rules of order ≥ 2 than its part of the decisions is a
+    /// preferred victim (as [`Subsume`]'s and [`Dominated`]'s are). A combination's decisions count the learning
+    /// steps at which one of its rules was among the executed action's most specific competing rules (those of the
+    /// highest order with at least `selection.min_samples` samples, before the update; every such rule counts).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub share: bool,
 }
 
 fn default_candidates() -> u32 {
@@ -496,7 +514,10 @@ impl LearnerConfig {
                 steps: 1,
                 watkins: false,
             },
-            evaluation: Evaluation { lower_bound: 0.0 },
+            evaluation: Evaluation {
+                lower_bound: 0.0,
+                same_order: false,
+            },
             learning_rate: LearningRate {
                 habituation: Some(Habituation { time: 20.0 }),
             },
@@ -548,7 +569,10 @@ impl LearnerConfig {
                 steps: 1,
                 watkins: false,
             },
-            evaluation: Evaluation { lower_bound: 1.0 },
+            evaluation: Evaluation {
+                lower_bound: 1.0,
+                same_order: false,
+            },
             learning_rate: LearningRate { habituation: None },
             generation: Generation {
                 min_samples: 5,
@@ -582,6 +606,8 @@ impl LearnerConfig {
                 protect: None,
                 subsume: None,
                 dominated: None,
+                evict_order1: false,
+                share: false,
             }),
             ..recommended
         }

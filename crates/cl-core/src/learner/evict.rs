@@ -9,8 +9,8 @@ impl Learner {
     /// Makes room for `n` new rules while the situation with packed key `key` is current; whether they fit.
     ///
     /// Under `generation.max_rules` the rules fit below the cap, and a refusal is counted. Under a capacity, rules
-    /// are evicted (never an order-1 rule, nor a rule active in `key`) until the `n` fit; a refusal is counted only
-    /// when no rule can be evicted.
+    /// are evicted (never a rule active in `key`, nor an order-1 rule unless `capacity.evict_order1`) until the `n`
+    /// fit; a refusal is counted only when no rule can be evicted.
     pub(super) fn room_for(&mut self, n: usize, key: u64) -> bool {
         if let Some(cap) = self.config.p.max_rules {
             if self.store.total() + n > cap {
@@ -34,12 +34,15 @@ impl Learner {
         true
     }
 
-    /// The rule to evict: of the next `candidates` evictable rules (order ≥ 2, not active in the situation `key`)
+    /// The rule to evict: of the next `candidates` evictable rules (order ≥ 2, or ≥ 1 with `capacity.evict_order1`;
+    /// not active in the situation `key`)
     /// met by the rotating hand over the slots, the one of the highest preference tier (`evict_tiers.rs`) that
     /// `victim` ranks first within it; `None` when no rule is evictable.
     pub(super) fn victim(&mut self, key: u64, victim: Victim, candidates: u32) -> Option<u32> {
         let len = self.store.rules.len();
         let prefs = self.config.p.economy.preferences;
+        let min_order = self.config.p.economy.min_victim_order;
+        let share = self.share_totals();
         let (mut best, mut best_tier, mut best_score) = (NONE, 0, f64::NEG_INFINITY);
         let mut seen = 0;
         for _ in 0..len {
@@ -51,11 +54,21 @@ impl Learner {
             };
             self.evict_hand = id + 1;
             let r = &self.store.rules[id];
-            if r.mask == 0 || order(r.mask) < 2 || key & self.problem.key_bits(r.mask) == r.key {
+            if r.mask == 0
+                || order(r.mask) < min_order
+                || key & self.problem.key_bits(r.mask) == r.key
+            {
                 continue;
             }
             seen += 1;
-            let tier = self.eviction_tier(id as u32, &prefs);
+            let mut tier = self.eviction_tier(id as u32, &prefs);
+            if let Some(totals) = share
+                && tier == super::evict_tiers::ORDINARY
+                && order(r.mask) >= 2
+                && self.over_share(r.mask, totals)
+            {
+                tier = super::evict_tiers::PREFERRED;
+            }
             if tier >= best_tier {
                 // Lexicographic (tier, score); a candidate whose score is −∞ (or NaN) is never chosen.
                 let score = self.eviction_score(id as u32, victim);

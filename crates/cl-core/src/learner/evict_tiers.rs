@@ -4,7 +4,7 @@
 
 use super::Learner;
 use crate::config::Preferences;
-use crate::store::NONE;
+use crate::store::{NONE, order};
 
 /// A protected young rule: evicted only when every candidate is protected.
 pub(super) const PROTECTED: u8 = 0;
@@ -31,6 +31,55 @@ impl Learner {
                 .subsume
                 .is_some_and(|(min, tol)| self.is_subsumed(id, min, tol));
         if preferred { PREFERRED } else { ORDINARY }
+    }
+
+    /// The totals the share test compares with (`capacity.share`): the decisions of every combination of order ≥ 2
+    /// and the rules of order ≥ 2; `None` without the option or before the first decision.
+    pub(super) fn share_totals(&self) -> Option<(u64, u64)> {
+        if self.view_wins.is_empty() {
+            return None;
+        }
+        let (mut wins, mut rules) = (0u64, 0u64);
+        for &m in &self.store.live {
+            if order(m) >= 2 {
+                wins += self.view_wins[usize::from(m)];
+                rules += u64::from(self.store.counts[usize::from(m)]);
+            }
+        }
+        (wins > 0).then_some((wins, rules))
+    }
+
+    /// Whether the combination `mask` (order ≥ 2) holds a larger part of the rules of order ≥ 2 than its part of
+    /// the decisions: rules_m / `rules` > wins_m / `wins`.
+    #[inline]
+    pub(super) fn over_share(&self, mask: u16, (wins, rules): (u64, u64)) -> bool {
+        let m = usize::from(mask);
+        u128::from(self.store.counts[m]) * u128::from(wins)
+            > u128::from(self.view_wins[m]) * u128::from(rules)
+    }
+
+    /// Counts one decision for the combination of each of action `a`'s most specific competing rules in the
+    /// current situation (the highest order ≥ 2 with at least `selection.min_samples` samples, before the update).
+    pub(super) fn count_wins(&mut self, a: u16) {
+        let min = self.config.p.min_samples_winner;
+        let top = self
+            .cache
+            .active
+            .iter()
+            .map(|&id| &self.store.hot[id as usize])
+            .filter(|h| h.action == a && h.n >= min)
+            .map(|h| order(h.mask))
+            .max()
+            .unwrap_or(0);
+        if top < 2 {
+            return;
+        }
+        for &id in &self.cache.active {
+            let h = self.store.hot[id as usize];
+            if h.action == a && h.n >= min && order(h.mask) == top {
+                self.view_wins[usize::from(h.mask)] += 1;
+            }
+        }
     }
 
     /// Whether a generalization of the rule in slot `id` (the same action, a proper sub-view of order ≥ 1) has at
@@ -87,6 +136,8 @@ mod tests {
             protect,
             subsume,
             dominated,
+            evict_order1: false,
+            share: false,
         });
         Learner::new(p, c.check().unwrap())
     }
@@ -221,5 +272,91 @@ mod tests {
             Some(young),
             "a protected rule goes when no other candidate is left"
         );
+    }
+
+    /// A learner over three detectors of 3 features and 2 actions with `capacity.share`.
+    fn sharing() -> Learner {
+        let detectors = ["a", "b", "c"]
+            .iter()
+            .map(|n| Detector::uniform(*n, 3, 0.0, 1.0).unwrap())
+            .collect();
+        let p = Problem::new(detectors, vec!["x".into(), "y".into()], &[]).unwrap();
+        let mut c = LearnerConfig::recommended();
+        c.capacity = Some(Capacity {
+            max_rules: usize::MAX,
+            victim: Victim::LeastSamples,
+            candidates: 64,
+            protect: None,
+            subsume: None,
+            dominated: None,
+            evict_order1: false,
+            share: true,
+        });
+        Learner::new(p, c.check().unwrap())
+    }
+
+    /// Inserts the rule of the view `mask` with features `fs` for `action` with the estimate `est`; its slot.
+    fn insert(l: &mut Learner, mask: u16, fs: [u16; 3], action: u16, est: Estimate) -> u32 {
+        let key = l.problem.pack(mask, &fs);
+        let id = l.store.insert(mask, key, action, l.step);
+        l.store.set_estimate(id, est);
+        id
+    }
+
+    #[test]
+    fn a_decision_counts_for_the_executed_actions_most_specific_competing_rules() {
+        let mut l = sharing();
+        // In the situation (0, 0, 0): for action 0, a competing a+b rule and a+b+c rule with one sample only; an
+        // a+c rule of action 1.
+        insert(&mut l, 0b011, [0, 0, 0], 0, estimate(-1.0, 3, 0.0));
+        insert(&mut l, 0b111, [0, 0, 0], 0, estimate(-1.0, 1, 0.0));
+        insert(&mut l, 0b101, [0, 0, 0], 1, estimate(-1.0, 9, 0.0));
+        let s = l.problem.situation_from_features(&[0, 0, 0]).unwrap();
+        let mut r = <rand::rngs::Xoshiro256PlusPlus as rand::SeedableRng>::seed_from_u64(1);
+        l.learn_terminal(&s, 0, -1.0, &mut r).unwrap();
+        assert_eq!(
+            l.view_wins[0b011], 1,
+            "the most specific competing rule of action 0"
+        );
+        assert_eq!(
+            l.view_wins[0b111], 0,
+            "one sample before the update: not competing"
+        );
+        assert_eq!(l.view_wins[0b101], 0, "another action's rule");
+        // Now the a+b+c rule competes and is the most specific: the decision is its combination's.
+        l.learn_terminal(&s, 0, -1.0, &mut r).unwrap();
+        assert_eq!((l.view_wins[0b011], l.view_wins[0b111]), (1, 1));
+    }
+
+    #[test]
+    fn a_rule_of_a_combination_above_its_share_is_evicted_before_a_less_sampled_one() {
+        let mut l = sharing();
+        insert(&mut l, 0b101, [1, 0, 1], 0, estimate(-1.0, 50, 0.0));
+        insert(&mut l, 0b101, [2, 0, 2], 0, estimate(-1.0, 50, 0.0));
+        let young = insert(&mut l, 0b011, [1, 1, 0], 0, Estimate::new());
+        // The situation (0, 0, 0) activates none of the three.
+        let key = l.problem.pack(0b111, &[0, 0, 0]);
+        assert_eq!(
+            share_victim(&mut l, key),
+            Some(young),
+            "before any decision: least samples"
+        );
+        // a+c holds two thirds of the rules and took a tenth of the decisions; a+b the rest.
+        l.view_wins[0b101] = 1;
+        l.view_wins[0b011] = 9;
+        let v = share_victim(&mut l, key).unwrap();
+        assert_eq!(
+            l.store.rules[v as usize].mask, 0b101,
+            "a+c is above its share"
+        );
+        // Without the option the same counts change nothing.
+        l.view_wins.clear();
+        assert_eq!(share_victim(&mut l, key), Some(young));
+    }
+
+    /// The victim under `least_samples` with the hand reset to the first slot.
+    fn share_victim(l: &mut Learner, key: u64) -> Option<u32> {
+        l.evict_hand = 0;
+        l.victim(key, Victim::LeastSamples, 64)
     }
 }

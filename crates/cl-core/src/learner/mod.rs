@@ -79,6 +79,8 @@ pub struct Learner {
     pub(crate) errors: trigger::ErrorTrack,
     /// The next rule slot eviction examines ([`crate::Capacity`]).
     pub(crate) evict_hand: usize,
+    /// Per detector combination, the decisions its rules took part in (`capacity.share`; empty without it).
+    pub(crate) view_wins: Vec<u64>,
     /// Experience replay's transitions (empty when replay is off).
     pub(crate) replay: replay::ReplayBuffer,
     /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.
@@ -151,6 +153,11 @@ impl Learner {
     pub(crate) fn empty(problem: Problem, config: ValidConfig) -> Self {
         let subsets = problem.subsets();
         let actions = problem.num_actions();
+        let view_wins = if config.p.economy.share {
+            vec![0; subsets]
+        } else {
+            Vec::new()
+        };
         Learner {
             gen_p: vec![config.p.generation_probability; subsets],
             store: Store::new(subsets),
@@ -180,6 +187,7 @@ impl Learner {
             full: (subsets - 1) as u16,
             errors: trigger::ErrorTrack::default(),
             evict_hand: 0,
+            view_wins,
             replay: replay::ReplayBuffer::default(),
             replay_scratch: replay::ReplayScratch::new(actions),
             pending: nstep::Pending::default(),

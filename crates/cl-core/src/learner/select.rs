@@ -116,6 +116,8 @@ impl Learner {
     /// q − k · sqrt(e²/n) with k = [`Evaluation::lower_bound`](crate::Evaluation::lower_bound); the highest value wins, ties to the lowest index.
     /// An action with no competing rule is valued by the q of its most-sampled active rule if that has a sample,
     /// and is never chosen otherwise (unless no action has any sample: then action 0).
+    /// With [`Evaluation::same_order`](crate::Evaluation::same_order) only the actions whose winners are of the
+    /// highest order among the actions' winners are compared.
     /// A situation from another problem has its features clamped into range.
     pub fn greedy(&self, situation: &Situation) -> usize {
         let key = self
@@ -141,9 +143,13 @@ impl Learner {
             &mut comp,
             &mut dispersion_upper,
         );
+        let top = self.top_order(cands.iter().map(|c| c.rule));
         let mut best = 0usize;
         let mut best_v = f64::NEG_INFINITY;
         for (a, c) in cands.iter().enumerate() {
+            if !self.at_order(c.rule, top) {
+                continue;
+            }
             let v = self.value(c, k);
             if v > best_v {
                 best = a;
@@ -151,6 +157,25 @@ impl Learner {
             }
         }
         best
+    }
+
+    /// Under `evaluation.same_order`, the highest order among the winners `rules` ([`NONE`](crate::store::NONE):
+    /// an action without one); 0 without the option or without any winner (every action is then compared).
+    fn top_order(&self, rules: impl Iterator<Item = u32>) -> u32 {
+        if !self.config.p.greedy_same_order {
+            return 0;
+        }
+        rules
+            .filter(|&id| id != crate::store::NONE)
+            .map(|id| self.store.rules[id as usize].order())
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Whether an action whose winner is `rule` is compared when the highest order is `top` (0: every action).
+    #[inline]
+    fn at_order(&self, rule: u32, top: u32) -> bool {
+        top == 0 || rule != crate::store::NONE && self.store.rules[rule as usize].order() == top
     }
 
     /// [`Learner::greedy`] under [`WinnerRule::MostSpecific`]: the same winners, found by the search of `specific`.
@@ -161,9 +186,13 @@ impl Learner {
             self.config.p.min_samples_winner,
         );
         most_specific(&self.store, key, bits, min, &mut winners);
+        let top = self.top_order(winners.iter().map(|c| c.rule));
         let mut best = 0usize;
         let mut best_v = f64::NEG_INFINITY;
         for (a, c) in winners.iter().enumerate() {
+            if !self.at_order(c.rule, top) {
+                continue;
+            }
             let v = winner_value(&self.store.rules, c.rule, c.fallback, c.fallback_n, k);
             if v > best_v {
                 best = a;
@@ -190,5 +219,58 @@ impl Learner {
         self.cache.active = active;
         self.cache.key = Some(key);
         self.cache.key_epoch = self.cache.epoch;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Detector, Learner, LearnerConfig, Problem};
+    use cl_stats::Estimate;
+
+    /// Two detectors of 2 features, 2 actions: in the situation (0, 0) action 0's winner is an order-1 rule with
+    /// q = −0.2, action 1's the order-2 rule with q = −0.5.
+    fn learner(same_order: bool) -> Learner {
+        let detectors = vec![
+            Detector::uniform("a", 2, 0.0, 1.0).unwrap(),
+            Detector::uniform("b", 2, 0.0, 1.0).unwrap(),
+        ];
+        let p = Problem::new(detectors, vec!["x".into(), "y".into()], &[]).unwrap();
+        let mut c = LearnerConfig::recommended();
+        c.evaluation.lower_bound = 0.0;
+        c.evaluation.same_order = same_order;
+        let mut l = Learner::new(p, c.check().unwrap());
+        let est = |q| Estimate::from_parts(q, 0.01, 10).unwrap();
+        for d in 0..2u16 {
+            let mask = 1 << d;
+            let key = l.problem.pack(mask, &[0, 0]);
+            let x = l.store.find(mask, key, 0);
+            l.store.set_estimate(x, est(-0.2));
+            let y = l.store.find(mask, key, 1);
+            l.store.set_estimate(y, est(-0.9));
+        }
+        let key = l.problem.pack(0b11, &[0, 0]);
+        let id = l.store.insert(0b11, key, 1, 0);
+        l.store.set_estimate(id, est(-0.5));
+        l
+    }
+
+    #[test]
+    fn the_same_order_greedy_compares_only_the_most_specific_winners() {
+        let s = |l: &Learner| l.problem().situation_from_features(&[0, 0]).unwrap();
+        let paper = learner(false);
+        assert_eq!(
+            paper.greedy(&s(&paper)),
+            0,
+            "every action's winner compared"
+        );
+        let same = learner(true);
+        assert_eq!(
+            same.greedy(&s(&same)),
+            1,
+            "only action 1's winner is of the highest order"
+        );
+        // Elsewhere every winner is of order 1: the same choice as the paper's.
+        let t = same.problem().situation_from_features(&[1, 1]).unwrap();
+        assert_eq!(same.greedy(&t), paper.greedy(&t));
     }
 }

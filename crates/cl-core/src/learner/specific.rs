@@ -219,6 +219,8 @@ mod tests {
                 protect: None,
                 subsume: None,
                 dominated: None,
+                evict_order1: false,
+                share: false,
             });
         }
         let mut l = Learner::new(p.clone(), c.check().unwrap());

@@ -173,9 +173,12 @@ impl Learner {
                 }
             }
         }
-        if materialize {
+        if self.config.p.economy.share {
+            self.count_wins(a);
+        }
+        if materialize || self.config.p.economy.min_victim_order < 2 {
             // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
-            let created = self.materialize(a);
+            let created = self.materialize(a, materialize);
             for &id in &created {
                 if let Some((est, habit, weight)) = self.updated(id, target) {
                     updates.push((id, est, habit, weight));
@@ -257,16 +260,31 @@ impl Learner {
         crossed
     }
 
-    /// Creates the rule for action `a` of every active generated view (order ≥ 2) that lacks one.
+    /// Creates the rule for action `a` of every active generated view (order ≥ 2) that lacks one (with `views`),
+    /// and, under `capacity.evict_order1`, of every order-1 view of the situation that lacks one (an evicted
+    /// order-1 rule is stored again at its action's next use).
     ///
     /// The active list is sorted by (mask, action), so each view's rules are consecutive.
     /// Returns the ids of the rules created (the scratch buffer of generation, to be handed back).
-    pub(super) fn materialize(&mut self, a: u16) -> Vec<u32> {
+    pub(super) fn materialize(&mut self, a: u16, views: bool) -> Vec<u32> {
         let mut created = std::mem::take(&mut self.scratch.gen_used);
         created.clear();
         let situation = self.cache.key.unwrap_or(0);
+        if self.config.p.economy.min_victim_order < 2 {
+            for d in 0..self.problem.detectors().len() {
+                let mask = 1u16 << d;
+                let vkey = situation & self.problem.key_bits(mask);
+                if self.store.find(mask, vkey, a) != crate::store::NONE
+                    || !self.room_for(1, situation)
+                {
+                    continue;
+                }
+                created.push(self.store.insert(mask, vkey, a, self.step));
+                self.counters.rules_materialized += 1;
+            }
+        }
         let mut i = 0;
-        while i < self.cache.active.len() {
+        while views && i < self.cache.active.len() {
             let r = &self.store.rules[self.cache.active[i] as usize];
             let (mask, vkey) = (r.mask, r.key);
             let mut has = false;
