@@ -71,6 +71,8 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
         dominated: None,
         schedule: None,
         consolidate: None,
+        evict_order1: false,
+        share: false,
     });
     let mut crowded = small.clone();
     crowded.capacity = Some(Capacity {

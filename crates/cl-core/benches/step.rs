@@ -109,6 +109,8 @@ fn step(c: &mut Criterion) {
                 dominated: None,
                 schedule: None,
                 consolidate: None,
+                evict_order1: false,
+                share: false,
             });
             c
         }),

@@ -12,6 +12,8 @@
 //!   is filled first) and the next slot the hand examines, `slots.hand`. The rules stay in canonical order. Under a
 //!   [`crate::CapacitySchedule`] without `from` whose cap has begun to fall, `slots.fall_from` keeps the rule count
 //!   it falls from.
+//! - With `capacity.share` the `slots` field also keeps the decisions counted per detector combination
+//!   (`slots.wins`, indexed by the combination's mask).
 //! - With the error trigger, the parents' bias or the crowding victim the file keeps the empty rule and the running
 //!   mean error (`errors`: its statistics, the mean and how many errors it averages).
 //!
@@ -35,6 +37,10 @@ pub(crate) struct SlotsRepr {
     /// The rule count at which a capacity schedule without `from` began to fall, once it has.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     fall_from: Option<usize>,
+    /// Per detector combination (indexed by its mask), the decisions counted by `capacity.share`; written only
+    /// with that option.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    wins: Vec<u64>,
 }
 
 /// The `errors` field: the empty rule and the running mean error. A `null` number reads as NaN, refused with
@@ -75,6 +81,7 @@ impl Learner {
             hand: self.evict_hand,
             free: self.store.free_slots().to_vec(),
             fall_from: self.cap_anchor,
+            wins: self.view_wins.clone(),
         })
     }
 
@@ -118,13 +125,29 @@ impl Learner {
         Ok(())
     }
 
-    /// Restores the free list and the hand after the rules were put in their slots.
-    pub(crate) fn load_slots(&mut self, slots: Option<&SlotsRepr>) {
+    /// Restores the free list, the hand and the decisions per combination after the rules were put in their
+    /// slots; a file without `slots.wins` starts the counts at 0.
+    ///
+    /// # Errors
+    /// [`PersistError::Inconsistent`] when `slots.wins` is given without `capacity.share` or with a length other
+    /// than the number of detector combinations.
+    pub(crate) fn load_slots(&mut self, slots: Option<&SlotsRepr>) -> Result<(), PersistError> {
         if let Some(s) = slots {
             self.store.set_free(s.free.clone());
             self.evict_hand = s.hand;
             self.cap_anchor = s.fall_from;
+            if !s.wins.is_empty() {
+                if s.wins.len() != self.view_wins.len() {
+                    return bad(format!(
+                        "slots.wins has {} entries, the configuration needs {} (one per detector combination with capacity.share, none without)",
+                        s.wins.len(),
+                        self.view_wins.len()
+                    ));
+                }
+                self.view_wins.clone_from(&s.wins);
+            }
         }
+        Ok(())
     }
 }
 

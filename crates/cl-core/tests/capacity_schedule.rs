@@ -24,6 +24,8 @@ fn scheduled(max_rules: usize, schedule: Option<CapacitySchedule>) -> LearnerCon
         dominated: None,
         schedule,
         consolidate: None,
+        evict_order1: false,
+        share: false,
     });
     c
 }

@@ -15,6 +15,10 @@ pub(crate) struct Economy {
     pub schedule: Option<CapacitySchedule>,
     /// The capacity's one-time reduction by decisions; `None`: off.
     pub consolidate: Option<Consolidate>,
+    /// The lowest order an eviction may remove: 1 with `capacity.evict_order1`, else 2 (also without a capacity).
+    pub min_victim_order: u32,
+    /// Shares of the budget learned from use (`capacity.share`; off without a capacity).
+    pub share: bool,
     /// Error-triggered generation: (factor, views per trigger, scale); `None`: off.
     pub trigger: Option<(f64, u32, ErrorScale)>,
     /// The scale of the parents' bias; `None`: uniform parents.
@@ -33,6 +37,8 @@ impl LearnerConfig {
         let mut preferences = Preferences::default();
         let mut schedule = None;
         let mut consolidate = None;
+        let mut min_victim_order = 2;
+        let mut share = false;
         let capacity = match &self.capacity {
             Some(Capacity {
                 max_rules,
@@ -43,6 +49,8 @@ impl LearnerConfig {
                 dominated,
                 schedule: sched,
                 consolidate: cons,
+                evict_order1,
+                share: by_use,
             }) => {
                 if *max_rules < 1 {
                     return Err(field("capacity.max_rules", max_rules, "at least 1"));
@@ -68,6 +76,10 @@ impl LearnerConfig {
                         "unset with capacity.schedule (both decide the cap)",
                     ));
                 }
+                if *evict_order1 {
+                    min_victim_order = 1;
+                }
+                share = *by_use;
                 Some((*max_rules, *victim, *candidates))
             }
             None => None,
@@ -105,6 +117,8 @@ impl LearnerConfig {
             preferences,
             schedule,
             consolidate,
+            min_victim_order,
+            share,
             trigger,
             parents,
             track_errors: trigger.is_some() || parents.is_some() || crowded,

@@ -10,8 +10,8 @@ impl Learner {
     /// Makes room for `n` new rules while the situation with packed key `key` is current; whether they fit.
     ///
     /// Under `generation.max_rules` the rules fit below the cap, and a refusal is counted. Under a capacity, rules
-    /// are evicted (never an order-1 rule, nor a rule active in `key`) until the `n` fit; a refusal is counted only
-    /// when no rule can be evicted.
+    /// are evicted (never a rule active in `key`, nor an order-1 rule unless `capacity.evict_order1`) until the `n`
+    /// fit; a refusal is counted only when no rule can be evicted.
     pub(super) fn room_for(&mut self, n: usize, key: u64) -> bool {
         if let Some(cap) = self.config.p.max_rules {
             if self.store.total() + n > cap {
@@ -81,7 +81,8 @@ impl Learner {
         }
     }
 
-    /// The rule to evict: of the next `candidates` evictable rules (order ≥ 2, not active in the situation `key`)
+    /// The rule to evict: of the next `candidates` evictable rules (order ≥ 2, or ≥ 1 with `capacity.evict_order1`;
+    /// not active in the situation `key`)
     /// met by the rotating hand over the slots, the one of the highest preference tier (`evict_tiers.rs`) that
     /// `victim` ranks first within it; `None` when no rule is evictable.
     ///
@@ -91,12 +92,17 @@ impl Learner {
         let prefs = self.config.p.economy.preferences;
         let mut marks = std::mem::take(&mut self.scratch.evict_marks);
         let mut marked = std::mem::take(&mut self.scratch.evict_marked);
-        self.mark_active(key, &mut marks, &mut marked);
-        let plain = prefs.protect.is_none() && prefs.subsume.is_none() && prefs.dominated.is_none();
+        let min_order = self.config.p.economy.min_victim_order;
+        self.mark_active(key, min_order, &mut marks, &mut marked);
+        let share = self.share_totals();
+        let plain = prefs.protect.is_none()
+            && prefs.subsume.is_none()
+            && prefs.dominated.is_none()
+            && share.is_none();
         let best = if plain && victim == Victim::LeastSamples {
-            self.scan_least_samples(&marks, candidates)
+            self.scan_least_samples(&marks, min_order, candidates)
         } else {
-            self.scan(&marks, candidates, victim, &prefs)
+            self.scan(&marks, min_order, candidates, victim, &prefs, share)
         };
         for &id in &marked {
             marks[id as usize >> 6] = 0;
@@ -106,9 +112,9 @@ impl Learner {
         (best != NONE).then_some(best)
     }
 
-    /// Sets in `marks` (one bit per slot) the bit of every rule of order ≥ 2 active in the situation `key`, and lists
-    /// those rules in `marked`; `marks` is all clear on entry and grows to cover every slot.
-    fn mark_active(&self, key: u64, marks: &mut Vec<u64>, marked: &mut Vec<u32>) {
+    /// Sets in `marks` (one bit per slot) the bit of every rule of order ≥ `min_order` active in the situation `key`,
+    /// and lists those rules in `marked`; `marks` is all clear on entry and grows to cover every slot.
+    fn mark_active(&self, key: u64, min_order: u32, marks: &mut Vec<u64>, marked: &mut Vec<u32>) {
         let words = self.store.rules.len().div_ceil(64);
         if marks.len() < words {
             marks.resize(words, 0);
@@ -116,7 +122,7 @@ impl Learner {
         marked.clear();
         let bits = self.problem.key_bits_all();
         for &m in &self.store.live {
-            if order(m) < 2 {
+            if order(m) < min_order {
                 continue;
             }
             let mut id = self.store.head(m, key & bits[usize::from(m)]);
@@ -128,15 +134,22 @@ impl Learner {
         }
     }
 
-    /// Walks the slots from the rotating hand on (wrapping once), calling `visit` on each evictable rule (order ≥ 2,
-    /// a free slot having order 0, and not marked active) until `candidates` are met or every slot was seen; the
-    /// hand's new position (the slot after the last one seen).
+    /// Walks the slots from the rotating hand on (wrapping once), calling `visit` on each evictable rule (order ≥
+    /// `min_order`, which is at least 1, a free slot having order 0, and not marked active) until `candidates` are met
+    /// or every slot was seen; the hand's new position (the slot after the last one seen).
     ///
     /// The walk is two contiguous runs of slots (from the hand to the end, then from the start), so the loop reads
     /// each slot's hot record and its mark with no test of the wrap.
     #[inline(always)]
-    fn walk(&self, marks: &[u64], candidates: u32, mut visit: impl FnMut(usize)) -> usize {
+    fn walk(
+        &self,
+        marks: &[u64],
+        min_order: u32,
+        candidates: u32,
+        mut visit: impl FnMut(usize),
+    ) -> usize {
         let hot = &self.store.hot[..];
+        let min_order = u8::try_from(min_order).unwrap_or(u8::MAX);
         let len = hot.len();
         if len == 0 {
             return self.evict_hand;
@@ -150,7 +163,9 @@ impl Learner {
         let mut seen = 0;
         for (from, to) in [(start, len), (0, start)] {
             for (id, h) in hot[from..to].iter().enumerate().map(|(i, h)| (from + i, h)) {
-                if ORDER[usize::from(h.mask & 0xFF)] < 2 || marks[id >> 6] >> (id & 63) & 1 != 0 {
+                if ORDER[usize::from(h.mask & 0xFF)] < min_order
+                    || marks[id >> 6] >> (id & 63) & 1 != 0
+                {
                     continue;
                 }
                 visit(id);
@@ -169,9 +184,9 @@ impl Learner {
     ///
     /// The same rule as [`Learner::scan`] with the score of [`Learner::eviction_score`]: a candidate with more
     /// samples than the best so far has a lower score (its age is below 2³²), so its last use is not read.
-    fn scan_least_samples(&mut self, marks: &[u64], candidates: u32) -> u32 {
+    fn scan_least_samples(&mut self, marks: &[u64], min_order: u32, candidates: u32) -> u32 {
         let (mut best, mut best_n, mut best_score) = (NONE, u32::MAX, f64::NEG_INFINITY);
-        self.evict_hand = self.walk(marks, candidates, |id| {
+        self.evict_hand = self.walk(marks, min_order, candidates, |id| {
             let n = self.store.hot[id].n;
             if n <= best_n {
                 let score = self.eviction_score(id as u32, Victim::LeastSamples);
@@ -183,12 +198,28 @@ impl Learner {
         best
     }
 
-    /// The victim under any `victim` and preferences `prefs`: lexicographic (tier, score) among the next
-    /// `candidates` evictable rules; [`NONE`] without one.
-    fn scan(&mut self, marks: &[u64], candidates: u32, victim: Victim, prefs: &Preferences) -> u32 {
+    /// The victim under any `victim`, preferences `prefs` and budget shares `share` (`capacity.share`'s totals):
+    /// lexicographic (tier, score) among the next `candidates` evictable rules; [`NONE`] without one.
+    fn scan(
+        &mut self,
+        marks: &[u64],
+        min_order: u32,
+        candidates: u32,
+        victim: Victim,
+        prefs: &Preferences,
+        share: Option<(u64, u64)>,
+    ) -> u32 {
         let (mut best, mut best_tier, mut best_score) = (NONE, 0, f64::NEG_INFINITY);
-        self.evict_hand = self.walk(marks, candidates, |id| {
-            let tier = self.eviction_tier(id as u32, prefs);
+        self.evict_hand = self.walk(marks, min_order, candidates, |id| {
+            let mut tier = self.eviction_tier(id as u32, prefs);
+            let mask = self.store.rules[id].mask;
+            if let Some(totals) = share
+                && tier == super::evict_tiers::ORDINARY
+                && order(mask) >= 2
+                && self.over_share(mask, totals)
+            {
+                tier = super::evict_tiers::PREFERRED;
+            }
             if tier >= best_tier {
                 // Lexicographic (tier, score); a candidate whose score is −∞ (or NaN) is never chosen.
                 let score = self.eviction_score(id as u32, victim);
@@ -207,6 +238,9 @@ impl Learner {
         match victim {
             Victim::LeastSamples => age - f64::from(r.est.n()) * 4_294_967_296.0,
             Victim::LeastRecent => age,
+            // An order-1 rule (a candidate only under `capacity.evict_order1`) has no generalization to be
+            // redundant with: the last choice, but a choice, so that the victim is found.
+            Victim::Redundant if order(r.mask) < 2 => f64::MIN,
             Victim::Redundant => -self.least_distinction(id),
             Victim::Crowded => {
                 let s = self.errors.scale(crate::ErrorScale::EmptyRule);

@@ -84,6 +84,8 @@ pub struct Learner {
     pub(crate) cap_anchor: Option<usize>,
     /// The situations of the last steps before a one-time reduction ([`crate::Consolidate`]), oldest first.
     pub(crate) recent: std::collections::VecDeque<u64>,
+    /// Per detector combination, the decisions its rules took part in (`capacity.share`; empty without it).
+    pub(crate) view_wins: Vec<u64>,
     /// Experience replay's transitions (empty when replay is off).
     pub(crate) replay: replay::ReplayBuffer,
     /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.
@@ -161,6 +163,11 @@ impl Learner {
     pub(crate) fn empty(problem: Problem, config: ValidConfig) -> Self {
         let subsets = problem.subsets();
         let actions = problem.num_actions();
+        let view_wins = if config.p.economy.share {
+            vec![0; subsets]
+        } else {
+            Vec::new()
+        };
         Learner {
             gen_p: vec![config.p.generation_probability; subsets],
             store: Store::new(subsets),
@@ -194,6 +201,7 @@ impl Learner {
             evict_hand: 0,
             cap_anchor: None,
             recent: std::collections::VecDeque::new(),
+            view_wins,
             replay: replay::ReplayBuffer::default(),
             replay_scratch: replay::ReplayScratch::new(actions),
             pending: nstep::Pending::default(),

@@ -221,6 +221,8 @@ mod tests {
                 dominated: None,
                 schedule: None,
                 consolidate: None,
+                evict_order1: false,
+                share: false,
             });
         }
         let mut l = Learner::new(p.clone(), c.check().unwrap());
