@@ -158,7 +158,7 @@ enum Preset {
     Recommended,
     /// The literal reading of the paper.
     Paper,
-    /// The recommended learner with at most the paper's 7 457 rules (eviction at a capacity).
+    /// The recommended learner with at most the paper's 7 457 rules (eviction at a capacity; the greedy at the highest order).
     Compact,
     /// The recommended learner with experience replay, γ = 0.8 and ε = 0.35 (more learning per iteration).
     SampleEfficient,

@@ -468,9 +468,13 @@ fn the_budget_options_stay_out_of_the_named_configurations_and_round_trip() {
     ] {
         let text = serde_json::to_string(&c).unwrap();
         assert!(
-            !text.contains("evict_order1")
-                && !text.contains("share")
-                && !text.contains("same_order"),
+            !text.contains("evict_order1") && !text.contains("share"),
+            "{text}"
+        );
+        // Only `compact()` compares the greedy actions at the highest order.
+        assert_eq!(
+            text.contains("same_order"),
+            c == LearnerConfig::compact(),
             "{text}"
         );
     }

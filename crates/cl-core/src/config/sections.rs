@@ -598,16 +598,22 @@ impl LearnerConfig {
         }
     }
 
-    /// The best configuration measured at or below the paper's 7 457 rules: [`LearnerConfig::recommended`] with a
-    /// [`Capacity`] of 7 457 rules (generation goes on, each new rule evicting the rule with the fewest samples among
-    /// 256 examined; never an order-1 rule) and its own ε = 0.35 (0.4 measured worse at the capacity), chosen on the
-    /// tuning references (`docs/algorithm.md` gives its test-set figures, `docs/experiments.md` the measurements).
+    /// The best configuration measured at or below the paper's 7 457 rules at every step: [`LearnerConfig::recommended`]
+    /// with a [`Capacity`] of 7 457 rules (generation goes on, each new rule evicting the rule with the fewest samples
+    /// among 256 examined; never an order-1 rule), its own ε = 0.35 (0.4 measured worse at the capacity), and a greedy
+    /// action chosen among the actions whose winners are of the situation's highest order
+    /// ([`Evaluation::same_order`]); chosen on the tuning references (`docs/algorithm.md` gives its test-set figures,
+    /// `docs/experiments.md` the measurements).
     pub fn compact() -> Self {
         let recommended = Self::recommended();
         LearnerConfig {
             selection: Selection {
                 exploration: 0.35,
                 ..recommended.selection
+            },
+            evaluation: Evaluation {
+                same_order: true,
+                ..recommended.evaluation
             },
             capacity: Some(Capacity {
                 max_rules: 7457,
