@@ -4,7 +4,8 @@
 //! Both observe the task's detector values (one per detector, in detector order), the numbers CL's detectors
 //! discretize, and choose an action index, so they train through [`crate::agent_run::AgentRun`] on the same
 //! training streams as CL and are evaluated through [`Task::evaluate_on`](crate::task::Task::evaluate_on).
-//! The reward, γ and ε are the CL learner's ([`Shared::of`]).
+//! The reward and γ are the CL learner's ([`Shared::of`]); each baseline's exploration ε is its own, chosen on the
+//! tuning references with its other hyper-parameters ([`Q_EPSILON`], [`SARSA_EPSILON`]).
 
 use cl_core::{Detector, LearnerConfig};
 use control_traits::{Agent, Controller, Transition};
@@ -21,12 +22,16 @@ use crate::rng::BenchRng;
 /// The learning rate of tabular Q-learning on the arm, α = 1/(1 + n): chosen on the tuning references
 /// (`cl-bench tune-baselines`; the grid and its scores are in docs/experiments.md).
 pub const Q_RATE: LearningRate = LearningRate::Visits;
+/// The exploration probability ε of tabular Q-learning on the arm (at every budget), chosen on the tuning references.
+pub const Q_EPSILON: f64 = 0.05;
 /// The step size α of SARSA(λ) on the arm, chosen on the tuning references.
-pub const SARSA_ALPHA: f64 = 0.2;
+pub const SARSA_ALPHA: f64 = 0.4;
 /// The trace decay λ of SARSA(λ) on the arm, chosen on the tuning references.
 pub const SARSA_LAMBDA: f64 = 0.5;
 /// The number of tilings of SARSA(λ) on the arm, chosen on the tuning references.
 pub const SARSA_TILINGS: usize = 8;
+/// The exploration probability ε of SARSA(λ) on the arm, chosen on the tuning references.
+pub const SARSA_EPSILON: f64 = 0.05;
 /// Tiles per input dimension of one tiling, fixed before tuning.
 pub const SARSA_TILES: usize = 10;
 /// Slots of the hashed weight table (per action), fixed before tuning: the memory is a stated quantity.
@@ -34,23 +39,38 @@ pub const SARSA_SLOTS: usize = 1 << 14;
 /// Traces below this value are dropped.
 pub const SARSA_TRACE_CUTOFF: f64 = 0.01;
 
-/// What the baselines share with the CL learner: the discount γ and the exploration probability ε.
+/// What the baselines share with the CL learner: the discount γ, part of the task's objective (the reward is the
+/// task's too). The exploration ε is not shared: it is a hyper-parameter of each learner ([`QTuning`], [`SarsaTuning`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Shared {
     /// The discount γ (the CL learner's `target.gamma`).
     pub discount: f64,
-    /// The probability ε of a random action (the CL learner's `selection.exploration`).
-    pub epsilon: f64,
 }
 
 impl Shared {
-    /// γ and ε of the CL learner `learner`.
+    /// γ of the CL learner `learner`.
     pub fn of(learner: &LearnerConfig) -> Self {
         Self {
             discount: learner.target.gamma,
-            epsilon: learner.selection.exploration,
         }
     }
+}
+
+/// The hyper-parameters of tabular Q-learning that are tuned on the arm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QTuning {
+    /// The learning rate.
+    pub rate: LearningRate,
+    /// The probability ε of a random action.
+    pub epsilon: f64,
+}
+
+impl QTuning {
+    /// The named defaults: [`Q_RATE`], [`Q_EPSILON`].
+    pub const CHOSEN: Self = Self {
+        rate: Q_RATE,
+        epsilon: Q_EPSILON,
+    };
 }
 
 /// The complete situations of a task: one state per combination of one feature of each group of exclusive
@@ -162,12 +182,12 @@ pub struct QAgent {
 }
 
 impl QAgent {
-    /// The configuration on the arm: γ and ε of the CL learner, the learning rate `rate`, a zero initial table.
-    pub fn config(shared: Shared, rate: LearningRate) -> QLearningConfig {
+    /// The configuration on the arm: γ of the CL learner, the rate and ε of `tuning`, a zero initial table.
+    pub fn config(shared: Shared, tuning: QTuning) -> QLearningConfig {
         QLearningConfig {
             discount: shared.discount,
-            epsilon: shared.epsilon,
-            rate,
+            epsilon: tuning.epsilon,
+            rate: tuning.rate,
             initial_value: 0.0,
         }
     }
@@ -231,14 +251,17 @@ pub struct SarsaTuning {
     pub lambda: f64,
     /// The number of tilings.
     pub tilings: usize,
+    /// The probability ε of a random action.
+    pub epsilon: f64,
 }
 
 impl SarsaTuning {
-    /// The named defaults: [`SARSA_ALPHA`], [`SARSA_LAMBDA`], [`SARSA_TILINGS`].
+    /// The named defaults: [`SARSA_ALPHA`], [`SARSA_LAMBDA`], [`SARSA_TILINGS`], [`SARSA_EPSILON`].
     pub const CHOSEN: Self = Self {
         alpha: SARSA_ALPHA,
         lambda: SARSA_LAMBDA,
         tilings: SARSA_TILINGS,
+        epsilon: SARSA_EPSILON,
     };
 }
 
@@ -258,7 +281,7 @@ pub struct SarsaAgent {
 }
 
 impl SarsaAgent {
-    /// The configuration on `task`: γ and ε of the CL learner, `tuning`, [`SARSA_TILES`] tiles per dimension,
+    /// The configuration on `task`: γ of the CL learner, `tuning` (α, λ, tilings, ε), [`SARSA_TILES`] tiles per dimension,
     /// [`SARSA_SLOTS`] slots, replacing traces, a zero initial value; and which detector feeds each input.
     ///
     /// # Errors
@@ -305,7 +328,7 @@ impl SarsaAgent {
             alpha: tuning.alpha,
             lambda: tuning.lambda,
             discount: shared.discount,
-            epsilon: shared.epsilon,
+            epsilon: tuning.epsilon,
             trace: TraceKind::Replacing,
             trace_cutoff: SARSA_TRACE_CUTOFF,
             initial_value: 0.0,
@@ -395,7 +418,7 @@ mod tests {
         assert_eq!(s.space().sizes(), &[44, 22, 22]);
         let q = QAgent::new(
             &task,
-            QAgent::config(Shared::of(&LearnerConfig::recommended()), Q_RATE),
+            QAgent::config(Shared::of(&LearnerConfig::recommended()), QTuning::CHOSEN),
             1,
         )
         .unwrap();
@@ -428,7 +451,7 @@ mod tests {
             config.tiling.dimensions[0].high,
             std::f64::consts::FRAC_PI_2
         );
-        assert_eq!((config.discount, config.epsilon), (0.7, 0.4));
+        assert_eq!((config.discount, config.epsilon), (0.7, SARSA_EPSILON));
         let mut cut = task.clone();
         cut.detectors.truncate(2);
         assert!(matches!(

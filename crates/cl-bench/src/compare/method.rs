@@ -3,10 +3,9 @@
 use crate::config::TaskConfig;
 use cl_core::LearnerConfig;
 use ctrl_pid::AntiWindup;
-use rl_baselines::LearningRate;
 use serde::{Deserialize, Serialize};
 
-use crate::baseline_agents::SarsaTuning;
+use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::error::BenchError;
 use crate::pid_baseline::{self, PidBaseline, PidTuningConfig};
 use crate::reference::SetName;
@@ -61,8 +60,8 @@ pub enum Learning {
     /// The CL learner with this configuration on its own task: other detectors over the same arm, actions,
     /// reward and references (the references are checked to be the comparison's).
     ClOnTask(LearnerConfig, Box<TaskConfig>),
-    /// Tabular Q-learning over the complete situations with this learning rate.
-    Q(LearningRate),
+    /// Tabular Q-learning over the complete situations with these hyper-parameters.
+    Q(QTuning),
     /// SARSA(λ) over tile-coded errors with these hyper-parameters.
     Sarsa(SarsaTuning),
 }

@@ -23,7 +23,7 @@ use std::time::Instant;
 use cl_core::LearnerConfig;
 use rayon::prelude::*;
 
-use crate::baseline_agents::{Q_RATE, SarsaTuning};
+use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::config::TaskConfig;
 use crate::error::{BenchError, chain};
 use crate::held_out::BootstrapRecord;
@@ -55,7 +55,7 @@ pub struct CompareSpec {
     pub acceptable_factor: f64,
     /// Whether this is the reduced comparison of `--quick`.
     pub quick: bool,
-    /// The CL learner whose reward, γ and ε the baselines share.
+    /// The CL learner whose reward and γ the baselines share (their ε is their own).
     pub shared: LearnerConfig,
     /// The learners.
     pub learners: Vec<LearnerMethod>,
@@ -81,7 +81,7 @@ impl CompareSpec {
             LearnerMethod::new(
                 &format!("q_{factor}x"),
                 &format!("tabular Q-learning, {factor}× budget"),
-                Learning::Q(Q_RATE),
+                Learning::Q(QTuning::CHOSEN),
                 factor,
             )
         };

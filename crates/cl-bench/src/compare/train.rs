@@ -221,10 +221,10 @@ pub fn train(
             let own = Task::new((**own).clone())?;
             drive(&own, TrainingRun::new(&own, config, seeds)?, at, set)
         }
-        Learning::Q(rate) => {
+        Learning::Q(tuning) => {
             let agent = QAgent::new(
                 task.config(),
-                QAgent::config(shared, *rate),
+                QAgent::config(shared, *tuning),
                 seeds.learner_seed,
             )?;
             drive(

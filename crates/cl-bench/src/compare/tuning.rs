@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use rl_baselines::LearningRate;
 use serde::{Deserialize, Serialize};
 
-use crate::baseline_agents::SarsaTuning;
+use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::error::{BenchError, chain};
 use crate::held_out::{BootstrapRecord, ScoredRun, SetReport, SetRow};
 use crate::reference::SetName;
@@ -19,25 +19,39 @@ use super::train::train;
 /// comparison's training streams either.
 pub const TUNING_SEED: u64 = 1;
 
-/// The grid: Q-learning's rate (five constants and 1/(1 + n)); SARSA(λ)'s α × λ × tilings (4 × 2 × 2).
+/// The exploration probabilities ε of the grid, crossed with each method's other hyper-parameters.
+pub const EPSILONS: [f64; 5] = [0.05, 0.1, 0.15, 0.25, 0.4];
+
+/// The grid: Q-learning's rate (five constants and 1/(1 + n)) × ε (6 × 5); SARSA(λ)'s α × λ × tilings × ε
+/// (4 × 2 × 2 × 5).
 pub fn grid() -> Vec<LearnerMethod> {
     let mut grid = Vec::new();
-    let q =
-        |rate: LearningRate, name: String| LearnerMethod::new(&name, &name, Learning::Q(rate), 1);
-    for alpha in [0.05, 0.1, 0.2, 0.5, 1.0] {
-        grid.push(q(LearningRate::Constant(alpha), format!("q alpha={alpha}")));
+    let rates = [0.05, 0.1, 0.2, 0.5, 1.0]
+        .map(|alpha| (LearningRate::Constant(alpha), format!("{alpha}")))
+        .into_iter()
+        .chain([(LearningRate::Visits, "1/(1+n)".to_string())]);
+    for (rate, alpha) in rates {
+        for epsilon in EPSILONS {
+            let name = format!("q alpha={alpha} epsilon={epsilon}");
+            let t = QTuning { rate, epsilon };
+            grid.push(LearnerMethod::new(&name, &name, Learning::Q(t), 1));
+        }
     }
-    grid.push(q(LearningRate::Visits, "q alpha=1/(1+n)".into()));
     for alpha in [0.1, 0.2, 0.4, 0.8] {
         for lambda in [0.5, 0.9] {
             for tilings in [4, 8] {
-                let name = format!("sarsa alpha={alpha} lambda={lambda} tilings={tilings}");
-                let t = SarsaTuning {
-                    alpha,
-                    lambda,
-                    tilings,
-                };
-                grid.push(LearnerMethod::new(&name, &name, Learning::Sarsa(t), 1));
+                for epsilon in EPSILONS {
+                    let name = format!(
+                        "sarsa alpha={alpha} lambda={lambda} tilings={tilings} epsilon={epsilon}"
+                    );
+                    let t = SarsaTuning {
+                        alpha,
+                        lambda,
+                        tilings,
+                        epsilon,
+                    };
+                    grid.push(LearnerMethod::new(&name, &name, Learning::Sarsa(t), 1));
+                }
             }
         }
     }
