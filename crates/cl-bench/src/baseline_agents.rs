@@ -25,13 +25,13 @@ pub const Q_RATE: LearningRate = LearningRate::Visits;
 /// The exploration probability ε of tabular Q-learning on the arm (at every budget), chosen on the tuning references.
 pub const Q_EPSILON: f64 = 0.05;
 /// The step size α of SARSA(λ) on the arm, chosen on the tuning references.
-pub const SARSA_ALPHA: f64 = 0.4;
+pub const SARSA_ALPHA: f64 = 0.2;
 /// The trace decay λ of SARSA(λ) on the arm, chosen on the tuning references.
 pub const SARSA_LAMBDA: f64 = 0.5;
 /// The number of tilings of SARSA(λ) on the arm, chosen on the tuning references.
 pub const SARSA_TILINGS: usize = 8;
 /// The exploration probability ε of SARSA(λ) on the arm, chosen on the tuning references.
-pub const SARSA_EPSILON: f64 = 0.05;
+pub const SARSA_EPSILON: f64 = 0.15;
 /// Tiles per input dimension of one tiling, fixed before tuning.
 pub const SARSA_TILES: usize = 10;
 /// Slots of the hashed weight table (per action), fixed before tuning: the memory is a stated quantity.
@@ -458,6 +458,27 @@ mod tests {
             SarsaAgent::config(&cut, shared, SarsaTuning::CHOSEN),
             Err(BenchError::Config { .. })
         ));
+    }
+
+    #[test]
+    fn the_baselines_explore_with_their_own_epsilon_and_share_only_the_discount() {
+        let task = TaskConfig::paper();
+        let mut cl = LearnerConfig::recommended();
+        cl.selection.exploration = 0.9;
+        cl.target.gamma = 0.6;
+        let shared = Shared::of(&cl);
+        let q = QAgent::config(shared, QTuning::CHOSEN);
+        assert_eq!((q.discount, q.epsilon, q.rate), (0.6, Q_EPSILON, Q_RATE));
+        let (s, _) = SarsaAgent::config(&task, shared, SarsaTuning::CHOSEN).unwrap();
+        assert_eq!((s.discount, s.epsilon), (0.6, SARSA_EPSILON));
+        let own = SarsaTuning {
+            epsilon: 0.25,
+            ..SarsaTuning::CHOSEN
+        };
+        assert_eq!(
+            SarsaAgent::config(&task, shared, own).unwrap().0.epsilon,
+            0.25
+        );
     }
 
     #[test]

@@ -251,3 +251,25 @@ pub fn write_comparison(dir: &Path, outcome: &CompareOutcome) -> Result<(), Benc
     figures::reference_figure(&dir.join("reference"), &outcome.comparison, &outcome.traces)?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_comparison_trains_each_baseline_with_its_chosen_parameters_at_every_budget() {
+        for quick in [false, true] {
+            let spec = CompareSpec::new(quick);
+            let q: Vec<_> = spec
+                .learners
+                .iter()
+                .filter(|m| matches!(m.learning, Learning::Q(_)))
+                .map(|m| (m.budget_factor, &m.learning))
+                .collect();
+            let chosen = Learning::Q(QTuning::CHOSEN);
+            assert_eq!(q, [(1, &chosen), (5, &chosen), (20, &chosen)]);
+            let sarsa = spec.learners.iter().find(|m| m.name == "sarsa").unwrap();
+            assert_eq!(sarsa.learning, Learning::Sarsa(SarsaTuning::CHOSEN));
+        }
+    }
+}

@@ -145,3 +145,39 @@ pub fn score(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::baseline_agents::{Q_EPSILON, SARSA_EPSILON};
+
+    #[test]
+    fn the_grid_crosses_every_epsilon_with_each_methods_parameters_and_holds_the_chosen_ones() {
+        let grid = grid();
+        let q: Vec<QTuning> = grid
+            .iter()
+            .filter_map(|m| match m.learning {
+                Learning::Q(t) => Some(t),
+                _ => None,
+            })
+            .collect();
+        let sarsa: Vec<SarsaTuning> = grid
+            .iter()
+            .filter_map(|m| match m.learning {
+                Learning::Sarsa(t) => Some(t),
+                _ => None,
+            })
+            .collect();
+        assert_eq!((q.len(), sarsa.len()), (6 * 5, 16 * 5));
+        for e in EPSILONS {
+            assert_eq!(q.iter().filter(|t| t.epsilon == e).count(), 6);
+            assert_eq!(sarsa.iter().filter(|t| t.epsilon == e).count(), 16);
+        }
+        assert!(q.contains(&QTuning::CHOSEN) && sarsa.contains(&SarsaTuning::CHOSEN));
+        assert!(EPSILONS.contains(&Q_EPSILON) && EPSILONS.contains(&SARSA_EPSILON));
+        let mut names: Vec<&str> = grid.iter().map(|m| m.name.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), grid.len(), "every candidate has its own name");
+    }
+}
