@@ -64,7 +64,7 @@ impl CompareArgs {
 #[derive(Args)]
 pub struct TuneBaselinesArgs {
     /// Runs per candidate.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 10)]
     runs: usize,
     /// Iterations per run (default: the comparison's budget, 50 000).
     #[arg(long)]
