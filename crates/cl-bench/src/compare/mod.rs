@@ -23,7 +23,7 @@ use std::time::Instant;
 use cl_core::LearnerConfig;
 use rayon::prelude::*;
 
-use crate::baseline_agents::{Q_RATE, SarsaTuning};
+use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::config::TaskConfig;
 use crate::error::{BenchError, chain};
 use crate::held_out::BootstrapRecord;
@@ -55,7 +55,7 @@ pub struct CompareSpec {
     pub acceptable_factor: f64,
     /// Whether this is the reduced comparison of `--quick`.
     pub quick: bool,
-    /// The CL learner whose reward, γ and ε the baselines share.
+    /// The CL learner whose reward and γ the baselines share (their ε is their own).
     pub shared: LearnerConfig,
     /// The learners.
     pub learners: Vec<LearnerMethod>,
@@ -81,7 +81,7 @@ impl CompareSpec {
             LearnerMethod::new(
                 &format!("q_{factor}x"),
                 &format!("tabular Q-learning, {factor}× budget"),
-                Learning::Q(Q_RATE),
+                Learning::Q(QTuning::CHOSEN),
                 factor,
             )
         };
@@ -250,4 +250,26 @@ pub fn write_comparison(dir: &Path, outcome: &CompareOutcome) -> Result<(), Benc
     figures::curves_figure(&dir.join("curves"), &outcome.comparison)?;
     figures::reference_figure(&dir.join("reference"), &outcome.comparison, &outcome.traces)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_comparison_trains_each_baseline_with_its_chosen_parameters_at_every_budget() {
+        for quick in [false, true] {
+            let spec = CompareSpec::new(quick);
+            let q: Vec<_> = spec
+                .learners
+                .iter()
+                .filter(|m| matches!(m.learning, Learning::Q(_)))
+                .map(|m| (m.budget_factor, &m.learning))
+                .collect();
+            let chosen = Learning::Q(QTuning::CHOSEN);
+            assert_eq!(q, [(1, &chosen), (5, &chosen), (20, &chosen)]);
+            let sarsa = spec.learners.iter().find(|m| m.name == "sarsa").unwrap();
+            assert_eq!(sarsa.learning, Learning::Sarsa(SarsaTuning::CHOSEN));
+        }
+    }
 }
