@@ -158,9 +158,18 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
     if let Some(s) = a.seed {
         spec.seed = s;
     }
+    // A file in the workspace is recorded by its path from the workspace's root, so the report does not depend on
+    // where the checkout is.
     let externals = external_files(&a, root)?
         .iter()
-        .map(|p| ExternalMethod::read(p))
+        .map(|p| {
+            ExternalMethod::read(p).map(|mut m| {
+                if let Ok(rel) = p.strip_prefix(root) {
+                    m.file = rel.display().to_string();
+                }
+                m
+            })
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let invocation = Invocation::new(Vec::new(), 0, serde_json::json!({ "compare": a.quick }));
     let _dir = OutputDir::open(
