@@ -2,7 +2,6 @@
 
 use super::Learner;
 use super::specific::{Specific, most_specific, winner_value};
-use super::winners::{Cand, dispersion_upper, winners};
 use crate::store::{NONE, order};
 use crate::{Situation, WinnerRule};
 
@@ -124,21 +123,7 @@ impl Learner {
                 picks.push((if c.rule != NONE { c.rule } else { c.fallback }, v));
             }
         } else {
-            let mut active = Vec::with_capacity(256);
-            let mut cands = vec![Cand::EMPTY; na];
-            let mut comp = Vec::with_capacity(256);
-            self.store
-                .active(key, self.problem.key_bits_all(), &mut active);
-            winners(
-                &self.store,
-                &active,
-                &self.config.p,
-                self.full,
-                &mut cands,
-                &mut comp,
-                &mut dispersion_upper,
-            );
-            for c in &cands {
+            for c in &self.deterministic_winners(key) {
                 let v = self.value(c, k);
                 picks.push((if c.rule != NONE { c.rule } else { c.fallback }, v));
             }

@@ -109,6 +109,27 @@ impl Learner {
         best
     }
 
+    /// Every action's deterministic winner in the situation with packed key `key` under a winner rule other than
+    /// the most specific (whose winners `greedy_most_specific` reads straight from the store): the
+    /// sampled dispersion replaced by its upper confidence bound. Own scratch, since the callers take `&self`.
+    pub(super) fn deterministic_winners(&self, key: u64) -> Vec<Cand> {
+        let mut active = Vec::with_capacity(256);
+        let mut cands = vec![Cand::EMPTY; self.problem.num_actions()];
+        let mut comp = Vec::with_capacity(256);
+        self.store
+            .active(key, self.problem.key_bits_all(), &mut active);
+        winners(
+            &self.store,
+            &active,
+            &self.config.p,
+            self.full,
+            &mut cands,
+            &mut comp,
+            &mut dispersion_upper,
+        );
+        cands
+    }
+
     /// Evaluation mode: the deterministic greedy action in `situation`.
     ///
     /// For every action, its winner by the deterministic counterpart of [`Selection::winner`](crate::Selection::winner) (the sampled
@@ -128,21 +149,7 @@ impl Learner {
         if self.config.p.winner == WinnerRule::MostSpecific {
             return self.greedy_most_specific(key, k);
         }
-        // Own scratch (the method takes `&self`): three small buffers per call.
-        let mut active = Vec::with_capacity(256);
-        let mut cands = vec![Cand::EMPTY; self.problem.num_actions()];
-        let mut comp = Vec::with_capacity(256);
-        self.store
-            .active(key, self.problem.key_bits_all(), &mut active);
-        winners(
-            &self.store,
-            &active,
-            &self.config.p,
-            self.full,
-            &mut cands,
-            &mut comp,
-            &mut dispersion_upper,
-        );
+        let cands = self.deterministic_winners(key);
         let top = self.top_order(cands.iter().map(|c| c.rule));
         let mut best = 0usize;
         let mut best_v = f64::NEG_INFINITY;
