@@ -7,7 +7,6 @@ use cl_core::{
     Capacity, CapacitySchedule, ConfigError, Consolidate, Learner, LearnerConfig, Situation, Victim,
 };
 use common::*;
-use rand::RngExt;
 
 /// The problem of every case: 3 detectors (4, 4 and 3 features), 3 actions: 33 order-1 rules.
 const ORDER1: usize = 33;
@@ -33,17 +32,7 @@ fn scheduled(max_rules: usize, schedule: Option<CapacitySchedule>) -> LearnerCon
 /// Trains on a noisy reward table over the first two detectors; after every step checks that the set fits the
 /// current cap and calls `at(step, rules, cap now)`.
 fn train(l: &mut Learner, steps: usize, seed: u64, mut at: impl FnMut(u32, usize, Option<usize>)) {
-    let mut r = rng(seed);
-    let table: Vec<f64> = (0..64 * 4).map(|_| r.random::<f64>()).collect();
-    let p = l.problem().clone();
-    let mut s = random_situation(&p, &mut r);
-    for _ in 0..steps {
-        let a = l.select(&s, &mut r).unwrap();
-        let f = s.features();
-        let reward = table[(usize::from(f[0]) * 8 + usize::from(f[1])) * 4 + a]
-            + (r.random::<f64>() - 0.5) * 0.3;
-        let next = random_situation(&p, &mut r);
-        l.learn(&s, a, reward, &next, &mut r).unwrap();
+    train_on_table(l, steps, seed, |l| {
         let now = l.capacity_now();
         assert!(
             l.rules_total() <= now.unwrap_or(usize::MAX),
@@ -52,8 +41,7 @@ fn train(l: &mut Learner, steps: usize, seed: u64, mut at: impl FnMut(u32, usize
             l.rules_total()
         );
         at(l.steps(), l.rules_total(), now);
-        s = next;
-    }
+    });
 }
 
 fn new_learner(c: LearnerConfig) -> Learner {

@@ -8,7 +8,6 @@ use cl_core::{
     Parents, Protect, Subsume, Victim,
 };
 use common::*;
-use rand::RngExt;
 
 const VICTIMS: [Victim; 4] = [
     Victim::LeastSamples,
@@ -37,24 +36,13 @@ fn capped(victim: Victim, max_rules: usize) -> LearnerConfig {
 
 /// Trains on a noisy reward table over the first two detectors, checking after every step that the cap holds.
 fn train_checked(l: &mut Learner, steps: usize, seed: u64, cap: usize) {
-    let mut r = rng(seed);
-    let table: Vec<f64> = (0..64 * 4).map(|_| r.random::<f64>()).collect();
-    let p = l.problem().clone();
-    let mut s = random_situation(&p, &mut r);
-    for _ in 0..steps {
-        let a = l.select(&s, &mut r).unwrap();
-        let f = s.features();
-        let reward = table[(usize::from(f[0]) * 8 + usize::from(f[1])) * 4 + a]
-            + (r.random::<f64>() - 0.5) * 0.3;
-        let next = random_situation(&p, &mut r);
-        l.learn(&s, a, reward, &next, &mut r).unwrap();
+    train_on_table(l, steps, seed, |l| {
         assert!(
             l.rules_total() <= cap,
             "{} rules above the cap {cap}",
             l.rules_total()
         );
-        s = next;
-    }
+    });
 }
 
 #[test]

@@ -168,3 +168,22 @@ pub fn recheck(mut v: serde_json::Value) -> String {
         other => panic!("expected a checksum error, got {other:?}"),
     }
 }
+
+/// Trains `l` for `steps` steps on a noisy reward table over the first two detectors (drawn from `seed`), random
+/// situations in turn, calling `after(l)` after every learning step.
+pub fn train_on_table(l: &mut Learner, steps: usize, seed: u64, mut after: impl FnMut(&Learner)) {
+    let mut r = rng(seed);
+    let table: Vec<f64> = (0..64 * 4).map(|_| r.random::<f64>()).collect();
+    let p = l.problem().clone();
+    let mut s = random_situation(&p, &mut r);
+    for _ in 0..steps {
+        let a = l.select(&s, &mut r).unwrap();
+        let f = s.features();
+        let reward = table[(usize::from(f[0]) * 8 + usize::from(f[1])) * 4 + a]
+            + (r.random::<f64>() - 0.5) * 0.3;
+        let next = random_situation(&p, &mut r);
+        l.learn(&s, a, reward, &next, &mut r).unwrap();
+        after(l);
+        s = next;
+    }
+}
