@@ -1,11 +1,11 @@
-//! The tracking task of `cl-bench` stepped one control period at a time (the core of the Gymnasium environment),
+//! The tracking task of `arm-task` stepped one control period at a time (the core of the Gymnasium environment),
 //! and evaluations of fixed controllers on the same references through `Task::evaluate`.
 
-use cl_bench::config::{Signal, TaskConfig};
-use cl_bench::error::BenchError;
-use cl_bench::observe::{ErrorTracker, Errors, reward};
-use cl_bench::reference::{Reference, ReferenceConfig, SetName};
-use cl_bench::task::{Evaluation, Task};
+use arm_task::config::{Signal, TaskConfig};
+use arm_task::error::BenchError;
+use arm_task::observe::{ErrorTracker, Errors, reward};
+use arm_task::reference::{Reference, ReferenceConfig, SetName};
+use arm_task::task::{Evaluation, Task};
 use control_traits::Controller;
 use ctrl_pid::{ErrorSignal, Pid, PidConfig, PidGains};
 use plant_dcmotor::ArmState;
@@ -410,7 +410,7 @@ pub fn evaluate_pid(
 /// returns (ku, tu, kp, ti, td).
 #[pyfunction]
 pub fn tune_pid() -> PyResult<(f64, f64, f64, f64, f64)> {
-    use cl_bench::pid_baseline::{PidTuningConfig, tune};
+    use arm_task::pid_baseline::{PidTuningConfig, tune};
     let task = task(Choice::Figure2, figure2_steps())?;
     let b = tune(&task, &PidTuningConfig::default()).map_err(errors::bench)?;
     Ok((
@@ -453,7 +453,7 @@ pub fn training_stream(seed: u64, steps: usize) -> Vec<f64> {
         .training_reference
         .clone()
         .unwrap_or_else(ReferenceConfig::training);
-    let mut stream = cl_bench::reference::ReferenceStream::new(&training, seed);
+    let mut stream = arm_task::reference::ReferenceStream::new(&training, seed);
     (0..=steps)
         .map(|k| stream.at(k as f64 * config.control_period).theta)
         .collect()

@@ -63,8 +63,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// The Python exception of a harness error, by its kind.
-pub fn bench(e: cl_bench::error::BenchError) -> PyErr {
-    use cl_bench::error::BenchError as B;
+pub fn bench(e: arm_task::error::BenchError) -> PyErr {
+    use arm_task::error::BenchError as B;
     let msg = e.to_string();
     match e {
         B::Config { .. } => ConfigError::new_err(msg),

@@ -1,6 +1,6 @@
 //! `cl_control.Learner`: the CL learner of `cl-core` with its own seeded generator.
 
-use cl_bench::rng::BenchRng;
+use arm_task::rng::BenchRng;
 use cl_core::{Learner, Situation};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -264,7 +264,7 @@ impl PyLearner {
     /// Writes the rule file to ``path`` atomically (a complete file or none).
     fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
         let text = self.to_json()?;
-        cl_bench::write_atomic(&path, text.as_bytes())
+        arm_task::write_atomic(&path, text.as_bytes())
             .map_err(|e| PersistError::new_err(e.to_string()))
     }
 
@@ -272,7 +272,7 @@ impl PyLearner {
     #[staticmethod]
     #[pyo3(signature = (path, seed = 0))]
     fn load(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
-        let text = cl_bench::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
+        let text = arm_task::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
         Self::from_json(&text, seed)
     }
 

@@ -1,9 +1,9 @@
-//! The evaluation statistics of `eval-stats` and the held-out set figures of `cl-bench`, for scores computed in
+//! The evaluation statistics of `eval-stats` and the held-out set figures of `cl-experiment`, for scores computed in
 //! Python: the same code, defaults and seeds as the harness's reports. Every result is returned as the JSON text of
 //! its serde form (the form the reports hold); `cl_control/stats.py` turns it into Python objects.
 
-use cl_bench::held_out::{self, BootstrapRecord, ScoredRun, SetReport, SetRow};
-use cl_bench::reference::SetName;
+use arm_task::reference::SetName;
+use cl_experiment::held_out::{self, BootstrapRecord, ScoredRun, SetReport, SetRow};
 use eval_stats::{Bootstrap, EvalStatsError, Scores, Statistic};
 use pyo3::prelude::*;
 

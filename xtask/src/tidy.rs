@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 9] = [
+pub const LIBRARY_CRATES: [&str; 12] = [
     "control-traits",
     "cl-stats",
     "cl-core",
@@ -17,6 +17,9 @@ pub const LIBRARY_CRATES: [&str; 9] = [
     "ctrl-pid",
     "ctrl-rhc",
     "rl-baselines",
+    "arm-task",
+    "cl-experiment",
+    "cl-report",
     "cl-bench",
     "eval-stats",
 ];
@@ -40,7 +43,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
     match krate {
         "cl-core" => &["cl-stats"],
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
-        "cl-bench" => &[
+        "arm-task" => &[
             "cl-core",
             "control-traits",
             "plant-dcmotor",
@@ -49,10 +52,32 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "eval-stats",
             "rl-baselines",
         ],
+        "cl-experiment" => &[
+            "arm-task",
+            "cl-core",
+            "control-traits",
+            "plant-dcmotor",
+            "ctrl-pid",
+            "eval-stats",
+            "rl-baselines",
+        ],
+        // The figures and Markdown: the only crate with `plotters` and the font.
+        "cl-report" => &["arm-task", "cl-experiment", "eval-stats"],
+        // The command: the only crate with `clap`, `indicatif` and `signal-hook`.
+        "cl-bench" => &["arm-task", "cl-experiment", "cl-report", "cl-core"],
         // The leaves, and xtask, which drives cargo and links no project crate.
         _ => &[],
     }
 }
+
+/// External crates confined to one project crate each, so the crates below them (and the Python package, which
+/// depends on `arm-task` and `cl-experiment`) never compile them: the figures' and the command line's.
+pub const CONFINED_DEPENDENCIES: [(&str, &str); 4] = [
+    ("plotters", "cl-report"),
+    ("clap", "cl-bench"),
+    ("indicatif", "cl-bench"),
+    ("signal-hook", "cl-bench"),
+];
 
 /// One broken invariant.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -140,6 +165,13 @@ pub fn check_manifest(manifest: &str, name: &str, text: &str, publishable: bool)
     for section in DEPENDENCY_SECTIONS {
         for (key, value) in sections.get(section).unwrap_or(&empty) {
             let dep = key.trim_end_matches(".workspace");
+            if let Some((_, owner)) = CONFINED_DEPENDENCIES.iter().find(|(d, _)| *d == dep)
+                && *owner != name
+            {
+                fail(format!(
+                    "depends on `{dep}` in [{section}]: only {owner} may (docs/architecture.md)"
+                ));
+            }
             if !LIBRARY_CRATES.contains(&dep) {
                 continue;
             }

@@ -66,6 +66,11 @@ fn each_broken_invariant_is_reported() {
         ),
         ("[lints]\nworkspace = true", "", "[lints] workspace = true"),
         ("description = \"d\"\n", "", "`description` is missing"),
+        (
+            "rand.workspace = true",
+            "plotters.workspace = true",
+            "depends on `plotters` in [dependencies]: only cl-report may",
+        ),
     ];
     for (from, to, expect) in cases {
         let text = GOOD.replacen(from, to, 1);

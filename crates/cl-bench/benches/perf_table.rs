@@ -11,7 +11,7 @@ mod perf;
 
 use perf::{PerfConfig, measure};
 
-fn main() -> Result<(), cl_bench::error::BenchError> {
+fn main() -> Result<(), arm_task::error::BenchError> {
     let benching = std::env::args().any(|a| a == "--bench");
     let config = match (benching, std::env::var("CL_PERF").as_deref()) {
         (false, _) => PerfConfig::smoke(),

@@ -1,4 +1,4 @@
-//! `cl-bench compare`: the command-line side of [`cl_bench::compare`].
+//! `cl-bench compare`: the command-line side of [`cl_experiment::compare`].
 
 use crate::stdout::say;
 use std::path::{Path, PathBuf};
@@ -6,13 +6,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 
-use cl_bench::compare::{
+use arm_task::limits::{MAX_ITERATIONS, MAX_RUNS};
+use arm_task::read_text;
+use cl_experiment::compare::{
     CompareSpec, ExternalMethod, FixedMethod, compare, comparison_without_timing, tuning,
-    write_comparison,
 };
-use cl_bench::limits::{MAX_ITERATIONS, MAX_RUNS};
-use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
-use cl_bench::read_text;
+use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
+use cl_report::write_comparison;
 
 /// The arguments of `cl-bench compare`.
 #[derive(Args)]
@@ -214,7 +214,7 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
 fn check_golden(
     golden: &Path,
     out: &Path,
-    comparison: &cl_bench::compare::Comparison,
+    comparison: &cl_experiment::compare::Comparison,
 ) -> Result<()> {
     let path = golden.join("comparison.json");
     let text = read_text(&path)?;

@@ -15,20 +15,21 @@ use crate::stdout::{say, say_raw};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use cl_bench::config::{BenchConfig, ProtocolConfig};
-use cl_bench::error::BenchError;
-use cl_bench::limits::{
+use arm_task::config::{BenchConfig, ProtocolConfig};
+use arm_task::error::BenchError;
+use arm_task::limits::{
     MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, count_in, max_threads,
 };
-use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
-use cl_bench::pid_baseline::{self, PidTuningConfig};
-use cl_bench::protocol::{CheckpointInterval, RunOptions, run_protocol};
-use cl_bench::report::{LearnerReport, Report};
-use cl_bench::reproduce::{self, ReproduceSpec, reproduce_with, write_outputs};
-use cl_bench::task::Task;
-use cl_bench::training::evaluate_learner;
-use cl_bench::{read_text, write_json};
+use arm_task::pid_baseline::{self, PidTuningConfig};
+use arm_task::task::Task;
+use arm_task::training::evaluate_learner;
+use arm_task::{read_text, write_json};
 use cl_core::{Learner, LearnerConfig};
+use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
+use cl_experiment::protocol::{CheckpointInterval, RunOptions, run_protocol};
+use cl_experiment::report::{LearnerReport, Report};
+use cl_experiment::reproduce::{ReproduceSpec, reproduce_with};
+use cl_report::write_outputs;
 use perf::{PerfConfig, measure};
 use progress::Progress;
 
@@ -562,7 +563,7 @@ fn golden_step(a: &ReproduceArgs, files: &[PathBuf], r: &Report) -> Result<Optio
         .clone()
         .unwrap_or_else(|| workspace_root().join("docs/results").join(mode));
     if a.bless {
-        reproduce::bless(files, &golden_dir)?;
+        cl_report::bless(files, &golden_dir)?;
         say!(
             "blessed: the golden copy in {} is now this run's outputs",
             golden_dir.display()
@@ -571,7 +572,7 @@ fn golden_step(a: &ReproduceArgs, files: &[PathBuf], r: &Report) -> Result<Optio
     if !a.check {
         return Ok(None);
     }
-    match reproduce::check(r, &golden_dir, a.quick) {
+    match cl_report::check(r, &golden_dir, a.quick) {
         Ok(path) => {
             say!(
                 "check: report.json matches {} (timing fields aside)",

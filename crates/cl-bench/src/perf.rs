@@ -25,11 +25,11 @@ use std::fmt;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use cl_bench::config::TaskConfig;
-use cl_bench::error::BenchError;
-use cl_bench::rng::{BenchRng, run_seeds};
-use cl_bench::task::Task;
-use cl_bench::training::{TrainingRun, evaluate_learner};
+use arm_task::config::TaskConfig;
+use arm_task::error::BenchError;
+use arm_task::rng::{BenchRng, run_seeds};
+use arm_task::task::Task;
+use arm_task::training::{TrainingRun, evaluate_learner};
 use cl_core::{Learner, LearnerConfig, Problem, Situation};
 use rand::{RngExt, SeedableRng};
 

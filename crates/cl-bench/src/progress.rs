@@ -12,11 +12,11 @@ use std::sync::Mutex;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use cl_bench::checkpoint::RunState;
-use cl_bench::error::BenchError;
-use cl_bench::protocol::{Events, RunResult, RunStore, Saved};
-use cl_bench::report::{Checkpoint, FailedRun};
-use cl_bench::run_files::RunFiles;
+use arm_task::error::BenchError;
+use cl_experiment::checkpoint::RunState;
+use cl_experiment::protocol::{Events, RunResult, RunStore, Saved};
+use cl_experiment::report::{Checkpoint, FailedRun};
+use cl_experiment::run_files::RunFiles;
 
 /// The bars of the runs, keyed by configuration name and run index.
 type Bars = Mutex<HashMap<(String, usize), ProgressBar>>;

@@ -1,5 +1,5 @@
-//! `cl-bench sweep`, `cl-bench merge` and `cl-bench pareto`: the command-line side of [`cl_bench::sweep`] and
-//! [`cl_bench::pareto`].
+//! `cl-bench sweep`, `cl-bench merge` and `cl-bench pareto`: the command-line side of [`cl_experiment::sweep`] and
+//! [`cl_experiment::pareto`].
 
 use crate::stdout::say;
 use std::path::PathBuf;
@@ -8,11 +8,12 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use crate::progress::Progress;
-use cl_bench::outdir::{Invocation, OpenMode, OutputDir};
-use cl_bench::pareto;
-use cl_bench::read_text;
-use cl_bench::sweep::{Shard, SweepSpec};
-use cl_bench::sweep_run::{merge_dirs, run_shard, write_sweep_report};
+use arm_task::read_text;
+use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
+use cl_experiment::pareto;
+use cl_experiment::sweep::{Shard, SweepSpec};
+use cl_experiment::sweep_run::{merge_dirs, run_shard};
+use cl_report::write_sweep_report;
 
 /// The arguments of `cl-bench sweep`.
 #[derive(Args)]
@@ -143,7 +144,7 @@ pub fn cmd_pareto(a: ParetoArgs) -> Result<()> {
         say!("{} learners into {}", data.points.len(), a.data.display());
         data
     };
-    for p in pareto::draw(&a.figure, &data)? {
+    for p in cl_report::draw_pareto(&a.figure, &data)? {
         say!("wrote {}", p.display());
     }
     Ok(())

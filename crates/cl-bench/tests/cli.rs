@@ -27,7 +27,7 @@ fn config_prints_a_configuration_that_parses_back() {
     let (ok, text, _) = cl_bench(&["config"]);
     assert!(ok);
     assert!(text.contains("[task.reference]") && text.contains("[learner]"));
-    cl_bench::config::BenchConfig::from_toml(&text).unwrap();
+    arm_task::config::BenchConfig::from_toml(&text).unwrap();
     let (ok, text, _) = cl_bench(&["config", "--learner", "paper"]);
     assert!(ok);
     assert!(text.contains("winner = \"dispersion\""), "{text}");
@@ -242,7 +242,7 @@ fn a_compact_run_resumed_while_it_evicts_gives_the_uninterrupted_results() {
     );
     let result = |dir: &str| {
         let v: serde_json::Value = serde_json::from_str(&read(dir, "train.json")).unwrap();
-        cl_bench::report::without_timing(&v)
+        cl_experiment::report::without_timing(&v)
     };
     assert_eq!(result("whole"), result("sliced"));
     std::fs::remove_dir_all(&base).unwrap();

@@ -1,0 +1,57 @@
+//! arm-task: the tracking task of Agostini & Celaya, "Feasible control of complex systems using automatic learning" (ICINCO 2005).
+//!
+//! The arm of `plant-dcmotor` follows random sigma-shaped reference trajectories (section 3), controlled by the CL
+//! learner of `cl-core`, a PID of `ctrl-pid` or any [`control_traits::Controller`] of its errors. This crate is the task
+//! and its fixed baselines, with no command line, progress display or figure: the experiments over it are in
+//! `cl-experiment`, their written reports in `cl-report`, the `cl-bench` command on top.
+//!
+//! - [`control`]: any [`control_traits::Plant`] as a learning task ([`control::ControlTask`]: detectors, actions, reward),
+//!   the training loop of the CL learner ([`control::Episode`]), the one evaluation loop ([`control::run_controller`]), the CL learner as an agent.
+//! - [`reference`](mod@reference): the sigma-shaped sub-trajectories, the endless training stream and the fixed evaluation reference.
+//! - [`observe`]: the errors the controllers see (wrapped position error, velocity error, integral of the position error) and the reward of equation (7).
+//! - [`task`]: the tracking task (the learner's [`cl_core::Problem`] of Table 1 on the arm, [`task::Task::evaluate`]).
+//! - [`training`]: one training run on the tracking task; [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
+//! - [`tuned_pid`]: the PID with gains searched on the tuning set (with or without anti-windup) and the relay-tuned PID, on the baseline's footing.
+//! - [`rhc_baseline`]: the model-based bound, a receding-horizon controller that knows the arm exactly, with the reference held or previewed.
+//! - [`read_text`], [`write_atomic`] and [`write_json`]: reading a file, writing bytes or JSON atomically, with errors naming the path.
+//! - [`checksum`]: the seal of a saved file (a CRC-32 trailer).
+//! - [`config`]: the TOML configuration of `cl-bench train` (task, learner, protocol), validated field by field; [`error`]: [`error::BenchError`], the one error type of the task and the crates above it.
+//! - [`limits`]: the upper limit of every count, duration and size that bounds a loop or an allocation.
+//! - [`rng`]: the named, portable generator and the seeds of every run, derived from one master seed.
+//!
+//! The decisions behind the task are in `docs/reproduction.md`.
+//! `examples/pendulum.rs` builds a task on another plant from this public API.
+//!
+//! # Example
+//!
+//! Tune the PID on the arm and evaluate it on the reference:
+//!
+//! ```
+//! use arm_task::config::TaskConfig;
+//! use arm_task::pid_baseline::{self, PidTuningConfig};
+//! use arm_task::task::Task;
+//!
+//! let task = Task::new(TaskConfig::paper())?;
+//! let pid = pid_baseline::tune(&task, &PidTuningConfig::default())?;
+//! let evaluation = pid_baseline::evaluate(&task, pid.gains)?;
+//! assert!(pid.ultimate.ku > 0.0 && evaluation.mse > 0.0);
+//! assert_eq!(task.situations_total(), 362_032);
+//! # Ok::<(), arm_task::error::BenchError>(())
+//! ```
+
+pub mod checksum;
+pub mod config;
+pub mod control;
+pub mod error;
+mod io;
+pub mod limits;
+pub mod observe;
+pub mod pid_baseline;
+pub mod reference;
+pub mod rhc_baseline;
+pub mod rng;
+pub mod task;
+pub mod training;
+pub mod tuned_pid;
+
+pub use io::{read_text, write_atomic, write_json};

@@ -1,0 +1,216 @@
+//! Methods trained outside the harness (deep RL from Python), read from their result files
+//! (format `cl-control/external-method/1`, docs/baselines.md) and checked against the comparison's references.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use arm_task::error::{BenchError, FormatSource};
+use arm_task::read_text;
+
+use super::method::Memory;
+
+/// The format of an external method's file.
+pub const EXTERNAL_FORMAT: &str = "cl-control/external-method/1";
+
+/// Relative tolerance of the check that an external file's PID MSEs are the comparison's.
+const PID_TOLERANCE: f64 = 1e-9;
+
+/// One run of an external method: its seed and its MSE on each reference, in the order of the set's seeds.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct ExternalRun {
+    /// The run's seed.
+    pub seed: u64,
+    /// Its MSE on each reference, rad².
+    pub mse: Vec<f64>,
+}
+
+/// An external method's runs on one reference set.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct ExternalSet {
+    /// The references' seeds.
+    pub reference_seeds: Vec<u64>,
+    /// The ZN PID's MSE on each, as the external trainer computed it, rad².
+    pub pid_mse: Vec<f64>,
+    /// The runs.
+    pub runs: Vec<ExternalRun>,
+}
+
+/// One checkpoint of an external method's curve.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct ExternalCheckpoint {
+    /// Training steps at the checkpoint.
+    pub steps: u64,
+    /// Each run's MSE on each test reference there.
+    pub runs: Vec<ExternalRun>,
+}
+
+/// A method trained outside the harness, as its file gives it (extra fields are allowed).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct ExternalMethod {
+    /// The file it was read from (set by [`ExternalMethod::read`]).
+    #[serde(skip)]
+    pub file: String,
+    /// [`EXTERNAL_FORMAT`].
+    pub format: String,
+    /// Short name.
+    pub method: String,
+    /// Legend.
+    pub label: String,
+    /// Training steps per run.
+    pub steps: u64,
+    /// What it keeps to act.
+    pub memory: Memory,
+    /// CPU seconds per run, s.
+    pub cpu_seconds_per_run: f64,
+    /// Its runs on the test references.
+    pub test: ExternalSet,
+    /// Its runs on the tuning references.
+    #[serde(default)]
+    pub tuning: Option<ExternalSet>,
+    /// Its test-set curve.
+    #[serde(default)]
+    pub curve: Vec<ExternalCheckpoint>,
+}
+
+impl ExternalMethod {
+    /// Reads and parses `path`.
+    ///
+    /// # Errors
+    /// [`BenchError::Io`] if it cannot be read; [`BenchError::Format`] naming the file if it is not JSON of this
+    /// format.
+    pub fn read(path: &Path) -> Result<Self, BenchError> {
+        let text = read_text(path)?;
+        let format = |message: String, source: Option<serde_json::Error>| BenchError::Format {
+            path: path.to_path_buf(),
+            message,
+            source: source.map(FormatSource::Json),
+        };
+        let mut method: Self = serde_json::from_str(&text).map_err(|e| {
+            format(
+                format!("not an external method's file ({EXTERNAL_FORMAT})"),
+                Some(e),
+            )
+        })?;
+        if method.format != EXTERNAL_FORMAT {
+            return Err(format(
+                format!(
+                    "`format` = {:?}: expected {EXTERNAL_FORMAT:?}",
+                    method.format
+                ),
+                None,
+            ));
+        }
+        method.file = path.display().to_string();
+        Ok(method)
+    }
+
+    /// Checks that its test references are `seeds` with the ZN PID MSEs `pid_mse`, and that every run and
+    /// checkpoint has one finite MSE per reference.
+    ///
+    /// # Errors
+    /// [`BenchError::Format`] naming the file and the first field that differs.
+    pub fn check(&self, seeds: &[u64], pid_mse: &[f64]) -> Result<(), BenchError> {
+        let fail = |message: String| BenchError::Format {
+            path: self.file.clone().into(),
+            message,
+            source: None,
+        };
+        if self.test.reference_seeds != seeds {
+            return Err(fail(format!(
+                "`test.reference_seeds` = {:?}, but this comparison's test references are {seeds:?}",
+                self.test.reference_seeds
+            )));
+        }
+        if self.test.pid_mse.len() != pid_mse.len() {
+            return Err(fail(format!(
+                "`test.pid_mse` has {} values, expected {}",
+                self.test.pid_mse.len(),
+                pid_mse.len()
+            )));
+        }
+        for (j, (&theirs, &ours)) in self.test.pid_mse.iter().zip(pid_mse).enumerate() {
+            if (theirs - ours).abs() > PID_TOLERANCE * ours.abs() {
+                return Err(fail(format!(
+                    "`test.pid_mse[{j}]` = {theirs}, but the ZN PID's MSE on reference {} is {ours} here (relative tolerance {PID_TOLERANCE})",
+                    seeds[j]
+                )));
+            }
+        }
+        if self.test.runs.is_empty() {
+            return Err(fail("`test.runs` is empty".into()));
+        }
+        let runs = self
+            .test
+            .runs
+            .iter()
+            .enumerate()
+            .map(|(k, r)| (format!("test.runs[{k}]"), r));
+        let curve = self.curve.iter().enumerate().flat_map(|(c, ck)| {
+            ck.runs
+                .iter()
+                .enumerate()
+                .map(move |(k, r)| (format!("curve[{c}].runs[{k}]"), r))
+        });
+        for (field, run) in runs.chain(curve) {
+            if run.mse.len() != seeds.len() || run.mse.iter().any(|m| !m.is_finite() || *m < 0.0) {
+                return Err(fail(format!(
+                    "`{field}.mse` must hold {} finite, non-negative MSEs, got {:?}",
+                    seeds.len(),
+                    run.mse
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file(seeds: &str, pid: &str) -> String {
+        format!(
+            r#"{{"format": "{EXTERNAL_FORMAT}", "method": "dqn", "label": "DQN", "steps": 100, "extra": 1,
+               "memory": {{"kind": "weights", "count": 10, "bytes": 80}}, "cpu_seconds_per_run": 2.0,
+               "test": {{"reference_seeds": {seeds}, "pid_mse": {pid}, "runs": [{{"seed": 1, "mse": [1.0, 2.0]}}]}},
+               "curve": [{{"steps": 50, "test_mean_ratio": 3.0, "runs": [{{"seed": 1, "mse": [2.0, 2.0]}}]}}]}}"#
+        )
+    }
+
+    fn write(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("cl-bench-external-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    #[test]
+    fn a_matching_file_is_read_and_a_mismatch_names_the_field() {
+        let ok = ExternalMethod::read(&write("ok.json", &file("[5, 6]", "[0.5, 1.0]"))).unwrap();
+        ok.check(&[5, 6], &[0.5, 1.0]).unwrap();
+        assert_eq!(ok.memory.count, 10);
+        let e = ok.check(&[5, 7], &[0.5, 1.0]).unwrap_err().to_string();
+        assert!(e.contains("test.reference_seeds"), "{e}");
+        let e = ok.check(&[5, 6], &[0.5, 1.1]).unwrap_err().to_string();
+        assert!(e.contains("test.pid_mse[1]"), "{e}");
+    }
+
+    #[test]
+    fn a_wrong_format_or_a_short_run_is_refused() {
+        let bad = file("[5, 6]", "[0.5, 1.0]").replace(EXTERNAL_FORMAT, "other/1");
+        let e = ExternalMethod::read(&write("bad.json", &bad))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`format`"), "{e}");
+        let short = file("[5, 6]", "[0.5, 1.0]").replace("[2.0, 2.0]", "[2.0]");
+        let m = ExternalMethod::read(&write("short.json", &short)).unwrap();
+        let e = m.check(&[5, 6], &[0.5, 1.0]).unwrap_err().to_string();
+        assert!(e.contains("curve[0].runs[0].mse"), "{e}");
+        assert!(matches!(
+            ExternalMethod::read(&write("junk.json", "{")),
+            Err(BenchError::Format { .. })
+        ));
+    }
+}

@@ -1,0 +1,143 @@
+//! The fixed controllers of the comparison: the PID tuned on the tuning references (with and without
+//! anti-windup), the relay-tuned PID, and the receding-horizon controller on the exact model (three previews).
+//! Every tuning they do looks at the tuning references only ([`arm_task::tuned_pid`], [`arm_task::rhc_baseline`]).
+
+use ctrl_pid::{AntiWindup, ParallelGains, TuneOptions};
+use rayon::prelude::*;
+
+use arm_task::error::BenchError;
+use arm_task::pid_baseline::{self, PidTuningConfig};
+use arm_task::reference::SetName;
+use arm_task::rhc_baseline::{self, Preview, RhcConfig};
+use arm_task::task::{Evaluation, Task};
+use arm_task::tuned_pid::{PidSetup, RelayTuningConfig, relay_tune, tune_on_tuning_set};
+
+use super::method::{FixedMethod, Memory, MemoryKind};
+
+/// Which fixed controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FixedKind {
+    /// The PID whose gains minimise the mean MSE on the tuning references (Nelder–Mead from the ZN gains).
+    TunedPid(AntiWindup),
+    /// The PID tuned by the classic Ziegler–Nichols rule on the relay experiment's ultimate point.
+    RelayPid,
+    /// The receding-horizon controller on the exact arm model, with this preview of the reference.
+    Rhc(Preview),
+}
+
+/// A fixed controller of the comparison, with its name and legend.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fixed {
+    /// Short name.
+    pub name: String,
+    /// Legend.
+    pub label: String,
+    /// Which controller.
+    pub kind: FixedKind,
+}
+
+/// Name of the receding-horizon controller that previews the true reference: the headline's bound.
+pub const RHC_EXACT: &str = "rhc_exact";
+
+impl Fixed {
+    /// The fixed controllers of the comparison, in table order.
+    pub fn standard() -> Vec<Self> {
+        let f = |name: &str, label: &str, kind| Self {
+            name: name.into(),
+            label: label.into(),
+            kind,
+        };
+        vec![
+            f(
+                "relay_pid",
+                "PID, relay experiment + ZN rule",
+                FixedKind::RelayPid,
+            ),
+            f(
+                "tuned_pid",
+                "PID tuned on the tuning set (Nelder–Mead)",
+                FixedKind::TunedPid(AntiWindup::None),
+            ),
+            f(
+                "tuned_pid_aw",
+                "PID tuned on the tuning set, anti-windup",
+                FixedKind::TunedPid(AntiWindup::ConditionalIntegration),
+            ),
+            f(
+                "rhc_held",
+                "receding horizon, exact model, reference held",
+                FixedKind::Rhc(Preview::Held),
+            ),
+            f(
+                "rhc_extrapolated",
+                "receding horizon, exact model, reference extrapolated",
+                FixedKind::Rhc(Preview::Extrapolated),
+            ),
+            f(
+                RHC_EXACT,
+                "receding horizon, exact model, true future reference (bound)",
+                FixedKind::Rhc(Preview::Exact),
+            ),
+        ]
+    }
+}
+
+/// Each reference of `set` evaluated with a fresh PID of `setup` (in parallel, collected in order).
+fn pid_evaluations(
+    task: &Task,
+    setup: &PidSetup,
+    set: SetName,
+) -> Result<Vec<Evaluation>, BenchError> {
+    task.set(set)
+        .par_iter()
+        .map(|r| task.evaluate_on(r, &mut setup.controller(task)?))
+        .collect()
+}
+
+impl FixedMethod for Fixed {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn label(&self) -> String {
+        self.label.clone()
+    }
+
+    fn memory(&self) -> Memory {
+        match self.kind {
+            FixedKind::TunedPid(_) | FixedKind::RelayPid => Memory {
+                kind: MemoryKind::Parameters,
+                count: 3,
+                bytes: 3 * 8,
+            },
+            FixedKind::Rhc(_) => Memory {
+                kind: MemoryKind::Model,
+                count: 0,
+                bytes: 0,
+            },
+        }
+    }
+
+    /// The tuning (on the tuning references) and the evaluation on `set`, so that the CPU time counts both.
+    fn evaluate(&self, task: &Task, set: SetName) -> Result<Vec<Evaluation>, BenchError> {
+        match self.kind {
+            FixedKind::TunedPid(anti_windup) => {
+                let zn = pid_baseline::tune(task, &PidTuningConfig::default())?;
+                let start = ParallelGains::from(zn.gains);
+                let tuned = tune_on_tuning_set(task, start, anti_windup, &TuneOptions::default())?;
+                pid_evaluations(task, &tuned.pid, set)
+            }
+            FixedKind::RelayPid => {
+                let relay = relay_tune(task, &RelayTuningConfig::default())?;
+                pid_evaluations(task, &PidSetup::new(relay.gains, AntiWindup::None), set)
+            }
+            FixedKind::Rhc(preview) => {
+                let config = RhcConfig::recommended(preview);
+                task.set(set)
+                    .par_iter()
+                    .map(|r| Ok(rhc_baseline::evaluate_on(task, &config, r)?.evaluation))
+                    .collect()
+            }
+        }
+    }
+}

@@ -1,0 +1,161 @@
+//! The methods of the comparison: learners trained by the harness, fixed controllers, and what each keeps in memory.
+
+use arm_task::config::TaskConfig;
+use cl_core::LearnerConfig;
+use ctrl_pid::AntiWindup;
+use serde::{Deserialize, Serialize};
+
+use crate::baseline_agents::{QTuning, SarsaTuning};
+use arm_task::error::BenchError;
+use arm_task::pid_baseline::{self, PidBaseline, PidTuningConfig};
+use arm_task::reference::SetName;
+use arm_task::task::{Evaluation, Task};
+use arm_task::tuned_pid::PidSetup;
+
+/// What a method keeps to act: its unit and count, and the bytes they take.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Memory {
+    /// What is counted.
+    pub kind: MemoryKind,
+    /// How many (the mean over runs for a learner whose size varies), rounded.
+    pub count: u64,
+    /// Bytes (the mean over runs), rounded.
+    pub bytes: u64,
+}
+
+/// The unit of a method's memory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MemoryKind {
+    /// CL's rules.
+    Rules,
+    /// The cells of a complete table.
+    Cells,
+    /// The weights of a function approximator.
+    Weights,
+    /// A controller's gains or parameters.
+    Parameters,
+    /// Nothing learned: the controller simulates the exact model of the plant.
+    Model,
+}
+
+impl MemoryKind {
+    /// The plural noun of the unit, for tables.
+    pub fn noun(self) -> &'static str {
+        match self {
+            Self::Rules => "rules",
+            Self::Cells => "cells",
+            Self::Weights => "weights",
+            Self::Parameters => "parameters",
+            Self::Model => "(the exact model)",
+        }
+    }
+}
+
+/// How a learner of the comparison learns.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Learning {
+    /// The CL learner with this configuration.
+    Cl(LearnerConfig),
+    /// The CL learner with this configuration on its own task: other detectors over the same arm, actions,
+    /// reward and references (the references are checked to be the comparison's).
+    ClOnTask(LearnerConfig, Box<TaskConfig>),
+    /// Tabular Q-learning over the complete situations with these hyper-parameters.
+    Q(QTuning),
+    /// SARSA(λ) over tile-coded errors with these hyper-parameters.
+    Sarsa(SarsaTuning),
+}
+
+/// A learner of the comparison: its name, its legend, how it learns and its budget.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnerMethod {
+    /// Short name (a file-name part).
+    pub name: String,
+    /// Legend of tables and figures.
+    pub label: String,
+    /// How it learns.
+    pub learning: Learning,
+    /// Its iteration budget as a multiple of the protocol's.
+    pub budget_factor: u64,
+}
+
+impl LearnerMethod {
+    /// A learner with the protocol's budget times `budget_factor`.
+    pub fn new(name: &str, label: &str, learning: Learning, budget_factor: u64) -> Self {
+        Self {
+            name: name.into(),
+            label: label.into(),
+            learning,
+            budget_factor,
+        }
+    }
+}
+
+/// A controller that needs no training runs (any tuning it needs is done on the tuning references only):
+/// evaluated once on every reference. The tuned PIDs and the receding-horizon bound slot in here.
+pub trait FixedMethod: Send + Sync {
+    /// Short name (a file-name part).
+    fn name(&self) -> &str;
+    /// Legend of tables and figures.
+    fn label(&self) -> String;
+    /// What it keeps to act.
+    fn memory(&self) -> Memory;
+    /// Its evaluation on each reference of `set`, in seed order.
+    ///
+    /// # Errors
+    /// The controller's or the simulation's error.
+    fn evaluate(&self, task: &Task, set: SetName) -> Result<Vec<Evaluation>, BenchError>;
+}
+
+/// The Ziegler–Nichols PID of the paper, tuned on the arm by the ultimate-gain experiment: the baseline of every ratio.
+#[derive(Clone, Debug)]
+pub struct ZnPid {
+    pid: PidBaseline,
+}
+
+impl ZnPid {
+    /// Runs the ultimate-gain experiment on `task`'s arm ([`pid_baseline::tune`]).
+    ///
+    /// # Errors
+    /// As [`pid_baseline::tune`].
+    pub fn tune(task: &Task) -> Result<Self, BenchError> {
+        Ok(Self {
+            pid: pid_baseline::tune(task, &PidTuningConfig::default())?,
+        })
+    }
+
+    /// The tuned PID.
+    pub fn baseline(&self) -> &PidBaseline {
+        &self.pid
+    }
+}
+
+/// Name of the Ziegler–Nichols PID in the comparison.
+pub const ZN_PID: &str = "zn_pid";
+
+impl FixedMethod for ZnPid {
+    fn name(&self) -> &str {
+        ZN_PID
+    }
+
+    fn label(&self) -> String {
+        "PID, Ziegler–Nichols (the paper's baseline)".into()
+    }
+
+    fn memory(&self) -> Memory {
+        Memory {
+            kind: MemoryKind::Parameters,
+            count: 3,
+            bytes: 3 * 8,
+        }
+    }
+
+    /// A fresh PID of the ZN gains, without anti-windup, on each reference: the baseline's PID bit for bit.
+    fn evaluate(&self, task: &Task, set: SetName) -> Result<Vec<Evaluation>, BenchError> {
+        let setup = PidSetup::new(self.pid.gains, AntiWindup::None);
+        task.set(set)
+            .iter()
+            .map(|r| task.evaluate_on(r, &mut setup.controller(task)?))
+            .collect()
+    }
+}

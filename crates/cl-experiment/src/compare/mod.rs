@@ -1,0 +1,255 @@
+//! The comparison of methods on the test references: the Ziegler–Nichols PID, the CL learner, tabular Q-learning,
+//! SARSA(λ), any fixed controller (tuned PIDs, a model-based bound) and methods trained outside the harness.
+//!
+//! Every learner is trained `runs` times on the same training streams (run `k` of every learner has the seeds of
+//! run `k` of the master seed) and evaluated on the test references at evenly spaced checkpoints; its final MSE
+//! on reference j divided by the ZN PID's MSE on reference j is one ratio. Over the runs × references matrix of
+//! ratios `eval-stats` gives the IQM, mean and probability of beating the PID with stratified bootstrap intervals,
+//! and the worst run ([`crate::held_out::SetReport`]). A fixed controller is one row.
+//! Runs execute in parallel with rayon and are collected in order: the results do not depend on the thread count.
+
+mod external;
+mod fixed;
+mod method;
+mod outcome;
+mod train;
+pub mod tuning;
+
+use std::time::Instant;
+
+use cl_core::LearnerConfig;
+use rayon::prelude::*;
+
+use crate::baseline_agents::{QTuning, SarsaTuning};
+use crate::held_out::BootstrapRecord;
+use arm_task::config::TaskConfig;
+use arm_task::error::{BenchError, chain};
+use arm_task::reference::SetName;
+use arm_task::task::{Evaluation, Task};
+
+pub use external::{EXTERNAL_FORMAT, ExternalMethod};
+pub use fixed::{Fixed, FixedKind, RHC_EXACT};
+pub use method::{FixedMethod, LearnerMethod, Learning, Memory, MemoryKind, ZN_PID, ZnPid};
+pub use outcome::{
+    COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult, Origin,
+};
+pub use train::{LearnerRun, checkpoints, process_cpu_seconds, thread_cpu_seconds, train};
+
+/// What to compare, and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompareSpec {
+    /// The task (its test references are the comparison's).
+    pub task: TaskConfig,
+    /// Training runs per learner.
+    pub runs: usize,
+    /// The protocol's iteration budget (each learner trains `budget_factor` times it).
+    pub iterations: u64,
+    /// Checkpoints per run, evenly spaced.
+    pub checkpoints: u64,
+    /// The master seed of every run's seeds.
+    pub seed: u64,
+    /// A checkpoint is acceptable when the mean of the test-set ratios to the ZN PID is at most this factor.
+    pub acceptable_factor: f64,
+    /// Whether this is the reduced comparison of `--quick`.
+    pub quick: bool,
+    /// The CL learner whose reward and γ the baselines share (their ε is their own).
+    pub shared: LearnerConfig,
+    /// The learners.
+    pub learners: Vec<LearnerMethod>,
+    /// The fixed controllers beside the ZN PID.
+    pub fixed: Vec<Fixed>,
+    /// Name of the method the headline measures the gap to (the model-based bound), if any.
+    pub bound: Option<String>,
+}
+
+/// Name of the recommended CL learner in the comparison.
+pub const CL: &str = "cl";
+
+impl CompareSpec {
+    /// The comparison of the paper's task: 10 runs of 50 000 iterations (or 3 of 10 000 with `quick`), the CL
+    /// learner (recommended, compact, the paper's literal reading, and sample-efficient on its own task), Q-learning at 1, 5 and 20 times the budget and SARSA(λ), each with its chosen parameters.
+    pub fn new(quick: bool) -> Self {
+        let (runs, iterations, checkpoints) = if quick {
+            (3, 10_000, 5)
+        } else {
+            (10, 50_000, 10)
+        };
+        let q = |factor: u64| {
+            LearnerMethod::new(
+                &format!("q_{factor}x"),
+                &format!("tabular Q-learning, {factor}× budget"),
+                Learning::Q(QTuning::CHOSEN),
+                factor,
+            )
+        };
+        Self {
+            task: TaskConfig::paper(),
+            runs,
+            iterations,
+            checkpoints,
+            seed: 2005,
+            acceptable_factor: 2.0,
+            quick,
+            shared: LearnerConfig::recommended(),
+            learners: vec![
+                LearnerMethod::new(
+                    CL,
+                    "CL, recommended",
+                    Learning::Cl(LearnerConfig::recommended()),
+                    1,
+                ),
+                LearnerMethod::new(
+                    "cl_compact",
+                    "CL, compact",
+                    Learning::Cl(LearnerConfig::compact()),
+                    1,
+                ),
+                LearnerMethod::new(
+                    "cl_paper",
+                    "CL, the paper's literal reading",
+                    Learning::Cl(LearnerConfig::paper()),
+                    1,
+                ),
+                LearnerMethod::new(
+                    "cl_sample_efficient",
+                    "CL, sample-efficient (replay, finer position features)",
+                    Learning::ClOnTask(
+                        LearnerConfig::sample_efficient(),
+                        Box::new(TaskConfig::sample_efficient()),
+                    ),
+                    1,
+                ),
+                q(1),
+                q(5),
+                q(20),
+                LearnerMethod::new(
+                    "sarsa",
+                    "SARSA(λ), tile coding",
+                    Learning::Sarsa(SarsaTuning::CHOSEN),
+                    1,
+                ),
+            ],
+            fixed: Fixed::standard(),
+            bound: Some(RHC_EXACT.into()),
+        }
+    }
+}
+
+/// A comparison and the evaluations behind its figure of one reference.
+#[derive(Clone, Debug)]
+pub struct CompareOutcome {
+    /// The comparison.
+    pub comparison: Comparison,
+    /// Each harness method's evaluation on the first test reference (a learner's best run there), by name.
+    pub traces: Vec<(String, Evaluation)>,
+}
+
+/// Runs the comparison: the ZN PID, the fixed methods of `spec` and `fixed`, every learner of `spec`, then the
+/// external methods.
+///
+/// # Errors
+/// [`BenchError::Tuning`] if the ZN PID cannot be tuned; a fixed method's error; [`BenchError::Format`] if an
+/// external method's references or PID figures are not this comparison's. A learner's failed run is recorded,
+/// not an error.
+pub fn compare(
+    spec: &CompareSpec,
+    fixed: &[&dyn FixedMethod],
+    externals: &[ExternalMethod],
+) -> Result<CompareOutcome, BenchError> {
+    let started = Instant::now();
+    let task = Task::new(spec.task.clone())?;
+    for method in &spec.learners {
+        train::check_own_task(&task, method)?;
+    }
+    let zn = ZnPid::tune(&task)?;
+    let mut all_fixed: Vec<&dyn FixedMethod> = vec![&zn];
+    all_fixed.extend(spec.fixed.iter().map(|f| f as &dyn FixedMethod));
+    all_fixed.extend_from_slice(fixed);
+    // One method at a time, each parallel over its references inside: the process's CPU time is the method's.
+    let fixed_runs = all_fixed
+        .iter()
+        .map(|m| {
+            let clock = train::ProcessClock::start();
+            let evaluations = m.evaluate(&task, SetName::Test)?;
+            Ok((evaluations, clock.seconds()))
+        })
+        .collect::<Result<Vec<_>, BenchError>>()?;
+    let pid_mse: Vec<f64> = fixed_runs[0].0.iter().map(|e| e.mse).collect();
+    let jobs: Vec<(usize, usize)> = (0..spec.learners.len())
+        .flat_map(|m| (0..spec.runs).map(move |k| (m, k)))
+        .collect();
+    let learner_runs: Vec<Result<LearnerRun, String>> = jobs
+        .par_iter()
+        .map(|&(m, k)| {
+            let method = &spec.learners[m];
+            let at = checkpoints(spec.iterations * method.budget_factor, spec.checkpoints);
+            train(
+                &task,
+                method,
+                &spec.shared,
+                (spec.seed, k),
+                &at,
+                SetName::Test,
+            )
+            .map_err(|e| format!("run {k}: {}", chain(&e)))
+        })
+        .collect();
+    let bootstrap = BootstrapRecord::new(spec.seed);
+    let b = bootstrap.bootstrap()?;
+    let tuning_pid = zn
+        .evaluate(&task, SetName::Tuning)?
+        .iter()
+        .map(|e| e.mse)
+        .collect();
+    let mut assembly = outcome::Assembly::new(spec, pid_mse, tuning_pid, &b);
+    for (m, (evaluations, seconds)) in all_fixed.iter().zip(fixed_runs) {
+        assembly.fixed(*m, evaluations, seconds)?;
+    }
+    let mut learner_runs = learner_runs.into_iter();
+    for method in &spec.learners {
+        let runs: Vec<_> = learner_runs.by_ref().take(spec.runs).collect();
+        assembly.learner(method, runs)?;
+    }
+    for e in externals {
+        assembly.external(e)?;
+    }
+    Ok(assembly.finish(bootstrap, started.elapsed().as_secs_f64()))
+}
+
+/// `comparison` (the JSON of a [`Comparison`]) with its timing fields (`wall_seconds`, every `cpu_seconds`) set
+/// to 0, for comparing two comparisons.
+pub fn comparison_without_timing(mut comparison: serde_json::Value) -> serde_json::Value {
+    if let Some(w) = comparison.get_mut("wall_seconds") {
+        *w = 0.into();
+    }
+    if let Some(methods) = comparison.get_mut("methods").and_then(|m| m.as_array_mut()) {
+        for m in methods {
+            if let Some(c) = m.get_mut("cpu_seconds") {
+                *c = 0.into();
+            }
+        }
+    }
+    comparison
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_comparison_trains_each_baseline_with_its_chosen_parameters_at_every_budget() {
+        for quick in [false, true] {
+            let spec = CompareSpec::new(quick);
+            let q: Vec<_> = spec
+                .learners
+                .iter()
+                .filter(|m| matches!(m.learning, Learning::Q(_)))
+                .map(|m| (m.budget_factor, &m.learning))
+                .collect();
+            let chosen = Learning::Q(QTuning::CHOSEN);
+            assert_eq!(q, [(1, &chosen), (5, &chosen), (20, &chosen)]);
+            let sarsa = spec.learners.iter().find(|m| m.name == "sarsa").unwrap();
+            assert_eq!(sarsa.learning, Learning::Sarsa(SarsaTuning::CHOSEN));
+        }
+    }
+}

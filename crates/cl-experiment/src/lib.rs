@@ -1,0 +1,34 @@
+//! cl-experiment: the experiments of the reproduction of Agostini & Celaya, "Feasible control of complex systems using
+//! automatic learning" (ICINCO 2005), on the arm task of `arm-task`.
+//!
+//! It runs the paper's protocol (section 4): independent training runs, evaluations at checkpoints, a report with the
+//! paper's numbers beside ours; and the studies beyond it: held-out reference sets, the comparison of methods, sweeps.
+//! It computes and stores runs; writing Markdown, figures and CSV is `cl-report`'s, the command line `cl-bench`'s.
+//!
+//! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
+//!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`]; the binary's progress display observes both).
+//! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with `arm_task::checksum`.
+//! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`);
+//!   [`checkpoint_bands`]: the ratio to the PID at each checkpoint over every master seed's runs.
+//! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]); [`report`]: the report's types; [`stats`]: the spread of a sample.
+//! - [`compare`]: the comparison of methods (the ZN PID, CL, Q-learning, SARSA(λ), the fixed controllers, external methods),
+//!   with the learning baselines as agents ([`baseline_agents`], trained by [`agent_run`]).
+//! - [`sweep`]: grids of learner configurations × master seeds, their shards and their merged report; [`sweep_run`]: running a shard into a directory, merging directories;
+//!   [`pareto`]: the rule-economy summary of sweeps.
+//! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
+
+pub mod agent_run;
+pub mod baseline_agents;
+pub mod checkpoint;
+pub mod checkpoint_bands;
+pub mod compare;
+pub mod held_out;
+pub mod outdir;
+pub mod pareto;
+pub mod protocol;
+pub mod report;
+pub mod reproduce;
+pub mod run_files;
+pub mod stats;
+pub mod sweep;
+pub mod sweep_run;

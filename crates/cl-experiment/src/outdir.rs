@@ -1,0 +1,279 @@
+//! The output directory of `train` and `reproduce`: claimed under an exclusive lock, cleaned of this tool's own files only.
+//!
+//! [`OutputDir::open`] is called once every argument is valid and before any file is written. It
+//!
+//! 1. refuses `--resume` without `runs/invocation.json` (the kept runs could not be checked), and refuses a non-empty
+//!    directory that this tool did not write (no `runs/invocation.json`) unless forced;
+//! 2. takes an exclusive advisory lock on `<out>/.cl-bench.lock` (the standard library's `File::try_lock`) and writes its
+//!    process id there, so a second process writing the same directory fails at once, naming the holder;
+//! 3. removes stale temporaries of its own atomic writes (`.<name>.tmp-<pid>…`), which only a killed process leaves;
+//! 4. without `--resume`, removes the run files of the previous invocation (the configurations and run counts its
+//!    `invocation.json` lists), and nothing else; with `--force` and no such record, the run files named after the
+//!    configurations of this invocation;
+//! 5. records this invocation in `runs/invocation.json` or, on `--resume`, checks that it is the recorded one.
+//!
+//! The lock is held until the [`OutputDir`] is dropped.
+
+use std::fs::{self, File, OpenOptions, TryLockError};
+use std::io::{Read, Seek, Write};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use arm_task::error::BenchError;
+use arm_task::{read_text, write_json};
+
+/// The lock file, in the output directory.
+pub const LOCK_FILE: &str = ".cl-bench.lock";
+/// The record of the invocation that made the run files, in `<out>/runs/`.
+pub const INVOCATION_FILE: &str = "invocation.json";
+/// The `format` field of [`INVOCATION_FILE`].
+pub const INVOCATION_FORMAT: &str = "cl-bench/invocation";
+/// The suffixes of the run files of run `<name>-<k>`.
+const RUN_FILE_SUFFIXES: [&str; 4] = [".json", ".rules.json", ".checkpoint.json", ".failed.json"];
+
+/// What the run files in `<out>/runs/` are made with: written to [`INVOCATION_FILE`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Invocation {
+    /// Always [`INVOCATION_FORMAT`].
+    pub format: String,
+    /// The names of the learner configurations, whose runs are `<name>-<k>`.
+    pub names: Vec<String>,
+    /// Runs per configuration.
+    pub runs: usize,
+    /// The task, protocol and learners: a resumed invocation must have the same.
+    pub made_with: serde_json::Value,
+}
+
+impl Invocation {
+    /// The record of an invocation running `runs` runs of each of `names`, made with `made_with`.
+    pub fn new(names: Vec<String>, runs: usize, made_with: serde_json::Value) -> Self {
+        Self {
+            format: INVOCATION_FORMAT.into(),
+            names,
+            runs,
+            made_with,
+        }
+    }
+}
+
+/// How to open the output directory.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct OpenMode {
+    /// Keep the run files of the earlier, same invocation (`--resume`).
+    pub resume: bool,
+    /// Write into a non-empty directory this tool did not write (`--force`).
+    pub force: bool,
+}
+
+/// A claimed output directory: locked, cleaned and recorded.
+#[derive(Debug)]
+pub struct OutputDir {
+    runs: PathBuf,
+    _lock: File,
+}
+
+impl OutputDir {
+    /// Claims `out` for `invocation` (steps 1 to 5 of the module documentation).
+    ///
+    /// # Errors
+    /// [`BenchError::Output`] if the directory is refused or locked by another process,
+    /// [`BenchError::Io`] or [`BenchError::Format`] if a file cannot be read, written or removed.
+    pub fn open(out: &Path, mode: OpenMode, invocation: &Invocation) -> Result<Self, BenchError> {
+        let runs = out.join("runs");
+        let record = runs.join(INVOCATION_FILE);
+        if mode.resume && !record.is_file() {
+            return Err(BenchError::output(
+                out,
+                format!(
+                    "--resume needs {}, which `train` and `reproduce` write: without it the kept runs cannot be checked; run without --resume",
+                    record.display()
+                ),
+            ));
+        }
+        if !mode.resume && !mode.force && !record.is_file() && has_foreign_files(out)? {
+            return Err(BenchError::output(
+                out,
+                "the directory is not empty and was not written by cl-bench (no runs/invocation.json): choose another --out, or add --force to write into it",
+            ));
+        }
+        fs::create_dir_all(out).map_err(|e| BenchError::io(out, e))?;
+        let lock = lock(out)?;
+        fs::create_dir_all(&runs).map_err(|e| BenchError::io(&runs, e))?;
+        remove_stale_temporaries(out)?;
+        remove_stale_temporaries(&runs)?;
+        let previous = read_invocation(&record);
+        if mode.resume {
+            check_same(&record, previous?, invocation)?;
+        } else {
+            let names: Vec<_> = match previous {
+                Ok(p) => {
+                    let runs = p.runs;
+                    p.names.into_iter().map(|n| (n, Some(runs))).collect()
+                }
+                Err(_) => invocation.names.iter().map(|n| (n.clone(), None)).collect(),
+            };
+            remove_run_files(&runs, &names)?;
+            write_json(&record, invocation)?;
+        }
+        Ok(Self { runs, _lock: lock })
+    }
+
+    /// The directory of the run files, `<out>/runs/`.
+    pub fn runs(&self) -> &Path {
+        &self.runs
+    }
+}
+
+/// Whether `dir` holds anything but this tool's lock file and temporaries (a missing directory holds nothing).
+fn has_foreign_files(dir: &Path) -> Result<bool, BenchError> {
+    let entries = match fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),
+        Err(e) => return Err(BenchError::io(dir, e)),
+    };
+    for entry in entries {
+        let entry = entry.map_err(|e| BenchError::io(dir, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name != LOCK_FILE && !is_temporary(&name) {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// Takes the exclusive lock of `out` and writes this process's id into the lock file.
+fn lock(out: &Path) -> Result<File, BenchError> {
+    let path = out.join(LOCK_FILE);
+    let mut file = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(|e| BenchError::io(&path, e))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(TryLockError::WouldBlock) => {
+            let mut holder = String::new();
+            let _ = file.read_to_string(&mut holder);
+            let holder = holder.trim();
+            let holder = if holder.is_empty() { "?" } else { holder };
+            return Err(BenchError::output(
+                out,
+                format!(
+                    "another cl-bench process (pid {holder}) is writing into this directory ({} is locked); wait for it to finish or choose another --out",
+                    path.display()
+                ),
+            ));
+        }
+        Err(TryLockError::Error(e)) => return Err(BenchError::io(&path, e)),
+    }
+    let written = file
+        .set_len(0)
+        .and_then(|()| file.rewind())
+        .and_then(|()| writeln!(file, "{}", std::process::id()));
+    written.map_err(|e| BenchError::io(&path, e))?;
+    Ok(file)
+}
+
+/// Whether `name` is a temporary of [`arm_task::write_atomic`] or of a figure (`.<name>.tmp-<pid>[.<ext>]`).
+pub fn is_temporary(name: &str) -> bool {
+    let Some(rest) = name.strip_prefix('.') else {
+        return false;
+    };
+    let Some((_, tail)) = rest.rsplit_once(".tmp-") else {
+        return false;
+    };
+    let pid = tail.split_once('.').map_or(tail, |(p, _)| p);
+    !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())
+}
+
+/// Removes this tool's temporaries from `dir` (a process holding the lock writes no other).
+fn remove_stale_temporaries(dir: &Path) -> Result<(), BenchError> {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if is_temporary(&name) && entry.file_type().is_ok_and(|t| t.is_file()) {
+            let p = entry.path();
+            fs::remove_file(&p).map_err(|e| BenchError::io(&p, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Reads a recorded invocation.
+fn read_invocation(path: &Path) -> Result<Invocation, BenchError> {
+    let text = read_text(path)?;
+    let inv: Invocation = serde_json::from_str(&text)
+        .map_err(|e| BenchError::format(path, "not an invocation record of this build", e))?;
+    if inv.format != INVOCATION_FORMAT {
+        return Err(BenchError::invalid(
+            path,
+            format!("format {:?}, expected {INVOCATION_FORMAT:?}", inv.format),
+        ));
+    }
+    Ok(inv)
+}
+
+/// Refuses to resume runs recorded for another invocation.
+fn check_same(path: &Path, before: Invocation, now: &Invocation) -> Result<(), BenchError> {
+    if &before == now {
+        return Ok(());
+    }
+    Err(BenchError::invalid(
+        path,
+        "the kept runs were made with another task, protocol or learner; run without --resume, or with another --out",
+    ))
+}
+
+/// Whether `file` is a run file `<name>-<k><suffix>` of `name`, with `k < runs` when the run count is known.
+fn is_run_file(file: &str, name: &str, runs: Option<usize>) -> bool {
+    let Some(rest) = file.strip_prefix(name).and_then(|r| r.strip_prefix('-')) else {
+        return false;
+    };
+    let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+    let (k, suffix) = rest.split_at(digits);
+    let in_range = k.parse::<usize>().is_ok_and(|k| runs.is_none_or(|n| k < n));
+    in_range && RUN_FILE_SUFFIXES.contains(&suffix)
+}
+
+/// Removes the run files of `names` (each with its run count, if known) from `dir`.
+fn remove_run_files(dir: &Path, names: &[(String, Option<usize>)]) -> Result<(), BenchError> {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let ours = names.iter().any(|(n, runs)| is_run_file(&file, n, *runs));
+        if ours && entry.file_type().is_ok_and(|t| t.is_file()) {
+            let p = entry.path();
+            fs::remove_file(&p).map_err(|e| BenchError::io(&p, e))?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporaries_and_run_files_are_recognised() {
+        assert!(is_temporary(".report.json.tmp-123"));
+        assert!(is_temporary(".figure2.tmp-77.png"));
+        assert!(!is_temporary("report.json"));
+        assert!(!is_temporary(".hidden"));
+        assert!(!is_temporary(".x.tmp-"));
+        assert!(is_run_file("cl-3.json", "cl", Some(4)));
+        assert!(is_run_file("cl-3.rules.json", "cl", None));
+        assert!(!is_run_file("cl-4.json", "cl", Some(4)));
+        assert!(!is_run_file("cl_paper-0.json", "cl", None));
+        assert!(!is_run_file("cl-0.notes.json", "cl", None));
+        assert!(!is_run_file("cl-.json", "cl", None));
+        assert!(!is_run_file("mine.json", "cl", None));
+    }
+}

@@ -1,0 +1,100 @@
+//! The files of a protocol's runs in `<out>/runs/`: each finished run's result, its rules, its checkpoint and its failure.
+//!
+//! Each finished run's result is written at once to `<config>-<k>.json` (its rule set, when kept, to `<config>-<k>.rules.json`
+//! just before it, so a result file means a complete run), so a later failure loses nothing already computed. A run's checkpoint is `<config>-<k>.checkpoint.json`,
+//! removed once the run's result is written; a failure is `<config>-<k>.failed.json`. On `--resume`, [`RunFiles`] hands
+//! back what an earlier invocation kept.
+
+use std::path::PathBuf;
+
+use crate::checkpoint::{RunState, checkpoint_path};
+use crate::protocol::{Events, RunResult, RunStore, Saved};
+use crate::report::FailedRun;
+use arm_task::error::BenchError;
+use arm_task::{read_text, write_atomic, write_json};
+
+/// A [`RunStore`] in a directory (`None`: stores nothing and finds nothing).
+#[derive(Clone, Debug, Default)]
+pub struct RunFiles {
+    dir: Option<PathBuf>,
+}
+
+impl RunFiles {
+    /// The run files in `dir`, if given.
+    pub fn new(dir: Option<PathBuf>) -> Self {
+        Self { dir }
+    }
+
+    /// The directory.
+    pub fn dir(&self) -> Option<&PathBuf> {
+        self.dir.as_ref()
+    }
+}
+
+/// Run files show nothing: alone, they observe a protocol silently.
+impl Events for RunFiles {}
+
+impl RunStore for RunFiles {
+    fn save_result(&self, config: &str, result: &RunResult) -> Result<(), BenchError> {
+        let Some(dir) = &self.dir else {
+            return Ok(());
+        };
+        let run = result.summary.run;
+        // The rule set first: the result file marks the run finished, so it is written only when all else is.
+        if let Some(rules) = &result.rules_json {
+            write_atomic(
+                &dir.join(format!("{config}-{run}.rules.json")),
+                rules.as_bytes(),
+            )?;
+        }
+        write_json(&dir.join(format!("{config}-{run}.json")), result)?;
+        // The result is on disk: the run's checkpoint and an earlier failure are no longer needed.
+        for stale in [
+            checkpoint_path(dir, config, run),
+            dir.join(format!("{config}-{run}.failed.json")),
+        ] {
+            if stale.exists() {
+                std::fs::remove_file(&stale).map_err(|e| BenchError::io(&stale, e))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn save_state(&self, state: &RunState) -> Result<(), BenchError> {
+        if let Some(dir) = &self.dir {
+            let path = checkpoint_path(dir, &state.config, state.run);
+            write_atomic(&path, state.to_json(&path)?.as_bytes())?;
+        }
+        Ok(())
+    }
+
+    fn save_failure(&self, config: &str, f: &FailedRun) {
+        if let Some(dir) = &self.dir {
+            let _ = write_json(&dir.join(format!("{config}-{}.failed.json", f.run)), f);
+        }
+    }
+
+    fn saved(&self, config: &str, run: usize) -> Result<Option<Saved>, BenchError> {
+        let Some(dir) = &self.dir else {
+            return Ok(None);
+        };
+        let finished = dir.join(format!("{config}-{run}.json"));
+        if finished.is_file() {
+            let text = read_text(&finished)?;
+            let mut result: RunResult = serde_json::from_str(&text).map_err(|e| {
+                BenchError::format(&finished, "not a run result (corrupt or truncated)", e)
+            })?;
+            let rules = dir.join(format!("{config}-{run}.rules.json"));
+            if rules.is_file() {
+                result.rules_json = Some(read_text(&rules)?);
+            }
+            return Ok(Some(Saved::Finished(Box::new(result))));
+        }
+        let path = checkpoint_path(dir, config, run);
+        if path.is_file() {
+            let text = read_text(&path)?;
+            return Ok(Some(Saved::Checkpoint { path, text }));
+        }
+        Ok(None)
+    }
+}

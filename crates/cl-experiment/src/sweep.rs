@@ -1,0 +1,703 @@
+//! Sweeps: a grid of learner configurations × master seeds, one result file per cell, spread over shards and merged.
+//!
+//! A [`SweepSpec`] (TOML) names a protocol preset, the master seeds and the learners (a named preset of `cl-core`
+//! with optional overrides, a TOML table laid over the preset's configuration). The cells are learner-major:
+//! cell `c` is learner `c / seeds` under master seed `first + c % seeds`. Shard `i` of `n` runs the cells with
+//! `c % n == i` ([`Shard`]), so any number of machines can share a sweep with nothing to coordinate.
+//! Each cell writes `cells/<learner>-seed<seed>.json` ([`CellResult`]); [`merge`] pools the cells of one or several
+//! output directories into a [`SweepReport`], the same bytes whichever shards ran them.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use cl_core::LearnerConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::held_out::{self, BootstrapRecord, HeldOutRun, SetReport};
+use arm_task::config::{ProtocolConfig, TaskConfig, validate_learner};
+use arm_task::error::BenchError;
+use arm_task::limits::{MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_RUNS, count_in};
+use arm_task::reference::{SeedSequence, SetName};
+
+/// The `format` of a cell file.
+pub const CELL_FORMAT: &str = "cl-bench/sweep-cell";
+/// The `format` of a sweep report.
+pub const SWEEP_FORMAT: &str = "cl-bench/sweep-report";
+/// Version of the cell and sweep report formats.
+pub const SWEEP_VERSION: u32 = 1;
+/// Most learners of one sweep.
+pub const MAX_SWEEP_LEARNERS: usize = 1_000;
+/// The copy of the specification every sweep output directory holds, which [`merge`] checks.
+pub const SPEC_FILE: &str = "sweep-spec.json";
+/// The directory of the cell files.
+pub const CELLS_DIR: &str = "cells";
+
+/// The protocol a sweep starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProtocolPreset {
+    /// [`ProtocolConfig::paper`].
+    Paper,
+    /// [`ProtocolConfig::quick`].
+    Quick,
+}
+
+/// A learner configuration preset of `cl-core`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LearnerPreset {
+    /// `LearnerConfig::recommended()`.
+    Recommended,
+    /// `LearnerConfig::paper()`.
+    Paper,
+    /// `LearnerConfig::compact()`.
+    Compact,
+    /// `LearnerConfig::sample_efficient()`.
+    SampleEfficient,
+}
+
+impl LearnerPreset {
+    /// The preset's configuration.
+    pub fn config(self) -> LearnerConfig {
+        match self {
+            Self::Recommended => LearnerConfig::recommended(),
+            Self::Paper => LearnerConfig::paper(),
+            Self::Compact => LearnerConfig::compact(),
+            Self::SampleEfficient => LearnerConfig::sample_efficient(),
+        }
+    }
+}
+
+/// One learner of a sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearnerSpec {
+    /// Its name in the cell files and the report (letters, digits, `_` and `-`).
+    pub name: String,
+    /// The preset it starts from.
+    pub preset: LearnerPreset,
+    /// Fields laid over the preset's configuration, as in a `[learner]` table of `cl-bench train`.
+    #[serde(default)]
+    pub overrides: toml::Table,
+}
+
+/// A sweep: learners × master seeds under one protocol on the paper's task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The protocol preset.
+    pub protocol: ProtocolPreset,
+    /// Training runs per cell (default: the preset's).
+    #[serde(default)]
+    pub runs: Option<usize>,
+    /// Iterations per run (default: the preset's).
+    #[serde(default)]
+    pub iterations: Option<u64>,
+    /// The master seeds: `first`, `first + 1`, …
+    pub seeds: SeedSequence,
+    /// The learners.
+    pub learners: Vec<LearnerSpec>,
+    /// Fields laid over the paper's task ([`TaskConfig::paper`]) as in a `[task]` table of `cl-bench train`
+    /// (for example other detectors); every learner of the sweep runs on this one task. Empty: the paper's task.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub task: toml::Table,
+}
+
+/// One cell of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// The cell's index (learner-major).
+    pub index: usize,
+    /// The learner's name.
+    pub name: String,
+    /// Its configuration.
+    pub learner: LearnerConfig,
+    /// The master seed.
+    pub master_seed: u64,
+}
+
+impl Cell {
+    /// The cell's file name: `<name>-seed<seed>.json`.
+    pub fn file_name(&self) -> String {
+        format!("{}-seed{}.json", self.name, self.master_seed)
+    }
+}
+
+impl SweepSpec {
+    /// Parses and validates a specification.
+    ///
+    /// # Errors
+    /// [`BenchError::ConfigParse`] for malformed TOML or an unknown field; [`BenchError::Config`] naming the field out of range.
+    pub fn from_toml(text: &str) -> Result<Self, BenchError> {
+        let spec: Self = toml::from_str(text)?;
+        spec.cells()?;
+        Ok(spec)
+    }
+
+    /// The protocol of every cell (its seed is the cell's).
+    ///
+    /// # Errors
+    /// [`BenchError::Config`] naming `runs` or `iterations` out of range.
+    pub fn protocol(&self) -> Result<ProtocolConfig, BenchError> {
+        let mut p = match self.protocol {
+            ProtocolPreset::Paper => ProtocolConfig::paper(),
+            ProtocolPreset::Quick => ProtocolConfig::quick(),
+        };
+        if let Some(r) = self.runs {
+            count_in("runs", r as u64, 1, MAX_RUNS as u64)?;
+            p.runs = r;
+        }
+        if let Some(i) = self.iterations {
+            p.iterations = i;
+            p.checkpoint_every = p.checkpoint_every.min(i);
+            p.reward_window = p.reward_window.min(i);
+        }
+        p.seed = self.seeds.first;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The task of every cell: the paper's with the `task` fields laid over it, validated.
+    ///
+    /// # Errors
+    /// [`BenchError::Config`] naming the bad field of `task`.
+    pub fn task(&self) -> Result<TaskConfig, BenchError> {
+        let bad = |e: &dyn std::fmt::Display| BenchError::config("task", "(table)", e.to_string());
+        let mut base = toml::Table::try_from(TaskConfig::paper()).map_err(|e| bad(&e))?;
+        merge_tables(&mut base, &self.task);
+        let task: TaskConfig = toml::Value::Table(base).try_into().map_err(|e| bad(&e))?;
+        task.validate()?;
+        Ok(task)
+    }
+
+    /// Every cell, validated: names, learner configurations with their overrides, seeds.
+    ///
+    /// # Errors
+    /// [`BenchError::Config`] naming the first bad field (`learners[i].name`, `learners[i].overrides.<field>`, `seeds.count`, …).
+    pub fn cells(&self) -> Result<Vec<Cell>, BenchError> {
+        self.protocol()?;
+        self.task()?;
+        let s = self.seeds;
+        count_in("seeds.count", s.count as u64, 1, MAX_MASTER_SEEDS as u64)?;
+        if s.first.checked_add(s.count as u64).is_none() {
+            return Err(BenchError::config(
+                "seeds.first",
+                s.first,
+                format!("at most {}", u64::MAX - s.count as u64),
+            ));
+        }
+        let n = self.learners.len() as u64;
+        count_in("learners", n, 1, MAX_SWEEP_LEARNERS as u64)?;
+        let mut cells = Vec::with_capacity(self.learners.len() * s.count);
+        for (i, l) in self.learners.iter().enumerate() {
+            check_name(&format!("learners[{i}].name"), &l.name)?;
+            if self.learners[..i].iter().any(|o| o.name == l.name) {
+                return Err(BenchError::config(
+                    format!("learners[{i}].name"),
+                    &l.name,
+                    "a name no other learner of the sweep has",
+                ));
+            }
+            let learner = with_overrides(i, l)?;
+            for seed in s.seeds() {
+                cells.push(Cell {
+                    index: cells.len(),
+                    name: l.name.clone(),
+                    learner: learner.clone(),
+                    master_seed: seed,
+                });
+            }
+        }
+        Ok(cells)
+    }
+}
+
+fn check_name(field: &str, name: &str) -> Result<(), BenchError> {
+    let ok = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+    if name.is_empty() || name.len() > MAX_NAME_LEN || !name.chars().all(ok) {
+        return Err(BenchError::config(
+            field,
+            format!("{name:?}"),
+            format!("1 to {MAX_NAME_LEN} letters, digits, `_` or `-`"),
+        ));
+    }
+    Ok(())
+}
+
+/// The preset's configuration with the overrides laid over it (tables merged, other values replaced), validated.
+fn with_overrides(i: usize, l: &LearnerSpec) -> Result<LearnerConfig, BenchError> {
+    let prefix = format!("learners[{i}].overrides");
+    let bad = |e: &dyn std::fmt::Display| BenchError::config(&prefix, "(table)", e.to_string());
+    let mut base = toml::Table::try_from(l.preset.config()).map_err(|e| bad(&e))?;
+    merge_tables(&mut base, &l.overrides);
+    let config: LearnerConfig = toml::Value::Table(base).try_into().map_err(|e| bad(&e))?;
+    validate_learner(&prefix, &config)?;
+    Ok(config)
+}
+
+fn merge_tables(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+/// Which cells one process runs: those with `index % count == index_of_shard`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, 0-based.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole sweep.
+    pub const ALL: Self = Self { index: 0, count: 1 };
+
+    /// Parses `I/N` (0 ≤ I < N).
+    ///
+    /// # Errors
+    /// [`BenchError::Config`] naming `--shard`.
+    pub fn parse(text: &str) -> Result<Self, BenchError> {
+        let bad = || {
+            BenchError::config(
+                "--shard",
+                text,
+                "I/N with 0 <= I < N, N >= 1 (I is 0-based)",
+            )
+        };
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        Self::new(index, count).ok_or_else(bad)
+    }
+
+    /// Shard `index` of `count`, if `index < count`.
+    pub fn new(index: usize, count: usize) -> Option<Self> {
+        (index < count).then_some(Self { index, count })
+    }
+
+    /// The shard of a Slurm job array: `SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN` of `SLURM_ARRAY_TASK_COUNT`
+    /// (`None` unless both the id and the count are set).
+    ///
+    /// # Errors
+    /// [`BenchError::Config`] naming the variable that is not a number or out of range.
+    pub fn from_slurm(var: impl Fn(&str) -> Option<String>) -> Result<Option<Self>, BenchError> {
+        let (Some(id), Some(count)) = (var("SLURM_ARRAY_TASK_ID"), var("SLURM_ARRAY_TASK_COUNT"))
+        else {
+            return Ok(None);
+        };
+        let number = |name: &str, v: &str| {
+            v.trim()
+                .parse::<usize>()
+                .map_err(|_| BenchError::config(name, v, "a non-negative integer"))
+        };
+        let id = number("SLURM_ARRAY_TASK_ID", &id)?;
+        let count = number("SLURM_ARRAY_TASK_COUNT", &count)?;
+        let min = match var("SLURM_ARRAY_TASK_MIN") {
+            Some(m) => number("SLURM_ARRAY_TASK_MIN", &m)?,
+            None => 0,
+        };
+        let index = id.checked_sub(min).filter(|&i| i < count).ok_or_else(|| {
+            BenchError::config(
+                "SLURM_ARRAY_TASK_ID",
+                id,
+                format!("in SLURM_ARRAY_TASK_MIN ({min}) .. + SLURM_ARRAY_TASK_COUNT ({count})"),
+            )
+        })?;
+        Ok(Self::new(index, count))
+    }
+
+    /// Whether this shard runs cell `index`.
+    pub fn runs(&self, index: usize) -> bool {
+        index % self.count == self.index
+    }
+}
+
+/// One finished run of a cell: its Figure 2 MSE and its MSE on every held-out reference.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CellRun {
+    /// The run's index.
+    pub run: usize,
+    /// Final MSE on the Figure 2 reference, rad².
+    pub mse: f64,
+    /// Final MSE on each tuning reference, rad².
+    pub tuning_mse: Vec<f64>,
+    /// Final MSE on each test reference, rad².
+    pub test_mse: Vec<f64>,
+    /// Rules at the end.
+    pub rules_total: usize,
+}
+
+impl HeldOutRun for CellRun {
+    fn index(&self) -> usize {
+        self.run
+    }
+
+    fn held_out_mse(&self, set: SetName) -> &[f64] {
+        match set {
+            SetName::Test => &self.test_mse,
+            SetName::Tuning => &self.tuning_mse,
+        }
+    }
+}
+
+/// The PID's figures on the task, which every cell computes and [`merge`] checks to agree.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CellPid {
+    /// MSE on the Figure 2 reference, rad².
+    pub mse: f64,
+    /// MSE on each tuning reference, rad².
+    pub tuning_mse: Vec<f64>,
+    /// MSE on each test reference, rad².
+    pub test_mse: Vec<f64>,
+}
+
+/// The result file of one cell.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CellResult {
+    /// Always [`CELL_FORMAT`].
+    pub format: String,
+    /// [`SWEEP_VERSION`].
+    pub version: u32,
+    /// The learner's name.
+    pub name: String,
+    /// Its configuration.
+    pub learner: LearnerConfig,
+    /// The master seed.
+    pub master_seed: u64,
+    /// The protocol (with the cell's master seed).
+    pub protocol: ProtocolConfig,
+    /// The PID.
+    pub pid: CellPid,
+    /// The finished runs, in run order.
+    pub runs: Vec<CellRun>,
+    /// The failed runs: index and error.
+    pub failed: Vec<crate::report::FailedRun>,
+    /// Time the cell took, s (a timing field).
+    pub wall_seconds: f64,
+}
+
+/// One learner's figures over all master seeds of a sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepLearner {
+    /// The learner's name.
+    pub name: String,
+    /// Its configuration.
+    pub learner: LearnerConfig,
+    /// Final MSE on the Figure 2 reference of every finished run, by master seed then run, rad².
+    pub figure2_mse: Vec<f64>,
+    /// The held-out sets: test, then tuning.
+    pub sets: Vec<SetReport>,
+}
+
+/// The merged report of a sweep (`report.json` of `cl-bench merge`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepReport {
+    /// Always [`SWEEP_FORMAT`].
+    pub format: String,
+    /// [`SWEEP_VERSION`].
+    pub version: u32,
+    /// The specification.
+    pub spec: SweepSpec,
+    /// The protocol of every cell (the seed is the first master seed's).
+    pub protocol: ProtocolConfig,
+    /// The task.
+    pub task: TaskConfig,
+    /// The PID's figures.
+    pub pid: CellPid,
+    /// How the intervals were computed.
+    pub bootstrap: BootstrapRecord,
+    /// Every learner, in the specification's order.
+    pub learners: Vec<SweepLearner>,
+}
+
+/// The cell file of `cell` in `dir`.
+pub fn cell_path(dir: &Path, cell: &Cell) -> PathBuf {
+    dir.join(CELLS_DIR).join(cell.file_name())
+}
+
+/// Pools the cells of `results` (one per cell of `spec`, in any order, duplicates equal but for timing) into the sweep report.
+///
+/// # Errors
+/// [`BenchError::Format`] naming a missing cell, a cell of another specification, or PID figures that disagree;
+/// [`BenchError::Statistics`] if the statistics refuse the matrix.
+pub fn merge(spec: &SweepSpec, results: Vec<CellResult>) -> Result<SweepReport, BenchError> {
+    let cells = spec.cells()?;
+    let protocol = spec.protocol()?;
+    let mut by_key: BTreeMap<(String, u64), CellResult> = BTreeMap::new();
+    for r in results {
+        by_key.entry((r.name.clone(), r.master_seed)).or_insert(r);
+    }
+    let mut ordered = Vec::with_capacity(cells.len());
+    for c in &cells {
+        let r = by_key
+            .remove(&(c.name.clone(), c.master_seed))
+            .ok_or_else(|| mismatch(c, "missing: no shard wrote it"))?;
+        let expected = ProtocolConfig {
+            seed: c.master_seed,
+            ..protocol.clone()
+        };
+        if r.learner != c.learner || r.protocol != expected || r.version != SWEEP_VERSION {
+            return Err(mismatch(c, "written for another specification"));
+        }
+        ordered.push(r);
+    }
+    if let Some(((name, seed), _)) = by_key.into_iter().next() {
+        return Err(BenchError::invalid(
+            PathBuf::from(format!("{CELLS_DIR}/{name}-seed{seed}.json")),
+            "a cell this specification does not have",
+        ));
+    }
+    let pid = ordered[0].pid.clone();
+    if let Some((c, _)) = cells.iter().zip(&ordered).find(|(_, r)| r.pid != pid) {
+        return Err(mismatch(c, "its PID figures differ from the other cells'"));
+    }
+    let bootstrap = BootstrapRecord::new(spec.seeds.first);
+    let b = bootstrap.bootstrap()?;
+    let task = spec.task()?;
+    let learners = ordered
+        .chunks(spec.seeds.count)
+        .map(|chunk| sweep_learner(chunk, &pid, &task, &b))
+        .collect::<Result<_, _>>()?;
+    Ok(SweepReport {
+        format: SWEEP_FORMAT.into(),
+        version: SWEEP_VERSION,
+        spec: spec.clone(),
+        protocol,
+        task,
+        pid,
+        bootstrap,
+        learners,
+    })
+}
+
+fn mismatch(c: &Cell, message: &str) -> BenchError {
+    BenchError::invalid(
+        PathBuf::from(CELLS_DIR).join(c.file_name()),
+        format!(
+            "cell {} ({} under master seed {}) {message}",
+            c.index, c.name, c.master_seed
+        ),
+    )
+}
+
+/// One learner's cells (every master seed, in order) summarized.
+fn sweep_learner(
+    cells: &[CellResult],
+    pid: &CellPid,
+    task: &TaskConfig,
+    b: &eval_stats::Bootstrap,
+) -> Result<SweepLearner, BenchError> {
+    let first = &cells[0];
+    let set = |name: SetName| {
+        let runs = cells
+            .iter()
+            .flat_map(|c| c.runs.iter().map(move |r| (c.master_seed, r)));
+        let pid_mse = match name {
+            SetName::Test => pid.test_mse.clone(),
+            SetName::Tuning => pid.tuning_mse.clone(),
+        };
+        let failed = cells.iter().map(|c| c.failed.len()).sum();
+        held_out::set_report(name, task, pid_mse, runs, failed, b)
+    };
+    Ok(SweepLearner {
+        name: first.name.clone(),
+        learner: first.learner.clone(),
+        figure2_mse: cells
+            .iter()
+            .flat_map(|c| c.runs.iter().map(|r| r.mse))
+            .collect(),
+        sets: vec![set(SetName::Test)?, set(SetName::Tuning)?],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SPEC: &str = r#"
+protocol = "quick"
+runs = 2
+iterations = 400
+seeds = { first = 7, count = 3 }
+
+[[learners]]
+name = "cl"
+preset = "recommended"
+
+[[learners]]
+name = "cl_paper"
+preset = "paper"
+"#;
+
+    #[test]
+    fn cells_are_learner_major_and_shards_partition_them() {
+        let spec = SweepSpec::from_toml(SPEC).unwrap();
+        let cells = spec.cells().unwrap();
+        let seeds: Vec<_> = cells
+            .iter()
+            .map(|c| (c.name.as_str(), c.master_seed))
+            .collect();
+        assert_eq!(
+            seeds,
+            [
+                ("cl", 7),
+                ("cl", 8),
+                ("cl", 9),
+                ("cl_paper", 7),
+                ("cl_paper", 8),
+                ("cl_paper", 9)
+            ]
+        );
+        for n in 1..=8 {
+            for c in &cells {
+                let owners = (0..n).filter(|&i| Shard::new(i, n).unwrap().runs(c.index));
+                assert_eq!(owners.count(), 1);
+            }
+        }
+    }
+
+    #[test]
+    fn a_task_table_is_laid_over_the_paper_task_and_checked() {
+        let spec = SweepSpec::from_toml(SPEC).unwrap();
+        assert_eq!(spec.task().unwrap(), TaskConfig::paper());
+        assert!(!serde_json::to_string(&spec).unwrap().contains("\"task\""));
+        let offset = format!(
+            "{SPEC}\n[task]\nexclusive = [[\"e_theta0\", \"e_theta\"], [\"e_theta0\", \"off\"], [\"e_theta\", \"off\"]]\n{}",
+            r#"
+[[task.detectors]]
+name = "e_theta0"
+signal = "position_error"
+features = 22
+min = -0.39
+max = 0.39
+
+[[task.detectors]]
+name = "e_theta"
+signal = "position_error"
+features = 22
+min = -1.57
+max = 1.57
+
+[[task.detectors]]
+name = "off"
+signal = "position_error"
+features = 22
+min = -0.37
+max = 0.41
+"#
+        );
+        let task = SweepSpec::from_toml(&offset).unwrap().task().unwrap();
+        assert_eq!(task.detectors.len(), 3);
+        assert_eq!(task.exclusive.len(), 3);
+        assert_eq!(task.control_period, TaskConfig::paper().control_period);
+        let bad = offset.replace("features = 22\nmin = -0.37", "features = 0\nmin = -0.37");
+        match SweepSpec::from_toml(&bad) {
+            Err(BenchError::Config { field, .. }) => {
+                assert!(field.starts_with("task.detectors[2]"), "{field}")
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_committed_sample_efficient_sweep_runs_the_named_task() {
+        let text = include_str!("../../../docs/results/sample-efficient/sweep.toml");
+        let spec = SweepSpec::from_toml(text).unwrap();
+        assert_eq!(spec.task().unwrap(), TaskConfig::sample_efficient());
+        assert_eq!(
+            spec.cells().unwrap()[0].learner,
+            LearnerConfig::sample_efficient()
+        );
+    }
+
+    #[test]
+    fn shards_parse_and_come_from_slurm() {
+        assert_eq!(Shard::parse("2/4").unwrap(), Shard { index: 2, count: 4 });
+        for bad in ["4/4", "1", "a/2", "0/0", "-1/3"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+        let env = |pairs: &'static [(&'static str, &'static str)]| {
+            move |k: &str| {
+                pairs
+                    .iter()
+                    .find(|(n, _)| *n == k)
+                    .map(|(_, v)| v.to_string())
+            }
+        };
+        assert_eq!(Shard::from_slurm(env(&[])).unwrap(), None);
+        let s = Shard::from_slurm(env(&[
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ]));
+        assert_eq!(s.unwrap(), Some(Shard { index: 3, count: 4 }));
+        let s = Shard::from_slurm(env(&[
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+        ]));
+        assert_eq!(s.unwrap(), Some(Shard { index: 3, count: 4 }));
+        let e = Shard::from_slurm(env(&[
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ]));
+        assert!(
+            matches!(e, Err(BenchError::Config { ref field, .. }) if field == "SLURM_ARRAY_TASK_ID")
+        );
+    }
+
+    #[test]
+    fn bad_specifications_name_the_field() {
+        let cases = [
+            (SPEC.replace("count = 3", "count = 0"), "seeds.count"),
+            (
+                SPEC.replace("name = \"cl_paper\"", "name = \"cl\""),
+                "learners[1].name",
+            ),
+            (
+                SPEC.replace("name = \"cl_paper\"", "name = \"a b\""),
+                "learners[1].name",
+            ),
+            (SPEC.replace("runs = 2", "runs = 0"), "runs"),
+            (
+                SPEC.replace("iterations = 400", "iterations = 0"),
+                "protocol.iterations",
+            ),
+        ];
+        for (text, field) in cases {
+            match SweepSpec::from_toml(&text) {
+                Err(BenchError::Config { field: f, .. }) => assert_eq!(f, field, "{text}"),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+        let unknown = SPEC.replace("protocol = \"quick\"", "protocol = \"quick\"\nshards = 3");
+        assert!(matches!(
+            SweepSpec::from_toml(&unknown),
+            Err(BenchError::ConfigParse(_))
+        ));
+    }
+
+    #[test]
+    fn overrides_are_laid_over_the_preset_and_validated() {
+        let spec = SweepSpec::from_toml(SPEC).unwrap();
+        let base = toml::Table::try_from(LearnerConfig::recommended()).unwrap();
+        // Any top-level field of the preset, replaced by itself, leaves the configuration as it is.
+        let (key, value) = base.iter().next().unwrap();
+        let mut l = spec.learners[0].clone();
+        l.overrides.insert(key.clone(), value.clone());
+        assert_eq!(with_overrides(0, &l).unwrap(), LearnerConfig::recommended());
+        l.overrides
+            .insert("no_such_field".into(), toml::Value::Integer(1));
+        assert!(
+            matches!(with_overrides(0, &l), Err(BenchError::Config { ref field, .. }) if field == "learners[0].overrides")
+        );
+    }
+}

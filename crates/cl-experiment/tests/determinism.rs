@@ -1,0 +1,180 @@
+//! The result of a protocol does not depend on the number of threads, and a diverging run is reported, not fatal.
+
+use arm_task::config::ProtocolConfig;
+use arm_task::task::Task;
+use cl_core::LearnerConfig;
+use cl_experiment::protocol::{
+    ArmPlant, Events, RunOptions, RunPlants, RunResult, RunStore, Silent, run_protocol_on,
+};
+use cl_experiment::report::FailedRun;
+use cl_experiment::report::without_timing;
+use cl_experiment::reproduce::{ReproduceSpec, reproduce};
+use control_traits::Plant;
+use plant_dcmotor::{ArmState, SampledArm, SimError};
+use std::cell::Cell;
+use std::sync::Mutex;
+
+/// The task's arm with a NaN voltage at training iteration `at` (0-based): a fault that makes the run diverge.
+struct NanAt<'a> {
+    arm: &'a SampledArm,
+    at: u64,
+    steps: Cell<u64>,
+}
+
+impl Plant for NanAt<'_> {
+    type State = ArmState;
+    type Input = f64;
+    type Error = SimError;
+
+    fn step(&self, state: &mut ArmState, volt: f64) -> Result<(), SimError> {
+        let step = self.steps.replace(self.steps.get() + 1);
+        self.arm
+            .step(state, if step == self.at { f64::NAN } else { volt })
+    }
+}
+
+/// Run `run` trains on [`NanAt`] with the fault at iteration `at`; the other runs on the task's arm.
+struct FaultAt {
+    run: usize,
+    at: u64,
+}
+
+impl RunPlants for FaultAt {
+    fn plant<'a>(&'a self, run: usize, arm: &'a SampledArm) -> Option<Box<ArmPlant<'a>>> {
+        (run == self.run).then(|| {
+            Box::new(NanAt {
+                arm,
+                at: self.at,
+                steps: Cell::new(0),
+            }) as Box<ArmPlant<'a>>
+        })
+    }
+}
+
+fn tiny() -> ReproduceSpec {
+    let mut spec = ReproduceSpec::new(true);
+    spec.protocol = ProtocolConfig {
+        runs: 3,
+        iterations: 600,
+        checkpoint_every: 200,
+        reward_window: 100,
+        seed: 99,
+        acceptable_factor: 2.0,
+    };
+    spec.task.reference.eval_segments = 4;
+    spec
+}
+
+fn report_text(threads: usize) -> String {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let rep = pool.install(|| reproduce(&tiny(), &Silent)).unwrap();
+    let value = serde_json::to_value(&rep.report).unwrap();
+    serde_json::to_string_pretty(&without_timing(&value)).unwrap()
+}
+
+#[test]
+fn report_is_the_same_with_1_and_2_threads() {
+    let one = report_text(1);
+    let two = report_text(2);
+    assert!(one.contains("\"cl_paper\""));
+    assert_eq!(
+        one, two,
+        "the serialized reports differ between 1 and 2 threads"
+    );
+}
+
+#[derive(Default)]
+struct Record {
+    finished: Mutex<Vec<usize>>,
+    failed: Mutex<Vec<FailedRun>>,
+}
+
+impl RunStore for Record {}
+
+impl Events for Record {
+    fn finished(&self, _config: &str, result: &RunResult) {
+        self.finished.lock().unwrap().push(result.summary.run);
+    }
+    fn failed(&self, _config: &str, failure: &FailedRun) {
+        self.failed.lock().unwrap().push(failure.clone());
+    }
+}
+
+#[test]
+fn a_diverging_run_is_reported_with_its_iteration_and_state() {
+    // An absurd actuator (±f64::MAX V), which would overflow the arm's state, is refused up front ...
+    let mut spec = tiny();
+    spec.task.voltage_limit = f64::MAX;
+    match Task::new(spec.task.clone()) {
+        Err(arm_task::error::BenchError::Config { field, .. }) => {
+            assert_eq!(field, "task.voltage_limit")
+        }
+        other => panic!("an absurd actuator was accepted: {other:?}"),
+    }
+    // ... so a NaN voltage is injected to make a run diverge.
+    let spec = tiny();
+    let task = Task::new(spec.task.clone()).unwrap();
+    let record = Record::default();
+    let fault = FaultAt { run: 2, at: 40 };
+    let outcome = run_protocol_on(
+        &task,
+        "cl",
+        &LearnerConfig::recommended(),
+        &spec.protocol,
+        RunOptions::default(),
+        &record,
+        &fault,
+    );
+    assert_eq!(outcome.runs.len() + outcome.failed.len(), 3);
+    assert!(!outcome.failed.is_empty());
+    for f in &outcome.failed {
+        assert!(
+            f.error.contains(&format!("cl run {}", f.run)),
+            "{}",
+            f.error
+        );
+        assert!(f.error.contains("iteration"), "{}", f.error);
+        assert!(f.error.contains("theta"), "{}", f.error);
+    }
+    assert_eq!(record.failed.lock().unwrap().len(), outcome.failed.len());
+}
+
+#[test]
+fn a_diverging_run_keeps_the_other_runs_and_their_files() {
+    let spec = tiny();
+    let task = Task::new(spec.task.clone()).unwrap();
+    let dir = std::env::temp_dir().join(format!("cl-bench-diverge-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let progress = cl_experiment::run_files::RunFiles::new(Some(dir.clone()));
+    let fault = FaultAt { run: 1, at: 123 };
+    let outcome = run_protocol_on(
+        &task,
+        "cl",
+        &LearnerConfig::recommended(),
+        &spec.protocol,
+        RunOptions::default(),
+        &progress,
+        &fault,
+    );
+    let finished: Vec<usize> = outcome.runs.iter().map(|r| r.summary.run).collect();
+    assert_eq!(finished, vec![0, 2]);
+    assert_eq!(outcome.failed.len(), 1);
+    let error = &outcome.failed[0].error;
+    assert!(
+        error.contains("cl run 1 diverged at iteration 123"),
+        "{error}"
+    );
+    assert!(
+        error.contains("theta = ") && error.contains("omega = "),
+        "{error}"
+    );
+    for k in [0, 2] {
+        assert!(dir.join(format!("cl-{k}.json")).is_file(), "run {k} kept");
+    }
+    let failed = std::fs::read_to_string(dir.join("cl-1.failed.json")).unwrap();
+    assert!(failed.contains("iteration 123"), "{failed}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

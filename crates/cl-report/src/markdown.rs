@@ -1,0 +1,591 @@
+//! The Markdown report, `REPORT.md`: the paper's figures and ours side by side, one function per section.
+
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+
+use crate::set_tables::{Column, provenance, set_table, with_interval};
+use arm_task::config::{Signal, TaskConfig};
+use arm_task::error::BenchError;
+use arm_task::reference::SetName;
+use cl_experiment::report::{LearnerReport, PaperFigures, Report};
+use cl_experiment::reproduce::{CL, CL_PAPER};
+
+/// The best result of an independent prototype of the algorithm, run on a similar task before this implementation:
+/// the goal the recommended configuration is held against.
+struct Prototype {
+    /// Mean MSE over the runs at 50 000 iterations, as a ratio to the PID's.
+    ratio_mean: f64,
+    /// Mean MSE over the last three checkpoints, as a ratio to the PID's.
+    ratio_last3: f64,
+    /// Rules at the end of a run, about.
+    rules: f64,
+}
+
+const PROTOTYPE: Prototype = Prototype {
+    ratio_mean: 0.83,
+    ratio_last3: 0.94,
+    rules: 40_000.0,
+};
+
+/// `v` rounded, with a space between groups of three digits (7 457, 40 000).
+fn grouped(v: f64) -> String {
+    let digits = format!("{:.0}", v.abs());
+    let mut out = String::new();
+    for (i, ch) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(' ');
+        }
+        out.push(ch);
+    }
+    if v < 0.0 { format!("-{out}") } else { out }
+}
+
+/// What every section reads: the report, the paper's figures and the two headline learner reports.
+#[derive(Clone, Copy)]
+struct Sections<'a> {
+    r: &'a Report,
+    p: &'a PaperFigures,
+    cl: &'a LearnerReport,
+    cl_paper: &'a LearnerReport,
+}
+
+/// The reproduction's two learner reports: the recommended configuration and the literal reading.
+///
+/// # Errors
+/// [`BenchError::MissingLearner`] if the report lacks `cl` or `cl_paper`.
+pub(crate) fn headline(r: &Report) -> Result<[&LearnerReport; 2], BenchError> {
+    let get = |name: &str| {
+        r.learner(name)
+            .ok_or_else(|| BenchError::MissingLearner(name.into()))
+    };
+    Ok([get(CL)?, get(CL_PAPER)?])
+}
+
+/// The Markdown report: the paper's numbers and ours side by side.
+///
+/// # Errors
+/// [`BenchError::MissingLearner`] if the report lacks `cl` or `cl_paper`.
+pub fn markdown(r: &Report) -> Result<String, BenchError> {
+    let [cl, cl_paper] = headline(r)?;
+    let c = Sections {
+        r,
+        p: &r.paper,
+        cl,
+        cl_paper,
+    };
+    let mut s = String::new();
+    header(&mut s, &c);
+    held_out(&mut s, &c);
+    verdict(&mut s, &c);
+    paper_and_ours(&mut s, &c);
+    pid_baseline(&mut s, &c);
+    table2(&mut s, &c);
+    checkpoint_curve(&mut s, &c);
+    runs(&mut s, &c);
+    figures(&mut s, &c);
+    Ok(s)
+}
+
+/// The title, the protocol and the evaluation.
+fn header(s: &mut String, c: &Sections<'_>) {
+    let Sections { r, .. } = *c;
+    let _ = writeln!(s, "# Reproduction of Agostini & Celaya (2005): results\n");
+    let _ = writeln!(
+        s,
+        "Protocol: {} runs × {} iterations per configuration{}, checkpoints every {} iterations, master seed {} ({}).",
+        r.protocol.runs,
+        r.protocol.iterations,
+        if r.protocol.quick {
+            " (the reduced `--quick` protocol, not the paper's)"
+        } else {
+            ""
+        },
+        r.protocol.checkpoint_every,
+        r.seed,
+        r.generator
+    );
+    let _ = writeln!(
+        s,
+        "Figure 2 reference: one fixed reference of {:.1} s ({} control periods), the same for every run and for the PID; every section after the held-out figures comes from it.",
+        r.protocol.eval_duration, r.protocol.eval_steps
+    );
+    let _ = writeln!(s, "Wall time: {:.1} s.", r.wall_seconds);
+    let _ = writeln!(
+        s,
+        "How the experiment is set up and why: `docs/reproduction.md`; the fields of `report.json`: `docs/report-schema.md`.\n"
+    );
+}
+
+/// The held-out figures: the test set first, with the paper's figure beside them, then the tuning set.
+fn held_out(s: &mut String, c: &Sections<'_>) {
+    let Sections { r, p, .. } = *c;
+    for (set, title, paper) in [
+        (
+            SetName::Test,
+            "## Test set (held out: no choice looks at it)",
+            true,
+        ),
+        (
+            SetName::Tuning,
+            "## Tuning set (what parameter choices look at)",
+            false,
+        ),
+    ] {
+        let columns: Vec<Column<'_>> = r
+            .learners
+            .iter()
+            .filter_map(|lr| {
+                Some(Column {
+                    name: &lr.name,
+                    set: lr.sets.iter().find(|x| x.set == set)?,
+                })
+            })
+            .collect();
+        let Some(first) = columns.first() else {
+            continue;
+        };
+        let _ = writeln!(
+            s,
+            "{title}
+"
+        );
+        provenance(s, first.set, &r.bootstrap);
+        if r.master_seeds.len() > 1 {
+            let _ = writeln!(
+                s,
+                "Runs of {} master seeds ({}–{}) are pooled; the sections after this one show the first master seed's runs.\n",
+                r.master_seeds.len(),
+                r.master_seeds[0],
+                r.master_seeds[r.master_seeds.len() - 1]
+            );
+        }
+        set_table(s, &columns, paper.then_some(p.cl_mse_mean / p.pid_mse));
+        if set == SetName::Test {
+            let _ = writeln!(
+                s,
+                "The paper reports the mean of its 10 runs on its one reference; the performance profile of the test set: ![Performance profile](profile.svg)\n"
+            );
+        }
+    }
+}
+
+/// The verdict: each headline configuration against the PID, the paper and the prototype; failed runs.
+fn verdict(s: &mut String, c: &Sections<'_>) {
+    let Sections { r, p, cl, cl_paper } = *c;
+    let _ = writeln!(s, "## Verdict\n");
+    let (paper_ratio, paper_rules) = (x(p.cl_mse_mean / p.pid_mse), grouped(p.rules_total));
+    let verdict = |lr: &LearnerReport, label: &str| -> String {
+        if lr.runs.is_empty() {
+            return format!("- {label}: no run finished.");
+        }
+        let rel = if lr.ratio_mean < 1.0 {
+            "below"
+        } else {
+            "above"
+        };
+        format!(
+            "- {label}: mean MSE {} × the PID's ({rel} it; the paper: {paper_ratio} ×), best {} ×, median {} ×, worst {} ×; over the last three checkpoints {} ×; {:.0} rules on average (the paper: {paper_rules}).",
+            x(lr.ratio_mean),
+            x(lr.ratio_best),
+            x(lr.ratio_median),
+            x(lr.ratio_worst),
+            x(lr.ratio_last3),
+            lr.rules_mean
+        )
+    };
+    let _ = writeln!(s, "{}", verdict(cl, "Recommended configuration (`cl`)"));
+    let _ = writeln!(s, "{}", verdict(cl_paper, "Literal reading (`cl_paper`)"));
+    let q = &PROTOTYPE;
+    let _ = writeln!(
+        s,
+        "- The best of an independent prototype of the algorithm (a similar task, before this implementation): mean {} × at 50 000 iterations, {} × over the last three checkpoints, about {} rules.",
+        x(q.ratio_mean),
+        x(q.ratio_last3),
+        grouped(q.rules)
+    );
+    if !cl.runs.is_empty() {
+        let yes_no = |b: bool| if b { "yes" } else { "no" };
+        let _ = writeln!(
+            s,
+            "- Against the goal, for `cl`: mean below the PID's: {}; mean below the prototype's {} ×: {}; last three checkpoints below its {} ×: {}; fewer rules than its {}: {}.",
+            yes_no(cl.ratio_mean < 1.0),
+            x(q.ratio_mean),
+            yes_no(cl.ratio_mean < q.ratio_mean),
+            x(q.ratio_last3),
+            yes_no(cl.ratio_last3 < q.ratio_last3),
+            grouped(q.rules),
+            yes_no(cl.rules_mean < q.rules)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "- These are the runs of one master seed ({}); the mean of ten runs varies a lot from one master seed to another, the median run much less (`docs/reproduction.md`); `cargo xtask reproduce --seed S` runs another.",
+        r.seed
+    );
+    for lr in &r.learners {
+        for f in &lr.failed {
+            let _ = writeln!(
+                s,
+                "- **{} run {} failed** (seed {}): {}",
+                lr.name, f.run, f.seed, f.error
+            );
+        }
+    }
+    s.push('\n');
+}
+
+/// The table of the paper's figures beside ours.
+fn paper_and_ours(s: &mut String, c: &Sections<'_>) {
+    let Sections { r, p, cl, cl_paper } = *c;
+    let _ = writeln!(s, "## Paper and ours\n");
+    let _ = writeln!(
+        s,
+        "| quantity | paper | ours, recommended (`cl`) | ours, literal (`cl_paper`) |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "| PID MSE (rad²) | {} | {} | same PID |",
+        e(p.pid_mse),
+        e(r.pid.mse)
+    );
+    let _ = writeln!(
+        s,
+        "| CL mean MSE (rad²) | {} | {} | {} |",
+        e(p.cl_mse_mean),
+        e(cl.mse_mean),
+        e(cl_paper.mse_mean)
+    );
+    let _ = writeln!(
+        s,
+        "| CL best MSE (rad²) | {} | {} | {} |",
+        e(p.cl_mse_best),
+        e(cl.mse_best),
+        e(cl_paper.mse_best)
+    );
+    let _ = writeln!(
+        s,
+        "| CL median MSE (rad²) | – | {} | {} |",
+        e(cl.mse_median),
+        e(cl_paper.mse_median)
+    );
+    let _ = writeln!(
+        s,
+        "| CL worst MSE (rad²) | – | {} | {} |",
+        e(cl.mse_worst),
+        e(cl_paper.mse_worst)
+    );
+    paper_and_ours_ratios(s, c);
+}
+
+/// The rest of the table of the paper's figures beside ours: ratios, rules, situations, the first acceptable iteration.
+fn paper_and_ours_ratios(s: &mut String, c: &Sections<'_>) {
+    let Sections { r, p, cl, cl_paper } = *c;
+    let _ = writeln!(
+        s,
+        "| mean CL / PID | {} | {} | {} |",
+        x(p.cl_mse_mean / p.pid_mse),
+        x(cl.ratio_mean),
+        x(cl_paper.ratio_mean)
+    );
+    let _ = writeln!(
+        s,
+        "| best CL / PID | {} | {} | {} |",
+        x(p.cl_mse_best / p.pid_mse),
+        x(cl.ratio_best),
+        x(cl_paper.ratio_best)
+    );
+    let _ = writeln!(
+        s,
+        "| mean of the last 3 checkpoints / PID | – | {} | {} |",
+        x(cl.ratio_last3),
+        x(cl_paper.ratio_last3)
+    );
+    let _ = writeln!(
+        s,
+        "| mean number of rules | {:.0} | {:.0} | {:.0} |",
+        p.rules_total, cl.rules_mean, cl_paper.rules_mean
+    );
+    let _ = writeln!(
+        s,
+        "| possible situations × actions | about {:.0}E3 | {} (computed) | same |",
+        p.situations_total / 1e3,
+        r.situations_total
+    );
+    let _ = writeln!(
+        s,
+        "| first acceptable iteration | about {} (Figure 3) | {} | {} |",
+        p.acceptable_iteration,
+        opt(cl.acceptable_iteration),
+        opt(cl_paper.acceptable_iteration)
+    );
+    let _ = writeln!(
+        s,
+        "\n\"First acceptable iteration\": the first checkpoint from which on the mean evaluation MSE over the runs stays at or below {} × the PID's.\n",
+        r.protocol.acceptable_factor
+    );
+}
+
+/// The PID's tuning and MSE.
+fn pid_baseline(s: &mut String, c: &Sections<'_>) {
+    let Sections { r, .. } = *c;
+    let _ = writeln!(
+        s,
+        "## PID baseline (Ziegler–Nichols, second method, on the arm)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| K_u (V/rad) | T_u (s) | K_p (V/rad) | T_i (s) | T_d (s) | MSE (rad²) |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "| {:.2} | {:.4} | {:.2} | {:.4} | {:.4} | {} |\n",
+        r.pid.ku,
+        r.pid.tu,
+        r.pid.kp,
+        r.pid.ti,
+        r.pid.td,
+        e(r.pid.mse)
+    );
+}
+
+/// Table 2: the mean number of rules by detector combination.
+fn table2(s: &mut String, c: &Sections<'_>) {
+    let Sections {
+        p, cl, cl_paper, ..
+    } = *c;
+    let _ = writeln!(
+        s,
+        "## Table 2: mean number of rules by detector combination\n"
+    );
+    let _ = writeln!(s, "| detectors | paper | ours, `cl` | ours, `cl_paper` |");
+    let _ = writeln!(s, "|---|---|---|---|");
+    let paper_keys: Vec<String> = PaperFigures::TABLE_2
+        .iter()
+        .map(|(k, _)| (*k).to_string())
+        .collect();
+    let _ = writeln!(
+        s,
+        "| order 1 | {:.0} | {:.0} | {:.0} |",
+        p.rules_by_detectors.get("order 1").copied().unwrap_or(0.0),
+        order1(cl),
+        order1(cl_paper)
+    );
+    for key in table2_rows(&[cl, cl_paper], &paper_keys) {
+        let pv = p
+            .rules_by_detectors
+            .get(&key)
+            .map_or("–".into(), |v| format!("{v:.0}"));
+        let a = cl.rules_by_detectors.get(&key).copied().unwrap_or(0.0);
+        let b = cl_paper
+            .rules_by_detectors
+            .get(&key)
+            .copied()
+            .unwrap_or(0.0);
+        let _ = writeln!(
+            s,
+            "| {{{}}} | {pv} | {a:.0} | {b:.0} |",
+            key.replace('+', ", ")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "| total | {:.0} | {:.0} | {:.0} |\n",
+        p.rules_total, cl.rules_mean, cl_paper.rules_mean
+    );
+}
+
+/// The evaluation MSE at each checkpoint.
+fn checkpoint_curve(s: &mut String, c: &Sections<'_>) {
+    let Sections {
+        r, cl, cl_paper, ..
+    } = *c;
+    let _ = writeln!(s, "## Checkpoint curve: evaluation MSE during training\n");
+    let _ = writeln!(
+        s,
+        "Greedy policy on the Figure 2 reference; MSE in rad², ratio to the PID's in parentheses. Mean and median over the first master seed's runs; IQM of the ratio to the PID over every master seed's runs ({} in all for `cl`), with its 95 % bootstrap interval (runs resampled with their whole curves).\n",
+        cl.sets.first().map_or(cl.runs.len(), |set| set.rows.len())
+    );
+    let _ = writeln!(
+        s,
+        "| iteration | `cl` mean | `cl` median | `cl` IQM / PID | `cl` rules | `cl_paper` mean | `cl_paper` median | `cl_paper` IQM / PID | `cl_paper` rules |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let n = cl.checkpoints.len().max(cl_paper.checkpoints.len());
+    for i in 0..n {
+        let a = cl.checkpoints.get(i);
+        let b = cl_paper.checkpoints.get(i);
+        let it = a.or(b).map_or(0, |c| c.iteration);
+        let cell =
+            |c: Option<f64>| c.map_or("–".into(), |v| format!("{} ({})", e(v), x(v / r.pid.mse)));
+        let band = |l: &LearnerReport| {
+            l.checkpoint_bands
+                .iter()
+                .find(|b| b.iteration == it)
+                .map_or("–".into(), |b| with_interval(&b.iqm))
+        };
+        let _ = writeln!(
+            s,
+            "| {it} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            cell(a.map(|c| c.mse.mean)),
+            cell(a.map(|c| c.mse.median)),
+            band(cl),
+            a.map_or("–".into(), |c| format!("{:.0}", c.rules_mean)),
+            cell(b.map(|c| c.mse.mean)),
+            cell(b.map(|c| c.mse.median)),
+            band(cl_paper),
+            b.map_or("–".into(), |c| format!("{:.0}", c.rules_mean)),
+        );
+    }
+    s.push('\n');
+}
+
+/// Every run's final MSE and rule count.
+fn runs(s: &mut String, c: &Sections<'_>) {
+    let Sections { r, .. } = *c;
+    let _ = writeln!(s, "## Runs\n");
+    let _ = writeln!(
+        s,
+        "| configuration | run | seed | final MSE (rad²) | / PID | rules |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for lr in &r.learners {
+        for run in &lr.runs {
+            let _ = writeln!(
+                s,
+                "| `{}` | {} | {} | {} | {} | {} |",
+                lr.name,
+                run.run,
+                run.seed,
+                e(run.mse),
+                x(run.mse / r.pid.mse),
+                run.rules_total
+            );
+        }
+    }
+    s.push('\n');
+}
+
+/// The figures, the CSV files and the decisions behind the numbers.
+fn figures(s: &mut String, c: &Sections<'_>) {
+    let Sections { r, .. } = *c;
+    let _ = writeln!(s, "## Figures\n");
+    let _ = writeln!(
+        s,
+        "- Figure 2, the reference and the position errors of the PID and of the best `cl` run: ![Figure 2](figure2.svg)"
+    );
+    let _ = writeln!(
+        s,
+        "- Figure 3, the average reward per iteration during training: ![Figure 3](figure3.svg)"
+    );
+    let _ = writeln!(s, "- The checkpoint curve: ![Checkpoints](checkpoints.svg)");
+    let _ = writeln!(
+        s,
+        "\nCSV: `learning_curves.csv`, `checkpoints.csv`, `eval_traces.csv`; each run's result: `runs/<config>-<k>.json`.\n"
+    );
+
+    decisions(s, &r.task);
+    let _ = writeln!(
+        s,
+        "- Reward r = −|e_θ| (equation 7) with the wrapped error after each action; one endless training episode per run, no resets."
+    );
+    let _ = writeln!(
+        s,
+        "- The learner configurations are recorded in full in `report.json` (each entry of `learners`, field `learner`); their completions are explained in `docs/algorithm.md`."
+    );
+}
+
+fn e(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.3e}")
+    } else {
+        "–".into()
+    }
+}
+
+fn x(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.2}")
+    } else {
+        "–".into()
+    }
+}
+
+fn opt(v: Option<u64>) -> String {
+    v.map_or_else(|| "never".into(), |i| i.to_string())
+}
+
+/// Table 2's rows: order 1 summed, then every combination of order ≥ 2 found in either report, in the paper's order first.
+fn table2_rows(reports: &[&LearnerReport], paper_keys: &[String]) -> Vec<String> {
+    let mut keys: Vec<String> = paper_keys
+        .iter()
+        .filter(|k| k.as_str() != "order 1")
+        .cloned()
+        .collect();
+    let mut extra = BTreeSet::new();
+    for r in reports {
+        for k in r.rules_by_detectors.keys() {
+            if k.contains('+') && !keys.contains(k) {
+                extra.insert(k.clone());
+            }
+        }
+    }
+    keys.extend(extra);
+    keys
+}
+
+fn order1(r: &LearnerReport) -> f64 {
+    r.rules_by_detectors
+        .iter()
+        .filter(|(k, _)| !k.contains('+'))
+        .map(|(_, v)| v)
+        .sum()
+}
+
+/// A configuration value as `report.json` writes it.
+fn json<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string(v).unwrap_or_else(|_| "?".into())
+}
+
+/// The section "Decisions that shape these numbers": the task's reference, training reference, wrapping and integral.
+fn decisions(s: &mut String, t: &TaskConfig) {
+    let _ = writeln!(s, "## Decisions that shape these numbers\n");
+    let r = &t.reference;
+    let _ = writeln!(
+        s,
+        "- Reference: logistic transitions of steepness {} 1/s centred in segments of {}–{} s, targets uniform in [{}, {}] rad; calibrated so that the PID's MSE is of the paper's order.",
+        json(&r.steepness),
+        json(&r.duration_min),
+        json(&r.duration_max),
+        json(&r.target_min),
+        json(&r.target_max)
+    );
+    let training = match &t.training_reference {
+        Some(tr) => format!(
+            "the same shape with targets uniform in [{}, {}] rad and segments of {}–{} s (the evaluation reference stays as above)",
+            json(&tr.target_min),
+            json(&tr.target_max),
+            json(&tr.duration_min),
+            json(&tr.duration_max)
+        ),
+        None => "the same distribution as the evaluation reference".into(),
+    };
+    let _ = writeln!(s, "- Training reference: {training}.");
+    let _ = writeln!(
+        s,
+        "- Position error wrapped to (−π, π]: {}.",
+        json(&t.wrap_position_error)
+    );
+    let integral_max = t
+        .detectors
+        .iter()
+        .find(|d| d.signal == Signal::IntegralError)
+        .map_or("?".into(), |d| json(&d.max));
+    let _ = writeln!(
+        s,
+        "- Integral of the position error: integrator clamp {} rad·s, leak {} 1/s; detector range ±{integral_max} rad·s.",
+        json(&t.integral.clamp),
+        json(&t.integral.leak),
+    );
+}

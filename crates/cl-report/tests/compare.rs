@@ -1,0 +1,171 @@
+//! The comparison end to end on a tiny protocol: every method has its row, the statistics are those of the runs,
+//! the results do not depend on the thread count, and the files are written.
+
+use cl_experiment::compare::{
+    CL, CompareSpec, ExternalMethod, FixedMethod, MemoryKind, ZN_PID, compare,
+    comparison_without_timing,
+};
+use cl_report::write_comparison;
+
+fn tiny() -> CompareSpec {
+    let mut spec = CompareSpec::new(true);
+    spec.runs = 2;
+    spec.iterations = 1_000;
+    spec.checkpoints = 2;
+    spec.fixed
+        .retain(|f| ["relay_pid", "rhc_held"].contains(&f.name.as_str()));
+    spec.bound = Some("rhc_held".into());
+    spec
+}
+
+fn run(spec: &CompareSpec, threads: usize) -> cl_experiment::compare::CompareOutcome {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let fixed: Vec<&dyn FixedMethod> = Vec::new();
+    pool.install(|| compare(spec, &fixed, &[])).unwrap()
+}
+
+#[test]
+fn every_method_has_a_row_and_the_result_does_not_depend_on_the_thread_count() {
+    let spec = tiny();
+    let one = run(&spec, 1);
+    let c = &one.comparison;
+    let names: Vec<&str> = c.methods.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            ZN_PID,
+            "relay_pid",
+            "rhc_held",
+            CL,
+            "cl_compact",
+            "cl_paper",
+            "cl_sample_efficient",
+            "q_1x",
+            "q_5x",
+            "q_20x",
+            "sarsa"
+        ]
+    );
+    let pid = c.method(ZN_PID).unwrap();
+    assert_eq!(
+        pid.test.summary.unwrap().iqm.point,
+        1.0,
+        "the PID's ratio to itself"
+    );
+    let q20 = c.method("q_20x").unwrap();
+    assert_eq!(q20.iterations, Some(20_000));
+    assert_eq!(q20.memory.kind, MemoryKind::Cells);
+    assert_eq!(q20.memory.count, 362_032);
+    let curve = q20.curve.as_ref().unwrap();
+    assert_eq!(curve.iterations, [10_000, 20_000]);
+    assert_eq!(q20.test.rows.len(), 2);
+    let cl = c.method(CL).unwrap();
+    assert_eq!(cl.memory.kind, MemoryKind::Rules);
+    assert!(cl.memory.count > 0 && cl.cpu_seconds > 0.0);
+    // The last checkpoint is the final policy: the curve's mean is the table's mean.
+    let last_mean = *cl.curve.as_ref().unwrap().mean.last().unwrap();
+    assert!((last_mean - cl.test.summary.unwrap().mean.point).abs() < 1e-12);
+    assert!(
+        c.headline.text.contains("362032 cells"),
+        "{}",
+        c.headline.text
+    );
+
+    let two = run(&spec, 2);
+    let a = comparison_without_timing(serde_json::to_value(&one.comparison).unwrap());
+    let b = comparison_without_timing(serde_json::to_value(&two.comparison).unwrap());
+    assert_eq!(a, b, "1 and 2 threads give the same comparison");
+
+    let dir = std::env::temp_dir().join(format!("cl-bench-compare-{}", std::process::id()));
+    write_comparison(&dir, &one).unwrap();
+    for f in [
+        "comparison.json",
+        "COMPARISON.md",
+        "curves.svg",
+        "curves.png",
+        "reference.svg",
+        "reference.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} is written");
+    }
+    let md = std::fs::read_to_string(dir.join("COMPARISON.md")).unwrap();
+    assert!(
+        md.contains("| tabular Q-learning, 20× budget | 2 |"),
+        "{md}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_external_method_is_a_row_and_a_foreign_reference_set_is_refused() {
+    let spec = tiny();
+    let base = run(&spec, 2).comparison;
+    let seeds = &base.test_reference_seeds;
+    let pid = &base.pid_test_mse;
+    let runs: Vec<String> = (1..=3)
+        .map(|k| {
+            let mse: Vec<String> = pid
+                .iter()
+                .map(|p| format!("{}", p * (0.5 + 0.1 * k as f64)))
+                .collect();
+            format!(r#"{{"seed": {k}, "mse": [{}]}}"#, mse.join(", "))
+        })
+        .collect();
+    let file = |seeds: &[u64]| {
+        format!(
+            r#"{{"format": "cl-control/external-method/1", "method": "dqn", "label": "DQN", "steps": 500,
+               "memory": {{"kind": "weights", "count": 100, "bytes": 800}}, "cpu_seconds_per_run": 1.5,
+               "test": {{"reference_seeds": {seeds:?}, "pid_mse": {pid:?}, "runs": [{}]}},
+               "curve": [{{"steps": 500, "runs": [{}]}}]}}"#,
+            runs.join(", "),
+            runs.join(", ")
+        )
+    };
+    let dir = std::env::temp_dir().join(format!("cl-bench-compare-ext-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("dqn.json");
+    std::fs::write(&path, file(seeds)).unwrap();
+    let dqn = ExternalMethod::read(&path).unwrap();
+    let fixed: Vec<&dyn FixedMethod> = Vec::new();
+    let c = compare(&spec, &fixed, std::slice::from_ref(&dqn))
+        .unwrap()
+        .comparison;
+    let row = c.method("dqn").unwrap();
+    assert!(row.label.contains("outside the harness"));
+    let s = row.test.summary.unwrap();
+    assert!(
+        (s.mean.point - 0.7).abs() < 1e-9,
+        "mean of 0.6, 0.7, 0.8: {}",
+        s.mean.point
+    );
+    assert_eq!(s.probability_of_improvement.point, 1.0);
+    assert_eq!(row.cpu_seconds, 4.5);
+
+    let mut other = seeds.clone();
+    other[0] += 1000;
+    std::fs::write(&path, file(&other)).unwrap();
+    let foreign = ExternalMethod::read(&path).unwrap();
+    let err = compare(&spec, &fixed, &[foreign]).unwrap_err().to_string();
+    assert!(err.contains("test.reference_seeds"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_learner_on_its_own_task_must_share_the_comparisons_references() {
+    use cl_experiment::compare::Learning;
+    let mut spec = tiny();
+    spec.learners.retain(|l| l.name == "cl_sample_efficient");
+    let Learning::ClOnTask(_, task) = &mut spec.learners[0].learning else {
+        panic!("cl_sample_efficient learns on its own task");
+    };
+    task.reference_sets.test.first += 1;
+    let fixed: Vec<&dyn FixedMethod> = Vec::new();
+    let err = compare(&spec, &fixed, &[]).unwrap_err().to_string();
+    assert!(
+        err.contains("cl_sample_efficient.task.reference_sets"),
+        "{err}"
+    );
+}
