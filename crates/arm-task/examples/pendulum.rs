@@ -7,7 +7,7 @@
 //! the end of an episode is a truncation (the last transition bootstraps like any other), not a terminal state.
 //! The CL learner's greedy policy is then compared with a hand-written PD law on the same fixed starts.
 //!
-//! Run it with `cargo run --release -p cl-bench --example pendulum [episodes]`.
+//! Run it with `cargo run --release -p arm-task --example pendulum [episodes]`.
 
 use std::f64::consts::PI;
 

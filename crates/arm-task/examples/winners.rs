@@ -9,7 +9,7 @@
 //! It is the instrument of the tail diagnosis in `docs/experiments.md` ("Rule economy, third round").
 //!
 //! Run it with
-//! `cargo run --release -p cl-bench --example winners -- RULES {tuning|test} J [CONFIG.toml] > trace.csv`,
+//! `cargo run --release -p arm-task --example winners -- RULES {tuning|test} J [CONFIG.toml] > trace.csv`,
 //! RULES a rule set saved by `cl-bench train` (`runs/<name>-<k>.rules.json`), J the reference's index in the set.
 
 use std::error::Error;
