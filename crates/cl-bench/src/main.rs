@@ -13,7 +13,7 @@ use std::time::Instant;
 use crate::stdout::{say, say_raw};
 
 use anyhow::{Context, Result, bail};
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
 
 use arm_task::config::{BenchConfig, ProtocolConfig};
 use arm_task::error::BenchError;
@@ -21,10 +21,11 @@ use arm_task::limits::{
     MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, count_in, max_threads,
 };
 use arm_task::pid_baseline::{self, PidTuningConfig};
+use arm_task::preset::Preset;
 use arm_task::task::Task;
 use arm_task::training::evaluate_learner;
 use arm_task::{read_text, write_json};
-use cl_core::{Learner, LearnerConfig};
+use cl_core::Learner;
 use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
 use cl_experiment::protocol::{CheckpointInterval, RunOptions, run_protocol};
 use cl_experiment::report::{LearnerReport, Report};
@@ -153,16 +154,13 @@ struct ConfigArg {
     config: Option<PathBuf>,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum Preset {
-    /// The project's recommended learner (the headline).
-    Recommended,
-    /// The literal reading of the paper.
-    Paper,
-    /// The recommended learner with at most the paper's 7 457 rules (eviction at a capacity; the greedy at the highest order).
-    Compact,
-    /// The recommended learner with experience replay, γ = 0.8 and ε = 0.35 (more learning per iteration).
-    SampleEfficient,
+/// `--learner`: one of the presets of [`Preset::ALL`], by its command-line name.
+fn preset_parser() -> impl clap::builder::TypedValueParser<Value = Preset> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(
+        Preset::ALL.map(|p| PossibleValue::new(p.flag_name()).help(p.summary())),
+    )
+    .try_map(|name| name.parse::<Preset>())
 }
 
 #[derive(Args)]
@@ -170,8 +168,8 @@ struct TrainArgs {
     /// A TOML configuration (see `cl-bench config`); default: the embedded one.
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Replace the configuration's learner with a named preset.
-    #[arg(long, value_enum)]
+    /// Train a named preset: its learner, on its own task unless --config gives one (the command says which task it trains on).
+    #[arg(long, value_parser = preset_parser())]
     learner: Option<Preset>,
     /// Override protocol.runs.
     #[arg(long)]
@@ -206,8 +204,8 @@ struct EvalArgs {
 
 #[derive(Args)]
 struct ConfigCmd {
-    /// Which learner to put in the printed configuration.
-    #[arg(long, value_enum, default_value = "recommended")]
+    /// Which preset (its learner and its task) to put in the printed configuration.
+    #[arg(long, value_parser = preset_parser(), default_value = "recommended")]
     learner: Preset,
 }
 
@@ -251,9 +249,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Eval(a) => cmd_eval(a),
         Command::TunePid(a) => cmd_tune_pid(a),
         Command::Config(a) => {
-            let mut cfg = BenchConfig::paper();
-            cfg.learner = preset(a.learner);
-            say_raw!("{}", cfg.to_toml()?);
+            say_raw!("{}", a.learner.bench_config().to_toml()?);
             Ok(())
         }
         Command::Bench(a) => cmd_bench(a),
@@ -274,12 +270,22 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
-fn preset(p: Preset) -> LearnerConfig {
-    match p {
-        Preset::Recommended => LearnerConfig::recommended(),
-        Preset::Paper => LearnerConfig::paper(),
-        Preset::Compact => LearnerConfig::compact(),
-        Preset::SampleEfficient => LearnerConfig::sample_efficient(),
+/// `train --learner P`: P's learner, and P's task unless the configuration came from a file; says which task it is.
+fn apply_preset(cfg: &mut BenchConfig, p: Preset, from_file: bool) {
+    cfg.learner = p.learner();
+    if !from_file {
+        cfg.task = p.task();
+        eprintln!(
+            "task: {}, the one the preset `{}` was chosen on",
+            p.task_description(),
+            p.flag_name()
+        );
+    } else if cfg.task != p.task() {
+        eprintln!(
+            "task: the configuration's, not {} that the preset `{}` was chosen on",
+            p.task_description(),
+            p.flag_name()
+        );
     }
 }
 
@@ -593,7 +599,7 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
     let started = Instant::now();
     let mut cfg = load_config(a.config.as_deref())?;
     if let Some(p) = a.learner {
-        cfg.learner = preset(p);
+        apply_preset(&mut cfg, p, a.config.is_some());
     }
     override_protocol(&mut cfg.protocol, a.runs, a.iterations, a.seed);
     cfg.validate()

@@ -56,6 +56,27 @@ pub struct MergeArgs {
     force: bool,
 }
 
+/// Says which task the sweep runs every learner on, and which learners' presets were chosen on another.
+fn say_task(spec: &SweepSpec) -> Result<()> {
+    let task = spec.task()?;
+    if spec.task.is_empty() {
+        eprintln!("task: the paper's task (TaskConfig::paper), for every learner");
+    } else {
+        eprintln!(
+            "task: the paper's task with the specification's [task] fields, for every learner"
+        );
+    }
+    for l in spec.learners.iter().filter(|l| l.preset.task() != task) {
+        eprintln!(
+            "note: learner `{}` starts from the preset `{}`, chosen on {}; this sweep runs it on the sweep's task",
+            l.name,
+            l.preset.flag_name(),
+            l.preset.task_description()
+        );
+    }
+    Ok(())
+}
+
 /// `cl-bench sweep`.
 pub fn cmd_sweep(a: SweepArgs, pool: rayon::ThreadPool) -> Result<()> {
     let text = read_text(&a.spec)?;
@@ -73,6 +94,7 @@ pub fn cmd_sweep(a: SweepArgs, pool: rayon::ThreadPool) -> Result<()> {
         cells.len(),
         a.out.display()
     );
+    say_task(&spec)?;
     let progress = Progress::new(None, None);
     let files = pool.install(|| run_shard(&spec, shard, &a.out, a.force, &progress))?;
     say!(

@@ -33,6 +33,64 @@ fn config_prints_a_configuration_that_parses_back() {
     assert!(text.contains("winner = \"dispersion\""), "{text}");
 }
 
+/// A preset carries its task: `--learner sample-efficient` trains and prints the learner on the task it was chosen on
+/// (the comparison's row of that name), and `train` says which task it trains on.
+#[test]
+fn a_preset_gives_its_own_task_and_the_command_says_which() {
+    use arm_task::config::BenchConfig;
+    use arm_task::preset::Preset;
+    let (ok, text, _) = cl_bench(&["config", "--learner", "sample-efficient"]);
+    assert!(ok);
+    let printed = BenchConfig::from_toml(&text).unwrap();
+    assert_eq!(printed.task, Preset::SampleEfficient.task());
+    assert_eq!(printed.learner, Preset::SampleEfficient.learner());
+    let dir = std::env::temp_dir().join(format!("cl-bench-preset-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let (ok, _, err) = cl_bench(&[
+        "train",
+        "--learner",
+        "sample-efficient",
+        "--runs",
+        "1",
+        "--iterations",
+        "200",
+        "--out",
+        out,
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("task: the paper's task with the fifth, finer position detector"),
+        "{err}"
+    );
+    let train: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("train.json")).unwrap()).unwrap();
+    let task: arm_task::config::TaskConfig =
+        serde_json::from_value(train["config"]["task"].clone()).unwrap();
+    assert_eq!(task, Preset::SampleEfficient.task());
+    // With a configuration file, its task is kept and the command says it is not the preset's.
+    let config = temp("paper-task.toml", &cl_bench(&["config"]).1);
+    let (ok, _, err) = cl_bench(&[
+        "train",
+        "--config",
+        config.to_str().unwrap(),
+        "--learner",
+        "sample-efficient",
+        "--runs",
+        "1",
+        "--iterations",
+        "200",
+        "--out",
+        out,
+        "--force",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("task: the configuration's, not the paper's task with the fifth"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn bad_configurations_fail_with_the_field_and_no_panic() {
     let (_, good, _) = cl_bench(&["config"]);

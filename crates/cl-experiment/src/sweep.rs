@@ -1,6 +1,6 @@
 //! Sweeps: a grid of learner configurations × master seeds, one result file per cell, spread over shards and merged.
 //!
-//! A [`SweepSpec`] (TOML) names a protocol preset, the master seeds and the learners (a named preset of `cl-core`
+//! A [`SweepSpec`] (TOML) names a protocol preset, the master seeds and the learners (a named [`Preset`]
 //! with optional overrides, a TOML table laid over the preset's configuration). The cells are learner-major:
 //! cell `c` is learner `c / seeds` under master seed `first + c % seeds`. Shard `i` of `n` runs the cells with
 //! `c % n == i` ([`Shard`]), so any number of machines can share a sweep with nothing to coordinate.
@@ -42,31 +42,7 @@ pub enum ProtocolPreset {
     Quick,
 }
 
-/// A learner configuration preset of `cl-core`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LearnerPreset {
-    /// `LearnerConfig::recommended()`.
-    Recommended,
-    /// `LearnerConfig::paper()`.
-    Paper,
-    /// `LearnerConfig::compact()`.
-    Compact,
-    /// `LearnerConfig::sample_efficient()`.
-    SampleEfficient,
-}
-
-impl LearnerPreset {
-    /// The preset's configuration.
-    pub fn config(self) -> LearnerConfig {
-        match self {
-            Self::Recommended => LearnerConfig::recommended(),
-            Self::Paper => LearnerConfig::paper(),
-            Self::Compact => LearnerConfig::compact(),
-            Self::SampleEfficient => LearnerConfig::sample_efficient(),
-        }
-    }
-}
+pub use arm_task::preset::Preset;
 
 /// One learner of a sweep.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -75,7 +51,7 @@ pub struct LearnerSpec {
     /// Its name in the cell files and the report (letters, digits, `_` and `-`).
     pub name: String,
     /// The preset it starts from.
-    pub preset: LearnerPreset,
+    pub preset: Preset,
     /// Fields laid over the preset's configuration, as in a `[learner]` table of `cl-bench train`.
     #[serde(default)]
     pub overrides: toml::Table,
@@ -228,7 +204,7 @@ fn check_name(field: &str, name: &str) -> Result<(), BenchError> {
 fn with_overrides(i: usize, l: &LearnerSpec) -> Result<LearnerConfig, BenchError> {
     let prefix = format!("learners[{i}].overrides");
     let bad = |e: &dyn std::fmt::Display| BenchError::config(&prefix, "(table)", e.to_string());
-    let mut base = toml::Table::try_from(l.preset.config()).map_err(|e| bad(&e))?;
+    let mut base = toml::Table::try_from(l.preset.learner()).map_err(|e| bad(&e))?;
     merge_tables(&mut base, &l.overrides);
     let config: LearnerConfig = toml::Value::Table(base).try_into().map_err(|e| bad(&e))?;
     validate_learner(&prefix, &config)?;

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::baseline_agents::{QTuning, SarsaTuning};
 use arm_task::error::BenchError;
 use arm_task::pid_baseline::{self, PidBaseline, PidTuningConfig};
+use arm_task::preset::Preset;
 use arm_task::reference::SetName;
 use arm_task::task::{Evaluation, Task};
 use arm_task::tuned_pid::PidSetup;
@@ -64,6 +65,17 @@ pub enum Learning {
     Q(QTuning),
     /// SARSA(λ) over tile-coded errors with these hyper-parameters.
     Sarsa(SarsaTuning),
+}
+
+impl Learning {
+    /// The CL learner of `preset`: on `task` if that is the preset's task, else on the preset's own task.
+    pub fn preset(preset: Preset, task: &TaskConfig) -> Self {
+        if preset.task() == *task {
+            Self::Cl(preset.learner())
+        } else {
+            Self::ClOnTask(preset.learner(), Box::new(preset.task()))
+        }
+    }
 }
 
 /// A learner of the comparison: its name, its legend, how it learns and its budget.

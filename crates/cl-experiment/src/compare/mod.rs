@@ -24,6 +24,7 @@ use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::held_out::BootstrapRecord;
 use arm_task::config::TaskConfig;
 use arm_task::error::{BenchError, chain};
+use arm_task::preset::Preset;
 use arm_task::reference::SetName;
 use arm_task::task::{Evaluation, Task};
 
@@ -74,6 +75,10 @@ impl CompareSpec {
         } else {
             (10, 50_000, 10)
         };
+        let task = TaskConfig::paper();
+        let cl = |name: &str, label: &str, preset| {
+            LearnerMethod::new(name, label, Learning::preset(preset, &task), 1)
+        };
         let q = |factor: u64| {
             LearnerMethod::new(
                 &format!("q_{factor}x"),
@@ -83,7 +88,7 @@ impl CompareSpec {
             )
         };
         Self {
-            task: TaskConfig::paper(),
+            task: task.clone(),
             runs,
             iterations,
             checkpoints,
@@ -92,32 +97,13 @@ impl CompareSpec {
             quick,
             shared: LearnerConfig::recommended(),
             learners: vec![
-                LearnerMethod::new(
-                    CL,
-                    "CL, recommended",
-                    Learning::Cl(LearnerConfig::recommended()),
-                    1,
-                ),
-                LearnerMethod::new(
-                    "cl_compact",
-                    "CL, compact",
-                    Learning::Cl(LearnerConfig::compact()),
-                    1,
-                ),
-                LearnerMethod::new(
-                    "cl_paper",
-                    "CL, the paper's literal reading",
-                    Learning::Cl(LearnerConfig::paper()),
-                    1,
-                ),
-                LearnerMethod::new(
+                cl(CL, "CL, recommended", Preset::Recommended),
+                cl("cl_compact", "CL, compact", Preset::Compact),
+                cl("cl_paper", "CL, the paper's literal reading", Preset::Paper),
+                cl(
                     "cl_sample_efficient",
                     "CL, sample-efficient (replay, finer position features)",
-                    Learning::ClOnTask(
-                        LearnerConfig::sample_efficient(),
-                        Box::new(TaskConfig::sample_efficient()),
-                    ),
-                    1,
+                    Preset::SampleEfficient,
                 ),
                 q(1),
                 q(5),
