@@ -4,7 +4,8 @@
 //! sampled every 50 ms (ten semi-implicit Euler steps of 5 ms), the torque limited to ±5 N·m.
 //! The learner sees two detectors (the wrapped angle and the angular velocity), chooses one of seven torques and
 //! is rewarded −|θ| after each period. Training uses fixed-length episodes from random starts near upright;
-//! the end of an episode is a truncation (the last transition bootstraps like any other), not a terminal state.
+//! the end of an episode is a truncation by the time limit ([`End::TimeLimit`]: the last transition bootstraps like
+//! any other), not a terminal state.
 //! The CL learner's greedy policy is then compared with a hand-written PD law on the same fixed starts.
 //!
 //! Run it with `cargo run --release -p arm-task --example pendulum [episodes]`.
@@ -14,7 +15,7 @@ use std::f64::consts::PI;
 use arm_task::control::{ClAgent, ControlTask, Episode, Greedy, run_controller};
 use arm_task::rng::BenchRng;
 use cl_core::{Detector, Learner, LearnerConfig, Problem};
-use control_traits::{Controller, Plant};
+use control_traits::{Controller, End, Plant};
 use rand::{RngExt, SeedableRng};
 
 /// The pendulum's angle from upright (rad) and angular velocity (rad/s).
@@ -176,10 +177,8 @@ pub fn train(
     let mut starts = BenchRng::seed_from_u64(seed ^ 1);
     for _ in 0..episodes {
         let s0 = start(&mut starts);
-        let mut episode = Episode::new(task, s0, &s0)?;
-        for _ in 0..PERIODS {
-            episode.step(&mut agent, |s| *s)?;
-        }
+        let mut episode = Episode::new(task, s0, &s0)?.with_time_limit(PERIODS as u64, 0);
+        while episode.step(&mut agent, |s| *s)?.end == End::Continues {}
     }
     Ok(agent.into_parts().0)
 }

@@ -1,6 +1,7 @@
 //! Any plant as a learning task: [`ControlTask`] ties a [`Plant`] to the learner's [`Problem`], with the caller's
-//! mapping from observations to detector values and the caller's reward; [`Episode`] is the one training loop and
-//! [`run_controller`] the one evaluation loop.
+//! mapping from observations to detector values, the caller's reward and, for an episodic task, which observations
+//! are terminal; [`Episode`] is the training loop of an agent of situations and [`run_controller`] the one
+//! evaluation loop.
 //!
 //! One step is one control period: the controller (or the agent) sees the observation at t_k, the plant holds the
 //! chosen input over [t_k, t_{k+1}), and the observation at t_{k+1} gives the reward and the next situation.
@@ -11,7 +12,7 @@ use std::fmt;
 use std::sync::Arc;
 
 use cl_core::{LearnError, Learner, Problem, ProblemError, Situation};
-use control_traits::{Agent, Controller, Plant, Transition};
+use control_traits::{Agent, Controller, End, Plant, Transition};
 use rand::Rng;
 
 use crate::rng::BenchRng;
@@ -20,6 +21,8 @@ use crate::rng::BenchRng;
 pub type DetectorValues<O> = Arc<dyn Fn(&O, &mut [f64]) + Send + Sync>;
 /// The reward of a task: the reward for arriving at an observation.
 pub type Reward<O> = Arc<dyn Fn(&O) -> f64 + Send + Sync>;
+/// Which observations of an episodic task are terminal.
+pub type Terminal<O> = Arc<dyn Fn(&O) -> bool + Send + Sync>;
 
 /// A plant with a finite set of inputs, the learner's problem over them, what the detectors read from an
 /// observation of type `O` and the reward.
@@ -29,6 +32,7 @@ pub struct ControlTask<P: Plant, O> {
     inputs: Vec<P::Input>,
     detectors: DetectorValues<O>,
     reward: Reward<O>,
+    terminal: Option<Terminal<O>>,
 }
 
 impl<P: Plant + Clone, O> Clone for ControlTask<P, O>
@@ -42,6 +46,7 @@ where
             inputs: self.inputs.clone(),
             detectors: Arc::clone(&self.detectors),
             reward: Arc::clone(&self.reward),
+            terminal: self.terminal.clone(),
         }
     }
 }
@@ -92,7 +97,20 @@ where
             inputs,
             detectors: Arc::new(detectors),
             reward: Arc::new(reward),
+            terminal: None,
         })
+    }
+
+    /// The task with `terminal(observation)` saying which observations end an episode (a fallen pendulum, a goal
+    /// reached). Without it no observation is terminal (the arm's tracking task never ends).
+    pub fn with_terminal(mut self, terminal: impl Fn(&O) -> bool + Send + Sync + 'static) -> Self {
+        self.terminal = Some(Arc::new(terminal));
+        self
+    }
+
+    /// Whether `observation` ends an episode.
+    pub fn is_terminal(&self, observation: &O) -> bool {
+        self.terminal.as_ref().is_some_and(|t| t(observation))
     }
 
     /// The plant.
@@ -189,9 +207,19 @@ impl<R: Rng> Agent<Situation> for ClAgent<R> {
         self.learner.select(situation, &mut self.rng)
     }
 
+    /// [`Learner::learn`], or [`Learner::learn_terminal`] into a terminal situation (equation 3 without its second
+    /// term). A time limit bootstraps from `next` as a continuing step does.
     fn learn(&mut self, t: Transition<'_, Situation, usize>) -> Result<(), LearnError> {
-        self.learner
-            .learn(t.observation, t.action, t.reward, t.next, &mut self.rng)
+        match t.end {
+            End::Terminal => {
+                self.learner
+                    .learn_terminal(t.observation, t.action, t.reward, &mut self.rng)
+            }
+            End::Continues | End::TimeLimit => {
+                self.learner
+                    .learn(t.observation, t.action, t.reward, t.next, &mut self.rng)
+            }
+        }
     }
 }
 
@@ -251,17 +279,21 @@ pub struct Step {
     pub action: usize,
     /// The reward received.
     pub reward: f64,
+    /// Whether the episode goes on: after a terminal observation or at its time limit a new episode starts.
+    pub end: End,
 }
 
 /// One training episode on a [`ControlTask`]: the plant's state, the current situation and its detector values.
 ///
 /// [`Episode::step`] is one control period of learning: the agent explores, the plant steps, the observation after
-/// the step gives the reward and the next situation, and the agent learns from the transition.
+/// the step gives the reward and the next situation, and the agent learns from the transition, told whether the
+/// episode ended there ([`ControlTask::is_terminal`]) or was cut by the time limit ([`Episode::with_time_limit`]).
 pub struct Episode<'t, P: Plant, O> {
     task: &'t ControlTask<P, O>,
     state: P::State,
     values: Vec<f64>,
     situation: Situation,
+    limit: Option<(u64, u64)>,
 }
 
 impl<'t, P: Plant, O> Episode<'t, P, O>
@@ -284,6 +316,7 @@ where
             state,
             values,
             situation,
+            limit: None,
         })
     }
 
@@ -302,7 +335,15 @@ where
             state,
             values,
             situation,
+            limit: None,
         })
+    }
+
+    /// The episode cut by a time limit: its `periods`-th step ends it with [`End::TimeLimit`], `done` steps of it
+    /// already taken (0 for a new episode, the saved count for a resumed one). Without a limit it is endless.
+    pub fn with_time_limit(mut self, periods: u64, done: u64) -> Self {
+        self.limit = Some((periods, done));
+        self
     }
 
     /// The plant's state.
@@ -358,15 +399,39 @@ where
             .task
             .situation(&observation, &mut self.values)
             .map_err(StepError::Observation)?;
+        let end = self.end_after(&observation);
         let transition = Transition {
             observation: &self.situation,
             action,
             reward,
             next: &next,
+            end,
         };
         agent.learn(transition).map_err(StepError::Controller)?;
         self.situation = next;
-        Ok(Step { action, reward })
+        Ok(Step {
+            action,
+            reward,
+            end,
+        })
+    }
+
+    /// Counts one step against the time limit and says how the episode stands at `observation`.
+    fn end_after(&mut self, observation: &O) -> End {
+        if self.task.is_terminal(observation) {
+            return End::Terminal;
+        }
+        match &mut self.limit {
+            Some((periods, done)) => {
+                *done += 1;
+                if *done >= *periods {
+                    End::TimeLimit
+                } else {
+                    End::Continues
+                }
+            }
+            None => End::Continues,
+        }
     }
 }
 
@@ -417,3 +482,6 @@ where
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests;

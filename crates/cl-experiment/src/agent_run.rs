@@ -4,7 +4,7 @@
 //! than CL's situation: the same endless training stream of the run's reference seed, the same start at rest,
 //! the same error tracker and reward, one control period per iteration (explore, step, observe, learn).
 
-use control_traits::{Agent, Controller, Transition};
+use control_traits::{Agent, Controller, End, Transition};
 use plant_dcmotor::ArmState;
 
 use arm_task::error::BenchError;
@@ -79,6 +79,7 @@ where
             action,
             reward,
             next: &self.next[..],
+            end: End::Continues,
         })?;
         std::mem::swap(&mut self.values, &mut self.next);
         self.done += 1;

@@ -8,7 +8,7 @@
 //! tuning references with its other hyper-parameters ([`Q_EPSILON`], [`SARSA_EPSILON`]).
 
 use cl_core::{Detector, LearnerConfig};
-use control_traits::{Agent, Controller, Transition};
+use control_traits::{Agent, Controller, End, Transition};
 use rand::SeedableRng;
 use rl_baselines::{
     Dimension, LearningRate, NextStep, QLearning, QLearningConfig, SarsaLambda, SarsaLambdaConfig,
@@ -231,13 +231,14 @@ impl Agent<[f64]> for QAgent {
         Ok(self.q.select(s, &mut self.rng)?)
     }
 
+    /// One Q-learning update; into a terminal observation without bootstrapping ([`Successor::Terminal`]).
     fn learn(&mut self, t: Transition<'_, [f64], usize>) -> Result<(), BenchError> {
-        let (s, next) = (
-            self.situations.state(t.observation)?,
-            self.situations.state(t.next)?,
-        );
-        self.q
-            .learn(s, t.action, t.reward, Successor::Continue(next))?;
+        let s = self.situations.state(t.observation)?;
+        let next = match t.end {
+            End::Terminal => Successor::Terminal,
+            End::Continues | End::TimeLimit => Successor::Continue(self.situations.state(t.next)?),
+        };
+        self.q.learn(s, t.action, t.reward, next)?;
         Ok(())
     }
 }
@@ -392,8 +393,17 @@ impl Agent<[f64]> for SarsaAgent {
         Ok(self.sarsa.select(&self.buffer, &mut self.rng)?)
     }
 
+    /// One SARSA(λ) update. Into a terminal observation it does not bootstrap ([`Successor::Terminal`]); at a
+    /// time limit it bootstraps from the next input's selected action and then drops the traces; after either the
+    /// next [`Agent::explore`] selects afresh (the first action of a new episode).
     fn learn(&mut self, t: Transition<'_, [f64], usize>) -> Result<(), BenchError> {
         Self::read(self.inputs, t.observation, &mut self.buffer)?;
+        if t.end == End::Terminal {
+            self.pending = None;
+            self.sarsa
+                .learn(&self.buffer, t.action, t.reward, Successor::Terminal)?;
+            return Ok(());
+        }
         Self::read(self.inputs, t.next, &mut self.next_buffer)?;
         let next_action = self.sarsa.select(&self.next_buffer, &mut self.rng)?;
         let next = NextStep {
@@ -402,7 +412,12 @@ impl Agent<[f64]> for SarsaAgent {
         };
         self.sarsa
             .learn(&self.buffer, t.action, t.reward, Successor::Continue(next))?;
-        self.pending = Some(next_action);
+        if t.end.ends() {
+            self.sarsa.reset_traces();
+            self.pending = None;
+        } else {
+            self.pending = Some(next_action);
+        }
         Ok(())
     }
 }
@@ -495,10 +510,74 @@ mod tests {
                 action: a,
                 reward: -0.1,
                 next: &y[..],
+                end: End::Continues,
             })
             .unwrap();
         let pending = agent.pending.unwrap();
         assert_eq!(agent.explore(&y).unwrap(), pending);
         assert!(agent.pending.is_none());
+    }
+
+    #[test]
+    fn q_learning_does_not_bootstrap_from_a_terminal_observation() {
+        let task = TaskConfig::paper();
+        let config = QAgent::config(Shared::of(&LearnerConfig::recommended()), QTuning::CHOSEN);
+        let (x, y) = ([0.0, 0.1, 1.0, 0.0], [0.0, 0.2, 0.5, 0.001]);
+        let value_after = |end: End| {
+            let mut agent = QAgent::new(&task, config, 1).unwrap();
+            let into_y = |agent: &mut QAgent| {
+                let t = Transition {
+                    observation: &y[..],
+                    action: 0,
+                    reward: 4.0,
+                    next: &y[..],
+                    end: End::Terminal,
+                };
+                agent.learn(t).unwrap();
+            };
+            into_y(&mut agent);
+            let t = Transition {
+                observation: &x[..],
+                action: 3,
+                reward: -1.0,
+                next: &y[..],
+                end,
+            };
+            agent.learn(t).unwrap();
+            let s = agent.situations.state(&x).unwrap();
+            agent.learner().value(s, 3).unwrap()
+        };
+        let (terminal, continuing) = (value_after(End::Terminal), value_after(End::Continues));
+        assert!(
+            terminal < 0.0 && continuing > terminal,
+            "{terminal} {continuing}"
+        );
+        assert_eq!(
+            value_after(End::TimeLimit),
+            continuing,
+            "a time limit bootstraps"
+        );
+    }
+
+    #[test]
+    fn sarsa_starts_afresh_after_an_episode_ends_or_is_cut() {
+        let task = TaskConfig::paper();
+        let shared = Shared::of(&LearnerConfig::recommended());
+        let (config, inputs) = SarsaAgent::config(&task, shared, SarsaTuning::CHOSEN).unwrap();
+        let (x, y) = ([0.0, 0.1, 1.0, 0.0], [0.0, 0.2, 0.5, 0.001]);
+        for end in [End::Continues, End::Terminal, End::TimeLimit] {
+            let mut agent = SarsaAgent::new(config.clone(), inputs, 17, 3).unwrap();
+            let a = agent.explore(&x).unwrap();
+            let t = Transition {
+                observation: &x[..],
+                action: a,
+                reward: -0.1,
+                next: &y[..],
+                end,
+            };
+            agent.learn(t).unwrap();
+            assert_eq!(agent.pending.is_some(), !end.ends(), "{end:?}");
+            assert_eq!(agent.learner().active_traces() > 0, !end.ends(), "{end:?}");
+        }
     }
 }

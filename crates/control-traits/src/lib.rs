@@ -2,7 +2,8 @@
 //!
 //! - [`Plant`]: advances its state by one control period under an input.
 //! - [`Controller`]: chooses an action from an observation (a PID, a learner's greedy policy, a hand-written law).
-//! - [`Agent`]: a controller that also explores and learns from a [`Transition`].
+//! - [`Agent`]: a controller that also explores and learns from a [`Transition`], which says how the episode stands
+//!   after it ([`End`]: it goes on, it ended at a terminal state, or a time limit cut it).
 //!
 //! Each trait has one job, few methods and its own error type. What a controller observes is the caller's choice:
 //! a plant's state, tracking errors against a reference, or a learner's discretized situation.
@@ -79,7 +80,30 @@ pub trait Controller<O: ?Sized> {
     fn act(&mut self, observation: &O) -> Result<Self::Action, Self::Error>;
 }
 
-/// One step of experience: in `observation` the agent took `action`, received `reward` and then observed `next`.
+/// How the episode stands after a [`Transition`].
+///
+/// A terminal `next` has no future (its value is 0: the target is the reward alone); a time limit cuts an episode
+/// at a `next` that has one (its value is still estimated), and in both cases the next action starts a new episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum End {
+    /// The episode goes on from `next`.
+    #[default]
+    Continues,
+    /// `next` is terminal: the episode ended there.
+    Terminal,
+    /// The episode was cut at `next` by a time limit; `next` is not terminal.
+    TimeLimit,
+}
+
+impl End {
+    /// Whether the episode ended here (terminal or cut): the next action is the first of a new episode.
+    pub fn ends(self) -> bool {
+        self != Self::Continues
+    }
+}
+
+/// One step of experience: in `observation` the agent took `action`, received `reward` and then observed `next`;
+/// `end` says whether the episode goes on from `next`, ended there, or was cut there by a time limit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transition<'a, O: ?Sized, A> {
     /// The observation the action was chosen on.
@@ -90,6 +114,8 @@ pub struct Transition<'a, O: ?Sized, A> {
     pub reward: f64,
     /// The observation after the action.
     pub next: &'a O,
+    /// Whether the episode goes on from `next`.
+    pub end: End,
 }
 
 /// A controller that learns: it chooses actions to try and learns from their outcome.
@@ -102,7 +128,9 @@ pub trait Agent<O: ?Sized>: Controller<O> {
     /// As [`Controller::act`].
     fn explore(&mut self, observation: &O) -> Result<Self::Action, Self::Error>;
 
-    /// Learns from one transition.
+    /// Learns from one transition: without bootstrapping from `next` if it is terminal ([`End::Terminal`]), and
+    /// with nothing carried from this episode into the next (an eligibility trace, a chosen next action) if the
+    /// episode ended or was cut ([`End::ends`]).
     ///
     /// # Errors
     /// The agent's error (an inconsistent transition, a numeric failure).

@@ -1,0 +1,158 @@
+//! The end of an episode: [`ControlTask::with_terminal`], [`Episode::with_time_limit`] and [`ClAgent`]'s learning
+//! into a terminal situation.
+
+use super::*;
+use cl_core::{Detector, LearnerConfig};
+use rand::SeedableRng;
+
+/// x ← x + u, one period per step.
+#[derive(Clone, Debug)]
+struct Integrator;
+
+impl Plant for Integrator {
+    type State = f64;
+    type Input = f64;
+    type Error = std::convert::Infallible;
+    fn step(&self, x: &mut f64, u: f64) -> Result<(), Self::Error> {
+        *x += u;
+        Ok(())
+    }
+}
+
+/// x over [0, 3] in three features, actions +0 and +1, reward 1 per step.
+fn task() -> ControlTask<Integrator, f64> {
+    let problem = Problem::new(
+        vec![Detector::uniform("x", 3, 0.0, 3.0).unwrap()],
+        vec!["stay".into(), "up".into()],
+        &[],
+    )
+    .unwrap();
+    ControlTask::new(
+        Integrator,
+        problem,
+        vec![0.0, 1.0],
+        |x, out| out[0] = *x,
+        |_| 1.0,
+    )
+    .unwrap()
+}
+
+/// Always `up`, recording the end of every transition it learns from.
+#[derive(Default)]
+struct Scripted {
+    ends: Vec<End>,
+}
+
+impl Controller<Situation> for Scripted {
+    type Action = usize;
+    type Error = LearnError;
+    fn act(&mut self, _: &Situation) -> Result<usize, LearnError> {
+        Ok(1)
+    }
+}
+
+impl Agent<Situation> for Scripted {
+    fn explore(&mut self, _: &Situation) -> Result<usize, LearnError> {
+        Ok(1)
+    }
+    fn learn(&mut self, t: Transition<'_, Situation, usize>) -> Result<(), LearnError> {
+        self.ends.push(t.end);
+        Ok(())
+    }
+}
+
+#[test]
+fn a_time_limit_cuts_the_episode_at_its_last_period_and_a_terminal_observation_ends_it() {
+    let endless = task();
+    let mut agent = Scripted::default();
+    let mut e = Episode::new(&endless, 0.0, &0.0)
+        .unwrap()
+        .with_time_limit(3, 0);
+    let ends: Vec<End> = (0..3)
+        .map(|_| e.step(&mut agent, |x| *x).unwrap().end)
+        .collect();
+    assert_eq!(ends, [End::Continues, End::Continues, End::TimeLimit]);
+    assert_eq!(agent.ends, ends);
+    // Resumed with one step of three done, the limit falls two steps later.
+    let mut e = Episode::new(&endless, 0.0, &0.0)
+        .unwrap()
+        .with_time_limit(3, 1);
+    assert_eq!(e.step(&mut agent, |x| *x).unwrap().end, End::Continues);
+    assert_eq!(e.step(&mut agent, |x| *x).unwrap().end, End::TimeLimit);
+    // Without a limit or a terminal observation it never ends.
+    let mut e = Episode::new(&endless, 0.0, &0.0).unwrap();
+    assert!((0..2).all(|_| e.step(&mut agent, |x| *x).unwrap().end == End::Continues));
+    // x = 2 is terminal: reached on the second step, before the limit.
+    let episodic = task().with_terminal(|x| *x >= 2.0);
+    assert!(
+        episodic.is_terminal(&2.0) && !episodic.is_terminal(&1.0) && !endless.is_terminal(&2.0)
+    );
+    let mut e = Episode::new(&episodic, 0.0, &0.0)
+        .unwrap()
+        .with_time_limit(5, 0);
+    assert_eq!(e.step(&mut agent, |x| *x).unwrap().end, End::Continues);
+    assert_eq!(e.step(&mut agent, |x| *x).unwrap().end, End::Terminal);
+}
+
+#[test]
+fn the_cl_agent_learns_into_a_terminal_situation_without_bootstrapping() {
+    let task = task();
+    let learner = || {
+        Learner::new(
+            task.problem().clone(),
+            LearnerConfig::recommended().check().unwrap(),
+        )
+    };
+    let rng = || BenchRng::seed_from_u64(3);
+    let (s0, s1) = (
+        task.problem().situation(&[0.5]).unwrap(),
+        task.problem().situation(&[1.5]).unwrap(),
+    );
+    // The next situation's value is made 5 first, so that bootstrapping from it shows.
+    let run = |end: End| {
+        let mut agent = ClAgent::new(learner(), rng());
+        for _ in 0..3 {
+            let t = Transition {
+                observation: &s1,
+                action: 1,
+                reward: 5.0,
+                next: &s1,
+                end: End::Terminal,
+            };
+            agent.learn(t).unwrap();
+        }
+        let t = Transition {
+            observation: &s0,
+            action: 1,
+            reward: 1.0,
+            next: &s1,
+            end,
+        };
+        agent.learn(t).unwrap();
+        agent.into_parts().0.to_json().unwrap()
+    };
+    let direct = |terminal: bool| {
+        let (mut l, mut r) = (learner(), rng());
+        for _ in 0..3 {
+            l.learn_terminal(&s1, 1, 5.0, &mut r).unwrap();
+        }
+        if terminal {
+            l.learn_terminal(&s0, 1, 1.0, &mut r).unwrap();
+        } else {
+            l.learn(&s0, 1, 1.0, &s1, &mut r).unwrap();
+        }
+        l.to_json().unwrap()
+    };
+    assert_eq!(run(End::Terminal), direct(true));
+    assert_eq!(run(End::Continues), direct(false));
+    assert_eq!(
+        run(End::TimeLimit),
+        direct(false),
+        "a time limit bootstraps"
+    );
+    assert_ne!(
+        direct(true),
+        direct(false),
+        "the test tells the two targets apart"
+    );
+}
