@@ -176,9 +176,9 @@ impl CompleteSituations {
 /// Tabular Q-learning over the task's [`CompleteSituations`] as an agent of detector values.
 #[derive(Clone, Debug)]
 pub struct QAgent {
-    situations: CompleteSituations,
-    q: QLearning,
-    rng: BenchRng,
+    pub(crate) situations: CompleteSituations,
+    pub(crate) q: QLearning,
+    pub(crate) rng: BenchRng,
 }
 
 impl QAgent {
@@ -273,12 +273,12 @@ impl SarsaTuning {
 /// for the next input, and the following [`Agent::explore`] returns it.
 #[derive(Clone, Debug)]
 pub struct SarsaAgent {
-    inputs: [usize; 3],
-    sarsa: SarsaLambda,
-    rng: BenchRng,
+    pub(crate) inputs: [usize; 3],
+    pub(crate) sarsa: SarsaLambda,
+    pub(crate) rng: BenchRng,
     buffer: [f64; 3],
     next_buffer: [f64; 3],
-    pending: Option<usize>,
+    pub(crate) pending: Option<usize>,
 }
 
 impl SarsaAgent {

@@ -18,6 +18,7 @@
 //! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
 
 pub mod agent_run;
+pub mod agent_state;
 pub mod baseline_agents;
 pub mod checkpoint;
 pub mod checkpoint_bands;

@@ -35,6 +35,15 @@ pub enum ConfigError {
         /// The upper end given.
         high: f64,
     },
+    /// A saved learner state that does not fit its own configuration (a table of the wrong length, a non-finite
+    /// value, a trace of a weight out of range).
+    #[error("the saved state's {field}: {reason}")]
+    State {
+        /// The field of the saved state.
+        field: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
     /// A table that would not fit in memory addressable here.
     #[error("{field}: {what} has more than {max} entries")]
     TooLarge {

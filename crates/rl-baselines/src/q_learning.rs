@@ -98,12 +98,12 @@ impl QLearningConfig {
 /// R. S. Sutton and A. G. Barto (2018), *Reinforcement Learning: An Introduction*, 2nd ed., section 6.5.
 #[derive(Debug, Clone)]
 pub struct QLearning {
-    config: QLearningConfig,
-    states: usize,
-    actions: usize,
-    q: Vec<f64>,
+    pub(crate) config: QLearningConfig,
+    pub(crate) states: usize,
+    pub(crate) actions: usize,
+    pub(crate) q: Vec<f64>,
     /// Updates per cell, for [`LearningRate::Visits`]; empty otherwise.
-    visits: Vec<u32>,
+    pub(crate) visits: Vec<u32>,
 }
 
 impl QLearning {

@@ -131,11 +131,11 @@ pub struct NextStep<'a> {
 /// Learning* 22, pp. 123–158.
 #[derive(Debug, Clone)]
 pub struct SarsaLambda {
-    config: SarsaLambdaConfig,
+    pub(crate) config: SarsaLambdaConfig,
     coder: TileCoder,
-    actions: usize,
-    weights: Vec<f64>,
-    traces: Traces,
+    pub(crate) actions: usize,
+    pub(crate) weights: Vec<f64>,
+    pub(crate) traces: Traces,
     scratch: Scratch,
 }
 

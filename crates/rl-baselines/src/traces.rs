@@ -102,6 +102,20 @@ impl Traces {
         }
     }
 
+    /// The traces `active`, in this order, of a table of `weights` weights; `None` if a weight is out of range or
+    /// listed twice, or a trace is not finite and positive.
+    pub(crate) fn from_active(weights: usize, active: Vec<(u32, f64)>) -> Option<Self> {
+        let mut position = vec![NONE; weights];
+        for (i, &(w, z)) in active.iter().enumerate() {
+            let slot = position.get_mut(w as usize)?;
+            if *slot != NONE || !(z.is_finite() && z > 0.0) {
+                return None;
+            }
+            *slot = i as u32;
+        }
+        Some(Self { active, position })
+    }
+
     /// Drops every trace.
     pub(crate) fn clear(&mut self) {
         for &(w, _) in &self.active {
