@@ -1,5 +1,6 @@
 //! `cl-bench compare`: the command-line side of [`cl_experiment::compare`].
 
+use crate::ProtocolFlags;
 use crate::stdout::say;
 use std::path::{Path, PathBuf};
 
@@ -20,15 +21,8 @@ pub struct CompareArgs {
     /// The reduced comparison (3 runs × 10 000 iterations, five checkpoints), for CI and a first look.
     #[arg(long)]
     quick: bool,
-    /// Training runs per learner (default: 10, or 3 with --quick).
-    #[arg(long)]
-    runs: Option<usize>,
-    /// Iterations per run at 1× budget (default: 50 000, or 10 000 with --quick).
-    #[arg(long)]
-    iterations: Option<u64>,
-    /// Master seed of every run's seeds.
-    #[arg(long)]
-    seed: Option<u64>,
+    #[command(flatten)]
+    protocol: ProtocolFlags,
     /// A method trained outside the harness (format cl-control/external-method/1); repeatable.
     /// Default (not with --quick, whose budget they do not share): every *.json in docs/results/deep-rl/ of the workspace, if any.
     #[arg(long)]
@@ -149,13 +143,13 @@ fn external_files(a: &CompareArgs, root: &Path) -> Result<Vec<PathBuf>> {
 /// `cl-bench compare`.
 pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Result<()> {
     let mut spec = CompareSpec::new(a.quick);
-    if let Some(r) = a.runs {
+    if let Some(r) = a.protocol.runs {
         spec.runs = in_range("--runs", r, MAX_RUNS)?;
     }
-    if let Some(i) = a.iterations {
+    if let Some(i) = a.protocol.iterations {
         spec.iterations = in_range("--iterations", i, MAX_ITERATIONS)?;
     }
-    if let Some(s) = a.seed {
+    if let Some(s) = a.protocol.seed {
         spec.seed = s;
     }
     // A file in the workspace is recorded by its path from the workspace's root, so the report does not depend on

@@ -76,15 +76,8 @@ struct ReproduceArgs {
     /// The reduced protocol (4 runs × 20 000 iterations), for CI and a first look.
     #[arg(long)]
     quick: bool,
-    /// Training runs per configuration (default: 10, or 4 with --quick).
-    #[arg(long)]
-    runs: Option<usize>,
-    /// Iterations per run (default: 50 000, or 20 000 with --quick).
-    #[arg(long)]
-    iterations: Option<u64>,
-    /// Master seed of every run seed.
-    #[arg(long)]
-    seed: Option<u64>,
+    #[command(flatten)]
+    protocol: ProtocolFlags,
     /// Run the protocol under K master seeds (the seed, seed + 1, …); the held-out figures pool all their runs.
     #[arg(long, default_value_t = 1)]
     seeds: usize,
@@ -105,6 +98,22 @@ struct ReproduceArgs {
     threads: Option<usize>,
     #[command(flatten)]
     checkpoints: RunsArgs,
+}
+
+/// `--runs`, `--iterations` and `--seed`, declared once for `reproduce`, `train` and `compare`: each overrides the
+/// command's protocol (`reproduce`: 10 runs of 50 000 iterations, 4 of 20 000 with `--quick`; `compare`: 10 of
+/// 50 000, 3 of 10 000 with `--quick`; `train`: the configuration's `protocol` section).
+#[derive(Args, Clone, Copy)]
+pub(crate) struct ProtocolFlags {
+    /// Training runs (default: the command's protocol; reproduce: 10, or 4 with --quick; compare: 10, or 3 with --quick; train: the configuration's protocol.runs).
+    #[arg(long)]
+    pub(crate) runs: Option<usize>,
+    /// Iterations per run (default: the command's protocol; reproduce: 50 000, or 20 000 with --quick; compare: 50 000 at 1× budget, or 10 000 with --quick; train: the configuration's protocol.iterations).
+    #[arg(long)]
+    pub(crate) iterations: Option<u64>,
+    /// Master seed of every run's seeds (default: the protocol's, 2005).
+    #[arg(long)]
+    pub(crate) seed: Option<u64>,
 }
 
 /// The checkpoint and resume options of `reproduce` and `train`, for the runs in `<out>/runs/`.
@@ -171,15 +180,8 @@ struct TrainArgs {
     /// Train a named preset: its learner, on its own task unless --config gives one (the command says which task it trains on).
     #[arg(long, value_parser = preset_parser())]
     learner: Option<Preset>,
-    /// Override protocol.runs.
-    #[arg(long)]
-    runs: Option<usize>,
-    /// Override protocol.iterations.
-    #[arg(long)]
-    iterations: Option<u64>,
-    /// Override protocol.seed.
-    #[arg(long)]
-    seed: Option<u64>,
+    #[command(flatten)]
+    protocol: ProtocolFlags,
     /// Output directory (train.json, runs/<name>-<k>.json and the rule sets runs/<name>-<k>.rules.json).
     #[arg(long, default_value = "target/train")]
     out: PathBuf,
@@ -483,8 +485,9 @@ fn cmd_reproduce(a: ReproduceArgs) -> Result<()> {
 /// The reproduction the command line asks for: the paper's (or the quick) protocol with the overrides, validated.
 fn reproduce_spec(a: &ReproduceArgs) -> Result<ReproduceSpec> {
     let mut spec = ReproduceSpec::new(a.quick);
-    override_protocol(&mut spec.protocol, a.runs, a.iterations, a.seed);
-    validate_protocol(&spec.protocol, a.runs, a.iterations)?;
+    let f = a.protocol;
+    override_protocol(&mut spec.protocol, f.runs, f.iterations, f.seed);
+    validate_protocol(&spec.protocol, f.runs, f.iterations)?;
     count_in("--seeds", a.seeds as u64, 1, MAX_MASTER_SEEDS as u64)?;
     spec.master_seeds = a.seeds;
     Ok(spec)
@@ -601,9 +604,10 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
     if let Some(p) = a.learner {
         apply_preset(&mut cfg, p, a.config.is_some());
     }
-    override_protocol(&mut cfg.protocol, a.runs, a.iterations, a.seed);
+    let f = a.protocol;
+    override_protocol(&mut cfg.protocol, f.runs, f.iterations, f.seed);
     cfg.validate()
-        .map_err(|e| flag_context(e, a.runs, a.iterations))
+        .map_err(|e| flag_context(e, f.runs, f.iterations))
         .with_context(|| config_source(a.config.as_deref()))?;
     check_name(&a.name)?;
     let task = Task::new(cfg.task.clone())?;
