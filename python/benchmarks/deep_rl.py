@@ -352,6 +352,22 @@ def markdown(results: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def require_sb3():
+    """PyTorch (returned) and Stable-Baselines3, or an exit saying how to install them."""
+    try:
+        import stable_baselines3  # noqa: F401
+        import torch
+    except ImportError as e:
+        raise SystemExit(
+            f"{e.name or 'torch'} is not installed: this benchmark trains DQN and PPO with PyTorch and "
+            "Stable-Baselines3.\n"
+            "  pip install torch --index-url https://download.pytorch.org/whl/cpu\n"
+            '  pip install "./python[examples]"\n'
+            "To compare CL and the PID without them: python python/examples/sb3_compare.py --skip-sb3"
+        ) from None
+    return torch
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--methods", nargs="+", choices=sorted(SETTINGS), default=["dqn", "ppo"])
@@ -367,8 +383,7 @@ def main() -> None:
     if args.steps % args.eval_every != 0:
         parser.error(f"--steps {args.steps} must be a multiple of --eval-every {args.eval_every}")
 
-    import torch
-
+    torch = require_sb3()
     torch.set_num_threads(args.threads)
     evaluator = Evaluator()
     records = {m: runs_of(m, args, evaluator) for m in args.methods}

@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ._native import ArmCore
-from .references import REFERENCE_SETS, native_reference
+from .references import REFERENCE_SETS, check_seed, native_reference
 
 #: The references an episode can follow, by ``options["reference"]``: ``"random"`` (drawn from the seed),
 #: ``"figure2"`` (the fixed evaluation reference), ``"tuning"`` or ``"test"`` with ``options["index"]`` (that
@@ -22,8 +22,10 @@ class ArmTracking(gym.Env):
 
     - Observation: the errors the CL learner sees, ``[e_theta, e_theta_dot, integral]`` (rad, rad/s, rad·s),
       each clipped to the widest range of the detectors reading it (Table 1), as a ``Box`` of those ranges.
-    - Action: ``Discrete(17)``, the paper's voltages -48, -42, ..., 48 V; with ``continuous=True`` a
-      ``Box(-48, 48, (1,))`` voltage.
+    - Action: ``Discrete(17)``, the paper's voltages -48, -42, ..., 48 V (an ``int``, a NumPy integer or a
+      1-element integer array; a ``float`` is refused, not rounded); with ``continuous=True`` a ``Box(-1, 1, (1,))``
+      fraction of the voltage limit (the voltage is ``48 * action`` V, saturated at ±48 V by the arm), the
+      normalised space Gymnasium recommends.
     - Reward: ``-|e_theta|`` after the action (equation 7), with the unclipped position error.
     - Episodes: ``steps`` control periods of 50 ms (default: a held-out reference's own length, otherwise the
       evaluation reference's), then ``truncated`` is true; ``terminated`` is never true.
@@ -33,7 +35,7 @@ class ArmTracking(gym.Env):
       reference of seed ``n``, ``{"reference": "test", "index": j}`` the test reference ``j`` of the Rust report
       (``"tuning"`` likewise; ``REFERENCE_SETS`` gives each set's seeds and size), exactly as the report evaluates it.
 
-    ``info`` holds ``time`` (s), ``theta`` (rad), ``position_error`` (unclipped, rad), ``volt`` (V, as given)
+    ``info`` holds ``time`` (s), ``theta`` (rad), ``position_error`` (unclipped, rad), ``volt`` (V, before saturation)
     and, after ``reset``, ``reference`` (the seed, ``"figure2"``, or the set's name with its ``index``).
 
     >>> env = ArmTracking()
@@ -54,8 +56,9 @@ class ArmTracking(gym.Env):
         self.observation_space = spaces.Box(np.array(low), np.array(high), dtype=np.float64)
         self.continuous = continuous
         limit = self._core.voltage_limit()
+        self._limit = limit
         if continuous:
-            self.action_space = spaces.Box(-limit, limit, shape=(1,), dtype=np.float32)
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         else:
             self.action_space = spaces.Discrete(len(self._core.voltages()))
         self._voltages = self._core.voltages()
@@ -74,6 +77,8 @@ class ArmTracking(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """Starts an episode; see the class documentation for ``seed`` and ``options``."""
+        if seed is not None:
+            check_seed(seed, "seed")
         super().reset(seed=seed)
         options = dict(options or {})
         choice = options.pop("reference", "random")
@@ -99,12 +104,26 @@ class ArmTracking(gym.Env):
     def step(self, action):
         """Holds the action's voltage for one control period (50 ms)."""
         if self.continuous:
-            volt = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+            volt = self._limit * float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
             obs, reward, truncated, error, theta = self._core.step(volt)
         else:
-            index = int(action)
+            index = action_index(action, len(self._voltages))
             obs, reward, truncated, error, theta = self._core.step_action(index)
             volt = self._voltages[index]
         self._k += 1
         info = {"time": self._k * self._period, "theta": theta, "position_error": error, "volt": volt}
         return np.array(obs), reward, False, truncated, info
+
+
+def action_index(action: Any, count: int) -> Any:
+    """The ``int`` of a discrete action given as an ``int``, a NumPy integer or a 1-element integer array (as
+    Gymnasium's ``Discrete`` samples and vectorised wrappers give it); anything else is a ``TypeError``. The range
+    is checked by the native step, which names it."""
+    if isinstance(action, (int, np.integer)) and not isinstance(action, (bool, np.bool_)):
+        return int(action)
+    if isinstance(action, np.ndarray) and action.size == 1 and np.issubdtype(action.dtype, np.integer):
+        return int(action.reshape(-1)[0])
+    raise TypeError(
+        f"action = {action!r} is invalid: must be an int in 0..={count - 1} (or a 1-element integer array); "
+        "a float is not rounded"
+    )

@@ -26,6 +26,10 @@ from typing import Any, Optional, Sequence
 
 from . import _native
 from ._native import DEFAULT_CONFIDENCE, DEFAULT_RESAMPLES, STATISTICS, StatsError
+from .references import check_int, check_seed
+
+#: The most resamples of one bootstrap (500 times the default).
+MAX_RESAMPLES = 1_000_000
 
 __all__ = [
     "DEFAULT_CONFIDENCE",
@@ -40,6 +44,10 @@ __all__ = [
 ]
 
 Matrix = Sequence[Sequence[float]]
+
+
+def _bootstrap(seed: Any, resamples: Any) -> tuple[int, int]:
+    return check_seed(seed, "seed", StatsError), check_int(resamples, "resamples", 1, MAX_RESAMPLES, StatsError)
 
 
 def _rows(scores: Matrix) -> list[list[float]]:
@@ -61,7 +69,7 @@ def summary(
     """The report's headline figures of ``scores`` (divided by ``baseline`` when given): ``iqm``, ``mean``, ``median``
     (of all scores pooled) and ``probability_of_improvement`` (fraction below 1, a tie counting one half), each with
     its interval from the same resamples, and ``worst`` (the largest score and its ``cell``: seed, run, reference)."""
-    text = _native.stats_summary(_rows(scores), _baseline(baseline), seed, resamples, confidence)
+    text = _native.stats_summary(_rows(scores), _baseline(baseline), *_bootstrap(seed, resamples), confidence)
     return json.loads(text)
 
 
@@ -77,7 +85,7 @@ def estimate(
 ) -> dict[str, Any]:
     """One statistic (a name of ``STATISTICS``; ``"fraction_below"`` takes ``threshold``) with its interval."""
     text = _native.stats_estimate(
-        _rows(scores), _baseline(baseline), statistic, threshold, seed, resamples, confidence
+        _rows(scores), _baseline(baseline), statistic, threshold, *_bootstrap(seed, resamples), confidence
     )
     return json.loads(text)
 
@@ -94,7 +102,7 @@ def profile(
     """The performance profile ``{"taus", "fractions"}``: the fraction of scores <= tau at each threshold with its band
     (default thresholds: the report's, 0.125 to 8 evenly in log scale)."""
     grid = None if taus is None else [float(t) for t in taus]
-    text = _native.stats_profile(_rows(scores), _baseline(baseline), grid, seed, resamples, confidence)
+    text = _native.stats_profile(_rows(scores), _baseline(baseline), grid, *_bootstrap(seed, resamples), confidence)
     return json.loads(text)
 
 
@@ -111,7 +119,7 @@ def curve(
     """``statistic`` at each checkpoint (``checkpoints[c]``: the same runs × references at checkpoint ``c``) with its
     band ``{"statistic", "points"}``; a resample keeps each run's whole curve."""
     matrices = [_rows(m) for m in checkpoints]
-    text = _native.stats_curve(matrices, _baseline(baseline), statistic, threshold, seed, resamples, confidence)
+    text = _native.stats_curve(matrices, _baseline(baseline), statistic, threshold, *_bootstrap(seed, resamples), confidence)
     return json.loads(text)
 
 
@@ -129,6 +137,6 @@ def set_report(
     seeded with ``seed`` (the report uses its first master seed)."""
     native_rows = [(int(m), int(r), [float(x) for x in mse]) for m, r, mse in rows]
     text = _native.stats_set_report(
-        set, [int(s) for s in reference_seeds], [float(x) for x in pid_mse], native_rows, seed
+        set, [int(s) for s in reference_seeds], [float(x) for x in pid_mse], native_rows, check_seed(seed, "seed", StatsError)
     )
     return json.loads(text)

@@ -86,6 +86,21 @@ def fit_sb3(algorithm: str, steps: int, seed: int):
     return model
 
 
+def require_sb3():
+    """PyTorch (returned) and Stable-Baselines3, or an exit saying how to install them."""
+    try:
+        import stable_baselines3  # noqa: F401
+        import torch
+    except ImportError as e:
+        raise SystemExit(
+            f"{e.name or 'torch'} is not installed: DQN and PPO need PyTorch and Stable-Baselines3.\n"
+            "  pip install torch --index-url https://download.pytorch.org/whl/cpu\n"
+            '  pip install "./python[examples]"\n'
+            "or run with --skip-sb3 to compare CL and the PID only."
+        ) from None
+    return torch
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=50_000, help="training iterations per learner")
@@ -94,8 +109,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1, help="PyTorch CPU threads")
     args = parser.parse_args()
     if not args.skip_sb3:
-        import torch
-
+        torch = require_sb3()
         torch.set_num_threads(args.threads)
 
     gains = cl_control.tune_pid()

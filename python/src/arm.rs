@@ -11,6 +11,7 @@ use ctrl_pid::{ErrorSignal, Pid, PidConfig, PidGains};
 use plant_dcmotor::ArmState;
 use pyo3::prelude::*;
 
+use crate::args;
 use crate::core_api::DetectorArgs;
 use crate::errors::{self, ConfigError, SimulationError};
 
@@ -25,34 +26,27 @@ pub enum Choice {
     Held(SetName, usize),
 }
 
-/// A reference as Python names it: a seed, or a held-out set's name and an index into it.
-#[derive(FromPyObject)]
-pub enum ReferenceArg {
-    /// The reference drawn from this seed.
-    Seed(u64),
-    /// `("tuning" | "test", index)`.
-    Held(String, usize),
-}
-
 impl Choice {
-    /// The choice named by `arg` (None: the fixed evaluation reference).
-    fn from_arg(arg: Option<ReferenceArg>) -> PyResult<Self> {
-        Ok(match arg {
-            None => Self::Figure2,
-            Some(ReferenceArg::Seed(seed)) => Self::Seeded(seed),
-            Some(ReferenceArg::Held(name, j)) => {
-                let set = match name.as_str() {
-                    "tuning" => SetName::Tuning,
-                    "test" => SetName::Test,
-                    _ => {
-                        return Err(ConfigError::new_err(format!(
-                            "reference set {name:?} is invalid: must be \"tuning\" or \"test\""
-                        )));
-                    }
-                };
-                Self::Held(set, j)
-            }
-        })
+    /// The choice named by the native form of a reference (None: the fixed evaluation reference; a seed;
+    /// `("tuning" | "test", index)`), every integer bounded before use.
+    pub fn from_arg(arg: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let Some(arg) = arg.filter(|a| !a.is_none()) else {
+            return Ok(Self::Figure2);
+        };
+        if let Ok((name, index)) = arg.extract::<(String, Bound<'_, PyAny>)>() {
+            let set = match name.as_str() {
+                "tuning" => SetName::Tuning,
+                "test" => SetName::Test,
+                _ => {
+                    return Err(ConfigError::new_err(format!(
+                        "reference set {name:?} is invalid: must be \"tuning\" or \"test\""
+                    )));
+                }
+            };
+            let j = args::int_in(&index, "reference index", 0, u64::from(u32::MAX))?;
+            return Ok(Self::Held(set, j as usize));
+        }
+        Ok(Self::Seeded(args::seed(arg, "reference seed")?))
     }
 }
 
@@ -83,15 +77,18 @@ fn task(choice: Choice, steps: usize) -> PyResult<Task> {
 }
 
 /// An episode's task, reference and length.
-struct Episode {
-    task: Task,
-    reference: Reference,
-    steps: usize,
+pub struct Episode {
+    /// The paper's task (its evaluation reference drawn as `choice` asks for a seeded one).
+    pub task: Task,
+    /// The reference followed.
+    pub reference: Reference,
+    /// The episode's length, control periods.
+    pub steps: usize,
 }
 
 /// The episode on the reference of `choice`, `steps` control periods long (default: a held-out reference's own
 /// length, otherwise the evaluation reference's).
-fn episode(choice: Choice, steps: Option<usize>) -> PyResult<Episode> {
+pub fn episode(choice: Choice, steps: Option<usize>) -> PyResult<Episode> {
     let Choice::Held(set, j) = choice else {
         let steps = steps.unwrap_or_else(figure2_steps);
         let task = task(choice, steps)?;
@@ -187,12 +184,8 @@ impl ArmCore {
     /// A task whose episodes last `steps` control periods (default: the reference's length, see `episode`).
     #[new]
     #[pyo3(signature = (steps = None))]
-    fn new(steps: Option<usize>) -> PyResult<Self> {
-        if steps == Some(0) {
-            return Err(ConfigError::new_err(
-                "episode steps = 0 is invalid: must be at least 1",
-            ));
-        }
+    fn new(steps: Option<Bound<'_, PyAny>>) -> PyResult<Self> {
+        let steps = args::steps(steps.as_ref(), "steps")?;
         let Episode {
             task,
             reference,
@@ -249,8 +242,8 @@ impl ArmCore {
     /// Starts an episode on the fixed evaluation reference (`reference` None), on the reference drawn from a seed,
     /// or on the reference `(set, index)` of a held-out set.
     #[pyo3(signature = (reference = None))]
-    fn reset(&mut self, reference: Option<ReferenceArg>) -> PyResult<Observation> {
-        let ep = episode(Choice::from_arg(reference)?, self.requested)?;
+    fn reset(&mut self, reference: Option<Bound<'_, PyAny>>) -> PyResult<Observation> {
+        let ep = episode(Choice::from_arg(reference.as_ref())?, self.requested)?;
         self.task = ep.task;
         self.reference = ep.reference;
         self.steps = ep.steps;
@@ -292,14 +285,19 @@ impl ArmCore {
     }
 
     /// Holds the voltage of action `action` for one control period; see `step`.
-    fn step_action(&mut self, action: usize) -> PyResult<StepResult> {
-        let Some(&volt) = self.task.voltages().get(action) else {
-            return Err(SimulationError::new_err(format!(
-                "action {action} is out of range: the task has {} actions",
-                self.task.voltages().len()
-            )));
-        };
-        self.step(volt)
+    fn step_action(&mut self, action: &Bound<'_, PyAny>) -> PyResult<StepResult> {
+        let count = self.task.voltages().len();
+        let action = args::int_in(action, "action", 0, count as u64 - 1).map_err(|e| {
+            if e.is_instance_of::<ConfigError>(action.py()) {
+                SimulationError::new_err(format!(
+                    "{} (the task has {count} actions)",
+                    e.value(action.py())
+                ))
+            } else {
+                e
+            }
+        })?;
+        self.step(self.task.voltages()[action as usize])
     }
 }
 
@@ -336,10 +334,10 @@ impl Controller<Errors> for ErrorsPid {
 }
 
 /// An evaluation cut to its first `steps` periods: (mse, mean reward, max |e|, trace rows).
-type Summary = (f64, f64, f64, Vec<(f64, f64, f64, f64, f64)>);
+pub type Summary = (f64, f64, f64, Vec<(f64, f64, f64, f64, f64)>);
 
 /// The evaluation's figures over samples 1 … `steps` and its trace rows 0 … `steps`.
-fn summarize(ev: &Evaluation, steps: usize) -> Summary {
+pub fn summarize(ev: &Evaluation, steps: usize) -> Summary {
     let rows = &ev.trace[..ev.trace.len().min(steps + 1)];
     let (mut sq, mut abs_sum, mut max_abs) = (0.0, 0.0, 0.0f64);
     for r in &rows[1..] {
@@ -357,7 +355,7 @@ fn summarize(ev: &Evaluation, steps: usize) -> Summary {
 
 /// Runs `controller` with `Task::evaluate_on` (the report's evaluation loop) on the reference named by `reference`.
 fn evaluate_on<C>(
-    reference: Option<ReferenceArg>,
+    reference: Option<&Bound<'_, PyAny>>,
     steps: Option<usize>,
     controller: &mut C,
 ) -> PyResult<Summary>
@@ -379,11 +377,21 @@ where
 #[pyo3(signature = (volts, reference = None, steps = None))]
 pub fn replay(
     volts: Vec<f64>,
-    reference: Option<ReferenceArg>,
-    steps: Option<usize>,
+    reference: Option<Bound<'_, PyAny>>,
+    steps: Option<Bound<'_, PyAny>>,
 ) -> PyResult<Summary> {
-    let steps = steps.or(Some(volts.len()));
-    evaluate_on(reference, steps, &mut Replay { volts, k: 0 })
+    let steps = match args::steps(steps.as_ref(), "steps")? {
+        Some(s) => s,
+        None if volts.len() as u64 > args::MAX_STEPS => {
+            return Err(ConfigError::new_err(format!(
+                "volts holds {} voltages: at most {} can be replayed",
+                volts.len(),
+                args::MAX_STEPS
+            )));
+        }
+        None => volts.len().max(1),
+    };
+    evaluate_on(reference.as_ref(), Some(steps), &mut Replay { volts, k: 0 })
 }
 
 /// Evaluates the PID of gains (kp, ti, td), output clipped at the voltage limit, on the reference named by
@@ -394,16 +402,17 @@ pub fn evaluate_pid(
     kp: f64,
     ti: f64,
     td: f64,
-    reference: Option<ReferenceArg>,
-    steps: Option<usize>,
+    reference: Option<Bound<'_, PyAny>>,
+    steps: Option<Bound<'_, PyAny>>,
 ) -> PyResult<Summary> {
+    let steps = args::steps(steps.as_ref(), "steps")?;
     let bad = |e: ctrl_pid::PidError| ConfigError::new_err(e.to_string());
     let gains = PidGains::new(kp, ti, td).map_err(bad)?;
     let config = TaskConfig::paper();
     let limit = config.voltage_limit;
     let pid_config = PidConfig::new(config.control_period).with_limits(-limit, limit);
     let pid = Pid::new(gains, pid_config).map_err(bad)?;
-    evaluate_on(reference, steps, &mut ErrorsPid(pid))
+    evaluate_on(reference.as_ref(), steps, &mut ErrorsPid(pid))
 }
 
 /// Ziegler–Nichols on the arm (the reproduction's ultimate-gain experiment and classic PID rule):
@@ -445,18 +454,21 @@ pub fn arm_problem() -> ProblemArgs {
     (detectors, actions, exclusive)
 }
 
-/// The reference angle of the training stream of `seed` (the harness's `ReferenceStream`) at samples 0 … `steps`.
+/// The reference angle of the training stream of `seed` (the harness's `ReferenceStream`) at samples 0 … `steps`
+/// (`steps` in 1 ..= `MAX_STEPS`).
 #[pyfunction]
-pub fn training_stream(seed: u64, steps: usize) -> Vec<f64> {
+pub fn training_stream(seed: Bound<'_, PyAny>, steps: Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    let seed = args::seed(&seed, "seed")?;
+    let steps = args::int_in(&steps, "steps", 1, args::MAX_STEPS)? as usize;
     let config = TaskConfig::paper();
     let training = config
         .training_reference
         .clone()
         .unwrap_or_else(ReferenceConfig::training);
     let mut stream = cl_bench::reference::ReferenceStream::new(&training, seed);
-    (0..=steps)
+    Ok((0..=steps)
         .map(|k| stream.at(k as f64 * config.control_period).theta)
-        .collect()
+        .collect())
 }
 
 /// The held-out reference sets of the paper's task: `{"tuning": (first seed, count), "test": (first seed, count)}`.

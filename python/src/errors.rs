@@ -1,6 +1,6 @@
 //! The Python exceptions: one base class, `ClError` (a `ValueError`), and one subclass per kind of Rust error.
 //!
-//! Each carries the Rust error's message unchanged.
+//! Each carries the Rust error's message with its causes, outermost first (`path: No such file or directory`).
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -16,7 +16,7 @@ create_exception!(
     cl_control,
     ConfigError,
     ClError,
-    "A learner or task configuration field is out of its allowed range, or unknown."
+    "A learner or task configuration field, or an argument, is out of its allowed range, or unknown."
 );
 create_exception!(
     cl_control,
@@ -62,10 +62,25 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// The Python exception of a harness error, by its kind.
+/// The message of `e` followed by each of its causes not already part of it, separated by `: `.
+pub fn with_causes(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut msg = e.to_string();
+    let mut source = e.source();
+    while let Some(cause) = source {
+        let text = cause.to_string();
+        if !msg.contains(&text) {
+            msg.push_str(": ");
+            msg.push_str(&text);
+        }
+        source = cause.source();
+    }
+    msg
+}
+
+/// The Python exception of a harness error, by its kind, with the error's causes.
 pub fn bench(e: cl_bench::error::BenchError) -> PyErr {
     use cl_bench::error::BenchError as B;
-    let msg = e.to_string();
+    let msg = with_causes(&e);
     match e {
         B::Config { .. } => ConfigError::new_err(msg),
         B::Problem(_) => ProblemError::new_err(msg),

@@ -6,8 +6,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rand::SeedableRng;
 
+use crate::arm::Choice;
 use crate::core_api::{self, DetectorArgs};
 use crate::errors::{ConfigError, LearnError, PersistError, ProblemError};
+use crate::train::{self, ArmTraining, TrainSummary};
 
 /// The CL (Categorization and Learning) learner on a problem of detectors and actions.
 ///
@@ -27,6 +29,16 @@ use crate::errors::{ConfigError, LearnError, PersistError, ProblemError};
 pub struct PyLearner {
     inner: Learner,
     rng: BenchRng,
+    /// The arm training episode that `train` continues, if any.
+    training: Option<ArmTraining>,
+}
+
+/// The seed argument `seed` (None: 0).
+fn seed_arg(seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
+    match seed.filter(|s| !s.is_none()) {
+        Some(s) => crate::args::seed(s, "seed"),
+        None => Ok(0),
+    }
 }
 
 /// The learner's situation for the detector values `values`.
@@ -115,7 +127,7 @@ impl<'a> RuleColumns<'a> {
 impl PyLearner {
     /// A new learner; see the class documentation.
     #[new]
-    #[pyo3(signature = (detectors, actions, config = "recommended", overrides = None, exclusive = Vec::new(), seed = 0))]
+    #[pyo3(signature = (detectors, actions, config = "recommended", overrides = None, exclusive = Vec::new(), seed = None))]
     fn new(
         py: Python<'_>,
         detectors: Vec<DetectorArgs>,
@@ -123,8 +135,9 @@ impl PyLearner {
         config: &str,
         overrides: Option<&Bound<'_, PyDict>>,
         exclusive: Vec<(String, String)>,
-        seed: u64,
+        seed: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let seed = seed_arg(seed.as_ref())?;
         let overrides = match overrides {
             Some(d) => Some(
                 py.import("json")?
@@ -142,12 +155,74 @@ impl PyLearner {
         Ok(Self {
             inner,
             rng: BenchRng::seed_from_u64(seed),
+            training: None,
         })
     }
 
     /// Reseeds the learner's generator.
-    fn seed(&mut self, seed: u64) {
-        self.rng = BenchRng::seed_from_u64(seed);
+    fn seed(&mut self, seed: Bound<'_, PyAny>) -> PyResult<()> {
+        self.rng = BenchRng::seed_from_u64(seed_arg(Some(&seed))?);
+        Ok(())
+    }
+
+    /// Trains the learner on the arm tracking task for ``iterations`` iterations of the harness's own training loop,
+    /// in Rust (the learner's problem must be ``cl_control.arm_problem()``'s).
+    ///
+    /// As ``cl-bench train`` runs one learner: one endless episode on the training reference stream of
+    /// ``reference_seed``, the arm starting at rest and never reset, each iteration a ``select``, one control
+    /// period of the arm and a ``learn``, drawing from the learner's generator. Successive calls with the same
+    /// ``reference_seed`` continue the same episode (``train(500)`` twice is ``train(1000)``); another
+    /// ``reference_seed`` starts a new one. Returns ``(iterations, episode_iterations, mean_reward)``: this call's
+    /// iterations, the episode's so far and the mean reward of this call's iterations.
+    #[pyo3(signature = (iterations, reference_seed = None))]
+    fn train(
+        &mut self,
+        py: Python<'_>,
+        iterations: Bound<'_, PyAny>,
+        reference_seed: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<TrainSummary> {
+        let iterations =
+            crate::args::int_in(&iterations, "iterations", 0, crate::args::MAX_ITERATIONS)?;
+        let reference_seed = match reference_seed.filter(|s| !s.is_none()) {
+            Some(s) => crate::args::seed(&s, "reference_seed")?,
+            None => 0,
+        };
+        train::train(
+            py,
+            &mut self.inner,
+            &mut self.rng,
+            &mut self.training,
+            iterations,
+            reference_seed,
+        )
+    }
+
+    /// The greedy policy evaluated by the harness's evaluation loop on one reference of the arm task, in Rust:
+    /// ``reference`` as in ``cl_control.evaluate_pid`` (``None`` or ``"figure2"``, a seed, ``"tuning"`` or
+    /// ``"test"`` with ``index``), cut to ``steps`` periods when given. Returns a ``PidResult``
+    /// ``(mse, mean_reward, max_abs_error, trace)``.
+    #[pyo3(signature = (reference = None, steps = None, index = None))]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        reference: Option<Bound<'py, PyAny>>,
+        steps: Option<Bound<'py, PyAny>>,
+        index: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let native = py
+            .import("cl_control.references")?
+            .call_method1("native_reference", (reference, index))?;
+        let steps = crate::args::steps(steps.as_ref(), "steps")?;
+        let summary = train::evaluate(&self.inner, Choice::from_arg(Some(&native))?, steps)?;
+        py.import("cl_control.pid")?
+            .getattr("PidResult")?
+            .call1(summary)
+    }
+
+    /// The MSE of the greedy policy on every reference of the held-out set ``"tuning"`` or ``"test"``, in seed
+    /// order, in one call: the report's ``sets[].mse`` of a run.
+    fn evaluate_set(&self, set: &str) -> PyResult<Vec<f64>> {
+        train::evaluate_set(&self.inner, set)
     }
 
     /// The action chosen in learning mode (exploration included) for the detector values.
@@ -252,28 +327,45 @@ impl PyLearner {
 
     /// A learner read from rule-file text, with its generator seeded with ``seed`` (the file holds no generator).
     #[staticmethod]
-    #[pyo3(signature = (text, seed = 0))]
-    fn from_json(text: &str, seed: u64) -> PyResult<Self> {
+    #[pyo3(signature = (text, seed = None))]
+    fn from_json(text: &str, seed: Option<Bound<'_, PyAny>>) -> PyResult<Self> {
+        let seed = seed_arg(seed.as_ref())?;
         let inner = core_api::from_json(text).map_err(|e| PersistError::new_err(e.to_string()))?;
         Ok(Self {
             inner,
             rng: BenchRng::seed_from_u64(seed),
+            training: None,
         })
     }
 
-    /// Writes the rule file to ``path`` atomically (a complete file or none).
+    /// Writes the rule file to ``path`` atomically (a complete file or none); the directory must exist.
     fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
+            && !dir.is_dir()
+        {
+            return Err(PersistError::new_err(format!(
+                "cannot save the rule file {}: the directory {} does not exist",
+                path.display(),
+                dir.display()
+            )));
+        }
         let text = self.to_json()?;
-        cl_bench::write_atomic(&path, text.as_bytes())
-            .map_err(|e| PersistError::new_err(e.to_string()))
+        cl_bench::write_atomic(&path, text.as_bytes()).map_err(crate::errors::bench)
     }
 
     /// Reads a rule file written by ``save``, with the generator seeded with ``seed``.
     #[staticmethod]
-    #[pyo3(signature = (path, seed = 0))]
-    fn load(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
-        let text = cl_bench::read_text(&path).map_err(|e| PersistError::new_err(e.to_string()))?;
-        Self::from_json(&text, seed)
+    #[pyo3(signature = (path, seed = None))]
+    fn load(path: std::path::PathBuf, seed: Option<Bound<'_, PyAny>>) -> PyResult<Self> {
+        let text = cl_bench::read_text(&path).map_err(crate::errors::bench)?;
+        let seed = seed_arg(seed.as_ref())?;
+        let inner = core_api::from_json(&text)
+            .map_err(|e| PersistError::new_err(format!("{}: {}", path.display(), e)))?;
+        Ok(Self {
+            inner,
+            rng: BenchRng::seed_from_u64(seed),
+            training: None,
+        })
     }
 
     fn __repr__(&self) -> String {

@@ -1,11 +1,13 @@
 //! The native module of the `cl_control` Python package: the arm tracking task, the CL learner, the PID and the evaluation
 //! statistics of the cl-control crates. The Python layer (`cl_control/`) builds the Gymnasium environment on [`arm::ArmCore`].
 
+mod args;
 mod arm;
 mod core_api;
 mod errors;
 mod learner;
 mod stats;
+mod train;
 
 use pyo3::prelude::*;
 
@@ -21,6 +23,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arm::arm_problem, m)?)?;
     m.add_function(wrap_pyfunction!(arm::training_stream, m)?)?;
     m.add_function(wrap_pyfunction!(arm::reference_sets, m)?)?;
+    m.add_function(wrap_pyfunction!(train::harness_run, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_summary, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_estimate, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_profile, m)?)?;
@@ -29,6 +32,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("STATISTICS", stats::STATISTICS.to_vec())?;
     m.add("DEFAULT_RESAMPLES", eval_stats::DEFAULT_RESAMPLES)?;
     m.add("DEFAULT_CONFIDENCE", eval_stats::DEFAULT_CONFIDENCE)?;
+    m.add("MAX_STEPS", args::MAX_STEPS)?;
+    m.add("MAX_ITERATIONS", args::MAX_ITERATIONS)?;
     m.add("CONFIG_NAMES", core_api::CONFIG_NAMES.to_vec())?;
     Ok(())
 }

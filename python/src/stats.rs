@@ -19,8 +19,16 @@ fn json(value: &impl serde::Serialize) -> PyResult<String> {
     serde_json::to_string(value).map_err(error)
 }
 
+/// The most resamples of one bootstrap (500 times the default), so that no call allocates without bound.
+const MAX_RESAMPLES: usize = 1_000_000;
+
 /// A bootstrap of `resamples` resamples, intervals of coverage `confidence`, seeded with `seed`.
 fn bootstrap(seed: u64, resamples: usize, confidence: f64) -> PyResult<Bootstrap> {
+    if resamples > MAX_RESAMPLES {
+        return Err(StatsError::new_err(format!(
+            "resamples = {resamples} is out of range: must be in 1..={MAX_RESAMPLES}"
+        )));
+    }
     Bootstrap::new(seed)
         .with_resamples(resamples)
         .and_then(|b| b.with_confidence(confidence))

@@ -14,7 +14,7 @@ from cl_control import ArmTracking
 REPORT = pathlib.Path(__file__).resolve().parents[2] / "docs" / "results" / "quick" / "report.json"
 
 
-@pytest.mark.filterwarnings("ignore:.*symmetric and normalized space")
+@pytest.mark.filterwarnings("error")
 @pytest.mark.parametrize("env_id", ["cl_control/ArmTracking-v0", "cl_control/ArmTrackingContinuous-v0"])
 def test_passes_gymnasiums_checker(env_id):
     env = gym.make(env_id)
@@ -29,7 +29,7 @@ def test_spaces_are_the_papers():
     np.testing.assert_allclose(env.observation_space.low, [-np.pi / 2, -5.0, -0.0025])
     cont = ArmTracking(continuous=True)
     assert cont.action_space.shape == (1,)
-    assert cont.action_space.low[0] == -48.0 and cont.action_space.high[0] == 48.0
+    assert cont.action_space.low[0] == -1.0 and cont.action_space.high[0] == 1.0
 
 
 def rollout(env, actions, **reset):
@@ -108,7 +108,7 @@ def test_seeded_reference_is_the_default_reset_of_that_seed():
 def test_continuous_voltages_match_the_discrete_ones():
     actions = [0, 16, 8, 3, 12] * 10
     d = rollout(ArmTracking(), actions, seed=4)
-    c = rollout(ArmTracking(continuous=True), [np.array([6.0 * a - 48.0], np.float32) for a in actions], seed=4)
+    c = rollout(ArmTracking(continuous=True), [np.array([(6.0 * a - 48.0) / 48.0], np.float32) for a in actions], seed=4)
     assert all(np.array_equal(x[0], y[0]) for x, y in zip(d, c))
 
 
@@ -119,13 +119,13 @@ def test_bad_options_and_actions_are_clear_errors():
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"seed": 3})
     env.reset(seed=1)
-    with pytest.raises(cl_control.SimulationError, match="action 17 is out of range"):
+    with pytest.raises(cl_control.SimulationError, match="action = 17 is out of range"):
         env.step(17)
     cont = ArmTracking(continuous=True)
     cont.reset(seed=1)
     with pytest.raises(cl_control.SimulationError, match="diverged"):
         cont.step(np.array([np.nan], np.float32))
-    with pytest.raises(cl_control.ConfigError, match="episode steps = 0"):
+    with pytest.raises(cl_control.ConfigError, match="steps = 0 is out of range: must be an int in 1..=1000000"):
         ArmTracking(steps=0)
 
 
@@ -143,8 +143,10 @@ def test_pid_on_a_seeded_reference_is_the_pid_through_the_environment():
     result = cl_control.evaluate_pid(gains.kp, gains.ti, gains.td, reference=3, steps=200)
     volts = [row[4] for row in result.trace[:-1]]
     env = ArmTracking(steps=200, continuous=True)
-    out = rollout(env, [np.array([v]) for v in volts], options={"reference": 3})
-    assert [info["position_error"] for _, _, info in out[1:]] == [row[3] for row in result.trace[1:]]
+    out = rollout(env, [np.array([v / 48.0]) for v in volts], options={"reference": 3})
+    # The action is the voltage's fraction of 48 V: 48 * (v / 48) may differ from v in its last bit.
+    errors = [info["position_error"] for _, _, info in out[1:]]
+    assert errors == pytest.approx([row[3] for row in result.trace[1:]], rel=1e-9, abs=1e-12)
 
 
 def test_seeded_reference_is_the_rust_training_stream_of_that_seed():
@@ -199,7 +201,7 @@ def test_zn_pid_on_the_held_out_sets_matches_the_committed_report(name):
 def test_bad_held_out_index_is_refused_with_its_range():
     env = ArmTracking()
     last = TEST_COUNT - 1
-    for bad in [TEST_COUNT, -1, None, 1.5]:
+    for bad in [TEST_COUNT, -1, 1.5]:
         with pytest.raises(ValueError, match=f"options\\['index'\\] = .* must be an int in 0..={last}"):
             env.reset(options={"reference": "test", "index": bad})
     with pytest.raises(ValueError, match="options\\['index'\\] = 2 is only valid with"):

@@ -63,7 +63,7 @@ def test_fraction_below_and_curve():
         (lambda: stats.summary([]), "scores is empty"),
         (lambda: stats.summary([[float("nan")]]), "must be finite"),
         (lambda: stats.summary([[1.0, 2.0]], [1.0, 0.0]), r"baseline\[1\] is 0: a baseline score must be finite and > 0"),
-        (lambda: stats.summary([[1.0]], resamples=0), "resamples is 0, allowed: at least 1"),
+        (lambda: stats.summary([[1.0]], resamples=0), "resamples = 0 is out of range: must be an int in 1..=1000000"),
         (lambda: stats.summary([[1.0]], confidence=1.0), "confidence is 1, allowed: strictly between 0 and 1"),
         (lambda: stats.estimate([[1.0]], "average"), 'unknown statistic "average": must be one of mean'),
         (lambda: stats.estimate([[1.0]], "fraction_below"), "needs a threshold"),
