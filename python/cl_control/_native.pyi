@@ -37,6 +37,13 @@ class Learner:
     ) -> None: ...
     def seed(self, seed: int) -> None:
         """Reseeds the learner's generator."""
+    def train(self, iterations: int, reference_seed: Optional[int] = None) -> tuple[int, int, float]:
+        """Trains on the arm task for ``iterations`` iterations of the harness's training loop, in Rust; returns
+        ``(iterations, episode_iterations, mean_reward)``. Calls with the same ``reference_seed`` continue one episode."""
+    def evaluate(self, reference: Any = None, steps: Optional[int] = None, index: Optional[int] = None) -> Any:
+        """The greedy policy evaluated on one reference of the arm task, as a ``PidResult``."""
+    def evaluate_set(self, set: str) -> list[float]:
+        """The greedy policy's MSE on every reference of the ``"tuning"`` or ``"test"`` set."""
     def select(self, values: Sequence[float]) -> int:
         """The action chosen in learning mode (exploration included) for the detector values."""
     def greedy(self, values: Sequence[float]) -> int:
@@ -96,6 +103,12 @@ def arm_problem() -> tuple[
     list[tuple[str, int, float, float]], list[str], list[tuple[str, str]]
 ]:
     """The learner's problem of the paper's task."""
+
+def _harness_run(config: str, iterations: int, learner_seed: int, reference_seed: int) -> tuple[str, float]:
+    """The harness's own training run: the rule file and the seconds per iteration."""
+
+MAX_STEPS: int
+MAX_ITERATIONS: int
 
 def training_stream(seed: int, steps: int) -> list[float]:
     """The reference angle of the Rust training stream of ``seed`` at samples 0..steps."""

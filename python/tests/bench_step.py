@@ -1,45 +1,101 @@
-"""The cost of one environment step from Python (not a test: run ``python tests/bench_step.py``).
+"""The cost of training and stepping from Python (not a test: run ``python tests/bench_step.py``).
 
-Prints the best and the median over repeats of the time per ``env.step`` for the bare environment and for the one
-``gymnasium.make`` returns (with its checker and order wrappers), and the Rust task's own step for comparison.
+Measured side by side in one process, so that a loaded machine slows both sides of each ratio alike:
+
+- a training iteration of ``Learner.train`` (the loop in Rust, one call per batch) against the harness's own
+  training run (``TrainingRun`` as ``cl-bench train`` runs it, timed inside Rust): target <= 1.5 x;
+- one ``ArmTracking.step`` (bare, continuous, through ``gymnasium.make``'s wrappers) and a training iteration
+  driven step by step from Python (``select``, ``env.step``, ``learn``), printed for reference, with no target.
+
+Each figure is the median of ``--repeats`` alternating runs. The exit status is 1 when a target is missed.
 """
 
+from __future__ import annotations
+
+import argparse
 import statistics
+import sys
 import time
 
 import gymnasium as gym
 
 import cl_control
+from cl_control import Learner, arm_problem, arm_values
+from cl_control import _native
+
+#: The largest ratio of a ``Learner.train`` iteration to the harness's.
+TRAIN_RATIO_TARGET = 1.5
 
 
-def per_step(env, steps: int, repeats: int = 7) -> tuple[float, float]:
-    """Best and median seconds per step over `repeats` runs of `steps` steps (episodes restarted as needed)."""
-    times = []
-    for r in range(repeats):
-        env.reset(seed=r)
-        done = 0
-        start = time.perf_counter()
-        while done < steps:
-            _, _, _, truncated, _ = env.step(done % 17)
-            done += 1
-            if truncated:
-                env.reset()
-        times.append((time.perf_counter() - start) / steps)
-    return min(times), statistics.median(times)
+def per_step(env, steps: int) -> float:
+    """Seconds per step of one run of `steps` steps (episodes restarted as needed)."""
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for done in range(steps):
+        _, _, _, truncated, _ = env.step(done % 17 if not env.unwrapped.continuous else [0.5])
+        if truncated:
+            env.reset()
+    return (time.perf_counter() - start) / steps
 
 
-def main() -> None:
-    steps = 20_000
-    bare = per_step(cl_control.ArmTracking(), steps)
-    made = per_step(gym.make("cl_control/ArmTracking-v0"), steps)
-    cont = per_step(cl_control.ArmTracking(continuous=True), steps)
-    for name, (best, median) in [
-        ("ArmTracking.step, Discrete", bare),
-        ("ArmTracking.step, continuous", cont),
-        ("gym.make('cl_control/ArmTracking-v0')", made),
+def python_loop(iterations: int) -> float:
+    """Seconds per training iteration driven from Python: select, one environment step, learn."""
+    learner = Learner(**arm_problem(), config="recommended", seed=1)
+    env = cl_control.ArmTracking(steps=iterations)
+    obs, _ = env.reset(seed=1)
+    values = arm_values(obs)
+    start = time.perf_counter()
+    for _ in range(iterations):
+        action = learner.select(values)
+        obs, reward, _, _, _ = env.step(action)
+        following = arm_values(obs)
+        learner.learn(values, action, reward, following)
+        values = following
+    return (time.perf_counter() - start) / iterations
+
+
+def train_pair(config: str, iterations: int, seed: int) -> tuple[float, float]:
+    """Seconds per iteration of ``Learner.train`` (the whole call, from Python) and of the harness's run."""
+    learner = Learner(**arm_problem(), config=config, seed=seed)
+    start = time.perf_counter()
+    learner.train(iterations, reference_seed=seed)
+    ours = (time.perf_counter() - start) / iterations
+    _, harness = _native._harness_run(config, iterations, seed, seed)
+    return ours, harness
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--iterations", type=int, default=20_000, help="training iterations per run")
+    parser.add_argument("--steps", type=int, default=20_000, help="environment steps per run")
+    parser.add_argument("--repeats", type=int, default=5, help="runs per figure (the median is printed)")
+    args = parser.parse_args()
+    missed = []
+    for config in ("recommended", "paper"):
+        pairs = [train_pair(config, args.iterations, seed) for seed in range(args.repeats)]
+        ours = statistics.median(p[0] for p in pairs)
+        harness = statistics.median(p[1] for p in pairs)
+        ratio = statistics.median(p[0] / p[1] for p in pairs)
+        verdict = "met" if ratio <= TRAIN_RATIO_TARGET else "MISSED"
+        print(
+            f"Learner.train, {config:11s}  {ours * 1e6:6.2f} us/iteration, harness {harness * 1e6:6.2f} us: "
+            f"{ratio:.2f} x (target <= {TRAIN_RATIO_TARGET} x: {verdict})"
+        )
+        if ratio > TRAIN_RATIO_TARGET:
+            missed.append(f"Learner.train ({config}) costs {ratio:.2f} x the harness's iteration")
+    loop = statistics.median(python_loop(args.iterations // 4) for _ in range(args.repeats))
+    print(f"training step by step from Python  {loop * 1e6:6.2f} us/iteration (no target)")
+    for name, make in [
+        ("ArmTracking.step, Discrete", lambda: cl_control.ArmTracking()),
+        ("ArmTracking.step, continuous", lambda: cl_control.ArmTracking(continuous=True)),
+        ("gym.make('cl_control/ArmTracking-v0')", lambda: gym.make("cl_control/ArmTracking-v0")),
     ]:
-        print(f"{name:40s} best {best * 1e6:6.2f} us, median {median * 1e6:6.2f} us")
-    print(f"target: <= 10 us per step (bare, best batch): {'met' if bare[0] <= 10e-6 else 'NOT MET'}")
+        median = statistics.median(per_step(make(), args.steps) for _ in range(args.repeats))
+        print(f"{name:38s} {median * 1e6:6.2f} us/step (no target)")
+    for m in missed:
+        print(f"target missed: {m}", file=sys.stderr)
+    return 1 if missed else 0
+
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
