@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
+pub mod package;
 pub mod tidy;
 
 /// A `cargo xtask` command.
@@ -17,7 +18,7 @@ pub enum Command {
     Bench,
     /// Check the architecture invariants: dependency direction and crate manifests.
     Tidy,
-    /// Run `cargo package` on every crate that depends on no other project crate.
+    /// Package every publishable crate and run the publishing dry run on them, in dependency order.
     Package,
     /// Draw the rule-economy Pareto figure from its committed data, or collect the data from sweeps first
     /// (`cl-bench pareto`).
@@ -55,7 +56,7 @@ impl Command {
         (
             Command::Package,
             "package",
-            "run `cargo package` on each leaf crate (those with no project dependency)",
+            "package every publishable crate and run `cargo publish --workspace --dry-run` (options: --allow-dirty --no-verify)",
         ),
         (
             Command::Pareto,
@@ -79,7 +80,8 @@ impl Command {
     /// When the command it drives fails, or a check finds a violation.
     pub fn run(self, root: &Path, args: &[String]) -> Result<()> {
         match self {
-            Command::Reproduce => cl_bench(root, &["reproduce"], args),
+            _ if wants_help(args) => self.help(root),
+            Command::Reproduce => cl_bench(root, &["reproduce"], &quick_out(args)),
             Command::Compare => cl_bench(root, &["compare"], args),
             Command::Bench => cl_bench(root, &["bench"], args),
             Command::Tidy => {
@@ -96,19 +98,84 @@ impl Command {
                     bail!("{} architecture violation(s)", violations.len())
                 }
             }
-            Command::Package => {
-                let mut command = vec!["package", "--quiet"];
-                for krate in tidy::PACKAGED_CRATES {
-                    command.extend(["-p", krate]);
-                }
-                cargo(root, &command, args)
-            }
+            Command::Package => package::run(root, args),
             Command::Pareto => cl_bench(
                 root,
                 &["pareto", "--data", PARETO_DATA, "--figure", PARETO_FIGURE],
                 args,
             ),
         }
+    }
+}
+
+/// Whether `args` ask for the usage (`-h` or `--help` before any `--`).
+fn wants_help(args: &[String]) -> bool {
+    args.iter()
+        .take_while(|a| *a != "--")
+        .any(|a| a == "-h" || a == "--help")
+}
+
+/// The default output directory of `cargo xtask reproduce --quick`, apart from the full reproduction's
+/// `target/reproduce`, so that a quick run never replaces a full one's outputs.
+pub const QUICK_OUT: &str = "target/reproduce-quick";
+
+/// `args` with `--out target/reproduce-quick` added when they ask for `--quick` without an `--out`.
+pub fn quick_out(args: &[String]) -> Vec<String> {
+    let mut out = args.to_vec();
+    let quick = args.iter().any(|a| a == "--quick");
+    let has_out = args.iter().any(|a| a == "--out" || a.starts_with("--out="));
+    if quick && !has_out {
+        out.extend(["--out".to_owned(), QUICK_OUT.to_owned()]);
+    }
+    out
+}
+
+impl Command {
+    /// The command's name and description.
+    fn describe(self) -> (&'static str, &'static str) {
+        Self::ALL
+            .iter()
+            .find(|(c, _, _)| *c == self)
+            .map(|(_, n, d)| (*n, *d))
+            .unwrap_or(("?", ""))
+    }
+
+    /// Prints the command's own usage; for a command of `cl-bench`, followed by its options.
+    fn help(self, root: &Path) -> Result<()> {
+        let (name, description) = self.describe();
+        match self {
+            Command::Package => print!("{}", package::USAGE),
+            Command::Tidy => println!(
+                "usage: cargo xtask tidy
+
+{description}"
+            ),
+            Command::Reproduce | Command::Compare | Command::Bench | Command::Pareto => {
+                println!(
+                    "usage: cargo xtask {name} [options]
+
+{description}"
+                );
+                if self == Command::Reproduce {
+                    println!(
+                        "Outputs go to target/reproduce, with --quick to {QUICK_OUT}, unless --out says otherwise."
+                    );
+                }
+                println!(
+                    "
+The options are those of `cl-bench {name}` (building it first if needed):
+"
+                );
+                let mut run = vec!["run", "--release", "-p", "cl-bench", "--"];
+                run.extend([name, "--help"]);
+                let text = cargo_output(root, &run)?;
+                print!(
+                    "{}",
+                    text.replace(&format!("cl-bench {name}"), &format!("cargo xtask {name}"))
+                );
+            }
+        }
+        Ok(())
     }
 }
 
@@ -129,11 +196,26 @@ pub fn project_root() -> PathBuf {
         .to_path_buf()
 }
 
-/// `cargo run --release --quiet -p cl-bench -- <command…> <extra…>` from `root`.
+/// `cargo run --release -p cl-bench -- <command…> <extra…>` from `root`; cargo shows its progress while it builds.
 fn cl_bench(root: &Path, command: &[&str], extra: &[String]) -> Result<()> {
-    let mut fixed = vec!["run", "--release", "--quiet", "-p", "cl-bench", "--"];
+    let mut fixed = vec!["run", "--release", "-p", "cl-bench", "--"];
     fixed.extend_from_slice(command);
     cargo(root, &fixed, extra)
+}
+
+/// The standard output of `cargo <args…>` run from `root` (its standard error shown as it comes).
+fn cargo_output(root: &Path, args: &[&str]) -> Result<String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let out = std::process::Command::new(&cargo)
+        .current_dir(root)
+        .args(args)
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .with_context(|| format!("could not start `{cargo}`"))?;
+    if !out.status.success() {
+        bail!("`cargo {}` failed ({})", args.join(" "), out.status);
+    }
+    String::from_utf8(out.stdout).context("cargo's output is not UTF-8")
 }
 
 fn cargo(root: &Path, fixed: &[&str], extra: &[String]) -> Result<()> {
@@ -148,4 +230,49 @@ fn cargo(root: &Path, fixed: &[&str], extra: &[String]) -> Result<()> {
         bail!("`cargo {}` failed ({status})", fixed.join(" "));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn strings(args: &[&str]) -> Vec<String> {
+        args.iter().map(|a| (*a).to_owned()).collect()
+    }
+
+    #[test]
+    fn a_quick_reproduction_gets_its_own_default_directory() {
+        assert_eq!(
+            quick_out(&strings(&["--quick"])),
+            strings(&["--quick", "--out", QUICK_OUT])
+        );
+        assert_eq!(
+            quick_out(&strings(&["--quick", "--out", "x"])),
+            strings(&["--quick", "--out", "x"])
+        );
+        assert_eq!(
+            quick_out(&strings(&["--out=y", "--quick"])),
+            strings(&["--out=y", "--quick"])
+        );
+        assert_eq!(
+            quick_out(&strings(&["--runs", "2"])),
+            strings(&["--runs", "2"])
+        );
+    }
+
+    #[test]
+    fn help_is_asked_before_any_double_dash() {
+        assert!(wants_help(&strings(&["--help"])));
+        assert!(wants_help(&strings(&["--quick", "-h"])));
+        assert!(!wants_help(&strings(&["--", "--help"])));
+        assert!(!wants_help(&strings(&["--quick"])));
+    }
+
+    #[test]
+    fn every_command_has_its_own_usage() {
+        for (command, name, _) in Command::ALL {
+            assert_eq!(command.describe().0, name);
+        }
+        assert!(package::USAGE.starts_with("usage: cargo xtask package"));
+    }
 }

@@ -24,17 +24,6 @@ pub const LIBRARY_CRATES: [&str; 9] = [
 /// The crates that depend on no other project crate.
 pub const LEAF_CRATES: [&str; 4] = ["control-traits", "cl-stats", "eval-stats", "rl-baselines"];
 
-/// The crates `cargo xtask package` packages, in one `cargo package` call (so each can depend on the ones before it).
-pub const PACKAGED_CRATES: [&str; 7] = [
-    "control-traits",
-    "cl-stats",
-    "eval-stats",
-    "plant-dcmotor",
-    "ctrl-pid",
-    "ctrl-rhc",
-    "rl-baselines",
-];
-
 /// The project crates each member may depend on (in any dependency section).
 pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
     match krate {
@@ -125,9 +114,11 @@ pub fn check_manifest(manifest: &str, name: &str, text: &str, publishable: bool)
             "description",
             "license",
             "repository",
+            "documentation",
             "readme",
             "keywords",
             "categories",
+            "rust-version",
         ] {
             if !package.contains_key(key) && !package.contains_key(&format!("{key}.workspace")) {
                 fail(format!(
@@ -194,6 +185,18 @@ pub fn check(root: &Path) -> Result<Vec<Violation>> {
             });
         }
     }
+    // Every publishable crate carries the workspace's licence file, so that its .crate does.
+    let licence = std::fs::read(root.join("LICENSE")).context("reading LICENSE")?;
+    for name in publishable_crates(root)? {
+        if std::fs::read(root.join("crates").join(&name).join("LICENSE")).ok()
+            != Some(licence.clone())
+        {
+            violations.push(Violation {
+                manifest: format!("crates/{name}/LICENSE"),
+                message: "missing or not the workspace's LICENSE: every .crate carries the licence file (link it: `ln -s ../../LICENSE`)".into(),
+            });
+        }
+    }
     // Every crate directory must be one the checks know about.
     for entry in std::fs::read_dir(root.join("crates")).context("listing crates/")? {
         let name = entry?.file_name().to_string_lossy().into_owned();
@@ -205,4 +208,34 @@ pub fn check(root: &Path) -> Result<Vec<Violation>> {
         }
     }
     Ok(violations)
+}
+
+/// The publishable crates of the workspace: every directory of `crates/` whose manifest's `[package]` does not say
+/// `publish = false`, by package name, in name order (`cargo publish --workspace` orders them by dependency).
+///
+/// # Errors
+///
+/// When `crates/` or a manifest cannot be read, or a manifest has no package name.
+pub fn publishable_crates(root: &Path) -> Result<Vec<String>> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(root.join("crates")).context("listing crates/")? {
+        let manifest = entry?.path().join("Cargo.toml");
+        if !manifest.is_file() {
+            continue;
+        }
+        let text = std::fs::read_to_string(&manifest)
+            .with_context(|| format!("reading {}", manifest.display()))?;
+        let sections = sections(&text);
+        let package = sections.get("package");
+        if package.and_then(|p| p.get("publish")).map(String::as_str) == Some("false") {
+            continue;
+        }
+        let name = package
+            .and_then(|p| p.get("name"))
+            .map(|n| n.trim_matches('"').to_owned())
+            .with_context(|| format!("{} has no package name", manifest.display()))?;
+        out.push(name);
+    }
+    out.sort();
+    Ok(out)
 }

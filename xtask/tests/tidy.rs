@@ -26,6 +26,8 @@ keywords = []
 categories = []
 license.workspace = true
 repository.workspace = true
+documentation = "https://docs.rs/cl-core"
+rust-version.workspace = true
 
 [lints]
 workspace = true
@@ -66,6 +68,16 @@ fn each_broken_invariant_is_reported() {
         ),
         ("[lints]\nworkspace = true", "", "[lints] workspace = true"),
         ("description = \"d\"\n", "", "`description` is missing"),
+        (
+            "documentation = \"https://docs.rs/cl-core\"\n",
+            "",
+            "`documentation` is missing",
+        ),
+        (
+            "rust-version.workspace = true\n",
+            "",
+            "`rust-version` is missing",
+        ),
     ];
     for (from, to, expect) in cases {
         let text = GOOD.replacen(from, to, 1);
