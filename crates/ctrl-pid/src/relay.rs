@@ -7,7 +7,7 @@
 //! `K_u ≈ N(a)` where `a` is the amplitude of the output oscillation.
 //! The estimate is approximate because the output is not a pure sinusoid; the error is small when the plant
 //! filters the relay's harmonics well and larger when the output is nearly triangular.
-//! Against the exact relay cycles computed in `tests/relay.rs`: for `1/(s+1)³`, `K_u` is read 2.4 % low and
+//! Against the exact relay cycles computed in `tests/ctrl-pid/relay.rs`: for `1/(s+1)³`, `K_u` is read 2.4 % low and
 //! `T_u` 1.4 % high; for a sampled integrator with one sample of delay, `K_u` is read 15 % low.
 //!
 //! Set [`RelayConfig::bias`] to the input that holds the plant at the set-point (against gravity, for example):

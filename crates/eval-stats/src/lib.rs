@@ -22,7 +22,7 @@
 //!
 //! # Cross-check against rliable
 //!
-//! `tests/rliable.rs` asserts agreement with rliable 1.2 on the fixed matrices of `tests/data/rliable.json`:
+//! `tests/eval-stats/rliable.rs` asserts agreement with rliable 1.2 on the fixed matrices of `tests/data/rliable.json`:
 //! point estimates to relative 1e-12, interval end points to within four standard deviations of bootstrap noise
 //! (the fixture records rliable's spread over 20 generator seeds). Python is needed only to regenerate the fixtures:
 //!

@@ -1,10 +1,8 @@
 //! The ultimate-gain search against plants whose ultimate point is known analytically.
 
-mod common;
-
 use std::f64::consts::{PI, TAU};
 
-use common::{DelayedIntegrator, third_order_lag, third_order_p_experiment};
+use crate::common::{DelayedIntegrator, third_order_lag, third_order_p_experiment};
 use ctrl_pid::{
     ExperimentTrace, TuneError, UltimateGain, UltimateGainOptions, ZnRule, find_ultimate_gain,
     ziegler_nichols,

@@ -1,8 +1,6 @@
 //! Both learners on a deterministic chain with a known optimal policy; Q-learning's values against Q*.
 
-mod common;
-
-use common::Chain;
+use crate::common::Chain;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use rl_baselines::{

@@ -6,9 +6,7 @@
 //! five seeds (the optimal policy needs about 100–120 steps from the start distribution; the first episode
 //! takes thousands).
 
-mod common;
-
-use common::MountainCar;
+use crate::common::MountainCar;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use rl_baselines::{

@@ -8,10 +8,10 @@
 //! These tests take about a second in release; in debug builds they are ignored
 //! (run them with `cargo test --release`, as CI does).
 
-mod common;
+use crate::common;
 
+use crate::common::{KS_SAMPLES, assert_ks};
 use cl_stats::{sample_chi_squared, sample_dispersion, sample_mean, sample_student_t};
-use common::{KS_SAMPLES, assert_ks};
 use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal, StudentsT};

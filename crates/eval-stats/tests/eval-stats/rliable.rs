@@ -12,7 +12,7 @@
 use eval_stats::{Bootstrap, Interval, Scores, Statistic};
 use serde_json::Value;
 
-const FIXTURES: &str = include_str!("data/rliable.json");
+const FIXTURES: &str = include_str!("../data/rliable.json");
 
 fn fixtures() -> Value {
     serde_json::from_str(FIXTURES).expect("tests/data/rliable.json is valid JSON")

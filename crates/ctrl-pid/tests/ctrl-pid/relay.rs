@@ -1,15 +1,13 @@
-//! The relay method on the plants of `tests/ultimate.rs`, against the exact relay limit cycle.
+//! The relay method on the plants of `tests/ctrl-pid/ultimate.rs`, against the exact relay limit cycle.
 //!
 //! The relay method is exact about the limit cycle it measures (amplitude `a`, period `T`) and approximate in
 //! reading the ultimate point from it (`K_u ≈ 4d / (π a)`, `T_u ≈ T`, the describing function).
 //! So each test checks the measurement against the exact cycle, computed independently, and reports the
 //! describing-function error against the true ultimate point.
 
-mod common;
-
 use std::f64::consts::{PI, TAU};
 
-use common::{DelayedIntegrator, third_order_lag};
+use crate::common::{DelayedIntegrator, third_order_lag};
 use ctrl_pid::{
     ExperimentTrace, Relay, RelayConfig, RelayOptions, TuneError, UltimateMethod, relay_estimate,
     relay_experiment,
@@ -110,7 +108,7 @@ fn third_order_lag_relay() {
     assert!(ku_err.abs() < 0.05 && tu_err.abs() < 0.05);
 }
 
-/// `y(k+1) = y(k) + c u(k−1)` (c = 1/8, so K_u = 8 and T_u = 6 dt, see `tests/ultimate.rs`) under a relay of
+/// `y(k+1) = y(k) + c u(k−1)` (c = 1/8, so K_u = 8 and T_u = 6 dt, see `tests/ctrl-pid/ultimate.rs`) under a relay of
 /// amplitude 1 about the set-point `r = c/2`: from `y = 0` the output settles at once into the cycle
 /// `y_0 + c · (1, 2, 1, 0, −1, 0)` (checked sample by sample below; `y_0 = c/4` is the load acting on the first
 /// sample, before the relay's first output arrives), so `a = 1.5 c` and `T = 6 dt`:
