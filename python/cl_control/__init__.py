@@ -2,7 +2,7 @@
 the CL (Categorization and Learning) learner and the Ziegler–Nichols PID, backed by the Rust crates.
 
 - :class:`ArmTracking`, registered as ``cl_control/ArmTracking-v0`` (17 discrete voltages) and
-  ``cl_control/ArmTrackingContinuous-v0`` (a voltage in [-48, 48] V).
+  ``cl_control/ArmTrackingContinuous-v0`` (a fraction of the ±48 V limit in [-1, 1]).
 - :class:`Learner`, the CL learner on any problem of detectors and actions.
 - :func:`tune_pid`, :func:`evaluate_pid` and :func:`replay`: the PID baseline and the Rust task's own evaluation loop.
 - :mod:`cl_control.stats`: the harness's evaluation statistics (IQM, mean, median, probability of improvement with
