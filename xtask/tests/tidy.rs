@@ -26,6 +26,8 @@ keywords = []
 categories = []
 license.workspace = true
 repository.workspace = true
+documentation = "https://docs.rs/cl-core"
+rust-version.workspace = true
 
 [lints]
 workspace = true
@@ -70,6 +72,16 @@ fn each_broken_invariant_is_reported() {
             "rand.workspace = true",
             "plotters.workspace = true",
             "depends on `plotters` in [dependencies]: only cl-report may",
+        ),
+        (
+            "documentation = \"https://docs.rs/cl-core\"\n",
+            "",
+            "`documentation` is missing",
+        ),
+        (
+            "rust-version.workspace = true\n",
+            "",
+            "`rust-version` is missing",
         ),
     ];
     for (from, to, expect) in cases {
