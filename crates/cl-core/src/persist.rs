@@ -346,7 +346,7 @@ impl Learner {
     fn load_probabilities(&mut self, probabilities: &[ProbRepr]) -> Result<(), PersistError> {
         let l = self;
         let bad = |msg: String| Err(PersistError::Inconsistent(msg));
-        let pmin = l.config.p.generation_probability_min;
+        let pmin = l.config.params.generation.probability.min;
         let mut seen = vec![false; l.problem.subsets()];
         for g in probabilities {
             let Some(m) = (1..l.problem.subsets() as u16).find(|&m| {
@@ -493,13 +493,13 @@ impl Learner {
             * self.problem.num_actions();
         let have1: usize = (0..nd).map(|i| self.store.counts[1 << i] as usize).sum();
         // With evictable order-1 rules (`capacity.evict_order1`) some may be missing, never more than one each.
-        let evictable = self.config.p.economy.min_victim_order < 2;
+        let evictable = self.config.params.budget.min_victim_order() < 2;
         if have1 > order1 || (have1 < order1 && !evictable) {
             return inconsistent(format!(
                 "{have1} order-1 rules, every feature x action needs one ({order1})"
             ));
         }
-        if let Some(cap) = self.config.p.max_rules
+        if let crate::config::RuleBudget::Stop { max_rules: cap } = self.config.params.budget
             && self.store.total() > cap.max(order1)
         {
             return inconsistent(format!(

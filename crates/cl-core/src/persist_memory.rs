@@ -125,7 +125,7 @@ impl Learner {
             return Ok(());
         };
         if let Some(r) = &m.replay {
-            let Some(p) = self.config.p.replay else {
+            let Some(p) = self.config.params.replay else {
                 return bad("memory.replay: the configuration has no replay section".into());
             };
             let mut slots = Vec::with_capacity(r.transitions.len());
@@ -149,7 +149,11 @@ impl Learner {
         if m.recent.is_empty() {
             return Ok(());
         }
-        let Some(c) = self.config.p.economy.consolidate else {
+        let Some(crate::config::CapacityParams {
+            size: crate::config::CapacitySize::Consolidated(c),
+            ..
+        }) = self.config.params.budget.capacity()
+        else {
             return bad(
                 "memory.recent: the configuration has no capacity.consolidate section".into(),
             );
@@ -177,12 +181,12 @@ impl Learner {
 
     /// The waiting transitions of n-step targets: at most `target.steps` − 1, with the situation they end in.
     fn load_waiting(&mut self, m: &MemoryRepr) -> Result<(), PersistError> {
-        if m.waiting.len() >= self.config.p.target_steps as usize {
+        if m.waiting.len() >= self.config.params.target.steps.n() as usize {
             return bad(format!(
                 "memory.waiting: {} transitions, target.steps = {} allows at most {}",
                 m.waiting.len(),
-                self.config.p.target_steps,
-                self.config.p.target_steps - 1
+                self.config.params.target.steps.n(),
+                self.config.params.target.steps.n() - 1
             ));
         }
         for (k, w) in m.waiting.iter().enumerate() {

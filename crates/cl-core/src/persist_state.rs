@@ -72,7 +72,7 @@ fn number_or_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 impl Learner {
     /// Whether the file keeps the slot layout: eviction walks the slots only under a capacity.
     pub(crate) fn saves_slots(&self) -> bool {
-        self.config.p.economy.capacity.is_some()
+        self.config.params.budget.capacity().is_some()
     }
 
     /// The `slots` field, `None` when the configuration has no capacity.
@@ -87,7 +87,7 @@ impl Learner {
 
     /// The `errors` field, `None` when no option reads the empty rule or the mean error.
     pub(crate) fn errors_repr(&self) -> Option<ErrorsRepr> {
-        self.config.p.economy.track_errors.then(|| {
+        self.config.params.tracks_errors().then(|| {
             let (empty, mean_error, count) = self.errors.parts();
             ErrorsRepr {
                 empty_rule: EmptyRuleRepr {

@@ -6,24 +6,12 @@ use std::sync::Arc;
 use cl_stats::SimilarityTest;
 use serde::{Deserialize, Serialize};
 
-use super::ReplayParams;
-use super::sections::{
-    Elimination, EliminationSchedule, LearnerConfig, NewViewRules, Similarity, TargetWinner,
-    WinnerRule,
+use super::params::{
+    Compared, EliminationParams, GenerationParams, GreedyParams, NeedTest, NewViews, Params,
+    Probabilities, PruningParams, SelectionParams, TargetParams, TargetSteps, TestParams, Trigger,
 };
+use super::sections::{Elimination, LearnerConfig, NewViewRules, Parents, Similarity};
 use crate::ConfigError;
-
-/// The generation section's checked decisions about a new view's rules.
-struct NewViewPlan {
-    /// Rules for every action, not just the executed one.
-    all_actions: bool,
-    /// The other actions' rules stored at their first use.
-    on_use: bool,
-    /// ... and only at a step with a need.
-    on_need: bool,
-    /// The need test (factor, floor), if on.
-    need: Option<(f64, f64)>,
-}
 
 /// A configuration that passed [`LearnerConfig::check`]: the only kind [`crate::Learner::new`] takes.
 ///
@@ -47,7 +35,7 @@ struct NewViewPlan {
 #[serde(into = "LearnerConfig", try_from = "LearnerConfig")]
 pub struct ValidConfig {
     sections: LearnerConfig,
-    pub(crate) p: Params,
+    pub(crate) params: Params,
     pub(crate) test: Option<Arc<SimilarityTest>>,
 }
 
@@ -75,51 +63,6 @@ impl TryFrom<LearnerConfig> for ValidConfig {
     fn try_from(c: LearnerConfig) -> Result<Self, ConfigError> {
         c.check()
     }
-}
-
-/// The checked configuration, flattened into what the learner's steps read (one field per decision).
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Params {
-    pub gamma: f64,
-    pub winner: WinnerRule,
-    pub min_samples_winner: u32,
-    pub exploration_epsilon: f64,
-    pub target_winner: TargetWinner,
-    pub greedy_lower_bound: f64,
-    /// `evaluation.same_order`.
-    pub greedy_same_order: bool,
-    /// τ of habituation; `None`: off.
-    pub habituation_time: Option<f64>,
-    pub generation_min_samples: u32,
-    pub generate_all_actions: bool,
-    pub materialize_on_use: bool,
-    pub materialize_on_need: bool,
-    pub generation_probability: f64,
-    pub generation_probability_decrease: f64,
-    pub generation_probability_increase: f64,
-    pub generation_probability_min: f64,
-    pub max_rules: Option<usize>,
-    /// The need test (factor, floor); `None`: off.
-    pub need: Option<(f64, f64)>,
-    /// Redundant rules are removed (not only fed back to the generation probabilities).
-    pub elimination: bool,
-    /// The redundancy test runs (elimination or feedback).
-    pub redundancy_test: bool,
-    pub eliminate_untested_siblings: bool,
-    pub elimination_min_samples: u32,
-    pub elimination_schedule: EliminationSchedule,
-    /// Equivalence tolerance δ; `None`: Welch's test.
-    pub elimination_tolerance: Option<f64>,
-    /// (min samples, age); `None`: off.
-    pub pruning: Option<(u32, u32)>,
-    /// The rule-economy options (capacity, error trigger, parents' bias).
-    pub economy: super::Economy,
-    /// n of the n-step target (1: equation 3).
-    pub target_steps: u32,
-    /// Watkins's correction of the n-step target.
-    pub watkins: bool,
-    /// Experience replay; `None`: off.
-    pub replay: Option<ReplayParams>,
 }
 
 /// The longest n-step target (`target.steps`).
@@ -160,7 +103,7 @@ impl LearnerConfig {
     /// [`ConfigError::Field`] naming the first field out of range (dotted, as in the TOML / JSON form), its value
     /// and the allowed range; [`ConfigError::Conflict`] naming a field that needs another one.
     pub fn check(&self) -> Result<ValidConfig, ConfigError> {
-        let p = self.params()?;
+        let params = self.params()?;
         let test = match self.elimination {
             Elimination::Remove { ref test, .. } | Elimination::FeedbackOnly { ref test } => {
                 match test.similarity {
@@ -176,49 +119,69 @@ impl LearnerConfig {
         };
         Ok(ValidConfig {
             sections: self.clone(),
-            p,
+            params,
             test,
         })
     }
 
+    /// The checks in the order that decides which error a configuration with several is refused with.
     fn params(&self) -> Result<Params, ConfigError> {
         let habituation_time = self.check_selection_and_learning()?;
-        let new_views = self.check_generation()?;
-        let (sel, tgt, generation) = (&self.selection, &self.target, &self.generation);
-        let prob = &generation.probability;
-        let mut p = Params {
-            gamma: tgt.gamma,
-            winner: sel.winner,
-            min_samples_winner: sel.min_samples,
-            exploration_epsilon: sel.exploration,
-            target_winner: tgt.winner,
-            greedy_lower_bound: self.evaluation.lower_bound,
-            greedy_same_order: self.evaluation.same_order,
+        let (new_views, need) = self.check_generation()?;
+        let pruning = self.pruning()?;
+        let budget = self.budget()?;
+        let error_trigger = self.error_trigger()?;
+        let replay = self.replay.as_ref().map(|r| r.check()).transpose()?;
+        let elimination = self.check_elimination()?;
+        let (sel, tgt, prob) = (&self.selection, &self.target, &self.generation.probability);
+        Ok(Params {
+            selection: SelectionParams {
+                winner: sel.winner,
+                min_samples: sel.min_samples,
+                exploration: sel.exploration,
+            },
+            target: TargetParams {
+                gamma: tgt.gamma,
+                winner: tgt.winner,
+                steps: match (tgt.steps, tgt.watkins) {
+                    (1, _) => TargetSteps::OneStep,
+                    (steps, false) => TargetSteps::NStep { steps },
+                    (steps, true) => TargetSteps::Watkins { steps },
+                },
+            },
+            greedy: GreedyParams {
+                lower_bound: self.evaluation.lower_bound,
+                compared: if self.evaluation.same_order {
+                    Compared::HighestOrder
+                } else {
+                    Compared::EveryAction
+                },
+            },
             habituation_time,
-            generation_min_samples: generation.min_samples,
-            generate_all_actions: new_views.all_actions,
-            materialize_on_use: new_views.on_use,
-            materialize_on_need: new_views.on_need,
-            generation_probability: prob.initial,
-            generation_probability_decrease: prob.decrease,
-            generation_probability_increase: prob.increase,
-            generation_probability_min: prob.min,
-            max_rules: generation.max_rules,
-            need: new_views.need,
-            elimination: false,
-            redundancy_test: false,
-            eliminate_untested_siblings: false,
-            elimination_min_samples: 0,
-            elimination_schedule: EliminationSchedule::Doubling,
-            elimination_tolerance: None,
-            pruning: self.pruning()?,
-            economy: self.economy()?,
-            target_steps: tgt.steps,
-            watkins: tgt.watkins,
-            replay: self.replay.as_ref().map(|r| r.check()).transpose()?,
-        };
-        self.check_elimination(&mut p)?;
-        Ok(p)
+            generation: GenerationParams {
+                min_samples: self.generation.min_samples,
+                new_views,
+                trigger: match (error_trigger, need) {
+                    (Some(t), _) => Trigger::Error(t),
+                    (None, Some(n)) => Trigger::Need(n),
+                    (None, None) => Trigger::Always,
+                },
+                probability: Probabilities {
+                    initial: prob.initial,
+                    decrease: prob.decrease,
+                    increase: prob.increase,
+                    min: prob.min,
+                },
+                parents: match self.generation.parents {
+                    Parents::Uniform => None,
+                    Parents::Closer { scale } => Some(scale),
+                },
+            },
+            budget,
+            elimination,
+            pruning,
+            replay,
+        })
     }
 
     /// The selection, target, evaluation and learning-rate sections; returns habituation's time, if on.
@@ -247,8 +210,8 @@ impl LearnerConfig {
         Ok(habituation_time)
     }
 
-    /// The generation section: its ranges, and how a new view's rules are created.
-    fn check_generation(&self) -> Result<NewViewPlan, ConfigError> {
+    /// The generation section: its ranges, how a new view's rules are created, and the need test.
+    fn check_generation(&self) -> Result<(NewViews, Option<NeedTest>), ConfigError> {
         let generation = &self.generation;
         if generation.min_samples < 1 {
             return Err(e(
@@ -289,41 +252,37 @@ impl LearnerConfig {
             Some(n) => {
                 non_negative("generation.need.factor", n.factor)?;
                 non_negative("generation.need.floor", n.floor)?;
-                Some((n.factor, n.floor))
+                Some(NeedTest {
+                    factor: n.factor,
+                    floor: n.floor,
+                })
             }
             None => None,
         };
-        let (all_actions, on_use, on_need) = match generation.rules {
-            NewViewRules::ExecutedAction => (false, false, false),
-            NewViewRules::AllActions => (true, false, false),
-            NewViewRules::OnFirstUse { only_on_need } => (true, true, only_on_need),
+        let new_views = match generation.rules {
+            NewViewRules::ExecutedAction => NewViews::ExecutedAction,
+            NewViewRules::AllActions => NewViews::AllActions,
+            NewViewRules::OnFirstUse {
+                only_on_need: false,
+            } => NewViews::OnFirstUse,
+            NewViewRules::OnFirstUse { only_on_need: true } => NewViews::OnFirstUseAtNeed,
         };
-        if on_need && need.is_none() && generation.trigger.is_none() {
+        if new_views == NewViews::OnFirstUseAtNeed && need.is_none() && generation.trigger.is_none()
+        {
             return Err(ConfigError::Conflict {
                 field: "generation.rules.on_first_use.only_on_need",
                 needs: "generation.need",
             });
         }
-        Ok(NewViewPlan {
-            all_actions,
-            on_use,
-            on_need,
-            need,
-        })
+        Ok((new_views, need))
     }
 
-    /// The elimination section's part of [`Params`].
-    fn check_elimination(&self, p: &mut Params) -> Result<(), ConfigError> {
-        let (elimination, redundancy_test, siblings, test) = match &self.elimination {
-            Elimination::Off => (false, false, false, None),
-            Elimination::Remove {
-                test,
-                untested_siblings,
-            } => (true, true, *untested_siblings, Some(test)),
-            Elimination::FeedbackOnly { test } => (false, true, false, Some(test)),
+    /// The elimination section.
+    fn check_elimination(&self) -> Result<EliminationParams, ConfigError> {
+        let test = match &self.elimination {
+            Elimination::Off => return Ok(EliminationParams::Off),
+            Elimination::Remove { test, .. } | Elimination::FeedbackOnly { test } => test,
         };
-        let default_test = super::sections::RedundancyTest::default();
-        let test = test.unwrap_or(&default_test);
         if test.min_samples < 2 {
             return Err(e(
                 "elimination.test.min_samples",
@@ -347,17 +306,24 @@ impl LearnerConfig {
                 Some(tolerance)
             }
         };
-        p.elimination = elimination;
-        p.redundancy_test = redundancy_test;
-        p.eliminate_untested_siblings = siblings;
-        p.elimination_min_samples = test.min_samples;
-        p.elimination_schedule = test.schedule;
-        p.elimination_tolerance = tolerance;
-        Ok(())
+        let test = TestParams {
+            min_samples: test.min_samples,
+            schedule: test.schedule,
+            tolerance,
+        };
+        Ok(match self.elimination {
+            Elimination::Remove {
+                untested_siblings, ..
+            } => EliminationParams::Remove {
+                test,
+                untested_siblings,
+            },
+            _ => EliminationParams::FeedbackOnly { test },
+        })
     }
 
-    /// The pruning section, checked: (min samples, age).
-    fn pruning(&self) -> Result<Option<(u32, u32)>, ConfigError> {
+    /// The pruning section, checked.
+    fn pruning(&self) -> Result<Option<PruningParams>, ConfigError> {
         Ok(match &self.pruning {
             Some(pr) => {
                 if pr.min_samples < 1 {
@@ -366,7 +332,10 @@ impl LearnerConfig {
                 if pr.age < 8 {
                     return Err(e("pruning.age", pr.age, "at least 8"));
                 }
-                Some((pr.min_samples, pr.age))
+                Some(PruningParams {
+                    min_samples: pr.min_samples,
+                    age: pr.age,
+                })
             }
             None => None,
         })
@@ -498,7 +467,10 @@ mod tests {
             factor: 1.0,
             floor: 0.0,
         });
-        assert!(c.check().unwrap().p.materialize_on_need);
+        assert_eq!(
+            c.check().unwrap().params.generation.new_views,
+            NewViews::OnFirstUseAtNeed
+        );
     }
 
     #[test]

@@ -11,16 +11,18 @@ mod check;
 mod economy;
 mod eviction;
 mod legacy;
+mod params;
 mod replay;
 mod sections;
 
-pub(crate) use check::Params;
 pub use check::{MAX_TARGET_STEPS, ValidConfig};
-pub(crate) use economy::Economy;
 pub(crate) use eviction::Preferences;
 pub use eviction::{CapacitySchedule, Consolidate, Dominated, Protect, Subsume};
 pub use legacy::FlatConfig;
-pub(crate) use replay::ReplayParams;
+pub(crate) use params::{
+    CapacityParams, CapacitySize, Compared, EliminationParams, NewViews, RuleBudget,
+    SelectionParams, TargetSteps, TestParams, Trigger,
+};
 pub use replay::{MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, Replay};
 pub use sections::{
     Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Evaluation, Generation,

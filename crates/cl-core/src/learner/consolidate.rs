@@ -2,6 +2,7 @@
 
 use super::Learner;
 use super::specific::{Specific, most_specific, winner_value};
+use crate::config::{CapacityParams, CapacitySize};
 use crate::store::{NONE, order};
 use crate::{Situation, WinnerRule};
 
@@ -12,10 +13,12 @@ impl Learner {
     /// The end of a learning step under a [`crate::Consolidate`]: keeps the situation `key` of the steps before the
     /// reduction, and at its step reduces the set, never evicting a rule active in the situation `now`.
     pub(super) fn record_or_consolidate(&mut self, key: u64, now: u64) {
-        let (Some((max_rules, ..)), Some(c)) = (
-            self.config.p.economy.capacity,
-            self.config.p.economy.consolidate,
-        ) else {
+        let Some(&CapacityParams {
+            max_rules,
+            size: CapacitySize::Consolidated(c),
+            ..
+        }) = self.config.params.budget.capacity()
+        else {
             return;
         };
         if c.records(self.step) {
@@ -108,14 +111,14 @@ impl Learner {
     /// Adds to `weight` (per slot) the decisions of the rules in the situation `key`: [`DECIDES`] for the greedy
     /// action's winner (or fallback), 1 for every other action's.
     fn count_decisions(&self, key: u64, weight: &mut [u64]) {
-        let k = self.config.p.greedy_lower_bound;
+        let k = self.config.params.greedy.lower_bound;
         let na = self.problem.num_actions();
         let mut picks: Vec<(u32, f64)> = Vec::with_capacity(na);
-        if self.config.p.winner == WinnerRule::MostSpecific {
+        if self.config.params.selection.winner == WinnerRule::MostSpecific {
             let mut w = vec![Specific::EMPTY; na];
             let (bits, min) = (
                 self.problem.key_bits_all(),
-                self.config.p.min_samples_winner,
+                self.config.params.selection.min_samples,
             );
             most_specific(&self.store, key, bits, min, &mut w);
             for c in &w {

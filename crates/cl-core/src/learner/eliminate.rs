@@ -4,13 +4,27 @@ use cl_stats::{Estimate, SimilarityTest};
 
 use super::Learner;
 use crate::EliminationSchedule;
+use crate::config::{EliminationParams, TestParams};
 use crate::store::NONE;
 
 impl Learner {
+    /// The redundancy test: the configured one, or the paper's with elimination off (for
+    /// [`Learner::eliminate_redundant`]).
+    #[inline]
+    fn test_params(&self) -> TestParams {
+        self.config
+            .params
+            .elimination
+            .test()
+            .copied()
+            .unwrap_or(TestParams::PAPER)
+    }
+
     /// Whether the redundancy test of a rule with `n` samples is due.
     pub(super) fn test_due(&self, n: u32) -> bool {
-        let m = self.config.p.elimination_min_samples;
-        match self.config.p.elimination_schedule {
+        let test = self.test_params();
+        let m = test.min_samples;
+        match test.schedule {
             EliminationSchedule::EveryUpdate => n >= m,
             EliminationSchedule::Doubling => {
                 n >= m && n.is_multiple_of(m) && (n / m).is_power_of_two()
@@ -22,7 +36,7 @@ impl Learner {
     /// sub-view), both with at least the test's `min_samples` samples, by the similarity test.
     pub(super) fn redundant(&self, id: u32) -> bool {
         let r = &self.store.rules[id as usize];
-        let m = self.config.p.elimination_min_samples;
+        let m = self.test_params().min_samples;
         if r.order() < 2 || r.est.n() < m {
             return false;
         }
@@ -52,7 +66,7 @@ impl Learner {
 
     /// The similarity criterion of elimination: Welch's test, or equivalence within `elimination_tolerance`.
     pub(super) fn similar(&self, a: &Estimate, b: &Estimate) -> bool {
-        match self.config.p.elimination_tolerance {
+        match self.test_params().tolerance {
             None => self.config.test.as_ref().is_some_and(|t| t.similar(a, b)),
             Some(delta) => equivalent(a, b, delta),
         }
@@ -93,18 +107,21 @@ impl Learner {
             }
             self.counters.elimination_tests += 1;
             if self.redundant(id) {
-                if self.config.p.elimination {
+                if matches!(
+                    self.config.params.elimination,
+                    EliminationParams::Remove { .. }
+                ) {
                     removals.push(id);
                 } else {
                     // `generation_feedback`: the verdict only lowers the combination's probability.
                     let mask = usize::from(r.mask);
-                    let p =
-                        self.gen_p[mask] * (1.0 - self.config.p.generation_probability_decrease);
-                    self.gen_p[mask] = p.max(self.config.p.generation_probability_min);
+                    let p = self.gen_p[mask]
+                        * (1.0 - self.config.params.generation.probability.decrease);
+                    self.gen_p[mask] = p.max(self.config.params.generation.probability.min);
                 }
             } else {
                 let mask = usize::from(r.mask);
-                let inc = self.config.p.generation_probability_increase;
+                let inc = self.config.params.generation.probability.increase;
                 self.gen_p[mask] += inc * (1.0 - self.gen_p[mask]);
             }
         }
@@ -121,8 +138,12 @@ impl Learner {
         }
         let mask = usize::from(r.mask);
         self.store.remove(id);
-        if self.config.p.eliminate_untested_siblings {
-            let min = self.config.p.elimination_min_samples;
+        if let EliminationParams::Remove {
+            test,
+            untested_siblings: true,
+        } = self.config.params.elimination
+        {
+            let min = test.min_samples;
             let mut s = self.store.head(r.mask, r.key);
             while s != NONE {
                 let next = self.store.hot[s as usize].next;
@@ -135,8 +156,8 @@ impl Learner {
         }
         self.cache.epoch += 1;
         self.counters.eliminations += 1;
-        let p = self.gen_p[mask] * (1.0 - self.config.p.generation_probability_decrease);
-        self.gen_p[mask] = p.max(self.config.p.generation_probability_min);
+        let p = self.gen_p[mask] * (1.0 - self.config.params.generation.probability.decrease);
+        self.gen_p[mask] = p.max(self.config.params.generation.probability.min);
     }
 
     /// Removes every rule redundant with one of its generalizations, deciding on the rule set as it is
@@ -147,7 +168,7 @@ impl Learner {
     ///
     /// With elimination off, the test is the paper's ([`crate::RedundancyTest::default`]).
     pub fn eliminate_redundant(&mut self) -> usize {
-        if self.config.test.is_none() && self.config.p.elimination_tolerance.is_none() {
+        if self.config.test.is_none() && self.test_params().tolerance.is_none() {
             // Elimination off: the paper's Welch test at 0.05, built for this sweep.
             self.config.test = SimilarityTest::new(0.05).ok().map(std::sync::Arc::new);
         }

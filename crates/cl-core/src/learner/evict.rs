@@ -3,7 +3,7 @@
 
 use super::Learner;
 use crate::Victim;
-use crate::config::Preferences;
+use crate::config::{CapacityParams, CapacitySize, Preferences, RuleBudget};
 use crate::store::{NONE, ORDER, order};
 
 impl Learner {
@@ -13,15 +13,16 @@ impl Learner {
     /// are evicted (never a rule active in `key`, nor an order-1 rule unless `capacity.evict_order1`) until the `n`
     /// fit; a refusal is counted only when no rule can be evicted.
     pub(super) fn room_for(&mut self, n: usize, key: u64) -> bool {
-        if let Some(cap) = self.config.p.max_rules {
-            if self.store.total() + n > cap {
-                self.counters.generation_capped += 1;
-                return false;
+        let (victim, candidates) = match self.config.params.budget {
+            RuleBudget::Unbounded => return true,
+            RuleBudget::Stop { max_rules } => {
+                if self.store.total() + n > max_rules {
+                    self.counters.generation_capped += 1;
+                    return false;
+                }
+                return true;
             }
-            return true;
-        }
-        let Some((_, victim, candidates)) = self.config.p.economy.capacity else {
-            return true;
+            RuleBudget::Evict(c) => (c.victim, c.candidates),
         };
         let Some(cap) = self.capacity_now() else {
             return true;
@@ -42,12 +43,11 @@ impl Learner {
     /// scheduled cap, or under a [`crate::Consolidate`] `from` before its step; `None` when no cap holds now (no
     /// capacity, or a schedule or a reduction without `from` before its `start` or `step`).
     pub fn capacity_now(&self) -> Option<usize> {
-        let (max_rules, ..) = self.config.p.economy.capacity?;
-        let economy = &self.config.p.economy;
-        match (economy.schedule, economy.consolidate) {
-            (Some(s), _) => s.cap(max_rules, self.step, self.cap_anchor),
-            (None, Some(c)) => c.cap(max_rules, self.step),
-            (None, None) => Some(max_rules),
+        let c = self.config.params.budget.capacity()?;
+        match c.size {
+            CapacitySize::Scheduled(s) => s.cap(c.max_rules, self.step, self.cap_anchor),
+            CapacitySize::Consolidated(r) => r.cap(c.max_rules, self.step),
+            CapacitySize::Fixed => Some(c.max_rules),
         }
     }
 
@@ -56,10 +56,14 @@ impl Learner {
     /// nor a rule active in the situation `key`) until the set fits the cap: as many rules as the cap fell in this
     /// step, unless an earlier step found no rule to evict (every rule of order ≥ 2 active in its situation).
     pub(super) fn shrink(&mut self, key: u64) {
-        let (Some((max_rules, victim, candidates)), Some(s)) = (
-            self.config.p.economy.capacity,
-            self.config.p.economy.schedule,
-        ) else {
+        let Some(&CapacityParams {
+            max_rules,
+            victim,
+            candidates,
+            size: CapacitySize::Scheduled(s),
+            ..
+        }) = self.config.params.budget.capacity()
+        else {
             return;
         };
         if self.step < s.start {
@@ -89,10 +93,15 @@ impl Learner {
     /// The scan reads each slot's hot record (its order and n) and a bit that marks the situation's active rules,
     /// set before it from the situation's views and cleared after it, instead of testing each slot's key.
     pub(super) fn victim(&mut self, key: u64, victim: Victim, candidates: u32) -> Option<u32> {
-        let prefs = self.config.p.economy.preferences;
+        let prefs = self
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         let mut marks = std::mem::take(&mut self.scratch.evict_marks);
         let mut marked = std::mem::take(&mut self.scratch.evict_marked);
-        let min_order = self.config.p.economy.min_victim_order;
+        let min_order = self.config.params.budget.min_victim_order();
         self.mark_active(key, min_order, &mut marks, &mut marked);
         let share = self.share_totals();
         let plain = prefs.protect.is_none()

@@ -61,7 +61,7 @@ impl Learner {
     /// Counts one decision for the combination of each of action `a`'s most specific competing rules in the
     /// current situation (the highest order ≥ 2 with at least `selection.min_samples` samples, before the update).
     pub(super) fn count_wins(&mut self, a: u16) {
-        let min = self.config.p.min_samples_winner;
+        let min = self.config.params.selection.min_samples;
         let top = self
             .cache
             .active
@@ -170,7 +170,12 @@ mod tests {
     fn without_preferences_every_rule_is_ordinary() {
         let mut l = learner(None, None, None);
         let id = insert2(&mut l, 1, 2, 0, Estimate::new());
-        let prefs = l.config.p.economy.preferences;
+        let prefs = l
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         assert_eq!(l.eviction_tier(id, &prefs), ORDINARY);
     }
 
@@ -183,7 +188,12 @@ mod tests {
         let mut l = learner(Some(protect), None, None);
         let young = insert2(&mut l, 1, 2, 0, estimate(-1.0, 2, 0.0));
         let sampled = insert2(&mut l, 2, 2, 0, estimate(-1.0, 3, 0.0));
-        let prefs = l.config.p.economy.preferences;
+        let prefs = l
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         assert_eq!(l.eviction_tier(young, &prefs), PROTECTED);
         assert_eq!(l.eviction_tier(sampled, &prefs), ORDINARY);
         l.step += 100;
@@ -208,7 +218,12 @@ mod tests {
         let close = insert2(&mut l, 1, 2, 0, estimate(-1.03, 4, 0.0));
         let far = insert2(&mut l, 1, 1, 0, estimate(-1.5, 4, 0.0));
         let unsampled = insert2(&mut l, 1, 0, 0, Estimate::new());
-        let prefs = l.config.p.economy.preferences;
+        let prefs = l
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         assert_eq!(l.eviction_tier(close, &prefs), PREFERRED);
         assert_eq!(l.eviction_tier(far, &prefs), ORDINARY);
         assert_eq!(
@@ -234,7 +249,12 @@ mod tests {
         let mut l = learner(None, None, Some(dominated));
         let best = insert2(&mut l, 1, 2, 1, estimate(-1.0, 5, 0.0));
         let bad = insert2(&mut l, 1, 2, 0, estimate(-1.6, 5, 0.0));
-        let prefs = l.config.p.economy.preferences;
+        let prefs = l
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         assert_eq!(l.eviction_tier(bad, &prefs), PREFERRED);
         assert_eq!(l.eviction_tier(best, &prefs), ORDINARY);
         // Within the gap: not dominated.

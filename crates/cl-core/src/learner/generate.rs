@@ -5,6 +5,7 @@ use rand::Rng;
 use super::trigger::parent_weight;
 use super::winners::dispersion_upper;
 use super::{Learner, index, uniform01};
+use crate::config::{NewViews, Trigger};
 use crate::store::NONE;
 
 impl Learner {
@@ -15,23 +16,22 @@ impl Learner {
     /// Always true when both are off or when no rule of the action competes yet.
     /// Records the step in the empty rule and the mean error when an option reads them.
     pub(super) fn need(&mut self, a: u16, target: f64) -> bool {
-        let economy = self.config.p.economy;
-        let need = self.config.p.need;
-        if need.is_none() && !economy.track_errors {
+        let trigger = self.config.params.generation.trigger;
+        let tracks_errors = self.config.params.tracks_errors();
+        if trigger == Trigger::Always && !tracks_errors {
             return true;
         }
         let best = self.most_precise(a);
         let error =
             (best != NONE).then(|| (target - self.store.rules[best as usize].est.q()).abs());
-        let fires = match (error, economy.trigger, need) {
-            (None, _, _) => true,
-            (Some(err), Some((k, _, scale)), _) => err > k * self.errors.scale(scale),
-            (Some(err), None, Some((k, floor))) => {
-                err > k * self.store.rules[best as usize].est.e2().sqrt() + floor
+        let fires = match (error, trigger) {
+            (None, _) | (Some(_), Trigger::Always) => true,
+            (Some(err), Trigger::Error(t)) => err > t.factor * self.errors.scale(t.scale),
+            (Some(err), Trigger::Need(n)) => {
+                err > n.factor * self.store.rules[best as usize].est.e2().sqrt() + n.floor
             }
-            (Some(_), None, None) => true,
         };
-        if economy.track_errors {
+        if tracks_errors {
             self.errors.record(target, error);
         }
         fires
@@ -40,7 +40,7 @@ impl Learner {
     /// The competing rule of action `a` in the current situation with the lowest upper confidence bound of the
     /// dispersion, or [`NONE`].
     fn most_precise(&self, a: u16) -> u32 {
-        let min = self.config.p.min_samples_winner;
+        let min = self.config.params.selection.min_samples;
         let (hot, rules) = (&self.store.hot, &self.store.rules);
         let mut best = NONE;
         let mut best_s = f64::INFINITY;
@@ -67,12 +67,10 @@ impl Learner {
         }
         let mut masks = std::mem::take(&mut self.scratch.gen_masks);
         let mut weights = std::mem::take(&mut self.scratch.gen_weights);
-        let views = self
-            .config
-            .p
-            .economy
-            .trigger
-            .map_or(1, |(_, views, _)| views);
+        let views = match self.config.params.generation.trigger {
+            Trigger::Error(t) => t.views,
+            Trigger::Always | Trigger::Need(_) => 1,
+        };
         for _ in 0..views {
             if masks.is_empty() {
                 break;
@@ -103,7 +101,7 @@ impl Learner {
     /// [`crate::Parents::Closer`], their weights (each mask's best pair); false when some used rule has fewer than
     /// `generation.min_samples` samples (no generation).
     fn candidate_masks(&mut self, a: u16, target: f64) -> bool {
-        let min = self.config.p.generation_min_samples;
+        let min = self.config.params.generation.min_samples;
         let mut used = std::mem::take(&mut self.scratch.gen_used);
         used.clear();
         // Detector masks of the used rules: the union of two used views already exists iff its mask is here.
@@ -119,7 +117,12 @@ impl Learner {
                 present[usize::from(r.mask >> 6)] |= 1u64 << (r.mask & 63);
             }
         }
-        let scale = self.config.p.economy.parents.map(|s| self.errors.scale(s));
+        let scale = self
+            .config
+            .params
+            .generation
+            .parents
+            .map(|s| self.errors.scale(s));
         let weight = |id: u32| {
             scale.map_or(1.0, |s| {
                 parent_weight((target - self.store.rules[id as usize].est.q()).abs(), s)
@@ -167,8 +170,9 @@ impl Learner {
 
     pub(super) fn create_view(&mut self, mask: u16, vkey: u64, a: u16) {
         let na = self.problem.num_actions() as u16;
-        // With `materialize_on_use` the other actions' rules are created at their first use (`materialize`).
-        let actions = if self.config.p.generate_all_actions && !self.config.p.materialize_on_use {
+        // Only with `AllActions` are the other actions' rules created with the view; on first use, at their first use
+        // (`materialize`).
+        let actions = if self.config.params.generation.new_views == NewViews::AllActions {
             0..na
         } else {
             a..a + 1

@@ -163,13 +163,13 @@ impl Learner {
     pub(crate) fn empty(problem: Problem, config: ValidConfig) -> Self {
         let subsets = problem.subsets();
         let actions = problem.num_actions();
-        let view_wins = if config.p.economy.share {
+        let view_wins = if config.params.budget.share() {
             vec![0; subsets]
         } else {
             Vec::new()
         };
         Learner {
-            gen_p: vec![config.p.generation_probability; subsets],
+            gen_p: vec![config.params.generation.probability.initial; subsets],
             store: Store::new(subsets),
             problem,
             config,

@@ -10,6 +10,7 @@ use rand::Rng;
 use super::Learner;
 use super::winners::{dispersion_upper, winners};
 use crate::LearnError;
+use crate::config::TargetSteps;
 
 /// One transition whose n-step target is not complete yet.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,7 +53,9 @@ impl Learner {
     ) -> Result<bool, LearnError> {
         let mut ticked = false;
         if !self.pending.items.is_empty()
-            && (self.pending.end != key || (self.config.p.watkins && self.exploratory(key, a)))
+            && (self.pending.end != key
+                || (matches!(self.config.params.target.steps, TargetSteps::Watkins { .. })
+                    && self.exploratory(key, a)))
         {
             let end = self.pending.end;
             self.close(Some(end), &mut ticked, rng)?;
@@ -68,7 +71,7 @@ impl Learner {
             return Ok(ticked);
         };
         let last = self.target(reward, next, rng);
-        if self.pending.items.len() + 1 < self.config.p.target_steps as usize {
+        if self.pending.items.len() + 1 < self.config.params.target.steps.n() as usize {
             if !last.is_finite() {
                 return Err(LearnError::Overflow {
                     reward,
@@ -77,7 +80,7 @@ impl Learner {
             }
         } else {
             // The oldest waiting transition's target: its rewards and those after it, then `last` n − 1 steps on.
-            let gamma = self.config.p.gamma;
+            let gamma = self.config.params.target.gamma;
             let target = self
                 .pending
                 .items
@@ -117,7 +120,7 @@ impl Learner {
         winners(
             &self.store,
             &self.cache.active,
-            &self.config.p,
+            &self.config.params.selection,
             self.full,
             &mut cands,
             &mut self.scratch.comp,
@@ -150,7 +153,7 @@ impl Learner {
         };
         // Its classification would be handed over only with the last update; the next `select` classifies afresh.
         self.cache.classified = false;
-        let gamma = self.config.p.gamma;
+        let gamma = self.config.params.target.gamma;
         let mut targets = Vec::with_capacity(self.pending.items.len());
         targets.push(last);
         for w in self.pending.items.iter().rev().skip(1) {

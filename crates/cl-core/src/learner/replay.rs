@@ -112,7 +112,7 @@ impl Learner {
         next: Option<u64>,
         rng: &mut R,
     ) {
-        let Some(p) = self.config.p.replay else {
+        let Some(p) = self.config.params.replay else {
             return;
         };
         let t = Transition {
@@ -150,7 +150,7 @@ impl Learner {
 
     /// Whether a replayed target may draw: unless its winners are [`TargetWinner::Deterministic`].
     fn replay_draws(&self) -> bool {
-        self.config.p.target_winner != TargetWinner::Deterministic
+        self.config.params.target.winner != TargetWinner::Deterministic
     }
 
     /// Learns `t` again: its target (equation 3) with the current winners of its next situation, and each used rule
@@ -183,11 +183,11 @@ impl Learner {
     /// The max over actions of the q of the winners in the situation `next` (equation 3's second term), −∞ when no
     /// winner has a sample; the deterministic most-specific winners come from the search of `specific`.
     fn replay_best<R: Rng + ?Sized>(&mut self, next: u64, rng: &mut R) -> f64 {
-        let p = &self.config.p;
+        let p = &self.config.params.selection;
         if p.winner == WinnerRule::MostSpecific && !self.replay_draws() {
             let mut winners = std::mem::take(&mut self.replay_scratch.specific);
             let bits = self.problem.key_bits_all();
-            most_specific(&self.store, next, bits, p.min_samples_winner, &mut winners);
+            most_specific(&self.store, next, bits, p.min_samples, &mut winners);
             let rules = &self.store.rules;
             let best = winners.iter().fold(f64::NEG_INFINITY, |best, c| {
                 best.max(winner_value(rules, c.rule, c.fallback, c.fallback_n, 0.0))

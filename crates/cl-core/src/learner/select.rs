@@ -6,6 +6,7 @@ use rand::Rng;
 use super::specific::{Specific, most_specific, winner_value};
 use super::winners::{Cand, choose, classify, dispersion_upper, winners};
 use super::{Learner, index, uniform01};
+use crate::config::Compared;
 use crate::store::NONE;
 use crate::{LearnError, Situation, WinnerRule};
 
@@ -51,7 +52,7 @@ impl Learner {
         self.counters.selections += 1;
         self.refresh_active(key);
         let na = self.problem.num_actions();
-        let eps = self.config.p.exploration_epsilon;
+        let eps = self.config.params.selection.exploration;
         if eps > 0.0 && uniform01(rng) < eps {
             self.counters.explorations += 1;
             return index(rng, na);
@@ -68,7 +69,7 @@ impl Learner {
             classify(
                 &self.store,
                 &self.cache.active,
-                &self.config.p,
+                &self.config.params.selection,
                 self.full,
                 &mut cands,
                 &mut self.scratch.comp,
@@ -76,7 +77,7 @@ impl Learner {
         };
         choose(
             &self.store,
-            &self.config.p,
+            &self.config.params.selection,
             self.full,
             &mut cands,
             &self.scratch.comp,
@@ -121,7 +122,7 @@ impl Learner {
         winners(
             &self.store,
             &active,
-            &self.config.p,
+            &self.config.params.selection,
             self.full,
             &mut cands,
             &mut comp,
@@ -145,8 +146,8 @@ impl Learner {
             .problem
             .key(situation)
             .unwrap_or_else(|| self.problem.key_lenient(situation));
-        let k = self.config.p.greedy_lower_bound;
-        if self.config.p.winner == WinnerRule::MostSpecific {
+        let k = self.config.params.greedy.lower_bound;
+        if self.config.params.selection.winner == WinnerRule::MostSpecific {
             return self.greedy_most_specific(key, k);
         }
         let cands = self.deterministic_winners(key);
@@ -169,7 +170,7 @@ impl Learner {
     /// Under `evaluation.same_order`, the highest order among the winners `rules` ([`NONE`](crate::store::NONE):
     /// an action without one); 0 without the option or without any winner (every action is then compared).
     fn top_order(&self, rules: impl Iterator<Item = u32>) -> u32 {
-        if !self.config.p.greedy_same_order {
+        if self.config.params.greedy.compared == Compared::EveryAction {
             return 0;
         }
         rules
@@ -190,7 +191,7 @@ impl Learner {
         let mut winners = vec![Specific::EMPTY; self.problem.num_actions()];
         let (bits, min) = (
             self.problem.key_bits_all(),
-            self.config.p.min_samples_winner,
+            self.config.params.selection.min_samples,
         );
         most_specific(&self.store, key, bits, min, &mut winners);
         let top = self.top_order(winners.iter().map(|c| c.rule));

@@ -170,7 +170,11 @@ mod tests {
     /// every situation of the problem.
     fn assert_same_winners(l: &Learner) {
         let p = l.problem();
-        let (bits, min, full) = (p.key_bits_all(), l.config.p.min_samples_winner, l.full);
+        let (bits, min, full) = (
+            p.key_bits_all(),
+            l.config.params.selection.min_samples,
+            l.full,
+        );
         let actions = p.num_actions();
         let (mut active, mut comp) = (Vec::new(), Vec::new());
         let mut cands = vec![Cand::EMPTY; actions];
@@ -179,7 +183,7 @@ mod tests {
             let f: Vec<u16> = (0..5).map(|i| code / 3u16.pow(i) % 3).collect();
             let key = p.key(&p.situation_from_features(&f).unwrap()).unwrap();
             l.store.active(key, bits, &mut active);
-            let (store, params) = (&l.store, &l.config.p);
+            let (store, params) = (&l.store, &l.config.params.selection);
             winners(
                 store,
                 &active,

@@ -54,7 +54,13 @@ fn learning_rate_of_equation_4_and_habituation() {
 /// rule with the same action, a view strictly included, both with `min` samples, similar estimates.
 fn redundant_by_definition(l: &Learner, id: u32, min: u32) -> bool {
     let r = l.store.rules[id as usize];
-    let similar = |a: &Estimate, b: &Estimate| match l.config.p.elimination_tolerance {
+    let similar = |a: &Estimate, b: &Estimate| match l
+        .config
+        .params
+        .elimination
+        .test()
+        .and_then(|t| t.tolerance)
+    {
         Some(delta) => equivalent(a, b, delta),
         None => l.config.test.as_ref().unwrap().similar(a, b),
     };

@@ -6,6 +6,7 @@ use rand::Rng;
 
 use super::Learner;
 use super::winners::{choose, classify, dispersion_upper};
+use crate::config::{CapacitySize, EliminationParams, TargetSteps};
 use crate::{LearnError, Situation, TargetWinner};
 
 impl Learner {
@@ -92,7 +93,7 @@ impl Learner {
     ) -> Result<(), LearnError> {
         let (key, next_key) = self.checked_keys(situation, action, reward, next)?;
         let a = action as u16;
-        if self.config.p.target_steps > 1 {
+        if self.config.params.target.steps != TargetSteps::OneStep {
             if !self.step_n(key, a, reward, next_key, rng)? {
                 self.tick();
             }
@@ -103,14 +104,17 @@ impl Learner {
             }
             self.learn_at(key, a, reward, target, next_key, true, rng)?;
         }
-        if self.config.p.replay.is_some() {
+        if self.config.params.replay.is_some() {
             self.remember_and_replay(key, a, reward, next_key, rng);
         }
-        if self.config.p.economy.schedule.is_some() {
-            self.shrink(next_key.unwrap_or(key));
-        }
-        if self.config.p.economy.consolidate.is_some() {
-            self.record_or_consolidate(key, next_key.unwrap_or(key));
+        if let Some(c) = self.config.params.budget.capacity() {
+            match c.size {
+                CapacitySize::Fixed => {}
+                CapacitySize::Scheduled(_) => self.shrink(next_key.unwrap_or(key)),
+                CapacitySize::Consolidated(_) => {
+                    self.record_or_consolidate(key, next_key.unwrap_or(key))
+                }
+            }
         }
         Ok(())
     }
@@ -160,9 +164,7 @@ impl Learner {
         let target_epoch = self.cache.epoch;
         self.refresh_active(key);
         let need = self.need(a, target);
-        let materialize = self.config.p.generate_all_actions
-            && self.config.p.materialize_on_use
-            && (need || !self.config.p.materialize_on_need);
+        let materialize = self.config.params.generation.new_views.stores_at_use(need);
 
         // Equation 4 on every used rule, computed before any change so that an overflow leaves the learner unchanged.
         let mut updates = std::mem::take(&mut self.scratch.updates);
@@ -179,10 +181,10 @@ impl Learner {
                 }
             }
         }
-        if self.config.p.economy.share {
+        if self.config.params.budget.share() {
             self.count_wins(a);
         }
-        if materialize || self.config.p.economy.min_victim_order < 2 {
+        if materialize || self.config.params.budget.min_victim_order() < 2 {
             // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
             let created = self.materialize(a, materialize);
             for &id in &created {
@@ -198,17 +200,17 @@ impl Learner {
             self.tick();
         }
 
-        if self.config.p.redundancy_test {
+        if self.config.params.elimination != EliminationParams::Off {
             self.eliminate_updated(&updates);
         }
         self.scratch.updates = updates;
         if need {
             self.generate(key, a, target, rng);
         }
-        if let Some((min, age)) = self.config.p.pruning
-            && self.step.is_multiple_of((age / 8).max(1))
+        if let Some(pruning) = self.config.params.pruning
+            && self.step.is_multiple_of((pruning.age / 8).max(1))
         {
-            self.prune(min, age);
+            self.prune(pruning.min_samples, pruning.age);
         }
         // The next situation's active rules are still valid if the rule set did not change: the next `select` reuses them.
         if let Some(next_key) = handoff
@@ -253,7 +255,7 @@ impl Learner {
     /// the competition threshold (which invalidates the cached classification).
     fn apply(&mut self, updates: &[(u32, Estimate, f32, f32)]) -> bool {
         let step = self.step;
-        let min = self.config.p.min_samples_winner;
+        let min = self.config.params.selection.min_samples;
         let mut crossed = false;
         for &(id, est, habit, weight) in updates {
             crossed |= est.n() == min;
@@ -276,7 +278,7 @@ impl Learner {
         let mut created = std::mem::take(&mut self.scratch.gen_used);
         created.clear();
         let situation = self.cache.key.unwrap_or(0);
-        if self.config.p.economy.min_victim_order < 2 {
+        if self.config.params.budget.min_victim_order() < 2 {
             for d in 0..self.problem.detectors().len() {
                 let mask = 1u16 << d;
                 let vkey = situation & self.problem.key_bits(mask);
@@ -326,7 +328,7 @@ impl Learner {
     pub(super) fn updated(&self, id: u32, target: f64) -> Option<(Estimate, f32, f32)> {
         let r = &self.store.rules[id as usize];
         let mut est = r.est;
-        let (alpha, habit, weight) = if let Some(tau) = self.config.p.habituation_time {
+        let (alpha, habit, weight) = if let Some(tau) = self.config.params.habituation_time {
             let h = habituation_level(r.habit, self.step.wrapping_sub(r.last_used), tau);
             let w = 1.0 / h;
             let total = f64::from(r.weight) + w;
@@ -367,7 +369,7 @@ impl Learner {
         if best == f64::NEG_INFINITY {
             reward
         } else {
-            reward + self.config.p.gamma * best
+            reward + self.config.params.target.gamma * best
         }
     }
 
@@ -383,7 +385,7 @@ impl Learner {
         let plan = classify(
             &self.store,
             active,
-            &self.config.p,
+            &self.config.params.selection,
             self.full,
             &mut cands,
             &mut self.scratch.comp,
@@ -393,10 +395,10 @@ impl Learner {
             self.cache.class_rules.extend(cands.iter().map(|c| c.rule));
             self.cache.class_plan = plan;
         }
-        match self.config.p.target_winner {
+        match self.config.params.target.winner {
             TargetWinner::Sampled => choose(
                 &self.store,
-                &self.config.p,
+                &self.config.params.selection,
                 self.full,
                 &mut cands,
                 &self.scratch.comp,
@@ -405,7 +407,7 @@ impl Learner {
             ),
             TargetWinner::Deterministic => choose(
                 &self.store,
-                &self.config.p,
+                &self.config.params.selection,
                 self.full,
                 &mut cands,
                 &self.scratch.comp,

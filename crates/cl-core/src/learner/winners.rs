@@ -4,7 +4,7 @@
 use cl_stats::Estimate;
 
 use crate::WinnerRule;
-use crate::config::Params;
+use crate::config::SelectionParams;
 use crate::store::{Hot, NONE, Rule, Store, order};
 
 /// The per-action result of winner selection.
@@ -88,7 +88,7 @@ pub(super) struct Comp {
 pub(super) fn winners<D: FnMut(&Estimate) -> f64>(
     store: &Store,
     active: &[u32],
-    config: &Params,
+    config: &SelectionParams,
     full: u16,
     cands: &mut [Cand],
     comp: &mut Vec<Comp>,
@@ -117,14 +117,14 @@ pub(super) enum Plan {
 pub(super) fn classify(
     store: &Store,
     active: &[u32],
-    config: &Params,
+    config: &SelectionParams,
     full: u16,
     cands: &mut [Cand],
     comp: &mut Vec<Comp>,
 ) -> Plan {
     cands.fill(Cand::EMPTY);
     comp.clear();
-    let min = config.min_samples_winner;
+    let min = config.min_samples;
     match config.winner {
         WinnerRule::Dispersion => classify_dispersion(&store.hot, active, min, cands, comp),
         WinnerRule::MostSpecific => classify_most_specific(&store.hot, active, min, cands, comp),
@@ -274,7 +274,7 @@ fn classify_maximal(
 #[inline]
 pub(super) fn choose<D: FnMut(&Estimate) -> f64>(
     store: &Store,
-    config: &Params,
+    config: &SelectionParams,
     full: u16,
     cands: &mut [Cand],
     comp: &[Comp],
