@@ -238,7 +238,7 @@ impl Learner {
             .canonical_ids()
             .into_iter()
             .map(|id| {
-                let r = &self.store.rules[id as usize];
+                let r = &self.store.rules()[id as usize];
                 RuleRepr {
                     features: (0..nd)
                         .map(|i| (r.mask & (1 << i) != 0).then(|| p.feature_in_key(r.key, i)))
@@ -413,9 +413,8 @@ impl Learner {
         }
         let id = self.store.insert(mask, key, r.action, r.last_used);
         self.store.set_estimate(id, est);
-        let rule = &mut self.store.rules[id as usize];
-        rule.habit = r.habit as f32;
-        rule.weight = r.weight as f32;
+        self.store
+            .set_habituation(id, r.habit as f32, r.weight as f32, r.last_used);
         Ok(())
     }
 
@@ -491,7 +490,7 @@ impl Learner {
             .map(|d| usize::from(d.features()))
             .sum::<usize>()
             * self.problem.num_actions();
-        let have1: usize = (0..nd).map(|i| self.store.counts[1 << i] as usize).sum();
+        let have1: usize = (0..nd).map(|i| self.store.counts()[1 << i] as usize).sum();
         // With evictable order-1 rules (`capacity.evict_order1`) some may be missing, never more than one each.
         let evictable = self.config.params.budget.min_victim_order() < 2;
         if have1 > order1 || (have1 < order1 && !evictable) {

@@ -82,15 +82,15 @@ impl Hot {
 /// The rules and their index.
 #[derive(Debug, Clone)]
 pub(crate) struct Store {
-    pub rules: Vec<Rule>,
-    pub hot: Vec<Hot>,
+    rules: Vec<Rule>,
+    hot: Vec<Hot>,
     free: Vec<u32>,
     /// Per detector mask: packed view key → first rule of that view's list.
     views: Vec<FixedMap<u64, u32>>,
     /// Per detector mask: number of rules.
-    pub counts: Vec<u32>,
+    counts: Vec<u32>,
     /// Masks holding at least one rule, ascending.
-    pub live: Vec<u16>,
+    live: Vec<u16>,
     total: usize,
 }
 
@@ -110,6 +110,30 @@ impl Store {
     #[inline]
     pub fn total(&self) -> usize {
         self.total
+    }
+
+    /// The slab of rules, by slot (a free slot has mask 0).
+    #[inline]
+    pub fn rules(&self) -> &[Rule] {
+        &self.rules
+    }
+
+    /// The hot records, by slot.
+    #[inline]
+    pub fn hot(&self) -> &[Hot] {
+        &self.hot
+    }
+
+    /// Per detector mask, the number of rules.
+    #[inline]
+    pub fn counts(&self) -> &[u32] {
+        &self.counts
+    }
+
+    /// The masks holding at least one rule, ascending.
+    #[inline]
+    pub fn live(&self) -> &[u16] {
+        &self.live
     }
 
     /// The first rule of view (mask, key), or [`NONE`].
@@ -242,6 +266,16 @@ impl Store {
     pub fn set_estimate(&mut self, id: u32, est: Estimate) {
         self.rules[id as usize].est = est;
         self.hot[id as usize].n = est.n();
+    }
+
+    /// Sets the habituation state of the rule in slot `id`: its level, the total weight of its samples and the step
+    /// of its last update.
+    #[inline]
+    pub fn set_habituation(&mut self, id: u32, habit: f32, weight: f32, last_used: u32) {
+        let r = &mut self.rules[id as usize];
+        r.habit = habit;
+        r.weight = weight;
+        r.last_used = last_used;
     }
 
     /// Removes the rule in slot `id` (which must be live).

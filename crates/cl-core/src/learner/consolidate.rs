@@ -69,14 +69,14 @@ impl Learner {
                 break;
             }
             weight.clear();
-            weight.resize(self.store.rules.len(), 0u64);
+            weight.resize(self.store.rules().len(), 0u64);
             for &k in &keys {
                 self.count_decisions(k, &mut weight);
             }
             // (decisions, samples, last update, slot), the first removed first.
             let mut ranked: Vec<(u64, u32, u32, u32)> = self
                 .store
-                .rules
+                .rules()
                 .iter()
                 .enumerate()
                 .filter(|(_, r)| {
@@ -122,7 +122,7 @@ impl Learner {
             );
             most_specific(&self.store, key, bits, min, &mut w);
             for c in &w {
-                let v = winner_value(&self.store.rules, c.rule, c.fallback, c.fallback_n, k);
+                let v = winner_value(self.store.rules(), c.rule, c.fallback, c.fallback_n, k);
                 picks.push((if c.rule != NONE { c.rule } else { c.fallback }, v));
             }
         } else {

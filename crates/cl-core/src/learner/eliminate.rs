@@ -35,7 +35,7 @@ impl Learner {
     /// Whether the rule in slot `id` is redundant with one of its existing generalizations (same action, proper
     /// sub-view), both with at least the test's `min_samples` samples, by the similarity test.
     pub(super) fn redundant(&self, id: u32) -> bool {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         let m = self.test_params().min_samples;
         if r.order() < 2 || r.est.n() < m {
             return false;
@@ -47,7 +47,7 @@ impl Learner {
     /// The statistics of the existing generalizations of the rule in slot `id`: the rules of the same action in
     /// its proper sub-views of order ≥ 1 that match its condition, from the largest sub-view mask down.
     pub(super) fn generalizations(&self, id: u32) -> impl Iterator<Item = &Estimate> + '_ {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         let mut s = (r.mask - 1) & r.mask;
         std::iter::from_fn(move || {
             while s != 0 {
@@ -57,7 +57,7 @@ impl Learner {
                     .store
                     .find(sub, r.key & self.problem.key_bits(sub), r.action);
                 if g != NONE {
-                    return Some(&self.store.rules[g as usize].est);
+                    return Some(&self.store.rules()[g as usize].est);
                 }
             }
             None
@@ -78,7 +78,7 @@ impl Learner {
         let now = self.step;
         let mut removals = std::mem::take(&mut self.scratch.removals);
         removals.clear();
-        for (id, r) in self.store.rules.iter().enumerate() {
+        for (id, r) in self.store.rules().iter().enumerate() {
             if r.mask != 0
                 && r.order() >= 2
                 && r.est.n() < min
@@ -101,7 +101,7 @@ impl Learner {
         let mut removals = std::mem::take(&mut self.scratch.removals);
         removals.clear();
         for &(id, est, _, _) in updates {
-            let r = &self.store.rules[id as usize];
+            let r = &self.store.rules()[id as usize];
             if r.order() < 2 || !self.test_due(est.n()) {
                 continue;
             }
@@ -132,7 +132,7 @@ impl Learner {
     }
 
     pub(super) fn eliminate(&mut self, id: u32) {
-        let r = self.store.rules[id as usize];
+        let r = self.store.rules()[id as usize];
         if r.mask == 0 {
             return; // already removed with a sibling
         }
@@ -146,8 +146,8 @@ impl Learner {
             let min = test.min_samples;
             let mut s = self.store.head(r.mask, r.key);
             while s != NONE {
-                let next = self.store.hot[s as usize].next;
-                if self.store.rules[s as usize].est.n() < min {
+                let next = self.store.hot()[s as usize].next;
+                if self.store.rules()[s as usize].est.n() < min {
                     self.store.remove(s);
                     self.counters.eliminations += 1;
                 }

@@ -124,13 +124,13 @@ impl Learner {
     /// Sets in `marks` (one bit per slot) the bit of every rule of order ≥ `min_order` active in the situation `key`,
     /// and lists those rules in `marked`; `marks` is all clear on entry and grows to cover every slot.
     fn mark_active(&self, key: u64, min_order: u32, marks: &mut Vec<u64>, marked: &mut Vec<u32>) {
-        let words = self.store.rules.len().div_ceil(64);
+        let words = self.store.rules().len().div_ceil(64);
         if marks.len() < words {
             marks.resize(words, 0);
         }
         marked.clear();
         let bits = self.problem.key_bits_all();
-        for &m in &self.store.live {
+        for &m in self.store.live() {
             if order(m) < min_order {
                 continue;
             }
@@ -138,7 +138,7 @@ impl Learner {
             while id != NONE {
                 marks[id as usize >> 6] |= 1 << (id & 63);
                 marked.push(id);
-                id = self.store.hot[id as usize].next;
+                id = self.store.hot()[id as usize].next;
             }
         }
     }
@@ -157,7 +157,7 @@ impl Learner {
         candidates: u32,
         mut visit: impl FnMut(usize),
     ) -> usize {
-        let hot = &self.store.hot[..];
+        let hot = self.store.hot();
         let min_order = u8::try_from(min_order).unwrap_or(u8::MAX);
         let len = hot.len();
         if len == 0 {
@@ -196,7 +196,7 @@ impl Learner {
     fn scan_least_samples(&mut self, marks: &[u64], min_order: u32, candidates: u32) -> u32 {
         let (mut best, mut best_n, mut best_score) = (NONE, u32::MAX, f64::NEG_INFINITY);
         self.evict_hand = self.walk(marks, min_order, candidates, |id| {
-            let n = self.store.hot[id].n;
+            let n = self.store.hot()[id].n;
             if n <= best_n {
                 let score = self.eviction_score(id as u32, Victim::LeastSamples);
                 if score > best_score {
@@ -221,7 +221,7 @@ impl Learner {
         let (mut best, mut best_tier, mut best_score) = (NONE, 0, f64::NEG_INFINITY);
         self.evict_hand = self.walk(marks, min_order, candidates, |id| {
             let mut tier = self.eviction_tier(id as u32, prefs);
-            let mask = self.store.rules[id].mask;
+            let mask = self.store.rules()[id].mask;
             if let Some(totals) = share
                 && tier == super::evict_tiers::ORDINARY
                 && order(mask) >= 2
@@ -242,7 +242,7 @@ impl Learner {
 
     /// How strongly `victim` wants the rule in slot `id` evicted (higher: sooner).
     fn eviction_score(&self, id: u32, victim: Victim) -> f64 {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         let age = f64::from(self.step.wrapping_sub(r.last_used));
         match victim {
             Victim::LeastSamples => age - f64::from(r.est.n()) * 4_294_967_296.0,
@@ -258,7 +258,7 @@ impl Learner {
                 } else {
                     1.0
                 };
-                f64::from(self.store.counts[usize::from(r.mask)]) * poor
+                f64::from(self.store.counts()[usize::from(r.mask)]) * poor
             }
         }
     }
@@ -267,7 +267,7 @@ impl Learner {
     /// generalizations (same action, proper sub-view); a statistic with fewer than 2 samples on either side is 2.
     fn least_distinction(&self, id: u32) -> f64 {
         const UNTESTED: f64 = 2.0;
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         self.generalizations(id)
             .map(|ge| {
                 if r.est.n() < 2 || ge.n() < 2 {

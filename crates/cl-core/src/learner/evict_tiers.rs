@@ -17,7 +17,7 @@ impl Learner {
     /// The tier of the rule in slot `id` (order ≥ 2) under the preferences `prefs`; [`ORDINARY`] when all are off.
     #[inline]
     pub(super) fn eviction_tier(&self, id: u32, prefs: &Preferences) -> u8 {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         if let Some((samples, age)) = prefs.protect
             && r.est.n() < samples
             && self.step.wrapping_sub(r.last_used) < age
@@ -40,10 +40,10 @@ impl Learner {
             return None;
         }
         let (mut wins, mut rules) = (0u64, 0u64);
-        for &m in &self.store.live {
+        for &m in self.store.live() {
             if order(m) >= 2 {
                 wins += self.view_wins[usize::from(m)];
-                rules += u64::from(self.store.counts[usize::from(m)]);
+                rules += u64::from(self.store.counts()[usize::from(m)]);
             }
         }
         (wins > 0).then_some((wins, rules))
@@ -54,7 +54,7 @@ impl Learner {
     #[inline]
     pub(super) fn over_share(&self, mask: u16, (wins, rules): (u64, u64)) -> bool {
         let m = usize::from(mask);
-        u128::from(self.store.counts[m]) * u128::from(wins)
+        u128::from(self.store.counts()[m]) * u128::from(wins)
             > u128::from(self.view_wins[m]) * u128::from(rules)
     }
 
@@ -66,7 +66,7 @@ impl Learner {
             .cache
             .active
             .iter()
-            .map(|&id| &self.store.hot[id as usize])
+            .map(|&id| &self.store.hot()[id as usize])
             .filter(|h| h.action == a && h.n >= min)
             .map(|h| order(h.mask))
             .max()
@@ -75,7 +75,7 @@ impl Learner {
             return;
         }
         for &id in &self.cache.active {
-            let h = self.store.hot[id as usize];
+            let h = self.store.hot()[id as usize];
             if h.action == a && h.n >= min && order(h.mask) == top {
                 self.view_wins[usize::from(h.mask)] += 1;
             }
@@ -85,7 +85,7 @@ impl Learner {
     /// Whether a generalization of the rule in slot `id` (the same action, a proper sub-view of order ≥ 1) has at
     /// least `min` samples and either a dispersion sqrt(e²) ≤ `tol` or, the rule having a sample, a q within `tol`.
     fn is_subsumed(&self, id: u32, min: u32, tol: f64) -> bool {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         self.generalizations(id).any(|ge| {
             ge.n() >= min
                 && (ge.e2().sqrt() <= tol || r.est.n() >= 1 && (r.est.q() - ge.q()).abs() <= tol)
@@ -95,17 +95,17 @@ impl Learner {
     /// Whether the rule in slot `id` has at least `min` samples and a q more than `gap` below the highest q among
     /// its view's rules (every action) with at least `min` samples.
     fn is_dominated(&self, id: u32, gap: f64, min: u32) -> bool {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         if r.est.n() < min {
             return false;
         }
         let mut best = f64::NEG_INFINITY;
         let mut j = self.store.head(r.mask, r.key);
         while j != NONE {
-            if self.store.hot[j as usize].n >= min {
-                best = best.max(self.store.rules[j as usize].est.q());
+            if self.store.hot()[j as usize].n >= min {
+                best = best.max(self.store.rules()[j as usize].est.q());
             }
-            j = self.store.hot[j as usize].next;
+            j = self.store.hot()[j as usize].next;
         }
         best - r.est.q() > gap
     }
@@ -214,7 +214,7 @@ mod tests {
         // The order-1 rule of a = 1, action 0: well sampled, q = −1, dispersion 0.3.
         let g = order1(&l, 0, 1, 0);
         l.store.set_estimate(g, estimate(-1.0, 30, 0.09));
-        assert!(l.store.rules[g as usize].est.e2().sqrt() > 0.05);
+        assert!(l.store.rules()[g as usize].est.e2().sqrt() > 0.05);
         let close = insert2(&mut l, 1, 2, 0, estimate(-1.03, 4, 0.0));
         let far = insert2(&mut l, 1, 1, 0, estimate(-1.5, 4, 0.0));
         let unsampled = insert2(&mut l, 1, 0, 0, Estimate::new());
@@ -370,7 +370,8 @@ mod tests {
         l.view_wins[0b011] = 9;
         let v = share_victim(&mut l, key).unwrap();
         assert_eq!(
-            l.store.rules[v as usize].mask, 0b101,
+            l.store.rules()[v as usize].mask,
+            0b101,
             "a+c is above its share"
         );
         // Without the option the same counts change nothing.

@@ -23,12 +23,12 @@ impl Learner {
         }
         let best = self.most_precise(a);
         let error =
-            (best != NONE).then(|| (target - self.store.rules[best as usize].est.q()).abs());
+            (best != NONE).then(|| (target - self.store.rules()[best as usize].est.q()).abs());
         let fires = match (error, trigger) {
             (None, _) | (Some(_), Trigger::Always) => true,
             (Some(err), Trigger::Error(t)) => err > t.factor * self.errors.scale(t.scale),
             (Some(err), Trigger::Need(n)) => {
-                err > n.factor * self.store.rules[best as usize].est.e2().sqrt() + n.floor
+                err > n.factor * self.store.rules()[best as usize].est.e2().sqrt() + n.floor
             }
         };
         if tracks_errors {
@@ -41,7 +41,7 @@ impl Learner {
     /// dispersion, or [`NONE`].
     fn most_precise(&self, a: u16) -> u32 {
         let min = self.config.params.selection.min_samples;
-        let (hot, rules) = (&self.store.hot, &self.store.rules);
+        let (hot, rules) = (self.store.hot(), self.store.rules());
         let mut best = NONE;
         let mut best_s = f64::INFINITY;
         for &id in &self.cache.active {
@@ -107,7 +107,7 @@ impl Learner {
         // Detector masks of the used rules: the union of two used views already exists iff its mask is here.
         let mut present = [0u64; 4];
         for &id in &self.cache.active {
-            let r = &self.store.hot[id as usize];
+            let r = &self.store.hot()[id as usize];
             if r.action == a {
                 if r.n < min {
                     self.scratch.gen_used = used;
@@ -125,14 +125,14 @@ impl Learner {
             .map(|s| self.errors.scale(s));
         let weight = |id: u32| {
             scale.map_or(1.0, |s| {
-                parent_weight((target - self.store.rules[id as usize].est.q()).abs(), s)
+                parent_weight((target - self.store.rules()[id as usize].est.q()).abs(), s)
             })
         };
         let mut masks = std::mem::take(&mut self.scratch.gen_masks);
         let mut weights = std::mem::take(&mut self.scratch.gen_weights);
         masks.clear();
         weights.clear();
-        let hot = &self.store.hot;
+        let hot = self.store.hot();
         for (i, &id1) in used.iter().enumerate() {
             let m1 = hot[id1 as usize].mask;
             for &id2 in &used[i + 1..] {
@@ -239,7 +239,7 @@ mod tests {
         let s = l.problem.situation_from_features(&[0, 0, 0]).unwrap();
         let key = l.problem.key(&s).unwrap();
         for id in l.store.canonical_ids() {
-            let r = l.store.rules[id as usize];
+            let r = l.store.rules()[id as usize];
             let q = match r.mask {
                 0b001 => 0.0,
                 0b010 => 1.0,

@@ -229,8 +229,8 @@ impl Learner {
             total: self.store.total(),
             ..Census::default()
         };
-        for &m in &self.store.live {
-            let n = self.store.counts[usize::from(m)] as usize;
+        for &m in self.store.live() {
+            let n = self.store.counts()[usize::from(m)] as usize;
             c.by_detectors.insert(self.problem.combination_name(m), n);
             *c.by_order.entry(m.count_ones()).or_insert(0) += n;
         }
@@ -252,11 +252,11 @@ impl Learner {
     pub fn rules(&self) -> impl Iterator<Item = RuleInfo<'_>> {
         // Each detector combination is named once, not once per rule.
         let mut names = vec![String::new(); self.problem.subsets()];
-        for &m in &self.store.live {
+        for &m in self.store.live() {
             names[usize::from(m)] = self.problem.combination_name(m);
         }
         self.store.canonical_ids().into_iter().map(move |id| {
-            let r = &self.store.rules[id as usize];
+            let r = &self.store.rules()[id as usize];
             self.rule_info(r, names[usize::from(r.mask)].clone())
         })
     }

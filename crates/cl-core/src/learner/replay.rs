@@ -166,14 +166,14 @@ impl Learner {
         self.store
             .active_with_action(t.key, self.problem.key_bits_all(), t.action, &mut active);
         for &id in &active {
-            if self.store.hot[id as usize].n == 0 {
+            if self.store.hot()[id as usize].n == 0 {
                 continue;
             }
-            let est = self.store.rules[id as usize].est;
+            let est = self.store.rules()[id as usize].est;
             let alpha = rate / (1.0 + f64::from(est.n()));
             let q = est.q() + alpha * (target - est.q());
             if let Ok(moved) = Estimate::from_parts(q, est.e2(), est.n()) {
-                self.store.rules[id as usize].est = moved;
+                self.store.set_estimate(id, moved);
             }
         }
         self.counters.replayed += 1;
@@ -188,7 +188,7 @@ impl Learner {
             let mut winners = std::mem::take(&mut self.replay_scratch.specific);
             let bits = self.problem.key_bits_all();
             most_specific(&self.store, next, bits, p.min_samples, &mut winners);
-            let rules = &self.store.rules;
+            let rules = self.store.rules();
             let best = winners.iter().fold(f64::NEG_INFINITY, |best, c| {
                 best.max(winner_value(rules, c.rule, c.fallback, c.fallback_n, 0.0))
             });
@@ -269,7 +269,7 @@ mod tests {
                     let want: Vec<u32> = all
                         .iter()
                         .copied()
-                        .filter(|&id| l.store.hot[id as usize].action == a)
+                        .filter(|&id| l.store.hot()[id as usize].action == a)
                         .collect();
                     assert_eq!(some, want);
                 }
@@ -295,11 +295,11 @@ mod tests {
             l.learn(&s(x), k % 2, x - 1.0, &s((x + 1.0) % 3.0), &mut rng)
                 .unwrap();
         }
-        let before: Vec<_> = l.store.rules.iter().map(|r| r.est).collect();
+        let before: Vec<_> = l.store.rules().iter().map(|r| r.est).collect();
         let t = l.replay.slots()[0];
         l.replay_one(t, 1.0, &mut rng);
         let mut moved = 0;
-        for (b, r) in before.iter().zip(&l.store.rules) {
+        for (b, r) in before.iter().zip(l.store.rules()) {
             assert_eq!((b.n(), b.e2().to_bits()), (r.est.n(), r.est.e2().to_bits()));
             moved += usize::from(b.q() != r.est.q());
         }

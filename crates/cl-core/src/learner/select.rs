@@ -92,7 +92,7 @@ impl Learner {
             let mu = if c.rule == NONE {
                 f64::INFINITY
             } else {
-                let e = &self.store.rules[c.rule as usize].est;
+                let e = &self.store.rules()[c.rule as usize].est;
                 e.sample_mean(rng).unwrap_or(e.q())
             };
             if mu > best_mu {
@@ -175,7 +175,7 @@ impl Learner {
         }
         rules
             .filter(|&id| id != crate::store::NONE)
-            .map(|id| self.store.rules[id as usize].order())
+            .map(|id| self.store.rules()[id as usize].order())
             .max()
             .unwrap_or(0)
     }
@@ -183,7 +183,7 @@ impl Learner {
     /// Whether an action whose winner is `rule` is compared when the highest order is `top` (0: every action).
     #[inline]
     fn at_order(&self, rule: u32, top: u32) -> bool {
-        top == 0 || rule != crate::store::NONE && self.store.rules[rule as usize].order() == top
+        top == 0 || rule != crate::store::NONE && self.store.rules()[rule as usize].order() == top
     }
 
     /// [`Learner::greedy`] under [`WinnerRule::MostSpecific`]: the same winners, found by the search of `specific`.
@@ -201,7 +201,7 @@ impl Learner {
             if !self.at_order(c.rule, top) {
                 continue;
             }
-            let v = winner_value(&self.store.rules, c.rule, c.fallback, c.fallback_n, k);
+            let v = winner_value(self.store.rules(), c.rule, c.fallback, c.fallback_n, k);
             if v > best_v {
                 best = a;
                 best_v = v;
@@ -213,7 +213,7 @@ impl Learner {
     /// An action's value from its winner: q − k · standard error, or the fallback's q; −∞ without any sample.
     #[inline]
     pub(super) fn value(&self, c: &Cand, k: f64) -> f64 {
-        winner_value(&self.store.rules, c.rule, c.fallback, c.fallback_n, k)
+        winner_value(self.store.rules(), c.rule, c.fallback, c.fallback_n, k)
     }
 
     pub(super) fn refresh_active(&mut self, key: u64) {

@@ -99,24 +99,24 @@ pub(super) fn most_specific(
 ) {
     out.fill(Specific::EMPTY);
     let mut missing = out.len();
-    let top = store.live.iter().map(|&m| order(m)).max().unwrap_or(0);
+    let top = store.live().iter().map(|&m| order(m)).max().unwrap_or(0);
     for o in (1..=top).rev() {
         if missing == 0 {
             break;
         }
-        for &m in store.live.iter().filter(|&&m| order(m) == o) {
+        for &m in store.live().iter().filter(|&&m| order(m) == o) {
             let mut id = store.head(m, key & key_bits[usize::from(m)]);
             while id != NONE {
-                let h = &store.hot[id as usize];
+                let h = &store.hot()[id as usize];
                 let c = &mut out[usize::from(h.action)];
                 if c.rule == NONE {
                     c.track_fallback(id, h.n, m);
                     if h.n >= min {
                         missing -= 1;
-                        c.compete(&store.rules, id, o);
+                        c.compete(store.rules(), id, o);
                     }
                 } else if h.n >= min {
-                    c.compete(&store.rules, id, o);
+                    c.compete(store.rules(), id, o);
                 }
                 id = h.next;
             }
@@ -201,7 +201,7 @@ mod tests {
                 }
                 for k in [0.0, 1.0] {
                     let want = l.value(c, k);
-                    let got = winner_value(&store.rules, s.rule, s.fallback, s.fallback_n, k);
+                    let got = winner_value(store.rules(), s.rule, s.fallback, s.fallback_n, k);
                     assert_eq!(want.to_bits(), got.to_bits());
                 }
             }

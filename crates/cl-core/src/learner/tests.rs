@@ -53,7 +53,7 @@ fn learning_rate_of_equation_4_and_habituation() {
 /// Whether the rule in slot `id` is redundant by the definition, checked by brute force over every rule: some other
 /// rule with the same action, a view strictly included, both with `min` samples, similar estimates.
 fn redundant_by_definition(l: &Learner, id: u32, min: u32) -> bool {
-    let r = l.store.rules[id as usize];
+    let r = l.store.rules()[id as usize];
     let similar = |a: &Estimate, b: &Estimate| match l
         .config
         .params
@@ -65,7 +65,7 @@ fn redundant_by_definition(l: &Learner, id: u32, min: u32) -> bool {
         None => l.config.test.as_ref().unwrap().similar(a, b),
     };
     l.store.canonical_ids().into_iter().any(|g| {
-        let gr = &l.store.rules[g as usize];
+        let gr = &l.store.rules()[g as usize];
         g != id
             && gr.action == r.action
             && gr.mask & r.mask == gr.mask
@@ -83,7 +83,7 @@ fn rule_keys(l: &Learner) -> Vec<(u16, u64, u16)> {
         .canonical_ids()
         .into_iter()
         .map(|id| {
-            let r = &l.store.rules[id as usize];
+            let r = &l.store.rules()[id as usize];
             (r.mask, r.key, r.action)
         })
         .collect()
@@ -135,10 +135,10 @@ fn redundancy_case(
         let key = l.problem.key(&s).unwrap();
         let mut used = Vec::new();
         l.store.active(key, l.problem.key_bits_all(), &mut used);
-        used.retain(|&id| usize::from(l.store.rules[id as usize].action) == a);
+        used.retain(|&id| usize::from(l.store.rules()[id as usize].action) == a);
         let before: Vec<_> = used
             .iter()
-            .map(|&id| (id, l.store.rules[id as usize]))
+            .map(|&id| (id, l.store.rules()[id as usize]))
             .collect();
         l.learn(&s, a, r, &next, &mut rng).unwrap();
         let kept = rule_keys(&l);
@@ -161,7 +161,7 @@ fn redundancy_case(
         .collect();
     for (&id, &by_definition) in ids.iter().zip(&redundant) {
         assert_eq!(l.redundant(id), by_definition);
-        assert!(!(l.store.rules[id as usize].order() == 1 && by_definition));
+        assert!(!(l.store.rules()[id as usize].order() == 1 && by_definition));
     }
     let removed = l.eliminate_redundant();
     let want: Vec<_> = before
@@ -365,7 +365,7 @@ fn pruning_removes_exactly_the_stale_rules() {
     assert!(l.counters().pruned > 0);
     let order1 = 3 * 3 * 3;
     let mut order1_seen = 0;
-    for r in l.store.rules.iter().filter(|r| r.mask != 0) {
+    for r in l.store.rules().iter().filter(|r| r.mask != 0) {
         if r.order() == 1 {
             order1_seen += 1;
         } else {
@@ -432,7 +432,7 @@ fn primed(config: LearnerConfig, q: [f64; 2], view: bool) -> (Learner, Situation
         l.create_view(0b11, key & l.problem.key_bits(0b11), 0);
     }
     for id in l.store.canonical_ids() {
-        let r = l.store.rules[id as usize];
+        let r = l.store.rules()[id as usize];
         let est = Estimate::from_parts(q[usize::from(r.action)], 0.01, 10).unwrap();
         l.store.set_estimate(id, est);
     }

@@ -170,7 +170,7 @@ impl Learner {
         let mut updates = std::mem::take(&mut self.scratch.updates);
         updates.clear();
         for &id in &self.cache.active {
-            if self.store.hot[id as usize].action != a {
+            if self.store.hot()[id as usize].action != a {
                 continue;
             }
             match self.updated(id, target) {
@@ -260,10 +260,7 @@ impl Learner {
         for &(id, est, habit, weight) in updates {
             crossed |= est.n() == min;
             self.store.set_estimate(id, est);
-            let r = &mut self.store.rules[id as usize];
-            r.habit = habit;
-            r.weight = weight;
-            r.last_used = step;
+            self.store.set_habituation(id, habit, weight, step);
         }
         crossed
     }
@@ -293,13 +290,13 @@ impl Learner {
         }
         let mut i = 0;
         while views && i < self.cache.active.len() {
-            let r = &self.store.rules[self.cache.active[i] as usize];
+            let r = &self.store.rules()[self.cache.active[i] as usize];
             let (mask, vkey) = (r.mask, r.key);
             let mut has = false;
             while i < self.cache.active.len()
-                && self.store.rules[self.cache.active[i] as usize].mask == mask
+                && self.store.rules()[self.cache.active[i] as usize].mask == mask
             {
-                has |= self.store.rules[self.cache.active[i] as usize].action == a;
+                has |= self.store.rules()[self.cache.active[i] as usize].action == a;
                 i += 1;
             }
             if has || crate::store::order(mask) < 2 {
@@ -326,7 +323,7 @@ impl Learner {
     /// Habituation: the sample weighs w = 1/h; α = w / (W + w) keeps q a weighted mean of the targets
     /// (α = 1/(1 + n) of equation 4 when every weight is 1).
     pub(super) fn updated(&self, id: u32, target: f64) -> Option<(Estimate, f32, f32)> {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         let mut est = r.est;
         let (alpha, habit, weight) = if let Some(tau) = self.config.params.habituation_time {
             let h = habituation_level(r.habit, self.step.wrapping_sub(r.last_used), tau);

@@ -126,9 +126,9 @@ pub(super) fn classify(
     comp.clear();
     let min = config.min_samples;
     match config.winner {
-        WinnerRule::Dispersion => classify_dispersion(&store.hot, active, min, cands, comp),
-        WinnerRule::MostSpecific => classify_most_specific(&store.hot, active, min, cands, comp),
-        WinnerRule::Maximal => classify_maximal(&store.hot, active, min, full, cands, comp),
+        WinnerRule::Dispersion => classify_dispersion(store.hot(), active, min, cands, comp),
+        WinnerRule::MostSpecific => classify_most_specific(store.hot(), active, min, cands, comp),
+        WinnerRule::Maximal => classify_maximal(store.hot(), active, min, full, cands, comp),
     }
 }
 
@@ -281,7 +281,7 @@ pub(super) fn choose<D: FnMut(&Estimate) -> f64>(
     plan: Plan,
     draw: &mut D,
 ) {
-    let rules = &store.rules[..];
+    let rules = store.rules();
     match plan {
         Plan::None => {}
         Plan::Tied => {
