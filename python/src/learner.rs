@@ -161,7 +161,9 @@ impl PyLearner {
     /// The greedy (evaluation-mode) action for the detector values.
     fn greedy(&self, values: Vec<f64>) -> PyResult<usize> {
         let s = situation(&self.inner, &values)?;
-        Ok(self.inner.greedy(&s))
+        self.inner
+            .greedy(&s)
+            .map_err(|e| LearnError::new_err(e.to_string()))
     }
 
     /// Learns from one transition: the values before, the action taken, the reward and the values after.

@@ -51,7 +51,7 @@ impl Controller<Errors> for Traced<'_> {
     fn act(&mut self, e: &Errors) -> Result<f64, ProblemError> {
         let s = self.task.control().situation(e, &mut self.values)?;
         let f = s.features();
-        let a = self.learner.greedy(&s);
+        let a = self.learner.greedy_clamped(&s);
         let active = || {
             self.rules
                 .iter()

@@ -180,7 +180,7 @@ impl<R: Rng> Controller<Situation> for ClAgent<R> {
     type Error = LearnError;
 
     fn act(&mut self, situation: &Situation) -> Result<usize, LearnError> {
-        Ok(self.learner.greedy(situation))
+        self.learner.greedy(situation)
     }
 }
 
@@ -226,7 +226,7 @@ where
 
     fn act(&mut self, observation: &O) -> Result<P::Input, ProblemError> {
         let s = self.task.situation(observation, &mut self.values)?;
-        Ok(self.task.inputs()[self.learner.greedy(&s)].clone())
+        Ok(self.task.inputs()[self.learner.greedy_clamped(&s)].clone())
     }
 }
 

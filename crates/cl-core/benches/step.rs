@@ -143,7 +143,7 @@ fn step(c: &mut Criterion) {
     c.bench_function("greedy/recommended/7500", |b| {
         b.iter(|| {
             i += 1;
-            l.greedy(black_box(&sits[i % 4096]))
+            l.greedy(black_box(&sits[i % 4096])).unwrap()
         })
     });
 }

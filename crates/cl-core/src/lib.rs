@@ -50,7 +50,7 @@
 //!     learner.learn(&s, a, reward, &s, &mut rng)?;
 //! }
 //! let high = learner.problem().situation(&[0.75, 0.5])?;
-//! assert_eq!(learner.greedy(&high), 1);
+//! assert_eq!(learner.greedy(&high)?, 1);
 //! println!("{} rules", learner.rules_total());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

@@ -225,25 +225,28 @@ fn consolidation_keeps_every_greedy_choice_in_its_situations_where_the_victim_do
     big.generation.min_samples = 2;
     let mut l = new_learner(big);
     train(&mut l, 3000, 4, |_, _, _| {});
-    let before: Vec<usize> = kept.iter().map(|s| l.greedy(s)).collect();
+    let before: Vec<usize> = kept.iter().map(|s| l.greedy(s).unwrap()).collect();
     // 20 situations × 3 actions: at most 60 winners of order ≥ 2 decide the greedy choices in them.
     let max = ORDER1 + 60;
     let total = l.rules_total();
     assert!(total > max + 100, "{total} rules");
     let mut by_decisions = l.clone();
-    assert_eq!(by_decisions.consolidate(max, &kept), total - max);
+    assert_eq!(by_decisions.consolidate(max, &kept).unwrap(), total - max);
     assert_eq!(by_decisions.rules_total(), max);
     assert_eq!(by_decisions.census().by_order[&1], ORDER1);
-    let after: Vec<usize> = kept.iter().map(|s| by_decisions.greedy(s)).collect();
+    let after: Vec<usize> = kept
+        .iter()
+        .map(|s| by_decisions.greedy(s).unwrap())
+        .collect();
     assert_eq!(
         after, before,
         "only rules that decide nothing in the kept situations go"
     );
     // The least-sampled victim, reducing the same set to the same size, changes some of those choices.
     let mut by_victim = l.clone();
-    by_victim.consolidate(max, &[]);
+    by_victim.consolidate(max, &[]).unwrap();
     assert_eq!(by_victim.rules_total(), max);
-    let victim: Vec<usize> = kept.iter().map(|s| by_victim.greedy(s)).collect();
+    let victim: Vec<usize> = kept.iter().map(|s| by_victim.greedy(s).unwrap()).collect();
     assert_ne!(
         victim, before,
         "without decisions, the reduction changes greedy choices"

@@ -65,7 +65,7 @@ fn save_load_continues_exactly() {
         assert_eq!(a1, a2, "a loaded learner decides differently");
         assert_eq!(l.to_json().unwrap(), loaded.to_json().unwrap());
         let s = walk.situation();
-        assert_eq!(l.greedy(&s), loaded.greedy(&s));
+        assert_eq!(l.greedy(&s).unwrap(), loaded.greedy(&s).unwrap());
     }
 }
 

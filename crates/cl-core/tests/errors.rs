@@ -84,7 +84,11 @@ fn learn_errors_leave_the_learner_unchanged() {
         "a refused select changed the learner"
     );
     assert!(l.select_clamped(&foreign, &mut r) < 3);
-    assert!(l.greedy(&foreign) < 3);
+    assert!(matches!(
+        l.greedy(&foreign),
+        Err(LearnError::ForeignFeature { .. } | LearnError::ForeignSituation { .. })
+    ));
+    assert!(l.greedy_clamped(&foreign) < 3);
 }
 
 #[test]

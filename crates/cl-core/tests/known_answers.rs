@@ -81,7 +81,7 @@ fn bandit_outcome(name: &str, cfg: &LearnerConfig) -> (u64, f64) {
         let cells = all_situations(&p);
         let good = cells
             .iter()
-            .filter(|s| l.greedy(s) == usize::from(s.features()[0]))
+            .filter(|s| l.greedy(s).unwrap() == usize::from(s.features()[0]))
             .count();
         solved += u64::from(good == cells.len());
         irrelevant += irrelevant_rules(&l);
@@ -139,7 +139,7 @@ fn conjunction_needs_order_2_rules() {
             for s in all_situations(&p) {
                 let f = s.features();
                 assert_eq!(
-                    l.greedy(&s),
+                    l.greedy(&s).unwrap(),
                     usize::from(f[0] ^ f[1]),
                     "{name} seed {seed} cell {f:?}"
                 );
@@ -236,7 +236,11 @@ fn chain_mdp_converges_to_known_q() {
         );
         // The greedy policy is the optimal one (move right everywhere).
         for st in 0..6u16 {
-            assert_eq!(l.greedy(&situation(&p, &[st])), 1, "{name}: state {st}");
+            assert_eq!(
+                l.greedy(&situation(&p, &[st])).unwrap(),
+                1,
+                "{name}: state {st}"
+            );
         }
     }
 }
@@ -270,10 +274,10 @@ fn stale_rule_trap() {
             let mut r = rng(200 + seed);
             train_bandit(&mut l, 30_000, &mut r, reward);
             let trap = situation(&p, &[0, 0]);
-            found += usize::from(l.greedy(&trap) == 2);
+            found += usize::from(l.greedy(&trap).unwrap() == 2);
             // Everywhere else action 0 is best (asserted for recommended() and compact(), counted for the others).
             for s in all_situations(&p).iter().filter(|s| s.features() != [0, 0]) {
-                let wrong = l.greedy(s) != 0;
+                let wrong = l.greedy(s).unwrap() != 0;
                 others_wrong += usize::from(wrong);
                 assert!(
                     !(wrong && (name == "recommended" || name == "compact")),

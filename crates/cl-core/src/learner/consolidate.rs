@@ -42,18 +42,23 @@ impl Learner {
     /// situations go, which leaves every greedy choice in them as it was; then, in up to three rounds with the
     /// decisions counted again after each, the rules that decide the fewest: a situation in which a rule is the
     /// winner of the greedy action counts as a decision, one in which it is another action's winner as a fraction
-    /// of one. Ties go to the fewest samples, then the least recently updated rule. A situation from another
-    /// problem has its features clamped into range.
-    pub fn consolidate(&mut self, max_rules: usize, situations: &[Situation]) -> usize {
-        let keys: Vec<u64> = situations
+    /// of one. Ties go to the fewest samples, then the least recently updated rule.
+    ///
+    /// # Errors
+    ///
+    /// [`LearnError::ForeignFeature`](crate::LearnError::ForeignFeature) or
+    /// [`LearnError::ForeignSituation`](crate::LearnError::ForeignSituation) when a situation was not made by this
+    /// learner's problem; the learner is then unchanged.
+    pub fn consolidate(
+        &mut self,
+        max_rules: usize,
+        situations: &[Situation],
+    ) -> Result<usize, crate::LearnError> {
+        let keys = situations
             .iter()
-            .map(|s| {
-                self.problem
-                    .key(s)
-                    .unwrap_or_else(|| self.problem.key_lenient(s))
-            })
-            .collect();
-        self.reduce(max_rules, &keys, None)
+            .map(|s| self.problem.key_checked(s, "situations"))
+            .collect::<Result<Vec<u64>, _>>()?;
+        Ok(self.reduce(max_rules, &keys, None))
     }
 
     fn reduce(&mut self, max_rules: usize, keys: &[u64], keep: Option<u64>) -> usize {

@@ -57,7 +57,7 @@ use winners::{Cand, Comp, Plan};
 ///     let reward = if a == 1 { 1.0 } else { 0.0 };
 ///     learner.learn(&s, a, reward, &s, &mut rng)?;
 /// }
-/// assert_eq!(learner.greedy(&s), 1);
+/// assert_eq!(learner.greedy(&s)?, 1);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone)]

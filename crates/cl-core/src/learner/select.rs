@@ -140,12 +140,28 @@ impl Learner {
     /// and is never chosen otherwise (unless no action has any sample: then action 0).
     /// With [`Evaluation::same_order`](crate::Evaluation::same_order) only the actions whose winners are of the
     /// highest order among the actions' winners are compared.
-    /// A situation from another problem has its features clamped into range.
-    pub fn greedy(&self, situation: &Situation) -> usize {
+    ///
+    /// # Errors
+    ///
+    /// [`LearnError::ForeignFeature`] or [`LearnError::ForeignSituation`] when the situation was not made by this
+    /// learner's problem, as [`Learner::select`]; [`Learner::greedy_clamped`] clamps it into range instead.
+    pub fn greedy(&self, situation: &Situation) -> Result<usize, LearnError> {
+        let key = self.problem.key_checked(situation, "situation")?;
+        Ok(self.greedy_key(key))
+    }
+
+    /// As [`Learner::greedy`], but a situation from another problem is accepted with every feature clamped into
+    /// its detector's range (the action is then that of the clamped situation); it cannot fail.
+    pub fn greedy_clamped(&self, situation: &Situation) -> usize {
         let key = self
             .problem
             .key(situation)
             .unwrap_or_else(|| self.problem.key_lenient(situation));
+        self.greedy_key(key)
+    }
+
+    /// [`Learner::greedy`] in the situation with packed key `key`.
+    fn greedy_key(&self, key: u64) -> usize {
         let k = self.config.params.greedy.lower_bound;
         if self.config.params.selection.winner == WinnerRule::MostSpecific {
             return self.greedy_most_specific(key, k);
@@ -267,18 +283,18 @@ mod tests {
         let s = |l: &Learner| l.problem().situation_from_features(&[0, 0]).unwrap();
         let paper = learner(false);
         assert_eq!(
-            paper.greedy(&s(&paper)),
+            paper.greedy(&s(&paper)).unwrap(),
             0,
             "every action's winner compared"
         );
         let same = learner(true);
         assert_eq!(
-            same.greedy(&s(&same)),
+            same.greedy(&s(&same)).unwrap(),
             1,
             "only action 1's winner is of the highest order"
         );
         // Elsewhere every winner is of order 1: the same choice as the paper's.
         let t = same.problem().situation_from_features(&[1, 1]).unwrap();
-        assert_eq!(same.greedy(&t), paper.greedy(&t));
+        assert_eq!(same.greedy(&t).unwrap(), paper.greedy(&t).unwrap());
     }
 }
