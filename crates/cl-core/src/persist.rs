@@ -35,17 +35,18 @@
 //! byte always hash differently; other changes collide with probability about 2⁻⁶⁴. It guards against corruption,
 //! not against a deliberate forgery.
 //!
-//! Version 1 (no checksum, the configuration as one flat list of fields, [`crate::FlatConfig`]) still loads.
+//! Version 1 (no checksum, the configuration as one flat list of fields) still loads.
 
 use serde::{Deserialize, Serialize};
 
 use cl_stats::Estimate;
 
+use crate::config::FlatConfig;
 use crate::introspect::Counters;
 use crate::persist_memory::MemoryRepr;
 use crate::persist_state::{ErrorsRepr, SlotsRepr, slot_order};
 use crate::store::NONE;
-use crate::{FlatConfig, Learner, LearnerConfig, PersistError, Problem, ValidConfig};
+use crate::{Learner, LearnerConfig, PersistError, Problem, ValidConfig};
 
 /// The `format` field of a rule file.
 pub const FORMAT: &str = "cl-core/rules";
@@ -168,30 +169,6 @@ fn checksum(payload: &Payload<LearnerConfig>) -> Result<String, PersistError> {
     Ok(format!("{CHECKSUM_PREFIX}{:016x}", fnv1a64(&canonical)))
 }
 
-/// The `e2` to write so that `Estimate::from_parts(q, e2, n)` rebuilds `est` bit for bit.
-///
-/// `Estimate` stores the population variance and reports the unbiased e² = v · n/(n − 1); converting back can be off
-/// by one unit in the last place, so the neighbours of e² are tried.
-pub(crate) fn exact_e2(est: &Estimate) -> f64 {
-    let e2 = est.e2();
-    let same = |x: f64| Estimate::from_parts(est.q(), x, est.n()).is_ok_and(|b| b == *est);
-    if same(e2) {
-        return e2;
-    }
-    let (mut up, mut down) = (e2, e2);
-    for _ in 0..16 {
-        up = up.next_up();
-        if same(up) {
-            return up;
-        }
-        down = down.next_down();
-        if down >= 0.0 && same(down) {
-            return down;
-        }
-    }
-    e2
-}
-
 impl Learner {
     /// The learner as a rule file (see the module documentation of the format).
     ///
@@ -245,7 +222,7 @@ impl Learner {
                         .collect(),
                     action: r.action,
                     q: r.est.q(),
-                    e2: exact_e2(&r.est),
+                    e2: r.est.e2(),
                     n: r.est.n(),
                     habit: f64::from(r.habit),
                     weight: f64::from(r.weight),

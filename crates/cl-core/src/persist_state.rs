@@ -92,7 +92,7 @@ impl Learner {
             ErrorsRepr {
                 empty_rule: EmptyRuleRepr {
                     q: empty.q(),
-                    e2: crate::persist::exact_e2(&empty),
+                    e2: empty.e2(),
                     n: empty.n(),
                 },
                 mean_error,

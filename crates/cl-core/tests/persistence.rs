@@ -3,12 +3,10 @@
 
 mod common;
 
-use cl_core::{FlatConfig, Learner, LearnerConfig, PersistError};
+use cl_core::{Learner, LearnerConfig, PersistError};
 
 /// A version-1 rule file (flat configuration, no checksum): a bandit learner after 400 steps.
 const V1: &str = include_str!("fixtures/rules-v1.json");
-/// The flat configurations embedded in the reports written before the configuration had sections.
-const REPORT_CONFIGS_V1: &str = include_str!("fixtures/report-configs-v1.json");
 use common::*;
 use proptest::prelude::*;
 
@@ -59,13 +57,7 @@ fn version_1_files_and_configurations_still_load() {
     assert_eq!(json(&v2)["version"], 2);
     let again = Learner::from_json(&v2).unwrap();
     assert_eq!(again.to_json().unwrap(), v2);
-    let configs: std::collections::BTreeMap<String, FlatConfig> =
-        serde_json::from_str(REPORT_CONFIGS_V1).unwrap();
-    assert_eq!(configs["cl"].clone().into_sections().unwrap(), then);
-    assert_eq!(
-        configs["cl_paper"].clone().into_sections().unwrap(),
-        LearnerConfig::paper()
-    );
+    // The flat configurations of version-1 reports: `config::legacy`'s unit test.
 }
 
 #[test]

@@ -346,7 +346,7 @@ impl LearnerConfig {
 mod tests {
     use super::super::sections::{Habituation, Need, Pruning, RedundancyTest, Selection};
     use super::*;
-    use crate::FlatConfig;
+    use crate::config::FlatConfig;
 
     #[test]
     fn named_configs_check() {

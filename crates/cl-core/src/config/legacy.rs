@@ -18,7 +18,7 @@ use crate::ConfigError;
 /// [`FlatConfig::into_sections`] accepts them only at their "off" value.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FlatConfig {
+pub(crate) struct FlatConfig {
     /// γ, the discount factor of the Bellman target (equation 3), in [0, 1).
     pub gamma: f64,
     /// Which active rule is an action's winner (equations 1–2).
@@ -162,7 +162,7 @@ impl FlatConfig {
     /// # Errors
     ///
     /// [`ConfigError::Removed`] naming a removed option that is set (not at its "off" value).
-    pub fn into_sections(self) -> Result<LearnerConfig, ConfigError> {
+    pub(crate) fn into_sections(self) -> Result<LearnerConfig, ConfigError> {
         self.check_removed()?;
         let rules = self.new_view_rules();
         let elimination = self.elimination_section();
@@ -270,5 +270,25 @@ impl FlatConfig {
         } else {
             Elimination::Off
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_flat_configurations_of_version_1_reports_map_onto_sections() {
+        // Version-1 reports were written when `recommended()` explored with ε = 0.15.
+        let mut then = LearnerConfig::recommended();
+        then.selection.exploration = 0.15;
+        let configs: std::collections::BTreeMap<String, FlatConfig> =
+            serde_json::from_str(include_str!("../../tests/fixtures/report-configs-v1.json"))
+                .unwrap();
+        assert_eq!(configs["cl"].clone().into_sections().unwrap(), then);
+        assert_eq!(
+            configs["cl_paper"].clone().into_sections().unwrap(),
+            LearnerConfig::paper()
+        );
     }
 }

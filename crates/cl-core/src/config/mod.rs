@@ -18,7 +18,7 @@ mod sections;
 pub use check::{MAX_TARGET_STEPS, ValidConfig};
 pub(crate) use eviction::Preferences;
 pub use eviction::{CapacitySchedule, Consolidate, Dominated, Protect, Subsume};
-pub use legacy::FlatConfig;
+pub(crate) use legacy::FlatConfig;
 pub(crate) use params::{
     CapacityParams, CapacitySize, Compared, EliminationParams, NewViews, RuleBudget,
     SelectionParams, TargetSteps, TestParams, Trigger,

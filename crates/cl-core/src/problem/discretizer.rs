@@ -1,0 +1,71 @@
+//! [`Discretizer`]: how a detector maps a measured value to one of its features.
+
+use serde::{Deserialize, Serialize};
+
+/// How a detector maps a measured value to one of its features.
+///
+/// Users with another discretization can express any monotone binning with [`Discretizer::Breakpoints`],
+/// or compute feature indices themselves and call [`Problem::situation_from_features`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Discretizer {
+    /// `features` equal bins over `[min, max]`; values below `min` fall into the first bin and values above `max`
+    /// into the last (the paper's Table 1).
+    Uniform {
+        /// Lower end of the range.
+        min: f64,
+        /// Upper end of the range.
+        max: f64,
+    },
+    /// Bins separated by strictly increasing cut points: feature `j` holds the values `x` with
+    /// `b[j-1] <= x < b[j]`; `k` cut points give `k + 1` features.
+    Breakpoints(Vec<f64>),
+}
+
+impl Discretizer {
+    /// The feature of a finite value, for a detector of `features` features.
+    #[inline]
+    pub(super) fn feature(&self, features: u16, x: f64) -> u16 {
+        match self {
+            Discretizer::Uniform { min, max } => {
+                let k = f64::from(features);
+                let j = ((x - min) / (max - min) * k).floor();
+                if j <= 0.0 {
+                    0
+                } else if j >= k - 1.0 {
+                    features - 1
+                } else {
+                    j as u16
+                }
+            }
+            Discretizer::Breakpoints(b) => b.partition_point(|&c| c <= x) as u16,
+        }
+    }
+
+    /// The bounds of feature `j`: `(lower, upper)`, infinite at the open edges.
+    pub(super) fn bounds(&self, features: u16, j: u16) -> (f64, f64) {
+        match self {
+            Discretizer::Uniform { min, max } => {
+                let w = (max - min) / f64::from(features);
+                let lo = if j == 0 {
+                    f64::NEG_INFINITY
+                } else {
+                    min + w * f64::from(j)
+                };
+                let hi = if j + 1 >= features {
+                    f64::INFINITY
+                } else {
+                    min + w * f64::from(j + 1)
+                };
+                (lo, hi)
+            }
+            Discretizer::Breakpoints(b) => {
+                let j = usize::from(j);
+                let lo = if j == 0 { f64::NEG_INFINITY } else { b[j - 1] };
+                let hi = b.get(j).copied().unwrap_or(f64::INFINITY);
+                (lo, hi)
+            }
+        }
+    }
+}
