@@ -3,7 +3,7 @@
 //!
 //! Fixed seeds. The rule set is grown on random situations, then capped (`max_rules`) at its size so that it stays
 //! the same during the measurement; the measured stream is a random walk in feature space, like a tracking task.
-//! Configurations `recommended()`, `compact()` and `paper()`, need-driven generation, and a capacity (eviction at the
+//! Configurations `recommended()`, `compact()`, `paper()` and `sample_efficient()`, need-driven generation, and a capacity (eviction at the
 //! cap while generation goes on), each at about 7 500 and 75 000 rules; the bytes per rule
 //! (`Learner::memory_bytes`) are printed when each learner is built and after its measurement.
 
@@ -89,6 +89,7 @@ fn step(c: &mut Criterion) {
         ("recommended", LearnerConfig::recommended()),
         ("compact", LearnerConfig::compact()),
         ("paper", LearnerConfig::paper()),
+        ("sample_efficient", LearnerConfig::sample_efficient()),
         ("need", {
             let mut c = LearnerConfig::recommended();
             c.generation.need = Some(Need {

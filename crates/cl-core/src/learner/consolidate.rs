@@ -1,10 +1,11 @@
 //! A one-time reduction of the rule set by the greedy decisions its rules make ([`crate::Consolidate`]).
 
 use super::Learner;
-use super::specific::{Specific, most_specific, winner_value};
+use super::specific::{Specific, winner_value};
+use super::winners::{search, searches_store};
+use crate::Situation;
 use crate::config::{CapacityParams, CapacitySize};
 use crate::store::{NONE, order};
-use crate::{Situation, WinnerRule};
 
 /// A decision of the greedy action outweighs any count of other actions' winners in the situations kept.
 const DECIDES: u64 = 1 << 32;
@@ -119,13 +120,20 @@ impl Learner {
         let k = self.config.params.greedy.lower_bound;
         let na = self.problem.num_actions();
         let mut picks: Vec<(u32, f64)> = Vec::with_capacity(na);
-        if self.config.params.selection.winner == WinnerRule::MostSpecific {
+        if searches_store(self.config.params.selection.winner) {
             let mut w = vec![Specific::EMPTY; na];
             let (bits, min) = (
                 self.problem.key_bits_all(),
                 self.config.params.selection.min_samples,
             );
-            most_specific(&self.store, key, bits, min, &mut w);
+            search(
+                self.config.params.selection.winner,
+                &self.store,
+                key,
+                bits,
+                min,
+                &mut w,
+            );
             for c in &w {
                 let v = winner_value(self.store.rules(), c.rule, c.fallback, c.fallback_n, k);
                 picks.push((if c.rule != NONE { c.rule } else { c.fallback }, v));

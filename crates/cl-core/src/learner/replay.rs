@@ -4,10 +4,10 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
-use super::specific::{Specific, most_specific, winner_value};
-use super::winners::{Cand, Comp};
+use super::specific::{Specific, winner_value};
+use super::winners::{Cand, Comp, search, searches_store};
 use super::{Learner, index};
-use crate::{TargetWinner, WinnerRule};
+use crate::TargetWinner;
 
 /// The transitions of a replay batch read from the buffer at once.
 const REPLAY_BATCH: usize = 4;
@@ -184,10 +184,17 @@ impl Learner {
     /// winner has a sample; the deterministic most-specific winners come from the search of `specific`.
     fn replay_best<R: Rng + ?Sized>(&mut self, next: u64, rng: &mut R) -> f64 {
         let p = &self.config.params.selection;
-        if p.winner == WinnerRule::MostSpecific && !self.replay_draws() {
+        if searches_store(p.winner) && !self.replay_draws() {
             let mut winners = std::mem::take(&mut self.replay_scratch.specific);
             let bits = self.problem.key_bits_all();
-            most_specific(&self.store, next, bits, p.min_samples, &mut winners);
+            search(
+                p.winner,
+                &self.store,
+                next,
+                bits,
+                p.min_samples,
+                &mut winners,
+            );
             let rules = self.store.rules();
             let best = winners.iter().fold(f64::NEG_INFINITY, |best, c| {
                 best.max(winner_value(rules, c.rule, c.fallback, c.fallback_n, 0.0))

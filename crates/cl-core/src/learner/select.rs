@@ -3,12 +3,12 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
-use super::specific::{Specific, most_specific, winner_value};
-use super::winners::{Cand, choose, classify, dispersion_upper, winners};
+use super::specific::{Specific, winner_value};
+use super::winners::{Cand, choose, classify, dispersion_upper, search, searches_store, winners};
 use super::{Learner, index, uniform01};
 use crate::config::Compared;
 use crate::store::NONE;
-use crate::{LearnError, Situation, WinnerRule};
+use crate::{LearnError, Situation};
 
 impl Learner {
     /// Learning mode: the action to execute in `situation` (equations 1 and 2, plus the configured exploration).
@@ -111,7 +111,7 @@ impl Learner {
     }
 
     /// Every action's deterministic winner in the situation with packed key `key` under a winner rule other than
-    /// the most specific (whose winners `greedy_most_specific` reads straight from the store): the
+    /// one that searches the store (whose winners `greedy_searched` reads straight from it): the
     /// sampled dispersion replaced by its upper confidence bound. Own scratch, since the callers take `&self`.
     pub(super) fn deterministic_winners(&self, key: u64) -> Vec<Cand> {
         let mut active = Vec::with_capacity(256);
@@ -163,8 +163,8 @@ impl Learner {
     /// [`Learner::greedy`] in the situation with packed key `key`.
     fn greedy_key(&self, key: u64) -> usize {
         let k = self.config.params.greedy.lower_bound;
-        if self.config.params.selection.winner == WinnerRule::MostSpecific {
-            return self.greedy_most_specific(key, k);
+        if searches_store(self.config.params.selection.winner) {
+            return self.greedy_searched(key, k);
         }
         let cands = self.deterministic_winners(key);
         let top = self.top_order(cands.iter().map(|c| c.rule));
@@ -202,14 +202,22 @@ impl Learner {
         top == 0 || rule != crate::store::NONE && self.store.rules()[rule as usize].order() == top
     }
 
-    /// [`Learner::greedy`] under [`WinnerRule::MostSpecific`]: the same winners, found by the search of `specific`.
-    fn greedy_most_specific(&self, key: u64, k: f64) -> usize {
+    /// [`Learner::greedy`] under a winner rule that searches the store ([`crate::WinnerRule::MostSpecific`]): the same
+    /// winners, found by its search.
+    fn greedy_searched(&self, key: u64, k: f64) -> usize {
         let mut winners = vec![Specific::EMPTY; self.problem.num_actions()];
         let (bits, min) = (
             self.problem.key_bits_all(),
             self.config.params.selection.min_samples,
         );
-        most_specific(&self.store, key, bits, min, &mut winners);
+        search(
+            self.config.params.selection.winner,
+            &self.store,
+            key,
+            bits,
+            min,
+            &mut winners,
+        );
         let top = self.top_order(winners.iter().map(|c| c.rule));
         let mut best = 0usize;
         let mut best_v = f64::NEG_INFINITY;

@@ -1,11 +1,88 @@
 //! Each action's winner among the active rules (equations 1 and 3): [`classify`] (no draw), then [`choose`]
 //! (the draws of equation 1, or their deterministic counterpart).
+//!
+//! Each [`WinnerRule`] is one module here implementing [`WinnerSelection`], named once in [`with_winner_rule!`];
+//! `docs/algorithm.md` ("Adding a winner rule") walks through adding one.
+
+mod dispersion;
+mod maximal;
+mod most_specific;
 
 use cl_stats::Estimate;
 
+use super::specific::Specific;
 use crate::WinnerRule;
 use crate::config::SelectionParams;
-use crate::store::{Hot, NONE, Rule, Store, order};
+use crate::store::{Hot, NONE, Rule, Store};
+
+/// One winner rule: which competing rules are an action's candidates, found without a draw ([`classify`]), and
+/// which of them the draws of equation 1 visit ([`choose`]). Static dispatch through [`with_winner_rule!`].
+pub(super) trait WinnerSelection {
+    /// Fills `winners` (one per action, reset to [`Cand::EMPTY`]) with each action's first candidate, its number of
+    /// candidates (`ties`) and its fallback, and `competitors` (empty) with the competing rules (at least `min`
+    /// samples) in canonical order, unless every draw is among the remembered ties; returns the draws to make.
+    fn classify(
+        hot: &[Hot],
+        active: &[u32],
+        min: u32,
+        all_detectors: u16,
+        winners: &mut [Cand],
+        competitors: &mut Vec<Comp>,
+    ) -> Plan;
+
+    /// Whether the competing rule with detector mask `mask` is a candidate of the action whose classification is
+    /// `winner` (the filter of [`Plan::Pass`]'s draws).
+    fn candidate(winner: &Cand, mask: u16, all_detectors: u16) -> bool;
+
+    /// Whether [`WinnerSelection::search`] finds the deterministic winners straight from the store (no active-rule
+    /// list, no classification); the greedy policy, the replayed targets and the one-time reduction then use it.
+    const SEARCHES_STORE: bool = false;
+
+    /// The deterministic winners of the situation `key` straight from the store, one per action into `out`
+    /// (called only when [`WinnerSelection::SEARCHES_STORE`]).
+    fn search(_store: &Store, _key: u64, _key_bits: &[u64], _min: u32, _out: &mut [Specific]) {}
+}
+
+/// Runs `$body` with `$rule` the type of the [`WinnerSelection`] of `$winner` (a [`WinnerRule`]): the one place that
+/// maps each variant to its module.
+macro_rules! with_winner_rule {
+    ($winner:expr, $rule:ident => $body:expr) => {
+        match $winner {
+            WinnerRule::Dispersion => {
+                type $rule = dispersion::Dispersion;
+                $body
+            }
+            WinnerRule::MostSpecific => {
+                type $rule = most_specific::MostSpecific;
+                $body
+            }
+            WinnerRule::Maximal => {
+                type $rule = maximal::Maximal;
+                $body
+            }
+        }
+    };
+}
+
+/// Whether the winner rule `winner` finds its deterministic winners straight from the store
+/// ([`WinnerSelection::SEARCHES_STORE`]).
+#[inline]
+pub(super) fn searches_store(winner: WinnerRule) -> bool {
+    with_winner_rule!(winner, R => R::SEARCHES_STORE)
+}
+
+/// [`WinnerSelection::search`] of the winner rule `winner`.
+#[inline]
+pub(super) fn search(
+    winner: WinnerRule,
+    store: &Store,
+    key: u64,
+    key_bits: &[u64],
+    min: u32,
+    out: &mut [Specific],
+) {
+    with_winner_rule!(winner, R => R::search(store, key, key_bits, min, out))
+}
 
 /// The per-action result of winner selection.
 #[derive(Debug, Clone, Copy)]
@@ -125,16 +202,12 @@ pub(super) fn classify(
     cands.fill(Cand::EMPTY);
     comp.clear();
     let min = config.min_samples;
-    match config.winner {
-        WinnerRule::Dispersion => classify_dispersion(store.hot(), active, min, cands, comp),
-        WinnerRule::MostSpecific => classify_most_specific(store.hot(), active, min, cands, comp),
-        WinnerRule::Maximal => classify_maximal(store.hot(), active, min, full, cands, comp),
-    }
+    with_winner_rule!(config.winner, R => R::classify(store.hot(), active, min, full, cands, comp))
 }
 
 /// The competing rule `id` as [`Comp`].
 #[inline]
-fn comp_of(id: u32, r: &Hot) -> Comp {
+pub(super) fn comp_of(id: u32, r: &Hot) -> Comp {
     Comp {
         id,
         action: r.action,
@@ -144,128 +217,11 @@ fn comp_of(id: u32, r: &Hot) -> Comp {
 
 /// Keeps the active rule `id` as its action's fallback if it has more samples than the current one.
 #[inline]
-fn track_fallback(c: &mut Cand, id: u32, n: u32) {
+pub(super) fn track_fallback(c: &mut Cand, id: u32, n: u32) {
     if c.fallback == NONE || n > c.fallback_n {
         c.fallback = id;
         c.fallback_n = n;
     }
-}
-
-/// [`classify`] for [`WinnerRule::Dispersion`]: every competing rule is a candidate; the first one wins unless a
-/// draw beats it.
-#[inline]
-fn classify_dispersion(
-    hot: &[Hot],
-    active: &[u32],
-    min: u32,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
-    for &id in active {
-        let r = &hot[id as usize];
-        let c = &mut cands[usize::from(r.action)];
-        if r.n < min {
-            continue;
-        }
-        if c.rule == NONE {
-            c.rule = id;
-        }
-        c.ties += 1;
-        comp.push(comp_of(id, r));
-    }
-    // The fallbacks only where there is no competitor (rare once every action has been tried).
-    if cands.iter().any(|c| c.rule == NONE) {
-        for &id in active {
-            let r = &hot[id as usize];
-            let c = &mut cands[usize::from(r.action)];
-            if c.rule == NONE {
-                track_fallback(c, id, r.n);
-            }
-        }
-    }
-    Plan::Pass
-}
-
-/// [`classify`] for [`WinnerRule::MostSpecific`]: the competing rules of the highest order are the candidates;
-/// the first [`TIED`] of them are remembered, so that the draws need not walk the active rules again.
-#[inline]
-fn classify_most_specific(
-    hot: &[Hot],
-    active: &[u32],
-    min: u32,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
-    let mut any_ties = false;
-    for &id in active {
-        let r = &hot[id as usize];
-        let c = &mut cands[usize::from(r.action)];
-        track_fallback(c, id, r.n);
-        if r.n < min {
-            continue;
-        }
-        let o = r.order();
-        if c.rule == NONE || o > c.order {
-            c.rule = id;
-            c.order = o;
-            c.ties = 1;
-            c.tied[0] = id;
-        } else if o == c.order {
-            if (c.ties as usize) < TIED {
-                c.tied[c.ties as usize] = id;
-            }
-            c.ties += 1;
-            any_ties = true;
-        }
-    }
-    if cands.iter().all(|c| c.ties as usize <= TIED) {
-        // Every tie is remembered: draw among the tied rules only.
-        return if any_ties { Plan::Tied } else { Plan::None };
-    }
-    // More ties than remembered: the draws walk the competing rules.
-    for &id in active {
-        let r = &hot[id as usize];
-        if r.n >= min {
-            comp.push(comp_of(id, r));
-        }
-    }
-    if any_ties { Plan::Pass } else { Plan::None }
-}
-
-/// [`classify`] for [`WinnerRule::Maximal`]: the competing rules whose view no other competing view of the same
-/// action strictly includes are the candidates.
-#[inline]
-fn classify_maximal(
-    hot: &[Hot],
-    active: &[u32],
-    min: u32,
-    full: u16,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
-    for &id in active {
-        let r = &hot[id as usize];
-        let c = &mut cands[usize::from(r.action)];
-        track_fallback(c, id, r.n);
-        if r.n < min {
-            continue;
-        }
-        comp.push(comp_of(id, r));
-        c.masks[usize::from(r.mask >> 6)] |= 1u64 << (r.mask & 63);
-    }
-    let mut any_ties = false;
-    for &Comp { id, action, mask } in comp.iter() {
-        let c = &mut cands[usize::from(action)];
-        if c.has_superset(mask, full) {
-            continue;
-        }
-        if c.rule == NONE {
-            c.rule = id;
-        }
-        c.ties += 1;
-        any_ties |= c.ties > 1;
-    }
-    if any_ties { Plan::Pass } else { Plan::None }
 }
 
 /// The part of [`winners`] that draws: the dispersion of every candidate of an action with a choice, lowest wins
@@ -296,15 +252,9 @@ pub(super) fn choose<D: FnMut(&Estimate) -> f64>(
             }
         }
         // One loop per winner rule, so that the lowest-dispersion loop tests nothing but the number of candidates.
-        Plan::Pass => match config.winner {
-            WinnerRule::Dispersion => draw_pass(rules, comp, cands, draw, |_, _| true),
-            WinnerRule::MostSpecific => {
-                draw_pass(rules, comp, cands, draw, |c, m| order(m) == c.order)
-            }
-            WinnerRule::Maximal => {
-                draw_pass(rules, comp, cands, draw, |c, m| !c.has_superset(m, full))
-            }
-        },
+        Plan::Pass => with_winner_rule!(config.winner, R => {
+            draw_pass(rules, comp, cands, draw, |c, m| R::candidate(c, m, full))
+        }),
     }
 }
 

@@ -1,0 +1,82 @@
+//! The most specific (highest-order) competing rule wins; the dispersion drawn from equation 1 breaks ties at that
+//! order. Its deterministic winners are also found straight from the store (`learner::specific`).
+
+use super::super::specific::{Specific, most_specific};
+use super::{Cand, Comp, Plan, TIED, WinnerSelection, comp_of, track_fallback};
+use crate::store::{Hot, NONE, Store, order};
+
+/// [`WinnerRule::MostSpecific`](crate::WinnerRule::MostSpecific).
+pub(in crate::learner) struct MostSpecific;
+
+impl WinnerSelection for MostSpecific {
+    #[inline]
+    fn classify(
+        hot: &[Hot],
+        active: &[u32],
+        min: u32,
+        all_detectors: u16,
+        winners: &mut [Cand],
+        competitors: &mut Vec<Comp>,
+    ) -> Plan {
+        let _ = all_detectors;
+        classify_rule(hot, active, min, winners, competitors)
+    }
+
+    #[inline(always)]
+    fn candidate(c: &Cand, mask: u16, _: u16) -> bool {
+        order(mask) == c.order
+    }
+
+    const SEARCHES_STORE: bool = true;
+
+    #[inline]
+    fn search(store: &Store, key: u64, key_bits: &[u64], min: u32, out: &mut [Specific]) {
+        most_specific(store, key, key_bits, min, out);
+    }
+}
+
+/// [`classify`] for [`WinnerRule::MostSpecific`]: the competing rules of the highest order are the candidates;
+/// the first [`TIED`] of them are remembered, so that the draws need not walk the active rules again.
+#[inline]
+fn classify_rule(
+    hot: &[Hot],
+    active: &[u32],
+    min: u32,
+    cands: &mut [Cand],
+    comp: &mut Vec<Comp>,
+) -> Plan {
+    let mut any_ties = false;
+    for &id in active {
+        let r = &hot[id as usize];
+        let c = &mut cands[usize::from(r.action)];
+        track_fallback(c, id, r.n);
+        if r.n < min {
+            continue;
+        }
+        let o = r.order();
+        if c.rule == NONE || o > c.order {
+            c.rule = id;
+            c.order = o;
+            c.ties = 1;
+            c.tied[0] = id;
+        } else if o == c.order {
+            if (c.ties as usize) < TIED {
+                c.tied[c.ties as usize] = id;
+            }
+            c.ties += 1;
+            any_ties = true;
+        }
+    }
+    if cands.iter().all(|c| c.ties as usize <= TIED) {
+        // Every tie is remembered: draw among the tied rules only.
+        return if any_ties { Plan::Tied } else { Plan::None };
+    }
+    // More ties than remembered: the draws walk the competing rules.
+    for &id in active {
+        let r = &hot[id as usize];
+        if r.n >= min {
+            comp.push(comp_of(id, r));
+        }
+    }
+    if any_ties { Plan::Pass } else { Plan::None }
+}
