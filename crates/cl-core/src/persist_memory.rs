@@ -70,10 +70,10 @@ impl Learner {
                 let _ = write!(out, "{}", self.problem.feature_in_key(key, i));
             }
         };
-        let replay = (self.replay.len() > 0).then(|| ReplayRepr {
-            head: self.replay.head(),
-            transitions: self
-                .replay
+        let buffer = self.replay.as_ref().map(|r| &r.buffer);
+        let replay = buffer.filter(|b| b.len() > 0).map(|buffer| ReplayRepr {
+            head: buffer.head(),
+            transitions: buffer
                 .slots()
                 .iter()
                 .map(|t| {
@@ -87,10 +87,10 @@ impl Learner {
                 })
                 .collect(),
         });
-        let waiting: Vec<WaitingRepr> = self
-            .pending
-            .items
+        let pending = self.nstep.as_ref();
+        let waiting: Vec<WaitingRepr> = pending
             .iter()
+            .flat_map(|p| p.items.iter())
             .map(|w| WaitingRepr {
                 situation: features(w.key),
                 action: w.action,
@@ -109,7 +109,9 @@ impl Learner {
         if replay.is_none() && waiting.is_empty() && recent.is_empty() {
             return None;
         }
-        let waiting_end = (!waiting.is_empty()).then(|| features(self.pending.end));
+        let waiting_end = pending
+            .filter(|p| !p.items.is_empty())
+            .map(|p| features(p.end));
         Some(MemoryRepr {
             replay,
             waiting,
@@ -133,12 +135,16 @@ impl Learner {
                 slots.push(self.parse_transition(t, &format!("memory.replay.transitions[{k}]"))?);
             }
             let len = slots.len();
-            self.replay = ReplayBuffer::from_slots(slots, r.head, p.capacity).ok_or_else(|| {
+            let buffer = ReplayBuffer::from_slots(slots, r.head, p.capacity).ok_or_else(|| {
                 PersistError::Inconsistent(format!(
                     "memory.replay: {len} transitions with head {} do not fit replay.capacity = {}",
                     r.head, p.capacity
                 ))
             })?;
+            // The configuration has a replay section, so the learner has its replay state.
+            if let Some(replayer) = self.replay.as_mut() {
+                replayer.buffer = buffer;
+            }
         }
         self.load_waiting(m)?;
         self.load_recent(m)
@@ -189,24 +195,28 @@ impl Learner {
                 self.config.params.target.steps.n() - 1
             ));
         }
+        let mut items = std::collections::VecDeque::with_capacity(m.waiting.len());
         for (k, w) in m.waiting.iter().enumerate() {
             let at = format!("memory.waiting[{k}]");
-            self.pending.items.push_back(Waiting {
+            items.push_back(Waiting {
                 key: self.situation_key(&w.situation, &at)?,
                 action: self.checked_action(w.action, &at)?,
                 reward: checked_reward(w.reward, &at)?,
             });
         }
-        match (&m.waiting_end, m.waiting.is_empty()) {
-            (Some(end), false) => {
-                self.pending.end = self.situation_key(end, "memory.waiting_end")?
-            }
-            (None, true) => {}
+        let end = match (&m.waiting_end, m.waiting.is_empty()) {
+            (Some(end), false) => self.situation_key(end, "memory.waiting_end")?,
+            (None, true) => return Ok(()),
             _ => {
                 return bad(
                     "memory.waiting_end: given exactly when memory.waiting is not empty".into(),
                 );
             }
+        };
+        // Not empty, so `target.steps` > 1 (checked above): the n-step state is there.
+        if let Some(pending) = self.nstep.as_mut() {
+            pending.items = items;
+            pending.end = end;
         }
         Ok(())
     }

@@ -23,6 +23,7 @@ pub(crate) use params::{
     CapacityParams, CapacitySize, Compared, EliminationParams, NewViews, RuleBudget,
     SelectionParams, TargetSteps, TestParams, Trigger,
 };
+pub(crate) use replay::ReplayParams;
 pub use replay::{MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, Replay};
 pub use sections::{
     Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Evaluation, Generation,

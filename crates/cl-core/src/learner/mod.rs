@@ -21,6 +21,7 @@ mod winners;
 use cl_stats::Estimate;
 use rand::Rng;
 
+use crate::config::TargetSteps;
 use crate::introspect::{Census, Condition, Counters, RuleInfo};
 use crate::store::{NONE, Rule, Store};
 use crate::{LearnerConfig, Problem, ValidConfig};
@@ -86,12 +87,10 @@ pub struct Learner {
     pub(crate) recent: std::collections::VecDeque<u64>,
     /// Per detector combination, the decisions its rules took part in (`capacity.share`; empty without it).
     pub(crate) view_wins: Vec<u64>,
-    /// Experience replay's transitions (empty when replay is off).
-    pub(crate) replay: replay::ReplayBuffer,
-    /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.
-    replay_scratch: replay::ReplayScratch,
-    /// The transitions waiting for their n-step targets (empty with one-step targets).
-    pub(crate) pending: nstep::Pending,
+    /// Experience replay (`replay`; `None`: off).
+    pub(crate) replay: Option<replay::Replayer>,
+    /// The transitions waiting for their n-step targets (`target.steps` > 1; `None`: one-step targets).
+    pub(crate) nstep: Option<nstep::Pending>,
 }
 
 /// The active rules of a situation, kept while the rule set does not change, and the classification of the last
@@ -163,6 +162,12 @@ impl Learner {
     pub(crate) fn empty(problem: Problem, config: ValidConfig) -> Self {
         let subsets = problem.subsets();
         let actions = problem.num_actions();
+        let replay = config
+            .params
+            .replay
+            .map(|p| replay::Replayer::new(p, actions));
+        let nstep =
+            (config.params.target.steps != TargetSteps::OneStep).then(nstep::Pending::default);
         let view_wins = if config.params.budget.share() {
             vec![0; subsets]
         } else {
@@ -202,9 +207,8 @@ impl Learner {
             cap_anchor: None,
             recent: std::collections::VecDeque::new(),
             view_wins,
-            replay: replay::ReplayBuffer::default(),
-            replay_scratch: replay::ReplayScratch::new(actions),
-            pending: nstep::Pending::default(),
+            replay,
+            nstep,
         }
     }
 
@@ -299,12 +303,12 @@ impl Learner {
 
     /// Bytes held by the rule store (slab, index and bookkeeping, by container capacity) and the replay buffer.
     pub fn memory_bytes(&self) -> usize {
-        self.store.heap_bytes() + self.replay.heap_bytes()
+        self.store.heap_bytes() + self.replay.as_ref().map_or(0, |r| r.buffer.heap_bytes())
     }
 
     /// The number of transitions held by the replay buffer (0 when replay is off).
     pub fn replay_len(&self) -> usize {
-        self.replay.len()
+        self.replay.as_ref().map_or(0, |r| r.buffer.len())
     }
 
     /// The number of learning steps taken (the habituation clock; saturates at `u32::MAX`).

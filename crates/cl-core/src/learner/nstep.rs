@@ -45,6 +45,7 @@ impl Learner {
     /// [`LearnError::Overflow`]. The waiting transitions learned before the error stay learned.
     pub(super) fn step_n<R: Rng + ?Sized>(
         &mut self,
+        pending: &mut Pending,
         key: u64,
         a: u16,
         reward: f64,
@@ -52,13 +53,13 @@ impl Learner {
         rng: &mut R,
     ) -> Result<bool, LearnError> {
         let mut ticked = false;
-        if !self.pending.items.is_empty()
-            && (self.pending.end != key
+        if !pending.items.is_empty()
+            && (pending.end != key
                 || (matches!(self.config.params.target.steps, TargetSteps::Watkins { .. })
                     && self.exploratory(key, a)))
         {
-            let end = self.pending.end;
-            self.close(Some(end), &mut ticked, rng)?;
+            let end = pending.end;
+            self.close(pending, Some(end), &mut ticked, rng)?;
         }
         let newest = Waiting {
             key,
@@ -66,12 +67,12 @@ impl Learner {
             reward,
         };
         let Some(next) = next_key else {
-            self.pending.items.push_back(newest);
-            self.close(None, &mut ticked, rng)?;
+            pending.items.push_back(newest);
+            self.close(pending, None, &mut ticked, rng)?;
             return Ok(ticked);
         };
         let last = self.target(reward, next, rng);
-        if self.pending.items.len() + 1 < self.config.params.target.steps.n() as usize {
+        if pending.items.len() + 1 < self.config.params.target.steps.n() as usize {
             if !last.is_finite() {
                 return Err(LearnError::Overflow {
                     reward,
@@ -81,13 +82,12 @@ impl Learner {
         } else {
             // The oldest waiting transition's target: its rewards and those after it, then `last` n − 1 steps on.
             let gamma = self.config.params.target.gamma;
-            let target = self
-                .pending
+            let target = pending
                 .items
                 .iter()
                 .rev()
                 .fold(last, |g, w| w.reward + gamma * g);
-            let oldest = self.pending.items[0];
+            let oldest = pending.items[0];
             if !target.is_finite() {
                 return Err(LearnError::Overflow {
                     reward: oldest.reward,
@@ -104,10 +104,10 @@ impl Learner {
                 rng,
             )?;
             ticked = true;
-            self.pending.items.pop_front();
+            pending.items.pop_front();
         }
-        self.pending.items.push_back(newest);
-        self.pending.end = next;
+        pending.items.push_back(newest);
+        pending.end = next;
         Ok(ticked)
     }
 
@@ -140,11 +140,12 @@ impl Learner {
     /// state). The targets are computed once, before any update.
     fn close<R: Rng + ?Sized>(
         &mut self,
+        pending: &mut Pending,
         end: Option<u64>,
         ticked: &mut bool,
         rng: &mut R,
     ) -> Result<(), LearnError> {
-        let Some(newest) = self.pending.items.back().copied() else {
+        let Some(newest) = pending.items.back().copied() else {
             return Ok(());
         };
         let last = match end {
@@ -154,14 +155,14 @@ impl Learner {
         // Its classification would be handed over only with the last update; the next `select` classifies afresh.
         self.cache.classified = false;
         let gamma = self.config.params.target.gamma;
-        let mut targets = Vec::with_capacity(self.pending.items.len());
+        let mut targets = Vec::with_capacity(pending.items.len());
         targets.push(last);
-        for w in self.pending.items.iter().rev().skip(1) {
+        for w in pending.items.iter().rev().skip(1) {
             targets.push(w.reward + gamma * targets[targets.len() - 1]);
         }
         targets.reverse();
-        while let Some(w) = self.pending.items.front().copied() {
-            let target = targets[targets.len() - self.pending.items.len()];
+        while let Some(w) = pending.items.front().copied() {
+            let target = targets[targets.len() - pending.items.len()];
             if !target.is_finite() {
                 return Err(LearnError::Overflow {
                     reward: w.reward,
@@ -170,7 +171,7 @@ impl Learner {
             }
             self.learn_at(w.key, w.action, w.reward, target, None, !*ticked, rng)?;
             *ticked = true;
-            self.pending.items.pop_front();
+            pending.items.pop_front();
         }
         Ok(())
     }

@@ -8,6 +8,7 @@ use super::specific::{Specific, winner_value};
 use super::winners::{Cand, Comp, search, searches_store};
 use super::{Learner, index};
 use crate::TargetWinner;
+use crate::config::ReplayParams;
 
 /// The transitions of a replay batch read from the buffer at once.
 const REPLAY_BATCH: usize = 4;
@@ -80,8 +81,30 @@ impl ReplayBuffer {
 
 /// A replayed transition's buffers. The last target's winner candidates and competing rules stay in the learner's
 /// own scratch buffers, where the next `select` reuses them.
+/// Experience replay's state: its checked section, the buffer and the buffers of a replayed transition.
 #[derive(Debug, Clone)]
-pub(crate) struct ReplayScratch {
+pub(crate) struct Replayer {
+    /// The replay section.
+    params: ReplayParams,
+    /// The transitions.
+    pub(crate) buffer: ReplayBuffer,
+    /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.
+    scratch: ReplayScratch,
+}
+
+impl Replayer {
+    /// An empty buffer for `actions` actions.
+    pub(crate) fn new(params: ReplayParams, actions: usize) -> Self {
+        Replayer {
+            params,
+            buffer: ReplayBuffer::default(),
+            scratch: ReplayScratch::new(actions),
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+struct ReplayScratch {
     active: Vec<u32>,
     cands: Vec<Cand>,
     comp: Vec<Comp>,
@@ -90,7 +113,7 @@ pub(crate) struct ReplayScratch {
 }
 
 impl ReplayScratch {
-    pub(crate) fn new(actions: usize) -> Self {
+    fn new(actions: usize) -> Self {
         ReplayScratch {
             active: Vec::new(),
             cands: vec![Cand::EMPTY; actions],
@@ -106,22 +129,21 @@ impl Learner {
     /// new one included.
     pub(super) fn remember_and_replay<R: Rng + ?Sized>(
         &mut self,
+        replayer: &mut Replayer,
         key: u64,
         action: u16,
         reward: f64,
         next: Option<u64>,
         rng: &mut R,
     ) {
-        let Some(p) = self.config.params.replay else {
-            return;
-        };
+        let p = replayer.params;
         let t = Transition {
             key,
             action,
             reward,
             next,
         };
-        self.replay.push(t, p.capacity);
+        replayer.buffer.push(t, p.capacity);
         if !self.step.is_multiple_of(p.every) {
             return;
         }
@@ -133,18 +155,18 @@ impl Learner {
                 let mut batch = [t; REPLAY_BATCH];
                 let len = left.min(REPLAY_BATCH);
                 for b in &mut batch[..len] {
-                    *b = self.replay.slots()[index(rng, self.replay.len())];
+                    *b = replayer.buffer.slots()[index(rng, replayer.buffer.len())];
                 }
                 for b in &batch[..len] {
-                    self.replay_one(*b, p.rate, rng);
+                    self.replay_one(&mut replayer.scratch, *b, p.rate, rng);
                 }
                 left -= len;
             }
             return;
         }
         for _ in 0..p.per_step {
-            let t = self.replay.slots()[index(rng, self.replay.len())];
-            self.replay_one(t, p.rate, rng);
+            let t = replayer.buffer.slots()[index(rng, replayer.buffer.len())];
+            self.replay_one(&mut replayer.scratch, t, p.rate, rng);
         }
     }
 
@@ -156,13 +178,19 @@ impl Learner {
     /// Learns `t` again: its target (equation 3) with the current winners of its next situation, and each used rule
     /// with a sample moved towards it by `rate` / (1 + n), q only (n and e² unchanged). Neither the rule set nor
     /// any sample count changes, so the cached active rules and their classification stay valid.
-    fn replay_one<R: Rng + ?Sized>(&mut self, t: Transition, rate: f64, rng: &mut R) {
+    fn replay_one<R: Rng + ?Sized>(
+        &mut self,
+        scratch: &mut ReplayScratch,
+        t: Transition,
+        rate: f64,
+        rng: &mut R,
+    ) {
         let best = match t.next {
-            Some(next) => self.replay_best(next, rng),
+            Some(next) => self.replay_best(scratch, next, rng),
             None => f64::NEG_INFINITY,
         };
         let target = self.discounted(t.reward, best);
-        let mut active = std::mem::take(&mut self.replay_scratch.active);
+        let mut active = std::mem::take(&mut scratch.active);
         self.store
             .active_with_action(t.key, self.problem.key_bits_all(), t.action, &mut active);
         for &id in &active {
@@ -177,15 +205,20 @@ impl Learner {
             }
         }
         self.counters.replayed += 1;
-        self.replay_scratch.active = active;
+        scratch.active = active;
     }
 
     /// The max over actions of the q of the winners in the situation `next` (equation 3's second term), −∞ when no
     /// winner has a sample; the deterministic most-specific winners come from the search of `specific`.
-    fn replay_best<R: Rng + ?Sized>(&mut self, next: u64, rng: &mut R) -> f64 {
+    fn replay_best<R: Rng + ?Sized>(
+        &mut self,
+        scratch: &mut ReplayScratch,
+        next: u64,
+        rng: &mut R,
+    ) -> f64 {
         let p = &self.config.params.selection;
         if searches_store(p.winner) && !self.replay_draws() {
-            let mut winners = std::mem::take(&mut self.replay_scratch.specific);
+            let mut winners = std::mem::take(&mut scratch.specific);
             let bits = self.problem.key_bits_all();
             search(
                 p.winner,
@@ -199,23 +232,23 @@ impl Learner {
             let best = winners.iter().fold(f64::NEG_INFINITY, |best, c| {
                 best.max(winner_value(rules, c.rule, c.fallback, c.fallback_n, 0.0))
             });
-            self.replay_scratch.specific = winners;
+            scratch.specific = winners;
             return best;
         }
-        let mut active = std::mem::take(&mut self.replay_scratch.active);
+        let mut active = std::mem::take(&mut scratch.active);
         self.store
             .active(next, self.problem.key_bits_all(), &mut active);
-        self.swap_replay_scratch();
+        self.swap_replay_scratch(scratch);
         let best = self.best_winner_value(&active, false, rng);
-        self.swap_replay_scratch();
-        self.replay_scratch.active = active;
+        self.swap_replay_scratch(scratch);
+        scratch.active = active;
         best
     }
 
     /// Exchanges the winner buffers of the learner's scratch with replay's.
-    fn swap_replay_scratch(&mut self) {
-        std::mem::swap(&mut self.scratch.cands, &mut self.replay_scratch.cands);
-        std::mem::swap(&mut self.scratch.comp, &mut self.replay_scratch.comp);
+    fn swap_replay_scratch(&mut self, scratch: &mut ReplayScratch) {
+        std::mem::swap(&mut self.scratch.cands, &mut scratch.cands);
+        std::mem::swap(&mut self.scratch.comp, &mut scratch.comp);
     }
 }
 
@@ -303,8 +336,9 @@ mod tests {
                 .unwrap();
         }
         let before: Vec<_> = l.store.rules().iter().map(|r| r.est).collect();
-        let t = l.replay.slots()[0];
-        l.replay_one(t, 1.0, &mut rng);
+        let mut replayer = l.replay.take().unwrap();
+        let t = replayer.buffer.slots()[0];
+        l.replay_one(&mut replayer.scratch, t, 1.0, &mut rng);
         let mut moved = 0;
         for (b, r) in before.iter().zip(l.store.rules()) {
             assert_eq!((b.n(), b.e2().to_bits()), (r.est.n(), r.est.e2().to_bits()));

@@ -6,7 +6,7 @@ use rand::Rng;
 
 use super::Learner;
 use super::winners::{choose, classify, dispersion_upper};
-use crate::config::{CapacitySize, EliminationParams, TargetSteps};
+use crate::config::{CapacitySize, EliminationParams};
 use crate::{LearnError, Situation, TargetWinner};
 
 impl Learner {
@@ -93,8 +93,10 @@ impl Learner {
     ) -> Result<(), LearnError> {
         let (key, next_key) = self.checked_keys(situation, action, reward, next)?;
         let a = action as u16;
-        if self.config.params.target.steps != TargetSteps::OneStep {
-            if !self.step_n(key, a, reward, next_key, rng)? {
+        if let Some(mut pending) = self.nstep.take() {
+            let learned = self.step_n(&mut pending, key, a, reward, next_key, rng);
+            self.nstep = Some(pending);
+            if !learned? {
                 self.tick();
             }
         } else {
@@ -104,8 +106,9 @@ impl Learner {
             }
             self.learn_at(key, a, reward, target, next_key, true, rng)?;
         }
-        if self.config.params.replay.is_some() {
-            self.remember_and_replay(key, a, reward, next_key, rng);
+        if let Some(mut replayer) = self.replay.take() {
+            self.remember_and_replay(&mut replayer, key, a, reward, next_key, rng);
+            self.replay = Some(replayer);
         }
         if let Some(c) = self.config.params.budget.capacity() {
             match c.size {
