@@ -207,7 +207,7 @@ impl Learner {
             .filter(|&m| m.count_ones() >= 2 && p.combinable(m))
             .map(|m| ProbRepr {
                 detectors: p.combination_name(m),
-                p: self.gen_p[usize::from(m)],
+                p: self.generation_probabilities[usize::from(m)],
             })
             .collect();
         let rules = self
@@ -349,7 +349,7 @@ impl Learner {
                 ));
             }
             seen[usize::from(m)] = true;
-            l.gen_p[usize::from(m)] = g.p;
+            l.generation_probabilities[usize::from(m)] = g.p;
         }
         for m in 1..l.problem.subsets() as u16 {
             if m.count_ones() >= 2 && l.problem.combinable(m) && !seen[usize::from(m)] {

@@ -115,14 +115,16 @@ impl Learner {
                 } else {
                     // `generation_feedback`: the verdict only lowers the combination's probability.
                     let mask = usize::from(r.mask);
-                    let p = self.gen_p[mask]
+                    let p = self.generation_probabilities[mask]
                         * (1.0 - self.config.params.generation.probability.decrease);
-                    self.gen_p[mask] = p.max(self.config.params.generation.probability.min);
+                    self.generation_probabilities[mask] =
+                        p.max(self.config.params.generation.probability.min);
                 }
             } else {
                 let mask = usize::from(r.mask);
                 let inc = self.config.params.generation.probability.increase;
-                self.gen_p[mask] += inc * (1.0 - self.gen_p[mask]);
+                self.generation_probabilities[mask] +=
+                    inc * (1.0 - self.generation_probabilities[mask]);
             }
         }
         for &id in &removals {
@@ -156,8 +158,9 @@ impl Learner {
         }
         self.cache.epoch += 1;
         self.counters.eliminations += 1;
-        let p = self.gen_p[mask] * (1.0 - self.config.params.generation.probability.decrease);
-        self.gen_p[mask] = p.max(self.config.params.generation.probability.min);
+        let p = self.generation_probabilities[mask]
+            * (1.0 - self.config.params.generation.probability.decrease);
+        self.generation_probabilities[mask] = p.max(self.config.params.generation.probability.min);
     }
 
     /// Removes every rule redundant with one of its generalizations, deciding on the rule set as it is

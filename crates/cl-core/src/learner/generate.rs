@@ -86,7 +86,7 @@ impl Learner {
             if !weights.is_empty() {
                 weights.swap_remove(i);
             }
-            let p = self.gen_p[usize::from(m)];
+            let p = self.generation_probabilities[usize::from(m)];
             if p < 1.0 && uniform01(rng) >= p {
                 self.counters.generation_refused += 1;
             } else {

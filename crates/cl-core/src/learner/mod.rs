@@ -28,7 +28,7 @@ use crate::{LearnerConfig, Problem, ValidConfig};
 pub(crate) use nstep::Waiting;
 pub(crate) use replay::{ReplayBuffer, Transition};
 pub(crate) use trigger::ErrorTrack;
-use winners::{Cand, Comp, Plan};
+use winners::{ActionWinner, Competitor, Draws};
 
 /// The CL (Categorization and Learning) learner of Agostini & Celaya (2005), section 2.
 ///
@@ -67,7 +67,7 @@ pub struct Learner {
     pub(crate) config: ValidConfig,
     pub(crate) store: Store,
     /// Generation probability per detector mask.
-    pub(crate) gen_p: Vec<f64>,
+    pub(crate) generation_probabilities: Vec<f64>,
     pub(crate) counters: Counters,
     /// Learning steps so far (habituation clock), saturating.
     pub(crate) step: u32,
@@ -76,7 +76,7 @@ pub struct Learner {
     /// Buffers reused by every step (no allocation per step in the steady state).
     scratch: Scratch,
     /// The mask of all detectors.
-    full: u16,
+    all_detectors: u16,
     /// The empty rule and the running mean error (error trigger, parents' bias, crowding).
     pub(crate) errors: trigger::ErrorTrack,
     /// The next rule slot eviction examines ([`crate::Capacity`]).
@@ -110,7 +110,7 @@ struct ActiveCache {
     /// Each action's first candidate after [`winners::classify`] in the last target (equation 3).
     class_rules: Vec<u32>,
     /// The plan of draws of that classification.
-    class_plan: Plan,
+    class_plan: Draws,
     /// Whether `class_rules` and `class_plan` hold for `active` (the same rules, no threshold crossed since).
     classified: bool,
 }
@@ -119,9 +119,9 @@ struct ActiveCache {
 #[derive(Debug, Clone)]
 struct Scratch {
     /// One winner candidate per action.
-    cands: Vec<Cand>,
+    cands: Vec<ActionWinner>,
     /// The competing rules of a classification.
-    comp: Vec<Comp>,
+    comp: Vec<Competitor>,
     /// The updates of a learning step, computed before any is applied.
     updates: Vec<(u32, Estimate, f32, f32)>,
     /// Rules to remove (elimination, pruning).
@@ -174,7 +174,7 @@ impl Learner {
             Vec::new()
         };
         Learner {
-            gen_p: vec![config.params.generation.probability.initial; subsets],
+            generation_probabilities: vec![config.params.generation.probability.initial; subsets],
             store: Store::new(subsets),
             problem,
             config,
@@ -187,11 +187,11 @@ impl Learner {
                 active: Vec::with_capacity(64),
                 next_active: Vec::with_capacity(64),
                 class_rules: vec![NONE; actions],
-                class_plan: Plan::None,
+                class_plan: Draws::Nothing,
                 classified: false,
             },
             scratch: Scratch {
-                cands: vec![Cand::EMPTY; actions],
+                cands: vec![ActionWinner::EMPTY; actions],
                 comp: Vec::with_capacity(64),
                 updates: Vec::with_capacity(16),
                 removals: Vec::with_capacity(16),
@@ -201,7 +201,7 @@ impl Learner {
                 evict_marks: Vec::new(),
                 evict_marked: Vec::new(),
             },
-            full: (subsets - 1) as u16,
+            all_detectors: (subsets - 1) as u16,
             errors: trigger::ErrorTrack::default(),
             evict_hand: 0,
             cap_anchor: None,
@@ -295,7 +295,7 @@ impl Learner {
     pub fn generation_probability(&self, detectors: impl Into<crate::DetectorSet>) -> Option<f64> {
         let detectors = detectors.into().bits();
         if self.problem.combinable(detectors) && detectors.count_ones() >= 2 {
-            Some(self.gen_p[usize::from(detectors)])
+            Some(self.generation_probabilities[usize::from(detectors)])
         } else {
             None
         }

@@ -121,7 +121,7 @@ impl Learner {
             &self.store,
             &self.cache.active,
             &self.config.params.selection,
-            self.full,
+            self.all_detectors,
             &mut cands,
             &mut self.scratch.comp,
             &mut dispersion_upper,

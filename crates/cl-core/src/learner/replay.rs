@@ -5,7 +5,7 @@ use cl_stats::Estimate;
 use rand::Rng;
 
 use super::specific::{Specific, winner_value};
-use super::winners::{Cand, Comp, search, searches_store};
+use super::winners::{ActionWinner, Competitor, search, searches_store};
 use super::{Learner, index};
 use crate::TargetWinner;
 use crate::config::ReplayParams;
@@ -106,8 +106,8 @@ impl Replayer {
 #[derive(Debug, Clone)]
 struct ReplayScratch {
     active: Vec<u32>,
-    cands: Vec<Cand>,
-    comp: Vec<Comp>,
+    cands: Vec<ActionWinner>,
+    comp: Vec<Competitor>,
     /// The winners of the most-specific search, one per action.
     specific: Vec<Specific>,
 }
@@ -116,7 +116,7 @@ impl ReplayScratch {
     fn new(actions: usize) -> Self {
         ReplayScratch {
             active: Vec::new(),
-            cands: vec![Cand::EMPTY; actions],
+            cands: vec![ActionWinner::EMPTY; actions],
             comp: Vec::new(),
             specific: vec![Specific::EMPTY; actions],
         }

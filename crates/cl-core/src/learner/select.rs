@@ -4,7 +4,9 @@ use cl_stats::Estimate;
 use rand::Rng;
 
 use super::specific::{Specific, winner_value};
-use super::winners::{Cand, choose, classify, dispersion_upper, search, searches_store, winners};
+use super::winners::{
+    ActionWinner, choose, classify, dispersion_upper, search, searches_store, winners,
+};
 use super::{Learner, index, uniform01};
 use crate::config::Compared;
 use crate::store::NONE;
@@ -70,7 +72,7 @@ impl Learner {
                 &self.store,
                 &self.cache.active,
                 &self.config.params.selection,
-                self.full,
+                self.all_detectors,
                 &mut cands,
                 &mut self.scratch.comp,
             )
@@ -78,7 +80,7 @@ impl Learner {
         choose(
             &self.store,
             &self.config.params.selection,
-            self.full,
+            self.all_detectors,
             &mut cands,
             &self.scratch.comp,
             plan,
@@ -113,9 +115,9 @@ impl Learner {
     /// Every action's deterministic winner in the situation with packed key `key` under a winner rule other than
     /// one that searches the store (whose winners `greedy_searched` reads straight from it): the
     /// sampled dispersion replaced by its upper confidence bound. Own scratch, since the callers take `&self`.
-    pub(super) fn deterministic_winners(&self, key: u64) -> Vec<Cand> {
+    pub(super) fn deterministic_winners(&self, key: u64) -> Vec<ActionWinner> {
         let mut active = Vec::with_capacity(256);
-        let mut cands = vec![Cand::EMPTY; self.problem.num_actions()];
+        let mut cands = vec![ActionWinner::EMPTY; self.problem.num_actions()];
         let mut comp = Vec::with_capacity(256);
         self.store
             .active(key, self.problem.key_bits_all(), &mut active);
@@ -123,7 +125,7 @@ impl Learner {
             &self.store,
             &active,
             &self.config.params.selection,
-            self.full,
+            self.all_detectors,
             &mut cands,
             &mut comp,
             &mut dispersion_upper,
@@ -236,7 +238,7 @@ impl Learner {
 
     /// An action's value from its winner: q − k · standard error, or the fallback's q; −∞ without any sample.
     #[inline]
-    pub(super) fn value(&self, c: &Cand, k: f64) -> f64 {
+    pub(super) fn value(&self, c: &ActionWinner, k: f64) -> f64 {
         winner_value(self.store.rules(), c.rule, c.fallback, c.fallback_n, k)
     }
 

@@ -150,7 +150,7 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     use super::{Specific, most_specific, winner_value};
-    use crate::learner::winners::{Cand, dispersion_upper, winners};
+    use crate::learner::winners::{ActionWinner, dispersion_upper, winners};
     use crate::{Capacity, Detector, Learner, LearnerConfig, Problem, Victim};
 
     /// Five detectors of three features (the first two exclusive unless `free`), five actions.
@@ -170,14 +170,14 @@ mod tests {
     /// every situation of the problem.
     fn assert_same_winners(l: &Learner) {
         let p = l.problem();
-        let (bits, min, full) = (
+        let (bits, min, all_detectors) = (
             p.key_bits_all(),
             l.config.params.selection.min_samples,
-            l.full,
+            l.all_detectors,
         );
         let actions = p.num_actions();
         let (mut active, mut comp) = (Vec::new(), Vec::new());
-        let mut cands = vec![Cand::EMPTY; actions];
+        let mut cands = vec![ActionWinner::EMPTY; actions];
         let mut found = vec![Specific::EMPTY; actions];
         for code in 0..3u16.pow(5) {
             let f: Vec<u16> = (0..5).map(|i| code / 3u16.pow(i) % 3).collect();
@@ -188,7 +188,7 @@ mod tests {
                 store,
                 &active,
                 params,
-                full,
+                all_detectors,
                 &mut cands,
                 &mut comp,
                 &mut dispersion_upper,

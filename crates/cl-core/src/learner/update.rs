@@ -386,7 +386,7 @@ impl Learner {
             &self.store,
             active,
             &self.config.params.selection,
-            self.full,
+            self.all_detectors,
             &mut cands,
             &mut self.scratch.comp,
         );
@@ -399,7 +399,7 @@ impl Learner {
             TargetWinner::Sampled => choose(
                 &self.store,
                 &self.config.params.selection,
-                self.full,
+                self.all_detectors,
                 &mut cands,
                 &self.scratch.comp,
                 plan,
@@ -408,7 +408,7 @@ impl Learner {
             TargetWinner::Deterministic => choose(
                 &self.store,
                 &self.config.params.selection,
-                self.full,
+                self.all_detectors,
                 &mut cands,
                 &self.scratch.comp,
                 plan,

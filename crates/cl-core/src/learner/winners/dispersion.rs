@@ -1,7 +1,7 @@
 //! The paper's winner rule (section 2): every competing rule is a candidate; the lowest dispersion drawn from
 //! equation 1 wins.
 
-use super::{Cand, Comp, Plan, WinnerSelection, comp_of, track_fallback};
+use super::{ActionWinner, Competitor, Draws, WinnerSelection, competitor, track_fallback};
 use crate::store::{Hot, NONE};
 
 /// [`WinnerRule::Dispersion`](crate::WinnerRule::Dispersion).
@@ -14,15 +14,15 @@ impl WinnerSelection for Dispersion {
         active: &[u32],
         min: u32,
         all_detectors: u16,
-        winners: &mut [Cand],
-        competitors: &mut Vec<Comp>,
-    ) -> Plan {
+        winners: &mut [ActionWinner],
+        competitors: &mut Vec<Competitor>,
+    ) -> Draws {
         let _ = all_detectors;
         classify_rule(hot, active, min, winners, competitors)
     }
 
     #[inline(always)]
-    fn candidate(_: &Cand, _: u16, _: u16) -> bool {
+    fn candidate(_: &ActionWinner, _: u16, _: u16) -> bool {
         true
     }
 }
@@ -34,9 +34,9 @@ fn classify_rule(
     hot: &[Hot],
     active: &[u32],
     min: u32,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
+) -> Draws {
     for &id in active {
         let r = &hot[id as usize];
         let c = &mut cands[usize::from(r.action)];
@@ -47,7 +47,7 @@ fn classify_rule(
             c.rule = id;
         }
         c.ties += 1;
-        comp.push(comp_of(id, r));
+        comp.push(competitor(id, r));
     }
     // The fallbacks only where there is no competitor (rare once every action has been tried).
     if cands.iter().any(|c| c.rule == NONE) {
@@ -59,5 +59,5 @@ fn classify_rule(
             }
         }
     }
-    Plan::Pass
+    Draws::OverCompetitors
 }

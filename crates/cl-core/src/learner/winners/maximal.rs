@@ -1,7 +1,7 @@
 //! Specificity by inclusion: the competing rules whose view no other competing view of the same action strictly
 //! includes are the candidates; the lowest dispersion drawn from equation 1 among them wins.
 
-use super::{Cand, Comp, Plan, WinnerSelection, comp_of, track_fallback};
+use super::{ActionWinner, Competitor, Draws, WinnerSelection, competitor, track_fallback};
 use crate::store::{Hot, NONE};
 
 /// [`WinnerRule::Maximal`](crate::WinnerRule::Maximal).
@@ -14,14 +14,14 @@ impl WinnerSelection for Maximal {
         active: &[u32],
         min: u32,
         all_detectors: u16,
-        winners: &mut [Cand],
-        competitors: &mut Vec<Comp>,
-    ) -> Plan {
+        winners: &mut [ActionWinner],
+        competitors: &mut Vec<Competitor>,
+    ) -> Draws {
         classify_rule(hot, active, min, all_detectors, winners, competitors)
     }
 
     #[inline(always)]
-    fn candidate(c: &Cand, mask: u16, all_detectors: u16) -> bool {
+    fn candidate(c: &ActionWinner, mask: u16, all_detectors: u16) -> bool {
         !c.has_superset(mask, all_detectors)
     }
 }
@@ -33,10 +33,10 @@ fn classify_rule(
     hot: &[Hot],
     active: &[u32],
     min: u32,
-    full: u16,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
+    all_detectors: u16,
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
+) -> Draws {
     for &id in active {
         let r = &hot[id as usize];
         let c = &mut cands[usize::from(r.action)];
@@ -44,13 +44,13 @@ fn classify_rule(
         if r.n < min {
             continue;
         }
-        comp.push(comp_of(id, r));
+        comp.push(competitor(id, r));
         c.masks[usize::from(r.mask >> 6)] |= 1u64 << (r.mask & 63);
     }
     let mut any_ties = false;
-    for &Comp { id, action, mask } in comp.iter() {
+    for &Competitor { id, action, mask } in comp.iter() {
         let c = &mut cands[usize::from(action)];
-        if c.has_superset(mask, full) {
+        if c.has_superset(mask, all_detectors) {
             continue;
         }
         if c.rule == NONE {
@@ -59,5 +59,9 @@ fn classify_rule(
         c.ties += 1;
         any_ties |= c.ties > 1;
     }
-    if any_ties { Plan::Pass } else { Plan::None }
+    if any_ties {
+        Draws::OverCompetitors
+    } else {
+        Draws::Nothing
+    }
 }

@@ -18,7 +18,7 @@ use crate::store::{Hot, NONE, Rule, Store};
 /// One winner rule: which competing rules are an action's candidates, found without a draw ([`classify`]), and
 /// which of them the draws of equation 1 visit ([`choose`]). Static dispatch through [`with_winner_rule!`].
 pub(super) trait WinnerSelection {
-    /// Fills `winners` (one per action, reset to [`Cand::EMPTY`]) with each action's first candidate, its number of
+    /// Fills `winners` (one per action, reset to [`ActionWinner::EMPTY`]) with each action's first candidate, its number of
     /// candidates (`ties`) and its fallback, and `competitors` (empty) with the competing rules (at least `min`
     /// samples) in canonical order, unless every draw is among the remembered ties; returns the draws to make.
     fn classify(
@@ -26,13 +26,13 @@ pub(super) trait WinnerSelection {
         active: &[u32],
         min: u32,
         all_detectors: u16,
-        winners: &mut [Cand],
-        competitors: &mut Vec<Comp>,
-    ) -> Plan;
+        winners: &mut [ActionWinner],
+        competitors: &mut Vec<Competitor>,
+    ) -> Draws;
 
     /// Whether the competing rule with detector mask `mask` is a candidate of the action whose classification is
-    /// `winner` (the filter of [`Plan::Pass`]'s draws).
-    fn candidate(winner: &Cand, mask: u16, all_detectors: u16) -> bool;
+    /// `winner` (the filter of [`Draws::OverCompetitors`]'s draws).
+    fn candidate(winner: &ActionWinner, mask: u16, all_detectors: u16) -> bool;
 
     /// Whether [`WinnerSelection::search`] finds the deterministic winners straight from the store (no active-rule
     /// list, no classification); the greedy policy, the replayed targets and the one-time reduction then use it.
@@ -86,7 +86,7 @@ pub(super) fn search(
 
 /// The per-action result of winner selection.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Cand {
+pub(super) struct ActionWinner {
     /// The winner, or [`NONE`] when no active rule of the action has enough samples to compete.
     pub(super) rule: u32,
     /// The highest order among the competing rules (most-specific winner).
@@ -107,19 +107,19 @@ pub(super) struct Cand {
 /// Tied rules remembered per action in the first pass of [`winners`]; more ties trigger a second pass.
 pub(super) const TIED: usize = 4;
 
-impl Cand {
+impl ActionWinner {
     #[inline]
     pub(super) fn has_mask(&self, m: u16) -> bool {
         self.masks[usize::from(m >> 6)] & (1u64 << (m & 63)) != 0
     }
 
-    /// Whether a competing rule's mask strictly includes `m` (masks within `full`).
+    /// Whether a competing rule's mask strictly includes `m` (masks within `all_detectors`).
     #[inline]
-    pub(super) fn has_superset(&self, m: u16, full: u16) -> bool {
+    pub(super) fn has_superset(&self, m: u16, all_detectors: u16) -> bool {
         let mut s = m;
         loop {
             s = (s + 1) | m;
-            if s > full {
+            if s > all_detectors {
                 return false;
             }
             if self.has_mask(s) {
@@ -129,8 +129,8 @@ impl Cand {
     }
 }
 
-impl Cand {
-    pub(super) const EMPTY: Cand = Cand {
+impl ActionWinner {
+    pub(super) const EMPTY: ActionWinner = ActionWinner {
         rule: NONE,
         order: 0,
         ties: 0,
@@ -144,7 +144,7 @@ impl Cand {
 
 /// A competing rule, as collected by the first pass of [`winners`] for the passes that draw.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Comp {
+pub(super) struct Competitor {
     pub(super) id: u32,
     pub(super) action: u16,
     pub(super) mask: u16,
@@ -166,24 +166,24 @@ pub(super) fn winners<D: FnMut(&Estimate) -> f64>(
     store: &Store,
     active: &[u32],
     config: &SelectionParams,
-    full: u16,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
+    all_detectors: u16,
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
     draw: &mut D,
 ) {
-    let plan = classify(store, active, config, full, cands, comp);
-    choose(store, config, full, cands, comp, plan, draw);
+    let plan = classify(store, active, config, all_detectors, cands, comp);
+    choose(store, config, all_detectors, cands, comp, plan, draw);
 }
 
 /// The draws that [`choose`] has to make after [`classify`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Plan {
+pub(super) enum Draws {
     /// No action has a choice: every winner is known.
-    None,
+    Nothing,
     /// Draw among the tied rules remembered per action ([`WinnerRule::MostSpecific`]), action by action.
-    Tied,
-    /// Draw for every competing rule of an action with a choice, in canonical order.
-    Pass,
+    AmongTied,
+    /// Draw for every competing rule of an action with a choice that the rule's filter accepts, in canonical order.
+    OverCompetitors,
 }
 
 /// The part of [`winners`] that makes no draw: which rules compete (into `comp`, unless the draws are among the
@@ -195,20 +195,20 @@ pub(super) fn classify(
     store: &Store,
     active: &[u32],
     config: &SelectionParams,
-    full: u16,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
-    cands.fill(Cand::EMPTY);
+    all_detectors: u16,
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
+) -> Draws {
+    cands.fill(ActionWinner::EMPTY);
     comp.clear();
     let min = config.min_samples;
-    with_winner_rule!(config.winner, R => R::classify(store.hot(), active, min, full, cands, comp))
+    with_winner_rule!(config.winner, R => R::classify(store.hot(), active, min, all_detectors, cands, comp))
 }
 
-/// The competing rule `id` as [`Comp`].
+/// The competing rule `id` as [`Competitor`].
 #[inline]
-pub(super) fn comp_of(id: u32, r: &Hot) -> Comp {
-    Comp {
+pub(super) fn competitor(id: u32, r: &Hot) -> Competitor {
+    Competitor {
         id,
         action: r.action,
         mask: r.mask,
@@ -217,7 +217,7 @@ pub(super) fn comp_of(id: u32, r: &Hot) -> Comp {
 
 /// Keeps the active rule `id` as its action's fallback if it has more samples than the current one.
 #[inline]
-pub(super) fn track_fallback(c: &mut Cand, id: u32, n: u32) {
+pub(super) fn track_fallback(c: &mut ActionWinner, id: u32, n: u32) {
     if c.fallback == NONE || n > c.fallback_n {
         c.fallback = id;
         c.fallback_n = n;
@@ -231,16 +231,16 @@ pub(super) fn track_fallback(c: &mut Cand, id: u32, n: u32) {
 pub(super) fn choose<D: FnMut(&Estimate) -> f64>(
     store: &Store,
     config: &SelectionParams,
-    full: u16,
-    cands: &mut [Cand],
-    comp: &[Comp],
-    plan: Plan,
+    all_detectors: u16,
+    cands: &mut [ActionWinner],
+    comp: &[Competitor],
+    plan: Draws,
     draw: &mut D,
 ) {
     let rules = store.rules();
     match plan {
-        Plan::None => {}
-        Plan::Tied => {
+        Draws::Nothing => {}
+        Draws::AmongTied => {
             for c in cands.iter_mut().filter(|c| c.ties >= 2) {
                 for &id in &c.tied[..c.ties as usize] {
                     let s = draw(&rules[id as usize].est);
@@ -252,23 +252,23 @@ pub(super) fn choose<D: FnMut(&Estimate) -> f64>(
             }
         }
         // One loop per winner rule, so that the lowest-dispersion loop tests nothing but the number of candidates.
-        Plan::Pass => with_winner_rule!(config.winner, R => {
-            draw_pass(rules, comp, cands, draw, |c, m| R::candidate(c, m, full))
+        Draws::OverCompetitors => with_winner_rule!(config.winner, R => {
+            draw_pass(rules, comp, cands, draw, |c, m| R::candidate(c, m, all_detectors))
         }),
     }
 }
 
-/// The draws of [`Plan::Pass`]: every competing rule of an action with a choice that `candidate` (given the action's
-/// [`Cand`] and the rule's mask) accepts, in canonical order.
+/// The draws of [`Draws::OverCompetitors`]: every competing rule of an action with a choice that `candidate` (given the action's
+/// [`ActionWinner`] and the rule's mask) accepts, in canonical order.
 #[inline(always)]
 pub(super) fn draw_pass<D: FnMut(&Estimate) -> f64>(
     rules: &[Rule],
-    comp: &[Comp],
-    cands: &mut [Cand],
+    comp: &[Competitor],
+    cands: &mut [ActionWinner],
     draw: &mut D,
-    candidate: impl Fn(&Cand, u16) -> bool,
+    candidate: impl Fn(&ActionWinner, u16) -> bool,
 ) {
-    for &Comp { id, action, mask } in comp {
+    for &Competitor { id, action, mask } in comp {
         let c = &mut cands[usize::from(action)];
         if c.ties < 2 || !candidate(c, mask) {
             continue;
@@ -324,7 +324,7 @@ mod tests {
         for n in (0..UPPER_TABLE + 40).chain([50_000, u32::MAX]) {
             let e2 = if n < 2 { 0.0 } else { 0.37 + f64::from(n % 7) };
             let e = Estimate::from_parts(-1.5, e2, n).unwrap();
-            // The bound computed in full, as `dispersion_upper` defines it.
+            // The bound computed in all_detectors, as `dispersion_upper` defines it.
             let f = f64::from(n.saturating_sub(1).max(1));
             let h = 2.0 / (9.0 * f);
             let c = (1.0 - h - 1.644_853_626_951_472_2 * h.sqrt()).max(1e-4);

@@ -2,7 +2,7 @@
 //! order. Its deterministic winners are also found straight from the store (`learner::specific`).
 
 use super::super::specific::{Specific, most_specific};
-use super::{Cand, Comp, Plan, TIED, WinnerSelection, comp_of, track_fallback};
+use super::{ActionWinner, Competitor, Draws, TIED, WinnerSelection, competitor, track_fallback};
 use crate::store::{Hot, NONE, Store, order};
 
 /// [`WinnerRule::MostSpecific`](crate::WinnerRule::MostSpecific).
@@ -15,15 +15,15 @@ impl WinnerSelection for MostSpecific {
         active: &[u32],
         min: u32,
         all_detectors: u16,
-        winners: &mut [Cand],
-        competitors: &mut Vec<Comp>,
-    ) -> Plan {
+        winners: &mut [ActionWinner],
+        competitors: &mut Vec<Competitor>,
+    ) -> Draws {
         let _ = all_detectors;
         classify_rule(hot, active, min, winners, competitors)
     }
 
     #[inline(always)]
-    fn candidate(c: &Cand, mask: u16, _: u16) -> bool {
+    fn candidate(c: &ActionWinner, mask: u16, _: u16) -> bool {
         order(mask) == c.order
     }
 
@@ -42,9 +42,9 @@ fn classify_rule(
     hot: &[Hot],
     active: &[u32],
     min: u32,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
+) -> Draws {
     let mut any_ties = false;
     for &id in active {
         let r = &hot[id as usize];
@@ -69,14 +69,22 @@ fn classify_rule(
     }
     if cands.iter().all(|c| c.ties as usize <= TIED) {
         // Every tie is remembered: draw among the tied rules only.
-        return if any_ties { Plan::Tied } else { Plan::None };
+        return if any_ties {
+            Draws::AmongTied
+        } else {
+            Draws::Nothing
+        };
     }
     // More ties than remembered: the draws walk the competing rules.
     for &id in active {
         let r = &hot[id as usize];
         if r.n >= min {
-            comp.push(comp_of(id, r));
+            comp.push(competitor(id, r));
         }
     }
-    if any_ties { Plan::Pass } else { Plan::None }
+    if any_ties {
+        Draws::OverCompetitors
+    } else {
+        Draws::Nothing
+    }
 }
