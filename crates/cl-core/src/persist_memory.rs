@@ -98,8 +98,9 @@ impl Learner {
             })
             .collect();
         let recent: Vec<String> = self
-            .recent
+            .capacity
             .iter()
+            .flat_map(|c| c.recent.iter())
             .map(|&k| {
                 let mut s = String::with_capacity(16);
                 words(&mut s, k);
@@ -181,7 +182,10 @@ impl Learner {
                 .map_err(|e| PersistError::Inconsistent(format!("{at}: {e}")))?;
             recent.push_back(self.situation_key(&features, &at)?);
         }
-        self.recent = recent;
+        // A `consolidate` section is part of a capacity section: the learner has the capacity's state.
+        if let Some(state) = self.capacity.as_mut() {
+            state.recent = recent;
+        }
         Ok(())
     }
 

@@ -77,18 +77,19 @@ impl Learner {
 
     /// The `slots` field, `None` when the configuration has no capacity.
     pub(crate) fn slots_repr(&self) -> Option<SlotsRepr> {
+        let state = self.capacity.as_ref()?;
         self.saves_slots().then(|| SlotsRepr {
-            hand: self.evict_hand,
+            hand: state.hand,
             free: self.store.free_slots().to_vec(),
-            fall_from: self.cap_anchor,
-            wins: self.view_wins.clone(),
+            fall_from: state.fall_from,
+            wins: state.view_wins.clone(),
         })
     }
 
     /// The `errors` field, `None` when no option reads the empty rule or the mean error.
     pub(crate) fn errors_repr(&self) -> Option<ErrorsRepr> {
-        self.config.params.tracks_errors().then(|| {
-            let (empty, mean_error, count) = self.errors.parts();
+        self.errors.as_ref().map(|track| {
+            let (empty, mean_error, count) = track.parts();
             ErrorsRepr {
                 empty_rule: EmptyRuleRepr {
                     q: empty.q(),
@@ -121,7 +122,10 @@ impl Learner {
                 e.mean_error
             ));
         }
-        self.errors = ErrorTrack::from_parts(empty, e.mean_error, e.count);
+        // Kept only when an option reads it (as it is written only then).
+        if let Some(track) = self.errors.as_mut() {
+            *track = ErrorTrack::from_parts(empty, e.mean_error, e.count);
+        }
         Ok(())
     }
 
@@ -134,17 +138,20 @@ impl Learner {
     pub(crate) fn load_slots(&mut self, slots: Option<&SlotsRepr>) -> Result<(), PersistError> {
         if let Some(s) = slots {
             self.store.set_free(s.free.clone());
-            self.evict_hand = s.hand;
-            self.cap_anchor = s.fall_from;
-            if !s.wins.is_empty() {
-                if s.wins.len() != self.view_wins.len() {
-                    return bad(format!(
-                        "slots.wins has {} entries, the configuration needs {} (one per detector combination with capacity.share, none without)",
-                        s.wins.len(),
-                        self.view_wins.len()
-                    ));
+            let needed = self.capacity.as_ref().map_or(0, |c| c.view_wins.len());
+            if !s.wins.is_empty() && s.wins.len() != needed {
+                return bad(format!(
+                    "slots.wins has {} entries, the configuration needs {} (one per detector combination with capacity.share, none without)",
+                    s.wins.len(),
+                    needed
+                ));
+            }
+            if let Some(state) = self.capacity.as_mut() {
+                state.hand = s.hand;
+                state.fall_from = s.fall_from;
+                if !s.wins.is_empty() {
+                    state.view_wins.clone_from(&s.wins);
                 }
-                self.view_wins.clone_from(&s.wins);
             }
         }
         Ok(())

@@ -22,17 +22,21 @@ impl Learner {
         else {
             return;
         };
-        if c.records(self.step) {
-            if self.recent.len() == c.situations as usize {
-                self.recent.pop_front();
+        let (step, total) = (self.step, self.store.total());
+        let Some(state) = self.capacity.as_mut() else {
+            return;
+        };
+        if c.records(step) {
+            if state.recent.len() == c.situations as usize {
+                state.recent.pop_front();
             }
-            self.recent.push_back(key);
+            state.recent.push_back(key);
         }
-        if self.step >= c.step && self.store.total() > max_rules {
-            let keys: Vec<u64> = self.recent.drain(..).collect();
+        if step >= c.step && total > max_rules {
+            let keys: Vec<u64> = state.recent.drain(..).collect();
             self.reduce(max_rules, &keys, Some(now));
-        } else if self.step >= c.step {
-            self.recent.clear();
+        } else if step >= c.step {
+            state.recent.clear();
         }
     }
 

@@ -4,9 +4,51 @@
 use super::Learner;
 use crate::Victim;
 use crate::config::{CapacityParams, CapacitySize, Preferences, RuleBudget};
+
 use crate::store::{NONE, ORDER, order};
 
+/// The capacity's state (`capacity`; the learner holds it only under a capacity).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct CapacityState {
+    /// The next rule slot eviction examines.
+    pub(crate) hand: usize,
+    /// The rule count when a capacity schedule without `from` began to fall ([`crate::CapacitySchedule`]).
+    pub(crate) fall_from: Option<usize>,
+    /// The situations of the last steps before a one-time reduction ([`crate::Consolidate`]), oldest first.
+    pub(crate) recent: std::collections::VecDeque<u64>,
+    /// Per detector combination, the decisions its rules took part in (`capacity.share`; empty without it).
+    pub(crate) view_wins: Vec<u64>,
+}
+
+impl CapacityState {
+    /// The state of a new learner with `subsets` detector combinations, under the capacity `c`.
+    pub(crate) fn new(c: &CapacityParams, subsets: usize) -> Self {
+        CapacityState {
+            view_wins: if c.share {
+                vec![0; subsets]
+            } else {
+                Vec::new()
+            },
+            ..CapacityState::default()
+        }
+    }
+}
+
 impl Learner {
+    /// The rule count a capacity schedule without `from` falls from, once fixed.
+    #[inline]
+    fn fall_from(&self) -> Option<usize> {
+        self.capacity.as_ref().and_then(|c| c.fall_from)
+    }
+
+    /// Moves the eviction hand to the slot `hand`.
+    #[inline]
+    fn set_hand(&mut self, hand: usize) {
+        if let Some(c) = self.capacity.as_mut() {
+            c.hand = hand;
+        }
+    }
+
     /// Makes room for `n` new rules while the situation with packed key `key` is current; whether they fit.
     ///
     /// Under `generation.max_rules` the rules fit below the cap, and a refusal is counted. Under a capacity, rules
@@ -45,7 +87,7 @@ impl Learner {
     pub fn capacity_now(&self) -> Option<usize> {
         let c = self.config.params.budget.capacity()?;
         match c.size {
-            CapacitySize::Scheduled(s) => s.cap(c.max_rules, self.step, self.cap_anchor),
+            CapacitySize::Scheduled(s) => s.cap(c.max_rules, self.step, self.fall_from()),
             CapacitySize::Consolidated(r) => r.cap(c.max_rules, self.step),
             CapacitySize::Fixed => Some(c.max_rules),
         }
@@ -69,10 +111,14 @@ impl Learner {
         if self.step < s.start {
             return;
         }
-        if s.from.is_none() && self.cap_anchor.is_none() {
-            self.cap_anchor = Some(self.store.total());
+        let total = self.store.total();
+        if s.from.is_none()
+            && let Some(state) = self.capacity.as_mut()
+            && state.fall_from.is_none()
+        {
+            state.fall_from = Some(total);
         }
-        let Some(cap) = s.cap(max_rules, self.step, self.cap_anchor) else {
+        let Some(cap) = s.cap(max_rules, self.step, self.fall_from()) else {
             return;
         };
         while self.store.total() > cap {
@@ -160,15 +206,12 @@ impl Learner {
         let hot = self.store.hot();
         let min_order = u8::try_from(min_order).unwrap_or(u8::MAX);
         let len = hot.len();
+        let hand = self.capacity.as_ref().map_or(0, |c| c.hand);
         if len == 0 {
-            return self.evict_hand;
+            return hand;
         }
         // The hand is at most `len` after every step, so the remainder is needed only after a load.
-        let start = if self.evict_hand < len {
-            self.evict_hand
-        } else {
-            self.evict_hand % len
-        };
+        let start = if hand < len { hand } else { hand % len };
         let mut seen = 0;
         for (from, to) in [(start, len), (0, start)] {
             for (id, h) in hot[from..to].iter().enumerate().map(|(i, h)| (from + i, h)) {
@@ -195,7 +238,7 @@ impl Learner {
     /// samples than the best so far has a lower score (its age is below 2³²), so its last use is not read.
     fn scan_least_samples(&mut self, marks: &[u64], min_order: u32, candidates: u32) -> u32 {
         let (mut best, mut best_n, mut best_score) = (NONE, u32::MAX, f64::NEG_INFINITY);
-        self.evict_hand = self.walk(marks, min_order, candidates, |id| {
+        let hand = self.walk(marks, min_order, candidates, |id| {
             let n = self.store.hot()[id].n;
             if n <= best_n {
                 let score = self.eviction_score(id as u32, Victim::LeastSamples);
@@ -204,6 +247,7 @@ impl Learner {
                 }
             }
         });
+        self.set_hand(hand);
         best
     }
 
@@ -219,7 +263,7 @@ impl Learner {
         share: Option<(u64, u64)>,
     ) -> u32 {
         let (mut best, mut best_tier, mut best_score) = (NONE, 0, f64::NEG_INFINITY);
-        self.evict_hand = self.walk(marks, min_order, candidates, |id| {
+        let hand = self.walk(marks, min_order, candidates, |id| {
             let mut tier = self.eviction_tier(id as u32, prefs);
             let mask = self.store.rules()[id].mask;
             if let Some(totals) = share
@@ -237,6 +281,7 @@ impl Learner {
                 }
             }
         });
+        self.set_hand(hand);
         best
     }
 
@@ -252,7 +297,7 @@ impl Learner {
             Victim::Redundant if order(r.mask) < 2 => f64::MIN,
             Victim::Redundant => -self.least_distinction(id),
             Victim::Crowded => {
-                let s = self.errors.scale(crate::ErrorScale::EmptyRule);
+                let s = self.error_scale(crate::ErrorScale::EmptyRule);
                 let poor = if s > 0.0 {
                     1.0 + r.est.e2().sqrt() / s
                 } else {

@@ -36,13 +36,14 @@ impl Learner {
     /// The totals the share test compares with (`capacity.share`): the decisions of every combination of order ≥ 2
     /// and the rules of order ≥ 2; `None` without the option or before the first decision.
     pub(super) fn share_totals(&self) -> Option<(u64, u64)> {
-        if self.view_wins.is_empty() {
+        let view_wins = &self.capacity.as_ref()?.view_wins;
+        if view_wins.is_empty() {
             return None;
         }
         let (mut wins, mut rules) = (0u64, 0u64);
         for &m in self.store.live() {
             if order(m) >= 2 {
-                wins += self.view_wins[usize::from(m)];
+                wins += view_wins[usize::from(m)];
                 rules += u64::from(self.store.counts()[usize::from(m)]);
             }
         }
@@ -55,7 +56,12 @@ impl Learner {
     pub(super) fn over_share(&self, mask: u16, (wins, rules): (u64, u64)) -> bool {
         let m = usize::from(mask);
         u128::from(self.store.counts()[m]) * u128::from(wins)
-            > u128::from(self.view_wins[m]) * u128::from(rules)
+            > u128::from(
+                self.capacity
+                    .as_ref()
+                    .and_then(|c| c.view_wins.get(m).copied())
+                    .unwrap_or(0),
+            ) * u128::from(rules)
     }
 
     /// Counts one decision for the combination of each of action `a`'s most specific competing rules in the
@@ -71,13 +77,16 @@ impl Learner {
             .map(|h| order(h.mask))
             .max()
             .unwrap_or(0);
+        let Some(state) = self.capacity.as_mut() else {
+            return;
+        };
         if top < 2 {
             return;
         }
         for &id in &self.cache.active {
             let h = self.store.hot()[id as usize];
             if h.action == a && h.n >= min && order(h.mask) == top {
-                self.view_wins[usize::from(h.mask)] += 1;
+                state.view_wins[usize::from(h.mask)] += 1;
             }
         }
     }
@@ -339,17 +348,19 @@ mod tests {
         let mut r = <rand::rngs::Xoshiro256PlusPlus as rand::SeedableRng>::seed_from_u64(1);
         l.learn_terminal(&s, 0, -1.0, &mut r).unwrap();
         assert_eq!(
-            l.view_wins[0b011], 1,
+            wins(&l)[0b011],
+            1,
             "the most specific competing rule of action 0"
         );
         assert_eq!(
-            l.view_wins[0b111], 0,
+            wins(&l)[0b111],
+            0,
             "one sample before the update: not competing"
         );
-        assert_eq!(l.view_wins[0b101], 0, "another action's rule");
+        assert_eq!(wins(&l)[0b101], 0, "another action's rule");
         // Now the a+b+c rule competes and is the most specific: the decision is its combination's.
         l.learn_terminal(&s, 0, -1.0, &mut r).unwrap();
-        assert_eq!((l.view_wins[0b011], l.view_wins[0b111]), (1, 1));
+        assert_eq!((wins(&l)[0b011], wins(&l)[0b111]), (1, 1));
     }
 
     #[test]
@@ -366,8 +377,8 @@ mod tests {
             "before any decision: least samples"
         );
         // a+c holds two thirds of the rules and took a tenth of the decisions; a+b the rest.
-        l.view_wins[0b101] = 1;
-        l.view_wins[0b011] = 9;
+        l.capacity.as_mut().unwrap().view_wins[0b101] = 1;
+        l.capacity.as_mut().unwrap().view_wins[0b011] = 9;
         let v = share_victim(&mut l, key).unwrap();
         assert_eq!(
             l.store.rules()[v as usize].mask,
@@ -375,13 +386,18 @@ mod tests {
             "a+c is above its share"
         );
         // Without the option the same counts change nothing.
-        l.view_wins.clear();
+        l.capacity.as_mut().unwrap().view_wins.clear();
         assert_eq!(share_victim(&mut l, key), Some(young));
+    }
+
+    /// The decisions per detector combination of `capacity.share`.
+    fn wins(l: &Learner) -> &[u64] {
+        &l.capacity.as_ref().unwrap().view_wins
     }
 
     /// The victim under `least_samples` with the hand reset to the first slot.
     fn share_victim(l: &mut Learner, key: u64) -> Option<u32> {
-        l.evict_hand = 0;
+        l.capacity.as_mut().unwrap().hand = 0;
         l.victim(key, Victim::LeastSamples, 64)
     }
 }

@@ -17,7 +17,7 @@ impl Learner {
     /// Records the step in the empty rule and the mean error when an option reads them.
     pub(super) fn need(&mut self, a: u16, target: f64) -> bool {
         let trigger = self.config.params.generation.trigger;
-        let tracks_errors = self.config.params.tracks_errors();
+        let tracks_errors = self.errors.is_some();
         if trigger == Trigger::Always && !tracks_errors {
             return true;
         }
@@ -26,13 +26,13 @@ impl Learner {
             (best != NONE).then(|| (target - self.store.rules()[best as usize].est.q()).abs());
         let fires = match (error, trigger) {
             (None, _) | (Some(_), Trigger::Always) => true,
-            (Some(err), Trigger::Error(t)) => err > t.factor * self.errors.scale(t.scale),
+            (Some(err), Trigger::Error(t)) => err > t.factor * self.error_scale(t.scale),
             (Some(err), Trigger::Need(n)) => {
                 err > n.factor * self.store.rules()[best as usize].est.e2().sqrt() + n.floor
             }
         };
-        if tracks_errors {
-            self.errors.record(target, error);
+        if let Some(track) = self.errors.as_mut() {
+            track.record(target, error);
         }
         fires
     }
@@ -122,7 +122,7 @@ impl Learner {
             .params
             .generation
             .parents
-            .map(|s| self.errors.scale(s));
+            .map(|s| self.error_scale(s));
         let weight = |id: u32| {
             scale.map_or(1.0, |s| {
                 parent_weight((target - self.store.rules()[id as usize].est.q()).abs(), s)
@@ -248,7 +248,7 @@ mod tests {
             l.store
                 .set_estimate(id, Estimate::from_parts(q, 0.1, 10).unwrap());
         }
-        l.errors.record(0.0, Some(1.0));
+        l.errors.as_mut().unwrap().record(0.0, Some(1.0));
         l.cache.epoch += 1;
         l.refresh_active(key);
         assert!(l.candidate_masks(0, 0.0));

@@ -77,16 +77,12 @@ pub struct Learner {
     scratch: Scratch,
     /// The mask of all detectors.
     all_detectors: u16,
-    /// The empty rule and the running mean error (error trigger, parents' bias, crowding).
-    pub(crate) errors: trigger::ErrorTrack,
-    /// The next rule slot eviction examines ([`crate::Capacity`]).
-    pub(crate) evict_hand: usize,
-    /// The rule count when a capacity schedule without `from` began to fall ([`crate::CapacitySchedule`]).
-    pub(crate) cap_anchor: Option<usize>,
-    /// The situations of the last steps before a one-time reduction ([`crate::Consolidate`]), oldest first.
-    pub(crate) recent: std::collections::VecDeque<u64>,
-    /// Per detector combination, the decisions its rules took part in (`capacity.share`; empty without it).
-    pub(crate) view_wins: Vec<u64>,
+    /// The empty rule and the running mean error (error trigger, parents' bias, crowding; `None` when no option
+    /// reads them).
+    pub(crate) errors: Option<trigger::ErrorTrack>,
+    /// The capacity's state: eviction hand, schedule origin, a one-time reduction's situations, the decisions
+    /// of `capacity.share` (`capacity`; `None`: no capacity).
+    pub(crate) capacity: Option<evict::CapacityState>,
     /// Experience replay (`replay`; `None`: off).
     pub(crate) replay: Option<replay::Replayer>,
     /// The transitions waiting for their n-step targets (`target.steps` > 1; `None`: one-step targets).
@@ -168,11 +164,15 @@ impl Learner {
             .map(|p| replay::Replayer::new(p, actions));
         let nstep =
             (config.params.target.steps != TargetSteps::OneStep).then(nstep::Pending::default);
-        let view_wins = if config.params.budget.share() {
-            vec![0; subsets]
-        } else {
-            Vec::new()
-        };
+        let errors = config
+            .params
+            .tracks_errors()
+            .then(trigger::ErrorTrack::default);
+        let capacity = config
+            .params
+            .budget
+            .capacity()
+            .map(|c| evict::CapacityState::new(c, subsets));
         Learner {
             generation_probabilities: vec![config.params.generation.probability.initial; subsets],
             store: Store::new(subsets),
@@ -202,11 +202,8 @@ impl Learner {
                 evict_marked: Vec::new(),
             },
             all_detectors: (subsets - 1) as u16,
-            errors: trigger::ErrorTrack::default(),
-            evict_hand: 0,
-            cap_anchor: None,
-            recent: std::collections::VecDeque::new(),
-            view_wins,
+            errors,
+            capacity,
             replay,
             nstep,
         }

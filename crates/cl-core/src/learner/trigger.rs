@@ -72,6 +72,15 @@ pub(super) fn parent_weight(error: f64, s: f64) -> f64 {
     }
 }
 
+impl super::Learner {
+    /// The error scale `scale` of the error track (0 without the track, which every option that reads a scale
+    /// keeps: the learner holds it exactly when `Params::tracks_errors`).
+    #[inline]
+    pub(super) fn error_scale(&self, scale: ErrorScale) -> f64 {
+        self.errors.as_ref().map_or(0.0, |e| e.scale(scale))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
