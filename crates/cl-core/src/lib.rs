@@ -50,7 +50,7 @@
 //!     learner.learn(&s, a, reward, &s, &mut rng)?;
 //! }
 //! let high = learner.problem().situation(&[0.75, 0.5])?;
-//! assert_eq!(learner.greedy(&high), 1);
+//! assert_eq!(learner.greedy(&high)?, 1);
 //! println!("{} rules", learner.rules_total());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -74,10 +74,10 @@ mod store;
 pub use cl_stats::Estimate;
 pub use config::{
     Capacity, CapacitySchedule, Consolidate, Dominated, Elimination, EliminationSchedule,
-    ErrorScale, ErrorTrigger, Evaluation, FlatConfig, Generation, GenerationProbability,
-    Habituation, LearnerConfig, LearningRate, MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP,
-    MAX_TARGET_STEPS, Need, NewViewRules, Parents, Protect, Pruning, RedundancyTest, Replay,
-    Selection, Similarity, Subsume, Target, TargetWinner, ValidConfig, Victim, WinnerRule,
+    ErrorScale, ErrorTrigger, Evaluation, Generation, GenerationProbability, Habituation,
+    LearnerConfig, LearningRate, MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, MAX_TARGET_STEPS, Need,
+    NewViewRules, Parents, Protect, Pruning, RedundancyTest, Replay, Selection, Similarity,
+    Subsume, Target, TargetWinner, ValidConfig, Victim, WinnerRule,
 };
 pub use detectors::DetectorSet;
 pub use error::{ConfigError, LearnError, PersistError, ProblemError};

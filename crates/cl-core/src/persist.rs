@@ -35,17 +35,18 @@
 //! byte always hash differently; other changes collide with probability about 2⁻⁶⁴. It guards against corruption,
 //! not against a deliberate forgery.
 //!
-//! Version 1 (no checksum, the configuration as one flat list of fields, [`crate::FlatConfig`]) still loads.
+//! Version 1 (no checksum, the configuration as one flat list of fields) still loads.
 
 use serde::{Deserialize, Serialize};
 
 use cl_stats::Estimate;
 
+use crate::config::FlatConfig;
 use crate::introspect::Counters;
 use crate::persist_memory::MemoryRepr;
 use crate::persist_state::{ErrorsRepr, SlotsRepr, slot_order};
 use crate::store::NONE;
-use crate::{FlatConfig, Learner, LearnerConfig, PersistError, Problem, ValidConfig};
+use crate::{Learner, LearnerConfig, PersistError, Problem, ValidConfig};
 
 /// The `format` field of a rule file.
 pub const FORMAT: &str = "cl-core/rules";
@@ -168,30 +169,6 @@ fn checksum(payload: &Payload<LearnerConfig>) -> Result<String, PersistError> {
     Ok(format!("{CHECKSUM_PREFIX}{:016x}", fnv1a64(&canonical)))
 }
 
-/// The `e2` to write so that `Estimate::from_parts(q, e2, n)` rebuilds `est` bit for bit.
-///
-/// `Estimate` stores the population variance and reports the unbiased e² = v · n/(n − 1); converting back can be off
-/// by one unit in the last place, so the neighbours of e² are tried.
-pub(crate) fn exact_e2(est: &Estimate) -> f64 {
-    let e2 = est.e2();
-    let same = |x: f64| Estimate::from_parts(est.q(), x, est.n()).is_ok_and(|b| b == *est);
-    if same(e2) {
-        return e2;
-    }
-    let (mut up, mut down) = (e2, e2);
-    for _ in 0..16 {
-        up = up.next_up();
-        if same(up) {
-            return up;
-        }
-        down = down.next_down();
-        if down >= 0.0 && same(down) {
-            return down;
-        }
-    }
-    e2
-}
-
 impl Learner {
     /// The learner as a rule file (see the module documentation of the format).
     ///
@@ -230,7 +207,7 @@ impl Learner {
             .filter(|&m| m.count_ones() >= 2 && p.combinable(m))
             .map(|m| ProbRepr {
                 detectors: p.combination_name(m),
-                p: self.gen_p[usize::from(m)],
+                p: self.generation_probabilities[usize::from(m)],
             })
             .collect();
         let rules = self
@@ -238,14 +215,14 @@ impl Learner {
             .canonical_ids()
             .into_iter()
             .map(|id| {
-                let r = &self.store.rules[id as usize];
+                let r = &self.store.rules()[id as usize];
                 RuleRepr {
                     features: (0..nd)
                         .map(|i| (r.mask & (1 << i) != 0).then(|| p.feature_in_key(r.key, i)))
                         .collect(),
                     action: r.action,
                     q: r.est.q(),
-                    e2: exact_e2(&r.est),
+                    e2: r.est.e2(),
                     n: r.est.n(),
                     habit: f64::from(r.habit),
                     weight: f64::from(r.weight),
@@ -346,7 +323,7 @@ impl Learner {
     fn load_probabilities(&mut self, probabilities: &[ProbRepr]) -> Result<(), PersistError> {
         let l = self;
         let bad = |msg: String| Err(PersistError::Inconsistent(msg));
-        let pmin = l.config.p.generation_probability_min;
+        let pmin = l.config.params.generation.probability.min;
         let mut seen = vec![false; l.problem.subsets()];
         for g in probabilities {
             let Some(m) = (1..l.problem.subsets() as u16).find(|&m| {
@@ -372,7 +349,7 @@ impl Learner {
                 ));
             }
             seen[usize::from(m)] = true;
-            l.gen_p[usize::from(m)] = g.p;
+            l.generation_probabilities[usize::from(m)] = g.p;
         }
         for m in 1..l.problem.subsets() as u16 {
             if m.count_ones() >= 2 && l.problem.combinable(m) && !seen[usize::from(m)] {
@@ -413,9 +390,8 @@ impl Learner {
         }
         let id = self.store.insert(mask, key, r.action, r.last_used);
         self.store.set_estimate(id, est);
-        let rule = &mut self.store.rules[id as usize];
-        rule.habit = r.habit as f32;
-        rule.weight = r.weight as f32;
+        self.store
+            .set_habituation(id, r.habit as f32, r.weight as f32, r.last_used);
         Ok(())
     }
 
@@ -491,15 +467,15 @@ impl Learner {
             .map(|d| usize::from(d.features()))
             .sum::<usize>()
             * self.problem.num_actions();
-        let have1: usize = (0..nd).map(|i| self.store.counts[1 << i] as usize).sum();
+        let have1: usize = (0..nd).map(|i| self.store.counts()[1 << i] as usize).sum();
         // With evictable order-1 rules (`capacity.evict_order1`) some may be missing, never more than one each.
-        let evictable = self.config.p.economy.min_victim_order < 2;
+        let evictable = self.config.params.budget.min_victim_order() < 2;
         if have1 > order1 || (have1 < order1 && !evictable) {
             return inconsistent(format!(
                 "{have1} order-1 rules, every feature x action needs one ({order1})"
             ));
         }
-        if let Some(cap) = self.config.p.max_rules
+        if let crate::config::RuleBudget::Stop { max_rules: cap } = self.config.params.budget
             && self.store.total() > cap.max(order1)
         {
             return inconsistent(format!(

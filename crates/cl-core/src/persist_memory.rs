@@ -70,10 +70,10 @@ impl Learner {
                 let _ = write!(out, "{}", self.problem.feature_in_key(key, i));
             }
         };
-        let replay = (self.replay.len() > 0).then(|| ReplayRepr {
-            head: self.replay.head(),
-            transitions: self
-                .replay
+        let buffer = self.replay.as_ref().map(|r| &r.buffer);
+        let replay = buffer.filter(|b| b.len() > 0).map(|buffer| ReplayRepr {
+            head: buffer.head(),
+            transitions: buffer
                 .slots()
                 .iter()
                 .map(|t| {
@@ -87,10 +87,10 @@ impl Learner {
                 })
                 .collect(),
         });
-        let waiting: Vec<WaitingRepr> = self
-            .pending
-            .items
+        let pending = self.nstep.as_ref();
+        let waiting: Vec<WaitingRepr> = pending
             .iter()
+            .flat_map(|p| p.items.iter())
             .map(|w| WaitingRepr {
                 situation: features(w.key),
                 action: w.action,
@@ -98,8 +98,9 @@ impl Learner {
             })
             .collect();
         let recent: Vec<String> = self
-            .recent
+            .capacity
             .iter()
+            .flat_map(|c| c.recent.iter())
             .map(|&k| {
                 let mut s = String::with_capacity(16);
                 words(&mut s, k);
@@ -109,7 +110,9 @@ impl Learner {
         if replay.is_none() && waiting.is_empty() && recent.is_empty() {
             return None;
         }
-        let waiting_end = (!waiting.is_empty()).then(|| features(self.pending.end));
+        let waiting_end = pending
+            .filter(|p| !p.items.is_empty())
+            .map(|p| features(p.end));
         Some(MemoryRepr {
             replay,
             waiting,
@@ -125,7 +128,7 @@ impl Learner {
             return Ok(());
         };
         if let Some(r) = &m.replay {
-            let Some(p) = self.config.p.replay else {
+            let Some(p) = self.config.params.replay else {
                 return bad("memory.replay: the configuration has no replay section".into());
             };
             let mut slots = Vec::with_capacity(r.transitions.len());
@@ -133,12 +136,16 @@ impl Learner {
                 slots.push(self.parse_transition(t, &format!("memory.replay.transitions[{k}]"))?);
             }
             let len = slots.len();
-            self.replay = ReplayBuffer::from_slots(slots, r.head, p.capacity).ok_or_else(|| {
+            let buffer = ReplayBuffer::from_slots(slots, r.head, p.capacity).ok_or_else(|| {
                 PersistError::Inconsistent(format!(
                     "memory.replay: {len} transitions with head {} do not fit replay.capacity = {}",
                     r.head, p.capacity
                 ))
             })?;
+            // The configuration has a replay section, so the learner has its replay state.
+            if let Some(replayer) = self.replay.as_mut() {
+                replayer.buffer = buffer;
+            }
         }
         self.load_waiting(m)?;
         self.load_recent(m)
@@ -149,7 +156,11 @@ impl Learner {
         if m.recent.is_empty() {
             return Ok(());
         }
-        let Some(c) = self.config.p.economy.consolidate else {
+        let Some(crate::config::CapacityParams {
+            size: crate::config::CapacitySize::Consolidated(c),
+            ..
+        }) = self.config.params.budget.capacity()
+        else {
             return bad(
                 "memory.recent: the configuration has no capacity.consolidate section".into(),
             );
@@ -171,38 +182,45 @@ impl Learner {
                 .map_err(|e| PersistError::Inconsistent(format!("{at}: {e}")))?;
             recent.push_back(self.situation_key(&features, &at)?);
         }
-        self.recent = recent;
+        // A `consolidate` section is part of a capacity section: the learner has the capacity's state.
+        if let Some(state) = self.capacity.as_mut() {
+            state.recent = recent;
+        }
         Ok(())
     }
 
     /// The waiting transitions of n-step targets: at most `target.steps` − 1, with the situation they end in.
     fn load_waiting(&mut self, m: &MemoryRepr) -> Result<(), PersistError> {
-        if m.waiting.len() >= self.config.p.target_steps as usize {
+        if m.waiting.len() >= self.config.params.target.steps.n() as usize {
             return bad(format!(
                 "memory.waiting: {} transitions, target.steps = {} allows at most {}",
                 m.waiting.len(),
-                self.config.p.target_steps,
-                self.config.p.target_steps - 1
+                self.config.params.target.steps.n(),
+                self.config.params.target.steps.n() - 1
             ));
         }
+        let mut items = std::collections::VecDeque::with_capacity(m.waiting.len());
         for (k, w) in m.waiting.iter().enumerate() {
             let at = format!("memory.waiting[{k}]");
-            self.pending.items.push_back(Waiting {
+            items.push_back(Waiting {
                 key: self.situation_key(&w.situation, &at)?,
                 action: self.checked_action(w.action, &at)?,
                 reward: checked_reward(w.reward, &at)?,
             });
         }
-        match (&m.waiting_end, m.waiting.is_empty()) {
-            (Some(end), false) => {
-                self.pending.end = self.situation_key(end, "memory.waiting_end")?
-            }
-            (None, true) => {}
+        let end = match (&m.waiting_end, m.waiting.is_empty()) {
+            (Some(end), false) => self.situation_key(end, "memory.waiting_end")?,
+            (None, true) => return Ok(()),
             _ => {
                 return bad(
                     "memory.waiting_end: given exactly when memory.waiting is not empty".into(),
                 );
             }
+        };
+        // Not empty, so `target.steps` > 1 (checked above): the n-step state is there.
+        if let Some(pending) = self.nstep.as_mut() {
+            pending.items = items;
+            pending.end = end;
         }
         Ok(())
     }

@@ -1,9 +1,11 @@
 //! A one-time reduction of the rule set by the greedy decisions its rules make ([`crate::Consolidate`]).
 
 use super::Learner;
-use super::specific::{Specific, most_specific, winner_value};
+use super::specific::{Specific, winner_value};
+use super::winners::{search, searches_store};
+use crate::Situation;
+use crate::config::{CapacityParams, CapacitySize};
 use crate::store::{NONE, order};
-use crate::{Situation, WinnerRule};
 
 /// A decision of the greedy action outweighs any count of other actions' winners in the situations kept.
 const DECIDES: u64 = 1 << 32;
@@ -12,23 +14,29 @@ impl Learner {
     /// The end of a learning step under a [`crate::Consolidate`]: keeps the situation `key` of the steps before the
     /// reduction, and at its step reduces the set, never evicting a rule active in the situation `now`.
     pub(super) fn record_or_consolidate(&mut self, key: u64, now: u64) {
-        let (Some((max_rules, ..)), Some(c)) = (
-            self.config.p.economy.capacity,
-            self.config.p.economy.consolidate,
-        ) else {
+        let Some(&CapacityParams {
+            max_rules,
+            size: CapacitySize::Consolidated(c),
+            ..
+        }) = self.config.params.budget.capacity()
+        else {
             return;
         };
-        if c.records(self.step) {
-            if self.recent.len() == c.situations as usize {
-                self.recent.pop_front();
+        let (step, total) = (self.step, self.store.total());
+        let Some(state) = self.capacity.as_mut() else {
+            return;
+        };
+        if c.records(step) {
+            if state.recent.len() == c.situations as usize {
+                state.recent.pop_front();
             }
-            self.recent.push_back(key);
+            state.recent.push_back(key);
         }
-        if self.step >= c.step && self.store.total() > max_rules {
-            let keys: Vec<u64> = self.recent.drain(..).collect();
+        if step >= c.step && total > max_rules {
+            let keys: Vec<u64> = state.recent.drain(..).collect();
             self.reduce(max_rules, &keys, Some(now));
-        } else if self.step >= c.step {
-            self.recent.clear();
+        } else if step >= c.step {
+            state.recent.clear();
         }
     }
 
@@ -39,18 +47,23 @@ impl Learner {
     /// situations go, which leaves every greedy choice in them as it was; then, in up to three rounds with the
     /// decisions counted again after each, the rules that decide the fewest: a situation in which a rule is the
     /// winner of the greedy action counts as a decision, one in which it is another action's winner as a fraction
-    /// of one. Ties go to the fewest samples, then the least recently updated rule. A situation from another
-    /// problem has its features clamped into range.
-    pub fn consolidate(&mut self, max_rules: usize, situations: &[Situation]) -> usize {
-        let keys: Vec<u64> = situations
+    /// of one. Ties go to the fewest samples, then the least recently updated rule.
+    ///
+    /// # Errors
+    ///
+    /// [`LearnError::ForeignFeature`](crate::LearnError::ForeignFeature) or
+    /// [`LearnError::ForeignSituation`](crate::LearnError::ForeignSituation) when a situation was not made by this
+    /// learner's problem; the learner is then unchanged.
+    pub fn consolidate(
+        &mut self,
+        max_rules: usize,
+        situations: &[Situation],
+    ) -> Result<usize, crate::LearnError> {
+        let keys = situations
             .iter()
-            .map(|s| {
-                self.problem
-                    .key(s)
-                    .unwrap_or_else(|| self.problem.key_lenient(s))
-            })
-            .collect();
-        self.reduce(max_rules, &keys, None)
+            .map(|s| self.problem.key_checked(s, "situations"))
+            .collect::<Result<Vec<u64>, _>>()?;
+        Ok(self.reduce(max_rules, &keys, None))
     }
 
     fn reduce(&mut self, max_rules: usize, keys: &[u64], keep: Option<u64>) -> usize {
@@ -66,14 +79,14 @@ impl Learner {
                 break;
             }
             weight.clear();
-            weight.resize(self.store.rules.len(), 0u64);
+            weight.resize(self.store.rules().len(), 0u64);
             for &k in &keys {
                 self.count_decisions(k, &mut weight);
             }
             // (decisions, samples, last update, slot), the first removed first.
             let mut ranked: Vec<(u64, u32, u32, u32)> = self
                 .store
-                .rules
+                .rules()
                 .iter()
                 .enumerate()
                 .filter(|(_, r)| {
@@ -108,18 +121,25 @@ impl Learner {
     /// Adds to `weight` (per slot) the decisions of the rules in the situation `key`: [`DECIDES`] for the greedy
     /// action's winner (or fallback), 1 for every other action's.
     fn count_decisions(&self, key: u64, weight: &mut [u64]) {
-        let k = self.config.p.greedy_lower_bound;
+        let k = self.config.params.greedy.lower_bound;
         let na = self.problem.num_actions();
         let mut picks: Vec<(u32, f64)> = Vec::with_capacity(na);
-        if self.config.p.winner == WinnerRule::MostSpecific {
+        if searches_store(self.config.params.selection.winner) {
             let mut w = vec![Specific::EMPTY; na];
             let (bits, min) = (
                 self.problem.key_bits_all(),
-                self.config.p.min_samples_winner,
+                self.config.params.selection.min_samples,
             );
-            most_specific(&self.store, key, bits, min, &mut w);
+            search(
+                self.config.params.selection.winner,
+                &self.store,
+                key,
+                bits,
+                min,
+                &mut w,
+            );
             for c in &w {
-                let v = winner_value(&self.store.rules, c.rule, c.fallback, c.fallback_n, k);
+                let v = winner_value(self.store.rules(), c.rule, c.fallback, c.fallback_n, k);
                 picks.push((if c.rule != NONE { c.rule } else { c.fallback }, v));
             }
         } else {

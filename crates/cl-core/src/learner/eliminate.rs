@@ -4,13 +4,27 @@ use cl_stats::{Estimate, SimilarityTest};
 
 use super::Learner;
 use crate::EliminationSchedule;
+use crate::config::{EliminationParams, TestParams};
 use crate::store::NONE;
 
 impl Learner {
+    /// The redundancy test: the configured one, or the paper's with elimination off (for
+    /// [`Learner::eliminate_redundant`]).
+    #[inline]
+    fn test_params(&self) -> TestParams {
+        self.config
+            .params
+            .elimination
+            .test()
+            .copied()
+            .unwrap_or(TestParams::PAPER)
+    }
+
     /// Whether the redundancy test of a rule with `n` samples is due.
     pub(super) fn test_due(&self, n: u32) -> bool {
-        let m = self.config.p.elimination_min_samples;
-        match self.config.p.elimination_schedule {
+        let test = self.test_params();
+        let m = test.min_samples;
+        match test.schedule {
             EliminationSchedule::EveryUpdate => n >= m,
             EliminationSchedule::Doubling => {
                 n >= m && n.is_multiple_of(m) && (n / m).is_power_of_two()
@@ -21,8 +35,8 @@ impl Learner {
     /// Whether the rule in slot `id` is redundant with one of its existing generalizations (same action, proper
     /// sub-view), both with at least the test's `min_samples` samples, by the similarity test.
     pub(super) fn redundant(&self, id: u32) -> bool {
-        let r = &self.store.rules[id as usize];
-        let m = self.config.p.elimination_min_samples;
+        let r = &self.store.rules()[id as usize];
+        let m = self.test_params().min_samples;
         if r.order() < 2 || r.est.n() < m {
             return false;
         }
@@ -33,7 +47,7 @@ impl Learner {
     /// The statistics of the existing generalizations of the rule in slot `id`: the rules of the same action in
     /// its proper sub-views of order ≥ 1 that match its condition, from the largest sub-view mask down.
     pub(super) fn generalizations(&self, id: u32) -> impl Iterator<Item = &Estimate> + '_ {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         let mut s = (r.mask - 1) & r.mask;
         std::iter::from_fn(move || {
             while s != 0 {
@@ -43,7 +57,7 @@ impl Learner {
                     .store
                     .find(sub, r.key & self.problem.key_bits(sub), r.action);
                 if g != NONE {
-                    return Some(&self.store.rules[g as usize].est);
+                    return Some(&self.store.rules()[g as usize].est);
                 }
             }
             None
@@ -52,7 +66,7 @@ impl Learner {
 
     /// The similarity criterion of elimination: Welch's test, or equivalence within `elimination_tolerance`.
     pub(super) fn similar(&self, a: &Estimate, b: &Estimate) -> bool {
-        match self.config.p.elimination_tolerance {
+        match self.test_params().tolerance {
             None => self.config.test.as_ref().is_some_and(|t| t.similar(a, b)),
             Some(delta) => equivalent(a, b, delta),
         }
@@ -64,7 +78,7 @@ impl Learner {
         let now = self.step;
         let mut removals = std::mem::take(&mut self.scratch.removals);
         removals.clear();
-        for (id, r) in self.store.rules.iter().enumerate() {
+        for (id, r) in self.store.rules().iter().enumerate() {
             if r.mask != 0
                 && r.order() >= 2
                 && r.est.n() < min
@@ -87,25 +101,30 @@ impl Learner {
         let mut removals = std::mem::take(&mut self.scratch.removals);
         removals.clear();
         for &(id, est, _, _) in updates {
-            let r = &self.store.rules[id as usize];
+            let r = &self.store.rules()[id as usize];
             if r.order() < 2 || !self.test_due(est.n()) {
                 continue;
             }
             self.counters.elimination_tests += 1;
             if self.redundant(id) {
-                if self.config.p.elimination {
+                if matches!(
+                    self.config.params.elimination,
+                    EliminationParams::Remove { .. }
+                ) {
                     removals.push(id);
                 } else {
                     // `generation_feedback`: the verdict only lowers the combination's probability.
                     let mask = usize::from(r.mask);
-                    let p =
-                        self.gen_p[mask] * (1.0 - self.config.p.generation_probability_decrease);
-                    self.gen_p[mask] = p.max(self.config.p.generation_probability_min);
+                    let p = self.generation_probabilities[mask]
+                        * (1.0 - self.config.params.generation.probability.decrease);
+                    self.generation_probabilities[mask] =
+                        p.max(self.config.params.generation.probability.min);
                 }
             } else {
                 let mask = usize::from(r.mask);
-                let inc = self.config.p.generation_probability_increase;
-                self.gen_p[mask] += inc * (1.0 - self.gen_p[mask]);
+                let inc = self.config.params.generation.probability.increase;
+                self.generation_probabilities[mask] +=
+                    inc * (1.0 - self.generation_probabilities[mask]);
             }
         }
         for &id in &removals {
@@ -115,18 +134,22 @@ impl Learner {
     }
 
     pub(super) fn eliminate(&mut self, id: u32) {
-        let r = self.store.rules[id as usize];
+        let r = self.store.rules()[id as usize];
         if r.mask == 0 {
             return; // already removed with a sibling
         }
         let mask = usize::from(r.mask);
         self.store.remove(id);
-        if self.config.p.eliminate_untested_siblings {
-            let min = self.config.p.elimination_min_samples;
+        if let EliminationParams::Remove {
+            test,
+            untested_siblings: true,
+        } = self.config.params.elimination
+        {
+            let min = test.min_samples;
             let mut s = self.store.head(r.mask, r.key);
             while s != NONE {
-                let next = self.store.hot[s as usize].next;
-                if self.store.rules[s as usize].est.n() < min {
+                let next = self.store.hot()[s as usize].next;
+                if self.store.rules()[s as usize].est.n() < min {
                     self.store.remove(s);
                     self.counters.eliminations += 1;
                 }
@@ -135,8 +158,9 @@ impl Learner {
         }
         self.cache.epoch += 1;
         self.counters.eliminations += 1;
-        let p = self.gen_p[mask] * (1.0 - self.config.p.generation_probability_decrease);
-        self.gen_p[mask] = p.max(self.config.p.generation_probability_min);
+        let p = self.generation_probabilities[mask]
+            * (1.0 - self.config.params.generation.probability.decrease);
+        self.generation_probabilities[mask] = p.max(self.config.params.generation.probability.min);
     }
 
     /// Removes every rule redundant with one of its generalizations, deciding on the rule set as it is
@@ -147,7 +171,7 @@ impl Learner {
     ///
     /// With elimination off, the test is the paper's ([`crate::RedundancyTest::default`]).
     pub fn eliminate_redundant(&mut self) -> usize {
-        if self.config.test.is_none() && self.config.p.elimination_tolerance.is_none() {
+        if self.config.test.is_none() && self.test_params().tolerance.is_none() {
             // Elimination off: the paper's Welch test at 0.05, built for this sweep.
             self.config.test = SimilarityTest::new(0.05).ok().map(std::sync::Arc::new);
         }

@@ -3,25 +3,68 @@
 
 use super::Learner;
 use crate::Victim;
-use crate::config::Preferences;
+use crate::config::{CapacityParams, CapacitySize, Preferences, RuleBudget};
+
 use crate::store::{NONE, ORDER, order};
 
+/// The capacity's state (`capacity`; the learner holds it only under a capacity).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct CapacityState {
+    /// The next rule slot eviction examines.
+    pub(crate) hand: usize,
+    /// The rule count when a capacity schedule without `from` began to fall ([`crate::CapacitySchedule`]).
+    pub(crate) fall_from: Option<usize>,
+    /// The situations of the last steps before a one-time reduction ([`crate::Consolidate`]), oldest first.
+    pub(crate) recent: std::collections::VecDeque<u64>,
+    /// Per detector combination, the decisions its rules took part in (`capacity.share`; empty without it).
+    pub(crate) view_wins: Vec<u64>,
+}
+
+impl CapacityState {
+    /// The state of a new learner with `subsets` detector combinations, under the capacity `c`.
+    pub(crate) fn new(c: &CapacityParams, subsets: usize) -> Self {
+        CapacityState {
+            view_wins: if c.share {
+                vec![0; subsets]
+            } else {
+                Vec::new()
+            },
+            ..CapacityState::default()
+        }
+    }
+}
+
 impl Learner {
+    /// The rule count a capacity schedule without `from` falls from, once fixed.
+    #[inline]
+    fn fall_from(&self) -> Option<usize> {
+        self.capacity.as_ref().and_then(|c| c.fall_from)
+    }
+
+    /// Moves the eviction hand to the slot `hand`.
+    #[inline]
+    fn set_hand(&mut self, hand: usize) {
+        if let Some(c) = self.capacity.as_mut() {
+            c.hand = hand;
+        }
+    }
+
     /// Makes room for `n` new rules while the situation with packed key `key` is current; whether they fit.
     ///
     /// Under `generation.max_rules` the rules fit below the cap, and a refusal is counted. Under a capacity, rules
     /// are evicted (never a rule active in `key`, nor an order-1 rule unless `capacity.evict_order1`) until the `n`
     /// fit; a refusal is counted only when no rule can be evicted.
     pub(super) fn room_for(&mut self, n: usize, key: u64) -> bool {
-        if let Some(cap) = self.config.p.max_rules {
-            if self.store.total() + n > cap {
-                self.counters.generation_capped += 1;
-                return false;
+        let (victim, candidates) = match self.config.params.budget {
+            RuleBudget::Unbounded => return true,
+            RuleBudget::Stop { max_rules } => {
+                if self.store.total() + n > max_rules {
+                    self.counters.generation_capped += 1;
+                    return false;
+                }
+                return true;
             }
-            return true;
-        }
-        let Some((_, victim, candidates)) = self.config.p.economy.capacity else {
-            return true;
+            RuleBudget::Evict(c) => (c.victim, c.candidates),
         };
         let Some(cap) = self.capacity_now() else {
             return true;
@@ -42,12 +85,11 @@ impl Learner {
     /// scheduled cap, or under a [`crate::Consolidate`] `from` before its step; `None` when no cap holds now (no
     /// capacity, or a schedule or a reduction without `from` before its `start` or `step`).
     pub fn capacity_now(&self) -> Option<usize> {
-        let (max_rules, ..) = self.config.p.economy.capacity?;
-        let economy = &self.config.p.economy;
-        match (economy.schedule, economy.consolidate) {
-            (Some(s), _) => s.cap(max_rules, self.step, self.cap_anchor),
-            (None, Some(c)) => c.cap(max_rules, self.step),
-            (None, None) => Some(max_rules),
+        let c = self.config.params.budget.capacity()?;
+        match c.size {
+            CapacitySize::Scheduled(s) => s.cap(c.max_rules, self.step, self.fall_from()),
+            CapacitySize::Consolidated(r) => r.cap(c.max_rules, self.step),
+            CapacitySize::Fixed => Some(c.max_rules),
         }
     }
 
@@ -56,19 +98,27 @@ impl Learner {
     /// nor a rule active in the situation `key`) until the set fits the cap: as many rules as the cap fell in this
     /// step, unless an earlier step found no rule to evict (every rule of order ≥ 2 active in its situation).
     pub(super) fn shrink(&mut self, key: u64) {
-        let (Some((max_rules, victim, candidates)), Some(s)) = (
-            self.config.p.economy.capacity,
-            self.config.p.economy.schedule,
-        ) else {
+        let Some(&CapacityParams {
+            max_rules,
+            victim,
+            candidates,
+            size: CapacitySize::Scheduled(s),
+            ..
+        }) = self.config.params.budget.capacity()
+        else {
             return;
         };
         if self.step < s.start {
             return;
         }
-        if s.from.is_none() && self.cap_anchor.is_none() {
-            self.cap_anchor = Some(self.store.total());
+        let total = self.store.total();
+        if s.from.is_none()
+            && let Some(state) = self.capacity.as_mut()
+            && state.fall_from.is_none()
+        {
+            state.fall_from = Some(total);
         }
-        let Some(cap) = s.cap(max_rules, self.step, self.cap_anchor) else {
+        let Some(cap) = s.cap(max_rules, self.step, self.fall_from()) else {
             return;
         };
         while self.store.total() > cap {
@@ -89,10 +139,15 @@ impl Learner {
     /// The scan reads each slot's hot record (its order and n) and a bit that marks the situation's active rules,
     /// set before it from the situation's views and cleared after it, instead of testing each slot's key.
     pub(super) fn victim(&mut self, key: u64, victim: Victim, candidates: u32) -> Option<u32> {
-        let prefs = self.config.p.economy.preferences;
+        let prefs = self
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         let mut marks = std::mem::take(&mut self.scratch.evict_marks);
         let mut marked = std::mem::take(&mut self.scratch.evict_marked);
-        let min_order = self.config.p.economy.min_victim_order;
+        let min_order = self.config.params.budget.min_victim_order();
         self.mark_active(key, min_order, &mut marks, &mut marked);
         let share = self.share_totals();
         let plain = prefs.protect.is_none()
@@ -115,13 +170,13 @@ impl Learner {
     /// Sets in `marks` (one bit per slot) the bit of every rule of order ≥ `min_order` active in the situation `key`,
     /// and lists those rules in `marked`; `marks` is all clear on entry and grows to cover every slot.
     fn mark_active(&self, key: u64, min_order: u32, marks: &mut Vec<u64>, marked: &mut Vec<u32>) {
-        let words = self.store.rules.len().div_ceil(64);
+        let words = self.store.rules().len().div_ceil(64);
         if marks.len() < words {
             marks.resize(words, 0);
         }
         marked.clear();
         let bits = self.problem.key_bits_all();
-        for &m in &self.store.live {
+        for &m in self.store.live() {
             if order(m) < min_order {
                 continue;
             }
@@ -129,7 +184,7 @@ impl Learner {
             while id != NONE {
                 marks[id as usize >> 6] |= 1 << (id & 63);
                 marked.push(id);
-                id = self.store.hot[id as usize].next;
+                id = self.store.hot()[id as usize].next;
             }
         }
     }
@@ -148,18 +203,15 @@ impl Learner {
         candidates: u32,
         mut visit: impl FnMut(usize),
     ) -> usize {
-        let hot = &self.store.hot[..];
+        let hot = self.store.hot();
         let min_order = u8::try_from(min_order).unwrap_or(u8::MAX);
         let len = hot.len();
+        let hand = self.capacity.as_ref().map_or(0, |c| c.hand);
         if len == 0 {
-            return self.evict_hand;
+            return hand;
         }
         // The hand is at most `len` after every step, so the remainder is needed only after a load.
-        let start = if self.evict_hand < len {
-            self.evict_hand
-        } else {
-            self.evict_hand % len
-        };
+        let start = if hand < len { hand } else { hand % len };
         let mut seen = 0;
         for (from, to) in [(start, len), (0, start)] {
             for (id, h) in hot[from..to].iter().enumerate().map(|(i, h)| (from + i, h)) {
@@ -186,8 +238,8 @@ impl Learner {
     /// samples than the best so far has a lower score (its age is below 2³²), so its last use is not read.
     fn scan_least_samples(&mut self, marks: &[u64], min_order: u32, candidates: u32) -> u32 {
         let (mut best, mut best_n, mut best_score) = (NONE, u32::MAX, f64::NEG_INFINITY);
-        self.evict_hand = self.walk(marks, min_order, candidates, |id| {
-            let n = self.store.hot[id].n;
+        let hand = self.walk(marks, min_order, candidates, |id| {
+            let n = self.store.hot()[id].n;
             if n <= best_n {
                 let score = self.eviction_score(id as u32, Victim::LeastSamples);
                 if score > best_score {
@@ -195,6 +247,7 @@ impl Learner {
                 }
             }
         });
+        self.set_hand(hand);
         best
     }
 
@@ -210,9 +263,9 @@ impl Learner {
         share: Option<(u64, u64)>,
     ) -> u32 {
         let (mut best, mut best_tier, mut best_score) = (NONE, 0, f64::NEG_INFINITY);
-        self.evict_hand = self.walk(marks, min_order, candidates, |id| {
+        let hand = self.walk(marks, min_order, candidates, |id| {
             let mut tier = self.eviction_tier(id as u32, prefs);
-            let mask = self.store.rules[id].mask;
+            let mask = self.store.rules()[id].mask;
             if let Some(totals) = share
                 && tier == super::evict_tiers::ORDINARY
                 && order(mask) >= 2
@@ -228,12 +281,13 @@ impl Learner {
                 }
             }
         });
+        self.set_hand(hand);
         best
     }
 
     /// How strongly `victim` wants the rule in slot `id` evicted (higher: sooner).
     fn eviction_score(&self, id: u32, victim: Victim) -> f64 {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         let age = f64::from(self.step.wrapping_sub(r.last_used));
         match victim {
             Victim::LeastSamples => age - f64::from(r.est.n()) * 4_294_967_296.0,
@@ -243,13 +297,13 @@ impl Learner {
             Victim::Redundant if order(r.mask) < 2 => f64::MIN,
             Victim::Redundant => -self.least_distinction(id),
             Victim::Crowded => {
-                let s = self.errors.scale(crate::ErrorScale::EmptyRule);
+                let s = self.error_scale(crate::ErrorScale::EmptyRule);
                 let poor = if s > 0.0 {
                     1.0 + r.est.e2().sqrt() / s
                 } else {
                     1.0
                 };
-                f64::from(self.store.counts[usize::from(r.mask)]) * poor
+                f64::from(self.store.counts()[usize::from(r.mask)]) * poor
             }
         }
     }
@@ -258,7 +312,7 @@ impl Learner {
     /// generalizations (same action, proper sub-view); a statistic with fewer than 2 samples on either side is 2.
     fn least_distinction(&self, id: u32) -> f64 {
         const UNTESTED: f64 = 2.0;
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         self.generalizations(id)
             .map(|ge| {
                 if r.est.n() < 2 || ge.n() < 2 {

@@ -17,7 +17,7 @@ impl Learner {
     /// The tier of the rule in slot `id` (order ≥ 2) under the preferences `prefs`; [`ORDINARY`] when all are off.
     #[inline]
     pub(super) fn eviction_tier(&self, id: u32, prefs: &Preferences) -> u8 {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         if let Some((samples, age)) = prefs.protect
             && r.est.n() < samples
             && self.step.wrapping_sub(r.last_used) < age
@@ -36,14 +36,15 @@ impl Learner {
     /// The totals the share test compares with (`capacity.share`): the decisions of every combination of order ≥ 2
     /// and the rules of order ≥ 2; `None` without the option or before the first decision.
     pub(super) fn share_totals(&self) -> Option<(u64, u64)> {
-        if self.view_wins.is_empty() {
+        let view_wins = &self.capacity.as_ref()?.view_wins;
+        if view_wins.is_empty() {
             return None;
         }
         let (mut wins, mut rules) = (0u64, 0u64);
-        for &m in &self.store.live {
+        for &m in self.store.live() {
             if order(m) >= 2 {
-                wins += self.view_wins[usize::from(m)];
-                rules += u64::from(self.store.counts[usize::from(m)]);
+                wins += view_wins[usize::from(m)];
+                rules += u64::from(self.store.counts()[usize::from(m)]);
             }
         }
         (wins > 0).then_some((wins, rules))
@@ -54,30 +55,38 @@ impl Learner {
     #[inline]
     pub(super) fn over_share(&self, mask: u16, (wins, rules): (u64, u64)) -> bool {
         let m = usize::from(mask);
-        u128::from(self.store.counts[m]) * u128::from(wins)
-            > u128::from(self.view_wins[m]) * u128::from(rules)
+        u128::from(self.store.counts()[m]) * u128::from(wins)
+            > u128::from(
+                self.capacity
+                    .as_ref()
+                    .and_then(|c| c.view_wins.get(m).copied())
+                    .unwrap_or(0),
+            ) * u128::from(rules)
     }
 
     /// Counts one decision for the combination of each of action `a`'s most specific competing rules in the
     /// current situation (the highest order ≥ 2 with at least `selection.min_samples` samples, before the update).
     pub(super) fn count_wins(&mut self, a: u16) {
-        let min = self.config.p.min_samples_winner;
+        let min = self.config.params.selection.min_samples;
         let top = self
             .cache
             .active
             .iter()
-            .map(|&id| &self.store.hot[id as usize])
+            .map(|&id| &self.store.hot()[id as usize])
             .filter(|h| h.action == a && h.n >= min)
             .map(|h| order(h.mask))
             .max()
             .unwrap_or(0);
+        let Some(state) = self.capacity.as_mut() else {
+            return;
+        };
         if top < 2 {
             return;
         }
         for &id in &self.cache.active {
-            let h = self.store.hot[id as usize];
+            let h = self.store.hot()[id as usize];
             if h.action == a && h.n >= min && order(h.mask) == top {
-                self.view_wins[usize::from(h.mask)] += 1;
+                state.view_wins[usize::from(h.mask)] += 1;
             }
         }
     }
@@ -85,7 +94,7 @@ impl Learner {
     /// Whether a generalization of the rule in slot `id` (the same action, a proper sub-view of order ≥ 1) has at
     /// least `min` samples and either a dispersion sqrt(e²) ≤ `tol` or, the rule having a sample, a q within `tol`.
     fn is_subsumed(&self, id: u32, min: u32, tol: f64) -> bool {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         self.generalizations(id).any(|ge| {
             ge.n() >= min
                 && (ge.e2().sqrt() <= tol || r.est.n() >= 1 && (r.est.q() - ge.q()).abs() <= tol)
@@ -95,17 +104,17 @@ impl Learner {
     /// Whether the rule in slot `id` has at least `min` samples and a q more than `gap` below the highest q among
     /// its view's rules (every action) with at least `min` samples.
     fn is_dominated(&self, id: u32, gap: f64, min: u32) -> bool {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         if r.est.n() < min {
             return false;
         }
         let mut best = f64::NEG_INFINITY;
         let mut j = self.store.head(r.mask, r.key);
         while j != NONE {
-            if self.store.hot[j as usize].n >= min {
-                best = best.max(self.store.rules[j as usize].est.q());
+            if self.store.hot()[j as usize].n >= min {
+                best = best.max(self.store.rules()[j as usize].est.q());
             }
-            j = self.store.hot[j as usize].next;
+            j = self.store.hot()[j as usize].next;
         }
         best - r.est.q() > gap
     }
@@ -170,7 +179,12 @@ mod tests {
     fn without_preferences_every_rule_is_ordinary() {
         let mut l = learner(None, None, None);
         let id = insert2(&mut l, 1, 2, 0, Estimate::new());
-        let prefs = l.config.p.economy.preferences;
+        let prefs = l
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         assert_eq!(l.eviction_tier(id, &prefs), ORDINARY);
     }
 
@@ -183,7 +197,12 @@ mod tests {
         let mut l = learner(Some(protect), None, None);
         let young = insert2(&mut l, 1, 2, 0, estimate(-1.0, 2, 0.0));
         let sampled = insert2(&mut l, 2, 2, 0, estimate(-1.0, 3, 0.0));
-        let prefs = l.config.p.economy.preferences;
+        let prefs = l
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         assert_eq!(l.eviction_tier(young, &prefs), PROTECTED);
         assert_eq!(l.eviction_tier(sampled, &prefs), ORDINARY);
         l.step += 100;
@@ -204,11 +223,16 @@ mod tests {
         // The order-1 rule of a = 1, action 0: well sampled, q = −1, dispersion 0.3.
         let g = order1(&l, 0, 1, 0);
         l.store.set_estimate(g, estimate(-1.0, 30, 0.09));
-        assert!(l.store.rules[g as usize].est.e2().sqrt() > 0.05);
+        assert!(l.store.rules()[g as usize].est.e2().sqrt() > 0.05);
         let close = insert2(&mut l, 1, 2, 0, estimate(-1.03, 4, 0.0));
         let far = insert2(&mut l, 1, 1, 0, estimate(-1.5, 4, 0.0));
         let unsampled = insert2(&mut l, 1, 0, 0, Estimate::new());
-        let prefs = l.config.p.economy.preferences;
+        let prefs = l
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         assert_eq!(l.eviction_tier(close, &prefs), PREFERRED);
         assert_eq!(l.eviction_tier(far, &prefs), ORDINARY);
         assert_eq!(
@@ -234,7 +258,12 @@ mod tests {
         let mut l = learner(None, None, Some(dominated));
         let best = insert2(&mut l, 1, 2, 1, estimate(-1.0, 5, 0.0));
         let bad = insert2(&mut l, 1, 2, 0, estimate(-1.6, 5, 0.0));
-        let prefs = l.config.p.economy.preferences;
+        let prefs = l
+            .config
+            .params
+            .budget
+            .capacity()
+            .map_or_else(Default::default, |c| c.preferences);
         assert_eq!(l.eviction_tier(bad, &prefs), PREFERRED);
         assert_eq!(l.eviction_tier(best, &prefs), ORDINARY);
         // Within the gap: not dominated.
@@ -319,17 +348,19 @@ mod tests {
         let mut r = <rand::rngs::Xoshiro256PlusPlus as rand::SeedableRng>::seed_from_u64(1);
         l.learn_terminal(&s, 0, -1.0, &mut r).unwrap();
         assert_eq!(
-            l.view_wins[0b011], 1,
+            wins(&l)[0b011],
+            1,
             "the most specific competing rule of action 0"
         );
         assert_eq!(
-            l.view_wins[0b111], 0,
+            wins(&l)[0b111],
+            0,
             "one sample before the update: not competing"
         );
-        assert_eq!(l.view_wins[0b101], 0, "another action's rule");
+        assert_eq!(wins(&l)[0b101], 0, "another action's rule");
         // Now the a+b+c rule competes and is the most specific: the decision is its combination's.
         l.learn_terminal(&s, 0, -1.0, &mut r).unwrap();
-        assert_eq!((l.view_wins[0b011], l.view_wins[0b111]), (1, 1));
+        assert_eq!((wins(&l)[0b011], wins(&l)[0b111]), (1, 1));
     }
 
     #[test]
@@ -346,21 +377,27 @@ mod tests {
             "before any decision: least samples"
         );
         // a+c holds two thirds of the rules and took a tenth of the decisions; a+b the rest.
-        l.view_wins[0b101] = 1;
-        l.view_wins[0b011] = 9;
+        l.capacity.as_mut().unwrap().view_wins[0b101] = 1;
+        l.capacity.as_mut().unwrap().view_wins[0b011] = 9;
         let v = share_victim(&mut l, key).unwrap();
         assert_eq!(
-            l.store.rules[v as usize].mask, 0b101,
+            l.store.rules()[v as usize].mask,
+            0b101,
             "a+c is above its share"
         );
         // Without the option the same counts change nothing.
-        l.view_wins.clear();
+        l.capacity.as_mut().unwrap().view_wins.clear();
         assert_eq!(share_victim(&mut l, key), Some(young));
+    }
+
+    /// The decisions per detector combination of `capacity.share`.
+    fn wins(l: &Learner) -> &[u64] {
+        &l.capacity.as_ref().unwrap().view_wins
     }
 
     /// The victim under `least_samples` with the hand reset to the first slot.
     fn share_victim(l: &mut Learner, key: u64) -> Option<u32> {
-        l.evict_hand = 0;
+        l.capacity.as_mut().unwrap().hand = 0;
         l.victim(key, Victim::LeastSamples, 64)
     }
 }

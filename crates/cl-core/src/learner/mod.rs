@@ -21,13 +21,14 @@ mod winners;
 use cl_stats::Estimate;
 use rand::Rng;
 
+use crate::config::TargetSteps;
 use crate::introspect::{Census, Condition, Counters, RuleInfo};
 use crate::store::{NONE, Rule, Store};
 use crate::{LearnerConfig, Problem, ValidConfig};
 pub(crate) use nstep::Waiting;
 pub(crate) use replay::{ReplayBuffer, Transition};
 pub(crate) use trigger::ErrorTrack;
-use winners::{Cand, Comp, Plan};
+use winners::{ActionWinner, Competitor, Draws};
 
 /// The CL (Categorization and Learning) learner of Agostini & Celaya (2005), section 2.
 ///
@@ -57,7 +58,7 @@ use winners::{Cand, Comp, Plan};
 ///     let reward = if a == 1 { 1.0 } else { 0.0 };
 ///     learner.learn(&s, a, reward, &s, &mut rng)?;
 /// }
-/// assert_eq!(learner.greedy(&s), 1);
+/// assert_eq!(learner.greedy(&s)?, 1);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone)]
@@ -66,7 +67,7 @@ pub struct Learner {
     pub(crate) config: ValidConfig,
     pub(crate) store: Store,
     /// Generation probability per detector mask.
-    pub(crate) gen_p: Vec<f64>,
+    pub(crate) generation_probabilities: Vec<f64>,
     pub(crate) counters: Counters,
     /// Learning steps so far (habituation clock), saturating.
     pub(crate) step: u32,
@@ -75,23 +76,17 @@ pub struct Learner {
     /// Buffers reused by every step (no allocation per step in the steady state).
     scratch: Scratch,
     /// The mask of all detectors.
-    full: u16,
-    /// The empty rule and the running mean error (error trigger, parents' bias, crowding).
-    pub(crate) errors: trigger::ErrorTrack,
-    /// The next rule slot eviction examines ([`crate::Capacity`]).
-    pub(crate) evict_hand: usize,
-    /// The rule count when a capacity schedule without `from` began to fall ([`crate::CapacitySchedule`]).
-    pub(crate) cap_anchor: Option<usize>,
-    /// The situations of the last steps before a one-time reduction ([`crate::Consolidate`]), oldest first.
-    pub(crate) recent: std::collections::VecDeque<u64>,
-    /// Per detector combination, the decisions its rules took part in (`capacity.share`; empty without it).
-    pub(crate) view_wins: Vec<u64>,
-    /// Experience replay's transitions (empty when replay is off).
-    pub(crate) replay: replay::ReplayBuffer,
-    /// The buffers of a replayed transition, apart from those whose contents the next `select` reuses.
-    replay_scratch: replay::ReplayScratch,
-    /// The transitions waiting for their n-step targets (empty with one-step targets).
-    pub(crate) pending: nstep::Pending,
+    all_detectors: u16,
+    /// The empty rule and the running mean error (error trigger, parents' bias, crowding; `None` when no option
+    /// reads them).
+    pub(crate) errors: Option<trigger::ErrorTrack>,
+    /// The capacity's state: eviction hand, schedule origin, a one-time reduction's situations, the decisions
+    /// of `capacity.share` (`capacity`; `None`: no capacity).
+    pub(crate) capacity: Option<evict::CapacityState>,
+    /// Experience replay (`replay`; `None`: off).
+    pub(crate) replay: Option<replay::Replayer>,
+    /// The transitions waiting for their n-step targets (`target.steps` > 1; `None`: one-step targets).
+    pub(crate) nstep: Option<nstep::Pending>,
 }
 
 /// The active rules of a situation, kept while the rule set does not change, and the classification of the last
@@ -111,7 +106,7 @@ struct ActiveCache {
     /// Each action's first candidate after [`winners::classify`] in the last target (equation 3).
     class_rules: Vec<u32>,
     /// The plan of draws of that classification.
-    class_plan: Plan,
+    class_plan: Draws,
     /// Whether `class_rules` and `class_plan` hold for `active` (the same rules, no threshold crossed since).
     classified: bool,
 }
@@ -120,9 +115,9 @@ struct ActiveCache {
 #[derive(Debug, Clone)]
 struct Scratch {
     /// One winner candidate per action.
-    cands: Vec<Cand>,
+    cands: Vec<ActionWinner>,
     /// The competing rules of a classification.
-    comp: Vec<Comp>,
+    comp: Vec<Competitor>,
     /// The updates of a learning step, computed before any is applied.
     updates: Vec<(u32, Estimate, f32, f32)>,
     /// Rules to remove (elimination, pruning).
@@ -163,13 +158,23 @@ impl Learner {
     pub(crate) fn empty(problem: Problem, config: ValidConfig) -> Self {
         let subsets = problem.subsets();
         let actions = problem.num_actions();
-        let view_wins = if config.p.economy.share {
-            vec![0; subsets]
-        } else {
-            Vec::new()
-        };
+        let replay = config
+            .params
+            .replay
+            .map(|p| replay::Replayer::new(p, actions));
+        let nstep =
+            (config.params.target.steps != TargetSteps::OneStep).then(nstep::Pending::default);
+        let errors = config
+            .params
+            .tracks_errors()
+            .then(trigger::ErrorTrack::default);
+        let capacity = config
+            .params
+            .budget
+            .capacity()
+            .map(|c| evict::CapacityState::new(c, subsets));
         Learner {
-            gen_p: vec![config.p.generation_probability; subsets],
+            generation_probabilities: vec![config.params.generation.probability.initial; subsets],
             store: Store::new(subsets),
             problem,
             config,
@@ -182,11 +187,11 @@ impl Learner {
                 active: Vec::with_capacity(64),
                 next_active: Vec::with_capacity(64),
                 class_rules: vec![NONE; actions],
-                class_plan: Plan::None,
+                class_plan: Draws::Nothing,
                 classified: false,
             },
             scratch: Scratch {
-                cands: vec![Cand::EMPTY; actions],
+                cands: vec![ActionWinner::EMPTY; actions],
                 comp: Vec::with_capacity(64),
                 updates: Vec::with_capacity(16),
                 removals: Vec::with_capacity(16),
@@ -196,15 +201,11 @@ impl Learner {
                 evict_marks: Vec::new(),
                 evict_marked: Vec::new(),
             },
-            full: (subsets - 1) as u16,
-            errors: trigger::ErrorTrack::default(),
-            evict_hand: 0,
-            cap_anchor: None,
-            recent: std::collections::VecDeque::new(),
-            view_wins,
-            replay: replay::ReplayBuffer::default(),
-            replay_scratch: replay::ReplayScratch::new(actions),
-            pending: nstep::Pending::default(),
+            all_detectors: (subsets - 1) as u16,
+            errors,
+            capacity,
+            replay,
+            nstep,
         }
     }
 
@@ -229,8 +230,8 @@ impl Learner {
             total: self.store.total(),
             ..Census::default()
         };
-        for &m in &self.store.live {
-            let n = self.store.counts[usize::from(m)] as usize;
+        for &m in self.store.live() {
+            let n = self.store.counts()[usize::from(m)] as usize;
             c.by_detectors.insert(self.problem.combination_name(m), n);
             *c.by_order.entry(m.count_ones()).or_insert(0) += n;
         }
@@ -252,11 +253,11 @@ impl Learner {
     pub fn rules(&self) -> impl Iterator<Item = RuleInfo<'_>> {
         // Each detector combination is named once, not once per rule.
         let mut names = vec![String::new(); self.problem.subsets()];
-        for &m in &self.store.live {
+        for &m in self.store.live() {
             names[usize::from(m)] = self.problem.combination_name(m);
         }
         self.store.canonical_ids().into_iter().map(move |id| {
-            let r = &self.store.rules[id as usize];
+            let r = &self.store.rules()[id as usize];
             self.rule_info(r, names[usize::from(r.mask)].clone())
         })
     }
@@ -291,7 +292,7 @@ impl Learner {
     pub fn generation_probability(&self, detectors: impl Into<crate::DetectorSet>) -> Option<f64> {
         let detectors = detectors.into().bits();
         if self.problem.combinable(detectors) && detectors.count_ones() >= 2 {
-            Some(self.gen_p[usize::from(detectors)])
+            Some(self.generation_probabilities[usize::from(detectors)])
         } else {
             None
         }
@@ -299,12 +300,12 @@ impl Learner {
 
     /// Bytes held by the rule store (slab, index and bookkeeping, by container capacity) and the replay buffer.
     pub fn memory_bytes(&self) -> usize {
-        self.store.heap_bytes() + self.replay.heap_bytes()
+        self.store.heap_bytes() + self.replay.as_ref().map_or(0, |r| r.buffer.heap_bytes())
     }
 
     /// The number of transitions held by the replay buffer (0 when replay is off).
     pub fn replay_len(&self) -> usize {
-        self.replay.len()
+        self.replay.as_ref().map_or(0, |r| r.buffer.len())
     }
 
     /// The number of learning steps taken (the habituation clock; saturates at `u32::MAX`).

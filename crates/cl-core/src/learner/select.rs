@@ -3,11 +3,14 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
-use super::specific::{Specific, most_specific, winner_value};
-use super::winners::{Cand, choose, classify, dispersion_upper, winners};
+use super::specific::{Specific, winner_value};
+use super::winners::{
+    ActionWinner, choose, classify, dispersion_upper, search, searches_store, winners,
+};
 use super::{Learner, index, uniform01};
+use crate::config::Compared;
 use crate::store::NONE;
-use crate::{LearnError, Situation, WinnerRule};
+use crate::{LearnError, Situation};
 
 impl Learner {
     /// Learning mode: the action to execute in `situation` (equations 1 and 2, plus the configured exploration).
@@ -51,7 +54,7 @@ impl Learner {
         self.counters.selections += 1;
         self.refresh_active(key);
         let na = self.problem.num_actions();
-        let eps = self.config.p.exploration_epsilon;
+        let eps = self.config.params.selection.exploration;
         if eps > 0.0 && uniform01(rng) < eps {
             self.counters.explorations += 1;
             return index(rng, na);
@@ -68,16 +71,16 @@ impl Learner {
             classify(
                 &self.store,
                 &self.cache.active,
-                &self.config.p,
-                self.full,
+                &self.config.params.selection,
+                self.all_detectors,
                 &mut cands,
                 &mut self.scratch.comp,
             )
         };
         choose(
             &self.store,
-            &self.config.p,
-            self.full,
+            &self.config.params.selection,
+            self.all_detectors,
             &mut cands,
             &self.scratch.comp,
             plan,
@@ -91,7 +94,7 @@ impl Learner {
             let mu = if c.rule == NONE {
                 f64::INFINITY
             } else {
-                let e = &self.store.rules[c.rule as usize].est;
+                let e = &self.store.rules()[c.rule as usize].est;
                 e.sample_mean(rng).unwrap_or(e.q())
             };
             if mu > best_mu {
@@ -110,19 +113,19 @@ impl Learner {
     }
 
     /// Every action's deterministic winner in the situation with packed key `key` under a winner rule other than
-    /// the most specific (whose winners `greedy_most_specific` reads straight from the store): the
+    /// one that searches the store (whose winners `greedy_searched` reads straight from it): the
     /// sampled dispersion replaced by its upper confidence bound. Own scratch, since the callers take `&self`.
-    pub(super) fn deterministic_winners(&self, key: u64) -> Vec<Cand> {
+    pub(super) fn deterministic_winners(&self, key: u64) -> Vec<ActionWinner> {
         let mut active = Vec::with_capacity(256);
-        let mut cands = vec![Cand::EMPTY; self.problem.num_actions()];
+        let mut cands = vec![ActionWinner::EMPTY; self.problem.num_actions()];
         let mut comp = Vec::with_capacity(256);
         self.store
             .active(key, self.problem.key_bits_all(), &mut active);
         winners(
             &self.store,
             &active,
-            &self.config.p,
-            self.full,
+            &self.config.params.selection,
+            self.all_detectors,
             &mut cands,
             &mut comp,
             &mut dispersion_upper,
@@ -139,15 +142,31 @@ impl Learner {
     /// and is never chosen otherwise (unless no action has any sample: then action 0).
     /// With [`Evaluation::same_order`](crate::Evaluation::same_order) only the actions whose winners are of the
     /// highest order among the actions' winners are compared.
-    /// A situation from another problem has its features clamped into range.
-    pub fn greedy(&self, situation: &Situation) -> usize {
+    ///
+    /// # Errors
+    ///
+    /// [`LearnError::ForeignFeature`] or [`LearnError::ForeignSituation`] when the situation was not made by this
+    /// learner's problem, as [`Learner::select`]; [`Learner::greedy_clamped`] clamps it into range instead.
+    pub fn greedy(&self, situation: &Situation) -> Result<usize, LearnError> {
+        let key = self.problem.key_checked(situation, "situation")?;
+        Ok(self.greedy_key(key))
+    }
+
+    /// As [`Learner::greedy`], but a situation from another problem is accepted with every feature clamped into
+    /// its detector's range (the action is then that of the clamped situation); it cannot fail.
+    pub fn greedy_clamped(&self, situation: &Situation) -> usize {
         let key = self
             .problem
             .key(situation)
             .unwrap_or_else(|| self.problem.key_lenient(situation));
-        let k = self.config.p.greedy_lower_bound;
-        if self.config.p.winner == WinnerRule::MostSpecific {
-            return self.greedy_most_specific(key, k);
+        self.greedy_key(key)
+    }
+
+    /// [`Learner::greedy`] in the situation with packed key `key`.
+    fn greedy_key(&self, key: u64) -> usize {
+        let k = self.config.params.greedy.lower_bound;
+        if searches_store(self.config.params.selection.winner) {
+            return self.greedy_searched(key, k);
         }
         let cands = self.deterministic_winners(key);
         let top = self.top_order(cands.iter().map(|c| c.rule));
@@ -169,12 +188,12 @@ impl Learner {
     /// Under `evaluation.same_order`, the highest order among the winners `rules` ([`NONE`](crate::store::NONE):
     /// an action without one); 0 without the option or without any winner (every action is then compared).
     fn top_order(&self, rules: impl Iterator<Item = u32>) -> u32 {
-        if !self.config.p.greedy_same_order {
+        if self.config.params.greedy.compared == Compared::EveryAction {
             return 0;
         }
         rules
             .filter(|&id| id != crate::store::NONE)
-            .map(|id| self.store.rules[id as usize].order())
+            .map(|id| self.store.rules()[id as usize].order())
             .max()
             .unwrap_or(0)
     }
@@ -182,17 +201,25 @@ impl Learner {
     /// Whether an action whose winner is `rule` is compared when the highest order is `top` (0: every action).
     #[inline]
     fn at_order(&self, rule: u32, top: u32) -> bool {
-        top == 0 || rule != crate::store::NONE && self.store.rules[rule as usize].order() == top
+        top == 0 || rule != crate::store::NONE && self.store.rules()[rule as usize].order() == top
     }
 
-    /// [`Learner::greedy`] under [`WinnerRule::MostSpecific`]: the same winners, found by the search of `specific`.
-    fn greedy_most_specific(&self, key: u64, k: f64) -> usize {
+    /// [`Learner::greedy`] under a winner rule that searches the store ([`crate::WinnerRule::MostSpecific`]): the same
+    /// winners, found by its search.
+    fn greedy_searched(&self, key: u64, k: f64) -> usize {
         let mut winners = vec![Specific::EMPTY; self.problem.num_actions()];
         let (bits, min) = (
             self.problem.key_bits_all(),
-            self.config.p.min_samples_winner,
+            self.config.params.selection.min_samples,
         );
-        most_specific(&self.store, key, bits, min, &mut winners);
+        search(
+            self.config.params.selection.winner,
+            &self.store,
+            key,
+            bits,
+            min,
+            &mut winners,
+        );
         let top = self.top_order(winners.iter().map(|c| c.rule));
         let mut best = 0usize;
         let mut best_v = f64::NEG_INFINITY;
@@ -200,7 +227,7 @@ impl Learner {
             if !self.at_order(c.rule, top) {
                 continue;
             }
-            let v = winner_value(&self.store.rules, c.rule, c.fallback, c.fallback_n, k);
+            let v = winner_value(self.store.rules(), c.rule, c.fallback, c.fallback_n, k);
             if v > best_v {
                 best = a;
                 best_v = v;
@@ -211,8 +238,8 @@ impl Learner {
 
     /// An action's value from its winner: q − k · standard error, or the fallback's q; −∞ without any sample.
     #[inline]
-    pub(super) fn value(&self, c: &Cand, k: f64) -> f64 {
-        winner_value(&self.store.rules, c.rule, c.fallback, c.fallback_n, k)
+    pub(super) fn value(&self, c: &ActionWinner, k: f64) -> f64 {
+        winner_value(self.store.rules(), c.rule, c.fallback, c.fallback_n, k)
     }
 
     pub(super) fn refresh_active(&mut self, key: u64) {
@@ -266,18 +293,18 @@ mod tests {
         let s = |l: &Learner| l.problem().situation_from_features(&[0, 0]).unwrap();
         let paper = learner(false);
         assert_eq!(
-            paper.greedy(&s(&paper)),
+            paper.greedy(&s(&paper)).unwrap(),
             0,
             "every action's winner compared"
         );
         let same = learner(true);
         assert_eq!(
-            same.greedy(&s(&same)),
+            same.greedy(&s(&same)).unwrap(),
             1,
             "only action 1's winner is of the highest order"
         );
         // Elsewhere every winner is of order 1: the same choice as the paper's.
         let t = same.problem().situation_from_features(&[1, 1]).unwrap();
-        assert_eq!(same.greedy(&t), paper.greedy(&t));
+        assert_eq!(same.greedy(&t).unwrap(), paper.greedy(&t).unwrap());
     }
 }

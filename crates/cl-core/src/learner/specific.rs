@@ -99,24 +99,24 @@ pub(super) fn most_specific(
 ) {
     out.fill(Specific::EMPTY);
     let mut missing = out.len();
-    let top = store.live.iter().map(|&m| order(m)).max().unwrap_or(0);
+    let top = store.live().iter().map(|&m| order(m)).max().unwrap_or(0);
     for o in (1..=top).rev() {
         if missing == 0 {
             break;
         }
-        for &m in store.live.iter().filter(|&&m| order(m) == o) {
+        for &m in store.live().iter().filter(|&&m| order(m) == o) {
             let mut id = store.head(m, key & key_bits[usize::from(m)]);
             while id != NONE {
-                let h = &store.hot[id as usize];
+                let h = &store.hot()[id as usize];
                 let c = &mut out[usize::from(h.action)];
                 if c.rule == NONE {
                     c.track_fallback(id, h.n, m);
                     if h.n >= min {
                         missing -= 1;
-                        c.compete(&store.rules, id, o);
+                        c.compete(store.rules(), id, o);
                     }
                 } else if h.n >= min {
-                    c.compete(&store.rules, id, o);
+                    c.compete(store.rules(), id, o);
                 }
                 id = h.next;
             }
@@ -150,7 +150,7 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     use super::{Specific, most_specific, winner_value};
-    use crate::learner::winners::{Cand, dispersion_upper, winners};
+    use crate::learner::winners::{ActionWinner, dispersion_upper, winners};
     use crate::{Capacity, Detector, Learner, LearnerConfig, Problem, Victim};
 
     /// Five detectors of three features (the first two exclusive unless `free`), five actions.
@@ -170,21 +170,25 @@ mod tests {
     /// every situation of the problem.
     fn assert_same_winners(l: &Learner) {
         let p = l.problem();
-        let (bits, min, full) = (p.key_bits_all(), l.config.p.min_samples_winner, l.full);
+        let (bits, min, all_detectors) = (
+            p.key_bits_all(),
+            l.config.params.selection.min_samples,
+            l.all_detectors,
+        );
         let actions = p.num_actions();
         let (mut active, mut comp) = (Vec::new(), Vec::new());
-        let mut cands = vec![Cand::EMPTY; actions];
+        let mut cands = vec![ActionWinner::EMPTY; actions];
         let mut found = vec![Specific::EMPTY; actions];
         for code in 0..3u16.pow(5) {
             let f: Vec<u16> = (0..5).map(|i| code / 3u16.pow(i) % 3).collect();
             let key = p.key(&p.situation_from_features(&f).unwrap()).unwrap();
             l.store.active(key, bits, &mut active);
-            let (store, params) = (&l.store, &l.config.p);
+            let (store, params) = (&l.store, &l.config.params.selection);
             winners(
                 store,
                 &active,
                 params,
-                full,
+                all_detectors,
                 &mut cands,
                 &mut comp,
                 &mut dispersion_upper,
@@ -197,7 +201,7 @@ mod tests {
                 }
                 for k in [0.0, 1.0] {
                     let want = l.value(c, k);
-                    let got = winner_value(&store.rules, s.rule, s.fallback, s.fallback_n, k);
+                    let got = winner_value(store.rules(), s.rule, s.fallback, s.fallback_n, k);
                     assert_eq!(want.to_bits(), got.to_bits());
                 }
             }

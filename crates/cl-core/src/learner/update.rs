@@ -6,6 +6,7 @@ use rand::Rng;
 
 use super::Learner;
 use super::winners::{choose, classify, dispersion_upper};
+use crate::config::{CapacitySize, EliminationParams};
 use crate::{LearnError, Situation, TargetWinner};
 
 impl Learner {
@@ -92,8 +93,10 @@ impl Learner {
     ) -> Result<(), LearnError> {
         let (key, next_key) = self.checked_keys(situation, action, reward, next)?;
         let a = action as u16;
-        if self.config.p.target_steps > 1 {
-            if !self.step_n(key, a, reward, next_key, rng)? {
+        if let Some(mut pending) = self.nstep.take() {
+            let learned = self.step_n(&mut pending, key, a, reward, next_key, rng);
+            self.nstep = Some(pending);
+            if !learned? {
                 self.tick();
             }
         } else {
@@ -103,14 +106,18 @@ impl Learner {
             }
             self.learn_at(key, a, reward, target, next_key, true, rng)?;
         }
-        if self.config.p.replay.is_some() {
-            self.remember_and_replay(key, a, reward, next_key, rng);
+        if let Some(mut replayer) = self.replay.take() {
+            self.remember_and_replay(&mut replayer, key, a, reward, next_key, rng);
+            self.replay = Some(replayer);
         }
-        if self.config.p.economy.schedule.is_some() {
-            self.shrink(next_key.unwrap_or(key));
-        }
-        if self.config.p.economy.consolidate.is_some() {
-            self.record_or_consolidate(key, next_key.unwrap_or(key));
+        if let Some(c) = self.config.params.budget.capacity() {
+            match c.size {
+                CapacitySize::Fixed => {}
+                CapacitySize::Scheduled(_) => self.shrink(next_key.unwrap_or(key)),
+                CapacitySize::Consolidated(_) => {
+                    self.record_or_consolidate(key, next_key.unwrap_or(key))
+                }
+            }
         }
         Ok(())
     }
@@ -160,15 +167,13 @@ impl Learner {
         let target_epoch = self.cache.epoch;
         self.refresh_active(key);
         let need = self.need(a, target);
-        let materialize = self.config.p.generate_all_actions
-            && self.config.p.materialize_on_use
-            && (need || !self.config.p.materialize_on_need);
+        let materialize = self.config.params.generation.new_views.stores_at_use(need);
 
         // Equation 4 on every used rule, computed before any change so that an overflow leaves the learner unchanged.
         let mut updates = std::mem::take(&mut self.scratch.updates);
         updates.clear();
         for &id in &self.cache.active {
-            if self.store.hot[id as usize].action != a {
+            if self.store.hot()[id as usize].action != a {
                 continue;
             }
             match self.updated(id, target) {
@@ -179,10 +184,10 @@ impl Learner {
                 }
             }
         }
-        if self.config.p.economy.share {
+        if self.config.params.budget.share() {
             self.count_wins(a);
         }
-        if materialize || self.config.p.economy.min_victim_order < 2 {
+        if materialize || self.config.params.budget.min_victim_order() < 2 {
             // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
             let created = self.materialize(a, materialize);
             for &id in &created {
@@ -198,17 +203,17 @@ impl Learner {
             self.tick();
         }
 
-        if self.config.p.redundancy_test {
+        if self.config.params.elimination != EliminationParams::Off {
             self.eliminate_updated(&updates);
         }
         self.scratch.updates = updates;
         if need {
             self.generate(key, a, target, rng);
         }
-        if let Some((min, age)) = self.config.p.pruning
-            && self.step.is_multiple_of((age / 8).max(1))
+        if let Some(pruning) = self.config.params.pruning
+            && self.step.is_multiple_of((pruning.age / 8).max(1))
         {
-            self.prune(min, age);
+            self.prune(pruning.min_samples, pruning.age);
         }
         // The next situation's active rules are still valid if the rule set did not change: the next `select` reuses them.
         if let Some(next_key) = handoff
@@ -253,15 +258,12 @@ impl Learner {
     /// the competition threshold (which invalidates the cached classification).
     fn apply(&mut self, updates: &[(u32, Estimate, f32, f32)]) -> bool {
         let step = self.step;
-        let min = self.config.p.min_samples_winner;
+        let min = self.config.params.selection.min_samples;
         let mut crossed = false;
         for &(id, est, habit, weight) in updates {
             crossed |= est.n() == min;
             self.store.set_estimate(id, est);
-            let r = &mut self.store.rules[id as usize];
-            r.habit = habit;
-            r.weight = weight;
-            r.last_used = step;
+            self.store.set_habituation(id, habit, weight, step);
         }
         crossed
     }
@@ -276,7 +278,7 @@ impl Learner {
         let mut created = std::mem::take(&mut self.scratch.gen_used);
         created.clear();
         let situation = self.cache.key.unwrap_or(0);
-        if self.config.p.economy.min_victim_order < 2 {
+        if self.config.params.budget.min_victim_order() < 2 {
             for d in 0..self.problem.detectors().len() {
                 let mask = 1u16 << d;
                 let vkey = situation & self.problem.key_bits(mask);
@@ -291,13 +293,13 @@ impl Learner {
         }
         let mut i = 0;
         while views && i < self.cache.active.len() {
-            let r = &self.store.rules[self.cache.active[i] as usize];
+            let r = &self.store.rules()[self.cache.active[i] as usize];
             let (mask, vkey) = (r.mask, r.key);
             let mut has = false;
             while i < self.cache.active.len()
-                && self.store.rules[self.cache.active[i] as usize].mask == mask
+                && self.store.rules()[self.cache.active[i] as usize].mask == mask
             {
-                has |= self.store.rules[self.cache.active[i] as usize].action == a;
+                has |= self.store.rules()[self.cache.active[i] as usize].action == a;
                 i += 1;
             }
             if has || crate::store::order(mask) < 2 {
@@ -324,9 +326,9 @@ impl Learner {
     /// Habituation: the sample weighs w = 1/h; α = w / (W + w) keeps q a weighted mean of the targets
     /// (α = 1/(1 + n) of equation 4 when every weight is 1).
     pub(super) fn updated(&self, id: u32, target: f64) -> Option<(Estimate, f32, f32)> {
-        let r = &self.store.rules[id as usize];
+        let r = &self.store.rules()[id as usize];
         let mut est = r.est;
-        let (alpha, habit, weight) = if let Some(tau) = self.config.p.habituation_time {
+        let (alpha, habit, weight) = if let Some(tau) = self.config.params.habituation_time {
             let h = habituation_level(r.habit, self.step.wrapping_sub(r.last_used), tau);
             let w = 1.0 / h;
             let total = f64::from(r.weight) + w;
@@ -367,7 +369,7 @@ impl Learner {
         if best == f64::NEG_INFINITY {
             reward
         } else {
-            reward + self.config.p.gamma * best
+            reward + self.config.params.target.gamma * best
         }
     }
 
@@ -383,8 +385,8 @@ impl Learner {
         let plan = classify(
             &self.store,
             active,
-            &self.config.p,
-            self.full,
+            &self.config.params.selection,
+            self.all_detectors,
             &mut cands,
             &mut self.scratch.comp,
         );
@@ -393,11 +395,11 @@ impl Learner {
             self.cache.class_rules.extend(cands.iter().map(|c| c.rule));
             self.cache.class_plan = plan;
         }
-        match self.config.p.target_winner {
+        match self.config.params.target.winner {
             TargetWinner::Sampled => choose(
                 &self.store,
-                &self.config.p,
-                self.full,
+                &self.config.params.selection,
+                self.all_detectors,
                 &mut cands,
                 &self.scratch.comp,
                 plan,
@@ -405,8 +407,8 @@ impl Learner {
             ),
             TargetWinner::Deterministic => choose(
                 &self.store,
-                &self.config.p,
-                self.full,
+                &self.config.params.selection,
+                self.all_detectors,
                 &mut cands,
                 &self.scratch.comp,
                 plan,

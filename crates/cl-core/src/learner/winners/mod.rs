@@ -1,15 +1,92 @@
 //! Each action's winner among the active rules (equations 1 and 3): [`classify`] (no draw), then [`choose`]
 //! (the draws of equation 1, or their deterministic counterpart).
+//!
+//! Each [`WinnerRule`] is one module here implementing [`WinnerSelection`], named once in [`with_winner_rule!`];
+//! `docs/algorithm.md` ("Adding a winner rule") walks through adding one.
+
+mod dispersion;
+mod maximal;
+mod most_specific;
 
 use cl_stats::Estimate;
 
+use super::specific::Specific;
 use crate::WinnerRule;
-use crate::config::Params;
-use crate::store::{Hot, NONE, Rule, Store, order};
+use crate::config::SelectionParams;
+use crate::store::{Hot, NONE, Rule, Store};
+
+/// One winner rule: which competing rules are an action's candidates, found without a draw ([`classify`]), and
+/// which of them the draws of equation 1 visit ([`choose`]). Static dispatch through [`with_winner_rule!`].
+pub(super) trait WinnerSelection {
+    /// Fills `winners` (one per action, reset to [`ActionWinner::EMPTY`]) with each action's first candidate, its number of
+    /// candidates (`ties`) and its fallback, and `competitors` (empty) with the competing rules (at least `min`
+    /// samples) in canonical order, unless every draw is among the remembered ties; returns the draws to make.
+    fn classify(
+        hot: &[Hot],
+        active: &[u32],
+        min: u32,
+        all_detectors: u16,
+        winners: &mut [ActionWinner],
+        competitors: &mut Vec<Competitor>,
+    ) -> Draws;
+
+    /// Whether the competing rule with detector mask `mask` is a candidate of the action whose classification is
+    /// `winner` (the filter of [`Draws::OverCompetitors`]'s draws).
+    fn candidate(winner: &ActionWinner, mask: u16, all_detectors: u16) -> bool;
+
+    /// Whether [`WinnerSelection::search`] finds the deterministic winners straight from the store (no active-rule
+    /// list, no classification); the greedy policy, the replayed targets and the one-time reduction then use it.
+    const SEARCHES_STORE: bool = false;
+
+    /// The deterministic winners of the situation `key` straight from the store, one per action into `out`
+    /// (called only when [`WinnerSelection::SEARCHES_STORE`]).
+    fn search(_store: &Store, _key: u64, _key_bits: &[u64], _min: u32, _out: &mut [Specific]) {}
+}
+
+/// Runs `$body` with `$rule` the type of the [`WinnerSelection`] of `$winner` (a [`WinnerRule`]): the one place that
+/// maps each variant to its module.
+macro_rules! with_winner_rule {
+    ($winner:expr, $rule:ident => $body:expr) => {
+        match $winner {
+            WinnerRule::Dispersion => {
+                type $rule = dispersion::Dispersion;
+                $body
+            }
+            WinnerRule::MostSpecific => {
+                type $rule = most_specific::MostSpecific;
+                $body
+            }
+            WinnerRule::Maximal => {
+                type $rule = maximal::Maximal;
+                $body
+            }
+        }
+    };
+}
+
+/// Whether the winner rule `winner` finds its deterministic winners straight from the store
+/// ([`WinnerSelection::SEARCHES_STORE`]).
+#[inline]
+pub(super) fn searches_store(winner: WinnerRule) -> bool {
+    with_winner_rule!(winner, R => R::SEARCHES_STORE)
+}
+
+/// [`WinnerSelection::search`] of the winner rule `winner`.
+#[inline]
+pub(super) fn search(
+    winner: WinnerRule,
+    store: &Store,
+    key: u64,
+    key_bits: &[u64],
+    min: u32,
+    out: &mut [Specific],
+) {
+    with_winner_rule!(winner, R => R::search(store, key, key_bits, min, out))
+}
 
 /// The per-action result of winner selection.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Cand {
+pub(super) struct ActionWinner {
     /// The winner, or [`NONE`] when no active rule of the action has enough samples to compete.
     pub(super) rule: u32,
     /// The highest order among the competing rules (most-specific winner).
@@ -30,19 +107,19 @@ pub(super) struct Cand {
 /// Tied rules remembered per action in the first pass of [`winners`]; more ties trigger a second pass.
 pub(super) const TIED: usize = 4;
 
-impl Cand {
+impl ActionWinner {
     #[inline]
     pub(super) fn has_mask(&self, m: u16) -> bool {
         self.masks[usize::from(m >> 6)] & (1u64 << (m & 63)) != 0
     }
 
-    /// Whether a competing rule's mask strictly includes `m` (masks within `full`).
+    /// Whether a competing rule's mask strictly includes `m` (masks within `all_detectors`).
     #[inline]
-    pub(super) fn has_superset(&self, m: u16, full: u16) -> bool {
+    pub(super) fn has_superset(&self, m: u16, all_detectors: u16) -> bool {
         let mut s = m;
         loop {
             s = (s + 1) | m;
-            if s > full {
+            if s > all_detectors {
                 return false;
             }
             if self.has_mask(s) {
@@ -52,8 +129,8 @@ impl Cand {
     }
 }
 
-impl Cand {
-    pub(super) const EMPTY: Cand = Cand {
+impl ActionWinner {
+    pub(super) const EMPTY: ActionWinner = ActionWinner {
         rule: NONE,
         order: 0,
         ties: 0,
@@ -67,7 +144,7 @@ impl Cand {
 
 /// A competing rule, as collected by the first pass of [`winners`] for the passes that draw.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Comp {
+pub(super) struct Competitor {
     pub(super) id: u32,
     pub(super) action: u16,
     pub(super) mask: u16,
@@ -88,25 +165,25 @@ pub(super) struct Comp {
 pub(super) fn winners<D: FnMut(&Estimate) -> f64>(
     store: &Store,
     active: &[u32],
-    config: &Params,
-    full: u16,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
+    config: &SelectionParams,
+    all_detectors: u16,
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
     draw: &mut D,
 ) {
-    let plan = classify(store, active, config, full, cands, comp);
-    choose(store, config, full, cands, comp, plan, draw);
+    let plan = classify(store, active, config, all_detectors, cands, comp);
+    choose(store, config, all_detectors, cands, comp, plan, draw);
 }
 
 /// The draws that [`choose`] has to make after [`classify`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Plan {
+pub(super) enum Draws {
     /// No action has a choice: every winner is known.
-    None,
+    Nothing,
     /// Draw among the tied rules remembered per action ([`WinnerRule::MostSpecific`]), action by action.
-    Tied,
-    /// Draw for every competing rule of an action with a choice, in canonical order.
-    Pass,
+    AmongTied,
+    /// Draw for every competing rule of an action with a choice that the rule's filter accepts, in canonical order.
+    OverCompetitors,
 }
 
 /// The part of [`winners`] that makes no draw: which rules compete (into `comp`, unless the draws are among the
@@ -117,25 +194,21 @@ pub(super) enum Plan {
 pub(super) fn classify(
     store: &Store,
     active: &[u32],
-    config: &Params,
-    full: u16,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
-    cands.fill(Cand::EMPTY);
+    config: &SelectionParams,
+    all_detectors: u16,
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
+) -> Draws {
+    cands.fill(ActionWinner::EMPTY);
     comp.clear();
-    let min = config.min_samples_winner;
-    match config.winner {
-        WinnerRule::Dispersion => classify_dispersion(&store.hot, active, min, cands, comp),
-        WinnerRule::MostSpecific => classify_most_specific(&store.hot, active, min, cands, comp),
-        WinnerRule::Maximal => classify_maximal(&store.hot, active, min, full, cands, comp),
-    }
+    let min = config.min_samples;
+    with_winner_rule!(config.winner, R => R::classify(store.hot(), active, min, all_detectors, cands, comp))
 }
 
-/// The competing rule `id` as [`Comp`].
+/// The competing rule `id` as [`Competitor`].
 #[inline]
-fn comp_of(id: u32, r: &Hot) -> Comp {
-    Comp {
+pub(super) fn competitor(id: u32, r: &Hot) -> Competitor {
+    Competitor {
         id,
         action: r.action,
         mask: r.mask,
@@ -144,128 +217,11 @@ fn comp_of(id: u32, r: &Hot) -> Comp {
 
 /// Keeps the active rule `id` as its action's fallback if it has more samples than the current one.
 #[inline]
-fn track_fallback(c: &mut Cand, id: u32, n: u32) {
+pub(super) fn track_fallback(c: &mut ActionWinner, id: u32, n: u32) {
     if c.fallback == NONE || n > c.fallback_n {
         c.fallback = id;
         c.fallback_n = n;
     }
-}
-
-/// [`classify`] for [`WinnerRule::Dispersion`]: every competing rule is a candidate; the first one wins unless a
-/// draw beats it.
-#[inline]
-fn classify_dispersion(
-    hot: &[Hot],
-    active: &[u32],
-    min: u32,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
-    for &id in active {
-        let r = &hot[id as usize];
-        let c = &mut cands[usize::from(r.action)];
-        if r.n < min {
-            continue;
-        }
-        if c.rule == NONE {
-            c.rule = id;
-        }
-        c.ties += 1;
-        comp.push(comp_of(id, r));
-    }
-    // The fallbacks only where there is no competitor (rare once every action has been tried).
-    if cands.iter().any(|c| c.rule == NONE) {
-        for &id in active {
-            let r = &hot[id as usize];
-            let c = &mut cands[usize::from(r.action)];
-            if c.rule == NONE {
-                track_fallback(c, id, r.n);
-            }
-        }
-    }
-    Plan::Pass
-}
-
-/// [`classify`] for [`WinnerRule::MostSpecific`]: the competing rules of the highest order are the candidates;
-/// the first [`TIED`] of them are remembered, so that the draws need not walk the active rules again.
-#[inline]
-fn classify_most_specific(
-    hot: &[Hot],
-    active: &[u32],
-    min: u32,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
-    let mut any_ties = false;
-    for &id in active {
-        let r = &hot[id as usize];
-        let c = &mut cands[usize::from(r.action)];
-        track_fallback(c, id, r.n);
-        if r.n < min {
-            continue;
-        }
-        let o = r.order();
-        if c.rule == NONE || o > c.order {
-            c.rule = id;
-            c.order = o;
-            c.ties = 1;
-            c.tied[0] = id;
-        } else if o == c.order {
-            if (c.ties as usize) < TIED {
-                c.tied[c.ties as usize] = id;
-            }
-            c.ties += 1;
-            any_ties = true;
-        }
-    }
-    if cands.iter().all(|c| c.ties as usize <= TIED) {
-        // Every tie is remembered: draw among the tied rules only.
-        return if any_ties { Plan::Tied } else { Plan::None };
-    }
-    // More ties than remembered: the draws walk the competing rules.
-    for &id in active {
-        let r = &hot[id as usize];
-        if r.n >= min {
-            comp.push(comp_of(id, r));
-        }
-    }
-    if any_ties { Plan::Pass } else { Plan::None }
-}
-
-/// [`classify`] for [`WinnerRule::Maximal`]: the competing rules whose view no other competing view of the same
-/// action strictly includes are the candidates.
-#[inline]
-fn classify_maximal(
-    hot: &[Hot],
-    active: &[u32],
-    min: u32,
-    full: u16,
-    cands: &mut [Cand],
-    comp: &mut Vec<Comp>,
-) -> Plan {
-    for &id in active {
-        let r = &hot[id as usize];
-        let c = &mut cands[usize::from(r.action)];
-        track_fallback(c, id, r.n);
-        if r.n < min {
-            continue;
-        }
-        comp.push(comp_of(id, r));
-        c.masks[usize::from(r.mask >> 6)] |= 1u64 << (r.mask & 63);
-    }
-    let mut any_ties = false;
-    for &Comp { id, action, mask } in comp.iter() {
-        let c = &mut cands[usize::from(action)];
-        if c.has_superset(mask, full) {
-            continue;
-        }
-        if c.rule == NONE {
-            c.rule = id;
-        }
-        c.ties += 1;
-        any_ties |= c.ties > 1;
-    }
-    if any_ties { Plan::Pass } else { Plan::None }
 }
 
 /// The part of [`winners`] that draws: the dispersion of every candidate of an action with a choice, lowest wins
@@ -274,17 +230,17 @@ fn classify_maximal(
 #[inline]
 pub(super) fn choose<D: FnMut(&Estimate) -> f64>(
     store: &Store,
-    config: &Params,
-    full: u16,
-    cands: &mut [Cand],
-    comp: &[Comp],
-    plan: Plan,
+    config: &SelectionParams,
+    all_detectors: u16,
+    cands: &mut [ActionWinner],
+    comp: &[Competitor],
+    plan: Draws,
     draw: &mut D,
 ) {
-    let rules = &store.rules[..];
+    let rules = store.rules();
     match plan {
-        Plan::None => {}
-        Plan::Tied => {
+        Draws::Nothing => {}
+        Draws::AmongTied => {
             for c in cands.iter_mut().filter(|c| c.ties >= 2) {
                 for &id in &c.tied[..c.ties as usize] {
                     let s = draw(&rules[id as usize].est);
@@ -296,29 +252,23 @@ pub(super) fn choose<D: FnMut(&Estimate) -> f64>(
             }
         }
         // One loop per winner rule, so that the lowest-dispersion loop tests nothing but the number of candidates.
-        Plan::Pass => match config.winner {
-            WinnerRule::Dispersion => draw_pass(rules, comp, cands, draw, |_, _| true),
-            WinnerRule::MostSpecific => {
-                draw_pass(rules, comp, cands, draw, |c, m| order(m) == c.order)
-            }
-            WinnerRule::Maximal => {
-                draw_pass(rules, comp, cands, draw, |c, m| !c.has_superset(m, full))
-            }
-        },
+        Draws::OverCompetitors => with_winner_rule!(config.winner, R => {
+            draw_pass(rules, comp, cands, draw, |c, m| R::candidate(c, m, all_detectors))
+        }),
     }
 }
 
-/// The draws of [`Plan::Pass`]: every competing rule of an action with a choice that `candidate` (given the action's
-/// [`Cand`] and the rule's mask) accepts, in canonical order.
+/// The draws of [`Draws::OverCompetitors`]: every competing rule of an action with a choice that `candidate` (given the action's
+/// [`ActionWinner`] and the rule's mask) accepts, in canonical order.
 #[inline(always)]
 pub(super) fn draw_pass<D: FnMut(&Estimate) -> f64>(
     rules: &[Rule],
-    comp: &[Comp],
-    cands: &mut [Cand],
+    comp: &[Competitor],
+    cands: &mut [ActionWinner],
     draw: &mut D,
-    candidate: impl Fn(&Cand, u16) -> bool,
+    candidate: impl Fn(&ActionWinner, u16) -> bool,
 ) {
-    for &Comp { id, action, mask } in comp {
+    for &Competitor { id, action, mask } in comp {
         let c = &mut cands[usize::from(action)];
         if c.ties < 2 || !candidate(c, mask) {
             continue;
@@ -374,7 +324,7 @@ mod tests {
         for n in (0..UPPER_TABLE + 40).chain([50_000, u32::MAX]) {
             let e2 = if n < 2 { 0.0 } else { 0.37 + f64::from(n % 7) };
             let e = Estimate::from_parts(-1.5, e2, n).unwrap();
-            // The bound computed in full, as `dispersion_upper` defines it.
+            // The bound computed in all_detectors, as `dispersion_upper` defines it.
             let f = f64::from(n.saturating_sub(1).max(1));
             let h = 2.0 / (9.0 * f);
             let c = (1.0 - h - 1.644_853_626_951_472_2 * h.sqrt()).max(1e-4);
