@@ -10,7 +10,7 @@
 use std::fmt;
 use std::sync::Arc;
 
-use cl_core::{LearnError, Learner, Problem, ProblemError, Situation};
+use cl_core::{GreedyMemo, LearnError, Learner, Problem, ProblemError, Situation};
 use control_traits::{Agent, Controller, Plant, Transition};
 use rand::Rng;
 
@@ -196,9 +196,12 @@ impl<R: Rng> Agent<Situation> for ClAgent<R> {
 }
 
 /// A learner's greedy policy as a [`Controller`] of a task's observations: detector values → situation → action → input.
+///
+/// Each situation's action is kept while the policy lives ([`GreedyMemo`]: the learner is borrowed, so it cannot
+/// change), and one policy may run over several references in turn: the actions are [`Learner::greedy`]'s.
 pub struct Greedy<'a, P: Plant, O> {
     task: &'a ControlTask<P, O>,
-    learner: &'a Learner,
+    memo: GreedyMemo<'a>,
     values: Vec<f64>,
 }
 
@@ -208,12 +211,18 @@ where
 {
     /// The greedy policy of `learner` on `task`.
     pub fn new(task: &'a ControlTask<P, O>, learner: &'a Learner) -> Self {
+        Self::with_memo(task, GreedyMemo::new(learner))
+    }
+
+    /// The greedy policy of `memo`'s learner on `task`, asking `memo` (which may hold answers already, or keep none).
+    pub fn with_memo(task: &'a ControlTask<P, O>, memo: GreedyMemo<'a>) -> Self {
         let values = vec![0.0; task.problem().detectors().len()];
-        Self {
-            task,
-            learner,
-            values,
-        }
+        Self { task, memo, values }
+    }
+
+    /// The memo of the actions so far.
+    pub fn memo(&self) -> &GreedyMemo<'a> {
+        &self.memo
     }
 }
 
@@ -226,7 +235,7 @@ where
 
     fn act(&mut self, observation: &O) -> Result<P::Input, ProblemError> {
         let s = self.task.situation(observation, &mut self.values)?;
-        Ok(self.task.inputs()[self.learner.greedy(&s)].clone())
+        Ok(self.task.inputs()[self.memo.greedy(&s)].clone())
     }
 }
 

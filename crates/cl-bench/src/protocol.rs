@@ -22,6 +22,7 @@ use crate::checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Expected, RunStat
 use crate::config::ProtocolConfig;
 use crate::control::{Greedy, StepError};
 use crate::error::{BenchError, chain};
+use crate::observe::Errors;
 use crate::reference::SetName;
 use crate::report::{Checkpoint, FailedRun, RunSummary};
 use crate::rng::{RunSeeds, run_seeds};
@@ -402,6 +403,7 @@ struct Record {
     wall_before: f64,
     started: Instant,
     last_eval: Option<Evaluation>,
+    held_out: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl Record {
@@ -438,6 +440,7 @@ fn start_run<'t>(
         wall_before: 0.0,
         started: Instant::now(),
         last_eval: None,
+        held_out: None,
     };
     let Some(saved) = start else {
         record.reward_curve =
@@ -532,9 +535,16 @@ fn run_from(
         record.reward(step.reward, protocol.reward_window);
         let done = it + 1;
         if done % protocol.checkpoint_every == 0 || done == protocol.iterations {
-            let ev = training
-                .evaluate()
+            // One greedy policy (and its memo of actions) for the checkpoint's evaluations: after the last
+            // iteration, the reference's and the held-out sets'.
+            let mut greedy = Greedy::new(run.task.control(), training.learner());
+            let ev = run
+                .task
+                .evaluate(&mut greedy)
                 .map_err(|e| diverged(run, done, training.state(), e))?;
+            if done == protocol.iterations {
+                record.held_out = Some(held_out(run, &mut greedy)?);
+            }
             let ck = Checkpoint {
                 iteration: done,
                 mse: ev.mse,
@@ -562,6 +572,28 @@ fn run_from(
     finish_run(run, seeds, options, training, record)
 }
 
+/// The final policy's MSE on each reference of the tuning set and of the test set, in that order.
+fn held_out(
+    run: &Expected<'_>,
+    greedy: &mut Greedy<'_, SampledArm, Errors>,
+) -> Result<(Vec<f64>, Vec<f64>), BenchError> {
+    let task = run.task;
+    let mut on_set = |set: SetName| {
+        task.set(set)
+            .iter()
+            .map(|r| Ok(task.evaluate_on(r, greedy)?.mse))
+            .collect::<Result<Vec<f64>, BenchError>>()
+            .map_err(|e| BenchError::Diverged {
+                config: run.config.to_string(),
+                run: run.run,
+                iteration: run.protocol.iterations,
+                state: format!("the final policy on the {} set", set.as_str()),
+                source: Box::new(e),
+            })
+    };
+    Ok((on_set(SetName::Tuning)?, on_set(SetName::Test)?))
+}
+
 /// The result of a run after its last iteration: the last evaluation, the summary and the rules if kept.
 fn finish_run(
     run: &Expected<'_>,
@@ -577,19 +609,14 @@ fn finish_run(
             .evaluate()
             .map_err(|e| diverged(run, run.protocol.iterations, training.state(), e))?,
     };
-    let learner = training.into_learner();
-    let task = run.task;
-    let on_set = |set| {
-        task.set_mse(set, || Ok(Greedy::new(task.control(), &learner)))
-            .map_err(|e| BenchError::Diverged {
-                config: run.config.to_string(),
-                run: run.run,
-                iteration: run.protocol.iterations,
-                state: format!("the final policy on the {} set", set.as_str()),
-                source: Box::new(e),
-            })
+    let (tuning_mse, test_mse) = match record.held_out.take() {
+        Some(mse) => mse,
+        None => held_out(
+            run,
+            &mut Greedy::new(run.task.control(), training.learner()),
+        )?,
     };
-    let (tuning_mse, test_mse) = (on_set(SetName::Tuning)?, on_set(SetName::Test)?);
+    let learner = training.into_learner();
     let wall_seconds = record.wall_seconds();
     let census = learner.census();
     let rules_json = if options.keep_rules {

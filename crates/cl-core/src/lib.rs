@@ -62,6 +62,7 @@
 mod config;
 mod detectors;
 mod error;
+mod greedy_memo;
 mod hash;
 mod introspect;
 mod learner;
@@ -81,6 +82,7 @@ pub use config::{
 };
 pub use detectors::DetectorSet;
 pub use error::{ConfigError, LearnError, PersistError, ProblemError};
+pub use greedy_memo::GreedyMemo;
 pub use introspect::{Census, Condition, Counters, RuleInfo};
 pub use learner::Learner;
 pub use problem::{Detector, Discretizer, MAX_ACTIONS, MAX_DETECTORS, Problem, Situation};

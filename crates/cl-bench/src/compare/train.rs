@@ -23,8 +23,8 @@ use super::method::{LearnerMethod, Learning, Memory, MemoryKind};
 trait Trainee {
     /// One training iteration.
     fn iterate(&mut self) -> Result<(), BenchError>;
-    /// The greedy policy on `reference`.
-    fn evaluate_on(&mut self, reference: &Reference) -> Result<Evaluation, BenchError>;
+    /// The greedy policy on each of `references`, in order (the learner does not change between them).
+    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Vec<Evaluation>, BenchError>;
     /// What the learner keeps now.
     fn memory(&self) -> Memory;
 }
@@ -42,9 +42,14 @@ impl Trainee for TrainingRun<'_> {
         }
     }
 
-    fn evaluate_on(&mut self, reference: &Reference) -> Result<Evaluation, BenchError> {
+    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Vec<Evaluation>, BenchError> {
+        // One policy, so one memo of the greedy actions, for every reference.
         let task = self.task();
-        task.evaluate_on(reference, &mut Greedy::new(task.control(), self.learner()))
+        let mut greedy = Greedy::new(task.control(), self.learner());
+        references
+            .iter()
+            .map(|r| task.evaluate_on(r, &mut greedy))
+            .collect()
     }
 
     fn memory(&self) -> Memory {
@@ -89,8 +94,11 @@ where
         AgentRun::iterate(self).map(|_| ())
     }
 
-    fn evaluate_on(&mut self, reference: &Reference) -> Result<Evaluation, BenchError> {
-        AgentRun::evaluate_on(self, reference)
+    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Vec<Evaluation>, BenchError> {
+        references
+            .iter()
+            .map(|r| AgentRun::evaluate_on(self, r))
+            .collect()
     }
 
     fn memory(&self) -> Memory {
@@ -271,37 +279,48 @@ pub fn check_own_task(task: &Task, method: &LearnerMethod) -> Result<(), BenchEr
 }
 
 /// Trains `trainee` to the last of `at`, evaluating `set` at each.
+///
+/// The last checkpoint's evaluations include the tuning references (when `set` is the test set), and its
+/// evaluation of the set's first reference is the figure's: the learner is the same for all of them.
 fn drive(
     task: &Task,
     mut trainee: impl Trainee,
     at: &[u64],
     set: SetName,
 ) -> Result<LearnerRun, BenchError> {
-    let test = task.set(set);
+    let test: Vec<&Reference> = task.set(set).iter().collect();
+    let tuning: Vec<&Reference> = match set {
+        SetName::Tuning => Vec::new(),
+        SetName::Test => task.set(SetName::Tuning).iter().collect(),
+    };
     let mut curve = Vec::with_capacity(at.len());
     let mut done = 0;
-    for &until in at {
+    let mut last = Vec::new();
+    for (c, &until) in at.iter().enumerate() {
         while done < until {
             trainee.iterate()?;
             done += 1;
         }
-        curve.push(
-            test.iter()
-                .map(|r| Ok(trainee.evaluate_on(r)?.mse))
-                .collect::<Result<Vec<_>, BenchError>>()?,
-        );
+        let mut references = test.clone();
+        if c + 1 == at.len() {
+            references.extend(&tuning);
+        }
+        let evaluations = trainee.evaluate_all(&references)?;
+        curve.push(evaluations[..test.len()].iter().map(|e| e.mse).collect());
+        last = evaluations;
     }
-    let tuning_mse = match (set, curve.last()) {
-        (SetName::Tuning, Some(last)) => last.clone(),
-        _ => task
-            .set(SetName::Tuning)
-            .iter()
-            .map(|r| Ok(trainee.evaluate_on(r)?.mse))
-            .collect::<Result<Vec<_>, BenchError>>()?,
+    if at.is_empty() {
+        let references: Vec<&Reference> = test.iter().chain(&tuning).copied().collect();
+        last = trainee.evaluate_all(&references)?;
+    }
+    let tuning_mse = match set {
+        SetName::Tuning => last[..test.len()].iter().map(|e| e.mse).collect(),
+        SetName::Test => last[test.len()..].iter().map(|e| e.mse).collect(),
     };
-    let figure = match test.first() {
-        Some(r) => trainee.evaluate_on(r)?,
-        None => Evaluation::default(),
+    let figure = if test.is_empty() {
+        Evaluation::default()
+    } else {
+        last.swap_remove(0)
     };
     Ok(LearnerRun {
         run: 0,
