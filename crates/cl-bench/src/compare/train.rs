@@ -23,8 +23,9 @@ use super::method::{LearnerMethod, Learning, Memory, MemoryKind};
 trait Trainee {
     /// One training iteration.
     fn iterate(&mut self) -> Result<(), BenchError>;
-    /// The greedy policy on each of `references`, in order (the learner does not change between them).
-    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Vec<Evaluation>, BenchError>;
+    /// The greedy policy on each of `references`, in order (the learner does not change between them): the MSE
+    /// on each, and the whole evaluation on the first.
+    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Evaluated, BenchError>;
     /// What the learner keeps now.
     fn memory(&self) -> Memory;
 }
@@ -42,14 +43,11 @@ impl Trainee for TrainingRun<'_> {
         }
     }
 
-    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Vec<Evaluation>, BenchError> {
+    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Evaluated, BenchError> {
         // One policy, so one memo of the greedy actions, for every reference.
         let task = self.task();
         let mut greedy = Greedy::new(task.control(), self.learner());
-        references
-            .iter()
-            .map(|r| task.evaluate_on(r, &mut greedy))
-            .collect()
+        Evaluated::of(references, |r| task.evaluate_on(r, &mut greedy))
     }
 
     fn memory(&self) -> Memory {
@@ -58,6 +56,33 @@ impl Trainee for TrainingRun<'_> {
             count: self.learner().rules_total() as u64,
             bytes: self.learner().memory_bytes() as u64,
         }
+    }
+}
+
+/// What [`Trainee::evaluate_all`] keeps of its evaluations.
+#[derive(Default)]
+struct Evaluated {
+    /// The MSE on each reference, rad².
+    mse: Vec<f64>,
+    /// The evaluation on the first reference (the default without references).
+    first: Evaluation,
+}
+
+impl Evaluated {
+    /// `evaluate` on each of `references`, in order.
+    fn of(
+        references: &[&Reference],
+        mut evaluate: impl FnMut(&Reference) -> Result<Evaluation, BenchError>,
+    ) -> Result<Self, BenchError> {
+        let mut out = Self::default();
+        for (j, r) in references.iter().enumerate() {
+            let e = evaluate(r)?;
+            out.mse.push(e.mse);
+            if j == 0 {
+                out.first = e;
+            }
+        }
+        Ok(out)
     }
 }
 
@@ -94,11 +119,8 @@ where
         AgentRun::iterate(self).map(|_| ())
     }
 
-    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Vec<Evaluation>, BenchError> {
-        references
-            .iter()
-            .map(|r| AgentRun::evaluate_on(self, r))
-            .collect()
+    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Evaluated, BenchError> {
+        Evaluated::of(references, |r| AgentRun::evaluate_on(self, r))
     }
 
     fn memory(&self) -> Memory {
@@ -295,7 +317,7 @@ fn drive(
     };
     let mut curve = Vec::with_capacity(at.len());
     let mut done = 0;
-    let mut last = Vec::new();
+    let mut last = Evaluated::default();
     for (c, &until) in at.iter().enumerate() {
         while done < until {
             trainee.iterate()?;
@@ -305,22 +327,22 @@ fn drive(
         if c + 1 == at.len() {
             references.extend(&tuning);
         }
-        let evaluations = trainee.evaluate_all(&references)?;
-        curve.push(evaluations[..test.len()].iter().map(|e| e.mse).collect());
-        last = evaluations;
+        last = trainee.evaluate_all(&references)?;
+        curve.push(last.mse[..test.len()].to_vec());
     }
     if at.is_empty() {
         let references: Vec<&Reference> = test.iter().chain(&tuning).copied().collect();
         last = trainee.evaluate_all(&references)?;
     }
     let tuning_mse = match set {
-        SetName::Tuning => last[..test.len()].iter().map(|e| e.mse).collect(),
-        SetName::Test => last[test.len()..].iter().map(|e| e.mse).collect(),
+        SetName::Tuning => last.mse[..test.len()].to_vec(),
+        SetName::Test => last.mse[test.len()..].to_vec(),
     };
+    // The figure's reference is the set's first: its evaluation at the last checkpoint.
     let figure = if test.is_empty() {
         Evaluation::default()
     } else {
-        last.swap_remove(0)
+        last.first
     };
     Ok(LearnerRun {
         run: 0,
