@@ -123,17 +123,18 @@ mod tests {
     use super::*;
     use crate::{Detector, LearnerConfig, Problem};
 
+    /// Two detectors on [0, 1] with `x` and `y` features, three actions.
+    fn problem(x: u16, y: u16) -> Problem {
+        let detectors = vec![
+            Detector::uniform("x", x, 0.0, 1.0).unwrap(),
+            Detector::uniform("y", y, 0.0, 1.0).unwrap(),
+        ];
+        Problem::new(detectors, vec!["a".into(), "b".into(), "c".into()], &[]).unwrap()
+    }
+
     /// A learner trained on a two-detector problem where the better action depends on both detectors.
     fn trained(config: LearnerConfig) -> (Problem, Learner) {
-        let problem = Problem::new(
-            vec![
-                Detector::uniform("x", 6, 0.0, 1.0).unwrap(),
-                Detector::uniform("y", 5, 0.0, 1.0).unwrap(),
-            ],
-            vec!["a".into(), "b".into(), "c".into()],
-            &[],
-        )
-        .unwrap();
+        let problem = problem(6, 5);
         let mut learner = Learner::new(problem.clone(), config.check().unwrap());
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
         for t in 0..6_000u32 {
@@ -198,15 +199,7 @@ mod tests {
     #[test]
     fn a_situation_of_another_problem_is_answered_as_the_learner_answers_it() {
         let (_, learner) = trained(LearnerConfig::recommended());
-        let other = Problem::new(
-            vec![
-                Detector::uniform("x", 9, 0.0, 1.0).unwrap(),
-                Detector::uniform("y", 9, 0.0, 1.0).unwrap(),
-            ],
-            vec!["a".into(), "b".into(), "c".into()],
-            &[],
-        )
-        .unwrap();
+        let other = problem(9, 9);
         let mut memo = GreedyMemo::new(&learner);
         for f in [[8u16, 8], [7, 0], [0, 6]] {
             let s = other.situation_from_features(&f).unwrap();
