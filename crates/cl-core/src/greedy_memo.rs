@@ -192,7 +192,10 @@ mod tests {
         assert_eq!(memo.len(), 4);
         assert_eq!(memo.hits(), 4);
         let mut none = GreedyMemo::with_capacity(&learner, 0);
-        assert_eq!(none.greedy(&situations[3]), learner.greedy_clamped(&situations[3]));
+        assert_eq!(
+            none.greedy(&situations[3]),
+            learner.greedy_clamped(&situations[3])
+        );
         assert!(none.is_empty() && none.capacity() == 0);
     }
 

@@ -2,7 +2,7 @@
 
 use cl_stats::{Estimate, SimilarityTest};
 
-use super::Learner;
+use super::{Learner, RuleUpdate};
 use crate::EliminationSchedule;
 use crate::config::{EliminationParams, TestParams};
 use crate::store::NONE;
@@ -97,10 +97,13 @@ impl Learner {
         self.scratch.removals = removals;
     }
 
-    pub(super) fn eliminate_updated(&mut self, updates: &[(u32, Estimate, f32, f32)]) {
+    pub(super) fn eliminate_updated(&mut self, updates: &[RuleUpdate]) {
         let mut removals = std::mem::take(&mut self.scratch.removals);
         removals.clear();
-        for &(id, est, _, _) in updates {
+        for &RuleUpdate {
+            id, estimate: est, ..
+        } in updates
+        {
             let r = &self.store.rules()[id as usize];
             if r.order() < 2 || !self.test_due(est.n()) {
                 continue;

@@ -112,6 +112,19 @@ struct ActiveCache {
 }
 
 /// Buffers reused by every step.
+/// Equation 4's result for one used rule, computed before any rule is changed.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RuleUpdate {
+    /// The rule's slot.
+    pub(crate) id: u32,
+    /// Its estimate after the update.
+    pub(crate) estimate: Estimate,
+    /// Its habituation level after the update (0 without habituation).
+    pub(crate) habituation: f32,
+    /// Its total sample weight after the update (0 without habituation).
+    pub(crate) weight: f32,
+}
+
 #[derive(Debug, Clone)]
 struct Scratch {
     /// One winner candidate per action.
@@ -119,7 +132,7 @@ struct Scratch {
     /// The competing rules of a classification.
     comp: Vec<Competitor>,
     /// The updates of a learning step, computed before any is applied.
-    updates: Vec<(u32, Estimate, f32, f32)>,
+    updates: Vec<RuleUpdate>,
     /// Rules to remove (elimination, pruning).
     removals: Vec<u32>,
     /// Candidate detector masks of generation.

@@ -4,8 +4,8 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
-use super::Learner;
 use super::winners::{choose, classify, dispersion_upper};
+use super::{Learner, RuleUpdate};
 use crate::config::{CapacitySize, EliminationParams};
 use crate::{LearnError, Situation, TargetWinner};
 
@@ -177,7 +177,7 @@ impl Learner {
                 continue;
             }
             match self.updated(id, target) {
-                Some((est, habit, weight)) => updates.push((id, est, habit, weight)),
+                Some(update) => updates.push(update),
                 None => {
                     self.scratch.updates = updates;
                     return Err(LearnError::Overflow { reward, target });
@@ -191,8 +191,8 @@ impl Learner {
             // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
             let created = self.materialize(a, materialize);
             for &id in &created {
-                if let Some((est, habit, weight)) = self.updated(id, target) {
-                    updates.push((id, est, habit, weight));
+                if let Some(update) = self.updated(id, target) {
+                    updates.push(update);
                 }
             }
             self.scratch.gen_used = created;
@@ -256,14 +256,15 @@ impl Learner {
 
     /// Stores the computed updates (equation 4) and stamps the rules' last use; whether a rule's sample count reached
     /// the competition threshold (which invalidates the cached classification).
-    fn apply(&mut self, updates: &[(u32, Estimate, f32, f32)]) -> bool {
+    fn apply(&mut self, updates: &[RuleUpdate]) -> bool {
         let step = self.step;
         let min = self.config.params.selection.min_samples;
         let mut crossed = false;
-        for &(id, est, habit, weight) in updates {
-            crossed |= est.n() == min;
-            self.store.set_estimate(id, est);
-            self.store.set_habituation(id, habit, weight, step);
+        for u in updates {
+            crossed |= u.estimate.n() == min;
+            self.store.set_estimate(u.id, u.estimate);
+            self.store
+                .set_habituation(u.id, u.habituation, u.weight, step);
         }
         crossed
     }
@@ -320,12 +321,11 @@ impl Learner {
         created
     }
 
-    /// Equation 4 on the rule in slot `id` towards `target`, not yet stored: its estimate, habituation level and
-    /// total weight after the update; `None` when the statistics overflow.
+    /// Equation 4 on the rule in slot `id` towards `target`, not yet stored; `None` when the statistics overflow.
     ///
     /// Habituation: the sample weighs w = 1/h; α = w / (W + w) keeps q a weighted mean of the targets
     /// (α = 1/(1 + n) of equation 4 when every weight is 1).
-    pub(super) fn updated(&self, id: u32, target: f64) -> Option<(Estimate, f32, f32)> {
+    pub(super) fn updated(&self, id: u32, target: f64) -> Option<RuleUpdate> {
         let r = &self.store.rules()[id as usize];
         let mut est = r.est;
         let (alpha, habit, weight) = if let Some(tau) = self.config.params.habituation_time {
@@ -342,7 +342,12 @@ impl Learner {
             alpha.clamp(f64::MIN_POSITIVE, 1.0)
         };
         est.update_with_rate(target, alpha).ok()?;
-        Some((est, habit, weight))
+        Some(RuleUpdate {
+            id,
+            estimate: est,
+            habituation: habit,
+            weight,
+        })
     }
 
     /// Equation 3: r + γ · max over actions of the next situation's winners' q.
