@@ -122,7 +122,7 @@ pub enum BenchError {
     },
     /// A report lacks a learner that its output needs.
     #[error(
-        "the report has no learner named `{0}` (a reproduction's report holds `cl` and `cl_paper`)"
+        "the report lacks {0}: REPORT.md sets two configurations side by side (a reproduction's report holds `cl` and `cl_paper`)"
     )]
     MissingLearner(String),
     /// The evaluation statistics refused their input (a ragged or non-finite score matrix, a bad PID MSE).

@@ -15,6 +15,7 @@ mod compare_markdown;
 mod figures;
 mod golden;
 mod markdown;
+mod opening;
 mod output;
 mod pareto_figure;
 mod set_tables;

@@ -3,12 +3,12 @@
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
+use crate::opening::{Named, headline, opening};
 use crate::set_tables::{Column, provenance, set_table, with_interval};
 use arm_task::config::{Signal, TaskConfig};
 use arm_task::error::BenchError;
 use arm_task::reference::SetName;
 use cl_experiment::report::{LearnerReport, PaperFigures, Report};
-use cl_experiment::reproduce::{CL, CL_PAPER};
 
 /// The best result of an independent prototype of the algorithm, run on a similar task before this implementation:
 /// the goal the recommended configuration is held against.
@@ -40,38 +40,29 @@ fn grouped(v: f64) -> String {
     if v < 0.0 { format!("-{out}") } else { out }
 }
 
-/// What every section reads: the report, the paper's figures and the two headline learner reports.
+/// What every section reads: the report, the paper's figures and the two headline learner reports
+/// (`cl` the one the report is about, `cl_paper` the one it is set against; whatever their names).
 #[derive(Clone, Copy)]
 struct Sections<'a> {
     r: &'a Report,
     p: &'a PaperFigures,
     cl: &'a LearnerReport,
     cl_paper: &'a LearnerReport,
-}
-
-/// The reproduction's two learner reports: the recommended configuration and the literal reading.
-///
-/// # Errors
-/// [`BenchError::MissingLearner`] if the report lacks `cl` or `cl_paper`.
-pub(crate) fn headline(r: &Report) -> Result<[&LearnerReport; 2], BenchError> {
-    let get = |name: &str| {
-        r.learner(name)
-            .ok_or_else(|| BenchError::MissingLearner(name.into()))
-    };
-    Ok([get(CL)?, get(CL_PAPER)?])
+    names: [Named<'a>; 2],
 }
 
 /// The Markdown report: the paper's numbers and ours side by side.
 ///
 /// # Errors
-/// [`BenchError::MissingLearner`] if the report lacks `cl` or `cl_paper`.
+/// [`BenchError::MissingLearner`] if the report holds fewer than two learners.
 pub fn markdown(r: &Report) -> Result<String, BenchError> {
-    let [cl, cl_paper] = headline(r)?;
+    let names = headline(r)?;
     let c = Sections {
         r,
         p: &r.paper,
-        cl,
-        cl_paper,
+        cl: names[0].report,
+        cl_paper: names[1].report,
+        names,
     };
     let mut s = String::new();
     header(&mut s, &c);
@@ -90,6 +81,7 @@ pub fn markdown(r: &Report) -> Result<String, BenchError> {
 fn header(s: &mut String, c: &Sections<'_>) {
     let Sections { r, .. } = *c;
     let _ = writeln!(s, "# Reproduction of Agostini & Celaya (2005): results\n");
+    opening(s, c.names);
     let _ = writeln!(
         s,
         "Protocol: {} runs × {} iterations per configuration{}, checkpoints every {} iterations, master seed {} ({}).",
@@ -118,17 +110,15 @@ fn header(s: &mut String, c: &Sections<'_>) {
 
 /// The held-out figures: the test set first, with the paper's figure beside them, then the tuning set.
 fn held_out(s: &mut String, c: &Sections<'_>) {
-    let Sections { r, p, .. } = *c;
-    for (set, title, paper) in [
+    let Sections { r, .. } = *c;
+    for (set, title) in [
         (
             SetName::Test,
             "## Test set (held out: no choice looks at it)",
-            true,
         ),
         (
             SetName::Tuning,
             "## Tuning set (what parameter choices look at)",
-            false,
         ),
     ] {
         let columns: Vec<Column<'_>> = r
@@ -159,11 +149,11 @@ fn held_out(s: &mut String, c: &Sections<'_>) {
                 r.master_seeds[r.master_seeds.len() - 1]
             );
         }
-        set_table(s, &columns, paper.then_some(p.cl_mse_mean / p.pid_mse));
+        set_table(s, &columns, None);
         if set == SetName::Test {
             let _ = writeln!(
                 s,
-                "The paper reports the mean of its 10 runs on its one reference; the performance profile of the test set: ![Performance profile](profile.svg)\n"
+                "The paper has no figures on these references (its figures are for its one reference, set beside ours from the verdict on); the performance profile of the test set: ![Performance profile](profile.svg)\n"
             );
         }
     }
@@ -171,8 +161,17 @@ fn held_out(s: &mut String, c: &Sections<'_>) {
 
 /// The verdict: each headline configuration against the PID, the paper and the prototype; failed runs.
 fn verdict(s: &mut String, c: &Sections<'_>) {
-    let Sections { r, p, cl, cl_paper } = *c;
-    let _ = writeln!(s, "## Verdict\n");
+    let Sections {
+        r,
+        p,
+        cl,
+        cl_paper,
+        names,
+    } = *c;
+    let _ = writeln!(
+        s,
+        "## Verdict on the Figure 2 reference (the paper's protocol: its one reference)\n"
+    );
     let (paper_ratio, paper_rules) = (x(p.cl_mse_mean / p.pid_mse), grouped(p.rules_total));
     let verdict = |lr: &LearnerReport, label: &str| -> String {
         if lr.runs.is_empty() {
@@ -193,8 +192,8 @@ fn verdict(s: &mut String, c: &Sections<'_>) {
             lr.rules_mean
         )
     };
-    let _ = writeln!(s, "{}", verdict(cl, "Recommended configuration (`cl`)"));
-    let _ = writeln!(s, "{}", verdict(cl_paper, "Literal reading (`cl_paper`)"));
+    let _ = writeln!(s, "{}", verdict(cl, &names[0].label()));
+    let _ = writeln!(s, "{}", verdict(cl_paper, &names[1].label()));
     let q = &PROTOTYPE;
     let _ = writeln!(
         s,
@@ -207,7 +206,8 @@ fn verdict(s: &mut String, c: &Sections<'_>) {
         let yes_no = |b: bool| if b { "yes" } else { "no" };
         let _ = writeln!(
             s,
-            "- Against the goal, for `cl`: mean below the PID's: {}; mean below the prototype's {} ×: {}; last three checkpoints below its {} ×: {}; fewer rules than its {}: {}.",
+            "- Against the goal, for `{}`: mean below the PID's: {}; mean below the prototype's {} ×: {}; last three checkpoints below its {} ×: {}; fewer rules than its {}: {}.",
+            cl.name,
             yes_no(cl.ratio_mean < 1.0),
             x(q.ratio_mean),
             yes_no(cl.ratio_mean < q.ratio_mean),
@@ -236,11 +236,19 @@ fn verdict(s: &mut String, c: &Sections<'_>) {
 
 /// The table of the paper's figures beside ours.
 fn paper_and_ours(s: &mut String, c: &Sections<'_>) {
-    let Sections { r, p, cl, cl_paper } = *c;
-    let _ = writeln!(s, "## Paper and ours\n");
+    let Sections {
+        r,
+        p,
+        cl,
+        cl_paper,
+        names,
+    } = *c;
+    let _ = writeln!(s, "## Paper and ours (the Figure 2 reference)\n");
     let _ = writeln!(
         s,
-        "| quantity | paper | ours, recommended (`cl`) | ours, literal (`cl_paper`) |"
+        "| quantity | paper | ours, {} | ours, {} |",
+        names[0].column(),
+        names[1].column()
     );
     let _ = writeln!(s, "|---|---|---|---|");
     let _ = writeln!(
@@ -280,7 +288,9 @@ fn paper_and_ours(s: &mut String, c: &Sections<'_>) {
 
 /// The rest of the table of the paper's figures beside ours: ratios, rules, situations, the first acceptable iteration.
 fn paper_and_ours_ratios(s: &mut String, c: &Sections<'_>) {
-    let Sections { r, p, cl, cl_paper } = *c;
+    let Sections {
+        r, p, cl, cl_paper, ..
+    } = *c;
     let _ = writeln!(
         s,
         "| mean CL / PID | {} | {} | {} |",
@@ -359,7 +369,11 @@ fn table2(s: &mut String, c: &Sections<'_>) {
         s,
         "## Table 2: mean number of rules by detector combination\n"
     );
-    let _ = writeln!(s, "| detectors | paper | ours, `cl` | ours, `cl_paper` |");
+    let _ = writeln!(
+        s,
+        "| detectors | paper | ours, `{}` | ours, `{}` |",
+        cl.name, cl_paper.name
+    );
     let _ = writeln!(s, "|---|---|---|---|");
     let paper_keys: Vec<String> = PaperFigures::TABLE_2
         .iter()
@@ -404,12 +418,14 @@ fn checkpoint_curve(s: &mut String, c: &Sections<'_>) {
     let _ = writeln!(s, "## Checkpoint curve: evaluation MSE during training\n");
     let _ = writeln!(
         s,
-        "Greedy policy on the Figure 2 reference; MSE in rad², ratio to the PID's in parentheses. Mean and median over the first master seed's runs; IQM of the ratio to the PID over every master seed's runs ({} in all for `cl`), with its 95 % bootstrap interval (runs resampled with their whole curves).\n",
-        cl.sets.first().map_or(cl.runs.len(), |set| set.rows.len())
+        "Greedy policy on the Figure 2 reference; MSE in rad², ratio to the PID's in parentheses. Mean and median over the first master seed's runs; IQM of the ratio to the PID over every master seed's runs ({} in all for `{}`), with its 95 % bootstrap interval (runs resampled with their whole curves).\n",
+        cl.sets.first().map_or(cl.runs.len(), |set| set.rows.len()),
+        cl.name
     );
+    let (a, b) = (&cl.name, &cl_paper.name);
     let _ = writeln!(
         s,
-        "| iteration | `cl` mean | `cl` median | `cl` IQM / PID | `cl` rules | `cl_paper` mean | `cl_paper` median | `cl_paper` IQM / PID | `cl_paper` rules |"
+        "| iteration | `{a}` mean | `{a}` median | `{a}` IQM / PID | `{a}` rules | `{b}` mean | `{b}` median | `{b}` IQM / PID | `{b}` rules |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     let n = cl.checkpoints.len().max(cl_paper.checkpoints.len());
@@ -473,7 +489,8 @@ fn figures(s: &mut String, c: &Sections<'_>) {
     let _ = writeln!(s, "## Figures\n");
     let _ = writeln!(
         s,
-        "- Figure 2, the reference and the position errors of the PID and of the best `cl` run: ![Figure 2](figure2.svg)"
+        "- Figure 2, the reference and the position errors of the PID and of the best `{}` run: ![Figure 2](figure2.svg)",
+        c.cl.name
     );
     let _ = writeln!(
         s,

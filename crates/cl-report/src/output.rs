@@ -3,14 +3,15 @@
 use std::path::{Path, PathBuf};
 
 use crate::figures::{self, Curve, Figure2Data};
-use crate::markdown::{headline, markdown};
+use crate::markdown::markdown;
+use crate::opening::headline;
 use arm_task::error::BenchError;
 use arm_task::reference::SetName;
 use arm_task::{write_atomic, write_json};
 use cl_experiment::held_out::SetReport;
 use cl_experiment::protocol::RunResult;
 use cl_experiment::report::LearnerReport;
-use cl_experiment::reproduce::{CL, CL_PAPER, Reproduction};
+use cl_experiment::reproduce::Reproduction;
 
 /// Writes every output of `rep` into `out`; returns the files written.
 ///
@@ -118,7 +119,11 @@ fn checkpoints_csv(out: &Path, rep: &Reproduction) -> Result<PathBuf, BenchError
 /// `eval_traces.csv`: the reference, the PID and the best run of each headline configuration.
 fn eval_traces_csv(out: &Path, rep: &Reproduction) -> Result<PathBuf, BenchError> {
     let path = out.join("eval_traces.csv");
-    let (b0, b1) = (best_run(rep, CL), best_run(rep, CL_PAPER));
+    let [n0, n1] = headline(&rep.report)?;
+    let (b0, b1) = (
+        best_run(rep, &n0.report.name),
+        best_run(rep, &n1.report.name),
+    );
     let mut rows = vec![vec![
         "time_s".into(),
         "reference_rad".into(),
@@ -170,8 +175,9 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
     let r = &rep.report;
     let mut files = Vec::new();
     let trace = &rep.pid_evaluation.trace;
-    let [cl, cl_paper] = headline(r)?;
-    let best = best_run(rep, CL);
+    let [n0, n1] = headline(r)?;
+    let (cl, cl_paper) = (n0.report, n1.report);
+    let best = best_run(rep, &cl.name);
     let data = Figure2Data {
         time: trace.iter().map(|t| t.time).collect(),
         reference: trace.iter().map(|t| t.reference).collect(),

@@ -433,26 +433,24 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
                 upper: (1.0 - cl_iqm.interval.lower) / gap,
                 confidence: cl_iqm.interval.confidence,
             };
-            let closes = if point >= 0.0 {
+            let text = if point >= 0.0 {
                 format!(
-                    "CL closes {:.0} % [{:.0}, {:.0}] of the gap",
+                    "CL closes {:.0} % [{:.0}, {:.0}] of the gap between the ZN PID and the receding-horizon bound `{}` (test-set IQM of the MSE ratio to the ZN PID: CL {:.3}, bound {:.3}), with {rules} rules against {q_cells}.",
                     100.0 * point,
                     100.0 * interval.lower,
-                    100.0 * interval.upper
+                    100.0 * interval.upper,
+                    b.name,
+                    cl_iqm.point,
+                    b_iqm.point
                 )
             } else {
                 format!(
-                    "CL closes none of the gap (it is {:.0} % [{:.0}, {:.0}] of it behind the ZN PID)",
-                    -100.0 * point,
-                    -100.0 * interval.upper,
-                    -100.0 * interval.lower
+                    "CL is behind the ZN PID: its test-set IQM of the MSE ratio to the ZN PID is {:.3} [{:.3}, {:.3}] (1 is the ZN PID, lower is better), so it closes none of the gap to the receding-horizon bound `{}` ({:.3}); it keeps {rules} rules against {q_cells}.",
+                    cl_iqm.point, cl_iqm.interval.lower, cl_iqm.interval.upper, b.name, b_iqm.point
                 )
             };
             Headline {
-                text: format!(
-                    "{closes} between the ZN PID and the receding-horizon bound `{}` (test-set IQM of the MSE ratio to the ZN PID: CL {:.3}, bound {:.3}), with {rules} rules against {q_cells}.",
-                    b.name, cl_iqm.point, b_iqm.point
-                ),
+                text,
                 gap_closed: Some(Estimate { point, interval }),
             }
         }
