@@ -81,9 +81,9 @@ impl Command {
     pub fn run(self, root: &Path, args: &[String]) -> Result<()> {
         match self {
             _ if wants_help(args) => self.help(root),
-            Command::Reproduce => cl_bench(root, &["reproduce"], &quick_out(args)),
-            Command::Compare => cl_bench(root, &["compare"], args),
-            Command::Bench => cl_bench(root, &["bench"], args),
+            Command::Reproduce => cl_bench_as(root, "reproduce", &quick_out(args)),
+            Command::Compare => cl_bench_as(root, "compare", args),
+            Command::Bench => cl_bench_as(root, "bench", args),
             Command::Tidy => {
                 let violations = tidy::check(root)?;
                 if violations.is_empty() {
@@ -200,7 +200,18 @@ pub fn project_root() -> PathBuf {
 fn cl_bench(root: &Path, command: &[&str], extra: &[String]) -> Result<()> {
     let mut fixed = vec!["run", "--release", "-p", "cl-bench", "--"];
     fixed.extend_from_slice(command);
-    cargo(root, &fixed, extra)
+    cargo(root, &fixed, extra, None)
+}
+
+/// The environment variable that tells `cl-bench` the command that ran it, so that the hints it prints
+/// (`continue with: cargo xtask reproduce --resume`) name a command that works.
+pub const INVOKED_AS: &str = "CL_BENCH_INVOKED_AS";
+
+/// `cargo xtask <command> <extra…>` as `cl-bench <command> <extra…>`, with [`INVOKED_AS`] set to `cargo xtask <command>`.
+fn cl_bench_as(root: &Path, command: &str, extra: &[String]) -> Result<()> {
+    let fixed = ["run", "--release", "-p", "cl-bench", "--", command];
+    let invoked = format!("cargo xtask {command}");
+    cargo(root, &fixed, extra, Some((INVOKED_AS, &invoked)))
 }
 
 /// The standard output of `cargo <args…>` run from `root` (its standard error shown as it comes).
@@ -218,12 +229,14 @@ fn cargo_output(root: &Path, args: &[&str]) -> Result<String> {
     String::from_utf8(out.stdout).context("cargo's output is not UTF-8")
 }
 
-fn cargo(root: &Path, fixed: &[&str], extra: &[String]) -> Result<()> {
+fn cargo(root: &Path, fixed: &[&str], extra: &[String], env: Option<(&str, &str)>) -> Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
-    let status = std::process::Command::new(&cargo)
-        .current_dir(root)
-        .args(fixed)
-        .args(extra)
+    let mut command = std::process::Command::new(&cargo);
+    command.current_dir(root).args(fixed).args(extra);
+    if let Some((key, value)) = env {
+        command.env(key, value);
+    }
+    let status = command
         .status()
         .with_context(|| format!("could not start `{cargo}`"))?;
     if !status.success() {

@@ -46,7 +46,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     );
     let mut publish = vec!["publish", "--workspace", "--dry-run"];
     publish.extend(passed.iter().copied());
-    crate::cargo(root, &publish, &[])?;
+    crate::cargo(root, &publish, &[], None)?;
     for name in &crates {
         let mut list = vec!["package", "--list", "--quiet", "-p", name];
         if passed.contains(&"--allow-dirty") {

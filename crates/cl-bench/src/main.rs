@@ -377,10 +377,21 @@ fn check_name(name: &str) -> Result<()> {
     Ok(())
 }
 
+/// The environment variable through which a launcher (`cargo xtask reproduce`) tells `cl-bench` the command that
+/// ran it: its value stands for `cl-bench <subcommand>` in the hint [`resume_command`] prints.
+const INVOKED_AS: &str = "CL_BENCH_INVOKED_AS";
+
 /// The command line of this invocation with `--resume` added and any `--stop-after` removed: how to continue it.
+/// It starts with `cl-bench <subcommand>`, or with [`INVOKED_AS`]'s value where a launcher set it.
 fn resume_command() -> String {
-    let mut out = vec!["cl-bench".to_string()];
     let mut args = std::env::args().skip(1);
+    let mut out = match std::env::var(INVOKED_AS) {
+        Ok(launcher) if !launcher.trim().is_empty() => {
+            args.next();
+            vec![launcher.trim().to_string()]
+        }
+        _ => vec!["cl-bench".to_string()],
+    };
     while let Some(a) = args.next() {
         if a == "--stop-after" {
             args.next();
