@@ -1,0 +1,6 @@
+//! The integration tests of `cl-bench`, in one test binary (one link instead of one per file); each module is one
+//! subject.
+
+mod cli;
+mod cli_output;
+mod resume_hint;

@@ -1,0 +1,9 @@
+//! The integration tests of `cl-experiment`, in one test binary (one link instead of one per file); each module is one
+//! subject.
+
+mod baseline_resume;
+mod checkpoint_files;
+mod config_fuzz;
+mod determinism;
+mod master_seeds;
+mod resume;
