@@ -101,7 +101,10 @@ fn every_method_has_a_row_and_the_result_does_not_depend_on_the_thread_count() {
 
 #[test]
 fn an_external_method_is_a_row_and_a_foreign_reference_set_is_refused() {
-    let spec = tiny();
+    // The external row and the refusal need the references and the ZN PID, not the learners' runs (the test above
+    // runs those).
+    let mut spec = tiny();
+    spec.learners.clear();
     let base = run(&spec, 2).comparison;
     let seeds = &base.test_reference_seeds;
     let pid = &base.pid_test_mse;
