@@ -3,7 +3,7 @@
 //! driven to the start of a run (the task built, one training iteration, its checkpoint serialized).
 //! Each case must end, within a time limit, in a run or a typed error: never a panic, an abort or a hang.
 //!
-//! The normal test run tries 256 cases; `PROPTEST_CASES=100000 cargo test --release -p cl-experiment --test config_fuzz`
+//! The normal test run tries 256 cases; `PROPTEST_CASES=100000 cargo test --release -p cl-experiment --test cl-experiment config_fuzz`
 //! is the long run (see `docs/reliability.md`).
 
 use std::sync::mpsc;
