@@ -1,7 +1,7 @@
 //! The pendulum example (`examples/pendulum.rs`) runs end to end on a small budget: a task on another plant,
 //! built from public API only, where the CL learner learns to balance.
 
-#[path = "../examples/pendulum.rs"]
+#[path = "../../examples/pendulum.rs"]
 mod pendulum;
 
 #[test]
