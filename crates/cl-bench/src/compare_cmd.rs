@@ -165,7 +165,12 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let invocation = Invocation::new(Vec::new(), 0, serde_json::json!({ "compare": a.quick }));
+    let invocation = Invocation::new(
+        "compare",
+        Vec::new(),
+        0,
+        serde_json::json!({ "compare": a.quick }),
+    );
     let _dir = OutputDir::open(
         &a.out,
         OpenMode {

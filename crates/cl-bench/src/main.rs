@@ -245,6 +245,7 @@ fn ignore_file_size_signal() {
 }
 
 fn run(cli: Cli) -> Result<()> {
+    check_thread_env(std::env::var_os(THREADS_ENV).as_deref())?;
     match cli.command {
         Command::Reproduce(a) => cmd_reproduce(a),
         Command::Train(a) => cmd_train(a),
@@ -315,6 +316,25 @@ fn workspace_root() -> PathBuf {
         compiled.canonicalize().unwrap_or(compiled)
     } else {
         PathBuf::from(".")
+    }
+}
+
+/// The environment variable that sets the worker count of `rayon`'s pools when `--threads` is not given.
+const THREADS_ENV: &str = "RAYON_NUM_THREADS";
+
+/// Refuses a [`THREADS_ENV`] outside the bounds of `--threads` (1..=[`max_threads`]), before any command touches a file;
+/// an empty value is unset.
+fn check_thread_env(value: Option<&std::ffi::OsStr>) -> Result<()> {
+    let Some(value) = value.map(std::ffi::OsStr::to_string_lossy) else {
+        return Ok(());
+    };
+    let max = max_threads();
+    match value.trim().parse::<usize>() {
+        _ if value.trim().is_empty() => Ok(()),
+        Ok(n) if (1..=max).contains(&n) => Ok(()),
+        _ => bail!(
+            "{THREADS_ENV}={value:?}: an integer in 1..={max} ({THREADS_PER_CORE} per available core, at most {MAX_THREADS}), like --threads; unset it to use every core"
+        ),
     }
 }
 
@@ -497,6 +517,7 @@ fn reproduce_spec(a: &ReproduceArgs) -> Result<ReproduceSpec> {
 fn reproduce_invocation(spec: &ReproduceSpec) -> Invocation {
     let learners: Vec<_> = spec.learners.iter().map(|(n, l)| (n, l)).collect();
     Invocation::new(
+        "reproduce",
         spec.learners.iter().map(|(n, _)| n.to_string()).collect(),
         spec.protocol.runs,
         serde_json::json!({"task": spec.task, "protocol": spec.protocol, "learners": learners, "master_seeds": spec.master_seeds}),
@@ -614,6 +635,7 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
     let pid = pid_baseline::tune(&task, &PidTuningConfig::default())?;
     let pid_eval = pid_baseline::evaluate(&task, pid.gains)?;
     let invocation = Invocation::new(
+        "train",
         vec![a.name.clone()],
         cfg.protocol.runs,
         serde_json::json!({"config": cfg, "name": a.name}),

@@ -120,6 +120,7 @@ pub fn cmd_sweep(a: SweepArgs, pool: rayon::ThreadPool) -> Result<()> {
 pub fn cmd_merge(a: MergeArgs) -> Result<()> {
     let report = merge_dirs(&a.dirs)?;
     let invocation = Invocation::new(
+        "merge",
         Vec::new(),
         0,
         serde_json::json!({ "merge": serde_json::to_value(&report.spec)? }),

@@ -38,6 +38,10 @@ const RUN_FILE_SUFFIXES: [&str; 4] = [".json", ".rules.json", ".checkpoint.json"
 pub struct Invocation {
     /// Always [`INVOCATION_FORMAT`].
     pub format: String,
+    /// The command that owns the directory (`train`, `reproduce`, `sweep`, `merge`, `compare`); empty in records
+    /// written before it was recorded, whose command [`Invocation::owner`] infers from `made_with`.
+    #[serde(default)]
+    pub command: String,
     /// The names of the learner configurations, whose runs are `<name>-<k>`.
     pub names: Vec<String>,
     /// Runs per configuration.
@@ -47,13 +51,35 @@ pub struct Invocation {
 }
 
 impl Invocation {
-    /// The record of an invocation running `runs` runs of each of `names`, made with `made_with`.
-    pub fn new(names: Vec<String>, runs: usize, made_with: serde_json::Value) -> Self {
+    /// The record of an invocation of `command` running `runs` runs of each of `names`, made with `made_with`.
+    pub fn new(
+        command: &str,
+        names: Vec<String>,
+        runs: usize,
+        made_with: serde_json::Value,
+    ) -> Self {
         Self {
             format: INVOCATION_FORMAT.into(),
+            command: command.into(),
             names,
             runs,
             made_with,
+        }
+    }
+
+    /// The command that wrote the directory: [`Invocation::command`], or for an older record the command whose
+    /// `made_with` it has.
+    pub fn owner(&self) -> &str {
+        if !self.command.is_empty() {
+            return &self.command;
+        }
+        let has = |k: &str| self.made_with.get(k).is_some();
+        match () {
+            _ if has("sweep") => "sweep",
+            _ if has("merge") => "merge",
+            _ if has("compare") => "compare",
+            _ if has("config") => "train",
+            _ => "reproduce",
         }
     }
 }
@@ -91,6 +117,9 @@ impl OutputDir {
                     record.display()
                 ),
             ));
+        }
+        if record.is_file() {
+            check_owner(out, &record, invocation)?;
         }
         if !mode.resume && !mode.force && !record.is_file() && has_foreign_files(out)? {
             return Err(BenchError::output(
@@ -219,8 +248,29 @@ fn read_invocation(path: &Path) -> Result<Invocation, BenchError> {
     Ok(inv)
 }
 
+/// Refuses a directory that another command wrote (even with `--force`: its files are not this command's to remove).
+/// An unreadable record is left to the later steps, which name it.
+fn check_owner(out: &Path, record: &Path, now: &Invocation) -> Result<(), BenchError> {
+    let Ok(before) = read_invocation(record) else {
+        return Ok(());
+    };
+    let (owner, command) = (before.owner(), now.owner());
+    if owner == command {
+        return Ok(());
+    }
+    Err(BenchError::output(
+        out,
+        format!(
+            "it holds the output of `cl-bench {owner}` ({} says so), which `cl-bench {command}` does not replace: choose another --out, or remove the directory",
+            record.display()
+        ),
+    ))
+}
+
 /// Refuses to resume runs recorded for another invocation.
-fn check_same(path: &Path, before: Invocation, now: &Invocation) -> Result<(), BenchError> {
+fn check_same(path: &Path, mut before: Invocation, now: &Invocation) -> Result<(), BenchError> {
+    // The owner is checked first ([`check_owner`]); an older record has no command.
+    before.command.clone_from(&now.command);
     if &before == now {
         return Ok(());
     }
@@ -260,6 +310,54 @@ fn remove_run_files(dir: &Path, names: &[(String, Option<usize>)]) -> Result<(),
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("outdir-{name}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        dir
+    }
+
+    #[test]
+    fn a_directory_of_another_command_is_refused_naming_it() {
+        let dir = scratch("owner");
+        let train = Invocation::new(
+            "train",
+            vec!["t".into()],
+            1,
+            serde_json::json!({"config": 1}),
+        );
+        drop(OutputDir::open(&dir, OpenMode::default(), &train).unwrap());
+        fs::write(dir.join("runs/t-0.json"), "{}").unwrap();
+        for command in ["merge", "sweep", "compare", "reproduce"] {
+            let other = Invocation::new(command, Vec::new(), 0, serde_json::json!({}));
+            for force in [false, true] {
+                let mode = OpenMode {
+                    resume: false,
+                    force,
+                };
+                let e = OutputDir::open(&dir, mode, &other).unwrap_err().to_string();
+                assert!(e.contains("`cl-bench train`"), "{command}: {e}");
+                assert!(
+                    dir.join("runs/t-0.json").is_file(),
+                    "{command} removed a run"
+                );
+            }
+        }
+        // The same command, and an older record without the command, are its owner's.
+        drop(OutputDir::open(&dir, OpenMode::default(), &train).unwrap());
+        let mut old = train.clone();
+        old.command.clear();
+        write_json(&dir.join("runs").join(INVOCATION_FILE), &old).unwrap();
+        assert_eq!(
+            read_invocation(&dir.join("runs").join(INVOCATION_FILE))
+                .unwrap()
+                .owner(),
+            "train"
+        );
+        let merge = Invocation::new("merge", Vec::new(), 0, serde_json::json!({}));
+        assert!(OutputDir::open(&dir, OpenMode::default(), &merge).is_err());
+        fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn temporaries_and_run_files_are_recognised() {

@@ -36,7 +36,12 @@ pub fn run_shard(
     let cells = spec.cells()?;
     let protocol = spec.protocol()?;
     let spec_json = serde_json::to_value(spec).map_err(|e| json_error(out, e))?;
-    let invocation = Invocation::new(Vec::new(), 0, serde_json::json!({ "sweep": spec_json }));
+    let invocation = Invocation::new(
+        "sweep",
+        Vec::new(),
+        0,
+        serde_json::json!({ "sweep": spec_json }),
+    );
     let _dir = OutputDir::open(
         out,
         OpenMode {

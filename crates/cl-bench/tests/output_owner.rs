@@ -1,0 +1,86 @@
+//! An output directory is its command's: the thread count of the environment is bounded before any file is touched,
+//! and a directory written by one command is refused by another, naming the owner, with its files kept.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Runs cl-bench with `env` set; fails the test on a signal or a panic.
+fn cl_bench(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_cl-bench"));
+    cmd.args(args);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let out = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    let code = out
+        .status
+        .code()
+        .unwrap_or_else(|| panic!("{args:?} was killed by a signal: {err}"));
+    assert!(!err.contains("panicked"), "{err}");
+    (code, err)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cl-bench-owner-{name}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    dir
+}
+
+fn train(out: &Path, env: &[(&str, &str)]) -> (i32, String) {
+    let args = [
+        "train",
+        "--runs",
+        "1",
+        "--iterations",
+        "300",
+        "--name",
+        "t",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    cl_bench(&args, env)
+}
+
+#[test]
+fn a_thread_count_from_the_environment_out_of_bounds_is_refused_before_any_file_is_touched() {
+    let dir = scratch("env");
+    let (code, err) = train(&dir, &[]);
+    assert_eq!(code, 0, "{err}");
+    let run = dir.join("runs/t-0.json");
+    let kept = fs::read(&run).unwrap();
+    for bad in ["100000", "0", "-3", "many", "1025"] {
+        let (code, err) = train(&dir, &[("RAYON_NUM_THREADS", bad)]);
+        assert_eq!(code, 1, "RAYON_NUM_THREADS={bad}: {err}");
+        assert!(err.contains("RAYON_NUM_THREADS"), "{bad}: {err}");
+        assert_eq!(
+            fs::read(&run).unwrap(),
+            kept,
+            "{bad}: the earlier run was touched"
+        );
+    }
+    let (code, err) = train(&dir, &[("RAYON_NUM_THREADS", "1")]);
+    assert_eq!(code, 0, "{err}");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_train_directory_is_refused_by_compare_naming_train() {
+    let dir = scratch("compare");
+    let (code, err) = train(&dir, &[]);
+    assert_eq!(code, 0, "{err}");
+    let out = dir.to_str().unwrap();
+    for force in [false, true] {
+        let mut args = vec!["compare", "--quick", "--out", out];
+        if force {
+            args.push("--force");
+        }
+        let (code, err) = cl_bench(&args, &[]);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains("`cl-bench train`"), "{err}");
+        assert!(dir.join("runs/t-0.json").is_file());
+        assert!(dir.join("runs/t-0.rules.json").is_file());
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
