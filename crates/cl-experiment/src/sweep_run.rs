@@ -4,6 +4,7 @@
 //! ([`SPEC_FILE`]) and one file per finished cell (`cells/`), each written atomically as soon as the cell is done,
 //! so an interrupted shard loses only its running cell, and running it again keeps the cells already written.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -13,6 +14,7 @@ use crate::sweep::{
     CELL_FORMAT, CELLS_DIR, Cell, CellPid, CellResult, CellRun, SPEC_FILE, SWEEP_VERSION, Shard,
     SweepReport, SweepSpec, cell_path, merge,
 };
+use arm_task::config::{ProtocolConfig, TaskConfig};
 use arm_task::error::BenchError;
 use arm_task::pid_baseline::{self, PidTuningConfig};
 use arm_task::reference::SetName;
@@ -186,7 +188,9 @@ fn run_cell(
 /// Merges the cells of the sweep output directories `dirs` (all of one specification) into the sweep report.
 ///
 /// # Errors
-/// [`BenchError::Format`] if the directories hold different specifications, a cell is missing or corrupt; as [`merge`].
+/// [`BenchError::Format`] if the directories hold different specifications, a cell is missing or corrupt, a cell holds
+/// figures no run gives (a negative or non-finite MSE, a set of another size, a run out of range), or two shards hold
+/// different copies of a cell (naming both files); as [`merge`].
 pub fn merge_dirs(dirs: &[PathBuf]) -> Result<SweepReport, BenchError> {
     let Some(first) = dirs.first() else {
         return Err(BenchError::config(
@@ -196,7 +200,9 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<SweepReport, BenchError> {
         ));
     };
     let spec = read_spec(&first.join(SPEC_FILE))?;
+    let (protocol, task) = (spec.protocol()?, spec.task()?);
     let mut results = Vec::new();
+    let mut seen: BTreeMap<(String, u64), (PathBuf, CellResult)> = BTreeMap::new();
     for dir in dirs {
         let path = dir.join(SPEC_FILE);
         if read_spec(&path)? != spec {
@@ -220,8 +226,203 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<SweepReport, BenchError> {
         };
         names.sort();
         for p in names {
-            results.push(read_cell(&p)?);
+            let cell = read_cell(&p)?;
+            check_cell(&p, &cell, &protocol, &task)?;
+            match seen.get(&(cell.name.clone(), cell.master_seed)) {
+                Some((other, first)) if !same_cell(first, &cell) => {
+                    return Err(format_error(
+                        &p,
+                        format!(
+                            "a different copy of the cell of {} ({} under master seed {}): the shards disagree, so the merge would depend on their order; remove the wrong one",
+                            other.display(),
+                            cell.name,
+                            cell.master_seed
+                        ),
+                    ));
+                }
+                Some(_) => {}
+                None => {
+                    seen.insert((cell.name.clone(), cell.master_seed), (p, cell.clone()));
+                    results.push(cell);
+                }
+            }
         }
     }
     merge(&spec, results)
+}
+
+/// Whether two copies of a cell hold the same results (the time they took aside).
+fn same_cell(a: &CellResult, b: &CellResult) -> bool {
+    a == &CellResult {
+        wall_seconds: a.wall_seconds,
+        ..b.clone()
+    }
+}
+
+/// Refuses a cell file whose figures no run can give: a non-finite or negative MSE, a set of another size than the
+/// specification's, run indices out of range or repeated, or more runs than the protocol's.
+fn check_cell(
+    path: &Path,
+    cell: &CellResult,
+    protocol: &ProtocolConfig,
+    task: &TaskConfig,
+) -> Result<(), BenchError> {
+    let sizes = [
+        ("tuning_mse", task.reference_sets.tuning.count),
+        ("test_mse", task.reference_sets.test.count),
+    ];
+    let bad = |field: String, why: String| Err(format_error(path, format!("{field}: {why}")));
+    check_mses(
+        path,
+        "pid",
+        cell.pid.mse,
+        &cell.pid.tuning_mse,
+        &cell.pid.test_mse,
+        sizes,
+    )?;
+    let mut indices: Vec<usize> = cell.runs.iter().map(|r| r.run).collect();
+    indices.extend(cell.failed.iter().map(|f| f.run));
+    if indices.len() > protocol.runs {
+        return bad(
+            "runs".into(),
+            format!("{} runs, the protocol has {}", indices.len(), protocol.runs),
+        );
+    }
+    for (i, r) in cell.runs.iter().enumerate() {
+        let field = format!("runs[{i}]");
+        check_mses(path, &field, r.mse, &r.tuning_mse, &r.test_mse, sizes)?;
+    }
+    indices.sort_unstable();
+    if let Some(k) = indices.iter().find(|&&k| k >= protocol.runs) {
+        return bad(
+            "run".into(),
+            format!("run {k} of a protocol of {} runs", protocol.runs),
+        );
+    }
+    if let Some(w) = indices.windows(2).find(|w| w[0] == w[1]) {
+        return bad("run".into(), format!("run {} appears twice", w[0]));
+    }
+    Ok(())
+}
+
+/// Refuses a non-finite or negative MSE, or a set of another size than `sizes`, naming `<field>.<set>[j]`.
+fn check_mses(
+    path: &Path,
+    field: &str,
+    figure2: f64,
+    tuning: &[f64],
+    test: &[f64],
+    sizes: [(&str, usize); 2],
+) -> Result<(), BenchError> {
+    let named = |what: String, why: String| format_error(path, format!("{field}.{what}: {why}"));
+    let check = |what: String, v: f64| {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(named(what, format!("{v}, not a finite MSE ≥ 0")))
+        }
+    };
+    check("mse".into(), figure2)?;
+    for ((set, size), values) in sizes.into_iter().zip([tuning, test]) {
+        if values.len() != size {
+            return Err(named(
+                set.into(),
+                format!(
+                    "{} values, the specification's set has {size}",
+                    values.len()
+                ),
+            ));
+        }
+        for (j, &v) in values.iter().enumerate() {
+            check(format!("{set}[{j}]"), v)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::protocol::Silent;
+
+    const SPEC: &str = r#"
+protocol = "quick"
+runs = 2
+iterations = 300
+seeds = { first = 5, count = 2 }
+
+[[learners]]
+name = "cl"
+preset = "recommended"
+"#;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("sweep-run-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    /// A copy of the sweep directory `from` whose cell `file` is edited by `edit` (as JSON).
+    fn copy_with(from: &Path, to: &Path, file: &str, edit: impl Fn(&mut serde_json::Value)) {
+        let _ = std::fs::remove_dir_all(to);
+        std::fs::create_dir_all(to.join(CELLS_DIR)).unwrap();
+        std::fs::copy(from.join(SPEC_FILE), to.join(SPEC_FILE)).unwrap();
+        let text = std::fs::read_to_string(from.join(CELLS_DIR).join(file)).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        edit(&mut v);
+        std::fs::write(to.join(CELLS_DIR).join(file), v.to_string()).unwrap();
+    }
+
+    #[test]
+    fn tampered_cells_and_disagreeing_copies_are_refused_naming_the_files() {
+        let spec = SweepSpec::from_toml(SPEC).unwrap();
+        let whole = scratch("whole");
+        run_shard(&spec, Shard::ALL, &whole, false, &Silent).unwrap();
+        let file = "cl-seed5.json";
+        let copy = scratch("copy");
+        let cases: [(&str, &str, fn(&mut serde_json::Value)); 7] = [
+            ("negative", "runs[0].mse", |v| {
+                v["runs"][0]["mse"] = (-1.0).into()
+            }),
+            ("test", "runs[1].test_mse[2]", |v| {
+                v["runs"][1]["test_mse"][2] = (-3.0).into()
+            }),
+            ("size", "runs[0].tuning_mse", |v| {
+                v["runs"][0]["tuning_mse"].as_array_mut().unwrap().pop();
+            }),
+            ("pid", "pid.mse", |v| v["pid"]["mse"] = (-0.5).into()),
+            ("range", "run 7", |v| v["runs"][0]["run"] = 7.into()),
+            ("twice", "run 0 appears twice", |v| {
+                v["runs"][1]["run"] = 0.into()
+            }),
+            ("learner", "another specification", |v| {
+                v["learner"]["target"]["gamma"] = 0.5.into();
+            }),
+        ];
+        for (case, named, edit) in cases {
+            copy_with(&whole, &copy, file, edit);
+            let e = merge_dirs(&[copy.clone()]).unwrap_err().to_string();
+            assert!(e.contains(named) && e.contains(file), "{case}: {e}");
+        }
+        // Two different copies of one cell, in either order: refused naming both shards' files.
+        copy_with(&whole, &copy, file, |v| {
+            let m = v["runs"][0]["mse"].as_f64().unwrap();
+            v["runs"][0]["mse"] = (m * 1.5).into();
+        });
+        for dirs in [[whole.clone(), copy.clone()], [copy.clone(), whole.clone()]] {
+            let e = merge_dirs(&dirs).unwrap_err().to_string();
+            for d in &dirs {
+                assert!(
+                    e.contains(&d.join(CELLS_DIR).join(file).display().to_string()),
+                    "{e}"
+                );
+            }
+        }
+        // A copy that differs only in its time is the same cell.
+        copy_with(&whole, &copy, file, |v| v["wall_seconds"] = 1234.5.into());
+        let a = merge_dirs(&[whole.clone(), copy.clone()]).unwrap();
+        assert_eq!(a, merge_dirs(std::slice::from_ref(&whole)).unwrap());
+        std::fs::remove_dir_all(&whole).unwrap();
+        std::fs::remove_dir_all(&copy).unwrap();
+    }
 }
