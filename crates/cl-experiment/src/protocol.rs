@@ -288,7 +288,7 @@ impl Runs<'_> {
                 if !(options.keep_rules && r.rules_json.is_none())
                     && has_set_evaluations(task, &r.summary) =>
             {
-                let kept = check_kept(*r, name, protocol, k, seeds).map_err(fail)?;
+                let kept = check_kept(*r, &run, seeds).map_err(fail)?;
                 observer.kept(name, &kept);
                 return Ok(kept);
             }
@@ -320,17 +320,13 @@ fn has_set_evaluations(task: &Task, summary: &RunSummary) -> bool {
         && summary.test_mse.len() == task.set(SetName::Test).len()
 }
 
-/// Checks that a result kept from an earlier invocation is run `k` of this protocol, finished.
-fn check_kept(
-    r: RunResult,
-    name: &str,
-    protocol: &ProtocolConfig,
-    k: usize,
-    seeds: RunSeeds,
-) -> Result<RunResult, BenchError> {
+/// Checks that a result kept from an earlier invocation is run `run.run` of this protocol, finished, and that its rule
+/// set, when kept, is whole (its checksum), of this task's problem and of this learner configuration.
+fn check_kept(r: RunResult, run: &Expected<'_>, seeds: RunSeeds) -> Result<RunResult, BenchError> {
+    let (name, k) = (run.config, run.run);
     let s = &r.summary;
     let last = s.checkpoints.last().map(|c| c.iteration);
-    if s.run != k || s.seeds != seeds || last != Some(protocol.iterations) {
+    if s.run != k || s.seeds != seeds || last != Some(run.protocol.iterations) {
         return Err(BenchError::invalid(
             format!("{name}-{k}.json"),
             format!(
@@ -338,6 +334,29 @@ fn check_kept(
                 s.run, s.seed, last
             ),
         ));
+    }
+    if let Some(rules) = &r.rules_json {
+        let path = format!("{name}-{k}.rules.json");
+        let learner = cl_core::Learner::from_json(rules).map_err(|e| {
+            BenchError::format(
+                &path,
+                "the kept rule set is not a whole rule file (remove it to run the run again)",
+                e,
+            )
+        })?;
+        if learner.problem() != run.task.problem() || learner.config() != run.learner {
+            return Err(BenchError::invalid(
+                path,
+                format!(
+                    "the kept rule set of {name} run {k} was learned with another {} than this invocation's; remove it or run without --resume",
+                    if learner.problem() != run.task.problem() {
+                        "problem"
+                    } else {
+                        "learner configuration"
+                    }
+                ),
+            ));
+        }
     }
     Ok(r)
 }

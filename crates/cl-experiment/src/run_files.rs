@@ -4,12 +4,17 @@
 //! just before it, so a result file means a complete run), so a later failure loses nothing already computed. A run's checkpoint is `<config>-<k>.checkpoint.json`,
 //! removed once the run's result is written; a failure is `<config>-<k>.failed.json`. On `--resume`, [`RunFiles`] hands
 //! back what an earlier invocation kept.
+//!
+//! A result file is sealed with a CRC-32 ([`arm_task::checksum`]) and unsealed where it is read: a changed byte, a
+//! truncation or a missing checksum is refused naming the file. A kept rule set is checked where the run is kept
+//! (its own checksum, its problem and its learner configuration: see `protocol`).
 
 use std::path::PathBuf;
 
 use crate::checkpoint::{RunState, checkpoint_path};
 use crate::protocol::{Events, RunResult, RunStore, Saved};
 use crate::report::FailedRun;
+use arm_task::checksum::{seal, unseal};
 use arm_task::error::BenchError;
 use arm_task::{read_text, write_atomic, write_json};
 
@@ -47,7 +52,10 @@ impl RunStore for RunFiles {
                 rules.as_bytes(),
             )?;
         }
-        write_json(&dir.join(format!("{config}-{run}.json")), result)?;
+        let path = dir.join(format!("{config}-{run}.json"));
+        let text = serde_json::to_string_pretty(result)
+            .map_err(|e| BenchError::format(&path, "cannot serialize as JSON", e))?;
+        write_atomic(&path, seal(&text).as_bytes())?;
         // The result is on disk: the run's checkpoint and an earlier failure are no longer needed.
         for stale in [
             checkpoint_path(dir, config, run),
@@ -81,6 +89,13 @@ impl RunStore for RunFiles {
         let finished = dir.join(format!("{config}-{run}.json"));
         if finished.is_file() {
             let text = read_text(&finished)?;
+            let text = unseal(&text).map_err(|e| {
+                BenchError::format(
+                    &finished,
+                    "not a run result as written (remove it to run it again)",
+                    e,
+                )
+            })?;
             let mut result: RunResult = serde_json::from_str(&text).map_err(|e| {
                 BenchError::format(&finished, "not a run result (corrupt or truncated)", e)
             })?;
