@@ -105,61 +105,103 @@ impl ExternalMethod {
         Ok(method)
     }
 
-    /// Checks that its test references are `seeds` with the ZN PID MSEs `pid_mse`, and that every run and
-    /// checkpoint has one finite MSE per reference.
+    /// Checks it against the comparison before anything is trained: its test references and, when it has them, its
+    /// tuning references are the comparison's (`test` and `tuning`: the seeds and, once known, the ZN PID's MSE on
+    /// each; `None` checks everything else, before the PID is tuned), every
+    /// run and checkpoint has one finite, positive MSE per reference, and its name is none of `taken` (the
+    /// methods of the harness and the external methods before it).
     ///
     /// # Errors
-    /// [`BenchError::Format`] naming the file and the first field that differs.
-    pub fn check(&self, seeds: &[u64], pid_mse: &[f64]) -> Result<(), BenchError> {
-        let fail = |message: String| BenchError::Format {
-            path: self.file.clone().into(),
-            message,
-            source: None,
-        };
-        if self.test.reference_seeds != seeds {
-            return Err(fail(format!(
-                "`test.reference_seeds` = {:?}, but this comparison's test references are {seeds:?}",
-                self.test.reference_seeds
+    /// [`BenchError::Format`] naming the file and the first field that is refused.
+    pub fn check(
+        &self,
+        test: (&[u64], Option<&[f64]>),
+        tuning: (&[u64], Option<&[f64]>),
+        taken: &[&str],
+    ) -> Result<(), BenchError> {
+        if taken.contains(&self.method.as_str()) {
+            return Err(self.fail(format!(
+                "`method` = {:?} is already a method of this comparison (taken: {}); rename it",
+                self.method,
+                taken.join(", ")
             )));
         }
-        if self.test.pid_mse.len() != pid_mse.len() {
-            return Err(fail(format!(
-                "`test.pid_mse` has {} values, expected {}",
-                self.test.pid_mse.len(),
-                pid_mse.len()
-            )));
+        self.check_set("test", &self.test, test)?;
+        if let Some(t) = &self.tuning {
+            self.check_set("tuning", t, tuning)?;
         }
-        for (j, (&theirs, &ours)) in self.test.pid_mse.iter().zip(pid_mse).enumerate() {
-            if (theirs - ours).abs() > PID_TOLERANCE * ours.abs() {
-                return Err(fail(format!(
-                    "`test.pid_mse[{j}]` = {theirs}, but the ZN PID's MSE on reference {} is {ours} here (relative tolerance {PID_TOLERANCE})",
-                    seeds[j]
-                )));
-            }
-        }
-        if self.test.runs.is_empty() {
-            return Err(fail("`test.runs` is empty".into()));
-        }
-        let runs = self
-            .test
-            .runs
-            .iter()
-            .enumerate()
-            .map(|(k, r)| (format!("test.runs[{k}]"), r));
         let curve = self.curve.iter().enumerate().flat_map(|(c, ck)| {
             ck.runs
                 .iter()
                 .enumerate()
                 .map(move |(k, r)| (format!("curve[{c}].runs[{k}]"), r))
         });
-        for (field, run) in runs.chain(curve) {
-            if run.mse.len() != seeds.len() || run.mse.iter().any(|m| !m.is_finite() || *m < 0.0) {
-                return Err(fail(format!(
-                    "`{field}.mse` must hold {} finite, non-negative MSEs, got {:?}",
-                    seeds.len(),
-                    run.mse
+        for (field, run) in curve {
+            self.check_run(&field, run, test.0.len())?;
+        }
+        Ok(())
+    }
+
+    fn fail(&self, message: String) -> BenchError {
+        BenchError::Format {
+            path: self.file.clone().into(),
+            message,
+            source: None,
+        }
+    }
+
+    /// Checks its runs on one set (`name`) against the comparison's seeds and ZN PID MSEs.
+    fn check_set(
+        &self,
+        name: &str,
+        set: &ExternalSet,
+        (seeds, pid_mse): (&[u64], Option<&[f64]>),
+    ) -> Result<(), BenchError> {
+        if set.reference_seeds != seeds {
+            return Err(self.fail(format!(
+                "`{name}.reference_seeds` = {:?}, but this comparison's {name} references are {seeds:?} (a file of another comparison?)",
+                set.reference_seeds
+            )));
+        }
+        if set.runs.is_empty() {
+            return Err(self.fail(format!("`{name}.runs` is empty")));
+        }
+        for (k, run) in set.runs.iter().enumerate() {
+            self.check_run(&format!("{name}.runs[{k}]"), run, seeds.len())?;
+        }
+        let Some(pid_mse) = pid_mse else {
+            return Ok(());
+        };
+        if set.pid_mse.len() != pid_mse.len() {
+            return Err(self.fail(format!(
+                "`{name}.pid_mse` has {} values, expected {}",
+                set.pid_mse.len(),
+                pid_mse.len()
+            )));
+        }
+        for (j, (&theirs, &ours)) in set.pid_mse.iter().zip(pid_mse).enumerate() {
+            if !((theirs - ours).abs() <= PID_TOLERANCE * ours.abs()) {
+                return Err(self.fail(format!(
+                    "`{name}.pid_mse[{j}]` = {theirs}, but the ZN PID's MSE on reference {} is {ours} here (relative tolerance {PID_TOLERANCE})",
+                    seeds[j]
                 )));
             }
+        }
+        Ok(())
+    }
+
+    /// Refuses a run without one finite, positive MSE per reference (a ratio to the PID needs it).
+    fn check_run(
+        &self,
+        field: &str,
+        run: &ExternalRun,
+        references: usize,
+    ) -> Result<(), BenchError> {
+        if run.mse.len() != references || run.mse.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
+            return Err(self.fail(format!(
+                "`{field}.mse` must hold {references} finite, positive MSEs, got {:?}",
+                run.mse
+            )));
         }
         Ok(())
     }
@@ -189,11 +231,18 @@ mod tests {
     #[test]
     fn a_matching_file_is_read_and_a_mismatch_names_the_field() {
         let ok = ExternalMethod::read(&write("ok.json", &file("[5, 6]", "[0.5, 1.0]"))).unwrap();
-        ok.check(&[5, 6], &[0.5, 1.0]).unwrap();
+        ok.check((&[5, 6], Some(&[0.5, 1.0])), (&[], None), &[])
+            .unwrap();
         assert_eq!(ok.memory.count, 10);
-        let e = ok.check(&[5, 7], &[0.5, 1.0]).unwrap_err().to_string();
+        let e = ok
+            .check((&[5, 7], Some(&[0.5, 1.0])), (&[], None), &[])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("test.reference_seeds"), "{e}");
-        let e = ok.check(&[5, 6], &[0.5, 1.1]).unwrap_err().to_string();
+        let e = ok
+            .check((&[5, 6], Some(&[0.5, 1.1])), (&[], None), &[])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("test.pid_mse[1]"), "{e}");
     }
 
@@ -206,11 +255,71 @@ mod tests {
         assert!(e.contains("`format`"), "{e}");
         let short = file("[5, 6]", "[0.5, 1.0]").replace("[2.0, 2.0]", "[2.0]");
         let m = ExternalMethod::read(&write("short.json", &short)).unwrap();
-        let e = m.check(&[5, 6], &[0.5, 1.0]).unwrap_err().to_string();
+        let e = m
+            .check((&[5, 6], Some(&[0.5, 1.0])), (&[], None), &[])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("curve[0].runs[0].mse"), "{e}");
         assert!(matches!(
             ExternalMethod::read(&write("junk.json", "{")),
             Err(BenchError::Format { .. })
         ));
+    }
+
+    #[test]
+    fn the_tuning_set_bad_mses_and_a_taken_name_are_refused_naming_the_field() {
+        let tuning = r#", "tuning": {"reference_seeds": [8], "pid_mse": [0.25], "runs": [{"seed": 1, "mse": [0.5]}]}}"#;
+        let with_tuning = |edit: &str| {
+            let text = file("[5, 6]", "[0.5, 1.0]");
+            let text = format!(
+                "{}{}",
+                &text[..text.len() - 1],
+                tuning.replace("[0.5]}", edit)
+            );
+            ExternalMethod::read(&write("tuning.json", &text)).unwrap()
+        };
+        let ours = (
+            (&[5u64, 6][..], Some(&[0.5, 1.0][..])),
+            (&[8u64][..], Some(&[0.25][..])),
+        );
+        with_tuning("[0.5]}")
+            .check(ours.0, ours.1, &["cl"])
+            .unwrap();
+        for (edit, field) in [
+            ("[0.0]}", "tuning.runs[0].mse"),
+            ("[-1370.7]}", "tuning.runs[0].mse"),
+        ] {
+            let e = with_tuning(edit)
+                .check(ours.0, ours.1, &[])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(field), "{edit}: {e}");
+        }
+        let m = with_tuning("[0.5]}");
+        let e = m
+            .check(ours.0, (&[9], Some(&[0.25])), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("tuning.reference_seeds") && e.contains("another comparison"),
+            "{e}"
+        );
+        let e = m
+            .check(ours.0, (&[8], Some(&[0.3])), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("tuning.pid_mse[0]"), "{e}");
+        let e = m
+            .check(ours.0, ours.1, &["cl", "dqn"])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`method`") && e.contains("dqn"), "{e}");
+        let zero = file("[5, 6]", "[0.5, 1.0]").replace("[1.0, 2.0]", "[0.0, 2.0]");
+        let e = ExternalMethod::read(&write("zero.json", &zero))
+            .unwrap()
+            .check(ours.0, ours.1, &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("test.runs[0].mse"), "{e}");
     }
 }

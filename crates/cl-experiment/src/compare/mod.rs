@@ -135,7 +135,8 @@ pub struct CompareOutcome {
 ///
 /// # Errors
 /// [`BenchError::Tuning`] if the ZN PID cannot be tuned; a fixed method's error; [`BenchError::Format`] if an
-/// external method's references or PID figures are not this comparison's. A learner's failed run is recorded,
+/// external method's references, PID figures or MSEs are refused, or its name is taken (checked before any
+/// learner is trained). A learner's failed run is recorded,
 /// not an error.
 pub fn compare(
     spec: &CompareSpec,
@@ -144,6 +145,8 @@ pub fn compare(
 ) -> Result<CompareOutcome, BenchError> {
     let started = Instant::now();
     let task = Task::new(spec.task.clone())?;
+    // Everything but the PID's figures first, so a bad file is refused at once; those figures after the PID.
+    check_externals(spec, &[], externals, None)?;
     for method in &spec.learners {
         train::check_own_task(&task, method)?;
     }
@@ -161,6 +164,12 @@ pub fn compare(
         })
         .collect::<Result<Vec<_>, BenchError>>()?;
     let pid_mse: Vec<f64> = fixed_runs[0].0.iter().map(|e| e.mse).collect();
+    let tuning_pid: Vec<f64> = zn
+        .evaluate(&task, SetName::Tuning)?
+        .iter()
+        .map(|e| e.mse)
+        .collect();
+    check_externals(spec, &all_fixed, externals, Some((&pid_mse, &tuning_pid)))?;
     let jobs: Vec<(usize, usize)> = (0..spec.learners.len())
         .flat_map(|m| (0..spec.runs).map(move |k| (m, k)))
         .collect();
@@ -182,11 +191,6 @@ pub fn compare(
         .collect();
     let bootstrap = BootstrapRecord::new(spec.seed);
     let b = bootstrap.bootstrap()?;
-    let tuning_pid = zn
-        .evaluate(&task, SetName::Tuning)?
-        .iter()
-        .map(|e| e.mse)
-        .collect();
     let mut assembly = outcome::Assembly::new(spec, pid_mse, tuning_pid, &b);
     for (m, (evaluations, seconds)) in all_fixed.iter().zip(fixed_runs) {
         assembly.fixed(*m, evaluations, seconds)?;
@@ -200,6 +204,33 @@ pub fn compare(
         assembly.external(e)?;
     }
     Ok(assembly.finish(bootstrap, started.elapsed().as_secs_f64()))
+}
+
+/// Checks every external method against the comparison ([`ExternalMethod::check`]) before anything is trained: its
+/// name must be none of the harness's methods (`fixed`, the learners of `spec`, [`CL`]) or of the external methods before it.
+fn check_externals(
+    spec: &CompareSpec,
+    fixed: &[&dyn FixedMethod],
+    externals: &[ExternalMethod],
+    pid: Option<(&[f64], &[f64])>,
+) -> Result<(), BenchError> {
+    let sets = &spec.task.reference_sets;
+    let test: Vec<u64> = sets.seeds(SetName::Test).seeds().collect();
+    let tuning: Vec<u64> = sets.seeds(SetName::Tuning).seeds().collect();
+    let mut taken: Vec<&str> = fixed.iter().map(|m| m.name()).collect();
+    taken.push(ZN_PID);
+    taken.extend(spec.fixed.iter().map(|m| m.name()));
+    taken.extend(spec.learners.iter().map(|m| m.name.as_str()));
+    taken.push(CL);
+    for e in externals {
+        e.check(
+            (&test, pid.map(|p| p.0)),
+            (&tuning, pid.map(|p| p.1)),
+            &taken,
+        )?;
+        taken.push(&e.method);
+    }
+    Ok(())
 }
 
 /// `comparison` (the JSON of a [`Comparison`]) with its timing fields (`wall_seconds`, every `cpu_seconds`) set

@@ -270,14 +270,7 @@ impl<'a> Assembly<'a> {
         &mut self,
         e: &ExternalMethod,
     ) -> Result<(), arm_task::error::BenchError> {
-        let seeds: Vec<u64> = self
-            .spec
-            .task
-            .reference_sets
-            .seeds(SetName::Test)
-            .seeds()
-            .collect();
-        e.check(&seeds, &self.pid_mse)?;
+        // Checked against the comparison before anything was trained (`compare`).
         let rows = e
             .test
             .runs
