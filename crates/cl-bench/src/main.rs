@@ -684,6 +684,13 @@ fn cmd_train(a: TrainArgs) -> Result<()> {
     });
     write_json(&a.out.join("train.json"), &out)?;
     say!("PID MSE {:.3e} rad²", pid_eval.mse);
+    if outcome.runs.is_empty() {
+        bail!(
+            "no run finished: all {} run(s) failed (see {}/runs/*.failed.json); train.json lists them",
+            report.failed.len(),
+            a.out.display()
+        );
+    }
     say!(
         "{}: mean MSE {:.3e} rad² ({:.2} × PID), best {:.3e} ({:.2} ×), {:.0} rules",
         a.name,

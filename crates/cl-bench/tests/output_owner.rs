@@ -84,3 +84,34 @@ fn a_train_directory_is_refused_by_compare_naming_train() {
     }
     fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_train_whose_runs_all_failed_says_that_no_run_finished() {
+    let dir = scratch("allfailed");
+    // A directory where the rule set goes makes its rename fail, so the only run fails.
+    fs::create_dir_all(dir.join("runs/t-0.rules.json")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cl-bench"))
+        .args([
+            "train",
+            "--runs",
+            "1",
+            "--iterations",
+            "300",
+            "--name",
+            "t",
+            "--force",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(text.contains("no run finished"), "{text}");
+    assert!(!text.contains("NaN"), "{text}");
+    fs::remove_dir_all(&dir).unwrap();
+}

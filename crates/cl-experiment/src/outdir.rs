@@ -1,8 +1,9 @@
-//! The output directory of `train` and `reproduce`: claimed under an exclusive lock, cleaned of this tool's own files only.
+//! The output directory of `train`, `reproduce`, `sweep`, `merge` and `compare`: claimed under an exclusive lock, cleaned of this tool's own files only.
 //!
 //! [`OutputDir::open`] is called once every argument is valid and before any file is written. It
 //!
-//! 1. refuses `--resume` without `runs/invocation.json` (the kept runs could not be checked), and refuses a non-empty
+//! 1. refuses a directory that another command wrote (the `command` of its `runs/invocation.json`), even when forced;
+//!    refuses `--resume` without `runs/invocation.json` (the kept runs could not be checked), and refuses a non-empty
 //!    directory that this tool did not write (no `runs/invocation.json`) unless forced;
 //! 2. takes an exclusive advisory lock on `<out>/.cl-bench.lock` (the standard library's `File::try_lock`) and writes its
 //!    process id there, so a second process writing the same directory fails at once, naming the holder;

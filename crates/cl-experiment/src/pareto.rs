@@ -190,7 +190,51 @@ pub fn read_data(path: &Path) -> Result<ParetoData, BenchError> {
             ),
         ));
     }
+    check_bounds(path, &data)?;
     Ok(data)
+}
+
+/// The range of every number the figure puts on its log axes (ratios, interval ends, rules): beyond it the axes
+/// have no sensible ticks.
+pub const AXIS_RANGE: (f64, f64) = (1e-9, 1e9);
+
+/// Refuses a number outside [`AXIS_RANGE`] (or an interval whose ends are swapped), naming the point and the field.
+fn check_bounds(path: &Path, data: &ParetoData) -> Result<(), BenchError> {
+    let (lo, hi) = AXIS_RANGE;
+    let check = |field: String, v: f64| {
+        if (lo..=hi).contains(&v) {
+            Ok(())
+        } else {
+            Err(BenchError::invalid(
+                path,
+                format!("{field} = {v:e}: the figure's log axes take {lo:e} to {hi:e}"),
+            ))
+        }
+    };
+    check("paper.0".into(), data.paper.0)?;
+    check("paper.1".into(), data.paper.1)?;
+    for (i, p) in data.points.iter().enumerate() {
+        let at = format!("points[{i}] ({})", p.name);
+        check(format!("{at}.rules_mean"), p.rules_mean)?;
+        for (set, figures) in [("test", &p.test), ("tuning", &p.tuning)] {
+            for (stat, e) in [("iqm", &figures.iqm), ("mean", &figures.mean)] {
+                let field = format!("{at}.{set}.{stat}");
+                check(format!("{field}.point"), e.point)?;
+                check(format!("{field}.interval.lower"), e.interval.lower)?;
+                check(format!("{field}.interval.upper"), e.interval.upper)?;
+                if e.interval.lower > e.interval.upper {
+                    return Err(BenchError::invalid(
+                        path,
+                        format!(
+                            "{field}.interval: lower {:e} above upper {:e}",
+                            e.interval.lower, e.interval.upper
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The points on the Pareto front of (rules, ratio), both to be minimized: the indices of the points no other point
@@ -230,5 +274,30 @@ mod tests {
         ];
         assert_eq!(front(&pts), vec![1, 0, 3]);
         assert_eq!(front(&[]), Vec::<usize>::new());
+    }
+
+    #[test]
+    fn extreme_interval_bounds_are_refused_naming_the_point() {
+        let committed = include_str!("../../../docs/results/pareto/pareto.json");
+        let dir = std::env::temp_dir().join(format!("pareto-bounds-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("pareto.json");
+        std::fs::write(&path, committed).unwrap();
+        let data = read_data(&path).unwrap();
+        let name = data.points[0].name.clone();
+        for bad in [5e-324, 1.7e308, 0.0] {
+            let mut v: serde_json::Value = serde_json::from_str(committed).unwrap();
+            v["points"][0]["test"]["iqm"]["interval"]["lower"] = bad.into();
+            std::fs::write(&path, v.to_string()).unwrap();
+            let e = read_data(&path).unwrap_err().to_string();
+            let field = format!("points[0] ({name}).test.iqm.interval.lower");
+            assert!(e.contains(&field), "{bad}: {e}");
+        }
+        let mut v: serde_json::Value = serde_json::from_str(committed).unwrap();
+        v["points"][0]["tuning"]["mean"]["interval"]["upper"] = 1e-8.into();
+        std::fs::write(&path, v.to_string()).unwrap();
+        let e = read_data(&path).unwrap_err().to_string();
+        assert!(e.contains("tuning.mean.interval"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
