@@ -221,7 +221,10 @@ pub fn is_temporary(name: &str) -> bool {
 }
 
 /// Removes this tool's temporaries from `dir` (a process holding the lock writes no other).
-fn remove_stale_temporaries(dir: &Path) -> Result<(), BenchError> {
+///
+/// # Errors
+/// [`BenchError::Io`] if one cannot be removed.
+pub fn remove_stale_temporaries(dir: &Path) -> Result<(), BenchError> {
     let Ok(entries) = fs::read_dir(dir) else {
         return Ok(());
     };

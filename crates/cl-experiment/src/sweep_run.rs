@@ -52,6 +52,7 @@ pub fn run_shard(
         },
         &invocation,
     )?;
+    crate::outdir::remove_stale_temporaries(&out.join(CELLS_DIR))?;
     claim_spec(out, spec)?;
     let task = Task::new(spec.task()?)?;
     let pid = pid_figures(&task)?;
@@ -378,6 +379,11 @@ preset = "recommended"
         let spec = SweepSpec::from_toml(SPEC).unwrap();
         let whole = scratch("whole");
         run_shard(&spec, Shard::ALL, &whole, false, &Silent).unwrap();
+        // A killed shard's temporary cell file is removed when the shard runs again.
+        let stale = whole.join(CELLS_DIR).join(".cl-seed5.json.tmp-4242");
+        std::fs::write(&stale, "{").unwrap();
+        run_shard(&spec, Shard::ALL, &whole, false, &Silent).unwrap();
+        assert!(!stale.exists(), "a stale temporary survived the re-run");
         let file = "cl-seed5.json";
         let copy = scratch("copy");
         let cases: [(&str, &str, fn(&mut serde_json::Value)); 7] = [
