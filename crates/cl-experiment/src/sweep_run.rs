@@ -374,6 +374,8 @@ preset = "recommended"
         std::fs::write(to.join(CELLS_DIR).join(file), v.to_string()).unwrap();
     }
 
+    type Edit = fn(&mut serde_json::Value);
+
     #[test]
     fn tampered_cells_and_disagreeing_copies_are_refused_naming_the_files() {
         let spec = SweepSpec::from_toml(SPEC).unwrap();
@@ -386,7 +388,7 @@ preset = "recommended"
         assert!(!stale.exists(), "a stale temporary survived the re-run");
         let file = "cl-seed5.json";
         let copy = scratch("copy");
-        let cases: [(&str, &str, fn(&mut serde_json::Value)); 7] = [
+        let cases: [(&str, &str, Edit); 7] = [
             ("negative", "runs[0].mse", |v| {
                 v["runs"][0]["mse"] = (-1.0).into()
             }),
@@ -407,7 +409,9 @@ preset = "recommended"
         ];
         for (case, named, edit) in cases {
             copy_with(&whole, &copy, file, edit);
-            let e = merge_dirs(&[copy.clone()]).unwrap_err().to_string();
+            let e = merge_dirs(std::slice::from_ref(&copy))
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(named) && e.contains(file), "{case}: {e}");
         }
         // Two different copies of one cell, in either order: refused naming both shards' files.

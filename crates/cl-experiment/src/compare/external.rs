@@ -180,7 +180,9 @@ impl ExternalMethod {
             )));
         }
         for (j, (&theirs, &ours)) in set.pid_mse.iter().zip(pid_mse).enumerate() {
-            if !((theirs - ours).abs() <= PID_TOLERANCE * ours.abs()) {
+            // A NaN is refused too: the comparison is not `>`.
+            let close = (theirs - ours).abs() <= PID_TOLERANCE * ours.abs();
+            if !close {
                 return Err(self.fail(format!(
                     "`{name}.pid_mse[{j}]` = {theirs}, but the ZN PID's MSE on reference {} is {ours} here (relative tolerance {PID_TOLERANCE})",
                     seeds[j]
