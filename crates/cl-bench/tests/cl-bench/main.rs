@@ -3,4 +3,7 @@
 
 mod cli;
 mod cli_output;
+mod external_checks;
+mod output_owner;
 mod resume_hint;
+mod sealed_runs;

@@ -282,9 +282,10 @@ mod tests {
         // Version-1 reports were written when `recommended()` explored with ε = 0.15.
         let mut then = LearnerConfig::recommended();
         then.selection.exploration = 0.15;
-        let configs: std::collections::BTreeMap<String, FlatConfig> =
-            serde_json::from_str(include_str!("../../tests/fixtures/report-configs-v1.json"))
-                .unwrap();
+        let configs: std::collections::BTreeMap<String, FlatConfig> = serde_json::from_str(
+            include_str!("../../tests/cl-core/fixtures/report-configs-v1.json"),
+        )
+        .unwrap();
         assert_eq!(configs["cl"].clone().into_sections().unwrap(), then);
         assert_eq!(
             configs["cl_paper"].clone().into_sections().unwrap(),

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 /// How a detector maps a measured value to one of its features.
 ///
 /// Users with another discretization can express any monotone binning with [`Discretizer::Breakpoints`],
-/// or compute feature indices themselves and call [`Problem::situation_from_features`].
+/// or compute feature indices themselves and call [`Problem::situation_from_features`](crate::Problem::situation_from_features).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 #[non_exhaustive]
