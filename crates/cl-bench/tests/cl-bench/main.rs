@@ -3,6 +3,7 @@
 
 mod cli;
 mod cli_output;
+mod common;
 mod external_checks;
 mod output_owner;
 mod resume_hint;

@@ -5,27 +5,12 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Runs cl-bench with `env` set; fails the test on a signal or a panic.
 fn cl_bench(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_cl-bench"));
-    cmd.args(args);
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    let out = cmd.output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    let code = out
-        .status
-        .code()
-        .unwrap_or_else(|| panic!("{args:?} was killed by a signal: {err}"));
-    assert!(!err.contains("panicked"), "{err}");
-    (code, err)
+    crate::common::run(args, env)
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cl-bench-owner-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    dir
+    crate::common::scratch("owner", name)
 }
 
 fn train(out: &Path, env: &[(&str, &str)]) -> (i32, String) {

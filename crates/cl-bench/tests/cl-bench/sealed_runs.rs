@@ -6,23 +6,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn cl_bench(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_cl-bench"))
-        .args(args)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    let code = out
-        .status
-        .code()
-        .unwrap_or_else(|| panic!("{args:?} was killed by a signal: {err}"));
-    assert!(!err.contains("panicked"), "{err}");
-    (code, err)
+    crate::common::run(args, &[])
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cl-bench-sealed-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    dir
+    crate::common::scratch("sealed", name)
 }
 
 fn train(out: &Path, extra: &[&str]) -> (i32, String) {
