@@ -80,6 +80,15 @@ pub enum BenchError {
     /// The tuning of a PID failed (the Ziegler–Nichols or relay experiment, or the gain search).
     #[error("tuning the PID")]
     Tuning(#[from] ctrl_pid::TuneError),
+    /// The Ziegler–Nichols experiment found no ultimate point on the task as configured.
+    #[error("tuning the PID by the ultimate-gain experiment with {settings}")]
+    UltimateGain {
+        /// The configuration fields the experiment depends on, as `name = value`.
+        settings: String,
+        /// The tuner's error.
+        #[source]
+        source: ctrl_pid::TuneError,
+    },
     /// The receding-horizon controller was misconfigured or found no plan.
     #[error("the receding-horizon controller")]
     Rhc(#[from] ctrl_rhc::RhcError),

@@ -95,17 +95,32 @@ pub fn proportional_experiment(
 /// Finds K_u and T_u on the arm and applies the classic Ziegler–Nichols PID rule.
 ///
 /// # Errors
-/// [`BenchError::Tuning`] if the tuner finds no ultimate point (no oscillation, saturation hides it, …).
+/// [`BenchError::UltimateGain`], naming the task's and the experiment's settings, if the tuner finds no ultimate
+/// point (no oscillation, saturation hides it, …).
 pub fn tune(task: &Task, tuning: &PidTuningConfig) -> Result<PidBaseline, BenchError> {
     let options = UltimateGainOptions::new(tuning.kp_start, tuning.kp_max)
         .with_settle_time(tuning.settle_time);
-    let ultimate = find_ultimate_gain(|kp| proportional_experiment(task, tuning, kp), &options)?;
+    let ultimate = find_ultimate_gain(|kp| proportional_experiment(task, tuning, kp), &options)
+        .map_err(|source| BenchError::UltimateGain {
+            settings: experiment_settings(task, tuning),
+            source,
+        })?;
     let gains = ziegler_nichols(ultimate.ku, ultimate.tu, ZnRule::ClassicPid)?;
     Ok(PidBaseline {
         ultimate,
         gains,
         tuning: tuning.clone(),
     })
+}
+
+/// The settings the ultimate-gain experiment depends on, for its errors: the task's voltage limit and control
+/// period, the set-point and the gains searched.
+fn experiment_settings(task: &Task, tuning: &PidTuningConfig) -> String {
+    let cfg = task.config();
+    format!(
+        "task.voltage_limit = {} V, task.control_period = {} s, a set-point of {} rad, gains {} to {} V/rad",
+        cfg.voltage_limit, cfg.control_period, tuning.setpoint, tuning.kp_start, tuning.kp_max
+    )
 }
 
 /// Evaluates a PID with `gains` on the task's reference.
@@ -199,4 +214,37 @@ pub struct PidReport {
     pub mean_reward: f64,
     /// How the ultimate-gain experiment was set up and how sure its result is.
     pub tuning: PidTuningRecord,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::TaskConfig;
+
+    /// A voltage limit too low for the experiment, or a control period too long for it, fails with the settings
+    /// the experiment depends on named, not with the tuner's message alone.
+    #[test]
+    fn a_failed_ultimate_gain_experiment_names_the_settings() {
+        for (field, change) in [
+            (
+                "task.voltage_limit = 6 V",
+                (|c: &mut TaskConfig| c.voltage_limit = 6.0) as fn(&mut _),
+            ),
+            ("task.control_period = 0.5 s", |c: &mut TaskConfig| {
+                c.control_period = 0.5
+            }),
+        ] {
+            let mut config = TaskConfig::paper();
+            change(&mut config);
+            let task = Task::new(config).expect("a valid task");
+            let err = tune(&task, &PidTuningConfig::default()).expect_err("no ultimate point");
+            assert!(
+                matches!(err, BenchError::UltimateGain { .. }),
+                "{field}: {err:?}"
+            );
+            let text = crate::error::chain(&err);
+            assert!(text.contains(field), "{field} not in: {text}");
+            assert!(text.contains("hides the stability boundary"), "{text}");
+        }
+    }
 }
