@@ -186,14 +186,14 @@ fn lock(out: &Path) -> Result<File, BenchError> {
     match file.try_lock() {
         Ok(()) => {}
         Err(TryLockError::WouldBlock) => {
-            let mut holder = String::new();
-            let _ = file.read_to_string(&mut holder);
-            let holder = holder.trim();
-            let holder = if holder.is_empty() { "?" } else { holder };
+            let holder = match holder_pid(&mut file) {
+                Some(pid) => format!("pid {pid}"),
+                None => "its pid not written yet".to_owned(),
+            };
             return Err(BenchError::output(
                 out,
                 format!(
-                    "another cl-bench process (pid {holder}) is writing into this directory ({} is locked); wait for it to finish or choose another --out",
+                    "another cl-bench process ({holder}) is writing into this directory ({} is locked); wait for it to finish or choose another --out",
                     path.display()
                 ),
             ));
@@ -206,6 +206,22 @@ fn lock(out: &Path) -> Result<File, BenchError> {
         .and_then(|()| writeln!(file, "{}", std::process::id()));
     written.map_err(|e| BenchError::io(&path, e))?;
     Ok(file)
+}
+
+/// The process id the lock's holder wrote into the lock file. The holder writes it just after taking the lock, so
+/// a file still empty (or holding a partial line) is read again for up to about 0.2 s before giving up.
+fn holder_pid(file: &mut File) -> Option<String> {
+    for _ in 0..100 {
+        let mut text = String::new();
+        if file.rewind().is_ok() && file.read_to_string(&mut text).is_ok() {
+            let pid = text.trim_end_matches('\n');
+            if text.ends_with('\n') && !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()) {
+                return Some(pid.to_owned());
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    None
 }
 
 /// Whether `name` is a temporary of [`arm_task::write_atomic`] or of a figure (`.<name>.tmp-<pid>[.<ext>]`).
@@ -313,6 +329,35 @@ fn remove_run_files(dir: &Path, names: &[(String, Option<usize>)]) -> Result<(),
 
 #[cfg(test)]
 mod tests {
+    /// A holder that has taken the lock but not yet written its id (the window between the two) is still named:
+    /// the refused process waits for the id instead of printing none.
+    #[test]
+    fn the_lock_holder_is_named_even_while_it_writes_its_id() {
+        use std::io::Write;
+        let dir = std::env::temp_dir().join(format!("cl-outdir-holder-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(super::LOCK_FILE);
+        let mut held = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&path)
+            .unwrap();
+        held.try_lock().unwrap();
+        let writer = std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(30));
+            writeln!(held, "4242").unwrap();
+            held
+        });
+        let err = super::lock(&dir).expect_err("the directory is locked");
+        let _held = writer.join().unwrap();
+        let text = err.to_string();
+        assert!(text.contains("pid 4242"), "{text}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     use super::*;
 
     fn scratch(name: &str) -> PathBuf {
