@@ -117,14 +117,17 @@ pub(crate) fn render(
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = dir.join(format!(".{stem}.tmp-{}.png", std::process::id()));
-    {
+    let drawn = {
         let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
-        draw_png(root).map_err(|e| fig_err(&png_path, e))?;
-    }
-    std::fs::rename(&tmp, &png_path).map_err(|e| {
+        draw_png(root).map_err(|e| fig_err(&png_path, e))
+    };
+    let written = drawn
+        .and_then(|()| std::fs::rename(&tmp, &png_path).map_err(|e| BenchError::io(&png_path, e)));
+    if written.is_err() {
+        // A failed drawing or write (a full disk) leaves no temporary behind.
         let _ = std::fs::remove_file(&tmp);
-        BenchError::io(&png_path, e)
-    })?;
+    }
+    written?;
     Ok(vec![svg_path, png_path])
 }
 
@@ -544,4 +547,39 @@ pub fn profile_figure(
         |root| profile_draw(root, title, curves),
         |root| profile_draw(root, title, curves),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A PNG whose drawing fails after its temporary was written (as a full disk fails it) leaves no temporary in
+    /// the directory, and the error names the figure.
+    #[test]
+    fn a_failed_png_leaves_no_temporary() {
+        let dir = std::env::temp_dir().join(format!("cl-report-png-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let err = render(
+            &dir.join("figure"),
+            |root| {
+                root.fill(&WHITE)?;
+                Ok(())
+            },
+            |root| {
+                root.fill(&WHITE)?;
+                root.present()?;
+                Err("the disk is full".into())
+            },
+        )
+        .expect_err("the PNG fails");
+        assert!(matches!(err, BenchError::Figure { .. }), "{err:?}");
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp-"))
+            .collect();
+        assert!(left.is_empty(), "temporaries left: {left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
