@@ -137,6 +137,15 @@ pub enum BenchError {
     /// The evaluation statistics refused their input (a ragged or non-finite score matrix, a bad PID MSE).
     #[error("the evaluation statistics")]
     Statistics(#[from] eval_stats::EvalStatsError),
+    /// The statistics of one named part of a result (a sweep learner's set, with its cells) refused their input.
+    #[error("the statistics of {part}")]
+    StatisticsOf {
+        /// The part, as a reader finds it (the learner, the set and the cells' files).
+        part: String,
+        /// The error of those statistics.
+        #[source]
+        source: Box<BenchError>,
+    },
     /// The produced report differs from the committed golden copy.
     #[error("{0}")]
     GoldenMismatch(String),

@@ -491,8 +491,29 @@ fn sweep_learner(
             .iter()
             .flat_map(|c| c.runs.iter().map(|r| r.mse))
             .collect(),
-        sets: vec![set(SetName::Test)?, set(SetName::Tuning)?],
+        sets: vec![
+            set(SetName::Test).map_err(|e| statistics_of(cells, SetName::Test, e))?,
+            set(SetName::Tuning).map_err(|e| statistics_of(cells, SetName::Tuning, e))?,
+        ],
     })
+}
+
+/// `source`, an error of the statistics of one learner's `set` over `cells`, naming the learner, the set and the
+/// cells' files.
+fn statistics_of(cells: &[CellResult], set: SetName, source: BenchError) -> BenchError {
+    let files: Vec<String> = cells
+        .iter()
+        .map(|c| format!("{CELLS_DIR}/{}-seed{}.json", c.name, c.master_seed))
+        .collect();
+    BenchError::StatisticsOf {
+        part: format!(
+            "learner `{}` on the {} set (cells {})",
+            cells[0].name,
+            set.as_str(),
+            files.join(", ")
+        ),
+        source: Box::new(source),
+    }
 }
 
 #[cfg(test)]

@@ -377,6 +377,31 @@ preset = "recommended"
     type Edit = fn(&mut serde_json::Value);
 
     #[test]
+    fn statistics_that_refuse_a_learners_cells_name_the_learner_the_set_and_the_cells() {
+        let spec = SweepSpec::from_toml(SPEC).unwrap();
+        let dir = scratch("statistics");
+        run_shard(&spec, Shard::ALL, &dir, false, &Silent).unwrap();
+        let mut results: Vec<CellResult> = ["cl-seed5.json", "cl-seed6.json"]
+            .iter()
+            .map(|f| read_cell(&dir.join(CELLS_DIR).join(f)).unwrap())
+            .collect();
+        // `merge` pools what it is given: a non-finite MSE reaches the statistics, which refuse it.
+        results[1].runs[0].test_mse[0] = f64::NAN;
+        let e = crate::sweep::merge(&spec, results).unwrap_err();
+        let text = arm_task::error::chain(&e);
+        assert!(matches!(e, BenchError::StatisticsOf { .. }), "{text}");
+        for named in [
+            "learner `cl`",
+            "test set",
+            "cells/cl-seed5.json",
+            "cells/cl-seed6.json",
+        ] {
+            assert!(text.contains(named), "{named} not in: {text}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn tampered_cells_and_disagreeing_copies_are_refused_naming_the_files() {
         let spec = SweepSpec::from_toml(SPEC).unwrap();
         let whole = scratch("whole");
