@@ -7,7 +7,8 @@ Measured side by side in one process, so that a loaded machine slows both sides 
 - one ``ArmTracking.step`` (bare, continuous, through ``gymnasium.make``'s wrappers) and a training iteration
   driven step by step from Python (``select``, ``env.step``, ``learn``), printed for reference, with no target.
 
-Each figure is the median of ``--repeats`` alternating runs. The exit status is 1 when a target is missed.
+Each figure is the median of ``--repeats`` alternating runs. The exit status is 3 when a target is missed (and
+anything else but 0 when the script itself fails), so that a caller can tell a slow run from a broken one.
 """
 
 from __future__ import annotations
@@ -64,6 +65,10 @@ def train_pair(config: str, iterations: int, seed: int) -> tuple[float, float]:
     return ours, harness
 
 
+TARGET_MISSED = 3
+"""The exit status of a run that missed a target."""
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--iterations", type=int, default=20_000, help="training iterations per run")
@@ -94,7 +99,7 @@ def main() -> int:
         print(f"{name:38s} {median * 1e6:6.2f} us/step (no target)")
     for m in missed:
         print(f"target missed: {m}", file=sys.stderr)
-    return 1 if missed else 0
+    return TARGET_MISSED if missed else 0
 
 
 if __name__ == "__main__":
