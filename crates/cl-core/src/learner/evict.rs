@@ -295,7 +295,9 @@ impl Learner {
             // An order-1 rule (a candidate only under `capacity.evict_order1`) has no generalization to be
             // redundant with: the last choice, but a choice, so that the victim is found.
             Victim::Redundant if order(r.mask) < 2 => f64::MIN,
-            Victim::Redundant => -self.least_distinction(id),
+            // A rule with no generalization left (or one it differs from with no spread) is the least redundant
+            // rule of order ≥ 2, still a choice before an order-1 rule.
+            Victim::Redundant => -self.least_distinction(id).min(f64::MAX / 2.0),
             Victim::Crowded => {
                 let s = self.error_scale(crate::ErrorScale::EmptyRule);
                 let poor = if s > 0.0 {
