@@ -138,7 +138,7 @@ fn test_of(c: &LearnerConfig) -> (f64, u32) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: proptest_cases(48), ..ProptestConfig::default() })]
 
     #[test]
     fn rule_set_invariants(

@@ -357,7 +357,7 @@ fn the_named_configurations_serialize_without_the_new_fields() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: proptest_cases(24), ..ProptestConfig::default() })]
 
     /// Whatever the capacity and the number of steps, the buffer holds min(steps, capacity) transitions, and
     /// replayed samples never count: the sample counts sum to the real updates.

@@ -292,7 +292,7 @@ fn the_cases_exercise_what_they_claim_and_other_files_do_not_change() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: proptest_cases(48), ..ProptestConfig::default() })]
 
     #[test]
     fn any_save_step_and_seed_continue_exactly(case in 0usize..21, seed in 0u64..1_000, first in 0usize..700) {
@@ -446,7 +446,7 @@ thread_local! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: proptest_cases(64), ..ProptestConfig::default() })]
 
     /// Slots, free entries and the hand set to arbitrary numbers (checksum recomputed): a typed error or a learner
     /// that saves, loads and steps again; never a panic.
