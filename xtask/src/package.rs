@@ -15,7 +15,8 @@ Packages every publishable crate of the workspace (every member without `publish
 workspace, not from a list) and runs the publishing dry run on them in dependency order
 (`cargo publish --workspace --dry-run`): each crate is packaged, its dependencies resolved against the crates
 packaged before it, and, unless --no-verify, built from its .crate alone. Then each .crate's file list must
-hold the licence file LICENSE. Nothing is uploaded.
+hold the licence file LICENSE. Nothing is uploaded. The dry run builds in target/publish-dry-run, emptied
+first, so that each run verifies the sources as they are now.
 
 options:
   --allow-dirty   package a work tree with uncommitted changes
@@ -44,7 +45,29 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         crates.len(),
         crates.join(", ")
     );
-    let mut publish = vec!["publish", "--workspace", "--dry-run"];
+    clear_unpacked_sources(&crates)?;
+    // The dry run builds in a target directory of its own, emptied first: the packaged sources carry the fixed
+    // modification time of a `.crate`'s entries and a registry crate's build lists no source files, so in a reused
+    // directory Cargo would take an earlier run's build of an unchanged version as fresh.
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map_or_else(|| root.join("target"), std::path::PathBuf::from)
+        .join("publish-dry-run");
+    if target.exists() {
+        std::fs::remove_dir_all(&target).with_context(|| {
+            format!(
+                "emptying the dry run's target directory {}",
+                target.display()
+            )
+        })?;
+    }
+    let target = target.to_string_lossy().into_owned();
+    let mut publish = vec![
+        "publish",
+        "--workspace",
+        "--dry-run",
+        "--target-dir",
+        &target,
+    ];
     publish.extend(passed.iter().copied());
     crate::cargo(root, &publish, &[], None)?;
     for name in &crates {
@@ -64,5 +87,55 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         "package: all {} crates package, pass the publishing dry run and carry LICENSE",
         crates.len()
     );
+    Ok(())
+}
+
+/// Removes Cargo's unpacked copies of the workspace's own crates taken from local registries, the dry run's
+/// overlay of `target/package/tmp-registry` among them.
+///
+/// Cargo unpacks a local registry's `.crate` into `$CARGO_HOME/registry/src/-<hash>/<name>-<version>` once and
+/// reuses that copy while it exists, so a second dry run from the same checkout would verify a crate against the
+/// sources of a dependency as the first run packaged them, not as they are now (an error that names a missing
+/// item, or a stale success). Those directories are caches (Cargo unpacks them again from the `.crate`); remote
+/// registries' directories (named after their host) are not touched.
+///
+/// # Errors
+/// A directory that exists and cannot be removed.
+fn clear_unpacked_sources(crates: &[String]) -> Result<()> {
+    let home = match std::env::var_os("CARGO_HOME") {
+        Some(h) => std::path::PathBuf::from(h),
+        None => match std::env::var_os("HOME") {
+            Some(h) => Path::new(&h).join(".cargo"),
+            None => return Ok(()),
+        },
+    };
+    let Ok(registries) = std::fs::read_dir(home.join("registry").join("src")) else {
+        return Ok(());
+    };
+    for registry in registries.flatten() {
+        // A local registry's directory has no host name: `-<hash>`.
+        if !registry.file_name().to_string_lossy().starts_with('-') {
+            continue;
+        }
+        let Ok(unpacked) = std::fs::read_dir(registry.path()) else {
+            continue;
+        };
+        for dir in unpacked.flatten() {
+            let name = dir.file_name().to_string_lossy().into_owned();
+            let ours = crates.iter().any(|c| {
+                name.strip_prefix(c.as_str())
+                    .and_then(|v| v.strip_prefix('-'))
+                    .is_some_and(|v| v.starts_with(|ch: char| ch.is_ascii_digit()))
+            });
+            if ours {
+                std::fs::remove_dir_all(dir.path()).with_context(|| {
+                    format!(
+                        "removing the stale unpacked sources {}",
+                        dir.path().display()
+                    )
+                })?;
+            }
+        }
+    }
     Ok(())
 }
