@@ -30,6 +30,32 @@ pub(crate) fn order(mask: u16) -> u32 {
 /// No rule (end of a view's list, or an empty slot).
 pub(crate) const NONE: u32 = u32::MAX;
 
+/// A set of detector masks (each below 256), one bit per mask.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct MaskSet([u64; 4]);
+
+impl MaskSet {
+    /// Adds `mask`.
+    #[inline]
+    pub fn insert(&mut self, mask: u16) {
+        self.0[usize::from(mask >> 6) & 3] |= 1u64 << (mask & 63);
+    }
+
+    /// The masks of `self` that are not in `other`, ascending.
+    pub fn difference(self, other: MaskSet) -> impl Iterator<Item = u16> {
+        (0..4u16).flat_map(move |word| {
+            let mut left = self.0[usize::from(word)] & !other.0[usize::from(word)];
+            std::iter::from_fn(move || {
+                (left != 0).then(|| {
+                    let bit = left.trailing_zeros() as u16;
+                    left &= left - 1;
+                    word << 6 | bit
+                })
+            })
+        })
+    }
+}
+
 /// One partial rule r(v, a): its view (detector mask and packed features), its action and its statistics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Rule {
@@ -314,17 +340,23 @@ impl Store {
         }
     }
 
-    /// Appends the active rules of the situation with packed key `key` to `out`, in canonical order.
+    /// Appends the active rules of the situation with packed key `key` to `out`, in canonical order; returns the
+    /// masks of the situation's views that hold rules.
     #[inline]
-    pub fn active(&self, key: u64, key_bits: &[u64], out: &mut Vec<u32>) {
+    pub fn active(&self, key: u64, key_bits: &[u64], out: &mut Vec<u32>) -> MaskSet {
         out.clear();
+        let mut views = MaskSet::default();
         for &m in &self.live {
             let mut id = self.head(m, key & key_bits[usize::from(m)]);
+            if id != NONE {
+                views.insert(m);
+            }
             while id != NONE {
                 out.push(id);
                 id = self.hot[id as usize].next;
             }
         }
+        views
     }
 
     /// Appends the active rules with action `a` of the situation with packed key `key` to `out`, in canonical order:

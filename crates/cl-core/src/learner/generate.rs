@@ -187,10 +187,9 @@ impl Learner {
         }
         for b in actions {
             if self.store.find(mask, vkey, b) == NONE {
-                self.store.insert(mask, vkey, b, self.step);
+                self.insert_rule(mask, vkey, b);
             }
         }
-        self.cache.epoch += 1;
         self.counters.generation_events += 1;
         self.counters.rules_generated += missing as u64;
     }

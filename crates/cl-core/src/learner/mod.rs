@@ -23,7 +23,7 @@ use rand::Rng;
 
 use crate::config::TargetSteps;
 use crate::introspect::{Census, Condition, Counters, RuleInfo};
-use crate::store::{NONE, Rule, Store};
+use crate::store::{MaskSet, NONE, Rule, Store};
 use crate::{LearnerConfig, Problem, ValidConfig};
 pub(crate) use nstep::Waiting;
 pub(crate) use replay::{ReplayBuffer, Transition};
@@ -93,7 +93,8 @@ pub struct Learner {
 /// target's winners, which the next [`Learner::select`] reuses.
 #[derive(Debug, Clone)]
 struct ActiveCache {
-    /// Incremented whenever the rule set changes: invalidates the cached active rules.
+    /// Incremented whenever the rule set changes in a way the cached lists do not follow (a rule removed, or
+    /// inserted elsewhere than through [`Learner::insert_rule`]): invalidates the cached active rules.
     epoch: u64,
     /// The packed key of the situation whose rules are in `active`.
     key: Option<u64>,
@@ -101,14 +102,50 @@ struct ActiveCache {
     key_epoch: u64,
     /// The active rules of the situation `key`, in canonical order.
     active: Vec<u32>,
+    /// The masks of that situation's views that hold rules.
+    views: MaskSet,
     /// The active rules of the last target's next situation.
     next_active: Vec<u32>,
+    /// The packed key of that situation (`None` before the first target).
+    next_key: Option<u64>,
+    /// The `epoch` at which `next_active` was filled.
+    next_epoch: u64,
+    /// The masks of that situation's views that hold rules.
+    next_views: MaskSet,
     /// Each action's first candidate after [`winners::classify`] in the last target (equation 3).
     class_rules: Vec<u32>,
     /// The plan of draws of that classification.
     class_plan: Draws,
     /// Whether `class_rules` and `class_plan` hold for `active` (the same rules, no threshold crossed since).
     classified: bool,
+}
+
+impl ActiveCache {
+    /// Keeps the cached lists whole after the rule `id` was inserted into `store` ([`Learner::insert_rule`]): the
+    /// rule joins, at its place in canonical order ((mask, action) ascending, as [`Store::active`] lists them),
+    /// each valid list of a situation in which it is active. The lists then hold what [`Store::active`] would
+    /// return, without walking the views again.
+    fn follow_insert(&mut self, store: &Store, key_bits: &[u64], id: u32) {
+        let r = &store.rules()[id as usize];
+        let (mask, action, vkey) = (r.mask, r.action, r.key);
+        let bits = key_bits[usize::from(mask)];
+        let place = |list: &mut Vec<u32>| {
+            let hot = store.hot();
+            let at = list.partition_point(|&x| {
+                let h = &hot[x as usize];
+                (h.mask, h.action) < (mask, action)
+            });
+            list.insert(at, id);
+        };
+        if self.key_epoch == self.epoch && self.key.is_some_and(|k| k & bits == vkey) {
+            place(&mut self.active);
+            self.views.insert(mask);
+        }
+        if self.next_epoch == self.epoch && self.next_key.is_some_and(|k| k & bits == vkey) {
+            place(&mut self.next_active);
+            self.next_views.insert(mask);
+        }
+    }
 }
 
 /// Buffers reused by every step.
@@ -198,7 +235,11 @@ impl Learner {
                 key: None,
                 key_epoch: 0,
                 active: Vec::with_capacity(64),
+                views: MaskSet::default(),
                 next_active: Vec::with_capacity(64),
+                next_key: None,
+                next_epoch: 0,
+                next_views: MaskSet::default(),
                 class_rules: vec![NONE; actions],
                 class_plan: Draws::Nothing,
                 classified: false,
@@ -220,6 +261,20 @@ impl Learner {
             replay,
             nstep,
         }
+    }
+
+    /// Inserts the rule of view (`mask`, `vkey`) with action `a`, which must not exist, with no sample, and keeps
+    /// the cached active rules of the current and the next situation whole instead of invalidating them.
+    ///
+    /// The classification the last target handed over stays valid as well: a rule competes from
+    /// `selection.min_samples` ≥ 2 samples, and a rule stored in a learning step has at most the one sample of
+    /// that step's update when the next `select` reads the classification.
+    pub(super) fn insert_rule(&mut self, mask: u16, vkey: u64, a: u16) -> u32 {
+        debug_assert!(self.config.params.selection.min_samples >= 2);
+        let id = self.store.insert(mask, vkey, a, self.step);
+        self.cache
+            .follow_insert(&self.store, self.problem.key_bits_all(), id);
+        id
     }
 
     /// The problem.

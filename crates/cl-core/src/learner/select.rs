@@ -248,7 +248,8 @@ impl Learner {
         }
         self.cache.classified = false;
         let mut active = std::mem::take(&mut self.cache.active);
-        self.store
+        self.cache.views = self
+            .store
             .active(key, self.problem.key_bits_all(), &mut active);
         self.cache.active = active;
         self.cache.key = Some(key);

@@ -7,6 +7,7 @@ use rand::Rng;
 use super::winners::{choose, classify, dispersion_upper};
 use super::{Learner, RuleUpdate};
 use crate::config::{CapacitySize, EliminationParams};
+use crate::store::MaskSet;
 use crate::{LearnError, Situation, TargetWinner};
 
 impl Learner {
@@ -164,7 +165,6 @@ impl Learner {
         tick: bool,
         rng: &mut R,
     ) -> Result<(), LearnError> {
-        let target_epoch = self.cache.epoch;
         self.refresh_active(key);
         let need = self.need(a, target);
         let materialize = self.config.params.generation.new_views.stores_at_use(need);
@@ -189,7 +189,7 @@ impl Learner {
         }
         if materialize || self.config.params.budget.min_victim_order() < 2 {
             // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
-            let created = self.materialize(a, materialize);
+            let created = self.materialize(a, materialize, &updates);
             for &id in &created {
                 if let Some(update) = self.updated(id, target) {
                     updates.push(update);
@@ -217,9 +217,11 @@ impl Learner {
         }
         // The next situation's active rules are still valid if the rule set did not change: the next `select` reuses them.
         if let Some(next_key) = handoff
-            && self.cache.epoch == target_epoch
+            && self.cache.next_key == Some(next_key)
+            && self.cache.next_epoch == self.cache.epoch
         {
             std::mem::swap(&mut self.cache.active, &mut self.cache.next_active);
+            self.cache.views = self.cache.next_views;
             self.cache.key = Some(next_key);
             self.cache.key_epoch = self.cache.epoch;
             // The target classified these rules; an update that crossed a threshold may have changed which compete.
@@ -273,9 +275,9 @@ impl Learner {
     /// and, under `capacity.evict_order1`, of every order-1 view of the situation that lacks one (an evicted
     /// order-1 rule is stored again at its action's next use).
     ///
-    /// The active list is sorted by (mask, action), so each view's rules are consecutive.
+    /// `used` are the updates of the used rules (the active rules with action `a`), one per view that has one.
     /// Returns the ids of the rules created (the scratch buffer of generation, to be handed back).
-    pub(super) fn materialize(&mut self, a: u16, views: bool) -> Vec<u32> {
+    pub(super) fn materialize(&mut self, a: u16, views: bool, used: &[RuleUpdate]) -> Vec<u32> {
         let mut created = std::mem::take(&mut self.scratch.gen_used);
         created.clear();
         let situation = self.cache.key.unwrap_or(0);
@@ -288,35 +290,29 @@ impl Learner {
                 {
                     continue;
                 }
-                created.push(self.store.insert(mask, vkey, a, self.step));
+                created.push(self.insert_rule(mask, vkey, a));
                 self.counters.rules_materialized += 1;
             }
         }
-        let mut i = 0;
-        while views && i < self.cache.active.len() {
-            let r = &self.store.rules()[self.cache.active[i] as usize];
-            let (mask, vkey) = (r.mask, r.key);
-            let mut has = false;
-            while i < self.cache.active.len()
-                && self.store.rules()[self.cache.active[i] as usize].mask == mask
-            {
-                has |= self.store.rules()[self.cache.active[i] as usize].action == a;
-                i += 1;
+        if views {
+            // The active views of order ≥ 2 without a rule for `a`: those of the situation less those of its used
+            // rules (`used`, one rule per view), created in ascending mask order as the active list has them.
+            let mut with_a = MaskSet::default();
+            for u in used {
+                with_a.insert(self.store.hot()[u.id as usize].mask);
             }
-            if has || crate::store::order(mask) < 2 {
-                continue;
+            for mask in self.cache.views.difference(with_a) {
+                if crate::store::order(mask) < 2 || !self.room_for(1, situation) {
+                    continue;
+                }
+                let vkey = situation & self.problem.key_bits(mask);
+                created.push(self.insert_rule(mask, vkey, a));
+                self.counters.rules_materialized += 1;
             }
-            if !self.room_for(1, situation) {
-                continue;
-            }
-            created.push(self.store.insert(mask, vkey, a, self.step));
-            self.counters.rules_materialized += 1;
         }
+        // `insert_rule` kept the active list whole; an eviction to make room (`room_for`) invalidated it.
         if !created.is_empty() {
-            self.cache.epoch += 1;
-            let key = self.cache.key.unwrap_or(0);
-            self.cache.key = None;
-            self.refresh_active(key);
+            self.refresh_active(situation);
         }
         created
     }
@@ -360,8 +356,11 @@ impl Learner {
         rng: &mut R,
     ) -> f64 {
         let mut next_active = std::mem::take(&mut self.cache.next_active);
-        self.store
-            .active(next_key, self.problem.key_bits_all(), &mut next_active);
+        self.cache.next_views =
+            self.store
+                .active(next_key, self.problem.key_bits_all(), &mut next_active);
+        self.cache.next_key = Some(next_key);
+        self.cache.next_epoch = self.cache.epoch;
         self.cache.classified = false;
         let best = self.best_winner_value(&next_active, true, rng);
         self.cache.next_active = next_active;

@@ -19,7 +19,7 @@ use crate::store::{Hot, NONE, Rule, Store};
 /// which of them the draws of equation 1 visit ([`choose`]). Static dispatch through [`with_winner_rule!`].
 pub(super) trait WinnerSelection {
     /// Fills `winners` (one per action, reset to [`ActionWinner::EMPTY`]) with each action's first candidate, its number of
-    /// candidates (`ties`) and its fallback, and `competitors` (empty) with the competing rules (at least `min`
+    /// candidates (`ties`) and, if no rule of it competes, its fallback, and `competitors` (empty) with the competing rules (at least `min`
     /// samples) in canonical order, unless every draw is among the remembered ties; returns the draws to make.
     fn classify(
         hot: &[Hot],
@@ -95,7 +95,8 @@ pub(super) struct ActionWinner {
     pub(super) ties: u32,
     /// The lowest dispersion score seen in the tie-break pass.
     pub(super) score: f64,
-    /// The active rule of the action with the most samples (used when no rule competes).
+    /// The active rule of the action with the most samples; read only when no rule of the action competes, and a
+    /// winner rule may leave it unset otherwise.
     pub(super) fallback: u32,
     pub(super) fallback_n: u32,
     /// Detector masks of the competing rules ([`WinnerRule::Maximal`]), a 256-bit set.
@@ -189,7 +190,8 @@ pub(super) enum Draws {
 /// The part of [`winners`] that makes no draw: which rules compete (into `comp`, unless the draws are among the
 /// remembered ties), and per action the first candidate, the number of candidates and what they are; all of this
 /// depends on the rules' sample counts only through the threshold `selection.min_samples`.
-/// Also each action's fallback (its most-sampled active rule), read only by the target and `greedy`.
+/// Also the fallback (its most-sampled active rule) of each action without a competitor, read only by the target and
+/// `greedy`.
 #[inline]
 pub(super) fn classify(
     store: &Store,

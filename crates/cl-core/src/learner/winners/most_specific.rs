@@ -48,11 +48,10 @@ fn classify_rule(
     let mut any_ties = false;
     for &id in active {
         let r = &hot[id as usize];
-        let c = &mut cands[usize::from(r.action)];
-        track_fallback(c, id, r.n);
         if r.n < min {
             continue;
         }
+        let c = &mut cands[usize::from(r.action)];
         let o = r.order();
         if c.rule == NONE || o > c.order {
             c.rule = id;
@@ -65,6 +64,16 @@ fn classify_rule(
             }
             c.ties += 1;
             any_ties = true;
+        }
+    }
+    // The fallbacks only where no rule competes (rare once every action has been tried; read only then).
+    if cands.iter().any(|c| c.rule == NONE) {
+        for &id in active {
+            let r = &hot[id as usize];
+            let c = &mut cands[usize::from(r.action)];
+            if c.rule == NONE {
+                track_fallback(c, id, r.n);
+            }
         }
     }
     if cands.iter().all(|c| c.ties as usize <= TIED) {
