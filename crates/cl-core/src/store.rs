@@ -344,6 +344,19 @@ impl Store {
     /// masks of the situation's views that hold rules.
     #[inline]
     pub fn active(&self, key: u64, key_bits: &[u64], out: &mut Vec<u32>) -> MaskSet {
+        self.active_each(key, key_bits, out, |_, _| {})
+    }
+
+    /// [`Store::active`], calling `visit` with each rule's slot and hot record as the walk appends it (a caller
+    /// that reads every active rule reads it here, while the record is at hand, instead of in a second pass).
+    #[inline(always)]
+    pub fn active_each(
+        &self,
+        key: u64,
+        key_bits: &[u64],
+        out: &mut Vec<u32>,
+        mut visit: impl FnMut(u32, &Hot),
+    ) -> MaskSet {
         out.clear();
         let mut views = MaskSet::default();
         for &m in &self.live {
@@ -353,7 +366,9 @@ impl Store {
             }
             while id != NONE {
                 out.push(id);
-                id = self.hot[id as usize].next;
+                let h = &self.hot[id as usize];
+                visit(id, h);
+                id = h.next;
             }
         }
         views

@@ -239,7 +239,7 @@ impl Learner {
         self.store
             .active(next, self.problem.key_bits_all(), &mut active);
         self.swap_replay_scratch(scratch);
-        let best = self.best_winner_value(&active, false, rng);
+        let best = self.best_winner_value(&active, rng);
         self.swap_replay_scratch(scratch);
         scratch.active = active;
         best

@@ -4,7 +4,7 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
-use super::winners::{choose, classify, dispersion_upper};
+use super::winners::{ActionWinner, Draws, active_classified, choose, classify, dispersion_upper};
 use super::{Learner, RuleUpdate};
 use crate::config::{CapacitySize, EliminationParams};
 use crate::store::MaskSet;
@@ -356,14 +356,27 @@ impl Learner {
         rng: &mut R,
     ) -> f64 {
         let mut next_active = std::mem::take(&mut self.cache.next_active);
-        self.cache.next_views =
-            self.store
-                .active(next_key, self.problem.key_bits_all(), &mut next_active);
+        let mut cands = std::mem::take(&mut self.scratch.cands);
+        let (views, plan) = active_classified(
+            &self.store,
+            next_key,
+            self.problem.key_bits_all(),
+            &self.config.params.selection,
+            self.all_detectors,
+            &mut next_active,
+            &mut cands,
+            &mut self.scratch.comp,
+        );
+        self.cache.next_active = next_active;
+        self.cache.next_views = views;
         self.cache.next_key = Some(next_key);
         self.cache.next_epoch = self.cache.epoch;
         self.cache.classified = false;
-        let best = self.best_winner_value(&next_active, true, rng);
-        self.cache.next_active = next_active;
+        self.cache.class_rules.clear();
+        self.cache.class_rules.extend(cands.iter().map(|c| c.rule));
+        self.cache.class_plan = plan;
+        let best = self.best_classified_value(&mut cands, plan, rng);
+        self.scratch.cands = cands;
         self.discounted(reward, best)
     }
 
@@ -378,13 +391,8 @@ impl Learner {
     }
 
     /// The max over actions of the q of each action's winner among `active` (the rules of one situation), −∞ when
-    /// no winner has a sample; with `keep`, the classification is stored for the next `select`.
-    pub(super) fn best_winner_value<R: Rng + ?Sized>(
-        &mut self,
-        active: &[u32],
-        keep: bool,
-        rng: &mut R,
-    ) -> f64 {
+    /// no winner has a sample.
+    pub(super) fn best_winner_value<R: Rng + ?Sized>(&mut self, active: &[u32], rng: &mut R) -> f64 {
         let mut cands = std::mem::take(&mut self.scratch.cands);
         let plan = classify(
             &self.store,
@@ -394,36 +402,45 @@ impl Learner {
             &mut cands,
             &mut self.scratch.comp,
         );
-        if keep {
-            self.cache.class_rules.clear();
-            self.cache.class_rules.extend(cands.iter().map(|c| c.rule));
-            self.cache.class_plan = plan;
-        }
+        let best = self.best_classified_value(&mut cands, plan, rng);
+        self.scratch.cands = cands;
+        best
+    }
+
+    /// The max over actions of the q of each action's winner, from the classification `cands` and `plan` (with
+    /// the competitors in the scratch list): the target's draws of equation 1 or their deterministic counterpart
+    /// (`target.winner`), then the values; −∞ when no winner has a sample.
+    fn best_classified_value<R: Rng + ?Sized>(
+        &self,
+        cands: &mut [ActionWinner],
+        plan: Draws,
+        rng: &mut R,
+    ) -> f64 {
+        let (store, selection, comp) = (&self.store, &self.config.params.selection, &self.scratch.comp);
         match self.config.params.target.winner {
             TargetWinner::Sampled => choose(
-                &self.store,
-                &self.config.params.selection,
+                store,
+                selection,
                 self.all_detectors,
-                &mut cands,
-                &self.scratch.comp,
+                cands,
+                comp,
                 plan,
                 &mut |e: &Estimate| e.sample_dispersion_squared(rng).unwrap_or(0.0),
             ),
             TargetWinner::Deterministic => choose(
-                &self.store,
-                &self.config.params.selection,
+                store,
+                selection,
                 self.all_detectors,
-                &mut cands,
-                &self.scratch.comp,
+                cands,
+                comp,
                 plan,
                 &mut dispersion_upper,
             ),
         }
         let mut best = f64::NEG_INFINITY;
-        for c in &cands {
+        for c in cands.iter() {
             best = best.max(self.value(c, 0.0));
         }
-        self.scratch.cands = cands;
         best
     }
 }

@@ -13,7 +13,7 @@ use cl_stats::Estimate;
 use super::specific::Specific;
 use crate::WinnerRule;
 use crate::config::SelectionParams;
-use crate::store::{Hot, NONE, Rule, Store};
+use crate::store::{Hot, MaskSet, NONE, Rule, Store};
 
 /// One winner rule: which competing rules are an action's candidates, found without a draw ([`classify`]), and
 /// which of them the draws of equation 1 visit ([`choose`]). Static dispatch through [`with_winner_rule!`].
@@ -29,6 +29,26 @@ pub(super) trait WinnerSelection {
         winners: &mut [ActionWinner],
         competitors: &mut Vec<Competitor>,
     ) -> Draws;
+
+    /// [`Store::active`] of the situation `key` into `active` (returning its views), then
+    /// [`WinnerSelection::classify`] of those rules; a winner rule may instead classify each rule as the store's
+    /// walk meets it, with the same result.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn active_classified(
+        store: &Store,
+        key: u64,
+        key_bits: &[u64],
+        min: u32,
+        all_detectors: u16,
+        active: &mut Vec<u32>,
+        winners: &mut [ActionWinner],
+        competitors: &mut Vec<Competitor>,
+    ) -> (MaskSet, Draws) {
+        let views = store.active(key, key_bits, active);
+        let plan = Self::classify(store.hot(), active, min, all_detectors, winners, competitors);
+        (views, plan)
+    }
 
     /// Whether the competing rule with detector mask `mask` is a candidate of the action whose classification is
     /// `winner` (the filter of [`Draws::OverCompetitors`]'s draws).
@@ -205,6 +225,28 @@ pub(super) fn classify(
     comp.clear();
     let min = config.min_samples;
     with_winner_rule!(config.winner, R => R::classify(store.hot(), active, min, all_detectors, cands, comp))
+}
+
+/// The active rules of the situation `key` into `active` (returning the masks of its views), classified as
+/// [`classify`] classifies them.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(super) fn active_classified(
+    store: &Store,
+    key: u64,
+    key_bits: &[u64],
+    config: &SelectionParams,
+    all_detectors: u16,
+    active: &mut Vec<u32>,
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
+) -> (MaskSet, Draws) {
+    cands.fill(ActionWinner::EMPTY);
+    comp.clear();
+    let min = config.min_samples;
+    with_winner_rule!(config.winner, R => {
+        R::active_classified(store, key, key_bits, min, all_detectors, active, cands, comp)
+    })
 }
 
 /// The competing rule `id` as [`Competitor`].

@@ -3,7 +3,7 @@
 
 use super::super::specific::{Specific, most_specific};
 use super::{ActionWinner, Competitor, Draws, TIED, WinnerSelection, competitor, track_fallback};
-use crate::store::{Hot, NONE, Store, order};
+use crate::store::{Hot, MaskSet, NONE, Store, order};
 
 /// [`WinnerRule::MostSpecific`](crate::WinnerRule::MostSpecific).
 pub(in crate::learner) struct MostSpecific;
@@ -20,6 +20,26 @@ impl WinnerSelection for MostSpecific {
     ) -> Draws {
         let _ = all_detectors;
         classify_rule(hot, active, min, winners, competitors)
+    }
+
+    /// The store's walk ranks each rule as it appends it.
+    #[inline]
+    fn active_classified(
+        store: &Store,
+        key: u64,
+        key_bits: &[u64],
+        min: u32,
+        _: u16,
+        active: &mut Vec<u32>,
+        winners: &mut [ActionWinner],
+        competitors: &mut Vec<Competitor>,
+    ) -> (MaskSet, Draws) {
+        let mut any_ties = false;
+        let views = store.active_each(key, key_bits, active, |id, r| {
+            rank(winners, id, r, min, &mut any_ties)
+        });
+        let plan = finish(store.hot(), active, min, winners, competitors, any_ties);
+        (views, plan)
     }
 
     #[inline(always)]
@@ -47,25 +67,44 @@ fn classify_rule(
 ) -> Draws {
     let mut any_ties = false;
     for &id in active {
-        let r = &hot[id as usize];
-        if r.n < min {
-            continue;
-        }
-        let c = &mut cands[usize::from(r.action)];
-        let o = r.order();
-        if c.rule == NONE || o > c.order {
-            c.rule = id;
-            c.order = o;
-            c.ties = 1;
-            c.tied[0] = id;
-        } else if o == c.order {
-            if (c.ties as usize) < TIED {
-                c.tied[c.ties as usize] = id;
-            }
-            c.ties += 1;
-            any_ties = true;
-        }
+        rank(cands, id, &hot[id as usize], min, &mut any_ties);
     }
+    finish(hot, active, min, cands, comp, any_ties)
+}
+
+/// The active rule `id` (hot record `r`), met in canonical order, as a candidate of its action: it replaces a
+/// candidate of a lower order, or ties with those of its order (`any_ties`).
+#[inline(always)]
+fn rank(cands: &mut [ActionWinner], id: u32, r: &Hot, min: u32, any_ties: &mut bool) {
+    if r.n < min {
+        return;
+    }
+    let c = &mut cands[usize::from(r.action)];
+    let o = r.order();
+    if c.rule == NONE || o > c.order {
+        c.rule = id;
+        c.order = o;
+        c.ties = 1;
+        c.tied[0] = id;
+    } else if o == c.order {
+        if (c.ties as usize) < TIED {
+            c.tied[c.ties as usize] = id;
+        }
+        c.ties += 1;
+        *any_ties = true;
+    }
+}
+
+/// After [`rank`] of every active rule: the fallbacks, the competitors if the draws need them, and the plan.
+#[inline]
+fn finish(
+    hot: &[Hot],
+    active: &[u32],
+    min: u32,
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
+    any_ties: bool,
+) -> Draws {
     // The fallbacks only where no rule competes (rare once every action has been tried; read only then).
     if cands.iter().any(|c| c.rule == NONE) {
         for &id in active {
