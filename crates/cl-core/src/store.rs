@@ -359,16 +359,24 @@ impl Store {
     ) -> MaskSet {
         out.clear();
         let mut views = MaskSet::default();
-        for &m in &self.live {
-            let mut id = self.head(m, key & key_bits[usize::from(m)]);
-            if id != NONE {
-                views.insert(m);
+        // The views' look-ups are independent of each other: made first, a chunk at a time, their cache misses
+        // overlap instead of each waiting for the previous view's list to be walked.
+        let mut heads = [NONE; 16];
+        for chunk in self.live.chunks(heads.len()) {
+            for (head, &m) in heads.iter_mut().zip(chunk) {
+                *head = self.head(m, key & key_bits[usize::from(m)]);
             }
-            while id != NONE {
-                out.push(id);
-                let h = &self.hot[id as usize];
-                visit(id, h);
-                id = h.next;
+            for (&head, &m) in heads.iter().zip(chunk) {
+                let mut id = head;
+                if id != NONE {
+                    views.insert(m);
+                }
+                while id != NONE {
+                    out.push(id);
+                    let h = &self.hot[id as usize];
+                    visit(id, h);
+                    id = h.next;
+                }
             }
         }
         views
