@@ -60,9 +60,17 @@ impl Learner {
 
     /// Generation: combine two used rules of the situation with packed key `key` and action `a` (whose target was
     /// `target`); with the error trigger, up to its `views` distinct combinations.
-    pub(super) fn generate<R: Rng + ?Sized>(&mut self, key: u64, a: u16, target: f64, rng: &mut R) {
+    /// With `used_known`, the scratch list `gen_used` holds the used rules in canonical order.
+    pub(super) fn generate<R: Rng + ?Sized>(
+        &mut self,
+        key: u64,
+        a: u16,
+        target: f64,
+        used_known: bool,
+        rng: &mut R,
+    ) {
         self.refresh_active(key);
-        if !self.candidate_masks(a, target) {
+        if !self.candidate_masks(a, target, used_known) {
             return;
         }
         let mut masks = std::mem::take(&mut self.scratch.gen_masks);
@@ -99,23 +107,29 @@ impl Learner {
 
     /// Fills the scratch list of candidate masks (the new unions of two used rules' views of action `a`) and, with
     /// [`crate::Parents::Closer`], their weights (each mask's best pair); false when some used rule has fewer than
-    /// `generation.min_samples` samples (no generation).
-    fn candidate_masks(&mut self, a: u16, target: f64) -> bool {
+    /// `generation.min_samples` samples (no generation). The used rules are the active rules with action `a`, or
+    /// with `used_known` those already in the scratch list `gen_used` (in canonical order).
+    fn candidate_masks(&mut self, a: u16, target: f64, used_known: bool) -> bool {
         let min = self.config.params.generation.min_samples;
         let mut used = std::mem::take(&mut self.scratch.gen_used);
-        used.clear();
+        if !used_known {
+            used.clear();
+            used.extend(
+                self.cache
+                    .active
+                    .iter()
+                    .filter(|&&id| self.store.hot()[id as usize].action == a),
+            );
+        }
         // Detector masks of the used rules: the union of two used views already exists iff its mask is here.
         let mut present = [0u64; 4];
-        for &id in &self.cache.active {
+        for &id in &used {
             let r = &self.store.hot()[id as usize];
-            if r.action == a {
-                if r.n < min {
-                    self.scratch.gen_used = used;
-                    return false;
-                }
-                used.push(id);
-                present[usize::from(r.mask >> 6)] |= 1u64 << (r.mask & 63);
+            if r.n < min {
+                self.scratch.gen_used = used;
+                return false;
             }
+            present[usize::from(r.mask >> 6)] |= 1u64 << (r.mask & 63);
         }
         let scale = self
             .config
@@ -250,7 +264,7 @@ mod tests {
         l.errors.as_mut().unwrap().record(0.0, Some(1.0));
         l.cache.epoch += 1;
         l.refresh_active(key);
-        assert!(l.candidate_masks(0, 0.0));
+        assert!(l.candidate_masks(0, 0.0, false));
         // Target 0, scale 1: w = 1, 1/2, 1/4 for the rules of x, y and z; a pair weighs the product.
         let mut got: Vec<(u16, f64)> = l
             .scratch
@@ -263,7 +277,7 @@ mod tests {
         assert_eq!(got, vec![(0b011, 0.5), (0b101, 0.25), (0b110, 0.125)]);
         // Uniform parents: no weights.
         l.config = LearnerConfig::recommended().check().unwrap();
-        assert!(l.candidate_masks(0, 0.0));
+        assert!(l.candidate_masks(0, 0.0, false));
         assert!(l.scratch.gen_weights.is_empty());
         assert_eq!(l.scratch.gen_masks.len(), 3);
     }

@@ -187,12 +187,15 @@ impl Learner {
         if self.config.params.budget.share() {
             self.count_wins(a);
         }
+        // Whether `updates` holds every used rule: a rule stored below has no sample, so its first update (α = 1)
+        // takes the finite target and does not fail.
+        let mut all_used = true;
         if materialize || self.config.params.budget.min_victim_order() < 2 {
-            // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
             let created = self.materialize(a, materialize, &updates);
             for &id in &created {
-                if let Some(update) = self.updated(id, target) {
-                    updates.push(update);
+                match self.updated(id, target) {
+                    Some(update) => updates.push(update),
+                    None => all_used = false,
                 }
             }
             self.scratch.gen_used = created;
@@ -203,12 +206,24 @@ impl Learner {
             self.tick();
         }
 
+        let epoch = self.cache.epoch;
         if self.config.params.elimination != EliminationParams::Off {
             self.eliminate_updated(&updates);
         }
+        // Generation's used rules are the rules just updated, unless elimination removed one (an eviction by
+        // `materialize` removes no rule active here): handed over in canonical order, which for the rules of one
+        // action, one per view, is by mask.
+        let used_known = all_used && self.cache.epoch == epoch;
+        if need && used_known {
+            let mut used = std::mem::take(&mut self.scratch.gen_used);
+            used.clear();
+            used.extend(updates.iter().map(|u| u.id));
+            used.sort_unstable_by_key(|&id| self.store.hot()[id as usize].mask);
+            self.scratch.gen_used = used;
+        }
         self.scratch.updates = updates;
         if need {
-            self.generate(key, a, target, rng);
+            self.generate(key, a, target, used_known, rng);
         }
         if let Some(pruning) = self.config.params.pruning
             && self.step.is_multiple_of((pruning.age / 8).max(1))
