@@ -344,18 +344,19 @@ impl Store {
     /// masks of the situation's views that hold rules.
     #[inline]
     pub fn active(&self, key: u64, key_bits: &[u64], out: &mut Vec<u32>) -> MaskSet {
-        self.active_each(key, key_bits, out, |_, _| {})
+        self.active_each(key, key_bits, out, |_, _, _| {})
     }
 
-    /// [`Store::active`], calling `visit` with each rule's slot and hot record as the walk appends it (a caller
-    /// that reads every active rule reads it here, while the record is at hand, instead of in a second pass).
+    /// [`Store::active`], calling `visit` with each rule's slot, hot record and order as the walk appends it (a
+    /// caller that reads every active rule reads it here, while the record is at hand, instead of in a second
+    /// pass; the order is that of the view, found once per view).
     #[inline(always)]
     pub fn active_each(
         &self,
         key: u64,
         key_bits: &[u64],
         out: &mut Vec<u32>,
-        mut visit: impl FnMut(u32, &Hot),
+        mut visit: impl FnMut(u32, &Hot, u32),
     ) -> MaskSet {
         out.clear();
         let mut views = MaskSet::default();
@@ -371,10 +372,11 @@ impl Store {
                 if id != NONE {
                     views.insert(m);
                 }
+                let o = order(m);
                 while id != NONE {
                     out.push(id);
                     let h = &self.hot[id as usize];
-                    visit(id, h);
+                    visit(id, h, o);
                     id = h.next;
                 }
             }

@@ -35,8 +35,8 @@ impl WinnerSelection for MostSpecific {
         competitors: &mut Vec<Competitor>,
     ) -> (MaskSet, Draws) {
         let mut any_ties = false;
-        let views = store.active_each(key, key_bits, active, |id, r| {
-            rank(winners, id, r, min, &mut any_ties)
+        let views = store.active_each(key, key_bits, active, |id, r, o| {
+            rank(winners, id, r, o, min, &mut any_ties)
         });
         let plan = finish(store.hot(), active, min, winners, competitors, any_ties);
         (views, plan)
@@ -67,21 +67,23 @@ fn classify_rule(
 ) -> Draws {
     let mut any_ties = false;
     for &id in active {
-        rank(cands, id, &hot[id as usize], min, &mut any_ties);
+        let r = &hot[id as usize];
+        rank(cands, id, r, r.order(), min, &mut any_ties);
     }
     finish(hot, active, min, cands, comp, any_ties)
 }
 
-/// The active rule `id` (hot record `r`), met in canonical order, as a candidate of its action: it replaces a
-/// candidate of a lower order, or ties with those of its order (`any_ties`).
+/// The active rule `id` (hot record `r`, order `o`), met in canonical order, as a candidate of its action: it
+/// replaces a candidate of a lower order, or ties with those of its order (`any_ties`).
 #[inline(always)]
-fn rank(cands: &mut [ActionWinner], id: u32, r: &Hot, min: u32, any_ties: &mut bool) {
+fn rank(cands: &mut [ActionWinner], id: u32, r: &Hot, o: u32, min: u32, any_ties: &mut bool) {
     if r.n < min {
         return;
     }
     let c = &mut cands[usize::from(r.action)];
-    let o = r.order();
-    if c.rule == NONE || o > c.order {
+    // An action without a candidate has order 0 ([`ActionWinner::EMPTY`]) and every rule an order ≥ 1, so this
+    // also takes the first candidate.
+    if o > c.order {
         c.rule = id;
         c.order = o;
         c.ties = 1;
