@@ -351,7 +351,9 @@ fn upper_cube(n: u32) -> f64 {
 /// Sample counts below this read [`upper_cube`] from the table (16 KiB).
 const UPPER_TABLE: u32 = 2048;
 
-/// [`upper_cube`] for n = 0 … [`UPPER_TABLE`] − 1, built on first use.
+/// [`upper_cube`] for n = 0 … [`UPPER_TABLE`] − 1, built on first use (inlined: after the first use, one load and
+/// one test instead of a call per bound).
+#[inline]
 fn upper_cubes() -> &'static [f64] {
     static TABLE: std::sync::OnceLock<Box<[f64]>> = std::sync::OnceLock::new();
     TABLE.get_or_init(|| (0..UPPER_TABLE).map(upper_cube).collect())
