@@ -4,9 +4,10 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
-use super::winners::{choose, classify, dispersion_upper};
+use super::winners::{ActionWinner, Draws, active_classified, choose, classify, dispersion_upper};
 use super::{Learner, RuleUpdate};
 use crate::config::{CapacitySize, EliminationParams};
+use crate::store::MaskSet;
 use crate::{LearnError, Situation, TargetWinner};
 
 impl Learner {
@@ -164,7 +165,6 @@ impl Learner {
         tick: bool,
         rng: &mut R,
     ) -> Result<(), LearnError> {
-        let target_epoch = self.cache.epoch;
         self.refresh_active(key);
         let need = self.need(a, target);
         let materialize = self.config.params.generation.new_views.stores_at_use(need);
@@ -187,12 +187,15 @@ impl Learner {
         if self.config.params.budget.share() {
             self.count_wins(a);
         }
+        // Whether `updates` holds every used rule: a rule stored below has no sample, so its first update (α = 1)
+        // takes the finite target and does not fail.
+        let mut all_used = true;
         if materialize || self.config.params.budget.min_victim_order() < 2 {
-            // A rule stored now has no sample: its first update (α = 1) takes the finite target and cannot fail.
-            let created = self.materialize(a, materialize);
+            let created = self.materialize(a, materialize, &updates);
             for &id in &created {
-                if let Some(update) = self.updated(id, target) {
-                    updates.push(update);
+                match self.updated(id, target) {
+                    Some(update) => updates.push(update),
+                    None => all_used = false,
                 }
             }
             self.scratch.gen_used = created;
@@ -203,12 +206,24 @@ impl Learner {
             self.tick();
         }
 
+        let epoch = self.cache.epoch;
         if self.config.params.elimination != EliminationParams::Off {
             self.eliminate_updated(&updates);
         }
+        // Generation's used rules are the rules just updated, unless elimination removed one (an eviction by
+        // `materialize` removes no rule active here): handed over in canonical order, which for the rules of one
+        // action, one per view, is by mask.
+        let used_known = all_used && self.cache.epoch == epoch;
+        if need && used_known {
+            let mut used = std::mem::take(&mut self.scratch.gen_used);
+            used.clear();
+            used.extend(updates.iter().map(|u| u.id));
+            used.sort_unstable_by_key(|&id| self.store.hot()[id as usize].mask);
+            self.scratch.gen_used = used;
+        }
         self.scratch.updates = updates;
         if need {
-            self.generate(key, a, target, rng);
+            self.generate(key, a, target, used_known, rng);
         }
         if let Some(pruning) = self.config.params.pruning
             && self.step.is_multiple_of((pruning.age / 8).max(1))
@@ -217,9 +232,11 @@ impl Learner {
         }
         // The next situation's active rules are still valid if the rule set did not change: the next `select` reuses them.
         if let Some(next_key) = handoff
-            && self.cache.epoch == target_epoch
+            && self.cache.next_key == Some(next_key)
+            && self.cache.next_epoch == self.cache.epoch
         {
             std::mem::swap(&mut self.cache.active, &mut self.cache.next_active);
+            self.cache.views = self.cache.next_views;
             self.cache.key = Some(next_key);
             self.cache.key_epoch = self.cache.epoch;
             // The target classified these rules; an update that crossed a threshold may have changed which compete.
@@ -273,9 +290,9 @@ impl Learner {
     /// and, under `capacity.evict_order1`, of every order-1 view of the situation that lacks one (an evicted
     /// order-1 rule is stored again at its action's next use).
     ///
-    /// The active list is sorted by (mask, action), so each view's rules are consecutive.
+    /// `used` are the updates of the used rules (the active rules with action `a`), one per view that has one.
     /// Returns the ids of the rules created (the scratch buffer of generation, to be handed back).
-    pub(super) fn materialize(&mut self, a: u16, views: bool) -> Vec<u32> {
+    pub(super) fn materialize(&mut self, a: u16, views: bool, used: &[RuleUpdate]) -> Vec<u32> {
         let mut created = std::mem::take(&mut self.scratch.gen_used);
         created.clear();
         let situation = self.cache.key.unwrap_or(0);
@@ -288,35 +305,29 @@ impl Learner {
                 {
                     continue;
                 }
-                created.push(self.store.insert(mask, vkey, a, self.step));
+                created.push(self.insert_rule(mask, vkey, a));
                 self.counters.rules_materialized += 1;
             }
         }
-        let mut i = 0;
-        while views && i < self.cache.active.len() {
-            let r = &self.store.rules()[self.cache.active[i] as usize];
-            let (mask, vkey) = (r.mask, r.key);
-            let mut has = false;
-            while i < self.cache.active.len()
-                && self.store.rules()[self.cache.active[i] as usize].mask == mask
-            {
-                has |= self.store.rules()[self.cache.active[i] as usize].action == a;
-                i += 1;
+        if views {
+            // The active views of order ≥ 2 without a rule for `a`: those of the situation less those of its used
+            // rules (`used`, one rule per view), created in ascending mask order as the active list has them.
+            let mut with_a = MaskSet::default();
+            for u in used {
+                with_a.insert(self.store.hot()[u.id as usize].mask);
             }
-            if has || crate::store::order(mask) < 2 {
-                continue;
+            for mask in self.cache.views.difference(with_a) {
+                if crate::store::order(mask) < 2 || !self.room_for(1, situation) {
+                    continue;
+                }
+                let vkey = situation & self.problem.key_bits(mask);
+                created.push(self.insert_rule(mask, vkey, a));
+                self.counters.rules_materialized += 1;
             }
-            if !self.room_for(1, situation) {
-                continue;
-            }
-            created.push(self.store.insert(mask, vkey, a, self.step));
-            self.counters.rules_materialized += 1;
         }
+        // `insert_rule` kept the active list whole; an eviction to make room (`room_for`) invalidated it.
         if !created.is_empty() {
-            self.cache.epoch += 1;
-            let key = self.cache.key.unwrap_or(0);
-            self.cache.key = None;
-            self.refresh_active(key);
+            self.refresh_active(situation);
         }
         created
     }
@@ -360,11 +371,27 @@ impl Learner {
         rng: &mut R,
     ) -> f64 {
         let mut next_active = std::mem::take(&mut self.cache.next_active);
-        self.store
-            .active(next_key, self.problem.key_bits_all(), &mut next_active);
-        self.cache.classified = false;
-        let best = self.best_winner_value(&next_active, true, rng);
+        let mut cands = std::mem::take(&mut self.scratch.cands);
+        let (views, plan) = active_classified(
+            &self.store,
+            next_key,
+            self.problem.key_bits_all(),
+            &self.config.params.selection,
+            self.all_detectors,
+            &mut next_active,
+            &mut cands,
+            &mut self.scratch.comp,
+        );
         self.cache.next_active = next_active;
+        self.cache.next_views = views;
+        self.cache.next_key = Some(next_key);
+        self.cache.next_epoch = self.cache.epoch;
+        self.cache.classified = false;
+        self.cache.class_rules.clear();
+        self.cache.class_rules.extend(cands.iter().map(|c| c.rule));
+        self.cache.class_plan = plan;
+        let best = self.best_classified_value(&mut cands, plan, rng);
+        self.scratch.cands = cands;
         self.discounted(reward, best)
     }
 
@@ -379,13 +406,8 @@ impl Learner {
     }
 
     /// The max over actions of the q of each action's winner among `active` (the rules of one situation), −∞ when
-    /// no winner has a sample; with `keep`, the classification is stored for the next `select`.
-    pub(super) fn best_winner_value<R: Rng + ?Sized>(
-        &mut self,
-        active: &[u32],
-        keep: bool,
-        rng: &mut R,
-    ) -> f64 {
+    /// no winner has a sample.
+    pub(super) fn best_winner_value<R: Rng + ?Sized>(&mut self, active: &[u32], rng: &mut R) -> f64 {
         let mut cands = std::mem::take(&mut self.scratch.cands);
         let plan = classify(
             &self.store,
@@ -395,36 +417,45 @@ impl Learner {
             &mut cands,
             &mut self.scratch.comp,
         );
-        if keep {
-            self.cache.class_rules.clear();
-            self.cache.class_rules.extend(cands.iter().map(|c| c.rule));
-            self.cache.class_plan = plan;
-        }
+        let best = self.best_classified_value(&mut cands, plan, rng);
+        self.scratch.cands = cands;
+        best
+    }
+
+    /// The max over actions of the q of each action's winner, from the classification `cands` and `plan` (with
+    /// the competitors in the scratch list): the target's draws of equation 1 or their deterministic counterpart
+    /// (`target.winner`), then the values; −∞ when no winner has a sample.
+    fn best_classified_value<R: Rng + ?Sized>(
+        &self,
+        cands: &mut [ActionWinner],
+        plan: Draws,
+        rng: &mut R,
+    ) -> f64 {
+        let (store, selection, comp) = (&self.store, &self.config.params.selection, &self.scratch.comp);
         match self.config.params.target.winner {
             TargetWinner::Sampled => choose(
-                &self.store,
-                &self.config.params.selection,
+                store,
+                selection,
                 self.all_detectors,
-                &mut cands,
-                &self.scratch.comp,
+                cands,
+                comp,
                 plan,
                 &mut |e: &Estimate| e.sample_dispersion_squared(rng).unwrap_or(0.0),
             ),
             TargetWinner::Deterministic => choose(
-                &self.store,
-                &self.config.params.selection,
+                store,
+                selection,
                 self.all_detectors,
-                &mut cands,
-                &self.scratch.comp,
+                cands,
+                comp,
                 plan,
                 &mut dispersion_upper,
             ),
         }
         let mut best = f64::NEG_INFINITY;
-        for c in &cands {
+        for c in cands.iter() {
             best = best.max(self.value(c, 0.0));
         }
-        self.scratch.cands = cands;
         best
     }
 }
