@@ -27,6 +27,8 @@ pub const SWEEP_FORMAT: &str = "cl-bench/sweep-report";
 pub const SWEEP_VERSION: u32 = 1;
 /// Most learners of one sweep.
 pub const MAX_SWEEP_LEARNERS: usize = 1_000;
+/// Most cells (learners × master seeds) of one sweep: the cell list and the merged report are held in memory.
+pub const MAX_SWEEP_CELLS: usize = 100_000;
 /// The copy of the specification every sweep output directory holds, which [`merge`] checks.
 pub const SPEC_FILE: &str = "sweep-spec.json";
 /// The directory of the cell files.
@@ -164,6 +166,13 @@ impl SweepSpec {
         }
         let n = self.learners.len() as u64;
         count_in("learners", n, 1, MAX_SWEEP_LEARNERS as u64)?;
+        if self.learners.len() * s.count > MAX_SWEEP_CELLS {
+            return Err(BenchError::config(
+                "learners × seeds.count",
+                format!("{n} × {} = {} cells", s.count, n * s.count as u64),
+                format!("at most {MAX_SWEEP_CELLS} cells; run fewer learners or master seeds, or split the sweep into several specifications"),
+            ));
+        }
         let mut cells = Vec::with_capacity(self.learners.len() * s.count);
         for (i, l) in self.learners.iter().enumerate() {
             check_name(&format!("learners[{i}].name"), &l.name)?;

@@ -8,3 +8,4 @@ mod external_checks;
 mod output_owner;
 mod resume_hint;
 mod sealed_runs;
+mod sweep_limits;
