@@ -99,6 +99,7 @@ impl RunStore for RunFiles {
             let mut result: RunResult = serde_json::from_str(&text).map_err(|e| {
                 BenchError::format(&finished, "not a run result (corrupt or truncated)", e)
             })?;
+            check_figures(&finished, &result)?;
             let rules = dir.join(format!("{config}-{run}.rules.json"));
             if rules.is_file() {
                 result.rules_json = Some(read_text(&rules)?);
@@ -111,5 +112,40 @@ impl RunStore for RunFiles {
             return Ok(Some(Saved::Checkpoint { path, text }));
         }
         Ok(None)
+    }
+}
+
+/// Refuses a kept result with an MSE no run gives (negative: JSON holds no non-finite number), naming the file and the
+/// field: the seal guards against corruption, and this against an edited file sealed again.
+fn check_figures(path: &std::path::Path, r: &RunResult) -> Result<(), BenchError> {
+    let s = &r.summary;
+    let named = [("summary.mse", s.mse), ("evaluation.mse", r.evaluation.mse)]
+        .into_iter()
+        .map(|(f, v)| (f.to_string(), v));
+    let sets = [("tuning_mse", &s.tuning_mse), ("test_mse", &s.test_mse)]
+        .into_iter()
+        .flat_map(|(set, values)| {
+            values
+                .iter()
+                .enumerate()
+                .map(move |(j, &v)| (format!("summary.{set}[{j}]"), v))
+        });
+    let checkpoints = s
+        .checkpoints
+        .iter()
+        .enumerate()
+        .map(|(c, ck)| (format!("summary.checkpoints[{c}].mse"), ck.mse));
+    match named
+        .chain(sets)
+        .chain(checkpoints)
+        .find(|(_, v)| !(v.is_finite() && *v >= 0.0))
+    {
+        Some((field, v)) => Err(BenchError::invalid(
+            path,
+            format!(
+                "`{field}` = {v}: not an MSE a run gives (remove the file to run the run again)"
+            ),
+        )),
+        None => Ok(()),
     }
 }

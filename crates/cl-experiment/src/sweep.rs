@@ -170,7 +170,9 @@ impl SweepSpec {
             return Err(BenchError::config(
                 "learners × seeds.count",
                 format!("{n} × {} = {} cells", s.count, n * s.count as u64),
-                format!("at most {MAX_SWEEP_CELLS} cells; run fewer learners or master seeds, or split the sweep into several specifications"),
+                format!(
+                    "at most {MAX_SWEEP_CELLS} cells; run fewer learners or master seeds, or split the sweep into several specifications"
+                ),
             ));
         }
         let mut cells = Vec::with_capacity(self.learners.len() * s.count);
@@ -443,7 +445,13 @@ pub fn merge(spec: &SweepSpec, results: Vec<CellResult>) -> Result<SweepReport, 
     }
     let pid = ordered[0].pid.clone();
     if let Some((c, _)) = cells.iter().zip(&ordered).find(|(_, r)| r.pid != pid) {
-        return Err(mismatch(c, "its PID figures differ from the other cells'"));
+        let first = cells[0].file_name();
+        return Err(mismatch(
+            c,
+            &format!(
+                "its PID figures differ from those of {CELLS_DIR}/{first} (cell 0): one of the two files was changed"
+            ),
+        ));
     }
     let bootstrap = BootstrapRecord::new(spec.seeds.first);
     let b = bootstrap.bootstrap()?;

@@ -260,8 +260,9 @@ fn same_cell(a: &CellResult, b: &CellResult) -> bool {
     }
 }
 
-/// Refuses a cell file whose figures no run can give: a non-finite or negative MSE, a set of another size than the
-/// specification's, run indices out of range or repeated, or more runs than the protocol's.
+/// Refuses a cell file that is not its cell's (by its file name) or whose figures no run can give: a non-finite or
+/// negative MSE, a set of another size than the specification's, run indices out of range or repeated, or more runs
+/// than the protocol's.
 fn check_cell(
     path: &Path,
     cell: &CellResult,
@@ -273,6 +274,16 @@ fn check_cell(
         ("test_mse", task.reference_sets.test.count),
     ];
     let bad = |field: String, why: String| Err(format_error(path, format!("{field}: {why}")));
+    let own = format!("{}-seed{}.json", cell.name, cell.master_seed);
+    if path.file_name().is_none_or(|n| n != own.as_str()) {
+        return bad(
+            "name, master_seed".into(),
+            format!(
+                "the cell of {} under master seed {}, whose file is {own}: a renamed or edited file",
+                cell.name, cell.master_seed
+            ),
+        );
+    }
     check_mses(
         path,
         "pid",

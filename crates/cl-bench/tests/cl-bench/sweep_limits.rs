@@ -9,10 +9,13 @@ use crate::common::scratch;
 
 /// A specification of `learners` learners × `seeds` master seeds.
 fn spec(learners: usize, seeds: usize) -> String {
-    let mut text =
-        format!("protocol = \"quick\"\nruns = 1\niterations = 10\n[seeds]\nfirst = 1\ncount = {seeds}\n");
+    let mut text = format!(
+        "protocol = \"quick\"\nruns = 1\niterations = 10\n[seeds]\nfirst = 1\ncount = {seeds}\n"
+    );
     for i in 0..learners {
-        text.push_str(&format!("[[learners]]\nname = \"l{i}\"\npreset = \"paper\"\n"));
+        text.push_str(&format!(
+            "[[learners]]\nname = \"l{i}\"\npreset = \"paper\"\n"
+        ));
     }
     text
 }

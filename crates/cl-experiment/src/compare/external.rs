@@ -126,6 +126,7 @@ impl ExternalMethod {
                 taken.join(", ")
             )));
         }
+        self.check_row()?;
         self.check_set("test", &self.test, test)?;
         if let Some(t) = &self.tuning {
             self.check_set("tuning", t, tuning)?;
@@ -138,6 +139,45 @@ impl ExternalMethod {
         });
         for (field, run) in curve {
             self.check_run(&field, run, test.0.len())?;
+        }
+        Ok(())
+    }
+
+    /// Refuses what its row would show wrong: a `method` or `label` that is empty or would break the Markdown table
+    /// (a `|`, a backtick, a control character), no training steps, a CPU time that is not finite and ≥ 0, curve
+    /// checkpoints out of order, past `steps` or without runs.
+    fn check_row(&self) -> Result<(), BenchError> {
+        for (field, text) in [("method", &self.method), ("label", &self.label)] {
+            if text.is_empty()
+                || text.len() > 200
+                || text.chars().any(|c| c == '|' || c == '`' || c.is_control())
+            {
+                return Err(self.fail(format!(
+                    "`{field}` = {text:?}: 1 to 200 bytes without `|`, a backtick or a control character"
+                )));
+            }
+        }
+        if self.steps == 0 {
+            return Err(self.fail("`steps` = 0: a method trained for at least one step".into()));
+        }
+        let cpu = self.cpu_seconds_per_run;
+        if !(cpu.is_finite() && cpu >= 0.0) {
+            return Err(self.fail(format!(
+                "`cpu_seconds_per_run` = {cpu}: a finite time ≥ 0 s"
+            )));
+        }
+        let mut before = 0;
+        for (c, ck) in self.curve.iter().enumerate() {
+            if ck.steps <= before || ck.steps > self.steps {
+                return Err(self.fail(format!(
+                    "`curve[{c}].steps` = {}: checkpoints in increasing order, after {before} and at most `steps` ({})",
+                    ck.steps, self.steps
+                )));
+            }
+            if ck.runs.is_empty() {
+                return Err(self.fail(format!("`curve[{c}].runs` is empty")));
+            }
+            before = ck.steps;
         }
         Ok(())
     }

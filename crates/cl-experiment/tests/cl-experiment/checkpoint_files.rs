@@ -291,7 +291,7 @@ fn a_checkpoint_of_another_problem_is_refused() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: crate::json_fuzz::cases(64), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
@@ -317,6 +317,35 @@ proptest! {
         // Either a clear error or a checkpoint that passes every check: never a panic.
         if let Ok(state) = parse(&text) {
             prop_assert!(state.done > 0 && state.done < 300);
+        }
+    }
+
+    /// Edits of the checkpoint's JSON, sealed again, reach the checks behind the checksum: a checkpoint that passes
+    /// them continues to the end of its run (or fails it with an error), within the time limit.
+    #[test]
+    fn resealed_edited_checkpoints_are_refused_or_continue(m in crate::json_fuzz::mutation()) {
+        let text = crate::json_fuzz::mutate(&fixture().text, &m, true);
+        let (send, receive) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let f = fixture();
+            let outcome = parse(&text).map(|state| {
+                cl_experiment::protocol::resume_run(
+                    &f.task,
+                    &f.learner,
+                    state,
+                    RunOptions::default(),
+                    &cl_experiment::protocol::Silent,
+                )
+                .map(|r| r.summary.mse)
+            });
+            let _ = send.send(outcome.map(|r| r.map_err(|e| chain(&e))).map_err(|e| chain(&e)));
+        });
+        match receive.recv_timeout(std::time::Duration::from_secs(20)) {
+            Ok(Err(message)) => prop_assert!(message.contains("ck.json"), "no file named: {message}"),
+            Ok(Ok(Ok(mse))) => prop_assert!(mse.is_finite() && mse >= 0.0, "a continued run of MSE {mse}"),
+            Ok(Ok(Err(_))) => {}
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => prop_assert!(false, "a hang"),
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => prop_assert!(false, "a panic"),
         }
     }
 }
