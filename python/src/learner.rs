@@ -33,6 +33,22 @@ pub struct PyLearner {
     training: Option<ArmTraining>,
 }
 
+/// The detectors `(name, features, min, max)` with each number of features bounded to the `u16` of
+/// [`cl_core::Detector`] (`-1` or `65536` is refused naming the detector, not an `OverflowError` of the conversion).
+fn detector_args(
+    detectors: Vec<(String, Bound<'_, PyAny>, f64, f64)>,
+) -> PyResult<Vec<DetectorArgs>> {
+    detectors
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, features, min, max))| {
+            let field = format!("detectors[{i}] features");
+            let features = crate::args::int_in(&features, &field, 0, u64::from(u16::MAX))?;
+            Ok((name, features as u16, min, max))
+        })
+        .collect()
+}
+
 /// The seed argument `seed` (None: 0).
 fn seed_arg(seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
     match seed.filter(|s| !s.is_none()) {
@@ -130,7 +146,7 @@ impl PyLearner {
     #[pyo3(signature = (detectors, actions, config = "recommended", overrides = None, exclusive = Vec::new(), seed = None))]
     fn new(
         py: Python<'_>,
-        detectors: Vec<DetectorArgs>,
+        detectors: Vec<(String, Bound<'_, PyAny>, f64, f64)>,
         actions: Vec<String>,
         config: &str,
         overrides: Option<&Bound<'_, PyDict>>,
@@ -148,8 +164,8 @@ impl PyLearner {
         };
         let config =
             core_api::config(config, overrides.as_deref()).map_err(ConfigError::new_err)?;
-        let problem =
-            core_api::problem(detectors, actions, &exclusive).map_err(ProblemError::new_err)?;
+        let problem = core_api::problem(detector_args(detectors)?, actions, &exclusive)
+            .map_err(ProblemError::new_err)?;
         let inner = core_api::new_learner(problem, config)
             .map_err(|e| ConfigError::new_err(e.to_string()))?;
         Ok(Self {
@@ -245,10 +261,22 @@ impl PyLearner {
     fn learn(
         &mut self,
         values: Vec<f64>,
-        action: usize,
+        action: Bound<'_, PyAny>,
         reward: f64,
         next: Vec<f64>,
     ) -> PyResult<()> {
+        // Bounded here, so that `-1` or `2**64` is refused as `cl-core` refuses `5` (not an `OverflowError`).
+        let n = self.inner.problem().actions().len();
+        let action = match crate::args::int_in(&action, "action", 0, n.saturating_sub(1) as u64) {
+            Ok(a) => a as usize,
+            Err(e) if e.is_instance_of::<ConfigError>(action.py()) => {
+                return Err(LearnError::new_err(format!(
+                    "action index {} is out of range: the problem has {n} actions",
+                    action.repr()?
+                )));
+            }
+            Err(e) => return Err(e),
+        };
         let s = situation(&self.inner, &values)?;
         let n = situation(&self.inner, &next)?;
         self.inner
