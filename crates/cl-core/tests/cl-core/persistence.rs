@@ -229,6 +229,7 @@ fn bad_files_are_refused_with_a_clear_error() {
 }
 
 proptest! {
+    // 256 cases in the normal test run; `PROPTEST_CASES` sets the long run's (docs/reliability.md).
     #![proptest_config(ProptestConfig { cases: proptest_cases(256), ..ProptestConfig::default() })]
 
     #[test]
