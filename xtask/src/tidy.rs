@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 12] = [
+pub const LIBRARY_CRATES: [&str; 13] = [
     "control-traits",
     "cl-stats",
     "cl-core",
@@ -22,6 +22,7 @@ pub const LIBRARY_CRATES: [&str; 12] = [
     "cl-report",
     "cl-bench",
     "eval-stats",
+    "plant-pendulum",
 ];
 
 /// The crates that depend on no other project crate.
@@ -32,6 +33,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
     match krate {
         "cl-core" => &["cl-stats"],
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
+        "plant-pendulum" => &["control-traits"],
         "arm-task" => &[
             "cl-core",
             "control-traits",
