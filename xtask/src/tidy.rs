@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 13] = [
+pub const LIBRARY_CRATES: [&str; 14] = [
     "control-traits",
     "cl-stats",
     "cl-core",
@@ -23,10 +23,17 @@ pub const LIBRARY_CRATES: [&str; 13] = [
     "cl-bench",
     "eval-stats",
     "plant-pendulum",
+    "ctrl-lqr",
 ];
 
 /// The crates that depend on no other project crate.
-pub const LEAF_CRATES: [&str; 4] = ["control-traits", "cl-stats", "eval-stats", "rl-baselines"];
+pub const LEAF_CRATES: [&str; 5] = [
+    "control-traits",
+    "cl-stats",
+    "eval-stats",
+    "rl-baselines",
+    "ctrl-lqr",
+];
 
 /// The project crates each member may depend on (in any dependency section).
 pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {

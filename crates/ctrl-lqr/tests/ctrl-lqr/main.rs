@@ -1,0 +1,5 @@
+//! The integration tests of `ctrl-lqr`, in one test binary; each module is one subject.
+
+mod closed_form;
+mod errors;
+mod scipy;
