@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 14] = [
+pub const LIBRARY_CRATES: [&str; 15] = [
     "control-traits",
     "cl-stats",
     "cl-core",
@@ -24,6 +24,7 @@ pub const LIBRARY_CRATES: [&str; 14] = [
     "eval-stats",
     "plant-pendulum",
     "ctrl-lqr",
+    "ctrl-swingup",
 ];
 
 /// The crates that depend on no other project crate.
@@ -41,6 +42,8 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
         "cl-core" => &["cl-stats"],
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
         "plant-pendulum" => &["control-traits"],
+        // Model-based controllers: built from their plants' models.
+        "ctrl-swingup" => &["control-traits", "ctrl-lqr", "plant-pendulum"],
         "arm-task" => &[
             "cl-core",
             "control-traits",

@@ -1,0 +1,3 @@
+//! The integration tests of `ctrl-swingup`, in one test binary; each module is one subject.
+
+mod pendulum;
