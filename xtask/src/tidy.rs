@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 15] = [
+pub const LIBRARY_CRATES: [&str; 16] = [
     "control-traits",
     "cl-stats",
     "cl-core",
@@ -25,6 +25,7 @@ pub const LIBRARY_CRATES: [&str; 15] = [
     "plant-pendulum",
     "ctrl-lqr",
     "ctrl-swingup",
+    "plant-cartpole",
 ];
 
 /// The crates that depend on no other project crate.
@@ -41,7 +42,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
     match krate {
         "cl-core" => &["cl-stats"],
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
-        "plant-pendulum" => &["control-traits"],
+        "plant-pendulum" | "plant-cartpole" => &["control-traits"],
         // Model-based controllers: built from their plants' models.
         "ctrl-swingup" => &["control-traits", "ctrl-lqr", "plant-pendulum"],
         "arm-task" => &[

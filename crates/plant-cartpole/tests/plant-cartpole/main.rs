@@ -1,0 +1,7 @@
+//! The integration tests of `plant-cartpole`, in one test binary; each module is one subject.
+
+mod conservation;
+mod convergence;
+mod errors;
+mod gymnasium;
+mod model;
