@@ -98,8 +98,8 @@ fn linearization_matches_finite_differences() {
         }
     }
     let du = cp.derivative(&[0.0; 4], 1.0);
-    for i in 0..4 {
-        assert!((du[i] - lin.b[i]).abs() < 1e-12, "B[{i}]");
+    for (i, (d, b)) in du.iter().zip(lin.b).enumerate() {
+        assert!((d - b).abs() < 1e-12, "B[{i}]");
     }
     assert_eq!(
         cp.derivative(&[0.0; 4], 0.0),
