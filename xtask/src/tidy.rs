@@ -44,7 +44,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
         "plant-pendulum" | "plant-cartpole" => &["control-traits"],
         // Model-based controllers: built from their plants' models.
-        "ctrl-swingup" => &["control-traits", "ctrl-lqr", "plant-pendulum"],
+        "ctrl-swingup" => &["control-traits", "ctrl-lqr", "plant-pendulum", "plant-cartpole"],
         "arm-task" => &[
             "cl-core",
             "control-traits",

@@ -9,14 +9,17 @@
 //!   zero-order hold at the plant's control period ([`ctrl_lqr`]), saturated at the actuator's limit.
 //!
 //! The controllers know their plant's model: they are built from the plant crate's parameters and linearisation,
-//! so the model lives in one place. [`PendulumSwingUp`] is the pendulum's ([`plant_pendulum`]).
+//! so the model lives in one place. [`PendulumSwingUp`] is the pendulum's ([`plant_pendulum`]), [`CartPoleSwingUp`]
+//! the cart-pole's ([`plant_cartpole`]).
 //!
 //! # References
 //!
 //! K. J. Åström and K. Furuta (2000), "Swinging up a pendulum by energy control", Automatica 36(2), 287–295.
 
+mod cartpole;
 mod error;
 mod pendulum;
 
+pub use cartpole::{CartPoleSwingUp, CartPoleSwingUpConfig};
 pub use error::DesignError;
 pub use pendulum::{PendulumSwingUp, PendulumSwingUpConfig};

@@ -1,3 +1,4 @@
 //! The integration tests of `ctrl-swingup`, in one test binary; each module is one subject.
 
+mod cartpole;
 mod pendulum;
