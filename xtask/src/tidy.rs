@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 16] = [
+pub const LIBRARY_CRATES: [&str; 17] = [
     "control-traits",
     "cl-stats",
     "cl-core",
@@ -26,6 +26,7 @@ pub const LIBRARY_CRATES: [&str; 16] = [
     "ctrl-lqr",
     "ctrl-swingup",
     "plant-cartpole",
+    "plant-twolink",
 ];
 
 /// The crates that depend on no other project crate.
@@ -42,7 +43,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
     match krate {
         "cl-core" => &["cl-stats"],
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
-        "plant-pendulum" | "plant-cartpole" => &["control-traits"],
+        "plant-pendulum" | "plant-cartpole" | "plant-twolink" => &["control-traits"],
         // Model-based controllers: built from their plants' models.
         "ctrl-swingup" => &["control-traits", "ctrl-lqr", "plant-pendulum", "plant-cartpole"],
         "arm-task" => &[
