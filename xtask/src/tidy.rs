@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 17] = [
+pub const LIBRARY_CRATES: [&str; 18] = [
     "control-traits",
     "cl-stats",
     "cl-core",
@@ -27,6 +27,7 @@ pub const LIBRARY_CRATES: [&str; 17] = [
     "ctrl-swingup",
     "plant-cartpole",
     "plant-twolink",
+    "ctrl-computed-torque",
 ];
 
 /// The crates that depend on no other project crate.
@@ -46,6 +47,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
         "plant-pendulum" | "plant-cartpole" | "plant-twolink" => &["control-traits"],
         // Model-based controllers: built from their plants' models.
         "ctrl-swingup" => &["control-traits", "ctrl-lqr", "plant-pendulum", "plant-cartpole"],
+        "ctrl-computed-torque" => &["control-traits", "plant-twolink"],
         "arm-task" => &[
             "cl-core",
             "control-traits",
