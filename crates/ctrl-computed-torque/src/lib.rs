@@ -37,7 +37,7 @@
 //!
 //! # References
 //!
-//! M. W. Spong, S. Hutchinson and M. Vidyasagar (2006), *Robot Modeling and Control*, Wiley, section 8.3
+//! M. W. Spong, S. Hutchinson and M. Vidyasagar (2006), *Robot Modeling and Control*, Wiley, chapter 8
 //! (inverse dynamics control).
 
 use std::convert::Infallible;

@@ -41,8 +41,8 @@
 //!
 //! # References
 //!
-//! M. W. Spong, S. Hutchinson and M. Vidyasagar (2006), *Robot Modeling and Control*, Wiley, section 7.4 (the
-//! two-link planar arm's Euler–Lagrange equations).
+//! M. W. Spong, S. Hutchinson and M. Vidyasagar (2006), *Robot Modeling and Control*, Wiley, chapter 7 (the
+//! planar elbow manipulator's Euler–Lagrange equations).
 
 mod error;
 mod params;
