@@ -46,7 +46,12 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
         "plant-pendulum" | "plant-cartpole" | "plant-twolink" => &["control-traits"],
         // Model-based controllers: built from their plants' models.
-        "ctrl-swingup" => &["control-traits", "ctrl-lqr", "plant-pendulum", "plant-cartpole"],
+        "ctrl-swingup" => &[
+            "control-traits",
+            "ctrl-lqr",
+            "plant-pendulum",
+            "plant-cartpole",
+        ],
         "ctrl-computed-torque" => &["control-traits", "plant-twolink"],
         "arm-task" => &[
             "cl-core",
