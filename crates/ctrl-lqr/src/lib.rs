@@ -35,7 +35,7 @@
 //! let q = dmatrix![10.0, 0.0; 0.0, 1.0];
 //! let lqr = dlqr(&sys.a, &sys.b, &q, &dmatrix![0.1], RiccatiOptions::default())?;
 //! assert!(closed_loop_eigenvalues(&sys.a, &sys.b, lqr.gain()).iter().all(|z| z.norm() < 1.0));
-//! let u = lqr.input(&[0.1, 0.0]);
+//! let u = lqr.input(&[0.1, 0.0])?;
 //! assert!(u[0] < 0.0, "pushes back towards upright");
 //! # Ok::<(), ctrl_lqr::LqrError>(())
 //! ```
@@ -199,12 +199,20 @@ impl Lqr {
         self.iterations
     }
 
-    /// The control `u = −K x` for the deviation `x` from the equilibrium (as many entries as `K` has columns;
-    /// missing entries count as 0, extra ones are ignored).
-    pub fn input(&self, x: &[f64]) -> Vec<f64> {
+    /// The control `u = −K x` for the deviation `x` from the equilibrium.
+    ///
+    /// # Errors
+    /// [`LqrError::Shape`] unless `x` has one entry per state, [`LqrError::NonFinite`] for a non-finite entry.
+    pub fn input(&self, x: &[f64]) -> Result<Vec<f64>, LqrError> {
         let n = self.gain.ncols();
-        let x = DVector::from_iterator(n, (0..n).map(|i| x.get(i).copied().unwrap_or(0.0)));
-        (-(&self.gain * x)).iter().copied().collect()
+        let x = DVector::from_column_slice(x);
+        check_shape(
+            "x",
+            &DMatrix::from_column_slice(x.len(), 1, x.as_slice()),
+            n,
+            1,
+        )?;
+        Ok((-(&self.gain * x)).iter().copied().collect())
     }
 }
 

@@ -82,6 +82,7 @@ pub struct CartPoleSwingUp {
     cartpole: CartPole,
     config: CartPoleSwingUpConfig,
     lqr: Lqr,
+    gain: [f64; 4],
     radius: f64,
 }
 
@@ -128,10 +129,12 @@ impl CartPoleSwingUp {
         let r = DMatrix::from_element(1, 1, config.r);
         let lqr = dlqr(&sys.a, &sys.b, &q, &r, RiccatiOptions::default())?;
         let radius = spectral_radius(&sys.a, &sys.b, lqr.gain());
+        let gain = std::array::from_fn(|j| lqr.gain()[(0, j)]);
         Ok(Self {
             cartpole,
             config,
             lqr,
+            gain,
             radius,
         })
     }
@@ -172,7 +175,8 @@ impl CartPoleSwingUp {
 
     /// The force the LQR asks for, saturated at the actuator's limit.
     pub fn balance_force(&self, s: &CartPoleState) -> f64 {
-        let u = self.lqr.input(&[s.x, s.v, wrap(s.theta), s.omega])[0];
+        let x = [s.x, s.v, wrap(s.theta), s.omega];
+        let u = -self.gain.iter().zip(x).map(|(k, x)| k * x).sum::<f64>();
         self.cartpole.saturate(u)
     }
 }

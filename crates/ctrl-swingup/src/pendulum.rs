@@ -65,6 +65,7 @@ pub struct PendulumSwingUp {
     pendulum: Pendulum,
     config: PendulumSwingUpConfig,
     lqr: Lqr,
+    gain: [f64; 2],
     radius: f64,
 }
 
@@ -103,10 +104,12 @@ impl PendulumSwingUp {
             RiccatiOptions::default(),
         )?;
         let radius = spectral_radius(&sys.a, &sys.b, lqr.gain());
+        let gain = std::array::from_fn(|j| lqr.gain()[(0, j)]);
         Ok(Self {
             pendulum,
             config,
             lqr,
+            gain,
             radius,
         })
     }
@@ -141,7 +144,8 @@ impl PendulumSwingUp {
 
     /// The torque the LQR asks for, saturated at the actuator's limit.
     pub fn balance_torque(&self, state: &PendulumState) -> f64 {
-        let u = self.lqr.input(&[wrap_angle(state.theta), state.omega])[0];
+        let x = [wrap_angle(state.theta), state.omega];
+        let u = -self.gain.iter().zip(x).map(|(k, x)| k * x).sum::<f64>();
         self.pendulum.saturate(u)
     }
 }

@@ -50,3 +50,26 @@ fn an_unstabilisable_system_does_not_converge() {
     let e = dlqr(&a, &b, &dmatrix![1.0, 0.0; 0.0, 1.0], &dmatrix![1.0], opts).unwrap_err();
     assert!(matches!(e, LqrError::NotConverged { .. }), "{e}");
 }
+
+#[test]
+fn the_input_needs_one_entry_per_state() {
+    let lqr = dlqr(
+        &dmatrix![1.0, 0.1; 0.0, 1.0],
+        &dmatrix![0.0; 0.1],
+        &dmatrix![1.0, 0.0; 0.0, 1.0],
+        &dmatrix![1.0],
+        RiccatiOptions::default(),
+    )
+    .unwrap();
+    let k = lqr.gain();
+    let u = lqr.input(&[0.5, -1.0]).unwrap();
+    assert_eq!(u, vec![-(k[0] * 0.5 - k[1])]);
+    assert!(matches!(
+        lqr.input(&[0.5]),
+        Err(LqrError::Shape { what: "x", .. })
+    ));
+    assert!(matches!(
+        lqr.input(&[0.5, f64::NAN]),
+        Err(LqrError::NonFinite { what: "x" })
+    ));
+}
