@@ -34,6 +34,11 @@ pub enum Signal {
     /// The arm's angle θ wrapped to (−π, π], rad: not one of the paper's inputs, for experiments
     /// (the errors alone do not tell whether the arm is past the vertical, where gravity pulls the other way).
     Angle,
+    /// The reference's velocity ω_r, rad/s: a feedforward signal, not one of the paper's inputs.
+    ReferenceVelocity,
+    /// The reference's acceleration (the backward difference of ω_r over one period), rad/s²: a feedforward signal,
+    /// not one of the paper's inputs. A run resumed from a checkpoint sees 0 at its first sample.
+    ReferenceAcceleration,
 }
 
 /// One detector of the learner (a row of Table 1).

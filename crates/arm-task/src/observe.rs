@@ -48,6 +48,11 @@ pub struct Errors {
     pub integral: f64,
     /// The arm's angle θ wrapped to (−π, π], rad (not one of the paper's inputs; available to extra detectors).
     pub angle: f64,
+    /// The reference's velocity ω_r, rad/s (not one of the paper's inputs: a feedforward signal for extra detectors).
+    pub reference_velocity: f64,
+    /// The reference's acceleration, the backward difference (ω_r(t_k) − ω_r(t_{k−1})) / T_s, rad/s² (0 at the first
+    /// sample after a reset; not one of the paper's inputs: a feedforward signal for extra detectors).
+    pub reference_acceleration: f64,
 }
 
 /// Tracks the errors and the integral of the position error from one sample to the next.
@@ -58,6 +63,7 @@ pub struct ErrorTracker {
     clamp: f64,
     decay: f64,
     integral: f64,
+    last_reference_velocity: Option<f64>,
 }
 
 impl ErrorTracker {
@@ -69,12 +75,14 @@ impl ErrorTracker {
             clamp: integral.clamp.unwrap_or(f64::INFINITY),
             decay: (-integral.leak * period).exp(),
             integral: 0.0,
+            last_reference_velocity: None,
         }
     }
 
-    /// Resets the integral to 0.
+    /// Resets the integral to 0 and forgets the reference's last velocity.
     pub fn reset(&mut self) {
         self.integral = 0.0;
+        self.last_reference_velocity = None;
     }
 
     /// The errors of the arm at (`theta`, `omega`) against `reference`, with the integral advanced by one period.
@@ -84,11 +92,17 @@ impl ErrorTracker {
         let velocity = reference.omega - omega;
         self.integral =
             (self.integral * self.decay + self.period * position).clamp(-self.clamp, self.clamp);
+        let last = self
+            .last_reference_velocity
+            .replace(reference.omega)
+            .unwrap_or(reference.omega);
         Errors {
             position,
             velocity,
             integral: self.integral,
             angle: wrap_angle(theta),
+            reference_velocity: reference.omega,
+            reference_acceleration: (reference.omega - last) / self.period,
         }
     }
 

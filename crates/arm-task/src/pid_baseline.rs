@@ -145,6 +145,13 @@ pub fn evaluate_set(task: &Task, gains: PidGains, set: SetName) -> Result<Vec<f6
 }
 
 impl PidBaseline {
+    /// The plant steps (control periods of the arm) the ultimate-gain experiment consumed: its experiments times
+    /// the periods of each.
+    pub fn plant_steps(&self, task: &Task) -> u64 {
+        let per = (self.tuning.duration / task.config().control_period).round() as u64;
+        self.ultimate.experiments as u64 * per
+    }
+
     /// The report's PID section, with the evaluation on the reference.
     pub fn report(&self, evaluation: &Evaluation) -> PidReport {
         let u = &self.ultimate;

@@ -63,6 +63,8 @@ fn signal_value(signal: Signal, errors: &Errors) -> f64 {
         Signal::VelocityError => errors.velocity,
         Signal::IntegralError => errors.integral,
         Signal::Angle => errors.angle,
+        Signal::ReferenceVelocity => errors.reference_velocity,
+        Signal::ReferenceAcceleration => errors.reference_acceleration,
     }
 }
 
@@ -89,6 +91,28 @@ fn problem(config: &TaskConfig, voltages: &[f64]) -> Result<Problem, BenchError>
     Ok(Problem::new(detectors, actions, &exclusive)?)
 }
 
+/// The arm as a [`ControlTask`] of `config`'s detectors and reward, with one action per input of `inputs`.
+fn arm_control(
+    config: &TaskConfig,
+    plant: SampledArm,
+    inputs: Vec<f64>,
+) -> Result<ArmTask, BenchError> {
+    let problem = problem(config, &inputs)?;
+    let signals: Vec<Signal> = config.detectors.iter().map(|d| d.signal).collect();
+    let detectors = move |errors: &Errors, out: &mut [f64]| {
+        for (o, &s) in out.iter_mut().zip(&signals) {
+            *o = signal_value(s, errors);
+        }
+    };
+    Ok(ControlTask::new(
+        plant,
+        problem,
+        inputs,
+        detectors,
+        |e: &Errors| reward(e.position),
+    )?)
+}
+
 impl Task {
     /// Builds the task: the arm ([`ArmParams::paper`] with the task's voltage limit), the learner's problem and the evaluation reference.
     ///
@@ -106,17 +130,7 @@ impl Task {
             config.control_period,
             config.integration_step,
         )?;
-        let voltages = config.action_voltages();
-        let problem = problem(&config, &voltages)?;
-        let signals: Vec<Signal> = config.detectors.iter().map(|d| d.signal).collect();
-        let detectors = move |errors: &Errors, out: &mut [f64]| {
-            for (o, &s) in out.iter_mut().zip(&signals) {
-                *o = signal_value(s, errors);
-            }
-        };
-        let control = ControlTask::new(plant, problem, voltages, detectors, |e: &Errors| {
-            reward(e.position)
-        })?;
+        let control = arm_control(&config, plant, config.action_voltages())?;
         let reference = Reference::evaluation(&config.reference);
         let set = |name| {
             config
@@ -144,6 +158,15 @@ impl Task {
     /// The task as a [`ControlTask`]: plant, problem, voltages, detector mapping and reward.
     pub fn control(&self) -> &ArmTask {
         &self.control
+    }
+
+    /// The task's plant, detectors and reward with one action per input of `inputs` (V) instead of the voltages:
+    /// for a task whose actions are not the voltages themselves (offsets added to a controller's, for example).
+    ///
+    /// # Errors
+    /// [`BenchError::Problem`] if `cl-core` rejects the problem (no inputs, too many).
+    pub fn control_with_inputs(&self, inputs: Vec<f64>) -> Result<ArmTask, BenchError> {
+        arm_control(&self.config, self.control.plant().clone(), inputs)
     }
 
     /// The arm.

@@ -18,6 +18,7 @@ use ctrl_pid::{
 use plant_dcmotor::ArmState;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::error::BenchError;
 use crate::observe::Errors;
@@ -108,6 +109,9 @@ pub struct TunedPid {
     pub search: TunedGains,
     /// The tuned PID's MSE on each tuning reference, rad².
     pub tuning_mse: Vec<f64>,
+    /// The plant steps (control periods of the arm) the objective simulated: each evaluation of the search costs
+    /// the steps of every tuning reference. The final evaluation of `tuning_mse` repeats the best one and is not counted.
+    pub plant_steps: u64,
 }
 
 /// The gains with the least mean MSE over the task's tuning references, from `start`, for a PID with `anti_windup`.
@@ -125,6 +129,24 @@ pub fn tune_on_tuning_set(
     anti_windup: AntiWindup,
     options: &TuneOptions,
 ) -> Result<TunedPid, BenchError> {
+    tune_within(task, start, anti_windup, options, None)
+}
+
+/// [`tune_on_tuning_set`] with at most `budget` plant steps simulated by the objective (`None`: no limit).
+///
+/// An evaluation of the objective that would take the steps simulated past the budget is not run: it scores NaN
+/// (the tuner's penalty), so the search keeps the best gains it could afford. The start is evaluated first; a
+/// budget smaller than one evaluation leaves the search nothing, which is an error.
+///
+/// # Errors
+/// As [`tune_on_tuning_set`]; [`BenchError::Config`] naming `budget` if it does not cover one evaluation.
+pub fn tune_within(
+    task: &Task,
+    start: ParallelGains,
+    anti_windup: AntiWindup,
+    options: &TuneOptions,
+    budget: Option<u64>,
+) -> Result<TunedPid, BenchError> {
     let references = task.set(SetName::Tuning);
     if references.is_empty() {
         return Err(BenchError::config(
@@ -133,7 +155,22 @@ pub fn tune_on_tuning_set(
             "at least 1: the search minimises the mean MSE over the tuning set",
         ));
     }
+    let ts = task.config().control_period;
+    let cost: u64 = references.iter().map(|r| r.steps(ts) as u64).sum();
+    if let Some(b) = budget.filter(|&b| b < cost) {
+        return Err(BenchError::config(
+            "budget",
+            b,
+            format!("at least {cost} plant steps: one evaluation of the tuning set"),
+        ));
+    }
+    let used = AtomicU64::new(0);
     let objective = |gains: ParallelGains| {
+        let spent = used.load(Ordering::Relaxed);
+        if budget.is_some_and(|b| spent + cost > b) {
+            return f64::NAN;
+        }
+        used.store(spent + cost, Ordering::Relaxed);
         let pid = PidSetup { gains, anti_windup };
         references_mse(task, &pid, references)
             .map_or(f64::NAN, |mse| mse.iter().sum::<f64>() / mse.len() as f64)
@@ -149,6 +186,7 @@ pub fn tune_on_tuning_set(
         pid,
         search,
         tuning_mse,
+        plant_steps: used.into_inner(),
     })
 }
 
@@ -297,6 +335,37 @@ mod tests {
             Ok(tuned) => panic!("the tuned PID cannot be evaluated: {tuned:?}"),
             Err(e) => assert!(matches!(e, BenchError::Pid(_)), "{e}"),
         }
+    }
+
+    #[test]
+    fn a_budget_bounds_the_steps_the_search_simulates_and_keeps_its_best_gains() {
+        let task = task();
+        let start = ParallelGains::from(zn(&task));
+        let ts = task.config().control_period;
+        let cost: u64 = task
+            .set(SetName::Tuning)
+            .iter()
+            .map(|r| r.steps(ts) as u64)
+            .sum();
+        let options = TuneOptions {
+            max_iterations: 30,
+            ..TuneOptions::default()
+        };
+        let free = tune_within(&task, start, AntiWindup::None, &options, None).unwrap();
+        assert_eq!(free.plant_steps, cost * free.search.evaluations as u64);
+        let budget = 6 * cost + cost / 2;
+        let tight = tune_within(&task, start, AntiWindup::None, &options, Some(budget)).unwrap();
+        assert_eq!(tight.plant_steps, 6 * cost, "six whole evaluations fit");
+        assert!(tight.search.objective < tight.search.start_objective);
+        assert!(tight.search.objective >= free.search.objective);
+        let mean = tight.tuning_mse.iter().sum::<f64>() / tight.tuning_mse.len() as f64;
+        assert_eq!(
+            mean, tight.search.objective,
+            "the kept gains were evaluated"
+        );
+        let err =
+            tune_within(&task, start, AntiWindup::None, &options, Some(cost - 1)).unwrap_err();
+        assert!(err.to_string().contains("`budget`"), "{err}");
     }
 
     #[test]

@@ -42,6 +42,15 @@ fn memory(m: &MethodResult) -> String {
     }
 }
 
+/// A count of plant steps: `12 345` in full below a million, `1.2 M` above; `–` where it is not counted.
+fn steps(n: Option<u64>) -> String {
+    match n {
+        None => "–".into(),
+        Some(n) if n >= 1_000_000 => format!("{:.1} M", n as f64 / 1e6),
+        Some(n) => n.to_string(),
+    }
+}
+
 /// One row of the table.
 fn row(s: &mut String, m: &MethodResult) {
     let summary = m.test.summary.as_ref();
@@ -57,7 +66,7 @@ fn row(s: &mut String, m: &MethodResult) {
     };
     let _ = writeln!(
         s,
-        "| {}{origin} | {}{failed} | {} | {} | {} | {} | {} | {} | {:.1} |",
+        "| {}{origin} | {}{failed} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} |",
         m.label,
         runs,
         estimate(summary.map(|s| &s.iqm)),
@@ -70,6 +79,8 @@ fn row(s: &mut String, m: &MethodResult) {
                 Some(a) => format!("{a} of {i}"),
                 None => format!("not within {i}"),
             }),
+        steps(Some(m.plant_steps.per_run)),
+        steps(m.plant_steps.choosing),
         m.cpu_seconds,
     );
 }
@@ -101,9 +112,9 @@ pub(super) fn comparison_markdown(c: &Comparison) -> String {
     );
     let _ = writeln!(
         s,
-        "| method | runs | ratio to ZN PID: IQM [95 %] | mean | worst run | P(beats ZN PID) [95 %] | memory | iterations to acceptable | CPU s |"
+        "| method | runs | ratio to ZN PID: IQM [95 %] | mean | worst run | P(beats ZN PID) [95 %] | memory | iterations to acceptable | plant steps per run | plant steps choosing parameters | CPU s |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     for m in &c.methods {
         row(&mut s, m);
     }
@@ -116,6 +127,10 @@ pub(super) fn comparison_markdown(c: &Comparison) -> String {
     let _ = writeln!(
         s,
         "- *Memory*: what the method keeps to act (CL: rules, the mean over runs; Q-learning: table cells; SARSA(λ): weights), with the bytes its learner reports."
+    );
+    let _ = writeln!(
+        s,
+        "- *Plant steps* (control periods of the arm): *per run*, a learner's training iterations (0 for a fixed controller); *choosing parameters*, the steps spent choosing them: a baseline's grid of training runs with their tuning-set evaluations, a PID's ultimate-gain or relay experiment and the gain search's objective (a tuned PID counts the ZN PID's experiment it starts from). – : not counted (CL's configurations and the receding horizons were chosen by the sweeps of docs/experiments.md). Evaluations that only score a method are not counted."
     );
     let _ = writeln!(
         s,

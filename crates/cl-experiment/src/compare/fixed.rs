@@ -10,15 +10,17 @@ use arm_task::pid_baseline::{self, PidTuningConfig};
 use arm_task::reference::SetName;
 use arm_task::rhc_baseline::{self, Preview, RhcConfig};
 use arm_task::task::{Evaluation, Task};
-use arm_task::tuned_pid::{PidSetup, RelayTuningConfig, relay_tune, tune_on_tuning_set};
+use arm_task::tuned_pid::{PidSetup, RelayTuningConfig, relay_tune, tune_within};
 
-use super::method::{FixedMethod, Memory, MemoryKind};
+use super::method::{FixedEvaluation, FixedMethod, Memory, MemoryKind};
 
 /// Which fixed controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum FixedKind {
     /// The PID whose gains minimise the mean MSE on the tuning references (Nelder–Mead from the ZN gains).
     TunedPid(AntiWindup),
+    /// As `TunedPid`, the search's objective stopped at this many plant steps.
+    TunedPidWithin(AntiWindup, u64),
     /// The PID tuned by the classic Ziegler–Nichols rule on the relay experiment's ultimate point.
     RelayPid,
     /// The receding-horizon controller on the exact arm model, with this preview of the reference.
@@ -35,6 +37,12 @@ pub struct Fixed {
     /// Which controller.
     pub kind: FixedKind,
 }
+
+/// Name of the PID tuned on the tuning set without a budget: the reference of the CL-against-PID headline.
+pub const TUNED_PID: &str = "tuned_pid";
+
+/// Name of the PID tuned on the tuning set within 50 000 plant steps (the learners' budget).
+pub const TUNED_PID_50K: &str = "tuned_pid_50k";
 
 /// Name of the receding-horizon controller that previews the true reference: the headline's bound.
 pub const RHC_EXACT: &str = "rhc_exact";
@@ -54,9 +62,14 @@ impl Fixed {
                 FixedKind::RelayPid,
             ),
             f(
-                "tuned_pid",
+                TUNED_PID,
                 "PID tuned on the tuning set (Nelder–Mead)",
                 FixedKind::TunedPid(AntiWindup::None),
+            ),
+            f(
+                TUNED_PID_50K,
+                "PID tuned on the tuning set, 50 000 plant steps (Nelder–Mead)",
+                FixedKind::TunedPidWithin(AntiWindup::None, 50_000),
             ),
             f(
                 "tuned_pid_aw",
@@ -105,11 +118,13 @@ impl FixedMethod for Fixed {
 
     fn memory(&self) -> Memory {
         match self.kind {
-            FixedKind::TunedPid(_) | FixedKind::RelayPid => Memory {
-                kind: MemoryKind::Parameters,
-                count: 3,
-                bytes: 3 * 8,
-            },
+            FixedKind::TunedPid(_) | FixedKind::TunedPidWithin(..) | FixedKind::RelayPid => {
+                Memory {
+                    kind: MemoryKind::Parameters,
+                    count: 3,
+                    bytes: 3 * 8,
+                }
+            }
             FixedKind::Rhc(_) => Memory {
                 kind: MemoryKind::Model,
                 count: 0,
@@ -119,25 +134,48 @@ impl FixedMethod for Fixed {
     }
 
     /// The tuning (on the tuning references) and the evaluation on `set`, so that the CPU time counts both.
-    fn evaluate(&self, task: &Task, set: SetName) -> Result<Vec<Evaluation>, BenchError> {
-        match self.kind {
-            FixedKind::TunedPid(anti_windup) => {
-                let zn = pid_baseline::tune(task, &PidTuningConfig::default())?;
-                let start = ParallelGains::from(zn.gains);
-                let tuned = tune_on_tuning_set(task, start, anti_windup, &TuneOptions::default())?;
-                pid_evaluations(task, &tuned.pid, set)
+    fn evaluate(&self, task: &Task, set: SetName) -> Result<FixedEvaluation, BenchError> {
+        let (setup, choosing_steps) = match self.kind {
+            FixedKind::TunedPid(anti_windup) => tuned(task, anti_windup, None)?,
+            FixedKind::TunedPidWithin(anti_windup, budget) => {
+                tuned(task, anti_windup, Some(budget))?
             }
             FixedKind::RelayPid => {
-                let relay = relay_tune(task, &RelayTuningConfig::default())?;
-                pid_evaluations(task, &PidSetup::new(relay.gains, AntiWindup::None), set)
+                let config = RelayTuningConfig::default();
+                let relay = relay_tune(task, &config)?;
+                let steps = (config.duration / task.config().control_period).round() as u64;
+                (PidSetup::new(relay.gains, AntiWindup::None), Some(steps))
             }
             FixedKind::Rhc(preview) => {
                 let config = RhcConfig::recommended(preview);
-                task.set(set)
+                let evaluations = task
+                    .set(set)
                     .par_iter()
                     .map(|r| Ok(rhc_baseline::evaluate_on(task, &config, r)?.evaluation))
-                    .collect()
+                    .collect::<Result<_, BenchError>>()?;
+                // The horizon was chosen by the experiments of docs/experiments.md: not counted here.
+                return Ok(FixedEvaluation {
+                    evaluations,
+                    choosing_steps: None,
+                });
             }
-        }
+        };
+        Ok(FixedEvaluation {
+            evaluations: pid_evaluations(task, &setup, set)?,
+            choosing_steps,
+        })
     }
+}
+
+/// The PID tuned on the tuning set from the ZN gains (within `budget` plant steps of the objective), and the plant
+/// steps of its tuning: the ultimate-gain experiment's and the objective's.
+fn tuned(
+    task: &Task,
+    anti_windup: AntiWindup,
+    budget: Option<u64>,
+) -> Result<(PidSetup, Option<u64>), BenchError> {
+    let zn = pid_baseline::tune(task, &PidTuningConfig::default())?;
+    let start = ParallelGains::from(zn.gains);
+    let tuned = tune_within(task, start, anti_windup, &TuneOptions::default(), budget)?;
+    Ok((tuned.pid, Some(zn.plant_steps(task) + tuned.plant_steps)))
 }

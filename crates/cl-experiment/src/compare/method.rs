@@ -10,6 +10,7 @@ use arm_task::error::BenchError;
 use arm_task::pid_baseline::{self, PidBaseline, PidTuningConfig};
 use arm_task::preset::Preset;
 use arm_task::reference::SetName;
+use arm_task::residual::ResidualSpec;
 use arm_task::task::{Evaluation, Task};
 use arm_task::tuned_pid::PidSetup;
 
@@ -53,6 +54,28 @@ impl MemoryKind {
     }
 }
 
+/// The plant steps (control periods of the arm, the unit of a learner's iteration) a method consumed.
+///
+/// Evaluations that only score a method (the test references, the checkpoints) are not counted: they are the
+/// comparison's measurement, not the method's experience.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PlantSteps {
+    /// Steps of one run: a learner's training iterations; 0 for a fixed controller.
+    pub per_run: u64,
+    /// Steps spent choosing the method's parameters (a grid of training runs and their tuning-set evaluations, a
+    /// gain search's objective, the ultimate-gain or relay experiment); `None` where the choice is not counted.
+    pub choosing: Option<u64>,
+}
+
+/// A fixed controller's evaluations and the plant steps its tuning took.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FixedEvaluation {
+    /// Its evaluation on each reference of the set, in seed order.
+    pub evaluations: Vec<Evaluation>,
+    /// The plant steps of its tuning ([`PlantSteps::choosing`]).
+    pub choosing_steps: Option<u64>,
+}
+
 /// How a learner of the comparison learns.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Learning {
@@ -61,6 +84,9 @@ pub enum Learning {
     /// The CL learner with this configuration on its own task: other detectors over the same arm, actions,
     /// reward and references (the references are checked to be the comparison's).
     ClOnTask(LearnerConfig, Box<TaskConfig>),
+    /// The CL learner with this configuration correcting a PID: its actions are offsets added to the PID's voltage
+    /// on the task of the spec (its references are checked to be the comparison's).
+    ClResidual(LearnerConfig, Box<ResidualSpec>),
     /// Tabular Q-learning over the complete situations with these hyper-parameters.
     Q(QTuning),
     /// SARSA(λ) over tile-coded errors with these hyper-parameters.
@@ -68,6 +94,14 @@ pub enum Learning {
 }
 
 impl Learning {
+    /// Whether the learner is CL's (on any task).
+    pub fn is_cl(&self) -> bool {
+        match self {
+            Self::Cl(_) | Self::ClOnTask(..) | Self::ClResidual(..) => true,
+            Self::Q(_) | Self::Sarsa(_) => false,
+        }
+    }
+
     /// The CL learner of `preset`: on `task` if that is the preset's task, else on the preset's own task.
     pub fn preset(preset: Preset, task: &TaskConfig) -> Self {
         if preset.task() == *task {
@@ -89,6 +123,8 @@ pub struct LearnerMethod {
     pub learning: Learning,
     /// Its iteration budget as a multiple of the protocol's.
     pub budget_factor: u64,
+    /// The plant steps spent choosing its parameters ([`PlantSteps::choosing`]).
+    pub choosing_steps: Option<u64>,
 }
 
 impl LearnerMethod {
@@ -99,7 +135,14 @@ impl LearnerMethod {
             label: label.into(),
             learning,
             budget_factor,
+            choosing_steps: None,
         }
+    }
+
+    /// The learner with `steps` plant steps spent choosing its parameters.
+    pub fn with_choosing_steps(mut self, steps: u64) -> Self {
+        self.choosing_steps = Some(steps);
+        self
     }
 }
 
@@ -112,11 +155,11 @@ pub trait FixedMethod: Send + Sync {
     fn label(&self) -> String;
     /// What it keeps to act.
     fn memory(&self) -> Memory;
-    /// Its evaluation on each reference of `set`, in seed order.
+    /// Its tuning (on the tuning references only) and its evaluation on each reference of `set`, in seed order.
     ///
     /// # Errors
     /// The controller's or the simulation's error.
-    fn evaluate(&self, task: &Task, set: SetName) -> Result<Vec<Evaluation>, BenchError>;
+    fn evaluate(&self, task: &Task, set: SetName) -> Result<FixedEvaluation, BenchError>;
 }
 
 /// The Ziegler–Nichols PID of the paper, tuned on the arm by the ultimate-gain experiment: the baseline of every ratio.
@@ -162,12 +205,18 @@ impl FixedMethod for ZnPid {
         }
     }
 
-    /// A fresh PID of the ZN gains, without anti-windup, on each reference: the baseline's PID bit for bit.
-    fn evaluate(&self, task: &Task, set: SetName) -> Result<Vec<Evaluation>, BenchError> {
+    /// A fresh PID of the ZN gains, without anti-windup, on each reference: the baseline's PID bit for bit. Its
+    /// tuning is the ultimate-gain experiment of [`ZnPid::tune`].
+    fn evaluate(&self, task: &Task, set: SetName) -> Result<FixedEvaluation, BenchError> {
         let setup = PidSetup::new(self.pid.gains, AntiWindup::None);
-        task.set(set)
+        let evaluations = task
+            .set(set)
             .iter()
             .map(|r| task.evaluate_on(r, &mut setup.controller(task)?))
-            .collect()
+            .collect::<Result<_, _>>()?;
+        Ok(FixedEvaluation {
+            evaluations,
+            choosing_steps: Some(self.pid.plant_steps(task)),
+        })
     }
 }

@@ -12,6 +12,7 @@ mod external;
 mod fixed;
 mod method;
 mod outcome;
+mod residual;
 mod train;
 pub mod tuning;
 
@@ -29,10 +30,14 @@ use arm_task::reference::SetName;
 use arm_task::task::{Evaluation, Task};
 
 pub use external::{EXTERNAL_FORMAT, ExternalMethod};
-pub use fixed::{Fixed, FixedKind, RHC_EXACT};
-pub use method::{FixedMethod, LearnerMethod, Learning, Memory, MemoryKind, ZN_PID, ZnPid};
+pub use fixed::{Fixed, FixedKind, RHC_EXACT, TUNED_PID, TUNED_PID_50K};
+pub use method::{
+    FixedEvaluation, FixedMethod, LearnerMethod, Learning, Memory, MemoryKind, PlantSteps, ZN_PID,
+    ZnPid,
+};
 pub use outcome::{
-    COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult, Origin,
+    AgainstPid, COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult,
+    Origin,
 };
 pub use train::{LearnerRun, checkpoints, process_cpu_seconds, thread_cpu_seconds, train};
 
@@ -79,11 +84,21 @@ impl CompareSpec {
         let cl = |name: &str, label: &str, preset| {
             LearnerMethod::new(name, label, Learning::preset(preset, &task), 1)
         };
+        let q_grid = tuning::grid_steps(&task, |l| matches!(l, Learning::Q(_)));
         let q = |factor: u64| {
             LearnerMethod::new(
                 &format!("q_{factor}x"),
                 &format!("tabular Q-learning, {factor}× budget"),
                 Learning::Q(QTuning::CHOSEN),
+                factor,
+            )
+            .with_choosing_steps(q_grid)
+        };
+        let cl_budget = |factor: u64| {
+            LearnerMethod::new(
+                &format!("cl_{factor}x"),
+                &format!("CL, recommended, {factor}× budget"),
+                Learning::preset(Preset::Recommended, &task),
                 factor,
             )
         };
@@ -105,6 +120,7 @@ impl CompareSpec {
                     "CL, sample-efficient (replay, finer position features)",
                     Preset::SampleEfficient,
                 ),
+                cl_budget(5),
                 q(1),
                 q(5),
                 q(20),
@@ -113,7 +129,10 @@ impl CompareSpec {
                     "SARSA(λ), tile coding",
                     Learning::Sarsa(SarsaTuning::CHOSEN),
                     1,
-                ),
+                )
+                .with_choosing_steps(tuning::grid_steps(&task, |l| {
+                    matches!(l, Learning::Sarsa(_))
+                })),
             ],
             fixed: Fixed::standard(),
             bound: Some(RHC_EXACT.into()),
@@ -159,13 +178,14 @@ pub fn compare(
         .iter()
         .map(|m| {
             let clock = train::ProcessClock::start();
-            let evaluations = m.evaluate(&task, SetName::Test)?;
-            Ok((evaluations, clock.seconds()))
+            let evaluated = m.evaluate(&task, SetName::Test)?;
+            Ok((evaluated, clock.seconds()))
         })
         .collect::<Result<Vec<_>, BenchError>>()?;
-    let pid_mse: Vec<f64> = fixed_runs[0].0.iter().map(|e| e.mse).collect();
+    let pid_mse: Vec<f64> = fixed_runs[0].0.evaluations.iter().map(|e| e.mse).collect();
     let tuning_pid: Vec<f64> = zn
         .evaluate(&task, SetName::Tuning)?
+        .evaluations
         .iter()
         .map(|e| e.mse)
         .collect();
@@ -192,8 +212,8 @@ pub fn compare(
     let bootstrap = BootstrapRecord::new(spec.seed);
     let b = bootstrap.bootstrap()?;
     let mut assembly = outcome::Assembly::new(spec, pid_mse, tuning_pid, &b);
-    for (m, (evaluations, seconds)) in all_fixed.iter().zip(fixed_runs) {
-        assembly.fixed(*m, evaluations, seconds)?;
+    for (m, (evaluated, seconds)) in all_fixed.iter().zip(fixed_runs) {
+        assembly.fixed(*m, evaluated, seconds)?;
     }
     let mut learner_runs = learner_runs.into_iter();
     for method in &spec.learners {

@@ -8,9 +8,9 @@ use arm_task::reference::SetName;
 use arm_task::task::Evaluation;
 
 use super::external::ExternalMethod;
-use super::method::{FixedMethod, LearnerMethod, Memory, MemoryKind};
+use super::method::{FixedEvaluation, FixedMethod, LearnerMethod, Memory, MemoryKind, PlantSteps};
 use super::train::{LearnerRun, checkpoints};
-use super::{CL, CompareOutcome, CompareSpec};
+use super::{CL, CompareOutcome, CompareSpec, TUNED_PID};
 
 /// Identifies the comparison's format.
 pub const COMPARE_FORMAT: &str = "cl-bench/comparison";
@@ -51,6 +51,8 @@ pub struct MethodResult {
     pub iterations: Option<u64>,
     /// What it keeps to act.
     pub memory: Memory,
+    /// The plant steps it consumed: per run, and choosing its parameters.
+    pub plant_steps: PlantSteps,
     /// Its final MSE on each test reference per run, and the statistics of the ratios to the ZN PID.
     pub test: SetReport,
     /// The mean ratio of its runs on the tuning references (what its parameters were chosen on).
@@ -73,6 +75,28 @@ pub struct Headline {
     /// The fraction of the gap between the ZN PID (ratio 1) and the bound's IQM ratio that CL's IQM closes,
     /// with the interval from CL's IQM interval (`None` without a bound).
     pub gap_closed: Option<Estimate>,
+    /// The best CL row against the PID tuned on the tuning set (`None` without either).
+    pub against_tuned_pid: Option<AgainstPid>,
+}
+
+/// The best CL row (the lowest mean tuning-set ratio among the CL learners: chosen on the tuning set) against the
+/// PID tuned on the tuning set, on the test set: the ratios of its MSE to the tuned PID's, reference by reference.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AgainstPid {
+    /// The CL row.
+    pub method: String,
+    /// The tuned PID's row.
+    pub pid: String,
+    /// IQM of the ratios CL / tuned PID over runs × test references, with its interval.
+    pub iqm: Estimate,
+    /// Their mean, with its interval.
+    pub mean: Estimate,
+    /// The fraction of run–reference pairs below the tuned PID, with its interval.
+    pub below: Estimate,
+    /// The CL row's plant steps per run and choosing its parameters.
+    pub cl_steps: PlantSteps,
+    /// The tuned PID's plant steps choosing its gains.
+    pub pid_steps: PlantSteps,
 }
 
 /// The comparison.
@@ -125,6 +149,7 @@ pub(super) struct Assembly<'a> {
     bootstrap: &'a Bootstrap,
     methods: Vec<MethodResult>,
     traces: Vec<(String, Evaluation)>,
+    cl_rows: Vec<String>,
 }
 
 impl<'a> Assembly<'a> {
@@ -142,6 +167,7 @@ impl<'a> Assembly<'a> {
             bootstrap,
             methods: Vec::new(),
             traces: Vec::new(),
+            cl_rows: Vec::new(),
         }
     }
 
@@ -171,9 +197,13 @@ impl<'a> Assembly<'a> {
     pub(super) fn fixed(
         &mut self,
         m: &dyn FixedMethod,
-        evaluations: Vec<Evaluation>,
+        evaluated: FixedEvaluation,
         seconds: f64,
     ) -> Result<(), arm_task::error::BenchError> {
+        let FixedEvaluation {
+            evaluations,
+            choosing_steps,
+        } = evaluated;
         let row = SetRow {
             source: ScoredRun {
                 master_seed: self.spec.seed,
@@ -191,6 +221,10 @@ impl<'a> Assembly<'a> {
             origin: Origin::Harness,
             iterations: None,
             memory: m.memory(),
+            plant_steps: PlantSteps {
+                per_run: 0,
+                choosing: choosing_steps,
+            },
             test,
             tuning_mean_ratio: None,
             curve: None,
@@ -236,6 +270,9 @@ impl<'a> Assembly<'a> {
         {
             self.traces.push((method.name.clone(), best.figure.clone()));
         }
+        if method.learning.is_cl() {
+            self.cl_rows.push(method.name.clone());
+        }
         let n = ok.len().max(1) as f64;
         let memory = ok.first().map_or(
             Memory {
@@ -255,6 +292,10 @@ impl<'a> Assembly<'a> {
             origin: Origin::Harness,
             iterations: Some(iterations),
             memory,
+            plant_steps: PlantSteps {
+                per_run: iterations,
+                choosing: method.choosing_steps,
+            },
             test,
             tuning_mean_ratio,
             curve,
@@ -307,6 +348,10 @@ impl<'a> Assembly<'a> {
             origin: Origin::External(e.file.clone()),
             iterations: Some(e.steps),
             memory: e.memory,
+            plant_steps: PlantSteps {
+                per_run: e.steps,
+                choosing: None,
+            },
             test,
             tuning_mean_ratio,
             curve,
@@ -346,7 +391,12 @@ impl<'a> Assembly<'a> {
 
     /// The comparison, with its headline.
     pub(super) fn finish(self, bootstrap: BootstrapRecord, wall_seconds: f64) -> CompareOutcome {
-        let headline = headline(&self.methods, self.spec.bound.as_deref());
+        let mut headline = headline(&self.methods, self.spec.bound.as_deref());
+        if let Some(against) = self.against_tuned_pid() {
+            headline.text.push(' ');
+            headline.text.push_str(&against_text(&against));
+            headline.against_tuned_pid = Some(against);
+        }
         let comparison = Comparison {
             format: COMPARE_FORMAT.into(),
             version: COMPARE_VERSION,
@@ -375,6 +425,70 @@ impl<'a> Assembly<'a> {
             traces: self.traces,
         }
     }
+}
+
+impl Assembly<'_> {
+    /// The best CL row against [`TUNED_PID`]: `None` without a CL row with tuning-set figures, without the tuned
+    /// PID, or if the statistics fail.
+    fn against_tuned_pid(&self) -> Option<AgainstPid> {
+        let pid = self.methods.iter().find(|m| m.name == TUNED_PID)?;
+        let pid_mse = pid.test.rows.first()?.mse.clone();
+        let cl = self
+            .methods
+            .iter()
+            .filter(|m| self.cl_rows.contains(&m.name) && !m.test.rows.is_empty())
+            .filter_map(|m| Some((m, m.tuning_mean_ratio?)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?
+            .0;
+        let report = SetReport::summarize(
+            SetName::Test,
+            cl.test.reference_seeds.clone(),
+            pid_mse,
+            cl.test.rows.clone(),
+            cl.test.failed,
+            self.bootstrap,
+        )
+        .ok()?;
+        let summary = report.summary?;
+        Some(AgainstPid {
+            method: cl.name.clone(),
+            pid: pid.name.clone(),
+            iqm: summary.iqm,
+            mean: summary.mean,
+            below: summary.probability_of_improvement,
+            cl_steps: cl.plant_steps,
+            pid_steps: pid.plant_steps,
+        })
+    }
+}
+
+/// The sentence of [`AgainstPid`].
+fn against_text(a: &AgainstPid) -> String {
+    let e = |e: &Estimate| {
+        format!(
+            "{:.3} [{:.3}, {:.3}]",
+            e.point, e.interval.lower, e.interval.upper
+        )
+    };
+    let choosing = |s: &PlantSteps| s.choosing.map_or("uncounted".into(), |c| c.to_string());
+    let verdict = if a.mean.interval.upper < 1.0 {
+        "below"
+    } else if a.mean.interval.lower > 1.0 {
+        "above"
+    } else {
+        "not distinguishable from"
+    };
+    format!(
+        "Against the PID tuned on the tuning set, the best CL row chosen on the tuning set (`{}`) is {verdict} it on the test set: MSE ratio to `{}` IQM {}, mean {}, {:.0} % of run–reference pairs below it; CL used {} plant steps per run ({} choosing its parameters), the tuned PID {} choosing its gains.",
+        a.method,
+        a.pid,
+        e(&a.iqm),
+        e(&a.mean),
+        100.0 * a.below.point,
+        a.cl_steps.per_run,
+        choosing(&a.cl_steps),
+        choosing(&a.pid_steps),
+    )
 }
 
 /// The mean over runs and references of MSE / PID MSE; `None` without runs.
@@ -407,6 +521,7 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
         return Headline {
             text: "The comparison has no CL run to summarise.".into(),
             gap_closed: None,
+            against_tuned_pid: None,
         };
     };
     let q_cells = methods
@@ -445,6 +560,7 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
             Headline {
                 text,
                 gap_closed: Some(Estimate { point, interval }),
+                against_tuned_pid: None,
             }
         }
         _ => Headline {
@@ -453,6 +569,7 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
                 cl_iqm.point, cl_iqm.interval.lower, cl_iqm.interval.upper
             ),
             gap_closed: None,
+            against_tuned_pid: None,
         },
     }
 }

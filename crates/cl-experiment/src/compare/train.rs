@@ -13,6 +13,7 @@ use crate::baseline_agents::{QAgent, SarsaAgent, Shared};
 use arm_task::control::{Greedy, StepError};
 use arm_task::error::BenchError;
 use arm_task::reference::{Reference, SetName};
+use arm_task::residual::ResidualRun;
 use arm_task::rng::run_seeds;
 use arm_task::task::{Evaluation, Task};
 use arm_task::training::TrainingRun;
@@ -20,7 +21,7 @@ use arm_task::training::TrainingRun;
 use super::method::{LearnerMethod, Learning, Memory, MemoryKind};
 
 /// A run of one learner, stepped and evaluated by [`train`].
-trait Trainee {
+pub(super) trait Trainee {
     /// One training iteration.
     fn iterate(&mut self) -> Result<(), BenchError>;
     /// The greedy policy on each of `references`, in order (the learner does not change between them): the MSE
@@ -61,16 +62,16 @@ impl Trainee for TrainingRun<'_> {
 
 /// What [`Trainee::evaluate_all`] keeps of its evaluations.
 #[derive(Default)]
-struct Evaluated {
+pub(super) struct Evaluated {
     /// The MSE on each reference, rad².
-    mse: Vec<f64>,
+    pub(super) mse: Vec<f64>,
     /// The evaluation on the first reference (the default without references).
-    first: Evaluation,
+    pub(super) first: Evaluation,
 }
 
 impl Evaluated {
     /// `evaluate` on each of `references`, in order.
-    fn of(
+    pub(super) fn of(
         references: &[&Reference],
         mut evaluate: impl FnMut(&Reference) -> Result<Evaluation, BenchError>,
     ) -> Result<Self, BenchError> {
@@ -251,6 +252,10 @@ pub fn train(
             let own = Task::new((**own).clone())?;
             drive(&own, TrainingRun::new(&own, config, seeds)?, at, set)
         }
+        Learning::ClResidual(config, spec) => {
+            let own = super::residual::own_task(task, method, spec)?;
+            drive(own.task(), ResidualRun::new(&own, config, seeds)?, at, set)
+        }
         Learning::Q(tuning) => {
             let agent = QAgent::new(
                 task.config(),
@@ -287,7 +292,12 @@ pub fn train(
 /// # Errors
 /// [`BenchError::Config`] naming `<method>.task.reference_sets`.
 pub fn check_own_task(task: &Task, method: &LearnerMethod) -> Result<(), BenchError> {
-    if let Learning::ClOnTask(_, own) = &method.learning
+    let own = match &method.learning {
+        Learning::ClOnTask(_, own) => Some(&**own),
+        Learning::ClResidual(_, spec) => Some(&spec.task),
+        Learning::Cl(_) | Learning::Q(_) | Learning::Sarsa(_) => None,
+    };
+    if let Some(own) = own
         && (own.reference != task.config().reference
             || own.reference_sets != task.config().reference_sets)
     {

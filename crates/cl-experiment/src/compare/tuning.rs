@@ -7,8 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::held_out::{BootstrapRecord, ScoredRun, SetReport, SetRow};
+use arm_task::config::TaskConfig;
 use arm_task::error::{BenchError, chain};
-use arm_task::reference::SetName;
+use arm_task::reference::{Reference, SetName};
 use arm_task::task::Task;
 
 use super::CompareSpec;
@@ -58,6 +59,31 @@ pub fn grid() -> Vec<LearnerMethod> {
     grid
 }
 
+/// Runs per candidate of the grid that chose the baselines' parameters (`cl-bench tune-baselines`' default).
+pub const GRID_RUNS: u64 = 10;
+
+/// Iterations per run of that grid (the comparison's budget).
+pub const GRID_ITERATIONS: u64 = 50_000;
+
+/// The plant steps the grid spent choosing the parameters of the candidates `of` selects: [`GRID_RUNS`] runs of
+/// [`GRID_ITERATIONS`] per candidate, each then evaluated on every reference of the tuning set.
+pub fn grid_steps(task: &TaskConfig, of: impl Fn(&Learning) -> bool) -> u64 {
+    let evaluation = set_steps(task, SetName::Tuning);
+    let candidates = grid().iter().filter(|m| of(&m.learning)).count() as u64;
+    candidates * GRID_RUNS * (GRID_ITERATIONS + evaluation)
+}
+
+/// The plant steps of one evaluation of every reference of `set`.
+pub fn set_steps(task: &TaskConfig, set: SetName) -> u64 {
+    task.reference_sets
+        .seeds(set)
+        .seeds()
+        .map(|seed| {
+            Reference::evaluation_with_seed(&task.reference, seed).steps(task.control_period) as u64
+        })
+        .sum()
+}
+
 /// One candidate's score on the tuning references.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Candidate {
@@ -83,6 +109,7 @@ pub fn score(
     let task = Task::new(spec.task.clone())?;
     let pid: Vec<f64> = ZnPid::tune(&task)?
         .evaluate(&task, SetName::Tuning)?
+        .evaluations
         .iter()
         .map(|e| e.mse)
         .collect();

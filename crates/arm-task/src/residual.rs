@@ -1,0 +1,343 @@
+//! A learner that corrects a PID: the arm with a PID in the loop, the CL learner's actions offsets (V) added to the
+//! PID's voltage. Learning starts from the PID (action 0 is the zero offset, the greedy choice of a learner that
+//! knows nothing), and the learner can only improve on it where it has learned an offset that helps.
+//!
+//! At sample k the PID sees the errors at t_k and gives u_PID (clipped at the task's voltage limit); the learner
+//! sees the same errors through its detectors and chooses an offset δ_a; the arm holds u_PID + δ_a for the period
+//! (saturated by the arm). The reward, the references, the error tracker and the training stream are the task's.
+//! The PID's state (its integral) is part of the plant the learner sees: it is reset with the arm, at the start of a
+//! run and of every evaluation.
+
+use cl_core::{Learner, LearnerConfig};
+use control_traits::{Controller, Plant};
+use plant_dcmotor::{ArmState, SampledArm, SimError};
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use crate::config::TaskConfig;
+use crate::control::{ClAgent, Episode, Greedy, StepError};
+use crate::error::BenchError;
+use crate::observe::{ErrorTracker, Errors};
+use crate::reference::{Reference, ReferenceStream};
+use crate::rng::{BenchRng, RunSeeds};
+use crate::task::{ArmTask, Evaluation, Task};
+use crate::tuned_pid::{ErrorsPid, PidSetup};
+
+/// The task of a learner that corrects a PID: the tracking task, the PID and the learner's offsets.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualSpec {
+    /// The tracking task (arm, detectors, references); its voltages are not the actions.
+    pub task: TaskConfig,
+    /// The PID whose output the learner corrects.
+    pub pid: PidSetup,
+    /// The offsets, V, one per action; the first is the one a learner without experience chooses (0 V).
+    pub offsets: Vec<f64>,
+    /// The plant steps spent choosing the PID (its tuning), counted with the learner's.
+    pub pid_steps: u64,
+}
+
+impl ResidualSpec {
+    /// Offsets `0, ±steps[0], ±steps[1], …`, V: zero first, then each magnitude negative then positive.
+    pub fn symmetric_offsets(steps: &[f64]) -> Vec<f64> {
+        std::iter::once(0.0)
+            .chain(steps.iter().flat_map(|&v| [-v, v]))
+            .collect()
+    }
+}
+
+/// A [`ResidualSpec`] built: the tracking task and the learner's task over the offsets.
+#[derive(Clone, Debug)]
+pub struct ResidualTask {
+    task: Task,
+    control: ArmTask,
+    pid: PidSetup,
+}
+
+impl ResidualTask {
+    /// Builds the task of `spec`.
+    ///
+    /// # Errors
+    /// As [`Task::new`]; [`BenchError::Config`] naming `offsets` if an offset is not finite or the first is not 0;
+    /// [`BenchError::Pid`] if the PID's gains are refused.
+    pub fn new(spec: &ResidualSpec) -> Result<Self, BenchError> {
+        if spec.offsets.first() != Some(&0.0) {
+            return Err(BenchError::config(
+                "offsets[0]",
+                format!("{:?}", spec.offsets.first()),
+                "0 V: the action of a learner without experience is the PID's own",
+            ));
+        }
+        if let Some((i, v)) = spec
+            .offsets
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+        {
+            return Err(BenchError::config(
+                format!("offsets[{i}]"),
+                v,
+                "a finite voltage",
+            ));
+        }
+        let task = Task::new(spec.task.clone())?;
+        spec.pid.controller(&task)?;
+        let control = task.control_with_inputs(spec.offsets.clone())?;
+        Ok(Self {
+            task,
+            control,
+            pid: spec.pid,
+        })
+    }
+
+    /// The tracking task (its references, tracker, reward and arm).
+    pub fn task(&self) -> &Task {
+        &self.task
+    }
+
+    /// The learner's task: the arm, the detectors and one action per offset.
+    pub fn control(&self) -> &ArmTask {
+        &self.control
+    }
+
+    /// The PID.
+    pub fn pid(&self) -> &PidSetup {
+        &self.pid
+    }
+
+    /// Number of possible situations × actions of the learner's problem (the complete table's size).
+    pub fn situations_total(&self) -> u64 {
+        u64::try_from(self.control.problem().situations_total()).unwrap_or(u64::MAX)
+    }
+
+    /// The greedy policy of `learner` with the PID on `reference`, from a fresh PID and the arm at rest.
+    ///
+    /// # Errors
+    /// As [`Task::evaluate_on`].
+    pub fn evaluate_on(
+        &self,
+        reference: &Reference,
+        learner: &Learner,
+    ) -> Result<Evaluation, BenchError> {
+        self.evaluate_all(&[reference], learner)
+            .map(|mut e| e.remove(0))
+    }
+
+    /// [`ResidualTask::evaluate_on`] on each of `references`, in order (one memo of the greedy actions for all).
+    ///
+    /// # Errors
+    /// As [`Task::evaluate_on`].
+    pub fn evaluate_all(
+        &self,
+        references: &[&Reference],
+        learner: &Learner,
+    ) -> Result<Vec<Evaluation>, BenchError> {
+        let mut policy = Corrected {
+            pid: self.pid.controller(&self.task)?,
+            greedy: Greedy::new(&self.control, learner),
+        };
+        references
+            .iter()
+            .map(|r| {
+                policy.pid = self.pid.controller(&self.task)?;
+                self.task.evaluate_on(r, &mut policy)
+            })
+            .collect()
+    }
+}
+
+/// The PID's voltage plus the greedy offset: the corrected controller of an evaluation.
+struct Corrected<'a> {
+    pid: ErrorsPid,
+    greedy: Greedy<'a, SampledArm, Errors>,
+}
+
+impl Controller<Errors> for Corrected<'_> {
+    type Action = f64;
+    type Error = BenchError;
+
+    fn act(&mut self, errors: &Errors) -> Result<f64, BenchError> {
+        let u = self.pid.act(errors)?;
+        Ok(u + self.greedy.act(errors)?)
+    }
+}
+
+/// The arm driven by an offset added to a voltage fixed for the step (the PID's).
+struct Offset<'p> {
+    plant: &'p SampledArm,
+    bias: f64,
+}
+
+impl Plant for Offset<'_> {
+    type State = ArmState;
+    type Input = f64;
+    type Error = SimError;
+
+    fn step(&self, state: &mut ArmState, offset: f64) -> Result<(), SimError> {
+        self.plant.step(state, self.bias + offset)
+    }
+}
+
+/// One training run of the CL learner correcting the PID: one endless episode, as
+/// [`crate::training::TrainingRun`], with the PID in the loop.
+pub struct ResidualRun<'t> {
+    task: &'t ResidualTask,
+    episode: Episode<'t, SampledArm, Errors>,
+    agent: ClAgent,
+    stream: ReferenceStream,
+    tracker: ErrorTracker,
+    pid: ErrorsPid,
+    errors: Errors,
+    done: u64,
+}
+
+impl<'t> ResidualRun<'t> {
+    /// A fresh run of `config` on `task` with `seeds`.
+    ///
+    /// # Errors
+    /// [`BenchError::LearnerConfig`] if `cl-core` rejects the configuration, [`BenchError::Problem`] if the first
+    /// observation has no situation, [`BenchError::Pid`] for refused gains.
+    pub fn new(
+        task: &'t ResidualTask,
+        config: &LearnerConfig,
+        seeds: RunSeeds,
+    ) -> Result<Self, BenchError> {
+        let learner = Learner::new(task.control.problem().clone(), config.check()?);
+        let cfg = task.task.config();
+        let training = cfg.training_reference.as_ref().unwrap_or(&cfg.reference);
+        let mut stream = ReferenceStream::new(training, seeds.reference_seed);
+        let mut tracker = task.task.tracker();
+        let state = ArmState::at_rest(training.start_angle);
+        let errors = tracker.observe(stream.at(0.0), state.theta, state.omega);
+        let episode = Episode::new(&task.control, state, &errors)?;
+        Ok(Self {
+            task,
+            episode,
+            agent: ClAgent::new(learner, BenchRng::seed_from_u64(seeds.learner_seed)),
+            stream,
+            tracker,
+            pid: task.pid.controller(&task.task)?,
+            errors,
+            done: 0,
+        })
+    }
+
+    /// One training iteration: the PID's voltage for the current errors, the learner's offset, one control period.
+    ///
+    /// # Errors
+    /// [`BenchError::Simulation`] if the arm diverges, the PID's, the observation's or the learner's error.
+    pub fn iterate(&mut self) -> Result<(), BenchError> {
+        let bias = self.pid.act(&self.errors)?;
+        let plant = Offset {
+            plant: self.task.control.plant(),
+            bias,
+        };
+        let t = (self.done + 1) as f64 * self.task.task.config().control_period;
+        let (stream, tracker, errors) = (&mut self.stream, &mut self.tracker, &mut self.errors);
+        let step = self.episode.step_on(&plant, &mut self.agent, |s| {
+            *errors = tracker.observe(stream.at(t), s.theta, s.omega);
+            *errors
+        });
+        match step {
+            Ok(_) => {}
+            Err(StepError::Plant(source)) => {
+                return Err(BenchError::Simulation {
+                    context: format!("training diverged at iteration {}", self.done),
+                    source,
+                });
+            }
+            Err(StepError::Observation(e)) => return Err(e.into()),
+            Err(StepError::Controller(e)) => return Err(e.into()),
+        }
+        self.done += 1;
+        Ok(())
+    }
+
+    /// Iterations done.
+    pub fn done(&self) -> u64 {
+        self.done
+    }
+
+    /// The task.
+    pub fn task(&self) -> &'t ResidualTask {
+        self.task
+    }
+
+    /// The learner.
+    pub fn learner(&self) -> &Learner {
+        self.agent.learner()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pid_baseline;
+    use crate::reference::SetName;
+    use crate::rng::run_seeds;
+    use ctrl_pid::AntiWindup;
+
+    fn spec() -> ResidualSpec {
+        let task = TaskConfig::paper();
+        let t = Task::new(task.clone()).unwrap();
+        let zn = pid_baseline::tune(&t, &Default::default()).unwrap();
+        ResidualSpec {
+            task,
+            pid: PidSetup::new(zn.gains, AntiWindup::None),
+            offsets: ResidualSpec::symmetric_offsets(&[1.0, 4.0]),
+            pid_steps: zn.plant_steps(&t),
+        }
+    }
+
+    #[test]
+    fn a_learner_without_experience_is_the_pid_bit_for_bit() {
+        let spec = spec();
+        let task = ResidualTask::new(&spec).unwrap();
+        let run = ResidualRun::new(&task, &LearnerConfig::recommended(), run_seeds(1, 0)).unwrap();
+        for r in task.task().set(SetName::Tuning) {
+            let corrected = task.evaluate_on(r, run.learner()).unwrap();
+            let pid = task
+                .task()
+                .evaluate_on(r, &mut spec.pid.controller(task.task()).unwrap())
+                .unwrap();
+            assert_eq!(corrected, pid);
+        }
+        assert_eq!(task.control().problem().num_actions(), 5);
+        assert_eq!(task.situations_total(), 44 * 22 * 22 * 5);
+    }
+
+    #[test]
+    fn training_moves_the_policy_off_the_pid_and_is_reproducible() {
+        let spec = spec();
+        let task = ResidualTask::new(&spec).unwrap();
+        let r = &task.task().set(SetName::Tuning)[0];
+        let train = || {
+            let mut run =
+                ResidualRun::new(&task, &LearnerConfig::recommended(), run_seeds(1, 0)).unwrap();
+            for _ in 0..2_000 {
+                run.iterate().unwrap();
+            }
+            assert_eq!(run.done(), 2_000);
+            task.evaluate_on(r, run.learner()).unwrap().mse
+        };
+        let (a, b) = (train(), train());
+        assert_eq!(a.to_bits(), b.to_bits());
+        let pid = task
+            .task()
+            .evaluate_on(r, &mut spec.pid.controller(task.task()).unwrap())
+            .unwrap()
+            .mse;
+        assert_ne!(a, pid);
+    }
+
+    #[test]
+    fn offsets_that_do_not_start_at_zero_or_are_not_finite_are_refused() {
+        let mut bad = spec();
+        bad.offsets = vec![1.0, 0.0];
+        let e = ResidualTask::new(&bad).unwrap_err().to_string();
+        assert!(e.contains("offsets[0]"), "{e}");
+        bad.offsets = vec![0.0, f64::NAN];
+        let e = ResidualTask::new(&bad).unwrap_err().to_string();
+        assert!(e.contains("offsets[1]"), "{e}");
+    }
+}
