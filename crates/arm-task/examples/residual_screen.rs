@@ -14,6 +14,7 @@ use ctrl_pid::{AntiWindup, ParallelGains, TuneOptions};
 use rayon::prelude::*;
 
 use arm_task::config::{DetectorSpec, Signal, TaskConfig};
+use arm_task::feedforward::Feedforward;
 use arm_task::pid_baseline;
 use arm_task::reference::SetName;
 use arm_task::residual::{ResidualRun, ResidualSpec, ResidualTask};
@@ -83,6 +84,14 @@ fn candidates(pid: PidSetup, pid_steps: u64, pid50: (PidSetup, u64)) -> Vec<Cand
         pid,
         offsets: ResidualSpec::symmetric_offsets(offsets),
         pid_steps,
+        feedforward: Feedforward::NONE,
+    };
+    let onff = |offsets: &[f64], extra: &[&str]| ResidualSpec {
+        task: with(extra),
+        pid,
+        offsets: ResidualSpec::symmetric_offsets(offsets),
+        pid_steps: pid_steps + Feedforward::TUNED_STEPS,
+        feedforward: Feedforward::TUNED,
     };
     let small = [0.25, 0.5, 1.0, 2.0];
     let wide = [1.0, 2.0, 4.0, 8.0, 16.0];
@@ -108,9 +117,20 @@ fn candidates(pid: PidSetup, pid_steps: u64, pid50: (PidSetup, u64)) -> Vec<Cand
         pid: pid50.0,
         offsets: ResidualSpec::symmetric_offsets(offsets),
         pid_steps: pid50.1,
+        feedforward: Feedforward::NONE,
     };
     let ff = [2.0, 4.0, 8.0, 16.0, 32.0];
     vec![
+        c("PIDFF ±{0.25..2} fine", onff(&small, &["fine"]), r()),
+        c("PIDFF ±{0.25..2}", onff(&small, &[]), r()),
+        c("PIDFF ±{1,4}", onff(&[1.0, 4.0], &[]), r()),
+        c(
+            "PIDFF ±{0.5..8}",
+            onff(&[0.5, 1.0, 2.0, 4.0, 8.0], &[]),
+            r(),
+        ),
+        c("PIDFF ±{0.25..2} a_r", onff(&small, &["a_r"]), r()),
+        c("PIDFF ±{0.25..2} ε0.2", onff(&small, &[]), eps(0.2)),
         c("ff A_r ±{2..32}", spec(&ff, &["only", "A_r"]), r()),
         c("ff A_r60 ±{2..32}", spec(&ff, &["only", "A_r60"]), r()),
         c(
@@ -192,6 +212,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     let tuned = tune_within(&task, start, AntiWindup::None, &options, None)?;
+    let ts = task.config().control_period;
+    let set_steps: usize = task.set(SetName::Tuning).iter().map(|r| r.steps(ts)).sum();
+    println!("plant steps of one evaluation of the tuning set: {set_steps}");
     let tuned50 = tune_within(&task, start, AntiWindup::None, &options, Some(50_000))?;
     let pid50 = (tuned50.pid, zn.plant_steps(&task) + tuned50.plant_steps);
     let pid_steps = zn.plant_steps(&task) + tuned.plant_steps;
@@ -219,7 +242,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             continue;
         }
         let rt = ResidualTask::new(&c.spec)?;
-        let own_pid = arm_task::tuned_pid::set_mse(rt.task(), rt.pid(), SetName::Tuning)?;
+        let base = *rt.base();
+        let own_pid = rt
+            .task()
+            .set_mse(SetName::Tuning, || base.controller(rt.task()))?;
         let own: f64 = own_pid
             .iter()
             .zip(&pid_mse)
@@ -283,23 +309,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// The tuned PID plus a linear feedforward of the reference's velocity and acceleration: a check of how much
-/// the two feedforward signals can give a controller of the present (not a learner).
-struct Feedforward {
-    pid: arm_task::tuned_pid::ErrorsPid,
-    kv: f64,
-    ka: f64,
-}
-
-impl control_traits::Controller<arm_task::observe::Errors> for Feedforward {
-    type Action = f64;
-    type Error = arm_task::error::BenchError;
-
-    fn act(&mut self, e: &arm_task::observe::Errors) -> Result<f64, Self::Error> {
-        Ok(self.pid.act(e)? + self.kv * e.reference_velocity + self.ka * e.reference_acceleration)
-    }
-}
-
 /// `feedforward` mode: a grid of (K_v, K_a) on the tuning set with the tuned PID's gains fixed.
 pub fn feedforward_grid(
     task: &Task,
@@ -309,15 +318,25 @@ pub fn feedforward_grid(
     println!(
         "\n| K_v (V·s/rad) | K_a (V·s²/rad) | tuning ratio to the tuned PID | pairs below |\n|---|---|---|---|"
     );
-    for kv in [0.0, 1.0, 2.0, 4.0, 8.0, 16.0] {
-        for ka in [0.0, 0.02, 0.05, 0.1, 0.2, 0.5] {
-            let mse = task.set_mse(SetName::Tuning, || {
-                Ok(Feedforward {
-                    pid: pid.controller(task)?,
-                    kv,
-                    ka,
-                })
-            })?;
+    let wide = std::env::var("FEEDFORWARD_WIDE").is_ok();
+    let (kvs, kas): (&[f64], &[f64]) = if wide {
+        (&[2.0, 3.0, 4.0, 5.0, 6.0], &[0.5, 0.75, 1.0, 1.5, 2.0])
+    } else {
+        (
+            &[0.0, 1.0, 2.0, 4.0, 8.0, 16.0],
+            &[0.0, 0.02, 0.05, 0.1, 0.2, 0.5],
+        )
+    };
+    for &kv in kvs {
+        for &ka in kas {
+            let c = arm_task::feedforward::PidFeedforward {
+                pid,
+                feedforward: Feedforward {
+                    velocity: kv,
+                    acceleration: ka,
+                },
+            };
+            let mse = task.set_mse(SetName::Tuning, || c.controller(task))?;
             let ratios: Vec<f64> = mse.iter().zip(pid_mse).map(|(m, p)| m / p).collect();
             println!(
                 "| {kv} | {ka} | {:.3} | {} of {} |",
@@ -341,6 +360,7 @@ pub fn debug_policy(
         pid,
         offsets: ResidualSpec::symmetric_offsets(&[2.0, 4.0, 8.0, 16.0, 32.0]),
         pid_steps,
+        feedforward: Feedforward::NONE,
     };
     let rt = ResidualTask::new(&spec)?;
     let mut run = ResidualRun::new(&rt, &LearnerConfig::recommended(), run_seeds(1, 0))?;

@@ -18,6 +18,7 @@
 //! - [`config`]: the TOML configuration of `cl-bench train` (task, learner, protocol), validated field by field; [`error`]: [`error::BenchError`], the one error type of the task and the crates above it.
 //! - [`limits`]: the upper limit of every count, duration and size that bounds a loop or an allocation.
 //! - [`rng`]: the named, portable generator and the seeds of every run, derived from one master seed.
+//! - [`feedforward`]: a PID with a feedforward of the reference's velocity and acceleration.
 //! - [`residual`]: a learner that corrects a PID (its actions are offsets added to the PID's voltage), its task and its training run.
 //! - [`preset`]: the named configurations, each a learner with the task it was chosen on (the one list of them).
 //!
@@ -45,6 +46,7 @@ pub mod checksum;
 pub mod config;
 pub mod control;
 pub mod error;
+pub mod feedforward;
 mod io;
 pub mod limits;
 pub mod observe;

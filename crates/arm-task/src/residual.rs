@@ -10,6 +10,7 @@
 
 use cl_core::{Learner, LearnerConfig};
 use control_traits::{Controller, Plant};
+use ctrl_pid::{AntiWindup, ParallelGains};
 use plant_dcmotor::{ArmState, SampledArm, SimError};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -17,11 +18,12 @@ use serde::{Deserialize, Serialize};
 use crate::config::TaskConfig;
 use crate::control::{ClAgent, Episode, Greedy, StepError};
 use crate::error::BenchError;
+use crate::feedforward::{Feedforward, FeedforwardPid, PidFeedforward};
 use crate::observe::{ErrorTracker, Errors};
 use crate::reference::{Reference, ReferenceStream};
 use crate::rng::{BenchRng, RunSeeds};
 use crate::task::{ArmTask, Evaluation, Task};
-use crate::tuned_pid::{ErrorsPid, PidSetup};
+use crate::tuned_pid::PidSetup;
 
 /// The task of a learner that corrects a PID: the tracking task, the PID and the learner's offsets.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -31,6 +33,9 @@ pub struct ResidualSpec {
     pub task: TaskConfig,
     /// The PID whose output the learner corrects.
     pub pid: PidSetup,
+    /// The PID's feedforward of the reference's motion (none by default).
+    #[serde(default)]
+    pub feedforward: Feedforward,
     /// The offsets, V, one per action; the first is the one a learner without experience chooses (0 V).
     pub offsets: Vec<f64>,
     /// The plant steps spent choosing the PID (its tuning), counted with the learner's.
@@ -38,6 +43,33 @@ pub struct ResidualSpec {
 }
 
 impl ResidualSpec {
+    /// The corrector chosen on the tuning references: the tuned PID ([`TUNED_GAINS`], no anti-windup) corrected by
+    /// offsets of 0, ±0.25, ±0.5, ±1 and ±2 V on the detectors of [`TaskConfig::sample_efficient`] (Table 1's and a
+    /// finer position detector). Its PID's tuning is [`TUNED_STEPS`] plant steps.
+    pub fn corrector() -> Self {
+        Self {
+            task: TaskConfig::sample_efficient(),
+            pid: PidSetup {
+                gains: TUNED_GAINS,
+                anti_windup: AntiWindup::None,
+            },
+            offsets: Self::symmetric_offsets(&[0.25, 0.5, 1.0, 2.0]),
+            pid_steps: TUNED_STEPS,
+            feedforward: Feedforward::NONE,
+        }
+    }
+
+    /// [`ResidualSpec::corrector`] over the tuned PID with its feedforward of the reference's motion
+    /// ([`Feedforward::TUNED`]), chosen on the tuning references by the screen of [`FEEDFORWARD_SCREEN_STEPS`]; its
+    /// controller's choice is [`TUNED_STEPS`] and [`Feedforward::TUNED_STEPS`] plant steps.
+    pub fn feedforward_corrector() -> Self {
+        Self {
+            feedforward: Feedforward::TUNED,
+            pid_steps: TUNED_STEPS + Feedforward::TUNED_STEPS,
+            ..Self::corrector()
+        }
+    }
+
     /// Offsets `0, ±steps[0], ±steps[1], …`, V: zero first, then each magnitude negative then positive.
     pub fn symmetric_offsets(steps: &[f64]) -> Vec<f64> {
         std::iter::once(0.0)
@@ -46,12 +78,34 @@ impl ResidualSpec {
     }
 }
 
+/// The gains of the PID tuned on the tuning set without anti-windup ([`crate::tuned_pid::tune_on_tuning_set`] from
+/// the ZN gains, default options), recorded so that a run need not repeat the search; a test repeats it.
+pub const TUNED_GAINS: ParallelGains = ParallelGains {
+    kp: 770.160505273068,
+    ki: 132.14988969732497,
+    kd: 18.886920327706918,
+};
+
+/// The plant steps of that tuning: the ultimate-gain experiment's 6 400 and the search's objective's 911 412.
+pub const TUNED_STEPS: u64 = 6_400 + 911_412;
+
+/// The plant steps of the screen that chose [`ResidualSpec::corrector`] on the tuning references
+/// (`examples/residual_screen.rs`, docs/experiments.md): 9 950 000 training iterations of 42 candidates and a debug
+/// run, 3 299 940 of their tuning-set evaluations, 47 142 of the search stopped at 50 000 steps whose PID three
+/// candidates corrected.
+pub const SCREEN_STEPS: u64 = 9_950_000 + 3_299_940 + 47_142;
+
+/// The plant steps of the screen that chose [`ResidualSpec::feedforward_corrector`] after it: 6 candidates of
+/// 3 runs × 50 000 iterations and 3 of 3 × 250 000, each run evaluated on the tuning set at five checkpoints.
+pub const FEEDFORWARD_SCREEN_STEPS: u64 =
+    6 * 3 * (50_000 + 5 * 5_238) + 3 * 3 * (250_000 + 5 * 5_238);
+
 /// A [`ResidualSpec`] built: the tracking task and the learner's task over the offsets.
 #[derive(Clone, Debug)]
 pub struct ResidualTask {
     task: Task,
     control: ArmTask,
-    pid: PidSetup,
+    base: PidFeedforward,
 }
 
 impl ResidualTask {
@@ -81,12 +135,16 @@ impl ResidualTask {
             ));
         }
         let task = Task::new(spec.task.clone())?;
-        spec.pid.controller(&task)?;
+        let base = PidFeedforward {
+            pid: spec.pid,
+            feedforward: spec.feedforward,
+        };
+        base.controller(&task)?;
         let control = task.control_with_inputs(spec.offsets.clone())?;
         Ok(Self {
             task,
             control,
-            pid: spec.pid,
+            base,
         })
     }
 
@@ -100,9 +158,9 @@ impl ResidualTask {
         &self.control
     }
 
-    /// The PID.
-    pub fn pid(&self) -> &PidSetup {
-        &self.pid
+    /// The PID and its feedforward: the controller the learner corrects.
+    pub fn base(&self) -> &PidFeedforward {
+        &self.base
     }
 
     /// Number of possible situations × actions of the learner's problem (the complete table's size).
@@ -133,13 +191,13 @@ impl ResidualTask {
         learner: &Learner,
     ) -> Result<Vec<Evaluation>, BenchError> {
         let mut policy = Corrected {
-            pid: self.pid.controller(&self.task)?,
+            pid: self.base.controller(&self.task)?,
             greedy: Greedy::new(&self.control, learner),
         };
         references
             .iter()
             .map(|r| {
-                policy.pid = self.pid.controller(&self.task)?;
+                policy.pid = self.base.controller(&self.task)?;
                 self.task.evaluate_on(r, &mut policy)
             })
             .collect()
@@ -148,7 +206,7 @@ impl ResidualTask {
 
 /// The PID's voltage plus the greedy offset: the corrected controller of an evaluation.
 struct Corrected<'a> {
-    pid: ErrorsPid,
+    pid: FeedforwardPid,
     greedy: Greedy<'a, SampledArm, Errors>,
 }
 
@@ -186,7 +244,7 @@ pub struct ResidualRun<'t> {
     agent: ClAgent,
     stream: ReferenceStream,
     tracker: ErrorTracker,
-    pid: ErrorsPid,
+    pid: FeedforwardPid,
     errors: Errors,
     done: u64,
 }
@@ -216,7 +274,7 @@ impl<'t> ResidualRun<'t> {
             agent: ClAgent::new(learner, BenchRng::seed_from_u64(seeds.learner_seed)),
             stream,
             tracker,
-            pid: task.pid.controller(&task.task)?,
+            pid: task.base.controller(&task.task)?,
             errors,
             done: 0,
         })
@@ -275,7 +333,23 @@ mod tests {
     use crate::pid_baseline;
     use crate::reference::SetName;
     use crate::rng::run_seeds;
-    use ctrl_pid::AntiWindup;
+    use crate::tuned_pid::tune_on_tuning_set;
+    use ctrl_pid::TuneOptions;
+
+    #[test]
+    fn the_correctors_pid_is_the_tuned_pid_and_its_steps_are_the_tunings() {
+        let spec = ResidualSpec::corrector();
+        let task = Task::new(TaskConfig::paper()).unwrap();
+        let zn = pid_baseline::tune(&task, &Default::default()).unwrap();
+        let start = ParallelGains::from(zn.gains);
+        let tuned =
+            tune_on_tuning_set(&task, start, AntiWindup::None, &TuneOptions::default()).unwrap();
+        assert_eq!(spec.pid, tuned.pid);
+        assert_eq!(spec.pid_steps, zn.plant_steps(&task) + tuned.plant_steps);
+        assert_eq!(spec.task.reference_sets, TaskConfig::paper().reference_sets);
+        assert_eq!(spec.offsets.len(), 9);
+        ResidualTask::new(&spec).unwrap();
+    }
 
     fn spec() -> ResidualSpec {
         let task = TaskConfig::paper();
@@ -286,6 +360,7 @@ mod tests {
             pid: PidSetup::new(zn.gains, AntiWindup::None),
             offsets: ResidualSpec::symmetric_offsets(&[1.0, 4.0]),
             pid_steps: zn.plant_steps(&t),
+            feedforward: Feedforward::NONE,
         }
     }
 

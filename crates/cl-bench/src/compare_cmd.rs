@@ -21,6 +21,9 @@ pub struct CompareArgs {
     /// The reduced comparison (3 runs × 10 000 iterations, five checkpoints), for CI and a first look.
     #[arg(long)]
     quick: bool,
+    /// Add the long row: CL at 20 × the budget (some minutes of CPU more).
+    #[arg(long)]
+    long: bool,
     #[command(flatten)]
     protocol: ProtocolFlags,
     /// A method trained outside the harness (format cl-control/external-method/1); repeatable.
@@ -143,6 +146,9 @@ fn external_files(a: &CompareArgs, root: &Path) -> Result<Vec<PathBuf>> {
 /// `cl-bench compare`.
 pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Result<()> {
     let mut spec = CompareSpec::new(a.quick);
+    if a.long {
+        spec = spec.with_long();
+    }
     if let Some(r) = a.protocol.runs {
         spec.runs = in_range("--runs", r, MAX_RUNS)?;
     }

@@ -6,8 +6,10 @@ use ctrl_pid::{AntiWindup, ParallelGains, TuneOptions};
 use rayon::prelude::*;
 
 use arm_task::error::BenchError;
+use arm_task::feedforward::{Feedforward, PidFeedforward};
 use arm_task::pid_baseline::{self, PidTuningConfig};
 use arm_task::reference::SetName;
+use arm_task::residual::{TUNED_GAINS, TUNED_STEPS};
 use arm_task::rhc_baseline::{self, Preview, RhcConfig};
 use arm_task::task::{Evaluation, Task};
 use arm_task::tuned_pid::{PidSetup, RelayTuningConfig, relay_tune, tune_within};
@@ -21,6 +23,9 @@ pub enum FixedKind {
     TunedPid(AntiWindup),
     /// As `TunedPid`, the search's objective stopped at this many plant steps.
     TunedPidWithin(AntiWindup, u64),
+    /// The tuned PID (its recorded gains) with a feedforward of the reference's velocity and acceleration, the
+    /// feedforward gains chosen by a grid on the tuning references ([`Feedforward::TUNED`]).
+    TunedPidFeedforward,
     /// The PID tuned by the classic Ziegler–Nichols rule on the relay experiment's ultimate point.
     RelayPid,
     /// The receding-horizon controller on the exact arm model, with this preview of the reference.
@@ -43,6 +48,9 @@ pub const TUNED_PID: &str = "tuned_pid";
 
 /// Name of the PID tuned on the tuning set within 50 000 plant steps (the learners' budget).
 pub const TUNED_PID_50K: &str = "tuned_pid_50k";
+
+/// Name of the tuned PID with a feedforward of the reference's motion.
+pub const TUNED_PID_FEEDFORWARD: &str = "tuned_pid_feedforward";
 
 /// Name of the receding-horizon controller that previews the true reference: the headline's bound.
 pub const RHC_EXACT: &str = "rhc_exact";
@@ -70,6 +78,11 @@ impl Fixed {
                 TUNED_PID_50K,
                 "PID tuned on the tuning set, 50 000 plant steps (Nelder–Mead)",
                 FixedKind::TunedPidWithin(AntiWindup::None, 50_000),
+            ),
+            f(
+                TUNED_PID_FEEDFORWARD,
+                "PID tuned on the tuning set + reference feedforward (grid)",
+                FixedKind::TunedPidFeedforward,
             ),
             f(
                 "tuned_pid_aw",
@@ -125,6 +138,11 @@ impl FixedMethod for Fixed {
                     bytes: 3 * 8,
                 }
             }
+            FixedKind::TunedPidFeedforward => Memory {
+                kind: MemoryKind::Parameters,
+                count: 5,
+                bytes: 5 * 8,
+            },
             FixedKind::Rhc(_) => Memory {
                 kind: MemoryKind::Model,
                 count: 0,
@@ -139,6 +157,24 @@ impl FixedMethod for Fixed {
             FixedKind::TunedPid(anti_windup) => tuned(task, anti_windup, None)?,
             FixedKind::TunedPidWithin(anti_windup, budget) => {
                 tuned(task, anti_windup, Some(budget))?
+            }
+            FixedKind::TunedPidFeedforward => {
+                let c = PidFeedforward {
+                    pid: PidSetup {
+                        gains: TUNED_GAINS,
+                        anti_windup: AntiWindup::None,
+                    },
+                    feedforward: Feedforward::TUNED,
+                };
+                let evaluations = task
+                    .set(set)
+                    .par_iter()
+                    .map(|r| task.evaluate_on(r, &mut c.controller(task)?))
+                    .collect::<Result<_, BenchError>>()?;
+                return Ok(FixedEvaluation {
+                    evaluations,
+                    choosing_steps: Some(TUNED_STEPS + Feedforward::TUNED_STEPS),
+                });
             }
             FixedKind::RelayPid => {
                 let config = RelayTuningConfig::default();

@@ -25,12 +25,14 @@ use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::held_out::BootstrapRecord;
 use arm_task::config::TaskConfig;
 use arm_task::error::{BenchError, chain};
+use arm_task::feedforward::Feedforward;
 use arm_task::preset::Preset;
 use arm_task::reference::SetName;
+use arm_task::residual::{FEEDFORWARD_SCREEN_STEPS, ResidualSpec, SCREEN_STEPS, TUNED_STEPS};
 use arm_task::task::{Evaluation, Task};
 
 pub use external::{EXTERNAL_FORMAT, ExternalMethod};
-pub use fixed::{Fixed, FixedKind, RHC_EXACT, TUNED_PID, TUNED_PID_50K};
+pub use fixed::{Fixed, FixedKind, RHC_EXACT, TUNED_PID, TUNED_PID_50K, TUNED_PID_FEEDFORWARD};
 pub use method::{
     FixedEvaluation, FixedMethod, LearnerMethod, Learning, Memory, MemoryKind, PlantSteps, ZN_PID,
     ZnPid,
@@ -70,6 +72,12 @@ pub struct CompareSpec {
 
 /// Name of the recommended CL learner in the comparison.
 pub const CL: &str = "cl";
+
+/// Name of the CL learner correcting the tuned PID ([`ResidualSpec::corrector`]).
+pub const CL_PID_CORRECTOR: &str = "cl_pid_corrector";
+
+/// Name of the CL learner correcting the tuned PID with feedforward ([`ResidualSpec::feedforward_corrector`]).
+pub const CL_PID_FEEDFORWARD_CORRECTOR: &str = "cl_pid_ff_corrector";
 
 impl CompareSpec {
     /// The comparison of the paper's task: 10 runs of 50 000 iterations (or 3 of 10 000 with `quick`), the CL
@@ -120,6 +128,31 @@ impl CompareSpec {
                     "CL, sample-efficient (replay, finer position features)",
                     Preset::SampleEfficient,
                 ),
+                LearnerMethod::new(
+                    CL_PID_CORRECTOR,
+                    "CL correcting the tuned PID (offsets 0, ±0.25 … ±2 V)",
+                    Learning::ClResidual(
+                        LearnerConfig::recommended(),
+                        Box::new(ResidualSpec::corrector()),
+                    ),
+                    1,
+                )
+                .with_choosing_steps(TUNED_STEPS + SCREEN_STEPS),
+                LearnerMethod::new(
+                    CL_PID_FEEDFORWARD_CORRECTOR,
+                    "CL correcting the tuned PID + reference feedforward (offsets 0, ±0.25 … ±2 V)",
+                    Learning::ClResidual(
+                        LearnerConfig::recommended(),
+                        Box::new(ResidualSpec::feedforward_corrector()),
+                    ),
+                    1,
+                )
+                .with_choosing_steps(
+                    TUNED_STEPS
+                        + Feedforward::TUNED_STEPS
+                        + SCREEN_STEPS
+                        + FEEDFORWARD_SCREEN_STEPS,
+                ),
                 cl_budget(5),
                 q(1),
                 q(5),
@@ -137,6 +170,28 @@ impl CompareSpec {
             fixed: Fixed::standard(),
             bound: Some(RHC_EXACT.into()),
         }
+    }
+}
+
+impl CompareSpec {
+    /// The comparison with the long row too: CL at 20 × the budget (ten runs of a million iterations, some
+    /// minutes of CPU; `cl-bench compare --long`).
+    pub fn with_long(mut self) -> Self {
+        let at = self
+            .learners
+            .iter()
+            .position(|m| m.name == "cl_5x")
+            .map_or(self.learners.len(), |i| i + 1);
+        self.learners.insert(
+            at,
+            LearnerMethod::new(
+                "cl_20x",
+                "CL, recommended, 20× budget",
+                Learning::preset(Preset::Recommended, &self.task),
+                20,
+            ),
+        );
+        self
     }
 }
 

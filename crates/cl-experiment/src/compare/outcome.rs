@@ -10,12 +10,12 @@ use arm_task::task::Evaluation;
 use super::external::ExternalMethod;
 use super::method::{FixedEvaluation, FixedMethod, LearnerMethod, Memory, MemoryKind, PlantSteps};
 use super::train::{LearnerRun, checkpoints};
-use super::{CL, CompareOutcome, CompareSpec, TUNED_PID};
+use super::{CL, CompareOutcome, CompareSpec, TUNED_PID, TUNED_PID_FEEDFORWARD};
 
 /// Identifies the comparison's format.
 pub const COMPARE_FORMAT: &str = "cl-bench/comparison";
 /// Version of the comparison's format.
-pub const COMPARE_VERSION: u32 = 1;
+pub const COMPARE_VERSION: u32 = 2;
 
 /// Where a method's runs come from.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -75,27 +75,28 @@ pub struct Headline {
     /// The fraction of the gap between the ZN PID (ratio 1) and the bound's IQM ratio that CL's IQM closes,
     /// with the interval from CL's IQM interval (`None` without a bound).
     pub gap_closed: Option<Estimate>,
-    /// The best CL row against the PID tuned on the tuning set (`None` without either).
-    pub against_tuned_pid: Option<AgainstPid>,
+    /// The best CL row against the PID tuned on the tuning set, then against that PID with feedforward (each
+    /// only if the comparison has the row).
+    pub against_pids: Vec<AgainstPid>,
 }
 
-/// The best CL row (the lowest mean tuning-set ratio among the CL learners: chosen on the tuning set) against the
-/// PID tuned on the tuning set, on the test set: the ratios of its MSE to the tuned PID's, reference by reference.
+/// The best CL row (the lowest mean tuning-set ratio among the CL learners: chosen on the tuning set) against a
+/// fixed controller, on the test set: the ratios of its MSE to the controller's, reference by reference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AgainstPid {
     /// The CL row.
     pub method: String,
-    /// The tuned PID's row.
+    /// The fixed controller's row.
     pub pid: String,
-    /// IQM of the ratios CL / tuned PID over runs × test references, with its interval.
+    /// IQM of the ratios CL / controller over runs × test references, with its interval.
     pub iqm: Estimate,
     /// Their mean, with its interval.
     pub mean: Estimate,
-    /// The fraction of run–reference pairs below the tuned PID, with its interval.
+    /// The fraction of run–reference pairs below the controller, with its interval.
     pub below: Estimate,
     /// The CL row's plant steps per run and choosing its parameters.
     pub cl_steps: PlantSteps,
-    /// The tuned PID's plant steps choosing its gains.
+    /// The controller's plant steps choosing its parameters.
     pub pid_steps: PlantSteps,
 }
 
@@ -392,10 +393,12 @@ impl<'a> Assembly<'a> {
     /// The comparison, with its headline.
     pub(super) fn finish(self, bootstrap: BootstrapRecord, wall_seconds: f64) -> CompareOutcome {
         let mut headline = headline(&self.methods, self.spec.bound.as_deref());
-        if let Some(against) = self.against_tuned_pid() {
-            headline.text.push(' ');
-            headline.text.push_str(&against_text(&against));
-            headline.against_tuned_pid = Some(against);
+        for pid in [TUNED_PID, TUNED_PID_FEEDFORWARD] {
+            if let Some(against) = self.against(pid) {
+                headline.text.push(' ');
+                headline.text.push_str(&against_text(&against));
+                headline.against_pids.push(against);
+            }
         }
         let comparison = Comparison {
             format: COMPARE_FORMAT.into(),
@@ -428,10 +431,10 @@ impl<'a> Assembly<'a> {
 }
 
 impl Assembly<'_> {
-    /// The best CL row against [`TUNED_PID`]: `None` without a CL row with tuning-set figures, without the tuned
-    /// PID, or if the statistics fail.
-    fn against_tuned_pid(&self) -> Option<AgainstPid> {
-        let pid = self.methods.iter().find(|m| m.name == TUNED_PID)?;
+    /// The best CL row against the fixed controller `pid`: `None` without a CL row with tuning-set figures,
+    /// without `pid`, or if the statistics fail.
+    fn against(&self, pid: &str) -> Option<AgainstPid> {
+        let pid = self.methods.iter().find(|m| m.name == pid)?;
         let pid_mse = pid.test.rows.first()?.mse.clone();
         let cl = self
             .methods
@@ -479,14 +482,15 @@ fn against_text(a: &AgainstPid) -> String {
         "not distinguishable from"
     };
     format!(
-        "Against the PID tuned on the tuning set, the best CL row chosen on the tuning set (`{}`) is {verdict} it on the test set: MSE ratio to `{}` IQM {}, mean {}, {:.0} % of run–reference pairs below it; CL used {} plant steps per run ({} choosing its parameters), the tuned PID {} choosing its gains.",
-        a.method,
+        "Against `{}`, the best CL row chosen on the tuning set (`{}`) is {verdict} it on the test set: MSE ratio IQM {}, mean {}, {:.0} % of run–reference pairs below it; CL used {} plant steps per run ({} choosing its parameters), `{}` {} choosing its parameters.",
         a.pid,
+        a.method,
         e(&a.iqm),
         e(&a.mean),
         100.0 * a.below.point,
         a.cl_steps.per_run,
         choosing(&a.cl_steps),
+        a.pid,
         choosing(&a.pid_steps),
     )
 }
@@ -521,7 +525,7 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
         return Headline {
             text: "The comparison has no CL run to summarise.".into(),
             gap_closed: None,
-            against_tuned_pid: None,
+            against_pids: Vec::new(),
         };
     };
     let q_cells = methods
@@ -560,7 +564,7 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
             Headline {
                 text,
                 gap_closed: Some(Estimate { point, interval }),
-                against_tuned_pid: None,
+                against_pids: Vec::new(),
             }
         }
         _ => Headline {
@@ -569,7 +573,7 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
                 cl_iqm.point, cl_iqm.interval.lower, cl_iqm.interval.upper
             ),
             gap_closed: None,
-            against_tuned_pid: None,
+            against_pids: Vec::new(),
         },
     }
 }
