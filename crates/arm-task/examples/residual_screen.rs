@@ -86,13 +86,6 @@ fn candidates(pid: PidSetup, pid_steps: u64, pid50: (PidSetup, u64)) -> Vec<Cand
         pid_steps,
         feedforward: Feedforward::NONE,
     };
-    let onff = |offsets: &[f64], extra: &[&str]| ResidualSpec {
-        task: with(extra),
-        pid,
-        offsets: ResidualSpec::symmetric_offsets(offsets),
-        pid_steps: pid_steps + Feedforward::TUNED_STEPS,
-        feedforward: Feedforward::TUNED,
-    };
     let small = [0.25, 0.5, 1.0, 2.0];
     let wide = [1.0, 2.0, 4.0, 8.0, 16.0];
     let r = LearnerConfig::recommended;
@@ -119,37 +112,7 @@ fn candidates(pid: PidSetup, pid_steps: u64, pid50: (PidSetup, u64)) -> Vec<Cand
         pid_steps: pid50.1,
         feedforward: Feedforward::NONE,
     };
-    let ff = [2.0, 4.0, 8.0, 16.0, 32.0];
-    vec![
-        c("PIDFF ±{0.25..2} fine", onff(&small, &["fine"]), r()),
-        c("PIDFF ±{0.25..2}", onff(&small, &[]), r()),
-        c("PIDFF ±{1,4}", onff(&[1.0, 4.0], &[]), r()),
-        c(
-            "PIDFF ±{0.5..8}",
-            onff(&[0.5, 1.0, 2.0, 4.0, 8.0], &[]),
-            r(),
-        ),
-        c("PIDFF ±{0.25..2} a_r", onff(&small, &["a_r"]), r()),
-        c("PIDFF ±{0.25..2} ε0.2", onff(&small, &[]), eps(0.2)),
-        c("ff A_r ±{2..32}", spec(&ff, &["only", "A_r"]), r()),
-        c("ff A_r60 ±{2..32}", spec(&ff, &["only", "A_r60"]), r()),
-        c(
-            "ff A_r w_r ±{2..32}",
-            spec(&ff, &["only", "A_r", "w_r"]),
-            r(),
-        ),
-        c("ff A_r e ±{2..32}", spec(&ff, &["only", "A_r", "e"]), r()),
-        c(
-            "ff A_r ±{1..32}",
-            spec(&[1.0, 2.0, 4.0, 8.0, 16.0, 32.0], &["only", "A_r"]),
-            r(),
-        ),
-        c("ff A_r + paper ±{2..32}", spec(&ff, &["A_r"]), r()),
-        c(
-            "ff A_r ±{2..32} ε0.2",
-            spec(&ff, &["only", "A_r"]),
-            eps(0.2),
-        ),
+    let mut out = vec![
         c("±{0.25..2} k2", spec(&small, &[]), lb(2.0, false)),
         c("±{0.25..2} k4", spec(&small, &[]), lb(4.0, false)),
         c("±{0.25..2} same-order", spec(&small, &[]), lb(1.0, true)),
@@ -188,6 +151,62 @@ fn candidates(pid: PidSetup, pid_steps: u64, pid50: (PidSetup, u64)) -> Vec<Cand
             "±{0.25..2} sample-efficient",
             spec(&small, &[]),
             LearnerConfig::sample_efficient(),
+        ),
+    ];
+    out.extend(feedforward_candidates(pid, pid_steps));
+    out
+}
+
+/// The candidates with the reference's acceleration: over the PID with its tuned feedforward, and alone.
+fn feedforward_candidates(pid: PidSetup, pid_steps: u64) -> Vec<Candidate> {
+    let spec = |offsets: &[f64], extra: &[&str], feedforward| ResidualSpec {
+        task: with(extra),
+        pid,
+        offsets: ResidualSpec::symmetric_offsets(offsets),
+        pid_steps,
+        feedforward,
+    };
+    let onff = |offsets: &[f64], extra: &[&str]| spec(offsets, extra, Feedforward::TUNED);
+    let alone = |offsets: &[f64], extra: &[&str]| spec(offsets, extra, Feedforward::NONE);
+    let r = LearnerConfig::recommended;
+    let mut eps = r();
+    eps.selection.exploration = 0.2;
+    let c = |name, spec, learner| Candidate {
+        name,
+        spec,
+        learner,
+    };
+    let small = [0.25, 0.5, 1.0, 2.0];
+    let ff = [2.0, 4.0, 8.0, 16.0, 32.0];
+    vec![
+        c("PIDFF ±{0.25..2} fine", onff(&small, &["fine"]), r()),
+        c("PIDFF ±{0.25..2}", onff(&small, &[]), r()),
+        c("PIDFF ±{1,4}", onff(&[1.0, 4.0], &[]), r()),
+        c(
+            "PIDFF ±{0.5..8}",
+            onff(&[0.5, 1.0, 2.0, 4.0, 8.0], &[]),
+            r(),
+        ),
+        c("PIDFF ±{0.25..2} a_r", onff(&small, &["a_r"]), r()),
+        c("PIDFF ±{0.25..2} ε0.2", onff(&small, &[]), eps.clone()),
+        c("ff A_r ±{2..32}", alone(&ff, &["only", "A_r"]), r()),
+        c("ff A_r60 ±{2..32}", alone(&ff, &["only", "A_r60"]), r()),
+        c(
+            "ff A_r w_r ±{2..32}",
+            alone(&ff, &["only", "A_r", "w_r"]),
+            r(),
+        ),
+        c("ff A_r e ±{2..32}", alone(&ff, &["only", "A_r", "e"]), r()),
+        c(
+            "ff A_r ±{1..32}",
+            alone(&[1.0, 2.0, 4.0, 8.0, 16.0, 32.0], &["only", "A_r"]),
+            r(),
+        ),
+        c("ff A_r + paper ±{2..32}", alone(&ff, &["A_r"]), r()),
+        c(
+            "ff A_r ±{2..32} ε0.2",
+            alone(&ff, &["only", "A_r"]),
+            eps.clone(),
         ),
     ]
 }
@@ -241,72 +260,78 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if !only.is_empty() && !only.iter().any(|o| c.name.contains(o)) {
             continue;
         }
-        let rt = ResidualTask::new(&c.spec)?;
-        let base = *rt.base();
-        let own_pid = rt
-            .task()
-            .set_mse(SetName::Tuning, || base.controller(rt.task()))?;
-        let own: f64 = own_pid
-            .iter()
-            .zip(&pid_mse)
-            .map(|(o, p)| o / p)
-            .sum::<f64>()
-            / own_pid.len() as f64;
-        let per_run: Vec<Result<Vec<Vec<f64>>, String>> = (0..runs)
-            .into_par_iter()
-            .map(|k| {
-                let mut run = ResidualRun::new(&rt, &c.learner, run_seeds(1, k))
-                    .map_err(|e| e.to_string())?;
-                let refs: Vec<_> = rt.task().set(SetName::Tuning).iter().collect();
-                let mut curve = Vec::new();
-                for &until in &at {
-                    while run.done() < until {
-                        run.iterate().map_err(|e| e.to_string())?;
-                    }
-                    let ev = rt
-                        .evaluate_all(&refs, run.learner())
-                        .map_err(|e| e.to_string())?;
-                    curve.push(ev.iter().map(|e| e.mse).collect());
-                }
-                Ok(curve)
-            })
-            .collect();
-        let mut cells = Vec::new();
-        for c_idx in 0..at.len() {
-            let (mut sum, mut below, mut n) = (0.0, 0, 0);
-            for r in per_run.iter().flatten() {
-                for (m, p) in r[c_idx].iter().zip(&pid_mse) {
-                    sum += m / p;
-                    below += usize::from(m < p);
-                    n += 1;
-                }
-            }
-            cells.push(if n == 0 {
-                "failed".to_string()
-            } else {
-                format!(
-                    "{:.3} ({:.0} %)",
-                    sum / n as f64,
-                    100.0 * below as f64 / n as f64
-                )
-            });
-        }
-        let failed = per_run.iter().filter(|r| r.is_err()).count();
-        println!(
-            "| {} (own PID {:.3}){} | {} | {} | {} |",
-            c.name,
-            own,
-            if failed > 0 {
-                format!(" ({failed} failed)")
-            } else {
-                String::new()
-            },
-            c.spec.offsets.len(),
-            rt.situations_total(),
-            cells.join(" | ")
-        );
+        println!("{}", screen_row(&c, runs, &at, &pid_mse)?);
     }
     Ok(())
+}
+
+/// One candidate trained `runs` times to each of `at`: its table row.
+fn screen_row(
+    c: &Candidate,
+    runs: usize,
+    at: &[u64],
+    pid_mse: &[f64],
+) -> Result<String, Box<dyn std::error::Error>> {
+    let rt = ResidualTask::new(&c.spec)?;
+    let base = *rt.base();
+    let own_pid = rt
+        .task()
+        .set_mse(SetName::Tuning, || base.controller(rt.task()))?;
+    let own: f64 =
+        own_pid.iter().zip(pid_mse).map(|(o, p)| o / p).sum::<f64>() / own_pid.len() as f64;
+    let per_run: Vec<Result<Vec<Vec<f64>>, String>> = (0..runs)
+        .into_par_iter()
+        .map(|k| {
+            let mut run =
+                ResidualRun::new(&rt, &c.learner, run_seeds(1, k)).map_err(|e| e.to_string())?;
+            let refs: Vec<_> = rt.task().set(SetName::Tuning).iter().collect();
+            let mut curve = Vec::new();
+            for &until in at {
+                while run.done() < until {
+                    run.iterate().map_err(|e| e.to_string())?;
+                }
+                let ev = rt
+                    .evaluate_all(&refs, run.learner())
+                    .map_err(|e| e.to_string())?;
+                curve.push(ev.iter().map(|e| e.mse).collect());
+            }
+            Ok(curve)
+        })
+        .collect();
+    let mut cells = Vec::new();
+    for c_idx in 0..at.len() {
+        let (mut sum, mut below, mut n) = (0.0, 0, 0);
+        for r in per_run.iter().flatten() {
+            for (m, p) in r[c_idx].iter().zip(pid_mse) {
+                sum += m / p;
+                below += usize::from(m < p);
+                n += 1;
+            }
+        }
+        cells.push(if n == 0 {
+            "failed".to_string()
+        } else {
+            format!(
+                "{:.3} ({:.0} %)",
+                sum / n as f64,
+                100.0 * below as f64 / n as f64
+            )
+        });
+    }
+    let failed = per_run.iter().filter(|r| r.is_err()).count();
+    Ok(format!(
+        "| {} (own PID {:.3}){} | {} | {} | {} |",
+        c.name,
+        own,
+        if failed > 0 {
+            format!(" ({failed} failed)")
+        } else {
+            String::new()
+        },
+        c.spec.offsets.len(),
+        rt.situations_total(),
+        cells.join(" | ")
+    ))
 }
 
 /// `feedforward` mode: a grid of (K_v, K_a) on the tuning set with the tuned PID's gains fixed.

@@ -352,7 +352,7 @@ mod tests {
             ..TuneOptions::default()
         };
         let free = tune_within(&task, start, AntiWindup::None, &options, None).unwrap();
-        assert_eq!(free.plant_steps, cost * free.search.evaluations as u64);
+        assert_eq!(free.plant_steps, cost * free.search.evaluations);
         let budget = 6 * cost + cost / 2;
         let tight = tune_within(&task, start, AntiWindup::None, &options, Some(budget)).unwrap();
         assert_eq!(tight.plant_steps, 6 * cost, "six whole evaluations fit");

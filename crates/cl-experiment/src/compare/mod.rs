@@ -119,7 +119,7 @@ impl CompareSpec {
             acceptable_factor: 2.0,
             quick,
             shared: LearnerConfig::recommended(),
-            learners: vec![
+            learners: [
                 cl(CL, "CL, recommended", Preset::Recommended),
                 cl("cl_compact", "CL, compact", Preset::Compact),
                 cl("cl_paper", "CL, the paper's literal reading", Preset::Paper),
@@ -128,31 +128,10 @@ impl CompareSpec {
                     "CL, sample-efficient (replay, finer position features)",
                     Preset::SampleEfficient,
                 ),
-                LearnerMethod::new(
-                    CL_PID_CORRECTOR,
-                    "CL correcting the tuned PID (offsets 0, ±0.25 … ±2 V)",
-                    Learning::ClResidual(
-                        LearnerConfig::recommended(),
-                        Box::new(ResidualSpec::corrector()),
-                    ),
-                    1,
-                )
-                .with_choosing_steps(TUNED_STEPS + SCREEN_STEPS),
-                LearnerMethod::new(
-                    CL_PID_FEEDFORWARD_CORRECTOR,
-                    "CL correcting the tuned PID + reference feedforward (offsets 0, ±0.25 … ±2 V)",
-                    Learning::ClResidual(
-                        LearnerConfig::recommended(),
-                        Box::new(ResidualSpec::feedforward_corrector()),
-                    ),
-                    1,
-                )
-                .with_choosing_steps(
-                    TUNED_STEPS
-                        + Feedforward::TUNED_STEPS
-                        + SCREEN_STEPS
-                        + FEEDFORWARD_SCREEN_STEPS,
-                ),
+            ]
+            .into_iter()
+            .chain(correctors())
+            .chain([
                 cl_budget(5),
                 q(1),
                 q(5),
@@ -166,11 +145,41 @@ impl CompareSpec {
                 .with_choosing_steps(tuning::grid_steps(&task, |l| {
                     matches!(l, Learning::Sarsa(_))
                 })),
-            ],
+            ])
+            .collect(),
             fixed: Fixed::standard(),
             bound: Some(RHC_EXACT.into()),
         }
     }
+}
+
+/// The CL learners correcting the tuned PID, without and with its feedforward, with the plant steps of their choice:
+/// the PID's tuning, the feedforward's grid and the screens of docs/experiments.md.
+fn correctors() -> [LearnerMethod; 2] {
+    let corrector = |name: &str, label: &str, spec| {
+        LearnerMethod::new(
+            name,
+            label,
+            Learning::ClResidual(LearnerConfig::recommended(), Box::new(spec)),
+            1,
+        )
+    };
+    [
+        corrector(
+            CL_PID_CORRECTOR,
+            "CL correcting the tuned PID (offsets 0, ±0.25 … ±2 V)",
+            ResidualSpec::corrector(),
+        )
+        .with_choosing_steps(TUNED_STEPS + SCREEN_STEPS),
+        corrector(
+            CL_PID_FEEDFORWARD_CORRECTOR,
+            "CL correcting the tuned PID + reference feedforward (offsets 0, ±0.25 … ±2 V)",
+            ResidualSpec::feedforward_corrector(),
+        )
+        .with_choosing_steps(
+            TUNED_STEPS + Feedforward::TUNED_STEPS + SCREEN_STEPS + FEEDFORWARD_SCREEN_STEPS,
+        ),
+    ]
 }
 
 impl CompareSpec {
