@@ -130,6 +130,21 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_reference_acceleration_is_the_backward_difference_and_a_reset_forgets_it() {
+        let mut t = ErrorTracker::new(0.05, true, &IntegralConfig::recommended());
+        let at = |omega| RefPoint { theta: 0.0, omega };
+        let first = t.observe(at(1.0), 0.0, 0.0);
+        assert_eq!(
+            (first.reference_velocity, first.reference_acceleration),
+            (1.0, 0.0)
+        );
+        let next = t.observe(at(1.5), 0.0, 0.0);
+        assert!((next.reference_acceleration - 10.0).abs() < 1e-12);
+        t.reset();
+        assert_eq!(t.observe(at(3.0), 0.0, 0.0).reference_acceleration, 0.0);
+    }
+
+    #[test]
     fn wrap_table() {
         let cases = [
             (0.0, 0.0),

@@ -353,4 +353,28 @@ mod tests {
             assert_eq!(sarsa.learning, Learning::Sarsa(SarsaTuning::CHOSEN));
         }
     }
+
+    #[test]
+    fn the_long_row_follows_cl_at_5x_and_the_correctors_count_their_choice() {
+        let spec = CompareSpec::new(false);
+        assert!(spec.learners.iter().all(|m| m.name != "cl_20x"));
+        let long = spec.clone().with_long();
+        let names: Vec<&str> = long.learners.iter().map(|m| m.name.as_str()).collect();
+        let at = names.iter().position(|n| *n == "cl_5x").unwrap();
+        assert_eq!(names[at + 1], "cl_20x");
+        assert_eq!(long.learners.len(), spec.learners.len() + 1);
+        let steps = |name| {
+            spec.learners
+                .iter()
+                .find(|m| m.name == name)
+                .unwrap()
+                .choosing_steps
+                .unwrap()
+        };
+        assert!(steps(CL_PID_FEEDFORWARD_CORRECTOR) > steps(CL_PID_CORRECTOR));
+        assert!(steps(CL_PID_CORRECTOR) > TUNED_STEPS);
+        for m in &spec.learners {
+            assert_eq!(m.learning.is_cl(), m.name.starts_with("cl"), "{}", m.name);
+        }
+    }
 }

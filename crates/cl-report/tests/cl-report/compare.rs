@@ -13,7 +13,7 @@ fn tiny() -> CompareSpec {
     spec.iterations = 1_000;
     spec.checkpoints = 2;
     spec.fixed
-        .retain(|f| ["relay_pid", "rhc_held"].contains(&f.name.as_str()));
+        .retain(|f| ["relay_pid", "tuned_pid_feedforward", "rhc_held"].contains(&f.name.as_str()));
     spec.bound = Some("rhc_held".into());
     spec
 }
@@ -38,11 +38,15 @@ fn every_method_has_a_row_and_the_result_does_not_depend_on_the_thread_count() {
         [
             ZN_PID,
             "relay_pid",
+            "tuned_pid_feedforward",
             "rhc_held",
             CL,
             "cl_compact",
             "cl_paper",
             "cl_sample_efficient",
+            "cl_pid_corrector",
+            "cl_pid_ff_corrector",
+            "cl_5x",
             "q_1x",
             "q_5x",
             "q_20x",
@@ -57,6 +61,31 @@ fn every_method_has_a_row_and_the_result_does_not_depend_on_the_thread_count() {
     );
     let q20 = c.method("q_20x").unwrap();
     assert_eq!(q20.iterations, Some(20_000));
+    assert_eq!(q20.plant_steps.per_run, 20_000);
+    let q_grid = 30 * 10 * (50_000 + 5_238);
+    assert_eq!(q20.plant_steps.choosing, Some(q_grid));
+    assert_eq!(
+        c.method("relay_pid").unwrap().plant_steps.choosing,
+        Some(400)
+    );
+    assert_eq!(pid.plant_steps.choosing, Some(6_400));
+    assert_eq!(c.method(CL).unwrap().plant_steps.choosing, None);
+    // Without `tuned_pid`, the best CL row is set against the PID with feedforward only.
+    let against = &c.headline.against_pids;
+    assert_eq!(against.len(), 1, "{against:?}");
+    assert_eq!(against[0].pid, "tuned_pid_feedforward");
+    let best = c
+        .methods
+        .iter()
+        .filter(|m| m.name.starts_with("cl"))
+        .min_by(|a, b| {
+            a.tuning_mean_ratio
+                .unwrap()
+                .total_cmp(&b.tuning_mean_ratio.unwrap())
+        })
+        .unwrap();
+    assert_eq!(against[0].method, best.name);
+    assert!(c.headline.text.contains("Against `tuned_pid_feedforward`"));
     assert_eq!(q20.memory.kind, MemoryKind::Cells);
     assert_eq!(q20.memory.count, 362_032);
     let curve = q20.curve.as_ref().unwrap();
