@@ -12,6 +12,7 @@ mod external;
 mod fixed;
 mod method;
 mod outcome;
+mod residual;
 mod train;
 pub mod tuning;
 
@@ -24,15 +25,21 @@ use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::held_out::BootstrapRecord;
 use arm_task::config::TaskConfig;
 use arm_task::error::{BenchError, chain};
+use arm_task::feedforward::Feedforward;
 use arm_task::preset::Preset;
 use arm_task::reference::SetName;
+use arm_task::residual::{FEEDFORWARD_SCREEN_STEPS, ResidualSpec, SCREEN_STEPS, TUNED_STEPS};
 use arm_task::task::{Evaluation, Task};
 
 pub use external::{EXTERNAL_FORMAT, ExternalMethod};
-pub use fixed::{Fixed, FixedKind, RHC_EXACT};
-pub use method::{FixedMethod, LearnerMethod, Learning, Memory, MemoryKind, ZN_PID, ZnPid};
+pub use fixed::{Fixed, FixedKind, RHC_EXACT, TUNED_PID, TUNED_PID_50K, TUNED_PID_FEEDFORWARD};
+pub use method::{
+    FixedEvaluation, FixedMethod, LearnerMethod, Learning, Memory, MemoryKind, PlantSteps, ZN_PID,
+    ZnPid,
+};
 pub use outcome::{
-    COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult, Origin,
+    AgainstPid, COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult,
+    Origin,
 };
 pub use train::{LearnerRun, checkpoints, process_cpu_seconds, thread_cpu_seconds, train};
 
@@ -66,6 +73,12 @@ pub struct CompareSpec {
 /// Name of the recommended CL learner in the comparison.
 pub const CL: &str = "cl";
 
+/// Name of the CL learner correcting the tuned PID ([`ResidualSpec::corrector`]).
+pub const CL_PID_CORRECTOR: &str = "cl_pid_corrector";
+
+/// Name of the CL learner correcting the tuned PID with feedforward ([`ResidualSpec::feedforward_corrector`]).
+pub const CL_PID_FEEDFORWARD_CORRECTOR: &str = "cl_pid_ff_corrector";
+
 impl CompareSpec {
     /// The comparison of the paper's task: 10 runs of 50 000 iterations (or 3 of 10 000 with `quick`), the CL
     /// learner (recommended, compact, the paper's literal reading, and sample-efficient on its own task), Q-learning at 1, 5 and 20 times the budget and SARSA(λ), each with its chosen parameters.
@@ -79,11 +92,21 @@ impl CompareSpec {
         let cl = |name: &str, label: &str, preset| {
             LearnerMethod::new(name, label, Learning::preset(preset, &task), 1)
         };
+        let q_grid = tuning::grid_steps(&task, |l| matches!(l, Learning::Q(_)));
         let q = |factor: u64| {
             LearnerMethod::new(
                 &format!("q_{factor}x"),
                 &format!("tabular Q-learning, {factor}× budget"),
                 Learning::Q(QTuning::CHOSEN),
+                factor,
+            )
+            .with_choosing_steps(q_grid)
+        };
+        let cl_budget = |factor: u64| {
+            LearnerMethod::new(
+                &format!("cl_{factor}x"),
+                &format!("CL, recommended, {factor}× budget"),
+                Learning::preset(Preset::Recommended, &task),
                 factor,
             )
         };
@@ -96,7 +119,7 @@ impl CompareSpec {
             acceptable_factor: 2.0,
             quick,
             shared: LearnerConfig::recommended(),
-            learners: vec![
+            learners: [
                 cl(CL, "CL, recommended", Preset::Recommended),
                 cl("cl_compact", "CL, compact", Preset::Compact),
                 cl("cl_paper", "CL, the paper's literal reading", Preset::Paper),
@@ -105,6 +128,11 @@ impl CompareSpec {
                     "CL, sample-efficient (replay, finer position features)",
                     Preset::SampleEfficient,
                 ),
+            ]
+            .into_iter()
+            .chain(correctors())
+            .chain([
+                cl_budget(5),
                 q(1),
                 q(5),
                 q(20),
@@ -113,11 +141,66 @@ impl CompareSpec {
                     "SARSA(λ), tile coding",
                     Learning::Sarsa(SarsaTuning::CHOSEN),
                     1,
-                ),
-            ],
+                )
+                .with_choosing_steps(tuning::grid_steps(&task, |l| {
+                    matches!(l, Learning::Sarsa(_))
+                })),
+            ])
+            .collect(),
             fixed: Fixed::standard(),
             bound: Some(RHC_EXACT.into()),
         }
+    }
+}
+
+/// The CL learners correcting the tuned PID, without and with its feedforward, with the plant steps of their choice:
+/// the PID's tuning, the feedforward's grid and the screens of docs/experiments.md.
+fn correctors() -> [LearnerMethod; 2] {
+    let corrector = |name: &str, label: &str, spec| {
+        LearnerMethod::new(
+            name,
+            label,
+            Learning::ClResidual(LearnerConfig::recommended(), Box::new(spec)),
+            1,
+        )
+    };
+    [
+        corrector(
+            CL_PID_CORRECTOR,
+            "CL correcting the tuned PID (offsets 0, ±0.25 … ±2 V)",
+            ResidualSpec::corrector(),
+        )
+        .with_choosing_steps(TUNED_STEPS + SCREEN_STEPS),
+        corrector(
+            CL_PID_FEEDFORWARD_CORRECTOR,
+            "CL correcting the tuned PID + reference feedforward (offsets 0, ±0.25 … ±2 V)",
+            ResidualSpec::feedforward_corrector(),
+        )
+        .with_choosing_steps(
+            TUNED_STEPS + Feedforward::TUNED_STEPS + SCREEN_STEPS + FEEDFORWARD_SCREEN_STEPS,
+        ),
+    ]
+}
+
+impl CompareSpec {
+    /// The comparison with the long row too: CL at 20 × the budget (ten runs of a million iterations, some
+    /// minutes of CPU; `cl-bench compare --long`).
+    pub fn with_long(mut self) -> Self {
+        let at = self
+            .learners
+            .iter()
+            .position(|m| m.name == "cl_5x")
+            .map_or(self.learners.len(), |i| i + 1);
+        self.learners.insert(
+            at,
+            LearnerMethod::new(
+                "cl_20x",
+                "CL, recommended, 20× budget",
+                Learning::preset(Preset::Recommended, &self.task),
+                20,
+            ),
+        );
+        self
     }
 }
 
@@ -159,13 +242,14 @@ pub fn compare(
         .iter()
         .map(|m| {
             let clock = train::ProcessClock::start();
-            let evaluations = m.evaluate(&task, SetName::Test)?;
-            Ok((evaluations, clock.seconds()))
+            let evaluated = m.evaluate(&task, SetName::Test)?;
+            Ok((evaluated, clock.seconds()))
         })
         .collect::<Result<Vec<_>, BenchError>>()?;
-    let pid_mse: Vec<f64> = fixed_runs[0].0.iter().map(|e| e.mse).collect();
+    let pid_mse: Vec<f64> = fixed_runs[0].0.evaluations.iter().map(|e| e.mse).collect();
     let tuning_pid: Vec<f64> = zn
         .evaluate(&task, SetName::Tuning)?
+        .evaluations
         .iter()
         .map(|e| e.mse)
         .collect();
@@ -192,8 +276,8 @@ pub fn compare(
     let bootstrap = BootstrapRecord::new(spec.seed);
     let b = bootstrap.bootstrap()?;
     let mut assembly = outcome::Assembly::new(spec, pid_mse, tuning_pid, &b);
-    for (m, (evaluations, seconds)) in all_fixed.iter().zip(fixed_runs) {
-        assembly.fixed(*m, evaluations, seconds)?;
+    for (m, (evaluated, seconds)) in all_fixed.iter().zip(fixed_runs) {
+        assembly.fixed(*m, evaluated, seconds)?;
     }
     let mut learner_runs = learner_runs.into_iter();
     for method in &spec.learners {
@@ -267,6 +351,30 @@ mod tests {
             assert_eq!(q, [(1, &chosen), (5, &chosen), (20, &chosen)]);
             let sarsa = spec.learners.iter().find(|m| m.name == "sarsa").unwrap();
             assert_eq!(sarsa.learning, Learning::Sarsa(SarsaTuning::CHOSEN));
+        }
+    }
+
+    #[test]
+    fn the_long_row_follows_cl_at_5x_and_the_correctors_count_their_choice() {
+        let spec = CompareSpec::new(false);
+        assert!(spec.learners.iter().all(|m| m.name != "cl_20x"));
+        let long = spec.clone().with_long();
+        let names: Vec<&str> = long.learners.iter().map(|m| m.name.as_str()).collect();
+        let at = names.iter().position(|n| *n == "cl_5x").unwrap();
+        assert_eq!(names[at + 1], "cl_20x");
+        assert_eq!(long.learners.len(), spec.learners.len() + 1);
+        let steps = |name| {
+            spec.learners
+                .iter()
+                .find(|m| m.name == name)
+                .unwrap()
+                .choosing_steps
+                .unwrap()
+        };
+        assert!(steps(CL_PID_FEEDFORWARD_CORRECTOR) > steps(CL_PID_CORRECTOR));
+        assert!(steps(CL_PID_CORRECTOR) > TUNED_STEPS);
+        for m in &spec.learners {
+            assert_eq!(m.learning.is_cl(), m.name.starts_with("cl"), "{}", m.name);
         }
     }
 }
