@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::held_out::{self, BootstrapRecord, HeldOutRun, SetReport};
 use arm_task::config::{ProtocolConfig, TaskConfig, validate_learner};
 use arm_task::error::BenchError;
-use arm_task::limits::{MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_RUNS, count_in};
+use arm_task::limits::{MAX_ITERATIONS, MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_RUNS, count_in};
 use arm_task::reference::{SeedSequence, SetName};
 
 /// The `format` of a cell file.
@@ -126,12 +126,23 @@ impl SweepSpec {
             p.runs = r;
         }
         if let Some(i) = self.iterations {
+            count_in("iterations", i, 1, MAX_ITERATIONS)?;
             p.iterations = i;
             p.checkpoint_every = p.checkpoint_every.min(i);
             p.reward_window = p.reward_window.min(i);
         }
         p.seed = self.seeds.first;
-        p.validate()?;
+        // The preset's other fields are not the specification's: what they refuse, its `iterations` set.
+        p.validate().map_err(|e| match e {
+            BenchError::Config { field, allowed, .. } if field.starts_with("protocol.") => {
+                BenchError::config(
+                    "iterations",
+                    p.iterations,
+                    format!("{allowed} (`{field}` of the preset, with these iterations)"),
+                )
+            }
+            e => e,
+        })?;
         Ok(p)
     }
 

@@ -148,7 +148,7 @@ fn bad_specifications_name_the_field() {
         (SPEC.replace("runs = 2", "runs = 0"), "runs"),
         (
             SPEC.replace("iterations = 400", "iterations = 0"),
-            "protocol.iterations",
+            "iterations",
         ),
     ];
     for (text, field) in cases {

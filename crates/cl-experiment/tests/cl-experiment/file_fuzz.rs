@@ -30,6 +30,9 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// An edit of a file's JSON value, for the regression tests.
+type JsonEdit = fn(&mut serde_json::Value);
+
 /// Whether `v` is an MSE a run can give.
 fn mse(v: f64) -> bool {
     v.is_finite() && v >= 0.0
@@ -390,7 +393,7 @@ fn a_cell_file_of_another_cell_is_refused_naming_the_file() {
 #[test]
 fn a_kept_result_with_a_negative_mse_is_refused_naming_the_field() {
     let f = finished();
-    let cases: [(&str, fn(&mut serde_json::Value)); 3] = [
+    let cases: [(&str, JsonEdit); 3] = [
         ("summary.mse", |v| v["summary"]["mse"] = (-1.3e-83).into()),
         ("summary.test_mse[1]", |v| {
             v["summary"]["test_mse"][1] = (-2.0).into()
@@ -442,7 +445,7 @@ fn an_external_row_that_would_show_wrong_is_refused_naming_the_field() {
     let tuning = ours.tuning.as_ref().unwrap();
     let dir = scratch("external-row");
     let path = dir.join("method.json");
-    let cases: [(&str, fn(&mut serde_json::Value)); 6] = [
+    let cases: [(&str, JsonEdit); 6] = [
         ("curve[8].steps", |v| v["curve"][8]["steps"] = 1.into()),
         ("curve[9].steps", |v| v["curve"][9]["steps"] = 50_001.into()),
         ("curve[0].runs", |v| {

@@ -116,7 +116,7 @@ fn overrides(task: bool) -> impl Strategy<Value = toml::Table> {
 
 fn name() -> impl Strategy<Value = String> {
     prop_oneof![
-        6 => "[a-z][a-z0-9_-]{0,8}",
+        30 => "[a-z][a-z0-9_-]{0,8}",
         1 => Just(String::new()),
         1 => "[a-z./ |é]{1,6}",
         1 => "[a-z]{65,70}",
@@ -126,17 +126,26 @@ fn name() -> impl Strategy<Value = String> {
 fn preset() -> impl Strategy<Value = Value> {
     let names: Vec<Value> = Preset::ALL
         .iter()
-        .map(|p| Value::String(p.flag_name().to_string()))
+        .map(|p| {
+            Value::String(
+                serde_json::to_value(p)
+                    .unwrap()
+                    .as_str()
+                    .unwrap()
+                    .to_string(),
+            )
+        })
         .collect();
     prop_oneof![
-        6 => proptest::sample::select(names),
+        30 => proptest::sample::select(names),
         1 => Just(Value::String("no-such-preset".into())),
         1 => Just(Value::Integer(3)),
     ]
 }
 
 fn learner() -> impl Strategy<Value = Value> {
-    (name(), preset(), overrides(false)).prop_map(|(name, preset, overrides)| {
+    let overrides = prop_oneof![1 => Just(toml::Table::new()), 1 => overrides(false)];
+    (name(), preset(), overrides).prop_map(|(name, preset, overrides)| {
         let mut t = toml::Table::new();
         t.insert("name".into(), Value::String(name));
         t.insert("preset".into(), preset);
@@ -149,7 +158,7 @@ fn learner() -> impl Strategy<Value = Value> {
 
 fn count() -> impl Strategy<Value = Value> {
     prop_oneof![
-        4 => (1i64..4).prop_map(Value::Integer),
+        20 => (1i64..4).prop_map(Value::Integer),
         1 => Just(Value::Integer(0)),
         1 => Just(Value::Integer(-1)),
         1 => Just(Value::Integer(10_001)),
@@ -161,22 +170,22 @@ fn count() -> impl Strategy<Value = Value> {
 /// A generated specification as TOML text.
 fn spec() -> impl Strategy<Value = String> {
     (
-        prop_oneof![4 => Just("quick"), 1 => Just("paper"), 1 => Just("other")],
+        prop_oneof![16 => Just("quick"), 2 => Just("paper"), 1 => Just("other")],
         proptest::option::of(count()),
         proptest::option::of(prop_oneof![
-            Just(Value::Integer(2)),
-            Just(Value::Integer(0)),
-            Just(Value::Integer(i64::MAX)),
-            (1i64..2_000).prop_map(Value::Integer)
+            2 => Just(Value::Integer(2)),
+            1 => Just(Value::Integer(0)),
+            1 => Just(Value::Integer(i64::MAX)),
+            12 => (1i64..2_000).prop_map(Value::Integer)
         ]),
         prop_oneof![
-            Just(Value::Integer(0)),
-            Just(Value::Integer(i64::MAX)),
-            Just(Value::Integer(-3)),
-            (0i64..100).prop_map(Value::Integer)
+            1 => Just(Value::Integer(0)),
+            1 => Just(Value::Integer(i64::MAX)),
+            1 => Just(Value::Integer(-3)),
+            12 => (0i64..100).prop_map(Value::Integer)
         ],
         count(),
-        proptest::collection::vec(learner(), 0..4),
+        prop_oneof![1 => Just(Vec::new()), 8 => proptest::collection::vec(learner(), 1..4)],
         proptest::option::weighted(0.3, overrides(true)),
     )
         .prop_map(
@@ -202,11 +211,14 @@ fn spec() -> impl Strategy<Value = String> {
         )
 }
 
+/// The fields of a specification an error may name (`learners × seeds.count` for the number of cells).
+const SPEC_FIELDS: [&str; 5] = ["runs", "iterations", "seeds.", "learners", "task"];
+
 /// Reads `text` as a specification and starts its first cell: `Err` for a refusal, with its message.
 fn drive(text: &str) -> Result<(), String> {
     let spec = SweepSpec::from_toml(text).map_err(|e| match &e {
-        BenchError::Config { field, .. } if field.is_empty() => {
-            format!("a field without a name: {e}")
+        BenchError::Config { field, .. } if !SPEC_FIELDS.iter().any(|f| field.starts_with(f)) => {
+            format!("a field without a name in the specification: {e}")
         }
         _ => arm_task::error::chain(&e),
     })?;
@@ -336,4 +348,46 @@ proptest! {
 fn the_documented_specification_starts_its_cells() {
     let text = "protocol = \"quick\"\nseeds = { first = 1, count = 2 }\n[[learners]]\nname = \"cl\"\npreset = \"paper\"\n";
     assert_eq!(drive(text), Ok(()));
+}
+
+/// The generator reaches valid specifications, not only refusals: the target would otherwise test the first check.
+#[test]
+fn the_generated_specifications_are_valid_often_enough() {
+    use proptest::strategy::ValueTree;
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let valid = (0..200)
+        .filter(|_| {
+            let t = spec().new_tree(&mut runner).unwrap().current();
+            let d = drive(&t);
+            if std::env::var("SHOW").is_ok() {
+                eprintln!("{d:?}\n{t}");
+            }
+            d.is_ok()
+        })
+        .count();
+    assert!(
+        valid >= 20,
+        "{valid} of 200 generated specifications are valid"
+    );
+}
+
+/// Found by `generated_specifications_start_their_cells_or_name_the_field`: `iterations = 0` in a specification was
+/// refused as `protocol.iterations`, a field the specification does not have; so was a count of iterations that the
+/// preset's reward window or checkpoints do not divide into few enough parts.
+#[test]
+fn a_bad_iterations_is_refused_naming_the_specifications_field() {
+    for (iterations, preset) in [
+        (0u64, "quick"),
+        (1_000_000_000, "paper"),
+        (u64::MAX, "quick"),
+    ] {
+        let text = format!(
+            "protocol = \"{preset}\"\niterations = {}\nseeds = {{ first = 1, count = 1 }}\n[[learners]]\nname = \"cl\"\npreset = \"paper\"\n",
+            iterations.min(i64::MAX as u64)
+        );
+        let Err(BenchError::Config { field, .. }) = SweepSpec::from_toml(&text) else {
+            panic!("{iterations}: accepted");
+        };
+        assert_eq!(field, "iterations", "{iterations} under {preset}");
+    }
 }
