@@ -104,7 +104,7 @@ class ArmTracking(gym.Env):
     def step(self, action):
         """Holds the action's voltage for one control period (50 ms)."""
         if self.continuous:
-            volt = self._limit * float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+            volt = self._limit * continuous_fraction(action)
             obs, reward, truncated, error, theta = self._core.step(volt)
         else:
             index = action_index(action, len(self._voltages))
@@ -113,6 +113,18 @@ class ArmTracking(gym.Env):
         self._k += 1
         info = {"time": self._k * self._period, "theta": theta, "position_error": error, "volt": volt}
         return np.array(obs), reward, False, truncated, info
+
+
+def continuous_fraction(action: Any) -> float:
+    """The one number of a continuous action (a number or a 1-element array, as ``Box(1,)`` samples give it); an
+    empty or longer array, or what is not a number, is a ``ValueError``/``TypeError`` naming the action."""
+    try:
+        values = np.asarray(action, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"action = {action!r} is invalid: must be one number (a fraction of the voltage limit)") from e
+    if values.size != 1:
+        raise ValueError(f"action = {action!r} is invalid: must be one number, not {values.size}")
+    return float(values[0])
 
 
 def action_index(action: Any, count: int) -> Any:

@@ -222,3 +222,13 @@ def test_an_action_out_of_range_is_refused_by_learn_naming_it(action):
     learner = Learner([("x", 2, 0.0, 1.0)], ["a", "b"])
     with pytest.raises(cl_control.LearnError, match=f"action index {action} is out of range: the problem has 2 actions"):
         learner.learn([0.2], action, 1.0, [0.7])
+
+
+@pytest.mark.parametrize("action", [np.array([]), np.array([0.1, 0.2]), [], "x"])
+def test_a_continuous_action_that_is_not_one_number_is_refused(action):
+    # Found by test_generated_episodes_run_or_are_refused: an empty array was an IndexError, and of two numbers the
+    # first was applied silently.
+    env = ArmTracking(continuous=True)
+    env.reset(seed=1)
+    with pytest.raises((ValueError, TypeError), match="action = .* is invalid: must be one number"):
+        env.step(action)
