@@ -332,6 +332,21 @@ fn the_unmutated_files_are_read_back() {
     usable(&f.run, &f.task).unwrap();
     let (_, m) = dqn();
     assert_eq!(m.method, "dqn");
+    // Every committed external file passes the checks against the comparison it was made for.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results/deep-rl");
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|x| x == "json") {
+            let e = ExternalMethod::read(&path).unwrap();
+            let t = e.tuning.as_ref().unwrap();
+            e.check(
+                (&e.test.reference_seeds, Some(&e.test.pid_mse)),
+                (&t.reference_seeds, Some(&t.pid_mse)),
+                &["cl"],
+            )
+            .unwrap();
+        }
+    }
     let (_, report) = sweep();
     assert_eq!(report.learners.len(), 1);
 }
