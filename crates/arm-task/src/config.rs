@@ -16,7 +16,8 @@ use crate::limits::{
     MAX_EVAL_INTEGRATION_STEPS, MAX_EVAL_SEGMENTS, MAX_EVAL_STEPS, MAX_EVALUATIONS, MAX_FEATURES,
     MAX_INTEGRAL_PARAMETER, MAX_ITERATIONS, MAX_REWARD_WINDOWS, MAX_RUNS, MAX_SEGMENT_DURATION,
     MAX_SET_REFERENCES, MAX_STEEPNESS, MAX_SUBSTEPS, MAX_VOLTAGE, MIN_CONTROL_PERIOD,
-    MIN_DETECTOR_SPAN, MIN_STEEPNESS, compact, count_in, in_range, num, positive_at_most,
+    MIN_DETECTOR_SPAN, MIN_STEEPNESS, MIN_VOLTAGE, compact, count_in, in_range, num,
+    positive_at_most,
 };
 use crate::observe::IntegralConfig;
 use crate::reference::{ReferenceConfig, ReferenceSets, SeedSequence};
@@ -463,7 +464,13 @@ impl TaskConfig {
     /// [`BenchError::Config`] naming the first field out of range.
     pub fn validate(&self) -> Result<(), BenchError> {
         self.validate_timing()?;
-        positive_at_most("task.voltage_limit", self.voltage_limit, MAX_VOLTAGE, " V")?;
+        in_range(
+            "task.voltage_limit",
+            self.voltage_limit,
+            MIN_VOLTAGE,
+            MAX_VOLTAGE,
+            " V",
+        )?;
         count_in("task.actions", u64::from(self.actions), 2, 256)?;
         validate_reference("task.reference", &self.reference, self)?;
         if let Some(t) = &self.training_reference {

@@ -22,6 +22,9 @@ pub const MIN_CONTROL_PERIOD: f64 = 1e-4;
 pub const MAX_CONTROL_PERIOD: f64 = 10.0;
 /// Most integration steps per control period.
 pub const MAX_SUBSTEPS: f64 = 1e6;
+/// Least voltage limit, V: below it the action voltages of a subnormal limit round to one value (and their labels
+/// repeat), which the learner's problem refuses.
+pub const MIN_VOLTAGE: f64 = 1e-3;
 /// Largest voltage limit, V.
 pub const MAX_VOLTAGE: f64 = 1e4;
 /// Least steepness of a reference transition, 1/s.

@@ -391,3 +391,19 @@ fn a_bad_iterations_is_refused_naming_the_specifications_field() {
         assert_eq!(field, "iterations", "{iterations} under {preset}");
     }
 }
+
+/// Found by `generated_specifications_start_their_cells_or_name_the_field`: a subnormal `task.voltage_limit` passed
+/// the checks and failed when the task was built (the actions' voltages, and so their labels, were all one), after
+/// the sweep had claimed its output directory; it is refused naming the field, as by `train --config`.
+#[test]
+fn a_voltage_limit_whose_actions_are_one_voltage_is_refused_naming_it() {
+    for limit in ["5e-324", "1e-300", "0.0009"] {
+        let text = format!(
+            "protocol = \"quick\"\nseeds = {{ first = 1, count = 1 }}\n[[learners]]\nname = \"cl\"\npreset = \"paper\"\n[task]\nvoltage_limit = {limit}\n"
+        );
+        let Err(BenchError::Config { field, .. }) = SweepSpec::from_toml(&text) else {
+            panic!("{limit}: accepted");
+        };
+        assert_eq!(field, "task.voltage_limit", "{limit}");
+    }
+}
