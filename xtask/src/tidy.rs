@@ -9,8 +9,9 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 12] = [
+pub const LIBRARY_CRATES: [&str; 14] = [
     "control-traits",
+    "learning-task",
     "cl-stats",
     "cl-core",
     "plant-dcmotor",
@@ -22,6 +23,7 @@ pub const LIBRARY_CRATES: [&str; 12] = [
     "cl-report",
     "cl-bench",
     "eval-stats",
+    "task-pendulum",
 ];
 
 /// The crates that depend on no other project crate.
@@ -32,9 +34,12 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
     match krate {
         "cl-core" => &["cl-stats"],
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
+        // The task interface and the one training loop: no plant, no harness.
+        "learning-task" => &["control-traits", "cl-core"],
         "arm-task" => &[
             "cl-core",
             "control-traits",
+            "learning-task",
             "plant-dcmotor",
             "ctrl-pid",
             "ctrl-rhc",
@@ -45,6 +50,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "arm-task",
             "cl-core",
             "control-traits",
+            "learning-task",
             "plant-dcmotor",
             "ctrl-pid",
             "eval-stats",
@@ -52,6 +58,15 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
         ],
         // The figures and Markdown: the only crate with `plotters` and the font.
         "cl-report" => &["arm-task", "cl-experiment", "eval-stats"],
+        // A user's task on top of the harness (its tests use a baseline learner as a user's agent).
+        "task-pendulum" => &[
+            "learning-task",
+            "control-traits",
+            "cl-core",
+            "arm-task",
+            "cl-experiment",
+            "rl-baselines",
+        ],
         // The command: the only crate with `clap`, `indicatif` and `signal-hook`.
         "cl-bench" => &["arm-task", "cl-experiment", "cl-report", "cl-core"],
         // The leaves, and xtask, which drives cargo and links no project crate.
@@ -67,6 +82,73 @@ pub const CONFINED_DEPENDENCIES: [(&str, &str); 4] = [
     ("indicatif", "cl-bench"),
     ("signal-hook", "cl-bench"),
 ];
+
+/// The harness crates: their source files stay within [`MAX_FILE_LINES`] lines (the code map stays readable).
+pub const HARNESS_CRATES: [&str; 6] = [
+    "learning-task",
+    "arm-task",
+    "cl-experiment",
+    "cl-report",
+    "cl-bench",
+    "task-pendulum",
+];
+
+/// The most lines a source file of a harness crate may have.
+pub const MAX_FILE_LINES: usize = 600;
+
+/// Source files of the harness crates allowed above [`MAX_FILE_LINES`] while they are being split along their
+/// seams; remove an entry when its file is split (a listed file that fits is reported, so the list only shrinks).
+pub const LONG_FILE_EXCEPTIONS: [&str; 2] = [
+    "crates/arm-task/src/config.rs",
+    "crates/cl-report/src/markdown.rs",
+];
+
+/// The violations of the file-length limit among `files` (each a path relative to the root and its line count).
+pub fn long_files(files: &[(String, usize)]) -> Vec<Violation> {
+    let mut out = Vec::new();
+    for (path, lines) in files {
+        let excepted = LONG_FILE_EXCEPTIONS.contains(&path.as_str());
+        if *lines > MAX_FILE_LINES && !excepted {
+            out.push(Violation {
+                manifest: path.clone(),
+                message: format!(
+                    "{lines} lines, above the harness crates' limit of {MAX_FILE_LINES}: split it along its seams"
+                ),
+            });
+        } else if *lines <= MAX_FILE_LINES && excepted {
+            out.push(Violation {
+                manifest: path.clone(),
+                message: format!(
+                    "{lines} lines, within the limit: remove it from LONG_FILE_EXCEPTIONS in xtask/src/tidy.rs"
+                ),
+            });
+        }
+    }
+    out
+}
+
+/// Every `.rs` file under `dir`, relative to `root`, with its line count, in path order.
+fn rust_files(root: &Path, dir: &Path, out: &mut Vec<(String, usize)>) -> Result<()> {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .with_context(|| format!("listing {}", dir.display()))?
+        .collect::<Result<_, _>>()?;
+    entries.sort_by_key(|e| e.path());
+    for entry in entries {
+        let path = entry.path();
+        if path.is_dir() {
+            rust_files(root, &path, out)?;
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let relative = path.strip_prefix(root).unwrap_or(&path);
+            out.push((
+                relative.to_string_lossy().replace('\\', "/"),
+                text.lines().count(),
+            ));
+        }
+    }
+    Ok(())
+}
 
 /// One broken invariant.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -229,6 +311,15 @@ pub fn check(root: &Path) -> Result<Vec<Violation>> {
             });
         }
     }
+    // The harness crates' source files stay short.
+    let mut files = Vec::new();
+    for krate in HARNESS_CRATES {
+        let src = root.join("crates").join(krate).join("src");
+        if src.is_dir() {
+            rust_files(root, &src, &mut files)?;
+        }
+    }
+    violations.extend(long_files(&files));
     // Every crate directory must be one the checks know about.
     for entry in std::fs::read_dir(root.join("crates")).context("listing crates/")? {
         let name = entry?.file_name().to_string_lossy().into_owned();

@@ -1,6 +1,7 @@
 //! Any plant as a learning task: [`ControlTask`] ties a [`Plant`] to the learner's [`Problem`], with the caller's
 //! mapping from observations to detector values, the caller's reward and, for an episodic task, which observations
-//! are terminal; [`Episode`] is the training loop of an agent of situations and [`run_controller`] the one
+//! are terminal; [`ClAgent`] is the CL learner as an agent (of situations, and as the one training loop
+//! [`learning_task::Run`] drives it), [`Greedy`] and [`ClPolicy`] its greedy policy, and [`run_controller`] the one
 //! evaluation loop.
 //!
 //! One step is one control period: the controller (or the agent) sees the observation at t_k, the plant holds the
@@ -14,6 +15,8 @@ use std::sync::Arc;
 use cl_core::{GreedyMemo, LearnError, Learner, Problem, ProblemError, Situation};
 use control_traits::{Agent, Controller, End, Plant, Transition};
 use rand::Rng;
+
+pub use learning_task::{Step, StepError};
 
 use crate::rng::BenchRng;
 
@@ -223,6 +226,72 @@ impl<R: Rng> Agent<Situation> for ClAgent<R> {
     }
 }
 
+/// The CL learner as the training loop drives it: its percept is the situation of the detector values, its greedy
+/// policy [`ClPolicy`] (one memo of greedy actions per evaluation).
+impl<R: Rng> learning_task::TaskAgent for ClAgent<R> {
+    type Percept = Situation;
+    type Error = LearnError;
+    type PolicyError = ProblemError;
+    type Policy<'a>
+        = ClPolicy<'a>
+    where
+        Self: 'a;
+
+    fn percept(&self, values: &[f64]) -> Result<Situation, ProblemError> {
+        self.learner.problem().situation(values)
+    }
+
+    fn perceive(&self, values: &[f64], percept: &mut Situation) -> Result<(), ProblemError> {
+        *percept = self.learner.problem().situation(values)?;
+        Ok(())
+    }
+
+    fn explore(&mut self, situation: &Situation) -> Result<usize, LearnError> {
+        Agent::explore(self, situation)
+    }
+
+    fn learn(&mut self, t: Transition<'_, Situation, usize>) -> Result<(), LearnError> {
+        Agent::learn(self, t)
+    }
+
+    fn policy(&mut self) -> ClPolicy<'_> {
+        ClPolicy::new(&self.learner)
+    }
+}
+
+/// A learner's greedy policy as a [`Controller`] of detector values: values → situation → [`GreedyMemo::greedy`].
+///
+/// Each situation's action is kept while the policy lives (the learner is borrowed, so it cannot change).
+pub struct ClPolicy<'a> {
+    problem: &'a Problem,
+    memo: GreedyMemo<'a>,
+}
+
+impl<'a> ClPolicy<'a> {
+    /// The greedy policy of `learner`.
+    pub fn new(learner: &'a Learner) -> Self {
+        Self {
+            problem: learner.problem(),
+            memo: GreedyMemo::new(learner),
+        }
+    }
+
+    /// The memo of the actions so far.
+    pub fn memo(&self) -> &GreedyMemo<'a> {
+        &self.memo
+    }
+}
+
+impl Controller<[f64]> for ClPolicy<'_> {
+    type Action = usize;
+    type Error = ProblemError;
+
+    fn act(&mut self, values: &[f64]) -> Result<usize, ProblemError> {
+        let s = self.problem.situation(values)?;
+        Ok(self.memo.greedy(&s))
+    }
+}
+
 /// A learner's greedy policy as a [`Controller`] of a task's observations: detector values → situation → action → input.
 ///
 /// Each situation's action is kept while the policy lives ([`GreedyMemo`]: the learner is borrowed, so it cannot
@@ -264,183 +333,6 @@ where
     fn act(&mut self, observation: &O) -> Result<P::Input, ProblemError> {
         let s = self.task.situation(observation, &mut self.values)?;
         Ok(self.task.inputs()[self.memo.greedy(&s)].clone())
-    }
-}
-
-/// Why a step of [`Episode`] or [`run_controller`] failed.
-#[derive(Debug, thiserror::Error)]
-pub enum StepError<PE, CE> {
-    /// The plant failed (the state keeps the value the plant documents).
-    #[error("plant: {0}")]
-    Plant(#[source] PE),
-    /// The observation after the step has no situation (a non-finite detector value).
-    #[error("observation: {0}")]
-    Observation(#[source] ProblemError),
-    /// The controller or the agent failed.
-    #[error("controller: {0}")]
-    Controller(#[source] CE),
-}
-
-/// What one learning step did.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Step {
-    /// The action taken.
-    pub action: usize,
-    /// The reward received.
-    pub reward: f64,
-    /// Whether the episode goes on: after a terminal observation or at its time limit a new episode starts.
-    pub end: End,
-}
-
-/// One training episode on a [`ControlTask`]: the plant's state, the current situation and its detector values.
-///
-/// [`Episode::step`] is one control period of learning: the agent explores, the plant steps, the observation after
-/// the step gives the reward and the next situation, and the agent learns from the transition, told whether the
-/// episode ended there ([`ControlTask::is_terminal`]) or was cut by the time limit ([`Episode::with_time_limit`]).
-pub struct Episode<'t, P: Plant, O> {
-    task: &'t ControlTask<P, O>,
-    state: P::State,
-    values: Vec<f64>,
-    situation: Situation,
-    limit: Option<(u64, u64)>,
-}
-
-impl<'t, P: Plant, O> Episode<'t, P, O>
-where
-    P::Input: Clone,
-{
-    /// An episode from `state`, first observed as `observation`.
-    ///
-    /// # Errors
-    /// [`ProblemError`] if the observation has no situation.
-    pub fn new(
-        task: &'t ControlTask<P, O>,
-        state: P::State,
-        observation: &O,
-    ) -> Result<Self, ProblemError> {
-        let mut values = vec![0.0; task.problem().detectors().len()];
-        let situation = task.situation(observation, &mut values)?;
-        Ok(Self {
-            task,
-            state,
-            values,
-            situation,
-            limit: None,
-        })
-    }
-
-    /// An episode continued from `state` with the detector values `values` of its current situation.
-    ///
-    /// # Errors
-    /// [`ProblemError`] if the values have no situation.
-    pub fn resume(
-        task: &'t ControlTask<P, O>,
-        state: P::State,
-        values: Vec<f64>,
-    ) -> Result<Self, ProblemError> {
-        let situation = task.problem().situation(&values)?;
-        Ok(Self {
-            task,
-            state,
-            values,
-            situation,
-            limit: None,
-        })
-    }
-
-    /// The episode cut by a time limit: its `periods`-th step ends it with [`End::TimeLimit`], `done` steps of it
-    /// already taken (0 for a new episode, the saved count for a resumed one). Without a limit it is endless.
-    pub fn with_time_limit(mut self, periods: u64, done: u64) -> Self {
-        self.limit = Some((periods, done));
-        self
-    }
-
-    /// The plant's state.
-    pub fn state(&self) -> &P::State {
-        &self.state
-    }
-
-    /// The detector values of the current situation.
-    pub fn values(&self) -> &[f64] {
-        &self.values
-    }
-
-    /// One learning step on the task's plant; `observe(state)` is the observation after the step.
-    ///
-    /// # Errors
-    /// [`StepError`]: the plant's, the observation's or the agent's error. After a plant error the state is the plant's.
-    pub fn step<A>(
-        &mut self,
-        agent: &mut A,
-        observe: impl FnOnce(&P::State) -> O,
-    ) -> Result<Step, StepError<P::Error, A::Error>>
-    where
-        A: Agent<Situation, Action = usize>,
-    {
-        self.step_on(self.task.plant(), agent, observe)
-    }
-
-    /// As [`Episode::step`], with the task's inputs applied to `plant` instead of the task's plant
-    /// (a perturbed or instrumented copy of it).
-    ///
-    /// # Errors
-    /// As [`Episode::step`].
-    pub fn step_on<Q, A>(
-        &mut self,
-        plant: &Q,
-        agent: &mut A,
-        observe: impl FnOnce(&P::State) -> O,
-    ) -> Result<Step, StepError<Q::Error, A::Error>>
-    where
-        Q: Plant<State = P::State, Input = P::Input> + ?Sized,
-        A: Agent<Situation, Action = usize>,
-    {
-        let action = agent
-            .explore(&self.situation)
-            .map_err(StepError::Controller)?;
-        let input = self.task.inputs()[action].clone();
-        plant
-            .step(&mut self.state, input)
-            .map_err(StepError::Plant)?;
-        let observation = observe(&self.state);
-        let reward = self.task.reward(&observation);
-        let next = self
-            .task
-            .situation(&observation, &mut self.values)
-            .map_err(StepError::Observation)?;
-        let end = self.end_after(&observation);
-        let transition = Transition {
-            observation: &self.situation,
-            action,
-            reward,
-            next: &next,
-            end,
-        };
-        agent.learn(transition).map_err(StepError::Controller)?;
-        self.situation = next;
-        Ok(Step {
-            action,
-            reward,
-            end,
-        })
-    }
-
-    /// Counts one step against the time limit and says how the episode stands at `observation`.
-    fn end_after(&mut self, observation: &O) -> End {
-        if self.task.is_terminal(observation) {
-            return End::Terminal;
-        }
-        match &mut self.limit {
-            Some((periods, done)) => {
-                *done += 1;
-                if *done >= *periods {
-                    End::TimeLimit
-                } else {
-                    End::Continues
-                }
-            }
-            None => End::Continues,
-        }
     }
 }
 

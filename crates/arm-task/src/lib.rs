@@ -6,10 +6,13 @@
 //! `cl-experiment`, their written reports in `cl-report`, the `cl-bench` command on top.
 //!
 //! - [`control`]: any [`control_traits::Plant`] as a learning task ([`control::ControlTask`]: detectors, actions, reward),
-//!   the training loop of the CL learner ([`control::Episode`]), the one evaluation loop ([`control::run_controller`]), the CL learner as an agent.
+//!   an episode stepped by the CL learner ([`control::Episode`]), the one evaluation loop ([`control::run_controller`]), the CL learner as an agent
+//!   ([`control::ClAgent`], which the one training loop [`learning_task::Run`] drives).
 //! - [`reference`](mod@reference): the sigma-shaped sub-trajectories, the endless training stream and the fixed evaluation reference.
 //! - [`observe`]: the errors the controllers see (wrapped position error, velocity error, integral of the position error) and the reward of equation (7).
 //! - [`task`]: the tracking task (the learner's [`cl_core::Problem`] of Table 1 on the arm, [`task::Task::evaluate`]).
+//! - [`learning`]: the tracking task as a [`learning_task::LearningTask`] (its episode, evaluation cases and baseline), so the
+//!   one training loop ([`learning_task::Run`]) and the experiments of `cl-experiment` run on it.
 //! - [`training`]: one training run on the tracking task; [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
 //! - [`tuned_pid`]: the PID with gains searched on the tuning set (with or without anti-windup) and the relay-tuned PID, on the baseline's footing.
 //! - [`rhc_baseline`]: the model-based bound, a receding-horizon controller that knows the arm exactly, with the reference held or previewed.
@@ -21,7 +24,7 @@
 //! - [`preset`]: the named configurations, each a learner with the task it was chosen on (the one list of them).
 //!
 //! The decisions behind the task are in `docs/reproduction.md`.
-//! `examples/pendulum.rs` builds a task on another plant from this public API.
+//! `crates/task-pendulum` builds a task on another plant from the public API of this crate and `learning-task`.
 //!
 //! # Example
 //!
@@ -45,6 +48,7 @@ pub mod config;
 pub mod control;
 pub mod error;
 mod io;
+pub mod learning;
 pub mod limits;
 pub mod observe;
 pub mod pid_baseline;

@@ -143,25 +143,8 @@ impl ReferenceSets {
     }
 }
 
-/// One of the two held-out sets of [`ReferenceSets`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SetName {
-    /// The tuning set.
-    Tuning,
-    /// The test set.
-    Test,
-}
-
-impl SetName {
-    /// `"tuning"` or `"test"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Tuning => "tuning",
-            Self::Test => "test",
-        }
-    }
-}
+/// One of the two held-out sets of [`ReferenceSets`] (the harness's held-out sets of any task).
+pub use learning_task::SetName;
 
 impl ReferenceSets {
     /// The seed sequence of `set`.

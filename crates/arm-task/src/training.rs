@@ -1,17 +1,19 @@
-//! One training run of the CL learner on the tracking task: the [`Episode`] of the arm, the [`ClAgent`], the endless
-//! training reference and the error tracker. The protocol, checkpoints and benches all drive this one loop.
+//! One training run of the CL learner on the tracking task: the one training loop ([`learning_task::Run`]) of the
+//! [`ClAgent`] on the arm's [`LearningTask`](learning_task::LearningTask). The protocol, checkpoints, the Python
+//! package and benches all drive this one loop.
 //!
 //! Each run is one endless episode: the arm starts at rest on the training reference's start angle with the
 //! integral at 0, and it is never reset (wrapping the position error makes full turns harmless).
 
 use cl_core::{LearnError, Learner, LearnerConfig};
 use control_traits::Plant;
-use plant_dcmotor::{ArmState, SampledArm, SimError};
+use learning_task::Run;
+use plant_dcmotor::{ArmState, SimError};
 use rand::SeedableRng;
 
-use crate::control::{ClAgent, Episode, Greedy, Step, StepError};
+use crate::control::{ClAgent, Greedy, Step, StepError};
 use crate::error::BenchError;
-use crate::observe::{ErrorTracker, Errors};
+use crate::learning::ArmEpisodeState;
 use crate::reference::ReferenceStream;
 use crate::rng::{BenchRng, RunSeeds};
 use crate::task::{Evaluation, Task};
@@ -21,12 +23,7 @@ pub type IterationError = StepError<SimError, LearnError>;
 
 /// A training run in progress: after [`TrainingRun::done`] iterations.
 pub struct TrainingRun<'t> {
-    task: &'t Task,
-    episode: Episode<'t, SampledArm, Errors>,
-    agent: ClAgent,
-    stream: ReferenceStream,
-    tracker: ErrorTracker,
-    done: u64,
+    run: Run<'t, Task, ClAgent>,
 }
 
 /// The parts of a run that a checkpoint restores.
@@ -60,22 +57,9 @@ impl<'t> TrainingRun<'t> {
         seeds: RunSeeds,
     ) -> Result<Self, BenchError> {
         let learner = Learner::new(task.problem().clone(), config.check()?);
-        let cfg = task.config();
-        let training = cfg.training_reference.as_ref().unwrap_or(&cfg.reference);
-        let mut stream = ReferenceStream::new(training, seeds.reference_seed);
-        let mut tracker = task.tracker();
-        let state = ArmState::at_rest(training.start_angle);
-        let first = tracker.observe(stream.at(0.0), state.theta, state.omega);
-        let episode = Episode::new(task.control(), state, &first)?;
         let agent = ClAgent::new(learner, BenchRng::seed_from_u64(seeds.learner_seed));
-        Ok(Self {
-            task,
-            episode,
-            agent,
-            stream,
-            tracker,
-            done: 0,
-        })
+        let run = Run::new(task, agent, seeds.reference_seed)?;
+        Ok(Self { run })
     }
 
     /// A run continued from the parts a checkpoint saved.
@@ -83,17 +67,16 @@ impl<'t> TrainingRun<'t> {
     /// # Errors
     /// [`BenchError::Problem`] if the saved detector values have no situation.
     pub fn resume(task: &'t Task, saved: Restore) -> Result<Self, BenchError> {
-        let mut tracker = task.tracker();
-        tracker.set_integral(saved.integral);
-        let episode = Episode::resume(task.control(), saved.arm, saved.values)?;
-        Ok(Self {
-            task,
-            episode,
-            agent: ClAgent::new(saved.learner, saved.rng),
+        let episode = task.episode_from(ArmEpisodeState {
+            arm: saved.arm,
+            integral: saved.integral,
             stream: saved.stream,
-            tracker,
-            done: saved.done,
-        })
+            values: saved.values,
+            periods: saved.done,
+        });
+        let agent = ClAgent::new(saved.learner, saved.rng);
+        let run = Run::resume(task, episode, agent, saved.done)?;
+        Ok(Self { run })
     }
 
     /// One training iteration (select, one control period of the arm, learn).
@@ -101,7 +84,7 @@ impl<'t> TrainingRun<'t> {
     /// # Errors
     /// [`IterationError`]: the arm diverged, the observation has no situation, or the learner failed.
     pub fn iterate(&mut self) -> Result<Step, IterationError> {
-        self.iterate_on(self.task.control().plant())
+        self.run.iterate()
     }
 
     /// As [`TrainingRun::iterate`], with the chosen voltage applied to `plant` (a perturbed arm) instead of the task's.
@@ -112,13 +95,8 @@ impl<'t> TrainingRun<'t> {
     where
         Q: Plant<State = ArmState, Input = f64, Error = SimError> + ?Sized,
     {
-        let t = (self.done + 1) as f64 * self.task.config().control_period;
-        let (stream, tracker) = (&mut self.stream, &mut self.tracker);
-        let step = self.episode.step_on(plant, &mut self.agent, |s| {
-            tracker.observe(stream.at(t), s.theta, s.omega)
-        })?;
-        self.done += 1;
-        Ok(step)
+        self.run
+            .iterate_with(|task, episode, action| task.step_on(plant, episode, action))
     }
 
     /// The greedy policy's evaluation on the task's reference (the training episode is left untouched).
@@ -126,52 +104,52 @@ impl<'t> TrainingRun<'t> {
     /// # Errors
     /// As [`evaluate_learner`].
     pub fn evaluate(&self) -> Result<Evaluation, BenchError> {
-        evaluate_learner(self.task, self.agent.learner())
+        evaluate_learner(self.task(), self.learner())
     }
 
     /// Iterations done.
     pub fn done(&self) -> u64 {
-        self.done
+        self.run.done()
     }
 
     /// The task.
     pub fn task(&self) -> &'t Task {
-        self.task
+        self.run.task()
     }
 
     /// The arm's state.
     pub fn state(&self) -> ArmState {
-        *self.episode.state()
+        self.run.episode().arm
     }
 
     /// The learner.
     pub fn learner(&self) -> &Learner {
-        self.agent.learner()
+        self.run.agent().learner()
     }
 
     /// The learner's generator.
     pub fn rng(&self) -> &BenchRng {
-        self.agent.rng()
+        self.run.agent().rng()
     }
 
     /// The training reference stream.
     pub fn stream(&self) -> &ReferenceStream {
-        &self.stream
+        &self.run.episode().stream
     }
 
     /// The integral of the position error, rad·s.
     pub fn integral(&self) -> f64 {
-        self.tracker.integral()
+        self.run.episode().integral()
     }
 
     /// The detector values of the current situation.
     pub fn values(&self) -> &[f64] {
-        self.episode.values()
+        &self.run.episode().values
     }
 
     /// The learner, ending the run.
     pub fn into_learner(self) -> Learner {
-        self.agent.into_parts().0
+        self.run.into_parts().1.into_parts().0
     }
 }
 

@@ -8,6 +8,9 @@
 #[allow(dead_code)]
 #[path = "../src/perf.rs"]
 mod perf;
+#[allow(dead_code)]
+#[path = "../src/perf_table.rs"]
+mod perf_table;
 
 use perf::{PerfConfig, measure};
 

@@ -1,32 +1,22 @@
-//! The saved state of a learning baseline ([`Resumable`]), so that its run continues exactly where it stopped:
-//! the learner's table or weights and traces, its generator and, for SARSA(λ), the action it already chose;
-//! and the saved state of its training run ([`AgentRunState`], [`AgentRun::save`], [`AgentRun::resume`], the
-//! sealed checkpoint file of [`AgentRun::write_checkpoint`]).
+//! The saved state of an agent ([`Resumable`]), so that its run continues exactly where it stopped: the CL
+//! learner and its generator; a baseline's table or weights and traces, its generator and, for SARSA(λ), the action
+//! it already chose. The saved run around it, of any task and any agent, is [`crate::run_file`]'s.
 
-use std::path::Path;
-
-use control_traits::Agent;
-use plant_dcmotor::ArmState;
-
+use cl_core::Learner;
+use learning_task::LearningTask;
 use rl_baselines::{QLearning, QLearningState, SarsaLambda, SarsaLambdaState};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::agent_run::AgentRun;
+use crate::agents::Values;
 use crate::baseline_agents::{CompleteSituations, QAgent, SarsaAgent};
-use arm_task::config::TaskConfig;
+use arm_task::control::ClAgent;
 use arm_task::error::BenchError;
-use arm_task::reference::ReferenceStream;
 use arm_task::rng::BenchRng;
 use arm_task::task::Task;
 
-/// Identifies a baseline run's checkpoint file.
-pub const AGENT_CHECKPOINT_FORMAT: &str = "cl-bench/agent-checkpoint";
-/// Version of the baseline run's checkpoint format.
-pub const AGENT_CHECKPOINT_VERSION: u64 = 1;
-
-/// An agent whose state can be saved and restored on its task, continuing exactly.
-pub trait Resumable: Sized {
+/// An agent whose state can be saved and restored on a task of type `T`, continuing exactly.
+pub trait Resumable<T: ?Sized>: Sized {
     /// What is saved.
     type State: Serialize + DeserializeOwned + Clone + std::fmt::Debug + PartialEq;
 
@@ -38,7 +28,61 @@ pub trait Resumable: Sized {
     /// # Errors
     /// [`BenchError::BaselineConfig`] for a state that does not fit its configuration, [`BenchError::Config`] for
     /// one that does not fit `task`.
-    fn restore(task: &TaskConfig, state: Self::State) -> Result<Self, BenchError>;
+    fn restore(task: &T, state: Self::State) -> Result<Self, BenchError>;
+}
+
+/// The saved state of a [`ClAgent`]: the learner (`cl-core`'s rule file) and its generator.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ClAgentState {
+    /// The learner.
+    pub learner: Learner,
+    /// The learner's generator.
+    pub rng: BenchRng,
+}
+
+/// Two states are equal when their generators are and their learners write the same rule file.
+impl PartialEq for ClAgentState {
+    fn eq(&self, other: &Self) -> bool {
+        self.rng == other.rng
+            && matches!(
+                (self.learner.to_json(), other.learner.to_json()),
+                (Ok(a), Ok(b)) if a == b
+            )
+    }
+}
+
+impl<T: LearningTask + ?Sized> Resumable<T> for ClAgent {
+    type State = ClAgentState;
+
+    fn save(&self) -> ClAgentState {
+        ClAgentState {
+            learner: self.learner().clone(),
+            rng: self.rng().clone(),
+        }
+    }
+
+    fn restore(task: &T, state: ClAgentState) -> Result<Self, BenchError> {
+        if state.learner.problem() != task.problem() {
+            return Err(BenchError::config(
+                "agent.learner",
+                "(rule file)",
+                "a learner of the task's problem (its detectors and actions)",
+            ));
+        }
+        Ok(ClAgent::new(state.learner, state.rng))
+    }
+}
+
+impl<T: ?Sized, A: Resumable<T>> Resumable<T> for Values<A> {
+    type State = A::State;
+
+    fn save(&self) -> A::State {
+        self.inner().save()
+    }
+
+    fn restore(task: &T, state: A::State) -> Result<Self, BenchError> {
+        A::restore(task, state).map(Values)
+    }
 }
 
 /// The saved state of a [`QAgent`].
@@ -50,7 +94,7 @@ pub struct QAgentState {
     pub rng: BenchRng,
 }
 
-impl Resumable for QAgent {
+impl Resumable<Task> for QAgent {
     type State = QAgentState;
 
     fn save(&self) -> QAgentState {
@@ -60,7 +104,8 @@ impl Resumable for QAgent {
         }
     }
 
-    fn restore(task: &TaskConfig, state: QAgentState) -> Result<Self, BenchError> {
+    fn restore(task: &Task, state: QAgentState) -> Result<Self, BenchError> {
+        let task = task.config();
         let situations = CompleteSituations::new(task)?;
         let (states, actions) = (situations.space().states(), usize::from(task.actions));
         if (state.q.states, state.q.actions) != (states, actions) {
@@ -91,7 +136,7 @@ pub struct SarsaAgentState {
     pub pending: Option<usize>,
 }
 
-impl Resumable for SarsaAgent {
+impl Resumable<Task> for SarsaAgent {
     type State = SarsaAgentState;
 
     fn save(&self) -> SarsaAgentState {
@@ -103,7 +148,8 @@ impl Resumable for SarsaAgent {
         }
     }
 
-    fn restore(task: &TaskConfig, state: SarsaAgentState) -> Result<Self, BenchError> {
+    fn restore(task: &Task, state: SarsaAgentState) -> Result<Self, BenchError> {
+        let task = task.config();
         let actions = usize::from(task.actions);
         if let Some(&i) = state.inputs.iter().find(|&&i| i >= task.detectors.len()) {
             return Err(BenchError::config(
@@ -124,122 +170,5 @@ impl Resumable for SarsaAgent {
         agent.rng = state.rng;
         agent.pending = state.pending;
         Ok(agent)
-    }
-}
-
-/// The saved state of an [`AgentRun`]: its agent's and everything the training loop carries between iterations.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct AgentRunState<S> {
-    /// Always [`AGENT_CHECKPOINT_FORMAT`].
-    pub format: String,
-    /// Always [`AGENT_CHECKPOINT_VERSION`] when written by this build.
-    pub version: u64,
-    /// The task the run trains on.
-    pub task: arm_task::config::TaskConfig,
-    /// Iterations done.
-    pub done: u64,
-    /// The arm's state after `done` iterations.
-    pub arm: ArmState,
-    /// The integral of the position error, rad·s.
-    pub integral: f64,
-    /// The detector values of the current observation.
-    pub values: Vec<f64>,
-    /// The training reference stream with its generator.
-    pub stream: ReferenceStream,
-    /// The agent.
-    pub agent: S,
-}
-
-impl<'t, A> AgentRun<'t, A>
-where
-    A: Agent<[f64], Action = usize, Error = BenchError> + Resumable,
-{
-    /// The run's state now, for [`AgentRun::resume`].
-    pub fn save(&self) -> AgentRunState<A::State> {
-        AgentRunState {
-            format: AGENT_CHECKPOINT_FORMAT.into(),
-            version: AGENT_CHECKPOINT_VERSION,
-            task: self.task.config().clone(),
-            done: self.done,
-            arm: self.state,
-            integral: self.tracker.integral(),
-            values: self.values.clone(),
-            stream: self.stream.clone(),
-            agent: self.agent.save(),
-        }
-    }
-
-    /// The run `saved` was taken from, on `task`: it then trains and evaluates exactly as that run would have.
-    ///
-    /// # Errors
-    /// [`BenchError::Config`] naming what does not fit `task` (the format, the task, the detector values, the
-    /// reference stream); the agent's errors ([`Resumable::restore`]).
-    pub fn resume(task: &'t Task, saved: AgentRunState<A::State>) -> Result<Self, BenchError> {
-        let c = task.config();
-        let refuse = |field: &str, value: &dyn std::fmt::Display, allowed: &str| {
-            Err(BenchError::config(field, value, allowed))
-        };
-        if saved.format != AGENT_CHECKPOINT_FORMAT || saved.version != AGENT_CHECKPOINT_VERSION {
-            return refuse(
-                "format",
-                &saved.format,
-                "a baseline run's checkpoint of this version",
-            );
-        }
-        if &saved.task != c {
-            return refuse("task", &"(table)", "the task the run is resumed on");
-        }
-        if saved.values.len() != c.detectors.len() || saved.values.iter().any(|v| !v.is_finite()) {
-            return refuse(
-                "values",
-                &saved.values.len(),
-                "one finite value per detector",
-            );
-        }
-        if saved.stream.config() != c.training_reference.as_ref().unwrap_or(&c.reference) {
-            return refuse("stream", &"(stream)", "the task's training reference");
-        }
-        if let Err(m) = saved
-            .stream
-            .check_resumable(saved.done as f64 * c.control_period)
-        {
-            return refuse("stream", &"(stream)", &m);
-        }
-        let mut tracker = task.tracker();
-        tracker.set_integral(saved.integral);
-        Ok(Self {
-            task,
-            agent: A::restore(c, saved.agent)?,
-            stream: saved.stream,
-            tracker,
-            state: saved.arm,
-            next: saved.values.clone(),
-            values: saved.values,
-            done: saved.done,
-        })
-    }
-
-    /// Writes the run's checkpoint to `path`: its [`AgentRunState`] as JSON, sealed with a checksum, atomically.
-    ///
-    /// # Errors
-    /// [`BenchError::Format`] if it cannot be serialized, [`BenchError::Io`] if it cannot be written.
-    pub fn write_checkpoint(&self, path: &Path) -> Result<(), BenchError> {
-        let json = serde_json::to_string(&self.save())
-            .map_err(|e| BenchError::format(path, "cannot serialize the checkpoint", e))?;
-        arm_task::write_atomic(path, arm_task::checksum::seal(&json).as_bytes())
-    }
-
-    /// The run whose checkpoint `path` holds, on `task`.
-    ///
-    /// # Errors
-    /// [`BenchError::Io`] if it cannot be read, [`BenchError::Format`] if its seal or content is wrong; as
-    /// [`AgentRun::resume`].
-    pub fn read_checkpoint(task: &'t Task, path: &Path) -> Result<Self, BenchError> {
-        let text = arm_task::read_text(path)?;
-        let json = arm_task::checksum::unseal(&text)
-            .map_err(|e| BenchError::format(path, "not a sealed checkpoint", e))?;
-        let saved = serde_json::from_str(&json)
-            .map_err(|e| BenchError::format(path, "not a baseline run's checkpoint", e))?;
-        Self::resume(task, saved)
     }
 }

@@ -2,7 +2,7 @@
 //! complete situations and SARSA(λ) over tile-coded errors ([docs/baselines.md](../../docs/baselines.md)).
 //!
 //! Both observe the task's detector values (one per detector, in detector order), the numbers CL's detectors
-//! discretize, and choose an action index, so they train through [`crate::agent_run::AgentRun`] on the same
+//! discretize, and choose an action index, so they train through the one training loop (`learning_task::Run`, as [`crate::agents::Values`]) on the same
 //! training streams as CL and are evaluated through [`Task::evaluate_on`](arm_task::task::Task::evaluate_on).
 //! The reward and γ are the CL learner's ([`Shared::of`]); each baseline's exploration ε is its own, chosen on the
 //! tuning references with its other hyper-parameters ([`Q_EPSILON`], [`SARSA_EPSILON`]).

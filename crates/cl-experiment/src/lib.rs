@@ -12,13 +12,15 @@
 //!   [`checkpoint_bands`]: the ratio to the PID at each checkpoint over every master seed's runs.
 //! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]); [`report`]: the report's types; [`stats`]: the spread of a sample.
 //! - [`compare`]: the comparison of methods (the ZN PID, CL, Q-learning, SARSA(λ), the fixed controllers, external methods),
-//!   with the learning baselines as agents ([`baseline_agents`], trained by [`agent_run`]).
+//!   with the learning baselines as agents ([`baseline_agents`]); [`agents`]: every agent as the one training loop
+//!   (`learning_task::Run`) drives it; [`agent_state`] and [`run_file`]: a run of any agent on any task saved and
+//!   resumed exactly.
 //! - [`sweep`]: grids of learner configurations × master seeds, their shards and their merged report; [`sweep_run`]: running a shard into a directory, merging directories;
 //!   [`pareto`]: the rule-economy summary of sweeps.
 //! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
 
-pub mod agent_run;
 pub mod agent_state;
+pub mod agents;
 pub mod baseline_agents;
 pub mod checkpoint;
 pub mod checkpoint_bands;
@@ -29,6 +31,7 @@ pub mod pareto;
 pub mod protocol;
 pub mod report;
 pub mod reproduce;
+pub mod run_file;
 pub mod run_files;
 pub mod stats;
 pub mod sweep;

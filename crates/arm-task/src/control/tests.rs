@@ -1,5 +1,4 @@
-//! The end of an episode: [`ControlTask::with_terminal`], [`Episode::with_time_limit`] and [`ClAgent`]'s learning
-//! into a terminal situation.
+//! The end of an episode: [`ControlTask::with_terminal`] and [`ClAgent`]'s learning into a terminal situation.
 
 use super::*;
 use cl_core::{Detector, LearnerConfig};
@@ -37,61 +36,16 @@ fn task() -> ControlTask<Integrator, f64> {
     .unwrap()
 }
 
-/// Always `up`, recording the end of every transition it learns from.
-#[derive(Default)]
-struct Scripted {
-    ends: Vec<End>,
-}
-
-impl Controller<Situation> for Scripted {
-    type Action = usize;
-    type Error = LearnError;
-    fn act(&mut self, _: &Situation) -> Result<usize, LearnError> {
-        Ok(1)
-    }
-}
-
-impl Agent<Situation> for Scripted {
-    fn explore(&mut self, _: &Situation) -> Result<usize, LearnError> {
-        Ok(1)
-    }
-    fn learn(&mut self, t: Transition<'_, Situation, usize>) -> Result<(), LearnError> {
-        self.ends.push(t.end);
-        Ok(())
-    }
-}
-
 #[test]
-fn a_time_limit_cuts_the_episode_at_its_last_period_and_a_terminal_observation_ends_it() {
+fn a_terminal_observation_is_the_tasks_choice() {
     let endless = task();
-    let mut agent = Scripted::default();
-    let mut e = Episode::new(&endless, 0.0, &0.0)
-        .unwrap()
-        .with_time_limit(3, 0);
-    let ends: Vec<End> = (0..3)
-        .map(|_| e.step(&mut agent, |x| *x).unwrap().end)
-        .collect();
-    assert_eq!(ends, [End::Continues, End::Continues, End::TimeLimit]);
-    assert_eq!(agent.ends, ends);
-    // Resumed with one step of three done, the limit falls two steps later.
-    let mut e = Episode::new(&endless, 0.0, &0.0)
-        .unwrap()
-        .with_time_limit(3, 1);
-    assert_eq!(e.step(&mut agent, |x| *x).unwrap().end, End::Continues);
-    assert_eq!(e.step(&mut agent, |x| *x).unwrap().end, End::TimeLimit);
-    // Without a limit or a terminal observation it never ends.
-    let mut e = Episode::new(&endless, 0.0, &0.0).unwrap();
-    assert!((0..2).all(|_| e.step(&mut agent, |x| *x).unwrap().end == End::Continues));
-    // x = 2 is terminal: reached on the second step, before the limit.
     let episodic = task().with_terminal(|x| *x >= 2.0);
     assert!(
         episodic.is_terminal(&2.0) && !episodic.is_terminal(&1.0) && !endless.is_terminal(&2.0)
     );
-    let mut e = Episode::new(&episodic, 0.0, &0.0)
-        .unwrap()
-        .with_time_limit(5, 0);
-    assert_eq!(e.step(&mut agent, |x| *x).unwrap().end, End::Continues);
-    assert_eq!(e.step(&mut agent, |x| *x).unwrap().end, End::Terminal);
+    let mut x = 0.0;
+    endless.step(&mut x, 1).unwrap();
+    assert_eq!(x, 1.0, "action 1 applies input 1");
 }
 
 #[test]

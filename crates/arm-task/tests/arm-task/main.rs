@@ -1,5 +1,4 @@
 //! The integration tests of `arm-task`, in one test binary (one link instead of one per file); each module is one
 //! subject.
 
-mod example_pendulum;
 mod greedy_memo;

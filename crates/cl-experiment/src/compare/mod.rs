@@ -34,7 +34,10 @@ pub use method::{FixedMethod, LearnerMethod, Learning, Memory, MemoryKind, ZN_PI
 pub use outcome::{
     COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult, Origin,
 };
-pub use train::{LearnerRun, checkpoints, process_cpu_seconds, thread_cpu_seconds, train};
+pub use train::{
+    LearnerRun, checkpoints, cl_agent, drive, iterate, process_cpu_seconds, thread_cpu_seconds,
+    train,
+};
 
 /// What to compare, and how.
 #[derive(Clone, Debug, PartialEq)]

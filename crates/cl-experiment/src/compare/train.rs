@@ -1,136 +1,27 @@
 //! One training run of a learner of the comparison, evaluated on the test references at its checkpoints.
 //!
-//! Every learner trains through one loop: CL through [`TrainingRun`] (its `Episode` and `ClAgent`), the baselines
-//! through [`AgentRun`]; run `k` of every learner has the same seeds ([`run_seeds`]), so the same training stream.
+//! Every learner trains through the one training loop ([`Run`]): CL as its [`ClAgent`], the baselines as agents of
+//! detector values ([`Values`]); run `k` of every learner has the same seeds ([`run_seeds`]), so the same training
+//! stream. [`drive`] trains and evaluates any agent on any task.
 
 use std::time::Instant;
 
-use cl_core::LearnerConfig;
-use control_traits::Agent;
+use cl_core::{Learner, LearnerConfig};
+use learning_task::{Case, LearningTask, Run, SetName, StepError, TaskAgent};
+use rand::SeedableRng;
 
-use crate::agent_run::AgentRun;
+use crate::agents::{AgentMemory, Values};
 use crate::baseline_agents::{QAgent, SarsaAgent, Shared};
-use arm_task::control::{Greedy, StepError};
+use arm_task::control::ClAgent;
 use arm_task::error::BenchError;
-use arm_task::reference::{Reference, SetName};
-use arm_task::rng::run_seeds;
+use arm_task::rng::{BenchRng, RunSeeds, run_seeds};
 use arm_task::task::{Evaluation, Task};
-use arm_task::training::TrainingRun;
 
-use super::method::{LearnerMethod, Learning, Memory, MemoryKind};
-
-/// A run of one learner, stepped and evaluated by [`train`].
-trait Trainee {
-    /// One training iteration.
-    fn iterate(&mut self) -> Result<(), BenchError>;
-    /// The greedy policy on each of `references`, in order (the learner does not change between them): the MSE
-    /// on each, and the whole evaluation on the first.
-    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Evaluated, BenchError>;
-    /// What the learner keeps now.
-    fn memory(&self) -> Memory;
-}
-
-impl Trainee for TrainingRun<'_> {
-    fn iterate(&mut self) -> Result<(), BenchError> {
-        match TrainingRun::iterate(self) {
-            Ok(_) => Ok(()),
-            Err(StepError::Plant(source)) => Err(BenchError::Simulation {
-                context: format!("training diverged at iteration {}", self.done()),
-                source,
-            }),
-            Err(StepError::Observation(e)) => Err(e.into()),
-            Err(StepError::Controller(e)) => Err(e.into()),
-        }
-    }
-
-    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Evaluated, BenchError> {
-        // One policy, so one memo of the greedy actions, for every reference.
-        let task = self.task();
-        let mut greedy = Greedy::new(task.control(), self.learner());
-        Evaluated::of(references, |r| task.evaluate_on(r, &mut greedy))
-    }
-
-    fn memory(&self) -> Memory {
-        Memory {
-            kind: MemoryKind::Rules,
-            count: self.learner().rules_total() as u64,
-            bytes: self.learner().memory_bytes() as u64,
-        }
-    }
-}
-
-/// What [`Trainee::evaluate_all`] keeps of its evaluations.
-#[derive(Default)]
-struct Evaluated {
-    /// The MSE on each reference, rad².
-    mse: Vec<f64>,
-    /// The evaluation on the first reference (the default without references).
-    first: Evaluation,
-}
-
-impl Evaluated {
-    /// `evaluate` on each of `references`, in order.
-    fn of(
-        references: &[&Reference],
-        mut evaluate: impl FnMut(&Reference) -> Result<Evaluation, BenchError>,
-    ) -> Result<Self, BenchError> {
-        let mut out = Self::default();
-        for (j, r) in references.iter().enumerate() {
-            let e = evaluate(r)?;
-            out.mse.push(e.mse);
-            if j == 0 {
-                out.first = e;
-            }
-        }
-        Ok(out)
-    }
-}
-
-/// The memory of a baseline agent.
-trait AgentMemory {
-    fn memory(&self) -> Memory;
-}
-
-impl AgentMemory for QAgent {
-    fn memory(&self) -> Memory {
-        Memory {
-            kind: MemoryKind::Cells,
-            count: self.learner().cells() as u64,
-            bytes: self.learner().memory_bytes() as u64,
-        }
-    }
-}
-
-impl AgentMemory for SarsaAgent {
-    fn memory(&self) -> Memory {
-        Memory {
-            kind: MemoryKind::Weights,
-            count: self.learner().weights() as u64,
-            bytes: self.learner().memory_bytes() as u64,
-        }
-    }
-}
-
-impl<A> Trainee for AgentRun<'_, A>
-where
-    A: Agent<[f64], Action = usize, Error = BenchError> + AgentMemory,
-{
-    fn iterate(&mut self) -> Result<(), BenchError> {
-        AgentRun::iterate(self).map(|_| ())
-    }
-
-    fn evaluate_all(&mut self, references: &[&Reference]) -> Result<Evaluated, BenchError> {
-        Evaluated::of(references, |r| AgentRun::evaluate_on(self, r))
-    }
-
-    fn memory(&self) -> Memory {
-        self.agent().memory()
-    }
-}
+use super::method::{LearnerMethod, Learning, Memory};
 
 /// What one finished run of a learner gives the comparison.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LearnerRun {
+pub struct LearnerRun<E = Evaluation> {
     /// The run's index.
     pub run: usize,
     /// Its MSE on each reference of the scored set at each checkpoint (checkpoint-major), rad².
@@ -138,14 +29,14 @@ pub struct LearnerRun {
     /// Its final MSE on each tuning reference, rad².
     pub tuning_mse: Vec<f64>,
     /// Its final evaluation on the first reference of the scored set (for the figure of one reference).
-    pub figure: Evaluation,
+    pub figure: E,
     /// Its memory at the end.
     pub memory: Memory,
     /// CPU seconds the run took on its thread (training and evaluations; see [`thread_cpu_seconds`]).
     pub seconds: f64,
 }
 
-impl LearnerRun {
+impl<E> LearnerRun<E> {
     /// Its final MSE on each reference of the scored set (the last checkpoint's), rad².
     pub fn test_mse(&self) -> &[f64] {
         self.curve.last().map_or(&[], Vec::as_slice)
@@ -244,12 +135,23 @@ pub fn train(
     let clock = RunClock::start();
     let seeds = run_seeds(master, k);
     let shared = Shared::of(cl);
+    let label = (method.name.as_str(), k);
     let mut run = match &method.learning {
-        Learning::Cl(config) => drive(task, TrainingRun::new(task, config, seeds)?, at, set),
+        Learning::Cl(config) => drive(
+            Run::new(task, cl_agent(task, config, seeds)?, seeds.reference_seed)?,
+            label,
+            at,
+            set,
+        ),
         Learning::ClOnTask(config, own) => {
             check_own_task(task, method)?;
             let own = Task::new((**own).clone())?;
-            drive(&own, TrainingRun::new(&own, config, seeds)?, at, set)
+            drive(
+                Run::new(&own, cl_agent(&own, config, seeds)?, seeds.reference_seed)?,
+                label,
+                at,
+                set,
+            )
         }
         Learning::Q(tuning) => {
             let agent = QAgent::new(
@@ -258,8 +160,8 @@ pub fn train(
                 seeds.learner_seed,
             )?;
             drive(
-                task,
-                AgentRun::new(task, agent, seeds.reference_seed),
+                Run::new(task, Values(agent), seeds.reference_seed)?,
+                label,
                 at,
                 set,
             )
@@ -269,8 +171,8 @@ pub fn train(
             let actions = task.voltages().len();
             let agent = SarsaAgent::new(config, inputs, actions, seeds.learner_seed)?;
             drive(
-                task,
-                AgentRun::new(task, agent, seeds.reference_seed),
+                Run::new(task, Values(agent), seeds.reference_seed)?,
+                label,
                 at,
                 set,
             )
@@ -279,6 +181,22 @@ pub fn train(
     run.run = k;
     run.seconds = clock.seconds();
     Ok(run)
+}
+
+/// The CL agent of `config` on `task`, its generator seeded from the run's learner seed.
+///
+/// # Errors
+/// [`BenchError::LearnerConfig`] if `cl-core` rejects the configuration.
+pub fn cl_agent<T: LearningTask + ?Sized>(
+    task: &T,
+    config: &LearnerConfig,
+    seeds: RunSeeds,
+) -> Result<ClAgent, BenchError> {
+    let learner = Learner::new(task.problem().clone(), config.check()?);
+    Ok(ClAgent::new(
+        learner,
+        BenchRng::seed_from_u64(seeds.learner_seed),
+    ))
 }
 
 /// Refuses a learner on its own task whose references are not `task`'s: its ratios would divide by the PID's
@@ -300,56 +218,94 @@ pub fn check_own_task(task: &Task, method: &LearnerMethod) -> Result<(), BenchEr
     Ok(())
 }
 
-/// Trains `trainee` to the last of `at`, evaluating `set` at each.
+/// One training iteration of run `label.1` of `label.0`, its failures as [`BenchError`]s.
 ///
-/// The last checkpoint's evaluations include the tuning references (when `set` is the test set), and its
-/// evaluation of the set's first reference is the figure's: the learner is the same for all of them.
-fn drive(
-    task: &Task,
-    mut trainee: impl Trainee,
+/// # Errors
+/// [`BenchError::Diverged`] (the task's period failed, naming the run and the iteration), the perception's or the
+/// agent's error.
+pub fn iterate<T, A>(run: &mut Run<'_, T, A>, label: (&str, usize)) -> Result<(), BenchError>
+where
+    T: LearningTask,
+    A: TaskAgent,
+    BenchError: From<A::Error>,
+{
+    let iteration = run.done();
+    match run.iterate() {
+        Ok(_) => Ok(()),
+        Err(StepError::Plant(source)) => Err(BenchError::Diverged {
+            config: label.0.to_string(),
+            run: label.1,
+            iteration,
+            state: "the task's period failed".into(),
+            source: Box::new(source),
+        }),
+        Err(StepError::Observation(e)) => Err(e.into()),
+        Err(StepError::Controller(e)) => Err(e.into()),
+    }
+}
+
+/// Trains `run` (run `label.1` of `label.0`) to the last of `at`, evaluating every case of `set` at each.
+///
+/// The last checkpoint's evaluations include the tuning cases (when `set` is the test set), and its evaluation
+/// of the set's first case is the figure's: the agent is the same for all of them.
+///
+/// # Errors
+/// The run's error ([`iterate`]) or an evaluation's.
+pub fn drive<T, A>(
+    mut run: Run<'_, T, A>,
+    label: (&str, usize),
     at: &[u64],
     set: SetName,
-) -> Result<LearnerRun, BenchError> {
-    let test: Vec<&Reference> = task.set(set).iter().collect();
-    let tuning: Vec<&Reference> = match set {
+) -> Result<LearnerRun<T::Evaluation>, BenchError>
+where
+    T: LearningTask,
+    T::Evaluation: Default,
+    A: TaskAgent + AgentMemory,
+    BenchError: From<A::Error> + From<T::EvalError>,
+    T::EvalError: From<A::PolicyError>,
+{
+    let task = run.task();
+    let cases = |s: SetName| (0..task.cases(s)).map(move |i| Case::Held(s, i));
+    let test: Vec<Case> = cases(set).collect();
+    let tuning: Vec<Case> = match set {
         SetName::Tuning => Vec::new(),
-        SetName::Test => task.set(SetName::Tuning).iter().collect(),
+        SetName::Test => cases(SetName::Tuning).collect(),
     };
     let mut curve = Vec::with_capacity(at.len());
-    let mut done = 0;
-    let mut last = Evaluated::default();
+    let mut last = Vec::new();
     for (c, &until) in at.iter().enumerate() {
-        while done < until {
-            trainee.iterate()?;
-            done += 1;
+        while run.done() < until {
+            iterate(&mut run, label)?;
         }
-        let mut references = test.clone();
+        let mut all = test.clone();
         if c + 1 == at.len() {
-            references.extend(&tuning);
+            all.extend(&tuning);
         }
-        last = trainee.evaluate_all(&references)?;
-        curve.push(last.mse[..test.len()].to_vec());
+        last = run.evaluate(&all)?;
+        curve.push(last[..test.len()].iter().map(|e| task.score(e)).collect());
     }
     if at.is_empty() {
-        let references: Vec<&Reference> = test.iter().chain(&tuning).copied().collect();
-        last = trainee.evaluate_all(&references)?;
+        let all: Vec<Case> = test.iter().chain(&tuning).copied().collect();
+        last = run.evaluate(&all)?;
     }
+    let scores: Vec<f64> = last.iter().map(|e| task.score(e)).collect();
     let tuning_mse = match set {
-        SetName::Tuning => last.mse[..test.len()].to_vec(),
-        SetName::Test => last.mse[test.len()..].to_vec(),
+        SetName::Tuning => scores[..test.len()].to_vec(),
+        SetName::Test => scores[test.len()..].to_vec(),
     };
-    // The figure's reference is the set's first: its evaluation at the last checkpoint.
+    let memory = run.agent().memory();
+    // The figure's case is the set's first: its evaluation at the last checkpoint.
     let figure = if test.is_empty() {
-        Evaluation::default()
+        T::Evaluation::default()
     } else {
-        last.first
+        last.swap_remove(0)
     };
     Ok(LearnerRun {
         run: 0,
         curve,
         tuning_mse,
         figure,
-        memory: trainee.memory(),
+        memory,
         seconds: 0.0,
     })
 }

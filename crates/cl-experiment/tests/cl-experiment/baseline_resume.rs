@@ -6,10 +6,12 @@ use arm_task::config::TaskConfig;
 use arm_task::error::BenchError;
 use arm_task::task::Task;
 use cl_core::LearnerConfig;
-use cl_experiment::agent_run::AgentRun;
 use cl_experiment::agent_state::Resumable;
+use cl_experiment::agents::Values;
 use cl_experiment::baseline_agents::{QAgent, QTuning, SarsaAgent, SarsaTuning, Shared};
+use cl_experiment::run_file::{self, read_checkpoint, write_checkpoint};
 use control_traits::Agent;
+use learning_task::{Case, Run};
 
 const ITERATIONS: u64 = 1_500;
 const REFERENCE_SEED: u64 = 11;
@@ -28,9 +30,9 @@ fn sarsa_agent(task: &Task) -> SarsaAgent {
 /// The run of `agent` uninterrupted, and stopped at each of `stops`, written, read back and continued.
 fn whole_and_sliced<A>(task: &Task, agent: impl Fn(&Task) -> A, stops: &[u64], name: &str)
 where
-    A: Agent<[f64], Action = usize, Error = BenchError> + Resumable,
+    A: Agent<[f64], Action = usize, Error = BenchError> + Resumable<Task>,
 {
-    let mut whole = AgentRun::new(task, agent(task), REFERENCE_SEED);
+    let mut whole = Run::new(task, Values(agent(task)), REFERENCE_SEED).unwrap();
     for _ in 0..ITERATIONS {
         whole.iterate().unwrap();
     }
@@ -38,25 +40,24 @@ where
         std::env::temp_dir().join(format!("cl-baseline-resume-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("run.checkpoint.json");
-    let mut run = AgentRun::new(task, agent(task), REFERENCE_SEED);
+    let mut run = Run::new(task, Values(agent(task)), REFERENCE_SEED).unwrap();
     for &stop in stops.iter().chain([&ITERATIONS]) {
         while run.done() < stop {
             run.iterate().unwrap();
         }
         if stop < ITERATIONS {
-            run.write_checkpoint(&path).unwrap();
-            run = AgentRun::read_checkpoint(task, &path).unwrap();
+            write_checkpoint(&run, &path).unwrap();
+            run = read_checkpoint(task, &path).unwrap();
         }
     }
     assert_eq!(
-        run.save(),
-        whole.save(),
+        run_file::save(&run),
+        run_file::save(&whole),
         "{name}: the resumed run's state is the uninterrupted one's"
     );
-    let reference = task.reference().clone();
     let (a, b) = (
-        run.evaluate_on(&reference).unwrap(),
-        whole.evaluate_on(&reference).unwrap(),
+        run.evaluate(&[Case::Fixed]).unwrap().remove(0),
+        whole.evaluate(&[Case::Fixed]).unwrap().remove(0),
     );
     assert_eq!(
         a.mse.to_bits(),
@@ -67,7 +68,7 @@ where
     let text = std::fs::read_to_string(&path).unwrap();
     let flipped = text.replacen("\"done\":", "\"done\" :", 1);
     std::fs::write(&path, flipped).unwrap();
-    let err = AgentRun::<A>::read_checkpoint(task, &path)
+    let err = read_checkpoint::<Task, Values<A>>(task, &path)
         .err()
         .unwrap()
         .to_string();
@@ -76,7 +77,7 @@ where
     let mut other = TaskConfig::paper();
     other.control_period = 0.04;
     let other = Task::new(other).unwrap();
-    let err = AgentRun::<A>::read_checkpoint(&other, &path)
+    let err = read_checkpoint::<Task, Values<A>>(&other, &path)
         .err()
         .unwrap()
         .to_string();

@@ -1,0 +1,161 @@
+//! The saved state of a training run of any agent on any task ([`RunFile`]): the task it trains on, the iterations
+//! done, the task's episode and the agent, so that [`resume`] continues the run exactly; [`write_checkpoint`] and
+//! [`read_checkpoint`] keep it in a sealed file.
+//!
+//! A task is resumable ([`ResumableTask`]) when it names itself (its configuration) and saves and restores its
+//! episode; an agent when it is [`Resumable`] on that task.
+
+use std::path::Path;
+
+use learning_task::{LearningTask, Run, TaskAgent};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::agent_state::Resumable;
+use arm_task::error::BenchError;
+use arm_task::learning::{ArmEpisode, ArmEpisodeState};
+use arm_task::task::Task;
+
+/// Identifies a run's checkpoint file.
+pub const RUN_FILE_FORMAT: &str = "cl-bench/agent-checkpoint";
+/// Version of the run's checkpoint format.
+pub const RUN_FILE_VERSION: u64 = 2;
+
+/// A task whose training episodes can be saved and restored, continuing exactly.
+pub trait ResumableTask: LearningTask {
+    /// What names the task in a saved run (its configuration): a run is resumed on the same task only.
+    type Identity: Serialize + DeserializeOwned + Clone + std::fmt::Debug + PartialEq;
+    /// The saved form of an episode.
+    type Saved: Serialize + DeserializeOwned + Clone + std::fmt::Debug + PartialEq;
+
+    /// The task's identity.
+    fn identity(&self) -> Self::Identity;
+
+    /// The saved form of `episode`.
+    fn save_episode(&self, episode: &Self::Episode) -> Self::Saved;
+
+    /// The episode `saved` describes, on this task.
+    ///
+    /// # Errors
+    /// [`BenchError::Config`] naming what does not fit the task.
+    fn restore_episode(&self, saved: Self::Saved) -> Result<Self::Episode, BenchError>;
+}
+
+impl ResumableTask for Task {
+    type Identity = arm_task::config::TaskConfig;
+    type Saved = ArmEpisodeState;
+
+    fn identity(&self) -> Self::Identity {
+        self.config().clone()
+    }
+
+    fn save_episode(&self, episode: &ArmEpisode) -> ArmEpisodeState {
+        episode.save()
+    }
+
+    fn restore_episode(&self, saved: ArmEpisodeState) -> Result<ArmEpisode, BenchError> {
+        Task::restore_episode(self, saved)
+    }
+}
+
+/// The saved state of a [`Run`]: the task's identity, the iterations done, the episode and the agent.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunFile<I, E, S> {
+    /// Always [`RUN_FILE_FORMAT`].
+    pub format: String,
+    /// Always [`RUN_FILE_VERSION`] when written by this build.
+    pub version: u64,
+    /// The task the run trains on.
+    pub task: I,
+    /// Iterations done.
+    pub done: u64,
+    /// The task's episode.
+    pub episode: E,
+    /// The agent.
+    pub agent: S,
+}
+
+/// The saved state of a run of `A` on `T`.
+pub type SavedRun<T, A> = RunFile<
+    <T as ResumableTask>::Identity,
+    <T as ResumableTask>::Saved,
+    <A as Resumable<T>>::State,
+>;
+
+/// The state of `run` now, for [`resume`].
+pub fn save<T, A>(run: &Run<'_, T, A>) -> SavedRun<T, A>
+where
+    T: ResumableTask,
+    A: TaskAgent + Resumable<T>,
+{
+    let task = run.task();
+    RunFile {
+        format: RUN_FILE_FORMAT.into(),
+        version: RUN_FILE_VERSION,
+        task: task.identity(),
+        done: run.done(),
+        episode: task.save_episode(run.episode()),
+        agent: run.agent().save(),
+    }
+}
+
+/// The run `saved` was taken from, on `task`: it then trains and evaluates exactly as that run would have.
+///
+/// # Errors
+/// [`BenchError::Config`] naming what does not fit `task` (the format, the task, the episode); the agent's errors
+/// ([`Resumable::restore`]); [`BenchError::Problem`] if the agent cannot perceive the saved detector values.
+pub fn resume<'t, T, A>(task: &'t T, saved: SavedRun<T, A>) -> Result<Run<'t, T, A>, BenchError>
+where
+    T: ResumableTask,
+    A: TaskAgent + Resumable<T>,
+{
+    if saved.format != RUN_FILE_FORMAT || saved.version != RUN_FILE_VERSION {
+        return Err(BenchError::config(
+            "format",
+            &saved.format,
+            "a run's checkpoint of this version",
+        ));
+    }
+    if saved.task != task.identity() {
+        return Err(BenchError::config(
+            "task",
+            "(table)",
+            "the task the run is resumed on",
+        ));
+    }
+    let episode = task.restore_episode(saved.episode)?;
+    let agent = A::restore(task, saved.agent)?;
+    Ok(Run::resume(task, episode, agent, saved.done)?)
+}
+
+/// Writes `run`'s checkpoint to `path`: its [`RunFile`] as JSON, sealed with a checksum, atomically.
+///
+/// # Errors
+/// [`BenchError::Format`] if it cannot be serialized, [`BenchError::Io`] if it cannot be written.
+pub fn write_checkpoint<T, A>(run: &Run<'_, T, A>, path: &Path) -> Result<(), BenchError>
+where
+    T: ResumableTask,
+    A: TaskAgent + Resumable<T>,
+{
+    let json = serde_json::to_string(&save(run))
+        .map_err(|e| BenchError::format(path, "cannot serialize the checkpoint", e))?;
+    arm_task::write_atomic(path, arm_task::checksum::seal(&json).as_bytes())
+}
+
+/// The run whose checkpoint `path` holds, on `task`.
+///
+/// # Errors
+/// [`BenchError::Io`] if it cannot be read, [`BenchError::Format`] if its seal or content is wrong; as [`resume`].
+pub fn read_checkpoint<'t, T, A>(task: &'t T, path: &Path) -> Result<Run<'t, T, A>, BenchError>
+where
+    T: ResumableTask,
+    A: TaskAgent + Resumable<T>,
+{
+    let text = arm_task::read_text(path)?;
+    let json = arm_task::checksum::unseal(&text)
+        .map_err(|e| BenchError::format(path, "not a sealed checkpoint", e))?;
+    let saved = serde_json::from_str(&json)
+        .map_err(|e| BenchError::format(path, "not a run's checkpoint", e))?;
+    resume(task, saved)
+}
