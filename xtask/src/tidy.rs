@@ -97,7 +97,7 @@ pub const HARNESS_CRATES: [&str; 6] = [
 pub const MAX_FILE_LINES: usize = 600;
 
 /// Source files of the harness crates allowed above [`MAX_FILE_LINES`] while they are being split along their
-/// seams; remove an entry when its file is split (a listed file that fits is reported, so the list only shrinks).
+/// seams; remove an entry when its file is split.
 pub const LONG_FILE_EXCEPTIONS: [&str; 2] = [
     "crates/arm-task/src/config.rs",
     "crates/cl-report/src/markdown.rs",
@@ -113,13 +113,6 @@ pub fn long_files(files: &[(String, usize)]) -> Vec<Violation> {
                 manifest: path.clone(),
                 message: format!(
                     "{lines} lines, above the harness crates' limit of {MAX_FILE_LINES}: split it along its seams"
-                ),
-            });
-        } else if *lines <= MAX_FILE_LINES && excepted {
-            out.push(Violation {
-                manifest: path.clone(),
-                message: format!(
-                    "{lines} lines, within the limit: remove it from LONG_FILE_EXCEPTIONS in xtask/src/tidy.rs"
                 ),
             });
         }

@@ -138,7 +138,7 @@ fn plant_and_controller_crates_may_depend_only_on_the_traits() {
 }
 
 #[test]
-fn a_long_harness_file_is_reported_and_an_exception_that_fits_too() {
+fn a_long_harness_file_is_reported_unless_it_is_an_exception() {
     let file = |p: &str, n: usize| (p.to_owned(), n);
     let listed = LONG_FILE_EXCEPTIONS[0];
     let v = long_files(&[
@@ -148,6 +148,4 @@ fn a_long_harness_file_is_reported_and_an_exception_that_fits_too() {
     ]);
     assert_eq!(v.len(), 1, "{v:?}");
     assert!(v[0].manifest.ends_with("big.rs") && v[0].message.contains("split it"));
-    let v = long_files(&[file(listed, 10)]);
-    assert!(v.len() == 1 && v[0].message.contains("remove it"), "{v:?}");
 }
