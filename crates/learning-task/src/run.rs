@@ -199,12 +199,30 @@ impl<'t, T: LearningTask, A: TaskAgent> Run<'t, T, A> {
     where
         T::EvalError: From<A::PolicyError>,
     {
+        let mut out = Vec::with_capacity(cases.len());
+        self.evaluate_each(cases, |_, e| out.push(e))?;
+        Ok(out)
+    }
+
+    /// As [`Run::evaluate`], handing each evaluation to `each` with its index in `cases` as it is made (a caller
+    /// that keeps only scores keeps no trace).
+    ///
+    /// # Errors
+    /// The first evaluation's error.
+    pub fn evaluate_each(
+        &mut self,
+        cases: &[Case],
+        mut each: impl FnMut(usize, T::Evaluation),
+    ) -> Result<(), T::EvalError>
+    where
+        T::EvalError: From<A::PolicyError>,
+    {
         let task = self.task;
         let mut policy = Policy::new(task, self.agent.policy());
-        cases
-            .iter()
-            .map(|&c| task.evaluate(c, &mut policy))
-            .collect()
+        for (i, &c) in cases.iter().enumerate() {
+            each(i, task.evaluate(c, &mut policy)?);
+        }
+        Ok(())
     }
 
     /// Iterations done.

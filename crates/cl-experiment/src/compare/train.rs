@@ -272,7 +272,21 @@ where
         SetName::Test => cases(SetName::Tuning).collect(),
     };
     let mut curve = Vec::with_capacity(at.len());
-    let mut last = Vec::new();
+    // The scores of the last evaluation, and its evaluation of the set's first case (the figure's).
+    let (mut scores, mut figure) = (Vec::new(), T::Evaluation::default());
+    let first_is_figure = !test.is_empty();
+    let evaluate = |run: &mut Run<'_, T, A>,
+                    cases: &[Case],
+                    scores: &mut Vec<f64>,
+                    figure: &mut T::Evaluation| {
+        scores.clear();
+        run.evaluate_each(cases, |i, e| {
+            scores.push(task.score(&e));
+            if i == 0 && first_is_figure {
+                *figure = e;
+            }
+        })
+    };
     for (c, &until) in at.iter().enumerate() {
         while run.done() < until {
             iterate(&mut run, label)?;
@@ -281,25 +295,18 @@ where
         if c + 1 == at.len() {
             all.extend(&tuning);
         }
-        last = run.evaluate(&all)?;
-        curve.push(last[..test.len()].iter().map(|e| task.score(e)).collect());
+        evaluate(&mut run, &all, &mut scores, &mut figure)?;
+        curve.push(scores[..test.len()].to_vec());
     }
     if at.is_empty() {
         let all: Vec<Case> = test.iter().chain(&tuning).copied().collect();
-        last = run.evaluate(&all)?;
+        evaluate(&mut run, &all, &mut scores, &mut figure)?;
     }
-    let scores: Vec<f64> = last.iter().map(|e| task.score(e)).collect();
     let tuning_mse = match set {
         SetName::Tuning => scores[..test.len()].to_vec(),
         SetName::Test => scores[test.len()..].to_vec(),
     };
     let memory = run.agent().memory();
-    // The figure's case is the set's first: its evaluation at the last checkpoint.
-    let figure = if test.is_empty() {
-        T::Evaluation::default()
-    } else {
-        last.swap_remove(0)
-    };
     Ok(LearnerRun {
         run: 0,
         curve,
