@@ -6,8 +6,8 @@
 //! `cl-experiment`, their written reports in `cl-report`, the `cl-bench` command on top.
 //!
 //! - [`control`]: any [`control_traits::Plant`] as a learning task ([`control::ControlTask`]: detectors, actions, reward),
-//!   an episode stepped by the CL learner ([`control::Episode`]), the one evaluation loop ([`control::run_controller`]), the CL learner as an agent
-//!   ([`control::ClAgent`], which the one training loop [`learning_task::Run`] drives).
+//!   the one evaluation loop ([`control::run_controller`]), the CL learner as an agent ([`control::ClAgent`], which the
+//!   one training loop [`learning_task::Run`] drives).
 //! - [`reference`](mod@reference): the sigma-shaped sub-trajectories, the endless training stream and the fixed evaluation reference.
 //! - [`observe`]: the errors the controllers see (wrapped position error, velocity error, integral of the position error) and the reward of equation (7).
 //! - [`task`]: the tracking task (the learner's [`cl_core::Problem`] of Table 1 on the arm, [`task::Task::evaluate`]).

@@ -119,7 +119,7 @@ impl CheckpointInterval {
     }
 }
 
-/// Options of [`run_protocol`] beyond the protocol itself; none of them changes the results.
+/// Options of [`run_protocol`](super::run_protocol) beyond the protocol itself; none of them changes the results.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RunOptions {
     /// Keep each run's rule set as JSON in [`RunResult::rules_json`].
@@ -135,7 +135,7 @@ pub struct RunOptions {
 /// The arm a training run steps, as a trait object.
 pub type ArmPlant<'a> = dyn Plant<State = ArmState, Input = f64, Error = SimError> + 'a;
 
-/// Chooses the arm each training run of [`run_protocol_on`] steps: the task's own, or a wrapper around it
+/// Chooses the arm each training run of [`run_protocol_on`](super::run_protocol_on) steps: the task's own, or a wrapper around it
 /// (an instrumented or perturbed arm, such as a fault injected to test divergence handling).
 /// Evaluations always use the task's arm.
 pub trait RunPlants: Sync {
@@ -143,7 +143,7 @@ pub trait RunPlants: Sync {
     fn plant<'a>(&'a self, run: usize, arm: &'a SampledArm) -> Option<Box<ArmPlant<'a>>>;
 }
 
-/// Every run trains on the task's arm (what [`run_protocol`] uses).
+/// Every run trains on the task's arm (what [`run_protocol`](super::run_protocol) uses).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TaskArm;
 
