@@ -17,7 +17,7 @@ use arm_task::config::{DetectorSpec, Signal, TaskConfig};
 use arm_task::feedforward::Feedforward;
 use arm_task::pid_baseline;
 use arm_task::reference::SetName;
-use arm_task::residual::{ResidualRun, ResidualSpec, ResidualTask};
+use arm_task::residual::{ResidualSpec, ResidualTask};
 use arm_task::rng::run_seeds;
 use arm_task::task::Task;
 use arm_task::tuned_pid::{PidSetup, tune_within};
@@ -282,8 +282,9 @@ fn screen_row(
     let per_run: Vec<Result<Vec<Vec<f64>>, String>> = (0..runs)
         .into_par_iter()
         .map(|k| {
-            let mut run =
-                ResidualRun::new(&rt, &c.learner, run_seeds(1, k)).map_err(|e| e.to_string())?;
+            let mut run = rt
+                .run(&c.learner, run_seeds(1, k))
+                .map_err(|e| e.to_string())?;
             let refs: Vec<_> = rt.task().set(SetName::Tuning).iter().collect();
             let mut curve = Vec::new();
             for &until in at {
@@ -291,7 +292,7 @@ fn screen_row(
                     run.iterate().map_err(|e| e.to_string())?;
                 }
                 let ev = rt
-                    .evaluate_all(&refs, run.learner())
+                    .evaluate_all(&refs, run.agent().learner())
                     .map_err(|e| e.to_string())?;
                 curve.push(ev.iter().map(|e| e.mse).collect());
             }
@@ -388,7 +389,7 @@ pub fn debug_policy(
         feedforward: Feedforward::NONE,
     };
     let rt = ResidualTask::new(&spec)?;
-    let mut run = ResidualRun::new(&rt, &LearnerConfig::recommended(), run_seeds(1, 0))?;
+    let mut run = rt.run(&LearnerConfig::recommended(), run_seeds(1, 0))?;
     while run.done() < iterations {
         run.iterate()?;
     }
@@ -396,7 +397,7 @@ pub fn debug_policy(
     for k in 0..22 {
         let a = -100.0 + (k as f64 + 0.5) * 200.0 / 22.0;
         let s = problem.situation(&[a])?;
-        let g = run.learner().greedy(&s)?;
+        let g = run.agent().learner().greedy(&s)?;
         println!("a_r {a:7.1}: offset {:+}", spec.offsets[g]);
     }
     Ok(())

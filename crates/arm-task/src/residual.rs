@@ -9,18 +9,19 @@
 //! run and of every evaluation.
 
 use cl_core::{Learner, LearnerConfig};
-use control_traits::{Controller, Plant};
+use control_traits::Controller;
 use ctrl_pid::{AntiWindup, ParallelGains};
-use plant_dcmotor::{ArmState, SampledArm, SimError};
+use learning_task::{Case, LearningTask, Period, Run, SetName};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use crate::config::TaskConfig;
-use crate::control::{ClAgent, Episode, Greedy, StepError};
+use crate::control::{ClAgent, Greedy};
 use crate::error::BenchError;
 use crate::feedforward::{Feedforward, FeedforwardPid, PidFeedforward};
-use crate::observe::{ErrorTracker, Errors};
-use crate::reference::{Reference, ReferenceStream};
+use crate::learning::ArmEpisode;
+use crate::observe::Errors;
+use crate::reference::Reference;
 use crate::rng::{BenchRng, RunSeeds};
 use crate::task::{ArmTask, Evaluation, Task};
 use crate::tuned_pid::PidSetup;
@@ -106,6 +107,9 @@ pub struct ResidualTask {
     task: Task,
     control: ArmTask,
     base: PidFeedforward,
+    /// The PID of `base` as it starts a run or an evaluation (its integral at 0).
+    pid: FeedforwardPid,
+    offsets: Vec<f64>,
 }
 
 impl ResidualTask {
@@ -139,12 +143,14 @@ impl ResidualTask {
             pid: spec.pid,
             feedforward: spec.feedforward,
         };
-        base.controller(&task)?;
+        let pid = base.controller(&task)?;
         let control = task.control_with_inputs(spec.offsets.clone())?;
         Ok(Self {
             task,
             control,
             base,
+            pid,
+            offsets: spec.offsets.clone(),
         })
     }
 
@@ -166,6 +172,22 @@ impl ResidualTask {
     /// Number of possible situations × actions of the learner's problem (the complete table's size).
     pub fn situations_total(&self) -> u64 {
         u64::try_from(self.control.problem().situations_total()).unwrap_or(u64::MAX)
+    }
+
+    /// A fresh training run of the CL learner of `config` correcting the PID, with `seeds`: the one training loop
+    /// ([`Run`]) on this task.
+    ///
+    /// # Errors
+    /// [`BenchError::LearnerConfig`] if `cl-core` rejects the configuration, [`BenchError::Problem`] if the first
+    /// observation has no situation.
+    pub fn run(
+        &self,
+        config: &LearnerConfig,
+        seeds: RunSeeds,
+    ) -> Result<Run<'_, Self, ClAgent>, BenchError> {
+        let learner = Learner::new(self.control.problem().clone(), config.check()?);
+        let agent = ClAgent::new(learner, BenchRng::seed_from_u64(seeds.learner_seed));
+        Ok(Run::new(self, agent, seeds.reference_seed)?)
     }
 
     /// The greedy policy of `learner` with the PID on `reference`, from a fresh PID and the arm at rest.
@@ -190,24 +212,34 @@ impl ResidualTask {
         references: &[&Reference],
         learner: &Learner,
     ) -> Result<Vec<Evaluation>, BenchError> {
-        let mut policy = Corrected {
-            pid: self.base.controller(&self.task)?,
-            greedy: Greedy::new(&self.control, learner),
-        };
+        let mut greedy = Greedy::new(&self.control, learner);
         references
             .iter()
-            .map(|r| {
-                policy.pid = self.base.controller(&self.task)?;
-                self.task.evaluate_on(r, &mut policy)
-            })
+            .map(|r| self.corrected_on(r, &mut |e| Ok(greedy.act(e)?)))
             .collect()
+    }
+
+    /// The offsets `offset` chooses added to a fresh PID's voltage on `reference`, the arm at rest.
+    ///
+    /// The offsets' controller is taken as a closure, its error already a [`BenchError`]: a bound converting a
+    /// generic controller's error here would stand in for the conversion [`Task::evaluate_on`] needs.
+    fn corrected_on(
+        &self,
+        reference: &Reference,
+        offset: &mut dyn FnMut(&Errors) -> Result<f64, BenchError>,
+    ) -> Result<Evaluation, BenchError> {
+        let mut policy = Corrected {
+            pid: self.pid.clone(),
+            offset,
+        };
+        self.task.evaluate_on(reference, &mut policy)
     }
 }
 
-/// The PID's voltage plus the greedy offset: the corrected controller of an evaluation.
-struct Corrected<'a> {
+/// The PID's voltage plus an offset: the corrected controller of an evaluation.
+struct Corrected<'c> {
     pid: FeedforwardPid,
-    greedy: Greedy<'a, SampledArm, Errors>,
+    offset: &'c mut dyn FnMut(&Errors) -> Result<f64, BenchError>,
 }
 
 impl Controller<Errors> for Corrected<'_> {
@@ -216,114 +248,103 @@ impl Controller<Errors> for Corrected<'_> {
 
     fn act(&mut self, errors: &Errors) -> Result<f64, BenchError> {
         let u = self.pid.act(errors)?;
-        Ok(u + self.greedy.act(errors)?)
+        Ok(u + (self.offset)(errors)?)
     }
 }
 
-/// The arm driven by an offset added to a voltage fixed for the step (the PID's).
-struct Offset<'p> {
-    plant: &'p SampledArm,
-    bias: f64,
-}
-
-impl Plant for Offset<'_> {
-    type State = ArmState;
-    type Input = f64;
-    type Error = SimError;
-
-    fn step(&self, state: &mut ArmState, offset: f64) -> Result<(), SimError> {
-        self.plant.step(state, self.bias + offset)
-    }
-}
-
-/// One training run of the CL learner correcting the PID: one endless episode, as
-/// [`crate::training::TrainingRun`], with the PID in the loop.
-pub struct ResidualRun<'t> {
-    task: &'t ResidualTask,
-    episode: Episode<'t, SampledArm, Errors>,
-    agent: ClAgent,
-    stream: ReferenceStream,
-    tracker: ErrorTracker,
+/// A training episode of the corrector: the arm's episode, the PID in the loop, and the errors it acts on next.
+#[derive(Clone, Debug)]
+pub struct ResidualEpisode {
+    /// The arm's episode (arm, integral, training stream, detector values, clock).
+    pub arm: ArmEpisode,
     pid: FeedforwardPid,
     errors: Errors,
-    done: u64,
 }
 
-impl<'t> ResidualRun<'t> {
-    /// A fresh run of `config` on `task` with `seeds`.
-    ///
-    /// # Errors
-    /// [`BenchError::LearnerConfig`] if `cl-core` rejects the configuration, [`BenchError::Problem`] if the first
-    /// observation has no situation, [`BenchError::Pid`] for refused gains.
-    pub fn new(
-        task: &'t ResidualTask,
-        config: &LearnerConfig,
-        seeds: RunSeeds,
-    ) -> Result<Self, BenchError> {
-        let learner = Learner::new(task.control.problem().clone(), config.check()?);
-        let cfg = task.task.config();
-        let training = cfg.training_reference.as_ref().unwrap_or(&cfg.reference);
-        let mut stream = ReferenceStream::new(training, seeds.reference_seed);
-        let mut tracker = task.task.tracker();
-        let state = ArmState::at_rest(training.start_angle);
-        let errors = tracker.observe(stream.at(0.0), state.theta, state.omega);
-        let episode = Episode::new(&task.control, state, &errors)?;
-        Ok(Self {
-            task,
-            episode,
-            agent: ClAgent::new(learner, BenchRng::seed_from_u64(seeds.learner_seed)),
-            stream,
-            tracker,
-            pid: task.base.controller(&task.task)?,
+/// The corrector's task as a [`LearningTask`]: the arm's endless training episode with the PID in the loop, one
+/// action per offset; the arm's cases, each evaluated with a fresh PID; the PID it corrects as the baseline.
+impl LearningTask for ResidualTask {
+    type Observation = Errors;
+    type Input = f64;
+    type Episode = ResidualEpisode;
+    type Evaluation = Evaluation;
+    type Error = BenchError;
+    type EvalError = BenchError;
+
+    fn problem(&self) -> &cl_core::Problem {
+        self.control.problem()
+    }
+
+    /// The arm's first episode ([`Task::start_observed`]) and a fresh PID.
+    fn start(&self, seed: u64) -> ResidualEpisode {
+        let (arm, errors) = self.task.start_observed(seed);
+        ResidualEpisode {
+            arm,
+            pid: self.pid.clone(),
             errors,
-            done: 0,
-        })
-    }
-
-    /// One training iteration: the PID's voltage for the current errors, the learner's offset, one control period.
-    ///
-    /// # Errors
-    /// [`BenchError::Simulation`] if the arm diverges, the PID's, the observation's or the learner's error.
-    pub fn iterate(&mut self) -> Result<(), BenchError> {
-        let bias = self.pid.act(&self.errors)?;
-        let plant = Offset {
-            plant: self.task.control.plant(),
-            bias,
-        };
-        let t = (self.done + 1) as f64 * self.task.task.config().control_period;
-        let (stream, tracker, errors) = (&mut self.stream, &mut self.tracker, &mut self.errors);
-        let step = self.episode.step_on(&plant, &mut self.agent, |s| {
-            *errors = tracker.observe(stream.at(t), s.theta, s.omega);
-            *errors
-        });
-        match step {
-            Ok(_) => {}
-            Err(StepError::Plant(source)) => {
-                return Err(BenchError::Simulation {
-                    context: format!("training diverged at iteration {}", self.done),
-                    source,
-                });
-            }
-            Err(StepError::Observation(e)) => return Err(e.into()),
-            Err(StepError::Controller(e)) => return Err(e.into()),
         }
-        self.done += 1;
-        Ok(())
     }
 
-    /// Iterations done.
-    pub fn done(&self) -> u64 {
-        self.done
+    /// The arm's new episode and a fresh PID (the arm's episodes never end, so the training loop never asks).
+    fn reset(&self, episode: &mut ResidualEpisode) {
+        self.task.reset(&mut episode.arm);
+        episode.pid = self.pid.clone();
     }
 
-    /// The task.
-    pub fn task(&self) -> &'t ResidualTask {
+    fn values<'e>(&self, episode: &'e ResidualEpisode) -> &'e [f64] {
+        &episode.arm.values
+    }
+
+    /// The PID's voltage for the current errors plus offset `action`, held on the arm for one period.
+    fn step(&self, episode: &mut ResidualEpisode, action: usize) -> Result<Period, BenchError> {
+        let bias = episode.pid.act(&episode.errors)?;
+        let input = bias + self.offsets[action];
+        let (period, errors) = self
+            .task
+            .step_input_on(self.control.plant(), &mut episode.arm, input)
+            .map_err(|source| BenchError::Simulation {
+                context: format!("training diverged at iteration {}", episode.arm.periods),
+                source,
+            })?;
+        episode.errors = errors;
+        Ok(period)
+    }
+
+    fn detector_values(&self, observation: &Errors, out: &mut [f64]) {
+        self.task.detector_values(observation, out);
+    }
+
+    fn input(&self, action: usize) -> f64 {
+        self.offsets[action]
+    }
+
+    fn cases(&self, set: SetName) -> usize {
+        self.task.set(set).len()
+    }
+
+    fn evaluate<C, CE>(&self, case: Case, controller: &mut C) -> Result<Evaluation, BenchError>
+    where
+        C: Controller<Errors, Action = f64, Error = CE>,
+        BenchError: From<CE>,
+    {
+        let reference = match case {
+            Case::Fixed => self.task.reference(),
+            Case::Held(set, i) => &self.task.set(set)[i],
+        };
+        self.corrected_on(reference, &mut |e| Ok(controller.act(e)?))
+    }
+
+    fn score(&self, evaluation: &Evaluation) -> f64 {
+        evaluation.mse
+    }
+
+    /// The PID it corrects, with its feedforward.
+    fn baseline(&self, set: SetName) -> Result<Vec<f64>, BenchError> {
         self.task
-    }
-
-    /// The learner.
-    pub fn learner(&self) -> &Learner {
-        self.agent.learner()
+            .set(set)
+            .iter()
+            .map(|r| Ok(self.task.evaluate_on(r, &mut self.pid.clone())?.mse))
+            .collect()
     }
 }
 
@@ -368,9 +389,11 @@ mod tests {
     fn a_learner_without_experience_is_the_pid_bit_for_bit() {
         let spec = spec();
         let task = ResidualTask::new(&spec).unwrap();
-        let run = ResidualRun::new(&task, &LearnerConfig::recommended(), run_seeds(1, 0)).unwrap();
+        let run = task
+            .run(&LearnerConfig::recommended(), run_seeds(1, 0))
+            .unwrap();
         for r in task.task().set(SetName::Tuning) {
-            let corrected = task.evaluate_on(r, run.learner()).unwrap();
+            let corrected = task.evaluate_on(r, run.agent().learner()).unwrap();
             let pid = task
                 .task()
                 .evaluate_on(r, &mut spec.pid.controller(task.task()).unwrap())
@@ -387,13 +410,14 @@ mod tests {
         let task = ResidualTask::new(&spec).unwrap();
         let r = &task.task().set(SetName::Tuning)[0];
         let train = || {
-            let mut run =
-                ResidualRun::new(&task, &LearnerConfig::recommended(), run_seeds(1, 0)).unwrap();
+            let mut run = task
+                .run(&LearnerConfig::recommended(), run_seeds(1, 0))
+                .unwrap();
             for _ in 0..2_000 {
                 run.iterate().unwrap();
             }
             assert_eq!(run.done(), 2_000);
-            task.evaluate_on(r, run.learner()).unwrap().mse
+            task.evaluate_on(r, run.agent().learner()).unwrap().mse
         };
         let (a, b) = (train(), train());
         assert_eq!(a.to_bits(), b.to_bits());
