@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 14] = [
+pub const LIBRARY_CRATES: [&str; 20] = [
     "control-traits",
     "learning-task",
     "cl-stats",
@@ -24,10 +24,22 @@ pub const LIBRARY_CRATES: [&str; 14] = [
     "cl-bench",
     "eval-stats",
     "task-pendulum",
+    "plant-pendulum",
+    "ctrl-lqr",
+    "ctrl-swingup",
+    "plant-cartpole",
+    "plant-twolink",
+    "ctrl-computed-torque",
 ];
 
 /// The crates that depend on no other project crate.
-pub const LEAF_CRATES: [&str; 4] = ["control-traits", "cl-stats", "eval-stats", "rl-baselines"];
+pub const LEAF_CRATES: [&str; 5] = [
+    "control-traits",
+    "cl-stats",
+    "eval-stats",
+    "rl-baselines",
+    "ctrl-lqr",
+];
 
 /// The project crates each member may depend on (in any dependency section).
 pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
@@ -36,6 +48,15 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
         // The task interface and the one training loop: no plant, no harness.
         "learning-task" => &["control-traits", "cl-core"],
+        "plant-pendulum" | "plant-cartpole" | "plant-twolink" => &["control-traits"],
+        // Model-based controllers: built from their plants' models.
+        "ctrl-swingup" => &[
+            "control-traits",
+            "ctrl-lqr",
+            "plant-pendulum",
+            "plant-cartpole",
+        ],
+        "ctrl-computed-torque" => &["control-traits", "plant-twolink"],
         "arm-task" => &[
             "cl-core",
             "control-traits",

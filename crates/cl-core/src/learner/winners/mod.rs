@@ -13,13 +13,13 @@ use cl_stats::Estimate;
 use super::specific::Specific;
 use crate::WinnerRule;
 use crate::config::SelectionParams;
-use crate::store::{Hot, NONE, Rule, Store};
+use crate::store::{Hot, MaskSet, NONE, Rule, Store};
 
 /// One winner rule: which competing rules are an action's candidates, found without a draw ([`classify`]), and
 /// which of them the draws of equation 1 visit ([`choose`]). Static dispatch through [`with_winner_rule!`].
 pub(super) trait WinnerSelection {
     /// Fills `winners` (one per action, reset to [`ActionWinner::EMPTY`]) with each action's first candidate, its number of
-    /// candidates (`ties`) and its fallback, and `competitors` (empty) with the competing rules (at least `min`
+    /// candidates (`ties`) and, if no rule of it competes, its fallback, and `competitors` (empty) with the competing rules (at least `min`
     /// samples) in canonical order, unless every draw is among the remembered ties; returns the draws to make.
     fn classify(
         hot: &[Hot],
@@ -29,6 +29,26 @@ pub(super) trait WinnerSelection {
         winners: &mut [ActionWinner],
         competitors: &mut Vec<Competitor>,
     ) -> Draws;
+
+    /// [`Store::active`] of the situation `key` into `active` (returning its views), then
+    /// [`WinnerSelection::classify`] of those rules; a winner rule may instead classify each rule as the store's
+    /// walk meets it, with the same result.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn active_classified(
+        store: &Store,
+        key: u64,
+        key_bits: &[u64],
+        min: u32,
+        all_detectors: u16,
+        active: &mut Vec<u32>,
+        winners: &mut [ActionWinner],
+        competitors: &mut Vec<Competitor>,
+    ) -> (MaskSet, Draws) {
+        let views = store.active(key, key_bits, active);
+        let plan = Self::classify(store.hot(), active, min, all_detectors, winners, competitors);
+        (views, plan)
+    }
 
     /// Whether the competing rule with detector mask `mask` is a candidate of the action whose classification is
     /// `winner` (the filter of [`Draws::OverCompetitors`]'s draws).
@@ -95,7 +115,8 @@ pub(super) struct ActionWinner {
     pub(super) ties: u32,
     /// The lowest dispersion score seen in the tie-break pass.
     pub(super) score: f64,
-    /// The active rule of the action with the most samples (used when no rule competes).
+    /// The active rule of the action with the most samples; read only when no rule of the action competes, and a
+    /// winner rule may leave it unset otherwise.
     pub(super) fallback: u32,
     pub(super) fallback_n: u32,
     /// Detector masks of the competing rules ([`WinnerRule::Maximal`]), a 256-bit set.
@@ -189,7 +210,8 @@ pub(super) enum Draws {
 /// The part of [`winners`] that makes no draw: which rules compete (into `comp`, unless the draws are among the
 /// remembered ties), and per action the first candidate, the number of candidates and what they are; all of this
 /// depends on the rules' sample counts only through the threshold `selection.min_samples`.
-/// Also each action's fallback (its most-sampled active rule), read only by the target and `greedy`.
+/// Also the fallback (its most-sampled active rule) of each action without a competitor, read only by the target and
+/// `greedy`.
 #[inline]
 pub(super) fn classify(
     store: &Store,
@@ -203,6 +225,28 @@ pub(super) fn classify(
     comp.clear();
     let min = config.min_samples;
     with_winner_rule!(config.winner, R => R::classify(store.hot(), active, min, all_detectors, cands, comp))
+}
+
+/// The active rules of the situation `key` into `active` (returning the masks of its views), classified as
+/// [`classify`] classifies them.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(super) fn active_classified(
+    store: &Store,
+    key: u64,
+    key_bits: &[u64],
+    config: &SelectionParams,
+    all_detectors: u16,
+    active: &mut Vec<u32>,
+    cands: &mut [ActionWinner],
+    comp: &mut Vec<Competitor>,
+) -> (MaskSet, Draws) {
+    cands.fill(ActionWinner::EMPTY);
+    comp.clear();
+    let min = config.min_samples;
+    with_winner_rule!(config.winner, R => {
+        R::active_classified(store, key, key_bits, min, all_detectors, active, cands, comp)
+    })
 }
 
 /// The competing rule `id` as [`Competitor`].
@@ -307,7 +351,9 @@ fn upper_cube(n: u32) -> f64 {
 /// Sample counts below this read [`upper_cube`] from the table (16 KiB).
 const UPPER_TABLE: u32 = 2048;
 
-/// [`upper_cube`] for n = 0 … [`UPPER_TABLE`] − 1, built on first use.
+/// [`upper_cube`] for n = 0 … [`UPPER_TABLE`] − 1, built on first use (inlined: after the first use, one load and
+/// one test instead of a call per bound).
+#[inline]
 fn upper_cubes() -> &'static [f64] {
     static TABLE: std::sync::OnceLock<Box<[f64]>> = std::sync::OnceLock::new();
     TABLE.get_or_init(|| (0..UPPER_TABLE).map(upper_cube).collect())
