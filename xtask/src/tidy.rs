@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 20] = [
+pub const LIBRARY_CRATES: [&str; 21] = [
     "control-traits",
     "learning-task",
     "cl-stats",
@@ -24,6 +24,7 @@ pub const LIBRARY_CRATES: [&str; 20] = [
     "cl-bench",
     "eval-stats",
     "task-pendulum",
+    "task-swingup",
     "plant-pendulum",
     "ctrl-lqr",
     "ctrl-swingup",
@@ -88,6 +89,17 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "cl-experiment",
             "rl-baselines",
         ],
+        // The swing-up tasks of the suite: a user's task's dependencies, their plants and classical controllers.
+        "task-swingup" => &[
+            "learning-task",
+            "control-traits",
+            "cl-core",
+            "arm-task",
+            "cl-experiment",
+            "plant-pendulum",
+            "ctrl-swingup",
+            "rl-baselines",
+        ],
         // The command: the only crate with `clap`, `indicatif` and `signal-hook`.
         "cl-bench" => &["arm-task", "cl-experiment", "cl-report", "cl-core"],
         // The leaves, and xtask, which drives cargo and links no project crate.
@@ -105,13 +117,14 @@ pub const CONFINED_DEPENDENCIES: [(&str, &str); 4] = [
 ];
 
 /// The harness crates: their source files stay within [`MAX_FILE_LINES`] lines (the code map stays readable).
-pub const HARNESS_CRATES: [&str; 6] = [
+pub const HARNESS_CRATES: [&str; 7] = [
     "learning-task",
     "arm-task",
     "cl-experiment",
     "cl-report",
     "cl-bench",
     "task-pendulum",
+    "task-swingup",
 ];
 
 /// The most lines a source file of a harness crate may have.

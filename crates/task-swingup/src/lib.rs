@@ -1,0 +1,23 @@
+//! task-swingup: the swing-up and balance tasks of the benchmark suite, as [`learning_task::LearningTask`]s.
+//!
+//! On these plants the actuator is weaker than gravity, so no linear law lifts them from rest: a controller must pump
+//! energy in swings and then balance. Each task is built from the harness's public API only (as
+//! `crates/task-pendulum` is), trains through [`learning_task::Run`], saves and resumes exactly through
+//! `cl_experiment::run_file` ([`cl_experiment::run_file::ResumableTask`]), and is scored against its classical
+//! controller from `ctrl-swingup` by `cl_experiment::compare::drive`.
+//!
+//! - [`PendulumSwingUpTask`] (module [`pendulum`]): Gymnasium's `Pendulum-v1` rod (a 2 N·m limit against a gravity
+//!   torque of 5 N·m) from starts around hanging, five torques, Gymnasium's cost, the energy swing-up with an LQR
+//!   ([`ctrl_swingup::PendulumSwingUp`]) as the baseline.
+//!
+//! The swing-up tasks share one crate because they share their classical controllers' crate, their dependencies and
+//! their shape (a start at the bottom, an energy detector, a cost per period); each is one module.
+//!
+//! See `docs/pendulum.md` ("The swing-up task") for the task's definition and why.
+
+pub mod pendulum;
+
+pub use pendulum::{
+    Classical, Evaluation, NoTorque, PendulumSwingUpTask, SavedSwingEpisode, SwingEpisode,
+    SwingIdentity,
+};
