@@ -97,6 +97,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "arm-task",
             "cl-experiment",
             "plant-pendulum",
+            "plant-cartpole",
             "ctrl-swingup",
             "rl-baselines",
         ],

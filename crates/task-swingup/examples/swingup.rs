@@ -1,31 +1,38 @@
-//! Trains the CL learner and a tabular Q agent on the pendulum swing-up through the one training loop and sets
-//! their greedy policies' mean cost per period on the tuning starts beside the energy swing-up with an LQR and
-//! beside no torque. Only the tuning starts are scored: the test starts are for a comparison's report.
+//! Trains the CL learner and a tabular Q agent on a swing-up task through the one training loop and sets their
+//! greedy policies' mean cost per period on the tuning starts beside the classical controller (energy swing-up
+//! with an LQR) and beside doing nothing. Only the tuning starts are scored: the test starts are for a comparison's
+//! report.
 //!
-//! Run it with `cargo run --release -p task-swingup --example swingup [episodes] [gamma]` (CL's γ, default the
-//! recommended configuration's).
+//! Run it with `cargo run --release -p task-swingup --example swingup [pendulum|cartpole] [episodes] [gamma]`
+//! (CL's γ; the recommended configuration's by default).
 
 #[allow(dead_code)]
 #[path = "../tests/task-swingup/table_q.rs"]
 mod table_q;
 
+use arm_task::error::BenchError;
 use cl_core::LearnerConfig;
 use cl_experiment::agents::Values;
 use cl_experiment::compare::cl_agent;
+use control_traits::Controller;
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
-use task_swingup::pendulum::PERIODS;
-use task_swingup::{NoTorque, PendulumSwingUpTask};
+use table_q::{Bin, TableQ};
+use task_swingup::{
+    CartPoleSwingUpTask, NoForce, NoTorque, PendulumSwingUpTask, cartpole, pendulum,
+};
 
 type Error = Box<dyn std::error::Error>;
 
-fn trained<A>(task: &PendulumSwingUpTask, agent: A, episodes: u64) -> Result<Vec<f64>, Error>
+/// The mean scores on the tuning starts of `agent` trained for `iterations` periods.
+fn trained<T, A>(task: &T, agent: A, iterations: u64) -> Result<Vec<f64>, Error>
 where
+    T: LearningTask<EvalError = BenchError>,
     A: TaskAgent,
-    arm_task::error::BenchError: From<A::PolicyError>,
+    BenchError: From<A::PolicyError>,
     A::Error: std::error::Error + Send + Sync + 'static,
 {
     let mut run = Run::new(task, agent, 11)?;
-    while run.done() < episodes * PERIODS {
+    while run.done() < iterations {
         run.iterate()?;
     }
     let cases: Vec<Case> = (0..task.cases(SetName::Tuning))
@@ -38,42 +45,80 @@ where
         .collect())
 }
 
-fn main() -> Result<(), Error> {
-    let mut args = std::env::args().skip(1);
-    let episodes: u64 = args.next().map_or(Ok(1000), |a| a.parse())?;
-    let mut config = LearnerConfig::recommended();
-    if let Some(gamma) = args.next() {
-        config.target.gamma = gamma.parse()?;
-    }
-    let task = PendulumSwingUpTask::standard()?;
+/// Prints the four rows for `task`.
+fn report<T, C>(
+    task: &T,
+    none: C,
+    bins: &[Bin],
+    episodes: u64,
+    periods: u64,
+    config: &LearnerConfig,
+) -> Result<(), Error>
+where
+    T: LearningTask<EvalError = BenchError>,
+    C: Controller<T::Observation, Action = T::Input, Error = BenchError> + Clone,
+{
     let seeds = arm_task::rng::run_seeds(2005, 0);
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let classical = task.baseline(SetName::Tuning)?;
-    let none: Vec<f64> = (0..task.cases(SetName::Tuning))
-        .map(|i| {
-            Ok(task
-                .evaluate(Case::Held(SetName::Tuning, i), &mut NoTorque)?
-                .mean_cost)
-        })
-        .collect::<Result<_, arm_task::error::BenchError>>()?;
-    let cl = trained(&task, cl_agent(&task, &config, seeds)?, episodes)?;
+    let nothing: Vec<f64> = (0..task.cases(SetName::Tuning))
+        .map(|i| Ok(task.score(&task.evaluate(Case::Held(SetName::Tuning, i), &mut none.clone())?)))
+        .collect::<Result<_, BenchError>>()?;
+    let actions = task.problem().actions().len();
+    let cl = trained(task, cl_agent(task, config, seeds)?, episodes * periods)?;
     let q = trained(
-        &task,
-        Values(table_q::TableQ::new(seeds.learner_seed)),
-        episodes,
+        task,
+        Values(TableQ::new(seeds.learner_seed, bins, actions)),
+        episodes * periods,
     )?;
     println!(
-        "mean cost per period on the {} tuning starts after {episodes} episodes of {PERIODS} periods:",
-        classical.len()
+        "mean cost per period on the {} tuning starts after {episodes} episodes of {periods} periods (CL's γ {}):",
+        classical.len(),
+        config.target.gamma
     );
     for (name, v) in [
         ("swing-up + LQR", &classical),
         ("CL", &cl),
         ("tabular Q", &q),
-        ("no torque", &none),
+        ("nothing", &nothing),
     ] {
         let each: Vec<String> = v.iter().map(|c| format!("{c:.3}")).collect();
         println!("  {name:<15} {:.3}  ({})", mean(v), each.join(", "));
     }
     Ok(())
+}
+
+fn main() -> Result<(), Error> {
+    let mut args = std::env::args().skip(1);
+    let which = args.next().unwrap_or_else(|| "pendulum".into());
+    let episodes: u64 = args.next().map_or(Ok(1000), |a| a.parse())?;
+    let mut config = LearnerConfig::recommended();
+    if let Some(gamma) = args.next() {
+        config.target.gamma = gamma.parse()?;
+    }
+    match which.as_str() {
+        "pendulum" => {
+            let task = PendulumSwingUpTask::standard()?;
+            report(
+                &task,
+                NoTorque,
+                &table_q::PENDULUM,
+                episodes,
+                pendulum::PERIODS,
+                &config,
+            )
+        }
+        "cartpole" => {
+            let task = CartPoleSwingUpTask::standard()?;
+            report(
+                &task,
+                NoForce,
+                &table_q::CARTPOLE,
+                episodes,
+                cartpole::PERIODS,
+                &config,
+            )
+        }
+        other => Err(format!("unknown task `{other}`: pendulum or cartpole").into()),
+    }
 }

@@ -9,14 +9,23 @@
 //! - [`PendulumSwingUpTask`] (module [`pendulum`]): Gymnasium's `Pendulum-v1` rod (a 2 N·m limit against a gravity
 //!   torque of 5 N·m) from starts around hanging, five torques, Gymnasium's cost, the energy swing-up with an LQR
 //!   ([`ctrl_swingup::PendulumSwingUp`]) as the baseline.
+//! - [`CartPoleSwingUpTask`] (module [`cartpole`]): Gymnasium's `CartPole-v1` cart and pole (a 10 N limit) on a
+//!   track of ±2.4 m, the pole from around hanging, five forces, a cost of the angle, the pole's velocity and the
+//!   cart's position, [`End::Terminal`](learning_task::End::Terminal) off the track, and
+//!   [`ctrl_swingup::CartPoleSwingUp`] as the baseline.
 //!
 //! The swing-up tasks share one crate because they share their classical controllers' crate, their dependencies and
 //! their shape (a start at the bottom, an energy detector, a cost per period); each is one module.
 //!
-//! See `docs/pendulum.md` ("The swing-up task") for the task's definition and why.
+//! See `docs/pendulum.md` and `docs/cartpole.md` ("The swing-up task") for the tasks' definitions and why.
 
+pub mod cartpole;
 pub mod pendulum;
 
+pub use cartpole::{
+    CartPoleClassical, CartPoleEpisode, CartPoleIdentity, CartPoleSwingUpTask, NoForce,
+    SavedCartPoleEpisode,
+};
 pub use pendulum::{
     Classical, Evaluation, NoTorque, PendulumSwingUpTask, SavedSwingEpisode, SwingEpisode,
     SwingIdentity,

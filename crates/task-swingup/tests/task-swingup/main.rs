@@ -15,12 +15,14 @@ use cl_experiment::compare::{LearnerRun, MemoryKind, checkpoints, cl_agent, driv
 use cl_experiment::run_file::{self, ResumableTask, read_checkpoint, write_checkpoint};
 use control_traits::{Controller, End};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
+use plant_cartpole::{CartPoleParams, CartPoleState, SampledCartPole};
 use plant_pendulum::{PendulumParams, PendulumState, SampledPendulum, wrap_angle};
 use table_q::TableQ;
 use task_swingup::pendulum::{PERIODS, START_ANGLE, START_SPEED};
+use task_swingup::{CartPoleSwingUpTask, NoForce, cartpole};
 use task_swingup::{NoTorque, PendulumSwingUpTask};
 
-/// Training episodes of the resume test (200 periods each).
+/// Training episodes of the pendulum's resume test (200 periods each).
 const EPISODES: u64 = 400;
 
 fn held(set: SetName, task: &PendulumSwingUpTask) -> Vec<Case> {
@@ -140,20 +142,25 @@ fn the_classical_baseline_swings_up_where_doing_nothing_or_pushing_hard_does_not
     assert!(err.contains("torque_limit"), "{err}");
 }
 
-/// `agent` trained uninterrupted, and the same run stopped at each of `stops`, written, read back and continued:
-/// both end in the same saved state and the same greedy policy; returns its mean score on the tuning starts.
-fn resumes_exactly<A>(
-    task: &PendulumSwingUpTask,
+/// `agent` trained uninterrupted for `iterations` periods, and the same run stopped at each of `stops`, written,
+/// read back and continued: both end in the same saved state and the same greedy policy; a checkpoint is refused
+/// by `other`, a task of another plant. Returns the mean score on the tuning starts.
+fn resumes_exactly<T, A>(
+    task: &T,
+    other: &T,
     agent: impl Fn() -> A,
     stops: &[u64],
+    iterations: u64,
     name: &str,
 ) -> f64
 where
-    A: TaskAgent + Resumable<PendulumSwingUpTask>,
+    T: ResumableTask<EvalError = BenchError>,
+    T::Evaluation: PartialEq + std::fmt::Debug,
+    T::Error: std::fmt::Debug,
+    A: TaskAgent + Resumable<T>,
     BenchError: From<A::PolicyError>,
     A::Error: std::fmt::Debug,
 {
-    let iterations = EPISODES * PERIODS;
     let mut whole = Run::new(task, agent(), 9).unwrap();
     while whole.done() < iterations {
         whole.iterate().unwrap();
@@ -176,21 +183,16 @@ where
         run_file::save(&whole),
         "{name}: the resumed run is the uninterrupted one"
     );
-    let cases = held(SetName::Tuning, task);
+    let cases: Vec<Case> = (0..task.cases(SetName::Tuning))
+        .map(|i| Case::Held(SetName::Tuning, i))
+        .collect();
     let (a, b) = (
         run.evaluate(&cases).unwrap(),
         whole.evaluate(&cases).unwrap(),
     );
     assert_eq!(a, b, "{name}: the same greedy policy");
-    // A checkpoint of another pendulum is refused, naming the task.
-    let other = SampledPendulum::standard(PendulumParams {
-        damping: 0.01,
-        ..PendulumParams::gymnasium()
-    })
-    .unwrap();
-    let other = PendulumSwingUpTask::new(other).unwrap();
     assert_ne!(other.identity(), task.identity());
-    let err = read_checkpoint::<PendulumSwingUpTask, A>(&other, &path)
+    let err = read_checkpoint::<T, A>(other, &path)
         .err()
         .unwrap()
         .to_string();
@@ -205,13 +207,17 @@ fn cl_and_a_users_q_agent_train_resume_exactly_and_learn_to_swing() {
     let seeds = run_seeds(2005, 0);
     let mut config = LearnerConfig::recommended();
     config.target.gamma = 0.9;
-    let cl = resumes_exactly(
-        &task,
-        || cl_agent(&task, &config, seeds).unwrap(),
-        &[1, 12_345, 50_001],
-        "cl",
-    );
-    let q = resumes_exactly(&task, || Values(TableQ::new(3)), &[777, 60_000], "q");
+    let other = SampledPendulum::standard(PendulumParams {
+        damping: 0.01,
+        ..PendulumParams::gymnasium()
+    })
+    .unwrap();
+    let other = PendulumSwingUpTask::new(other).unwrap();
+    let n = EPISODES * PERIODS;
+    let cl = cl_agent(&task, &config, seeds).unwrap();
+    let cl = resumes_exactly(&task, &other, || cl.clone(), &[1, 12_345, 50_001], n, "cl");
+    let q = || Values(TableQ::new(3, &table_q::PENDULUM, 5));
+    let q = resumes_exactly(&task, &other, q, &[777, 60_000], n, "q");
     let none = mean(&scores(&task, SetName::Tuning, || NoTorque));
     let classical = mean(&task.baseline(SetName::Tuning).unwrap());
     assert!(
@@ -237,7 +243,7 @@ fn the_comparison_scores_any_agent_on_the_swing_up_at_its_checkpoints() {
         SetName::Test,
     )
     .unwrap();
-    let q = Values(TableQ::new(seeds.learner_seed));
+    let q = Values(TableQ::new(seeds.learner_seed, &table_q::PENDULUM, 5));
     let q = drive(
         Run::new(&task, q, seeds.reference_seed).unwrap(),
         ("q", 1),
@@ -270,4 +276,82 @@ fn the_comparison_scores_any_agent_on_the_swing_up_at_its_checkpoints() {
         (out[2] + task.plant().pendulum().upright_energy()).abs() < 1e-9,
         "hanging at rest: {out:?}"
     );
+}
+
+#[test]
+fn the_cart_pole_swing_up_is_seeded_ends_at_the_track_limit_and_its_baseline_swings_up() {
+    let (task, again) = (
+        CartPoleSwingUpTask::standard().unwrap(),
+        CartPoleSwingUpTask::standard().unwrap(),
+    );
+    for set in [SetName::Tuning, SetName::Test] {
+        let starts: Vec<CartPoleState> = (0..task.cases(set))
+            .map(|i| task.case_start(Case::Held(set, i)))
+            .collect();
+        assert!(!starts.is_empty());
+        for (i, s) in starts.iter().enumerate() {
+            assert_eq!(*s, again.case_start(Case::Held(set, i)));
+            assert!(
+                (s.theta - PI).abs() <= 0.5
+                    && s.x.abs() <= 0.5
+                    && s.omega.abs() <= 0.5
+                    && s.v == 0.0
+            );
+        }
+        let classical = task.baseline(set).unwrap();
+        for (i, c) in classical.iter().enumerate() {
+            let case = Case::Held(set, i);
+            let none = task.score(&task.evaluate(case, &mut NoForce).unwrap());
+            let e = task.evaluate(case, &mut task.classical()).unwrap();
+            assert_eq!(e.mean_cost, *c);
+            assert!(
+                e.mean_cost < 0.5 * none,
+                "{case:?}: swing-up {} against no force {none}",
+                e.mean_cost
+            );
+            assert!(e.upright > 0.3, "{case:?}: upright for {}", e.upright);
+        }
+    }
+    let mut a = task.start(4);
+    let b = task.start(4);
+    assert_eq!(a, b);
+    assert_ne!(a.state, task.start(5).state);
+    // The full force one way runs the cart off the track: a terminal period that pays for the rest of the episode.
+    let mut k = 0;
+    let period = loop {
+        let p = task.step(&mut a, 4).unwrap();
+        k += 1;
+        if p.end != End::Continues {
+            break p;
+        }
+    };
+    assert_eq!(period.end, End::Terminal, "after {k} periods");
+    assert!(a.state.x > cartpole::TRACK_LIMIT && k < cartpole::PERIODS);
+    assert!(period.reward < -cartpole::CRASH_COST * (cartpole::PERIODS - k) as f64);
+}
+
+#[test]
+fn cl_and_a_users_q_agent_train_and_resume_exactly_on_the_cart_pole() {
+    let task = CartPoleSwingUpTask::standard().unwrap();
+    let other = CartPoleSwingUpTask::new(
+        SampledCartPole::standard(CartPoleParams {
+            pole_mass: 0.2,
+            ..CartPoleParams::gymnasium()
+        })
+        .unwrap(),
+    )
+    .unwrap();
+    let seeds = run_seeds(2005, 1);
+    let n = 100 * cartpole::PERIODS;
+    let cl = cl_agent(&task, &LearnerConfig::recommended(), seeds).unwrap();
+    let cl = resumes_exactly(&task, &other, || cl.clone(), &[3, 20_001], n, "cartpole-cl");
+    let q = || Values(TableQ::new(5, &table_q::CARTPOLE, 5));
+    let q = resumes_exactly(&task, &other, q, &[31_337], n, "cartpole-q");
+    // The budget is far too small to swing it up: the scores are only finite and bounded by the crash cost.
+    for s in [cl, q] {
+        assert!(
+            s.is_finite() && s > 0.0 && s <= cartpole::CRASH_COST + 1.0,
+            "{s}"
+        );
+    }
 }
