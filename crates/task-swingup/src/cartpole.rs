@@ -34,6 +34,8 @@ use plant_pendulum::wrap_angle;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use crate::Evaluation;
+
 /// Control periods per episode and per evaluation (10 s at 20 ms).
 pub const PERIODS: u64 = 500;
 /// The forces of the five actions, as fractions of the force limit.
@@ -43,7 +45,7 @@ pub const TRACK_LIMIT: f64 = 2.4;
 /// The cost of each period left when the cart leaves the track: above the cost of hanging still (π² plus the
 /// cart's term).
 pub const CRASH_COST: f64 = PI * PI + 1.0;
-/// A sample counts as upright in [`Evaluation::upright`](crate::Evaluation::upright) within this angle, rad.
+/// A period counts as upright in [`Evaluation::upright`] when it starts within this angle of the top, rad.
 pub const UPRIGHT_ANGLE: f64 = 0.1;
 /// The seeds and sizes of the tuning and test starts.
 const SET_SEEDS: [(SetName, u64, usize); 2] = [(SetName::Tuning, 501, 5), (SetName::Test, 601, 10)];
@@ -236,7 +238,7 @@ impl LearningTask for CartPoleSwingUpTask {
     type Observation = CartPoleState;
     type Input = f64;
     type Episode = CartPoleEpisode;
-    type Evaluation = crate::Evaluation;
+    type Evaluation = Evaluation;
     type Error = StepError;
     type EvalError = BenchError;
 
@@ -293,11 +295,7 @@ impl LearningTask for CartPoleSwingUpTask {
     }
 
     /// Runs `controller` from the case's start for [`PERIODS`] periods or until the cart leaves the track.
-    fn evaluate<C, CE>(
-        &self,
-        case: Case,
-        controller: &mut C,
-    ) -> Result<crate::Evaluation, BenchError>
+    fn evaluate<C, CE>(&self, case: Case, controller: &mut C) -> Result<Evaluation, BenchError>
     where
         C: Controller<CartPoleState, Action = f64, Error = CE>,
         BenchError: From<CE>,
@@ -322,13 +320,13 @@ impl LearningTask for CartPoleSwingUpTask {
                 break;
             }
         }
-        Ok(crate::Evaluation {
+        Ok(Evaluation {
             mean_cost: sum / PERIODS as f64,
             upright: upright as f64 / PERIODS as f64,
         })
     }
 
-    fn score(&self, evaluation: &crate::Evaluation) -> f64 {
+    fn score(&self, evaluation: &Evaluation) -> f64 {
         evaluation.mean_cost
     }
 

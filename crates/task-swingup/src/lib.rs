@@ -27,6 +27,15 @@ pub use cartpole::{
     SavedCartPoleEpisode,
 };
 pub use pendulum::{
-    Classical, Evaluation, NoTorque, PendulumSwingUpTask, SavedSwingEpisode, SwingEpisode,
-    SwingIdentity,
+    Classical, NoTorque, PendulumSwingUpTask, SavedSwingEpisode, SwingEpisode, SwingIdentity,
 };
+
+/// One evaluation of a swing-up task over its episode length.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Evaluation {
+    /// The mean cost per period (the task's `cost`; a cart-pole's periods after leaving the track at its crash
+    /// cost): the score, lower is better.
+    pub mean_cost: f64,
+    /// The fraction of periods that start within the task's `UPRIGHT_ANGLE` of the top.
+    pub upright: f64,
+}

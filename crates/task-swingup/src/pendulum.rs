@@ -33,6 +33,8 @@ use plant_pendulum::{PendulumParams, PendulumState, SampledPendulum, StepError, 
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use crate::Evaluation;
+
 /// Control periods per episode and per evaluation (10 s at 50 ms).
 pub const PERIODS: u64 = 200;
 /// The torques of the five actions, as fractions of the torque limit.
@@ -41,7 +43,7 @@ pub const TORQUE_LEVELS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
 pub const START_ANGLE: f64 = 1.0;
 /// Half-width of the starts' angular velocity, rad/s.
 pub const START_SPEED: f64 = 1.0;
-/// A sample counts as upright in [`Evaluation::upright`] within this angle of the top, rad.
+/// A period counts as upright in [`Evaluation::upright`] when it starts within this angle of the top, rad.
 pub const UPRIGHT_ANGLE: f64 = 0.1;
 /// The seeds and sizes of the tuning and test starts.
 const SET_SEEDS: [(SetName, u64, usize); 2] = [(SetName::Tuning, 301, 5), (SetName::Test, 401, 10)];
@@ -100,15 +102,6 @@ pub struct SavedSwingEpisode {
     pub starts: BenchRng,
     /// Periods of the episode so far.
     pub periods: u64,
-}
-
-/// One evaluation over [`PERIODS`] periods.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Evaluation {
-    /// The mean cost per period ([`cost`]): the score.
-    pub mean_cost: f64,
-    /// The fraction of periods that start within [`UPRIGHT_ANGLE`] of the top.
-    pub upright: f64,
 }
 
 /// The classical baseline as a controller of the harness: [`PendulumSwingUp`] with the harness's error type.
