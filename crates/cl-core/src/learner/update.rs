@@ -407,7 +407,11 @@ impl Learner {
 
     /// The max over actions of the q of each action's winner among `active` (the rules of one situation), −∞ when
     /// no winner has a sample.
-    pub(super) fn best_winner_value<R: Rng + ?Sized>(&mut self, active: &[u32], rng: &mut R) -> f64 {
+    pub(super) fn best_winner_value<R: Rng + ?Sized>(
+        &mut self,
+        active: &[u32],
+        rng: &mut R,
+    ) -> f64 {
         let mut cands = std::mem::take(&mut self.scratch.cands);
         let plan = classify(
             &self.store,
@@ -431,7 +435,11 @@ impl Learner {
         plan: Draws,
         rng: &mut R,
     ) -> f64 {
-        let (store, selection, comp) = (&self.store, &self.config.params.selection, &self.scratch.comp);
+        let (store, selection, comp) = (
+            &self.store,
+            &self.config.params.selection,
+            &self.scratch.comp,
+        );
         match self.config.params.target.winner {
             TargetWinner::Sampled => choose(
                 store,

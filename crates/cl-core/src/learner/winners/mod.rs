@@ -46,7 +46,14 @@ pub(super) trait WinnerSelection {
         competitors: &mut Vec<Competitor>,
     ) -> (MaskSet, Draws) {
         let views = store.active(key, key_bits, active);
-        let plan = Self::classify(store.hot(), active, min, all_detectors, winners, competitors);
+        let plan = Self::classify(
+            store.hot(),
+            active,
+            min,
+            all_detectors,
+            winners,
+            competitors,
+        );
         (views, plan)
     }
 
