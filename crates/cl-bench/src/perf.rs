@@ -456,9 +456,11 @@ fn iteration_rows(
 ) -> Result<(Vec<PerfRow>, Option<Learner>), BenchError> {
     let mut rows = Vec::new();
     let mut trained = None;
-    for (name, learner) in [
-        ("recommended()", LearnerConfig::recommended()),
-        ("paper()", LearnerConfig::paper()),
+    // The ratio's target: 3 × for the recommended learner, 6 × for the literal reading, whose draws of equation 1
+    // for every competing rule the golden reports fix (docs/performance.md).
+    for (name, learner, ratio_target) in [
+        ("recommended()", LearnerConfig::recommended(), 3.0),
+        ("paper()", LearnerConfig::paper(), 6.0),
     ] {
         let (iter_t, plant_t, trained_learner) = iteration_and_plant(task, &learner, config)?;
         let rules = trained_learner.rules_total();
@@ -481,7 +483,7 @@ fn iteration_rows(
             format!("training iteration `{name}` / plant period"),
             &iter_t,
             &plant_t,
-            Some(6.0),
+            Some(ratio_target),
         ));
         trained.get_or_insert(trained_learner);
     }
