@@ -131,19 +131,11 @@ pub const HARNESS_CRATES: [&str; 7] = [
 /// The most lines a source file of a harness crate may have.
 pub const MAX_FILE_LINES: usize = 600;
 
-/// Source files of the harness crates allowed above [`MAX_FILE_LINES`] while they are being split along their
-/// seams; remove an entry when its file is split.
-pub const LONG_FILE_EXCEPTIONS: [&str; 2] = [
-    "crates/arm-task/src/config.rs",
-    "crates/cl-report/src/markdown.rs",
-];
-
 /// The violations of the file-length limit among `files` (each a path relative to the root and its line count).
 pub fn long_files(files: &[(String, usize)]) -> Vec<Violation> {
     let mut out = Vec::new();
     for (path, lines) in files {
-        let excepted = LONG_FILE_EXCEPTIONS.contains(&path.as_str());
-        if *lines > MAX_FILE_LINES && !excepted {
+        if *lines > MAX_FILE_LINES {
             out.push(Violation {
                 manifest: path.clone(),
                 message: format!(

@@ -1,6 +1,6 @@
 //! The architecture invariants, checked on every `cargo test`.
 
-use xtask::tidy::{LONG_FILE_EXCEPTIONS, MAX_FILE_LINES, check, check_manifest, long_files};
+use xtask::tidy::{MAX_FILE_LINES, check, check_manifest, long_files};
 
 #[test]
 fn workspace_follows_the_architecture_invariants() {
@@ -138,13 +138,11 @@ fn plant_and_controller_crates_may_depend_only_on_the_traits() {
 }
 
 #[test]
-fn a_long_harness_file_is_reported_unless_it_is_an_exception() {
+fn a_long_harness_file_is_reported() {
     let file = |p: &str, n: usize| (p.to_owned(), n);
-    let listed = LONG_FILE_EXCEPTIONS[0];
     let v = long_files(&[
         file("crates/cl-bench/src/main.rs", MAX_FILE_LINES),
         file("crates/cl-bench/src/big.rs", MAX_FILE_LINES + 1),
-        file(listed, MAX_FILE_LINES + 50),
     ]);
     assert_eq!(v.len(), 1, "{v:?}");
     assert!(v[0].manifest.ends_with("big.rs") && v[0].message.contains("split it"));
