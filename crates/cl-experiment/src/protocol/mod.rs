@@ -144,10 +144,12 @@ impl Runs<'_> {
             run: k,
         };
         let result = match saved {
-            // A result kept without the rule set or the set evaluations it must have is a run to do again.
+            // A result kept without the rule set, the set evaluations or the learner configuration it must have is a
+            // run to do again.
             Some(Saved::Finished(r))
                 if !(options.keep_rules && r.rules_json.is_none())
-                    && has_set_evaluations(task, &r.summary) =>
+                    && has_set_evaluations(task, &r.summary)
+                    && r.learner.is_some() =>
             {
                 let kept = check_kept(*r, &run, seeds).map_err(fail)?;
                 observer.kept(name, &kept);
@@ -181,8 +183,9 @@ fn has_set_evaluations(task: &Task, summary: &RunSummary) -> bool {
         && summary.test_mse.len() == task.set(SetName::Test).len()
 }
 
-/// Checks that a result kept from an earlier invocation is run `run.run` of this protocol, finished, and that its rule
-/// set, when kept, is whole (its checksum), of this task's problem and of this learner configuration.
+/// Checks that a result kept from an earlier invocation is run `run.run` of this protocol, finished, trained with this
+/// learner configuration, and that its rule set, when kept, is whole (its checksum), of this task's problem and of this
+/// learner configuration.
 fn check_kept(r: RunResult, run: &Expected<'_>, seeds: RunSeeds) -> Result<RunResult, BenchError> {
     let (name, k) = (run.config, run.run);
     let s = &r.summary;
@@ -193,6 +196,14 @@ fn check_kept(r: RunResult, run: &Expected<'_>, seeds: RunSeeds) -> Result<RunRe
             format!(
                 "the kept result of {name} run {k} belongs to another protocol (run {}, seed {}, last evaluation at {:?}); remove it or run without --resume",
                 s.run, s.seed, last
+            ),
+        ));
+    }
+    if r.learner.as_ref() != Some(run.learner) {
+        return Err(BenchError::invalid(
+            format!("{name}-{k}.json"),
+            format!(
+                "the kept result of {name} run {k} was trained with another learner configuration than this invocation's; remove it or run without --resume"
             ),
         ));
     }

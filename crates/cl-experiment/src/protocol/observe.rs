@@ -4,6 +4,7 @@
 use std::num::NonZeroU64;
 use std::path::PathBuf;
 
+use cl_core::LearnerConfig;
 use control_traits::Plant;
 use plant_dcmotor::{ArmState, SampledArm, SimError};
 use serde::{Deserialize, Serialize};
@@ -92,6 +93,10 @@ pub struct RunResult {
     /// The learned rule set (`cl-core`'s JSON), when the protocol was asked to keep it.
     #[serde(skip)]
     pub rules_json: Option<String>,
+    /// The learner configuration the run trained: what `--resume` holds a kept result to (a result file without it,
+    /// written before it was recorded, is a run to do again).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learner: Option<LearnerConfig>,
 }
 
 /// How often a run saves its state ([`RunStore::save_state`]).

@@ -322,5 +322,6 @@ fn finish_run(
         summary,
         evaluation,
         rules_json,
+        learner: Some(run.learner.clone()),
     })
 }

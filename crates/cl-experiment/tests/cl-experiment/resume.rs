@@ -186,3 +186,33 @@ fn an_interrupted_reproduction_resumes_to_the_same_report() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn another_learners_kept_result_is_refused_on_resume() {
+    let spec = tiny();
+    let d = dir("other-learner");
+    let progress = RunFiles::new(Some(d.join("runs")));
+    reproduce_with(&spec, RunOptions::default(), &progress).unwrap();
+    // Run 0 of the second learner has run 0's seeds: only its learner configuration tells it from the first's.
+    let (a, b) = (&spec.learners[0].0, &spec.learners[1].0);
+    let runs = d.join("runs");
+    std::fs::copy(runs.join(format!("{b}-0.json")), runs.join(format!("{a}-0.json"))).unwrap();
+    let resume = RunOptions {
+        resume: true,
+        ..RunOptions::default()
+    };
+    let text = match reproduce_with(&spec, resume, &progress) {
+        Err(e) => e.to_string(),
+        Ok(r) => r
+            .outcomes
+            .iter()
+            .flat_map(|o| o.failed.iter().map(|f| f.error.clone()))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    };
+    assert!(
+        text.contains(&format!("{a}-0.json")) && text.contains("another learner configuration"),
+        "another learner's result was kept: {text}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
