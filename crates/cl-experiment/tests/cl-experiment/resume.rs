@@ -196,7 +196,11 @@ fn another_learners_kept_result_is_refused_on_resume() {
     // Run 0 of the second learner has run 0's seeds: only its learner configuration tells it from the first's.
     let (a, b) = (&spec.learners[0].0, &spec.learners[1].0);
     let runs = d.join("runs");
-    std::fs::copy(runs.join(format!("{b}-0.json")), runs.join(format!("{a}-0.json"))).unwrap();
+    std::fs::copy(
+        runs.join(format!("{b}-0.json")),
+        runs.join(format!("{a}-0.json")),
+    )
+    .unwrap();
     let resume = RunOptions {
         resume: true,
         ..RunOptions::default()
