@@ -109,7 +109,7 @@ fn another_learners_run_files_are_not_kept() {
     let (code, err) = train(&dir, &["--config", c, "--resume"]);
     assert_eq!(code, 1, "another learner's run was kept: {err}");
     assert!(
-        err.contains("t-0.rules.json") && err.contains("another learner configuration"),
+        err.contains("t-0.json") && err.contains("another learner configuration"),
         "{err}"
     );
     for d in [other, dir, config] {
