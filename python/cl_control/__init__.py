@@ -1,8 +1,12 @@
-"""cl-control from Python: the arm tracking task of Agostini & Celaya (2005) as a Gymnasium environment,
-the CL (Categorization and Learning) learner and the Ziegler–Nichols PID, backed by the Rust crates.
+"""cl-control from Python: the arm tracking task of Agostini & Celaya (2005) and the suite's swing-up tasks as
+Gymnasium environments, the CL (Categorization and Learning) learner and the Ziegler–Nichols PID, backed by the Rust
+crates.
 
 - :class:`ArmTracking`, registered as ``cl_control/ArmTracking-v0`` (17 discrete voltages) and
   ``cl_control/ArmTrackingContinuous-v0`` (a fraction of the ±48 V limit in [-1, 1]).
+- :class:`PendulumSwingUp` (``cl_control/PendulumSwingUp-v0``) and :class:`CartPoleSwingUp`
+  (``cl_control/CartPoleSwingUp-v0``): the swing-up tasks of ``task-swingup``, five discrete inputs each;
+  :func:`swingup_baseline` gives their classical baseline's scores, :func:`swingup_replay` the Rust evaluation loop.
 - :class:`Learner`, the CL learner on any problem of detectors and actions.
 - :func:`tune_pid`, :func:`evaluate_pid` and :func:`replay`: the PID baseline and the Rust task's own evaluation loop.
 - :mod:`cl_control.stats`: the harness's evaluation statistics (IQM, mean, median, probability of improvement with
@@ -34,27 +38,35 @@ from .env import REFERENCES, ArmTracking
 from .pid import PidResult, evaluate_pid, replay, tune_pid
 from .references import REFERENCE_SETS
 from .arm import arm_problem, arm_values
+from .swingup import STARTS, CartPoleSwingUp, PendulumSwingUp, SwingReplay, swingup_baseline, swingup_replay, swingup_sets
 from . import stats
 
 __all__ = [
     "ArmTracking",
     "CONFIG_NAMES",
+    "CartPoleSwingUp",
     "ClError",
     "ConfigError",
     "LearnError",
     "Learner",
+    "PendulumSwingUp",
     "PersistError",
     "PidResult",
     "ProblemError",
     "REFERENCES",
     "REFERENCE_SETS",
+    "STARTS",
     "SimulationError",
     "StatsError",
+    "SwingReplay",
     "arm_problem",
     "arm_values",
     "evaluate_pid",
     "replay",
     "stats",
+    "swingup_baseline",
+    "swingup_replay",
+    "swingup_sets",
     "tune_pid",
 ]
 
@@ -64,3 +76,5 @@ register(
     entry_point="cl_control.env:ArmTracking",
     kwargs={"continuous": True},
 )
+register(id="cl_control/PendulumSwingUp-v0", entry_point="cl_control.swingup:PendulumSwingUp")
+register(id="cl_control/CartPoleSwingUp-v0", entry_point="cl_control.swingup:CartPoleSwingUp")

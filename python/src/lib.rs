@@ -1,5 +1,6 @@
-//! The native module of the `cl_control` Python package: the arm tracking task, the CL learner, the PID and the evaluation
-//! statistics of the cl-control crates. The Python layer (`cl_control/`) builds the Gymnasium environment on [`arm::ArmCore`].
+//! The native module of the `cl_control` Python package: the arm tracking task, the swing-up tasks, the CL learner, the
+//! PID and the evaluation statistics of the cl-control crates. The Python layer (`cl_control/`) builds the Gymnasium
+//! environments on [`arm::ArmCore`], [`swingup::PendulumCore`] and [`swingup::CartPoleCore`].
 
 mod args;
 mod arm;
@@ -7,6 +8,7 @@ mod core_api;
 mod errors;
 mod learner;
 mod stats;
+mod swingup;
 mod train;
 
 use pyo3::prelude::*;
@@ -23,6 +25,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arm::arm_problem, m)?)?;
     m.add_function(wrap_pyfunction!(arm::training_stream, m)?)?;
     m.add_function(wrap_pyfunction!(arm::reference_sets, m)?)?;
+    m.add_class::<swingup::PendulumCore>()?;
+    m.add_class::<swingup::CartPoleCore>()?;
+    m.add_function(wrap_pyfunction!(swingup::swingup_replay, m)?)?;
+    m.add_function(wrap_pyfunction!(swingup::swingup_baseline, m)?)?;
+    m.add_function(wrap_pyfunction!(swingup::swingup_sets, m)?)?;
     m.add_function(wrap_pyfunction!(train::harness_run, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_summary, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_estimate, m)?)?;

@@ -232,3 +232,24 @@ def test_a_continuous_action_that_is_not_one_number_is_refused(action):
     env.reset(seed=1)
     with pytest.raises((ValueError, TypeError), match="action = .* is invalid: must be one number"):
         env.step(action)
+
+
+@fuzz(40)
+@given(
+    task=st.sampled_from(["pendulum", "cartpole"]),
+    env_seed=st.one_of(st.none(), ints),
+    start=st.one_of(st.sampled_from(["random", "fixed", "test", "tuning", "other"]), ints, anything),
+    index=st.one_of(st.none(), ints, anything),
+    actions=st.lists(st.one_of(ints, floats, anything, st.just(np.array([])), st.just(np.array([2, 3]))), max_size=4),
+    replayed=st.one_of(st.lists(st.one_of(ints, anything), max_size=4), anything),
+)
+def test_generated_swingup_episodes_run_or_are_refused(task, env_seed, start, index, actions, replayed):
+    env = cl_control.PendulumSwingUp() if task == "pendulum" else cl_control.CartPoleSwingUp()
+    options = {"start": start} if index is None else {"start": start, "index": index}
+    if refused_or_valid(lambda: env.reset(seed=env_seed, options=options)) is not None:
+        for action in actions:
+            out = refused_or_valid(lambda: env.step(action))
+            if out is not None:
+                obs, reward, terminated, truncated, info = out
+                assert env.observation_space.contains(obs) and math.isfinite(reward), (action, obs, reward)
+    refused_or_valid(lambda: cl_control.swingup_replay(task, replayed, (start, index) if index is not None else start))
