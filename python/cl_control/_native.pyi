@@ -120,6 +120,12 @@ def swingup_replay(
 ) -> tuple[float, float, list[list[float]]]:
     """Replays action indices on a swing-up start through the Rust evaluation loop: (mean cost, upright, states)."""
 
+def swingup_training(
+    task: str, seed: int, actions: Sequence[int]
+) -> tuple[list[float], list[tuple[float, bool, bool, list[float]]]]:
+    """Plays action indices through the harness's training loop from the training start of ``seed``: the first
+    state, then per period (reward, terminal, time limit, the state the run continues from)."""
+
 def swingup_baseline(task: str, set: str) -> list[float]:
     """The classical baseline's mean cost on each start of a held-out set of a swing-up task."""
 

@@ -30,6 +30,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(swingup::swingup_replay, m)?)?;
     m.add_function(wrap_pyfunction!(swingup::swingup_baseline, m)?)?;
     m.add_function(wrap_pyfunction!(swingup::swingup_sets, m)?)?;
+    m.add_function(wrap_pyfunction!(swingup::swingup_training, m)?)?;
     m.add_function(wrap_pyfunction!(train::harness_run, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_summary, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_estimate, m)?)?;

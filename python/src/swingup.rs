@@ -6,11 +6,13 @@
 //! ([`LearningTask::start`], [`LearningTask::reset`], [`LearningTask::step`]): nothing of them is computed here.
 
 use std::collections::HashMap;
+use std::convert::Infallible;
 
 use arm_task::error::BenchError;
 use arm_task::rng::BenchRng;
-use control_traits::Controller;
-use learning_task::{Case, End, LearningTask, SetName};
+use cl_core::ProblemError;
+use control_traits::{Controller, Transition};
+use learning_task::{Case, End, LearningTask, Run, SetName, TaskAgent};
 use plant_cartpole::CartPoleState;
 use plant_pendulum::PendulumState;
 use pyo3::prelude::*;
@@ -385,6 +387,107 @@ pub fn swingup_replay(
     match task_name(task)? {
         Name::Pendulum => replay_on::<PendulumSwingUpTask>(&actions, &start),
         Name::CartPole => replay_on::<CartPoleSwingUpTask>(&actions, &start),
+    }
+}
+
+/// An agent of the training loop that plays a list of actions (then action 0) and learns nothing.
+struct Scripted {
+    actions: Vec<usize>,
+    k: usize,
+}
+
+/// The policy of [`Scripted`]: action 0 (its evaluations are not used).
+struct FirstAction;
+
+impl Controller<[f64]> for FirstAction {
+    type Action = usize;
+    type Error = Infallible;
+
+    fn act(&mut self, _: &[f64]) -> Result<usize, Infallible> {
+        Ok(0)
+    }
+}
+
+impl TaskAgent for Scripted {
+    type Percept = ();
+    type Error = Infallible;
+    type PolicyError = Infallible;
+    type Policy<'a> = FirstAction;
+
+    fn percept(&self, _: &[f64]) -> Result<(), ProblemError> {
+        Ok(())
+    }
+    fn perceive(&self, _: &[f64], _: &mut ()) -> Result<(), ProblemError> {
+        Ok(())
+    }
+    fn explore(&mut self, _: &()) -> Result<usize, Infallible> {
+        let a = self.actions.get(self.k).copied().unwrap_or(0);
+        self.k += 1;
+        Ok(a)
+    }
+    fn learn(&mut self, _: Transition<'_, (), usize>) -> Result<(), Infallible> {
+        Ok(())
+    }
+    fn policy(&mut self) -> FirstAction {
+        FirstAction
+    }
+}
+
+/// A training run's periods: the first start's state, then per period (reward, terminal, time limit, the state the
+/// run continues from: the next start after an end).
+type TrainingResult = (Vec<f64>, Vec<(f64, bool, bool, Vec<f64>)>);
+
+/// Plays `actions` through the harness's training loop ([`Run`]) on the task from the start of `seed`.
+fn training_on<T: Swing>(seed: u64, actions: &[Bound<'_, PyAny>]) -> PyResult<TrainingResult> {
+    let task = T::build().map_err(errors::bench)?;
+    if actions.len() as u64 > args::MAX_STEPS {
+        return Err(ConfigError::new_err(format!(
+            "actions holds {} actions: at most {} can be played",
+            actions.len(),
+            args::MAX_STEPS
+        )));
+    }
+    let count = task.problem().actions().len() as u64;
+    let actions = actions
+        .iter()
+        .map(|a| Ok(args::int_in(a, "action", 0, count - 1)? as usize))
+        .collect::<PyResult<Vec<usize>>>()?;
+    let n = actions.len();
+    let agent = Scripted { actions, k: 0 };
+    let mut run = Run::new(&task, agent, seed).map_err(|e| ConfigError::new_err(e.to_string()))?;
+    let first = T::numbers(&T::state(run.episode()));
+    let mut rows = Vec::with_capacity(n);
+    for k in 0..n {
+        let step = run.iterate().map_err(|e| {
+            SimulationError::new_err(format!(
+                "the {} diverged at period {k}: {}",
+                T::NAME,
+                errors::with_causes(&e)
+            ))
+        })?;
+        rows.push((
+            step.reward,
+            step.end == End::Terminal,
+            step.end == End::TimeLimit,
+            T::numbers(&T::state(run.episode())),
+        ));
+    }
+    Ok((first, rows))
+}
+
+/// Plays `actions` (indices) through the harness's training loop (`learning_task::Run`, which starts a new episode
+/// after each end) on the swing-up task `task` from the training start of `seed`; returns the first start's state
+/// and, per period, (reward, terminal, time limit, the state the run continues from).
+#[pyfunction]
+pub fn swingup_training(
+    task: &str,
+    seed: Bound<'_, PyAny>,
+    actions: Vec<Bound<'_, PyAny>>,
+) -> PyResult<TrainingResult> {
+    let seed = args::seed(&seed, "seed")?;
+    match task_name(task)? {
+        Name::Pendulum => training_on::<PendulumSwingUpTask>(seed, &actions),
+        Name::CartPole => training_on::<CartPoleSwingUpTask>(seed, &actions),
     }
 }
 

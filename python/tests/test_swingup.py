@@ -84,6 +84,28 @@ def test_held_out_episode_is_the_rust_evaluation_of_the_same_actions(name):
     assert out[-1][3] == (len(out) - 1 == env.periods and not out[-1][2])
 
 
+@pytest.mark.parametrize("name", ENVS)
+def test_episodes_from_a_seed_are_the_rust_training_loops(name):
+    """Stepping the environment from ``reset(seed=s)``, with a ``reset()`` after each end, gives the rewards, ends and
+    states of the harness's training loop (``learning_task::Run``) of seed ``s`` playing the same actions."""
+    rng = np.random.default_rng(11)
+    actions = [4] * 150 + [2] * 600 + list(rng.integers(0, 5, size=400))
+    rust_first, rust = cl_control._native.swingup_training(name, 21, actions)
+    env = ENVS[name]()
+    obs, info = env.reset(seed=21)
+    assert info["state"].tolist() == rust_first
+    ends = {"terminated": 0, "truncated": 0}
+    for a, (reward, terminal, time_limit, state) in zip(actions, rust):
+        obs, r, terminated, truncated, info = env.step(a)
+        assert (r, terminated, truncated) == (reward, terminal, time_limit)
+        if terminated or truncated:
+            ends["terminated" if terminated else "truncated"] += 1
+            obs, info = env.reset()
+        assert info["state"].tolist() == state
+        assert env.observation_space.contains(obs)
+    assert ends["truncated"] >= 1 and (name == "pendulum" or ends["terminated"] >= 1), ends
+
+
 def test_pendulum_is_truncated_at_200_periods_then_needs_reset():
     env = PendulumSwingUp()
     out = rollout(env, [2] * 300, seed=1)
