@@ -185,3 +185,9 @@ def test_bad_arguments_are_clear_errors():
         cl_control.swingup_replay("pendulum", [9], "fixed")
     with pytest.raises(cl_control.ConfigError, match="an evaluation runs on"):
         cl_control.swingup_replay("pendulum", [0], 3)
+    with pytest.raises(cl_control.ConfigError, match=f"seed = {2**64} is out of range: must be an int in 0..={2**64 - 1}"):
+        cl_control._native.swingup_training("pendulum", 2**64, [])
+    with pytest.raises(TypeError, match="action = 1.5 is invalid"):
+        cl_control._native.swingup_training("cartpole", 0, [1, 1.5])
+    first, rows = cl_control._native.swingup_training("cartpole", 2**64 - 1, [])
+    assert len(first) == 4 and rows == []
