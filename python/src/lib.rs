@@ -9,6 +9,7 @@ mod errors;
 mod learner;
 mod stats;
 mod swingup;
+mod swingup_runs;
 mod train;
 
 use pyo3::prelude::*;
@@ -27,10 +28,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arm::reference_sets, m)?)?;
     m.add_class::<swingup::PendulumCore>()?;
     m.add_class::<swingup::CartPoleCore>()?;
-    m.add_function(wrap_pyfunction!(swingup::swingup_replay, m)?)?;
-    m.add_function(wrap_pyfunction!(swingup::swingup_baseline, m)?)?;
-    m.add_function(wrap_pyfunction!(swingup::swingup_sets, m)?)?;
-    m.add_function(wrap_pyfunction!(swingup::swingup_training, m)?)?;
+    m.add_function(wrap_pyfunction!(swingup_runs::swingup_replay, m)?)?;
+    m.add_function(wrap_pyfunction!(swingup_runs::swingup_baseline, m)?)?;
+    m.add_function(wrap_pyfunction!(swingup_runs::swingup_sets, m)?)?;
+    m.add_function(wrap_pyfunction!(swingup_runs::swingup_training, m)?)?;
     m.add_function(wrap_pyfunction!(train::harness_run, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_summary, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_estimate, m)?)?;
