@@ -16,7 +16,8 @@
 //!   (`learning_task::Run`) drives it; [`agent_state`] and [`run_file`]: a run of any agent on any task saved and
 //!   resumed exactly.
 //! - [`sweep`]: grids of learner configurations × master seeds, their shards and their merged report; [`sweep_run`]: running a shard into a directory, merging directories;
-//!   [`pareto`]: the rule-economy summary of sweeps.
+//!   [`pareto`]: the rule-economy summary of sweeps; [`grid`]: sweeps of any agents on any task, their shards, their
+//!   resumable cells and their merge.
 //! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
 
 pub mod agent_state;
@@ -25,6 +26,7 @@ pub mod baseline_agents;
 pub mod checkpoint;
 pub mod checkpoint_bands;
 pub mod compare;
+pub mod grid;
 pub mod held_out;
 pub mod outdir;
 pub mod pareto;

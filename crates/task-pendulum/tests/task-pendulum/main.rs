@@ -16,18 +16,20 @@ use rl_baselines::{LearningRate, QLearning, QLearningConfig, QLearningState, Suc
 use serde::{Deserialize, Serialize};
 use task_pendulum::{Balance, Pd, Pendulum};
 
+mod sweep;
+
 /// Episodes of training (100 periods each).
 const EPISODES: u64 = 3_000;
 
 /// A user's agent: tabular Q-learning over the 15 × 15 bins of the pendulum's two detectors.
 #[derive(Clone, Debug)]
-struct TableQ {
+pub(crate) struct TableQ {
     q: QLearning,
     rng: BenchRng,
 }
 
 impl TableQ {
-    fn new(seed: u64) -> Self {
+    pub(crate) fn new(seed: u64) -> Self {
         let config = QLearningConfig {
             discount: 0.9,
             epsilon: 0.1,
