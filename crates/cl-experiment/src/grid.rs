@@ -201,6 +201,13 @@ where
                     "the running cell of another cell or grid; remove it",
                 ));
             }
+            let at = p.curve.len().checked_sub(1).and_then(|k| grid.at.get(k));
+            if at != Some(&p.run.done) {
+                return Err(BenchError::invalid(
+                    partial,
+                    "a running cell whose curve and iterations disagree; remove it",
+                ));
+            }
             (run_file::resume(task, p.run)?, p.curve)
         } else {
             let agent = (self.make)(task, seeds)?;
@@ -209,13 +216,11 @@ where
         let cases =
             |s: SetName| -> Vec<Case> { (0..task.cases(s)).map(|i| Case::Held(s, i)).collect() };
         let label = (cell.agent.as_str(), 0);
-        let mut reached = 0;
-        for &until in &grid.at[curve.len().min(grid.at.len())..] {
+        for (reached, &until) in grid.at[curve.len()..].iter().enumerate() {
             while run.done() < until {
                 iterate(&mut run, label)?;
             }
             curve.push(scores(&mut run, &cases(SetName::Test))?);
-            reached += 1;
             if curve.len() == grid.at.len() {
                 break;
             }
@@ -229,7 +234,7 @@ where
                 run: run_file::save(&run),
             };
             write_sealed(partial, &file)?;
-            if stop.is_some_and(|k| reached >= k) {
+            if stop.is_some_and(|k| reached + 1 >= k) {
                 return Ok(None);
             }
         }
