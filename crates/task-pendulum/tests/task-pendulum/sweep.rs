@@ -141,3 +141,32 @@ fn refusals(grid: &Grid<'_, Balance>, task: &Balance, all: &Path, d0: &Path, d1:
         "{foreign}"
     );
 }
+
+#[test]
+fn a_grid_refuses_repeated_agents_and_seeds_and_checkpoints_out_of_order() {
+    let task = Balance::new(Pendulum::standard()).unwrap();
+    let q = |name: &str| {
+        agent(name, |_: &Balance, s| {
+            Ok(Values(TableQ::new(s.learner_seed)))
+        })
+    };
+    let err = |agents, seeds, at| {
+        Grid::new(&task, agents, seeds, at)
+            .err()
+            .unwrap()
+            .to_string()
+    };
+    assert!(err(vec![q("q"), q("q")], vec![1], vec![10]).contains("`agents`"));
+    assert!(err(vec![q("a/b")], vec![1], vec![10]).contains("`agents`"));
+    assert!(err(vec![q("q")], vec![], vec![10]).contains("`seeds`"));
+    assert!(err(vec![q("q")], vec![1, 1], vec![10]).contains("`seeds`"));
+    assert!(err(vec![q("q")], vec![1], vec![20, 10]).contains("`at`"));
+    let grid = Grid::new(&task, vec![q("q")], vec![1], vec![10]).unwrap();
+    assert!(
+        grid.run_cell(1, &dir("none"), None)
+            .err()
+            .unwrap()
+            .to_string()
+            .contains("`cell`")
+    );
+}
