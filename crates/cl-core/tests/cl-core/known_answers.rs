@@ -110,7 +110,7 @@ fn categorizable_bandit() {
 
 /// The wanted behaviour for the configurations of [`GROWS_IRRELEVANT_RULES`]: fewer than a fifth of the possible
 /// rules over the irrelevant detectors. A measured limitation (they grow about 250 of 264), so ignored; run it with
-/// `cargo test -p cl-core --release --test known_answers -- --ignored` to see whether a change fixes it.
+/// `cargo test -p cl-core --release --test cl-core known_answers -- --ignored` to see whether a change fixes it.
 #[test]
 #[ignore = "measured limitation: generating every action's rules grows rules over irrelevant detectors"]
 fn categorizable_bandit_keeps_irrelevant_rules_out_everywhere() {
