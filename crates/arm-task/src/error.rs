@@ -175,6 +175,13 @@ pub enum FormatSource {
     Seal(#[from] crate::checksum::SealError),
 }
 
+/// A controller or plant that cannot fail (`Error = Infallible`) in the harness's loops, which convert its errors.
+impl From<std::convert::Infallible> for BenchError {
+    fn from(never: std::convert::Infallible) -> Self {
+        match never {}
+    }
+}
+
 impl BenchError {
     /// A [`BenchError::Format`] for the file `path`: `message` says what is wrong, `source` is the error that caused it.
     pub fn format(

@@ -101,20 +101,6 @@ pub struct SavedCartPoleEpisode {
     pub periods: u64,
 }
 
-/// The classical baseline as a controller of the harness: [`CartPoleSwingUp`] with the harness's error type.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CartPoleClassical(pub CartPoleSwingUp);
-
-impl Controller<CartPoleState> for CartPoleClassical {
-    type Action = f64;
-    type Error = BenchError;
-
-    fn act(&mut self, s: &CartPoleState) -> Result<f64, BenchError> {
-        let Ok(f) = self.0.act(s);
-        Ok(f)
-    }
-}
-
 /// The do-nothing reference on the cart-pole: no force.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct NoForce;
@@ -206,8 +192,8 @@ impl CartPoleSwingUpTask {
     }
 
     /// The classical baseline, [`CartPoleSwingUp`] with its default design, as a controller of the harness.
-    pub fn classical(&self) -> CartPoleClassical {
-        CartPoleClassical(self.classical.clone())
+    pub fn classical(&self) -> CartPoleSwingUp {
+        self.classical.clone()
     }
 
     /// The start of `case`.

@@ -23,12 +23,9 @@ pub mod cartpole;
 pub mod pendulum;
 
 pub use cartpole::{
-    CartPoleClassical, CartPoleEpisode, CartPoleIdentity, CartPoleSwingUpTask, NoForce,
-    SavedCartPoleEpisode,
+    CartPoleEpisode, CartPoleIdentity, CartPoleSwingUpTask, NoForce, SavedCartPoleEpisode,
 };
-pub use pendulum::{
-    Classical, NoTorque, PendulumSwingUpTask, SavedSwingEpisode, SwingEpisode, SwingIdentity,
-};
+pub use pendulum::{NoTorque, PendulumSwingUpTask, SavedSwingEpisode, SwingEpisode, SwingIdentity};
 
 /// One evaluation of a swing-up task over its episode length.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -104,20 +104,6 @@ pub struct SavedSwingEpisode {
     pub periods: u64,
 }
 
-/// The classical baseline as a controller of the harness: [`PendulumSwingUp`] with the harness's error type.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Classical(pub PendulumSwingUp);
-
-impl Controller<PendulumState> for Classical {
-    type Action = f64;
-    type Error = BenchError;
-
-    fn act(&mut self, s: &PendulumState) -> Result<f64, BenchError> {
-        let Ok(u) = self.0.act(s);
-        Ok(u)
-    }
-}
-
 /// The do-nothing reference: no torque (the pendulum swings about hanging, damped or not).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct NoTorque;
@@ -204,8 +190,8 @@ impl PendulumSwingUpTask {
     }
 
     /// The classical baseline, [`PendulumSwingUp`] with its default design, as a controller of the harness.
-    pub fn classical(&self) -> Classical {
-        Classical(self.classical.clone())
+    pub fn classical(&self) -> PendulumSwingUp {
+        self.classical.clone()
     }
 
     /// The start of `case`.

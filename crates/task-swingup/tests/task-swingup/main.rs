@@ -33,9 +33,10 @@ fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
-fn scores<C>(task: &PendulumSwingUpTask, set: SetName, mut make: impl FnMut() -> C) -> Vec<f64>
+fn scores<C, CE>(task: &PendulumSwingUpTask, set: SetName, mut make: impl FnMut() -> C) -> Vec<f64>
 where
-    C: Controller<PendulumState, Action = f64, Error = BenchError>,
+    C: Controller<PendulumState, Action = f64, Error = CE>,
+    BenchError: From<CE>,
 {
     held(set, task)
         .into_iter()
