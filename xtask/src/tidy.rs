@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 21] = [
+pub const LIBRARY_CRATES: [&str; 23] = [
     "control-traits",
     "learning-task",
     "cl-stats",
@@ -31,6 +31,8 @@ pub const LIBRARY_CRATES: [&str; 21] = [
     "plant-cartpole",
     "plant-twolink",
     "ctrl-computed-torque",
+    "task-armload",
+    "task-twolink",
 ];
 
 /// The crates that depend on no other project crate.
@@ -101,6 +103,32 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "ctrl-swingup",
             "rl-baselines",
         ],
+        // The variable-load arm of the suite: a user's task's dependencies, the paper's arm, its PID tools and the
+        // receding-horizon search.
+        "task-armload" => &[
+            "learning-task",
+            "control-traits",
+            "cl-core",
+            "arm-task",
+            "cl-experiment",
+            "plant-dcmotor",
+            "ctrl-pid",
+            "ctrl-rhc",
+            "rl-baselines",
+        ],
+        // The two-link tracking task of the suite: a user's task's dependencies, the plant, its computed torque
+        // and the PID tools.
+        "task-twolink" => &[
+            "learning-task",
+            "control-traits",
+            "cl-core",
+            "arm-task",
+            "cl-experiment",
+            "plant-twolink",
+            "ctrl-computed-torque",
+            "ctrl-pid",
+            "rl-baselines",
+        ],
         // The command: the only crate with `clap`, `indicatif` and `signal-hook`.
         "cl-bench" => &["arm-task", "cl-experiment", "cl-report", "cl-core"],
         // The leaves, and xtask, which drives cargo and links no project crate.
@@ -118,7 +146,7 @@ pub const CONFINED_DEPENDENCIES: [(&str, &str); 4] = [
 ];
 
 /// The harness crates: their source files stay within [`MAX_FILE_LINES`] lines (the code map stays readable).
-pub const HARNESS_CRATES: [&str; 7] = [
+pub const HARNESS_CRATES: [&str; 9] = [
     "learning-task",
     "arm-task",
     "cl-experiment",
@@ -126,6 +154,8 @@ pub const HARNESS_CRATES: [&str; 7] = [
     "cl-bench",
     "task-pendulum",
     "task-swingup",
+    "task-armload",
+    "task-twolink",
 ];
 
 /// The most lines a source file of a harness crate may have.

@@ -1,10 +1,11 @@
-//! The variable-load arm's fixed controllers on the tuning cases: each case's loads and each controller's MSE.
+//! The variable-load arm's fixed controllers on the tuning cases: each case's loads, each controller's MSE, and
+//! the receding-horizon bound at 1 to 5 stages.
 //!
 //! `cargo run --release -p task-armload --example armload [quick]`
 
 use std::time::Instant;
 
-use learning_task::SetName;
+use learning_task::{Case, LearningTask, SetName};
 use task_armload::{ArmLoadTask, Fixed};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -37,6 +38,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "{:<12} mean MSE {mean:.3e} rad² [{}] ({:.1} s)",
             fixed.name(),
             each.join(", "),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    for stages in 1..=5 {
+        let start = Instant::now();
+        let (mut mse, mut periods) = (Vec::new(), 0);
+        for i in 0..task.cases(SetName::Tuning) {
+            let case = Case::Held(SetName::Tuning, i);
+            let mut rhc = task.rhc(case, stages)?;
+            mse.push(task.evaluate_case(case, &mut rhc)?.mse);
+            periods += rhc.simulated_periods();
+        }
+        println!(
+            "rhc with {stages} stages: mean MSE {:.3e} rad², {periods} model periods ({:.1} s)",
+            mse.iter().sum::<f64>() / mse.len() as f64,
             start.elapsed().as_secs_f64()
         );
     }

@@ -114,7 +114,13 @@ impl LoadRhc<'_> {
     pub fn simulated_periods(&self) -> u64 {
         self.simulated_periods
     }
+}
 
+impl Controller<LoadObservation> for LoadRhc<'_> {
+    type Action = f64;
+    type Error = BenchError;
+
+    /// The first voltage of the best sequence from the observed state and load.
     fn act(&mut self, o: &LoadObservation) -> Result<f64, BenchError> {
         let (arm, reference) = (self.task.arm_task(), self.reference);
         let ts = arm.config().control_period;
@@ -192,20 +198,23 @@ impl ArmLoadTask {
             Fixed::ZnPid => pid(PidSetup::new(self.tuned()?.zn, AntiWindup::None)),
             Fixed::NominalPid => pid(self.tuned()?.nominal.pid),
             Fixed::RangePid => pid(self.tuned()?.range),
-            Fixed::Rhc => {
-                let horizon = Horizon {
-                    stages: RHC_STAGES,
-                    hold: 1,
-                };
-                let search = RecedingHorizon::new(*self.plant(), arm.voltages().to_vec(), horizon)?;
-                Ok(LoadController::Rhc(LoadRhc {
-                    task: self,
-                    reference: &self.case(case).reference,
-                    search,
-                    simulated_periods: 0,
-                }))
-            }
+            Fixed::Rhc => Ok(LoadController::Rhc(self.rhc(case, RHC_STAGES)?)),
         }
+    }
+
+    /// The receding-horizon bound for `case` with `stages` single-period stages.
+    ///
+    /// # Errors
+    /// [`BenchError::Rhc`] if `stages` is 0 or the search would be too large.
+    pub fn rhc(&self, case: Case, stages: usize) -> Result<LoadRhc<'_>, BenchError> {
+        let horizon = Horizon { stages, hold: 1 };
+        let voltages = self.arm_task().voltages().to_vec();
+        Ok(LoadRhc {
+            task: self,
+            reference: &self.case(case).reference,
+            search: RecedingHorizon::new(*self.plant(), voltages, horizon)?,
+            simulated_periods: 0,
+        })
     }
 
     /// The MSE of `fixed` on each case of `set`, in order.

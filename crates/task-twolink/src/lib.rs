@@ -2,7 +2,8 @@
 //! [`LearningTask`](learning_task::LearningTask).
 //!
 //! The plant is `plant-twolink`'s [`SampledTwoLink`] ([`TwoLinkParams::standard`]: two rods in a vertical plane,
-//! torque limits of 40 and 20 N·m, 10 ms periods). Each joint follows its own sigma-shaped reference (the arm
+//! torque limits of 40 and 20 N·m), sampled at `plant-twolink`'s standard 10 ms ([`PERIOD`], 5 RK4 steps of 2 ms): the light
+//! second link (0.05 kg·m² about its joint) needs a faster loop than the paper's 50 ms for any PID to hold it. Each joint follows its own sigma-shaped reference (the arm
 //! task's [`ReferenceConfig`] shape with the ranges of [`joint_reference`]); the coupling between the joints —
 //! the inertia joint 1 sees depends on `q₂`, Coriolis and centrifugal torques, gravity on both angles — is what
 //! independent joint PIDs do not model and computed torque cancels.
@@ -11,7 +12,7 @@
 //!   run's seed, cut by [`learning_task::End::TimeLimit`]; each starts at rest on the references.
 //! - **Cases**: the tuning (4) and test (10) cases are pairs of references drawn from their own seeds; the fixed
 //!   case is the first pair of [`FIXED_SEEDS`]. The quick variant has shorter references and 2 and 3 cases.
-//! - **Actions**: one per pair of joint torques, [`TORQUE_LEVELS`] of each joint's limit for each (25 actions):
+//! - **Actions**: one per pair of joint torques, five levels of each joint ([`JOINT_TORQUES`], 25 actions):
 //!   one learner chooses both torques, so it can learn what the coupling asks of both joints at once; the one
 //!   training loop drives one agent with one action index.
 //! - **Detectors**: for each joint the position error (a fine and a coarse detector), its rate and its integral
@@ -38,10 +39,17 @@ use serde::{Deserialize, Serialize};
 pub use controllers::{BASELINE, Fixed, JointPids, REFERENCE, TunedJoints, TwoLinkController};
 pub use episode::{SavedTwoLinkEpisode, TwoLinkEpisode};
 
-/// Periods per training episode (10 s at 10 ms).
+/// The task's control period, s.
+pub const PERIOD: f64 = 0.01;
+/// RK4 steps per period (2 ms each).
+pub const SUBSTEPS: u32 = 5;
+/// Periods per training episode (10 s).
 pub const EPISODE_PERIODS: u64 = 1000;
-/// Each joint's torques, as fractions of its limit.
-pub const TORQUE_LEVELS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
+/// Each joint's five torques, N·m: a ladder whose smallest step changes the joint's velocity by about 0.12 rad/s
+/// (joint 1, stretched out) and 0.28 rad/s (joint 2) over one period, and whose largest exceeds the joint's
+/// greatest gravity torque (13.7 and 2.0 N·m) with room to accelerate; within the limits of 40 and 20 N·m.
+pub const JOINT_TORQUES: [[f64; 5]; 2] =
+    [[-24.0, -8.0, 0.0, 8.0, 24.0], [-6.0, -1.5, 0.0, 1.5, 6.0]];
 /// The detectors: name, joint, signal (0 position error, 1 its rate, 2 its integral), bins, half-range. As the arm
 /// task's Table 1, each joint's position error has a fine detector (±0.2 rad) and a coarse one (±π), never
 /// combined in one rule ([`EXCLUSIVE`]): the fine one resolves tracking, the coarse one tells a fallen or
@@ -199,7 +207,7 @@ pub struct TwoLinkTask {
 }
 
 impl TwoLinkTask {
-    /// The task on [`TwoLinkParams::standard`] at the standard sampling, references of 8 segments.
+    /// The task on [`TwoLinkParams::standard`] at the task's sampling, references of 8 segments.
     ///
     /// # Errors
     /// As [`TwoLinkTask::new`] (none).
@@ -215,19 +223,20 @@ impl TwoLinkTask {
         Self::new(Self::plant_of(TwoLinkParams::standard())?, 3, [2, 3])
     }
 
-    /// `params` at the standard sampling.
+    /// `params` sampled at [`PERIOD`] in [`SUBSTEPS`] RK4 steps.
     ///
     /// # Errors
     /// [`BenchError::Config`] naming `plant` for parameters the plant refuses.
     pub fn plant_of(params: TwoLinkParams) -> Result<SampledTwoLink, BenchError> {
-        SampledTwoLink::standard(params)
+        SampledTwoLink::new(params, PERIOD, SUBSTEPS)
             .map_err(|e| BenchError::config("plant", "two-link", e.to_string()))
     }
 
     /// The task on `plant`, with references of `segments` segments and `counts` tuning and test cases.
     ///
     /// # Errors
-    /// [`BenchError::Config`] naming `segments` if 0; [`BenchError::Problem`] if `cl-core` rejects the detectors.
+    /// [`BenchError::Config`] naming `segments` if 0, or `torque_limit` if a joint's limit is below its largest
+    /// torque of [`JOINT_TORQUES`]; [`BenchError::Problem`] if `cl-core` rejects the detectors.
     pub fn new(
         plant: SampledTwoLink,
         segments: usize,
@@ -241,10 +250,23 @@ impl TwoLinkTask {
             .map(|&(name, _, _, bins, r)| Detector::uniform(name, bins, -r, r))
             .collect::<Result<Vec<_>, _>>()?;
         let limits = plant.arm().params().links.map(|l| l.torque_limit);
-        let actions = (0..TORQUE_LEVELS.len().pow(2))
+        for (j, levels) in JOINT_TORQUES.iter().enumerate() {
+            if levels.iter().any(|t| t.abs() > limits[j]) {
+                return Err(BenchError::config(
+                    "torque_limit",
+                    limits[j],
+                    format!(
+                        "at least joint {}'s largest torque, {} N·m",
+                        j + 1,
+                        levels[4]
+                    ),
+                ));
+            }
+        }
+        let actions = (0..25)
             .map(|a| {
-                let [t1, t2] = torques(limits, a);
-                format!("({t1:+.0}, {t2:+.0}) N·m")
+                let [t1, t2] = torques(a);
+                format!("({t1:+}, {t2:+}) N·m")
             })
             .collect();
         let problem = Problem::new(detectors, actions, &EXCLUSIVE)?;
@@ -305,17 +327,13 @@ impl TwoLinkTask {
 
     /// The torques of action `a`, N·m.
     pub fn torques(&self, a: usize) -> [f64; 2] {
-        torques(self.plant.arm().params().links.map(|l| l.torque_limit), a)
+        torques(a)
     }
 }
 
-/// The torques of action `a` for joint limits `limits`: joint 1's level `a / 5`, joint 2's `a % 5`.
-fn torques(limits: [f64; 2], a: usize) -> [f64; 2] {
-    let n = TORQUE_LEVELS.len();
-    [
-        TORQUE_LEVELS[a / n] * limits[0],
-        TORQUE_LEVELS[a % n] * limits[1],
-    ]
+/// The torques of action `a`: joint 1's level `a / 5`, joint 2's `a % 5`.
+fn torques(a: usize) -> [f64; 2] {
+    [JOINT_TORQUES[0][a / 5], JOINT_TORQUES[1][a % 5]]
 }
 
 /// The detector values of the joints' errors, in [`DETECTORS`] order.

@@ -91,12 +91,16 @@ fn the_references_are_seeded_smooth_and_their_accelerations_are_the_derivative_o
     };
     assert_eq!(drive(5), drive(5));
     assert_ne!(drive(5), drive(6));
-    let t = a.torques(24);
-    let limits = a.plant().arm().params().links.map(|l| l.torque_limit);
     assert_eq!(
-        (t, a.torques(0), a.torques(12)),
-        (limits, limits.map(|l| -l), [0.0, 0.0])
+        (a.torques(24), a.torques(0), a.torques(12)),
+        ([24.0, 6.0], [-24.0, -6.0], [0.0, 0.0])
     );
+    let mut weak = TwoLinkParams::standard();
+    weak.links[1].torque_limit = 5.0;
+    let err = TwoLinkTask::new(TwoLinkTask::plant_of(weak).unwrap(), 3, [1, 1])
+        .err()
+        .unwrap();
+    assert!(err.to_string().contains("torque_limit"), "{err}");
     assert_eq!(a.problem().num_actions(), 25);
 }
 
