@@ -1,6 +1,6 @@
 //! First measurements on the TUNING cases only: CL and tabular Q trained for a budget, scored at checkpoints.
 //!
-//! `cargo run --release -p task-twolink --example twolink_learn [iterations] [runs]`
+//! `cargo run --release -p task-twolink --example twolink_learn [iterations] [runs] [cl-gamma]`
 
 #[path = "../tests/task-twolink/table_q.rs"]
 #[allow(dead_code)]
@@ -22,6 +22,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let iterations: u64 = args.next().map_or(Ok(200_000), |a| a.parse())?;
     let runs: usize = args.next().map_or(Ok(2), |a| a.parse())?;
+    let mut config = LearnerConfig::recommended();
+    if let Some(g) = args.next() {
+        config.target.gamma = g.parse()?;
+    }
     let task = TwoLinkTask::standard()?;
     for fixed in Fixed::ALL {
         let m = mean(&task.fixed_mse(fixed, SetName::Tuning)?);
@@ -30,7 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let at = checkpoints(iterations, 4);
     for r in 0..runs {
         let seeds = run_seeds(2005, r);
-        let cl = cl_agent(&task, &LearnerConfig::recommended(), seeds)?;
+        let cl = cl_agent(&task, &config, seeds)?;
         let cl = drive(
             Run::new(&task, cl, seeds.reference_seed)?,
             ("cl", r),
