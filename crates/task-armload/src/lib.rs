@@ -1,4 +1,4 @@
-//! task-armload: the paper's arm with a variable load, a task of the benchmark suite, as a [`LearningTask`].
+//! task-armload: the paper's arm with a variable load, a task of the benchmark suite, as a [`LearningTask`](learning_task::LearningTask).
 //!
 //! The paper motivates CL with manipulators whose loads are heavy and variable; this is that task on the paper's
 //! own arm (`plant-dcmotor`, equations 5 and 6). The payload is the point mass `m` at the end of the link, so its
