@@ -17,7 +17,7 @@
 //!
 //! The tuned gains are computed once per task on first use and kept.
 
-use arm_task::error::BenchError;
+use crate::BenchError;
 use arm_task::pid_baseline::{self, PidTuningConfig};
 use arm_task::reference::Reference;
 use arm_task::tuned_pid::{self, ErrorsPid, PidSetup, TunedPid};

@@ -1,7 +1,7 @@
 //! The variable-load arm as a [`LearningTask`] and a [`ResumableTask`]: its training episodes, its evaluation.
 
+use crate::BenchError;
 use arm_task::control::{RunError, run_controller};
-use arm_task::error::BenchError;
 use arm_task::observe::{ErrorTracker, reward};
 use arm_task::reference::ReferenceStream;
 use arm_task::rng::BenchRng;

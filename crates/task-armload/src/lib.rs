@@ -32,7 +32,8 @@ pub mod plant;
 use std::sync::OnceLock;
 
 use arm_task::config::TaskConfig;
-use arm_task::error::BenchError;
+/// The harness's one error type (re-exported: the crate's one path to it).
+pub use arm_task::error::BenchError;
 use arm_task::observe::Errors;
 use arm_task::reference::{RefPoint, Reference};
 use arm_task::rng::BenchRng;

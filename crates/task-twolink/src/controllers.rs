@@ -16,7 +16,7 @@
 use std::f64::consts::FRAC_PI_2;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use arm_task::error::BenchError;
+use crate::BenchError;
 use control_traits::{Controller, Plant};
 use ctrl_computed_torque::{ComputedTorque, Gains};
 use ctrl_pid::{

@@ -1,7 +1,7 @@
 //! The two-link tracking task as a [`LearningTask`] and a [`ResumableTask`]: its training episodes, its evaluation.
 
+use crate::BenchError;
 use arm_task::control::{RunError, run_controller};
-use arm_task::error::BenchError;
 use arm_task::observe::ErrorTracker;
 use arm_task::reference::ReferenceStream;
 use cl_core::Problem;

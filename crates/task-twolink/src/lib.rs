@@ -27,7 +27,8 @@
 pub mod controllers;
 mod episode;
 
-use arm_task::error::BenchError;
+/// The harness's one error type (re-exported: the crate's one path to it).
+pub use arm_task::error::BenchError;
 use arm_task::observe::{Errors, IntegralConfig};
 use arm_task::reference::{Reference, ReferenceConfig};
 use cl_core::{Detector, Problem};

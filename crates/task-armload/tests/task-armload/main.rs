@@ -5,7 +5,6 @@
 mod table_q;
 
 use arm_task::config::TaskConfig;
-use arm_task::error::BenchError;
 use arm_task::rng::run_seeds;
 use cl_core::LearnerConfig;
 use cl_experiment::agent_state::Resumable;
@@ -16,6 +15,7 @@ use control_traits::{Controller, End, Plant};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
 use plant_dcmotor::{Arm, ArmParams, ArmState, SampledArm};
 use table_q::TableQ;
+use task_armload::BenchError;
 use task_armload::{
     ArmLoadTask, EPISODE_PERIODS, Fixed, LOAD_MAX, LOAD_MIN, LoadObservation, LoadSchedule,
     LoadedState,

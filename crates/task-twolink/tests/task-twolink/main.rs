@@ -4,7 +4,6 @@
 
 mod table_q;
 
-use arm_task::error::BenchError;
 use arm_task::rng::run_seeds;
 use cl_core::LearnerConfig;
 use cl_experiment::agent_state::Resumable;
@@ -15,6 +14,7 @@ use control_traits::{Controller, End};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
 use plant_twolink::TwoLinkParams;
 use table_q::TableQ;
+use task_twolink::BenchError;
 use task_twolink::{
     EPISODE_PERIODS, Fixed, TwoLinkObservation, TwoLinkTask, reference_acceleration,
 };

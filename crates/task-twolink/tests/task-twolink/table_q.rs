@@ -1,6 +1,5 @@
 //! A user's agent: tabular Q-learning over a product of uniform bins of some detectors.
 
-use arm_task::error::BenchError;
 use arm_task::rng::BenchRng;
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::AgentMemory;
@@ -9,6 +8,7 @@ use control_traits::{Agent, Controller, End, Transition};
 use rand::SeedableRng;
 use rl_baselines::{LearningRate, QLearning, QLearningConfig, QLearningState, Successor};
 use serde::{Deserialize, Serialize};
+use task_twolink::BenchError;
 
 /// One coordinate of the table: detector `detector`'s value in `n` uniform bins over `[lo, hi]` (edges open).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
