@@ -8,7 +8,7 @@ use arm_task::rng::run_seeds;
 use cl_core::LearnerConfig;
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::Values;
-use cl_experiment::compare::cl_agent;
+use cl_experiment::compare::{LearnerRun, MemoryKind, checkpoints, cl_agent, drive};
 use cl_experiment::run_file::{self, ResumableTask, read_checkpoint, write_checkpoint};
 use control_traits::{Controller, End};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
@@ -232,4 +232,36 @@ fn cl_and_a_users_q_agent_train_and_resume_exactly_on_the_two_link_arm() {
     saved.q[0] = f64::NAN;
     let err = task.restore_episode(saved).unwrap_err().to_string();
     assert!(err.contains("episode"), "{err}");
+}
+
+#[test]
+fn the_comparison_scores_cl_and_q_at_their_checkpoints() {
+    let task = TwoLinkTask::quick().unwrap();
+    let at = checkpoints(8_000, 2);
+    let seeds = run_seeds(7, 1);
+    let cl = cl_agent(&task, &LearnerConfig::recommended(), seeds).unwrap();
+    let cl: LearnerRun<_> = drive(
+        Run::new(&task, cl, seeds.reference_seed).unwrap(),
+        ("cl", 1),
+        &at,
+        SetName::Test,
+    )
+    .unwrap();
+    let q = Values(TableQ::new(seeds.learner_seed, &table_q::TWOLINK, 25));
+    let q = drive(
+        Run::new(&task, q, seeds.reference_seed).unwrap(),
+        ("q", 1),
+        &at,
+        SetName::Test,
+    )
+    .unwrap();
+    let baseline = task.baseline(SetName::Test).unwrap();
+    for run in [&cl, &q] {
+        assert_eq!(run.curve.len(), 2);
+        assert!(run.curve.iter().all(|c| c.len() == baseline.len()));
+        assert_eq!(run.tuning_mse.len(), task.cases(SetName::Tuning));
+        assert!(run.test_mse().iter().all(|m| m.is_finite() && *m > 0.0));
+    }
+    assert_eq!(q.memory.kind, MemoryKind::Cells);
+    assert!(cl.memory.count > 0 && q.memory.count > 0);
 }
