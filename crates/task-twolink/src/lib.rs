@@ -72,7 +72,8 @@ pub const EXCLUSIVE: [(usize, usize); 2] = [(0, 1), (4, 5)];
 pub const LEARNERS: [&str; 2] = ["cl", "tabular-q"];
 /// The seeds of the fixed, tuning and test cases: case `i` of a set uses seeds `first + 2i` and `first + 2i + 1`.
 pub const FIXED_SEEDS: u64 = 70_001;
-const SET_SEEDS: [(u64, usize); 2] = [(71_001, 4), (72_001, 10)];
+/// The first seeds of the tuning and test cases.
+const SET_SEEDS: [u64; 2] = [71_001, 72_001];
 /// Added to a run's seed for joint 2's training stream (joint 1's uses the seed itself).
 const JOINT2_SALT: u64 = 0x4a32;
 /// The integral of each joint's error is clamped at this, rad·s.
@@ -276,9 +277,8 @@ impl TwoLinkTask {
             references: [0, 1]
                 .map(|j| Reference::evaluation_with_seed(&references[j], first + j as u64)),
         };
-        let set = |(first, _): (u64, usize), count: usize| {
-            (0..count as u64).map(|i| case(first + 2 * i)).collect()
-        };
+        let set =
+            |first: u64, count: usize| (0..count as u64).map(|i| case(first + 2 * i)).collect();
         Ok(Self {
             plant,
             problem,
