@@ -75,10 +75,11 @@ mod store;
 pub use cl_stats::Estimate;
 pub use config::{
     Capacity, CapacitySchedule, Consolidate, Dominated, Elimination, EliminationSchedule,
-    ErrorScale, ErrorTrigger, Evaluation, Generation, GenerationProbability, Habituation,
-    LearnerConfig, LearningRate, MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, MAX_TARGET_STEPS, Need,
-    NewViewRules, Parents, Protect, Pruning, RedundancyTest, Replay, Selection, Similarity,
-    Subsume, Target, TargetWinner, ValidConfig, Victim, WinnerRule,
+    ErrorScale, ErrorTrigger, Evaluation, ExplorationRamp, Generation, GenerationProbability,
+    Habituation, LearnerConfig, LearningRate, MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP,
+    MAX_SCHEDULE_STEPS, MAX_TARGET_STEPS, Need, NewViewRules, Parents, Protect, Pruning, RateFloor,
+    RedundancyTest, Replay, Schedule, Selection, Similarity, Subsume, Target, TargetWinner,
+    ValidConfig, Victim, WinnerRule,
 };
 pub use detectors::DetectorSet;
 pub use error::{ConfigError, LearnError, PersistError, ProblemError};

@@ -132,6 +132,10 @@ impl LearnerConfig {
         let budget = self.budget()?;
         let error_trigger = self.error_trigger()?;
         let replay = self.replay.as_ref().map(|r| r.check()).transpose()?;
+        let schedule = match &self.schedule {
+            Some(s) => s.check(self.selection.exploration)?,
+            None => None,
+        };
         let elimination = self.check_elimination()?;
         let (sel, tgt, prob) = (&self.selection, &self.target, &self.generation.probability);
         Ok(Params {
@@ -181,6 +185,7 @@ impl LearnerConfig {
             elimination,
             pruning,
             replay,
+            schedule,
         })
     }
 

@@ -211,6 +211,7 @@ impl FlatConfig {
                 age: self.prune_age,
             }),
             replay: None,
+            schedule: None,
         })
     }
 

@@ -13,6 +13,7 @@ mod eviction;
 mod legacy;
 mod params;
 mod replay;
+mod schedule;
 mod sections;
 
 pub use check::{MAX_TARGET_STEPS, ValidConfig};
@@ -25,6 +26,7 @@ pub(crate) use params::{
 };
 pub(crate) use replay::ReplayParams;
 pub use replay::{MAX_REPLAY_CAPACITY, MAX_REPLAY_PER_STEP, Replay};
+pub use schedule::{ExplorationRamp, MAX_SCHEDULE_STEPS, RateFloor, Schedule};
 pub use sections::{
     Capacity, Elimination, EliminationSchedule, ErrorScale, ErrorTrigger, Evaluation, Generation,
     GenerationProbability, Habituation, LearnerConfig, LearningRate, Need, NewViewRules, Parents,

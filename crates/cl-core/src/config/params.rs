@@ -4,6 +4,7 @@
 
 use super::eviction::{CapacitySchedule, Consolidate, Preferences};
 use super::replay::ReplayParams;
+use super::schedule::ScheduleParams;
 use super::sections::{EliminationSchedule, ErrorScale, TargetWinner, Victim, WinnerRule};
 
 /// The checked configuration, by mechanism.
@@ -27,6 +28,8 @@ pub(crate) struct Params {
     pub pruning: Option<PruningParams>,
     /// Experience replay; `None`: off.
     pub replay: Option<ReplayParams>,
+    /// The schedule of exploration and of the rate's floor; `None`: constant ε, equation 4.
+    pub schedule: Option<ScheduleParams>,
 }
 
 /// Action selection.

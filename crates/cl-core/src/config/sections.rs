@@ -463,6 +463,9 @@ pub struct LearnerConfig {
     /// Experience replay (`None`: off).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub replay: Option<super::replay::Replay>,
+    /// The schedule of exploration and of the learning rate (`None`: constant ε, equation 4).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<super::schedule::Schedule>,
 }
 
 impl Default for LearnerConfig {
@@ -552,6 +555,7 @@ impl LearnerConfig {
             },
             pruning: None,
             replay: None,
+            schedule: None,
         }
     }
 
@@ -595,6 +599,7 @@ impl LearnerConfig {
             elimination: Elimination::Off,
             pruning: None,
             replay: None,
+            schedule: None,
         }
     }
 

@@ -10,6 +10,7 @@ mod evict_tiers;
 mod generate;
 mod nstep;
 mod replay;
+mod schedule;
 mod select;
 mod specific;
 #[cfg(test)]

@@ -54,7 +54,7 @@ impl Learner {
         self.counters.selections += 1;
         self.refresh_active(key);
         let na = self.problem.num_actions();
-        let eps = self.config.params.selection.exploration;
+        let eps = self.exploration();
         if eps > 0.0 && uniform01(rng) < eps {
             self.counters.explorations += 1;
             return index(rng, na);

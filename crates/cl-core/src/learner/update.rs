@@ -350,7 +350,7 @@ impl Learner {
         let alpha = if est.n() == 0 {
             1.0
         } else {
-            alpha.clamp(f64::MIN_POSITIVE, 1.0)
+            self.scheduled_rate(alpha).clamp(f64::MIN_POSITIVE, 1.0)
         };
         est.update_with_rate(target, alpha).ok()?;
         Some(RuleUpdate {
