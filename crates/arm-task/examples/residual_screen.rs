@@ -85,6 +85,7 @@ fn candidates(pid: PidSetup, pid_steps: u64, pid50: (PidSetup, u64)) -> Vec<Cand
         offsets: ResidualSpec::symmetric_offsets(offsets),
         pid_steps,
         feedforward: Feedforward::NONE,
+        scale: Default::default(),
     };
     let small = [0.25, 0.5, 1.0, 2.0];
     let wide = [1.0, 2.0, 4.0, 8.0, 16.0];
@@ -111,6 +112,7 @@ fn candidates(pid: PidSetup, pid_steps: u64, pid50: (PidSetup, u64)) -> Vec<Cand
         offsets: ResidualSpec::symmetric_offsets(offsets),
         pid_steps: pid50.1,
         feedforward: Feedforward::NONE,
+        scale: Default::default(),
     };
     let mut out = vec![
         c("±{0.25..2} k2", spec(&small, &[]), lb(2.0, false)),
@@ -165,6 +167,7 @@ fn feedforward_candidates(pid: PidSetup, pid_steps: u64) -> Vec<Candidate> {
         offsets: ResidualSpec::symmetric_offsets(offsets),
         pid_steps,
         feedforward,
+        scale: Default::default(),
     };
     let onff = |offsets: &[f64], extra: &[&str]| spec(offsets, extra, Feedforward::TUNED);
     let alone = |offsets: &[f64], extra: &[&str]| spec(offsets, extra, Feedforward::NONE);
@@ -387,6 +390,7 @@ pub fn debug_policy(
         offsets: ResidualSpec::symmetric_offsets(&[2.0, 4.0, 8.0, 16.0, 32.0]),
         pid_steps,
         feedforward: Feedforward::NONE,
+        scale: Default::default(),
     };
     let rt = ResidualTask::new(&spec)?;
     let mut run = rt.run(&LearnerConfig::recommended(), run_seeds(1, 0))?;

@@ -41,6 +41,43 @@ pub struct ResidualSpec {
     pub offsets: Vec<f64>,
     /// The plant steps spent choosing the PID (its tuning), counted with the learner's.
     pub pid_steps: u64,
+    /// What an offset multiplies before it is added (volts as they are by default).
+    #[serde(default, skip_serializing_if = "OffsetScale::is_volts")]
+    pub scale: OffsetScale,
+}
+
+/// What the learner's offsets multiply: the voltage added at a period is δ_a · s, s given by the scale.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum OffsetScale {
+    /// s = 1: the offsets are volts.
+    #[default]
+    Volts,
+    /// s = α_r, the reference's acceleration (rad/s²): each offset is a correction of the acceleration
+    /// feedforward's gain, V·s²/rad, chosen per situation.
+    ReferenceAcceleration,
+    /// s = |α_r|: an offset grows with the reference's acceleration; its sign is the learner's.
+    AccelerationMagnitude,
+    /// s = u, the corrected controller's own voltage: each offset is a relative correction of it.
+    BaseOutput,
+}
+
+impl OffsetScale {
+    /// Whether the offsets are volts as they are.
+    pub fn is_volts(&self) -> bool {
+        *self == Self::Volts
+    }
+
+    /// s at a period whose errors are `errors` and whose corrected controller gives `base`, V.
+    pub fn factor(self, errors: &Errors, base: f64) -> f64 {
+        match self {
+            Self::Volts => 1.0,
+            Self::ReferenceAcceleration => errors.reference_acceleration,
+            Self::AccelerationMagnitude => errors.reference_acceleration.abs(),
+            Self::BaseOutput => base,
+        }
+    }
 }
 
 impl ResidualSpec {
@@ -57,6 +94,7 @@ impl ResidualSpec {
             offsets: Self::symmetric_offsets(&[0.25, 0.5, 1.0, 2.0]),
             pid_steps: TUNED_STEPS,
             feedforward: Feedforward::NONE,
+            scale: OffsetScale::Volts,
         }
     }
 
@@ -110,6 +148,7 @@ pub struct ResidualTask {
     /// The PID of `base` as it starts a run or an evaluation (its integral at 0).
     pid: FeedforwardPid,
     offsets: Vec<f64>,
+    scale: OffsetScale,
 }
 
 impl ResidualTask {
@@ -151,6 +190,7 @@ impl ResidualTask {
             base,
             pid,
             offsets: spec.offsets.clone(),
+            scale: spec.scale,
         })
     }
 
@@ -231,15 +271,17 @@ impl ResidualTask {
         let mut policy = Corrected {
             pid: self.pid.clone(),
             offset,
+            scale: self.scale,
         };
         self.task.evaluate_on(reference, &mut policy)
     }
 }
 
-/// The PID's voltage plus an offset: the corrected controller of an evaluation.
+/// The PID's voltage plus an offset (scaled): the corrected controller of an evaluation.
 struct Corrected<'c> {
     pid: FeedforwardPid,
     offset: &'c mut dyn FnMut(&Errors) -> Result<f64, BenchError>,
+    scale: OffsetScale,
 }
 
 impl Controller<Errors> for Corrected<'_> {
@@ -248,7 +290,7 @@ impl Controller<Errors> for Corrected<'_> {
 
     fn act(&mut self, errors: &Errors) -> Result<f64, BenchError> {
         let u = self.pid.act(errors)?;
-        Ok(u + (self.offset)(errors)?)
+        Ok(u + self.scale.factor(errors, u) * (self.offset)(errors)?)
     }
 }
 
@@ -298,7 +340,7 @@ impl LearningTask for ResidualTask {
     /// The PID's voltage for the current errors plus offset `action`, held on the arm for one period.
     fn step(&self, episode: &mut ResidualEpisode, action: usize) -> Result<Period, BenchError> {
         let bias = episode.pid.act(&episode.errors)?;
-        let input = bias + self.offsets[action];
+        let input = bias + self.scale.factor(&episode.errors, bias) * self.offsets[action];
         let (period, errors) = self
             .task
             .step_input_on(self.control.plant(), &mut episode.arm, input)
@@ -382,6 +424,7 @@ mod tests {
             offsets: ResidualSpec::symmetric_offsets(&[1.0, 4.0]),
             pid_steps: zn.plant_steps(&t),
             feedforward: Feedforward::NONE,
+            scale: OffsetScale::Volts,
         }
     }
 
@@ -402,6 +445,38 @@ mod tests {
         }
         assert_eq!(task.control().problem().num_actions(), 5);
         assert_eq!(task.situations_total(), 44 * 22 * 22 * 5);
+    }
+
+    #[test]
+    fn a_scale_multiplies_the_offsets_and_an_untrained_learner_is_still_the_pid() {
+        let e = Errors {
+            reference_acceleration: -3.0,
+            ..Errors::default()
+        };
+        assert_eq!(OffsetScale::Volts.factor(&e, 7.0), 1.0);
+        assert_eq!(OffsetScale::ReferenceAcceleration.factor(&e, 7.0), -3.0);
+        assert_eq!(OffsetScale::AccelerationMagnitude.factor(&e, 7.0), 3.0);
+        assert_eq!(OffsetScale::BaseOutput.factor(&e, 7.0), 7.0);
+        let r = &Task::new(TaskConfig::paper()).unwrap().set(SetName::Tuning)[0].clone();
+        let mut mse = Vec::new();
+        for scale in [OffsetScale::ReferenceAcceleration, OffsetScale::BaseOutput] {
+            let spec = ResidualSpec { scale, ..spec() };
+            let task = ResidualTask::new(&spec).unwrap();
+            let run = task
+                .run(&LearnerConfig::recommended(), run_seeds(1, 0))
+                .unwrap();
+            let pid = task
+                .task()
+                .evaluate_on(r, &mut spec.pid.controller(task.task()).unwrap())
+                .unwrap();
+            assert_eq!(task.evaluate_on(r, run.agent().learner()).unwrap(), pid);
+            let mut run = run;
+            for _ in 0..2_000 {
+                run.iterate().unwrap();
+            }
+            mse.push(task.evaluate_on(r, run.agent().learner()).unwrap().mse);
+        }
+        assert_ne!(mse[0], mse[1]);
     }
 
     #[test]
