@@ -125,6 +125,9 @@ pub struct LearnerMethod {
     pub budget_factor: u64,
     /// The plant steps spent choosing its parameters ([`PlantSteps::choosing`]).
     pub choosing_steps: Option<u64>,
+    /// The fixed controller's row that this learner corrects (a corrector's own base), if any: the headline sets
+    /// the learned part against it.
+    pub corrects: Option<String>,
 }
 
 impl LearnerMethod {
@@ -136,7 +139,14 @@ impl LearnerMethod {
             learning,
             budget_factor,
             choosing_steps: None,
+            corrects: None,
         }
+    }
+
+    /// The learner as a corrector of the fixed controller named `controller` ([`LearnerMethod::corrects`]).
+    pub fn correcting(mut self, controller: &str) -> Self {
+        self.corrects = Some(controller.into());
+        self
     }
 
     /// The learner with `steps` plant steps spent choosing its parameters.

@@ -10,6 +10,7 @@
 
 mod external;
 mod fixed;
+mod headline;
 mod method;
 mod outcome;
 mod residual;
@@ -173,12 +174,14 @@ fn correctors() -> [LearnerMethod; 2] {
             "CL correcting the tuned PID (offsets 0, ±0.25 … ±2 V)",
             ResidualSpec::corrector(),
         )
+        .correcting(TUNED_PID)
         .with_choosing_steps(TUNED_STEPS + SCREEN_STEPS),
         corrector(
             CL_PID_FEEDFORWARD_CORRECTOR,
             "CL correcting the tuned PID + reference feedforward (offsets 0, ±0.25 … ±2 V)",
             ResidualSpec::feedforward_corrector(),
         )
+        .correcting(TUNED_PID_FEEDFORWARD)
         .with_choosing_steps(
             TUNED_STEPS + Feedforward::TUNED_STEPS + SCREEN_STEPS + FEEDFORWARD_SCREEN_STEPS,
         ),

@@ -10,6 +10,7 @@ use arm_task::task::Evaluation;
 use super::external::ExternalMethod;
 use super::method::{FixedEvaluation, FixedMethod, LearnerMethod, Memory, MemoryKind, PlantSteps};
 use super::train::{LearnerRun, checkpoints};
+use super::headline::{against_text, corrected_text, corrected_verdict};
 use super::{CL, CompareOutcome, CompareSpec, TUNED_PID, TUNED_PID_FEEDFORWARD};
 
 /// Identifies the comparison's format.
@@ -78,6 +79,10 @@ pub struct Headline {
     /// The best CL row against the PID tuned on the tuning set, then against that PID with feedforward (each
     /// only if the comparison has the row).
     pub against_pids: Vec<AgainstPid>,
+    /// Each CL corrector against the controller it corrects ([`super::LearnerMethod::corrects`]): what its
+    /// learned part adds to that controller, in table order.
+    #[serde(default)]
+    pub corrected: Vec<AgainstPid>,
 }
 
 /// The best CL row (the lowest mean tuning-set ratio among the CL learners: chosen on the tuning set) against a
@@ -394,11 +399,28 @@ impl<'a> Assembly<'a> {
     pub(super) fn finish(self, bootstrap: BootstrapRecord, wall_seconds: f64) -> CompareOutcome {
         let mut headline = headline(&self.methods, self.spec.bound.as_deref());
         for pid in [TUNED_PID, TUNED_PID_FEEDFORWARD] {
-            if let Some(against) = self.against(pid) {
+            if let Some(against) = self.best_row().and_then(|cl| self.against(cl, pid)) {
                 headline.text.push(' ');
                 headline.text.push_str(&against_text(&against));
                 headline.against_pids.push(against);
             }
+        }
+        for m in &self.spec.learners {
+            let row = self.methods.iter().find(|r| r.name == m.name);
+            if let Some(against) = m
+                .corrects
+                .as_deref()
+                .zip(row)
+                .and_then(|(pid, row)| self.against(row, pid))
+            {
+                headline.text.push(' ');
+                headline.text.push_str(&corrected_text(&against));
+                headline.corrected.push(against);
+            }
+        }
+        if !headline.corrected.is_empty() {
+            headline.text.push(' ');
+            headline.text.push_str(&corrected_verdict(&headline.corrected));
         }
         let comparison = Comparison {
             format: COMPARE_FORMAT.into(),
@@ -431,18 +453,21 @@ impl<'a> Assembly<'a> {
 }
 
 impl Assembly<'_> {
-    /// The best CL row against the fixed controller `pid`: `None` without a CL row with tuning-set figures,
-    /// without `pid`, or if the statistics fail.
-    fn against(&self, pid: &str) -> Option<AgainstPid> {
-        let pid = self.methods.iter().find(|m| m.name == pid)?;
-        let pid_mse = pid.test.rows.first()?.mse.clone();
-        let cl = self
-            .methods
+    /// The best CL row: the lowest mean tuning-set ratio among the CL rows with test-set runs.
+    fn best_row(&self) -> Option<&MethodResult> {
+        self.methods
             .iter()
             .filter(|m| self.cl_rows.contains(&m.name) && !m.test.rows.is_empty())
             .filter_map(|m| Some((m, m.tuning_mean_ratio?)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))?
-            .0;
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(m, _)| m)
+    }
+
+    /// The CL row `cl` against the fixed controller `pid`: `None` without `pid`, without runs, or if the
+    /// statistics fail.
+    fn against(&self, cl: &MethodResult, pid: &str) -> Option<AgainstPid> {
+        let pid = self.methods.iter().find(|m| m.name == pid)?;
+        let pid_mse = pid.test.rows.first()?.mse.clone();
         let report = SetReport::summarize(
             SetName::Test,
             cl.test.reference_seeds.clone(),
@@ -463,36 +488,6 @@ impl Assembly<'_> {
             pid_steps: pid.plant_steps,
         })
     }
-}
-
-/// The sentence of [`AgainstPid`].
-fn against_text(a: &AgainstPid) -> String {
-    let e = |e: &Estimate| {
-        format!(
-            "{:.3} [{:.3}, {:.3}]",
-            e.point, e.interval.lower, e.interval.upper
-        )
-    };
-    let choosing = |s: &PlantSteps| s.choosing.map_or("uncounted".into(), |c| c.to_string());
-    let verdict = if a.mean.interval.upper < 1.0 {
-        "below"
-    } else if a.mean.interval.lower > 1.0 {
-        "above"
-    } else {
-        "not distinguishable from"
-    };
-    format!(
-        "Against `{}`, the best CL row chosen on the tuning set (`{}`) is {verdict} it on the test set: MSE ratio IQM {}, mean {}, {:.0} % of run–reference pairs below it; CL used {} plant steps per run ({} choosing its parameters), `{}` {} choosing its parameters.",
-        a.pid,
-        a.method,
-        e(&a.iqm),
-        e(&a.mean),
-        100.0 * a.below.point,
-        a.cl_steps.per_run,
-        choosing(&a.cl_steps),
-        a.pid,
-        choosing(&a.pid_steps),
-    )
 }
 
 /// The mean over runs and references of MSE / PID MSE; `None` without runs.
@@ -526,6 +521,7 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
             text: "The comparison has no CL run to summarise.".into(),
             gap_closed: None,
             against_pids: Vec::new(),
+            corrected: Vec::new(),
         };
     };
     let q_cells = methods
@@ -565,6 +561,7 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
                 text,
                 gap_closed: Some(Estimate { point, interval }),
                 against_pids: Vec::new(),
+                corrected: Vec::new(),
             }
         }
         _ => Headline {
@@ -574,6 +571,7 @@ fn headline(methods: &[MethodResult], bound: Option<&str>) -> Headline {
             ),
             gap_closed: None,
             against_pids: Vec::new(),
+            corrected: Vec::new(),
         },
     }
 }

@@ -86,6 +86,29 @@ fn every_method_has_a_row_and_the_result_does_not_depend_on_the_thread_count() {
         .unwrap();
     assert_eq!(against[0].method, best.name);
     assert!(c.headline.text.contains("Against `tuned_pid_feedforward`"));
+    // Each corrector whose controller has a row is set against it: here only the corrector of the PID with
+    // feedforward, its ratio the runs' MSE over that controller's, reference by reference.
+    let corrected = &c.headline.corrected;
+    assert_eq!(corrected.len(), 1, "{corrected:?}");
+    assert_eq!(
+        (corrected[0].method.as_str(), corrected[0].pid.as_str()),
+        ("cl_pid_ff_corrector", "tuned_pid_feedforward")
+    );
+    let base = &c.method("tuned_pid_feedforward").unwrap().test.rows[0].mse;
+    let rows = &c.method("cl_pid_ff_corrector").unwrap().test.rows;
+    let ratios: Vec<f64> = rows
+        .iter()
+        .flat_map(|r| r.mse.iter().zip(base).map(|(m, b)| m / b))
+        .collect();
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    assert!((corrected[0].mean.point - mean).abs() < 1e-12);
+    assert!(
+        c.headline
+            .text
+            .contains("The learned part of `cl_pid_ff_corrector` against `tuned_pid_feedforward`"),
+        "{}",
+        c.headline.text
+    );
     assert_eq!(q20.memory.kind, MemoryKind::Cells);
     assert_eq!(q20.memory.count, 362_032);
     let curve = q20.curve.as_ref().unwrap();
