@@ -46,7 +46,7 @@ pub(super) fn corrected_verdict(corrected: &[AgainstPid]) -> String {
         .map(|a| format!("`{}`", a.method))
         .collect();
     if better.is_empty() {
-        "No CL corrector's learning improves on the controller it corrects: what a corrector gains over `tuned_pid` is its fixed controller's.".into()
+        "No CL corrector's learning improves on the controller it corrects: a corrector's lead over another controller is the lead of the controller it corrects.".into()
     } else {
         format!(
             "The learning of {} improves on the controller it corrects.",
