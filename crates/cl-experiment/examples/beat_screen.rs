@@ -23,11 +23,11 @@ use arm_task::task::Task;
 use arm_task::tuned_pid::{PidSetup, set_mse};
 use cl_experiment::agents::Values;
 use cl_experiment::baseline_agents::{QAgent, QTuning, Shared};
-use cl_experiment::compare::{cl_agent, checkpoints, drive};
+use cl_experiment::compare::{checkpoints, cl_agent, drive};
 
 /// How a candidate learns.
 enum Agent {
-    Cl(LearnerConfig),
+    Cl(Box<LearnerConfig>),
     Q,
 }
 
@@ -99,41 +99,85 @@ fn scheduled(eps_to: Option<(f64, u64)>, floor: Option<(f64, f64, u64)>) -> Lear
     l
 }
 
-fn candidates(iterations: u64) -> Vec<Candidate> {
-    let n = iterations;
-    let small = [0.25, 0.5, 1.0, 2.0];
-    let v = OffsetScale::Volts;
-    let c = |name: &str, spec, agent| Candidate {
+/// A candidate named `name`.
+fn c(name: &str, spec: ResidualSpec, agent: Agent) -> Candidate {
+    Candidate {
         name: name.into(),
         spec,
         agent,
-    };
-    let cl = |l| Agent::Cl(l);
+    }
+}
+
+const SMALL: [f64; 4] = [0.25, 0.5, 1.0, 2.0];
+const REL: [f64; 4] = [0.02, 0.05, 0.1, 0.2];
+const TINY: [f64; 4] = [0.01, 0.02, 0.05, 0.1];
+
+fn candidates(iterations: u64) -> Vec<Candidate> {
+    let mut out = schedules(iterations);
+    out.extend(tables());
+    out.extend(scaled(iterations));
+    out
+}
+
+/// The feedforward corrector without and with schedules.
+fn schedules(n: u64) -> Vec<Candidate> {
+    let cl = |l| Agent::Cl(Box::new(l));
     let r = LearnerConfig::recommended;
-    let ff = spec(true, &small, &[], v);
-    let (u, rel, tiny) = (
-        OffsetScale::BaseOutput,
-        [0.02, 0.05, 0.1, 0.2],
-        [0.01, 0.02, 0.05, 0.1],
-    );
-    let mut k4 = r();
-    k4.evaluation.lower_bound = 4.0;
+    let ff = spec(true, &SMALL, &[], OffsetScale::Volts);
     vec![
         c("base PIDFF fine", ff.clone(), cl(r())),
-        c("sched eps 0.4>0.05", ff.clone(), cl(scheduled(Some((0.05, n)), None))),
-        c("sched eps 0.4>0 at 0.8", ff.clone(), cl(scheduled(Some((0.0, n * 4 / 5)), None))),
-        c("sched floor 0.05>0", ff.clone(), cl(scheduled(None, Some((0.05, 0.0, n))))),
-        c("sched floor 0.2>0 at 0.5", ff.clone(), cl(scheduled(None, Some((0.2, 0.0, n / 2))))),
-        c("sched floor 0.01", ff.clone(), cl(scheduled(None, Some((0.01, 0.01, 1))))),
+        c(
+            "sched eps 0.4>0.05",
+            ff.clone(),
+            cl(scheduled(Some((0.05, n)), None)),
+        ),
+        c(
+            "sched eps 0.4>0 at 0.8",
+            ff.clone(),
+            cl(scheduled(Some((0.0, n * 4 / 5)), None)),
+        ),
+        c(
+            "sched floor 0.05>0",
+            ff.clone(),
+            cl(scheduled(None, Some((0.05, 0.0, n)))),
+        ),
+        c(
+            "sched floor 0.2>0 at 0.5",
+            ff.clone(),
+            cl(scheduled(None, Some((0.2, 0.0, n / 2)))),
+        ),
+        c(
+            "sched floor 0.01",
+            ff.clone(),
+            cl(scheduled(None, Some((0.01, 0.01, 1)))),
+        ),
         c(
             "sched eps>0.05 floor 0.05>0",
             ff.clone(),
             cl(scheduled(Some((0.05, n)), Some((0.05, 0.0, n)))),
         ),
+    ]
+}
+
+/// Q-learning on the correctors' detectors, and CL on the largest of them.
+fn tables() -> Vec<Candidate> {
+    let cl = |l| Agent::Cl(Box::new(l));
+    let r = LearnerConfig::recommended;
+    let (small, v) = (SMALL, OffsetScale::Volts);
+    let ff = spec(true, &small, &[], v);
+    vec![
         c("Q PIDFF fine", ff.clone(), Agent::Q),
-        c("Q PIDFF fine a_r", spec(true, &small, &["a_r"], v), Agent::Q),
+        c(
+            "Q PIDFF fine a_r",
+            spec(true, &small, &["a_r"], v),
+            Agent::Q,
+        ),
         c("Q PID fine a_r", spec(false, &small, &["a_r"], v), Agent::Q),
-        c("Q PID fine w_r a_r", spec(false, &small, &["w_r", "a_r"], v), Agent::Q),
+        c(
+            "Q PID fine w_r a_r",
+            spec(false, &small, &["w_r", "a_r"], v),
+            Agent::Q,
+        ),
         c(
             "Q PID a_r only ±{2..32}",
             spec(false, &[2.0, 4.0, 8.0, 16.0, 32.0], &["only"], v),
@@ -144,45 +188,55 @@ fn candidates(iterations: u64) -> Vec<Candidate> {
             spec(false, &small, &["w_r", "a_r"], v),
             cl(r()),
         ),
+    ]
+}
+
+/// Offsets scaled by α_r or |α_r|.
+fn by_acceleration() -> Vec<Candidate> {
+    let cl = |l| Agent::Cl(Box::new(l));
+    let r = LearnerConfig::recommended;
+    let (rel, tiny) = (REL, TINY);
+    vec![
         c(
             "scaled α_r PID ±{0.1..1} fine a_r",
-            spec(false, &[0.1, 0.25, 0.5, 1.0], &["a_r"], OffsetScale::ReferenceAcceleration),
+            spec(
+                false,
+                &[0.1, 0.25, 0.5, 1.0],
+                &["a_r"],
+                OffsetScale::ReferenceAcceleration,
+            ),
             cl(r()),
         ),
         c(
             "scaled α_r PIDFF ±{0.05..0.4} fine a_r",
-            spec(true, &[0.05, 0.1, 0.2, 0.4], &["a_r"], OffsetScale::ReferenceAcceleration),
+            spec(
+                true,
+                &[0.05, 0.1, 0.2, 0.4],
+                &["a_r"],
+                OffsetScale::ReferenceAcceleration,
+            ),
             cl(r()),
         ),
         c(
             "scaled α_r PIDFF ±{0.05..0.4} fine",
-            spec(true, &[0.05, 0.1, 0.2, 0.4], &[], OffsetScale::ReferenceAcceleration),
+            spec(
+                true,
+                &[0.05, 0.1, 0.2, 0.4],
+                &[],
+                OffsetScale::ReferenceAcceleration,
+            ),
             cl(r()),
         ),
         c(
             "scaled |α_r| PIDFF ±{0.05..0.4} fine a_r",
-            spec(true, &[0.05, 0.1, 0.2, 0.4], &["a_r"], OffsetScale::AccelerationMagnitude),
+            spec(
+                true,
+                &[0.05, 0.1, 0.2, 0.4],
+                &["a_r"],
+                OffsetScale::AccelerationMagnitude,
+            ),
             cl(r()),
         ),
-        c(
-            "scaled u PIDFF ±{0.02..0.2} fine",
-            spec(true, &[0.02, 0.05, 0.1, 0.2], &[], OffsetScale::BaseOutput),
-            cl(r()),
-        ),
-        c("scaled u PIDFF ±{0.01..0.1} fine", spec(true, &tiny, &[], u), cl(r())),
-        c("scaled u PIDFF ±{0.02..0.2} fine a_r", spec(true, &rel, &["a_r"], u), cl(r())),
-        c("scaled u PID ±{0.02..0.2} fine", spec(false, &rel, &[], u), cl(r())),
-        c(
-            "scaled u PIDFF ±{0.02..0.2} fine floor 0.05>0",
-            spec(true, &rel, &[], u),
-            cl(scheduled(None, Some((0.05, 0.0, n)))),
-        ),
-        c(
-            "scaled u PIDFF ±{0.02..0.2} fine eps>0.05",
-            spec(true, &rel, &[], u),
-            cl(scheduled(Some((0.05, n)), None)),
-        ),
-        c("scaled u PIDFF ±{0.02..0.2} fine k4", spec(true, &rel, &[], u), cl(k4)),
         c(
             "scaled α_r PID ±{0.02..0.2} fine a_r",
             spec(false, &rel, &["a_r"], OffsetScale::ReferenceAcceleration),
@@ -193,12 +247,61 @@ fn candidates(iterations: u64) -> Vec<Candidate> {
             spec(true, &tiny, &["a_r"], OffsetScale::ReferenceAcceleration),
             cl(r()),
         ),
+    ]
+}
+
+/// Offsets scaled by the controller's voltage, with and without schedules, and finer volts.
+fn scaled(n: u64) -> Vec<Candidate> {
+    let cl = |l| Agent::Cl(Box::new(l));
+    let r = LearnerConfig::recommended;
+    let (u, rel, tiny) = (OffsetScale::BaseOutput, REL, TINY);
+    let v = OffsetScale::Volts;
+    let mut k4 = r();
+    k4.evaluation.lower_bound = 4.0;
+    let mut out = vec![
+        c(
+            "scaled u PIDFF ±{0.02..0.2} fine",
+            spec(true, &[0.02, 0.05, 0.1, 0.2], &[], OffsetScale::BaseOutput),
+            cl(r()),
+        ),
+        c(
+            "scaled u PIDFF ±{0.01..0.1} fine",
+            spec(true, &tiny, &[], u),
+            cl(r()),
+        ),
+        c(
+            "scaled u PIDFF ±{0.02..0.2} fine a_r",
+            spec(true, &rel, &["a_r"], u),
+            cl(r()),
+        ),
+        c(
+            "scaled u PID ±{0.02..0.2} fine",
+            spec(false, &rel, &[], u),
+            cl(r()),
+        ),
+        c(
+            "scaled u PIDFF ±{0.02..0.2} fine floor 0.05>0",
+            spec(true, &rel, &[], u),
+            cl(scheduled(None, Some((0.05, 0.0, n)))),
+        ),
+        c(
+            "scaled u PIDFF ±{0.02..0.2} fine eps>0.05",
+            spec(true, &rel, &[], u),
+            cl(scheduled(Some((0.05, n)), None)),
+        ),
+        c(
+            "scaled u PIDFF ±{0.02..0.2} fine k4",
+            spec(true, &rel, &[], u),
+            cl(k4),
+        ),
         c(
             "finer PIDFF ±{0.05..0.5} fine",
             spec(true, &[0.05, 0.1, 0.25, 0.5], &[], v),
             cl(r()),
         ),
-    ]
+    ];
+    out.extend(by_acceleration());
+    out
 }
 
 /// The tuning-set MSEs of one run of `c` at each of `at`.
@@ -214,7 +317,8 @@ fn one_run(
     let run = match &c.agent {
         Agent::Cl(config) => {
             let agent = cl_agent(rt, config, seeds).map_err(e)?;
-            let run = learning_task::Run::new(rt, agent, seeds.reference_seed).map_err(|x| x.to_string())?;
+            let run = learning_task::Run::new(rt, agent, seeds.reference_seed)
+                .map_err(|x| x.to_string())?;
             drive(run, label, at, SetName::Tuning).map_err(e)?.curve
         }
         Agent::Q => {
@@ -222,8 +326,12 @@ fn one_run(
             let mut config = c.spec.task.clone();
             config.actions = u16::try_from(c.spec.offsets.len()).map_err(|x| x.to_string())?;
             let shared = Shared::of(&LearnerConfig::recommended());
-            let agent = QAgent::new(&config, QAgent::config(shared, QTuning::CHOSEN), seeds.learner_seed)
-                .map_err(e)?;
+            let agent = QAgent::new(
+                &config,
+                QAgent::config(shared, QTuning::CHOSEN),
+                seeds.learner_seed,
+            )
+            .map_err(e)?;
             let run = learning_task::Run::new(rt, Values(agent), seeds.reference_seed)
                 .map_err(|x| x.to_string())?;
             drive(run, label, at, SetName::Tuning).map_err(e)?.curve
@@ -251,7 +359,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!(
         "| candidate | actions | complete table | own / tuned PID | {} |",
-        at.iter().map(u64::to_string).collect::<Vec<_>>().join(" | ")
+        at.iter()
+            .map(u64::to_string)
+            .collect::<Vec<_>>()
+            .join(" | ")
     );
     println!("|---|---|---|---|{}", "---|".repeat(at.len()));
     for c in candidates(iterations) {
@@ -260,7 +371,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let rt = ResidualTask::new(&c.spec)?;
         let base = *rt.base();
-        let own = rt.task().set_mse(SetName::Tuning, || base.controller(rt.task()))?;
+        let own = rt
+            .task()
+            .set_mse(SetName::Tuning, || base.controller(rt.task()))?;
         let own_ratio: f64 =
             own.iter().zip(&pid_mse).map(|(o, p)| o / p).sum::<f64>() / own.len() as f64;
         let per_run: Vec<Result<Vec<Vec<f64>>, String>> = (0..runs)
@@ -268,12 +381,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(|k| one_run(&c, &rt, first + k, &at))
             .collect();
         let ok: Vec<&Vec<Vec<f64>>> = per_run.iter().flatten().collect();
-        let cells: Vec<String> = (0..at.len()).map(|i| cell(&ok, i, &pid_mse, &own)).collect();
+        let cells: Vec<String> = (0..at.len())
+            .map(|i| cell(&ok, i, &pid_mse, &own))
+            .collect();
         let failed = per_run.iter().filter(|r| r.is_err()).count();
         println!(
             "| {}{} | {} | {} | {:.3} | {} |",
             c.name,
-            if failed > 0 { format!(" ({failed} failed: {:?})", per_run.iter().find_map(|r| r.as_ref().err())) } else { String::new() },
+            if failed > 0 {
+                format!(
+                    " ({failed} failed: {:?})",
+                    per_run.iter().find_map(|r| r.as_ref().err())
+                )
+            } else {
+                String::new()
+            },
             c.spec.offsets.len(),
             rt.situations_total(),
             own_ratio,
@@ -302,7 +424,8 @@ fn cell(runs: &[&Vec<Vec<f64>>], i: usize, pid: &[f64], own: &[f64]) -> String {
     }
     let k = run_means.len() as f64;
     let mean = run_means.iter().sum::<f64>() / k;
-    let sd = (run_means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (k - 1.0).max(1.0)).sqrt();
+    let sd =
+        (run_means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (k - 1.0).max(1.0)).sqrt();
     // Student's t at 97.5 % for k − 1 degrees of freedom (k ≤ 10 here).
     let t = [12.71, 4.30, 3.18, 2.78, 2.57, 2.45, 2.36, 2.31, 2.26]
         .get(runs.len().saturating_sub(2))

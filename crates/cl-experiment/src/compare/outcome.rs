@@ -8,9 +8,9 @@ use arm_task::reference::SetName;
 use arm_task::task::Evaluation;
 
 use super::external::ExternalMethod;
+use super::headline::{against_text, corrected_text, corrected_verdict};
 use super::method::{FixedEvaluation, FixedMethod, LearnerMethod, Memory, MemoryKind, PlantSteps};
 use super::train::{LearnerRun, checkpoints};
-use super::headline::{against_text, corrected_text, corrected_verdict};
 use super::{CL, CompareOutcome, CompareSpec, TUNED_PID, TUNED_PID_FEEDFORWARD};
 
 /// Identifies the comparison's format.
@@ -420,7 +420,9 @@ impl<'a> Assembly<'a> {
         }
         if !headline.corrected.is_empty() {
             headline.text.push(' ');
-            headline.text.push_str(&corrected_verdict(&headline.corrected));
+            headline
+                .text
+                .push_str(&corrected_verdict(&headline.corrected));
         }
         let comparison = Comparison {
             format: COMPARE_FORMAT.into(),
