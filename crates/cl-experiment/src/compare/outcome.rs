@@ -85,8 +85,9 @@ pub struct Headline {
     pub corrected: Vec<AgainstPid>,
 }
 
-/// The best CL row (the lowest mean tuning-set ratio among the CL learners: chosen on the tuning set) against a
-/// fixed controller, on the test set: the ratios of its MSE to the controller's, reference by reference.
+/// A CL row — the best one (the lowest mean tuning-set ratio among the CL learners: chosen on the tuning set), or a
+/// corrector set against the controller it corrects — against a fixed controller, on the test set: the ratios of its
+/// MSE to the controller's, reference by reference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AgainstPid {
     /// The CL row.
