@@ -326,10 +326,12 @@ impl Controller<Errors> for ErrorsPid {
     type Error = BenchError;
 
     fn act(&mut self, e: &Errors) -> Result<f64, BenchError> {
-        Ok(self.0.act(&ErrorSignal {
-            error: e.position,
-            rate: Some(e.velocity),
-        })?)
+        self.0
+            .act(&ErrorSignal {
+                error: e.position,
+                rate: Some(e.velocity),
+            })
+            .map_err(|e| arm_task::error::ArmError::from(e).into())
     }
 }
 

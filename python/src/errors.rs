@@ -84,8 +84,8 @@ pub fn bench(e: arm_task::error::BenchError) -> PyErr {
     match e {
         B::Config { .. } => ConfigError::new_err(msg),
         B::Problem(_) => ProblemError::new_err(msg),
-        B::Simulation { .. } | B::Plant(_) => SimulationError::new_err(msg),
-        B::LearnerConfig(_) | B::Pid(_) | B::ArmParams(_) => ConfigError::new_err(msg),
+        B::Simulation { .. } | B::Plant { .. } => SimulationError::new_err(msg),
+        B::LearnerConfig(_) | B::Parameters { .. } => ConfigError::new_err(msg),
         B::Learner(_) => LearnError::new_err(msg),
         B::Persist(_) | B::Io { .. } => PersistError::new_err(msg),
         _ => ClError::new_err(msg),

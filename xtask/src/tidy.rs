@@ -9,9 +9,10 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 21] = [
+pub const LIBRARY_CRATES: [&str; 22] = [
     "control-traits",
     "learning-task",
+    "bench-base",
     "cl-stats",
     "cl-core",
     "plant-dcmotor",
@@ -49,6 +50,9 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
         "plant-dcmotor" | "ctrl-pid" | "ctrl-rhc" => &["control-traits"],
         // The task interface and the one training loop: no plant, no harness.
         "learning-task" => &["control-traits", "cl-core"],
+        // What a task of one's own takes from the harness (its error, seal, atomic output, generator): no plant, no
+        // controller, so a user's task depends on no task of the harness.
+        "bench-base" => &["learning-task", "cl-core", "eval-stats", "rl-baselines"],
         "plant-pendulum" | "plant-cartpole" | "plant-twolink" => &["control-traits"],
         // Model-based controllers: built from their plants' models.
         "ctrl-swingup" => &[
@@ -59,6 +63,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
         ],
         "ctrl-computed-torque" => &["control-traits", "plant-twolink"],
         "arm-task" => &[
+            "bench-base",
             "cl-core",
             "control-traits",
             "learning-task",
@@ -69,6 +74,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "rl-baselines",
         ],
         "cl-experiment" => &[
+            "bench-base",
             "arm-task",
             "cl-core",
             "control-traits",
@@ -79,22 +85,23 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "rl-baselines",
         ],
         // The figures and Markdown: the only crate with `plotters` and the font.
-        "cl-report" => &["arm-task", "cl-experiment", "eval-stats"],
-        // A user's task on top of the harness (its tests use a baseline learner as a user's agent).
+        "cl-report" => &["bench-base", "arm-task", "cl-experiment", "eval-stats"],
+        // A user's task on top of the harness, without the arm: `cl-experiment` in its tests and example only (they
+        // use a baseline learner as a user's agent).
         "task-pendulum" => &[
+            "bench-base",
             "learning-task",
             "control-traits",
             "cl-core",
-            "arm-task",
             "cl-experiment",
             "rl-baselines",
         ],
         // The swing-up tasks of the suite: a user's task's dependencies, their plants and classical controllers.
         "task-swingup" => &[
+            "bench-base",
             "learning-task",
             "control-traits",
             "cl-core",
-            "arm-task",
             "cl-experiment",
             "plant-pendulum",
             "plant-cartpole",
@@ -102,11 +109,26 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "rl-baselines",
         ],
         // The command: the only crate with `clap`, `indicatif` and `signal-hook`.
-        "cl-bench" => &["arm-task", "cl-experiment", "cl-report", "cl-core"],
+        "cl-bench" => &[
+            "bench-base",
+            "arm-task",
+            "cl-experiment",
+            "cl-report",
+            "cl-core",
+        ],
         // The leaves, and xtask, which drives cargo and links no project crate.
         _ => &[],
     }
 }
+
+/// Project crates a member may use in its tests and examples only (`[dev-dependencies]`): a user's task builds on
+/// `bench-base` and `learning-task`, and its tests run it through the experiments.
+pub const DEV_ONLY_DEPENDENCIES: [(&str, &str); 4] = [
+    ("task-pendulum", "cl-experiment"),
+    ("task-pendulum", "rl-baselines"),
+    ("task-swingup", "cl-experiment"),
+    ("task-swingup", "rl-baselines"),
+];
 
 /// External crates confined to one project crate each, so the crates below them (and the Python package, which
 /// depends on `arm-task` and `cl-experiment`) never compile them: the figures' and the command line's.
@@ -118,8 +140,9 @@ pub const CONFINED_DEPENDENCIES: [(&str, &str); 4] = [
 ];
 
 /// The harness crates: their source files stay within [`MAX_FILE_LINES`] lines (the code map stays readable).
-pub const HARNESS_CRATES: [&str; 7] = [
+pub const HARNESS_CRATES: [&str; 8] = [
     "learning-task",
+    "bench-base",
     "arm-task",
     "cl-experiment",
     "cl-report",
@@ -271,6 +294,11 @@ pub fn check_manifest(manifest: &str, name: &str, text: &str, publishable: bool)
             if !allowed.contains(&dep) {
                 fail(format!(
                     "depends on `{dep}` in [{section}]: {name} may depend only on {allowed:?} (docs/architecture.md)"
+                ));
+            } else if section != "dev-dependencies" && DEV_ONLY_DEPENDENCIES.contains(&(name, dep))
+            {
+                fail(format!(
+                    "depends on `{dep}` in [{section}]: {name} may use it in [dev-dependencies] only (docs/architecture.md)"
                 ));
             }
             let from_workspace = key.ends_with(".workspace") || value.contains("workspace = true");

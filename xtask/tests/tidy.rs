@@ -147,3 +147,33 @@ fn a_long_harness_file_is_reported() {
     assert_eq!(v.len(), 1, "{v:?}");
     assert!(v[0].manifest.ends_with("big.rs") && v[0].message.contains("split it"));
 }
+
+#[test]
+fn a_users_task_uses_the_experiments_in_its_tests_only() {
+    let task = GOOD
+        .replace("name = \"cl-core\"", "name = \"task-pendulum\"")
+        .replace("cl-stats.workspace = true", "bench-base.workspace = true");
+    assert_eq!(check_manifest("m", "task-pendulum", &task, true), vec![]);
+    let in_tests = format!("{task}\n[dev-dependencies]\ncl-experiment.workspace = true\n");
+    assert_eq!(
+        check_manifest("m", "task-pendulum", &in_tests, true),
+        vec![]
+    );
+    let in_lib = task.replace(
+        "bench-base.workspace = true",
+        "bench-base.workspace = true\ncl-experiment.workspace = true",
+    );
+    let found = check_manifest("m", "task-pendulum", &in_lib, true);
+    assert!(
+        found.len() == 1 && found[0].message.contains("[dev-dependencies] only"),
+        "{found:?}"
+    );
+    let arm = task.replace("bench-base.workspace", "arm-task.workspace");
+    let found = check_manifest("m", "task-pendulum", &arm, true);
+    assert!(
+        found
+            .iter()
+            .any(|v| v.message.contains("depends on `arm-task`")),
+        "a user's task takes nothing of the arm: {found:?}"
+    );
+}

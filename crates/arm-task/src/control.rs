@@ -16,7 +16,7 @@ use cl_core::{GreedyMemo, LearnError, Learner, Problem, ProblemError, Situation}
 use control_traits::{Agent, Controller, End, Plant, Transition};
 use rand::Rng;
 
-pub use learning_task::{Step, StepError};
+pub use learning_task::{RunError, Step, StepError, run_controller};
 
 use crate::rng::BenchRng;
 
@@ -334,54 +334,6 @@ where
         let s = self.task.situation(observation, &mut self.values)?;
         Ok(self.task.inputs()[self.memo.greedy(&s)].clone())
     }
-}
-
-/// A [`StepError`] of [`run_controller`] at sample `sample`.
-#[derive(Debug, thiserror::Error)]
-#[error("at sample {sample}: {error}")]
-pub struct RunError<PE, CE> {
-    /// The sample k at which the step failed.
-    pub sample: usize,
-    /// What failed.
-    #[source]
-    pub error: StepError<PE, CE>,
-}
-
-/// Runs `controller` on `plant` for `periods` control periods from `state`.
-///
-/// At each sample k = 0 … `periods` the observation is `observe(k, &state)`; for k < `periods` the controller's
-/// input is held for one period. `record(k, &observation, input)` sees every sample (`input` is `None` on the last).
-///
-/// # Errors
-/// [`RunError`] naming the sample; `state` is then the plant's state after the failure.
-pub fn run_controller<P, O, C>(
-    plant: &P,
-    state: &mut P::State,
-    periods: usize,
-    controller: &mut C,
-    mut observe: impl FnMut(usize, &P::State) -> O,
-    mut record: impl FnMut(usize, &O, Option<&P::Input>),
-) -> Result<(), RunError<P::Error, C::Error>>
-where
-    P: Plant,
-    C: Controller<O, Action = P::Input>,
-{
-    for k in 0..=periods {
-        let observation = observe(k, state);
-        if k == periods {
-            record(k, &observation, None);
-            break;
-        }
-        let fail = |error| RunError { sample: k, error };
-        let input = controller
-            .act(&observation)
-            .map_err(|e| fail(StepError::Controller(e)))?;
-        record(k, &observation, Some(&input));
-        plant
-            .step(state, input)
-            .map_err(|e| fail(StepError::Plant(e)))?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -1,250 +1,47 @@
-//! The errors of the harness.
+//! The harness's error type, [`BenchError`] (from `bench-base`), and the arm's errors as its variants.
+//!
+//! The arm's plant, its PID and its receding-horizon controller report their own error types; these functions put
+//! each in the variant of its kind, with the context a reader needs. `?` on one of them in a function returning a
+//! [`BenchError`] goes through [`ArmError`], whose conversion does the same.
 
-use std::path::PathBuf;
+pub use bench_base::error::{BenchError, FormatSource, chain};
 
-/// Everything that can go wrong in the harness.
+/// An error of the arm's plant, its PID or its receding-horizon controller, so that `?` converts it to a
+/// [`BenchError`] of its kind (`.map_err(ArmError::from)?`, or `?` in a function returning `ArmError`).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
-pub enum BenchError {
-    /// A configuration value is out of its allowed range.
-    #[error("invalid configuration: `{field}` = {value}: {allowed}")]
-    Config {
-        /// The offending field, as a dotted TOML path (for example `task.reference.steepness`).
-        field: String,
-        /// The value found.
-        value: String,
-        /// What is allowed.
-        allowed: String,
-    },
-    /// A configuration file is not valid TOML or does not match the schema.
-    #[error("cannot read the configuration")]
-    ConfigParse(#[from] toml::de::Error),
-    /// A configuration could not be written as TOML.
-    #[error("cannot write the configuration")]
-    ConfigWrite(#[from] toml::ser::Error),
-    /// A training run's arm or learner failed (a non-finite state, an observation without situation, a failed update).
-    #[error("{config} run {run} diverged at iteration {iteration} ({state})")]
-    Diverged {
-        /// The learner configuration's name (`cl`, `cl_paper`, ...).
-        config: String,
-        /// The run's index (0-based).
-        run: usize,
-        /// The iteration at which it happened.
-        iteration: u64,
-        /// The arm's state (and the action) when it happened.
-        state: String,
-        /// The cause.
-        #[source]
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
-    /// A run was stopped on request (`--stop-after`) after saving its checkpoint.
-    #[error("{config} run {run} stopped after iteration {iteration}; its checkpoint is saved")]
-    Stopped {
-        /// The learner configuration's name.
-        config: String,
-        /// The run's index (0-based).
-        run: usize,
-        /// The last iteration done.
-        iteration: u64,
-    },
-    /// The arm failed outside a training run (PID tuning or evaluation).
-    #[error("{context}")]
-    Simulation {
-        /// Which simulation, at which sample and state.
-        context: String,
-        /// The plant's error.
-        #[source]
-        source: plant_dcmotor::SimError,
-    },
+pub enum ArmError {
     /// The arm's timing was rejected.
     #[error("the arm's timing")]
-    Plant(#[from] plant_dcmotor::SimError),
+    Timing(#[from] plant_dcmotor::SimError),
     /// The arm's parameters were rejected.
     #[error("the arm's parameters")]
-    ArmParams(#[from] plant_dcmotor::ParamError),
-    /// `cl-core` rejected the learner's problem or an observation.
-    #[error("the learner's problem")]
-    Problem(#[from] cl_core::ProblemError),
-    /// `cl-core` rejected a learner configuration.
-    #[error("the learner's configuration")]
-    LearnerConfig(#[from] cl_core::ConfigError),
-    /// The learner rejected an update.
-    #[error("learning")]
-    Learner(#[from] cl_core::LearnError),
-    /// A learner could not be written or read as a rule file.
-    #[error("the rule file")]
-    Persist(#[from] cl_core::PersistError),
+    Params(#[from] plant_dcmotor::ParamError),
     /// The PID rejected its gains, configuration or an input.
     #[error("the PID")]
     Pid(#[from] ctrl_pid::PidError),
     /// The tuning of a PID failed (the Ziegler–Nichols or relay experiment, or the gain search).
     #[error("tuning the PID")]
     Tuning(#[from] ctrl_pid::TuneError),
-    /// The Ziegler–Nichols experiment found no ultimate point on the task as configured.
-    #[error("tuning the PID by the ultimate-gain experiment with {settings}")]
-    UltimateGain {
-        /// The configuration fields the experiment depends on, as `name = value`.
-        settings: String,
-        /// The tuner's error.
-        #[source]
-        source: ctrl_pid::TuneError,
-    },
     /// The receding-horizon controller was misconfigured or found no plan.
     #[error("the receding-horizon controller")]
     Rhc(#[from] ctrl_rhc::RhcError),
-    /// A file could not be read or written.
-    #[error("{}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        cause: std::io::Error,
-    },
-    /// The output directory cannot be used (refused, or locked by another process).
-    #[error("output directory {path}: {message}")]
-    Output {
-        /// The directory.
-        path: PathBuf,
-        /// Why, and what to do.
-        message: String,
-    },
-    /// A file could not be serialized or parsed, or holds something else than expected.
-    #[error("{}: {message}", path.display())]
-    Format {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        message: String,
-        /// The parser's or writer's error, if one caused it.
-        #[source]
-        source: Option<FormatSource>,
-    },
-    /// A figure could not be drawn.
-    #[error("figure {}", path.display())]
-    Figure {
-        /// The figure's file.
-        path: PathBuf,
-        /// The drawing library's error.
-        #[source]
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
-    /// A report lacks a learner that its output needs.
-    #[error(
-        "the report lacks {0}: REPORT.md sets two configurations side by side (a reproduction's report holds `cl` and `cl_paper`)"
-    )]
-    MissingLearner(String),
-    /// The evaluation statistics refused their input (a ragged or non-finite score matrix, a bad PID MSE).
-    #[error("the evaluation statistics")]
-    Statistics(#[from] eval_stats::EvalStatsError),
-    /// The statistics of one named part of a result (a sweep learner's set, with its cells) refused their input.
-    #[error("the statistics of {part}")]
-    StatisticsOf {
-        /// The part, as a reader finds it (the learner, the set and the cells' files).
-        part: String,
-        /// The error of those statistics.
-        #[source]
-        source: Box<BenchError>,
-    },
-    /// The produced report differs from the committed golden copy.
-    #[error("{0}")]
-    GoldenMismatch(String),
-    /// A baseline learner refused its configuration (naming the field, its value and its range).
-    #[error("the baseline learner's configuration")]
-    BaselineConfig(#[from] rl_baselines::ConfigError),
-    /// A baseline learner refused a step (an input out of its range, a non-finite value, a divergence).
-    #[error("the baseline learner")]
-    Baseline(#[from] rl_baselines::StepError),
 }
 
-/// The error beneath a [`BenchError::Format`]: the parser or writer that failed.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum FormatSource {
-    /// JSON.
-    #[error(transparent)]
-    Json(#[from] serde_json::Error),
-    /// CSV.
-    #[error(transparent)]
-    Csv(#[from] csv::Error),
-    /// A rule file of `cl-core`.
-    #[error(transparent)]
-    Rules(#[from] cl_core::PersistError),
-    /// A file's seal ([`crate::checksum`]).
-    #[error(transparent)]
-    Seal(#[from] crate::checksum::SealError),
-}
-
-/// A controller or plant that cannot fail (`Error = Infallible`) in the harness's loops, which convert its errors.
-impl From<std::convert::Infallible> for BenchError {
-    fn from(never: std::convert::Infallible) -> Self {
-        match never {}
-    }
-}
-
-impl BenchError {
-    /// A [`BenchError::Format`] for the file `path`: `message` says what is wrong, `source` is the error that caused it.
-    pub fn format(
-        path: impl Into<PathBuf>,
-        message: impl Into<String>,
-        source: impl Into<FormatSource>,
-    ) -> Self {
-        Self::Format {
-            path: path.into(),
-            message: message.into(),
-            source: Some(source.into()),
+/// [`ArmError::Timing`] is a [`BenchError::Plant`]; [`ArmError::Params`] and [`ArmError::Pid`] are
+/// [`BenchError::Parameters`]; [`ArmError::Tuning`] and [`ArmError::Rhc`] are [`BenchError::Controller`]; each with
+/// its message as the context and the crate's error as the source.
+impl From<ArmError> for BenchError {
+    fn from(e: ArmError) -> Self {
+        let context = e.to_string();
+        match e {
+            ArmError::Timing(s) => BenchError::plant(context, s),
+            ArmError::Params(s) => BenchError::parameters(context, s),
+            ArmError::Pid(s) => BenchError::parameters(context, s),
+            ArmError::Tuning(s) => BenchError::controller(context, s),
+            ArmError::Rhc(s) => BenchError::controller(context, s),
         }
     }
-
-    /// A [`BenchError::Format`] for the file `path` that no other error caused: `message` says what is wrong.
-    pub fn invalid(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
-        Self::Format {
-            path: path.into(),
-            message: message.into(),
-            source: None,
-        }
-    }
-
-    /// A [`BenchError::Config`] for `field`.
-    pub fn config(
-        field: impl Into<String>,
-        value: impl std::fmt::Display,
-        allowed: impl Into<String>,
-    ) -> Self {
-        Self::Config {
-            field: field.into(),
-            value: value.to_string(),
-            allowed: allowed.into(),
-        }
-    }
-
-    /// A [`BenchError::Output`] for the directory `path`.
-    pub fn output(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
-        Self::Output {
-            path: path.into(),
-            message: message.into(),
-        }
-    }
-
-    /// A [`BenchError::Io`] for `path`.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Self::Io {
-            path: path.into(),
-            cause: source,
-        }
-    }
-}
-
-/// `error` and its chain of sources, joined by `: ` (how a failed run's error is recorded).
-pub fn chain(error: &dyn std::error::Error) -> String {
-    let mut text = error.to_string();
-    let mut source = error.source();
-    while let Some(e) = source {
-        text.push_str(": ");
-        text.push_str(&e.to_string());
-        source = e.source();
-    }
-    text
 }
 
 #[cfg(test)]
@@ -252,23 +49,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_chain_names_every_source() {
-        let source = plant_dcmotor::SimError::NonFiniteVoltage {
-            time: 1.5,
+    fn the_arm_errors_keep_their_messages_and_typed_sources() {
+        let e = BenchError::from(ArmError::from(ctrl_pid::PidError::NonFinite {
+            field: "kp",
             value: f64::NAN,
-        };
-        let e = BenchError::Simulation {
-            context: "evaluation diverged at sample 30".into(),
-            source,
-        };
-        let text = chain(&e);
-        assert!(
-            text.starts_with("evaluation diverged at sample 30: non-finite voltage NaN V"),
-            "{text}"
-        );
-        assert!(
-            std::error::Error::source(&e).is_some(),
-            "the cause stays a typed source"
-        );
+        }));
+        assert!(matches!(e, BenchError::Parameters { .. }), "{e:?}");
+        assert!(chain(&e).starts_with("the PID: "), "{}", chain(&e));
+        assert!(e.source_as::<ctrl_pid::PidError>().is_some());
     }
 }

@@ -11,6 +11,8 @@ use learning_task::{Case, LearningTask, Period, SetName};
 use plant_dcmotor::{ArmState, SimError};
 use serde::{Deserialize, Serialize};
 
+use bench_base::ResumableTask;
+
 use crate::error::BenchError;
 use crate::observe::{ErrorTracker, Errors};
 use crate::pid_baseline::{self, PidTuningConfig};
@@ -179,6 +181,24 @@ impl Task {
             periods: 0,
         };
         (episode, first)
+    }
+}
+
+/// The arm is resumable: its identity is its configuration, its saved episode an [`ArmEpisodeState`].
+impl ResumableTask for Task {
+    type Identity = crate::config::TaskConfig;
+    type Saved = ArmEpisodeState;
+
+    fn identity(&self) -> Self::Identity {
+        self.config().clone()
+    }
+
+    fn save_episode(&self, episode: &ArmEpisode) -> ArmEpisodeState {
+        episode.save()
+    }
+
+    fn restore_episode(&self, saved: ArmEpisodeState) -> Result<ArmEpisode, BenchError> {
+        Task::restore_episode(self, saved)
     }
 }
 

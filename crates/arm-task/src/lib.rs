@@ -16,17 +16,17 @@
 //! - [`training`]: one training run on the tracking task; [`pid_baseline`]: the ultimate-gain experiment on the arm, Ziegler–Nichols, and the PID's evaluation.
 //! - [`tuned_pid`]: the PID with gains searched on the tuning set (with or without anti-windup) and the relay-tuned PID, on the baseline's footing.
 //! - [`rhc_baseline`]: the model-based bound, a receding-horizon controller that knows the arm exactly, with the reference held or previewed.
-//! - [`read_text`], [`write_atomic`] and [`write_json`]: reading a file, writing bytes or JSON atomically, with errors naming the path.
-//! - [`checksum`]: the seal of a saved file (a CRC-32 trailer).
-//! - [`config`]: the TOML configuration of `cl-bench train` (task, learner, protocol), validated field by field; [`error`]: [`error::BenchError`], the one error type of the task and the crates above it.
+//! - [`config`]: the TOML configuration of `cl-bench train` (task, learner, protocol), validated field by field; [`error`]: the arm's errors as
+//!   [`error::BenchError`]s ([`error::ArmError`]).
 //! - [`limits`]: the upper limit of every count, duration and size that bounds a loop or an allocation.
-//! - [`rng`]: the named, portable generator and the seeds of every run, derived from one master seed.
 //! - [`feedforward`]: a PID with a feedforward of the reference's velocity and acceleration.
 //! - [`residual`]: a learner that corrects a PID (its actions are offsets added to the PID's voltage), its task and its training run.
 //! - [`preset`]: the named configurations, each a learner with the task it was chosen on (the one list of them).
 //!
 //! The decisions behind the task are in `docs/reproduction.md`.
-//! `crates/task-pendulum` builds a task on another plant from the public API of this crate and `learning-task`.
+//! `crates/task-pendulum` builds a task on another plant from `learning-task` and `bench-base` alone.
+//! The harness's error type, the seal of saved files, atomic output and the generator are `bench-base`'s
+//! ([`error::BenchError`], [`checksum`], [`write_atomic`], [`rng`]), re-exported here under their old paths.
 //!
 //! # Example
 //!
@@ -45,12 +45,10 @@
 //! # Ok::<(), arm_task::error::BenchError>(())
 //! ```
 
-pub mod checksum;
 pub mod config;
 pub mod control;
 pub mod error;
 pub mod feedforward;
-mod io;
 pub mod learning;
 pub mod limits;
 pub mod observe;
@@ -59,9 +57,10 @@ pub mod preset;
 pub mod reference;
 pub mod residual;
 pub mod rhc_baseline;
-pub mod rng;
 pub mod task;
 pub mod training;
 pub mod tuned_pid;
 
-pub use io::{read_text, write_atomic, write_json};
+// The harness's error type, seal, atomic output and generator live in `bench-base`, which a task of one's own
+// takes without the arm; their paths here stay.
+pub use bench_base::{checksum, read_text, rng, write_atomic, write_json};

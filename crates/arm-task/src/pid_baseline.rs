@@ -16,7 +16,7 @@ use ctrl_pid::{
 use plant_dcmotor::ArmState;
 use serde::{Deserialize, Serialize};
 
-use crate::error::BenchError;
+use crate::error::{ArmError, BenchError};
 use crate::reference::SetName;
 use crate::task::{Evaluation, Task};
 use crate::tuned_pid::ErrorsPid;
@@ -83,11 +83,12 @@ pub fn proportional_experiment(
         output.push(state.theta);
         let raw = kp * (tuning.setpoint - state.theta);
         saturated.push(raw.abs() > limit);
-        task.advance(&mut state, raw)
-            .map_err(|source| BenchError::Simulation {
-                context: format!("P experiment at K = {kp} V/rad diverged at sample {k}"),
+        task.advance(&mut state, raw).map_err(|source| {
+            BenchError::simulation(
+                format!("P experiment at K = {kp} V/rad diverged at sample {k}"),
                 source,
-            })?;
+            )
+        })?;
     }
     Ok(ExperimentTrace::new(ts, output).with_saturation(saturated))
 }
@@ -95,17 +96,21 @@ pub fn proportional_experiment(
 /// Finds K_u and T_u on the arm and applies the classic Ziegler–Nichols PID rule.
 ///
 /// # Errors
-/// [`BenchError::UltimateGain`], naming the task's and the experiment's settings, if the tuner finds no ultimate
+/// [`BenchError::Controller`], naming the task's and the experiment's settings, if the tuner finds no ultimate
 /// point (no oscillation, saturation hides it, …).
 pub fn tune(task: &Task, tuning: &PidTuningConfig) -> Result<PidBaseline, BenchError> {
     let options = UltimateGainOptions::new(tuning.kp_start, tuning.kp_max)
         .with_settle_time(tuning.settle_time);
     let ultimate = find_ultimate_gain(|kp| proportional_experiment(task, tuning, kp), &options)
-        .map_err(|source| BenchError::UltimateGain {
-            settings: experiment_settings(task, tuning),
-            source,
+        .map_err(|source| {
+            let settings = experiment_settings(task, tuning);
+            BenchError::controller(
+                format!("tuning the PID by the ultimate-gain experiment with {settings}"),
+                source,
+            )
         })?;
-    let gains = ziegler_nichols(ultimate.ku, ultimate.tu, ZnRule::ClassicPid)?;
+    let gains =
+        ziegler_nichols(ultimate.ku, ultimate.tu, ZnRule::ClassicPid).map_err(ArmError::from)?;
     Ok(PidBaseline {
         ultimate,
         gains,
@@ -126,11 +131,11 @@ fn experiment_settings(task: &Task, tuning: &PidTuningConfig) -> String {
 /// Evaluates a PID with `gains` on the task's reference.
 ///
 /// # Errors
-/// [`BenchError::Pid`] for invalid gains; [`BenchError::Simulation`] if the arm diverges.
+/// [`BenchError::Parameters`] for invalid gains; [`BenchError::Simulation`] if the arm diverges.
 pub fn evaluate(task: &Task, gains: PidGains) -> Result<Evaluation, BenchError> {
     let limit = task.config().voltage_limit;
     let config = PidConfig::new(task.config().control_period).with_limits(-limit, limit);
-    let mut pid = ErrorsPid::new(Pid::new(gains, config)?);
+    let mut pid = ErrorsPid::new(Pid::new(gains, config).map_err(ArmError::from)?);
     task.evaluate(&mut pid)
 }
 
@@ -141,7 +146,11 @@ pub fn evaluate(task: &Task, gains: PidGains) -> Result<Evaluation, BenchError> 
 pub fn evaluate_set(task: &Task, gains: PidGains, set: SetName) -> Result<Vec<f64>, BenchError> {
     let limit = task.config().voltage_limit;
     let config = PidConfig::new(task.config().control_period).with_limits(-limit, limit);
-    task.set_mse(set, || Ok(ErrorsPid::new(Pid::new(gains, config)?)))
+    task.set_mse(set, || {
+        Ok(ErrorsPid::new(
+            Pid::new(gains, config).map_err(ArmError::from)?,
+        ))
+    })
 }
 
 impl PidBaseline {
@@ -246,7 +255,8 @@ mod tests {
             let task = Task::new(config).expect("a valid task");
             let err = tune(&task, &PidTuningConfig::default()).expect_err("no ultimate point");
             assert!(
-                matches!(err, BenchError::UltimateGain { .. }),
+                matches!(err, BenchError::Controller { .. })
+                    && err.source_as::<ctrl_pid::TuneError>().is_some(),
                 "{field}: {err:?}"
             );
             let text = crate::error::chain(&err);

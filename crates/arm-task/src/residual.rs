@@ -117,7 +117,7 @@ impl ResidualTask {
     ///
     /// # Errors
     /// As [`Task::new`]; [`BenchError::Config`] naming `offsets` if an offset is not finite or the first is not 0;
-    /// [`BenchError::Pid`] if the PID's gains are refused.
+    /// [`BenchError::Parameters`] if the PID's gains are refused.
     pub fn new(spec: &ResidualSpec) -> Result<Self, BenchError> {
         if spec.offsets.first() != Some(&0.0) {
             return Err(BenchError::config(
@@ -302,9 +302,11 @@ impl LearningTask for ResidualTask {
         let (period, errors) = self
             .task
             .step_input_on(self.control.plant(), &mut episode.arm, input)
-            .map_err(|source| BenchError::Simulation {
-                context: format!("training diverged at iteration {}", episode.arm.periods),
-                source,
+            .map_err(|source| {
+                BenchError::simulation(
+                    format!("training diverged at iteration {}", episode.arm.periods),
+                    source,
+                )
             })?;
         episode.errors = errors;
         Ok(period)

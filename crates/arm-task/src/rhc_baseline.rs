@@ -17,7 +17,7 @@ use plant_dcmotor::SampledArm;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::BenchError;
+use crate::error::{ArmError, BenchError};
 use crate::reference::{RefPoint, Reference, SetName};
 use crate::task::{Evaluation, Sample, Task};
 
@@ -78,7 +78,7 @@ impl<'a> RhcController<'a> {
     /// The controller of `config` for `reference` (the reference it previews under [`Preview::Exact`]).
     ///
     /// # Errors
-    /// [`BenchError::Rhc`] naming `horizon.stages` or `horizon.hold` if they are 0 or the search would be too large.
+    /// [`BenchError::Controller`] naming `horizon.stages` or `horizon.hold` if they are 0 or the search would be too large.
     pub fn new(
         task: &'a Task,
         config: &RhcConfig,
@@ -89,7 +89,8 @@ impl<'a> RhcController<'a> {
             hold: config.hold,
         };
         let model = task.control().plant().clone();
-        let search = RecedingHorizon::new(model, task.voltages().to_vec(), horizon)?;
+        let search = RecedingHorizon::new(model, task.voltages().to_vec(), horizon)
+            .map_err(ArmError::from)?;
         Ok(Self {
             task,
             reference,
@@ -125,10 +126,13 @@ impl Controller<Sample> for RhcController<'_> {
                 Preview::Exact => self.reference.at((sample.index + j) as f64 * ts),
             }));
         let (task, targets) = (self.task, &self.targets);
-        let plan = self.search.plan(&sample.state, |j, s| {
-            let e = task.position_error(targets[j - 1], s.theta);
-            e * e
-        })?;
+        let plan = self
+            .search
+            .plan(&sample.state, |j, s| {
+                let e = task.position_error(targets[j - 1], s.theta);
+                e * e
+            })
+            .map_err(ArmError::from)?;
         self.simulated_periods += plan.simulated_periods;
         Ok(self.search.actions()[plan.action])
     }
@@ -146,7 +150,7 @@ pub struct RhcEvaluation {
 /// Runs the controller of `config` over `reference`.
 ///
 /// # Errors
-/// As [`RhcController::new`]; [`BenchError::Rhc`] if no sequence can be simulated; [`BenchError::Simulation`] if the arm diverges.
+/// As [`RhcController::new`]; [`BenchError::Controller`] if no sequence can be simulated; [`BenchError::Simulation`] if the arm diverges.
 pub fn evaluate_on(
     task: &Task,
     config: &RhcConfig,
@@ -263,8 +267,8 @@ mod tests {
         let err = evaluate_on(&task, &config, &reference).unwrap_err();
         assert!(
             matches!(
-                err,
-                BenchError::Rhc(ctrl_rhc::RhcError::OutOfRange {
+                err.source_as::<ctrl_rhc::RhcError>(),
+                Some(ctrl_rhc::RhcError::OutOfRange {
                     field: "horizon.stages",
                     ..
                 })

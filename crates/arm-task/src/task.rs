@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{Signal, TaskConfig};
 use crate::control::{ControlTask, RunError, StepError, run_controller};
-use crate::error::BenchError;
+use crate::error::{ArmError, BenchError};
 use crate::observe::{ErrorTracker, Errors, reward, wrap_angle};
 use crate::reference::{RefPoint, Reference, SetName};
 
@@ -118,7 +118,7 @@ impl Task {
     ///
     /// # Errors
     /// [`BenchError::Config`] if the configuration is invalid; [`BenchError::Problem`] if `cl-core` rejects the problem;
-    /// [`BenchError::ArmParams`] or [`BenchError::Plant`] if the arm rejects its parameters or timing.
+    /// [`BenchError::Parameters`] or [`BenchError::Plant`] if the arm rejects its parameters or timing.
     pub fn new(config: TaskConfig) -> Result<Self, BenchError> {
         config.validate()?;
         let params = ArmParams {
@@ -126,10 +126,11 @@ impl Task {
             ..ArmParams::paper()
         };
         let plant = SampledArm::new(
-            Arm::new(params)?,
+            Arm::new(params).map_err(ArmError::from)?,
             config.control_period,
             config.integration_step,
-        )?;
+        )
+        .map_err(ArmError::from)?;
         let control = arm_control(&config, plant, config.action_voltages())?;
         let reference = Reference::evaluation(&config.reference);
         let set = |name| {
@@ -349,15 +350,15 @@ impl Task {
         );
         if let Err(RunError { sample, error }) = run {
             return Err(match error {
-                StepError::Plant(source) => BenchError::Simulation {
-                    context: format!(
+                StepError::Plant(source) => BenchError::simulation(
+                    format!(
                         "evaluation diverged at sample {sample} (t = {:.2} s, theta = {}, omega = {})",
                         sample as f64 * ts,
                         state.theta,
                         state.omega
                     ),
                     source,
-                },
+                ),
                 StepError::Controller(e) => e,
                 StepError::Observation(e) => e.into(),
             });

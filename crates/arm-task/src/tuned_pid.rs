@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use crate::error::BenchError;
+use crate::error::{ArmError, BenchError};
 use crate::observe::Errors;
 use crate::reference::{Reference, SetName};
 use crate::task::Task;
@@ -46,13 +46,15 @@ impl PidSetup {
     /// A fresh controller for `task`: the task's period, clipped at its voltage limit.
     ///
     /// # Errors
-    /// [`BenchError::Pid`] for gains `ctrl-pid` refuses (non-finite, or `K_i ≤ 0` with `K_p > 0`, …).
+    /// [`BenchError::Parameters`] for gains `ctrl-pid` refuses (non-finite, or `K_i ≤ 0` with `K_p > 0`, …).
     pub fn controller(&self, task: &Task) -> Result<ErrorsPid, BenchError> {
         let limit = task.config().voltage_limit;
         let config = PidConfig::new(task.config().control_period)
             .with_limits(-limit, limit)
             .with_anti_windup(self.anti_windup);
-        Ok(ErrorsPid::new(Pid::from_parallel(self.gains, config)?))
+        Ok(ErrorsPid::new(
+            Pid::from_parallel(self.gains, config).map_err(ArmError::from)?,
+        ))
     }
 }
 
@@ -69,20 +71,20 @@ impl ErrorsPid {
 
 impl Controller<Errors> for ErrorsPid {
     type Action = f64;
-    type Error = ctrl_pid::PidError;
+    type Error = ArmError;
 
-    fn act(&mut self, e: &Errors) -> Result<f64, ctrl_pid::PidError> {
-        self.0.act(&ErrorSignal {
+    fn act(&mut self, e: &Errors) -> Result<f64, ArmError> {
+        Ok(self.0.act(&ErrorSignal {
             error: e.position,
             rate: Some(e.velocity),
-        })
+        })?)
     }
 }
 
 /// The MSE of `pid` on each reference of `set`, in seed order, each run from a fresh controller (references in parallel; the result does not depend on the thread count).
 ///
 /// # Errors
-/// [`BenchError::Pid`] for refused gains; [`BenchError::Simulation`] if the arm diverges on a reference.
+/// [`BenchError::Parameters`] for refused gains; [`BenchError::Simulation`] if the arm diverges on a reference.
 pub fn set_mse(task: &Task, pid: &PidSetup, set: SetName) -> Result<Vec<f64>, BenchError> {
     references_mse(task, pid, task.set(set))
 }
@@ -121,8 +123,8 @@ pub struct TunedPid {
 ///
 /// # Errors
 /// [`BenchError::Config`] naming `task.reference_sets.tuning.count` if the tuning set is empty;
-/// [`BenchError::Tuning`] for bad options or start gains (named), or if the optimiser fails;
-/// [`BenchError::Pid`] or [`BenchError::Simulation`] if the tuned PID itself cannot be evaluated.
+/// [`BenchError::Controller`] for bad options or start gains (named), or if the optimiser fails;
+/// [`BenchError::Parameters`] or [`BenchError::Simulation`] if the tuned PID itself cannot be evaluated.
 pub fn tune_on_tuning_set(
     task: &Task,
     start: ParallelGains,
@@ -175,7 +177,7 @@ pub fn tune_within(
         references_mse(task, &pid, references)
             .map_or(f64::NAN, |mse| mse.iter().sum::<f64>() / mse.len() as f64)
     };
-    let search = tune_gains(start, objective, options)?;
+    let search = tune_gains(start, objective, options).map_err(ArmError::from)?;
     let pid = PidSetup {
         gains: search.gains,
         anti_windup,
@@ -231,7 +233,7 @@ pub struct RelayPid {
 /// Runs the relay experiment on the arm: from rest at the set-point, u = holding voltage ± d, switching on the sign of the error.
 ///
 /// # Errors
-/// [`BenchError::Simulation`] if the arm diverges; [`BenchError::Tuning`] for a bad relay.
+/// [`BenchError::Simulation`] if the arm diverges; [`BenchError::Controller`] for a bad relay.
 pub fn relay_experiment_on_arm(
     task: &Task,
     config: &RelayTuningConfig,
@@ -243,12 +245,12 @@ pub fn relay_experiment_on_arm(
     let mut output = Vec::with_capacity(n);
     for k in 0..n {
         output.push(state.theta);
-        let volt = relay.update(config.setpoint - state.theta)?;
-        task.advance(&mut state, volt)
-            .map_err(|source| BenchError::Simulation {
-                context: format!("relay experiment diverged at sample {k}"),
-                source,
-            })?;
+        let volt = relay
+            .update(config.setpoint - state.theta)
+            .map_err(ArmError::from)?;
+        task.advance(&mut state, volt).map_err(|source| {
+            BenchError::simulation(format!("relay experiment diverged at sample {k}"), source)
+        })?;
     }
     Ok(ExperimentTrace::new(ts, output))
 }
@@ -256,7 +258,7 @@ pub fn relay_experiment_on_arm(
 /// Estimates the arm's ultimate point with a relay and applies the classic Ziegler–Nichols PID rule.
 ///
 /// # Errors
-/// [`BenchError::Tuning`] if the relay's cycle is not stationary or too short; [`BenchError::Simulation`] if the arm diverges.
+/// [`BenchError::Controller`] if the relay's cycle is not stationary or too short; [`BenchError::Simulation`] if the arm diverges.
 pub fn relay_tune(task: &Task, config: &RelayTuningConfig) -> Result<RelayPid, BenchError> {
     let relay = RelayConfig {
         amplitude: config.amplitude,
@@ -264,9 +266,14 @@ pub fn relay_tune(task: &Task, config: &RelayTuningConfig) -> Result<RelayPid, B
         hysteresis: config.hysteresis,
     };
     let options = RelayOptions::new(relay).with_settle_time(config.settle_time);
-    let trace = relay_experiment_on_arm(task, config, &mut Relay::new(relay)?)?;
-    let ultimate = relay_estimate(&trace, &options)?;
-    let gains = ziegler_nichols(ultimate.ku, ultimate.tu, ZnRule::ClassicPid)?;
+    let trace = relay_experiment_on_arm(
+        task,
+        config,
+        &mut Relay::new(relay).map_err(ArmError::from)?,
+    )?;
+    let ultimate = relay_estimate(&trace, &options).map_err(ArmError::from)?;
+    let gains =
+        ziegler_nichols(ultimate.ku, ultimate.tu, ZnRule::ClassicPid).map_err(ArmError::from)?;
     Ok(RelayPid { ultimate, gains })
 }
 
@@ -333,7 +340,7 @@ mod tests {
         // Every vertex of the first simplex overflows: the search still ends, with the penalty as its objective.
         match tune_on_tuning_set(&task, huge, AntiWindup::None, &options) {
             Ok(tuned) => panic!("the tuned PID cannot be evaluated: {tuned:?}"),
-            Err(e) => assert!(matches!(e, BenchError::Pid(_)), "{e}"),
+            Err(e) => assert!(e.source_as::<ctrl_pid::PidError>().is_some(), "{e}"),
         }
     }
 
@@ -396,8 +403,8 @@ mod tests {
         let err = relay_tune(&task, &bad).unwrap_err();
         assert!(
             matches!(
-                err,
-                BenchError::Tuning(ctrl_pid::TuneError::OutOfRange {
+                err.source_as::<ctrl_pid::TuneError>(),
+                Some(ctrl_pid::TuneError::OutOfRange {
                     field: "amplitude",
                     ..
                 })

@@ -14,7 +14,7 @@ mod perf_table;
 
 use perf::{PerfConfig, measure};
 
-fn main() -> Result<(), arm_task::error::BenchError> {
+fn main() -> Result<(), bench_base::error::BenchError> {
     let benching = std::env::args().any(|a| a == "--bench");
     let config = match (benching, std::env::var("CL_PERF").as_deref()) {
         (false, _) => PerfConfig::smoke(),

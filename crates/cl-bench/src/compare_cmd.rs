@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use arm_task::limits::{MAX_ITERATIONS, MAX_RUNS};
-use arm_task::read_text;
+use bench_base::read_text;
 use cl_experiment::compare::{
     CompareSpec, ExternalMethod, FixedMethod, compare, comparison_without_timing, tuning,
 };

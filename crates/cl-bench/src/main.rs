@@ -20,7 +20,6 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 
 use arm_task::config::{BenchConfig, ProtocolConfig};
-use arm_task::error::BenchError;
 use arm_task::limits::{
     MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, count_in, max_threads,
 };
@@ -28,7 +27,8 @@ use arm_task::pid_baseline::{self, PidTuningConfig};
 use arm_task::preset::Preset;
 use arm_task::task::Task;
 use arm_task::training::evaluate_learner;
-use arm_task::{read_text, write_json};
+use bench_base::error::BenchError;
+use bench_base::{read_text, write_json};
 use cl_core::Learner;
 use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
 use cl_experiment::protocol::{CheckpointInterval, RunOptions, run_protocol};

@@ -25,10 +25,10 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use arm_task::config::TaskConfig;
-use arm_task::error::BenchError;
-use arm_task::rng::{BenchRng, run_seeds};
 use arm_task::task::Task;
 use arm_task::training::{TrainingRun, evaluate_learner};
+use bench_base::error::BenchError;
+use bench_base::rng::{BenchRng, run_seeds};
 use cl_core::{Learner, LearnerConfig, Problem, Situation};
 use rand::{RngExt, SeedableRng};
 
@@ -229,7 +229,8 @@ fn iteration_and_plant(
         let mut state = start_state;
         let t0 = Instant::now();
         for &v in &volts {
-            task.advance(black_box(&mut state), black_box(v))?;
+            task.advance(black_box(&mut state), black_box(v))
+                .map_err(arm_task::error::ArmError::from)?;
         }
         plant_t.push(t0.elapsed(), config.batch);
         black_box(state);

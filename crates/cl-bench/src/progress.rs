@@ -12,7 +12,7 @@ use std::sync::Mutex;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use arm_task::error::BenchError;
+use bench_base::error::BenchError;
 use cl_experiment::checkpoint::RunState;
 use cl_experiment::protocol::{Events, RunResult, RunStore, Saved};
 use cl_experiment::report::{Checkpoint, FailedRun};

@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use crate::progress::Progress;
-use arm_task::read_text;
+use bench_base::read_text;
 use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
 use cl_experiment::pareto;
 use cl_experiment::sweep::{Shard, SweepSpec};

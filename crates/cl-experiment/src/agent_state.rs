@@ -11,9 +11,9 @@ use serde::{Deserialize, Serialize};
 use crate::agents::Values;
 use crate::baseline_agents::{CompleteSituations, QAgent, SarsaAgent};
 use arm_task::control::ClAgent;
-use arm_task::error::BenchError;
-use arm_task::rng::BenchRng;
 use arm_task::task::Task;
+use bench_base::error::BenchError;
+use bench_base::rng::BenchRng;
 
 /// An agent whose state can be saved and restored on a task of type `T`, continuing exactly.
 pub trait Resumable<T: ?Sized>: Sized {

@@ -16,8 +16,8 @@ use rl_baselines::{
 };
 
 use arm_task::config::{Signal, TaskConfig};
-use arm_task::error::BenchError;
-use arm_task::rng::BenchRng;
+use bench_base::error::BenchError;
+use bench_base::rng::BenchRng;
 
 /// The learning rate of tabular Q-learning on the arm, α = 1/(1 + n): chosen on the tuning references
 /// (`cl-bench tune-baselines`; the grid and its scores are in docs/experiments.md).

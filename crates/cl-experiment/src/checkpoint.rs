@@ -6,7 +6,7 @@
 //! reference stream's, as the four words of `Xoshiro256PlusPlus`), the arm's state, the integral of the position error,
 //! the detector values of the current situation, the iteration count, the reward curve so far and the evaluations so far.
 //! The task and the protocol it was written for are stored too, so a checkpoint is never continued under another configuration.
-//! The file is sealed ([`arm_task::checksum`]): a CRC-32 of its content is its first member, so a changed bit is refused.
+//! The file is sealed ([`bench_base::checksum`]): a CRC-32 of its content is its first member, so a changed bit is refused.
 //! On load every value that bounds what follows is checked (the iteration count, the reward curve, the evaluations,
 //! the reference stream's current segment), so a hand-edited file gives an error rather than a hang.
 //!
@@ -27,12 +27,12 @@ use plant_dcmotor::ArmState;
 use serde::{Deserialize, Serialize};
 
 use crate::report::Checkpoint;
-use arm_task::checksum::{SealError, seal, unseal};
 use arm_task::config::{ProtocolConfig, TaskConfig};
-use arm_task::error::BenchError;
 use arm_task::reference::ReferenceStream;
-use arm_task::rng::{BenchRng, RunSeeds, run_seeds};
 use arm_task::task::Task;
+use bench_base::checksum::{SealError, seal, unseal};
+use bench_base::error::BenchError;
+use bench_base::rng::{BenchRng, RunSeeds, run_seeds};
 
 /// The `format` field of a checkpoint file.
 pub const CHECKPOINT_FORMAT: &str = "cl-bench/checkpoint";

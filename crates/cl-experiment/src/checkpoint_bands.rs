@@ -8,7 +8,7 @@ use eval_stats::{Bootstrap, Estimate, Scores, Statistic};
 use serde::{Deserialize, Serialize};
 
 use crate::report::RunSummary;
-use arm_task::error::BenchError;
+use bench_base::error::BenchError;
 
 /// One checkpoint of the curve: ratios of the evaluation MSE to the PID's on the Figure 2 reference.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -66,7 +66,7 @@ mod tests {
 
     use super::*;
     use crate::report::Checkpoint;
-    use arm_task::rng::RunSeeds;
+    use bench_base::rng::RunSeeds;
 
     fn run(mses: &[f64]) -> RunSummary {
         RunSummary {

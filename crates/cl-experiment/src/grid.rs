@@ -6,7 +6,7 @@
 //! tuning set. A shard ([`Shard`], the arm sweep's split: cell `i` is shard `i mod N`'s) runs its cells into
 //! `<dir>/cells/`:
 //!
-//! - `<agent>-seed<seed>.cell.json`, the finished cell ([`CellFile`]), sealed with `arm_task::checksum`, written
+//! - `<agent>-seed<seed>.cell.json`, the finished cell ([`CellFile`]), sealed with `bench_base::checksum`, written
 //!   atomically when the cell is done; a shard run again keeps it;
 //! - `<agent>-seed<seed>.partial.json`, the running cell at its last checkpoint (the curve so far and the run's
 //!   [`run_file`] state), sealed; a stopped cell resumes from it exactly, and it is removed once the cell is done.
@@ -28,9 +28,9 @@ use crate::agents::AgentMemory;
 use crate::compare::{Memory, iterate};
 use crate::run_file::{self, ResumableTask, SavedRun};
 pub use crate::sweep::Shard;
-use arm_task::checksum;
-use arm_task::error::BenchError;
-use arm_task::rng::{RunSeeds, run_seeds};
+use bench_base::checksum;
+use bench_base::error::BenchError;
+use bench_base::rng::{RunSeeds, run_seeds};
 
 /// Identifies a grid's cell file.
 pub const GRID_CELL_FORMAT: &str = "cl-bench/grid-cell";
@@ -263,12 +263,12 @@ where
 fn write_sealed<V: Serialize>(path: &Path, value: &V) -> Result<(), BenchError> {
     let json = serde_json::to_string_pretty(value)
         .map_err(|e| BenchError::format(path, "cannot serialize", e))?;
-    arm_task::write_atomic(path, checksum::seal(&json).as_bytes())
+    bench_base::write_atomic(path, checksum::seal(&json).as_bytes())
 }
 
 /// The sealed JSON file `path`, whose `format` field is `format`.
 fn read_sealed<V: DeserializeOwned>(path: &Path, format: &str) -> Result<V, BenchError> {
-    let text = arm_task::read_text(path)?;
+    let text = bench_base::read_text(path)?;
     let json =
         checksum::unseal(&text).map_err(|e| BenchError::format(path, "not a sealed file", e))?;
     let value: serde_json::Value =

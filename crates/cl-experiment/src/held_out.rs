@@ -10,8 +10,8 @@ use eval_stats::{Bootstrap, Profile, Scores, Summary, log_grid};
 use serde::{Deserialize, Serialize};
 
 use arm_task::config::TaskConfig;
-use arm_task::error::BenchError;
 use arm_task::reference::SetName;
+use bench_base::error::BenchError;
 
 /// Resamples of every bootstrap interval of a report.
 pub const RESAMPLES: usize = eval_stats::DEFAULT_RESAMPLES;

@@ -7,7 +7,7 @@
 //!
 //! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
 //!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`]; the binary's progress display observes both).
-//! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with `arm_task::checksum`.
+//! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with `bench_base::checksum`.
 //! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`);
 //!   [`checkpoint_bands`]: the ratio to the PID at each checkpoint over every master seed's runs.
 //! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]); [`report`]: the report's types; [`stats`]: the spread of a sample.

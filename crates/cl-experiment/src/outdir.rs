@@ -21,8 +21,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use arm_task::error::BenchError;
-use arm_task::{read_text, write_json};
+use bench_base::error::BenchError;
+use bench_base::{read_text, write_json};
 
 /// The lock file, in the output directory.
 pub const LOCK_FILE: &str = ".cl-bench.lock";
@@ -224,7 +224,7 @@ fn holder_pid(file: &mut File) -> Option<String> {
     None
 }
 
-/// Whether `name` is a temporary of [`arm_task::write_atomic`] or of a figure (`.<name>.tmp-<pid>[.<ext>]`).
+/// Whether `name` is a temporary of [`bench_base::write_atomic`] or of a figure (`.<name>.tmp-<pid>[.<ext>]`).
 pub fn is_temporary(name: &str) -> bool {
     let Some(rest) = name.strip_prefix('.') else {
         return false;

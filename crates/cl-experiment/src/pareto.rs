@@ -14,9 +14,9 @@ use serde::{Deserialize, Serialize};
 use crate::held_out::SetReport;
 use crate::sweep::{CELLS_DIR, SweepReport};
 use crate::sweep_run::{merge_dirs, read_cell};
-use arm_task::error::BenchError;
 use arm_task::reference::SetName;
-use arm_task::{read_text, write_json};
+use bench_base::error::BenchError;
+use bench_base::{read_text, write_json};
 
 /// The `format` of a Pareto data file.
 pub const PARETO_FORMAT: &str = "cl-bench/pareto";

@@ -11,7 +11,7 @@ use crate::held_out::{BootstrapRecord, HeldOutRun, SetReport};
 use crate::stats::Spread;
 use arm_task::config::TaskConfig;
 use arm_task::reference::SetName;
-use arm_task::rng::RunSeeds;
+use bench_base::rng::RunSeeds;
 
 /// Identifies the report format.
 pub const REPORT_FORMAT: &str = "cl-bench/report";

@@ -16,12 +16,12 @@ use crate::report::{
     LearnerReport, PaperFigures, ProtocolSummary, REPORT_FORMAT, REPORT_VERSION, Report,
 };
 use arm_task::config::{ProtocolConfig, TaskConfig};
-use arm_task::error::BenchError;
 use arm_task::limits::{MAX_MASTER_SEEDS, count_in};
 use arm_task::pid_baseline::{self, PidBaseline, PidTuningConfig};
 use arm_task::reference::SetName;
-use arm_task::rng::GENERATOR;
 use arm_task::task::{Evaluation, Task};
+use bench_base::error::BenchError;
+use bench_base::rng::GENERATOR;
 
 /// Name of the recommended configuration in reports.
 pub const CL: &str = "cl";
@@ -223,7 +223,7 @@ fn summarize_learners(
 /// Runs the whole reproduction in the current rayon pool.
 ///
 /// # Errors
-/// [`BenchError::Config`] for an invalid specification, [`BenchError::Tuning`] if the PID cannot be tuned,
+/// [`BenchError::Config`] for an invalid specification, [`BenchError::Controller`] if the PID cannot be tuned,
 /// [`BenchError::Simulation`] if the PID's evaluation diverges.
 /// Failed training runs are not errors: they are listed in the report.
 pub fn reproduce(

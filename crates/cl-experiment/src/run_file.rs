@@ -7,56 +7,17 @@
 
 use std::path::Path;
 
-use learning_task::{LearningTask, Run, TaskAgent};
-use serde::de::DeserializeOwned;
+pub use bench_base::ResumableTask;
+use learning_task::{Run, TaskAgent};
 use serde::{Deserialize, Serialize};
 
 use crate::agent_state::Resumable;
-use arm_task::error::BenchError;
-use arm_task::learning::{ArmEpisode, ArmEpisodeState};
-use arm_task::task::Task;
+use bench_base::error::BenchError;
 
 /// Identifies a run's checkpoint file.
 pub const RUN_FILE_FORMAT: &str = "cl-bench/agent-checkpoint";
 /// Version of the run's checkpoint format.
 pub const RUN_FILE_VERSION: u64 = 2;
-
-/// A task whose training episodes can be saved and restored, continuing exactly.
-pub trait ResumableTask: LearningTask {
-    /// What names the task in a saved run (its configuration): a run is resumed on the same task only.
-    type Identity: Serialize + DeserializeOwned + Clone + std::fmt::Debug + PartialEq;
-    /// The saved form of an episode.
-    type Saved: Serialize + DeserializeOwned + Clone + std::fmt::Debug + PartialEq;
-
-    /// The task's identity.
-    fn identity(&self) -> Self::Identity;
-
-    /// The saved form of `episode`.
-    fn save_episode(&self, episode: &Self::Episode) -> Self::Saved;
-
-    /// The episode `saved` describes, on this task.
-    ///
-    /// # Errors
-    /// [`BenchError::Config`] naming what does not fit the task.
-    fn restore_episode(&self, saved: Self::Saved) -> Result<Self::Episode, BenchError>;
-}
-
-impl ResumableTask for Task {
-    type Identity = arm_task::config::TaskConfig;
-    type Saved = ArmEpisodeState;
-
-    fn identity(&self) -> Self::Identity {
-        self.config().clone()
-    }
-
-    fn save_episode(&self, episode: &ArmEpisode) -> ArmEpisodeState {
-        episode.save()
-    }
-
-    fn restore_episode(&self, saved: ArmEpisodeState) -> Result<ArmEpisode, BenchError> {
-        Task::restore_episode(self, saved)
-    }
-}
 
 /// The saved state of a [`Run`]: the task's identity, the iterations done, the episode and the agent.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -140,7 +101,7 @@ where
 {
     let json = serde_json::to_string(&save(run))
         .map_err(|e| BenchError::format(path, "cannot serialize the checkpoint", e))?;
-    arm_task::write_atomic(path, arm_task::checksum::seal(&json).as_bytes())
+    bench_base::write_atomic(path, bench_base::checksum::seal(&json).as_bytes())
 }
 
 /// The run whose checkpoint `path` holds, on `task`.
@@ -152,8 +113,8 @@ where
     T: ResumableTask,
     A: TaskAgent + Resumable<T>,
 {
-    let text = arm_task::read_text(path)?;
-    let json = arm_task::checksum::unseal(&text)
+    let text = bench_base::read_text(path)?;
+    let json = bench_base::checksum::unseal(&text)
         .map_err(|e| BenchError::format(path, "not a sealed checkpoint", e))?;
     let saved = serde_json::from_str(&json)
         .map_err(|e| BenchError::format(path, "not a run's checkpoint", e))?;

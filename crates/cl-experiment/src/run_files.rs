@@ -5,7 +5,7 @@
 //! removed once the run's result is written; a failure is `<config>-<k>.failed.json`. On `--resume`, [`RunFiles`] hands
 //! back what an earlier invocation kept.
 //!
-//! A result file is sealed with a CRC-32 ([`arm_task::checksum`]) and unsealed where it is read: a changed byte, a
+//! A result file is sealed with a CRC-32 ([`bench_base::checksum`]) and unsealed where it is read: a changed byte, a
 //! truncation or a missing checksum is refused naming the file. A kept rule set is checked where the run is kept
 //! (its own checksum, its problem and its learner configuration: see `protocol`).
 
@@ -14,9 +14,9 @@ use std::path::PathBuf;
 use crate::checkpoint::{RunState, checkpoint_path};
 use crate::protocol::{Events, RunResult, RunStore, Saved};
 use crate::report::FailedRun;
-use arm_task::checksum::{seal, unseal};
-use arm_task::error::BenchError;
-use arm_task::{read_text, write_atomic, write_json};
+use bench_base::checksum::{seal, unseal};
+use bench_base::error::BenchError;
+use bench_base::{read_text, write_atomic, write_json};
 
 /// A [`RunStore`] in a directory (`None`: stores nothing and finds nothing).
 #[derive(Clone, Debug, Default)]

@@ -15,11 +15,11 @@ use crate::sweep::{
     SweepReport, SweepSpec, cell_path, merge,
 };
 use arm_task::config::{ProtocolConfig, TaskConfig};
-use arm_task::error::BenchError;
 use arm_task::pid_baseline::{self, PidTuningConfig};
 use arm_task::reference::SetName;
 use arm_task::task::Task;
-use arm_task::{read_text, write_json};
+use bench_base::error::BenchError;
+use bench_base::{read_text, write_json};
 
 /// Runs the cells of `shard` of `spec` into `out`, keeping the cells an earlier invocation finished there.
 ///
@@ -27,7 +27,7 @@ use arm_task::{read_text, write_json};
 ///
 /// # Errors
 /// [`BenchError::Config`] for an invalid specification (nothing is written); [`BenchError::Output`] if `out` holds
-/// another sweep or is locked; [`BenchError::Tuning`] or [`BenchError::Simulation`] if the PID fails; I/O errors.
+/// another sweep or is locked; [`BenchError::Controller`] or [`BenchError::Simulation`] if the PID fails; I/O errors.
 pub fn run_shard(
     spec: &SweepSpec,
     shard: Shard,
@@ -399,7 +399,7 @@ preset = "recommended"
         // `merge` pools what it is given: a non-finite MSE reaches the statistics, which refuse it.
         results[1].runs[0].test_mse[0] = f64::NAN;
         let e = crate::sweep::merge(&spec, results).unwrap_err();
-        let text = arm_task::error::chain(&e);
+        let text = bench_base::error::chain(&e);
         assert!(matches!(e, BenchError::StatisticsOf { .. }), "{text}");
         for named in [
             "learner `cl`",

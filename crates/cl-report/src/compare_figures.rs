@@ -8,8 +8,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::figures::{DrawResult, FAMILY, PID_COLOR, legend, render};
-use arm_task::error::BenchError;
 use arm_task::task::Evaluation;
+use bench_base::error::BenchError;
 
 use cl_experiment::compare::CL;
 use cl_experiment::compare::ZN_PID;

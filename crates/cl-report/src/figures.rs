@@ -11,8 +11,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use arm_task::error::BenchError;
-use arm_task::write_atomic;
+use bench_base::error::BenchError;
+use bench_base::write_atomic;
 use eval_stats::Profile;
 
 use cl_experiment::checkpoint_bands::CheckpointBand;

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use arm_task::error::BenchError;
-use arm_task::{read_text, write_atomic};
+use bench_base::error::BenchError;
+use bench_base::{read_text, write_atomic};
 use cl_experiment::report::{Report, TIMING_FIELDS};
 
 /// `--bless`: copies the produced `files` into the golden directory `golden_dir`.

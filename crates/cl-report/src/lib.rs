@@ -23,8 +23,8 @@ mod sweep_markdown;
 
 use std::path::{Path, PathBuf};
 
-use arm_task::error::BenchError;
-use arm_task::{write_atomic, write_json};
+use bench_base::error::BenchError;
+use bench_base::{write_atomic, write_json};
 use cl_experiment::compare::CompareOutcome;
 use cl_experiment::pareto::ParetoData;
 use cl_experiment::sweep::SweepReport;

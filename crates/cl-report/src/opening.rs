@@ -3,9 +3,9 @@
 
 use std::fmt::Write as _;
 
-use arm_task::error::BenchError;
 use arm_task::preset::Preset;
 use arm_task::reference::SetName;
+use bench_base::error::BenchError;
 use cl_experiment::report::{LearnerReport, Report};
 use eval_stats::Estimate;
 

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::figures::{DrawResult, FAMILY, render, series_color};
-use arm_task::error::BenchError;
+use bench_base::error::BenchError;
 use cl_experiment::pareto::{ParetoData, SetFigures, front};
 
 const NAMED: RGBColor = RGBColor(0, 90, 181);

@@ -4,8 +4,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::set_tables::{Column, provenance, set_table};
-use arm_task::error::BenchError;
 use arm_task::reference::SetName;
+use bench_base::error::BenchError;
 use cl_experiment::report::PaperFigures;
 use cl_experiment::stats::Spread;
 use cl_experiment::sweep::SweepReport;

@@ -9,6 +9,7 @@
 //!   values themselves for a tabular or linear learner), how it explores and learns, and its greedy policy.
 //! - [`Run`]: the one training loop of any agent on any task (explore, one period, perceive, learn; a new episode
 //!   after an end), with its evaluation of the greedy policy on the task's cases.
+//! - [`run_controller`]: the one evaluation loop of any [`Controller`] on any `control_traits::Plant`.
 //!
 //! Everything is static dispatch: the loop is monomorphized for each task and agent, as the hot path needs.
 //! What an episode carries (a plant state, an integral, a reference stream) is the task's [`LearningTask::Episode`];
@@ -79,6 +80,7 @@
 //! assert_eq!(run.episode()[0], 1.0, "a new episode started after the terminal step");
 //! ```
 
+mod evaluate;
 mod run;
 
 use cl_core::Problem;
@@ -86,6 +88,7 @@ use control_traits::Controller;
 use serde::{Deserialize, Serialize};
 
 pub use control_traits::End;
+pub use evaluate::{RunError, run_controller};
 pub use run::{Policy, Run, Step, StepError, TaskAgent};
 
 /// One of the two held-out sets of evaluation cases: the tuning set chooses parameters, the test set only reports.

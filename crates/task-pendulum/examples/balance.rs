@@ -11,7 +11,7 @@ use task_pendulum::{Balance, PERIODS, Pd, Pendulum};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let episodes: u64 = std::env::args().nth(1).map_or(Ok(5000), |a| a.parse())?;
     let task = Balance::new(Pendulum::standard())?;
-    let seeds = arm_task::rng::run_seeds(2005, 0);
+    let seeds = bench_base::rng::run_seeds(2005, 0);
     let agent = cl_agent(&task, &LearnerConfig::recommended(), seeds)?;
     let mut run = Run::new(&task, agent, seeds.reference_seed)?;
     while run.done() < episodes * PERIODS {
@@ -33,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         cases
             .iter()
             .map(|&c| Ok(task.evaluate(c, &mut zero)?.mean_square_angle))
-            .collect::<Result<_, arm_task::error::BenchError>>()?,
+            .collect::<Result<_, bench_base::error::BenchError>>()?,
     );
     println!(
         "{} rules after {episodes} episodes of {PERIODS} periods",

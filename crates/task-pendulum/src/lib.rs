@@ -11,17 +11,18 @@
 //!
 //! As a [`LearningTask`] it runs through the harness as the arm does: [`learning_task::Run`] trains any agent on
 //! it, `cl_experiment::run_file` saves and resumes a run exactly ([`ResumableTask`]), and
-//! `cl_experiment::compare::drive` scores an agent on its sets at checkpoints.
+//! `cl_experiment::compare::drive` scores an agent on its sets at checkpoints. The crate takes from the harness
+//! only `learning-task` and `bench-base` (the error type, the generator, [`ResumableTask`]), nothing of the arm.
 
 use std::f64::consts::PI;
 
-use arm_task::control::{RunError, run_controller};
-use arm_task::error::BenchError;
-use arm_task::rng::BenchRng;
+use bench_base::ResumableTask;
+use bench_base::error::BenchError;
+use bench_base::rng::BenchRng;
 use cl_core::{Detector, Problem};
-use cl_experiment::run_file::ResumableTask;
 use control_traits::{Controller, Plant};
 use learning_task::{Case, End, LearningTask, Period, SetName};
+use learning_task::{RunError, run_controller};
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 

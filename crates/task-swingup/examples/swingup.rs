@@ -10,7 +10,7 @@
 #[path = "../tests/task-swingup/table_q.rs"]
 mod table_q;
 
-use arm_task::error::BenchError;
+use bench_base::error::BenchError;
 use cl_core::LearnerConfig;
 use cl_experiment::agents::Values;
 use cl_experiment::compare::cl_agent;
@@ -58,7 +58,7 @@ where
     T: LearningTask<EvalError = BenchError>,
     C: Controller<T::Observation, Action = T::Input, Error = BenchError> + Clone,
 {
-    let seeds = arm_task::rng::run_seeds(2005, 0);
+    let seeds = bench_base::rng::run_seeds(2005, 0);
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let classical = task.baseline(SetName::Tuning)?;
     let nothing: Vec<f64> = (0..task.cases(SetName::Tuning))

@@ -22,10 +22,10 @@
 
 use std::f64::consts::PI;
 
-use arm_task::error::BenchError;
-use arm_task::rng::BenchRng;
+use bench_base::ResumableTask;
+use bench_base::error::BenchError;
+use bench_base::rng::BenchRng;
 use cl_core::{Detector, Problem};
-use cl_experiment::run_file::ResumableTask;
 use control_traits::{Controller, Plant};
 use ctrl_swingup::{CartPoleSwingUp, CartPoleSwingUpConfig};
 use learning_task::{Case, End, LearningTask, Period, SetName};

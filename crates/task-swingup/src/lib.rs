@@ -3,7 +3,7 @@
 //! On these plants the actuator is weaker than gravity, so no linear law lifts them from rest: a controller must pump
 //! energy in swings and then balance. Each task is built from the harness's public API only (as
 //! `crates/task-pendulum` is), trains through [`learning_task::Run`], saves and resumes exactly through
-//! `cl_experiment::run_file` ([`cl_experiment::run_file::ResumableTask`]), and is scored against its classical
+//! `cl_experiment::run_file` ([`bench_base::ResumableTask`]), and is scored against its classical
 //! controller from `ctrl-swingup` by `cl_experiment::compare::drive`.
 //!
 //! - [`PendulumSwingUpTask`] (module [`pendulum`]): Gymnasium's `Pendulum-v1` rod (a 2 N·m limit against a gravity

@@ -21,14 +21,14 @@
 
 use std::f64::consts::PI;
 
-use arm_task::control::{RunError, run_controller};
-use arm_task::error::BenchError;
-use arm_task::rng::BenchRng;
+use bench_base::ResumableTask;
+use bench_base::error::BenchError;
+use bench_base::rng::BenchRng;
 use cl_core::{Detector, Problem};
-use cl_experiment::run_file::ResumableTask;
 use control_traits::{Controller, Plant};
 use ctrl_swingup::{PendulumSwingUp, PendulumSwingUpConfig};
 use learning_task::{Case, End, LearningTask, Period, SetName};
+use learning_task::{RunError, run_controller};
 use plant_pendulum::{PendulumParams, PendulumState, SampledPendulum, StepError, wrap_angle};
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};

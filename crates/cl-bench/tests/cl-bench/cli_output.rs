@@ -366,12 +366,12 @@ fn stale_temporaries_are_removed_at_start() {
 /// The checkpoint of a stopped `train`, edited as JSON and sealed again with a valid checksum.
 fn reseal(path: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
     let text = fs::read_to_string(path).unwrap();
-    let object = arm_task::checksum::unseal(&text).unwrap();
+    let object = bench_base::checksum::unseal(&text).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&object).unwrap();
     edit(&mut v);
     fs::write(
         path,
-        arm_task::checksum::seal(&serde_json::to_string(&v).unwrap()),
+        bench_base::checksum::seal(&serde_json::to_string(&v).unwrap()),
     )
     .unwrap();
 }

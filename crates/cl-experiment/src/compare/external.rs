@@ -5,8 +5,8 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use arm_task::error::{BenchError, FormatSource};
-use arm_task::read_text;
+use bench_base::error::{BenchError, FormatSource};
+use bench_base::read_text;
 
 use super::method::Memory;
 

@@ -5,7 +5,6 @@
 use ctrl_pid::{AntiWindup, ParallelGains, TuneOptions};
 use rayon::prelude::*;
 
-use arm_task::error::BenchError;
 use arm_task::feedforward::{Feedforward, PidFeedforward};
 use arm_task::pid_baseline::{self, PidTuningConfig};
 use arm_task::reference::SetName;
@@ -13,6 +12,7 @@ use arm_task::residual::{TUNED_GAINS, TUNED_STEPS};
 use arm_task::rhc_baseline::{self, Preview, RhcConfig};
 use arm_task::task::{Evaluation, Task};
 use arm_task::tuned_pid::{PidSetup, RelayTuningConfig, relay_tune, tune_within};
+use bench_base::error::BenchError;
 
 use super::method::{FixedEvaluation, FixedMethod, Memory, MemoryKind};
 

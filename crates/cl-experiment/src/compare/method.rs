@@ -6,13 +6,13 @@ use ctrl_pid::AntiWindup;
 use serde::{Deserialize, Serialize};
 
 use crate::baseline_agents::{QTuning, SarsaTuning};
-use arm_task::error::BenchError;
 use arm_task::pid_baseline::{self, PidBaseline, PidTuningConfig};
 use arm_task::preset::Preset;
 use arm_task::reference::SetName;
 use arm_task::residual::ResidualSpec;
 use arm_task::task::{Evaluation, Task};
 use arm_task::tuned_pid::PidSetup;
+use bench_base::error::BenchError;
 
 /// What a method keeps to act: its unit and count, and the bytes they take.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

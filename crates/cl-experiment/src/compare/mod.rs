@@ -24,12 +24,12 @@ use rayon::prelude::*;
 use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::held_out::BootstrapRecord;
 use arm_task::config::TaskConfig;
-use arm_task::error::{BenchError, chain};
 use arm_task::feedforward::Feedforward;
 use arm_task::preset::Preset;
 use arm_task::reference::SetName;
 use arm_task::residual::{FEEDFORWARD_SCREEN_STEPS, ResidualSpec, SCREEN_STEPS, TUNED_STEPS};
 use arm_task::task::{Evaluation, Task};
+use bench_base::error::{BenchError, chain};
 
 pub use external::{EXTERNAL_FORMAT, ExternalMethod};
 pub use fixed::{Fixed, FixedKind, RHC_EXACT, TUNED_PID, TUNED_PID_50K, TUNED_PID_FEEDFORWARD};
@@ -220,7 +220,7 @@ pub struct CompareOutcome {
 /// external methods.
 ///
 /// # Errors
-/// [`BenchError::Tuning`] if the ZN PID cannot be tuned; a fixed method's error; [`BenchError::Format`] if an
+/// [`BenchError::Controller`] if the ZN PID cannot be tuned; a fixed method's error; [`BenchError::Format`] if an
 /// external method's references, PID figures or MSEs are refused, or its name is taken (checked before any
 /// learner is trained). A learner's failed run is recorded,
 /// not an error.

@@ -176,7 +176,7 @@ impl<'a> Assembly<'a> {
         &self,
         rows: Vec<SetRow>,
         failed: usize,
-    ) -> Result<SetReport, arm_task::error::BenchError> {
+    ) -> Result<SetReport, bench_base::error::BenchError> {
         let seeds = self
             .spec
             .task
@@ -200,7 +200,7 @@ impl<'a> Assembly<'a> {
         m: &dyn FixedMethod,
         evaluated: FixedEvaluation,
         seconds: f64,
-    ) -> Result<(), arm_task::error::BenchError> {
+    ) -> Result<(), bench_base::error::BenchError> {
         let FixedEvaluation {
             evaluations,
             choosing_steps,
@@ -241,7 +241,7 @@ impl<'a> Assembly<'a> {
         &mut self,
         method: &LearnerMethod,
         runs: Vec<Result<LearnerRun, String>>,
-    ) -> Result<(), arm_task::error::BenchError> {
+    ) -> Result<(), bench_base::error::BenchError> {
         let (ok, failures): (Vec<_>, Vec<_>) = runs.into_iter().partition(Result::is_ok);
         let ok: Vec<LearnerRun> = ok.into_iter().filter_map(Result::ok).collect();
         let failures: Vec<String> = failures.into_iter().filter_map(Result::err).collect();
@@ -311,7 +311,7 @@ impl<'a> Assembly<'a> {
     pub(super) fn external(
         &mut self,
         e: &ExternalMethod,
-    ) -> Result<(), arm_task::error::BenchError> {
+    ) -> Result<(), bench_base::error::BenchError> {
         // Checked against the comparison before anything was trained (`compare`).
         let rows = e
             .test
@@ -368,7 +368,7 @@ impl<'a> Assembly<'a> {
         &self,
         at: &[u64],
         per_checkpoint: &[Vec<Vec<f64>>],
-    ) -> Result<Option<CurveResult>, arm_task::error::BenchError> {
+    ) -> Result<Option<CurveResult>, bench_base::error::BenchError> {
         if per_checkpoint.iter().any(Vec::is_empty) || at.is_empty() {
             return Ok(None);
         }

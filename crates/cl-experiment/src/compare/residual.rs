@@ -1,9 +1,9 @@
 //! The CL learner correcting a PID in the comparison ([`arm_task::residual`]): its task, checked against the
 //! comparison's; its runs go through the one training loop ([`super::train::drive`]).
 
-use arm_task::error::BenchError;
 use arm_task::residual::{ResidualSpec, ResidualTask};
 use arm_task::task::Task;
+use bench_base::error::BenchError;
 
 use super::method::LearnerMethod;
 use super::train::check_own_task;

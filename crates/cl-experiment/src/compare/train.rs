@@ -13,9 +13,9 @@ use rand::SeedableRng;
 use crate::agents::{AgentMemory, Values};
 use crate::baseline_agents::{QAgent, SarsaAgent, Shared};
 use arm_task::control::ClAgent;
-use arm_task::error::BenchError;
-use arm_task::rng::{BenchRng, RunSeeds, run_seeds};
 use arm_task::task::{Evaluation, Task};
+use bench_base::error::BenchError;
+use bench_base::rng::{BenchRng, RunSeeds, run_seeds};
 
 use super::method::{LearnerMethod, Learning, Memory};
 

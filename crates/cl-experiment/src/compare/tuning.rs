@@ -8,9 +8,9 @@ use serde::{Deserialize, Serialize};
 use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::held_out::{BootstrapRecord, ScoredRun, SetReport, SetRow};
 use arm_task::config::TaskConfig;
-use arm_task::error::{BenchError, chain};
 use arm_task::reference::{Reference, SetName};
 use arm_task::task::Task;
+use bench_base::error::{BenchError, chain};
 
 use super::CompareSpec;
 use super::method::{FixedMethod, LearnerMethod, Learning, ZnPid};

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{CellFile, GRID_CELLS_DIR, GRID_REPORT_FORMAT, GRID_VERSION, Grid, GridId};
 use crate::run_file::ResumableTask;
-use arm_task::error::BenchError;
+use bench_base::error::BenchError;
 
 /// One agent over every master seed of a grid.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

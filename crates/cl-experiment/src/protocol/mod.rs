@@ -24,10 +24,10 @@ use rayon::prelude::*;
 use crate::checkpoint::{Expected, RunState};
 use crate::report::{FailedRun, RunSummary};
 use arm_task::config::ProtocolConfig;
-use arm_task::error::{BenchError, chain};
 use arm_task::reference::SetName;
-use arm_task::rng::{RunSeeds, run_seeds};
 use arm_task::task::Task;
+use bench_base::error::{BenchError, chain};
+use bench_base::rng::{RunSeeds, run_seeds};
 
 /// The outcome of one configuration's protocol.
 #[derive(Clone, Debug)]

@@ -11,8 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::RunState;
 use crate::report::{Checkpoint, FailedRun, RunSummary};
-use arm_task::error::BenchError;
 use arm_task::task::Evaluation;
+use bench_base::error::BenchError;
 
 /// The progress events of running runs, for a display (called from several threads at once).
 pub trait Events: Sync {

@@ -9,12 +9,12 @@ use plant_dcmotor::{ArmState, SampledArm};
 use crate::checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Expected, RunState};
 use crate::report::{Checkpoint, RunSummary};
 use arm_task::control::{Greedy, StepError};
-use arm_task::error::BenchError;
 use arm_task::observe::Errors;
 use arm_task::reference::SetName;
-use arm_task::rng::RunSeeds;
 use arm_task::task::{Evaluation, Task};
 use arm_task::training::{Restore, TrainingRun};
+use bench_base::error::BenchError;
+use bench_base::rng::RunSeeds;
 
 use super::*;
 

@@ -3,8 +3,8 @@
 //! evaluation of the uninterrupted run; a corrupt or foreign checkpoint is refused naming what is wrong.
 
 use arm_task::config::TaskConfig;
-use arm_task::error::BenchError;
 use arm_task::task::Task;
+use bench_base::error::BenchError;
 use cl_core::LearnerConfig;
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::Values;

@@ -1,8 +1,8 @@
 //! Corrupt, truncated, wrong-version and wrong-problem checkpoints give clear errors, and the loader never panics.
 
 use arm_task::config::{ProtocolConfig, TaskConfig};
-use arm_task::error::{BenchError, chain};
 use arm_task::task::Task;
+use bench_base::error::{BenchError, chain};
 use cl_core::LearnerConfig;
 use cl_experiment::checkpoint::{Expected, RunState, checkpoint_path};
 use cl_experiment::protocol::{RunOptions, run_protocol};
@@ -84,10 +84,10 @@ fn parse_with(
 
 /// The fixture edited as JSON and sealed again, so the edit reaches the checks behind the checksum.
 fn edit(f: impl FnOnce(&mut serde_json::Value)) -> String {
-    let object = arm_task::checksum::unseal(&fixture().text).unwrap();
+    let object = bench_base::checksum::unseal(&fixture().text).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&object).unwrap();
     f(&mut v);
-    arm_task::checksum::seal(&serde_json::to_string(&v).unwrap())
+    bench_base::checksum::seal(&serde_json::to_string(&v).unwrap())
 }
 
 #[test]
@@ -126,7 +126,7 @@ fn bad_checkpoints_give_clear_errors() {
         ),
         (
             "no checksum",
-            arm_task::checksum::unseal(good).unwrap(),
+            bench_base::checksum::unseal(good).unwrap(),
             "no checksum",
         ),
         (

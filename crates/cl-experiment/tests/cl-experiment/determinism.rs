@@ -109,7 +109,7 @@ fn a_diverging_run_is_reported_with_its_iteration_and_state() {
     let mut spec = tiny();
     spec.task.voltage_limit = f64::MAX;
     match Task::new(spec.task.clone()) {
-        Err(arm_task::error::BenchError::Config { field, .. }) => {
+        Err(bench_base::error::BenchError::Config { field, .. }) => {
             assert_eq!(field, "task.voltage_limit")
         }
         other => panic!("an absurd actuator was accepted: {other:?}"),

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use arm_task::config::{ProtocolConfig, TaskConfig};
-use arm_task::error::chain;
 use arm_task::task::Task;
+use bench_base::error::chain;
 use cl_core::LearnerConfig;
 use cl_experiment::compare::ExternalMethod;
 use cl_experiment::protocol::{RunOptions, RunResult, Silent, run_protocol};
@@ -419,10 +419,10 @@ fn a_kept_result_with_a_negative_mse_is_refused_naming_the_field() {
     ];
     for (field, edit) in cases {
         let mut v: serde_json::Value =
-            serde_json::from_str(&arm_task::checksum::unseal(&f.result).unwrap()).unwrap();
+            serde_json::from_str(&bench_base::checksum::unseal(&f.result).unwrap()).unwrap();
         edit(&mut v);
         let dir = scratch("negative");
-        let text = arm_task::checksum::seal(&v.to_string());
+        let text = bench_base::checksum::seal(&v.to_string());
         std::fs::write(dir.join("train-0.json"), text).unwrap();
         std::fs::write(dir.join("train-0.rules.json"), &f.rules).unwrap();
         let options = RunOptions {

@@ -2,7 +2,7 @@
 //!
 //! A [`Mutation`] is one to four [`Edit`]s of the file's JSON value (a number replaced by an adversarial one, a value
 //! by one of another type, a member or an element removed, an array cut short or an element repeated) and, in one
-//! case of ten, a few changed bytes or a truncation of the text. A sealed file ([`arm_task::checksum`]) is sealed
+//! case of ten, a few changed bytes or a truncation of the text. A sealed file ([`bench_base::checksum`]) is sealed
 //! again after the edits of its value, so that they reach the checks behind the checksum; the byte changes come after
 //! the seal, as a corruption would.
 
@@ -188,7 +188,7 @@ fn apply(v: &mut Value, e: &Edit) {
 /// `text` (a JSON file; `sealed` if it carries a checksum member) with the mutation `m` applied.
 pub fn mutate(text: &str, m: &Mutation, sealed: bool) -> String {
     let object = if sealed {
-        arm_task::checksum::unseal(text).expect("the fixture is sealed")
+        bench_base::checksum::unseal(text).expect("the fixture is sealed")
     } else {
         text.to_string()
     };
@@ -198,7 +198,7 @@ pub fn mutate(text: &str, m: &Mutation, sealed: bool) -> String {
     }
     let compact = serde_json::to_string(&v).unwrap();
     let text = if sealed {
-        arm_task::checksum::seal(&compact)
+        bench_base::checksum::seal(&compact)
     } else {
         compact
     };

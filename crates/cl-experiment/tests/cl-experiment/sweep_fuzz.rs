@@ -7,8 +7,8 @@
 //! the variable, or give a shard that holds its cell. Never a panic. The normal test run tries 64 specifications
 //! and 512 shard arguments; `PROPTEST_CASES=N` is the long run (`docs/reliability.md`).
 
-use arm_task::error::BenchError;
 use arm_task::task::Task;
+use bench_base::error::BenchError;
 use cl_experiment::protocol::{RunOptions, Silent, run_protocol};
 use cl_experiment::sweep::{Preset, Shard, SweepSpec};
 use proptest::prelude::*;
@@ -220,7 +220,7 @@ fn drive(text: &str) -> Result<(), String> {
         BenchError::Config { field, .. } if !SPEC_FIELDS.iter().any(|f| field.starts_with(f)) => {
             format!("a field without a name in the specification: {e}")
         }
-        _ => arm_task::error::chain(&e),
+        _ => bench_base::error::chain(&e),
     })?;
     let cells = spec
         .cells()

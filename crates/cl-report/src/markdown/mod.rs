@@ -7,8 +7,8 @@ mod paper;
 use crate::opening::{Named, headline, opening};
 use crate::set_tables::{Column, provenance, set_table, with_interval};
 use arm_task::config::{Signal, TaskConfig};
-use arm_task::error::BenchError;
 use arm_task::reference::SetName;
+use bench_base::error::BenchError;
 use cl_experiment::report::{LearnerReport, PaperFigures, Report};
 use paper::{paper_and_ours, pid_baseline, table2};
 

@@ -2,8 +2,8 @@
 //! agent train on it through the one training loop, stop, resume from a checkpoint file exactly, and are scored
 //! against the task's baseline on its test starts by the comparison's `drive`.
 
-use arm_task::error::BenchError;
-use arm_task::rng::{BenchRng, run_seeds};
+use bench_base::error::BenchError;
+use bench_base::rng::{BenchRng, run_seeds};
 use cl_core::LearnerConfig;
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::{AgentMemory, Values};

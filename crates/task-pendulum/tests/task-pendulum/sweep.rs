@@ -34,7 +34,7 @@ fn dir(name: &str) -> PathBuf {
 fn partial_curve(path: &Path) -> usize {
     let text = std::fs::read_to_string(path).unwrap();
     let value: serde_json::Value =
-        serde_json::from_str(&arm_task::checksum::unseal(&text).unwrap()).unwrap();
+        serde_json::from_str(&bench_base::checksum::unseal(&text).unwrap()).unwrap();
     value["curve"].as_array().unwrap().len()
 }
 
@@ -118,10 +118,10 @@ fn refusals(grid: &Grid<'_, Balance>, task: &Balance, all: &Path, d0: &Path, d1:
     std::fs::create_dir_all(bad.join("cells")).unwrap();
     let text = std::fs::read_to_string(cell.path(d1)).unwrap();
     let mut value: serde_json::Value =
-        serde_json::from_str(&arm_task::checksum::unseal(&text).unwrap()).unwrap();
+        serde_json::from_str(&bench_base::checksum::unseal(&text).unwrap()).unwrap();
     let s = &mut value["scores"]["curve"][0][0];
     *s = serde_json::json!(s.as_f64().unwrap() * 2.0);
-    let edited = arm_task::checksum::seal(&serde_json::to_string_pretty(&value).unwrap());
+    let edited = bench_base::checksum::seal(&serde_json::to_string_pretty(&value).unwrap());
     std::fs::write(cell.path(&bad), edited).unwrap();
     let differ = err(&[all, &bad]);
     assert!(

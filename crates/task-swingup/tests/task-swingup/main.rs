@@ -6,8 +6,8 @@ mod table_q;
 
 use std::f64::consts::PI;
 
-use arm_task::error::BenchError;
-use arm_task::rng::run_seeds;
+use bench_base::error::BenchError;
+use bench_base::rng::run_seeds;
 use cl_core::LearnerConfig;
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::Values;

@@ -1,7 +1,7 @@
 //! A user's agent for the swing-ups: tabular Q-learning over a product of uniform bins of some detectors.
 
-use arm_task::error::BenchError;
-use arm_task::rng::BenchRng;
+use bench_base::error::BenchError;
+use bench_base::rng::BenchRng;
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::AgentMemory;
 use cl_experiment::compare::{Memory, MemoryKind};

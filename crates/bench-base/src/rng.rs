@@ -33,7 +33,7 @@ pub struct RunSeeds {
 /// The seeds of run `k` (0-based) of a protocol with master seed `master`.
 ///
 /// Run `k`'s seed is the `k`-th SplitMix64 output from state `master`; the reference and learner seeds are the first two SplitMix64 outputs from the run's seed.
-/// Both learner configurations use the same run seeds, so run `k` of each sees the same training reference.
+/// Every learner configuration uses the same run seeds, so run `k` of each sees the same training stream.
 pub fn run_seeds(master: u64, k: usize) -> RunSeeds {
     let mut state = master;
     let mut seed = 0;
