@@ -8,9 +8,10 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use arm_task::limits::{MAX_ITERATIONS, MAX_RUNS};
+use bench_base::error::BenchError;
 use bench_base::read_text;
 use cl_experiment::compare::{
-    CompareSpec, ExternalMethod, FixedMethod, compare, comparison_without_timing, tuning,
+    CompareSpec, ExternalMethod, FixedMethod, Saving, compare_in, comparison_without_timing, tuning,
 };
 use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
 use cl_report::write_comparison;
@@ -48,6 +49,13 @@ pub struct CompareArgs {
     /// Write into a non-empty output directory that cl-bench did not write.
     #[arg(long)]
     force: bool,
+    /// Keep the runs an earlier, interrupted comparison with the same arguments finished in <out>/runs/, and
+    /// continue the others from their checkpoints.
+    #[arg(long)]
+    resume: bool,
+    /// Stop every learner run at its first checkpoint at or after N iterations, saving it (continue with --resume).
+    #[arg(long)]
+    stop_after: Option<u64>,
 }
 
 impl CompareArgs {
@@ -171,20 +179,28 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
+    if a.stop_after == Some(0) {
+        bail!("--stop-after 0: an iteration count of at least 1");
+    }
+    let files: Vec<&str> = externals.iter().map(|m| m.file.as_str()).collect();
     let invocation = Invocation::new(
         "compare",
-        Vec::new(),
-        0,
-        serde_json::json!({ "compare": a.quick }),
+        spec.learners.iter().map(|m| m.name.clone()).collect(),
+        spec.runs,
+        serde_json::json!({ "compare": spec.identity(), "external": files }),
     );
-    let _dir = OutputDir::open(
+    let dir = OutputDir::open(
         &a.out,
         OpenMode {
-            resume: false,
+            resume: a.resume,
             force: a.force,
         },
         &invocation,
     )?;
+    let saving = Saving {
+        dir: dir.runs().to_path_buf(),
+        stop_after: a.stop_after,
+    };
     let fixed: Vec<&dyn FixedMethod> = Vec::new();
     eprintln!(
         "cl-bench compare: {} learners × {} runs, {} fixed method(s), {} external, into {}",
@@ -194,7 +210,26 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
         externals.len(),
         a.out.display()
     );
-    let outcome = pool.install(|| compare(&spec, &fixed, &externals))?;
+    eprintln!(
+        "finished runs and checkpoints go to {}; if this is interrupted, continue with: {}",
+        saving.dir.display(),
+        crate::resume_command()
+    );
+    let outcome = match pool.install(|| compare_in(&spec, &fixed, &externals, Some(&saving))) {
+        Err(BenchError::Stopped { .. }) => {
+            say!(
+                "runs stopped at --stop-after with their checkpoints saved; continue with: {}",
+                crate::resume_command()
+            );
+            return Ok(());
+        }
+        other => other.with_context(|| {
+            format!(
+                "the finished runs are kept; continue with: {}",
+                crate::resume_command()
+            )
+        })?,
+    };
     write_comparison(&a.out, &outcome)?;
     say!("{}", outcome.comparison.headline.text);
     say!(

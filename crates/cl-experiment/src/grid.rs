@@ -260,14 +260,14 @@ where
 }
 
 /// `value` as JSON, sealed, written atomically to `path`.
-fn write_sealed<V: Serialize>(path: &Path, value: &V) -> Result<(), BenchError> {
+pub(crate) fn write_sealed<V: Serialize>(path: &Path, value: &V) -> Result<(), BenchError> {
     let json = serde_json::to_string_pretty(value)
         .map_err(|e| BenchError::format(path, "cannot serialize", e))?;
     bench_base::write_atomic(path, checksum::seal(&json).as_bytes())
 }
 
 /// The sealed JSON file `path`, whose `format` field is `format`.
-fn read_sealed<V: DeserializeOwned>(path: &Path, format: &str) -> Result<V, BenchError> {
+pub(crate) fn read_sealed<V: DeserializeOwned>(path: &Path, format: &str) -> Result<V, BenchError> {
     let text = bench_base::read_text(path)?;
     let json =
         checksum::unseal(&text).map_err(|e| BenchError::format(path, "not a sealed file", e))?;

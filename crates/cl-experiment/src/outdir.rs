@@ -114,7 +114,7 @@ impl OutputDir {
             return Err(BenchError::output(
                 out,
                 format!(
-                    "--resume needs {}, which `train` and `reproduce` write: without it the kept runs cannot be checked; run without --resume",
+                    "--resume needs {}, which `train`, `reproduce` and `compare` write: without it the kept runs cannot be checked; run without --resume",
                     record.display()
                 ),
             ));

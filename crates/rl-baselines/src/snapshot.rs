@@ -35,6 +35,10 @@ pub struct SarsaLambdaState {
     pub weights: Vec<f64>,
     /// The `(weight, trace)` pairs of the non-zero traces.
     pub traces: Vec<(u32, f64)>,
+    /// The capacity of the list of non-zero traces (the most it has held, as it grew), so a restored learner holds
+    /// and reports ([`SarsaLambda::memory_bytes`]) what the saved one did; 0 in states saved without it.
+    #[serde(default)]
+    pub traces_capacity: usize,
 }
 
 fn state_error(field: &'static str, reason: String) -> ConfigError {
@@ -83,8 +87,9 @@ impl QLearning {
             );
             return Err(state_error("visits", reason));
         }
-        learner.q = state.q;
-        learner.visits = state.visits;
+        // Into the learner's own allocations, so that it holds (and reports) what the saved learner did.
+        learner.q.copy_from_slice(&state.q);
+        learner.visits.copy_from_slice(&state.visits);
         Ok(learner)
     }
 }
@@ -97,6 +102,7 @@ impl SarsaLambda {
             actions: self.actions,
             weights: self.weights.clone(),
             traces: self.traces.active().to_vec(),
+            traces_capacity: self.traces.capacity(),
         }
     }
 
@@ -113,12 +119,14 @@ impl SarsaLambda {
             return Err(state_error("weights", reason));
         }
         finite_values("weights", &state.weights)?;
-        learner.traces = Traces::from_active(n, state.traces).ok_or_else(|| {
-            let reason =
-                "a weight out of range or listed twice, or a trace not finite and positive";
-            state_error("traces", reason.into())
-        })?;
-        learner.weights = state.weights;
+        learner.traces =
+            Traces::from_active(n, state.traces, state.traces_capacity).ok_or_else(|| {
+                let reason =
+                    "a weight out of range or listed twice, or a trace not finite and positive";
+                state_error("traces", reason.into())
+            })?;
+        // Into the learner's own allocations, so that it holds (and reports) what the saved learner did.
+        learner.weights.copy_from_slice(&state.weights);
         Ok(learner)
     }
 }

@@ -102,9 +102,21 @@ impl Traces {
         }
     }
 
-    /// The traces `active`, in this order, of a table of `weights` weights; `None` if a weight is out of range or
-    /// listed twice, or a trace is not finite and positive.
-    pub(crate) fn from_active(weights: usize, active: Vec<(u32, f64)>) -> Option<Self> {
+    /// The traces `active`, in this order, of a table of `weights` weights, their list of `capacity` (as it had
+    /// grown); `None` if a weight is out of range or listed twice, a trace is not finite and positive, or the
+    /// capacity is more than the list can have grown to.
+    pub(crate) fn from_active(
+        weights: usize,
+        active: Vec<(u32, f64)>,
+        capacity: usize,
+    ) -> Option<Self> {
+        // The list as it had grown (it never holds more than one entry per weight, so it never grew past twice that).
+        if capacity > 2 * weights.max(4) {
+            return None;
+        }
+        let mut grown = Vec::with_capacity(capacity.max(active.len()));
+        grown.extend_from_slice(&active);
+        let active = grown;
         let mut position = vec![NONE; weights];
         for (i, &(w, z)) in active.iter().enumerate() {
             let slot = position.get_mut(w as usize)?;
@@ -122,6 +134,11 @@ impl Traces {
             self.position[w as usize] = NONE;
         }
         self.active.clear();
+    }
+
+    /// The capacity of the active list.
+    pub(crate) fn capacity(&self) -> usize {
+        self.active.capacity()
     }
 
     /// The bytes held: the active list's capacity and the position index.

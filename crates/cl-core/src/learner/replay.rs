@@ -38,10 +38,22 @@ pub(crate) struct ReplayBuffer {
 impl ReplayBuffer {
     /// A buffer with these slots and this head (as saved); `None` if the head is not a slot of a full buffer
     /// (or not 0 for a buffer that is not full) or there are more slots than `capacity`.
-    pub(crate) fn from_slots(slots: Vec<Transition>, head: usize, capacity: usize) -> Option<Self> {
+    pub(crate) fn from_slots(
+        mut slots: Vec<Transition>,
+        head: usize,
+        capacity: usize,
+    ) -> Option<Self> {
         let full = slots.len() == capacity;
         let head_ok = if full { head < capacity } else { head == 0 };
-        (slots.len() <= capacity && head_ok).then_some(ReplayBuffer { slots, head })
+        if slots.len() > capacity || !head_ok {
+            return None;
+        }
+        if !slots.is_empty() {
+            // Allocated as `push` allocates it, the whole capacity at once: a restored learner holds (and reports in
+            // `memory_bytes`) what the learner it was saved from does.
+            slots.reserve_exact(capacity - slots.len());
+        }
+        Some(ReplayBuffer { slots, head })
     }
 
     /// Stores `t`, overwriting the oldest transition when `capacity` are held.

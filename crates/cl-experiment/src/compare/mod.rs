@@ -13,6 +13,7 @@ mod fixed;
 mod method;
 mod outcome;
 mod residual;
+mod saved;
 mod train;
 pub mod tuning;
 
@@ -29,7 +30,7 @@ use arm_task::preset::Preset;
 use arm_task::reference::SetName;
 use arm_task::residual::{FEEDFORWARD_SCREEN_STEPS, ResidualSpec, SCREEN_STEPS, TUNED_STEPS};
 use arm_task::task::{Evaluation, Task};
-use bench_base::error::{BenchError, chain};
+use bench_base::error::BenchError;
 
 pub use external::{EXTERNAL_FORMAT, ExternalMethod};
 pub use fixed::{Fixed, FixedKind, RHC_EXACT, TUNED_PID, TUNED_PID_50K, TUNED_PID_FEEDFORWARD};
@@ -40,6 +41,10 @@ pub use method::{
 pub use outcome::{
     AgainstPid, COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult,
     Origin,
+};
+pub use saved::{
+    COMPARE_PARTIAL_FORMAT, COMPARE_RUN_FORMAT, COMPARE_RUN_VERSION, Continue, RunId, RunOutcome,
+    RunResultFile, Saving, run_paths,
 };
 pub use train::{
     LearnerRun, checkpoints, cl_agent, drive, iterate, process_cpu_seconds, thread_cpu_seconds,
@@ -186,6 +191,37 @@ fn correctors() -> [LearnerMethod; 2] {
 }
 
 impl CompareSpec {
+    /// What names the comparison in its output directory's record (`runs/invocation.json`), which a resumed
+    /// comparison must match: the task, the protocol, the fixed methods and each learner with its budget factor and
+    /// its learning in Rust's debug form (every number of its configuration, exactly).
+    pub fn identity(&self) -> serde_json::Value {
+        let learners: Vec<_> = self
+            .learners
+            .iter()
+            .map(|m| {
+                serde_json::json!({
+                    "name": m.name,
+                    "budget_factor": m.budget_factor,
+                    "learning": format!("{:?}", m.learning),
+                })
+            })
+            .collect();
+        let fixed: Vec<&str> = self.fixed.iter().map(|f| f.name()).collect();
+        serde_json::json!({
+            "compare": self.quick,
+            "task": self.task,
+            "runs": self.runs,
+            "iterations": self.iterations,
+            "checkpoints": self.checkpoints,
+            "seed": self.seed,
+            "acceptable_factor": self.acceptable_factor,
+            "shared": format!("{:?}", self.shared),
+            "learners": learners,
+            "fixed": fixed,
+            "bound": self.bound,
+        })
+    }
+
     /// The comparison with the long row too: CL at 20 × the budget (ten runs of a million iterations, some
     /// minutes of CPU; `cl-bench compare --long`).
     pub fn with_long(mut self) -> Self {
@@ -229,6 +265,22 @@ pub fn compare(
     fixed: &[&dyn FixedMethod],
     externals: &[ExternalMethod],
 ) -> Result<CompareOutcome, BenchError> {
+    compare_in(spec, fixed, externals, None)
+}
+
+/// [`compare`], keeping every learner run in `saving`'s directory ([`Saving`]): a finished run found there is read,
+/// not trained again, and a running one continues from its checkpoint, so an interrupted comparison resumed gives
+/// the same results as an uninterrupted one (the CPU seconds aside).
+///
+/// # Errors
+/// As [`compare`]; [`BenchError::Stopped`] (the first in run order) when runs stopped at `saving`'s stop, their
+/// checkpoints saved; [`BenchError::Format`] naming a run file that is corrupt or of another run.
+pub fn compare_in(
+    spec: &CompareSpec,
+    fixed: &[&dyn FixedMethod],
+    externals: &[ExternalMethod],
+    saving: Option<&Saving>,
+) -> Result<CompareOutcome, BenchError> {
     let started = Instant::now();
     let task = Task::new(spec.task.clone())?;
     // Everything but the PID's figures first, so a bad file is refused at once; those figures after the PID.
@@ -260,22 +312,11 @@ pub fn compare(
     let jobs: Vec<(usize, usize)> = (0..spec.learners.len())
         .flat_map(|m| (0..spec.runs).map(move |k| (m, k)))
         .collect();
-    let learner_runs: Vec<Result<LearnerRun, String>> = jobs
+    let learner_runs = jobs
         .par_iter()
-        .map(|&(m, k)| {
-            let method = &spec.learners[m];
-            let at = checkpoints(spec.iterations * method.budget_factor, spec.checkpoints);
-            train(
-                &task,
-                method,
-                &spec.shared,
-                (spec.seed, k),
-                &at,
-                SetName::Test,
-            )
-            .map_err(|e| format!("run {k}: {}", chain(&e)))
-        })
-        .collect();
+        .map(|&job| saved::learner_run(spec, &task, job, saving))
+        .collect::<Vec<_>>();
+    let learner_runs = finished(learner_runs)?;
     let bootstrap = BootstrapRecord::new(spec.seed);
     let b = bootstrap.bootstrap()?;
     let mut assembly = outcome::Assembly::new(spec, pid_mse, tuning_pid, &b);
@@ -291,6 +332,24 @@ pub fn compare(
         assembly.external(e)?;
     }
     Ok(assembly.finish(bootstrap, started.elapsed().as_secs_f64()))
+}
+
+/// The runs' results in run order, or the first error that is not a stop, or else the first stop.
+fn finished(
+    runs: Vec<Result<Result<LearnerRun, String>, BenchError>>,
+) -> Result<Vec<Result<LearnerRun, String>>, BenchError> {
+    let mut stopped = None;
+    let mut out = Vec::with_capacity(runs.len());
+    for run in runs {
+        match run {
+            Ok(r) => out.push(r),
+            Err(e @ BenchError::Stopped { .. }) => {
+                stopped.get_or_insert(e);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    stopped.map_or(Ok(out), Err)
 }
 
 /// Checks every external method against the comparison ([`ExternalMethod::check`]) before anything is trained: its

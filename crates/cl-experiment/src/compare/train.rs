@@ -9,6 +9,7 @@ use std::time::Instant;
 use cl_core::{Learner, LearnerConfig};
 use learning_task::{Case, LearningTask, Run, SetName, StepError, TaskAgent};
 use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
 
 use crate::agents::{AgentMemory, Values};
 use crate::baseline_agents::{QAgent, SarsaAgent, Shared};
@@ -18,9 +19,11 @@ use bench_base::error::BenchError;
 use bench_base::rng::{BenchRng, RunSeeds, run_seeds};
 
 use super::method::{LearnerMethod, Learning, Memory};
+use super::saved::{Continue, RunSaving, drive_resumable};
 
 /// What one finished run of a learner gives the comparison.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LearnerRun<E = Evaluation> {
     /// The run's index.
     pub run: usize,
@@ -128,67 +131,70 @@ pub fn train(
     task: &Task,
     method: &LearnerMethod,
     cl: &LearnerConfig,
+    run: (u64, usize),
+    at: &[u64],
+    set: SetName,
+) -> Result<LearnerRun, BenchError> {
+    train_saved(task, method, cl, run, at, set, None)
+}
+
+/// [`train`], saving the run at each checkpoint but the last into `saving`'s file and resuming from it when it
+/// holds the run (a learner on a task that cannot be saved, the PID correctors', starts over).
+///
+/// # Errors
+/// As [`train`]; [`BenchError::Stopped`] once the run has saved a checkpoint at or after `saving`'s stop;
+/// [`BenchError::Format`] naming a saved file that is corrupt or of another run.
+pub(super) fn train_saved(
+    task: &Task,
+    method: &LearnerMethod,
+    cl: &LearnerConfig,
     (master, k): (u64, usize),
     at: &[u64],
     set: SetName,
+    saving: Option<&RunSaving>,
 ) -> Result<LearnerRun, BenchError> {
     let clock = RunClock::start();
     let seeds = run_seeds(master, k);
     let shared = Shared::of(cl);
     let label = (method.name.as_str(), k);
+    let go = (label, at, set, saving, &clock);
     let mut run = match &method.learning {
-        Learning::Cl(config) => drive(
-            Run::new(task, cl_agent(task, config, seeds)?, seeds.reference_seed)?,
-            label,
-            at,
-            set,
-        ),
+        Learning::Cl(config) => drive_resumable(task, || cl_agent(task, config, seeds), seeds, go),
         Learning::ClOnTask(config, own) => {
             check_own_task(task, method)?;
             let own = Task::new((**own).clone())?;
-            drive(
-                Run::new(&own, cl_agent(&own, config, seeds)?, seeds.reference_seed)?,
-                label,
-                at,
-                set,
-            )
+            drive_resumable(&own, || cl_agent(&own, config, seeds), seeds, go)
         }
         Learning::ClResidual(config, spec) => {
             let own = super::residual::own_task(task, method, spec)?;
-            drive(
-                Run::new(&own, cl_agent(&own, config, seeds)?, seeds.reference_seed)?,
-                label,
-                at,
-                set,
-            )
+            let run = Run::new(&own, cl_agent(&own, config, seeds)?, seeds.reference_seed)?;
+            drive(run, label, at, set).map(|mut r| {
+                r.seconds = clock.seconds();
+                r
+            })
         }
         Learning::Q(tuning) => {
-            let agent = QAgent::new(
-                task.config(),
-                QAgent::config(shared, *tuning),
-                seeds.learner_seed,
-            )?;
-            drive(
-                Run::new(task, Values(agent), seeds.reference_seed)?,
-                label,
-                at,
-                set,
-            )
+            let make = || {
+                let config = QAgent::config(shared, *tuning);
+                Ok(Values(QAgent::new(
+                    task.config(),
+                    config,
+                    seeds.learner_seed,
+                )?))
+            };
+            drive_resumable(task, make, seeds, go)
         }
         Learning::Sarsa(tuning) => {
-            let (config, inputs) = SarsaAgent::config(task.config(), shared, *tuning)?;
-            let actions = task.voltages().len();
-            let agent = SarsaAgent::new(config, inputs, actions, seeds.learner_seed)?;
-            drive(
-                Run::new(task, Values(agent), seeds.reference_seed)?,
-                label,
-                at,
-                set,
-            )
+            let make = || {
+                let (config, inputs) = SarsaAgent::config(task.config(), shared, *tuning)?;
+                let actions = task.voltages().len();
+                let agent = SarsaAgent::new(config, inputs, actions, seeds.learner_seed)?;
+                Ok(Values(agent))
+            };
+            drive_resumable(task, make, seeds, go)
         }
     }?;
     run.run = k;
-    run.seconds = clock.seconds();
     Ok(run)
 }
 
@@ -261,10 +267,34 @@ where
 /// # Errors
 /// The run's error ([`iterate`]) or an evaluation's.
 pub fn drive<T, A>(
-    mut run: Run<'_, T, A>,
+    run: Run<'_, T, A>,
     label: (&str, usize),
     at: &[u64],
     set: SetName,
+) -> Result<LearnerRun<T::Evaluation>, BenchError>
+where
+    T: LearningTask,
+    T::Evaluation: Default,
+    A: TaskAgent + AgentMemory,
+    BenchError: From<A::Error> + From<T::EvalError>,
+    T::EvalError: From<A::PolicyError>,
+{
+    drive_from(run, Vec::new(), label, at, set, |_, _| Ok(Continue::Yes))
+}
+
+/// [`drive`] from a run that has reached the first `curve.len()` checkpoints of `at` with that `curve`, calling
+/// `checkpoint` with the run and the curve after each checkpoint but the last; it stops the run
+/// ([`BenchError::Stopped`]) when that answers [`Continue::No`].
+///
+/// # Errors
+/// As [`drive`]; [`BenchError::Stopped`]; `checkpoint`'s errors.
+pub(super) fn drive_from<T, A>(
+    mut run: Run<'_, T, A>,
+    mut curve: Vec<Vec<f64>>,
+    label: (&str, usize),
+    at: &[u64],
+    set: SetName,
+    mut checkpoint: impl FnMut(&Run<'_, T, A>, &[Vec<f64>]) -> Result<Continue, BenchError>,
 ) -> Result<LearnerRun<T::Evaluation>, BenchError>
 where
     T: LearningTask,
@@ -280,7 +310,6 @@ where
         SetName::Tuning => Vec::new(),
         SetName::Test => cases(SetName::Tuning).collect(),
     };
-    let mut curve = Vec::with_capacity(at.len());
     // The scores of the last evaluation, and its evaluation of the set's first case (the figure's).
     let (mut scores, mut figure) = (Vec::new(), T::Evaluation::default());
     let first_is_figure = !test.is_empty();
@@ -296,8 +325,8 @@ where
             }
         })
     };
-    for (c, &until) in at.iter().enumerate() {
-        while run.done() < until {
+    for c in curve.len()..at.len() {
+        while run.done() < at[c] {
             iterate(&mut run, label)?;
         }
         let mut all = test.clone();
@@ -306,6 +335,13 @@ where
         }
         evaluate(&mut run, &all, &mut scores, &mut figure)?;
         curve.push(scores[..test.len()].to_vec());
+        if c + 1 < at.len() && checkpoint(&run, &curve)? == Continue::No {
+            return Err(BenchError::Stopped {
+                config: label.0.to_string(),
+                run: label.1,
+                iteration: run.done(),
+            });
+        }
     }
     if at.is_empty() {
         let all: Vec<Case> = test.iter().chain(&tuning).copied().collect();

@@ -3,6 +3,7 @@
 
 mod baseline_resume;
 mod checkpoint_files;
+mod compare_resume;
 mod config_fuzz;
 mod determinism;
 mod file_fuzz;
