@@ -151,8 +151,8 @@ fn external_files(a: &CompareArgs, root: &Path) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-/// `cl-bench compare`.
-pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Result<()> {
+/// The comparison the flags ask for.
+fn compare_spec(a: &CompareArgs) -> Result<CompareSpec> {
     let mut spec = CompareSpec::new(a.quick);
     if a.long {
         spec = spec.with_long();
@@ -166,9 +166,16 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
     if let Some(s) = a.protocol.seed {
         spec.seed = s;
     }
-    // A file in the workspace is recorded by its path from the workspace's root, so the report does not depend on
-    // where the checkout is.
-    let externals = external_files(&a, root)?
+    if a.stop_after == Some(0) {
+        bail!("--stop-after 0: an iteration count of at least 1");
+    }
+    Ok(spec)
+}
+
+/// The external methods, read and recorded by their path from the workspace's root when they are in it, so the
+/// report does not depend on where the checkout is.
+fn read_externals(a: &CompareArgs, root: &Path) -> Result<Vec<ExternalMethod>> {
+    let methods = external_files(a, root)?
         .iter()
         .map(|p| {
             ExternalMethod::read(p).map(|mut m| {
@@ -179,9 +186,16 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    if a.stop_after == Some(0) {
-        bail!("--stop-after 0: an iteration count of at least 1");
-    }
+    Ok(methods)
+}
+
+/// Claims `--out` for this comparison (locked; the earlier comparison's run files removed unless `--resume`, which
+/// needs the same comparison), and where its runs are kept.
+fn claim(
+    a: &CompareArgs,
+    spec: &CompareSpec,
+    externals: &[ExternalMethod],
+) -> Result<(OutputDir, Saving)> {
     let files: Vec<&str> = externals.iter().map(|m| m.file.as_str()).collect();
     let invocation = Invocation::new(
         "compare",
@@ -189,18 +203,23 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
         spec.runs,
         serde_json::json!({ "compare": spec.identity(), "external": files }),
     );
-    let dir = OutputDir::open(
-        &a.out,
-        OpenMode {
-            resume: a.resume,
-            force: a.force,
-        },
-        &invocation,
-    )?;
+    let mode = OpenMode {
+        resume: a.resume,
+        force: a.force,
+    };
+    let dir = OutputDir::open(&a.out, mode, &invocation)?;
     let saving = Saving {
         dir: dir.runs().to_path_buf(),
         stop_after: a.stop_after,
     };
+    Ok((dir, saving))
+}
+
+/// `cl-bench compare`.
+pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Result<()> {
+    let spec = compare_spec(&a)?;
+    let externals = read_externals(&a, root)?;
+    let (_dir, saving) = claim(&a, &spec, &externals)?;
     let fixed: Vec<&dyn FixedMethod> = Vec::new();
     eprintln!(
         "cl-bench compare: {} learners × {} runs, {} fixed method(s), {} external, into {}",

@@ -11,7 +11,9 @@
 //! - `<agent>-seed<seed>.partial.json`, the running cell at its last checkpoint (the curve so far and the run's
 //!   [`run_file`] state), sealed; a stopped cell resumes from it exactly, and it is removed once the cell is done.
 //!
-//! Cell files hold no timing, so the same grid gives the same bytes whatever the shards and their order.
+//! A shard's directory is locked while it runs (as `outdir::OutputDir` locks one): a second process writing into it
+//! fails at once, naming the holder. Cell files hold no timing, so the same grid gives the same bytes whatever the
+//! shards and their order.
 //! [`Grid::merge`] reads the cell files of shard directories, refuses cells of another grid, two copies of a cell
 //! that differ and missing cells (naming the files), and summarizes each agent over its cells: the mean and the
 //! interquartile mean of the ratios of its final test scores to the task's baseline, with bootstrap intervals.
@@ -26,6 +28,7 @@ use serde::{Deserialize, Serialize};
 use crate::agent_state::Resumable;
 use crate::agents::AgentMemory;
 use crate::compare::{Memory, iterate};
+use crate::outdir::DirLock;
 use crate::run_file::{self, ResumableTask, SavedRun};
 pub use crate::sweep::Shard;
 use bench_base::checksum;
@@ -282,6 +285,14 @@ pub(crate) fn read_sealed<V: DeserializeOwned>(path: &Path, format: &str) -> Res
     serde_json::from_value(value).map_err(|e| BenchError::format(path, "not of this version", e))
 }
 
+/// Takes the lock of a shard's directory `out` (as [`crate::outdir::OutputDir`] does: a second process writing it
+/// fails at once, naming the holder) and removes the temporaries a killed process left in its cells' directory.
+fn lock(out: &Path) -> Result<DirLock, BenchError> {
+    let lock = DirLock::take(out)?;
+    crate::outdir::remove_stale_temporaries(&out.join(GRID_CELLS_DIR))?;
+    Ok(lock)
+}
+
 mod merge;
 pub use merge::{AgentSummary, GridReport};
 
@@ -369,12 +380,24 @@ impl<'t, T: ResumableTask> Grid<'t, T> {
     /// Runs cell `cell` into `out` (resuming its running cell there), stopping after `stop` checkpoints if given.
     ///
     /// Returns its cell file, once it is finished (`None` when it stopped first); a finished cell file of this cell
-    /// already in `out` is kept.
+    /// already in `out` is kept. `out` is locked while the cell runs, as a shard's directory is ([`Grid::run_shard`]).
     ///
     /// # Errors
-    /// [`BenchError::Config`] for an index out of range; as [`GridAgent::train`]; [`BenchError::Format`] naming a
-    /// cell file in `out` of another cell or grid, or corrupt.
+    /// [`BenchError::Output`] if another process holds `out`'s lock; [`BenchError::Config`] for an index out of
+    /// range; as [`GridAgent::train`]; [`BenchError::Format`] naming a cell file in `out` of another cell or grid, or
+    /// corrupt.
     pub fn run_cell(
+        &self,
+        cell: usize,
+        out: &Path,
+        stop: Option<usize>,
+    ) -> Result<Option<PathBuf>, BenchError> {
+        let _lock = lock(out)?;
+        self.run_cell_locked(cell, out, stop)
+    }
+
+    /// [`Grid::run_cell`] in a directory whose lock this process holds.
+    fn run_cell_locked(
         &self,
         cell: usize,
         out: &Path,
@@ -418,12 +441,18 @@ impl<'t, T: ResumableTask> Grid<'t, T> {
     /// Runs the cells of `shard` into `out`, one after the other, keeping those finished there and resuming the
     /// running ones. Returns their cell files, in cell order.
     ///
+    /// `out` is locked as [`crate::outdir::OutputDir`] locks an output directory (an exclusive lock on
+    /// `<out>/.cl-bench.lock` holding this process's id, released when the shard returns), so a second process
+    /// running into the same directory fails at once, naming the holder; the temporaries a killed process left in
+    /// `<out>/cells/` are removed once the lock is held.
+    ///
     /// # Errors
     /// As [`Grid::run_cell`].
     pub fn run_shard(&self, shard: Shard, out: &Path) -> Result<Vec<PathBuf>, BenchError> {
+        let _lock = lock(out)?;
         let mut written = Vec::new();
         for cell in self.cells().iter().filter(|c| shard.runs(c.index)) {
-            if let Some(path) = self.run_cell(cell.index, out, None)? {
+            if let Some(path) = self.run_cell_locked(cell.index, out, None)? {
                 written.push(path);
             }
         }

@@ -98,7 +98,26 @@ pub struct OpenMode {
 #[derive(Debug)]
 pub struct OutputDir {
     runs: PathBuf,
-    _lock: File,
+    _lock: DirLock,
+}
+
+/// The exclusive lock of a directory (step 2 of the module documentation), held until it is dropped: what
+/// [`OutputDir`] takes, and what a grid's shard takes on its directory (`cl_experiment::grid`).
+#[derive(Debug)]
+pub struct DirLock {
+    _file: File,
+}
+
+impl DirLock {
+    /// Creates `dir` if needed and takes its lock, writing this process's id into the lock file.
+    ///
+    /// # Errors
+    /// [`BenchError::Output`] naming the holder's process id if another process (or another lock in this one)
+    /// holds it; [`BenchError::Io`] if the directory or the lock file cannot be made.
+    pub fn take(dir: &Path) -> Result<Self, BenchError> {
+        fs::create_dir_all(dir).map_err(|e| BenchError::io(dir, e))?;
+        lock(dir).map(|file| Self { _file: file })
+    }
 }
 
 impl OutputDir {
@@ -129,7 +148,7 @@ impl OutputDir {
             ));
         }
         fs::create_dir_all(out).map_err(|e| BenchError::io(out, e))?;
-        let lock = lock(out)?;
+        let lock = DirLock { _file: lock(out)? };
         fs::create_dir_all(&runs).map_err(|e| BenchError::io(&runs, e))?;
         remove_stale_temporaries(out)?;
         remove_stale_temporaries(&runs)?;

@@ -170,3 +170,32 @@ fn a_grid_refuses_repeated_agents_and_seeds_and_checkpoints_out_of_order() {
             .contains("`cell`")
     );
 }
+
+#[test]
+fn a_shard_directory_is_locked_while_it_runs() {
+    let task = Balance::new(Pendulum::standard()).unwrap();
+    let grid = grid(&task, vec![11]);
+    let d = dir("locked");
+    // Another writer holds the directory: the shard and a single cell are refused at once, naming it.
+    let held = cl_experiment::outdir::DirLock::take(&d).unwrap();
+    for e in [
+        grid.run_shard(Shard::ALL, &d).err().unwrap(),
+        grid.run_cell(0, &d, Some(1)).err().unwrap(),
+    ] {
+        let text = e.to_string();
+        assert!(
+            text.contains("another cl-bench process")
+                && text.contains(&std::process::id().to_string()),
+            "{text}"
+        );
+    }
+    assert!(!d.join("cells").exists(), "nothing was written");
+    drop(held);
+    // A temporary a killed writer left is removed; the shard then runs.
+    std::fs::create_dir_all(d.join("cells")).unwrap();
+    let stale = d.join("cells").join(".cl-seed11.cell.json.tmp-99999");
+    std::fs::write(&stale, "half").unwrap();
+    assert_eq!(grid.run_shard(Shard::ALL, &d).unwrap().len(), 2);
+    assert!(!stale.exists());
+    std::fs::remove_dir_all(&d).unwrap();
+}
