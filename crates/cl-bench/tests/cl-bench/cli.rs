@@ -417,6 +417,14 @@ fn compare_refuses_bad_counts_and_a_bad_external_file_before_writing() {
             "--iterations 0: an integer in 1..=",
         ),
         (vec!["tune-baselines", "--runs", "0"], "--runs 0"),
+        (
+            vec!["compare", "--stop-after", "0", "--out", out],
+            "--stop-after 0",
+        ),
+        (
+            vec!["compare", "--quick", "--resume", "--out", out],
+            "--resume needs",
+        ),
     ] {
         let (ok, _, err) = cl_bench(&args);
         assert!(!ok && err.contains(needle), "{args:?}: {err}");
