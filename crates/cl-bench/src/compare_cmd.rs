@@ -8,9 +8,10 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use arm_task::limits::{MAX_ITERATIONS, MAX_RUNS};
-use arm_task::read_text;
+use bench_base::error::BenchError;
+use bench_base::read_text;
 use cl_experiment::compare::{
-    CompareSpec, ExternalMethod, FixedMethod, compare, comparison_without_timing, tuning,
+    CompareSpec, ExternalMethod, FixedMethod, Saving, compare_in, comparison_without_timing, tuning,
 };
 use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
 use cl_report::write_comparison;
@@ -48,6 +49,13 @@ pub struct CompareArgs {
     /// Write into a non-empty output directory that cl-bench did not write.
     #[arg(long)]
     force: bool,
+    /// Keep the runs an earlier, interrupted comparison with the same arguments finished in <out>/runs/, and
+    /// continue the others from their checkpoints.
+    #[arg(long)]
+    resume: bool,
+    /// Stop every learner run at its first checkpoint at or after N iterations, saving it (continue with --resume).
+    #[arg(long)]
+    stop_after: Option<u64>,
 }
 
 impl CompareArgs {
@@ -143,8 +151,8 @@ fn external_files(a: &CompareArgs, root: &Path) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-/// `cl-bench compare`.
-pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Result<()> {
+/// The comparison the flags ask for.
+fn compare_spec(a: &CompareArgs) -> Result<CompareSpec> {
     let mut spec = CompareSpec::new(a.quick);
     if a.long {
         spec = spec.with_long();
@@ -158,9 +166,16 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
     if let Some(s) = a.protocol.seed {
         spec.seed = s;
     }
-    // A file in the workspace is recorded by its path from the workspace's root, so the report does not depend on
-    // where the checkout is.
-    let externals = external_files(&a, root)?
+    if a.stop_after == Some(0) {
+        bail!("--stop-after 0: an iteration count of at least 1");
+    }
+    Ok(spec)
+}
+
+/// The external methods, read and recorded by their path from the workspace's root when they are in it, so the
+/// report does not depend on where the checkout is.
+fn read_externals(a: &CompareArgs, root: &Path) -> Result<Vec<ExternalMethod>> {
+    let methods = external_files(a, root)?
         .iter()
         .map(|p| {
             ExternalMethod::read(p).map(|mut m| {
@@ -171,20 +186,40 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
+    Ok(methods)
+}
+
+/// Claims `--out` for this comparison (locked; the earlier comparison's run files removed unless `--resume`, which
+/// needs the same comparison), and where its runs are kept.
+fn claim(
+    a: &CompareArgs,
+    spec: &CompareSpec,
+    externals: &[ExternalMethod],
+) -> Result<(OutputDir, Saving)> {
+    let files: Vec<&str> = externals.iter().map(|m| m.file.as_str()).collect();
     let invocation = Invocation::new(
         "compare",
-        Vec::new(),
-        0,
-        serde_json::json!({ "compare": a.quick }),
+        spec.learners.iter().map(|m| m.name.clone()).collect(),
+        spec.runs,
+        serde_json::json!({ "compare": spec.identity(), "external": files }),
     );
-    let _dir = OutputDir::open(
-        &a.out,
-        OpenMode {
-            resume: false,
-            force: a.force,
-        },
-        &invocation,
-    )?;
+    let mode = OpenMode {
+        resume: a.resume,
+        force: a.force,
+    };
+    let dir = OutputDir::open(&a.out, mode, &invocation)?;
+    let saving = Saving {
+        dir: dir.runs().to_path_buf(),
+        stop_after: a.stop_after,
+    };
+    Ok((dir, saving))
+}
+
+/// `cl-bench compare`.
+pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Result<()> {
+    let spec = compare_spec(&a)?;
+    let externals = read_externals(&a, root)?;
+    let (_dir, saving) = claim(&a, &spec, &externals)?;
     let fixed: Vec<&dyn FixedMethod> = Vec::new();
     eprintln!(
         "cl-bench compare: {} learners × {} runs, {} fixed method(s), {} external, into {}",
@@ -194,7 +229,26 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
         externals.len(),
         a.out.display()
     );
-    let outcome = pool.install(|| compare(&spec, &fixed, &externals))?;
+    eprintln!(
+        "finished runs and checkpoints go to {}; if this is interrupted, continue with: {}",
+        saving.dir.display(),
+        crate::resume_command()
+    );
+    let outcome = match pool.install(|| compare_in(&spec, &fixed, &externals, Some(&saving))) {
+        Err(BenchError::Stopped { .. }) => {
+            say!(
+                "runs stopped at --stop-after with their checkpoints saved; continue with: {}",
+                crate::resume_command()
+            );
+            return Ok(());
+        }
+        other => other.with_context(|| {
+            format!(
+                "the finished runs are kept; continue with: {}",
+                crate::resume_command()
+            )
+        })?,
+    };
     write_comparison(&a.out, &outcome)?;
     say!("{}", outcome.comparison.headline.text);
     say!(

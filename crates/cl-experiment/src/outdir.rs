@@ -21,8 +21,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use arm_task::error::BenchError;
-use arm_task::{read_text, write_json};
+use bench_base::error::BenchError;
+use bench_base::{read_text, write_json};
 
 /// The lock file, in the output directory.
 pub const LOCK_FILE: &str = ".cl-bench.lock";
@@ -98,7 +98,26 @@ pub struct OpenMode {
 #[derive(Debug)]
 pub struct OutputDir {
     runs: PathBuf,
-    _lock: File,
+    _lock: DirLock,
+}
+
+/// The exclusive lock of a directory (step 2 of the module documentation), held until it is dropped: what
+/// [`OutputDir`] takes, and what a grid's shard takes on its directory (`cl_experiment::grid`).
+#[derive(Debug)]
+pub struct DirLock {
+    _file: File,
+}
+
+impl DirLock {
+    /// Creates `dir` if needed and takes its lock, writing this process's id into the lock file.
+    ///
+    /// # Errors
+    /// [`BenchError::Output`] naming the holder's process id if another process (or another lock in this one)
+    /// holds it; [`BenchError::Io`] if the directory or the lock file cannot be made.
+    pub fn take(dir: &Path) -> Result<Self, BenchError> {
+        fs::create_dir_all(dir).map_err(|e| BenchError::io(dir, e))?;
+        lock(dir).map(|file| Self { _file: file })
+    }
 }
 
 impl OutputDir {
@@ -114,7 +133,7 @@ impl OutputDir {
             return Err(BenchError::output(
                 out,
                 format!(
-                    "--resume needs {}, which `train` and `reproduce` write: without it the kept runs cannot be checked; run without --resume",
+                    "--resume needs {}, which `train`, `reproduce` and `compare` write: without it the kept runs cannot be checked; run without --resume",
                     record.display()
                 ),
             ));
@@ -129,7 +148,7 @@ impl OutputDir {
             ));
         }
         fs::create_dir_all(out).map_err(|e| BenchError::io(out, e))?;
-        let lock = lock(out)?;
+        let lock = DirLock { _file: lock(out)? };
         fs::create_dir_all(&runs).map_err(|e| BenchError::io(&runs, e))?;
         remove_stale_temporaries(out)?;
         remove_stale_temporaries(&runs)?;
@@ -224,7 +243,7 @@ fn holder_pid(file: &mut File) -> Option<String> {
     None
 }
 
-/// Whether `name` is a temporary of [`arm_task::write_atomic`] or of a figure (`.<name>.tmp-<pid>[.<ext>]`).
+/// Whether `name` is a temporary of [`bench_base::write_atomic`] or of a figure (`.<name>.tmp-<pid>[.<ext>]`).
 pub fn is_temporary(name: &str) -> bool {
     let Some(rest) = name.strip_prefix('.') else {
         return false;

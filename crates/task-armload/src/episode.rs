@@ -1,12 +1,12 @@
 //! The variable-load arm as a [`LearningTask`] and a [`ResumableTask`]: its training episodes, its evaluation.
 
 use crate::BenchError;
-use arm_task::control::{RunError, run_controller};
+use learning_task::{RunError, run_controller};
 use arm_task::observe::{ErrorTracker, reward};
 use arm_task::reference::ReferenceStream;
-use arm_task::rng::BenchRng;
+use bench_base::rng::BenchRng;
 use cl_core::Problem;
-use cl_experiment::run_file::ResumableTask;
+use bench_base::ResumableTask;
 use control_traits::{Controller, Plant};
 use learning_task::{Case, End, LearningTask, Period, SetName};
 use rand::SeedableRng;

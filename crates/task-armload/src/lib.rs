@@ -33,10 +33,10 @@ use std::sync::OnceLock;
 
 use arm_task::config::TaskConfig;
 /// The harness's one error type (re-exported: the crate's one path to it).
-pub use arm_task::error::BenchError;
+pub use bench_base::BenchError;
 use arm_task::observe::Errors;
 use arm_task::reference::{RefPoint, Reference};
-use arm_task::rng::BenchRng;
+use bench_base::rng::BenchRng;
 use arm_task::task::Task;
 use plant_dcmotor::ArmParams;
 use rand::{RngExt, SeedableRng};

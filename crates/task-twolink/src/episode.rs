@@ -1,11 +1,11 @@
 //! The two-link tracking task as a [`LearningTask`] and a [`ResumableTask`]: its training episodes, its evaluation.
 
 use crate::BenchError;
-use arm_task::control::{RunError, run_controller};
+use learning_task::{RunError, run_controller};
 use arm_task::observe::ErrorTracker;
 use arm_task::reference::ReferenceStream;
 use cl_core::Problem;
-use cl_experiment::run_file::ResumableTask;
+use bench_base::ResumableTask;
 use control_traits::{Controller, Plant};
 use ctrl_computed_torque::{JointReference, Tracking};
 use learning_task::{Case, End, LearningTask, Period, SetName};

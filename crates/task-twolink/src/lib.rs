@@ -28,7 +28,7 @@ pub mod controllers;
 mod episode;
 
 /// The harness's one error type (re-exported: the crate's one path to it).
-pub use arm_task::error::BenchError;
+pub use bench_base::BenchError;
 use arm_task::observe::{Errors, IntegralConfig};
 use arm_task::reference::{Reference, ReferenceConfig};
 use cl_core::{Detector, Problem};

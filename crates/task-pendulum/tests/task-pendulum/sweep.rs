@@ -34,7 +34,7 @@ fn dir(name: &str) -> PathBuf {
 fn partial_curve(path: &Path) -> usize {
     let text = std::fs::read_to_string(path).unwrap();
     let value: serde_json::Value =
-        serde_json::from_str(&arm_task::checksum::unseal(&text).unwrap()).unwrap();
+        serde_json::from_str(&bench_base::checksum::unseal(&text).unwrap()).unwrap();
     value["curve"].as_array().unwrap().len()
 }
 
@@ -118,10 +118,10 @@ fn refusals(grid: &Grid<'_, Balance>, task: &Balance, all: &Path, d0: &Path, d1:
     std::fs::create_dir_all(bad.join("cells")).unwrap();
     let text = std::fs::read_to_string(cell.path(d1)).unwrap();
     let mut value: serde_json::Value =
-        serde_json::from_str(&arm_task::checksum::unseal(&text).unwrap()).unwrap();
+        serde_json::from_str(&bench_base::checksum::unseal(&text).unwrap()).unwrap();
     let s = &mut value["scores"]["curve"][0][0];
     *s = serde_json::json!(s.as_f64().unwrap() * 2.0);
-    let edited = arm_task::checksum::seal(&serde_json::to_string_pretty(&value).unwrap());
+    let edited = bench_base::checksum::seal(&serde_json::to_string_pretty(&value).unwrap());
     std::fs::write(cell.path(&bad), edited).unwrap();
     let differ = err(&[all, &bad]);
     assert!(
@@ -169,4 +169,33 @@ fn a_grid_refuses_repeated_agents_and_seeds_and_checkpoints_out_of_order() {
             .to_string()
             .contains("`cell`")
     );
+}
+
+#[test]
+fn a_shard_directory_is_locked_while_it_runs() {
+    let task = Balance::new(Pendulum::standard()).unwrap();
+    let grid = grid(&task, vec![11]);
+    let d = dir("locked");
+    // Another writer holds the directory: the shard and a single cell are refused at once, naming it.
+    let held = cl_experiment::outdir::DirLock::take(&d).unwrap();
+    for e in [
+        grid.run_shard(Shard::ALL, &d).err().unwrap(),
+        grid.run_cell(0, &d, Some(1)).err().unwrap(),
+    ] {
+        let text = e.to_string();
+        assert!(
+            text.contains("another cl-bench process")
+                && text.contains(&std::process::id().to_string()),
+            "{text}"
+        );
+    }
+    assert!(!d.join("cells").exists(), "nothing was written");
+    drop(held);
+    // A temporary a killed writer left is removed; the shard then runs.
+    std::fs::create_dir_all(d.join("cells")).unwrap();
+    let stale = d.join("cells").join(".cl-seed11.cell.json.tmp-99999");
+    std::fs::write(&stale, "half").unwrap();
+    assert_eq!(grid.run_shard(Shard::ALL, &d).unwrap().len(), 2);
+    assert!(!stale.exists());
+    std::fs::remove_dir_all(&d).unwrap();
 }
