@@ -18,6 +18,7 @@
 //! The tuned gains are computed once per task on first use and kept.
 
 use crate::BenchError;
+use arm_task::error::ArmError;
 use arm_task::pid_baseline::{self, PidTuningConfig};
 use arm_task::reference::Reference;
 use arm_task::tuned_pid::{self, ErrorsPid, PidSetup, TunedPid};
@@ -124,10 +125,13 @@ impl Controller<LoadObservation> for LoadRhc<'_> {
     fn act(&mut self, o: &LoadObservation) -> Result<f64, BenchError> {
         let (arm, reference) = (self.task.arm_task(), self.reference);
         let ts = arm.config().control_period;
-        let plan = self.search.plan(&o.state, |_, s| {
-            let e = arm.position_error(reference.at(s.periods as f64 * ts), s.arm.theta);
-            e * e
-        })?;
+        let plan = self
+            .search
+            .plan(&o.state, |_, s| {
+                let e = arm.position_error(reference.at(s.periods as f64 * ts), s.arm.theta);
+                e * e
+            })
+            .map_err(ArmError::from)?;
         self.simulated_periods += plan.simulated_periods;
         Ok(self.search.actions()[plan.action])
     }
@@ -164,7 +168,8 @@ impl ArmLoadTask {
             })
             .map_or(f64::NAN, |m| m.iter().sum::<f64>() / m.len().max(1) as f64)
         };
-        let range_search = tune_gains(nominal.pid.gains, objective, &options)?;
+        let range_search =
+            tune_gains(nominal.pid.gains, objective, &options).map_err(ArmError::from)?;
         Ok(Tuned {
             zn,
             range: PidSetup {
@@ -189,7 +194,7 @@ impl ArmLoadTask {
     /// The fixed controller `fixed` for `case`.
     ///
     /// # Errors
-    /// The tuning's error ([`ArmLoadTask::tuned`]); [`BenchError::Pid`] or [`BenchError::Rhc`] if the controller
+    /// The tuning's error ([`ArmLoadTask::tuned`]); [`BenchError::Parameters`] or [`BenchError::Controller`] if the controller
     /// cannot be built.
     pub fn controller(&self, fixed: Fixed, case: Case) -> Result<LoadController<'_>, BenchError> {
         let arm = self.arm_task();
@@ -205,14 +210,15 @@ impl ArmLoadTask {
     /// The receding-horizon bound for `case` with `stages` single-period stages.
     ///
     /// # Errors
-    /// [`BenchError::Rhc`] if `stages` is 0 or the search would be too large.
+    /// [`BenchError::Controller`] if `stages` is 0 or the search would be too large.
     pub fn rhc(&self, case: Case, stages: usize) -> Result<LoadRhc<'_>, BenchError> {
         let horizon = Horizon { stages, hold: 1 };
         let voltages = self.arm_task().voltages().to_vec();
         Ok(LoadRhc {
             task: self,
             reference: &self.case(case).reference,
-            search: RecedingHorizon::new(*self.plant(), voltages, horizon)?,
+            search: RecedingHorizon::new(*self.plant(), voltages, horizon)
+                .map_err(ArmError::from)?,
             simulated_periods: 0,
         })
     }

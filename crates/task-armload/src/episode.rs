@@ -1,14 +1,14 @@
 //! The variable-load arm as a [`LearningTask`] and a [`ResumableTask`]: its training episodes, its evaluation.
 
 use crate::BenchError;
-use learning_task::{RunError, run_controller};
 use arm_task::observe::{ErrorTracker, reward};
 use arm_task::reference::ReferenceStream;
+use bench_base::ResumableTask;
 use bench_base::rng::BenchRng;
 use cl_core::Problem;
-use bench_base::ResumableTask;
 use control_traits::{Controller, Plant};
 use learning_task::{Case, End, LearningTask, Period, SetName};
+use learning_task::{RunError, run_controller};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 

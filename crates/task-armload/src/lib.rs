@@ -32,12 +32,12 @@ pub mod plant;
 use std::sync::OnceLock;
 
 use arm_task::config::TaskConfig;
-/// The harness's one error type (re-exported: the crate's one path to it).
-pub use bench_base::BenchError;
 use arm_task::observe::Errors;
 use arm_task::reference::{RefPoint, Reference};
-use bench_base::rng::BenchRng;
 use arm_task::task::Task;
+/// The harness's one error type (re-exported: the crate's one path to it).
+pub use bench_base::BenchError;
+use bench_base::rng::BenchRng;
 use plant_dcmotor::ArmParams;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};

@@ -17,6 +17,7 @@ use std::f64::consts::FRAC_PI_2;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::BenchError;
+use arm_task::error::ArmError;
 use control_traits::{Controller, Plant};
 use ctrl_computed_torque::{ComputedTorque, Gains};
 use ctrl_pid::{
@@ -120,7 +121,7 @@ impl Controller<TwoLinkObservation> for TwoLinkController {
 
     fn act(&mut self, o: &TwoLinkObservation) -> Result<[f64; 2], BenchError> {
         match self {
-            Self::Pids(p) => Ok(p.act(o)?),
+            Self::Pids(p) => Ok(p.act(o).map_err(ArmError::from)?),
             Self::Ctc(c) => Ok(c.act(&o.tracking)?),
         }
     }
@@ -191,11 +192,14 @@ impl TwoLinkTask {
             find_ultimate_gain(|kp| ultimate_experiment(self, j, kp), &options)
         });
         let [a, b] = ultimate;
-        let ultimate = [a?, b?];
+        let ultimate = [a.map_err(ArmError::from)?, b.map_err(ArmError::from)?];
         let zn =
             [0, 1].map(|j| ziegler_nichols(ultimate[j].ku, ultimate[j].tu, ZnRule::ClassicPid));
         let [a, b] = zn;
-        let zn = [ParallelGains::from(a?), ParallelGains::from(b?)];
+        let zn = [
+            ParallelGains::from(a.map_err(ArmError::from)?),
+            ParallelGains::from(b.map_err(ArmError::from)?),
+        ];
         let periods: u64 = self
             .set(SetName::Tuning)
             .iter()
@@ -205,14 +209,17 @@ impl TwoLinkTask {
         let score = |gains: [ParallelGains; 2]| {
             used.fetch_add(periods, Ordering::Relaxed);
             self.set_mse(SetName::Tuning, |_| {
-                Ok(TwoLinkController::Pids(JointPids::new(self, gains)?))
+                Ok(TwoLinkController::Pids(
+                    JointPids::new(self, gains).map_err(ArmError::from)?,
+                ))
             })
             .map_or(f64::NAN, |m| m.iter().sum::<f64>() / m.len().max(1) as f64)
         };
         let start = score(zn);
         let options = TuneOptions::default();
-        let first = tune_gains(zn[0], |g| score([g, zn[1]]), &options)?;
-        let second = tune_gains(zn[1], |g| score([first.gains, g]), &options)?;
+        let first = tune_gains(zn[0], |g| score([g, zn[1]]), &options).map_err(ArmError::from)?;
+        let second =
+            tune_gains(zn[1], |g| score([first.gains, g]), &options).map_err(ArmError::from)?;
         Ok(TunedJoints {
             ultimate,
             zn,
@@ -225,11 +232,15 @@ impl TwoLinkTask {
     /// The fixed controller `fixed` (the same for every case).
     ///
     /// # Errors
-    /// The tuning's error ([`TwoLinkTask::tuned`]); [`BenchError::Pid`] if the PIDs refuse their gains.
+    /// The tuning's error ([`TwoLinkTask::tuned`]); [`BenchError::Parameters`] if the PIDs refuse their gains.
     pub fn controller(&self, fixed: Fixed, _case: Case) -> Result<TwoLinkController, BenchError> {
         Ok(match fixed {
-            Fixed::ZnPid => TwoLinkController::Pids(JointPids::new(self, self.tuned()?.zn)?),
-            Fixed::TunedPid => TwoLinkController::Pids(JointPids::new(self, self.tuned()?.tuned)?),
+            Fixed::ZnPid => TwoLinkController::Pids(
+                JointPids::new(self, self.tuned()?.zn).map_err(ArmError::from)?,
+            ),
+            Fixed::TunedPid => TwoLinkController::Pids(
+                JointPids::new(self, self.tuned()?.tuned).map_err(ArmError::from)?,
+            ),
             Fixed::ComputedTorque => {
                 let gains = Gains::critically_damped([CTC_OMEGA; 2])
                     .map_err(|e| BenchError::config("ctc_omega", CTC_OMEGA, e.to_string()))?;

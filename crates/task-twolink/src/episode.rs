@@ -1,14 +1,14 @@
 //! The two-link tracking task as a [`LearningTask`] and a [`ResumableTask`]: its training episodes, its evaluation.
 
 use crate::BenchError;
-use learning_task::{RunError, run_controller};
 use arm_task::observe::ErrorTracker;
 use arm_task::reference::ReferenceStream;
-use cl_core::Problem;
 use bench_base::ResumableTask;
+use cl_core::Problem;
 use control_traits::{Controller, Plant};
 use ctrl_computed_torque::{JointReference, Tracking};
 use learning_task::{Case, End, LearningTask, Period, SetName};
+use learning_task::{RunError, run_controller};
 use plant_twolink::{StepError, TwoLinkState};
 use serde::{Deserialize, Serialize};
 

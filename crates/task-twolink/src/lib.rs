@@ -27,10 +27,10 @@
 pub mod controllers;
 mod episode;
 
-/// The harness's one error type (re-exported: the crate's one path to it).
-pub use bench_base::BenchError;
 use arm_task::observe::{Errors, IntegralConfig};
 use arm_task::reference::{Reference, ReferenceConfig};
+/// The harness's one error type (re-exported: the crate's one path to it).
+pub use bench_base::BenchError;
 use cl_core::{Detector, Problem};
 use ctrl_computed_torque::{JointReference, Tracking};
 use learning_task::{Case, SetName};
