@@ -23,6 +23,8 @@ pub enum Command {
     /// Draw the rule-economy Pareto figure from its committed data, or collect the data from sweeps first
     /// (`cl-bench pareto`).
     Pareto,
+    /// Run the benchmark suite: every method on every registered task (`cl-suite`).
+    Suite,
 }
 
 /// The committed data of the Pareto figure.
@@ -32,7 +34,7 @@ pub const PARETO_FIGURE: &str = "docs/results/pareto/pareto";
 
 impl Command {
     /// Every command with its one-line description, in the order `cargo xtask` lists them.
-    pub const ALL: [(Command, &'static str, &'static str); 6] = [
+    pub const ALL: [(Command, &'static str, &'static str); 7] = [
         (
             Command::Reproduce,
             "reproduce",
@@ -62,6 +64,11 @@ impl Command {
             Command::Pareto,
             "pareto",
             "draw docs/results/pareto/pareto.svg from its committed data (options: --sweep DIR, repeatable, collects the data from sweep outputs first)",
+        ),
+        (
+            Command::Suite,
+            "suite",
+            "run the benchmark suite on every registered task and report it across tasks (options: --quick --shard I/N --out DIR --merge DIR --check --bless)",
         ),
     ];
 
@@ -103,6 +110,12 @@ impl Command {
                 root,
                 &["pareto", "--data", PARETO_DATA, "--figure", PARETO_FIGURE],
                 args,
+            ),
+            Command::Suite => cargo(
+                root,
+                &["run", "--release", "-p", "cl-suite", "--"],
+                args,
+                None,
             ),
         }
     }
@@ -150,6 +163,15 @@ impl Command {
 
 {description}"
             ),
+            Command::Suite => {
+                println!("usage: cargo xtask suite [options]\n\n{description}\n");
+                let text = cargo_output(
+                    root,
+                    &["run", "--release", "-p", "cl-suite", "--", "--help"],
+                )
+                .unwrap_or_default();
+                print!("{text}");
+            }
             Command::Reproduce | Command::Compare | Command::Bench | Command::Pareto => {
                 println!(
                     "usage: cargo xtask {name} [options]

@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 21] = [
+pub const LIBRARY_CRATES: [&str; 22] = [
     "control-traits",
     "learning-task",
     "cl-stats",
@@ -31,6 +31,7 @@ pub const LIBRARY_CRATES: [&str; 21] = [
     "plant-cartpole",
     "plant-twolink",
     "ctrl-computed-torque",
+    "cl-suite",
 ];
 
 /// The crates that depend on no other project crate.
@@ -101,6 +102,21 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "ctrl-swingup",
             "rl-baselines",
         ],
+        // The benchmark suite: its tasks, the harness that trains and reports them, the statistics across tasks,
+        // the learning baselines it runs on every task and the LQR of a task's reference.
+        "cl-suite" => &[
+            "learning-task",
+            "control-traits",
+            "cl-core",
+            "arm-task",
+            "cl-experiment",
+            "cl-report",
+            "eval-stats",
+            "rl-baselines",
+            "ctrl-lqr",
+            "task-swingup",
+            "task-pendulum",
+        ],
         // The command: the only crate with `clap`, `indicatif` and `signal-hook`.
         "cl-bench" => &["arm-task", "cl-experiment", "cl-report", "cl-core"],
         // The leaves, and xtask, which drives cargo and links no project crate.
@@ -118,7 +134,7 @@ pub const CONFINED_DEPENDENCIES: [(&str, &str); 4] = [
 ];
 
 /// The harness crates: their source files stay within [`MAX_FILE_LINES`] lines (the code map stays readable).
-pub const HARNESS_CRATES: [&str; 7] = [
+pub const HARNESS_CRATES: [&str; 8] = [
     "learning-task",
     "arm-task",
     "cl-experiment",
@@ -126,6 +142,7 @@ pub const HARNESS_CRATES: [&str; 7] = [
     "cl-bench",
     "task-pendulum",
     "task-swingup",
+    "cl-suite",
 ];
 
 /// The most lines a source file of a harness crate may have.

@@ -9,6 +9,7 @@
 //! - [`write_comparison`]: the comparison's `comparison.json`, `COMPARISON.md` and figures.
 //! - [`write_sweep_report`]: a merged sweep's `report.json`, `REPORT.md` and profile figure.
 //! - [`draw_pareto`]: the rule-economy figure from its committed data.
+//! - [`draw_suite`]: the benchmark suite's figure across tasks ([`SuiteFigure`]).
 
 mod compare_figures;
 mod compare_markdown;
@@ -19,6 +20,7 @@ mod opening;
 mod output;
 mod pareto_figure;
 mod set_tables;
+mod suite_figure;
 mod sweep_markdown;
 
 use std::path::{Path, PathBuf};
@@ -31,6 +33,7 @@ use cl_experiment::sweep::SweepReport;
 
 pub use golden::{bless, check};
 pub use output::write_outputs;
+pub use suite_figure::SuiteFigure;
 
 /// Writes `comparison.json`, `COMPARISON.md` and the figures (`curves`, `reference`, as SVG and PNG) into `dir`,
 /// each file atomically.
@@ -75,4 +78,13 @@ pub fn write_sweep_report(out: &Path, report: &SweepReport) -> Result<Vec<PathBu
 /// [`BenchError::Figure`] if drawing fails, [`BenchError::Io`] if a file cannot be written.
 pub fn draw_pareto(base: &Path, data: &ParetoData) -> Result<Vec<PathBuf>, BenchError> {
     pareto_figure::render_front(base, data)
+}
+
+/// Draws the benchmark suite's figure into `<base>.svg` and `<base>.png`: each method's IQM of the normalised score
+/// with its interval, the probability-of-improvement matrix, and the score distributions with their bands.
+///
+/// # Errors
+/// [`BenchError::Figure`] if drawing fails, [`BenchError::Io`] if a file cannot be written.
+pub fn draw_suite(base: &Path, figure: &SuiteFigure) -> Result<Vec<PathBuf>, BenchError> {
+    suite_figure::render_suite(base, figure)
 }

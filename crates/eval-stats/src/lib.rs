@@ -14,7 +14,12 @@
 //! - the worst run ([`Scores::worst`]);
 //! - a performance profile with its interval band ([`Bootstrap::profile`], thresholds from [`log_grid`]);
 //! - checkpoint curves with interval bands ([`Bootstrap::curve`]);
-//! - all headline figures at once ([`Bootstrap::summary`]).
+//! - all headline figures at once ([`Bootstrap::summary`]);
+//! - across tasks, as rliable does for multi-task benchmarks (module `multitask`): scores normalised per task between
+//!   a simple baseline (0) and a reference (1), **higher is better** ([`normalise`]), their IQM over tasks × runs
+//!   ([`Statistic::Iqm`], stratified by task), the probability of improvement of one method over another
+//!   ([`Bootstrap::improvement`], [`Bootstrap::improvement_matrix`]) and the score distribution over the normalised
+//!   score ([`Bootstrap::score_distribution`]: the fraction above τ).
 //!
 //! The bootstrap is seeded and deterministic: the same seed, number of resamples and input give the same bits
 //! on every platform (see [`Bootstrap`] for the generator).
@@ -69,6 +74,7 @@ mod bootstrap;
 mod curve;
 mod error;
 mod estimate;
+mod multitask;
 mod profile;
 mod scores;
 mod statistic;
@@ -78,6 +84,7 @@ pub use bootstrap::{Bootstrap, DEFAULT_CONFIDENCE, DEFAULT_RESAMPLES};
 pub use curve::Curve;
 pub use error::EvalStatsError;
 pub use estimate::{Estimate, Interval};
+pub use multitask::{ImprovementMatrix, normalise};
 pub use profile::{Profile, log_grid};
 pub use scores::{Cell, Scores, WorstRun};
 pub use statistic::Statistic;

@@ -214,6 +214,26 @@ impl Scores {
         Ok(ratios)
     }
 
+    /// Every score mapped by `f(reference, score)`; an error names the first cell where the result is not finite.
+    pub(crate) fn map_by_reference(
+        &self,
+        f: impl Fn(usize, f64) -> f64,
+    ) -> Result<Self, EvalStatsError> {
+        let runs = self.runs();
+        let mut mapped = self.clone();
+        for (i, value) in mapped.values.iter_mut().enumerate() {
+            *value = f(i / runs, *value);
+            if !value.is_finite() {
+                let cell = self.cell(i % runs, i / runs);
+                return Err(EvalStatsError::NonFinite {
+                    cell,
+                    value: *value,
+                });
+            }
+        }
+        Ok(mapped)
+    }
+
     /// The worst score (the largest: lower is better) and where it is; the first in (seed, run, reference) order on ties.
     pub fn worst(&self) -> WorstRun {
         let runs = self.runs();

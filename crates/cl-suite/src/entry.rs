@@ -1,0 +1,313 @@
+//! One task of the suite: how to build it, its fixed controllers, its training budget ([`Entry`]); and what the
+//! suite does with any entry ([`SuiteTask`]): its grid of learners, run by shards, merged into a [`TaskResult`].
+
+use std::path::{Path, PathBuf};
+
+use arm_task::error::BenchError;
+use arm_task::preset::Preset;
+use cl_experiment::compare::{Memory, checkpoints, cl_agent};
+use cl_experiment::grid::{Grid, GridAgent, GridReport, Shard, agent};
+use cl_experiment::run_file::ResumableTask;
+use learning_task::{Case, SetName};
+use serde::{Deserialize, Serialize};
+
+use crate::agents::{MAX_TABLE_VALUES, TableQ, TileSarsa, situations, table_values};
+use cl_experiment::agents::Values;
+
+/// A fixed controller of a task: its name and its score (the task's, lower is better) on one case.
+pub struct Fixed<T> {
+    /// Its name in the tables.
+    pub name: &'static str,
+    /// What it is, in a few words.
+    pub about: &'static str,
+    /// Its score on a case.
+    pub score: fn(&T, Case) -> Result<f64, BenchError>,
+}
+
+/// A task of the suite: everything the suite needs of it, in one value (one entry of [`crate::registry`]).
+pub struct Entry<T> {
+    /// Its name (a file-name component): the directory of its cells and its row in the tables.
+    pub name: &'static str,
+    /// What it is, in a sentence.
+    pub about: &'static str,
+    /// Builds the task.
+    pub build: fn() -> Result<T, BenchError>,
+    /// The simple baseline: normalised score 0.
+    pub simple: Fixed<T>,
+    /// The model-based reference: normalised score 1.
+    pub reference: Fixed<T>,
+    /// Its other classical controllers, scored and reported on this task only.
+    pub classical: Vec<Fixed<T>>,
+    /// Training periods of a learner's run: in the full suite and in the quick one.
+    pub iterations: Budget,
+}
+
+/// Training periods of each learner's run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Budget {
+    /// In the full suite.
+    pub full: u64,
+    /// In the quick suite.
+    pub quick: u64,
+}
+
+/// What a run of the suite is: full or quick, its master seeds.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Plan {
+    /// The quick suite (CI): shorter runs, fewer seeds.
+    pub quick: bool,
+    /// The master seeds of every learner's runs.
+    pub seeds: Vec<u64>,
+    /// Checkpoints per run (the last is its end).
+    pub checkpoints: u64,
+}
+
+impl Plan {
+    /// The full suite (5 master seeds) or the quick one (2).
+    pub fn new(quick: bool) -> Self {
+        let seeds = if quick {
+            vec![2028, 2029]
+        } else {
+            (2028..2033).collect()
+        };
+        Self {
+            quick,
+            seeds,
+            checkpoints: 4,
+        }
+    }
+}
+
+/// A fixed controller's scores on a task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FixedRow {
+    /// Its name.
+    pub name: String,
+    /// What it is.
+    pub about: String,
+    /// Its score on each test case.
+    pub test: Vec<f64>,
+    /// Their mean: the task's score of the controller.
+    pub mean_test: f64,
+    /// The mean of its scores on the tuning cases.
+    pub mean_tuning: f64,
+}
+
+/// A learner's runs on a task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearnerRow {
+    /// Its name.
+    pub name: String,
+    /// The mean of its final scores on the test cases, one per master seed.
+    pub mean_test: Vec<f64>,
+    /// The mean of its final scores on the tuning cases, one per master seed.
+    pub mean_tuning: Vec<f64>,
+    /// The mean test score at each checkpoint, averaged over master seeds.
+    pub curve: Vec<f64>,
+    /// Its memory at the end of the first master seed's run.
+    pub memory: Memory,
+}
+
+/// A method that does not apply to a task, and why.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Absent {
+    /// The method.
+    pub name: String,
+    /// Why its row is absent.
+    pub reason: String,
+}
+
+/// Everything the suite reports of one task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskResult {
+    /// The task's name.
+    pub name: String,
+    /// What it is.
+    pub about: String,
+    /// Training periods of each learner's run.
+    pub iterations: u64,
+    /// The iterations of the checkpoints.
+    pub at: Vec<u64>,
+    /// The simple baseline (normalised 0).
+    pub simple: FixedRow,
+    /// The model-based reference (normalised 1).
+    pub reference: FixedRow,
+    /// The other classical controllers.
+    pub classical: Vec<FixedRow>,
+    /// The learners.
+    pub learners: Vec<LearnerRow>,
+    /// The methods that do not apply.
+    pub absent: Vec<Absent>,
+}
+
+/// What the suite does with a task, whatever its type: the object behind each entry of the registry.
+pub trait SuiteTask {
+    /// The task's name.
+    fn name(&self) -> &'static str;
+
+    /// Runs the cells of `shard` of the task's grid under `plan` into `<out>/<name>/`. Returns the cell files.
+    ///
+    /// # Errors
+    /// The task's construction, the grid's and the runs' errors.
+    fn run_shard(&self, plan: &Plan, shard: Shard, out: &Path) -> Result<Vec<PathBuf>, BenchError>;
+
+    /// Merges the task's cells of the shard directories `dirs` (each holding `<dir>/<name>/cells/`) and scores its
+    /// fixed controllers.
+    ///
+    /// # Errors
+    /// As [`Grid::merge`]; the fixed controllers' evaluations.
+    fn merge(&self, plan: &Plan, dirs: &[PathBuf]) -> Result<TaskResult, BenchError>;
+}
+
+/// The CL presets the suite runs (their learners; the arm task a preset names is not used).
+pub const CL_PRESETS: [Preset; 3] = [Preset::Recommended, Preset::Paper, Preset::Compact];
+
+/// The learners on `task` (CL presets, tabular Q if its table fits, SARSA(λ)) and the ones absent, with why.
+fn learners<T>(task: &T) -> (Vec<Box<dyn GridAgent<T>>>, Vec<Absent>)
+where
+    T: ResumableTask<EvalError = BenchError> + 'static,
+{
+    let mut agents: Vec<Box<dyn GridAgent<T>>> = Vec::new();
+    for preset in CL_PRESETS {
+        let config = preset.learner();
+        let name = format!("cl-{}", preset.flag_name());
+        agents.push(agent(&name, move |t: &T, s| cl_agent(t, &config, s)));
+    }
+    let mut absent = Vec::new();
+    let problem = task.problem();
+    let values = table_values(problem);
+    if values.is_some_and(|v| v <= MAX_TABLE_VALUES) {
+        agents.push(agent("q-table", |t: &T, s| {
+            Ok(Values(TableQ::new(t.problem(), s.learner_seed)?))
+        }));
+    } else {
+        let reason = match (situations(problem), values) {
+            (Some(s), Some(v)) => format!(
+                "the complete table has {s} situations × {} actions = {v} values, above the suite's limit of {MAX_TABLE_VALUES}",
+                problem.num_actions()
+            ),
+            _ => "the task's detectors are exclusive: no product table describes its situations"
+                .into(),
+        };
+        absent.push(Absent {
+            name: "q-table".into(),
+            reason,
+        });
+    }
+    agents.push(agent("sarsa-tiles", |t: &T, s| {
+        Ok(Values(TileSarsa::new(t.problem(), s.learner_seed)?))
+    }));
+    (agents, absent)
+}
+
+impl<T> Entry<T>
+where
+    T: ResumableTask<EvalError = BenchError> + 'static,
+{
+    fn iterations(&self, plan: &Plan) -> u64 {
+        if plan.quick {
+            self.iterations.quick
+        } else {
+            self.iterations.full
+        }
+    }
+
+    fn fixed_row(&self, task: &T, fixed: &Fixed<T>) -> Result<FixedRow, BenchError> {
+        let scores = |set: SetName| -> Result<Vec<f64>, BenchError> {
+            (0..task.cases(set))
+                .map(|i| (fixed.score)(task, Case::Held(set, i)))
+                .collect()
+        };
+        let test = scores(SetName::Test)?;
+        Ok(FixedRow {
+            name: fixed.name.into(),
+            about: fixed.about.into(),
+            mean_test: mean(&test),
+            test,
+            mean_tuning: mean(&scores(SetName::Tuning)?),
+        })
+    }
+}
+
+impl<T> SuiteTask for Entry<T>
+where
+    T: ResumableTask<EvalError = BenchError> + 'static,
+{
+    fn name(&self) -> &'static str {
+        self.name
+    }
+
+    fn run_shard(&self, plan: &Plan, shard: Shard, out: &Path) -> Result<Vec<PathBuf>, BenchError> {
+        let task = (self.build)()?;
+        let (agents, _) = learners(&task);
+        let at = checkpoints(self.iterations(plan), plan.checkpoints);
+        let grid = Grid::new(&task, agents, plan.seeds.clone(), at)?;
+        grid.run_shard(shard, &out.join(self.name))
+    }
+
+    fn merge(&self, plan: &Plan, dirs: &[PathBuf]) -> Result<TaskResult, BenchError> {
+        let task = (self.build)()?;
+        let (agents, absent) = learners(&task);
+        let at = checkpoints(self.iterations(plan), plan.checkpoints);
+        let grid = Grid::new(&task, agents, plan.seeds.clone(), at.clone())?;
+        let dirs: Vec<PathBuf> = dirs.iter().map(|d| d.join(self.name)).collect();
+        let report = grid.merge(&dirs)?;
+        let classical = self
+            .classical
+            .iter()
+            .map(|f| self.fixed_row(&task, f))
+            .collect::<Result<_, _>>()?;
+        Ok(TaskResult {
+            name: self.name.into(),
+            about: self.about.into(),
+            iterations: self.iterations(plan),
+            at,
+            simple: self.fixed_row(&task, &self.simple)?,
+            reference: self.fixed_row(&task, &self.reference)?,
+            classical,
+            learners: learner_rows(&report),
+            absent,
+        })
+    }
+}
+
+/// Each agent of a merged grid as a row: its cells' means over the test and tuning cases.
+fn learner_rows(report: &GridReport) -> Vec<LearnerRow> {
+    let seeds = report.grid.seeds.len();
+    report
+        .cells
+        .chunks(seeds)
+        .map(|cells| {
+            let checkpoints = cells[0].scores.curve.len();
+            let curve = (0..checkpoints)
+                .map(|k| {
+                    mean(
+                        &cells
+                            .iter()
+                            .map(|c| mean(&c.scores.curve[k]))
+                            .collect::<Vec<_>>(),
+                    )
+                })
+                .collect();
+            LearnerRow {
+                name: cells[0].agent.clone(),
+                mean_test: cells
+                    .iter()
+                    .map(|c| c.scores.curve.last().map_or(f64::NAN, |s| mean(s)))
+                    .collect(),
+                mean_tuning: cells.iter().map(|c| mean(&c.scores.tuning)).collect(),
+                curve,
+                memory: cells[0].scores.memory.clone(),
+            }
+        })
+        .collect()
+}
+
+/// The mean of `values` (NaN for none).
+pub(crate) fn mean(values: &[f64]) -> f64 {
+    values.iter().sum::<f64>() / values.len() as f64
+}

@@ -1,0 +1,155 @@
+//! `cl-suite`, the suite's command (`cargo xtask suite` runs it).
+//!
+//! ```text
+//! cl-suite [--quick] [--shard I/N] [--out DIR] [--merge DIR]... [--check] [--bless]
+//! ```
+//!
+//! - Without `--shard` it runs every cell into `--out` (default `target/suite`, `target/suite-quick` with
+//!   `--quick`), keeping the cells already finished there and resuming running ones, then merges them and writes
+//!   the report there.
+//! - `--shard I/N` runs only shard `I` of `N` of every task's grid (a Slurm array task: `--shard` may also come from
+//!   `SLURM_ARRAY_TASK_ID` / `SLURM_ARRAY_TASK_COUNT`, as for `cl-bench sweep`), and writes no report.
+//! - `--merge DIR` (repeatable) merges those shard directories into the report in `--out`, running nothing.
+//! - `--check` runs from scratch (it first removes the tasks' cell directories under `--out`) and compares the
+//!   report with the committed one, `docs/results/suite/{full,quick}/suite.json`; `--bless` copies the report
+//!   there.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use arm_task::error::BenchError;
+use cl_experiment::grid::Shard;
+use cl_suite::{Plan, output, registry};
+
+/// The parsed command line.
+#[derive(Default)]
+struct Args {
+    quick: bool,
+    shard: Option<Shard>,
+    out: Option<PathBuf>,
+    merge: Vec<PathBuf>,
+    check: bool,
+    bless: bool,
+}
+
+const USAGE: &str =
+    "usage: cl-suite [--quick] [--shard I/N] [--out DIR] [--merge DIR]... [--check] [--bless]";
+
+const HELP: &str = "  --quick        the quick suite (CI): shorter runs, two master seeds
+  --shard I/N    run shard I of N of every task's grid only (or from SLURM_ARRAY_TASK_ID/COUNT); no report
+  --out DIR      the output directory (default target/suite, target/suite-quick with --quick)
+  --merge DIR    merge this shard directory (repeatable) into the report in --out, running nothing
+  --check        run from scratch and compare the report with docs/results/suite/{full,quick}/suite.json
+  --bless        copy the report into docs/results/suite/{full,quick}/";
+
+fn parse(args: &[String]) -> Result<Args, String> {
+    let mut a = Args::default();
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        let mut value = |flag: &str| {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("{flag} needs a value"))
+        };
+        match arg.as_str() {
+            "--quick" => a.quick = true,
+            "--check" => a.check = true,
+            "--bless" => a.bless = true,
+            "--shard" => {
+                let v = value("--shard")?;
+                a.shard = Some(Shard::parse(&v).map_err(|e| e.to_string())?);
+            }
+            "--out" => a.out = Some(PathBuf::from(value("--out")?)),
+            "--merge" => a.merge.push(PathBuf::from(value("--merge")?)),
+            other => return Err(format!("unknown argument `{other}`\n{USAGE}")),
+        }
+    }
+    if a.shard.is_some() && (a.check || a.bless || !a.merge.is_empty()) {
+        return Err(
+            "--shard runs cells only: merge the shards with --merge, then --check or --bless"
+                .into(),
+        );
+    }
+    Ok(a)
+}
+
+fn run(a: Args) -> Result<(), BenchError> {
+    let plan = Plan::new(a.quick);
+    let tasks = registry();
+    let kind = if a.quick { "quick" } else { "full" };
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(if a.quick {
+            "target/suite-quick"
+        } else {
+            "target/suite"
+        })
+    });
+    let shard = match a.shard {
+        Some(s) => Some(s),
+        None => Shard::from_slurm(|k| std::env::var(k).ok())?,
+    };
+    if a.merge.is_empty() {
+        if a.check {
+            for t in &tasks {
+                let dir = out.join(t.name());
+                if dir.exists() {
+                    std::fs::remove_dir_all(&dir).map_err(|e| BenchError::io(&dir, e))?;
+                }
+            }
+        }
+        let files = output::run_shard(&tasks, &plan, shard.unwrap_or(Shard::ALL), &out)?;
+        println!("{} cells in {}", files.len(), out.display());
+        if shard.is_some_and(|s| s != Shard::ALL) {
+            println!("a shard writes no report: merge the shards with `--merge DIR` for each");
+            return Ok(());
+        }
+    }
+    let dirs = if a.merge.is_empty() {
+        vec![out.clone()]
+    } else {
+        a.merge.clone()
+    };
+    let report = output::merge(&tasks, &plan, &dirs)?;
+    let files = output::write(&out, &report)?;
+    for f in &files {
+        println!("wrote {}", f.display());
+    }
+    let golden = PathBuf::from("docs/results/suite").join(kind);
+    if a.check {
+        output::check(&out.join("suite.json"), &golden)?;
+        println!("the {kind} suite matches {}", golden.display());
+    }
+    if a.bless {
+        output::bless(&files, &golden)?;
+        println!("blessed {}", golden.display());
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "-h" || a == "--help") {
+        println!("{USAGE}\n\n{HELP}");
+        return ExitCode::SUCCESS;
+    }
+    let args = match parse(&args) {
+        Ok(a) => a,
+        Err(message) => {
+            eprintln!("{message}");
+            return ExitCode::from(2);
+        }
+    };
+    match run(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let mut message = e.to_string();
+            let mut source = std::error::Error::source(&e);
+            while let Some(s) = source {
+                message.push_str(&format!(": {s}"));
+                source = s.source();
+            }
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
