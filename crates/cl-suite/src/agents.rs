@@ -318,11 +318,14 @@ impl<T: learning_task::LearningTask + ?Sized> Resumable<T> for TileSarsa {
 }
 
 impl AgentMemory for TileSarsa {
+    /// The weights and their bytes (the traces' buffers, whose capacity depends on the run's history and not on
+    /// what the agent has learned, are not counted, so that a resumed run reports what an uninterrupted one does).
     fn memory(&self) -> Memory {
+        let weights = self.sarsa.weights();
         Memory {
             kind: MemoryKind::Weights,
-            count: self.sarsa.weights() as u64,
-            bytes: self.sarsa.memory_bytes() as u64,
+            count: weights as u64,
+            bytes: (weights * std::mem::size_of::<f64>()) as u64,
         }
     }
 }

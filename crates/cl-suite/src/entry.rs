@@ -301,7 +301,7 @@ fn learner_rows(report: &GridReport) -> Vec<LearnerRow> {
                     .collect(),
                 mean_tuning: cells.iter().map(|c| mean(&c.scores.tuning)).collect(),
                 curve,
-                memory: cells[0].scores.memory.clone(),
+                memory: cells[0].scores.memory,
             }
         })
         .collect()

@@ -10,9 +10,9 @@
 //! - `--shard I/N` runs only shard `I` of `N` of every task's grid (a Slurm array task: `--shard` may also come from
 //!   `SLURM_ARRAY_TASK_ID` / `SLURM_ARRAY_TASK_COUNT`, as for `cl-bench sweep`), and writes no report.
 //! - `--merge DIR` (repeatable) merges those shard directories into the report in `--out`, running nothing.
-//! - `--check` runs from scratch (it first removes the tasks' cell directories under `--out`) and compares the
-//!   report with the committed one, `docs/results/suite/{full,quick}/suite.json`; `--bless` copies the report
-//!   there.
+//! - `--check` and `--bless` run from scratch (they first remove the tasks' cell directories under `--out`);
+//!   `--check` compares the report with the committed one, `docs/results/suite/{full,quick}/suite.json`, and
+//!   `--bless` copies the report there.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -89,7 +89,8 @@ fn run(a: Args) -> Result<(), BenchError> {
         None => Shard::from_slurm(|k| std::env::var(k).ok())?,
     };
     if a.merge.is_empty() {
-        if a.check {
+        // A checked or blessed report is computed afresh, never from cells an older build left.
+        if a.check || a.bless {
             for t in &tasks {
                 let dir = out.join(t.name());
                 if dir.exists() {

@@ -32,7 +32,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
             },
             classical: vec![],
             iterations: Budget {
-                full: 400_000,
+                full: 1_000_000,
                 quick: 20_000,
             },
         }),
@@ -52,7 +52,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
             },
             classical: vec![],
             iterations: Budget {
-                full: 400_000,
+                full: 1_000_000,
                 quick: 20_000,
             },
         }),
@@ -79,7 +79,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 },
             }],
             iterations: Budget {
-                full: 200_000,
+                full: 400_000,
                 quick: 20_000,
             },
         }),

@@ -251,3 +251,44 @@ fn improvement_of(x: &Scores, y: &Scores, draws: Option<&Draws>) -> f64 {
     }
     total / x.references() as f64
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Statistic;
+
+    fn scores(rows: &[[f64; 3]]) -> Scores {
+        Scores::from_runs(rows).unwrap()
+    }
+
+    #[test]
+    fn improvement_of_x_over_y_and_of_y_over_x_sum_to_one() {
+        let x = scores(&[[0.1, 0.5, 0.9], [0.4, 0.5, 0.2], [0.7, 0.3, 0.3]]);
+        let y = scores(&[[0.2, 0.5, 0.3], [0.6, 0.1, 0.9]]);
+        let b = Bootstrap::new(3).with_resamples(200).unwrap();
+        let (xy, yx) = (
+            b.improvement(&x, &y).unwrap(),
+            b.improvement(&y, &x).unwrap(),
+        );
+        assert!((xy.point + yx.point - 1.0).abs() < 1e-12);
+        assert!(xy.interval.lower <= xy.interval.upper);
+        // Against itself every pair of a run with itself is a tie; the others split evenly: ½.
+        assert_eq!(b.improvement(&x, &x).unwrap().point, 0.5);
+    }
+
+    #[test]
+    fn the_score_distribution_is_the_complement_of_the_profile() {
+        let x = scores(&[[0.1, 0.5, 0.9], [0.4, 0.5, 0.2]]);
+        let b = Bootstrap::new(5).with_resamples(100).unwrap();
+        let taus = [0.0, 0.3, 0.5, 1.0];
+        let above = b.score_distribution(&x, &taus).unwrap();
+        let below = b.profile(&x, &taus).unwrap();
+        for (a, p) in above.fractions.iter().zip(&below.fractions) {
+            assert!((a.point + p.point - 1.0).abs() < 1e-12);
+            assert!((a.interval.lower + p.interval.upper - 1.0).abs() < 1e-12);
+        }
+        // The IQM of normalised scores is the crate's IQM: direction does not matter to it.
+        let iqm = b.estimate(&x, Statistic::Iqm).unwrap();
+        assert!((iqm.point - (0.4 + 0.5 + 0.5 + 0.2) / 4.0).abs() < 1e-12);
+    }
+}

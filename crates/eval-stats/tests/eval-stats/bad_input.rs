@@ -162,3 +162,44 @@ fn checkpoints_of_another_shape_are_rejected() {
         "checkpoints is empty: at least one checkpoint is needed"
     );
 }
+
+#[test]
+fn normalisation_refuses_a_reference_no_better_than_the_simple_baseline() {
+    let costs = Scores::from_runs(&[[1.0, 2.0]]).unwrap();
+    let err = |simple: &[f64], reference: &[f64]| {
+        eval_stats::normalise(&costs, simple, reference).unwrap_err()
+    };
+    assert!(matches!(
+        err(&[3.0], &[1.0, 1.0]),
+        EvalStatsError::Shape { .. }
+    ));
+    assert!(matches!(
+        err(&[3.0, 3.0], &[1.0]),
+        EvalStatsError::Shape { .. }
+    ));
+    // Equal, or the reference costing more: 1 would not be better than 0.
+    for (simple, reference) in [([3.0, 2.0], [1.0, 2.0]), ([3.0, 2.0], [1.0, 2.5])] {
+        assert!(matches!(
+            err(&simple, &reference),
+            EvalStatsError::Baseline { reference: 1, .. }
+        ));
+    }
+    assert!(matches!(
+        err(&[3.0, f64::INFINITY], &[1.0, 1.0]),
+        EvalStatsError::Baseline { reference: 1, .. }
+    ));
+}
+
+#[test]
+fn improvement_refuses_methods_of_different_tasks() {
+    let x = Scores::from_runs(&[[1.0, 2.0]]).unwrap();
+    let y = Scores::from_runs(&[[1.0]]).unwrap();
+    assert!(matches!(
+        eval_stats::Bootstrap::new(0).improvement(&x, &y),
+        Err(EvalStatsError::Shape { .. })
+    ));
+    assert!(matches!(
+        eval_stats::Bootstrap::new(0).score_distribution(&x, &[]),
+        Err(EvalStatsError::Empty { .. })
+    ));
+}

@@ -1,0 +1,105 @@
+//! The suite through its public API: its shards merge to the committed quick golden copy, and the learning
+//! baselines it adds to every task resume exactly from a stopped cell.
+
+use std::path::{Path, PathBuf};
+
+use cl_experiment::agents::Values;
+use cl_experiment::compare::checkpoints;
+use cl_experiment::grid::{Grid, Shard, agent};
+use cl_suite::agents::{TableQ, TileSarsa};
+use cl_suite::{Plan, output, registry};
+use learning_task::LearningTask;
+use task_pendulum::{Balance, Pendulum};
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cl-suite-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn golden() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results/suite/quick")
+}
+
+#[test]
+fn the_quick_suite_in_two_shards_merges_to_its_golden_copy() {
+    let tasks = registry();
+    let plan = Plan::new(true);
+    let (d0, d1, out) = (dir("shard0"), dir("shard1"), dir("merged"));
+    for (i, d) in [(1, &d1), (0, &d0)] {
+        output::run_shard(&tasks, &plan, Shard::new(i, 2).unwrap(), d).unwrap();
+    }
+    let report = output::merge(&tasks, &plan, &[d0.clone(), d1.clone()]).unwrap();
+    output::write(&out, &report).unwrap();
+    output::check(&out.join("suite.json"), &golden()).unwrap();
+    // One shard alone is missing cells, and says which.
+    let missing = output::merge(&tasks, &plan, std::slice::from_ref(&d0))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(missing.contains("missing"), "{missing}");
+    for d in [d0, d1, out] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn the_golden_check_names_a_changed_number() {
+    let out = dir("changed");
+    std::fs::create_dir_all(&out).unwrap();
+    let text = std::fs::read_to_string(golden().join("suite.json")).unwrap();
+    let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let cost = &mut value["tasks"][0]["simple"]["mean_test"];
+    *cost = serde_json::json!(cost.as_f64().unwrap() * (1.0 + 1e-6));
+    std::fs::write(out.join("suite.json"), value.to_string()).unwrap();
+    let err = output::check(&out.join("suite.json"), &golden())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("tasks[0].simple.mean_test"), "{err}");
+    std::fs::remove_dir_all(out).unwrap();
+}
+
+#[test]
+fn the_registry_names_distinct_tasks() {
+    let tasks = registry();
+    let mut names: Vec<&str> = tasks.iter().map(|t| t.name()).collect();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), tasks.len());
+}
+
+#[test]
+fn a_stopped_cell_of_either_learning_baseline_resumes_exactly() {
+    let task = Balance::new(Pendulum::standard()).unwrap();
+    assert!(task.problem().num_actions() > 1);
+    let grid = Grid::new(
+        &task,
+        vec![
+            agent("q", |t: &Balance, s| {
+                Ok(Values(TableQ::new(t.problem(), s.learner_seed)?))
+            }),
+            agent("sarsa", |t: &Balance, s| {
+                Ok(Values(TileSarsa::new(t.problem(), s.learner_seed)?))
+            }),
+        ],
+        vec![7],
+        checkpoints(6_000, 3),
+    )
+    .unwrap();
+    let (whole, stopped) = (dir("whole"), dir("stopped"));
+    for cell in grid.cells() {
+        let straight = grid.run_cell(cell.index, &whole, None).unwrap().unwrap();
+        assert_eq!(grid.run_cell(cell.index, &stopped, Some(1)).unwrap(), None);
+        let resumed = grid.run_cell(cell.index, &stopped, None).unwrap().unwrap();
+        assert_eq!(
+            std::fs::read(straight).unwrap(),
+            std::fs::read(resumed).unwrap(),
+            "{}: the resumed cell is the uninterrupted one",
+            cell.agent
+        );
+    }
+    for d in [whole, stopped] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
