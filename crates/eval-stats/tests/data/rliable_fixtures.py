@@ -48,6 +48,63 @@ def curves_input():
     return np.round(base * decay * np.exp(rng.normal(0.0, 0.2, size=(6, 4, 5))), 6)
 
 
+def multitask_input():
+    """Costs of three methods on four tasks (10, 8 and 1 runs: the last a fixed controller), and per task the
+    simple baseline's and the reference's costs; normalised scores are higher-better, 0 simple, 1 reference."""
+    rng = np.random.default_rng(28)
+    simple = np.array([4.0, 1.5, 0.8, 12.0])
+    reference = np.array([0.5, 0.3, 0.1, 2.0])
+    span = simple - reference
+    costs = {}
+    for name, runs, level in [("a", 10, 0.8), ("b", 8, 0.5), ("c", 1, 0.6)]:
+        fraction = level + rng.normal(0.0, 0.3, size=(runs, 4))
+        costs[name] = np.round(simple - fraction * span, 6)
+    # A tie across methods: one run of a scores exactly c's cost on task 2.
+    costs["a"][3, 2] = costs["c"][0, 2]
+    return costs, simple, reference
+
+
+def normalised(costs, simple, reference):
+    return (simple - costs) / (simple - reference)
+
+
+def pair_improvement(x, y):
+    """rliable's probability of improvement of x over y (higher is better) with its interval spread."""
+    point = float(metrics.probability_of_improvement(x, y))
+    ends = []
+    for seed in range(SEEDS):
+        np.random.seed(seed)
+        func = lambda a, b: np.array([metrics.probability_of_improvement(a, b)])
+        _, ci = rly.get_interval_estimates({"x": [x, y]}, func, reps=REPS)
+        ends.append(np.asarray(ci["x"], dtype=float).reshape(2, -1))
+    ends = np.stack(ends)
+    return {"point": point, "interval": {"mean": ends.mean(axis=0).tolist(), "std": ends.std(axis=0, ddof=1).tolist()}}
+
+
+def multitask():
+    costs, simple, reference = multitask_input()
+    scores = {k: normalised(v, simple, reference) for k, v in costs.items()}
+    taus = np.linspace(-0.5, 1.5, 9)
+    methods = []
+    for name, n in scores.items():
+        methods.append({
+            "name": name,
+            "costs": costs[name].tolist(),
+            "normalised": n.tolist(),
+            "iqm": aggregate(metrics.aggregate_iqm, n),
+            "score_distribution": profile(n, taus),
+        })
+    names = list(scores)
+    improvement = {f"{x}>{y}": pair_improvement(scores[x], scores[y]) for x in names for y in names if x != y}
+    return {
+        "simple": simple.tolist(),
+        "reference": reference.tolist(),
+        "taus": taus.tolist(),
+        "methods": methods,
+        "improvement": improvement,
+    }
+
+
 def spread(func, scores):
     """Mean and standard deviation of rliable's percentile interval end points over SEEDS bootstraps."""
     ends = []
@@ -123,6 +180,7 @@ def main():
         "seeds": SEEDS,
         "matrices": fixtures,
         "curves": curve,
+        "multitask": multitask(),
     }
     OUT.write_text(json.dumps(out, indent=1) + "\n")
 

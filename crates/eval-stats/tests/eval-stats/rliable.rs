@@ -185,3 +185,78 @@ fn checkpoint_curve_agrees_with_rliable() {
         check.interval(&what, &estimate.interval, spread(&c["iqm"]["interval"], t));
     }
 }
+
+/// The multi-task statistics on normalised scores (higher is better): the normalisation, the IQM over tasks × runs,
+/// rliable's score distribution and the probability of improvement of each method over each other, with methods of
+/// 10, 8 and 1 runs.
+#[test]
+fn multitask_statistics_agree_with_rliable() {
+    let f = fixtures();
+    let bootstrap = bootstrap(&f);
+    let mt = &f["multitask"];
+    let (simple, reference, taus) = (
+        floats(&mt["simple"]),
+        floats(&mt["reference"]),
+        floats(&mt["taus"]),
+    );
+    let mut methods = Vec::new();
+    for m in mt["methods"].as_array().expect("methods") {
+        let name = m["name"].as_str().expect("a name");
+        let costs = Scores::from_runs(&matrix(&m["costs"])).expect("a valid matrix");
+        let scores = eval_stats::normalise(&costs, &simple, &reference).expect("normalisable");
+        let theirs = Scores::from_runs(&matrix(&m["normalised"])).expect("a valid matrix");
+        let check = Check {
+            name,
+            seeds: f["seeds"].as_f64().expect("seeds"),
+            step: 0.0,
+        };
+        for task in 0..scores.references() {
+            let (ours, theirs) = (
+                scores.reference(task).unwrap(),
+                theirs.reference(task).unwrap(),
+            );
+            for (a, b) in ours.iter().zip(theirs) {
+                check.point("normalised score", *a, *b);
+            }
+        }
+        let iqm = bootstrap.estimate(&scores, Statistic::Iqm).expect("valid");
+        check.point("IQM", iqm.point, m["iqm"]["point"].as_f64().expect("point"));
+        check.interval("IQM", &iqm.interval, spread(&m["iqm"]["interval"], 0));
+        let fraction = Check {
+            step: 1.0 / scores.len() as f64,
+            ..check
+        };
+        let distribution = bootstrap.score_distribution(&scores, &taus).expect("valid");
+        let above = floats(&m["score_distribution"]["point"]);
+        for (k, estimate) in distribution.fractions.iter().enumerate() {
+            let what = format!("score distribution at tau = {}", taus[k]);
+            fraction.point(&what, estimate.point, above[k]);
+            let band = spread(&m["score_distribution"]["interval"], k);
+            fraction.interval(&what, &estimate.interval, band);
+        }
+        methods.push((name.to_string(), scores));
+    }
+    let all: Vec<Scores> = methods.iter().map(|(_, s)| s.clone()).collect();
+    let matrix = bootstrap.improvement_matrix(&all).expect("valid");
+    for (i, (x, xs)) in methods.iter().enumerate() {
+        for (k, (y, ys)) in methods.iter().enumerate() {
+            if i == k {
+                assert_eq!(matrix.matrix[i][k].point, 0.5, "{x} over itself");
+                continue;
+            }
+            let theirs = &mt["improvement"][format!("{x}>{y}")];
+            let ours = matrix.matrix[i][k];
+            assert_eq!(ours, bootstrap.improvement(xs, ys).unwrap());
+            // One step of the statistic: one pair of runs on one task.
+            let step = 1.0 / (xs.runs() * ys.runs() * xs.references()) as f64;
+            let check = Check {
+                name: "probability of improvement",
+                seeds: f["seeds"].as_f64().expect("seeds"),
+                step,
+            };
+            let what = format!("{x} over {y}");
+            check.point(&what, ours.point, theirs["point"].as_f64().expect("point"));
+            check.interval(&what, &ours.interval, spread(&theirs["interval"], 0));
+        }
+    }
+}
