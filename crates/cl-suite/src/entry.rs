@@ -24,7 +24,7 @@ pub struct Fixed<T> {
     pub score: fn(&T, Case) -> Result<f64, BenchError>,
 }
 
-/// A task of the suite: everything the suite needs of it, in one value (one entry of [`crate::registry`]).
+/// A task of the suite: everything the suite needs of it, in one value (one entry of [`crate::registry()`]).
 pub struct Entry<T> {
     /// Its name (a file-name component): the directory of its cells and its row in the tables.
     pub name: &'static str,

@@ -1,4 +1,4 @@
-//! cl-suite: the benchmark suite. On every task of the [`registry`], the task's simple baseline, its model-based
+//! cl-suite: the benchmark suite. On every task of the [`registry()`], the task's simple baseline, its model-based
 //! reference and its other classical controllers (fixed controllers, scored on the task's test cases) beside the
 //! learners: the CL presets, tabular Q-learning where the complete table fits, and SARSA(λ) with tile coding
 //! ([`agents`]), each trained through `cl_experiment::grid` under several master seeds, so that the suite runs by

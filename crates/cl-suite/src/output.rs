@@ -103,7 +103,7 @@ pub const TOLERANCE: f64 = 1e-9;
 /// within [`TOLERANCE`].
 ///
 /// # Errors
-/// [`BenchError::Invalid`] listing the first differences, with the command that blesses a new golden copy.
+/// [`BenchError::Format`] listing the first differences, with the command that blesses a new golden copy.
 pub fn check(produced: &Path, golden: &Path) -> Result<(), BenchError> {
     let golden = golden.join("suite.json");
     let read = |p: &Path| -> Result<Value, BenchError> {
