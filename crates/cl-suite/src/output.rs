@@ -152,6 +152,15 @@ fn compare(at: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
             }
         }
         _ if a == b => {}
-        _ => out.push(format!("{at}: {a} (golden {b})")),
+        _ => out.push(format!("{at}: {} (golden {})", short(a), short(b))),
+    }
+}
+
+/// `value` as JSON, cut to 80 characters (an array or object of another length than the golden one's).
+fn short(value: &Value) -> String {
+    let text = value.to_string();
+    match text.char_indices().nth(80) {
+        Some((cut, _)) => format!("{}…", &text[..cut]),
+        None => text,
     }
 }
