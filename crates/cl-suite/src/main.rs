@@ -88,6 +88,13 @@ fn run(a: Args) -> Result<(), BenchError> {
         Some(s) => Some(s),
         None => Shard::from_slurm(|k| std::env::var(k).ok())?,
     };
+    if shard.is_some_and(|s| s != Shard::ALL) && (a.check || a.bless || !a.merge.is_empty()) {
+        return Err(BenchError::config(
+            "shard",
+            "from SLURM_ARRAY_TASK_ID",
+            "no --check, --bless or --merge in a shard's run: merge the shards in a run of their own",
+        ));
+    }
     if a.merge.is_empty() {
         // A checked or blessed report is computed afresh, never from cells an older build left.
         if a.check || a.bless {
