@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 24] = [
+pub const LIBRARY_CRATES: [&str; 25] = [
     "control-traits",
     "learning-task",
     "bench-base",
@@ -34,6 +34,7 @@ pub const LIBRARY_CRATES: [&str; 24] = [
     "ctrl-computed-torque",
     "task-armload",
     "task-twolink",
+    "cl-suite",
 ];
 
 /// The crates that depend on no other project crate.
@@ -138,6 +139,22 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "ctrl-pid",
             "rl-baselines",
         ],
+        // The benchmark suite: its tasks, the harness that trains and reports them, the statistics across tasks,
+        // the learning baselines it runs on every task and the LQR of a task's reference.
+        "cl-suite" => &[
+            "bench-base",
+            "learning-task",
+            "control-traits",
+            "cl-core",
+            "arm-task",
+            "cl-experiment",
+            "cl-report",
+            "eval-stats",
+            "rl-baselines",
+            "ctrl-lqr",
+            "task-swingup",
+            "task-pendulum",
+        ],
         // The command: the only crate with `clap`, `indicatif` and `signal-hook`.
         "cl-bench" => &[
             "bench-base",
@@ -174,7 +191,7 @@ pub const CONFINED_DEPENDENCIES: [(&str, &str); 4] = [
 ];
 
 /// The harness crates: their source files stay within [`MAX_FILE_LINES`] lines (the code map stays readable).
-pub const HARNESS_CRATES: [&str; 10] = [
+pub const HARNESS_CRATES: [&str; 11] = [
     "learning-task",
     "bench-base",
     "arm-task",
@@ -185,6 +202,7 @@ pub const HARNESS_CRATES: [&str; 10] = [
     "task-swingup",
     "task-armload",
     "task-twolink",
+    "cl-suite",
 ];
 
 /// The most lines a source file of a harness crate may have.
