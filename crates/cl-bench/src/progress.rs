@@ -13,7 +13,6 @@ use std::sync::Mutex;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use arm_task::error::BenchError;
-use cl_experiment::checkpoint::RunState;
 use cl_experiment::protocol::{Events, RunResult, RunStore, Saved};
 use cl_experiment::report::{Checkpoint, FailedRun};
 use cl_experiment::run_files::RunFiles;
@@ -122,7 +121,7 @@ impl Events for Progress {
             s.wall_seconds,
             s.mse,
             self.ratio(s.mse),
-            s.rules_total
+            s.census.rules_total
         );
         self.run_line(config, s.run, text);
     }
@@ -133,7 +132,7 @@ impl Events for Progress {
             "kept from an earlier invocation: MSE {:.3e}{}, {} rules",
             s.mse,
             self.ratio(s.mse),
-            s.rules_total
+            s.census.rules_total
         );
         self.run_line(config, s.run, text);
     }
@@ -147,18 +146,18 @@ impl Events for Progress {
 /// The run files of [`Progress::new`]'s directory.
 impl RunStore for Progress {
     fn save_result(&self, config: &str, result: &RunResult) -> Result<(), BenchError> {
-        self.files.save_result(config, result)
+        RunStore::<RunResult>::save_result(&self.files, config, result)
     }
 
-    fn save_state(&self, state: &RunState) -> Result<(), BenchError> {
-        self.files.save_state(state)
+    fn save_state(&self, config: &str, run: usize, text: &str) -> Result<(), BenchError> {
+        RunStore::<RunResult>::save_state(&self.files, config, run, text)
     }
 
     fn save_failure(&self, config: &str, failure: &FailedRun) {
-        self.files.save_failure(config, failure);
+        RunStore::<RunResult>::save_failure(&self.files, config, failure);
     }
 
     fn saved(&self, config: &str, run: usize) -> Result<Option<Saved>, BenchError> {
-        self.files.saved(config, run)
+        RunStore::<RunResult>::saved(&self.files, config, run)
     }
 }

@@ -34,10 +34,17 @@ pub trait Resumable<T: ?Sized>: Sized {
 /// The saved state of a [`ClAgent`]: the learner (`cl-core`'s rule file) and its generator.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ClAgentState {
-    /// The learner.
+    /// The learner (`cl-core`'s rule file, checksummed and checked on the way in).
+    #[serde(deserialize_with = "learner_field")]
     pub learner: Learner,
     /// The learner's generator.
     pub rng: BenchRng,
+}
+
+/// The learner of a saved agent, with the member named in the error of a rule file that does not load.
+fn learner_field<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Learner, D::Error> {
+    Learner::deserialize(deserializer)
+        .map_err(|e| serde::de::Error::custom(format!("the agent's learner: {e}")))
 }
 
 /// Two states are equal when their generators are and their learners write the same rule file.

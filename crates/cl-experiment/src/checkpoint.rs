@@ -1,53 +1,57 @@
-//! Checkpoints of training runs: everything a run needs to continue bit for bit where it stopped.
+//! Checkpoints of the protocol's training runs: everything a run needs to continue bit for bit where it stopped.
 //!
 //! A checkpoint is a versioned JSON file, `<out>/runs/<config>-<k>.checkpoint.json`, written atomically every
-//! `--checkpoint-every` iterations.
-//! It holds the learner (`cl-core`'s rule file), the state of every generator (the learner's and the training
-//! reference stream's, as the four words of `Xoshiro256PlusPlus`), the arm's state, the integral of the position error,
-//! the detector values of the current situation, the iteration count, the reward curve so far and the evaluations so far.
-//! The task and the protocol it was written for are stored too, so a checkpoint is never continued under another configuration.
+//! `--checkpoint-every` iterations. It holds the protocol's record of the run (its name, index, seeds and protocol,
+//! the reward windows so far, the evaluations so far, the time spent) around the training run itself in
+//! [`crate::run_file`]'s format (`training`: the task's identity, the iterations done, the task's episode and the
+//! agent): the one saved-run format of the harness, for the protocol, a grid's running cells and a user's run alike.
+//! For CL on the arm the episode is the arm's state, the integral of the position error, the training reference stream
+//! with its generator and the current detector values, and the agent is `cl-core`'s rule file with the learner's
+//! generator.
 //! The file is sealed ([`arm_task::checksum`]): a CRC-32 of its content is its first member, so a changed bit is refused.
-//! On load every value that bounds what follows is checked (the iteration count, the reward curve, the evaluations,
-//! the reference stream's current segment), so a hand-edited file gives an error rather than a hang.
+//! On load every value that bounds what follows is checked (the iteration count, the reward curve, the evaluations;
+//! the task checks its episode, the reference stream's current segment for the arm), so a hand-edited file gives an
+//! error rather than a hang, and a checkpoint is never continued under another configuration.
 //!
 //! ```text
 //! {
-//!   "checksum": "crc32:…", "format": "cl-bench/checkpoint", "version": 2,
-//!   "config": "cl", "run": 0, "seeds": {...}, "protocol": {...}, "task": {...},
-//!   "done": 5000, "arm": {"theta": ..., "omega": ...}, "integral": ..., "values": [...],
-//!   "stream": {...}, "learner_rng": {"s": [...]}, "window_sum": ..., "window_n": ...,
-//!   "reward_curve": [...], "checkpoints": [...], "wall_seconds": ..., "learner": { ...rule file... }
+//!   "checksum": "crc32:…", "format": "cl-bench/checkpoint", "version": 3,
+//!   "config": "cl", "run": 0, "seeds": {...}, "protocol": {...},
+//!   "window_sum": ..., "window_n": ..., "reward_curve": [...], "checkpoints": [...], "wall_seconds": ...,
+//!   "training": {"format": "cl-bench/agent-checkpoint", "version": 2, "task": {...}, "done": 5000,
+//!                "episode": {...}, "agent": {...}}
 //! }
 //! ```
 
 use std::path::{Path, PathBuf};
 
-use cl_core::{Learner, LearnerConfig};
-use plant_dcmotor::ArmState;
+use learning_task::Run;
 use serde::{Deserialize, Serialize};
 
+use crate::agent_state::Resumable;
+use crate::protocol::{AgentSpec, ProtocolTask};
 use crate::report::Checkpoint;
+use crate::run_file::{self, ResumableTask, SavedRun};
 use arm_task::checksum::{SealError, seal, unseal};
-use arm_task::config::{ProtocolConfig, TaskConfig};
-use arm_task::error::BenchError;
-use arm_task::reference::ReferenceStream;
-use arm_task::rng::{BenchRng, RunSeeds, run_seeds};
-use arm_task::task::Task;
+use arm_task::config::ProtocolConfig;
+use arm_task::error::{BenchError, chain};
+use arm_task::rng::{RunSeeds, run_seeds};
 
 /// The `format` field of a checkpoint file.
 pub const CHECKPOINT_FORMAT: &str = "cl-bench/checkpoint";
 /// The checkpoint version written by this build.
-pub const CHECKPOINT_VERSION: u64 = 2;
+pub const CHECKPOINT_VERSION: u64 = 3;
 
-/// The saved state of one training run after `done` iterations.
+/// The saved state of one training run of the protocol after `training.done` iterations; `S` is the training run's
+/// saved form ([`SavedRun`]).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RunState {
+pub struct RunState<S> {
     /// Always [`CHECKPOINT_FORMAT`].
     pub format: String,
     /// Always [`CHECKPOINT_VERSION`] when written by this build.
     pub version: u64,
-    /// The learner configuration's name (`cl`, `cl_paper`, or the `train` name).
+    /// The agent configuration's name (`cl`, `cl_paper`, or the `train` name).
     pub config: String,
     /// The run's index (0-based).
     pub run: usize,
@@ -55,20 +59,6 @@ pub struct RunState {
     pub seeds: RunSeeds,
     /// The protocol the run belongs to.
     pub protocol: ProtocolConfig,
-    /// The task the run trains on.
-    pub task: TaskConfig,
-    /// Iterations done.
-    pub done: u64,
-    /// The arm's state after `done` iterations.
-    pub arm: ArmState,
-    /// The integral of the position error, rad·s.
-    pub integral: f64,
-    /// The detector values of the current situation.
-    pub values: Vec<f64>,
-    /// The training reference stream with its generator.
-    pub stream: ReferenceStream,
-    /// The learner's generator.
-    pub learner_rng: BenchRng,
     /// Sum of the rewards of the current, unfinished reward window.
     pub window_sum: f64,
     /// Iterations in the current reward window.
@@ -79,36 +69,40 @@ pub struct RunState {
     pub checkpoints: Vec<Checkpoint>,
     /// Wall-clock time spent so far, s (a timing field).
     pub wall_seconds: f64,
-    /// The learner, stored as `cl-core`'s rule file (checksummed and checked on the way in).
-    #[serde(deserialize_with = "learner_field")]
-    pub learner: Learner,
+    /// The training run ([`crate::run_file`]'s format).
+    pub training: S,
 }
 
-/// The learner of a checkpoint, with the member named in the error of a rule file that does not load.
-fn learner_field<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Learner, D::Error> {
-    Learner::deserialize(deserializer)
-        .map_err(|e| serde::de::Error::custom(format!("the checkpoint's learner: {e}")))
-}
+/// The checkpoint of a run of `S`'s agent on `T`.
+pub type RunStateOf<T, S> = RunState<SavedRun<T, <S as AgentSpec<T>>::Agent>>;
 
 /// The file of run `run` of configuration `config` in `runs_dir`.
 pub fn checkpoint_path(runs_dir: &Path, config: &str, run: usize) -> PathBuf {
     runs_dir.join(format!("{config}-{run}.checkpoint.json"))
 }
 
-/// One run and its configuration: what [`crate::protocol::train_run`] runs, and what a checkpoint must match to be continued.
-#[derive(Clone, Copy, Debug)]
-pub struct Expected<'a> {
+/// One run and its configuration: what the protocol runs, and what a checkpoint must match to be continued.
+#[derive(Debug)]
+pub struct Expected<'a, T, S> {
     /// The task.
-    pub task: &'a Task,
-    /// The learner configuration's name.
+    pub task: &'a T,
+    /// The agent configuration's name.
     pub config: &'a str,
-    /// The learner configuration.
-    pub learner: &'a LearnerConfig,
+    /// The agent configuration (CL: a `LearnerConfig`).
+    pub agent: &'a S,
     /// The protocol.
     pub protocol: &'a ProtocolConfig,
     /// The run's index.
     pub run: usize,
 }
+
+impl<T, S> Clone for Expected<'_, T, S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<T, S> Copy for Expected<'_, T, S> {}
 
 #[derive(Deserialize)]
 struct Header {
@@ -116,7 +110,7 @@ struct Header {
     version: Option<u64>,
 }
 
-impl RunState {
+impl<S: Serialize> RunState<S> {
     /// The checkpoint as compact, sealed JSON with a final newline (pretty printing tripled the cost of a checkpoint).
     ///
     /// # Errors
@@ -126,16 +120,26 @@ impl RunState {
             .map_err(|e| BenchError::format(path, "cannot serialize the checkpoint", e))?;
         Ok(seal(&text))
     }
+}
 
+impl<I: PartialEq, E, A> RunState<run_file::RunFile<I, E, A>> {
     /// Parses a checkpoint read from `path` and checks it against the run it is to continue.
     ///
-    /// Returns the state with its learner, ready for [`resume_run`](crate::protocol::resume_run).
+    /// Returns the state, ready for [`RunState::restore`].
     ///
     /// # Errors
     /// [`BenchError::Format`] naming `path` for a file that is not JSON, truncated, of another format or version,
     /// without its checksum or with a checksum that does not match, inconsistent,
     /// or written for another run, configuration, protocol or task.
-    pub fn parse(text: &str, path: &Path, expected: &Expected<'_>) -> Result<Self, BenchError> {
+    pub fn parse<T, S>(
+        text: &str,
+        path: &Path,
+        expected: &Expected<'_, T, S>,
+    ) -> Result<Self, BenchError>
+    where
+        T: ResumableTask<Identity = I>,
+        Self: serde::de::DeserializeOwned,
+    {
         let err = |message: String| BenchError::invalid(path, message);
         let unsealed = unseal(text);
         if let Err(e @ SealError::Mismatch { .. }) = &unsealed {
@@ -171,29 +175,20 @@ impl RunState {
         let state: Self = serde_json::from_str(text)
             .map_err(|e| BenchError::format(path, "invalid checkpoint", e))?;
         state.check(expected).map_err(err)?;
-        let learner = &state.learner;
-        if learner.problem() != expected.task.problem() {
-            return Err(err(
-                "the checkpoint's learner was built for another problem (detectors or actions differ)".into(),
-            ));
-        }
-        if learner.config() != expected.learner {
-            return Err(err(format!(
-                "the checkpoint's learner has another configuration than `{}`",
-                expected.config
-            )));
-        }
         Ok(state)
     }
 
-    fn check(&self, e: &Expected<'_>) -> Result<(), String> {
+    fn check<T, S>(&self, e: &Expected<'_, T, S>) -> Result<(), String>
+    where
+        T: ResumableTask<Identity = I>,
+    {
         if self.config != e.config || self.run != e.run {
             return Err(format!(
                 "written for {} run {}, not {} run {}",
                 self.config, self.run, e.config, e.run
             ));
         }
-        if &self.task != e.task.config() {
+        if self.training.task != e.task.identity() {
             return Err("written for another task configuration (the task differs)".into());
         }
         if &self.protocol != e.protocol {
@@ -201,59 +196,38 @@ impl RunState {
                 "written for another protocol (runs, iterations, periods or seed differ)".into(),
             );
         }
-        let c = e.task.config();
-        if self.stream.config() != c.training_reference.as_ref().unwrap_or(&c.reference) {
-            return Err(
-                "its reference stream draws from another distribution than the task's".into(),
-            );
-        }
         if self.seeds != run_seeds(e.protocol.seed, e.run) {
             return Err("its seeds are not the run's seeds".into());
         }
-        self.check_progress(e)
+        self.check_progress()
     }
 
     /// Checks that the saved progress is consistent, so that continuing it neither fails nor hangs.
-    fn check_progress(&self, e: &Expected<'_>) -> Result<(), String> {
+    fn check_progress(&self) -> Result<(), String> {
         let p = &self.protocol;
-        if self.done == 0 || self.done >= p.iterations {
+        let done = self.training.done;
+        if done == 0 || done >= p.iterations {
             return Err(format!(
-                "done = {} is not in 1..{} (protocol.iterations)",
-                self.done, p.iterations
+                "done = {done} is not in 1..{} (protocol.iterations)",
+                p.iterations
             ));
         }
-        if self.values.len() != e.task.config().detectors.len() {
-            return Err(format!(
-                "{} detector values, the task has {} detectors",
-                self.values.len(),
-                e.task.config().detectors.len()
-            ));
-        }
-        let finite = [
-            self.arm.theta,
-            self.arm.omega,
-            self.integral,
-            self.window_sum,
-            self.wall_seconds,
-        ]
-        .into_iter()
-        .chain(self.values.iter().copied())
-        .chain(self.reward_curve.iter().copied())
-        .all(f64::is_finite);
+        let finite = [self.window_sum, self.wall_seconds]
+            .into_iter()
+            .chain(self.reward_curve.iter().copied())
+            .all(f64::is_finite);
         if !finite {
             return Err("a non-finite number in the saved state".into());
         }
-        let windows = self.done / p.reward_window;
-        if self.window_n != self.done % p.reward_window || self.reward_curve.len() as u64 != windows
-        {
+        let windows = done / p.reward_window;
+        if self.window_n != done % p.reward_window || self.reward_curve.len() as u64 != windows {
             return Err(format!(
-                "the reward curve ({} windows, {} in the open one) does not match done = {}",
+                "the reward curve ({} windows, {} in the open one) does not match done = {done}",
                 self.reward_curve.len(),
                 self.window_n,
-                self.done
             ));
         }
-        let evals = self.done / p.checkpoint_every;
+        let evals = done / p.checkpoint_every;
         let consistent = self.checkpoints.len() as u64 == evals
             && self
                 .checkpoints
@@ -262,16 +236,86 @@ impl RunState {
                 .all(|(i, c)| c.iteration == (i as u64 + 1) * p.checkpoint_every);
         if !consistent {
             return Err(format!(
-                "the evaluations ({}) do not match done = {} and protocol.checkpoint_every = {}",
+                "the evaluations ({}) do not match done = {done} and protocol.checkpoint_every = {}",
                 self.checkpoints.len(),
-                self.done,
                 p.checkpoint_every
             ));
         }
-        // The training loop last asked the stream for the time of iteration `done`, computed the same way.
-        self.stream
-            .check_resumable(self.done as f64 * e.task.config().control_period)
-            .map_err(|m| format!("its reference stream: {m}"))?;
         Ok(())
+    }
+}
+
+/// A checkpoint's record of the protocol, and the training run it holds, restored.
+pub struct Restored<'t, T: ProtocolTask, S: AgentSpec<T>> {
+    /// The checkpoint without its training run (`training` is `()`).
+    pub record: RunState<()>,
+    /// The training run, continued from where it stopped.
+    pub run: Run<'t, T, S::Agent>,
+}
+
+impl<I, E, G> RunState<run_file::RunFile<I, E, G>> {
+    /// The training run of this (checked) checkpoint, read from `path`, restored on `expected`'s task: the task's
+    /// episode ([`ResumableTask::restore_episode`]), the agent ([`crate::agent_state::Resumable::restore`]) held to
+    /// `expected`'s configuration.
+    ///
+    /// # Errors
+    /// [`BenchError::Format`] naming `path` for an episode or an agent that does not fit the run.
+    pub fn restore<'t, T, S>(
+        self,
+        path: &Path,
+        expected: &Expected<'t, T, S>,
+    ) -> Result<Restored<'t, T, S>, BenchError>
+    where
+        T: ProtocolTask<Identity = I, Saved = E>,
+        S: AgentSpec<T>,
+        S::Agent: Resumable<T, State = G>,
+    {
+        let (record, training) = self.split();
+        let run = run_file::resume(expected.task, training).map_err(|e| {
+            BenchError::invalid(
+                path,
+                format!("the checkpoint's run does not fit this run: {}", chain(&e)),
+            )
+        })?;
+        expected
+            .agent
+            .check_restored(run.agent())
+            .map_err(|m| BenchError::invalid(path, format!("{m} than `{}`", expected.config)))?;
+        Ok(Restored { record, run })
+    }
+}
+
+impl<S> RunState<S> {
+    /// The record without the training run, and the training run.
+    pub fn split(self) -> (RunState<()>, S) {
+        let RunState {
+            format,
+            version,
+            config,
+            run,
+            seeds,
+            protocol,
+            window_sum,
+            window_n,
+            reward_curve,
+            checkpoints,
+            wall_seconds,
+            training,
+        } = self;
+        let record = RunState {
+            format,
+            version,
+            config,
+            run,
+            seeds,
+            protocol,
+            window_sum,
+            window_n,
+            reward_curve,
+            checkpoints,
+            wall_seconds,
+            training: (),
+        };
+        (record, training)
     }
 }

@@ -78,10 +78,12 @@ mod tests {
                 learner_seed: 3,
             },
             mse: 1.0,
-            rules_total: 0,
-            rules_by_detectors: BTreeMap::new(),
-            rules_by_order: BTreeMap::new(),
-            counters: Counters::default(),
+            census: crate::report::ClCensus {
+                rules_total: 0,
+                rules_by_detectors: BTreeMap::new(),
+                rules_by_order: BTreeMap::new(),
+                counters: Counters::default(),
+            },
             checkpoints: mses
                 .iter()
                 .enumerate()

@@ -74,23 +74,16 @@ pub use arm_task::pid_baseline::{PidReport, PidTuningRecord};
 pub struct Checkpoint {
     /// Training iterations done when the evaluation ran.
     pub iteration: u64,
-    /// MSE of the greedy policy over the evaluation reference, rad².
+    /// The task's score (the arm: the MSE, rad²) of the greedy policy on the fixed case.
     pub mse: f64,
-    /// Number of rules at that point.
+    /// The agent's size at that point ([`crate::protocol::ProtocolAgent::size`]; CL: its rules).
     pub rules_total: usize,
 }
 
-/// The result of one training run, as kept in the report.
+/// What the report keeps of the CL learner at the end of a run: its rule census and its counters (the
+/// [`crate::protocol::ProtocolAgent::Census`] of the CL agent).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunSummary {
-    /// Index of the run (0-based).
-    pub run: usize,
-    /// The run's seed, derived from the master seed.
-    pub seed: u64,
-    /// The seeds of the run's reference stream and learner generator.
-    pub seeds: RunSeeds,
-    /// MSE of the greedy policy over the evaluation reference after the last iteration, rad².
-    pub mse: f64,
+pub struct ClCensus {
     /// Number of rules at the end.
     pub rules_total: usize,
     /// Number of rules by detector combination (names joined with `+`) at the end.
@@ -99,12 +92,29 @@ pub struct RunSummary {
     pub rules_by_order: BTreeMap<String, usize>,
     /// The learner's counters at the end (generations, eliminations, ...).
     pub counters: Counters,
+}
+
+/// The result of one training run, as kept in the report: its scores, and the agent's census `C` (CL's:
+/// [`ClCensus`]) in the same object.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary<C = ClCensus> {
+    /// Index of the run (0-based).
+    pub run: usize,
+    /// The run's seed, derived from the master seed.
+    pub seed: u64,
+    /// The seeds of the run's reference stream and learner generator.
+    pub seeds: RunSeeds,
+    /// The task's score (the arm: the MSE, rad²) of the greedy policy on the fixed case after the last iteration.
+    pub mse: f64,
+    /// What the agent reports of itself at the end (CL: its rules and counters), its members beside these.
+    #[serde(flatten)]
+    pub census: C,
     /// Evaluations during training, the last one at the final iteration.
     pub checkpoints: Vec<Checkpoint>,
-    /// MSE of the final greedy policy on each reference of the tuning set, in seed order, rad².
+    /// The final greedy policy's score on each case of the tuning set, in seed order (the arm: MSE, rad²).
     #[serde(default)]
     pub tuning_mse: Vec<f64>,
-    /// MSE of the final greedy policy on each reference of the test set, in seed order, rad².
+    /// The final greedy policy's score on each case of the test set, in seed order (the arm: MSE, rad²).
     #[serde(default)]
     pub test_mse: Vec<f64>,
     /// Mean reward per iteration in consecutive windows of training (Figure 3).
@@ -216,9 +226,13 @@ impl LearnerReport {
             .collect();
         let last3_mean = Spread::of(&last3).map_or(nan, |s| s.mean);
         let n = runs.len().max(1) as f64;
-        let by_det = mean_rules_by(&runs, |r| &r.rules_by_detectors);
-        let by_order = mean_rules_by(&runs, |r| &r.rules_by_order);
-        let rules_mean = runs.iter().map(|r| r.rules_total as f64).sum::<f64>() / n;
+        let by_det = mean_rules_by(&runs, |r| &r.census.rules_by_detectors);
+        let by_order = mean_rules_by(&runs, |r| &r.census.rules_by_order);
+        let rules_mean = runs
+            .iter()
+            .map(|r| r.census.rules_total as f64)
+            .sum::<f64>()
+            / n;
         let checkpoints = checkpoint_summaries(&runs);
         let acceptable_iteration = acceptable_iteration(&checkpoints, acceptable_factor * pid_mse);
         let reward_curve = reward_curve_spread(&runs);

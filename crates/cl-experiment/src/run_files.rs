@@ -11,8 +11,8 @@
 
 use std::path::PathBuf;
 
-use crate::checkpoint::{RunState, checkpoint_path};
-use crate::protocol::{Events, RunResult, RunStore, Saved};
+use crate::checkpoint::checkpoint_path;
+use crate::protocol::{Events, RunResult, RunStore, Saved, Scored};
 use crate::report::FailedRun;
 use arm_task::checksum::{seal, unseal};
 use arm_task::error::BenchError;
@@ -37,10 +37,15 @@ impl RunFiles {
 }
 
 /// Run files show nothing: alone, they observe a protocol silently.
-impl Events for RunFiles {}
+impl<R> Events<R> for RunFiles {}
 
-impl RunStore for RunFiles {
-    fn save_result(&self, config: &str, result: &RunResult) -> Result<(), BenchError> {
+impl<E, C, L> RunStore<RunResult<E, C, L>> for RunFiles
+where
+    E: Scored + Sync,
+    C: serde::Serialize + serde::de::DeserializeOwned + Sync,
+    L: serde::Serialize + serde::de::DeserializeOwned + Sync,
+{
+    fn save_result(&self, config: &str, result: &RunResult<E, C, L>) -> Result<(), BenchError> {
         let Some(dir) = &self.dir else {
             return Ok(());
         };
@@ -68,10 +73,9 @@ impl RunStore for RunFiles {
         Ok(())
     }
 
-    fn save_state(&self, state: &RunState) -> Result<(), BenchError> {
+    fn save_state(&self, config: &str, run: usize, text: &str) -> Result<(), BenchError> {
         if let Some(dir) = &self.dir {
-            let path = checkpoint_path(dir, &state.config, state.run);
-            write_atomic(&path, state.to_json(&path)?.as_bytes())?;
+            write_atomic(&checkpoint_path(dir, config, run), text.as_bytes())?;
         }
         Ok(())
     }
@@ -82,7 +86,11 @@ impl RunStore for RunFiles {
         }
     }
 
-    fn saved(&self, config: &str, run: usize) -> Result<Option<Saved>, BenchError> {
+    fn saved(
+        &self,
+        config: &str,
+        run: usize,
+    ) -> Result<Option<Saved<RunResult<E, C, L>>>, BenchError> {
         let Some(dir) = &self.dir else {
             return Ok(None);
         };
@@ -96,7 +104,7 @@ impl RunStore for RunFiles {
                     e,
                 )
             })?;
-            let mut result: RunResult = serde_json::from_str(&text).map_err(|e| {
+            let mut result: RunResult<E, C, L> = serde_json::from_str(&text).map_err(|e| {
                 BenchError::format(&finished, "not a run result (corrupt or truncated)", e)
             })?;
             check_figures(&finished, &result)?;
@@ -115,13 +123,19 @@ impl RunStore for RunFiles {
     }
 }
 
-/// Refuses a kept result with an MSE no run gives (negative: JSON holds no non-finite number), naming the file and the
-/// field: the seal guards against corruption, and this against an edited file sealed again.
-fn check_figures(path: &std::path::Path, r: &RunResult) -> Result<(), BenchError> {
+/// Refuses a kept result with a score no run gives (an MSE: negative; JSON holds no non-finite number), naming the
+/// file and the field: the seal guards against corruption, and this against an edited file sealed again.
+fn check_figures<E: Scored, C, L>(
+    path: &std::path::Path,
+    r: &RunResult<E, C, L>,
+) -> Result<(), BenchError> {
     let s = &r.summary;
-    let named = [("summary.mse", s.mse), ("evaluation.mse", r.evaluation.mse)]
-        .into_iter()
-        .map(|(f, v)| (f.to_string(), v));
+    let named = [
+        ("summary.mse", s.mse),
+        ("evaluation.mse", r.evaluation.score()),
+    ]
+    .into_iter()
+    .map(|(f, v)| (f.to_string(), v));
     let sets = [("tuning_mse", &s.tuning_mse), ("test_mse", &s.test_mse)]
         .into_iter()
         .flat_map(|(set, values)| {

@@ -178,7 +178,7 @@ fn run_cell(
                 mse: r.summary.mse,
                 tuning_mse: r.summary.tuning_mse.clone(),
                 test_mse: r.summary.test_mse.clone(),
-                rules_total: r.summary.rules_total,
+                rules_total: r.summary.census.rules_total,
             })
             .collect(),
         failed: outcome.failed,

@@ -1,79 +1,105 @@
-//! The protocol: independent training runs of one learner configuration, evaluated at checkpoints, in parallel.
+//! The protocol: independent training runs of one agent configuration on one task, evaluated at checkpoints, in
+//! parallel.
 //!
-//! Each run is one endless episode: the arm starts at rest on the reference's start angle with the integral at 0,
-//! the training reference is an endless random stream, and the arm is never reset (wrapping the position error makes full turns harmless).
-//! Every `checkpoint_every` iterations, and after the last, the greedy policy is evaluated on the fixed reference from a fresh start;
-//! the evaluation leaves the training episode untouched.
+//! Each run is the one training loop ([`learning_task::Run`]) of the agent the configuration makes ([`AgentSpec`])
+//! on a [`ProtocolTask`]; the protocol adds its segments around the loop: every `checkpoint_every` iterations, and
+//! after the last, the greedy policy is evaluated on the task's fixed case (after the last also on the tuning and
+//! test sets), the rewards are averaged in windows, and the run's state is saved when asked, in
+//! [`crate::run_file`]'s format inside the checkpoint ([`crate::checkpoint`]). The evaluations leave the training
+//! episode untouched. What a run's summary reports of the agent (CL: its rule census) and the agent's kept file (CL:
+//! its rule file) are the agent's ([`ProtocolAgent`]). For the reproduction, the task is the arm's (one endless
+//! episode on an endless random reference) and the agent CL (a `LearnerConfig` is its [`AgentSpec`]).
 //!
 //! Runs execute in parallel with `rayon`; each run's randomness comes only from its own seeds ([`run_seeds`]),
 //! and results are collected in run order, so the outcome does not depend on the number of threads.
 
+mod agent;
 mod observe;
 mod run;
 
-pub use observe::{
-    ArmPlant, CheckpointInterval, Events, Observer, RunOptions, RunPlants, RunResult, RunStore,
-    Saved, Silent, TaskArm,
+pub use agent::{
+    AgentSpec, PeriodFn, ProtocolAgent, ProtocolTask, RunPeriods, Scored, TaskPeriods,
 };
-use run::{resume_on, run_from};
+pub use observe::{
+    CheckpointInterval, Events, Observer, RunOptions, RunResult, RunStore, Saved, Silent,
+};
+use run::run_from;
 pub use run::{resume_run, train_run};
 
-use cl_core::LearnerConfig;
+use learning_task::{LearningTask, SetName, TaskAgent};
 use rayon::prelude::*;
 
-use crate::checkpoint::{Expected, RunState};
+use crate::checkpoint::{Expected, RunStateOf};
 use crate::report::{FailedRun, RunSummary};
 use arm_task::config::ProtocolConfig;
 use arm_task::error::{BenchError, chain};
-use arm_task::reference::SetName;
 use arm_task::rng::{RunSeeds, run_seeds};
-use arm_task::task::Task;
 
-/// The outcome of one configuration's protocol.
+/// The result of a run of `S`'s agent on `T`.
+pub type ResultOf<T, S> = RunResult<
+    <T as LearningTask>::Evaluation,
+    <<S as AgentSpec<T>>::Agent as ProtocolAgent<T>>::Census,
+    <S as AgentSpec<T>>::Config,
+>;
+
+/// The outcome of one configuration's protocol; `R` is a run's result (CL's on the arm by default).
 #[derive(Clone, Debug)]
-pub struct ProtocolOutcome {
+pub struct ProtocolOutcome<R = RunResult> {
     /// The finished runs, in run order.
-    pub runs: Vec<RunResult>,
+    pub runs: Vec<R>,
     /// The failed runs, in run order.
     pub failed: Vec<FailedRun>,
     /// The runs stopped by [`RunOptions::stop_after`] (their checkpoints are saved), in run order.
     pub stopped: Vec<usize>,
 }
 
-/// Runs `protocol.runs` independent training runs of `learner` on `task`, in parallel, in the current rayon pool.
+/// Runs `protocol.runs` independent training runs of the agent `agent` configures (CL: a `LearnerConfig`) on
+/// `task`, in parallel, in the current rayon pool.
 ///
 /// A run that diverges stops with a [`FailedRun`] naming the iteration and the state; the other runs go on.
-pub fn run_protocol(
-    task: &Task,
+pub fn run_protocol<T, S>(
+    task: &T,
     name: &str,
-    learner: &LearnerConfig,
+    agent: &S,
     protocol: &ProtocolConfig,
     options: RunOptions,
-    observer: &dyn Observer,
-) -> ProtocolOutcome {
-    run_protocol_on(task, name, learner, protocol, options, observer, &TaskArm)
+    observer: &dyn Observer<ResultOf<T, S>>,
+) -> ProtocolOutcome<ResultOf<T, S>>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
+    run_protocol_on(task, name, agent, protocol, options, observer, &TaskPeriods)
 }
 
-/// As [`run_protocol`], each run training on the arm `plants` chooses for it.
-pub fn run_protocol_on(
-    task: &Task,
+/// As [`run_protocol`], each run stepping the periods `plants` chooses for it.
+pub fn run_protocol_on<T, S>(
+    task: &T,
     name: &str,
-    learner: &LearnerConfig,
+    agent: &S,
     protocol: &ProtocolConfig,
     options: RunOptions,
-    observer: &dyn Observer,
-    plants: &dyn RunPlants,
-) -> ProtocolOutcome {
+    observer: &dyn Observer<ResultOf<T, S>>,
+    plants: &dyn RunPeriods<T>,
+) -> ProtocolOutcome<ResultOf<T, S>>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
     let runs = Runs {
         task,
         name,
-        learner,
+        agent,
         protocol,
         options,
         observer,
         plants,
     };
-    let results: Vec<Result<RunResult, Option<FailedRun>>> = (0..protocol.runs)
+    let results: Vec<Result<ResultOf<T, S>, Option<FailedRun>>> = (0..protocol.runs)
         .into_par_iter()
         .map(|k| runs.run(k))
         .collect();
@@ -93,24 +119,30 @@ pub fn run_protocol_on(
 }
 
 /// The runs of one configuration's protocol: what each run needs.
-struct Runs<'a> {
-    task: &'a Task,
+struct Runs<'a, T: ProtocolTask, S: AgentSpec<T>> {
+    task: &'a T,
     name: &'a str,
-    learner: &'a LearnerConfig,
+    agent: &'a S,
     protocol: &'a ProtocolConfig,
     options: RunOptions,
-    observer: &'a dyn Observer,
-    plants: &'a dyn RunPlants,
+    observer: &'a dyn Observer<ResultOf<T, S>>,
+    plants: &'a dyn RunPeriods<T>,
 }
 
-impl Runs<'_> {
+impl<T, S> Runs<'_, T, S>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
     /// Run `k`: kept, continued or trained from the start, stored, and reported to the observer;
     /// `Err(None)` when stopped by [`RunOptions::stop_after`].
-    fn run(&self, k: usize) -> Result<RunResult, Option<FailedRun>> {
+    fn run(&self, k: usize) -> Result<ResultOf<T, S>, Option<FailedRun>> {
         let Runs {
             task,
             name,
-            learner,
+            agent,
             protocol,
             options,
             observer,
@@ -139,7 +171,7 @@ impl Runs<'_> {
         let run = Expected {
             task,
             config: name,
-            learner,
+            agent,
             protocol,
             run: k,
         };
@@ -155,8 +187,11 @@ impl Runs<'_> {
                 observer.kept(name, &kept);
                 return Ok(kept);
             }
-            Some(Saved::Checkpoint { path, text }) => RunState::parse(&text, &path, &run)
-                .and_then(|state| resume_on(task, learner, state, options, observer, plants)),
+            Some(Saved::Checkpoint { path, text }) => RunStateOf::<T, S>::parse(&text, &path, &run)
+                .and_then(|state| state.restore(&path, &run))
+                .and_then(|restored| {
+                    run_from(&run, seeds, options, observer, Some(restored), plants)
+                }),
             Some(Saved::Finished(_)) | None => {
                 run_from(&run, seeds, options, observer, None, plants)
             }
@@ -177,16 +212,24 @@ impl Runs<'_> {
     }
 }
 
-/// Whether `summary` holds one final MSE per reference of the task's tuning and test sets.
-fn has_set_evaluations(task: &Task, summary: &RunSummary) -> bool {
-    summary.tuning_mse.len() == task.set(SetName::Tuning).len()
-        && summary.test_mse.len() == task.set(SetName::Test).len()
+/// Whether `summary` holds one final score per case of the task's tuning and test sets.
+fn has_set_evaluations<T: LearningTask, C>(task: &T, summary: &RunSummary<C>) -> bool {
+    summary.tuning_mse.len() == task.cases(SetName::Tuning)
+        && summary.test_mse.len() == task.cases(SetName::Test)
 }
 
 /// Checks that a result kept from an earlier invocation is run `run.run` of this protocol, finished, trained with this
-/// learner configuration, and that its rule set, when kept, is whole (its checksum), of this task's problem and of this
-/// learner configuration.
-fn check_kept(r: RunResult, run: &Expected<'_>, seeds: RunSeeds) -> Result<RunResult, BenchError> {
+/// agent configuration, and that the agent's file, when kept, is whole and of this task and configuration
+/// ([`AgentSpec::check_kept_file`]).
+fn check_kept<T, S>(
+    r: ResultOf<T, S>,
+    run: &Expected<'_, T, S>,
+    seeds: RunSeeds,
+) -> Result<ResultOf<T, S>, BenchError>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+{
     let (name, k) = (run.config, run.run);
     let s = &r.summary;
     let last = s.checkpoints.last().map(|c| c.iteration);
@@ -199,7 +242,7 @@ fn check_kept(r: RunResult, run: &Expected<'_>, seeds: RunSeeds) -> Result<RunRe
             ),
         ));
     }
-    if r.learner.as_ref() != Some(run.learner) {
+    if r.learner.as_ref() != Some(run.agent.config()) {
         return Err(BenchError::invalid(
             format!("{name}-{k}.json"),
             format!(
@@ -208,27 +251,9 @@ fn check_kept(r: RunResult, run: &Expected<'_>, seeds: RunSeeds) -> Result<RunRe
         ));
     }
     if let Some(rules) = &r.rules_json {
-        let path = format!("{name}-{k}.rules.json");
-        let learner = cl_core::Learner::from_json(rules).map_err(|e| {
-            BenchError::format(
-                &path,
-                "the kept rule set is not a whole rule file (remove it to run the run again)",
-                e,
-            )
-        })?;
-        if learner.problem() != run.task.problem() || learner.config() != run.learner {
-            return Err(BenchError::invalid(
-                path,
-                format!(
-                    "the kept rule set of {name} run {k} was learned with another {} than this invocation's; remove it or run without --resume",
-                    if learner.problem() != run.task.problem() {
-                        "problem"
-                    } else {
-                        "learner configuration"
-                    }
-                ),
-            ));
-        }
+        let path = std::path::PathBuf::from(format!("{name}-{k}.rules.json"));
+        run.agent
+            .check_kept_file(run.task, &path, rules, &format!("{name} run {k}"))?;
     }
     Ok(r)
 }

@@ -1,21 +1,20 @@
-//! What observes a protocol (its progress [`Events`] and its [`RunStore`]), the options of a run, its result, and the
-//! arm each run trains on.
+//! What observes a protocol (its progress [`Events`] and its [`RunStore`]), the options of a run and its result.
+//!
+//! The observers are generic over the run's result `R`, by default the CL learner's on the arm ([`RunResult`]'s
+//! defaults).
 
 use std::num::NonZeroU64;
 use std::path::PathBuf;
 
 use cl_core::LearnerConfig;
-use control_traits::Plant;
-use plant_dcmotor::{ArmState, SampledArm, SimError};
 use serde::{Deserialize, Serialize};
 
-use crate::checkpoint::RunState;
-use crate::report::{Checkpoint, FailedRun, RunSummary};
+use crate::report::{Checkpoint, ClCensus, FailedRun, RunSummary};
 use arm_task::error::BenchError;
 use arm_task::task::Evaluation;
 
 /// The progress events of running runs, for a display (called from several threads at once).
-pub trait Events: Sync {
+pub trait Events<R = RunResult>: Sync {
     /// A run started.
     fn started(&self, _config: &str, _run: usize, _iterations: u64) {}
     /// A run has done `done` iterations (called every few hundred iterations).
@@ -23,28 +22,29 @@ pub trait Events: Sync {
     /// A run evaluated a checkpoint.
     fn checkpoint(&self, _config: &str, _run: usize, _checkpoint: &Checkpoint) {}
     /// A run finished (its result is already stored).
-    fn finished(&self, _config: &str, _result: &RunResult) {}
+    fn finished(&self, _config: &str, _result: &R) {}
     /// A run finished by an earlier invocation was kept instead of run again.
-    fn kept(&self, _config: &str, _result: &RunResult) {}
+    fn kept(&self, _config: &str, _result: &R) {}
     /// A run failed.
     fn failed(&self, _config: &str, _failure: &FailedRun) {}
 }
 
 /// Where runs are kept: their results, checkpoints and failures, and what an earlier invocation kept
 /// (called from several threads at once).
-pub trait RunStore: Sync {
+pub trait RunStore<R = RunResult>: Sync {
     /// Stores a finished run's result at once, so a later failure loses nothing.
     ///
     /// # Errors
     /// An error stops nothing but is reported with the run.
-    fn save_result(&self, _config: &str, _result: &RunResult) -> Result<(), BenchError> {
+    fn save_result(&self, _config: &str, _result: &R) -> Result<(), BenchError> {
         Ok(())
     }
-    /// Stores a run's state ([`RunOptions::checkpoints`], [`RunOptions::stop_after`]).
+    /// Stores the state of run `run` of `config` ([`RunOptions::checkpoints`], [`RunOptions::stop_after`]): `text`
+    /// is its checkpoint file, sealed ([`crate::checkpoint`]).
     ///
     /// # Errors
     /// An error (the checkpoint could not be written) fails the run.
-    fn save_state(&self, _state: &RunState) -> Result<(), BenchError> {
+    fn save_state(&self, _config: &str, _run: usize, _text: &str) -> Result<(), BenchError> {
         Ok(())
     }
     /// Stores a failed run's record (best effort).
@@ -53,21 +53,21 @@ pub trait RunStore: Sync {
     ///
     /// # Errors
     /// An error (a kept file cannot be read) fails the run.
-    fn saved(&self, _config: &str, _run: usize) -> Result<Option<Saved>, BenchError> {
+    fn saved(&self, _config: &str, _run: usize) -> Result<Option<Saved<R>>, BenchError> {
         Ok(None)
     }
 }
 
 /// An observer of a protocol: its progress events and its store of runs.
-pub trait Observer: Events + RunStore {}
+pub trait Observer<R = RunResult>: Events<R> + RunStore<R> {}
 
-impl<T: Events + RunStore> Observer for T {}
+impl<R, T: Events<R> + RunStore<R>> Observer<R> for T {}
 
 /// What an earlier invocation kept of a run.
 #[derive(Clone, Debug)]
-pub enum Saved {
+pub enum Saved<R = RunResult> {
     /// The run finished: its result.
-    Finished(Box<RunResult>),
+    Finished(Box<R>),
     /// The run had saved a checkpoint: the file and its text (parsed and checked by the protocol).
     Checkpoint {
         /// The checkpoint file.
@@ -80,23 +80,25 @@ pub enum Saved {
 /// An observer that shows nothing and stores nothing.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Silent;
-impl Events for Silent {}
-impl RunStore for Silent {}
+impl<R> Events<R> for Silent {}
+impl<R> RunStore<R> for Silent {}
 
-/// The complete result of one run: the summary kept in the report, the final evaluation trace and, if asked, the rule set.
+/// The complete result of one run: the summary kept in the report, the final evaluation on the task's fixed case
+/// (`E`, the arm's trace) and, if asked, the agent's own file; `C` is the agent's census, `L` its configuration.
+/// The defaults are the CL learner's on the arm.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunResult {
+pub struct RunResult<E = Evaluation, C = ClCensus, L = LearnerConfig> {
     /// The summary.
-    pub summary: RunSummary,
-    /// The final evaluation on the reference.
-    pub evaluation: Evaluation,
-    /// The learned rule set (`cl-core`'s JSON), when the protocol was asked to keep it.
+    pub summary: RunSummary<C>,
+    /// The final evaluation on the task's fixed case.
+    pub evaluation: E,
+    /// The agent's own file (CL: the learned rule set, `cl-core`'s JSON), when the protocol was asked to keep it.
     #[serde(skip)]
     pub rules_json: Option<String>,
-    /// The learner configuration the run trained: what `--resume` holds a kept result to (a result file without it,
+    /// The agent configuration the run trained: what `--resume` holds a kept result to (a result file without it,
     /// written before it was recorded, is a run to do again).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub learner: Option<LearnerConfig>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub learner: Option<L>,
 }
 
 /// How often a run saves its state ([`RunStore::save_state`]).
@@ -135,27 +137,6 @@ pub struct RunOptions {
     pub stop_after: Option<u64>,
     /// Keep the runs an earlier invocation finished and continue those it checkpointed ([`RunStore::saved`]).
     pub resume: bool,
-}
-
-/// The arm a training run steps, as a trait object.
-pub type ArmPlant<'a> = dyn Plant<State = ArmState, Input = f64, Error = SimError> + 'a;
-
-/// Chooses the arm each training run of [`run_protocol_on`](super::run_protocol_on) steps: the task's own, or a wrapper around it
-/// (an instrumented or perturbed arm, such as a fault injected to test divergence handling).
-/// Evaluations always use the task's arm.
-pub trait RunPlants: Sync {
-    /// The plant run `run` trains on, wrapping the task's `arm`; `None` for the task's arm itself.
-    fn plant<'a>(&'a self, run: usize, arm: &'a SampledArm) -> Option<Box<ArmPlant<'a>>>;
-}
-
-/// Every run trains on the task's arm (what [`run_protocol`](super::run_protocol) uses).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct TaskArm;
-
-impl RunPlants for TaskArm {
-    fn plant<'a>(&'a self, _run: usize, _arm: &'a SampledArm) -> Option<Box<ArmPlant<'a>>> {
-        None
-    }
 }
 
 #[cfg(test)]

@@ -1,20 +1,18 @@
-//! One training run of the protocol, from the start or from a checkpoint: the training loop with its evaluations,
-//! reward windows and checkpoints, and the run's result.
+//! One training run of the protocol, from the start or from a checkpoint: the one training loop
+//! ([`learning_task::Run`]) with the protocol's segments around it (the evaluations at checkpoints, the reward
+//! windows, the saved states) and the run's result.
 
 use std::time::Instant;
 
-use cl_core::LearnerConfig;
-use plant_dcmotor::{ArmState, SampledArm};
+use learning_task::{Case, Run, SetName, TaskAgent};
 
-use crate::checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Expected, RunState};
+use crate::checkpoint::{
+    CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Expected, Restored, RunState, RunStateOf,
+};
 use crate::report::{Checkpoint, RunSummary};
-use arm_task::control::{Greedy, StepError};
+use crate::run_file;
 use arm_task::error::BenchError;
-use arm_task::observe::Errors;
-use arm_task::reference::SetName;
 use arm_task::rng::RunSeeds;
-use arm_task::task::{Evaluation, Task};
-use arm_task::training::{Restore, TrainingRun};
 
 use super::*;
 
@@ -24,64 +22,57 @@ use super::*;
 /// [`BenchError::Diverged`] naming the configuration, the run, the iteration and the state;
 /// [`BenchError::Stopped`] when `options.stop_after` is reached (after the checkpoint is saved);
 /// the observer's error if a checkpoint cannot be saved.
-pub fn train_run(
-    run: &Expected<'_>,
+pub fn train_run<T, S>(
+    run: &Expected<'_, T, S>,
     seeds: RunSeeds,
     options: RunOptions,
-    observer: &dyn Observer,
-) -> Result<RunResult, BenchError> {
-    run_from(run, seeds, options, observer, None, &TaskArm)
+    observer: &dyn Observer<ResultOf<T, S>>,
+) -> Result<ResultOf<T, S>, BenchError>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
+    run_from(run, seeds, options, observer, None, &TaskPeriods)
 }
 
-/// Continues a run from a checkpoint (see [`RunState::parse`]) to the end of its protocol.
+/// Continues a run from its checkpoint (parsed by [`RunState::parse`], restored by [`RunState::restore`]) to the
+/// end of its protocol.
 ///
 /// The result is bit for bit the one the uninterrupted run gives (timing fields aside).
 ///
 /// # Errors
 /// As [`train_run`].
-pub fn resume_run(
-    task: &Task,
-    learner_config: &LearnerConfig,
-    state: RunState,
+pub fn resume_run<T, S>(
+    run: &Expected<'_, T, S>,
+    restored: Restored<'_, T, S>,
     options: RunOptions,
-    observer: &dyn Observer,
-) -> Result<RunResult, BenchError> {
-    resume_on(task, learner_config, state, options, observer, &TaskArm)
-}
-
-/// As [`resume_run`], training on the arm `plants` chooses.
-pub(super) fn resume_on(
-    task: &Task,
-    learner_config: &LearnerConfig,
-    state: RunState,
-    options: RunOptions,
-    observer: &dyn Observer,
-    plants: &dyn RunPlants,
-) -> Result<RunResult, BenchError> {
-    let (name, protocol, seeds) = (state.config.clone(), state.protocol.clone(), state.seeds);
-    let run = Expected {
-        task,
-        config: &name,
-        learner: learner_config,
-        protocol: &protocol,
-        run: state.run,
-    };
-    run_from(&run, seeds, options, observer, Some(state), plants)
+    observer: &dyn Observer<ResultOf<T, S>>,
+) -> Result<ResultOf<T, S>, BenchError>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
+    let seeds = restored.record.seeds;
+    run_from(run, seeds, options, observer, Some(restored), &TaskPeriods)
 }
 
 /// The bookkeeping of a run beside its training state: reward windows, evaluations and the clock.
-struct Record {
+struct Record<E> {
     window_sum: f64,
     window_n: u64,
     reward_curve: Vec<f64>,
     checkpoints: Vec<Checkpoint>,
     wall_before: f64,
     started: Instant,
-    last_eval: Option<Evaluation>,
+    last_eval: Option<E>,
     held_out: Option<(Vec<f64>, Vec<f64>)>,
 }
 
-impl Record {
+impl<E> Record<E> {
     /// Adds one iteration's reward to the open window, closing it when full.
     fn reward(&mut self, reward: f64, window: u64) {
         self.window_sum += reward;
@@ -101,11 +92,15 @@ impl Record {
 }
 
 /// The training run and its record at the start: fresh, or continued from a checkpoint.
-fn start_run<'t>(
-    run: &Expected<'t>,
+fn start_run<'t, T, S>(
+    run: &Expected<'t, T, S>,
     seeds: RunSeeds,
-    start: Option<RunState>,
-) -> Result<(TrainingRun<'t>, Record), BenchError> {
+    start: Option<Restored<'t, T, S>>,
+) -> Result<(Run<'t, T, S::Agent>, Record<T::Evaluation>), BenchError>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+{
     let protocol = run.protocol;
     let mut record = Record {
         window_sum: 0.0,
@@ -117,51 +112,51 @@ fn start_run<'t>(
         last_eval: None,
         held_out: None,
     };
-    let Some(saved) = start else {
+    let Some(Restored {
+        record: saved,
+        run: training,
+    }) = start
+    else {
         record.reward_curve =
             Vec::with_capacity((protocol.iterations / protocol.reward_window) as usize + 1);
-        return Ok((TrainingRun::new(run.task, run.learner, seeds)?, record));
+        let agent = run.agent.agent(run.task, seeds)?;
+        return Ok((Run::new(run.task, agent, seeds.reference_seed)?, record));
     };
     record.window_sum = saved.window_sum;
     record.window_n = saved.window_n;
     record.reward_curve = saved.reward_curve;
     record.checkpoints = saved.checkpoints;
     record.wall_before = saved.wall_seconds;
-    let restore = Restore {
-        learner: saved.learner,
-        rng: saved.learner_rng,
-        stream: saved.stream,
-        arm: saved.arm,
-        integral: saved.integral,
-        values: saved.values,
-        done: saved.done,
-    };
-    Ok((TrainingRun::resume(run.task, restore)?, record))
+    Ok((training, record))
 }
 
-/// The [`BenchError::Diverged`] of iteration `iteration` of `run`, with the arm's state `state`.
-fn diverged(
-    run: &Expected<'_>,
+/// The [`BenchError::Diverged`] of iteration `iteration` of `run`, with the state `state`.
+fn diverged<T, S>(
+    run: &Expected<'_, T, S>,
     iteration: u64,
-    state: ArmState,
+    state: String,
     source: impl Into<Box<dyn std::error::Error + Send + Sync>>,
 ) -> BenchError {
     BenchError::Diverged {
         config: run.config.to_string(),
         run: run.run,
         iteration,
-        state: format!("theta = {} rad, omega = {} rad/s", state.theta, state.omega),
+        state,
         source: source.into(),
     }
 }
 
-/// The state of `training` and `record` after `done` iterations, as a checkpoint.
-fn run_state(
-    run: &Expected<'_>,
+/// The state of `training` and `record` now, as a checkpoint.
+fn run_state<T, S>(
+    run: &Expected<'_, T, S>,
     seeds: RunSeeds,
-    training: &TrainingRun<'_>,
-    record: &Record,
-) -> RunState {
+    training: &Run<'_, T, S::Agent>,
+    record: &Record<T::Evaluation>,
+) -> RunStateOf<T, S>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+{
     RunState {
         format: CHECKPOINT_FORMAT.into(),
         version: CHECKPOINT_VERSION,
@@ -169,72 +164,56 @@ fn run_state(
         run: run.run,
         seeds,
         protocol: run.protocol.clone(),
-        task: run.task.config().clone(),
-        done: training.done(),
-        arm: training.state(),
-        integral: training.integral(),
-        values: training.values().to_vec(),
-        stream: training.stream().clone(),
-        learner_rng: training.rng().clone(),
         window_sum: record.window_sum,
         window_n: record.window_n,
         reward_curve: record.reward_curve.clone(),
         checkpoints: record.checkpoints.clone(),
         wall_seconds: record.wall_seconds(),
-        learner: training.learner().clone(),
+        training: run_file::save(training),
     }
 }
 
-pub(super) fn run_from(
-    run: &Expected<'_>,
+pub(super) fn run_from<'t, T, S>(
+    run: &Expected<'t, T, S>,
     seeds: RunSeeds,
     options: RunOptions,
-    observer: &dyn Observer,
-    start: Option<RunState>,
-    plants: &dyn RunPlants,
-) -> Result<RunResult, BenchError> {
+    observer: &dyn Observer<ResultOf<T, S>>,
+    start: Option<Restored<'t, T, S>>,
+    plants: &dyn RunPeriods<T>,
+) -> Result<ResultOf<T, S>, BenchError>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
     let (name, protocol, k) = (run.config, run.protocol, run.run);
+    let task = run.task;
     let (mut training, mut record) = start_run(run, seeds, start)?;
-    let plant = plants.plant(k, run.task.control().plant());
+    let mut period = plants.periods(k, task);
     while training.done() < protocol.iterations {
         let it = training.done();
-        let before = training.state();
-        let step = match &plant {
-            Some(p) => training.iterate_on(&**p),
+        let step = match &mut period {
+            Some(p) => training.iterate_with(|_, episode, action| p(episode, action)),
             None => training.iterate(),
         };
-        let step = step.map_err(|e| match e {
-            StepError::Plant(_) => diverged(run, it, before, e),
-            _ => diverged(run, it, training.state(), e),
-        })?;
+        let step = step.map_err(|e| diverged(run, it, task.describe(training.episode()), e))?;
         record.reward(step.reward, protocol.reward_window);
         let done = it + 1;
         if done % protocol.checkpoint_every == 0 || done == protocol.iterations {
-            // One greedy policy (and its memo of actions) for the checkpoint's evaluations: after the last
-            // iteration, the reference's and the held-out sets'.
-            let mut greedy = Greedy::new(run.task.control(), training.learner());
-            let ev = run
-                .task
-                .evaluate(&mut greedy)
-                .map_err(|e| diverged(run, done, training.state(), e))?;
-            if done == protocol.iterations {
-                record.held_out = Some(held_out(run, &mut greedy)?);
+            evaluate(run, &mut training, &mut record, done == protocol.iterations)?;
+            if let Some(ck) = record.checkpoints.last() {
+                observer.checkpoint(name, k, ck);
             }
-            let ck = Checkpoint {
-                iteration: done,
-                mse: ev.mse,
-                rules_total: training.learner().rules_total(),
-            };
-            observer.checkpoint(name, k, &ck);
-            record.checkpoints.push(ck);
-            record.last_eval = Some(ev);
         }
         if done % 500 == 0 {
             observer.progress(name, k, done);
         }
         let stop = options.stop_after == Some(done);
         if done < protocol.iterations && (options.checkpoints.is_due(done) || stop) {
-            observer.save_state(&run_state(run, seeds, &training, &record))?;
+            let path = std::path::PathBuf::from(format!("{name}-{k}.checkpoint.json"));
+            let text = run_state(run, seeds, &training, &record).to_json(&path)?;
+            observer.save_state(name, k, &text)?;
             if stop {
                 return Err(BenchError::Stopped {
                     config: name.to_string(),
@@ -247,55 +226,87 @@ pub(super) fn run_from(
     finish_run(run, seeds, options, training, record)
 }
 
-/// The final policy's MSE on each reference of the tuning set and of the test set, in that order.
-fn held_out(
-    run: &Expected<'_>,
-    greedy: &mut Greedy<'_, SampledArm, Errors>,
-) -> Result<(Vec<f64>, Vec<f64>), BenchError> {
+/// The checkpoint after `done` iterations: the greedy policy on the task's fixed case and, after the last iteration,
+/// on every case of the tuning set and of the test set, in that order, with one policy (and its memo of actions).
+fn evaluate<T, S>(
+    run: &Expected<'_, T, S>,
+    training: &mut Run<'_, T, S::Agent>,
+    record: &mut Record<T::Evaluation>,
+    last: bool,
+) -> Result<(), BenchError>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
     let task = run.task;
-    let mut on_set = |set: SetName| {
-        task.set(set)
-            .iter()
-            .map(|r| Ok(task.evaluate_on(r, greedy)?.mse))
-            .collect::<Result<Vec<f64>, BenchError>>()
-            .map_err(|e| BenchError::Diverged {
-                config: run.config.to_string(),
-                run: run.run,
-                iteration: run.protocol.iterations,
-                state: format!("the final policy on the {} set", set.as_str()),
-                source: Box::new(e),
-            })
+    let done = training.done();
+    let mut cases = vec![Case::Fixed];
+    if last {
+        for set in [SetName::Tuning, SetName::Test] {
+            cases.extend((0..task.cases(set)).map(|i| Case::Held(set, i)));
+        }
+    }
+    let (mut fixed, mut tuning, mut test) = (None, Vec::new(), Vec::new());
+    let mut evaluated = 0;
+    let outcome = training.evaluate_each(&cases, |i, e| {
+        evaluated = i + 1;
+        match cases[i] {
+            Case::Fixed => fixed = Some(e),
+            Case::Held(SetName::Tuning, _) => tuning.push(task.score(&e)),
+            Case::Held(SetName::Test, _) => test.push(task.score(&e)),
+        }
+    });
+    if let Err(e) = outcome {
+        let state = match cases[evaluated] {
+            Case::Fixed => task.describe(training.episode()),
+            Case::Held(set, _) => format!("the final policy on the {} set", set.as_str()),
+        };
+        return Err(diverged(run, done, state, BenchError::from(e)));
+    }
+    let Some(fixed) = fixed else {
+        unreachable!("the fixed case is evaluated first");
     };
-    Ok((on_set(SetName::Tuning)?, on_set(SetName::Test)?))
+    record.checkpoints.push(Checkpoint {
+        iteration: done,
+        mse: task.score(&fixed),
+        rules_total: training.agent().size(),
+    });
+    record.last_eval = Some(fixed);
+    if last {
+        record.held_out = Some((tuning, test));
+    }
+    Ok(())
 }
 
-/// The result of a run after its last iteration: the last evaluation, the summary and the rules if kept.
-fn finish_run(
-    run: &Expected<'_>,
+/// The result of a run after its last iteration: the last evaluation, the summary and the agent's file if kept.
+fn finish_run<T, S>(
+    run: &Expected<'_, T, S>,
     seeds: RunSeeds,
     options: RunOptions,
-    training: TrainingRun<'_>,
-    mut record: Record,
-) -> Result<RunResult, BenchError> {
+    mut training: Run<'_, T, S::Agent>,
+    mut record: Record<T::Evaluation>,
+) -> Result<ResultOf<T, S>, BenchError>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
     // The last iteration is always evaluated: its evaluation is the run's final one.
-    let evaluation = match record.last_eval.take() {
-        Some(ev) => ev,
-        None => training
-            .evaluate()
-            .map_err(|e| diverged(run, run.protocol.iterations, training.state(), e))?,
+    if record.last_eval.is_none() || record.held_out.is_none() {
+        evaluate(run, &mut training, &mut record, true)?;
+    }
+    let (Some(evaluation), Some((tuning_mse, test_mse))) =
+        (record.last_eval.take(), record.held_out.take())
+    else {
+        unreachable!("the final evaluation was just made");
     };
-    let (tuning_mse, test_mse) = match record.held_out.take() {
-        Some(mse) => mse,
-        None => held_out(
-            run,
-            &mut Greedy::new(run.task.control(), training.learner()),
-        )?,
-    };
-    let learner = training.into_learner();
+    let agent = training.agent();
     let wall_seconds = record.wall_seconds();
-    let census = learner.census();
     let rules_json = if options.keep_rules {
-        Some(learner.to_json()?)
+        agent.kept_file()?
     } else {
         None
     };
@@ -303,15 +314,8 @@ fn finish_run(
         run: run.run,
         seed: seeds.seed,
         seeds,
-        mse: evaluation.mse,
-        rules_total: learner.rules_total(),
-        rules_by_detectors: census.by_detectors.clone(),
-        rules_by_order: census
-            .by_order
-            .iter()
-            .map(|(k, v)| (k.to_string(), *v))
-            .collect(),
-        counters: learner.counters(),
+        mse: run.task.score(&evaluation),
+        census: agent.census(),
         checkpoints: record.checkpoints,
         tuning_mse,
         test_mse,
@@ -322,6 +326,6 @@ fn finish_run(
         summary,
         evaluation,
         rules_json,
-        learner: Some(run.learner.clone()),
+        learner: Some(run.agent.config().clone()),
     })
 }

@@ -1,10 +1,13 @@
 //! Corrupt, truncated, wrong-version and wrong-problem checkpoints give clear errors, and the loader never panics.
+//!
+//! A checkpoint is the protocol's record around the training run in `run_file`'s format (`training`): the edits
+//! below reach both.
 
 use arm_task::config::{ProtocolConfig, TaskConfig};
 use arm_task::error::{BenchError, chain};
 use arm_task::task::Task;
 use cl_core::LearnerConfig;
-use cl_experiment::checkpoint::{Expected, RunState, checkpoint_path};
+use cl_experiment::checkpoint::{Expected, Restored, RunStateOf, checkpoint_path};
 use cl_experiment::protocol::{RunOptions, run_protocol};
 use cl_experiment::run_files::RunFiles;
 use proptest::prelude::*;
@@ -61,25 +64,41 @@ fn fixture() -> &'static Fixture {
     })
 }
 
-fn parse(text: &str) -> Result<RunState, BenchError> {
+type Loaded<'t> = Restored<'t, Task, LearnerConfig>;
+
+/// The fixture's run as a checkpoint must match it.
+fn expected(task: &Task) -> Expected<'_, Task, LearnerConfig> {
+    let f = fixture();
+    Expected {
+        task,
+        config: "cl",
+        agent: &f.learner,
+        protocol: &f.protocol,
+        run: 0,
+    }
+}
+
+fn parse(text: &str) -> Result<Loaded<'static>, BenchError> {
     parse_with(text, &fixture().task, &fixture().protocol, 0)
 }
 
-fn parse_with(
+/// The checkpoint `text` parsed, checked and restored as run `run` of `protocol` on `task`.
+fn parse_with<'t>(
     text: &str,
-    task: &Task,
-    protocol: &ProtocolConfig,
+    task: &'t Task,
+    protocol: &'t ProtocolConfig,
     run: usize,
-) -> Result<RunState, BenchError> {
+) -> Result<Loaded<'t>, BenchError> {
     let f = fixture();
     let expected = Expected {
         task,
         config: "cl",
-        learner: &f.learner,
+        agent: &f.learner,
         protocol,
         run,
     };
-    RunState::parse(text, Path::new("ck.json"), &expected)
+    let path = Path::new("ck.json");
+    RunStateOf::<Task, LearnerConfig>::parse(text, path, &expected)?.restore(path, &expected)
 }
 
 /// The fixture edited as JSON and sealed again, so the edit reaches the checks behind the checksum.
@@ -93,9 +112,12 @@ fn edit(f: impl FnOnce(&mut serde_json::Value)) -> String {
 #[test]
 fn the_valid_checkpoint_loads() {
     let state = parse(&fixture().text).unwrap();
-    assert_eq!(state.done, 150);
-    assert_eq!(state.checkpoints.len(), 1);
-    assert_eq!(state.learner.problem(), fixture().task.problem());
+    assert_eq!(state.run.done(), 150);
+    assert_eq!(state.record.checkpoints.len(), 1);
+    assert_eq!(
+        state.run.agent().learner().problem(),
+        fixture().task.problem()
+    );
 }
 
 #[test]
@@ -121,8 +143,8 @@ fn bad_checkpoints_give_clear_errors() {
         ),
         (
             "future version",
-            edit(|v| v["version"] = 3.into()),
-            "version 3",
+            edit(|v| v["version"] = 4.into()),
+            "version 4",
         ),
         (
             "no checksum",
@@ -131,22 +153,22 @@ fn bad_checkpoints_give_clear_errors() {
         ),
         (
             "stream before its time",
-            edit(|v| v["stream"]["current"]["start_time"] = (-1e300).into()),
+            edit(|v| v["training"]["episode"]["stream"]["current"]["start_time"] = (-1e300).into()),
             "does not contain the run's time",
         ),
         (
             "stream after its time",
-            edit(|v| v["stream"]["current"]["start_time"] = 1e300.into()),
+            edit(|v| v["training"]["episode"]["stream"]["current"]["start_time"] = 1e300.into()),
             "does not contain the run's time",
         ),
         (
             "segment too long",
-            edit(|v| v["stream"]["current"]["duration"] = 1e300.into()),
+            edit(|v| v["training"]["episode"]["stream"]["current"]["duration"] = 1e300.into()),
             "duration",
         ),
         (
             "segment target",
-            edit(|v| v["stream"]["current"]["to"] = 7.0.into()),
+            edit(|v| v["training"]["episode"]["stream"]["current"]["to"] = 7.0.into()),
             "outside the targets",
         ),
         (
@@ -161,13 +183,16 @@ fn bad_checkpoints_give_clear_errors() {
         ),
         (
             "wrong type",
-            edit(|v| v["done"] = "many".into()),
+            edit(|v| v["training"]["done"] = "many".into()),
             "invalid checkpoint",
         ),
         (
             "missing field",
             edit(|v| {
-                v.as_object_mut().unwrap().remove("arm");
+                v["training"]["episode"]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("arm");
             }),
             "invalid checkpoint",
         ),
@@ -179,7 +204,7 @@ fn bad_checkpoints_give_clear_errors() {
         ),
         (
             "other task",
-            edit(|v| v["task"]["actions"] = 9.into()),
+            edit(|v| v["training"]["task"]["actions"] = 9.into()),
             "another task",
         ),
         (
@@ -187,15 +212,19 @@ fn bad_checkpoints_give_clear_errors() {
             edit(|v| v["protocol"]["seed"] = 4.into()),
             "another protocol",
         ),
-        ("done 0", edit(|v| v["done"] = 0.into()), "done = 0"),
+        (
+            "done 0",
+            edit(|v| v["training"]["done"] = 0.into()),
+            "done = 0",
+        ),
         (
             "done past the end",
-            edit(|v| v["done"] = 300.into()),
+            edit(|v| v["training"]["done"] = 300.into()),
             "done = 300",
         ),
         (
             "done without its windows",
-            edit(|v| v["done"] = 210.into()),
+            edit(|v| v["training"]["done"] = 210.into()),
             "reward curve",
         ),
         (
@@ -205,28 +234,28 @@ fn bad_checkpoints_give_clear_errors() {
         ),
         (
             "values",
-            edit(|v| v["values"] = serde_json::json!([0.0])),
-            "detector values",
+            edit(|v| v["training"]["episode"]["values"] = serde_json::json!([0.0])),
+            "one finite value per detector",
         ),
         (
             "stream",
-            edit(|v| v["stream"]["config"]["steepness"] = 1.0.into()),
-            "another distribution",
+            edit(|v| v["training"]["episode"]["stream"]["config"]["steepness"] = 1.0.into()),
+            "the task's training reference",
         ),
         (
             "learner version",
-            edit(|v| v["learner"]["version"] = 99.into()),
+            edit(|v| v["training"]["agent"]["learner"]["version"] = 99.into()),
             "learner",
         ),
         (
             "learner rules",
-            edit(|v| v["learner"]["rules"] = serde_json::json!([])),
+            edit(|v| v["training"]["agent"]["learner"]["rules"] = serde_json::json!([])),
             "learner",
         ),
         (
             "learner config",
             // The embedded rule file's checksum refuses the edit before the configurations are compared.
-            edit(|v| v["learner"]["config"]["target"]["gamma"] = 0.5.into()),
+            edit(|v| v["training"]["agent"]["learner"]["config"]["target"]["gamma"] = 0.5.into()),
             "checksum",
         ),
     ];
@@ -316,7 +345,7 @@ proptest! {
         let text = String::from_utf8_lossy(&bytes);
         // Either a clear error or a checkpoint that passes every check: never a panic.
         if let Ok(state) = parse(&text) {
-            prop_assert!(state.done > 0 && state.done < 300);
+            prop_assert!(state.run.done() > 0 && state.run.done() < 300);
         }
     }
 
@@ -330,8 +359,7 @@ proptest! {
             let f = fixture();
             let outcome = parse(&text).map(|state| {
                 cl_experiment::protocol::resume_run(
-                    &f.task,
-                    &f.learner,
+                    &expected(&f.task),
                     state,
                     RunOptions::default(),
                     &cl_experiment::protocol::Silent,

@@ -4,7 +4,7 @@ use arm_task::config::ProtocolConfig;
 use arm_task::task::Task;
 use cl_core::LearnerConfig;
 use cl_experiment::protocol::{
-    ArmPlant, Events, RunOptions, RunPlants, RunResult, RunStore, Silent, run_protocol_on,
+    Events, PeriodFn, RunOptions, RunPeriods, RunResult, RunStore, Silent, run_protocol_on,
 };
 use cl_experiment::report::FailedRun;
 use cl_experiment::report::without_timing;
@@ -39,14 +39,16 @@ struct FaultAt {
     at: u64,
 }
 
-impl RunPlants for FaultAt {
-    fn plant<'a>(&'a self, run: usize, arm: &'a SampledArm) -> Option<Box<ArmPlant<'a>>> {
+impl RunPeriods<Task> for FaultAt {
+    fn periods<'a>(&'a self, run: usize, task: &'a Task) -> Option<PeriodFn<'a, Task>> {
         (run == self.run).then(|| {
-            Box::new(NanAt {
-                arm,
+            let plant = NanAt {
+                arm: task.control().plant(),
                 at: self.at,
                 steps: Cell::new(0),
-            }) as Box<ArmPlant<'a>>
+            };
+            Box::new(move |episode: &mut _, action| task.step_on(&plant, episode, action))
+                as PeriodFn<'a, Task>
         })
     }
 }

@@ -1,0 +1,223 @@
+//! What the protocol asks of a task ([`ProtocolTask`]), of an agent ([`ProtocolAgent`]) and of a named agent
+//! configuration ([`AgentSpec`]) beyond the one training loop: how a divergence names the task's state, what a run's
+//! summary reports of the agent (CL: its rule census), the agent's own file kept beside a run's result (CL: its rule
+//! file), and how a kept or saved run is checked against the configuration it is to continue. The arm's task and the
+//! CL agent are the first implementations; a user's task or agent implements the same traits.
+
+use std::fmt::Debug;
+use std::path::Path;
+
+use cl_core::{Learner, LearnerConfig};
+use learning_task::{LearningTask, Period};
+use rand::{Rng, SeedableRng};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::agent_state::Resumable;
+use crate::agents::AgentMemory;
+use crate::report::ClCensus;
+use crate::run_file::ResumableTask;
+use arm_task::control::ClAgent;
+use arm_task::error::BenchError;
+use arm_task::rng::{BenchRng, RunSeeds};
+use arm_task::task::{Evaluation, Task};
+
+/// A task the protocol runs: a [`ResumableTask`] whose evaluations are kept in a run's result, and whose episode
+/// state a divergence names.
+pub trait ProtocolTask: ResumableTask<Evaluation: Scored> {
+    /// The state of `episode` as a divergence reports it (the arm: its angle and velocity).
+    fn describe(&self, episode: &Self::Episode) -> String;
+}
+
+/// A task's evaluation as a run's result keeps it: saved with the result, and its score checked when it is read
+/// back.
+pub trait Scored: Serialize + DeserializeOwned + Clone + Debug + PartialEq + Send {
+    /// The evaluation's score (the arm: its MSE).
+    fn score(&self) -> f64;
+}
+
+impl Scored for Evaluation {
+    fn score(&self) -> f64 {
+        self.mse
+    }
+}
+
+impl ProtocolTask for Task {
+    fn describe(&self, episode: &arm_task::learning::ArmEpisode) -> String {
+        let state = episode.arm;
+        format!("theta = {} rad, omega = {} rad/s", state.theta, state.omega)
+    }
+}
+
+/// An agent the protocol trains: the loop's agent, resumable on the task, with what a run's summary reports of it.
+pub trait ProtocolAgent<T: ResumableTask>:
+    learning_task::TaskAgent + Resumable<T> + AgentMemory
+{
+    /// What a run's summary reports of the agent at its end, beside the scores (CL: [`ClCensus`]).
+    type Census: Serialize + DeserializeOwned + Clone + Debug + PartialEq + Send;
+
+    /// The agent's size at a checkpoint (CL: its rules).
+    fn size(&self) -> usize;
+
+    /// The census at the end of a run.
+    fn census(&self) -> Self::Census;
+
+    /// The agent's own file, kept beside a run's result when the protocol is asked to (CL: its rule file); `None`
+    /// for an agent that has none.
+    ///
+    /// # Errors
+    /// The agent's error writing it.
+    fn kept_file(&self) -> Result<Option<String>, BenchError>;
+}
+
+impl<T: ResumableTask, R: Rng> ProtocolAgent<T> for ClAgent<R>
+where
+    ClAgent<R>: Resumable<T>,
+{
+    type Census = ClCensus;
+
+    fn size(&self) -> usize {
+        self.learner().rules_total()
+    }
+
+    fn census(&self) -> ClCensus {
+        let learner = self.learner();
+        let census = learner.census();
+        ClCensus {
+            rules_total: learner.rules_total(),
+            rules_by_detectors: census.by_detectors.clone(),
+            rules_by_order: census
+                .by_order
+                .iter()
+                .map(|(k, v)| (k.to_string(), *v))
+                .collect(),
+            counters: learner.counters(),
+        }
+    }
+
+    fn kept_file(&self) -> Result<Option<String>, BenchError> {
+        Ok(Some(self.learner().to_json()?))
+    }
+}
+
+/// A named agent configuration: what the protocol makes each run's agent from, and what a kept or saved run is
+/// held to.
+pub trait AgentSpec<T: ResumableTask>: Sync {
+    /// The agent.
+    type Agent: ProtocolAgent<T>;
+    /// The configuration, stored with a run's result.
+    type Config: Serialize + DeserializeOwned + Clone + Debug + PartialEq + Send + Sync;
+
+    /// The configuration.
+    fn config(&self) -> &Self::Config;
+
+    /// A fresh agent for a run with `seeds`.
+    ///
+    /// # Errors
+    /// The configuration's error.
+    fn agent(&self, task: &T, seeds: RunSeeds) -> Result<Self::Agent, BenchError>;
+
+    /// Checks an agent restored from a checkpoint against this configuration; the message says what differs.
+    ///
+    /// # Errors
+    /// What differs.
+    fn check_restored(&self, agent: &Self::Agent) -> Result<(), String>;
+
+    /// Checks a kept agent file `text` ([`ProtocolAgent::kept_file`]) read from `path` against `task` and this
+    /// configuration, naming the run `label` in the error.
+    ///
+    /// # Errors
+    /// [`BenchError::Format`] or [`BenchError::Invalid`] naming `path`.
+    fn check_kept_file(
+        &self,
+        task: &T,
+        path: &Path,
+        text: &str,
+        label: &str,
+    ) -> Result<(), BenchError>;
+}
+
+/// The CL learner of this configuration, its generator seeded with the run's learner seed.
+impl<T: ResumableTask> AgentSpec<T> for LearnerConfig
+where
+    ClAgent: Resumable<T>,
+{
+    type Agent = ClAgent;
+    type Config = LearnerConfig;
+
+    fn config(&self) -> &LearnerConfig {
+        self
+    }
+
+    fn agent(&self, task: &T, seeds: RunSeeds) -> Result<ClAgent, BenchError> {
+        let learner = Learner::new(task.problem().clone(), self.check()?);
+        Ok(ClAgent::new(
+            learner,
+            BenchRng::seed_from_u64(seeds.learner_seed),
+        ))
+    }
+
+    fn check_restored(&self, agent: &ClAgent) -> Result<(), String> {
+        if agent.learner().config() != self {
+            return Err("the checkpoint's learner has another configuration".into());
+        }
+        Ok(())
+    }
+
+    fn check_kept_file(
+        &self,
+        task: &T,
+        path: &Path,
+        text: &str,
+        label: &str,
+    ) -> Result<(), BenchError> {
+        let learner = Learner::from_json(text).map_err(|e| {
+            BenchError::format(
+                path,
+                "the kept rule set is not a whole rule file (remove it to run the run again)",
+                e,
+            )
+        })?;
+        if learner.problem() != task.problem() || learner.config() != self {
+            return Err(BenchError::invalid(
+                path,
+                format!(
+                    "the kept rule set of {label} was learned with another {} than this invocation's; remove it or run without --resume",
+                    if learner.problem() != task.problem() {
+                        "problem"
+                    } else {
+                        "learner configuration"
+                    }
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One training period of a run, stepped by something else than the task's own [`LearningTask::step`].
+pub type PeriodFn<'a, T> = Box<
+    dyn FnMut(
+            &mut <T as LearningTask>::Episode,
+            usize,
+        ) -> Result<Period, <T as LearningTask>::Error>
+        + 'a,
+>;
+
+/// Chooses how each training run of [`run_protocol_on`](super::run_protocol_on) steps its periods: the task's own
+/// [`LearningTask::step`], or an instrumented or perturbed period (a fault injected to test divergence handling).
+/// Evaluations always use the task's own.
+pub trait RunPeriods<T: LearningTask>: Sync {
+    /// The period of run `run` on `task`; `None` for the task's own.
+    fn periods<'a>(&'a self, run: usize, task: &'a T) -> Option<PeriodFn<'a, T>>;
+}
+
+/// Every run steps the task's own periods (what [`run_protocol`](super::run_protocol) uses).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TaskPeriods;
+
+impl<T: LearningTask> RunPeriods<T> for TaskPeriods {
+    fn periods<'a>(&'a self, _run: usize, _task: &'a T) -> Option<PeriodFn<'a, T>> {
+        None
+    }
+}
