@@ -11,7 +11,9 @@
 //!
 //! As a [`LearningTask`] it runs through the harness as the arm does: [`learning_task::Run`] trains any agent on
 //! it, `cl_experiment::run_file` saves and resumes a run exactly ([`ResumableTask`]), and
-//! `cl_experiment::compare::drive` scores an agent on its sets at checkpoints.
+//! `cl_experiment::compare::drive` scores an agent on its sets at checkpoints, and `cl_experiment::protocol` runs the
+//! protocol on it ([`ProtocolTask`]: independent runs, evaluations at checkpoints, reward windows, checkpoint files
+//! and resume).
 
 use std::f64::consts::PI;
 
@@ -19,6 +21,7 @@ use arm_task::control::{RunError, run_controller};
 use arm_task::error::BenchError;
 use arm_task::rng::BenchRng;
 use cl_core::{Detector, Problem};
+use cl_experiment::protocol::{ProtocolTask, Scored};
 use cl_experiment::run_file::ResumableTask;
 use control_traits::{Controller, Plant};
 use learning_task::{Case, End, LearningTask, Period, SetName};
@@ -131,7 +134,7 @@ pub struct Balance {
 }
 
 /// One evaluation: the mean θ² over the samples after each action, rad².
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
     /// Mean θ², rad².
     pub mean_square_angle: f64,
@@ -352,5 +355,22 @@ impl ResumableTask for Balance {
             ));
         }
         Ok(saved)
+    }
+}
+
+/// An evaluation as a protocol run's result keeps it; its score is the mean θ².
+impl Scored for Evaluation {
+    fn score(&self) -> f64 {
+        self.mean_square_angle
+    }
+}
+
+/// A divergence names the pendulum's state.
+impl ProtocolTask for Balance {
+    fn describe(&self, episode: &Episode) -> String {
+        format!(
+            "theta = {} rad, omega = {} rad/s",
+            episode.state.theta, episode.state.omega
+        )
     }
 }

@@ -5,6 +5,7 @@
 //! CL agent are the first implementations; a user's task or agent implements the same traits.
 
 use std::fmt::Debug;
+use std::marker::PhantomData;
 use std::path::Path;
 
 use cl_core::{Learner, LearnerConfig};
@@ -14,7 +15,8 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::agent_state::Resumable;
-use crate::agents::AgentMemory;
+use crate::agents::{AgentMemory, Values};
+use crate::compare::Memory;
 use crate::report::ClCensus;
 use crate::run_file::ResumableTask;
 use arm_task::control::ClAgent;
@@ -100,6 +102,27 @@ where
     }
 }
 
+/// An agent of detector values (Q-learning, SARSA(λ), a user's agent): its census is its memory, its size the count
+/// of its memory's unit, and it keeps no file of its own.
+impl<T: ResumableTask, A: AgentMemory> ProtocolAgent<T> for Values<A>
+where
+    Values<A>: learning_task::TaskAgent + Resumable<T>,
+{
+    type Census = Memory;
+
+    fn size(&self) -> usize {
+        usize::try_from(self.memory().count).unwrap_or(usize::MAX)
+    }
+
+    fn census(&self) -> Memory {
+        self.memory()
+    }
+
+    fn kept_file(&self) -> Result<Option<String>, BenchError> {
+        Ok(None)
+    }
+}
+
 /// A named agent configuration: what the protocol makes each run's agent from, and what a kept or saved run is
 /// held to.
 pub trait AgentSpec<T: ResumableTask>: Sync {
@@ -116,6 +139,10 @@ pub trait AgentSpec<T: ResumableTask>: Sync {
     /// # Errors
     /// The configuration's error.
     fn agent(&self, task: &T, seeds: RunSeeds) -> Result<Self::Agent, BenchError>;
+
+    /// Whether the agent keeps a file of its own ([`ProtocolAgent::kept_file`]), so that a kept result without it is
+    /// a run to do again when the protocol is asked to keep them.
+    fn keeps_file(&self) -> bool;
 
     /// Checks an agent restored from a checkpoint against this configuration; the message says what differs.
     ///
@@ -157,6 +184,10 @@ where
         ))
     }
 
+    fn keeps_file(&self) -> bool {
+        true
+    }
+
     fn check_restored(&self, agent: &ClAgent) -> Result<(), String> {
         if agent.learner().config() != self {
             return Err("the checkpoint's learner has another configuration".into());
@@ -191,6 +222,57 @@ where
                 ),
             ));
         }
+        Ok(())
+    }
+}
+
+/// An agent configuration of any agent: the configuration `config`, stored with each run's result, and `make`,
+/// which builds a run's agent from its seeds. A restored agent is held to the configuration by the checkpoint's name
+/// only (the agent does not carry its configuration), and it keeps no file of its own to check.
+pub struct AgentFactory<C, F, A> {
+    config: C,
+    make: F,
+    agent: PhantomData<fn() -> A>,
+}
+
+impl<C, F, A> AgentFactory<C, F, A> {
+    /// The configuration `config` whose runs train the agents `make(task, seeds)` builds.
+    pub fn new(config: C, make: F) -> Self {
+        Self {
+            config,
+            make,
+            agent: PhantomData,
+        }
+    }
+}
+
+impl<T, C, F, A> AgentSpec<T> for AgentFactory<C, F, A>
+where
+    T: ResumableTask,
+    A: ProtocolAgent<T>,
+    C: Serialize + DeserializeOwned + Clone + Debug + PartialEq + Send + Sync,
+    F: Fn(&T, RunSeeds) -> Result<A, BenchError> + Sync,
+{
+    type Agent = A;
+    type Config = C;
+
+    fn config(&self) -> &C {
+        &self.config
+    }
+
+    fn agent(&self, task: &T, seeds: RunSeeds) -> Result<A, BenchError> {
+        (self.make)(task, seeds)
+    }
+
+    fn keeps_file(&self) -> bool {
+        false
+    }
+
+    fn check_restored(&self, _agent: &A) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn check_kept_file(&self, _: &T, _: &Path, _: &str, _: &str) -> Result<(), BenchError> {
         Ok(())
     }
 }

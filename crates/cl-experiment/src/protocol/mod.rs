@@ -18,7 +18,7 @@ mod observe;
 mod run;
 
 pub use agent::{
-    AgentSpec, PeriodFn, ProtocolAgent, ProtocolTask, RunPeriods, Scored, TaskPeriods,
+    AgentFactory, AgentSpec, PeriodFn, ProtocolAgent, ProtocolTask, RunPeriods, Scored, TaskPeriods,
 };
 pub use observe::{
     CheckpointInterval, Events, Observer, RunOptions, RunResult, RunStore, Saved, Silent,
@@ -176,10 +176,10 @@ where
             run: k,
         };
         let result = match saved {
-            // A result kept without the rule set, the set evaluations or the learner configuration it must have is a
+            // A result kept without the agent's file (CL: the rule set), the set evaluations or the learner configuration it must have is a
             // run to do again.
             Some(Saved::Finished(r))
-                if !(options.keep_rules && r.rules_json.is_none())
+                if !(options.keep_rules && agent.keeps_file() && r.rules_json.is_none())
                     && has_set_evaluations(task, &r.summary)
                     && r.learner.is_some() =>
             {

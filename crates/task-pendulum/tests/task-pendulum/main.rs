@@ -16,6 +16,7 @@ use rl_baselines::{LearningRate, QLearning, QLearningConfig, QLearningState, Suc
 use serde::{Deserialize, Serialize};
 use task_pendulum::{Balance, Pd, Pendulum};
 
+mod protocol;
 mod sweep;
 
 /// Episodes of training (100 periods each).
