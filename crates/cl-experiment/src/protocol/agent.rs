@@ -154,7 +154,7 @@ pub trait AgentSpec<T: ResumableTask>: Sync {
     /// configuration, naming the run `label` in the error.
     ///
     /// # Errors
-    /// [`BenchError::Format`] or [`BenchError::Invalid`] naming `path`.
+    /// [`BenchError::Format`] naming `path`.
     fn check_kept_file(
         &self,
         task: &T,

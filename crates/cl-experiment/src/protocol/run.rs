@@ -91,12 +91,18 @@ impl<E> Record<E> {
     }
 }
 
+/// A run's training loop and its record.
+type Started<'t, T, S> = (
+    Run<'t, T, <S as AgentSpec<T>>::Agent>,
+    Record<<T as learning_task::LearningTask>::Evaluation>,
+);
+
 /// The training run and its record at the start: fresh, or continued from a checkpoint.
 fn start_run<'t, T, S>(
     run: &Expected<'t, T, S>,
     seeds: RunSeeds,
     start: Option<Restored<'t, T, S>>,
-) -> Result<(Run<'t, T, S::Agent>, Record<T::Evaluation>), BenchError>
+) -> Result<Started<'t, T, S>, BenchError>
 where
     T: ProtocolTask,
     S: AgentSpec<T>,
