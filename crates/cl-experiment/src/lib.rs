@@ -1,13 +1,16 @@
 //! cl-experiment: the experiments of the reproduction of Agostini & Celaya, "Feasible control of complex systems using
-//! automatic learning" (ICINCO 2005), on the arm task of `arm-task`.
+//! automatic learning" (ICINCO 2005), on the arm task of `arm-task`, and the same experiments on any task.
 //!
 //! It runs the paper's protocol (section 4): independent training runs, evaluations at checkpoints, a report with the
 //! paper's numbers beside ours; and the studies beyond it: held-out reference sets, the comparison of methods, sweeps.
 //! It computes and stores runs; writing Markdown, figures and CSV is `cl-report`'s, the command line `cl-bench`'s.
 //!
-//! - [`protocol`]: training runs in parallel, checkpoints, divergence handling ([`protocol::run_protocol`]), observed through
-//!   progress [`protocol::Events`] and a [`protocol::RunStore`] ([`run_files`]; the binary's progress display observes both).
-//! - [`checkpoint`]: the saved state of a training run, to resume it bit for bit, sealed with `arm_task::checksum`.
+//! - [`protocol`]: training runs of any agent configuration on any task in parallel, checkpoints, divergence
+//!   handling ([`protocol::run_protocol`]), observed through progress [`protocol::Events`] and a
+//!   [`protocol::RunStore`] ([`run_files`]; the binary's progress display observes both); what is CL's (the rule
+//!   census, the rule file) is the agent's ([`protocol::ProtocolAgent`], [`protocol::AgentSpec`]).
+//! - [`checkpoint`]: the saved state of a protocol's run, to resume it bit for bit: its record around the run in
+//!   [`run_file`]'s format, sealed with `arm_task::checksum`.
 //! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`);
 //!   [`checkpoint_bands`]: the ratio to the PID at each checkpoint over every master seed's runs.
 //! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]); [`report`]: the report's types; [`stats`]: the spread of a sample.
