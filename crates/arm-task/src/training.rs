@@ -1,6 +1,7 @@
 //! One training run of the CL learner on the tracking task: the one training loop ([`learning_task::Run`]) of the
-//! [`ClAgent`] on the arm's [`LearningTask`](learning_task::LearningTask). The protocol, checkpoints, the Python
-//! package and benches all drive this one loop.
+//! [`ClAgent`] on the arm's [`LearningTask`](learning_task::LearningTask), with the arm's accessors. The Python
+//! package and the benches drive it; the protocol (`cl_experiment::protocol`) drives the same `Run` of the same
+//! agent directly, generic over the task and the agent.
 //!
 //! Each run is one endless episode: the arm starts at rest on the training reference's start angle with the
 //! integral at 0, and it is never reset (wrapping the position error makes full turns harmless).

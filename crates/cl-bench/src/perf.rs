@@ -9,7 +9,7 @@
 //!   and the ratios to the paper's size (the paper's task holds at most 404 668 rules, 54 ×: see [`Problem::possible_rules`](cl_core::Problem::possible_rules));
 //! - one greedy evaluation on the fixed reference.
 //!
-//! The training iterations are those of the protocol ([`TrainingRun`]): the same loop is timed that the reproduction runs.
+//! The training iterations are those of the protocol ([`TrainingRun`], the `learning_task::Run` of the CL agent on the arm that the protocol runs): the same loop is timed that the reproduction runs.
 //!
 //! # Method
 //!
