@@ -383,12 +383,12 @@ fn a_hand_edited_checkpoint_is_refused_on_resume_instead_of_hanging() {
     assert_eq!(code, 0, "{err}");
     let ck = dir.join("runs/t-0.checkpoint.json");
     reseal(&ck, |v| {
-        v["stream"]["current"]["start_time"] = (-1e300).into()
+        v["training"]["episode"]["stream"]["current"]["start_time"] = (-1e300).into()
     });
     let (code, _, err) = train(&dir, &["--resume"]);
     assert_eq!(code, 1, "{err}");
     assert!(
-        err.contains("t-0.checkpoint.json") && err.contains("reference stream"),
+        err.contains("t-0.checkpoint.json") && err.contains("`stream`"),
         "{err}"
     );
     assert!(err.contains("-1e300") && err.len() < 800, "{err}");
