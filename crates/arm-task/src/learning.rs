@@ -11,7 +11,7 @@ use learning_task::{Case, LearningTask, Period, SetName};
 use plant_dcmotor::{ArmState, SimError};
 use serde::{Deserialize, Serialize};
 
-use bench_base::ResumableTask;
+use bench_base::{ProtocolTask, ResumableTask, Scored};
 
 use crate::error::BenchError;
 use crate::observe::{ErrorTracker, Errors};
@@ -271,5 +271,20 @@ impl LearningTask for Task {
     fn baseline(&self, set: SetName) -> Result<Vec<f64>, BenchError> {
         let pid = pid_baseline::tune(self, &PidTuningConfig::default())?;
         pid_baseline::evaluate_set(self, pid.gains, set)
+    }
+}
+
+/// The arm's evaluation is kept in a run's result; its score is its MSE.
+impl Scored for Evaluation {
+    fn score(&self) -> f64 {
+        self.mse
+    }
+}
+
+/// The protocol runs the arm; a divergence names the arm's angle and velocity.
+impl ProtocolTask for Task {
+    fn describe(&self, episode: &ArmEpisode) -> String {
+        let state = episode.arm;
+        format!("theta = {} rad, omega = {} rad/s", state.theta, state.omega)
     }
 }

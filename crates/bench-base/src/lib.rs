@@ -32,4 +32,4 @@ pub mod rng;
 
 pub use error::BenchError;
 pub use io::{read_text, write_atomic, write_json};
-pub use resumable::ResumableTask;
+pub use resumable::{ProtocolTask, ResumableTask, Scored};

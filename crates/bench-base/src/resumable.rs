@@ -26,3 +26,19 @@ pub trait ResumableTask: LearningTask {
     /// [`BenchError::Config`] naming what does not fit the task.
     fn restore_episode(&self, saved: Self::Saved) -> Result<Self::Episode, BenchError>;
 }
+
+/// A task the harness's protocol runs (`cl_experiment::protocol`): a [`ResumableTask`] whose evaluations are kept
+/// in a run's result, and whose episode state a divergence names.
+pub trait ProtocolTask: ResumableTask<Evaluation: Scored> {
+    /// The state of `episode` as a divergence reports it (the arm: its angle and velocity).
+    fn describe(&self, episode: &Self::Episode) -> String;
+}
+
+/// A task's evaluation as a run's result keeps it: saved with the result, and its score checked when it is read
+/// back.
+pub trait Scored:
+    Serialize + DeserializeOwned + Clone + std::fmt::Debug + PartialEq + Send
+{
+    /// The evaluation's score (the arm: its MSE).
+    fn score(&self) -> f64;
+}

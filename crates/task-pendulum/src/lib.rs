@@ -11,14 +11,16 @@
 //!
 //! As a [`LearningTask`] it runs through the harness as the arm does: [`learning_task::Run`] trains any agent on
 //! it, `cl_experiment::run_file` saves and resumes a run exactly ([`ResumableTask`]), and
-//! `cl_experiment::compare::drive` scores an agent on its sets at checkpoints. The crate takes from the harness
-//! only `learning-task` and `bench-base` (the error type, the generator, [`ResumableTask`]), nothing of the arm.
+//! `cl_experiment::compare::drive` scores an agent on its sets at checkpoints, and `cl_experiment::protocol` runs the
+//! protocol on it ([`ProtocolTask`]: independent runs, evaluations at checkpoints, reward windows, checkpoint files
+//! and resume). The crate takes from the harness only `learning-task` and `bench-base` (the error type, the
+//! generator, [`ResumableTask`], [`ProtocolTask`]), nothing of the arm.
 
 use std::f64::consts::PI;
 
-use bench_base::ResumableTask;
 use bench_base::error::BenchError;
 use bench_base::rng::BenchRng;
+use bench_base::{ProtocolTask, ResumableTask, Scored};
 use cl_core::{Detector, Problem};
 use control_traits::{Controller, Plant};
 use learning_task::{Case, End, LearningTask, Period, SetName};
@@ -132,7 +134,7 @@ pub struct Balance {
 }
 
 /// One evaluation: the mean θ² over the samples after each action, rad².
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
     /// Mean θ², rad².
     pub mean_square_angle: f64,
@@ -353,5 +355,22 @@ impl ResumableTask for Balance {
             ));
         }
         Ok(saved)
+    }
+}
+
+/// An evaluation as a protocol run's result keeps it; its score is the mean θ².
+impl Scored for Evaluation {
+    fn score(&self) -> f64 {
+        self.mean_square_angle
+    }
+}
+
+/// A divergence names the pendulum's state.
+impl ProtocolTask for Balance {
+    fn describe(&self, episode: &Episode) -> String {
+        format!(
+            "theta = {} rad, omega = {} rad/s",
+            episode.state.theta, episode.state.omega
+        )
     }
 }
