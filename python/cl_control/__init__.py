@@ -1,5 +1,5 @@
-"""cl-control from Python: the arm tracking task of Agostini & Celaya (2005) and the suite's swing-up tasks as
-Gymnasium environments, the CL (Categorization and Learning) learner and the Ziegler–Nichols PID, backed by the Rust
+"""cl-control from Python: the arm tracking task of Agostini & Celaya (2005) and the suite's swing-up and tracking
+tasks as Gymnasium environments, the CL (Categorization and Learning) learner and the Ziegler–Nichols PID, backed by the Rust
 crates.
 
 - :class:`ArmTracking`, registered as ``cl_control/ArmTracking-v0`` (17 discrete voltages) and
@@ -7,6 +7,10 @@ crates.
 - :class:`PendulumSwingUp` (``cl_control/PendulumSwingUp-v0``) and :class:`CartPoleSwingUp`
   (``cl_control/CartPoleSwingUp-v0``): the swing-up tasks of ``task-swingup``, five discrete inputs each;
   :func:`swingup_baseline` gives their classical baseline's scores, :func:`swingup_replay` the Rust evaluation loop.
+- :class:`ArmVariableLoad` (``cl_control/ArmVariableLoad-v0``) and :class:`TwoLinkTracking`
+  (``cl_control/TwoLinkTracking-v0``): the tracking tasks of ``task-armload`` and ``task-twolink`` (17 voltages; 25
+  pairs of joint torques); :func:`tracking_fixed` and :func:`tracking_baseline` give their fixed controllers'
+  scores, :func:`tracking_replay` the Rust evaluation loop.
 - :class:`Learner`, the CL learner on any problem of detectors and actions.
 - :func:`tune_pid`, :func:`evaluate_pid` and :func:`replay`: the PID baseline and the Rust task's own evaluation loop.
 - :mod:`cl_control.stats`: the harness's evaluation statistics (IQM, mean, median, probability of improvement with
@@ -39,14 +43,28 @@ from .pid import PidResult, evaluate_pid, replay, tune_pid
 from .references import REFERENCE_SETS
 from .arm import arm_problem, arm_values
 from .swingup import STARTS, CartPoleSwingUp, PendulumSwingUp, SwingReplay, swingup_baseline, swingup_replay, swingup_sets
+from .tracking import (
+    TRACKING_TASKS,
+    ArmVariableLoad,
+    FixedControllers,
+    TrackingReplay,
+    TwoLinkTracking,
+    tracking_baseline,
+    tracking_controllers,
+    tracking_fixed,
+    tracking_replay,
+    tracking_sets,
+)
 from . import stats
 
 __all__ = [
     "ArmTracking",
+    "ArmVariableLoad",
     "CONFIG_NAMES",
     "CartPoleSwingUp",
     "ClError",
     "ConfigError",
+    "FixedControllers",
     "LearnError",
     "Learner",
     "PendulumSwingUp",
@@ -59,6 +77,9 @@ __all__ = [
     "SimulationError",
     "StatsError",
     "SwingReplay",
+    "TRACKING_TASKS",
+    "TrackingReplay",
+    "TwoLinkTracking",
     "arm_problem",
     "arm_values",
     "evaluate_pid",
@@ -67,6 +88,11 @@ __all__ = [
     "swingup_baseline",
     "swingup_replay",
     "swingup_sets",
+    "tracking_baseline",
+    "tracking_controllers",
+    "tracking_fixed",
+    "tracking_replay",
+    "tracking_sets",
     "tune_pid",
 ]
 
@@ -78,3 +104,5 @@ register(
 )
 register(id="cl_control/PendulumSwingUp-v0", entry_point="cl_control.swingup:PendulumSwingUp")
 register(id="cl_control/CartPoleSwingUp-v0", entry_point="cl_control.swingup:CartPoleSwingUp")
+register(id="cl_control/ArmVariableLoad-v0", entry_point="cl_control.tracking:ArmVariableLoad")
+register(id="cl_control/TwoLinkTracking-v0", entry_point="cl_control.tracking:TwoLinkTracking")

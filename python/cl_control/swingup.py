@@ -62,6 +62,41 @@ def _as_int(a: Any) -> Any:
     return int(a) if isinstance(a, np.integer) else a
 
 
+def native_start(
+    choice: Any, index: Any, seed: Optional[int], sets: dict[str, int], seeded: bool, rng: Any, unit: str = "starts"
+) -> Any:
+    """The native start of ``options["start"]`` (``choice``) and ``options["index"]`` for an environment whose
+    held-out sets have the sizes ``sets`` (counted in ``unit``): ``(set, index)``, ``"fixed"``, a seed, or None (the
+    training run's next start, once ``seeded``); a first ``"random"`` start without ``seed`` draws the seed from
+    ``rng``. Every bad value is a ``ValueError`` naming the option and what it may be."""
+    if isinstance(choice, str) and choice in sets:
+        count = sets[choice]
+        if index is None:
+            raise ValueError(f"options['index'] is missing: start {choice!r} needs an int in 0..={count - 1}")
+        if isinstance(index, (bool, np.bool_)) or not isinstance(index, (int, np.integer)) or not 0 <= index < count:
+            raise ValueError(
+                f"options['index'] = {index!r} is out of range for the {choice} set: "
+                f"must be an int in 0..={count - 1} ({count} {unit})"
+            )
+        return (str(choice), int(index))
+    if index is not None:
+        raise ValueError(f"options['index'] = {index!r} is only valid with a start set, one of {sorted(sets)}")
+    if choice == "fixed":
+        return "fixed"
+    if choice == "random":
+        if seed is not None:
+            return seed
+        if seeded:
+            return None
+        return int(rng.integers(0, 2**63))
+    if isinstance(choice, (int, np.integer)) and not isinstance(choice, (bool, np.bool_)) and choice >= 0:
+        return check_seed(int(choice), "options['start']")
+    raise ValueError(
+        f"options['start'] = {choice!r} is invalid: must be 'random', 'fixed', one of {sorted(sets)} "
+        "(with an index) or a seed (int >= 0)"
+    )
+
+
 class _SwingUp(gym.Env):
     """The shared environment of the swing-up tasks; see :class:`PendulumSwingUp` and :class:`CartPoleSwingUp`."""
 
@@ -119,32 +154,7 @@ class _SwingUp(gym.Env):
         return np.array(obs), info
 
     def _native_start(self, choice: Any, index: Any, seed: Optional[int]) -> Any:
-        if isinstance(choice, str) and choice in self._sets:
-            count = self._sets[choice]
-            if index is None:
-                raise ValueError(f"options['index'] is missing: start {choice!r} needs an int in 0..={count - 1}")
-            if isinstance(index, (bool, np.bool_)) or not isinstance(index, (int, np.integer)) or not 0 <= index < count:
-                raise ValueError(
-                    f"options['index'] = {index!r} is out of range for the {choice} set: "
-                    f"must be an int in 0..={count - 1} ({count} starts)"
-                )
-            return (str(choice), int(index))
-        if index is not None:
-            raise ValueError(f"options['index'] = {index!r} is only valid with a start set, one of {sorted(self._sets)}")
-        if choice == "fixed":
-            return "fixed"
-        if choice == "random":
-            if seed is not None:
-                return seed
-            if self._core.seeded():
-                return None
-            return int(self.np_random.integers(0, 2**63))
-        if isinstance(choice, (int, np.integer)) and not isinstance(choice, (bool, np.bool_)) and choice >= 0:
-            return check_seed(int(choice), "options['start']")
-        raise ValueError(
-            f"options['start'] = {choice!r} is invalid: must be 'random', 'fixed', one of {sorted(self._sets)} "
-            "(with an index) or a seed (int >= 0)"
-        )
+        return native_start(choice, index, seed, self._sets, self._core.seeded(), self.np_random)
 
     def step(self, action):
         """Applies the action's input for one control period (the Rust task's ``step``)."""

@@ -124,7 +124,7 @@ pub fn figure2_steps() -> usize {
 }
 
 /// The widest range of the detectors reading `signal`.
-fn signal_range(config: &TaskConfig, signal: Signal) -> (f64, f64) {
+pub(crate) fn signal_range(config: &TaskConfig, signal: Signal) -> (f64, f64) {
     config
         .detectors
         .iter()

@@ -1,6 +1,8 @@
-//! The native module of the `cl_control` Python package: the arm tracking task, the swing-up tasks, the CL learner, the
-//! PID and the evaluation statistics of the cl-control crates. The Python layer (`cl_control/`) builds the Gymnasium
-//! environments on [`arm::ArmCore`], [`swingup::PendulumCore`] and [`swingup::CartPoleCore`].
+//! The native module of the `cl_control` Python package: the arm tracking task, the swing-up tasks, the tracking
+//! tasks of the suite (the arm with a variable load, the two-link arm), the CL learner, the PID and the evaluation
+//! statistics of the cl-control crates. The Python layer (`cl_control/`) builds the Gymnasium environments on
+//! [`arm::ArmCore`], [`swingup::PendulumCore`], [`swingup::CartPoleCore`], [`tracking::ArmLoadCore`] and
+//! [`tracking::TwoLinkCore`].
 
 mod args;
 mod arm;
@@ -10,6 +12,8 @@ mod learner;
 mod stats;
 mod swingup;
 mod swingup_runs;
+mod tracking;
+mod tracking_runs;
 mod train;
 
 use pyo3::prelude::*;
@@ -32,6 +36,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(swingup_runs::swingup_baseline, m)?)?;
     m.add_function(wrap_pyfunction!(swingup_runs::swingup_sets, m)?)?;
     m.add_function(wrap_pyfunction!(swingup_runs::swingup_training, m)?)?;
+    m.add_class::<tracking::ArmLoadCore>()?;
+    m.add_class::<tracking::TwoLinkCore>()?;
+    m.add_function(wrap_pyfunction!(tracking_runs::tracking_replay, m)?)?;
+    m.add_function(wrap_pyfunction!(tracking_runs::tracking_training, m)?)?;
     m.add_function(wrap_pyfunction!(train::harness_run, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_summary, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats_estimate, m)?)?;

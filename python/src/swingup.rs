@@ -151,7 +151,10 @@ pub(crate) enum Start {
 impl Start {
     /// The start named by the native form (None: the next training start; a seed; `"fixed"`; `(set, index)`),
     /// every integer bounded before use.
-    pub(crate) fn from_arg<T: Swing>(task: &T, arg: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    pub(crate) fn from_arg<T: LearningTask>(
+        task: &T,
+        arg: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let Some(arg) = arg.filter(|a| !a.is_none()) else {
             return Ok(Self::Next);
         };
@@ -171,7 +174,7 @@ impl Start {
 }
 
 /// The case `(name, index)` of a held-out set of `task`, the index bounded by the set's size.
-fn held_case<T: Swing>(task: &T, name: &str, index: &Bound<'_, PyAny>) -> PyResult<Case> {
+fn held_case<T: LearningTask>(task: &T, name: &str, index: &Bound<'_, PyAny>) -> PyResult<Case> {
     let set = set_name(name)?;
     let count = task.cases(set);
     let j = args::int_in(index, "start index", 0, count as u64 - 1).map_err(|e| {

@@ -90,13 +90,20 @@ pub fn swingup_replay(
 }
 
 /// An agent of the training loop that plays a list of actions (then action 0) and learns nothing.
-struct Scripted {
+pub(crate) struct Scripted {
     actions: Vec<usize>,
     k: usize,
 }
 
+impl Scripted {
+    /// The agent that plays `actions`.
+    pub(crate) fn new(actions: Vec<usize>) -> Self {
+        Self { actions, k: 0 }
+    }
+}
+
 /// The policy of [`Scripted`]: action 0 (its evaluations are not used).
-struct FirstAction;
+pub(crate) struct FirstAction;
 
 impl Controller<[f64]> for FirstAction {
     type Action = usize;
@@ -152,7 +159,7 @@ fn training_on<T: Swing>(seed: u64, actions: &[Bound<'_, PyAny>]) -> PyResult<Tr
         .map(|a| Ok(args::int_in(a, "action", 0, count - 1)? as usize))
         .collect::<PyResult<Vec<usize>>>()?;
     let n = actions.len();
-    let agent = Scripted { actions, k: 0 };
+    let agent = Scripted::new(actions);
     let mut run = Run::new(&task, agent, seed).map_err(|e| ConfigError::new_err(e.to_string()))?;
     let first = T::numbers(&T::state(run.episode()));
     let mut rows = Vec::with_capacity(n);

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     DETECTORS, EPISODE_PERIODS, JOINT2_SALT, LinkIdentity, TwoLinkEvaluation, TwoLinkIdentity,
-    TwoLinkObservation, TwoLinkTask, detector_values,
+    TwoLinkObservation, TwoLinkTask, detector_values, reward,
 };
 
 /// A training episode: the arm, each joint's error tracker and training stream, the detector values, the
@@ -188,7 +188,7 @@ impl LearningTask for TwoLinkTask {
             End::Continues
         };
         Ok(Period {
-            reward: -(errors[0].position.abs() + errors[1].position.abs()),
+            reward: reward(&errors),
             end,
         })
     }

@@ -337,6 +337,12 @@ fn torques(a: usize) -> [f64; 2] {
     [JOINT_TORQUES[0][a / 5], JOINT_TORQUES[1][a % 5]]
 }
 
+/// The reward of a period that ends at the joints' errors `errors`: `−(|e₁| + |e₂|)`, equation 7 summed over the
+/// joints.
+pub fn reward(errors: &[Errors; 2]) -> f64 {
+    -(errors[0].position.abs() + errors[1].position.abs())
+}
+
 /// The detector values of the joints' errors, in [`DETECTORS`] order.
 pub fn detector_values(errors: &[Errors; 2], out: &mut [f64]) {
     for (o, &(_, joint, signal, _, _)) in out.iter_mut().zip(&DETECTORS) {
