@@ -14,6 +14,7 @@ mod swingup;
 mod swingup_runs;
 mod tracking;
 mod tracking_runs;
+mod tracking_tasks;
 mod train;
 
 use pyo3::prelude::*;

@@ -253,3 +253,31 @@ def test_generated_swingup_episodes_run_or_are_refused(task, env_seed, start, in
                 obs, reward, terminated, truncated, info = out
                 assert env.observation_space.contains(obs) and math.isfinite(reward), (action, obs, reward)
     refused_or_valid(lambda: cl_control.swingup_replay(task, replayed, (start, index) if index is not None else start))
+
+
+@fuzz(40)
+@given(
+    task=st.sampled_from(["armload", "twolink"]),
+    variant=st.one_of(st.sampled_from(["standard", "quick"]), anything),
+    env_seed=st.one_of(st.none(), ints),
+    start=st.one_of(st.sampled_from(["random", "fixed", "test", "tuning", "other"]), ints, anything),
+    index=st.one_of(st.none(), ints, anything),
+    actions=st.lists(st.one_of(ints, floats, anything, st.just(np.array([])), st.just(np.array([2, 3]))), max_size=4),
+    replayed=st.one_of(st.lists(st.one_of(ints, anything), max_size=4), anything),
+    controller=st.one_of(st.text(max_size=8), anything),
+)
+def test_generated_tracking_episodes_run_or_are_refused(task, variant, env_seed, start, index, actions, replayed, controller):
+    make = cl_control.ArmVariableLoad if task == "armload" else cl_control.TwoLinkTracking
+    env = refused_or_valid(lambda: make(variant))
+    options = {"start": start} if index is None else {"start": start, "index": index}
+    if env is not None and refused_or_valid(lambda: env.reset(seed=env_seed, options=options)) is not None:
+        for action in actions:
+            out = refused_or_valid(lambda: env.step(action))
+            if out is not None:
+                obs, reward, terminated, truncated, info = out
+                assert env.observation_space.contains(obs) and math.isfinite(reward), (action, obs, reward)
+    case = (start, index) if index is not None else start
+    refused_or_valid(lambda: cl_control.tracking_replay(task, replayed, case, variant))
+    refused_or_valid(lambda: cl_control._native.tracking_training(task, env_seed, replayed, variant))
+    if controller not in cl_control.tracking_controllers(task).names:  # a valid one would tune, which is not fuzzing
+        refused_or_valid(lambda: cl_control.tracking_fixed(task, controller, start, variant))
