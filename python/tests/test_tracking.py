@@ -77,14 +77,21 @@ def test_unseeded_resets_are_the_training_runs_next_episodes_and_cases_do_not_dr
     assert np.array_equal(again["state"], first["state"]) and again["start"] == 9
 
 
-CASES = [("armload", ("tuning", 1)), ("armload", "fixed"), ("twolink", ("test", 2)), ("twolink", "fixed")]
+CASES = [
+    ("armload", ("tuning", 1), "quick"),
+    ("armload", "fixed", "quick"),
+    ("armload", ("test", 9), "standard"),
+    ("twolink", ("test", 2), "quick"),
+    ("twolink", "fixed", "quick"),
+    ("twolink", ("tuning", 3), "standard"),
+]
 
 
-@pytest.mark.parametrize("name,case", CASES)
-def test_case_episode_is_the_rust_evaluation_of_the_same_actions(name, case):
+@pytest.mark.parametrize("name,case,variant", CASES)
+def test_case_episode_is_the_rust_evaluation_of_the_same_actions(name, case, variant):
     """An episode on a case visits the states and position errors the Rust task's evaluation loop sees for the same
     actions, bit for bit, lasts the evaluation's periods, and the mean of its squared errors is the task's score."""
-    env = ENVS[name]("quick")
+    env = ENVS[name](variant)
     start = {"start": case} if isinstance(case, str) else {"start": case[0], "index": case[1]}
     env.reset(options=start)
     steps = env.periods
@@ -92,7 +99,7 @@ def test_case_episode_is_the_rust_evaluation_of_the_same_actions(name, case):
     rng = np.random.default_rng(7)
     actions = list(np.repeat(rng.integers(0, env.action_space.n, size=steps // 10 + 1), 10)[:steps])
     out = rollout(env, actions, options=start)
-    rust = cl_control.tracking_replay(name, actions, case, variant="quick")
+    rust = cl_control.tracking_replay(name, actions, case, variant=variant)
     assert len(out) - 1 == steps == len(rust.states)
     assert [info["state"].tolist() for *_, info in out[:-1]] == rust.states
     assert [info["position_errors"].tolist() for *_, info in out[:-1]] == rust.position_errors
