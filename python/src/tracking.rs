@@ -12,10 +12,9 @@
 //! its rate and its integral), each clipped to the widest range of the detectors reading it. The tasks' side of
 //! [`Tracked`] is in [`crate::tracking_tasks`].
 
-use arm_task::error::BenchError;
 use learning_task::{Case, End, LearningTask, SetName};
 use pyo3::prelude::*;
-use task_armload::ArmLoadTask;
+use task_armload::{ArmLoadTask, BenchError};
 use task_twolink::TwoLinkTask;
 
 use crate::args;

@@ -2,11 +2,10 @@
 //! (`LearningTask::evaluate`) or through the harness's training loop (`learning_task::Run`): what the environments
 //! of [`crate::tracking`] are checked against.
 
-use arm_task::error::BenchError;
 use control_traits::Controller;
 use learning_task::{End, LearningTask, Run};
 use pyo3::prelude::*;
-use task_armload::ArmLoadTask;
+use task_armload::{ArmLoadTask, BenchError};
 use task_twolink::TwoLinkTask;
 
 use crate::args;

@@ -2,11 +2,10 @@
 //! (`task-twolink`), each through its crate's public API.
 
 use arm_task::config::Signal;
-use arm_task::error::BenchError;
 use arm_task::observe::{ErrorTracker, Errors};
 use learning_task::{Case, LearningTask, SetName};
 use plant_twolink::TwoLinkState;
-use task_armload::{ArmLoadTask, LoadObservation, LoadedState};
+use task_armload::{ArmLoadTask, BenchError, LoadObservation, LoadedState};
 use task_twolink::{TwoLinkObservation, TwoLinkTask};
 
 use crate::tracking::{Observed, Tracked};
