@@ -16,6 +16,8 @@ pub(crate) struct Named<'a> {
     pub report: &'a LearnerReport,
     /// What it is, in words (`the recommended configuration`).
     pub words: &'static str,
+    /// The preset its learner configuration is, if any.
+    pub preset: Option<Preset>,
 }
 
 impl Named<'_> {
@@ -28,6 +30,17 @@ impl Named<'_> {
     pub fn column(&self) -> String {
         let words = self.words.strip_prefix("the ").unwrap_or(self.words);
         format!("{words} ({})", self.short())
+    }
+
+    /// Its legend in the figures: `CL (recommended)` for a preset, `CL (name)` for a configuration of its own.
+    pub fn legend(&self) -> String {
+        match self.preset {
+            Some(Preset::Recommended) => "CL (recommended)".into(),
+            Some(Preset::Paper) => "CL (paper, literal)".into(),
+            Some(Preset::Compact) => "CL (compact)".into(),
+            Some(Preset::SampleEfficient) => "CL (sample-efficient)".into(),
+            None => format!("CL ({})", self.report.name),
+        }
     }
 
     /// The words with a capital letter, then the short name: `Recommended configuration (`cl`)`.
@@ -47,9 +60,14 @@ impl Named<'_> {
     }
 }
 
+/// The preset a learner configuration is, if any.
+fn preset_of(lr: &LearnerReport) -> Option<Preset> {
+    Preset::ALL.into_iter().find(|p| p.learner() == lr.learner)
+}
+
 /// A learner configuration in words: the preset it is, or `a configuration of its own`.
-fn in_words(lr: &LearnerReport) -> &'static str {
-    match Preset::ALL.into_iter().find(|p| p.learner() == lr.learner) {
+fn in_words(preset: Option<Preset>) -> &'static str {
+    match preset {
         Some(Preset::Recommended) => "the recommended configuration",
         Some(Preset::Paper) => "the paper's literal reading",
         Some(Preset::Compact) => "the compact configuration",
@@ -67,9 +85,13 @@ pub(crate) fn headline(r: &Report) -> Result<[Named<'_>; 2], BenchError> {
     let named = |i: usize, missing: &str| {
         r.learners
             .get(i)
-            .map(|report| Named {
-                report,
-                words: in_words(report),
+            .map(|report| {
+                let preset = preset_of(report);
+                Named {
+                    report,
+                    words: in_words(preset),
+                    preset,
+                }
             })
             .ok_or_else(|| BenchError::MissingLearner(missing.into()))
     };

@@ -175,9 +175,8 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
     let r = &rep.report;
     let mut files = Vec::new();
     let trace = &rep.pid_evaluation.trace;
-    let [n0, n1] = headline(r)?;
-    let (cl, cl_paper) = (n0.report, n1.report);
-    let best = best_run(rep, &cl.name);
+    let [main, other] = headline(r)?;
+    let best = best_run(rep, &main.report.name);
     let data = Figure2Data {
         time: trace.iter().map(|t| t.time).collect(),
         reference: trace.iter().map(|t| t.reference).collect(),
@@ -187,17 +186,17 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
             .map(|b| b.evaluation.trace.iter().map(|t| t.error).collect())
             .unwrap_or_default(),
         cl_mse: best.map_or(f64::NAN, |b| b.evaluation.mse),
-        cl_label: format!("CL (recommended), best of {} runs", cl.runs.len()),
+        cl_label: format!("{}, best of {} runs", main.legend(), main.report.runs.len()),
     };
     files.extend(figures::figure2(&out.join("figure2"), &data)?);
     let curves = [
         Curve {
-            label: "CL (recommended)".into(),
-            points: &cl.reward_curve[..],
+            label: main.legend(),
+            points: &main.report.reward_curve[..],
         },
         Curve {
-            label: "CL (paper, literal)".into(),
-            points: &cl_paper.reward_curve[..],
+            label: other.legend(),
+            points: &other.report.reward_curve[..],
         },
     ];
     files.extend(figures::figure3(
@@ -207,12 +206,12 @@ fn write_figures(out: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, BenchEr
     )?);
     let curves = [
         Curve {
-            label: "CL (recommended)".into(),
-            points: &cl.checkpoint_bands[..],
+            label: main.legend(),
+            points: &main.report.checkpoint_bands[..],
         },
         Curve {
-            label: "CL (paper, literal)".into(),
-            points: &cl_paper.checkpoint_bands[..],
+            label: other.legend(),
+            points: &other.report.checkpoint_bands[..],
         },
     ];
     files.extend(figures::checkpoint_figure(

@@ -43,13 +43,13 @@ fn grouped(v: f64) -> String {
 }
 
 /// What every section reads: the report, the paper's figures and the two headline learner reports
-/// (`cl` the one the report is about, `cl_paper` the one it is set against; whatever their names).
+/// ([`headline`]: `main` the one the report is about, `other` the one it is set against; whatever their names).
 #[derive(Clone, Copy)]
 struct Sections<'a> {
     r: &'a Report,
     p: &'a PaperFigures,
-    cl: &'a LearnerReport,
-    cl_paper: &'a LearnerReport,
+    main: &'a LearnerReport,
+    other: &'a LearnerReport,
     names: [Named<'a>; 2],
 }
 
@@ -62,8 +62,8 @@ pub fn markdown(r: &Report) -> Result<String, BenchError> {
     let c = Sections {
         r,
         p: &r.paper,
-        cl: names[0].report,
-        cl_paper: names[1].report,
+        main: names[0].report,
+        other: names[1].report,
         names,
     };
     let mut s = String::new();
@@ -166,8 +166,8 @@ fn verdict(s: &mut String, c: &Sections<'_>) {
     let Sections {
         r,
         p,
-        cl,
-        cl_paper,
+        main,
+        other,
         names,
     } = *c;
     let _ = writeln!(
@@ -194,8 +194,8 @@ fn verdict(s: &mut String, c: &Sections<'_>) {
             lr.rules_mean
         )
     };
-    let _ = writeln!(s, "{}", verdict(cl, &names[0].label()));
-    let _ = writeln!(s, "{}", verdict(cl_paper, &names[1].label()));
+    let _ = writeln!(s, "{}", verdict(main, &names[0].label()));
+    let _ = writeln!(s, "{}", verdict(other, &names[1].label()));
     let q = &PROTOTYPE;
     let _ = writeln!(
         s,
@@ -204,19 +204,19 @@ fn verdict(s: &mut String, c: &Sections<'_>) {
         x(q.ratio_last3),
         grouped(q.rules)
     );
-    if !cl.runs.is_empty() {
+    if !main.runs.is_empty() {
         let yes_no = |b: bool| if b { "yes" } else { "no" };
         let _ = writeln!(
             s,
             "- Against the goal, for `{}`: mean below the PID's: {}; mean below the prototype's {} ×: {}; last three checkpoints below its {} ×: {}; fewer rules than its {}: {}.",
-            cl.name,
-            yes_no(cl.ratio_mean < 1.0),
+            main.name,
+            yes_no(main.ratio_mean < 1.0),
             x(q.ratio_mean),
-            yes_no(cl.ratio_mean < q.ratio_mean),
+            yes_no(main.ratio_mean < q.ratio_mean),
             x(q.ratio_last3),
-            yes_no(cl.ratio_last3 < q.ratio_last3),
+            yes_no(main.ratio_last3 < q.ratio_last3),
             grouped(q.rules),
-            yes_no(cl.rules_mean < q.rules)
+            yes_no(main.rules_mean < q.rules)
         );
     }
     let _ = writeln!(
@@ -238,26 +238,26 @@ fn verdict(s: &mut String, c: &Sections<'_>) {
 
 /// The evaluation MSE at each checkpoint.
 fn checkpoint_curve(s: &mut String, c: &Sections<'_>) {
-    let Sections {
-        r, cl, cl_paper, ..
-    } = *c;
+    let Sections { r, main, other, .. } = *c;
     let _ = writeln!(s, "## Checkpoint curve: evaluation MSE during training\n");
     let _ = writeln!(
         s,
         "Greedy policy on the Figure 2 reference; MSE in rad², ratio to the PID's in parentheses. Mean and median over the first master seed's runs; IQM of the ratio to the PID over every master seed's runs ({} in all for `{}`), with its 95 % bootstrap interval (runs resampled with their whole curves).\n",
-        cl.sets.first().map_or(cl.runs.len(), |set| set.rows.len()),
-        cl.name
+        main.sets
+            .first()
+            .map_or(main.runs.len(), |set| set.rows.len()),
+        main.name
     );
-    let (a, b) = (&cl.name, &cl_paper.name);
+    let (a, b) = (&main.name, &other.name);
     let _ = writeln!(
         s,
         "| iteration | `{a}` mean | `{a}` median | `{a}` IQM / PID | `{a}` rules | `{b}` mean | `{b}` median | `{b}` IQM / PID | `{b}` rules |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
-    let n = cl.checkpoints.len().max(cl_paper.checkpoints.len());
+    let n = main.checkpoints.len().max(other.checkpoints.len());
     for i in 0..n {
-        let a = cl.checkpoints.get(i);
-        let b = cl_paper.checkpoints.get(i);
+        let a = main.checkpoints.get(i);
+        let b = other.checkpoints.get(i);
         let it = a.or(b).map_or(0, |c| c.iteration);
         let cell =
             |c: Option<f64>| c.map_or("–".into(), |v| format!("{} ({})", e(v), x(v / r.pid.mse)));
@@ -272,11 +272,11 @@ fn checkpoint_curve(s: &mut String, c: &Sections<'_>) {
             "| {it} | {} | {} | {} | {} | {} | {} | {} | {} |",
             cell(a.map(|c| c.mse.mean)),
             cell(a.map(|c| c.mse.median)),
-            band(cl),
+            band(main),
             a.map_or("–".into(), |c| format!("{:.0}", c.rules_mean)),
             cell(b.map(|c| c.mse.mean)),
             cell(b.map(|c| c.mse.median)),
-            band(cl_paper),
+            band(other),
             b.map_or("–".into(), |c| format!("{:.0}", c.rules_mean)),
         );
     }
@@ -316,7 +316,7 @@ fn figures(s: &mut String, c: &Sections<'_>) {
     let _ = writeln!(
         s,
         "- Figure 2, the reference and the position errors of the PID and of the best `{}` run: ![Figure 2](figure2.svg)",
-        c.cl.name
+        c.main.name
     );
     let _ = writeln!(
         s,
@@ -404,4 +404,34 @@ fn decisions(s: &mut String, t: &TaskConfig) {
         json(&t.integral.clamp),
         json(&t.integral.leak),
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::markdown;
+    use cl_experiment::report::Report;
+
+    fn golden(file: &str) -> String {
+        let path = format!(
+            "{}/../../docs/results/quick/{file}",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        std::fs::read_to_string(&path).expect(&path)
+    }
+
+    /// The report names its configurations by their place and their preset, never by the names `cl` and `cl_paper`:
+    /// renamed, the same runs give the same report with the new names.
+    #[test]
+    fn the_report_does_not_depend_on_the_configurations_names() {
+        let mut r: Report = serde_json::from_str(&golden("report.json")).unwrap();
+        let md = golden("REPORT.md");
+        assert_eq!(markdown(&r).unwrap(), md);
+        r.learners[0].name = "mine".into();
+        r.learners[1].name = "theirs".into();
+        let renamed = md
+            .replace("`cl_paper`", "`theirs`")
+            .replace("`cl`", "`mine`");
+        assert_ne!(renamed, md);
+        assert_eq!(markdown(&r).unwrap(), renamed);
+    }
 }

@@ -12,8 +12,8 @@ pub(super) fn paper_and_ours(s: &mut String, c: &Sections<'_>) {
     let Sections {
         r,
         p,
-        cl,
-        cl_paper,
+        main,
+        other,
         names,
     } = *c;
     let _ = writeln!(s, "## Paper and ours (the Figure 2 reference)\n");
@@ -34,27 +34,27 @@ pub(super) fn paper_and_ours(s: &mut String, c: &Sections<'_>) {
         s,
         "| CL mean MSE (rad²) | {} | {} | {} |",
         e(p.cl_mse_mean),
-        e(cl.mse_mean),
-        e(cl_paper.mse_mean)
+        e(main.mse_mean),
+        e(other.mse_mean)
     );
     let _ = writeln!(
         s,
         "| CL best MSE (rad²) | {} | {} | {} |",
         e(p.cl_mse_best),
-        e(cl.mse_best),
-        e(cl_paper.mse_best)
+        e(main.mse_best),
+        e(other.mse_best)
     );
     let _ = writeln!(
         s,
         "| CL median MSE (rad²) | – | {} | {} |",
-        e(cl.mse_median),
-        e(cl_paper.mse_median)
+        e(main.mse_median),
+        e(other.mse_median)
     );
     let _ = writeln!(
         s,
         "| CL worst MSE (rad²) | – | {} | {} |",
-        e(cl.mse_worst),
-        e(cl_paper.mse_worst)
+        e(main.mse_worst),
+        e(other.mse_worst)
     );
     paper_and_ours_ratios(s, c);
 }
@@ -62,32 +62,32 @@ pub(super) fn paper_and_ours(s: &mut String, c: &Sections<'_>) {
 /// The rest of the table of the paper's figures beside ours: ratios, rules, situations, the first acceptable iteration.
 fn paper_and_ours_ratios(s: &mut String, c: &Sections<'_>) {
     let Sections {
-        r, p, cl, cl_paper, ..
+        r, p, main, other, ..
     } = *c;
     let _ = writeln!(
         s,
         "| mean CL / PID | {} | {} | {} |",
         x(p.cl_mse_mean / p.pid_mse),
-        x(cl.ratio_mean),
-        x(cl_paper.ratio_mean)
+        x(main.ratio_mean),
+        x(other.ratio_mean)
     );
     let _ = writeln!(
         s,
         "| best CL / PID | {} | {} | {} |",
         x(p.cl_mse_best / p.pid_mse),
-        x(cl.ratio_best),
-        x(cl_paper.ratio_best)
+        x(main.ratio_best),
+        x(other.ratio_best)
     );
     let _ = writeln!(
         s,
         "| mean of the last 3 checkpoints / PID | – | {} | {} |",
-        x(cl.ratio_last3),
-        x(cl_paper.ratio_last3)
+        x(main.ratio_last3),
+        x(other.ratio_last3)
     );
     let _ = writeln!(
         s,
         "| mean number of rules | {:.0} | {:.0} | {:.0} |",
-        p.rules_total, cl.rules_mean, cl_paper.rules_mean
+        p.rules_total, main.rules_mean, other.rules_mean
     );
     let _ = writeln!(
         s,
@@ -99,8 +99,8 @@ fn paper_and_ours_ratios(s: &mut String, c: &Sections<'_>) {
         s,
         "| first acceptable iteration | about {} (Figure 3) | {} | {} |",
         p.acceptable_iteration,
-        opt(cl.acceptable_iteration),
-        opt(cl_paper.acceptable_iteration)
+        opt(main.acceptable_iteration),
+        opt(other.acceptable_iteration)
     );
     let _ = writeln!(
         s,
@@ -135,9 +135,7 @@ pub(super) fn pid_baseline(s: &mut String, c: &Sections<'_>) {
 
 /// Table 2: the mean number of rules by detector combination.
 pub(super) fn table2(s: &mut String, c: &Sections<'_>) {
-    let Sections {
-        p, cl, cl_paper, ..
-    } = *c;
+    let Sections { p, main, other, .. } = *c;
     let _ = writeln!(
         s,
         "## Table 2: mean number of rules by detector combination\n"
@@ -145,7 +143,7 @@ pub(super) fn table2(s: &mut String, c: &Sections<'_>) {
     let _ = writeln!(
         s,
         "| detectors | paper | ours, `{}` | ours, `{}` |",
-        cl.name, cl_paper.name
+        main.name, other.name
     );
     let _ = writeln!(s, "|---|---|---|---|");
     let paper_keys: Vec<String> = PaperFigures::TABLE_2
@@ -156,20 +154,16 @@ pub(super) fn table2(s: &mut String, c: &Sections<'_>) {
         s,
         "| order 1 | {:.0} | {:.0} | {:.0} |",
         p.rules_by_detectors.get("order 1").copied().unwrap_or(0.0),
-        order1(cl),
-        order1(cl_paper)
+        order1(main),
+        order1(other)
     );
-    for key in table2_rows(&[cl, cl_paper], &paper_keys) {
+    for key in table2_rows(&[main, other], &paper_keys) {
         let pv = p
             .rules_by_detectors
             .get(&key)
             .map_or("–".into(), |v| format!("{v:.0}"));
-        let a = cl.rules_by_detectors.get(&key).copied().unwrap_or(0.0);
-        let b = cl_paper
-            .rules_by_detectors
-            .get(&key)
-            .copied()
-            .unwrap_or(0.0);
+        let a = main.rules_by_detectors.get(&key).copied().unwrap_or(0.0);
+        let b = other.rules_by_detectors.get(&key).copied().unwrap_or(0.0);
         let _ = writeln!(
             s,
             "| {{{}}} | {pv} | {a:.0} | {b:.0} |",
@@ -179,7 +173,7 @@ pub(super) fn table2(s: &mut String, c: &Sections<'_>) {
     let _ = writeln!(
         s,
         "| total | {:.0} | {:.0} | {:.0} |\n",
-        p.rules_total, cl.rules_mean, cl_paper.rules_mean
+        p.rules_total, main.rules_mean, other.rules_mean
     );
 }
 
