@@ -154,6 +154,8 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "ctrl-lqr",
             "task-swingup",
             "task-pendulum",
+            "task-armload",
+            "task-twolink",
         ],
         // The command: the only crate with `clap`, `indicatif` and `signal-hook`.
         "cl-bench" => &[

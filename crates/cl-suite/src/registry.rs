@@ -2,14 +2,21 @@
 //! [`registry`]: a task type that is a `LearningTask` and a `ResumableTask` (with `BenchError` as its evaluation
 //! error), its simple baseline, its model-based reference, its other classical controllers, and its budget. Its
 //! learners (the CL presets, tabular Q where the table fits, SARSA(λ)) come from its detectors.
+//!
+//! The simple baseline is the simplest controller that leaves the learners' normalised scores readable: no input
+//! where doing nothing is a fair zero (the swing-ups, the balance task, the two-link arm), the PID tuned at the
+//! nominal load on the variable-load arm, where doing nothing lets the arm hang and every tracking controller
+//! would score 1 to within 10⁻³ (`docs/suite.md`, chosen on the tuning cases).
 
 use bench_base::BenchError;
 use control_traits::Controller;
 use ctrl_lqr::{RiccatiOptions, dlqr, zero_order_hold};
 use learning_task::{Case, LearningTask, SetName};
 use nalgebra::DMatrix;
+use task_armload::ArmLoadTask;
 use task_pendulum::{Balance, Pd, Pendulum, State};
 use task_swingup::{CartPoleSwingUpTask, NoForce, NoTorque, PendulumSwingUpTask};
+use task_twolink::TwoLinkTask;
 
 use crate::entry::{Budget, Entry, Fixed, SuiteTask};
 
@@ -83,6 +90,73 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 quick: 20_000,
             },
         }),
+        Box::new(Entry {
+            name: "arm-load",
+            about: "the paper's arm (48 V) tracking the arm task's references with a payload of 2–30 kg drawn per case that steps once during it; the mean squared position error",
+            build: ArmLoadTask::standard,
+            simple: Fixed {
+                name: "pid-nominal",
+                about: "the PID tuned by Nelder–Mead at the nominal 10 kg: what an engineer who tunes on the nominal arm deploys",
+                score: |t, c| score(t, c, &mut t.controller(task_armload::BASELINE, c)?),
+            },
+            reference: Fixed {
+                name: "rhc-exact",
+                about: "the receding-horizon bound over the 17 voltages, 3 single-period stages, with the exact model, load schedule and future reference",
+                score: |t, c| score(t, c, &mut t.controller(task_armload::REFERENCE, c)?),
+            },
+            classical: vec![
+                Fixed {
+                    name: "no-voltage",
+                    about: "no voltage: the arm hangs under its load",
+                    score: |t, c| score(t, c, &mut ZeroTorque),
+                },
+                Fixed {
+                    name: "pid-zn",
+                    about: "the Ziegler–Nichols PID of the ultimate-gain experiment at the nominal load",
+                    score: |t, c| score(t, c, &mut t.controller(task_armload::Fixed::ZnPid, c)?),
+                },
+                Fixed {
+                    name: "pid-range",
+                    about: "the PID tuned by Nelder–Mead over the load range on the task's tuning cases",
+                    score: |t, c| score(t, c, &mut t.controller(task_armload::Fixed::RangePid, c)?),
+                },
+            ],
+            iterations: Budget {
+                full: 400_000,
+                quick: 20_000,
+            },
+        }),
+        Box::new(Entry {
+            name: "two-link",
+            about: "a two-link planar arm (40 and 20 N·m) in a vertical plane tracking a sigma reference per joint at 10 ms; the mean of e₁² + e₂²",
+            build: TwoLinkTask::standard,
+            simple: Fixed {
+                name: "no-torque",
+                about: "no torque: the arm hangs",
+                score: |t, c| score(t, c, &mut ZeroTorques),
+            },
+            reference: Fixed {
+                name: "computed-torque",
+                about: "computed torque with the plant's own model, critically damped error dynamics at 40 rad/s",
+                score: |t, c| score(t, c, &mut t.controller(task_twolink::REFERENCE, c)?),
+            },
+            classical: vec![
+                Fixed {
+                    name: "pid-zn",
+                    about: "a PID per joint with Ziegler–Nichols gains from each joint's ultimate-gain experiment",
+                    score: |t, c| score(t, c, &mut t.controller(task_twolink::Fixed::ZnPid, c)?),
+                },
+                Fixed {
+                    name: "pid-tuned",
+                    about: "the joint PIDs tuned by Nelder–Mead on the tuning cases",
+                    score: |t, c| score(t, c, &mut t.controller(task_twolink::BASELINE, c)?),
+                },
+            ],
+            iterations: Budget {
+                full: 400_000,
+                quick: 20_000,
+            },
+        }),
     ]
 }
 
@@ -96,16 +170,29 @@ where
     Ok(task.score(&task.evaluate(case, controller)?))
 }
 
-/// No torque on the balance task's pendulum.
+/// No input on a task of one input: no torque on the balance task's pendulum, no voltage on the variable-load arm.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ZeroTorque;
 
-impl Controller<State> for ZeroTorque {
+impl<O> Controller<O> for ZeroTorque {
     type Action = f64;
     type Error = BenchError;
 
-    fn act(&mut self, _: &State) -> Result<f64, BenchError> {
+    fn act(&mut self, _: &O) -> Result<f64, BenchError> {
         Ok(0.0)
+    }
+}
+
+/// No torque at either joint of the two-link arm.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ZeroTorques;
+
+impl<O> Controller<O> for ZeroTorques {
+    type Action = [f64; 2];
+    type Error = BenchError;
+
+    fn act(&mut self, _: &O) -> Result<[f64; 2], BenchError> {
+        Ok([0.0; 2])
     }
 }
 
