@@ -50,7 +50,8 @@ pub enum Fixed {
     ComputedTorque,
 }
 
-/// The simple baseline (the suite's score 0): the tuned joint PIDs.
+/// The task's classical baseline: the tuned joint PIDs. (The suite normalises from no torque instead: on its
+/// scale the tuned PIDs are within 10⁻⁴ of computed torque; `docs/suite.md`.)
 pub const BASELINE: Fixed = Fixed::TunedPid;
 /// The model-based reference (the suite's score 1): computed torque with the exact model.
 pub const REFERENCE: Fixed = Fixed::ComputedTorque;

@@ -21,8 +21,8 @@
 //!   each action of `e₁² + e₂²` ([`TwoLinkEvaluation::mse`]), lower is better.
 //!
 //! The fixed controllers ([`controllers::Fixed`]): Ziegler–Nichols joint PIDs, joint PIDs tuned by Nelder–Mead on
-//! the tuning cases ([`BASELINE`], the suite's score 0), and computed torque with the exact model ([`REFERENCE`],
-//! score 1). See `docs/twolink.md` ("The tracking task").
+//! the tuning cases ([`BASELINE`], the classical baseline; the suite's score 0 is no torque), and computed torque
+//! with the exact model ([`REFERENCE`], score 1). See `docs/twolink.md` ("The tracking task").
 
 pub mod controllers;
 mod episode;
