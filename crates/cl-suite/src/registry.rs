@@ -6,7 +6,7 @@
 //! The simple baseline is the simplest controller that leaves the learners' normalised scores readable: no input
 //! where doing nothing is a fair zero (the swing-ups, the balance task, the two-link arm), the PID tuned at the
 //! nominal load on the variable-load arm, where doing nothing lets the arm hang and every tracking controller
-//! would score 1 to within 10⁻³ (`docs/suite.md`, chosen on the tuning cases).
+//! would score 1 to within 2·10⁻³ (`docs/suite.md`, chosen on the tuning cases).
 
 use bench_base::BenchError;
 use control_traits::Controller;
