@@ -15,7 +15,8 @@
 //!   [`checkpoint_bands`]: the ratio to the PID at each checkpoint over every master seed's runs.
 //! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]); [`report`]: the report's types; [`stats`]: the spread of a sample.
 //! - [`compare`]: the comparison of methods (the ZN PID, CL, Q-learning, SARSA(λ), the fixed controllers, external methods),
-//!   with the learning baselines as agents ([`baseline_agents`]); [`agents`]: every agent as the one training loop
+//!   with the learning baselines as agents ([`baseline_agents`]); [`binned_q`]: tabular Q-learning over bins of chosen
+//!   detectors, for any task; [`agents`]: every agent as the one training loop
 //!   (`learning_task::Run`) drives it; [`agent_state`] and [`run_file`]: a run of any agent on any task saved and
 //!   resumed exactly.
 //! - [`sweep`]: grids of learner configurations × master seeds, their shards and their merged report; [`sweep_run`]: running a shard into a directory, merging directories;
@@ -26,6 +27,7 @@
 pub mod agent_state;
 pub mod agents;
 pub mod baseline_agents;
+pub mod binned_q;
 pub mod checkpoint;
 pub mod checkpoint_bands;
 pub mod compare;

@@ -13,10 +13,11 @@ mod table_q;
 use bench_base::error::BenchError;
 use cl_core::LearnerConfig;
 use cl_experiment::agents::Values;
+use cl_experiment::binned_q::Bin;
 use cl_experiment::compare::cl_agent;
 use control_traits::Controller;
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
-use table_q::{Bin, TableQ};
+use table_q::table_q;
 use task_swingup::{
     CartPoleSwingUpTask, NoForce, NoTorque, PendulumSwingUpTask, cartpole, pendulum,
 };
@@ -68,7 +69,7 @@ where
     let cl = trained(task, cl_agent(task, config, seeds)?, episodes * periods)?;
     let q = trained(
         task,
-        Values(TableQ::new(seeds.learner_seed, bins, actions)),
+        Values(table_q(seeds.learner_seed, bins, actions)),
         episodes * periods,
     )?;
     println!(

@@ -11,7 +11,7 @@ use cl_core::LearnerConfig;
 use cl_experiment::agents::Values;
 use cl_experiment::compare::{checkpoints, cl_agent, drive};
 use learning_task::{Run, SetName};
-use table_q::TableQ;
+use table_q::table_q;
 use task_twolink::{Fixed, TwoLinkTask};
 
 fn mean(v: &[f64]) -> f64 {
@@ -41,7 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &at,
             SetName::Tuning,
         )?;
-        let q = Values(TableQ::new(seeds.learner_seed, &table_q::TWOLINK, 25));
+        let q = Values(table_q(seeds.learner_seed, &table_q::TWOLINK, 25));
         let q = drive(
             Run::new(&task, q, seeds.reference_seed)?,
             ("q", r),

@@ -14,7 +14,7 @@ use cl_experiment::run_file::{self, ResumableTask, read_checkpoint, write_checkp
 use control_traits::{Controller, End, Plant};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
 use plant_dcmotor::{Arm, ArmParams, ArmState, SampledArm};
-use table_q::TableQ;
+use table_q::table_q;
 use task_armload::BenchError;
 use task_armload::{
     ArmLoadTask, EPISODE_PERIODS, Fixed, LOAD_MAX, LOAD_MIN, LoadObservation, LoadSchedule,
@@ -273,7 +273,7 @@ fn cl_and_a_users_q_agent_train_across_loads_and_resume_exactly() {
         n,
         "cl",
     );
-    let q = || Values(TableQ::new(3, &table_q::ARM, 17));
+    let q = || Values(table_q(3, &table_q::ARM, 17));
     let q = resumes_exactly(&task, &other, q, &[777, 8_000], n, "q");
     let none = mean(&task.set_mse(SetName::Tuning, |_| Ok(Zero)).unwrap());
     assert!(
@@ -299,7 +299,7 @@ fn the_comparison_scores_cl_and_q_at_their_checkpoints() {
         SetName::Test,
     )
     .unwrap();
-    let q = Values(TableQ::new(seeds.learner_seed, &table_q::ARM, 17));
+    let q = Values(table_q(seeds.learner_seed, &table_q::ARM, 17));
     let q = drive(
         Run::new(&task, q, seeds.reference_seed).unwrap(),
         ("q", 1),

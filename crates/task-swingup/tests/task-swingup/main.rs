@@ -17,7 +17,7 @@ use control_traits::{Controller, End};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
 use plant_cartpole::{CartPoleParams, CartPoleState, SampledCartPole};
 use plant_pendulum::{PendulumParams, PendulumState, SampledPendulum, wrap_angle};
-use table_q::TableQ;
+use table_q::table_q;
 use task_swingup::pendulum::{PERIODS, START_ANGLE, START_SPEED};
 use task_swingup::{CartPoleSwingUpTask, NoForce, cartpole};
 use task_swingup::{NoTorque, PendulumSwingUpTask};
@@ -217,7 +217,7 @@ fn cl_and_a_users_q_agent_train_resume_exactly_and_learn_to_swing() {
     let n = EPISODES * PERIODS;
     let cl = cl_agent(&task, &config, seeds).unwrap();
     let cl = resumes_exactly(&task, &other, || cl.clone(), &[1, 12_345, 50_001], n, "cl");
-    let q = || Values(TableQ::new(3, &table_q::PENDULUM, 5));
+    let q = || Values(table_q(3, &table_q::PENDULUM, 5));
     let q = resumes_exactly(&task, &other, q, &[777, 60_000], n, "q");
     let none = mean(&scores(&task, SetName::Tuning, || NoTorque));
     let classical = mean(&task.baseline(SetName::Tuning).unwrap());
@@ -244,7 +244,7 @@ fn the_comparison_scores_any_agent_on_the_swing_up_at_its_checkpoints() {
         SetName::Test,
     )
     .unwrap();
-    let q = Values(TableQ::new(seeds.learner_seed, &table_q::PENDULUM, 5));
+    let q = Values(table_q(seeds.learner_seed, &table_q::PENDULUM, 5));
     let q = drive(
         Run::new(&task, q, seeds.reference_seed).unwrap(),
         ("q", 1),
@@ -346,7 +346,7 @@ fn cl_and_a_users_q_agent_train_and_resume_exactly_on_the_cart_pole() {
     let n = 100 * cartpole::PERIODS;
     let cl = cl_agent(&task, &LearnerConfig::recommended(), seeds).unwrap();
     let cl = resumes_exactly(&task, &other, || cl.clone(), &[3, 20_001], n, "cartpole-cl");
-    let q = || Values(TableQ::new(5, &table_q::CARTPOLE, 5));
+    let q = || Values(table_q(5, &table_q::CARTPOLE, 5));
     let q = resumes_exactly(&task, &other, q, &[31_337], n, "cartpole-q");
     // The budget is far too small to swing it up: the scores are only finite and bounded by the crash cost.
     for s in [cl, q] {

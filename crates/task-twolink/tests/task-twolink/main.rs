@@ -13,7 +13,7 @@ use cl_experiment::run_file::{self, ResumableTask, read_checkpoint, write_checkp
 use control_traits::{Controller, End};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
 use plant_twolink::TwoLinkParams;
-use table_q::TableQ;
+use table_q::table_q;
 use task_twolink::BenchError;
 use task_twolink::{
     EPISODE_PERIODS, Fixed, TwoLinkObservation, TwoLinkTask, reference_acceleration,
@@ -220,7 +220,7 @@ fn cl_and_a_users_q_agent_train_and_resume_exactly_on_the_two_link_arm() {
         n,
         "cl",
     );
-    let q = || Values(TableQ::new(3, &table_q::TWOLINK, 25));
+    let q = || Values(table_q(3, &table_q::TWOLINK, 25));
     let q = resumes_exactly(&task, &other, q, &[777, 20_000], n, "q");
     // The budget (5 simulated minutes) is far too small to track: the scores are only finite and within the
     // wrapped errors' bound, 2 π² (`docs/experiments.md` has longer runs).
@@ -247,7 +247,7 @@ fn the_comparison_scores_cl_and_q_at_their_checkpoints() {
         SetName::Test,
     )
     .unwrap();
-    let q = Values(TableQ::new(seeds.learner_seed, &table_q::TWOLINK, 25));
+    let q = Values(table_q(seeds.learner_seed, &table_q::TWOLINK, 25));
     let q = drive(
         Run::new(&task, q, seeds.reference_seed).unwrap(),
         ("q", 1),
