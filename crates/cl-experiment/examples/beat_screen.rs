@@ -319,7 +319,10 @@ fn one_run(
             let agent = cl_agent(rt, config, seeds).map_err(e)?;
             let run = learning_task::Run::new(rt, agent, seeds.reference_seed)
                 .map_err(|x| x.to_string())?;
-            drive(run, label, at, SetName::Tuning).map_err(e)?.curve
+            drive(run, label, at, SetName::Tuning)
+                .map_err(e)?
+                .scores
+                .curve
         }
         Agent::Q => {
             // The complete situations of the corrector's detectors, one action per offset.
@@ -334,7 +337,10 @@ fn one_run(
             .map_err(e)?;
             let run = learning_task::Run::new(rt, Values(agent), seeds.reference_seed)
                 .map_err(|x| x.to_string())?;
-            drive(run, label, at, SetName::Tuning).map_err(e)?.curve
+            drive(run, label, at, SetName::Tuning)
+                .map_err(e)?
+                .scores
+                .curve
         }
     };
     Ok(run)

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent_state::Resumable;
 use crate::agents::AgentMemory;
-use crate::compare::{Memory, iterate};
+use crate::compare::{RunScores, iterate};
 use crate::outdir::DirLock;
 use crate::run_file::{self, ResumableTask, SavedRun};
 pub use crate::sweep::Shard;
@@ -87,18 +87,6 @@ impl GridCell {
     }
 }
 
-/// A cell's scores: on each test case at each checkpoint, on each tuning case at the end, and the agent's memory.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CellScores {
-    /// The score of each test case at each checkpoint (checkpoint-major).
-    pub curve: Vec<Vec<f64>>,
-    /// The score of each tuning case at the end.
-    pub tuning: Vec<f64>,
-    /// The agent's memory at the end.
-    pub memory: Memory,
-}
-
 /// A finished cell's file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -113,8 +101,8 @@ pub struct CellFile {
     pub agent: String,
     /// The master seed.
     pub master_seed: u64,
-    /// Its scores.
-    pub scores: CellScores,
+    /// Its scores (the learner's run record the comparison's run files share).
+    pub scores: RunScores,
 }
 
 /// A running cell's file: the curve so far and the run's state at the last checkpoint reached.
@@ -149,7 +137,7 @@ pub trait GridAgent<T>: Sync {
         cell: &GridCell,
         partial: &Path,
         stop: Option<usize>,
-    ) -> Result<Option<CellScores>, BenchError>;
+    ) -> Result<Option<RunScores>, BenchError>;
 }
 
 /// A named agent factory: `make(task, seeds)` is the agent of a cell whose run has `seeds`.
@@ -194,10 +182,11 @@ where
         cell: &GridCell,
         partial: &Path,
         stop: Option<usize>,
-    ) -> Result<Option<CellScores>, BenchError> {
+    ) -> Result<Option<RunScores>, BenchError> {
         let seeds = run_seeds(cell.master_seed, 0);
         let (mut run, mut curve) = if partial.exists() {
-            let p: PartialFile<SavedRun<T, A>> = read_sealed(partial, GRID_PARTIAL_FORMAT)?;
+            let p: PartialFile<SavedRun<T, A>> =
+                read_sealed(partial, GRID_PARTIAL_FORMAT, GRID_VERSION)?;
             if p.grid != *grid || p.agent != cell.agent || p.master_seed != cell.master_seed {
                 return Err(BenchError::invalid(
                     partial,
@@ -242,7 +231,7 @@ where
             }
         }
         let tuning = scores(&mut run, &cases(SetName::Tuning))?;
-        Ok(Some(CellScores {
+        Ok(Some(RunScores {
             curve,
             tuning,
             memory: run.agent().memory(),
@@ -269,8 +258,13 @@ pub(crate) fn write_sealed<V: Serialize>(path: &Path, value: &V) -> Result<(), B
     bench_base::write_atomic(path, checksum::seal(&json).as_bytes())
 }
 
-/// The sealed JSON file `path`, whose `format` field is `format`.
-pub(crate) fn read_sealed<V: DeserializeOwned>(path: &Path, format: &str) -> Result<V, BenchError> {
+/// The sealed JSON file `path`, whose `format` field is `format` and whose `version` field is `version`; a file of
+/// another version is an error naming both versions, read before the rest of the file.
+pub(crate) fn read_sealed<V: DeserializeOwned>(
+    path: &Path,
+    format: &str,
+    version: u64,
+) -> Result<V, BenchError> {
     let text = bench_base::read_text(path)?;
     let json =
         checksum::unseal(&text).map_err(|e| BenchError::format(path, "not a sealed file", e))?;
@@ -280,6 +274,14 @@ pub(crate) fn read_sealed<V: DeserializeOwned>(path: &Path, format: &str) -> Res
         return Err(BenchError::invalid(
             path,
             format!("not a file of format {format:?}"),
+        ));
+    }
+    let found = value.get("version").and_then(serde_json::Value::as_u64);
+    if found != Some(version) {
+        let found = found.map_or_else(|| "no version".to_string(), |v| format!("version {v}"));
+        return Err(BenchError::invalid(
+            path,
+            format!("{found} of {format:?}, but this build reads version {version}; remove it"),
         ));
     }
     serde_json::from_value(value).map_err(|e| BenchError::format(path, "not of this version", e))
@@ -464,7 +466,7 @@ impl<'t, T: ResumableTask> Grid<'t, T> {
     /// # Errors
     /// [`BenchError::Io`] or [`BenchError::Format`] naming the file.
     pub fn read_cell(&self, path: &Path, cell: Option<&GridCell>) -> Result<CellFile, BenchError> {
-        let file: CellFile = read_sealed(path, GRID_CELL_FORMAT)?;
+        let file: CellFile = read_sealed(path, GRID_CELL_FORMAT, GRID_VERSION)?;
         if file.grid != self.id || file.version != GRID_VERSION {
             return Err(BenchError::invalid(path, "a cell of another grid"));
         }

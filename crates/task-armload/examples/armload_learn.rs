@@ -50,6 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )?;
         for (name, run) in [("cl", &cl), ("q", &q)] {
             let curve: Vec<String> = run
+                .scores
                 .curve
                 .iter()
                 .map(|c| format!("{:.3e}", mean(c)))
@@ -57,8 +58,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             println!(
                 "{name} run {r}: tuning mean at {at:?}: [{}]; {} {:?}, {:.0} s",
                 curve.join(", "),
-                run.memory.count,
-                run.memory.kind,
+                run.scores.memory.count,
+                run.scores.memory.kind,
                 run.seconds
             );
         }

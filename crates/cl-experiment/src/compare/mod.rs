@@ -44,12 +44,12 @@ pub use outcome::{
     Origin,
 };
 pub use saved::{
-    COMPARE_PARTIAL_FORMAT, COMPARE_RUN_FORMAT, COMPARE_RUN_VERSION, Continue, RunId, RunOutcome,
-    RunResultFile, Saving, run_paths,
+    COMPARE_PARTIAL_FORMAT, COMPARE_PARTIAL_VERSION, COMPARE_RUN_FORMAT, COMPARE_RUN_VERSION,
+    Continue, RunId, RunOutcome, RunResultFile, Saving, run_paths,
 };
 pub use train::{
-    LearnerRun, checkpoints, cl_agent, drive, iterate, process_cpu_seconds, thread_cpu_seconds,
-    train,
+    LearnerRun, RunScores, checkpoints, cl_agent, drive, iterate, process_cpu_seconds,
+    thread_cpu_seconds, train,
 };
 
 /// What to compare, and how.

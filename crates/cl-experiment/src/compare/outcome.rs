@@ -265,12 +265,14 @@ impl<'a> Assembly<'a> {
         let iterations = self.spec.iterations * method.budget_factor;
         let at = checkpoints(iterations, self.spec.checkpoints);
         let per_checkpoint: Vec<Vec<Vec<f64>>> = (0..at.len())
-            .map(|c| ok.iter().map(|r| r.curve[c].clone()).collect())
+            .map(|c| ok.iter().map(|r| r.scores.curve[c].clone()).collect())
             .collect();
         let curve = self.curve(&at, &per_checkpoint)?;
         let acceptable_iteration = acceptable(&curve, self.spec.acceptable_factor);
-        let tuning_mean_ratio =
-            mean_ratio(ok.iter().map(|r| r.tuning_mse.as_slice()), &self.tuning_pid);
+        let tuning_mean_ratio = mean_ratio(
+            ok.iter().map(|r| r.scores.tuning.as_slice()),
+            &self.tuning_pid,
+        );
         if let Some(best) = ok
             .iter()
             .min_by(|a, b| a.figure.mse.total_cmp(&b.figure.mse))
@@ -288,9 +290,11 @@ impl<'a> Assembly<'a> {
                 bytes: 0,
             },
             |first| Memory {
-                kind: first.memory.kind,
-                count: (ok.iter().map(|r| r.memory.count as f64).sum::<f64>() / n).round() as u64,
-                bytes: (ok.iter().map(|r| r.memory.bytes as f64).sum::<f64>() / n).round() as u64,
+                kind: first.scores.memory.kind,
+                count: (ok.iter().map(|r| r.scores.memory.count as f64).sum::<f64>() / n).round()
+                    as u64,
+                bytes: (ok.iter().map(|r| r.scores.memory.bytes as f64).sum::<f64>() / n).round()
+                    as u64,
             },
         );
         self.methods.push(MethodResult {

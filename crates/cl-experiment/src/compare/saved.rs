@@ -3,13 +3,15 @@
 //! With a [`Saving`] (its directory is `<out>/runs/`), run `k` of the learner `<name>` keeps two files there, both
 //! pretty JSON sealed with `bench_base::checksum` and written atomically:
 //!
-//! - `<name>-<k>.json`, the finished run ([`RunResultFile`], format [`COMPARE_RUN_FORMAT`]): its [`LearnerRun`]
-//!   (the test scores at each checkpoint, the tuning scores, the figure's evaluation, the memory, the CPU seconds)
-//!   or its failure's message. A comparison that finds it reads it instead of training the run again.
-//! - `<name>-<k>.checkpoint.json`, the running run at its last checkpoint (format [`COMPARE_PARTIAL_FORMAT`]): the
-//!   curve so far, the CPU seconds so far and the run's [`run_file`] state, from which it continues exactly; written
-//!   after each checkpoint but the last, removed once the run is finished. The PID correctors' task cannot be saved
-//!   (its PID's state is not serializable), so their unfinished runs start over.
+//! - `<name>-<k>.json`, the finished run ([`RunResultFile`], format [`COMPARE_RUN_FORMAT`], version
+//!   [`COMPARE_RUN_VERSION`]): its [`LearnerRun`] (its [`super::RunScores`]: the test scores at each checkpoint,
+//!   the tuning scores and the memory, as a grid's cell keeps them; the figure's evaluation; the CPU seconds) or
+//!   its failure's message. A comparison that finds it reads it instead of training the run again.
+//! - `<name>-<k>.checkpoint.json`, the running run at its last checkpoint (format [`COMPARE_PARTIAL_FORMAT`],
+//!   version [`COMPARE_PARTIAL_VERSION`]): the curve so far, the CPU seconds so far and the run's [`run_file`]
+//!   state, from which it continues exactly; written after each checkpoint but the last, removed once the run is
+//!   finished. The PID correctors' task cannot be saved (its PID's state is not serializable), so their
+//!   unfinished runs start over.
 //!
 //! Both files name their run ([`RunId`]: the learner, the run, the master seed, the checkpoints); a file of another
 //! run, or a corrupt one, is an error naming it, never trained over. A resumed comparison therefore gives the same
@@ -35,8 +37,11 @@ use super::train::{LearnerRun, RunClock, checkpoints, drive_from, train_saved};
 pub const COMPARE_RUN_FORMAT: &str = "cl-bench/compare-run";
 /// Identifies a running run's file of the comparison.
 pub const COMPARE_PARTIAL_FORMAT: &str = "cl-bench/compare-partial";
-/// Version of the comparison's run files.
-pub const COMPARE_RUN_VERSION: u64 = 1;
+/// Version of the comparison's finished run files (2: the run's scores are one [`super::RunScores`] record, the one the
+/// grid's cells keep).
+pub const COMPARE_RUN_VERSION: u64 = 2;
+/// Version of the comparison's running run files.
+pub const COMPARE_PARTIAL_VERSION: u64 = 1;
 
 /// Where a comparison keeps its runs, and when they stop.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -180,8 +185,9 @@ impl RunSaving {
         A: TaskAgent + Resumable<T>,
     {
         let path = &self.partial;
-        let p: PartialFile<SavedRun<T, A>> = read_sealed(path, COMPARE_PARTIAL_FORMAT)?;
-        if p.id != self.id || p.version != COMPARE_RUN_VERSION {
+        let p: PartialFile<SavedRun<T, A>> =
+            read_sealed(path, COMPARE_PARTIAL_FORMAT, COMPARE_PARTIAL_VERSION)?;
+        if p.id != self.id {
             return Err(BenchError::invalid(
                 path,
                 "the running run of another learner, run or comparison; remove it, or run without --resume",
@@ -210,7 +216,7 @@ impl RunSaving {
     {
         let file = PartialFile {
             format: COMPARE_PARTIAL_FORMAT.into(),
-            version: COMPARE_RUN_VERSION,
+            version: COMPARE_PARTIAL_VERSION,
             id: self.id.clone(),
             curve: curve.to_vec(),
             seconds,
@@ -265,8 +271,8 @@ pub(super) fn learner_run(
     };
     let (done, partial) = run_paths(&saving.dir, &method.name, k);
     if done.exists() {
-        let file: RunResultFile = read_sealed(&done, COMPARE_RUN_FORMAT)?;
-        if file.id != id || file.version != COMPARE_RUN_VERSION {
+        let file: RunResultFile = read_sealed(&done, COMPARE_RUN_FORMAT, COMPARE_RUN_VERSION)?;
+        if file.id != id {
             return Err(BenchError::invalid(
                 &done,
                 "the run of another learner, run or comparison; remove it, or run without --resume",

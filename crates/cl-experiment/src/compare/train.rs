@@ -21,28 +21,46 @@ use bench_base::rng::{BenchRng, RunSeeds, run_seeds};
 use super::method::{LearnerMethod, Learning, Memory};
 use super::saved::{Continue, RunSaving, drive_resumable};
 
+/// A learner's scores in one run: on each test reference at each checkpoint, on each tuning reference at the end,
+/// and its memory at the end. The comparison's runs ([`LearnerRun`]) and the grid's cells
+/// ([`crate::grid::CellFile`]) both keep it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunScores {
+    /// The task's score of each reference of the scored set at each checkpoint (checkpoint-major); the arm's score
+    /// is the MSE, rad².
+    pub curve: Vec<Vec<f64>>,
+    /// The task's score of each tuning reference at the end.
+    pub tuning: Vec<f64>,
+    /// The learner's memory at the end.
+    pub memory: Memory,
+}
+
+impl RunScores {
+    /// Its final score on each reference of the scored set (the last checkpoint's).
+    pub fn test(&self) -> &[f64] {
+        self.curve.last().map_or(&[], Vec::as_slice)
+    }
+}
+
 /// What one finished run of a learner gives the comparison.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LearnerRun<E = Evaluation> {
     /// The run's index.
     pub run: usize,
-    /// Its MSE on each reference of the scored set at each checkpoint (checkpoint-major), rad².
-    pub curve: Vec<Vec<f64>>,
-    /// Its final MSE on each tuning reference, rad².
-    pub tuning_mse: Vec<f64>,
+    /// Its scores.
+    pub scores: RunScores,
     /// Its final evaluation on the first reference of the scored set (for the figure of one reference).
     pub figure: E,
-    /// Its memory at the end.
-    pub memory: Memory,
     /// CPU seconds the run took on its thread (training and evaluations; see [`thread_cpu_seconds`]).
     pub seconds: f64,
 }
 
 impl<E> LearnerRun<E> {
-    /// Its final MSE on each reference of the scored set (the last checkpoint's), rad².
+    /// Its final score on each reference of the scored set (the last checkpoint's).
     pub fn test_mse(&self) -> &[f64] {
-        self.curve.last().map_or(&[], Vec::as_slice)
+        self.scores.test()
     }
 }
 
@@ -347,17 +365,18 @@ where
         let all: Vec<Case> = test.iter().chain(&tuning).copied().collect();
         evaluate(&mut run, &all, &mut scores, &mut figure)?;
     }
-    let tuning_mse = match set {
+    let tuning = match set {
         SetName::Tuning => scores[..test.len()].to_vec(),
         SetName::Test => scores[test.len()..].to_vec(),
     };
-    let memory = run.agent().memory();
     Ok(LearnerRun {
         run: 0,
-        curve,
-        tuning_mse,
+        scores: RunScores {
+            curve,
+            tuning,
+            memory: run.agent().memory(),
+        },
         figure,
-        memory,
         seconds: 0.0,
     })
 }

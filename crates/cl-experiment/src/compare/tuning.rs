@@ -127,7 +127,7 @@ pub fn score(
                 &[spec.iterations],
                 SetName::Tuning,
             )
-            .map(|r| r.tuning_mse)
+            .map(|r| r.scores.tuning)
             .map_err(|e| chain(&e))
         })
         .collect();

@@ -133,3 +133,43 @@ fn a_corrupt_run_file_is_an_error_naming_it() {
     assert!(e.to_string().contains("another learner"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Rewrites the sealed JSON file `path` through `edit`, sealed again.
+fn reseal(path: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut value: serde_json::Value =
+        serde_json::from_str(&bench_base::checksum::unseal(&text).unwrap()).unwrap();
+    edit(&mut value);
+    let json = serde_json::to_string_pretty(&value).unwrap();
+    std::fs::write(path, bench_base::checksum::seal(&json)).unwrap();
+}
+
+#[test]
+fn a_run_file_of_the_first_version_is_an_error_naming_its_version() {
+    let mut spec = spec();
+    spec.learners.retain(|m| m.name == "q_1x");
+    spec.runs = 1;
+    let dir = scratch("version");
+    compare_in(&spec, &[], &[], Some(&saving(&dir, None))).unwrap();
+    let (done, _) = run_paths(&dir, "q_1x", 0);
+    // Version 1 kept the scores beside the figure, the tuning scores as `tuning_mse`.
+    reseal(&done, |v| {
+        v["version"] = 1.into();
+        let run = &mut v["outcome"]["finished"];
+        let scores = run["scores"].take();
+        let run = run.as_object_mut().unwrap();
+        run.remove("scores");
+        run.insert("curve".into(), scores["curve"].clone());
+        run.insert("tuning_mse".into(), scores["tuning"].clone());
+        run.insert("memory".into(), scores["memory"].clone());
+    });
+    let e = compare_in(&spec, &[], &[], Some(&saving(&dir, None))).unwrap_err();
+    let text = bench_base::error::chain(&e);
+    assert!(
+        text.contains(&done.display().to_string())
+            && text.contains("version 1 of \"cl-bench/compare-run\"")
+            && text.contains("reads version 2"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

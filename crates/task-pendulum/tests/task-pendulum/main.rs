@@ -211,13 +211,13 @@ fn the_comparison_scores_any_agent_on_the_users_task_at_its_checkpoints() {
     .unwrap();
     let pd = task.baseline(SetName::Test).unwrap();
     for run in [&cl, &q] {
-        assert_eq!(run.curve.len(), 5);
-        assert!(run.curve.iter().all(|c| c.len() == pd.len()));
-        assert_eq!(run.tuning_mse.len(), task.cases(SetName::Tuning));
-        assert_eq!(run.test_mse(), run.curve[4].as_slice());
+        assert_eq!(run.scores.curve.len(), 5);
+        assert!(run.scores.curve.iter().all(|c| c.len() == pd.len()));
+        assert_eq!(run.scores.tuning.len(), task.cases(SetName::Tuning));
+        assert_eq!(run.test_mse(), run.scores.curve[4].as_slice());
     }
-    assert_eq!(q.memory.kind, MemoryKind::Cells);
-    assert!(cl.memory.count > 0 && q.memory.count > 0);
+    assert_eq!(q.scores.memory.kind, MemoryKind::Cells);
+    assert!(cl.scores.memory.count > 0 && q.scores.memory.count > 0);
     // The ratio to the task's baseline on each test start, as the comparison computes it.
     let ratio: Vec<f64> = cl.test_mse().iter().zip(&pd).map(|(m, p)| m / p).collect();
     assert!(ratio.iter().all(|r| r.is_finite() && *r > 0.0), "{ratio:?}");

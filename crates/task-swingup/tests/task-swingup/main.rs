@@ -254,13 +254,13 @@ fn the_comparison_scores_any_agent_on_the_swing_up_at_its_checkpoints() {
     .unwrap();
     let classical = task.baseline(SetName::Test).unwrap();
     for run in [&cl, &q] {
-        assert_eq!(run.curve.len(), 4);
-        assert!(run.curve.iter().all(|c| c.len() == classical.len()));
-        assert_eq!(run.tuning_mse.len(), task.cases(SetName::Tuning));
-        assert_eq!(run.test_mse(), run.curve[3].as_slice());
+        assert_eq!(run.scores.curve.len(), 4);
+        assert!(run.scores.curve.iter().all(|c| c.len() == classical.len()));
+        assert_eq!(run.scores.tuning.len(), task.cases(SetName::Tuning));
+        assert_eq!(run.test_mse(), run.scores.curve[3].as_slice());
     }
-    assert_eq!(q.memory.kind, MemoryKind::Cells);
-    assert!(cl.memory.count > 0 && q.memory.count > 0);
+    assert_eq!(q.scores.memory.kind, MemoryKind::Cells);
+    assert!(cl.scores.memory.count > 0 && q.scores.memory.count > 0);
     let ratio: Vec<f64> = cl
         .test_mse()
         .iter()

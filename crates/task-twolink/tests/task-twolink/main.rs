@@ -257,11 +257,11 @@ fn the_comparison_scores_cl_and_q_at_their_checkpoints() {
     .unwrap();
     let baseline = task.baseline(SetName::Test).unwrap();
     for run in [&cl, &q] {
-        assert_eq!(run.curve.len(), 2);
-        assert!(run.curve.iter().all(|c| c.len() == baseline.len()));
-        assert_eq!(run.tuning_mse.len(), task.cases(SetName::Tuning));
+        assert_eq!(run.scores.curve.len(), 2);
+        assert!(run.scores.curve.iter().all(|c| c.len() == baseline.len()));
+        assert_eq!(run.scores.tuning.len(), task.cases(SetName::Tuning));
         assert!(run.test_mse().iter().all(|m| m.is_finite() && *m > 0.0));
     }
-    assert_eq!(q.memory.kind, MemoryKind::Cells);
-    assert!(cl.memory.count > 0 && q.memory.count > 0);
+    assert_eq!(q.scores.memory.kind, MemoryKind::Cells);
+    assert!(cl.scores.memory.count > 0 && q.scores.memory.count > 0);
 }
