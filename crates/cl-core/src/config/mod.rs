@@ -11,6 +11,7 @@ mod check;
 mod economy;
 mod eviction;
 mod legacy;
+mod named;
 mod params;
 mod replay;
 mod schedule;
