@@ -35,6 +35,16 @@ pub(crate) const NONE: u32 = u32::MAX;
 pub(crate) struct MaskSet([u64; 4]);
 
 impl MaskSet {
+    /// The masks of `heads` ([`Store::heads`]).
+    #[inline]
+    pub fn of_heads(heads: &[(u16, u32)]) -> MaskSet {
+        let mut set = MaskSet::default();
+        for &(m, _) in heads {
+            set.insert(m);
+        }
+        set
+    }
+
     /// Adds `mask`.
     #[inline]
     pub fn insert(&mut self, mask: u16) {
@@ -174,7 +184,13 @@ impl Store {
     /// The rule of view (mask, key) with `action`, or [`NONE`].
     #[inline]
     pub fn find(&self, mask: u16, key: u64, action: u16) -> u32 {
-        let mut id = self.head(mask, key);
+        self.in_list(self.head(mask, key), action)
+    }
+
+    /// The rule with `action` in the view's list that starts at `head`, or [`NONE`].
+    #[inline]
+    pub fn in_list(&self, head: u32, action: u16) -> u32 {
+        let mut id = head;
         while id != NONE {
             let h = &self.hot[id as usize];
             if h.action == action {
@@ -382,6 +398,41 @@ impl Store {
             }
         }
         views
+    }
+
+    /// The first rule of each view of the situation with packed key `key` that holds rules, as (mask, slot) in
+    /// ascending mask order, into `out`. The look-ups are independent of each other, so their cache misses overlap.
+    #[inline]
+    pub fn heads(&self, key: u64, key_bits: &[u64], out: &mut Vec<(u16, u32)>) {
+        out.clear();
+        for &m in &self.live {
+            let head = self.head(m, key & key_bits[usize::from(m)]);
+            if head != NONE {
+                out.push((m, head));
+            }
+        }
+    }
+
+    /// The rules of the views whose first rules are `heads` ([`Store::heads`]) into `out`, in canonical order,
+    /// calling `visit` as [`Store::active_each`] does.
+    #[inline(always)]
+    pub fn list(
+        &self,
+        heads: &[(u16, u32)],
+        out: &mut Vec<u32>,
+        mut visit: impl FnMut(u32, &Hot, u32),
+    ) {
+        out.clear();
+        for &(m, head) in heads {
+            let o = order(m);
+            let mut id = head;
+            while id != NONE {
+                out.push(id);
+                let h = &self.hot[id as usize];
+                visit(id, h, o);
+                id = h.next;
+            }
+        }
     }
 
     /// Appends the active rules with action `a` of the situation with packed key `key` to `out`, in canonical order:

@@ -67,6 +67,7 @@ impl Learner {
     /// Counts one decision for the combination of each of action `a`'s most specific competing rules in the
     /// current situation (the highest order ≥ 2 with at least `selection.min_samples` samples, before the update).
     pub(super) fn count_wins(&mut self, a: u16) {
+        self.list_active();
         let min = self.config.params.selection.min_samples;
         let top = self
             .cache

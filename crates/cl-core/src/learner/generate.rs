@@ -21,6 +21,7 @@ impl Learner {
         if trigger == Trigger::Always && !tracks_errors {
             return true;
         }
+        self.list_active();
         let best = self.most_precise(a);
         let error =
             (best != NONE).then(|| (target - self.store.rules()[best as usize].est.q()).abs());
@@ -113,6 +114,7 @@ impl Learner {
         let min = self.config.params.generation.min_samples;
         let mut used = std::mem::take(&mut self.scratch.gen_used);
         if !used_known {
+            self.list_active();
             used.clear();
             used.extend(
                 self.cache

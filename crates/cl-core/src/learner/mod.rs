@@ -101,12 +101,21 @@ struct ActiveCache {
     key: Option<u64>,
     /// The `epoch` at which `active` was filled.
     key_epoch: u64,
-    /// The active rules of the situation `key`, in canonical order.
+    /// The active rules of the situation `key`, in canonical order, when `listed`.
     active: Vec<u32>,
+    /// Whether `active` lists them; otherwise [`Learner::list_active`] lists them from `heads` when a step needs them.
+    listed: bool,
+    /// The first rule of each of that situation's views that hold rules, (mask, slot), masks ascending
+    /// ([`Store::heads`]).
+    heads: Vec<(u16, u32)>,
     /// The masks of that situation's views that hold rules.
     views: MaskSet,
-    /// The active rules of the last target's next situation.
+    /// The active rules of the last target's next situation, when `next_listed`.
     next_active: Vec<u32>,
+    /// Whether `next_active` lists them.
+    next_listed: bool,
+    /// The first rule of each of that situation's views that hold rules.
+    next_heads: Vec<(u16, u32)>,
     /// The packed key of that situation (`None` before the first target).
     next_key: Option<u64>,
     /// The `epoch` at which `next_active` was filled.
@@ -126,24 +135,41 @@ impl ActiveCache {
     /// rule joins, at its place in canonical order ((mask, action) ascending, as [`Store::active`] lists them),
     /// each valid list of a situation in which it is active. The lists then hold what [`Store::active`] would
     /// return, without walking the views again.
+    /// The views' first rules follow as well: the store links a rule at the front of its view's list when its action
+    /// is below the first rule's, and a view new to the situation has the one rule.
     fn follow_insert(&mut self, store: &Store, key_bits: &[u64], id: u32) {
         let r = &store.rules()[id as usize];
         let (mask, action, vkey) = (r.mask, r.action, r.key);
         let bits = key_bits[usize::from(mask)];
+        let hot = store.hot();
         let place = |list: &mut Vec<u32>| {
-            let hot = store.hot();
             let at = list.partition_point(|&x| {
                 let h = &hot[x as usize];
                 (h.mask, h.action) < (mask, action)
             });
             list.insert(at, id);
         };
+        let head =
+            |heads: &mut Vec<(u16, u32)>| match heads.binary_search_by_key(&mask, |&(m, _)| m) {
+                Ok(i) => {
+                    if hot[heads[i].1 as usize].action > action {
+                        heads[i].1 = id;
+                    }
+                }
+                Err(i) => heads.insert(i, (mask, id)),
+            };
         if self.key_epoch == self.epoch && self.key.is_some_and(|k| k & bits == vkey) {
-            place(&mut self.active);
+            if self.listed {
+                place(&mut self.active);
+            }
+            head(&mut self.heads);
             self.views.insert(mask);
         }
         if self.next_epoch == self.epoch && self.next_key.is_some_and(|k| k & bits == vkey) {
-            place(&mut self.next_active);
+            if self.next_listed {
+                place(&mut self.next_active);
+            }
+            head(&mut self.next_heads);
             self.next_views.insert(mask);
         }
     }
@@ -236,8 +262,12 @@ impl Learner {
                 key: None,
                 key_epoch: 0,
                 active: Vec::with_capacity(64),
+                listed: true,
+                heads: Vec::with_capacity(16),
                 views: MaskSet::default(),
                 next_active: Vec::with_capacity(64),
+                next_listed: true,
+                next_heads: Vec::with_capacity(16),
                 next_key: None,
                 next_epoch: 0,
                 next_views: MaskSet::default(),

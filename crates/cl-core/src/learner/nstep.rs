@@ -116,6 +116,7 @@ impl Learner {
     /// bound) is below the best action's. With no winner of any action, no action is exploratory. Draws nothing.
     fn exploratory(&mut self, key: u64, a: u16) -> bool {
         self.refresh_active(key);
+        self.list_active();
         let mut cands = std::mem::take(&mut self.scratch.cands);
         winners(
             &self.store,

@@ -5,11 +5,11 @@ use rand::Rng;
 
 use super::specific::{Specific, winner_value};
 use super::winners::{
-    ActionWinner, choose, classify, dispersion_upper, search, searches_store, winners,
+    ActionWinner, choose, dispersion_upper, heads_classified, search, searches_store, winners,
 };
 use super::{Learner, index, uniform01};
 use crate::config::Compared;
-use crate::store::NONE;
+use crate::store::{MaskSet, NONE};
 use crate::{LearnError, Situation};
 
 impl Learner {
@@ -68,14 +68,17 @@ impl Learner {
             }
             self.cache.class_plan
         } else {
-            classify(
+            let (plan, listed) = heads_classified(
                 &self.store,
-                &self.cache.active,
+                &self.cache.heads,
                 &self.config.params.selection,
                 self.all_detectors,
+                &mut self.cache.active,
                 &mut cands,
                 &mut self.scratch.comp,
-            )
+            );
+            self.cache.listed |= listed;
+            plan
         };
         choose(
             &self.store,
@@ -242,18 +245,35 @@ impl Learner {
         winner_value(self.store.rules(), c.rule, c.fallback, c.fallback_n, k)
     }
 
+    /// Makes the cache hold the situation `key`: its views' first rules and its active rules (kept as they are when
+    /// the cache holds that situation already, listed or not).
     pub(super) fn refresh_active(&mut self, key: u64) {
         if self.cache.key == Some(key) && self.cache.key_epoch == self.cache.epoch {
             return;
         }
         self.cache.classified = false;
-        let mut active = std::mem::take(&mut self.cache.active);
-        self.cache.views = self
-            .store
-            .active(key, self.problem.key_bits_all(), &mut active);
-        self.cache.active = active;
+        let mut heads = std::mem::take(&mut self.cache.heads);
+        self.store
+            .heads(key, self.problem.key_bits_all(), &mut heads);
+        self.cache.views = MaskSet::of_heads(&heads);
+        self.cache.heads = heads;
+        self.cache.listed = false;
+        self.list_active();
         self.cache.key = Some(key);
         self.cache.key_epoch = self.cache.epoch;
+    }
+
+    /// Lists the active rules of the cached situation (after [`Learner::refresh_active`]) from its views' first rules,
+    /// unless they are listed already.
+    pub(super) fn list_active(&mut self) {
+        if self.cache.listed {
+            return;
+        }
+        let mut active = std::mem::take(&mut self.cache.active);
+        self.store
+            .list(&self.cache.heads, &mut active, |_, _, _| {});
+        self.cache.active = active;
+        self.cache.listed = true;
     }
 }
 

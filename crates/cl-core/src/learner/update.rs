@@ -4,7 +4,7 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
-use super::winners::{ActionWinner, Draws, active_classified, choose, classify, dispersion_upper};
+use super::winners::{ActionWinner, Draws, choose, classify, dispersion_upper, heads_classified};
 use super::{Learner, RuleUpdate};
 use crate::config::{CapacitySize, EliminationParams};
 use crate::store::MaskSet;
@@ -172,17 +172,20 @@ impl Learner {
         // Equation 4 on every used rule, computed before any change so that an overflow leaves the learner unchanged.
         let mut updates = std::mem::take(&mut self.scratch.updates);
         updates.clear();
-        for &id in &self.cache.active {
-            if self.store.hot()[id as usize].action != a {
-                continue;
+        let mut overflow = false;
+        self.each_used(a, |id| match self.updated(id, target) {
+            Some(update) => {
+                updates.push(update);
+                true
             }
-            match self.updated(id, target) {
-                Some(update) => updates.push(update),
-                None => {
-                    self.scratch.updates = updates;
-                    return Err(LearnError::Overflow { reward, target });
-                }
+            None => {
+                overflow = true;
+                false
             }
+        });
+        if overflow {
+            self.scratch.updates = updates;
+            return Err(LearnError::Overflow { reward, target });
         }
         if self.config.params.budget.share() {
             self.count_wins(a);
@@ -236,6 +239,8 @@ impl Learner {
             && self.cache.next_epoch == self.cache.epoch
         {
             std::mem::swap(&mut self.cache.active, &mut self.cache.next_active);
+            std::mem::swap(&mut self.cache.heads, &mut self.cache.next_heads);
+            self.cache.listed = self.cache.next_listed;
             self.cache.views = self.cache.next_views;
             self.cache.key = Some(next_key);
             self.cache.key_epoch = self.cache.epoch;
@@ -243,6 +248,28 @@ impl Learner {
             self.cache.classified = !crossed;
         }
         Ok(())
+    }
+
+    /// Calls `f` with each used rule of action `a` in the cached situation (its active rules with that action, one
+    /// per view, in canonical order) while `f` returns true: from the list of active rules when it is listed,
+    /// otherwise each view's list walked from its first rule up to `a` (it is sorted by action).
+    #[inline]
+    fn each_used(&self, a: u16, mut f: impl FnMut(u32) -> bool) {
+        let hot = self.store.hot();
+        if self.cache.listed {
+            for &id in &self.cache.active {
+                if hot[id as usize].action == a && !f(id) {
+                    return;
+                }
+            }
+        } else {
+            for &(_, head) in &self.cache.heads {
+                let id = self.store.in_list(head, a);
+                if id != crate::store::NONE && !f(id) {
+                    return;
+                }
+            }
+        }
     }
 
     /// The checks of [`Learner::learn`] on its arguments: the packed keys of `situation` and `next`.
@@ -371,11 +398,13 @@ impl Learner {
         rng: &mut R,
     ) -> f64 {
         let mut next_active = std::mem::take(&mut self.cache.next_active);
+        let mut next_heads = std::mem::take(&mut self.cache.next_heads);
         let mut cands = std::mem::take(&mut self.scratch.cands);
-        let (views, plan) = active_classified(
+        self.store
+            .heads(next_key, self.problem.key_bits_all(), &mut next_heads);
+        let (plan, listed) = heads_classified(
             &self.store,
-            next_key,
-            self.problem.key_bits_all(),
+            &next_heads,
             &self.config.params.selection,
             self.all_detectors,
             &mut next_active,
@@ -383,7 +412,9 @@ impl Learner {
             &mut self.scratch.comp,
         );
         self.cache.next_active = next_active;
-        self.cache.next_views = views;
+        self.cache.next_views = MaskSet::of_heads(&next_heads);
+        self.cache.next_heads = next_heads;
+        self.cache.next_listed = listed;
         self.cache.next_key = Some(next_key);
         self.cache.next_epoch = self.cache.epoch;
         self.cache.classified = false;

@@ -13,7 +13,7 @@ use cl_stats::Estimate;
 use super::specific::Specific;
 use crate::WinnerRule;
 use crate::config::SelectionParams;
-use crate::store::{Hot, MaskSet, NONE, Rule, Store};
+use crate::store::{Hot, NONE, Rule, Store};
 
 /// One winner rule: which competing rules are an action's candidates, found without a draw ([`classify`]), and
 /// which of them the draws of equation 1 visit ([`choose`]). Static dispatch through [`with_winner_rule!`].
@@ -30,22 +30,24 @@ pub(super) trait WinnerSelection {
         competitors: &mut Vec<Competitor>,
     ) -> Draws;
 
-    /// [`Store::active`] of the situation `key` into `active` (returning its views), then
-    /// [`WinnerSelection::classify`] of those rules; a winner rule may instead classify each rule as the store's
-    /// walk meets it, with the same result.
+    /// The classification of [`WinnerSelection::classify`] of the active rules of the situation whose views'
+    /// first rules are `heads` ([`Store::heads`]): [`Store::list`] of those rules into `active`, then
+    /// [`WinnerSelection::classify`]; returns the draws and whether `active` was listed.
+    /// A winner rule may instead classify each rule as the store's walk meets it, or find the same classification
+    /// from some of the views alone and leave `active` as it is (`false`: the caller lists it from `heads` when it
+    /// needs it).
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn active_classified(
+    fn heads_classified(
         store: &Store,
-        key: u64,
-        key_bits: &[u64],
+        heads: &[(u16, u32)],
         min: u32,
         all_detectors: u16,
         active: &mut Vec<u32>,
         winners: &mut [ActionWinner],
         competitors: &mut Vec<Competitor>,
-    ) -> (MaskSet, Draws) {
-        let views = store.active(key, key_bits, active);
+    ) -> (Draws, bool) {
+        store.list(heads, active, |_, _, _| {});
         let plan = Self::classify(
             store.hot(),
             active,
@@ -54,7 +56,7 @@ pub(super) trait WinnerSelection {
             winners,
             competitors,
         );
-        (views, plan)
+        (plan, true)
     }
 
     /// Whether the competing rule with detector mask `mask` is a candidate of the action whose classification is
@@ -234,25 +236,24 @@ pub(super) fn classify(
     with_winner_rule!(config.winner, R => R::classify(store.hot(), active, min, all_detectors, cands, comp))
 }
 
-/// The active rules of the situation `key` into `active` (returning the masks of its views), classified as
-/// [`classify`] classifies them.
-#[allow(clippy::too_many_arguments)]
+/// The active rules of the situation whose views' first rules are `heads` ([`Store::heads`]) classified as
+/// [`classify`] classifies them; returns the draws and whether `active` now lists those rules (otherwise it is
+/// left as it was, and [`Store::list`] of `heads` gives them).
 #[inline]
-pub(super) fn active_classified(
+pub(super) fn heads_classified(
     store: &Store,
-    key: u64,
-    key_bits: &[u64],
+    heads: &[(u16, u32)],
     config: &SelectionParams,
     all_detectors: u16,
     active: &mut Vec<u32>,
     cands: &mut [ActionWinner],
     comp: &mut Vec<Competitor>,
-) -> (MaskSet, Draws) {
+) -> (Draws, bool) {
     cands.fill(ActionWinner::EMPTY);
     comp.clear();
     let min = config.min_samples;
     with_winner_rule!(config.winner, R => {
-        R::active_classified(store, key, key_bits, min, all_detectors, active, cands, comp)
+        R::heads_classified(store, heads, min, all_detectors, active, cands, comp)
     })
 }
 

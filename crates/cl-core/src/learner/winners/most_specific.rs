@@ -3,7 +3,7 @@
 
 use super::super::specific::{Specific, most_specific};
 use super::{ActionWinner, Competitor, Draws, TIED, WinnerSelection, competitor, track_fallback};
-use crate::store::{Hot, MaskSet, NONE, Store, order};
+use crate::store::{Hot, NONE, Store, order};
 
 /// [`WinnerRule::MostSpecific`](crate::WinnerRule::MostSpecific).
 pub(in crate::learner) struct MostSpecific;
@@ -22,24 +22,29 @@ impl WinnerSelection for MostSpecific {
         classify_rule(hot, active, min, winners, competitors)
     }
 
-    /// The store's walk ranks each rule as it appends it.
+    /// The views that can hold the winners are visited from the highest order down ([`search_heads`]), and the
+    /// active rules are not listed; only when an action has more ties than remembered does the store's walk list
+    /// them, ranking each rule as it appends it.
     #[inline]
-    fn active_classified(
+    fn heads_classified(
         store: &Store,
-        key: u64,
-        key_bits: &[u64],
+        heads: &[(u16, u32)],
         min: u32,
         _: u16,
         active: &mut Vec<u32>,
         winners: &mut [ActionWinner],
         competitors: &mut Vec<Competitor>,
-    ) -> (MaskSet, Draws) {
+    ) -> (Draws, bool) {
+        if let Some(plan) = search_heads(store.hot(), heads, min, winners) {
+            return (plan, false);
+        }
+        winners.fill(ActionWinner::EMPTY);
         let mut any_ties = false;
-        let views = store.active_each(key, key_bits, active, |id, r, o| {
+        store.list(heads, active, |id, r, o| {
             rank(winners, id, r, o, min, &mut any_ties)
         });
         let plan = finish(store.hot(), active, min, winners, competitors, any_ties);
-        (views, plan)
+        (plan, true)
     }
 
     #[inline(always)]
@@ -71,6 +76,68 @@ fn classify_rule(
         rank(cands, id, r, r.order(), min, &mut any_ties);
     }
     finish(hot, active, min, cands, comp, any_ties)
+}
+
+/// [`classify_rule`]'s candidates and fallbacks from the views `heads` ([`Store::heads`]) of a situation, visited from
+/// the highest order down (ascending masks within an order) and no further than the first order at which every
+/// action has a competing rule: lower orders cannot change those candidates, and an action's ties at its highest
+/// order come in canonical order (ascending masks). A fallback, tracked while its action has no competitor, keeps
+/// the lower mask among equal sample counts, as the canonical order does. Returns the plan of draws, or `None` when
+/// an action has more ties than [`TIED`] (the draws then walk every competing rule in canonical order, which this
+/// visit does not list).
+#[inline]
+fn search_heads(
+    hot: &[Hot],
+    heads: &[(u16, u32)],
+    min: u32,
+    cands: &mut [ActionWinner],
+) -> Option<Draws> {
+    let mut missing = cands.len();
+    let mut any_ties = false;
+    let top = heads.iter().map(|&(m, _)| order(m)).max().unwrap_or(0);
+    for o in (1..=top).rev() {
+        if missing == 0 {
+            break;
+        }
+        for &(m, head) in heads.iter().filter(|&&(m, _)| order(m) == o) {
+            let mut id = head;
+            while id != NONE {
+                let h = &hot[id as usize];
+                let c = &mut cands[usize::from(h.action)];
+                if c.rule == NONE {
+                    if c.fallback == NONE
+                        || h.n > c.fallback_n
+                        || (h.n == c.fallback_n && m < hot[c.fallback as usize].mask)
+                    {
+                        c.fallback = id;
+                        c.fallback_n = h.n;
+                    }
+                    if h.n >= min {
+                        missing -= 1;
+                    }
+                }
+                rank(cands, id, h, o, min, &mut any_ties);
+                id = h.next;
+            }
+        }
+    }
+    let mut ties = false;
+    for c in cands.iter_mut() {
+        if c.ties as usize > TIED {
+            return None;
+        }
+        ties |= c.ties >= 2;
+        if c.rule != NONE {
+            // Read only for an action without a competitor; left unset otherwise, as `finish` leaves it.
+            c.fallback = NONE;
+            c.fallback_n = 0;
+        }
+    }
+    Some(if ties {
+        Draws::AmongTied
+    } else {
+        Draws::Nothing
+    })
 }
 
 /// The active rule `id` (hot record `r`, order `o`), met in canonical order, as a candidate of its action: it
@@ -136,5 +203,116 @@ fn finish(
         Draws::OverCompetitors
     } else {
         Draws::Nothing
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::rngs::Xoshiro256PlusPlus;
+    use rand::{RngExt, SeedableRng};
+
+    use super::{TIED, classify_rule, search_heads};
+    use crate::learner::winners::{ActionWinner, Draws};
+    use crate::store::NONE;
+    use crate::{Detector, Learner, LearnerConfig, Problem};
+
+    /// The classification of [`search_heads`] against [`classify_rule`] on the listed active rules, at every
+    /// situation of `l`'s five-detector problem: the same candidates, ties, tied rules and fallbacks, and the same
+    /// draws, or `None` exactly where an action has more ties than remembered. Returns how many situations the
+    /// search classified.
+    fn assert_same_classification(l: &Learner) -> usize {
+        let p = l.problem();
+        let (bits, min, actions) = (
+            p.key_bits_all(),
+            l.config.params.selection.min_samples,
+            p.num_actions(),
+        );
+        let (mut heads, mut active, mut comp) = (Vec::new(), Vec::new(), Vec::new());
+        let mut searched = 0;
+        for code in 0..3u16.pow(5) {
+            let f: Vec<u16> = (0..5).map(|i| code / 3u16.pow(i) % 3).collect();
+            let key = p.key(&p.situation_from_features(&f).unwrap()).unwrap();
+            l.store.heads(key, bits, &mut heads);
+            l.store.list(&heads, &mut active, |_, _, _| {});
+            let mut want = vec![ActionWinner::EMPTY; actions];
+            comp.clear();
+            let plan = classify_rule(l.store.hot(), &active, min, &mut want, &mut comp);
+            let mut got = vec![ActionWinner::EMPTY; actions];
+            let Some(found) = search_heads(l.store.hot(), &heads, min, &mut got) else {
+                assert!(want.iter().any(|c| c.ties as usize > TIED), "{f:?}");
+                continue;
+            };
+            searched += 1;
+            // The whole list's plan may be `AmongTied` where ties at a lower order were overtaken (no action left
+            // with a choice, so no draw either way).
+            let ties = want.iter().any(|c| c.ties >= 2);
+            if ties {
+                assert_eq!(plan, Draws::AmongTied, "{f:?}");
+            }
+            assert_eq!(
+                found,
+                if ties {
+                    Draws::AmongTied
+                } else {
+                    Draws::Nothing
+                }
+            );
+            for (w, g) in want.iter().zip(&got) {
+                assert_eq!(
+                    (w.rule, w.order, w.ties),
+                    (g.rule, g.order, g.ties),
+                    "{f:?}"
+                );
+                let n = (w.ties as usize).min(TIED);
+                assert_eq!(w.tied[..n], g.tied[..n], "{f:?}");
+                if w.rule == NONE {
+                    assert_eq!(
+                        (w.fallback, w.fallback_n),
+                        (g.fallback, g.fallback_n),
+                        "{f:?}"
+                    );
+                }
+            }
+        }
+        searched
+    }
+
+    #[test]
+    fn the_search_from_the_highest_order_classifies_as_the_whole_list() {
+        let d = |n: &str| Detector::uniform(n, 3, 0.0, 3.0).unwrap();
+        let p = Problem::new(
+            vec![d("u"), d("v"), d("w"), d("x"), d("y")],
+            (0..4).map(|a| format!("a{a}")).collect(),
+            &[],
+        )
+        .unwrap();
+        for (seed, min_samples) in [(0, 2), (1, 3), (2, 2)] {
+            let mut c = LearnerConfig::recommended();
+            c.generation.min_samples = 2;
+            c.selection.min_samples = min_samples;
+            let mut l = Learner::new(p.clone(), c.check().unwrap());
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let mut f = [1i32; 5];
+            let situation = |f: &[i32; 5]| {
+                let f: Vec<u16> = f.iter().map(|&x| x as u16).collect();
+                p.situation_from_features(&f).unwrap()
+            };
+            let mut s = situation(&f);
+            let mut searched = 0;
+            for step in 0..3_000 {
+                for x in &mut f {
+                    *x = (*x + rng.random_range(-1..=1)).clamp(0, 2);
+                }
+                let next = situation(&f);
+                let a = l.select(&s, &mut rng).unwrap();
+                let reward = -f64::from(f[0].abs_diff(1)) - rng.random::<f64>();
+                l.learn(&s, a, reward, &next, &mut rng).unwrap();
+                s = next;
+                if matches!(step, 0 | 10 | 50 | 200) || step % 700 == 699 {
+                    searched += assert_same_classification(&l);
+                }
+            }
+            assert!(searched > 0);
+        }
     }
 }
