@@ -144,6 +144,20 @@ pub(super) fn winner_value(
     }
 }
 
+/// An action's value in the target of equation 3: the q of its winner `rule`, or without a winner the q of its
+/// `fallback` if that has a sample; −∞ otherwise. It is [`winner_value`] at k = 0 without the standard error, which
+/// k = 0 multiplies away exactly (the standard error of a rule is finite, so q − 0 · se = q).
+#[inline]
+pub(super) fn winner_q(rules: &[Rule], rule: u32, fallback: u32, fallback_n: u32) -> f64 {
+    if rule != NONE {
+        rules[rule as usize].est.q()
+    } else if fallback != NONE && fallback_n >= 1 {
+        rules[fallback as usize].est.q()
+    } else {
+        f64::NEG_INFINITY
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use rand::rngs::Xoshiro256PlusPlus;

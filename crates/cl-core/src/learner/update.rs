@@ -4,6 +4,7 @@
 use cl_stats::Estimate;
 use rand::Rng;
 
+use super::specific::winner_q;
 use super::winners::{ActionWinner, Draws, choose, classify, dispersion_upper, heads_classified};
 use super::{Learner, RuleUpdate};
 use crate::config::{CapacitySize, EliminationParams};
@@ -491,9 +492,10 @@ impl Learner {
                 &mut dispersion_upper,
             ),
         }
+        let rules = self.store.rules();
         let mut best = f64::NEG_INFINITY;
         for c in cands.iter() {
-            best = best.max(self.value(c, 0.0));
+            best = best.max(winner_q(rules, c.rule, c.fallback, c.fallback_n));
         }
         best
     }

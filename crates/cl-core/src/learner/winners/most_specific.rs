@@ -81,10 +81,10 @@ fn classify_rule(
 /// [`classify_rule`]'s candidates and fallbacks from the views `heads` ([`Store::heads`]) of a situation, visited from
 /// the highest order down (ascending masks within an order) and no further than the first order at which every
 /// action has a competing rule: lower orders cannot change those candidates, and an action's ties at its highest
-/// order come in canonical order (ascending masks). A fallback, tracked while its action has no competitor, keeps
-/// the lower mask among equal sample counts, as the canonical order does. Returns the plan of draws, or `None` when
-/// an action has more ties than [`TIED`] (the draws then walk every competing rule in canonical order, which this
-/// visit does not list).
+/// order come in canonical order (ascending masks). The fallbacks of the actions left without a competitor (the
+/// views were then all visited) come from a second walk in canonical order, as in `finish`. Returns the plan of
+/// draws, or `None` when an action has more ties than [`TIED`] (the draws then walk every competing rule in
+/// canonical order, which this visit does not list).
 #[inline]
 fn search_heads(
     hot: &[Hot],
@@ -93,45 +93,54 @@ fn search_heads(
     cands: &mut [ActionWinner],
 ) -> Option<Draws> {
     let mut missing = cands.len();
-    let mut any_ties = false;
     let top = heads.iter().map(|&(m, _)| order(m)).max().unwrap_or(0);
     for o in (1..=top).rev() {
         if missing == 0 {
             break;
         }
-        for &(m, head) in heads.iter().filter(|&&(m, _)| order(m) == o) {
+        for &(_, head) in heads.iter().filter(|&&(m, _)| order(m) == o) {
+            let mut id = head;
+            while id != NONE {
+                let h = &hot[id as usize];
+                if h.n >= min {
+                    // Orders come down, so an action's candidates are those of the first order it competes at.
+                    let c = &mut cands[usize::from(h.action)];
+                    if c.order == 0 {
+                        missing -= 1;
+                        c.rule = id;
+                        c.order = o;
+                        c.ties = 1;
+                        c.tied[0] = id;
+                    } else if c.order == o {
+                        if (c.ties as usize) < TIED {
+                            c.tied[c.ties as usize] = id;
+                        }
+                        c.ties += 1;
+                    }
+                }
+                id = h.next;
+            }
+        }
+    }
+    if missing > 0 {
+        for &(_, head) in heads {
             let mut id = head;
             while id != NONE {
                 let h = &hot[id as usize];
                 let c = &mut cands[usize::from(h.action)];
                 if c.rule == NONE {
-                    if c.fallback == NONE
-                        || h.n > c.fallback_n
-                        || (h.n == c.fallback_n && m < hot[c.fallback as usize].mask)
-                    {
-                        c.fallback = id;
-                        c.fallback_n = h.n;
-                    }
-                    if h.n >= min {
-                        missing -= 1;
-                    }
+                    track_fallback(c, id, h.n);
                 }
-                rank(cands, id, h, o, min, &mut any_ties);
                 id = h.next;
             }
         }
     }
     let mut ties = false;
-    for c in cands.iter_mut() {
+    for c in cands.iter() {
         if c.ties as usize > TIED {
             return None;
         }
         ties |= c.ties >= 2;
-        if c.rule != NONE {
-            // Read only for an action without a competitor; left unset otherwise, as `finish` leaves it.
-            c.fallback = NONE;
-            c.fallback_n = 0;
-        }
     }
     Some(if ties {
         Draws::AmongTied
