@@ -22,29 +22,22 @@ impl WinnerSelection for MostSpecific {
         classify_rule(hot, active, min, winners, competitors)
     }
 
-    /// The views that can hold the winners are visited from the highest order down ([`search_heads`]), and the
-    /// active rules are not listed; only when an action has more ties than remembered does the store's walk list
-    /// them, ranking each rule as it appends it.
+    /// The views that can hold the winners are visited from the highest order down ([`search_heads`]); the active
+    /// rules are not listed.
     #[inline]
     fn heads_classified(
         store: &Store,
         heads: &[(u16, u32)],
         min: u32,
         _: u16,
-        active: &mut Vec<u32>,
+        _: &mut Vec<u32>,
         winners: &mut [ActionWinner],
         competitors: &mut Vec<Competitor>,
     ) -> (Draws, bool) {
-        if let Some(plan) = search_heads(store.hot(), heads, min, winners) {
-            return (plan, false);
-        }
-        winners.fill(ActionWinner::EMPTY);
-        let mut any_ties = false;
-        store.list(heads, active, |id, r, o| {
-            rank(winners, id, r, o, min, &mut any_ties)
-        });
-        let plan = finish(store.hot(), active, min, winners, competitors, any_ties);
-        (plan, true)
+        (
+            search_heads(store.hot(), heads, min, winners, competitors),
+            false,
+        )
     }
 
     #[inline(always)]
@@ -82,16 +75,17 @@ fn classify_rule(
 /// the highest order down (ascending masks within an order) and no further than the first order at which every
 /// action has a competing rule: lower orders cannot change those candidates, and an action's ties at its highest
 /// order come in canonical order (ascending masks). The fallbacks of the actions left without a competitor (the
-/// views were then all visited) come from a second walk in canonical order, as in `finish`. Returns the plan of
-/// draws, or `None` when an action has more ties than [`TIED`] (the draws then walk every competing rule in
-/// canonical order, which this visit does not list).
+/// views were then all visited) come from a second walk in canonical order, as in `finish`; so do the competing
+/// rules when an action has more ties than [`TIED`] (its draws walk them in canonical order). Returns the plan of
+/// draws.
 #[inline]
 fn search_heads(
     hot: &[Hot],
     heads: &[(u16, u32)],
     min: u32,
     cands: &mut [ActionWinner],
-) -> Option<Draws> {
+    comp: &mut Vec<Competitor>,
+) -> Draws {
     let mut missing = cands.len();
     let top = heads.iter().map(|&(m, _)| order(m)).max().unwrap_or(0);
     for o in (1..=top).rev() {
@@ -135,18 +129,25 @@ fn search_heads(
             }
         }
     }
-    let mut ties = false;
-    for c in cands.iter() {
-        if c.ties as usize > TIED {
-            return None;
+    if cands.iter().any(|c| c.ties as usize > TIED) {
+        // More ties than remembered: the draws walk the competing rules, listed in canonical order.
+        for &(_, head) in heads {
+            let mut id = head;
+            while id != NONE {
+                let h = &hot[id as usize];
+                if h.n >= min {
+                    comp.push(competitor(id, h));
+                }
+                id = h.next;
+            }
         }
-        ties |= c.ties >= 2;
+        return Draws::OverCompetitors;
     }
-    Some(if ties {
+    if cands.iter().any(|c| c.ties >= 2) {
         Draws::AmongTied
     } else {
         Draws::Nothing
-    })
+    }
 }
 
 /// The active rule `id` (hot record `r`, order `o`), met in canonical order, as a candidate of its action: it
@@ -221,14 +222,13 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     use super::{TIED, classify_rule, search_heads};
-    use crate::learner::winners::{ActionWinner, Draws};
+    use crate::learner::winners::{ActionWinner, Competitor, Draws};
     use crate::store::NONE;
     use crate::{Detector, Learner, LearnerConfig, Problem};
 
     /// The classification of [`search_heads`] against [`classify_rule`] on the listed active rules, at every
     /// situation of `l`'s five-detector problem: the same candidates, ties, tied rules and fallbacks, and the same
-    /// draws, or `None` exactly where an action has more ties than remembered. Returns how many situations the
-    /// search classified.
+    /// draws and competing rules. Returns how many situations had more ties than remembered.
     fn assert_same_classification(l: &Learner) -> usize {
         let p = l.problem();
         let (bits, min, actions) = (
@@ -237,7 +237,7 @@ mod tests {
             p.num_actions(),
         );
         let (mut heads, mut active, mut comp) = (Vec::new(), Vec::new(), Vec::new());
-        let mut searched = 0;
+        let mut over = 0;
         for code in 0..3u16.pow(5) {
             let f: Vec<u16> = (0..5).map(|i| code / 3u16.pow(i) % 3).collect();
             let key = p.key(&p.situation_from_features(&f).unwrap()).unwrap();
@@ -247,25 +247,26 @@ mod tests {
             comp.clear();
             let plan = classify_rule(l.store.hot(), &active, min, &mut want, &mut comp);
             let mut got = vec![ActionWinner::EMPTY; actions];
-            let Some(found) = search_heads(l.store.hot(), &heads, min, &mut got) else {
-                assert!(want.iter().any(|c| c.ties as usize > TIED), "{f:?}");
-                continue;
-            };
-            searched += 1;
+            let mut got_comp = Vec::new();
+            let found = search_heads(l.store.hot(), &heads, min, &mut got, &mut got_comp);
             // The whole list's plan may be `AmongTied` where ties at a lower order were overtaken (no action left
             // with a choice, so no draw either way).
             let ties = want.iter().any(|c| c.ties >= 2);
-            if ties {
-                assert_eq!(plan, Draws::AmongTied, "{f:?}");
+            if found == Draws::OverCompetitors {
+                over += 1;
+                assert_eq!(plan, Draws::OverCompetitors, "{f:?}");
+                let ids = |c: &[Competitor]| {
+                    c.iter()
+                        .map(|c| (c.id, c.action, c.mask))
+                        .collect::<Vec<_>>()
+                };
+                assert_eq!(ids(&comp), ids(&got_comp), "{f:?}");
+            } else if ties {
+                assert_eq!((plan, found), (Draws::AmongTied, Draws::AmongTied), "{f:?}");
+            } else {
+                assert_eq!(found, Draws::Nothing, "{f:?}");
+                assert_ne!(plan, Draws::OverCompetitors, "{f:?}");
             }
-            assert_eq!(
-                found,
-                if ties {
-                    Draws::AmongTied
-                } else {
-                    Draws::Nothing
-                }
-            );
             for (w, g) in want.iter().zip(&got) {
                 assert_eq!(
                     (w.rule, w.order, w.ties),
@@ -283,7 +284,7 @@ mod tests {
                 }
             }
         }
-        searched
+        over
     }
 
     #[test]
@@ -307,7 +308,7 @@ mod tests {
                 p.situation_from_features(&f).unwrap()
             };
             let mut s = situation(&f);
-            let mut searched = 0;
+            let mut over = 0;
             for step in 0..3_000 {
                 for x in &mut f {
                     *x = (*x + rng.random_range(-1..=1)).clamp(0, 2);
@@ -318,10 +319,13 @@ mod tests {
                 l.learn(&s, a, reward, &next, &mut rng).unwrap();
                 s = next;
                 if matches!(step, 0 | 10 | 50 | 200) || step % 700 == 699 {
-                    searched += assert_same_classification(&l);
+                    over += assert_same_classification(&l);
                 }
             }
-            assert!(searched > 0);
+            assert!(
+                over > 0,
+                "no situation with more ties than remembered (seed {seed})"
+            );
         }
     }
 }
