@@ -121,7 +121,7 @@ impl Events for Progress {
             s.wall_seconds,
             s.mse,
             self.ratio(s.mse),
-            s.census.rules_total
+            s.scores.memory.rules_total
         );
         self.run_line(config, s.run, text);
     }
@@ -132,7 +132,7 @@ impl Events for Progress {
             "kept from an earlier invocation: MSE {:.3e}{}, {} rules",
             s.mse,
             self.ratio(s.mse),
-            s.census.rules_total
+            s.scores.memory.rules_total
         );
         self.run_line(config, s.run, text);
     }

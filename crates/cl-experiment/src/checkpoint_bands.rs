@@ -65,7 +65,7 @@ mod tests {
     use cl_core::Counters;
 
     use super::*;
-    use crate::report::Checkpoint;
+    use crate::report::{Checkpoint, RunScores};
     use bench_base::rng::RunSeeds;
 
     fn run(mses: &[f64]) -> RunSummary {
@@ -78,12 +78,6 @@ mod tests {
                 learner_seed: 3,
             },
             mse: 1.0,
-            census: crate::report::ClCensus {
-                rules_total: 0,
-                rules_by_detectors: BTreeMap::new(),
-                rules_by_order: BTreeMap::new(),
-                counters: Counters::default(),
-            },
             checkpoints: mses
                 .iter()
                 .enumerate()
@@ -93,8 +87,16 @@ mod tests {
                     rules_total: 0,
                 })
                 .collect(),
-            tuning_mse: Vec::new(),
-            test_mse: Vec::new(),
+            scores: RunScores {
+                curve: Vec::new(),
+                tuning: Vec::new(),
+                memory: crate::report::ClCensus {
+                    rules_total: 0,
+                    rules_by_detectors: BTreeMap::new(),
+                    rules_by_order: BTreeMap::new(),
+                    counters: Counters::default(),
+                },
+            },
             reward_curve: Vec::new(),
             wall_seconds: 0.0,
         }

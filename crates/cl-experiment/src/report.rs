@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use cl_core::{Counters, LearnerConfig};
 
 use crate::checkpoint_bands::CheckpointBand;
+use crate::compare::Memory;
 use crate::held_out::{BootstrapRecord, HeldOutRun, SetReport};
 use crate::stats::Spread;
 use arm_task::config::TaskConfig;
@@ -16,7 +17,7 @@ use bench_base::rng::RunSeeds;
 /// Identifies the report format.
 pub const REPORT_FORMAT: &str = "cl-bench/report";
 /// Version of the report format; bumped on any incompatible change of the schema.
-pub const REPORT_VERSION: u32 = 3;
+pub const REPORT_VERSION: u32 = 4;
 
 /// The paper's published figures, printed beside ours.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -94,8 +95,42 @@ pub struct ClCensus {
     pub counters: Counters,
 }
 
-/// The result of one training run, as kept in the report: its scores, and the agent's census `C` (CL's:
-/// [`ClCensus`]) in the same object.
+/// One run's scores on the held-out sets and what the agent keeps at its end: the one run record of the
+/// reproduction's runs ([`RunSummary::scores`]), the comparison's runs ([`crate::compare::LearnerRun`]) and the grid's
+/// cells ([`crate::grid::CellFile`]). `M` is what the agent reports of itself at the end: the comparison and the grid
+/// keep its [`Memory`]; the reproduction its census ([`crate::protocol::ProtocolAgent::Census`]: CL's
+/// [`ClCensus`], a baseline's [`Memory`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunScores<M = Memory> {
+    /// The task's score of each test reference, in seed order, at each checkpoint that scores the test set
+    /// (checkpoint-major: `curve[c][j]` is reference j at checkpoint c); the last row is the end of the run. The
+    /// comparison and the grid score the test set at every checkpoint, the reproduction at the end only (its
+    /// curve is on the task's fixed case, [`RunSummary::checkpoints`]). The arm's score is the MSE, rad².
+    pub curve: Vec<Vec<f64>>,
+    /// The task's score of each tuning reference at the end, in seed order.
+    pub tuning: Vec<f64>,
+    /// What the agent keeps at the end.
+    pub memory: M,
+}
+
+impl<M> RunScores<M> {
+    /// Its final score on each test reference (the last row of the curve; empty without one).
+    pub fn test(&self) -> &[f64] {
+        self.curve.last().map_or(&[], Vec::as_slice)
+    }
+
+    /// Its final scores on `set`.
+    pub fn set(&self, set: SetName) -> &[f64] {
+        match set {
+            SetName::Test => self.test(),
+            SetName::Tuning => &self.tuning,
+        }
+    }
+}
+
+/// The result of one training run, as kept in the report: its curve on the task's fixed case, its scores on the
+/// held-out sets with the agent's census `C` (CL's: [`ClCensus`]), and its reward curve.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary<C = ClCensus> {
     /// Index of the run (0-based).
@@ -106,17 +141,10 @@ pub struct RunSummary<C = ClCensus> {
     pub seeds: RunSeeds,
     /// The task's score (the arm: the MSE, rad²) of the greedy policy on the fixed case after the last iteration.
     pub mse: f64,
-    /// What the agent reports of itself at the end (CL: its rules and counters), its members beside these.
-    #[serde(flatten)]
-    pub census: C,
-    /// Evaluations during training, the last one at the final iteration.
+    /// Evaluations on the fixed case during training, the last one at the final iteration.
     pub checkpoints: Vec<Checkpoint>,
-    /// The final greedy policy's score on each case of the tuning set, in seed order (the arm: MSE, rad²).
-    #[serde(default)]
-    pub tuning_mse: Vec<f64>,
-    /// The final greedy policy's score on each case of the test set, in seed order (the arm: MSE, rad²).
-    #[serde(default)]
-    pub test_mse: Vec<f64>,
+    /// The final policy's scores on the test and tuning sets, and the agent's census at the end.
+    pub scores: RunScores<C>,
     /// Mean reward per iteration in consecutive windows of training (Figure 3).
     pub reward_curve: Vec<f64>,
     /// Time the run took, s (a timing field: ignored by `--check`).
@@ -226,11 +254,11 @@ impl LearnerReport {
             .collect();
         let last3_mean = Spread::of(&last3).map_or(nan, |s| s.mean);
         let n = runs.len().max(1) as f64;
-        let by_det = mean_rules_by(&runs, |r| &r.census.rules_by_detectors);
-        let by_order = mean_rules_by(&runs, |r| &r.census.rules_by_order);
+        let by_det = mean_rules_by(&runs, |r| &r.scores.memory.rules_by_detectors);
+        let by_order = mean_rules_by(&runs, |r| &r.scores.memory.rules_by_order);
         let rules_mean = runs
             .iter()
-            .map(|r| r.census.rules_total as f64)
+            .map(|r| r.scores.memory.rules_total as f64)
             .sum::<f64>()
             / n;
         let checkpoints = checkpoint_summaries(&runs);
@@ -390,10 +418,7 @@ impl HeldOutRun for RunSummary {
     }
 
     fn held_out_mse(&self, set: SetName) -> &[f64] {
-        match set {
-            SetName::Test => &self.test_mse,
-            SetName::Tuning => &self.tuning_mse,
-        }
+        self.scores.set(set)
     }
 }
 

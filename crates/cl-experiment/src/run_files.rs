@@ -5,6 +5,10 @@
 //! removed once the run's result is written; a failure is `<config>-<k>.failed.json`. On `--resume`, [`RunFiles`] hands
 //! back what an earlier invocation kept.
 //!
+//! A result file is the run's [`RunResult`] with `format` = [`RUN_FILE_FORMAT`] and `version` = [`REPORT_VERSION`]
+//! (its `summary` is a run of `report.json`, so the two change together); a file of another version, or of none (written
+//! before run files had one), is refused naming the file and both versions.
+//!
 //! A result file is sealed with a CRC-32 ([`bench_base::checksum`]) and unsealed where it is read: a changed byte, a
 //! truncation or a missing checksum is refused naming the file. A kept rule set is checked where the run is kept
 //! (its own checksum, its problem and its learner configuration: see `protocol`).
@@ -13,10 +17,47 @@ use std::path::PathBuf;
 
 use crate::checkpoint::checkpoint_path;
 use crate::protocol::{Events, RunResult, RunStore, Saved, Scored};
-use crate::report::FailedRun;
+use crate::report::{FailedRun, REPORT_VERSION};
 use bench_base::checksum::{seal, unseal};
 use bench_base::error::BenchError;
 use bench_base::{read_text, write_atomic, write_json};
+
+/// Identifies a finished run's file of a protocol (`<config>-<k>.json`).
+pub const RUN_FILE_FORMAT: &str = "cl-bench/report-run";
+
+/// A finished run's file: its format and version, then the run's result.
+#[derive(serde::Serialize)]
+struct Versioned<'a, R> {
+    format: &'static str,
+    version: u32,
+    #[serde(flatten)]
+    result: &'a R,
+}
+
+/// The run result in a result file's `text` (unsealed), once its format and version are this build's.
+fn read_versioned<R: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+    text: &str,
+) -> Result<R, BenchError> {
+    let corrupt = |e| BenchError::format(path, "not a run result (corrupt or truncated)", e);
+    let value: serde_json::Value = serde_json::from_str(text).map_err(corrupt)?;
+    let found = value.get("version").and_then(serde_json::Value::as_u64);
+    let format = value.get("format").and_then(serde_json::Value::as_str);
+    if found != Some(u64::from(REPORT_VERSION)) || format != Some(RUN_FILE_FORMAT) {
+        let found = found.map_or_else(
+            || "no version (a run file written before version 4)".to_string(),
+            |v| format!("version {v}"),
+        );
+        return Err(BenchError::invalid(
+            path,
+            format!(
+                "a run file of {found}, but this build reads version {REPORT_VERSION} of {RUN_FILE_FORMAT:?} \
+                 (remove it to run the run again)"
+            ),
+        ));
+    }
+    serde_json::from_value(value).map_err(corrupt)
+}
 
 /// A [`RunStore`] in a directory (`None`: stores nothing and finds nothing).
 #[derive(Clone, Debug, Default)]
@@ -58,7 +99,12 @@ where
             )?;
         }
         let path = dir.join(format!("{config}-{run}.json"));
-        let text = serde_json::to_string_pretty(result)
+        let file = Versioned {
+            format: RUN_FILE_FORMAT,
+            version: REPORT_VERSION,
+            result,
+        };
+        let text = serde_json::to_string_pretty(&file)
             .map_err(|e| BenchError::format(&path, "cannot serialize as JSON", e))?;
         write_atomic(&path, seal(&text).as_bytes())?;
         // The result is on disk: the run's checkpoint and an earlier failure are no longer needed.
@@ -104,9 +150,7 @@ where
                     e,
                 )
             })?;
-            let mut result: RunResult<E, C, L> = serde_json::from_str(&text).map_err(|e| {
-                BenchError::format(&finished, "not a run result (corrupt or truncated)", e)
-            })?;
+            let mut result: RunResult<E, C, L> = read_versioned(&finished, &text)?;
             check_figures(&finished, &result)?;
             let rules = dir.join(format!("{config}-{run}.rules.json"));
             if rules.is_file() {
@@ -136,21 +180,25 @@ fn check_figures<E: Scored, C, L>(
     ]
     .into_iter()
     .map(|(f, v)| (f.to_string(), v));
-    let sets = [("tuning_mse", &s.tuning_mse), ("test_mse", &s.test_mse)]
-        .into_iter()
-        .flat_map(|(set, values)| {
-            values
-                .iter()
-                .enumerate()
-                .map(move |(j, &v)| (format!("summary.{set}[{j}]"), v))
-        });
+    let tuning = s
+        .scores
+        .tuning
+        .iter()
+        .enumerate()
+        .map(|(j, &v)| (format!("summary.scores.tuning[{j}]"), v));
+    let curve = s.scores.curve.iter().enumerate().flat_map(|(c, row)| {
+        row.iter()
+            .enumerate()
+            .map(move |(j, &v)| (format!("summary.scores.curve[{c}][{j}]"), v))
+    });
     let checkpoints = s
         .checkpoints
         .iter()
         .enumerate()
         .map(|(c, ck)| (format!("summary.checkpoints[{c}].mse"), ck.mse));
     match named
-        .chain(sets)
+        .chain(tuning)
+        .chain(curve)
         .chain(checkpoints)
         .find(|(_, v)| !(v.is_finite() && *v >= 0.0))
     {

@@ -176,9 +176,9 @@ fn run_cell(
             .map(|r| CellRun {
                 run: r.summary.run,
                 mse: r.summary.mse,
-                tuning_mse: r.summary.tuning_mse.clone(),
-                test_mse: r.summary.test_mse.clone(),
-                rules_total: r.summary.census.rules_total,
+                tuning_mse: r.summary.scores.tuning.clone(),
+                test_mse: r.summary.scores.test().to_vec(),
+                rules_total: r.summary.scores.memory.rules_total,
             })
             .collect(),
         failed: outcome.failed,

@@ -29,7 +29,8 @@ pub fn bless(files: &[PathBuf], golden_dir: &Path) -> Result<(), BenchError> {
 /// returns the golden file's path when they match.
 ///
 /// # Errors
-/// [`BenchError::GoldenMismatch`] listing the first differences (and how to bless an intended change);
+/// [`BenchError::GoldenMismatch`] naming both versions if the golden copy is of another report version, else listing
+/// the first differences (and how to bless an intended change);
 /// [`BenchError::Io`] or [`BenchError::Format`] if the golden copy cannot be read.
 pub fn check(report: &Report, golden_dir: &Path, quick: bool) -> Result<PathBuf, BenchError> {
     let path = golden_dir.join("report.json");
@@ -37,6 +38,15 @@ pub fn check(report: &Report, golden_dir: &Path, quick: bool) -> Result<PathBuf,
     let text = read_text(&path)?;
     let format = |e: serde_json::Error| BenchError::format(&path, "not a report", e);
     let golden: Value = serde_json::from_str(&text).map_err(format)?;
+    let version = golden.get("version").and_then(Value::as_u64);
+    if version != Some(u64::from(report.version)) {
+        let found = version.map_or_else(|| "no version".to_string(), |v| format!("version {v}"));
+        return Err(BenchError::GoldenMismatch(format!(
+            "the golden copy {} is a report of {found}, but this build writes version {}: bless the new version with `cargo xtask reproduce{quick} --bless` once its numbers are shown unchanged",
+            path.display(),
+            report.version,
+        )));
+    }
     let produced = serde_json::to_value(report).map_err(format)?;
     let diffs = differences(&produced, &golden, 10);
     if diffs.is_empty() {
@@ -161,5 +171,32 @@ mod tests {
             without_timing(&base),
             json!({"a": 1.0, "b": {"c": [1, 2, 3]}})
         );
+    }
+
+    /// A golden copy of another report version is refused naming the file and both versions, before any leaf is
+    /// compared; the same copy at this build's version matches.
+    #[test]
+    fn a_golden_copy_of_another_version_is_refused_naming_both_versions() {
+        let quick = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/results/quick");
+        let text = std::fs::read_to_string(format!("{quick}/report.json")).unwrap();
+        let report: Report = serde_json::from_str(&text).unwrap();
+        assert_eq!(report.version, cl_experiment::report::REPORT_VERSION);
+        let dir = std::env::temp_dir().join(format!("cl-report-golden-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut old: Value = serde_json::from_str(&text).unwrap();
+        for (version, found) in [(json!(3), "version 3"), (Value::Null, "no version")] {
+            old["version"] = version;
+            std::fs::write(dir.join("report.json"), old.to_string()).unwrap();
+            let e = check(&report, &dir, true).unwrap_err().to_string();
+            let path = dir.join("report.json").display().to_string();
+            let now = format!("writes version {}", report.version);
+            assert!(
+                e.contains(&path) && e.contains(found) && e.contains(&now),
+                "{e}"
+            );
+        }
+        std::fs::write(dir.join("report.json"), &text).unwrap();
+        assert_eq!(check(&report, &dir, true).unwrap(), dir.join("report.json"));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

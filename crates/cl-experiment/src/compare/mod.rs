@@ -33,6 +33,7 @@ use arm_task::residual::{FEEDFORWARD_SCREEN_STEPS, ResidualSpec, SCREEN_STEPS, T
 use arm_task::task::{Evaluation, Task};
 use bench_base::error::BenchError;
 
+pub use crate::report::RunScores;
 pub use external::{EXTERNAL_FORMAT, ExternalMethod};
 pub use fixed::{Fixed, FixedKind, RHC_EXACT, TUNED_PID, TUNED_PID_50K, TUNED_PID_FEEDFORWARD};
 pub use method::{
@@ -48,8 +49,8 @@ pub use saved::{
     Continue, RunId, RunOutcome, RunResultFile, Saving, run_paths,
 };
 pub use train::{
-    LearnerRun, RunScores, checkpoints, cl_agent, drive, iterate, process_cpu_seconds,
-    thread_cpu_seconds, train,
+    LearnerRun, checkpoints, cl_agent, drive, iterate, process_cpu_seconds, thread_cpu_seconds,
+    train,
 };
 
 /// What to compare, and how.

@@ -18,30 +18,9 @@ use arm_task::task::{Evaluation, Task};
 use bench_base::error::BenchError;
 use bench_base::rng::{BenchRng, RunSeeds, run_seeds};
 
-use super::method::{LearnerMethod, Learning, Memory};
+use super::method::{LearnerMethod, Learning};
 use super::saved::{Continue, RunSaving, drive_resumable};
-
-/// A learner's scores in one run: on each test reference at each checkpoint, on each tuning reference at the end,
-/// and its memory at the end. The comparison's runs ([`LearnerRun`]) and the grid's cells
-/// ([`crate::grid::CellFile`]) both keep it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunScores {
-    /// The task's score of each reference of the scored set at each checkpoint (checkpoint-major); the arm's score
-    /// is the MSE, rad².
-    pub curve: Vec<Vec<f64>>,
-    /// The task's score of each tuning reference at the end.
-    pub tuning: Vec<f64>,
-    /// The learner's memory at the end.
-    pub memory: Memory,
-}
-
-impl RunScores {
-    /// Its final score on each reference of the scored set (the last checkpoint's).
-    pub fn test(&self) -> &[f64] {
-        self.curve.last().map_or(&[], Vec::as_slice)
-    }
-}
+use crate::report::RunScores;
 
 /// What one finished run of a learner gives the comparison.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -214,8 +214,9 @@ where
 
 /// Whether `summary` holds one final score per case of the task's tuning and test sets.
 fn has_set_evaluations<T: LearningTask, C>(task: &T, summary: &RunSummary<C>) -> bool {
-    summary.tuning_mse.len() == task.cases(SetName::Tuning)
-        && summary.test_mse.len() == task.cases(SetName::Test)
+    summary.scores.curve.len() == 1
+        && summary.scores.tuning.len() == task.cases(SetName::Tuning)
+        && summary.scores.test().len() == task.cases(SetName::Test)
 }
 
 /// Checks that a result kept from an earlier invocation is run `run.run` of this protocol, finished, trained with this

@@ -9,7 +9,7 @@ use learning_task::{Case, Run, SetName, TaskAgent};
 use crate::checkpoint::{
     CHECKPOINT_FORMAT, CHECKPOINT_VERSION, Expected, Restored, RunState, RunStateOf,
 };
-use crate::report::{Checkpoint, RunSummary};
+use crate::report::{Checkpoint, RunScores, RunSummary};
 use crate::run_file;
 use bench_base::error::BenchError;
 use bench_base::rng::RunSeeds;
@@ -321,10 +321,12 @@ where
         seed: seeds.seed,
         seeds,
         mse: run.task.score(&evaluation),
-        census: agent.census(),
         checkpoints: record.checkpoints,
-        tuning_mse,
-        test_mse,
+        scores: RunScores {
+            curve: vec![test_mse],
+            tuning: tuning_mse,
+            memory: agent.census(),
+        },
         reward_curve: record.reward_curve,
         wall_seconds,
     };

@@ -104,16 +104,18 @@ fn finished() -> &'static Finished {
 fn usable(r: &RunResult, task: &Task) -> Result<(), String> {
     let s = &r.summary;
     let mses = s
-        .tuning_mse
+        .scores
+        .tuning
         .iter()
-        .chain(&s.test_mse)
+        .chain(s.scores.curve.iter().flatten())
         .chain(s.checkpoints.iter().map(|c| &c.mse))
         .chain([&s.mse, &r.evaluation.mse]);
     if let Some(bad) = mses.copied().find(|&v| !mse(v)) {
         return Err(format!("a kept MSE of {bad}"));
     }
-    if s.tuning_mse.len() != task.set(arm_task::reference::SetName::Tuning).len()
-        || s.test_mse.len() != task.set(arm_task::reference::SetName::Test).len()
+    if s.scores.curve.len() != 1
+        || s.scores.tuning.len() != task.set(arm_task::reference::SetName::Tuning).len()
+        || s.scores.test().len() != task.set(arm_task::reference::SetName::Test).len()
     {
         return Err("a kept run without one MSE per reference".into());
     }
@@ -410,8 +412,8 @@ fn a_kept_result_with_a_negative_mse_is_refused_naming_the_field() {
     let f = finished();
     let cases: [(&str, JsonEdit); 3] = [
         ("summary.mse", |v| v["summary"]["mse"] = (-1.3e-83).into()),
-        ("summary.test_mse[1]", |v| {
-            v["summary"]["test_mse"][1] = (-2.0).into()
+        ("summary.scores.curve[0][1]", |v| {
+            v["summary"]["scores"]["curve"][0][1] = (-2.0).into()
         }),
         ("summary.checkpoints[0].mse", |v| {
             v["summary"]["checkpoints"][0]["mse"] = (-0.5).into()
@@ -447,6 +449,50 @@ fn a_kept_result_with_a_negative_mse_is_refused_naming_the_field() {
             .error;
         assert!(
             error.contains("train-0.json") && error.contains(field),
+            "{error}"
+        );
+    }
+}
+
+/// A result file of the layout before version 4 (no version; the scores beside the census as `tuning_mse` and
+/// `test_mse`), or of version 3, is refused on `--resume` naming the file and both versions, not read as corrupt.
+#[test]
+fn a_result_file_of_another_version_is_refused_naming_both_versions() {
+    let f = finished();
+    let mut old: serde_json::Value =
+        serde_json::from_str(&bench_base::checksum::unseal(&f.result).unwrap()).unwrap();
+    assert_eq!(old["version"], cl_experiment::report::REPORT_VERSION);
+    let o = old.as_object_mut().unwrap();
+    o.remove("format");
+    o.remove("version");
+    let summary = old["summary"].as_object_mut().unwrap();
+    let scores = summary.remove("scores").unwrap();
+    summary.insert("tuning_mse".into(), scores["tuning"].clone());
+    summary.insert("test_mse".into(), scores["curve"][0].clone());
+    for (k, v) in scores["memory"].as_object().unwrap() {
+        summary.insert(k.clone(), v.clone());
+    }
+    for (version, found) in [(None, "no version"), (Some(3), "version 3")] {
+        if let Some(v) = version {
+            old["version"] = v.into();
+        }
+        let dir = scratch("old-version");
+        let text = bench_base::checksum::seal(&old.to_string());
+        std::fs::write(dir.join("train-0.json"), text).unwrap();
+        std::fs::write(dir.join("train-0.rules.json"), &f.rules).unwrap();
+        let options = RunOptions {
+            keep_rules: true,
+            resume: true,
+            ..RunOptions::default()
+        };
+        let files = RunFiles::new(Some(dir.clone()));
+        let cfg = run_protocol_config();
+        let o = run_protocol(&f.task, "train", &f.learner, &cfg, options, &files);
+        std::fs::remove_dir_all(&dir).unwrap();
+        let error = &o.failed.first().expect("an old file is not kept").error;
+        let now = format!("reads version {}", cl_experiment::report::REPORT_VERSION);
+        assert!(
+            error.contains("train-0.json") && error.contains(found) && error.contains(&now),
             "{error}"
         );
     }

@@ -61,7 +61,7 @@ fn two_master_seeds_pool_the_runs_of_each_seed_alone() {
     // Each run's set MSEs are those of the run's summary.
     let s = &alone[0].learners[0];
     let test = s.sets.iter().find(|x| x.set == SetName::Test).unwrap();
-    assert_eq!(test.rows[1].mse, s.runs[1].test_mse);
+    assert_eq!(test.rows[1].mse, s.runs[1].scores.test());
 }
 
 #[test]

@@ -302,7 +302,7 @@ fn runs(s: &mut String, c: &Sections<'_>) {
                 run.seed,
                 e(run.mse),
                 x(run.mse / r.pid.mse),
-                run.census.rules_total
+                run.scores.memory.rules_total
             );
         }
     }

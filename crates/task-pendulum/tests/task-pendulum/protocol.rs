@@ -36,7 +36,7 @@ fn untimed<E, C, L>(
     for r in &mut runs {
         r.summary.wall_seconds = 0.0;
         r.rules_json = None;
-        census(&mut r.summary.census);
+        census(&mut r.summary.scores.memory);
     }
     runs
 }
@@ -120,13 +120,13 @@ fn the_protocol_runs_cl_and_a_users_agent_on_the_users_task_and_resumes_them_exa
                 .map(|r| r.summary.checkpoints.len())
                 .collect::<Vec<_>>(),
             cl.iter()
-                .map(|r| r.summary.test_mse.len())
+                .map(|r| r.summary.scores.test().len())
                 .collect::<Vec<_>>(),
         ),
         (
             "q",
             q.iter().map(|r| r.summary.checkpoints.len()).collect(),
-            q.iter().map(|r| r.summary.test_mse.len()).collect(),
+            q.iter().map(|r| r.summary.scores.test().len()).collect(),
         ),
     ] {
         assert_eq!(
@@ -143,11 +143,11 @@ fn the_protocol_runs_cl_and_a_users_agent_on_the_users_task_and_resumes_them_exa
     // What each run reports of its agent is the agent's own: CL's rule census, the table's memory.
     assert!(
         cl.iter()
-            .all(|r| r.summary.census.rules_total == r.summary.checkpoints[3].rules_total)
+            .all(|r| r.summary.scores.memory.rules_total == r.summary.checkpoints[3].rules_total)
     );
     assert!(
         q.iter()
-            .all(|r| r.summary.census.count as usize == r.summary.checkpoints[3].rules_total)
+            .all(|r| r.summary.scores.memory.count as usize == r.summary.checkpoints[3].rules_total)
     );
     // The final score is the last checkpoint's, on the task's fixed start.
     assert!(
