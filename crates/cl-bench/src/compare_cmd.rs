@@ -269,6 +269,19 @@ pub fn cmd_compare(a: CompareArgs, pool: rayon::ThreadPool, root: &Path) -> Resu
     Ok(())
 }
 
+/// Fails, naming the golden copy `path` and both versions, unless the `kept` comparison is of version `writes`.
+fn same_version(kept: &serde_json::Value, path: &Path, writes: u32) -> Result<()> {
+    let found = kept.get("version").and_then(serde_json::Value::as_u64);
+    if found != Some(u64::from(writes)) {
+        let found = found.map_or_else(|| "no version".to_string(), |v| format!("version {v}"));
+        bail!(
+            "the golden copy {} is a comparison of {found}, but this build writes version {writes}: bless the new version with --bless once its numbers are shown unchanged",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
 /// `--check`: fails unless `comparison` equals the golden `comparison.json` in `golden`, timing fields aside.
 fn check_golden(
     golden: &Path,
@@ -279,6 +292,7 @@ fn check_golden(
     let text = read_text(&path)?;
     let kept: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+    same_version(&kept, &path, comparison.version)?;
     let now = serde_json::to_value(comparison)?;
     if comparison_without_timing(kept) != comparison_without_timing(now) {
         bail!(
@@ -292,4 +306,27 @@ fn check_golden(
         path.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_golden_comparison_of_another_version_is_refused_naming_both_versions() {
+        let path = Path::new("docs/results/compare/comparison.json");
+        for (kept, found) in [
+            (serde_json::json!({"version": 2}), "version 2"),
+            (serde_json::json!({}), "no version"),
+        ] {
+            let e = same_version(&kept, path, 3).unwrap_err().to_string();
+            assert!(
+                e.contains(&path.display().to_string())
+                    && e.contains(found)
+                    && e.contains("writes version 3"),
+                "{e}"
+            );
+        }
+        assert!(same_version(&serde_json::json!({"version": 3}), path, 3).is_ok());
+    }
 }

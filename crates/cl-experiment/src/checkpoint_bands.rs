@@ -10,15 +10,20 @@ use serde::{Deserialize, Serialize};
 use crate::report::RunSummary;
 use bench_base::error::BenchError;
 
-/// One checkpoint of the curve: ratios of the evaluation MSE to the PID's on the Figure 2 reference.
+/// One checkpoint of a curve over runs: the IQM and the mean of the runs' ratios to a baseline there.
+///
+/// The one shape of the reproduction's bands (`checkpoint_bands` of `report.json`: the ratios to the PID on the
+/// Figure 2 reference, the mean with its interval, `M` = [`Estimate`]) and of the comparison's curves (`curve` of
+/// `comparison.json`: the ratios to the ZN PID on the test set, the mean as a number, `M` = `f64`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CheckpointBand {
+pub struct CurvePoint<M = Estimate> {
     /// Training iterations.
     pub iteration: u64,
     /// The interquartile mean of the ratios over runs, with its interval.
     pub iqm: Estimate,
-    /// The mean of the ratios over runs, with its interval.
-    pub mean: Estimate,
+    /// The mean of the ratios over runs: with its interval in the reproduction's bands, the point in the
+    /// comparison's curves.
+    pub mean: M,
 }
 
 /// The bands of `runs` (every master seed's finished runs) at the checkpoints every run has, against the PID's `pid_mse`.
@@ -31,7 +36,7 @@ pub fn checkpoint_bands<'a>(
     runs: impl IntoIterator<Item = &'a RunSummary>,
     pid_mse: f64,
     bootstrap: &Bootstrap,
-) -> Result<Vec<CheckpointBand>, BenchError> {
+) -> Result<Vec<CurvePoint>, BenchError> {
     let runs: Vec<&RunSummary> = runs.into_iter().collect();
     let count = runs.iter().map(|r| r.checkpoints.len()).min().unwrap_or(0);
     if count == 0 {
@@ -50,7 +55,7 @@ pub fn checkpoint_bands<'a>(
         .into_iter()
         .zip(mean.points)
         .enumerate()
-        .map(|(c, (iqm, mean))| CheckpointBand {
+        .map(|(c, (iqm, mean))| CurvePoint {
             iteration: runs[0].checkpoints[c].iteration,
             iqm,
             mean,
@@ -100,6 +105,38 @@ mod tests {
             reward_curve: Vec::new(),
             wall_seconds: 0.0,
         }
+    }
+
+    /// The reproduction's bands and the comparison's curves are one shape, the mean with or without its interval;
+    /// both read back equal.
+    #[test]
+    fn both_curves_are_one_shape_and_round_trip() {
+        let e = |point| Estimate {
+            point,
+            interval: eval_stats::Interval {
+                lower: point - 0.5,
+                upper: point + 0.5,
+                confidence: 0.95,
+            },
+        };
+        let band = CurvePoint {
+            iteration: 10,
+            iqm: e(1.0),
+            mean: e(2.0),
+        };
+        let point = CurvePoint {
+            iteration: 10,
+            iqm: e(1.0),
+            mean: 2.0,
+        };
+        let (b, p) = (
+            serde_json::to_value(band).unwrap(),
+            serde_json::to_value(point).unwrap(),
+        );
+        assert_eq!((&b["iteration"], &b["iqm"]), (&p["iteration"], &p["iqm"]));
+        assert_eq!((&b["mean"]["point"], &p["mean"]), (&p["mean"], &2.0.into()));
+        assert_eq!(serde_json::from_value::<CurvePoint>(b).unwrap(), band);
+        assert_eq!(serde_json::from_value::<CurvePoint<f64>>(p).unwrap(), point);
     }
 
     #[test]

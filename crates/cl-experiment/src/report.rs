@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use cl_core::{Counters, LearnerConfig};
 
-use crate::checkpoint_bands::CheckpointBand;
+use crate::checkpoint_bands::CurvePoint;
 use crate::compare::Memory;
 use crate::held_out::{BootstrapRecord, HeldOutRun, SetReport};
 use crate::stats::Spread;
@@ -216,7 +216,7 @@ pub struct LearnerReport {
     pub checkpoints: Vec<CheckpointSummary>,
     /// The checkpoint curve over every master seed's runs: IQM and mean of the ratio to the PID with their intervals.
     #[serde(default)]
-    pub checkpoint_bands: Vec<CheckpointBand>,
+    pub checkpoint_bands: Vec<CurvePoint>,
     /// The first checkpoint from which on the mean evaluation MSE stays at or below `acceptable_factor` × the PID's (`None` if never).
     pub acceptable_iteration: Option<u64>,
     /// Mean reward per window of training across runs (Figure 3).
@@ -473,6 +473,57 @@ mod tests {
             let cks: Vec<_> = cks.iter().map(|&(i, m)| ck(i, m)).collect();
             assert_eq!(acceptable_iteration(&cks, 2.0), want, "{cks:?}");
         }
+    }
+
+    /// A run's summary keeps its scores in the one run record, `scores` (no `tuning_mse`, `test_mse` or census beside
+    /// it), and reads back equal; a failure record reads back equal.
+    #[test]
+    fn a_run_summary_and_a_failure_round_trip_with_the_scores_in_one_record() {
+        let census = ClCensus {
+            rules_total: 3,
+            rules_by_detectors: BTreeMap::from([("e_theta".to_string(), 3)]),
+            rules_by_order: BTreeMap::from([("1".to_string(), 3)]),
+            counters: Counters::default(),
+        };
+        let run = RunSummary {
+            run: 1,
+            seed: 2,
+            seeds: RunSeeds {
+                seed: 2,
+                reference_seed: 3,
+                learner_seed: 4,
+            },
+            mse: 0.5,
+            checkpoints: vec![Checkpoint {
+                iteration: 10,
+                mse: 0.5,
+                rules_total: 3,
+            }],
+            scores: RunScores {
+                curve: vec![vec![0.25, 0.75]],
+                tuning: vec![0.125],
+                memory: census,
+            },
+            reward_curve: vec![-0.1],
+            wall_seconds: 0.0,
+        };
+        let v = serde_json::to_value(&run).unwrap();
+        for gone in ["tuning_mse", "test_mse", "rules_total", "counters"] {
+            assert!(v.get(gone).is_none(), "{gone}");
+        }
+        assert_eq!(v["scores"]["curve"][0][1], 0.75);
+        assert_eq!(v["scores"]["memory"]["rules_total"], 3);
+        assert_eq!(run.scores.set(SetName::Test), [0.25, 0.75]);
+        assert_eq!(run.held_out_mse(SetName::Tuning), [0.125]);
+        let back: RunSummary = serde_json::from_value(v).unwrap();
+        assert_eq!(back, run);
+        let failure = FailedRun {
+            run: 4,
+            seed: 5,
+            error: "diverged at iteration 6".into(),
+        };
+        let text = serde_json::to_string(&failure).unwrap();
+        assert_eq!(serde_json::from_str::<FailedRun>(&text).unwrap(), failure);
     }
 
     #[test]

@@ -58,7 +58,7 @@ fn extent(c: &Comparison) -> ((f64, f64), (f64, f64)) {
         }
     }
     for curve in c.methods.iter().filter_map(|m| m.curve.as_ref()) {
-        for (&i, e) in curve.iterations.iter().zip(&curve.iqm) {
+        for (i, e) in curve.iter().map(|p| (p.iteration, &p.iqm)) {
             x = (x.0.min(i as f64), x.1.max(i as f64));
             for v in [e.interval.lower, e.interval.upper, e.point] {
                 if v.is_finite() && v > 0.0 {
@@ -118,12 +118,8 @@ where
         .filter_map(|m| m.curve.as_ref())
         .zip(&entries);
     for (curve, entry) in learners {
-        let pts: Vec<(f64, &Estimate)> = curve
-            .iterations
-            .iter()
-            .zip(&curve.iqm)
-            .map(|(&x, e)| (x as f64, e))
-            .collect();
+        let pts: Vec<(f64, &Estimate)> =
+            curve.iter().map(|p| (p.iteration as f64, &p.iqm)).collect();
         let mut band: Vec<(f64, f64)> = pts
             .iter()
             .map(|&(x, e)| (x, e.interval.upper.max(y0)))

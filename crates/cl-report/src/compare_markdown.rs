@@ -155,7 +155,12 @@ pub(super) fn comparison_markdown(c: &Comparison) -> String {
             .join(", ")
     );
     for m in c.methods.iter().filter(|m| !m.failures.is_empty()) {
-        let _ = writeln!(s, "- Failed runs of {}: {}.", m.name, m.failures.join("; "));
+        let failures: Vec<String> = m
+            .failures
+            .iter()
+            .map(|f| format!("run {} (seed {}): {}", f.run, f.seed, f.error))
+            .collect();
+        let _ = writeln!(s, "- Failed runs of {}: {}.", m.name, failures.join("; "));
     }
     let _ = writeln!(
         s,

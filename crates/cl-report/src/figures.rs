@@ -15,7 +15,7 @@ use bench_base::error::BenchError;
 use bench_base::write_atomic;
 use eval_stats::Profile;
 
-use cl_experiment::checkpoint_bands::CheckpointBand;
+use cl_experiment::checkpoint_bands::CurvePoint;
 use cl_experiment::stats::Spread;
 
 /// DejaVu Sans, embedded (licence: `assets/DejaVuSans-LICENSE.txt`).
@@ -338,7 +338,7 @@ pub fn figure3(
 
 /// The checkpoint figure's extent: the last iteration, and the MSE axis (logarithmic) spanning every band and the PID
 /// with a margin (a fixed span when the data give none).
-fn checkpoints_extent(curves: &[Curve<'_, CheckpointBand>], pid_mse: f64) -> (f64, f64, f64) {
+fn checkpoints_extent(curves: &[Curve<'_, CurvePoint>], pid_mse: f64) -> (f64, f64, f64) {
     let x_max = curves
         .iter()
         .flat_map(|c| c.points.iter().map(|p| p.iteration as f64))
@@ -366,7 +366,7 @@ fn checkpoints_extent(curves: &[Curve<'_, CheckpointBand>], pid_mse: f64) -> (f6
 
 fn checkpoints_draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
-    curves: &[Curve<'_, CheckpointBand>],
+    curves: &[Curve<'_, CurvePoint>],
     pid_mse: f64,
 ) -> DrawResult
 where
@@ -395,7 +395,7 @@ where
     let mse = |ratio: f64| (ratio * pid_mse).max(lo);
     for (i, c) in curves.iter().enumerate() {
         let color = series_color(i);
-        let at = |p: &CheckpointBand| p.iteration as f64;
+        let at = |p: &CurvePoint| p.iteration as f64;
         let mut band: Vec<(f64, f64)> = c
             .points
             .iter()
@@ -453,7 +453,7 @@ where
 /// [`BenchError::Figure`] or [`BenchError::Io`] if drawing or writing fails.
 pub fn checkpoint_figure(
     base: &Path,
-    curves: &[Curve<'_, CheckpointBand>],
+    curves: &[Curve<'_, CurvePoint>],
     pid_mse: f64,
 ) -> Result<Vec<PathBuf>, BenchError> {
     render(

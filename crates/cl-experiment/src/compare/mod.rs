@@ -25,6 +25,7 @@ use rayon::prelude::*;
 
 use crate::baseline_agents::{QTuning, SarsaTuning};
 use crate::held_out::BootstrapRecord;
+use crate::report::FailedRun;
 use arm_task::config::TaskConfig;
 use arm_task::feedforward::Feedforward;
 use arm_task::preset::Preset;
@@ -33,6 +34,7 @@ use arm_task::residual::{FEEDFORWARD_SCREEN_STEPS, ResidualSpec, SCREEN_STEPS, T
 use arm_task::task::{Evaluation, Task};
 use bench_base::error::BenchError;
 
+pub use crate::checkpoint_bands::CurvePoint;
 pub use crate::report::RunScores;
 pub use external::{EXTERNAL_FORMAT, ExternalMethod};
 pub use fixed::{Fixed, FixedKind, RHC_EXACT, TUNED_PID, TUNED_PID_50K, TUNED_PID_FEEDFORWARD};
@@ -41,8 +43,7 @@ pub use method::{
     ZnPid,
 };
 pub use outcome::{
-    AgainstPid, COMPARE_FORMAT, COMPARE_VERSION, Comparison, CurveResult, Headline, MethodResult,
-    Origin,
+    AgainstPid, COMPARE_FORMAT, COMPARE_VERSION, Comparison, Headline, MethodResult, Origin,
 };
 pub use saved::{
     COMPARE_PARTIAL_FORMAT, COMPARE_PARTIAL_VERSION, COMPARE_RUN_FORMAT, COMPARE_RUN_VERSION,
@@ -340,8 +341,8 @@ pub fn compare_in(
 
 /// The runs' results in run order, or the first error that is not a stop, or else the first stop.
 fn finished(
-    runs: Vec<Result<Result<LearnerRun, String>, BenchError>>,
-) -> Result<Vec<Result<LearnerRun, String>>, BenchError> {
+    runs: Vec<Result<Result<LearnerRun, FailedRun>, BenchError>>,
+) -> Result<Vec<Result<LearnerRun, FailedRun>>, BenchError> {
     let mut stopped = None;
     let mut out = Vec::with_capacity(runs.len());
     for run in runs {

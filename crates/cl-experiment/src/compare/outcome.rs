@@ -3,7 +3,9 @@
 use eval_stats::{Bootstrap, Estimate, Interval, Scores, Statistic};
 use serde::{Deserialize, Serialize};
 
+use crate::checkpoint_bands::CurvePoint;
 use crate::held_out::{BootstrapRecord, ScoredRun, SetReport, SetRow};
+use crate::report::FailedRun;
 use arm_task::reference::SetName;
 use arm_task::task::Evaluation;
 
@@ -16,7 +18,7 @@ use super::{CL, CompareOutcome, CompareSpec, TUNED_PID, TUNED_PID_FEEDFORWARD};
 /// Identifies the comparison's format.
 pub const COMPARE_FORMAT: &str = "cl-bench/comparison";
 /// Version of the comparison's format.
-pub const COMPARE_VERSION: u32 = 2;
+pub const COMPARE_VERSION: u32 = 3;
 
 /// Where a method's runs come from.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -26,17 +28,6 @@ pub enum Origin {
     Harness,
     /// Trained outside the harness; its per-run MSEs were read from this file.
     External(String),
-}
-
-/// A learner's test-set curve over its checkpoints.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CurveResult {
-    /// The iterations of the checkpoints.
-    pub iterations: Vec<u64>,
-    /// The IQM of the ratios at each checkpoint, with its interval band.
-    pub iqm: Vec<Estimate>,
-    /// The mean of the ratios at each checkpoint.
-    pub mean: Vec<f64>,
 }
 
 /// One method's row of the comparison.
@@ -58,12 +49,13 @@ pub struct MethodResult {
     pub test: SetReport,
     /// The mean ratio of its runs on the tuning references (what its parameters were chosen on).
     pub tuning_mean_ratio: Option<f64>,
-    /// Its test-set curve (learners).
-    pub curve: Option<CurveResult>,
+    /// Its test-set curve (learners): at each checkpoint, the IQM of the run–reference ratios to the ZN PID with its
+    /// interval and their mean (the shape of the reproduction's bands, the mean without an interval).
+    pub curve: Option<Vec<CurvePoint<f64>>>,
     /// The first checkpoint whose mean test-set ratio is at most the acceptable factor.
     pub acceptable_iteration: Option<u64>,
-    /// The failed runs' errors.
-    pub failures: Vec<String>,
+    /// The failed runs, in run order (the reproduction's failure record).
+    pub failures: Vec<FailedRun>,
     /// CPU seconds of all its runs (each run on one thread; the wall clock where the thread's CPU time cannot be read), s.
     pub cpu_seconds: f64,
 }
@@ -246,11 +238,11 @@ impl<'a> Assembly<'a> {
     pub(super) fn learner(
         &mut self,
         method: &LearnerMethod,
-        runs: Vec<Result<LearnerRun, String>>,
+        runs: Vec<Result<LearnerRun, FailedRun>>,
     ) -> Result<(), bench_base::error::BenchError> {
         let (ok, failures): (Vec<_>, Vec<_>) = runs.into_iter().partition(Result::is_ok);
         let ok: Vec<LearnerRun> = ok.into_iter().filter_map(Result::ok).collect();
-        let failures: Vec<String> = failures.into_iter().filter_map(Result::err).collect();
+        let failures: Vec<FailedRun> = failures.into_iter().filter_map(Result::err).collect();
         let rows = ok
             .iter()
             .map(|r| SetRow {
@@ -378,7 +370,7 @@ impl<'a> Assembly<'a> {
         &self,
         at: &[u64],
         per_checkpoint: &[Vec<Vec<f64>>],
-    ) -> Result<Option<CurveResult>, bench_base::error::BenchError> {
+    ) -> Result<Option<Vec<CurvePoint<f64>>>, bench_base::error::BenchError> {
         if per_checkpoint.iter().any(Vec::is_empty) || at.is_empty() {
             return Ok(None);
         }
@@ -387,17 +379,23 @@ impl<'a> Assembly<'a> {
             .map(|runs| Scores::from_runs(runs)?.ratios_to(&self.pid_mse))
             .collect::<Result<Vec<_>, eval_stats::EvalStatsError>>()?;
         let iqm = self.bootstrap.curve(&scores, Statistic::Iqm)?.points;
-        let mean = per_checkpoint
+        let mean: Vec<f64> = per_checkpoint
             .iter()
             .map(|runs| {
                 mean_ratio(runs.iter().map(Vec::as_slice), &self.pid_mse).unwrap_or(f64::NAN)
             })
             .collect();
-        Ok(Some(CurveResult {
-            iterations: at.to_vec(),
-            iqm,
-            mean,
-        }))
+        Ok(Some(
+            at.iter()
+                .zip(iqm)
+                .zip(mean)
+                .map(|((&iteration, iqm), mean)| CurvePoint {
+                    iteration,
+                    iqm,
+                    mean,
+                })
+                .collect(),
+        ))
     }
 
     /// The comparison, with its headline.
@@ -510,13 +508,12 @@ fn mean_ratio<'r>(runs: impl Iterator<Item = &'r [f64]>, pid: &[f64]) -> Option<
 }
 
 /// The first checkpoint of `curve` whose mean ratio is at most `factor`.
-fn acceptable(curve: &Option<CurveResult>, factor: f64) -> Option<u64> {
-    let c = curve.as_ref()?;
-    c.iterations
+fn acceptable(curve: &Option<Vec<CurvePoint<f64>>>, factor: f64) -> Option<u64> {
+    curve
+        .as_ref()?
         .iter()
-        .zip(&c.mean)
-        .find(|(_, m)| **m <= factor)
-        .map(|(i, _)| *i)
+        .find(|p| p.mean <= factor)
+        .map(|p| p.iteration)
 }
 
 /// The headline sentence and the gap CL closes between the ZN PID and the bound `bound`.

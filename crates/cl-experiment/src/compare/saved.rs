@@ -25,10 +25,11 @@ use serde::{Deserialize, Serialize};
 use crate::agent_state::Resumable;
 use crate::agents::AgentMemory;
 use crate::grid::{read_sealed, write_sealed};
+use crate::report::FailedRun;
 use crate::run_file::{self, ResumableTask, SavedRun};
 use arm_task::task::Task;
 use bench_base::error::{BenchError, chain};
-use bench_base::rng::RunSeeds;
+use bench_base::rng::{RunSeeds, run_seeds};
 
 use super::CompareSpec;
 use super::train::{LearnerRun, RunClock, checkpoints, drive_from, train_saved};
@@ -37,9 +38,9 @@ use super::train::{LearnerRun, RunClock, checkpoints, drive_from, train_saved};
 pub const COMPARE_RUN_FORMAT: &str = "cl-bench/compare-run";
 /// Identifies a running run's file of the comparison.
 pub const COMPARE_PARTIAL_FORMAT: &str = "cl-bench/compare-partial";
-/// Version of the comparison's finished run files (2: the run's scores are one [`super::RunScores`] record, the one the
-/// grid's cells keep).
-pub const COMPARE_RUN_VERSION: u64 = 2;
+/// Version of the comparison's finished run files (3: a failed run is a [`FailedRun`], the reproduction's failure
+/// record; 2: the run's scores are one [`super::RunScores`] record, the one the grid's cells keep).
+pub const COMPARE_RUN_VERSION: u64 = 3;
 /// Version of the comparison's running run files.
 pub const COMPARE_PARTIAL_VERSION: u64 = 1;
 
@@ -66,14 +67,14 @@ pub struct RunId {
     pub at: Vec<u64>,
 }
 
-/// What a finished run gave: its results, or the message of its failure.
+/// What a finished run gave: its results, or its failure record.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RunOutcome {
     /// The run finished.
     Finished(LearnerRun),
-    /// The run failed (a divergence, a learner's error): the error and its causes.
-    Failed(String),
+    /// The run failed (a divergence, a learner's error): its index, its seed and the error with its causes.
+    Failed(FailedRun),
 }
 
 /// A finished run's file.
@@ -235,7 +236,7 @@ pub fn run_paths(dir: &Path, method: &str, k: usize) -> (PathBuf, PathBuf) {
 }
 
 /// Run `k` of learner `m` of `spec` on `task`: read from its finished file in `saving`'s directory if there is one,
-/// else trained (from its checkpoint file, if any) and written there. `Ok(Err(message))` is a failed run.
+/// else trained (from its checkpoint file, if any) and written there. `Ok(Err(failure))` is a failed run.
 ///
 /// # Errors
 /// [`BenchError::Stopped`] at `saving`'s stop; [`BenchError::Format`] naming a run file that is corrupt or of
@@ -245,7 +246,7 @@ pub(super) fn learner_run(
     task: &Task,
     (m, k): (usize, usize),
     saving: Option<&Saving>,
-) -> Result<Result<LearnerRun, String>, BenchError> {
+) -> Result<Result<LearnerRun, FailedRun>, BenchError> {
     let method = &spec.learners[m];
     let at = checkpoints(spec.iterations * method.budget_factor, spec.checkpoints);
     let train = |s| {
@@ -259,7 +260,11 @@ pub(super) fn learner_run(
             s,
         )
     };
-    let failure = |e: &BenchError| format!("run {k}: {}", chain(e));
+    let failure = |e: &BenchError| FailedRun {
+        run: k,
+        seed: run_seeds(spec.seed, k).seed,
+        error: chain(e),
+    };
     let Some(saving) = saving else {
         return Ok(train(None).map_err(|e| failure(&e)));
     };
@@ -311,9 +316,38 @@ fn names(e: &BenchError, path: &Path) -> bool {
     }
 }
 
-fn into_result(outcome: RunOutcome) -> Result<LearnerRun, String> {
+fn into_result(outcome: RunOutcome) -> Result<LearnerRun, FailedRun> {
     match outcome {
         RunOutcome::Finished(run) => Ok(run),
-        RunOutcome::Failed(message) => Err(message),
+        RunOutcome::Failed(failure) => Err(failure),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A failed run's file holds the failure record and reads back equal.
+    #[test]
+    fn a_failed_run_file_round_trips_with_its_failure_record() {
+        let file = RunResultFile {
+            format: COMPARE_RUN_FORMAT.into(),
+            version: COMPARE_RUN_VERSION,
+            id: RunId {
+                method: "cl".into(),
+                run: 2,
+                master_seed: 7,
+                at: vec![10, 20],
+            },
+            outcome: RunOutcome::Failed(FailedRun {
+                run: 2,
+                seed: run_seeds(7, 2).seed,
+                error: "diverged".into(),
+            }),
+        };
+        let v = serde_json::to_value(&file).unwrap();
+        assert_eq!(v["outcome"]["failed"]["run"], 2);
+        assert_eq!(v["outcome"]["failed"]["error"], "diverged");
+        assert_eq!(serde_json::from_value::<RunResultFile>(v).unwrap(), file);
     }
 }

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use cl_experiment::compare::{
-    CL, CompareOutcome, CompareSpec, Saving, compare, compare_in, comparison_without_timing,
-    run_paths,
+    CL, COMPARE_RUN_VERSION, CompareOutcome, CompareSpec, Saving, compare, compare_in,
+    comparison_without_timing, run_paths,
 };
 
 fn scratch(name: &str) -> PathBuf {
@@ -145,7 +145,7 @@ fn reseal(path: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
 }
 
 #[test]
-fn a_run_file_of_the_first_version_is_an_error_naming_its_version() {
+fn a_run_file_of_an_earlier_version_is_an_error_naming_its_version() {
     let mut spec = spec();
     spec.learners.retain(|m| m.name == "q_1x");
     spec.runs = 1;
@@ -163,12 +163,26 @@ fn a_run_file_of_the_first_version_is_an_error_naming_its_version() {
         run.insert("tuning_mse".into(), scores["tuning"].clone());
         run.insert("memory".into(), scores["memory"].clone());
     });
+    let now = format!("reads version {COMPARE_RUN_VERSION}");
     let e = compare_in(&spec, &[], &[], Some(&saving(&dir, None))).unwrap_err();
     let text = bench_base::error::chain(&e);
     assert!(
         text.contains(&done.display().to_string())
             && text.contains("version 1 of \"cl-bench/compare-run\"")
-            && text.contains("reads version 2"),
+            && text.contains(&now),
+        "{text}"
+    );
+    // Version 2 kept a failed run as its message.
+    reseal(&done, |v| {
+        v["version"] = 2.into();
+        v["outcome"] = serde_json::json!({"failed": "run 0: diverged"});
+    });
+    let e = compare_in(&spec, &[], &[], Some(&saving(&dir, None))).unwrap_err();
+    let text = bench_base::error::chain(&e);
+    assert!(
+        text.contains(&done.display().to_string())
+            && text.contains("version 2 of \"cl-bench/compare-run\"")
+            && text.contains(&now),
         "{text}"
     );
     std::fs::remove_dir_all(&dir).unwrap();

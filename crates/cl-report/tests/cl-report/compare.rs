@@ -112,13 +112,14 @@ fn every_method_has_a_row_and_the_result_does_not_depend_on_the_thread_count() {
     assert_eq!(q20.memory.kind, MemoryKind::Cells);
     assert_eq!(q20.memory.count, 362_032);
     let curve = q20.curve.as_ref().unwrap();
-    assert_eq!(curve.iterations, [10_000, 20_000]);
+    let at: Vec<u64> = curve.iter().map(|p| p.iteration).collect();
+    assert_eq!(at, [10_000, 20_000]);
     assert_eq!(q20.test.rows.len(), 2);
     let cl = c.method(CL).unwrap();
     assert_eq!(cl.memory.kind, MemoryKind::Rules);
     assert!(cl.memory.count > 0 && cl.cpu_seconds > 0.0);
     // The last checkpoint is the final policy: the curve's mean is the table's mean.
-    let last_mean = *cl.curve.as_ref().unwrap().mean.last().unwrap();
+    let last_mean = cl.curve.as_ref().unwrap().last().unwrap().mean;
     assert!((last_mean - cl.test.summary.unwrap().mean.point).abs() < 1e-12);
     assert!(
         c.headline.text.contains("362032 cells"),
