@@ -6,7 +6,8 @@
 //! - `<name>-<k>.json`, the finished run ([`RunResultFile`], format [`COMPARE_RUN_FORMAT`], version
 //!   [`COMPARE_RUN_VERSION`]): its [`LearnerRun`] (its [`super::RunScores`]: the test scores at each checkpoint,
 //!   the tuning scores and the memory, as a grid's cell keeps them; the figure's evaluation; the CPU seconds) or
-//!   its failure's message. A comparison that finds it reads it instead of training the run again.
+//!   its failure record ([`FailedRun`], the reproduction's). A comparison that finds it reads it instead of
+//!   training the run again.
 //! - `<name>-<k>.checkpoint.json`, the running run at its last checkpoint (format [`COMPARE_PARTIAL_FORMAT`],
 //!   version [`COMPARE_PARTIAL_VERSION`]): the curve so far, the CPU seconds so far and the run's [`run_file`]
 //!   state, from which it continues exactly; written after each checkpoint but the last, removed once the run is
