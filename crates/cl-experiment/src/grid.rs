@@ -1,9 +1,11 @@
 //! Sweeps of any agents on any task: a [`Grid`] of named agent factories × master seeds (its cells), run by shards
-//! into output directories and merged into one [`GridReport`].
+//! into output directories and merged into one [`GridReport`]; and the machinery every sweep runs on (`cells`: the
+//! cells, a shard's run into its locked directory, the collection of the shards' files), whatever its cells hold
+//! (the arm's sweep of learner configurations, `crate::sweep_run`, is the other).
 //!
 //! A cell is one training run of one agent under one master seed ([`run_seeds`] of it, run 0), trained through the
 //! one training loop and scored on every case of the task's test set at each of the grid's checkpoints, then on its
-//! tuning set. A shard ([`Shard`], the arm sweep's split: cell `i` is shard `i mod N`'s) runs its cells into
+//! tuning set. A shard ([`Shard`]: cell `i` is shard `i mod N`'s) runs its cells into
 //! `<dir>/cells/`:
 //!
 //! - `<agent>-seed<seed>.cell.json`, the finished cell ([`CellFile`]), sealed with `bench_base::checksum`, written
@@ -30,7 +32,6 @@ use crate::agents::AgentMemory;
 use crate::compare::{RunScores, iterate};
 use crate::outdir::DirLock;
 use crate::run_file::{self, ResumableTask, SavedRun};
-pub use crate::sweep::Shard;
 use bench_base::checksum;
 use bench_base::error::BenchError;
 use bench_base::rng::{RunSeeds, run_seeds};
@@ -295,8 +296,12 @@ fn lock(out: &Path) -> Result<DirLock, BenchError> {
     Ok(lock)
 }
 
+mod cells;
 mod merge;
+mod shard;
+pub(crate) use cells::{CellWork, collect, grid_cells, run_cell_locked, run_shard_locked};
 pub use merge::{AgentSummary, GridReport};
+pub use shard::Shard;
 
 /// A grid: a task, named agents and master seeds (its cells, agent-major), scored at checkpoints.
 pub struct Grid<'t, T> {
@@ -365,18 +370,7 @@ impl<'t, T: ResumableTask> Grid<'t, T> {
 
     /// Every cell, agent-major.
     pub fn cells(&self) -> Vec<GridCell> {
-        let seeds = &self.id.seeds;
-        self.id
-            .agents
-            .iter()
-            .flat_map(|a| seeds.iter().map(move |&s| (a.clone(), s)))
-            .enumerate()
-            .map(|(index, (agent, master_seed))| GridCell {
-                index,
-                agent,
-                master_seed,
-            })
-            .collect()
+        grid_cells(&self.id.agents, &self.id.seeds)
     }
 
     /// Runs cell `cell` into `out` (resuming its running cell there), stopping after `stop` checkpoints if given.
@@ -413,31 +407,7 @@ impl<'t, T: ResumableTask> Grid<'t, T> {
                 format!("below {}", cells.len()),
             ));
         };
-        let path = cell.path(out);
-        if path.exists() {
-            self.read_cell(&path, Some(cell))?;
-            return Ok(Some(path));
-        }
-        let dir = out.join(GRID_CELLS_DIR);
-        std::fs::create_dir_all(&dir).map_err(|e| BenchError::io(&dir, e))?;
-        let partial = cell.partial_path(out);
-        let agent = &self.agents[cell.index / self.id.seeds.len()];
-        let Some(scores) = agent.train(self.task, &self.id, cell, &partial, stop)? else {
-            return Ok(None);
-        };
-        let file = CellFile {
-            format: GRID_CELL_FORMAT.into(),
-            version: GRID_VERSION,
-            grid: self.id.clone(),
-            agent: cell.agent.clone(),
-            master_seed: cell.master_seed,
-            scores,
-        };
-        write_sealed(&path, &file)?;
-        if partial.exists() {
-            std::fs::remove_file(&partial).map_err(|e| BenchError::io(&partial, e))?;
-        }
-        Ok(Some(path))
+        run_cell_locked(self, cell, out, stop)
     }
 
     /// Runs the cells of `shard` into `out`, one after the other, keeping those finished there and resuming the
@@ -452,13 +422,7 @@ impl<'t, T: ResumableTask> Grid<'t, T> {
     /// As [`Grid::run_cell`].
     pub fn run_shard(&self, shard: Shard, out: &Path) -> Result<Vec<PathBuf>, BenchError> {
         let _lock = lock(out)?;
-        let mut written = Vec::new();
-        for cell in self.cells().iter().filter(|c| shard.runs(c.index)) {
-            if let Some(path) = self.run_cell_locked(cell.index, out, None)? {
-                written.push(path);
-            }
-        }
-        Ok(written)
+        run_shard_locked(self, &self.cells(), shard, out)
     }
 
     /// Reads the cell file `path`, refusing one of another grid, or (with `cell`) of another cell.
@@ -477,5 +441,84 @@ impl<'t, T: ResumableTask> Grid<'t, T> {
             ));
         }
         Ok(file)
+    }
+}
+
+/// A grid's cells are one run of one agent, scored at the grid's checkpoints.
+impl<T: ResumableTask> CellWork for Grid<'_, T> {
+    type File = CellFile;
+
+    fn cell_path(&self, dir: &Path, cell: &GridCell) -> PathBuf {
+        cell.path(dir)
+    }
+
+    fn is_cell_file(&self, name: &str) -> bool {
+        name.ends_with(".cell.json")
+    }
+
+    fn read(&self, path: &Path) -> Result<CellFile, BenchError> {
+        self.read_cell(path, None)
+    }
+
+    fn key<'f>(&self, file: &'f CellFile) -> (&'f str, u64) {
+        (&file.agent, file.master_seed)
+    }
+
+    fn check(&self, path: &Path, _cell: &GridCell, file: &CellFile) -> Result<(), BenchError> {
+        let (test, tuning) = (
+            self.task.cases(SetName::Test),
+            self.task.cases(SetName::Tuning),
+        );
+        let s = &file.scores;
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if s.curve.len() != self.id.at.len()
+            || s.curve.iter().any(|c| c.len() != test || !finite(c))
+            || s.tuning.len() != tuning
+            || !finite(&s.tuning)
+        {
+            return Err(BenchError::invalid(
+                path,
+                format!(
+                    "scores of another shape than the grid's ({} checkpoints of {test} test cases, {tuning} tuning cases) or not finite",
+                    self.id.at.len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn same(&self, a: &CellFile, b: &CellFile) -> bool {
+        a == b
+    }
+
+    fn run(
+        &self,
+        cell: &GridCell,
+        out: &Path,
+        stop: Option<usize>,
+    ) -> Result<Option<CellFile>, BenchError> {
+        let agent = &self.agents[cell.index / self.id.seeds.len()];
+        let partial = cell.partial_path(out);
+        let scores = agent.train(self.task, &self.id, cell, &partial, stop)?;
+        Ok(scores.map(|scores| CellFile {
+            format: GRID_CELL_FORMAT.into(),
+            version: GRID_VERSION,
+            grid: self.id.clone(),
+            agent: cell.agent.clone(),
+            master_seed: cell.master_seed,
+            scores,
+        }))
+    }
+
+    fn write(&self, path: &Path, file: &CellFile) -> Result<(), BenchError> {
+        write_sealed(path, file)
+    }
+
+    fn finish(&self, cell: &GridCell, out: &Path) -> Result<(), BenchError> {
+        let partial = cell.partial_path(out);
+        if partial.exists() {
+            std::fs::remove_file(&partial).map_err(|e| BenchError::io(&partial, e))?;
+        }
+        Ok(())
     }
 }

@@ -19,9 +19,10 @@
 //!   detectors, for any task; [`agents`]: every agent as the one training loop
 //!   (`learning_task::Run`) drives it; [`agent_state`] and [`run_file`]: a run of any agent on any task saved and
 //!   resumed exactly.
-//! - [`sweep`]: grids of learner configurations × master seeds, their shards and their merged report; [`sweep_run`]: running a shard into a directory, merging directories;
-//!   [`pareto`]: the rule-economy summary of sweeps; [`grid`]: sweeps of any agents on any task, their shards, their
-//!   resumable cells and their merge.
+//! - [`grid`]: the one sweep machinery (cells, shards, locked directories, resumable cells, merge) and its sweeps of
+//!   any agents on any task; [`sweep`]: grids of learner configurations × master seeds on the arm and their merged
+//!   report; [`sweep_run`]: running their shards on the grid's machinery, merging directories; [`pareto`]: the
+//!   rule-economy summary of sweeps.
 //! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
 
 pub mod agent_state;

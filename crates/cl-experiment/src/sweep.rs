@@ -44,6 +44,7 @@ pub enum ProtocolPreset {
     Quick,
 }
 
+pub use crate::grid::Shard;
 pub use arm_task::preset::Preset;
 
 /// One learner of a sweep.
@@ -244,81 +245,6 @@ fn merge_tables(base: &mut toml::Table, over: &toml::Table) {
     }
 }
 
-/// Which cells one process runs: those with `index % count == index_of_shard`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Shard {
-    /// This shard, 0-based.
-    pub index: usize,
-    /// Number of shards.
-    pub count: usize,
-}
-
-impl Shard {
-    /// The whole sweep.
-    pub const ALL: Self = Self { index: 0, count: 1 };
-
-    /// Parses `I/N` (0 ≤ I < N).
-    ///
-    /// # Errors
-    /// [`BenchError::Config`] naming `--shard`.
-    pub fn parse(text: &str) -> Result<Self, BenchError> {
-        let bad = || {
-            BenchError::config(
-                "--shard",
-                text,
-                "I/N with 0 <= I < N, N >= 1 (I is 0-based)",
-            )
-        };
-        let (i, n) = text.split_once('/').ok_or_else(bad)?;
-        let (index, count) = (
-            i.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        );
-        Self::new(index, count).ok_or_else(bad)
-    }
-
-    /// Shard `index` of `count`, if `index < count`.
-    pub fn new(index: usize, count: usize) -> Option<Self> {
-        (index < count).then_some(Self { index, count })
-    }
-
-    /// The shard of a Slurm job array: `SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN` of `SLURM_ARRAY_TASK_COUNT`
-    /// (`None` unless both the id and the count are set).
-    ///
-    /// # Errors
-    /// [`BenchError::Config`] naming the variable that is not a number or out of range.
-    pub fn from_slurm(var: impl Fn(&str) -> Option<String>) -> Result<Option<Self>, BenchError> {
-        let (Some(id), Some(count)) = (var("SLURM_ARRAY_TASK_ID"), var("SLURM_ARRAY_TASK_COUNT"))
-        else {
-            return Ok(None);
-        };
-        let number = |name: &str, v: &str| {
-            v.trim()
-                .parse::<usize>()
-                .map_err(|_| BenchError::config(name, v, "a non-negative integer"))
-        };
-        let id = number("SLURM_ARRAY_TASK_ID", &id)?;
-        let count = number("SLURM_ARRAY_TASK_COUNT", &count)?;
-        let min = match var("SLURM_ARRAY_TASK_MIN") {
-            Some(m) => number("SLURM_ARRAY_TASK_MIN", &m)?,
-            None => 0,
-        };
-        let index = id.checked_sub(min).filter(|&i| i < count).ok_or_else(|| {
-            BenchError::config(
-                "SLURM_ARRAY_TASK_ID",
-                id,
-                format!("in SLURM_ARRAY_TASK_MIN ({min}) .. + SLURM_ARRAY_TASK_COUNT ({count})"),
-            )
-        })?;
-        Ok(Self::new(index, count))
-    }
-
-    /// Whether this shard runs cell `index`.
-    pub fn runs(&self, index: usize) -> bool {
-        index % self.count == self.index
-    }
-}
-
 /// One finished run of a cell: its Figure 2 MSE and its MSE on every held-out reference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CellRun {
@@ -439,11 +365,7 @@ pub fn merge(spec: &SweepSpec, results: Vec<CellResult>) -> Result<SweepReport, 
         let r = by_key
             .remove(&(c.name.clone(), c.master_seed))
             .ok_or_else(|| mismatch(c, "missing: no shard wrote it"))?;
-        let expected = ProtocolConfig {
-            seed: c.master_seed,
-            ..protocol.clone()
-        };
-        if r.learner != c.learner || r.protocol != expected || r.version != SWEEP_VERSION {
+        if !belongs(c, &r, &protocol) {
             return Err(mismatch(c, "written for another specification"));
         }
         ordered.push(r);
@@ -454,6 +376,29 @@ pub fn merge(spec: &SweepSpec, results: Vec<CellResult>) -> Result<SweepReport, 
             "a cell this specification does not have",
         ));
     }
+    summarize(spec, ordered)
+}
+
+/// Whether `r` is the result of `c` under `protocol` (with the cell's master seed) in this version of the format.
+pub(crate) fn belongs(c: &Cell, r: &CellResult, protocol: &ProtocolConfig) -> bool {
+    let expected = ProtocolConfig {
+        seed: c.master_seed,
+        ..protocol.clone()
+    };
+    r.learner == c.learner && r.protocol == expected && r.version == SWEEP_VERSION
+}
+
+/// The sweep report of `ordered`, one result per cell of `spec` in cell order, each its cell's.
+///
+/// # Errors
+/// [`BenchError::Format`] naming a cell whose PID figures differ from the first cell's;
+/// [`BenchError::Statistics`] if the statistics refuse the matrix.
+pub(crate) fn summarize(
+    spec: &SweepSpec,
+    ordered: Vec<CellResult>,
+) -> Result<SweepReport, BenchError> {
+    let cells = spec.cells()?;
+    let protocol = spec.protocol()?;
     let pid = ordered[0].pid.clone();
     if let Some((c, _)) = cells.iter().zip(&ordered).find(|(_, r)| r.pid != pid) {
         let first = cells[0].file_name();

@@ -1,18 +1,28 @@
-//! Running a sweep's shard into an output directory, and merging output directories into one sweep report.
+//! Running a sweep's shard into an output directory, and merging output directories into one sweep report, on the
+//! grid's machinery ([`crate::grid`]: the cells, the shards, the locked directory, kept and resumed cells, the
+//! collection of the shards' cell files), whose cells here are the protocols of learner configurations on the arm.
 //!
 //! The output directory is claimed as `reproduce` claims its own (locked, [`OutputDir`]); it holds the specification
-//! ([`SPEC_FILE`]) and one file per finished cell (`cells/`), each written atomically as soon as the cell is done,
-//! so an interrupted shard loses only its running cell, and running it again keeps the cells already written.
+//! ([`SPEC_FILE`]) and one file per finished cell (`cells/<learner>-seed<seed>.json`), each written atomically as
+//! soon as the cell is done. The running cell's runs save their state at each of the protocol's checkpoints in
+//! `cells/<learner>-seed<seed>.runs/` ([`RunFiles`]), so an interrupted shard loses only the iterations since the
+//! last checkpoint: running it again keeps the cells already written and resumes the running one exactly.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::grid::{
+    CellWork, GridCell, Shard, collect, grid_cells, run_cell_locked, run_shard_locked,
+};
 use crate::outdir::{Invocation, OpenMode, OutputDir};
-use crate::protocol::{Observer, RunOptions, run_protocol};
+use crate::protocol::{
+    CheckpointInterval, Events, Observer, RunOptions, RunResult, RunStore, Saved, run_protocol,
+};
+use crate::report::{Checkpoint, FailedRun};
+use crate::run_files::RunFiles;
 use crate::sweep::{
-    CELL_FORMAT, CELLS_DIR, Cell, CellPid, CellResult, CellRun, SPEC_FILE, SWEEP_VERSION, Shard,
-    SweepReport, SweepSpec, cell_path, merge,
+    CELL_FORMAT, CELLS_DIR, Cell, CellPid, CellResult, CellRun, SPEC_FILE, SWEEP_VERSION,
+    SweepReport, SweepSpec, belongs, summarize,
 };
 use arm_task::config::{ProtocolConfig, TaskConfig};
 use arm_task::pid_baseline::{self, PidTuningConfig};
@@ -21,7 +31,8 @@ use arm_task::task::Task;
 use bench_base::error::BenchError;
 use bench_base::{read_text, write_json};
 
-/// Runs the cells of `shard` of `spec` into `out`, keeping the cells an earlier invocation finished there.
+/// Runs the cells of `shard` of `spec` into `out`, keeping the cells an earlier invocation finished there and
+/// resuming the running ones from their runs' checkpoints.
 ///
 /// Returns the cell files, of this shard, in cell order.
 ///
@@ -35,8 +46,44 @@ pub fn run_shard(
     force: bool,
     observer: &dyn Observer,
 ) -> Result<Vec<PathBuf>, BenchError> {
-    let cells = spec.cells()?;
-    let protocol = spec.protocol()?;
+    let (_dir, work) = open(spec, out, force, observer)?;
+    run_shard_locked(&work, &work.grid, shard, out)
+}
+
+/// Runs cell `cell` of `spec` into `out` (resuming it there), stopping its runs after `stop` checkpoints if given.
+///
+/// Returns its cell file once it is finished (`None` when it stopped first, its runs' checkpoints saved); a whole cell
+/// file already in `out` is kept.
+///
+/// # Errors
+/// As [`run_shard`]; [`BenchError::Config`] for an index out of range.
+pub fn run_cell(
+    spec: &SweepSpec,
+    cell: usize,
+    out: &Path,
+    stop: Option<usize>,
+    observer: &dyn Observer,
+) -> Result<Option<PathBuf>, BenchError> {
+    let (_dir, work) = open(spec, out, false, observer)?;
+    let Some(c) = work.grid.get(cell) else {
+        return Err(BenchError::config(
+            "cell",
+            cell,
+            format!("below {}", work.grid.len()),
+        ));
+    };
+    run_cell_locked(&work, c, out, stop)
+}
+
+/// Claims `out` for `spec` (locked, its specification written or checked, stale temporaries removed) and tunes the
+/// PID on the specification's task.
+fn open<'a>(
+    spec: &'a SweepSpec,
+    out: &Path,
+    force: bool,
+    observer: &'a dyn Observer,
+) -> Result<(OutputDir, ArmCells<'a>), BenchError> {
+    let mut work = ArmCells::new(spec)?;
     let spec_json = serde_json::to_value(spec).map_err(|e| json_error(out, e))?;
     let invocation = Invocation::new(
         "sweep",
@@ -44,7 +91,7 @@ pub fn run_shard(
         0,
         serde_json::json!({ "sweep": spec_json }),
     );
-    let _dir = OutputDir::open(
+    let dir = OutputDir::open(
         out,
         OpenMode {
             resume: false,
@@ -54,20 +101,184 @@ pub fn run_shard(
     )?;
     crate::outdir::remove_stale_temporaries(&out.join(CELLS_DIR))?;
     claim_spec(out, spec)?;
-    let task = Task::new(spec.task()?)?;
+    let task = Task::new(work.task.clone())?;
     let pid = pid_figures(&task)?;
-    let mut files = Vec::new();
-    for cell in cells.iter().filter(|c| shard.runs(c.index)) {
-        let path = cell_path(out, cell);
-        if kept(&path, cell, &protocol.runs)? {
-            files.push(path);
-            continue;
-        }
-        let result = run_cell(&task, &pid, cell, &protocol, observer);
-        write_json(&path, &result)?;
-        files.push(path);
+    work.runner = Some(Runner {
+        task,
+        pid,
+        observer,
+    });
+    Ok((dir, work))
+}
+
+/// The arm sweep's cells, as the grid's machinery runs and collects them: each is the protocol of one learner
+/// configuration under one master seed, beside the PID's figures.
+struct ArmCells<'a> {
+    cells: Vec<Cell>,
+    grid: Vec<GridCell>,
+    protocol: ProtocolConfig,
+    task: TaskConfig,
+    /// What running a cell needs (collecting cells needs none of it).
+    runner: Option<Runner<'a>>,
+}
+
+/// The task, the PID's figures on it and the observer of the cells' runs.
+struct Runner<'a> {
+    task: Task,
+    pid: CellPid,
+    observer: &'a dyn Observer,
+}
+
+impl ArmCells<'_> {
+    fn new(spec: &SweepSpec) -> Result<Self, BenchError> {
+        let cells = spec.cells()?;
+        let names: Vec<String> = spec.learners.iter().map(|l| l.name.clone()).collect();
+        let seeds: Vec<u64> = spec.seeds.seeds().collect();
+        Ok(Self {
+            grid: grid_cells(&names, &seeds),
+            cells,
+            protocol: spec.protocol()?,
+            task: spec.task()?,
+            runner: None,
+        })
     }
-    Ok(files)
+
+    /// The directory of the run files of `cell` while it runs.
+    fn runs_dir(out: &Path, cell: &GridCell) -> PathBuf {
+        out.join(CELLS_DIR)
+            .join(format!("{}-seed{}.runs", cell.agent, cell.master_seed))
+    }
+}
+
+impl CellWork for ArmCells<'_> {
+    type File = CellResult;
+
+    fn cell_path(&self, dir: &Path, cell: &GridCell) -> PathBuf {
+        dir.join(CELLS_DIR)
+            .join(format!("{}-seed{}.json", cell.agent, cell.master_seed))
+    }
+
+    fn is_cell_file(&self, name: &str) -> bool {
+        Path::new(name).extension().is_some_and(|x| x == "json")
+    }
+
+    fn read(&self, path: &Path) -> Result<CellResult, BenchError> {
+        read_cell(path)
+    }
+
+    fn key<'f>(&self, file: &'f CellResult) -> (&'f str, u64) {
+        (&file.name, file.master_seed)
+    }
+
+    fn check(&self, path: &Path, cell: &GridCell, file: &CellResult) -> Result<(), BenchError> {
+        check_cell(path, file, &self.protocol, &self.task)?;
+        let c = &self.cells[cell.index];
+        if !belongs(c, file, &self.protocol) {
+            return Err(format_error(
+                path,
+                format!(
+                    "cell {} ({} under master seed {}) written for another specification",
+                    c.index, c.name, c.master_seed
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn is_whole(&self, file: &CellResult) -> bool {
+        file.runs.len() + file.failed.len() == self.protocol.runs
+    }
+
+    fn same(&self, a: &CellResult, b: &CellResult) -> bool {
+        a == &CellResult {
+            wall_seconds: a.wall_seconds,
+            ..b.clone()
+        }
+    }
+
+    fn run(
+        &self,
+        cell: &GridCell,
+        out: &Path,
+        stop: Option<usize>,
+    ) -> Result<Option<CellResult>, BenchError> {
+        let Some(runner) = &self.runner else {
+            return Err(BenchError::config(
+                "cell",
+                cell.index,
+                "a cell of a sweep opened to run",
+            ));
+        };
+        let store = CellRuns {
+            events: runner.observer,
+            files: RunFiles::new(Some(Self::runs_dir(out, cell))),
+        };
+        let dir = Self::runs_dir(out, cell);
+        std::fs::create_dir_all(&dir).map_err(|e| BenchError::io(&dir, e))?;
+        crate::outdir::remove_stale_temporaries(&dir)?;
+        let stop_after = stop.map(|k| k as u64 * self.protocol.checkpoint_every);
+        Ok(run_arm_cell(
+            runner,
+            &self.cells[cell.index],
+            &self.protocol,
+            stop_after,
+            &store,
+        ))
+    }
+
+    fn write(&self, path: &Path, file: &CellResult) -> Result<(), BenchError> {
+        write_json(path, file)
+    }
+
+    fn finish(&self, cell: &GridCell, out: &Path) -> Result<(), BenchError> {
+        let dir = Self::runs_dir(out, cell);
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).map_err(|e| BenchError::io(&dir, e))?;
+        }
+        Ok(())
+    }
+}
+
+/// A running cell's observer: the caller's progress events, its runs' files in the cell's runs directory.
+struct CellRuns<'a> {
+    events: &'a dyn Observer,
+    files: RunFiles,
+}
+
+impl Events for CellRuns<'_> {
+    fn started(&self, config: &str, run: usize, iterations: u64) {
+        self.events.started(config, run, iterations);
+    }
+    fn progress(&self, config: &str, run: usize, done: u64) {
+        self.events.progress(config, run, done);
+    }
+    fn checkpoint(&self, config: &str, run: usize, checkpoint: &Checkpoint) {
+        self.events.checkpoint(config, run, checkpoint);
+    }
+    fn finished(&self, config: &str, result: &RunResult) {
+        self.events.finished(config, result);
+    }
+    fn kept(&self, config: &str, result: &RunResult) {
+        self.events.kept(config, result);
+    }
+    fn failed(&self, config: &str, failure: &FailedRun) {
+        self.events.failed(config, failure);
+    }
+}
+
+impl RunStore for CellRuns<'_> {
+    fn save_result(&self, config: &str, result: &RunResult) -> Result<(), BenchError> {
+        self.files.save_result(config, result)
+    }
+    fn save_state(&self, config: &str, run: usize, text: &str) -> Result<(), BenchError> {
+        RunStore::<RunResult>::save_state(&self.files, config, run, text)
+    }
+    fn save_failure(&self, config: &str, failure: &FailedRun) {
+        RunStore::<RunResult>::save_failure(&self.files, config, failure);
+    }
+    fn saved(&self, config: &str, run: usize) -> Result<Option<Saved>, BenchError> {
+        self.files.saved(config, run)
+    }
 }
 
 /// Writes the specification into `out`, or checks that the one there is the same.
@@ -100,21 +311,6 @@ fn json_error(path: &Path, e: serde_json::Error) -> BenchError {
     BenchError::format(path, "not valid JSON of this sweep", e)
 }
 
-/// Whether a finished cell file of this cell is already there (a file of another cell, or corrupt, is an error).
-fn kept(path: &Path, cell: &Cell, runs: &usize) -> Result<bool, BenchError> {
-    if !path.exists() {
-        return Ok(false);
-    }
-    let r = read_cell(path)?;
-    if r.name != cell.name || r.master_seed != cell.master_seed || r.learner != cell.learner {
-        return Err(format_error(
-            path,
-            "this cell file belongs to another cell; remove it",
-        ));
-    }
-    Ok(r.runs.len() + r.failed.len() == *runs)
-}
-
 /// Reads one cell file.
 ///
 /// # Errors
@@ -140,36 +336,45 @@ fn pid_figures(task: &Task) -> Result<CellPid, BenchError> {
     })
 }
 
-/// Runs one cell's protocol.
-fn run_cell(
-    task: &Task,
-    pid: &CellPid,
+/// Runs one cell's protocol (`None` when `stop_after` stopped a run, its checkpoint saved in `store`).
+fn run_arm_cell(
+    runner: &Runner<'_>,
     cell: &Cell,
-    protocol: &arm_task::config::ProtocolConfig,
-    observer: &dyn Observer,
-) -> CellResult {
+    protocol: &ProtocolConfig,
+    stop_after: Option<u64>,
+    store: &CellRuns<'_>,
+) -> Option<CellResult> {
     let started = Instant::now();
-    let protocol = arm_task::config::ProtocolConfig {
+    let protocol = ProtocolConfig {
         seed: cell.master_seed,
         ..protocol.clone()
     };
     let name = format!("{}.seed{}", cell.name, cell.master_seed);
+    let options = RunOptions {
+        checkpoints: CheckpointInterval::every(protocol.checkpoint_every),
+        stop_after,
+        resume: true,
+        ..RunOptions::default()
+    };
     let outcome = run_protocol(
-        task,
+        &runner.task,
         &name,
         &cell.learner,
         &protocol,
-        RunOptions::default(),
-        observer,
+        options,
+        store,
     );
-    CellResult {
+    if !outcome.stopped.is_empty() {
+        return None;
+    }
+    Some(CellResult {
         format: CELL_FORMAT.into(),
         version: SWEEP_VERSION,
         name: cell.name.clone(),
         learner: cell.learner.clone(),
         master_seed: cell.master_seed,
         protocol,
-        pid: pid.clone(),
+        pid: runner.pid.clone(),
         runs: outcome
             .runs
             .iter()
@@ -183,7 +388,7 @@ fn run_cell(
             .collect(),
         failed: outcome.failed,
         wall_seconds: started.elapsed().as_secs_f64(),
-    }
+    })
 }
 
 /// Merges the cells of the sweep output directories `dirs` (all of one specification) into the sweep report.
@@ -201,9 +406,6 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<SweepReport, BenchError> {
         ));
     };
     let spec = read_spec(&first.join(SPEC_FILE))?;
-    let (protocol, task) = (spec.protocol()?, spec.task()?);
-    let mut results = Vec::new();
-    let mut seen: BTreeMap<(String, u64), (PathBuf, CellResult)> = BTreeMap::new();
     for dir in dirs {
         let path = dir.join(SPEC_FILE);
         if read_spec(&path)? != spec {
@@ -215,53 +417,13 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<SweepReport, BenchError> {
                 ),
             ));
         }
-        let cells = dir.join(CELLS_DIR);
-        let mut names: Vec<PathBuf> = match std::fs::read_dir(&cells) {
-            Ok(entries) => entries
-                .filter_map(Result::ok)
-                .map(|e| e.path())
-                .filter(|p| p.extension().is_some_and(|x| x == "json"))
-                .collect(),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-            Err(e) => return Err(BenchError::io(&cells, e)),
-        };
-        names.sort();
-        for p in names {
-            let cell = read_cell(&p)?;
-            check_cell(&p, &cell, &protocol, &task)?;
-            match seen.get(&(cell.name.clone(), cell.master_seed)) {
-                Some((other, first)) if !same_cell(first, &cell) => {
-                    return Err(format_error(
-                        &p,
-                        format!(
-                            "a different copy of the cell of {} ({} under master seed {}): the shards disagree, so the merge would depend on their order; remove the wrong one",
-                            other.display(),
-                            cell.name,
-                            cell.master_seed
-                        ),
-                    ));
-                }
-                Some(_) => {}
-                None => {
-                    seen.insert((cell.name.clone(), cell.master_seed), (p, cell.clone()));
-                    results.push(cell);
-                }
-            }
-        }
     }
-    merge(&spec, results)
+    let work = ArmCells::new(&spec)?;
+    let files = collect(&work, &work.grid, dirs)?;
+    summarize(&spec, files)
 }
 
-/// Whether two copies of a cell hold the same results (the time they took aside).
-fn same_cell(a: &CellResult, b: &CellResult) -> bool {
-    a == &CellResult {
-        wall_seconds: a.wall_seconds,
-        ..b.clone()
-    }
-}
-
-/// Refuses a cell file that is not its cell's (by its file name) or whose figures no run can give: a non-finite or
-/// negative MSE, a set of another size than the specification's, run indices out of range or repeated, or more runs
+/// Refuses a cell file whose figures no run can give: a non-finite or negative MSE, a set of another size than the specification's, run indices out of range or repeated, or more runs
 /// than the protocol's.
 fn check_cell(
     path: &Path,
@@ -274,16 +436,6 @@ fn check_cell(
         ("test_mse", task.reference_sets.test.count),
     ];
     let bad = |field: String, why: String| Err(format_error(path, format!("{field}: {why}")));
-    let own = format!("{}-seed{}.json", cell.name, cell.master_seed);
-    if path.file_name().is_none_or(|n| n != own.as_str()) {
-        return bad(
-            "name, master_seed".into(),
-            format!(
-                "the cell of {} under master seed {}, whose file is {own}: a renamed or edited file",
-                cell.name, cell.master_seed
-            ),
-        );
-    }
     check_mses(
         path,
         "pid",
@@ -470,5 +622,35 @@ preset = "recommended"
         assert_eq!(a, merge_dirs(std::slice::from_ref(&whole)).unwrap());
         std::fs::remove_dir_all(&whole).unwrap();
         std::fs::remove_dir_all(&copy).unwrap();
+    }
+
+    #[test]
+    fn a_cell_stopped_at_a_checkpoint_resumes_into_the_uninterrupted_cell() {
+        let spec = SweepSpec::from_toml(
+            &SPEC
+                .replace("iterations = 300", "iterations = 10000")
+                .replace("count = 2", "count = 1"),
+        )
+        .unwrap();
+        let whole = scratch("uninterrupted");
+        let files = run_shard(&spec, Shard::ALL, &whole, false, &Silent).unwrap();
+        let stopped = scratch("stopped");
+        assert_eq!(
+            run_cell(&spec, 0, &stopped, Some(1), &Silent).unwrap(),
+            None
+        );
+        let runs = stopped.join(CELLS_DIR).join("cl-seed5.runs");
+        assert!(runs.is_dir(), "the stopped cell's runs are saved");
+        let resumed = run_cell(&spec, 0, &stopped, None, &Silent)
+            .unwrap()
+            .unwrap();
+        assert!(!runs.exists(), "the finished cell's runs are removed");
+        let timeless = |p: &Path| CellResult {
+            wall_seconds: 0.0,
+            ..read_cell(p).unwrap()
+        };
+        assert_eq!(timeless(&resumed), timeless(&files[0]));
+        std::fs::remove_dir_all(&whole).unwrap();
+        std::fs::remove_dir_all(&stopped).unwrap();
     }
 }
