@@ -167,16 +167,15 @@ pub(crate) fn collect<W: CellWork>(
             let Some(own) = own.filter(|c| work.cell_path(dir, c) == path) else {
                 return Err(BenchError::invalid(
                     &path,
-                    match own {
-                        None => format!(
-                            "the cell of {} under master seed {}, a cell this grid does not have",
-                            key.0, key.1
-                        ),
-                        Some(_) => format!(
-                            "the cell of {} under master seed {}: a renamed or edited file",
-                            key.0, key.1
-                        ),
-                    },
+                    format!(
+                        "its name and master_seed say the cell of {} under master seed {}, {}: a renamed or edited file",
+                        key.0,
+                        key.1,
+                        match own {
+                            None => "a cell this grid does not have",
+                            Some(_) => "whose file is another",
+                        }
+                    ),
                 ));
             };
             work.check(&path, own, &file)?;
