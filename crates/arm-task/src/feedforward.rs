@@ -77,6 +77,23 @@ pub struct FeedforwardPid {
     feedforward: Feedforward,
 }
 
+impl FeedforwardPid {
+    /// The PID's state between steps (the feedforward has none).
+    pub fn state(&self) -> ctrl_pid::PidState {
+        self.pid.state()
+    }
+
+    /// Takes up `state` ([`FeedforwardPid::state`]), continuing the saved controller exactly.
+    ///
+    /// # Errors
+    /// [`BenchError::Config`] naming a non-finite field; the state is left unchanged.
+    pub fn restore(&mut self, state: ctrl_pid::PidState) -> Result<(), BenchError> {
+        self.pid.restore(state).map_err(|e| {
+            BenchError::config("pid", format!("{state:?}"), format!("a PID's state: {e}"))
+        })
+    }
+}
+
 impl Controller<Errors> for FeedforwardPid {
     type Action = f64;
     type Error = BenchError;

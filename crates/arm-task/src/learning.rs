@@ -48,6 +48,10 @@ pub struct ArmEpisodeState {
     pub values: Vec<f64>,
     /// Periods stepped.
     pub periods: u64,
+    /// The reference's velocity at the last sample, rad/s, from which the next sample's reference acceleration is
+    /// differenced (`None` before the first sample; absent in a checkpoint written before it was kept).
+    #[serde(default)]
+    pub last_reference_velocity: Option<f64>,
 }
 
 impl ArmEpisode {
@@ -64,6 +68,7 @@ impl ArmEpisode {
             stream: self.stream.clone(),
             values: self.values.clone(),
             periods: self.periods,
+            last_reference_velocity: self.tracker.last_reference_velocity(),
         }
     }
 }
@@ -107,6 +112,7 @@ impl Task {
     pub fn episode_from(&self, saved: ArmEpisodeState) -> ArmEpisode {
         let mut tracker = self.tracker();
         tracker.set_integral(saved.integral);
+        tracker.set_last_reference_velocity(saved.last_reference_velocity);
         ArmEpisode {
             arm: saved.arm,
             tracker,

@@ -115,6 +115,17 @@ impl ErrorTracker {
     pub fn set_integral(&mut self, integral: f64) {
         self.integral = integral;
     }
+
+    /// The reference's velocity at the last sample, rad/s (`None` before the first sample after a reset): what the
+    /// next sample's reference acceleration differences against.
+    pub fn last_reference_velocity(&self) -> Option<f64> {
+        self.last_reference_velocity
+    }
+
+    /// Sets the last sample's reference velocity (to continue a checkpointed run), rad/s.
+    pub fn set_last_reference_velocity(&mut self, velocity: Option<f64>) {
+        self.last_reference_velocity = velocity;
+    }
 }
 
 /// The reward of equation (7): r = −|e_θ|, with the (wrapped) position error after the action.

@@ -8,6 +8,7 @@
 //! The PID's state (its integral) is part of the plant the learner sees: it is reset with the arm, at the start of a
 //! run and of every evaluation.
 
+use bench_base::ResumableTask;
 use cl_core::{Learner, LearnerConfig};
 use control_traits::Controller;
 use ctrl_pid::{AntiWindup, ParallelGains};
@@ -19,7 +20,7 @@ use crate::config::TaskConfig;
 use crate::control::{ClAgent, Greedy};
 use crate::error::BenchError;
 use crate::feedforward::{Feedforward, FeedforwardPid, PidFeedforward};
-use crate::learning::ArmEpisode;
+use crate::learning::{ArmEpisode, ArmEpisodeState};
 use crate::observe::Errors;
 use crate::reference::Reference;
 use crate::rng::{BenchRng, RunSeeds};
@@ -142,6 +143,7 @@ pub const FEEDFORWARD_SCREEN_STEPS: u64 =
 /// A [`ResidualSpec`] built: the tracking task and the learner's task over the offsets.
 #[derive(Clone, Debug)]
 pub struct ResidualTask {
+    spec: ResidualSpec,
     task: Task,
     control: ArmTask,
     base: PidFeedforward,
@@ -185,6 +187,7 @@ impl ResidualTask {
         let pid = base.controller(&task)?;
         let control = task.control_with_inputs(spec.offsets.clone())?;
         Ok(Self {
+            spec: spec.clone(),
             task,
             control,
             base,
@@ -392,6 +395,48 @@ impl LearningTask for ResidualTask {
     }
 }
 
+/// The saved form of a [`ResidualEpisode`]: the arm's episode, the PID's state and the errors it acts on next.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualEpisodeState {
+    /// The arm's episode.
+    pub arm: ArmEpisodeState,
+    /// The PID's state in the loop (its integral, its previous error and output).
+    pub pid: ctrl_pid::PidState,
+    /// The errors the PID and the learner act on at the next period.
+    pub errors: Errors,
+}
+
+/// The corrector's task is resumable: its identity is its specification, its saved episode the arm's with the
+/// PID's state, so a stopped run continues exactly.
+impl ResumableTask for ResidualTask {
+    type Identity = ResidualSpec;
+    type Saved = ResidualEpisodeState;
+
+    fn identity(&self) -> ResidualSpec {
+        self.spec.clone()
+    }
+
+    fn save_episode(&self, episode: &ResidualEpisode) -> ResidualEpisodeState {
+        ResidualEpisodeState {
+            arm: episode.arm.save(),
+            pid: episode.pid.state(),
+            errors: episode.errors,
+        }
+    }
+
+    fn restore_episode(&self, saved: ResidualEpisodeState) -> Result<ResidualEpisode, BenchError> {
+        let arm = self.task.restore_episode(saved.arm)?;
+        let mut pid = self.pid.clone();
+        pid.restore(saved.pid)?;
+        Ok(ResidualEpisode {
+            arm,
+            pid,
+            errors: saved.errors,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -515,5 +560,35 @@ mod tests {
         bad.offsets = vec![0.0, f64::NAN];
         let e = ResidualTask::new(&bad).unwrap_err().to_string();
         assert!(e.contains("offsets[1]"), "{e}");
+    }
+
+    #[test]
+    fn a_saved_episode_continues_exactly_and_its_pid_state_matters() {
+        let task = ResidualTask::new(&spec()).unwrap();
+        let actions = |k: usize| (k * 7 + 3) % task.offsets.len();
+        let mut episode = task.start(5);
+        for k in 0..300 {
+            task.step(&mut episode, actions(k)).unwrap();
+        }
+        let saved: ResidualEpisodeState =
+            serde_json::from_str(&serde_json::to_string(&task.save_episode(&episode)).unwrap())
+                .unwrap();
+        let mut restored = task.restore_episode(saved.clone()).unwrap();
+        let mut fresh_pid = task.restore_episode(saved).unwrap();
+        fresh_pid.pid = task.pid.clone();
+        let (mut same, mut differ) = (true, false);
+        for k in 300..400 {
+            let a = task.step(&mut episode, actions(k)).unwrap();
+            let b = task.step(&mut restored, actions(k)).unwrap();
+            let c = task.step(&mut fresh_pid, actions(k)).unwrap();
+            same &= a.reward.to_bits() == b.reward.to_bits() && episode.errors == restored.errors;
+            differ |= a.reward.to_bits() != c.reward.to_bits();
+        }
+        assert!(same, "the restored episode left the uninterrupted one");
+        assert!(
+            differ,
+            "a fresh PID continued the same: the test shows nothing"
+        );
+        assert_eq!(task.values(&episode), task.values(&restored));
     }
 }

@@ -74,6 +74,9 @@ impl<'t> TrainingRun<'t> {
             stream: saved.stream,
             values: saved.values,
             periods: saved.done,
+            // Not among the parts a `Restore` keeps: the first sample's reference acceleration after it is 0, which
+            // only a detector or a feedforward of the reference's acceleration sees.
+            last_reference_velocity: None,
         });
         let agent = ClAgent::new(saved.learner, saved.rng);
         let run = Run::resume(task, episode, agent, saved.done)?;

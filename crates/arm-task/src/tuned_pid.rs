@@ -67,6 +67,19 @@ impl ErrorsPid {
     pub fn new(pid: Pid) -> Self {
         Self(pid)
     }
+
+    /// The PID's state between steps (what a saved run keeps of it).
+    pub fn state(&self) -> ctrl_pid::PidState {
+        self.0.state()
+    }
+
+    /// Takes up `state` ([`ErrorsPid::state`]), continuing the saved PID exactly.
+    ///
+    /// # Errors
+    /// [`ArmError::Pid`] naming a non-finite field; the state is left unchanged.
+    pub fn restore(&mut self, state: ctrl_pid::PidState) -> Result<(), ArmError> {
+        Ok(self.0.restore(state)?)
+    }
 }
 
 impl Controller<Errors> for ErrorsPid {

@@ -76,7 +76,7 @@ mod zn;
 pub use controller::ErrorSignal;
 pub use error::{PidError, TuneError};
 pub use gains::{ParallelGains, PidGains};
-pub use pid::{AntiWindup, Pid, PidConfig, PidOutput};
+pub use pid::{AntiWindup, Pid, PidConfig, PidOutput, PidState};
 pub use relay::{Relay, RelayConfig, RelayOptions, relay_estimate, relay_experiment};
 pub use trace::{
     AnalysisOptions, ExperimentOutcome, ExperimentTrace, Oscillation, Response, analyze_oscillation,

@@ -119,6 +119,18 @@ pub struct PidOutput {
     pub derivative: f64,
 }
 
+/// What a [`Pid`] remembers between steps: saved with a run, it continues the controller exactly
+/// ([`Pid::state`], [`Pid::restore`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PidState {
+    /// The integral of the error `I_k`, in error units · seconds.
+    pub integral: f64,
+    /// The previous step's error, `None` before the first step.
+    pub previous_error: Option<f64>,
+    /// The previous step's terms, `None` before the first step.
+    pub last: Option<PidOutput>,
+}
+
 /// A discrete PID controller with explicit sample period.
 ///
 /// # Examples
@@ -259,6 +271,31 @@ impl Pid {
     /// The last step's terms, `None` before the first step or after a reset.
     pub fn last_output(&self) -> Option<PidOutput> {
         self.last
+    }
+
+    /// The controller's state between steps.
+    pub fn state(&self) -> PidState {
+        PidState {
+            integral: self.integral,
+            previous_error: self.previous_error,
+            last: self.last,
+        }
+    }
+
+    /// Takes up `state` (one [`Pid::state`] gave), so that the next steps are those the saved controller takes.
+    ///
+    /// # Errors
+    ///
+    /// [`PidError::NonFinite`] naming `integral` or `previous_error`; the state is left unchanged.
+    pub fn restore(&mut self, state: PidState) -> Result<(), PidError> {
+        finite_pid("integral", state.integral)?;
+        if let Some(e) = state.previous_error {
+            finite_pid("previous_error", e)?;
+        }
+        self.integral = state.integral;
+        self.previous_error = state.previous_error;
+        self.last = state.last;
+        Ok(())
     }
 
     /// The integral of the error `I_k`, in error units · seconds.

@@ -10,8 +10,8 @@
 //! - `<name>-<k>.checkpoint.json`, the running run at its last checkpoint (format [`COMPARE_PARTIAL_FORMAT`],
 //!   version [`COMPARE_PARTIAL_VERSION`]): the curve so far, the CPU seconds so far and the run's [`run_file`]
 //!   state, from which it continues exactly; written after each checkpoint but the last, removed once the run is
-//!   finished. The PID correctors' task cannot be saved (its PID's state is not serializable), so their
-//!   unfinished runs start over.
+//!   finished. Every learner's run is saved so, the PID correctors' too (their task's saved episode holds the
+//!   PID's state: `arm_task::residual::ResidualEpisodeState`).
 //!
 //! Both files name their run ([`RunId`]: the learner, the run, the master seed, the checkpoints); a file of another
 //! run, or a corrupt one, is an error naming it, never trained over. A resumed comparison therefore gives the same

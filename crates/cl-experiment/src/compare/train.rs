@@ -157,7 +157,7 @@ pub fn train(
 }
 
 /// [`train`], saving the run at each checkpoint but the last into `saving`'s file and resuming from it when it
-/// holds the run (a learner on a task that cannot be saved, the PID correctors', starts over).
+/// holds the run.
 ///
 /// # Errors
 /// As [`train`]; [`BenchError::Stopped`] once the run has saved a checkpoint at or after `saving`'s stop;
@@ -185,11 +185,7 @@ pub(super) fn train_saved(
         }
         Learning::ClResidual(config, spec) => {
             let own = super::residual::own_task(task, method, spec)?;
-            let run = Run::new(&own, cl_agent(&own, config, seeds)?, seeds.reference_seed)?;
-            drive(run, label, at, set).map(|mut r| {
-                r.seconds = clock.seconds();
-                r
-            })
+            drive_resumable(&own, || cl_agent(&own, config, seeds), seeds, go)
         }
         Learning::Q(tuning) => {
             let make = || {

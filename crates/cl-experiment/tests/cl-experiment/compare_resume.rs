@@ -16,7 +16,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 /// A small comparison: CL on the comparison's task and on its own, Q-learning at 1× and 5×, SARSA(λ) and the
-/// PID corrector (whose task cannot be saved, so its runs start over), two runs each, no fixed method but the ZN PID.
+/// PID corrector (its saved runs hold the PID's state), two runs each, no fixed method but the ZN PID.
 fn spec() -> CompareSpec {
     let mut spec = CompareSpec::new(true);
     spec.runs = 2;
@@ -83,9 +83,8 @@ fn a_stopped_comparison_resumed_gives_the_uninterrupted_one() {
     assert!(e.to_string().contains("stopped after iteration"), "{e}");
     for m in &spec.learners {
         let (done, partial) = run_paths(&dir, &m.name, 1);
-        let corrector = m.name == "cl_pid_corrector";
-        assert_eq!(done.exists(), corrector, "{}", done.display());
-        assert_eq!(partial.exists(), !corrector, "{}", partial.display());
+        assert!(!done.exists(), "{}", done.display());
+        assert!(partial.exists(), "{}", partial.display());
     }
     // Again, to the second checkpoint, from the first.
     assert!(compare_in(&spec, &[], &[], Some(&saving(&dir, Some(150)))).is_err());

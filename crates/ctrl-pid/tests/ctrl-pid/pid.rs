@@ -1,7 +1,7 @@
 //! The PID step by step against hand-computed values, its limits and windup, and its error cases.
 
 use ctrl_pid::{
-    AntiWindup, ParallelGains, Pid, PidConfig, PidError, PidGains, TuneError, ZnRule,
+    AntiWindup, ParallelGains, Pid, PidConfig, PidError, PidGains, PidState, TuneError, ZnRule,
     ziegler_nichols,
 };
 
@@ -342,4 +342,45 @@ fn ziegler_nichols_rules() {
             other => panic!("{name}: {other:?}"),
         }
     }
+}
+
+#[test]
+fn a_restored_state_continues_the_controller_exactly() {
+    let config = PidConfig {
+        output_limits: Some((-1.0, 1.0)),
+        anti_windup: AntiWindup::BackCalculation { tracking_time: 0.3 },
+        ..PidConfig::new(0.1)
+    };
+    let errors = [0.9, 0.4, -0.2, 0.7, 1.5, -0.3, 0.05, 0.6];
+    let mut whole = Pid::new(gains(), config).unwrap();
+    let mut saved = None;
+    let mut outputs = Vec::new();
+    for (k, &e) in errors.iter().enumerate() {
+        if k == 4 {
+            saved = Some(whole.state());
+        }
+        outputs.push(whole.update(e, None).unwrap());
+    }
+    let state: PidState = saved.unwrap();
+    let mut resumed = Pid::new(gains(), config).unwrap();
+    resumed.restore(state).unwrap();
+    let rest: Vec<f64> = errors[4..]
+        .iter()
+        .map(|&e| resumed.update(e, None).unwrap())
+        .collect();
+    assert_eq!(rest, outputs[4..]);
+    assert_eq!(resumed, whole);
+    let bad = PidState {
+        previous_error: Some(f64::NAN),
+        ..state
+    };
+    let before = resumed.clone();
+    assert!(matches!(
+        resumed.restore(bad),
+        Err(PidError::NonFinite {
+            field: "previous_error",
+            ..
+        })
+    ));
+    assert_eq!(resumed, before);
 }
