@@ -17,6 +17,7 @@ pub use validate::validate_learner;
 use crate::error::BenchError;
 use crate::observe::IntegralConfig;
 use crate::reference::{ReferenceConfig, ReferenceSets};
+use bench_base::ProtocolConfig;
 
 /// Which tracking quantity a detector measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -145,50 +146,6 @@ impl TaskConfig {
     /// Integration steps per control period.
     pub fn substeps(&self) -> usize {
         (self.control_period / self.integration_step).round() as usize
-    }
-}
-
-/// The training and evaluation protocol.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ProtocolConfig {
-    /// Training runs (the paper: 10).
-    pub runs: usize,
-    /// Iterations (control periods) per run (the paper: 50 000).
-    pub iterations: u64,
-    /// Iterations between evaluations on the reference; the last iteration is always evaluated.
-    pub checkpoint_every: u64,
-    /// Iterations per window of the reward curve (Figure 3).
-    pub reward_window: u64,
-    /// The master seed of every run seed.
-    pub seed: u64,
-    /// A checkpoint is "acceptable" when its mean MSE over runs is at most this factor times the PID's.
-    pub acceptable_factor: f64,
-}
-
-impl ProtocolConfig {
-    /// The paper's protocol: 10 runs of 50 000 iterations, evaluated every 5 000.
-    pub fn paper() -> Self {
-        Self {
-            runs: 10,
-            iterations: 50_000,
-            checkpoint_every: 5_000,
-            reward_window: 500,
-            seed: 2005,
-            acceptable_factor: 2.0,
-        }
-    }
-
-    /// The reduced protocol of `--quick` (CI, first contact).
-    pub fn quick() -> Self {
-        Self {
-            runs: 4,
-            iterations: 20_000,
-            checkpoint_every: 5_000,
-            reward_window: 500,
-            seed: 2005,
-            acceptable_factor: 2.0,
-        }
     }
 }
 

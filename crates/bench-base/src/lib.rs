@@ -11,6 +11,8 @@
 //!   errors naming the path.
 //! - [`rng`]: the named, portable generator and the seeds of every run, derived from one master seed.
 //! - [`ResumableTask`]: a task that names itself and saves and restores its episodes.
+//! - [`protocol`]: the training and evaluation protocol's configuration, [`ProtocolConfig`]; [`limits`]: the range
+//!   checks of configurations and the protocol's limits.
 //!
 //! # Example
 //!
@@ -27,9 +29,12 @@
 pub mod checksum;
 pub mod error;
 mod io;
+pub mod limits;
+pub mod protocol;
 mod resumable;
 pub mod rng;
 
 pub use error::BenchError;
 pub use io::{read_text, write_atomic, write_json};
+pub use protocol::ProtocolConfig;
 pub use resumable::{ProtocolTask, ResumableTask, Scored};

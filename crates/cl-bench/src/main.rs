@@ -19,7 +19,7 @@ use crate::stdout::{say, say_raw};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 
-use arm_task::config::{BenchConfig, ProtocolConfig};
+use arm_task::config::BenchConfig;
 use arm_task::limits::{
     MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_THREADS, THREADS_PER_CORE, count_in, max_threads,
 };
@@ -27,6 +27,7 @@ use arm_task::pid_baseline::{self, PidTuningConfig};
 use arm_task::preset::Preset;
 use arm_task::task::Task;
 use arm_task::training::evaluate_learner;
+use bench_base::ProtocolConfig;
 use bench_base::error::BenchError;
 use bench_base::{read_text, write_json};
 use cl_core::Learner;

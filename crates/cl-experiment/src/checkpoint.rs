@@ -32,7 +32,7 @@ use crate::agent_state::Resumable;
 use crate::protocol::{AgentSpec, ProtocolTask};
 use crate::report::Checkpoint;
 use crate::run_file::{self, ResumableTask, SavedRun};
-use arm_task::config::ProtocolConfig;
+use bench_base::ProtocolConfig;
 use bench_base::checksum::{SealError, seal, unseal};
 use bench_base::error::{BenchError, chain};
 use bench_base::rng::{RunSeeds, run_seeds};

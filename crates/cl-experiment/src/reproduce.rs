@@ -15,11 +15,12 @@ use crate::protocol::{Observer, ProtocolOutcome, RunOptions, run_protocol};
 use crate::report::{
     LearnerReport, PaperFigures, ProtocolSummary, REPORT_FORMAT, REPORT_VERSION, Report,
 };
-use arm_task::config::{ProtocolConfig, TaskConfig};
+use arm_task::config::TaskConfig;
 use arm_task::limits::{MAX_MASTER_SEEDS, count_in};
 use arm_task::pid_baseline::{self, PidBaseline, PidTuningConfig};
 use arm_task::reference::SetName;
 use arm_task::task::{Evaluation, Task};
+use bench_base::ProtocolConfig;
 use bench_base::error::BenchError;
 use bench_base::rng::GENERATOR;
 

@@ -14,9 +14,10 @@ use cl_core::LearnerConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::held_out::{self, BootstrapRecord, HeldOutRun, SetReport};
-use arm_task::config::{ProtocolConfig, TaskConfig, validate_learner};
+use arm_task::config::{TaskConfig, validate_learner};
 use arm_task::limits::{MAX_ITERATIONS, MAX_MASTER_SEEDS, MAX_NAME_LEN, MAX_RUNS, count_in};
 use arm_task::reference::{SeedSequence, SetName};
+use bench_base::ProtocolConfig;
 use bench_base::error::BenchError;
 
 /// The `format` of a cell file.

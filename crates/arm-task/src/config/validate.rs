@@ -3,12 +3,11 @@
 
 use cl_core::LearnerConfig;
 
-use super::{ProtocolConfig, TaskConfig};
+use super::TaskConfig;
 use crate::error::BenchError;
 use crate::limits::{
-    MAX_ACCEPTABLE_FACTOR, MAX_ANGLE, MAX_CONTROL_PERIOD, MAX_DETECTOR_BOUND,
-    MAX_EVAL_INTEGRATION_STEPS, MAX_EVAL_SEGMENTS, MAX_EVAL_STEPS, MAX_EVALUATIONS, MAX_FEATURES,
-    MAX_INTEGRAL_PARAMETER, MAX_ITERATIONS, MAX_REWARD_WINDOWS, MAX_RUNS, MAX_SEGMENT_DURATION,
+    MAX_ANGLE, MAX_CONTROL_PERIOD, MAX_DETECTOR_BOUND, MAX_EVAL_INTEGRATION_STEPS,
+    MAX_EVAL_SEGMENTS, MAX_EVAL_STEPS, MAX_FEATURES, MAX_INTEGRAL_PARAMETER, MAX_SEGMENT_DURATION,
     MAX_SET_REFERENCES, MAX_STEEPNESS, MAX_SUBSTEPS, MAX_VOLTAGE, MIN_CONTROL_PERIOD,
     MIN_DETECTOR_SPAN, MIN_STEEPNESS, MIN_VOLTAGE, compact, count_in, in_range, num,
     positive_at_most,
@@ -170,62 +169,6 @@ fn finite(field: &str, v: f64) -> Result<(), BenchError> {
         Ok(())
     } else {
         Err(BenchError::config(field, v, "a finite number"))
-    }
-}
-
-impl ProtocolConfig {
-    /// Checks every field, and that the run's reward curve and evaluations stay within their limits.
-    ///
-    /// # Errors
-    /// [`BenchError::Config`] naming the first field out of range (and, for a count that is too large, which field to change).
-    pub fn validate(&self) -> Result<(), BenchError> {
-        count_in("protocol.runs", self.runs as u64, 1, MAX_RUNS as u64)?;
-        count_in("protocol.iterations", self.iterations, 1, MAX_ITERATIONS)?;
-        count_in(
-            "protocol.checkpoint_every",
-            self.checkpoint_every,
-            1,
-            u64::MAX,
-        )?;
-        if self.reward_window == 0 || self.reward_window > self.iterations {
-            return Err(BenchError::config(
-                "protocol.reward_window",
-                self.reward_window,
-                format!(
-                    "an integer in 1..=protocol.iterations ({})",
-                    self.iterations
-                ),
-            ));
-        }
-        let windows = self.iterations / self.reward_window;
-        if windows > MAX_REWARD_WINDOWS {
-            return Err(BenchError::config(
-                "protocol.reward_window",
-                self.reward_window,
-                format!(
-                    "at least protocol.iterations / {MAX_REWARD_WINDOWS} = {} (at most {MAX_REWARD_WINDOWS} reward windows): raise it or lower protocol.iterations",
-                    self.iterations.div_ceil(MAX_REWARD_WINDOWS)
-                ),
-            ));
-        }
-        let evaluations = self.iterations / self.checkpoint_every;
-        if evaluations > MAX_EVALUATIONS {
-            return Err(BenchError::config(
-                "protocol.checkpoint_every",
-                self.checkpoint_every,
-                format!(
-                    "at least protocol.iterations / {MAX_EVALUATIONS} = {} (at most {MAX_EVALUATIONS} evaluations): raise it or lower protocol.iterations",
-                    self.iterations.div_ceil(MAX_EVALUATIONS)
-                ),
-            ));
-        }
-        in_range(
-            "protocol.acceptable_factor",
-            self.acceptable_factor,
-            1.0,
-            MAX_ACCEPTABLE_FACTOR,
-            "",
-        )
     }
 }
 

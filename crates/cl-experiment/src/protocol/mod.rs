@@ -31,7 +31,7 @@ use rayon::prelude::*;
 
 use crate::checkpoint::{Expected, RunStateOf};
 use crate::report::{FailedRun, RunSummary};
-pub use arm_task::config::ProtocolConfig;
+pub use bench_base::ProtocolConfig;
 use bench_base::error::{BenchError, chain};
 use bench_base::rng::{RunSeeds, run_seeds};
 

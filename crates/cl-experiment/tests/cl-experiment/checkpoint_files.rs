@@ -3,8 +3,9 @@
 //! A checkpoint is the protocol's record around the training run in `run_file`'s format (`training`): the edits
 //! below reach both.
 
-use arm_task::config::{ProtocolConfig, TaskConfig};
+use arm_task::config::TaskConfig;
 use arm_task::task::Task;
+use bench_base::ProtocolConfig;
 use bench_base::error::{BenchError, chain};
 use cl_core::LearnerConfig;
 use cl_experiment::checkpoint::{Expected, Restored, RunStateOf, checkpoint_path};

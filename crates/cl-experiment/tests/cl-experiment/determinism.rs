@@ -1,7 +1,7 @@
 //! The result of a protocol does not depend on the number of threads, and a diverging run is reported, not fatal.
 
-use arm_task::config::ProtocolConfig;
 use arm_task::task::Task;
+use bench_base::ProtocolConfig;
 use cl_core::LearnerConfig;
 use cl_experiment::protocol::{
     Events, PeriodFn, RunOptions, RunPeriods, RunResult, RunStore, Silent, run_protocol_on,

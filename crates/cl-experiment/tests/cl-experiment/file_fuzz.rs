@@ -9,8 +9,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use arm_task::config::{ProtocolConfig, TaskConfig};
+use arm_task::config::TaskConfig;
 use arm_task::task::Task;
+use bench_base::ProtocolConfig;
 use bench_base::error::chain;
 use cl_core::LearnerConfig;
 use cl_experiment::compare::ExternalMethod;

@@ -1,7 +1,7 @@
 //! `--seeds K`: the held-out figures pool the runs of K master seeds, each exactly as a reproduction under that seed alone gives them.
 
-use arm_task::config::ProtocolConfig;
 use arm_task::reference::SetName;
+use bench_base::ProtocolConfig;
 use cl_experiment::held_out::ScoredRun;
 use cl_experiment::protocol::Silent;
 use cl_experiment::reproduce::{ReproduceSpec, reproduce};

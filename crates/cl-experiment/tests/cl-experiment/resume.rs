@@ -2,8 +2,8 @@
 //! (also with a capacity that evicts, the replay buffer and n-step targets),
 //! and an interrupted reproduction keeps its finished runs.
 
-use arm_task::config::ProtocolConfig;
 use arm_task::task::Task;
+use bench_base::ProtocolConfig;
 use cl_core::{Capacity, LearnerConfig, Victim};
 use cl_experiment::protocol::{
     CheckpointInterval, ProtocolOutcome, RunOptions, RunResult, Silent, run_protocol,

@@ -233,7 +233,7 @@ fn drive(text: &str) -> Result<(), String> {
         .map_err(|e| format!("task() after from_toml: {e}"))?;
     let task = Task::new(task).map_err(|e| format!("a validated task that does not build: {e}"))?;
     let first = &cells[0];
-    let protocol = arm_task::config::ProtocolConfig {
+    let protocol = bench_base::ProtocolConfig {
         runs: 1,
         seed: first.master_seed,
         ..protocol
