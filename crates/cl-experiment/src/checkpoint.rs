@@ -6,8 +6,8 @@
 //! [`crate::run_file`]'s format (`training`: the task's identity, the iterations done, the task's episode and the
 //! agent): the one saved-run format of the harness, for the protocol, a grid's running cells and a user's run alike.
 //! For CL on the arm the episode is the arm's state, the integral of the position error, the training reference stream
-//! with its generator and the current detector values, and the agent is `cl-core`'s rule file with the learner's
-//! generator.
+//! with its generator, the current detector values and the last sample's reference velocity, and the agent is
+//! `cl-core`'s rule file with the learner's generator.
 //! The file is sealed ([`bench_base::checksum`]): a CRC-32 of its content is its first member, so a changed bit is refused.
 //! On load every value that bounds what follows is checked (the iteration count, the reward curve, the evaluations;
 //! the task checks its episode, the reference stream's current segment for the arm), so a hand-edited file gives an
