@@ -397,7 +397,7 @@ fn run_arm_cell(
 /// # Errors
 /// [`BenchError::Format`] if the directories hold different specifications, a cell is missing or corrupt, a cell holds
 /// figures no run gives (a negative or non-finite MSE, a set of another size, a run out of range), or two shards hold
-/// different copies of a cell (naming both files); as [`merge`].
+/// different copies of a cell (naming both files); as [`crate::sweep::merge`].
 pub fn merge_dirs(dirs: &[PathBuf]) -> Result<SweepReport, BenchError> {
     let Some(first) = dirs.first() else {
         return Err(BenchError::config(
