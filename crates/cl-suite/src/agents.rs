@@ -16,23 +16,42 @@ use rl_baselines::{
 };
 use serde::{Deserialize, Serialize};
 
-/// The discount of both baselines: a swing-up pays tens of periods after the pumping starts.
-pub const DISCOUNT: f64 = 0.99;
 /// The largest complete table tabular Q is run with, in values (situations × actions): 8 MiB of `f64`.
 pub const MAX_TABLE_VALUES: u128 = 1 << 20;
-/// Tabular Q's exploration rate and its step size (1/visits, as on the arm).
-pub const Q_EPSILON: f64 = 0.1;
-/// SARSA(λ)'s tilings, tiles per dimension, step size (divided among the tilings), trace decay and exploration.
-pub const SARSA: SarsaParams = SarsaParams {
-    tilings: 8,
-    tiles: 10,
-    alpha: 0.1,
-    lambda: 0.9,
-    epsilon: 0.1,
-};
 
-/// SARSA(λ)'s settings on every task.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Tabular Q-learning's settings: the discount, the exploration rate and the step size.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QParams {
+    /// The discount γ.
+    pub gamma: f64,
+    /// ε of the ε-greedy policy.
+    pub epsilon: f64,
+    /// A constant step size, or `None` for 1/visits of the cell (as on the arm).
+    pub rate: Option<f64>,
+}
+
+impl QParams {
+    /// The one setting the suite ran on every task before its tuning pass: γ = 0.99, ε = 0.1, step 1/visits.
+    pub const UNTUNED: Self = Self {
+        gamma: 0.99,
+        epsilon: 0.1,
+        rate: None,
+    };
+
+    /// The settings in a few words (the tuning tables' column).
+    pub fn describe(&self) -> String {
+        let rate = self
+            .rate
+            .map_or_else(|| "1/visits".to_string(), |a| a.to_string());
+        format!("γ {}, ε {}, α {rate}", self.gamma, self.epsilon)
+    }
+}
+
+/// SARSA(λ)'s settings: the tile coding, the step size (divided among the tilings), the trace decay, the
+/// exploration and the discount.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SarsaParams {
     /// Tilings.
     pub tilings: usize,
@@ -44,6 +63,29 @@ pub struct SarsaParams {
     pub lambda: f64,
     /// ε of the ε-greedy policy.
     pub epsilon: f64,
+    /// The discount γ.
+    pub gamma: f64,
+}
+
+impl SarsaParams {
+    /// The one setting the suite ran on every task before its tuning pass: 8 tilings of 10 tiles, α = 0.1,
+    /// λ = 0.9, ε = 0.1, γ = 0.99 (a swing-up pays tens of periods after the pumping starts).
+    pub const UNTUNED: Self = Self {
+        tilings: 8,
+        tiles: 10,
+        alpha: 0.1,
+        lambda: 0.9,
+        epsilon: 0.1,
+        gamma: 0.99,
+    };
+
+    /// The settings in a few words (the tuning tables' column).
+    pub fn describe(&self) -> String {
+        format!(
+            "{} tilings × {} tiles, α {}, λ {}, ε {}, γ {}",
+            self.tilings, self.tiles, self.alpha, self.lambda, self.epsilon, self.gamma
+        )
+    }
 }
 
 /// The complete situations of `problem`: the product of its detectors' feature counts (`None` for a problem with
@@ -73,11 +115,11 @@ pub struct TableQ {
 }
 
 impl TableQ {
-    /// The agent on `problem`'s complete table, exploring with a generator seeded with `seed`.
+    /// The agent of `params` on `problem`'s complete table, exploring with a generator seeded with `seed`.
     ///
     /// # Errors
     /// [`BenchError::Config`] when the table has more than [`MAX_TABLE_VALUES`] values; the learner's refusals.
-    pub fn new(problem: &Problem, seed: u64) -> Result<Self, BenchError> {
+    pub fn new(problem: &Problem, params: &QParams, seed: u64) -> Result<Self, BenchError> {
         let (Some(states), Some(values)) = (situations(problem), table_values(problem)) else {
             return Err(BenchError::config(
                 "agent.q.table",
@@ -93,9 +135,11 @@ impl TableQ {
             ));
         }
         let config = QLearningConfig {
-            discount: DISCOUNT,
-            epsilon: Q_EPSILON,
-            rate: LearningRate::Visits,
+            discount: params.gamma,
+            epsilon: params.epsilon,
+            rate: params
+                .rate
+                .map_or(LearningRate::Visits, LearningRate::Constant),
             initial_value: 0.0,
         };
         Ok(Self {
@@ -192,8 +236,8 @@ pub struct TileSarsa {
     pending: Option<usize>,
 }
 
-/// The tile coding of `problem`'s detectors: one dimension per detector over its range ([`SARSA`]'s tiles).
-pub fn sarsa_config(problem: &Problem) -> SarsaLambdaConfig {
+/// The SARSA(λ) of `params` over a tile coding of `problem`'s detectors: one dimension per detector over its range.
+pub fn sarsa_config(problem: &Problem, params: &SarsaParams) -> SarsaLambdaConfig {
     let dimensions = problem
         .detectors()
         .iter()
@@ -206,20 +250,20 @@ pub fn sarsa_config(problem: &Problem) -> SarsaLambdaConfig {
             Dimension {
                 low,
                 high,
-                tiles: SARSA.tiles,
+                tiles: params.tiles,
             }
         })
         .collect();
     SarsaLambdaConfig {
         tiling: TilingConfig {
             dimensions,
-            tilings: SARSA.tilings,
+            tilings: params.tilings,
             slots: 1 << 16,
         },
-        alpha: SARSA.alpha,
-        lambda: SARSA.lambda,
-        discount: DISCOUNT,
-        epsilon: SARSA.epsilon,
+        alpha: params.alpha,
+        lambda: params.lambda,
+        discount: params.gamma,
+        epsilon: params.epsilon,
         trace: TraceKind::Replacing,
         trace_cutoff: 0.01,
         initial_value: 0.0,
@@ -227,13 +271,13 @@ pub fn sarsa_config(problem: &Problem) -> SarsaLambdaConfig {
 }
 
 impl TileSarsa {
-    /// The agent on `problem`'s detectors, exploring with a generator seeded with `seed`.
+    /// The agent of `params` on `problem`'s detectors, exploring with a generator seeded with `seed`.
     ///
     /// # Errors
     /// The learner's refusals of the configuration.
-    pub fn new(problem: &Problem, seed: u64) -> Result<Self, BenchError> {
+    pub fn new(problem: &Problem, params: &SarsaParams, seed: u64) -> Result<Self, BenchError> {
         Ok(Self {
-            sarsa: SarsaLambda::new(problem.num_actions(), sarsa_config(problem))?,
+            sarsa: SarsaLambda::new(problem.num_actions(), sarsa_config(problem, params))?,
             rng: BenchRng::seed_from_u64(seed),
             pending: None,
         })

@@ -3,16 +3,16 @@
 
 use std::path::{Path, PathBuf};
 
-use arm_task::preset::Preset;
 use bench_base::BenchError;
-use cl_experiment::compare::{Memory, checkpoints, cl_agent};
-use cl_experiment::grid::{Grid, GridAgent, GridReport, Shard, agent};
+use cl_experiment::compare::{Memory, checkpoints};
+use cl_experiment::grid::{Grid, GridAgent, GridReport, Shard};
 use cl_experiment::run_file::ResumableTask;
-use learning_task::{Case, SetName};
+use learning_task::{Case, LearningTask, SetName};
 use serde::{Deserialize, Serialize};
 
-use crate::agents::{MAX_TABLE_VALUES, TableQ, TileSarsa, situations, table_values};
-use cl_experiment::agents::Values;
+use crate::agents::{MAX_TABLE_VALUES, situations, table_values};
+use crate::learners::{ClSetting, Presets, Setting};
+use crate::tune::{TUNING_SEEDS, TuningResult, TuningRow, TuningView, mean_curve, settings};
 
 /// A fixed controller of a task: its name and its score (the task's, lower is better) on one case.
 pub struct Fixed<T> {
@@ -38,8 +38,11 @@ pub struct Entry<T> {
     pub reference: Fixed<T>,
     /// Its other classical controllers, scored and reported on this task only.
     pub classical: Vec<Fixed<T>>,
-    /// Training periods of a learner's run: in the full suite and in the quick one.
+    /// Training periods of a learner's run: in the full suite and in the quick one (the tuning pass's too).
     pub iterations: Budget,
+    /// The learners' settings on this task, chosen by the tuning pass on its tuning cases
+    /// (`docs/results/suite/tuning/`).
+    pub presets: Presets,
 }
 
 /// Training periods of each learner's run.
@@ -63,6 +66,20 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// The tuning pass: the tuning master seeds ([`TUNING_SEEDS`]; the first only with `quick`).
+    pub fn tuning(quick: bool) -> Self {
+        let seeds = if quick {
+            TUNING_SEEDS[..1].to_vec()
+        } else {
+            TUNING_SEEDS.to_vec()
+        };
+        Self {
+            quick,
+            seeds,
+            checkpoints: 4,
+        }
+    }
+
     /// The full suite (5 master seeds) or the quick one (2).
     pub fn new(quick: bool) -> Self {
         let seeds = if quick {
@@ -161,47 +178,78 @@ pub trait SuiteTask {
     /// # Errors
     /// As [`Grid::merge`]; the fixed controllers' evaluations.
     fn merge(&self, plan: &Plan, dirs: &[PathBuf]) -> Result<TaskResult, BenchError>;
+
+    /// The learners' settings the task's entry carries.
+    fn presets(&self) -> Presets;
+
+    /// Runs the cells of `shard` of the task's tuning grid under `plan` (a [`Plan::tuning`]) into
+    /// `<out>/<name>/`, on the task's tuning cases only ([`TuningView`]). Returns the cell files.
+    ///
+    /// # Errors
+    /// As [`SuiteTask::run_shard`].
+    fn tune_shard(&self, plan: &Plan, shard: Shard, out: &Path)
+    -> Result<Vec<PathBuf>, BenchError>;
+
+    /// Merges the task's tuning cells of the shard directories `dirs` and chooses each family's setting.
+    ///
+    /// # Errors
+    /// As [`Grid::merge`].
+    fn tune_merge(&self, plan: &Plan, dirs: &[PathBuf]) -> Result<TuningResult, BenchError>;
 }
 
-/// The CL presets the suite runs (their learners; the arm task a preset names is not used).
-pub const CL_PRESETS: [Preset; 3] = [Preset::Recommended, Preset::Paper, Preset::Compact];
-
-/// The learners on `task` (CL presets, tabular Q if its table fits, SARSA(λ)) and the ones absent, with why.
-fn learners<T>(task: &T) -> (Vec<Box<dyn GridAgent<T>>>, Vec<Absent>)
-where
-    T: ResumableTask<EvalError = BenchError> + 'static,
-{
-    let mut agents: Vec<Box<dyn GridAgent<T>>> = Vec::new();
-    for preset in CL_PRESETS {
-        let config = preset.learner();
-        let name = format!("cl-{}", preset.flag_name());
-        agents.push(agent(&name, move |t: &T, s| cl_agent(t, &config, s)));
-    }
-    let mut absent = Vec::new();
+/// Whether tabular Q's complete table fits on `task`, and why not when it does not.
+fn q_table_fits<T: LearningTask>(task: &T) -> Result<(), String> {
     let problem = task.problem();
     let values = table_values(problem);
     if values.is_some_and(|v| v <= MAX_TABLE_VALUES) {
-        agents.push(agent("q-table", |t: &T, s| {
-            Ok(Values(TableQ::new(t.problem(), s.learner_seed)?))
-        }));
-    } else {
-        let reason = match (situations(problem), values) {
-            (Some(s), Some(v)) => format!(
-                "the complete table has {s} situations × {} actions = {v} values, above the suite's limit of {MAX_TABLE_VALUES}",
-                problem.num_actions()
-            ),
-            _ => "the task's detectors are exclusive: no product table describes its situations"
-                .into(),
-        };
-        absent.push(Absent {
-            name: "q-table".into(),
-            reason,
-        });
+        return Ok(());
     }
-    agents.push(agent("sarsa-tiles", |t: &T, s| {
-        Ok(Values(TileSarsa::new(t.problem(), s.learner_seed)?))
-    }));
-    (agents, absent)
+    Err(match (situations(problem), values) {
+        (Some(s), Some(v)) => format!(
+            "the complete table has {s} situations × {} actions = {v} values, above the suite's limit of {MAX_TABLE_VALUES}",
+            problem.num_actions()
+        ),
+        _ => "the task's detectors are exclusive: no product table describes its situations".into(),
+    })
+}
+
+/// The learners on `task` under `presets` and the ones absent, with why: `cl-recommended` (the arm's learner,
+/// untuned), `cl-tuned`, `q-tuned` if the complete table fits, `sarsa-tuned`.
+///
+/// # Errors
+/// [`BenchError::Config`] if the presets carry tabular Q's settings where its table does not fit, or none where
+/// it does.
+fn learners<T>(
+    task: &T,
+    presets: &Presets,
+) -> Result<(Vec<Box<dyn GridAgent<T>>>, Vec<Absent>), BenchError>
+where
+    T: ResumableTask<EvalError = BenchError> + 'static,
+{
+    let mut agents: Vec<Box<dyn GridAgent<T>>> = vec![
+        Setting::Cl(ClSetting::RECOMMENDED).agent("cl-recommended"),
+        Setting::Cl(presets.cl).agent("cl-tuned"),
+    ];
+    let mut absent = Vec::new();
+    match (q_table_fits(task), presets.q) {
+        (Ok(()), Some(q)) => agents.push(Setting::Q(q).agent("q-tuned")),
+        (Err(reason), None) => absent.push(Absent {
+            name: "q-tuned".into(),
+            reason,
+        }),
+        (fits, _) => {
+            return Err(BenchError::config(
+                "presets.q",
+                format!("{:?}", presets.q),
+                format!(
+                    "tabular Q's settings exactly where its table fits ({})",
+                    fits.err().unwrap_or_else(|| "it fits here".into())
+                ),
+            ));
+        }
+    }
+    agents.push(Setting::Sarsa(presets.sarsa).agent("sarsa-tuned"));
+    Ok((agents, absent))
 }
 
 impl<T> Entry<T>
@@ -243,7 +291,7 @@ where
 
     fn run_shard(&self, plan: &Plan, shard: Shard, out: &Path) -> Result<Vec<PathBuf>, BenchError> {
         let task = (self.build)()?;
-        let (agents, _) = learners(&task);
+        let (agents, _) = learners(&task, &self.presets)?;
         let at = checkpoints(self.iterations(plan), plan.checkpoints);
         let grid = Grid::new(&task, agents, plan.seeds.clone(), at)?;
         grid.run_shard(shard, &out.join(self.name))
@@ -251,7 +299,7 @@ where
 
     fn merge(&self, plan: &Plan, dirs: &[PathBuf]) -> Result<TaskResult, BenchError> {
         let task = (self.build)()?;
-        let (agents, absent) = learners(&task);
+        let (agents, absent) = learners(&task, &self.presets)?;
         let at = checkpoints(self.iterations(plan), plan.checkpoints);
         let grid = Grid::new(&task, agents, plan.seeds.clone(), at.clone())?;
         let dirs: Vec<PathBuf> = dirs.iter().map(|d| d.join(self.name)).collect();
@@ -273,6 +321,74 @@ where
             absent,
         })
     }
+
+    fn presets(&self) -> Presets {
+        self.presets
+    }
+
+    fn tune_shard(
+        &self,
+        plan: &Plan,
+        shard: Shard,
+        out: &Path,
+    ) -> Result<Vec<PathBuf>, BenchError> {
+        let view = TuningView((self.build)()?);
+        let grid = tuning_grid(&view, self.iterations(plan), plan)?;
+        grid.run_shard(shard, &out.join(self.name))
+    }
+
+    fn tune_merge(&self, plan: &Plan, dirs: &[PathBuf]) -> Result<TuningResult, BenchError> {
+        let view = TuningView((self.build)()?);
+        let iterations = self.iterations(plan);
+        let grid = tuning_grid(&view, iterations, plan)?;
+        let dirs: Vec<PathBuf> = dirs.iter().map(|d| d.join(self.name)).collect();
+        let report = grid.merge(&dirs)?;
+        let named = settings(q_table_fits(&view.0).is_ok());
+        let seeds = report.grid.seeds.len();
+        let rows = report
+            .cells
+            .chunks(seeds)
+            .zip(named)
+            .map(|(cells, (name, setting))| {
+                let curves: Vec<Vec<Vec<f64>>> =
+                    cells.iter().map(|c| c.scores.curve.clone()).collect();
+                let tuning: Vec<f64> = curves
+                    .iter()
+                    .map(|c| c.last().map_or(f64::NAN, |s| mean(s)))
+                    .collect();
+                TuningRow {
+                    about: setting.describe(),
+                    mean: mean(&tuning),
+                    curve: mean_curve(&curves),
+                    tuning,
+                    name,
+                    setting,
+                }
+            })
+            .collect();
+        TuningResult::new(self.name, iterations, report.grid.at.clone(), rows)
+    }
+}
+
+/// The tuning grid of [`settings`] on the tuning view of a task.
+fn tuning_grid<'v, T>(
+    view: &'v TuningView<T>,
+    iterations: u64,
+    plan: &Plan,
+) -> Result<Grid<'v, TuningView<T>>, BenchError>
+where
+    T: ResumableTask<EvalError = BenchError> + 'static,
+{
+    let agents = settings(q_table_fits(&view.0).is_ok())
+        .into_iter()
+        .map(|(name, setting)| setting.agent(&name))
+        .collect();
+    Grid::new(
+        view,
+        agents,
+        plan.seeds.clone(),
+        checkpoints(iterations, plan.checkpoints),
+    )
 }
 
 /// Each agent of a merged grid as a row: its cells' means over the test and tuning cases.

@@ -14,11 +14,14 @@
 //! Adding a task is one [`entry::Entry`] in [`registry::registry`]: see that module.
 
 pub mod agents;
+pub mod arm;
 pub mod entry;
+pub mod learners;
 pub mod markdown;
 pub mod output;
 pub mod registry;
 pub mod report;
+pub mod tune;
 
 pub use entry::{Plan, SuiteTask, TaskResult};
 pub use registry::registry;

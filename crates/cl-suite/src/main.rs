@@ -1,7 +1,7 @@
 //! `cl-suite`, the suite's command (`cargo xtask suite` runs it).
 //!
 //! ```text
-//! cl-suite [--quick] [--shard I/N] [--out DIR] [--merge DIR]... [--check] [--bless]
+//! cl-suite [--quick] [--tune] [--task NAME] [--shard I/N] [--out DIR] [--merge DIR]... [--check] [--bless]
 //! ```
 //!
 //! - Without `--shard` it runs every cell into `--out` (default `target/suite`, `target/suite-quick` with
@@ -13,13 +13,17 @@
 //! - `--check` and `--bless` run from scratch (they first remove the tasks' cell directories under `--out`);
 //!   `--check` compares the report with the committed one, `docs/results/suite/{full,quick}/suite.json`, and
 //!   `--bless` copies the report there.
+//! - `--tune` runs the tuning pass instead (`cl_suite::tune`: every learner family's grid of settings on each task's
+//!   tuning cases, under the tuning master seeds; default `--out` `target/suite-tune`), shardable and merged the same
+//!   way; its golden copy is `docs/results/suite/tuning/tuning.json` (full budgets only).
+//! - `--task NAME` (repeatable) runs and reports only those tasks (not with `--check` or `--bless`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use bench_base::BenchError;
 use cl_experiment::grid::Shard;
-use cl_suite::{Plan, output, registry};
+use cl_suite::{Plan, SuiteTask, output, registry, tune};
 
 /// The parsed command line.
 #[derive(Default)]
@@ -30,17 +34,20 @@ struct Args {
     merge: Vec<PathBuf>,
     check: bool,
     bless: bool,
+    tune: bool,
+    tasks: Vec<String>,
 }
 
-const USAGE: &str =
-    "usage: cl-suite [--quick] [--shard I/N] [--out DIR] [--merge DIR]... [--check] [--bless]";
+const USAGE: &str = "usage: cl-suite [--quick] [--tune] [--task NAME]... [--shard I/N] [--out DIR] [--merge DIR]... [--check] [--bless]";
 
 const HELP: &str = "  --quick        the quick suite (CI): shorter runs, two master seeds
   --shard I/N    run shard I of N of every task's grid only (or from SLURM_ARRAY_TASK_ID/COUNT); no report
   --out DIR      the output directory (default target/suite, target/suite-quick with --quick)
   --merge DIR    merge this shard directory (repeatable) into the report in --out, running nothing
   --check        run from scratch and compare the report with docs/results/suite/{full,quick}/suite.json
-  --bless        copy the report into docs/results/suite/{full,quick}/";
+  --bless        copy the report into docs/results/suite/{full,quick}/
+  --tune         the tuning pass: each learner family's settings on the tuning cases (docs/results/suite/tuning/)
+  --task NAME    only this task (repeatable; not with --check or --bless)";
 
 fn parse(args: &[String]) -> Result<Args, String> {
     let mut a = Args::default();
@@ -55,6 +62,8 @@ fn parse(args: &[String]) -> Result<Args, String> {
             "--quick" => a.quick = true,
             "--check" => a.check = true,
             "--bless" => a.bless = true,
+            "--tune" => a.tune = true,
+            "--task" => a.tasks.push(value("--task")?),
             "--shard" => {
                 let v = value("--shard")?;
                 a.shard = Some(Shard::parse(&v).map_err(|e| e.to_string())?);
@@ -70,18 +79,53 @@ fn parse(args: &[String]) -> Result<Args, String> {
                 .into(),
         );
     }
+    if !a.tasks.is_empty() && (a.check || a.bless) {
+        return Err("--check and --bless cover every task: drop --task".into());
+    }
+    if a.tune && a.quick && (a.check || a.bless) {
+        return Err("the tuning pass's golden copy is the full one's: drop --quick".into());
+    }
     Ok(a)
 }
 
+/// The registry's tasks, or those of `names` (all known).
+fn tasks(names: &[String]) -> Result<Vec<Box<dyn SuiteTask>>, BenchError> {
+    let all = registry();
+    if names.is_empty() {
+        return Ok(all);
+    }
+    let known: Vec<&str> = all.iter().map(|t| t.name()).collect();
+    if let Some(n) = names.iter().find(|n| !known.contains(&n.as_str())) {
+        return Err(BenchError::config(
+            "task",
+            n,
+            format!("one of {}", known.join(", ")),
+        ));
+    }
+    Ok(all
+        .into_iter()
+        .filter(|t| names.iter().any(|n| n == t.name()))
+        .collect())
+}
+
 fn run(a: Args) -> Result<(), BenchError> {
-    let plan = Plan::new(a.quick);
-    let tasks = registry();
-    let kind = if a.quick { "quick" } else { "full" };
+    let plan = if a.tune {
+        Plan::tuning(a.quick)
+    } else {
+        Plan::new(a.quick)
+    };
+    let tasks = tasks(&a.tasks)?;
+    let kind = match (a.tune, a.quick) {
+        (true, _) => "tuning",
+        (false, true) => "quick",
+        (false, false) => "full",
+    };
     let out = a.out.clone().unwrap_or_else(|| {
-        PathBuf::from(if a.quick {
-            "target/suite-quick"
-        } else {
-            "target/suite"
+        PathBuf::from(match (a.tune, a.quick) {
+            (true, true) => "target/suite-tune-quick",
+            (true, false) => "target/suite-tune",
+            (false, true) => "target/suite-quick",
+            (false, false) => "target/suite",
         })
     });
     let shard = match a.shard {
@@ -105,7 +149,12 @@ fn run(a: Args) -> Result<(), BenchError> {
                 }
             }
         }
-        let files = output::run_shard(&tasks, &plan, shard.unwrap_or(Shard::ALL), &out)?;
+        let shard_all = shard.unwrap_or(Shard::ALL);
+        let files = if a.tune {
+            tune::run_shard(&tasks, &plan, shard_all, &out)?
+        } else {
+            output::run_shard(&tasks, &plan, shard_all, &out)?
+        };
         println!("{} cells in {}", files.len(), out.display());
         if shard.is_some_and(|s| s != Shard::ALL) {
             println!("a shard writes no report: merge the shards with `--merge DIR` for each");
@@ -117,14 +166,19 @@ fn run(a: Args) -> Result<(), BenchError> {
     } else {
         a.merge.clone()
     };
-    let report = output::merge(&tasks, &plan, &dirs)?;
-    let files = output::write(&out, &report)?;
+    let (files, json) = if a.tune {
+        let report = tune::merge(&tasks, &plan, &dirs)?;
+        (tune::write(&out, &report)?, "tuning.json")
+    } else {
+        let report = output::merge(&tasks, &plan, &dirs)?;
+        (output::write(&out, &report)?, "suite.json")
+    };
     for f in &files {
         println!("wrote {}", f.display());
     }
     let golden = PathBuf::from("docs/results/suite").join(kind);
     if a.check {
-        output::check(&out.join("suite.json"), &golden)?;
+        output::check_file(&out.join(json), &golden.join(json))?;
         println!("the {kind} suite matches {}", golden.display());
     }
     if a.bless {

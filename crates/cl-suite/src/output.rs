@@ -105,7 +105,15 @@ pub const TOLERANCE: f64 = 1e-9;
 /// # Errors
 /// [`BenchError::Format`] listing the first differences, with the command that blesses a new golden copy.
 pub fn check(produced: &Path, golden: &Path) -> Result<(), BenchError> {
-    let golden = golden.join("suite.json");
+    check_file(produced, &golden.join("suite.json"))
+}
+
+/// Compares the JSON file `produced` with the JSON file `golden` as [`check`] does.
+///
+/// # Errors
+/// As [`check`].
+pub fn check_file(produced: &Path, golden: &Path) -> Result<(), BenchError> {
+    let golden = golden.to_path_buf();
     let read = |p: &Path| -> Result<Value, BenchError> {
         serde_json::from_str(&bench_base::read_text(p)?)
             .map_err(|e| BenchError::format(p, "not JSON", e))
@@ -120,7 +128,7 @@ pub fn check(produced: &Path, golden: &Path) -> Result<(), BenchError> {
     Err(BenchError::invalid(
         &golden,
         format!(
-            "{} difference(s) from the golden copy: {}; if the change is intended, run `cargo xtask suite --quick --bless` (or without --quick for the full one)",
+            "{} difference(s) from the golden copy: {}; if the change is intended, run `cargo xtask suite --quick --bless` (or without --quick for the full one, with --tune for the tuning pass)",
             differences.len(),
             shown.join("; ")
         ),

@@ -18,11 +18,49 @@ use task_pendulum::{Balance, Pd, Pendulum, State};
 use task_swingup::{CartPoleSwingUpTask, NoForce, NoTorque, PendulumSwingUpTask};
 use task_twolink::TwoLinkTask;
 
+use crate::arm;
 use crate::entry::{Budget, Entry, Fixed, SuiteTask};
+use crate::learners::{ClSetting, Presets, QParams, SarsaParams};
 
 /// Every task of the suite, in the tables' order.
 pub fn registry() -> Vec<Box<dyn SuiteTask>> {
     vec![
+        Box::new(Entry {
+            name: "arm",
+            about: "the paper's arm (48 V, 10 kg) tracking the paper's task's references; the mean squared position error",
+            build: arm::build,
+            simple: Fixed {
+                name: "pid-zn",
+                about: "the Ziegler–Nichols PID of the ultimate-gain experiment: the paper's baseline, and the denominator of the arm comparison's ratios",
+                score: arm::zn_pid,
+            },
+            reference: Fixed {
+                name: "rhc-exact",
+                about: "the receding-horizon bound over the 17 voltages, 5 single-period stages, with the exact model and the true future reference: the arm comparison's bound",
+                score: arm::rhc_exact,
+            },
+            classical: vec![
+                Fixed {
+                    name: "no-voltage",
+                    about: "no voltage: the arm hangs",
+                    score: |t, c| score(t, c, &mut ZeroTorque),
+                },
+                Fixed {
+                    name: "pid-tuned",
+                    about: "the PID tuned by Nelder–Mead on the tuning references from the Ziegler–Nichols gains",
+                    score: arm::tuned_pid,
+                },
+            ],
+            iterations: Budget {
+                full: 50_000,
+                quick: 10_000,
+            },
+            presets: Presets {
+                cl: ClSetting::RECOMMENDED,
+                q: None,
+                sarsa: SarsaParams::UNTUNED,
+            },
+        }),
         Box::new(Entry {
             name: "pendulum-swingup",
             about: "Gymnasium's Pendulum-v1 rod (2 N·m against a gravity torque of 5 N·m) swung up from around hanging and balanced; Gymnasium's cost per period",
@@ -41,6 +79,11 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
             iterations: Budget {
                 full: 1_000_000,
                 quick: 20_000,
+            },
+            presets: Presets {
+                cl: ClSetting::RECOMMENDED,
+                q: Some(QParams::UNTUNED),
+                sarsa: SarsaParams::UNTUNED,
             },
         }),
         Box::new(Entry {
@@ -61,6 +104,11 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
             iterations: Budget {
                 full: 1_000_000,
                 quick: 20_000,
+            },
+            presets: Presets {
+                cl: ClSetting::RECOMMENDED,
+                q: None,
+                sarsa: SarsaParams::UNTUNED,
             },
         }),
         Box::new(Entry {
@@ -88,6 +136,11 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
             iterations: Budget {
                 full: 400_000,
                 quick: 20_000,
+            },
+            presets: Presets {
+                cl: ClSetting::RECOMMENDED,
+                q: Some(QParams::UNTUNED),
+                sarsa: SarsaParams::UNTUNED,
             },
         }),
         Box::new(Entry {
@@ -125,6 +178,11 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 full: 400_000,
                 quick: 20_000,
             },
+            presets: Presets {
+                cl: ClSetting::RECOMMENDED,
+                q: None,
+                sarsa: SarsaParams::UNTUNED,
+            },
         }),
         Box::new(Entry {
             name: "two-link",
@@ -153,15 +211,20 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 },
             ],
             iterations: Budget {
-                full: 400_000,
+                full: 2_000_000,
                 quick: 20_000,
+            },
+            presets: Presets {
+                cl: ClSetting::RECOMMENDED,
+                q: None,
+                sarsa: SarsaParams::UNTUNED,
             },
         }),
     ]
 }
 
 /// The task's score of `controller` on `case`.
-fn score<T, C>(task: &T, case: Case, controller: &mut C) -> Result<f64, BenchError>
+pub(crate) fn score<T, C>(task: &T, case: Case, controller: &mut C) -> Result<f64, BenchError>
 where
     T: LearningTask<EvalError = BenchError>,
     C: Controller<T::Observation, Action = T::Input>,
