@@ -329,3 +329,49 @@ pub fn merge(
             .collect::<Result<_, _>>()?,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learners::{ClSetting, SarsaParams};
+
+    fn row(name: &str, setting: Setting, mean: f64) -> TuningRow {
+        TuningRow {
+            name: name.into(),
+            setting,
+            about: String::new(),
+            tuning: vec![mean],
+            mean,
+            curve: vec![mean],
+        }
+    }
+
+    #[test]
+    fn each_family_keeps_its_least_mean_the_first_of_equals_and_never_a_nan() {
+        let cl = |gamma| {
+            Setting::Cl(ClSetting {
+                gamma,
+                exploration: 0.4,
+            })
+        };
+        let sarsa = |alpha| {
+            Setting::Sarsa(SarsaParams {
+                alpha,
+                ..SarsaParams::UNTUNED
+            })
+        };
+        let rows = vec![
+            row("a", cl(0.7), 2.0),
+            row("b", cl(0.9), 1.0),
+            row("c", cl(0.99), 1.0),
+            row("d", sarsa(0.1), f64::NAN),
+            row("e", sarsa(0.2), 3.0),
+        ];
+        let r = TuningResult::new("t", 10, vec![10], rows).unwrap();
+        assert_eq!(r.chosen_names, ["b", "e"]);
+        assert_eq!(r.chosen.cl.gamma, 0.9);
+        assert_eq!((r.chosen.q, r.chosen.sarsa.alpha), (None, 0.2));
+        let err = TuningResult::new("t", 10, vec![10], vec![row("a", cl(0.7), 1.0)]);
+        assert!(err.unwrap_err().to_string().contains("SARSA"));
+    }
+}

@@ -6,9 +6,11 @@ use std::path::{Path, PathBuf};
 use cl_experiment::agents::Values;
 use cl_experiment::compare::checkpoints;
 use cl_experiment::grid::{Grid, Shard, agent};
-use cl_suite::agents::{TableQ, TileSarsa};
+use cl_suite::agents::{QParams, SarsaParams, TableQ, TileSarsa};
+use cl_suite::registry::ZeroTorque;
+use cl_suite::tune::{TuningReport, TuningView};
 use cl_suite::{Plan, output, registry};
-use learning_task::LearningTask;
+use learning_task::{Case, LearningTask, SetName};
 use task_pendulum::{Balance, Pendulum};
 
 fn dir(name: &str) -> PathBuf {
@@ -77,10 +79,18 @@ fn a_stopped_cell_of_either_learning_baseline_resumes_exactly() {
         &task,
         vec![
             agent("q", |t: &Balance, s| {
-                Ok(Values(TableQ::new(t.problem(), s.learner_seed)?))
+                Ok(Values(TableQ::new(
+                    t.problem(),
+                    &QParams::UNTUNED,
+                    s.learner_seed,
+                )?))
             }),
             agent("sarsa", |t: &Balance, s| {
-                Ok(Values(TileSarsa::new(t.problem(), s.learner_seed)?))
+                Ok(Values(TileSarsa::new(
+                    t.problem(),
+                    &SarsaParams::UNTUNED,
+                    s.learner_seed,
+                )?))
             }),
         ],
         vec![7],
@@ -101,5 +111,54 @@ fn a_stopped_cell_of_either_learning_baseline_resumes_exactly() {
     }
     for d in [whole, stopped] {
         std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn the_tuning_view_runs_the_tuning_cases_as_its_test_set_and_nothing_else() {
+    let task = Balance::new(Pendulum::standard()).unwrap();
+    let tuning = task.cases(SetName::Tuning);
+    let view = TuningView(Balance::new(Pendulum::standard()).unwrap());
+    assert!(tuning > 0 && task.cases(SetName::Test) > 0);
+    assert_eq!(
+        (view.cases(SetName::Test), view.cases(SetName::Tuning)),
+        (tuning, 0)
+    );
+    for i in 0..tuning {
+        let direct = task.score(
+            &task
+                .evaluate(Case::Held(SetName::Tuning, i), &mut ZeroTorque)
+                .unwrap(),
+        );
+        let seen = view.score(
+            &view
+                .evaluate(Case::Held(SetName::Test, i), &mut ZeroTorque)
+                .unwrap(),
+        );
+        assert_eq!(direct.to_bits(), seen.to_bits(), "tuning case {i}");
+    }
+    assert_eq!(
+        view.baseline(SetName::Test).unwrap(),
+        task.baseline(SetName::Tuning).unwrap()
+    );
+}
+
+#[test]
+fn every_entry_carries_the_settings_its_committed_tuning_pass_chose() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results/suite/tuning/tuning.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let report: TuningReport = serde_json::from_str(&text).unwrap();
+    assert!(!report.quick && report.seeds.len() >= 3);
+    let tasks = registry();
+    assert_eq!(report.tasks.len(), tasks.len(), "every task is tuned");
+    for (t, r) in tasks.iter().zip(&report.tasks) {
+        assert_eq!(t.name(), r.name);
+        assert_eq!(
+            t.presets(),
+            r.chosen,
+            "{}: the registry's presets are the tuning's choice",
+            r.name
+        );
     }
 }
