@@ -213,16 +213,16 @@ fn q_table_fits<T: LearningTask>(task: &T) -> Result<(), String> {
     })
 }
 
+/// A task's learners (grid agents) and the methods absent from it.
+type Learners<T> = (Vec<Box<dyn GridAgent<T>>>, Vec<Absent>);
+
 /// The learners on `task` under `presets` and the ones absent, with why: `cl-recommended` (the arm's learner,
 /// untuned), `cl-tuned`, `q-tuned` if the complete table fits, `sarsa-tuned`.
 ///
 /// # Errors
 /// [`BenchError::Config`] if the presets carry tabular Q's settings where its table does not fit, or none where
 /// it does.
-fn learners<T>(
-    task: &T,
-    presets: &Presets,
-) -> Result<(Vec<Box<dyn GridAgent<T>>>, Vec<Absent>), BenchError>
+fn learners<T>(task: &T, presets: &Presets) -> Result<Learners<T>, BenchError>
 where
     T: ResumableTask<EvalError = BenchError> + 'static,
 {
