@@ -56,9 +56,16 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 quick: 10_000,
             },
             presets: Presets {
-                cl: ClSetting::RECOMMENDED,
+                cl: ClSetting {
+                    gamma: 0.99,
+                    exploration: 0.4,
+                },
                 q: None,
-                sarsa: SarsaParams::UNTUNED,
+                sarsa: SarsaParams {
+                    alpha: 0.2,
+                    gamma: 0.95,
+                    ..SarsaParams::UNTUNED
+                },
             },
         }),
         Box::new(Entry {
@@ -81,9 +88,20 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 quick: 20_000,
             },
             presets: Presets {
-                cl: ClSetting::RECOMMENDED,
-                q: Some(QParams::UNTUNED),
-                sarsa: SarsaParams::UNTUNED,
+                cl: ClSetting {
+                    gamma: 0.9,
+                    exploration: 0.4,
+                },
+                q: Some(QParams {
+                    gamma: 0.9,
+                    epsilon: 0.1,
+                    rate: Some(0.1),
+                }),
+                sarsa: SarsaParams {
+                    alpha: 0.2,
+                    gamma: 0.99,
+                    ..SarsaParams::UNTUNED
+                },
             },
         }),
         Box::new(Entry {
@@ -106,9 +124,16 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 quick: 20_000,
             },
             presets: Presets {
-                cl: ClSetting::RECOMMENDED,
+                cl: ClSetting {
+                    gamma: 0.9,
+                    exploration: 0.15,
+                },
                 q: None,
-                sarsa: SarsaParams::UNTUNED,
+                sarsa: SarsaParams {
+                    alpha: 0.2,
+                    gamma: 0.99,
+                    ..SarsaParams::UNTUNED
+                },
             },
         }),
         Box::new(Entry {
@@ -138,9 +163,20 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 quick: 20_000,
             },
             presets: Presets {
-                cl: ClSetting::RECOMMENDED,
-                q: Some(QParams::UNTUNED),
-                sarsa: SarsaParams::UNTUNED,
+                cl: ClSetting {
+                    gamma: 0.9,
+                    exploration: 0.15,
+                },
+                q: Some(QParams {
+                    gamma: 0.9,
+                    epsilon: 0.1,
+                    rate: None,
+                }),
+                sarsa: SarsaParams {
+                    alpha: 0.05,
+                    gamma: 0.95,
+                    ..SarsaParams::UNTUNED
+                },
             },
         }),
         Box::new(Entry {
@@ -179,9 +215,16 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 quick: 20_000,
             },
             presets: Presets {
-                cl: ClSetting::RECOMMENDED,
+                cl: ClSetting {
+                    gamma: 0.99,
+                    exploration: 0.4,
+                },
                 q: None,
-                sarsa: SarsaParams::UNTUNED,
+                sarsa: SarsaParams {
+                    alpha: 0.1,
+                    gamma: 0.95,
+                    ..SarsaParams::UNTUNED
+                },
             },
         }),
         Box::new(Entry {
@@ -211,7 +254,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 },
             ],
             iterations: Budget {
-                full: 2_000_000,
+                full: 400_000,
                 quick: 20_000,
             },
             presets: Presets {

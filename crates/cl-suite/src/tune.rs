@@ -267,23 +267,27 @@ pub fn markdown(report: &TuningReport) -> String {
             } else {
                 ""
             };
-            let list = |v: &[f64]| {
-                v.iter()
-                    .map(|x| format!("{x:.4}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
+            let list = |v: &[f64]| v.iter().map(|&x| number(x)).collect::<Vec<_>>().join(", ");
             s.push_str(&format!(
-                "| {bold}{}{bold} | {} | {} | {bold}{:.4}{bold} | {} |\n",
+                "| {bold}{}{bold} | {} | {} | {bold}{}{bold} | {} |\n",
                 r.name,
                 r.about,
                 list(&r.tuning),
-                r.mean,
+                number(r.mean),
                 list(&r.curve)
             ));
         }
     }
     s
+}
+
+/// A cost with four significant digits.
+fn number(x: f64) -> String {
+    if x.abs() >= 0.1 || x == 0.0 {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.3e}")
+    }
 }
 
 /// The mean of each checkpoint's scores over the cells of one setting (one per seed).
