@@ -152,6 +152,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "eval-stats",
             "rl-baselines",
             "ctrl-lqr",
+            "ctrl-pid",
             "task-swingup",
             "task-pendulum",
             "task-armload",
