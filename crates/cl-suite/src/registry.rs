@@ -258,9 +258,16 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 quick: 20_000,
             },
             presets: Presets {
-                cl: ClSetting::RECOMMENDED,
+                cl: ClSetting {
+                    gamma: 0.99,
+                    exploration: 0.15,
+                },
                 q: None,
-                sarsa: SarsaParams::UNTUNED,
+                sarsa: SarsaParams {
+                    alpha: 0.2,
+                    gamma: 0.99,
+                    ..SarsaParams::UNTUNED
+                },
             },
         }),
     ]
