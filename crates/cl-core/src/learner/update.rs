@@ -222,7 +222,12 @@ impl Learner {
             let mut used = std::mem::take(&mut self.scratch.gen_used);
             used.clear();
             used.extend(updates.iter().map(|u| u.id));
-            used.sort_unstable_by_key(|&id| self.store.hot()[id as usize].mask);
+            // The used rules come by mask already; only the rules `materialize` appended after them can break the
+            // order (each view has one rule of `a`, so the masks differ and the sorted order is unique).
+            let hot = self.store.hot();
+            if !used.is_sorted_by_key(|&id| hot[id as usize].mask) {
+                used.sort_unstable_by_key(|&id| hot[id as usize].mask);
+            }
             self.scratch.gen_used = used;
         }
         self.scratch.updates = updates;
@@ -364,6 +369,7 @@ impl Learner {
     ///
     /// Habituation: the sample weighs w = 1/h; α = w / (W + w) keeps q a weighted mean of the targets
     /// (α = 1/(1 + n) of equation 4 when every weight is 1).
+    #[inline]
     pub(super) fn updated(&self, id: u32, target: f64) -> Option<RuleUpdate> {
         let r = &self.store.rules()[id as usize];
         let mut est = r.est;
