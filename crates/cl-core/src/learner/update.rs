@@ -369,7 +369,6 @@ impl Learner {
     ///
     /// Habituation: the sample weighs w = 1/h; α = w / (W + w) keeps q a weighted mean of the targets
     /// (α = 1/(1 + n) of equation 4 when every weight is 1).
-    #[inline]
     pub(super) fn updated(&self, id: u32, target: f64) -> Option<RuleUpdate> {
         let r = &self.store.rules()[id as usize];
         let mut est = r.est;
