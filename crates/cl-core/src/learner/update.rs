@@ -222,7 +222,12 @@ impl Learner {
             let mut used = std::mem::take(&mut self.scratch.gen_used);
             used.clear();
             used.extend(updates.iter().map(|u| u.id));
-            used.sort_unstable_by_key(|&id| self.store.hot()[id as usize].mask);
+            // The used rules come by mask already; only the rules `materialize` appended after them can break the
+            // order (each view has one rule of `a`, so the masks differ and the sorted order is unique).
+            let hot = self.store.hot();
+            if !used.is_sorted_by_key(|&id| hot[id as usize].mask) {
+                used.sort_unstable_by_key(|&id| hot[id as usize].mask);
+            }
             self.scratch.gen_used = used;
         }
         self.scratch.updates = updates;
