@@ -12,6 +12,7 @@ use learning_task::{Case, SetName};
 use serde::{Deserialize, Serialize};
 
 use crate::agents::{MAX_TABLE_VALUES, TableQ, TileSarsa, situations, table_values};
+use crate::external;
 use cl_experiment::agents::Values;
 
 /// A fixed controller of a task: its name and its score (the task's, lower is better) on one case.
@@ -149,6 +150,9 @@ pub trait SuiteTask {
     /// The task's name.
     fn name(&self) -> &'static str;
 
+    /// The training periods of each learner's run, in the full suite and in the quick one.
+    fn budget(&self) -> Budget;
+
     /// Runs the cells of `shard` of the task's grid under `plan` into `<out>/<name>/`. Returns the cell files.
     ///
     /// # Errors
@@ -241,6 +245,10 @@ where
         self.name
     }
 
+    fn budget(&self) -> Budget {
+        self.iterations
+    }
+
     fn run_shard(&self, plan: &Plan, shard: Shard, out: &Path) -> Result<Vec<PathBuf>, BenchError> {
         let task = (self.build)()?;
         let (agents, _) = learners(&task);
@@ -261,6 +269,19 @@ where
             .iter()
             .map(|f| self.fixed_row(&task, f))
             .collect::<Result<_, _>>()?;
+        let mut learners = learner_rows(&report);
+        let mut absent = absent;
+        let expected = external::Expected {
+            task: self.name,
+            iterations: self.iterations(plan),
+            at: &at,
+            tuning: task.cases(SetName::Tuning),
+            test: task.cases(SetName::Test),
+            seeds: &plan.seeds,
+        };
+        let (rows, missing) = external::rows(plan, &expected)?;
+        learners.extend(rows);
+        absent.extend(missing);
         Ok(TaskResult {
             name: self.name.into(),
             about: self.about.into(),
@@ -269,7 +290,7 @@ where
             simple: self.fixed_row(&task, &self.simple)?,
             reference: self.fixed_row(&task, &self.reference)?,
             classical,
-            learners: learner_rows(&report),
+            learners,
             absent,
         })
     }

@@ -11,10 +11,12 @@
 //! The crate is not published: its tasks (`task-swingup`, `task-pendulum`) are not. `cargo xtask suite` runs its
 //! binary; `docs/suite.md` of the repository says what the suite is and what its figures show.
 //!
-//! Adding a task is one [`entry::Entry`] in [`registry::registry`]: see that module.
+//! Adding a task is one [`entry::Entry`] in [`registry::registry`]: see that module. The deep-RL rows (DQN and PPO
+//! trained from the Python package) are committed results that [`external`] reads into the full suite's tasks.
 
 pub mod agents;
 pub mod entry;
+pub mod external;
 pub mod markdown;
 pub mod output;
 pub mod registry;

@@ -99,7 +99,13 @@ impl SuiteReport {
             if names.contains(&l.name) || left_out.contains(&l.name) {
                 continue;
             }
-            if tasks.iter().all(|t| costs(t, &l.name).is_some()) {
+            // Across tasks a method needs the same number of runs on every task (a committed external method may
+            // have fewer seeds on some task than on another).
+            let runs = l.mean_test.len();
+            if tasks
+                .iter()
+                .all(|t| costs(t, &l.name).is_some_and(|c| c.len() == runs))
+            {
                 names.push(l.name.clone());
             } else {
                 left_out.push(l.name.clone());
@@ -146,5 +152,78 @@ impl SuiteReport {
             },
             tasks,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use cl_experiment::compare::{Memory, MemoryKind};
+
+    use super::*;
+    use crate::entry::{FixedRow, LearnerRow};
+
+    fn fixed(cost: f64) -> FixedRow {
+        FixedRow {
+            name: "f".into(),
+            about: String::new(),
+            test: vec![cost],
+            mean_test: cost,
+            mean_tuning: cost,
+        }
+    }
+
+    fn learner(name: &str, mean_test: Vec<f64>) -> LearnerRow {
+        LearnerRow {
+            name: name.into(),
+            mean_tuning: mean_test.clone(),
+            curve: vec![mean_test[0]],
+            mean_test,
+            memory: Memory {
+                kind: MemoryKind::Weights,
+                count: 1,
+                bytes: 4,
+            },
+        }
+    }
+
+    fn task(name: &str, learners: Vec<LearnerRow>) -> TaskResult {
+        TaskResult {
+            name: name.into(),
+            about: String::new(),
+            iterations: 10,
+            at: vec![10],
+            simple: fixed(1.0),
+            reference: fixed(0.0),
+            classical: vec![],
+            learners,
+            absent: vec![],
+        }
+    }
+
+    /// A method with fewer runs on one task than on another (an external method's committed seeds) is left out
+    /// across tasks, not an out-of-range run.
+    #[test]
+    fn a_method_with_other_run_counts_per_task_is_left_out_across_tasks() {
+        let plan = Plan::new(true);
+        let tasks = vec![
+            task(
+                "a",
+                vec![
+                    learner("both", vec![0.5, 0.4]),
+                    learner("uneven", vec![0.2, 0.3]),
+                ],
+            ),
+            task(
+                "b",
+                vec![
+                    learner("both", vec![0.6, 0.7]),
+                    learner("uneven", vec![0.1]),
+                ],
+            ),
+        ];
+        let r = SuiteReport::new(&plan, tasks).unwrap();
+        let names: Vec<&str> = r.cross.methods.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, [SIMPLE, REFERENCE, "both"]);
+        assert_eq!(r.cross.left_out, ["uneven"]);
     }
 }
