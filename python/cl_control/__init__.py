@@ -7,10 +7,13 @@ crates.
 - :class:`PendulumSwingUp` (``cl_control/PendulumSwingUp-v0``) and :class:`CartPoleSwingUp`
   (``cl_control/CartPoleSwingUp-v0``): the swing-up tasks of ``task-swingup``, five discrete inputs each;
   :func:`swingup_baseline` gives their classical baseline's scores, :func:`swingup_replay` the Rust evaluation loop.
+- :class:`PendulumBalance` (``cl_control/PendulumBalance-v0``): the balance task of ``task-pendulum`` (seven
+  torques); :func:`balance_baseline` gives its PD law's scores, :func:`balance_replay` the Rust evaluation loop.
 - :class:`ArmVariableLoad` (``cl_control/ArmVariableLoad-v0``) and :class:`TwoLinkTracking`
   (``cl_control/TwoLinkTracking-v0``): the tracking tasks of ``task-armload`` and ``task-twolink`` (17 voltages; 25
   pairs of joint torques); :func:`tracking_fixed` and :func:`tracking_baseline` give their fixed controllers'
   scores, :func:`tracking_replay` the Rust evaluation loop.
+- :func:`suite_plan`: the benchmark suite's tasks with their training budgets, checkpoints and master seeds.
 - :class:`Learner`, the CL learner on any problem of detectors and actions.
 - :func:`tune_pid`, :func:`evaluate_pid` and :func:`replay`: the PID baseline and the Rust task's own evaluation loop.
 - :mod:`cl_control.stats`: the harness's evaluation statistics (IQM, mean, median, probability of improvement with
@@ -42,6 +45,8 @@ from .env import REFERENCES, ArmTracking
 from .pid import PidResult, evaluate_pid, replay, tune_pid
 from .references import REFERENCE_SETS
 from .arm import arm_problem, arm_values
+from .balance import BalanceReplay, PendulumBalance, balance_baseline, balance_replay, balance_sets
+from .suite import SuitePlan, SuiteTask, suite_plan
 from .swingup import STARTS, CartPoleSwingUp, PendulumSwingUp, SwingReplay, swingup_baseline, swingup_replay, swingup_sets
 from .tracking import (
     TRACKING_TASKS,
@@ -60,6 +65,7 @@ from . import stats
 __all__ = [
     "ArmTracking",
     "ArmVariableLoad",
+    "BalanceReplay",
     "CONFIG_NAMES",
     "CartPoleSwingUp",
     "ClError",
@@ -67,6 +73,7 @@ __all__ = [
     "FixedControllers",
     "LearnError",
     "Learner",
+    "PendulumBalance",
     "PendulumSwingUp",
     "PersistError",
     "PidResult",
@@ -76,15 +83,21 @@ __all__ = [
     "STARTS",
     "SimulationError",
     "StatsError",
+    "SuitePlan",
+    "SuiteTask",
     "SwingReplay",
     "TRACKING_TASKS",
     "TrackingReplay",
     "TwoLinkTracking",
     "arm_problem",
     "arm_values",
+    "balance_baseline",
+    "balance_replay",
+    "balance_sets",
     "evaluate_pid",
     "replay",
     "stats",
+    "suite_plan",
     "swingup_baseline",
     "swingup_replay",
     "swingup_sets",
@@ -104,5 +117,6 @@ register(
 )
 register(id="cl_control/PendulumSwingUp-v0", entry_point="cl_control.swingup:PendulumSwingUp")
 register(id="cl_control/CartPoleSwingUp-v0", entry_point="cl_control.swingup:CartPoleSwingUp")
+register(id="cl_control/PendulumBalance-v0", entry_point="cl_control.balance:PendulumBalance")
 register(id="cl_control/ArmVariableLoad-v0", entry_point="cl_control.tracking:ArmVariableLoad")
 register(id="cl_control/TwoLinkTracking-v0", entry_point="cl_control.tracking:TwoLinkTracking")

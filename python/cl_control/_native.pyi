@@ -132,6 +132,36 @@ def swingup_baseline(task: str, set: str) -> list[float]:
 def swingup_sets(task: str) -> dict[str, int]:
     """The sizes of a swing-up task's held-out sets: ``{"tuning": n, "test": m}``."""
 
+class BalanceCore:
+    """The balance task stepped by the caller (the core of ``PendulumBalance``)."""
+
+    def __init__(self) -> None: ...
+    def bounds(self) -> tuple[list[float], list[float]]: ...
+    def inputs(self) -> list[float]: ...
+    def period(self) -> float: ...
+    def periods(self) -> int: ...
+    def seeded(self) -> bool: ...
+    def reset(self, start: SwingStart = None) -> tuple[list[float], list[float]]: ...
+    def step(self, action: int) -> SwingStep: ...
+
+def balance_replay(actions: Sequence[int], start: Union[str, tuple[str, int]]) -> tuple[float, list[list[float]]]:
+    """Replays action indices on a balance start through the Rust evaluation loop: (mean θ², states)."""
+
+def balance_training(
+    seed: int, actions: Sequence[int]
+) -> tuple[list[float], list[tuple[float, bool, bool, list[float]]]]:
+    """Plays action indices through the harness's training loop on the balance task from the training start of
+    ``seed``: the first state, then per period (reward, terminal, time limit, the state the run continues from)."""
+
+def balance_baseline(set: str) -> list[float]:
+    """The PD law's mean θ² on each start of a held-out set of the balance task."""
+
+def balance_sets() -> dict[str, int]:
+    """The sizes of the balance task's held-out sets: ``{"tuning": n, "test": m}``."""
+
+def suite_plan(quick: bool = False) -> tuple[list[tuple[str, int, list[int]]], list[int]]:
+    """The suite's tasks (name, training periods, checkpoints) in the registry's order, and its master seeds."""
+
 TrackingStart = Union[None, int, str, tuple[str, int]]
 TrackingReset = tuple[list[float], list[float], list[float]]
 TrackingStep = tuple[list[float], float, bool, bool, list[float], list[float]]

@@ -114,8 +114,11 @@ class _SwingUp(gym.Env):
         self._inputs = core.inputs()
         self.action_space = spaces.Discrete(len(self._inputs))
         self._period = core.period()
-        self._sets = swingup_sets(self._task)
+        self._sets = self._sets_of()
         self._k = 0
+
+    def _sets_of(self) -> dict[str, int]:
+        return swingup_sets(self._task)
 
     @property
     def periods(self) -> int:

@@ -1,15 +1,17 @@
-//! The native module of the `cl_control` Python package: the arm tracking task, the swing-up tasks, the tracking
-//! tasks of the suite (the arm with a variable load, the two-link arm), the CL learner, the PID and the evaluation
-//! statistics of the cl-control crates. The Python layer (`cl_control/`) builds the Gymnasium environments on
-//! [`arm::ArmCore`], [`swingup::PendulumCore`], [`swingup::CartPoleCore`], [`tracking::ArmLoadCore`] and
-//! [`tracking::TwoLinkCore`].
+//! The native module of the `cl_control` Python package: the arm tracking task, the swing-up tasks, the balance
+//! task, the tracking tasks of the suite (the arm with a variable load, the two-link arm), the suite's plan, the CL
+//! learner, the PID and the evaluation statistics of the cl-control crates. The Python layer (`cl_control/`) builds
+//! the Gymnasium environments on [`arm::ArmCore`], [`swingup::PendulumCore`], [`swingup::CartPoleCore`],
+//! [`balance::BalanceCore`], [`tracking::ArmLoadCore`] and [`tracking::TwoLinkCore`].
 
 mod args;
 mod arm;
+mod balance;
 mod core_api;
 mod errors;
 mod learner;
 mod stats;
+mod suite;
 mod swingup;
 mod swingup_runs;
 mod tracking;
@@ -37,6 +39,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(swingup_runs::swingup_baseline, m)?)?;
     m.add_function(wrap_pyfunction!(swingup_runs::swingup_sets, m)?)?;
     m.add_function(wrap_pyfunction!(swingup_runs::swingup_training, m)?)?;
+    m.add_class::<balance::BalanceCore>()?;
+    m.add_function(wrap_pyfunction!(balance::balance_replay, m)?)?;
+    m.add_function(wrap_pyfunction!(balance::balance_training, m)?)?;
+    m.add_function(wrap_pyfunction!(balance::balance_baseline, m)?)?;
+    m.add_function(wrap_pyfunction!(balance::balance_sets, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::suite_plan, m)?)?;
     m.add_class::<tracking::ArmLoadCore>()?;
     m.add_class::<tracking::TwoLinkCore>()?;
     m.add_function(wrap_pyfunction!(tracking_runs::tracking_replay, m)?)?;

@@ -202,19 +202,19 @@ pub(crate) fn set_name(name: &str) -> PyResult<SetName> {
 }
 
 /// One step's result: the observation, the reward, terminated, truncated, the state.
-type StepResult = (Vec<f64>, f64, bool, bool, Vec<f64>);
+pub(crate) type StepResult = (Vec<f64>, f64, bool, bool, Vec<f64>);
 
 /// A swing-up task stepped by the caller.
-struct Core<T: Swing> {
-    task: T,
+pub(crate) struct Core<T: Swing> {
+    pub(crate) task: T,
     episode: Option<T::Episode>,
     /// Whether the episode's generator is a training run's (a seeded start was drawn since construction).
-    seeded: bool,
+    pub(crate) seeded: bool,
     ended: bool,
 }
 
 impl<T: Swing> Core<T> {
-    fn new() -> PyResult<Self> {
+    pub(crate) fn new() -> PyResult<Self> {
         Ok(Self {
             task: T::build().map_err(errors::bench)?,
             episode: None,
@@ -232,7 +232,10 @@ impl<T: Swing> Core<T> {
             .collect()
     }
 
-    fn reset(&mut self, start: Option<&Bound<'_, PyAny>>) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    pub(crate) fn reset(
+        &mut self,
+        start: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<(Vec<f64>, Vec<f64>)> {
         let episode = match (Start::from_arg(&self.task, start)?, self.episode.take()) {
             (Start::Seeded(seed), _) => {
                 self.seeded = true;
@@ -263,7 +266,7 @@ impl<T: Swing> Core<T> {
         Ok((Self::observe(&state), T::numbers(&state)))
     }
 
-    fn step(&mut self, action: &Bound<'_, PyAny>) -> PyResult<StepResult> {
+    pub(crate) fn step(&mut self, action: &Bound<'_, PyAny>) -> PyResult<StepResult> {
         let count = self.task.problem().actions().len();
         let action = args::int_in(action, "action", 0, count as u64 - 1).map_err(|e| {
             if e.is_instance_of::<ConfigError>(action.py()) {
@@ -304,11 +307,11 @@ impl<T: Swing> Core<T> {
         ))
     }
 
-    fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+    pub(crate) fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
         (T::HIGH.iter().map(|h| -h).collect(), T::HIGH.to_vec())
     }
 
-    fn inputs(&self) -> Vec<f64> {
+    pub(crate) fn inputs(&self) -> Vec<f64> {
         (0..self.task.problem().actions().len())
             .map(|a| self.task.input(a))
             .collect()
@@ -320,14 +323,14 @@ macro_rules! core_class {
     ($name:ident, $task:ty, $doc:literal) => {
         #[doc = $doc]
         #[pyclass(module = "cl_control._native")]
-        pub struct $name(Core<$task>);
+        pub struct $name($crate::swingup::Core<$task>);
 
         #[pymethods]
         impl $name {
             /// The task with its standard plant.
             #[new]
             fn new() -> PyResult<Self> {
-                Core::new().map(Self)
+                $crate::swingup::Core::new().map(Self)
             }
 
             /// The observation's lower and upper bounds.
@@ -347,7 +350,7 @@ macro_rules! core_class {
 
             /// Control periods per episode.
             fn periods(&self) -> u64 {
-                <$task as Swing>::PERIODS
+                <$task as $crate::swingup::Swing>::PERIODS
             }
 
             /// Whether a seeded start was drawn (then `reset(None)` draws the training run's next start).
@@ -365,12 +368,14 @@ macro_rules! core_class {
 
             /// Applies action `action`'s input for one period (the task's `step`); returns the observation, the
             /// reward, terminated (`End::Terminal`), truncated (`End::TimeLimit`) and the state.
-            fn step(&mut self, action: &Bound<'_, PyAny>) -> PyResult<StepResult> {
+            fn step(&mut self, action: &Bound<'_, PyAny>) -> PyResult<$crate::swingup::StepResult> {
                 self.0.step(action)
             }
         }
     };
 }
+
+pub(crate) use core_class;
 
 core_class!(
     PendulumCore,

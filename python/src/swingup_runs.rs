@@ -17,9 +17,11 @@ use crate::errors::{self, ConfigError, SimulationError};
 use crate::swingup::{Start, Swing, set_name};
 
 /// A controller that replays a list of actions' inputs (then the zero input) and records the states it sees.
-struct Replay<S> {
-    inputs: Vec<f64>,
-    states: Vec<S>,
+pub(crate) struct Replay<S> {
+    /// The inputs replayed, in order.
+    pub(crate) inputs: Vec<f64>,
+    /// The states seen, one per period.
+    pub(crate) states: Vec<S>,
 }
 
 impl<S: Copy> Controller<S> for Replay<S> {
@@ -141,10 +143,13 @@ impl TaskAgent for Scripted {
 
 /// A training run's periods: the first start's state, then per period (reward, terminal, time limit, the state the
 /// run continues from: the next start after an end).
-type TrainingResult = (Vec<f64>, Vec<(f64, bool, bool, Vec<f64>)>);
+pub(crate) type TrainingResult = (Vec<f64>, Vec<(f64, bool, bool, Vec<f64>)>);
 
 /// Plays `actions` through the harness's training loop ([`Run`]) on the task from the start of `seed`.
-fn training_on<T: Swing>(seed: u64, actions: &[Bound<'_, PyAny>]) -> PyResult<TrainingResult> {
+pub(crate) fn training_on<T: Swing>(
+    seed: u64,
+    actions: &[Bound<'_, PyAny>],
+) -> PyResult<TrainingResult> {
     let task = T::build().map_err(errors::bench)?;
     if actions.len() as u64 > args::MAX_STEPS {
         return Err(ConfigError::new_err(format!(
