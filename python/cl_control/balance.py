@@ -1,5 +1,5 @@
 """The balance task of the benchmark suite as a Gymnasium environment: a torque-driven pendulum balanced from starts
-near upright (``task_pendulum::Balance``, ``docs/pendulum-balance.md``)."""
+near upright (``task_pendulum::Balance``, ``docs/suite.md``)."""
 
 from __future__ import annotations
 

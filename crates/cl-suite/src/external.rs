@@ -317,10 +317,13 @@ mod tests {
         assert!(rows.is_empty() && absent.is_empty());
     }
 
+    /// A broken file: its name, how it is broken, what the error says.
+    type Broken = (&'static str, fn(&mut Value), &'static str);
+
     /// Each broken field is refused with an error that names the file and says what is wrong.
     #[test]
     fn a_file_that_does_not_match_the_task_is_an_error_naming_it() {
-        let cases: [(&str, fn(&mut Value), &str); 10] = [
+        let cases: [Broken; 10] = [
             ("format", |v| v["format"] = json!("other/1"), "format"),
             ("task", |v| v["task"] = json!("other"), "task \"other\""),
             ("method", |v| v["method"] = json!("sb3-dqn"), "method"),
