@@ -132,6 +132,14 @@ def calls(x):
     yield lambda: _native.evaluate_pid(1.0, 1.0, 0.0, x, 10)
     yield lambda: stats.summary([[1.0, 2.0]], seed=x)
     yield lambda: stats.summary([[1.0, 2.0]], resamples=x)
+    balance = cl_control.PendulumBalance()
+    yield lambda: balance.reset(seed=x)
+    yield lambda: balance.reset(options={"start": "test", "index": x})
+    yield lambda: (balance.reset(seed=0), balance.step(x))
+    yield lambda: cl_control.balance_replay([x], "fixed")
+    yield lambda: _native.balance_replay([0], ("test", x))
+    yield lambda: _native.balance_training(x, [0])
+    yield lambda: _native.balance_training(0, [x])
 
 
 @pytest.mark.parametrize("x", EXTREMES, ids=repr)
@@ -155,3 +163,14 @@ def test_scripts_without_torch_say_how_to_install_it(script):
     assert out.returncode != 0
     assert "pip install torch --index-url https://download.pytorch.org/whl/cpu" in out.stderr
     assert "--skip-sb3" in out.stderr
+
+
+def test_the_suite_benchmark_without_torch_says_how_to_install_it():
+    script = "benchmarks/suite_deep_rl.py"
+    code = (
+        "import sys, runpy; sys.modules['torch'] = None; sys.modules['stable_baselines3'] = None; "
+        f"sys.argv = ['{script}']; runpy.run_path({str(PYTHON / script)!r}, run_name='__main__')"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode != 0
+    assert "pip install torch" in out.stderr and "stable-baselines3" in out.stderr.lower()
