@@ -153,6 +153,17 @@ pub trait SuiteTask {
     /// The training periods of each learner's run, in the full suite and in the quick one.
     fn budget(&self) -> Budget;
 
+    /// The task's external rows under `plan` from the files in `dir` ([`external::rows_in`]; none for the quick
+    /// plan), and the external methods without a file.
+    ///
+    /// # Errors
+    /// The task's construction; as [`external::rows_in`].
+    fn external(
+        &self,
+        plan: &Plan,
+        dir: &Path,
+    ) -> Result<(Vec<LearnerRow>, Vec<Absent>), BenchError>;
+
     /// Runs the cells of `shard` of the task's grid under `plan` into `<out>/<name>/`. Returns the cell files.
     ///
     /// # Errors
@@ -220,6 +231,28 @@ where
         }
     }
 
+    /// The external rows of `task` under `plan` from `dir` (none for the quick plan).
+    fn external_of(
+        &self,
+        task: &T,
+        plan: &Plan,
+        dir: &Path,
+    ) -> Result<(Vec<LearnerRow>, Vec<Absent>), BenchError> {
+        if plan.quick {
+            return Ok((Vec::new(), Vec::new()));
+        }
+        let at = checkpoints(self.iterations(plan), plan.checkpoints);
+        let expected = external::Expected {
+            task: self.name,
+            iterations: self.iterations(plan),
+            at: &at,
+            tuning: task.cases(SetName::Tuning),
+            test: task.cases(SetName::Test),
+            seeds: &plan.seeds,
+        };
+        external::rows_in(dir, &expected)
+    }
+
     fn fixed_row(&self, task: &T, fixed: &Fixed<T>) -> Result<FixedRow, BenchError> {
         let scores = |set: SetName| -> Result<Vec<f64>, BenchError> {
             (0..task.cases(set))
@@ -249,6 +282,14 @@ where
         self.iterations
     }
 
+    fn external(
+        &self,
+        plan: &Plan,
+        dir: &Path,
+    ) -> Result<(Vec<LearnerRow>, Vec<Absent>), BenchError> {
+        self.external_of(&(self.build)()?, plan, dir)
+    }
+
     fn run_shard(&self, plan: &Plan, shard: Shard, out: &Path) -> Result<Vec<PathBuf>, BenchError> {
         let task = (self.build)()?;
         let (agents, _) = learners(&task);
@@ -271,15 +312,7 @@ where
             .collect::<Result<_, _>>()?;
         let mut learners = learner_rows(&report);
         let mut absent = absent;
-        let expected = external::Expected {
-            task: self.name,
-            iterations: self.iterations(plan),
-            at: &at,
-            tuning: task.cases(SetName::Tuning),
-            test: task.cases(SetName::Test),
-            seeds: &plan.seeds,
-        };
-        let (rows, missing) = external::rows(plan, &expected)?;
+        let (rows, missing) = self.external_of(&task, plan, Path::new(external::EXTERNAL_DIR))?;
         learners.extend(rows);
         absent.extend(missing);
         Ok(TaskResult {

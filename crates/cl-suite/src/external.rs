@@ -15,7 +15,7 @@ use bench_base::BenchError;
 use cl_experiment::compare::{Memory, MemoryKind};
 use serde::Deserialize;
 
-use crate::entry::{Absent, LearnerRow, Plan, mean};
+use crate::entry::{Absent, LearnerRow, mean};
 
 /// The directory of the committed files, relative to the repository's root (where the suite runs).
 pub const EXTERNAL_DIR: &str = "docs/results/suite/deep-rl";
@@ -77,21 +77,6 @@ struct MethodFile {
 /// The file of `method`'s (a key of [`EXTERNAL_METHODS`]) runs on `task` in `dir`.
 pub fn file_of(dir: &Path, task: &str, method: &str) -> PathBuf {
     dir.join(format!("{task}-{method}.json"))
-}
-
-/// The external rows of `expected.task` under `plan`: none for the quick plan; otherwise one row per method whose
-/// file is in [`EXTERNAL_DIR`], and the others absent.
-///
-/// # Errors
-/// As [`rows_in`].
-pub fn rows(
-    plan: &Plan,
-    expected: &Expected<'_>,
-) -> Result<(Vec<LearnerRow>, Vec<Absent>), BenchError> {
-    if plan.quick {
-        return Ok((Vec::new(), Vec::new()));
-    }
-    rows_in(Path::new(EXTERNAL_DIR), expected)
 }
 
 /// One row per method whose file is in `dir`, in [`EXTERNAL_METHODS`]' order; the methods without a file absent.
@@ -309,12 +294,6 @@ mod tests {
             e.contains("seed 2030 has a score that is not finite"),
             "{e}"
         );
-    }
-
-    #[test]
-    fn the_quick_plan_reads_no_file() {
-        let (rows, absent) = rows(&Plan::new(true), &expected()).unwrap();
-        assert!(rows.is_empty() && absent.is_empty());
     }
 
     /// A broken file: its name, how it is broken, what the error says.

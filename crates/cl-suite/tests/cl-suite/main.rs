@@ -1,5 +1,5 @@
-//! The suite through its public API: its shards merge to the committed quick golden copy, and the learning
-//! baselines it adds to every task resume exactly from a stopped cell.
+//! The suite through its public API: its shards merge to the committed quick golden copy, the learning baselines it
+//! adds to every task resume exactly from a stopped cell, and the committed deep-RL files match their tasks.
 
 use std::path::{Path, PathBuf};
 
@@ -58,6 +58,30 @@ fn the_golden_check_names_a_changed_number() {
         .to_string();
     assert!(err.contains("tasks[0].simple.mean_test"), "{err}");
     std::fs::remove_dir_all(out).unwrap();
+}
+
+/// Every committed deep-RL file matches its task as the registry has it now (budget, checkpoints, cases, seeds):
+/// a task whose budget or cases change makes its committed runs an error here, before the full suite meets it.
+#[test]
+fn the_committed_deep_rl_files_match_their_tasks() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../")
+        .join(cl_suite::external::EXTERNAL_DIR);
+    let full = Plan::new(false);
+    for task in registry() {
+        let (rows, absent) = task.external(&full, &dir).unwrap();
+        assert_eq!(
+            rows.len() + absent.len(),
+            cl_suite::external::EXTERNAL_METHODS.len()
+        );
+        for row in &rows {
+            assert!(!row.mean_test.is_empty() && row.mean_test.len() <= full.seeds.len());
+            assert_eq!(row.curve.len() as u64, full.checkpoints);
+        }
+        // The quick plan reads none of them.
+        let (rows, absent) = task.external(&Plan::new(true), &dir).unwrap();
+        assert!(rows.is_empty() && absent.is_empty(), "{}", task.name());
+    }
 }
 
 #[test]
