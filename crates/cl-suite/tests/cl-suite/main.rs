@@ -7,7 +7,7 @@ use cl_experiment::agents::Values;
 use cl_experiment::compare::checkpoints;
 use cl_experiment::grid::{Grid, Shard, agent};
 use cl_suite::agents::{TableQ, TileSarsa};
-use cl_suite::{Plan, output, registry};
+use cl_suite::{Plan, SuiteReport, TaskResult, output, registry};
 use learning_task::LearningTask;
 use task_pendulum::{Balance, Pendulum};
 
@@ -81,6 +81,55 @@ fn the_committed_deep_rl_files_match_their_tasks() {
         // The quick plan reads none of them.
         let (rows, absent) = task.external(&Plan::new(true), &dir).unwrap();
         assert!(rows.is_empty() && absent.is_empty(), "{}", task.name());
+    }
+}
+
+/// The committed full results with the committed deep-RL rows added make a report: each method is across tasks
+/// exactly when every task has it with the same number of runs, and is left out otherwise.
+#[test]
+fn the_full_results_with_the_deep_rl_rows_make_a_report() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../");
+    let text = std::fs::read_to_string(root.join("docs/results/suite/full/suite.json")).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let full = Plan::new(false);
+    let mut tasks: Vec<TaskResult> = serde_json::from_value(value["tasks"].clone()).unwrap();
+    let registry = registry();
+    let external = |name: &str| {
+        cl_suite::external::EXTERNAL_METHODS
+            .iter()
+            .any(|(_, n)| *n == name)
+    };
+    for task in &mut tasks {
+        // A golden copy blessed with the rows already has them: they are read afresh here.
+        task.learners.retain(|l| !external(&l.name));
+        task.absent.retain(|a| !external(&a.name));
+        let entry = registry.iter().find(|t| t.name() == task.name).unwrap();
+        let (rows, absent) = entry
+            .external(&full, &root.join(cl_suite::external::EXTERNAL_DIR))
+            .unwrap();
+        task.learners.extend(rows);
+        task.absent.extend(absent);
+    }
+    let report = SuiteReport::new(&full, tasks.clone()).unwrap();
+    for (_, name) in cl_suite::external::EXTERNAL_METHODS {
+        let runs: Vec<Option<usize>> = tasks
+            .iter()
+            .map(|t| {
+                t.learners
+                    .iter()
+                    .find(|l| l.name == name)
+                    .map(|l| l.mean_test.len())
+            })
+            .collect();
+        let everywhere = runs.iter().all(|r| r.is_some() && *r == runs[0]);
+        let across = report.cross.methods.iter().any(|m| m.name == name);
+        let left_out = report.cross.left_out.iter().any(|m| m == name);
+        assert_eq!(across, everywhere, "{name}: {runs:?}");
+        assert_eq!(
+            left_out,
+            !everywhere && runs.iter().any(Option::is_some),
+            "{name}: {runs:?}"
+        );
     }
 }
 
