@@ -1,5 +1,5 @@
-//! The suite through its public API: its shards merge to the committed quick golden copy, and the learning
-//! baselines it adds to every task resume exactly from a stopped cell.
+//! The suite through its public API: its shards merge to the committed quick golden copy, the learning baselines it
+//! adds to every task resume exactly from a stopped cell, and the committed deep-RL files match their tasks.
 
 use std::path::{Path, PathBuf};
 
@@ -9,7 +9,7 @@ use cl_experiment::grid::{Grid, Shard, agent};
 use cl_suite::agents::{QParams, SarsaParams, TableQ, TileSarsa};
 use cl_suite::registry::ZeroTorque;
 use cl_suite::tune::{TuningReport, TuningView};
-use cl_suite::{Plan, output, registry};
+use cl_suite::{Plan, SuiteReport, TaskResult, output, registry};
 use learning_task::{Case, LearningTask, SetName};
 use task_pendulum::{Balance, Pendulum};
 
@@ -60,6 +60,79 @@ fn the_golden_check_names_a_changed_number() {
         .to_string();
     assert!(err.contains("tasks[0].simple.mean_test"), "{err}");
     std::fs::remove_dir_all(out).unwrap();
+}
+
+/// Every committed deep-RL file matches its task as the registry has it now (budget, checkpoints, cases, seeds):
+/// a task whose budget or cases change makes its committed runs an error here, before the full suite meets it.
+#[test]
+fn the_committed_deep_rl_files_match_their_tasks() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../")
+        .join(cl_suite::external::EXTERNAL_DIR);
+    let full = Plan::new(false);
+    for task in registry() {
+        let (rows, absent) = task.external(&full, &dir).unwrap();
+        assert_eq!(
+            rows.len() + absent.len(),
+            cl_suite::external::EXTERNAL_METHODS.len()
+        );
+        for row in &rows {
+            assert!(!row.mean_test.is_empty() && row.mean_test.len() <= full.seeds.len());
+            assert_eq!(row.curve.len() as u64, full.checkpoints);
+        }
+        // The quick plan reads none of them.
+        let (rows, absent) = task.external(&Plan::new(true), &dir).unwrap();
+        assert!(rows.is_empty() && absent.is_empty(), "{}", task.name());
+    }
+}
+
+/// The committed full results with the committed deep-RL rows added make a report: each method is across tasks
+/// exactly when every task has it with the same number of runs, and is left out otherwise.
+#[test]
+fn the_full_results_with_the_deep_rl_rows_make_a_report() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../");
+    let text = std::fs::read_to_string(root.join("docs/results/suite/full/suite.json")).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let full = Plan::new(false);
+    let mut tasks: Vec<TaskResult> = serde_json::from_value(value["tasks"].clone()).unwrap();
+    let registry = registry();
+    let external = |name: &str| {
+        cl_suite::external::EXTERNAL_METHODS
+            .iter()
+            .any(|(_, n)| *n == name)
+    };
+    for task in &mut tasks {
+        // A golden copy blessed with the rows already has them: they are read afresh here.
+        task.learners.retain(|l| !external(&l.name));
+        task.absent.retain(|a| !external(&a.name));
+        let entry = registry.iter().find(|t| t.name() == task.name).unwrap();
+        let (rows, absent) = entry
+            .external(&full, &root.join(cl_suite::external::EXTERNAL_DIR))
+            .unwrap();
+        task.learners.extend(rows);
+        task.absent.extend(absent);
+    }
+    let report = SuiteReport::new(&full, tasks.clone()).unwrap();
+    for (_, name) in cl_suite::external::EXTERNAL_METHODS {
+        let runs: Vec<Option<usize>> = tasks
+            .iter()
+            .map(|t| {
+                t.learners
+                    .iter()
+                    .find(|l| l.name == name)
+                    .map(|l| l.mean_test.len())
+            })
+            .collect();
+        let everywhere = runs.iter().all(|r| r.is_some() && *r == runs[0]);
+        let across = report.cross.methods.iter().any(|m| m.name == name);
+        let left_out = report.cross.left_out.iter().any(|m| m == name);
+        assert_eq!(across, everywhere, "{name}: {runs:?}");
+        assert_eq!(
+            left_out,
+            !everywhere && runs.iter().any(Option::is_some),
+            "{name}: {runs:?}"
+        );
+    }
 }
 
 #[test]
