@@ -499,8 +499,9 @@ def main() -> None:
     unknown = sorted(set(args.seeds) - set(plan.seeds))
     if unknown:
         parser.error(f"--seeds {unknown} are not the suite's master seeds {plan.seeds}")
-    if {t.name for t in plan.tasks} != set(TASKS):
-        raise SystemExit(f"the suite's tasks {[t.name for t in plan.tasks]} are not this benchmark's {list(TASKS)}")
+    unknown_tasks = sorted(set(TASKS) - {t.name for t in plan.tasks})
+    if unknown_tasks:
+        raise SystemExit(f"{unknown_tasks} are not tasks of the suite {[t.name for t in plan.tasks]}")
     runs = args.runs or args.out / "runs"
 
     torch = require_sb3()

@@ -11,10 +11,9 @@ use learning_task::{Case, LearningTask, SetName};
 use serde::{Deserialize, Serialize};
 
 use crate::agents::{MAX_TABLE_VALUES, situations, table_values};
+use crate::external;
 use crate::learners::{ClSetting, Presets, Setting};
 use crate::tune::{TUNING_SEEDS, TuningResult, TuningRow, TuningView, mean_curve, settings};
-use crate::external;
-use cl_experiment::agents::Values;
 
 /// A fixed controller of a task: its name and its score (the task's, lower is better) on one case.
 pub struct Fixed<T> {
@@ -45,6 +44,8 @@ pub struct Entry<T> {
     /// The learners' settings on this task, chosen by the tuning pass on its tuning cases
     /// (`docs/results/suite/tuning/`).
     pub presets: Presets,
+    /// Where its deep-RL rows come from.
+    pub deep_rl: external::DeepRl,
 }
 
 /// Training periods of each learner's run.
@@ -289,6 +290,9 @@ where
     ) -> Result<(Vec<LearnerRow>, Vec<Absent>), BenchError> {
         if plan.quick {
             return Ok((Vec::new(), Vec::new()));
+        }
+        if let external::DeepRl::Elsewhere(reason) = self.deep_rl {
+            return Ok((Vec::new(), external::absent_all(reason)));
         }
         let at = checkpoints(self.iterations(plan), plan.checkpoints);
         let expected = external::Expected {

@@ -74,6 +74,26 @@ struct MethodFile {
     runs: Vec<FileRun>,
 }
 
+/// Where a task's deep-RL rows come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeepRl {
+    /// `python/benchmarks/suite_deep_rl.py` trains them into the committed files that [`rows_in`] reads.
+    Committed,
+    /// The suite has none for the task, for this reason (each row is absent, saying it).
+    Elsewhere(&'static str),
+}
+
+/// Every method of [`EXTERNAL_METHODS`] absent, for `reason`.
+pub fn absent_all(reason: &str) -> Vec<Absent> {
+    EXTERNAL_METHODS
+        .iter()
+        .map(|(_, name)| Absent {
+            name: (*name).into(),
+            reason: reason.into(),
+        })
+        .collect()
+}
+
 /// The file of `method`'s (a key of [`EXTERNAL_METHODS`]) runs on `task` in `dir`.
 pub fn file_of(dir: &Path, task: &str, method: &str) -> PathBuf {
     dir.join(format!("{task}-{method}.json"))

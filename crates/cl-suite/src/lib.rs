@@ -17,9 +17,10 @@
 pub mod agents;
 pub mod arm;
 pub mod entry;
-pub mod learners;
 pub mod external;
+pub mod learners;
 pub mod markdown;
+#[cfg(feature = "report")]
 pub mod output;
 pub mod registry;
 pub mod report;

@@ -84,11 +84,11 @@ fn cross(s: &mut String, r: &SuiteReport) {
 fn fixed_line(s: &mut String, task: &TaskResult, role: &str, f: &FixedRow) {
     let _ = writeln!(
         s,
-        "| {} ({role}) | 1 | {:.4} | {:.3} | {:.4} | — |",
+        "| {} ({role}) | 1 | {} | {:.3} | {} | — |",
         f.name,
-        f.mean_test,
+        cost(f.mean_test),
         normalised(task, f.mean_test),
-        f.mean_tuning
+        cost(f.mean_tuning)
     );
 }
 
@@ -110,15 +110,15 @@ fn task_section(s: &mut String, t: &TaskResult) {
         fixed_line(s, t, "classical", f);
     }
     for l in &t.learners {
-        let cost = mean(&l.mean_test);
+        let test = mean(&l.mean_test);
         let _ = writeln!(
             s,
-            "| {} | {} | {:.4} | {:.3} | {:.4} | {} {} |",
+            "| {} | {} | {} | {:.3} | {} | {} {} |",
             l.name,
             l.mean_test.len(),
-            cost,
-            normalised(t, cost),
-            mean(&l.mean_tuning),
+            cost(test),
+            normalised(t, test),
+            cost(mean(&l.mean_tuning)),
             l.memory.count,
             l.memory.kind.noun()
         );
@@ -131,4 +131,13 @@ fn task_section(s: &mut String, t: &TaskResult) {
         let _ = writeln!(s, "- {}: {}.", f.name, f.about);
     }
     let _ = writeln!(s);
+}
+
+/// A cost with four significant digits (a fixed point from 0.1 up, otherwise an exponent).
+pub(crate) fn cost(x: f64) -> String {
+    if x.abs() >= 0.1 || x == 0.0 {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.3e}")
+    }
 }

@@ -20,6 +20,7 @@ use task_twolink::TwoLinkTask;
 
 use crate::arm;
 use crate::entry::{Budget, Entry, Fixed, SuiteTask};
+use crate::external::DeepRl;
 use crate::learners::{ClSetting, Presets, QParams, SarsaParams};
 
 /// Every task of the suite, in the tables' order.
@@ -55,6 +56,11 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 full: 50_000,
                 quick: 10_000,
             },
+            deep_rl: DeepRl::Elsewhere(
+                "the arm's DQN and PPO rows are those of its comparison (`cargo xtask compare`, docs/results/deep-rl: \
+                 5 seeds at the paper's 50 000 iterations, with that comparison's settings); the suite's deep-RL \
+                 benchmark trains the other tasks",
+            ),
             presets: Presets {
                 cl: ClSetting {
                     gamma: 0.99,
@@ -87,6 +93,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 full: 1_000_000,
                 quick: 20_000,
             },
+            deep_rl: DeepRl::Committed,
             presets: Presets {
                 cl: ClSetting {
                     gamma: 0.9,
@@ -123,6 +130,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 full: 1_000_000,
                 quick: 20_000,
             },
+            deep_rl: DeepRl::Committed,
             presets: Presets {
                 cl: ClSetting {
                     gamma: 0.9,
@@ -162,6 +170,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 full: 400_000,
                 quick: 20_000,
             },
+            deep_rl: DeepRl::Committed,
             presets: Presets {
                 cl: ClSetting {
                     gamma: 0.9,
@@ -214,6 +223,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 full: 400_000,
                 quick: 20_000,
             },
+            deep_rl: DeepRl::Committed,
             presets: Presets {
                 cl: ClSetting {
                     gamma: 0.99,
@@ -257,6 +267,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 full: 400_000,
                 quick: 20_000,
             },
+            deep_rl: DeepRl::Committed,
             presets: Presets {
                 cl: ClSetting {
                     gamma: 0.99,

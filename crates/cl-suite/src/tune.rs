@@ -267,27 +267,23 @@ pub fn markdown(report: &TuningReport) -> String {
             } else {
                 ""
             };
-            let list = |v: &[f64]| v.iter().map(|&x| number(x)).collect::<Vec<_>>().join(", ");
+            let list = |v: &[f64]| {
+                v.iter()
+                    .map(|&x| crate::markdown::cost(x))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
             s.push_str(&format!(
                 "| {bold}{}{bold} | {} | {} | {bold}{}{bold} | {} |\n",
                 r.name,
                 r.about,
                 list(&r.tuning),
-                number(r.mean),
+                crate::markdown::cost(r.mean),
                 list(&r.curve)
             ));
         }
     }
     s
-}
-
-/// A cost with four significant digits.
-fn number(x: f64) -> String {
-    if x.abs() >= 0.1 || x == 0.0 {
-        format!("{x:.4}")
-    } else {
-        format!("{x:.3e}")
-    }
 }
 
 /// The mean of each checkpoint's scores over the cells of one setting (one per seed).

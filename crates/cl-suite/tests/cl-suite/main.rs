@@ -80,6 +80,24 @@ fn the_committed_deep_rl_files_match_their_tasks() {
             assert!(!row.mean_test.is_empty() && row.mean_test.len() <= full.seeds.len());
             assert_eq!(row.curve.len() as u64, full.checkpoints);
         }
+        // The paper's arm has none, saying where its deep-RL rows are; every other task has a committed file of each.
+        if task.name() == "arm" {
+            assert!(rows.is_empty());
+            assert!(
+                absent
+                    .iter()
+                    .all(|a| a.reason.contains("cargo xtask compare")),
+                "{:?}",
+                absent.iter().map(|a| &a.reason).collect::<Vec<_>>()
+            );
+        } else {
+            assert!(
+                absent.is_empty(),
+                "{}: {:?}",
+                task.name(),
+                absent.iter().map(|a| &a.reason).collect::<Vec<_>>()
+            );
+        }
         // The quick plan reads none of them.
         let (rows, absent) = task.external(&Plan::new(true), &dir).unwrap();
         assert!(rows.is_empty() && absent.is_empty(), "{}", task.name());
