@@ -32,8 +32,8 @@ def suite_plan(quick: bool = False) -> SuitePlan:
     >>> plan = suite_plan()
     >>> plan.seeds
     [2028, 2029, 2030, 2031, 2032]
-    >>> plan.tasks[0].name, plan.tasks[0].checkpoints[-1] == plan.tasks[0].iterations
-    ('pendulum-swingup', True)
+    >>> plan.tasks[0].name, plan.tasks[0].iterations, plan.tasks[0].checkpoints[-1] == plan.tasks[0].iterations
+    ('arm', 50000, True)
     """
     tasks, seeds = _native.suite_plan(quick)
     return SuitePlan([SuiteTask(n, int(i), [int(c) for c in at]) for n, i, at in tasks], [int(s) for s in seeds])
