@@ -281,3 +281,23 @@ impl ResumableTask for ArmLoadTask {
         })
     }
 }
+
+/// An evaluation as a protocol run's result keeps it (`cl_experiment::protocol`); its score is the MSE.
+impl bench_base::Scored for LoadEvaluation {
+    fn score(&self) -> f64 {
+        self.mse
+    }
+}
+
+/// A divergence names the arm's state and its load (`cl_experiment::protocol`, which `cl-suite train` runs).
+impl bench_base::ProtocolTask for ArmLoadTask {
+    fn describe(&self, episode: &LoadEpisode) -> String {
+        let s = &episode.state;
+        format!(
+            "theta = {} rad, omega = {} rad/s, load {} kg",
+            s.arm.theta,
+            s.arm.omega,
+            s.mass()
+        )
+    }
+}

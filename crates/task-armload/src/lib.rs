@@ -88,7 +88,7 @@ pub struct LoadObservation {
 }
 
 /// One evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct LoadEvaluation {
     /// Mean squared position error over the samples after each action, rad²: the score.
     pub mse: f64,

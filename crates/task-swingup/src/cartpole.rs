@@ -366,3 +366,14 @@ impl ResumableTask for CartPoleSwingUpTask {
         Ok(self.episode_at(state, saved.starts, saved.periods))
     }
 }
+
+/// A divergence names the cart-pole's state (`cl_experiment::protocol`, which `cl-suite train` runs).
+impl bench_base::ProtocolTask for CartPoleSwingUpTask {
+    fn describe(&self, episode: &CartPoleEpisode) -> String {
+        let s = &episode.state;
+        format!(
+            "x = {} m, v = {} m/s, theta = {} rad, omega = {} rad/s",
+            s.x, s.v, s.theta, s.omega
+        )
+    }
+}

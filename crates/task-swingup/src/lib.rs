@@ -28,11 +28,18 @@ pub use cartpole::{
 pub use pendulum::{NoTorque, PendulumSwingUpTask, SavedSwingEpisode, SwingEpisode, SwingIdentity};
 
 /// One evaluation of a swing-up task over its episode length.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Evaluation {
     /// The mean cost per period (the task's `cost`; a cart-pole's periods after leaving the track at its crash
     /// cost): the score, lower is better.
     pub mean_cost: f64,
     /// The fraction of periods that start within the task's `UPRIGHT_ANGLE` of the top.
     pub upright: f64,
+}
+
+/// An evaluation as a protocol run's result keeps it (`cl_experiment::protocol`); its score is the mean cost.
+impl bench_base::Scored for Evaluation {
+    fn score(&self) -> f64 {
+        self.mean_cost
+    }
 }

@@ -393,3 +393,13 @@ impl ResumableTask for PendulumSwingUpTask {
         Ok(self.episode_at(state, saved.starts, saved.periods))
     }
 }
+
+/// A divergence names the pendulum's state (`cl_experiment::protocol`, which `cl-suite train` runs).
+impl bench_base::ProtocolTask for PendulumSwingUpTask {
+    fn describe(&self, episode: &SwingEpisode) -> String {
+        format!(
+            "theta = {} rad, omega = {} rad/s",
+            episode.state.theta, episode.state.omega
+        )
+    }
+}

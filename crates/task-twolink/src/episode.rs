@@ -303,3 +303,18 @@ impl ResumableTask for TwoLinkTask {
         })
     }
 }
+
+/// An evaluation as a protocol run's result keeps it (`cl_experiment::protocol`); its score is the MSE.
+impl bench_base::Scored for TwoLinkEvaluation {
+    fn score(&self) -> f64 {
+        self.mse
+    }
+}
+
+/// A divergence names the arm's state (`cl_experiment::protocol`, which `cl-suite train` runs).
+impl bench_base::ProtocolTask for TwoLinkTask {
+    fn describe(&self, episode: &TwoLinkEpisode) -> String {
+        let s = &episode.state;
+        format!("q = {:?} rad, qd = {:?} rad/s", s.q, s.qd)
+    }
+}

@@ -154,7 +154,7 @@ pub struct TwoLinkObservation {
 }
 
 /// One evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TwoLinkEvaluation {
     /// Mean of `e₁² + e₂²` over the samples after each action, rad²: the score.
     pub mse: f64,
