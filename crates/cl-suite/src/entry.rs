@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use bench_base::BenchError;
+use bench_base::{BenchError, ProtocolTask};
+use cl_core::{Learner, Problem};
 use cl_experiment::compare::{Memory, checkpoints};
 use cl_experiment::grid::{Grid, GridAgent, GridReport, Shard};
 use cl_experiment::run_file::ResumableTask;
@@ -13,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::agents::{MAX_TABLE_VALUES, situations, table_values};
 use crate::external;
 use crate::learners::{ClSetting, Presets, Setting};
+use crate::train::{EvalReport, TrainReport, TrainRequest};
 use crate::tune::{TUNING_SEEDS, TuningResult, TuningRow, TuningView, mean_curve, settings};
 
 /// A fixed controller of a task: its name and its score (the task's, lower is better) on one case.
@@ -212,6 +214,25 @@ pub trait SuiteTask {
     /// # Errors
     /// As [`Grid::merge`].
     fn tune_merge(&self, plan: &Plan, dirs: &[PathBuf]) -> Result<TuningResult, BenchError>;
+
+    /// Trains one learner on the task through the harness's protocol (`cl-suite train`, [`crate::train`]).
+    ///
+    /// # Errors
+    /// As [`crate::train`]'s training: an unknown learner (naming the task's), a refused protocol, the output
+    /// directory's errors, the runs' I/O errors.
+    fn train(&self, request: &TrainRequest) -> Result<TrainReport, BenchError>;
+
+    /// The task's problem (its detectors and actions): what a rule file scored on it must have been learned on.
+    ///
+    /// # Errors
+    /// The task's construction.
+    fn problem(&self) -> Result<Problem, BenchError>;
+
+    /// Scores `learner`'s greedy policy (read from `path`) on the task's test and tuning cases (`cl-suite eval`).
+    ///
+    /// # Errors
+    /// [`BenchError::Format`] naming `path` if it was learned on another problem; the evaluations' errors.
+    fn eval(&self, learner: Learner, path: &Path) -> Result<EvalReport, BenchError>;
 }
 
 /// Whether tabular Q's complete table fits on `task`, and why not when it does not.
@@ -233,23 +254,27 @@ fn q_table_fits<T: LearningTask>(task: &T) -> Result<(), String> {
 /// A task's learners (grid agents) and the methods absent from it.
 type Learners<T> = (Vec<Box<dyn GridAgent<T>>>, Vec<Absent>);
 
+/// A task's learners by name, with their settings, and the methods absent from it.
+pub(crate) type Settings = (Vec<(&'static str, Setting)>, Vec<Absent>);
+
 /// The learners on `task` under `presets` and the ones absent, with why: `cl-recommended` (the arm's learner,
-/// untuned), `cl-tuned`, `q-tuned` if the complete table fits, `sarsa-tuned`.
+/// untuned), `cl-tuned`, `q-tuned` if the complete table fits, `sarsa-tuned`. The suite's rows and `cl-suite train`'s
+/// named learners are these.
 ///
 /// # Errors
 /// [`BenchError::Config`] if the presets carry tabular Q's settings where its table does not fit, or none where
 /// it does.
-fn learners<T>(task: &T, presets: &Presets) -> Result<Learners<T>, BenchError>
-where
-    T: ResumableTask<EvalError = BenchError> + 'static,
-{
-    let mut agents: Vec<Box<dyn GridAgent<T>>> = vec![
-        Setting::Cl(ClSetting::RECOMMENDED).agent("cl-recommended"),
-        Setting::Cl(presets.cl).agent("cl-tuned"),
+pub(crate) fn settings_of<T: LearningTask>(
+    task: &T,
+    presets: &Presets,
+) -> Result<Settings, BenchError> {
+    let mut settings = vec![
+        ("cl-recommended", Setting::Cl(ClSetting::RECOMMENDED)),
+        ("cl-tuned", Setting::Cl(presets.cl)),
     ];
     let mut absent = Vec::new();
     match (q_table_fits(task), presets.q) {
-        (Ok(()), Some(q)) => agents.push(Setting::Q(q).agent("q-tuned")),
+        (Ok(()), Some(q)) => settings.push(("q-tuned", Setting::Q(q))),
         (Err(reason), None) => absent.push(Absent {
             name: "q-tuned".into(),
             reason,
@@ -265,7 +290,23 @@ where
             ));
         }
     }
-    agents.push(Setting::Sarsa(presets.sarsa).agent("sarsa-tuned"));
+    settings.push(("sarsa-tuned", Setting::Sarsa(presets.sarsa)));
+    Ok((settings, absent))
+}
+
+/// The learners of [`settings_of`] as grid agents.
+///
+/// # Errors
+/// As [`settings_of`].
+fn learners<T>(task: &T, presets: &Presets) -> Result<Learners<T>, BenchError>
+where
+    T: ResumableTask<EvalError = BenchError> + 'static,
+{
+    let (settings, absent) = settings_of(task, presets)?;
+    let agents = settings
+        .into_iter()
+        .map(|(name, setting)| setting.agent(name))
+        .collect();
     Ok((agents, absent))
 }
 
@@ -306,7 +347,8 @@ where
         external::rows_in(dir, &expected)
     }
 
-    fn fixed_row(&self, task: &T, fixed: &Fixed<T>) -> Result<FixedRow, BenchError> {
+    /// `fixed`'s scores on the task's test and tuning cases.
+    pub(crate) fn fixed_row(&self, task: &T, fixed: &Fixed<T>) -> Result<FixedRow, BenchError> {
         let scores = |set: SetName| -> Result<Vec<f64>, BenchError> {
             (0..task.cases(set))
                 .map(|i| (fixed.score)(task, Case::Held(set, i)))
@@ -325,7 +367,7 @@ where
 
 impl<T> SuiteTask for Entry<T>
 where
-    T: ResumableTask<EvalError = BenchError> + 'static,
+    T: ProtocolTask<EvalError = BenchError, Evaluation: Sync> + 'static,
 {
     fn name(&self) -> &'static str {
         self.name
@@ -426,6 +468,18 @@ where
             })
             .collect();
         TuningResult::new(self.name, iterations, report.grid.at.clone(), rows)
+    }
+
+    fn train(&self, request: &TrainRequest) -> Result<TrainReport, BenchError> {
+        crate::train::train(self, request)
+    }
+
+    fn problem(&self) -> Result<Problem, BenchError> {
+        crate::train::problem(self)
+    }
+
+    fn eval(&self, learner: Learner, path: &Path) -> Result<EvalReport, BenchError> {
+        crate::train::eval(self, learner, path)
     }
 }
 

@@ -16,6 +16,8 @@
 
 pub mod agents;
 pub mod arm;
+#[cfg(feature = "report")]
+pub mod comparison;
 pub mod entry;
 pub mod external;
 pub mod learners;
@@ -24,6 +26,7 @@ pub mod markdown;
 pub mod output;
 pub mod registry;
 pub mod report;
+pub mod train;
 pub mod tune;
 
 pub use entry::{Plan, SuiteTask, TaskResult};

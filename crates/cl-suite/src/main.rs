@@ -18,6 +18,8 @@
 //!   way; its golden copy is `docs/results/suite/tuning/tuning.json` (full budgets only).
 //! - `--task NAME` (repeatable) runs and reports only those tasks (not with `--check` or `--bless`).
 
+mod cli;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -86,6 +88,15 @@ fn parse(args: &[String]) -> Result<Args, String> {
         return Err("the tuning pass's golden copy is the full one's: drop --quick".into());
     }
     Ok(a)
+}
+
+/// The registry's tasks' names.
+fn tasks_list() -> String {
+    registry()
+        .iter()
+        .map(|t| t.name())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The registry's tasks, or those of `names` (all known).
@@ -190,8 +201,30 @@ fn run(a: Args) -> Result<(), BenchError> {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(sub) = args
+        .first()
+        .filter(|a| cli::SUBCOMMANDS.contains(&a.as_str()))
+    {
+        if args[1..].iter().any(|a| a == "-h" || a == "--help") {
+            println!("{}\n\n{}", cli::USAGE, cli::HELP);
+            return ExitCode::SUCCESS;
+        }
+        return match cli::run(sub, &args[1..]) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(cli::Failure::Usage(message)) => {
+                eprintln!("{message}");
+                ExitCode::from(2)
+            }
+            Err(cli::Failure::Run(e)) => report(&e),
+        };
+    }
     if args.iter().any(|a| a == "-h" || a == "--help") {
-        println!("{USAGE}\n\n{HELP}");
+        println!(
+            "{USAGE}\n{}\n\n{HELP}\n\n{}\n\ntasks: {}",
+            cli::USAGE,
+            cli::HELP,
+            tasks_list()
+        );
         return ExitCode::SUCCESS;
     }
     let args = match parse(&args) {
@@ -203,15 +236,18 @@ fn main() -> ExitCode {
     };
     match run(args) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            let mut message = e.to_string();
-            let mut source = std::error::Error::source(&e);
-            while let Some(s) = source {
-                message.push_str(&format!(": {s}"));
-                source = s.source();
-            }
-            eprintln!("error: {message}");
-            ExitCode::FAILURE
-        }
+        Err(e) => report(&e),
     }
+}
+
+/// Prints `e` with its sources on the standard error; the failure's exit code.
+fn report(e: &BenchError) -> ExitCode {
+    let mut message = e.to_string();
+    let mut source = std::error::Error::source(e);
+    while let Some(s) = source {
+        message.push_str(&format!(": {s}"));
+        source = s.source();
+    }
+    eprintln!("error: {message}");
+    ExitCode::FAILURE
 }

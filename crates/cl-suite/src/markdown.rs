@@ -92,7 +92,8 @@ fn fixed_line(s: &mut String, task: &TaskResult, role: &str, f: &FixedRow) {
     );
 }
 
-fn task_section(s: &mut String, t: &TaskResult) {
+/// The section of task `t`: its table of methods, the absent methods and the fixed controllers.
+pub(crate) fn task_section(s: &mut String, t: &TaskResult) {
     let _ = writeln!(s, "## {}\n", t.name);
     let _ = writeln!(
         s,
@@ -134,7 +135,7 @@ fn task_section(s: &mut String, t: &TaskResult) {
 }
 
 /// A cost with four significant digits (a fixed point from 0.1 up, otherwise an exponent).
-pub(crate) fn cost(x: f64) -> String {
+pub fn cost(x: f64) -> String {
     if x.abs() >= 0.1 || x == 0.0 {
         format!("{x:.4}")
     } else {

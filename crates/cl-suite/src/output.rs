@@ -118,15 +118,22 @@ pub fn check_file(produced: &Path, golden: &Path) -> Result<(), BenchError> {
         serde_json::from_str(&bench_base::read_text(p)?)
             .map_err(|e| BenchError::format(p, "not JSON", e))
     };
-    let (a, b) = (read(produced)?, read(&golden)?);
+    check_value(&read(produced)?, &read(&golden)?, &golden)
+}
+
+/// Compares the JSON value `produced` with `golden` (read from `path`) as [`check`] does.
+///
+/// # Errors
+/// As [`check`], naming `path`.
+pub fn check_value(produced: &Value, golden: &Value, path: &Path) -> Result<(), BenchError> {
     let mut differences = Vec::new();
-    compare("", &a, &b, &mut differences);
+    compare("", produced, golden, &mut differences);
     if differences.is_empty() {
         return Ok(());
     }
     let shown: Vec<String> = differences.iter().take(12).cloned().collect();
     Err(BenchError::invalid(
-        &golden,
+        path,
         format!(
             "{} difference(s) from the golden copy: {}; if the change is intended, run `cargo xtask suite --quick --bless` (or without --quick for the full one, with --tune for the tuning pass)",
             differences.len(),
