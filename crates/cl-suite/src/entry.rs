@@ -101,7 +101,7 @@ impl Plan {
 }
 
 /// A fixed controller's scores on a task.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FixedRow {
     /// Its name.

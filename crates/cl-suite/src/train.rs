@@ -117,7 +117,7 @@ pub struct TrainReport {
     pub learner: serde_json::Value,
     /// Runs, periods, evaluations and the master seed.
     pub protocol: serde_json::Value,
-    /// The task's simple baseline on the same cases (normalised 0).
+    /// The task's simple baseline on the same cases (normalised 0); empty when runs stopped.
     pub simple: FixedRow,
     /// The task's model-based reference (normalised 1).
     pub reference: FixedRow,
@@ -125,7 +125,8 @@ pub struct TrainReport {
     pub runs: Vec<TrainRun>,
     /// The runs that failed.
     pub failed: Vec<FailedRun>,
-    /// The runs stopped by `stop_after`, their checkpoints saved (none in a written `train.json`).
+    /// The runs stopped by `stop_after`, their checkpoints saved: then nothing else is reported, and `train.json`
+    /// is not written.
     pub stopped: Vec<usize>,
 }
 
@@ -210,11 +211,16 @@ where
         "evaluations": request.evaluations,
         "seed": protocol.seed,
     });
+    let fixed = || -> Result<(FixedRow, FixedRow), BenchError> {
+        Ok((
+            entry.fixed_row(&task, &entry.simple)?,
+            entry.fixed_row(&task, &entry.reference)?,
+        ))
+    };
     let context = Context {
         task: &task,
         name: entry.name,
-        simple: entry.fixed_row(&task, &entry.simple)?,
-        reference: entry.fixed_row(&task, &entry.reference)?,
+        fixed: &fixed,
         request,
         protocol: &protocol,
         learner: &learner,
@@ -271,8 +277,8 @@ where
 struct Context<'a, T> {
     task: &'a T,
     name: &'static str,
-    simple: FixedRow,
-    reference: FixedRow,
+    /// The simple baseline's and the reference's rows, computed once the runs are done.
+    fixed: &'a dyn Fn() -> Result<(FixedRow, FixedRow), BenchError>,
     request: &'a TrainRequest,
     protocol: &'a bench_base::ProtocolConfig,
     learner: &'a serde_json::Value,
@@ -319,7 +325,22 @@ where
         };
         let observer = Shown(RunFiles::new(Some(dir.runs().to_path_buf())));
         let outcome = run_protocol(self.task, &r.name, spec, self.protocol, options, &observer);
-        let (simple, reference) = (&self.simple, &self.reference);
+        if !outcome.stopped.is_empty() {
+            return Ok(TrainReport {
+                format: TRAIN_FORMAT.into(),
+                version: TRAIN_VERSION,
+                task: self.name.into(),
+                name: r.name.clone(),
+                learner: self.learner.clone(),
+                protocol: self.protocol_json.clone(),
+                simple: FixedRow::default(),
+                reference: FixedRow::default(),
+                runs: Vec::new(),
+                failed: outcome.failed,
+                stopped: outcome.stopped,
+            });
+        }
+        let (simple, reference) = &(self.fixed)()?;
         let runs = outcome
             .runs
             .iter()
@@ -352,11 +373,9 @@ where
             reference: reference.clone(),
             runs,
             failed: outcome.failed,
-            stopped: outcome.stopped,
+            stopped: Vec::new(),
         };
-        if report.stopped.is_empty() {
-            write_json(&r.out.join("train.json"), &report)?;
-        }
+        write_json(&r.out.join("train.json"), &report)?;
         Ok(report)
     }
 }
