@@ -68,7 +68,7 @@ impl Command {
         (
             Command::Suite,
             "suite",
-            "run the benchmark suite on every registered task and report it across tasks (options: --quick --tune --task NAME --shard I/N --out DIR --merge DIR --check --bless)",
+            "run the benchmark suite on every registered task and report it across tasks (options: --quick --tune --task NAME --shard I/N --out DIR --merge DIR --check --bless); `suite train|eval|compare --task T` on one task",
         ),
     ];
 

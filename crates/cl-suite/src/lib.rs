@@ -11,6 +11,9 @@
 //! The crate is not published: its tasks (`task-swingup`, `task-pendulum`) are not. `cargo xtask suite` runs its
 //! binary; `docs/suite.md` of the repository says what the suite is and what its figures show.
 //!
+//! On one task, [`train`] trains one learner through the harness's protocol and scores a saved rule file, and
+//! [`comparison`] runs the task's part of the suite into its own directory (`cl-suite train`, `eval`, `compare`).
+//!
 //! Adding a task is one [`entry::Entry`] in [`registry::registry`]: see that module. The deep-RL rows (DQN and PPO
 //! trained from the Python package) are committed results that [`external`] reads into the full suite's tasks.
 
