@@ -251,14 +251,11 @@ fn print_train(request: &TrainRequest, report: &TrainReport) {
         return;
     }
     println!(
-        "{} on {}: {} ({}) test cost {}, {} ({}) {}",
-        report.simple.name,
+        "{}: {} (the simple baseline, normalised 0) test cost {}, {} (the model-based reference, normalised 1) {}",
         report.task,
-        "simple baseline",
-        "normalised 0",
+        report.simple.name,
         cl_suite::markdown::cost(report.simple.mean_test),
         report.reference.name,
-        "normalised 1",
         cl_suite::markdown::cost(report.reference.mean_test),
     );
     for r in &report.runs {

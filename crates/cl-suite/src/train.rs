@@ -14,7 +14,7 @@
 //! reference, as the suite's report normalises).
 //!
 //! The learner is one of the task's named learners ([`LearnerChoice::Named`]: the names of the suite's rows on that
-//! task, [`crate::entry::settings_of`]) or a CL configuration of one's own ([`LearnerChoice::Config`]).
+//! task, `entry::settings_of`) or a CL configuration of one's own ([`LearnerChoice::Config`]).
 
 use std::path::{Path, PathBuf};
 
@@ -197,7 +197,7 @@ where
         LearnerChoice::Named(name) => Chosen::Setting(named(entry, &task, name)?),
         LearnerChoice::Config(config) => {
             config.check()?;
-            Chosen::Config((**config).clone())
+            Chosen::Config(config.clone())
         }
     };
     let learner = match &chosen {
@@ -228,7 +228,7 @@ where
     };
     match chosen {
         Chosen::Setting(Setting::Cl(c)) => context.run(&c.config()),
-        Chosen::Config(c) => context.run(&c),
+        Chosen::Config(c) => context.run(c.as_ref()),
         Chosen::Setting(Setting::Q(q)) => context
             .run(&AgentFactory::new(q, move |t: &T, s: RunSeeds| {
                 Ok(Values(TableQ::new(t.problem(), &q, s.learner_seed)?))
@@ -243,7 +243,7 @@ where
 /// A learner resolved: a named setting, or a checked CL configuration.
 enum Chosen {
     Setting(Setting),
-    Config(LearnerConfig),
+    Config(Box<LearnerConfig>),
 }
 
 /// The setting of the task's learner `name`.
