@@ -243,14 +243,14 @@ fn train(args: &[String]) -> Result<(), Failure> {
 /// The summary of a training on the standard output.
 fn print_train(request: &TrainRequest, report: &TrainReport) {
     if !report.stopped.is_empty() {
-        println!(
+        out!(
             "{} run(s) stopped at --stop-after with their checkpoints saved in {}; continue with the same command and --resume",
             report.stopped.len(),
             request.out.join("runs").display()
         );
         return;
     }
-    println!(
+    out!(
         "{}: {} (the simple baseline, normalised 0) test cost {}, {} (the model-based reference, normalised 1) {}",
         report.task,
         report.simple.name,
@@ -259,7 +259,7 @@ fn print_train(request: &TrainRequest, report: &TrainReport) {
         cl_suite::markdown::cost(report.reference.mean_test),
     );
     for r in &report.runs {
-        println!(
+        out!(
             "{}-{}: test cost {} (normalised {:.3}), tuning cost {}{}",
             report.name,
             r.run,
@@ -272,7 +272,7 @@ fn print_train(request: &TrainRequest, report: &TrainReport) {
             ))
         );
     }
-    println!("wrote {}", request.out.join("train.json").display());
+    out!("wrote {}", request.out.join("train.json").display());
 }
 
 fn eval(args: &[String]) -> Result<(), Failure> {
@@ -315,7 +315,7 @@ fn eval(args: &[String]) -> Result<(), Failure> {
         )));
     }
     let report = task.eval(learner, &rules)?;
-    println!(
+    out!(
         "{} on {}: {} rules, test cost {} (normalised {:.3}: {} {} = 0, {} {} = 1), tuning cost {}",
         rules.display(),
         report.task,
@@ -330,7 +330,7 @@ fn eval(args: &[String]) -> Result<(), Failure> {
     );
     if let Some(path) = json {
         bench_base::write_json(&path, &report)?;
-        println!("wrote {}", path.display());
+        out!("wrote {}", path.display());
     }
     Ok(())
 }
@@ -380,7 +380,7 @@ fn compare(args: &[String]) -> Result<(), Failure> {
         match comparison::run(task.as_ref(), &plan, shard, &out)? {
             Some(report) => report,
             None => {
-                println!(
+                out!(
                     "shard {}/{} of {}'s grid in {}: merge the shards with `--merge DIR` for each",
                     shard.index,
                     shard.count,
@@ -394,14 +394,14 @@ fn compare(args: &[String]) -> Result<(), Failure> {
         comparison::merge(task.as_ref(), &plan, &merge)?
     };
     for f in comparison::write(&out, &report)? {
-        println!("wrote {}", f.display());
+        out!("wrote {}", f.display());
     }
     if check {
         let golden = PathBuf::from("docs/results/suite")
             .join(kind)
             .join("suite.json");
         comparison::check(&report, &golden)?;
-        println!(
+        out!(
             "{}'s {kind} comparison matches its section of {}",
             task.name(),
             golden.display()

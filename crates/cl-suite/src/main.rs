@@ -18,6 +18,14 @@
 //!   way; its golden copy is `docs/results/suite/tuning/tuning.json` (full budgets only).
 //! - `--task NAME` (repeatable) runs and reports only those tasks (not with `--check` or `--bless`).
 
+/// Prints a line on the standard output, ignoring a closed pipe (`cl-suite --help | head`) instead of panicking.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
 mod cli;
 
 use std::path::PathBuf;
@@ -166,9 +174,9 @@ fn run(a: Args) -> Result<(), BenchError> {
         } else {
             output::run_shard(&tasks, &plan, shard_all, &out)?
         };
-        println!("{} cells in {}", files.len(), out.display());
+        out!("{} cells in {}", files.len(), out.display());
         if shard.is_some_and(|s| s != Shard::ALL) {
-            println!("a shard writes no report: merge the shards with `--merge DIR` for each");
+            out!("a shard writes no report: merge the shards with `--merge DIR` for each");
             return Ok(());
         }
     }
@@ -185,16 +193,16 @@ fn run(a: Args) -> Result<(), BenchError> {
         (output::write(&out, &report)?, "suite.json")
     };
     for f in &files {
-        println!("wrote {}", f.display());
+        out!("wrote {}", f.display());
     }
     let golden = PathBuf::from("docs/results/suite").join(kind);
     if a.check {
         output::check_file(&out.join(json), &golden.join(json))?;
-        println!("the {kind} suite matches {}", golden.display());
+        out!("the {kind} suite matches {}", golden.display());
     }
     if a.bless {
         output::bless(&files, &golden)?;
-        println!("blessed {}", golden.display());
+        out!("blessed {}", golden.display());
     }
     Ok(())
 }
@@ -206,7 +214,7 @@ fn main() -> ExitCode {
         .filter(|a| cli::SUBCOMMANDS.contains(&a.as_str()))
     {
         if args[1..].iter().any(|a| a == "-h" || a == "--help") {
-            println!("{}\n\n{}", cli::USAGE, cli::HELP);
+            out!("{}\n\n{}", cli::USAGE, cli::HELP);
             return ExitCode::SUCCESS;
         }
         return match cli::run(sub, &args[1..]) {
@@ -219,7 +227,7 @@ fn main() -> ExitCode {
         };
     }
     if args.iter().any(|a| a == "-h" || a == "--help") {
-        println!(
+        out!(
             "{USAGE}\n{}\n\n{HELP}\n\n{}\n\ntasks: {}",
             cli::USAGE,
             cli::HELP,
