@@ -244,9 +244,10 @@ fn train(args: &[String]) -> Result<(), Failure> {
 fn print_train(request: &TrainRequest, report: &TrainReport) {
     if !report.stopped.is_empty() {
         out!(
-            "{} run(s) stopped at --stop-after with their checkpoints saved in {}; continue with the same command and --resume",
+            "{} run(s) stopped at --stop-after with their checkpoints saved in {}; continue with: {}",
             report.stopped.len(),
-            request.out.join("runs").display()
+            request.out.join("runs").display(),
+            resume_command()
         );
         return;
     }
@@ -273,6 +274,23 @@ fn print_train(request: &TrainRequest, report: &TrainReport) {
         );
     }
     out!("wrote {}", request.out.join("train.json").display());
+}
+
+/// This invocation's command line with `--resume` added and any `--stop-after` removed: how to continue it.
+fn resume_command() -> String {
+    let mut out = vec!["cl-suite".to_string()];
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        if a == "--stop-after" {
+            args.next();
+        } else {
+            out.push(a);
+        }
+    }
+    if !out.iter().any(|a| a == "--resume") {
+        out.push("--resume".into());
+    }
+    out.join(" ")
 }
 
 fn eval(args: &[String]) -> Result<(), Failure> {

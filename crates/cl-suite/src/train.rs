@@ -27,7 +27,7 @@ use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
 use cl_experiment::protocol::{
     AgentFactory, AgentSpec, CheckpointInterval, Events, RunOptions, RunStore, Saved, run_protocol,
 };
-use cl_experiment::report::{Checkpoint, FailedRun};
+use cl_experiment::report::{Checkpoint, FailedRun, RunSummary};
 use cl_experiment::run_files::RunFiles;
 use learning_task::{Case, Policy, SetName, TaskAgent};
 use rand::SeedableRng;
@@ -325,58 +325,50 @@ where
         };
         let observer = Shown(RunFiles::new(Some(dir.runs().to_path_buf())));
         let outcome = run_protocol(self.task, &r.name, spec, self.protocol, options, &observer);
-        if !outcome.stopped.is_empty() {
-            return Ok(TrainReport {
-                format: TRAIN_FORMAT.into(),
-                version: TRAIN_VERSION,
-                task: self.name.into(),
-                name: r.name.clone(),
-                learner: self.learner.clone(),
-                protocol: self.protocol_json.clone(),
-                simple: FixedRow::default(),
-                reference: FixedRow::default(),
-                runs: Vec::new(),
-                failed: outcome.failed,
-                stopped: outcome.stopped,
-            });
-        }
-        let (simple, reference) = &(self.fixed)()?;
-        let runs = outcome
-            .runs
-            .iter()
-            .map(|result| {
-                let s = &result.summary;
-                let test = s.scores.test().to_vec();
-                let mean_test = mean(&test);
-                TrainRun {
-                    run: s.run,
-                    normalised: normalised(simple, reference, mean_test),
-                    mean_test,
-                    test,
-                    mean_tuning: mean(&s.scores.tuning),
-                    tuning: s.scores.tuning.clone(),
-                    checkpoints: s.checkpoints.clone(),
-                    rules: spec.keeps_file().then(|| {
-                        Path::new("runs").join(format!("{}-{}.rules.json", r.name, s.run))
-                    }),
-                }
-            })
-            .collect();
-        let report = TrainReport {
+        let mut report = TrainReport {
             format: TRAIN_FORMAT.into(),
             version: TRAIN_VERSION,
             task: self.name.into(),
             name: r.name.clone(),
             learner: self.learner.clone(),
             protocol: self.protocol_json.clone(),
-            simple: simple.clone(),
-            reference: reference.clone(),
-            runs,
+            simple: FixedRow::default(),
+            reference: FixedRow::default(),
+            runs: Vec::new(),
             failed: outcome.failed,
-            stopped: Vec::new(),
+            stopped: outcome.stopped,
         };
+        if !report.stopped.is_empty() {
+            return Ok(report);
+        }
+        (report.simple, report.reference) = (self.fixed)()?;
+        let rules = |k: usize| {
+            spec.keeps_file()
+                .then(|| Path::new("runs").join(format!("{}-{k}.rules.json", r.name)))
+        };
+        report.runs = outcome
+            .runs
+            .iter()
+            .map(|result| train_run(&result.summary, &report, rules(result.summary.run)))
+            .collect();
         write_json(&r.out.join("train.json"), &report)?;
         Ok(report)
+    }
+}
+
+/// A finished run's scores, normalised by `report`'s baseline and reference; `rules` its rule file.
+fn train_run<C>(s: &RunSummary<C>, report: &TrainReport, rules: Option<PathBuf>) -> TrainRun {
+    let test = s.scores.test().to_vec();
+    let mean_test = mean(&test);
+    TrainRun {
+        run: s.run,
+        normalised: normalised(&report.simple, &report.reference, mean_test),
+        mean_test,
+        test,
+        mean_tuning: mean(&s.scores.tuning),
+        tuning: s.scores.tuning.clone(),
+        checkpoints: s.checkpoints.clone(),
+        rules,
     }
 }
 

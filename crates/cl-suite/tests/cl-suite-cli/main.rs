@@ -138,7 +138,7 @@ fn run_zero_of_a_master_seed_is_the_quick_suites_cell_of_that_seed() {
 #[test]
 fn a_stopped_training_resumes_into_the_uninterrupted_ones_files() {
     for (task, learner) in [
-        ("arm-load", "cl-tuned"),
+        ("two-link", "cl-tuned"),
         ("cartpole-swingup", "sarsa-tuned"),
     ] {
         let (task, learner): (&'static str, &'static str) = (task, learner);
@@ -164,7 +164,15 @@ fn a_stopped_training_resumes_into_the_uninterrupted_ones_files() {
         let (w, sl): (&'static str, &'static str) = (leak(w), leak(sl));
         ok(&args(w, &[]));
         let said = ok(&args(sl, &["--stop-after", "1000"]));
-        assert!(said.contains("--resume"), "{said}");
+        assert!(
+            said.contains("continue with: cl-suite train --task"),
+            "{said}"
+        );
+        let hint = said.split("continue with: ").nth(1).unwrap_or_default();
+        assert!(
+            hint.trim_end().ends_with("--resume") && !hint.contains("--stop-after"),
+            "{said}"
+        );
         assert!(!sliced.join("train.json").exists());
         assert!(
             sliced
