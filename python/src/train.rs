@@ -30,6 +30,7 @@ pub struct ArmTraining {
     integral: f64,
     values: Vec<f64>,
     done: u64,
+    last_reference_velocity: Option<f64>,
 }
 
 /// What one call of `Learner.train` did: iterations of this call, iterations of the episode so far, the mean
@@ -64,6 +65,7 @@ fn fresh(task: Task, config: &LearnerConfig, reference_seed: u64) -> PyResult<Ar
     let run = TrainingRun::new(&task, config, seeds).map_err(errors::bench)?;
     let (stream, arm, integral) = (run.stream().clone(), run.state(), run.integral());
     let values = run.values().to_vec();
+    let last_reference_velocity = run.last_reference_velocity();
     drop(run);
     Ok(ArmTraining {
         task,
@@ -73,6 +75,7 @@ fn fresh(task: Task, config: &LearnerConfig, reference_seed: u64) -> PyResult<Ar
         integral,
         values,
         done: 0,
+        last_reference_velocity,
     })
 }
 
@@ -113,6 +116,7 @@ pub fn train(
         integral: state.integral,
         values: state.values,
         done: state.done,
+        last_reference_velocity: state.last_reference_velocity,
     };
     let task = state.task;
     let (result, restore) = {
@@ -125,11 +129,12 @@ pub fn train(
             run.values().to_vec(),
             run.done(),
             run.rng().clone(),
+            run.last_reference_velocity(),
         );
         *learner = run.into_learner();
         (result, restore)
     };
-    let (stream, arm, integral, values, done, generator) = restore;
+    let (stream, arm, integral, values, done, generator, last_reference_velocity) = restore;
     *rng = generator;
     *episode = Some(ArmTraining {
         task,
@@ -139,6 +144,7 @@ pub fn train(
         integral,
         values,
         done,
+        last_reference_velocity,
     });
     let (count, reward_sum) = result?;
     let mean = if count == 0 {

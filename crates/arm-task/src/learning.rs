@@ -60,6 +60,11 @@ impl ArmEpisode {
         self.tracker.integral()
     }
 
+    /// The reference's velocity at the last sample, rad/s (`None` before the first).
+    pub fn last_reference_velocity(&self) -> Option<f64> {
+        self.tracker.last_reference_velocity()
+    }
+
     /// The saved form.
     pub fn save(&self) -> ArmEpisodeState {
         ArmEpisodeState {

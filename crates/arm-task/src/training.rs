@@ -44,6 +44,9 @@ pub struct Restore {
     pub values: Vec<f64>,
     /// Iterations done.
     pub done: u64,
+    /// The reference's velocity at the last sample, rad/s ([`TrainingRun::last_reference_velocity`]), from which the
+    /// next sample's reference acceleration is differenced.
+    pub last_reference_velocity: Option<f64>,
 }
 
 impl<'t> TrainingRun<'t> {
@@ -74,9 +77,7 @@ impl<'t> TrainingRun<'t> {
             stream: saved.stream,
             values: saved.values,
             periods: saved.done,
-            // Not among the parts a `Restore` keeps: the first sample's reference acceleration after it is 0, which
-            // only a detector or a feedforward of the reference's acceleration sees.
-            last_reference_velocity: None,
+            last_reference_velocity: saved.last_reference_velocity,
         });
         let agent = ClAgent::new(saved.learner, saved.rng);
         let run = Run::resume(task, episode, agent, saved.done)?;
@@ -149,6 +150,11 @@ impl<'t> TrainingRun<'t> {
     /// The detector values of the current situation.
     pub fn values(&self) -> &[f64] {
         &self.run.episode().values
+    }
+
+    /// The reference's velocity at the last sample, rad/s (`None` before the first).
+    pub fn last_reference_velocity(&self) -> Option<f64> {
+        self.run.episode().last_reference_velocity()
     }
 
     /// The learner, ending the run.

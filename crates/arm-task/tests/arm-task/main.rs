@@ -2,3 +2,4 @@
 //! subject.
 
 mod greedy_memo;
+mod resume;
