@@ -61,7 +61,11 @@ mod tests {
 
     #[test]
     fn atomic_write_replaces_and_leaves_no_temporary() {
-        let dir = std::env::temp_dir().join(format!("cl-bench-io-{}", std::process::id()));
+        let dir_guard = tempfile::Builder::new()
+            .prefix("cl-bench-io-")
+            .tempdir()
+            .unwrap();
+        let dir = dir_guard.path().join("scratch");
         let path = dir.join("sub").join("a.txt");
         write_atomic(&path, b"one").unwrap();
         write_atomic(&path, b"two").unwrap();
@@ -71,6 +75,5 @@ mod tests {
             .map(|e| e.unwrap().file_name())
             .collect();
         assert_eq!(names.len(), 1, "{names:?}");
-        fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -353,8 +353,11 @@ mod tests {
     #[test]
     fn the_lock_holder_is_named_even_while_it_writes_its_id() {
         use std::io::Write;
-        let dir = std::env::temp_dir().join(format!("cl-outdir-holder-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir_guard = tempfile::Builder::new()
+            .prefix("cl-outdir-holder-")
+            .tempdir()
+            .unwrap();
+        let dir = dir_guard.path().join("scratch");
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join(super::LOCK_FILE);
         let mut held = std::fs::OpenOptions::new()
@@ -374,20 +377,23 @@ mod tests {
         let _held = writer.join().unwrap();
         let text = err.to_string();
         assert!(text.contains("pid 4242"), "{text}");
-        let _ = std::fs::remove_dir_all(&dir);
     }
 
     use super::*;
 
-    fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("outdir-{name}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
-        dir
+    /// A fresh scratch path, not yet created, inside a directory removed with the guard returned with it.
+    fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+        let guard = tempfile::Builder::new()
+            .prefix(&format!("outdir-{name}-"))
+            .tempdir()
+            .unwrap();
+        let dir = guard.path().join(name);
+        (guard, dir)
     }
 
     #[test]
     fn a_directory_of_another_command_is_refused_naming_it() {
-        let dir = scratch("owner");
+        let (_dir_guard, dir) = scratch("owner");
         let train = Invocation::new(
             "train",
             vec!["t".into()],
@@ -424,7 +430,6 @@ mod tests {
         );
         let merge = Invocation::new("merge", Vec::new(), 0, serde_json::json!({}));
         assert!(OutputDir::open(&dir, OpenMode::default(), &merge).is_err());
-        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -279,7 +279,11 @@ mod tests {
     #[test]
     fn extreme_interval_bounds_are_refused_naming_the_point() {
         let committed = include_str!("../../../docs/results/pareto/pareto.json");
-        let dir = std::env::temp_dir().join(format!("pareto-bounds-{}", std::process::id()));
+        let dir_guard = tempfile::Builder::new()
+            .prefix("pareto-bounds-")
+            .tempdir()
+            .unwrap();
+        let dir = dir_guard.path().join("scratch");
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("pareto.json");
         std::fs::write(&path, committed).unwrap();
@@ -298,6 +302,5 @@ mod tests {
         std::fs::write(&path, v.to_string()).unwrap();
         let e = read_data(&path).unwrap_err().to_string();
         assert!(e.contains("tuning.mean.interval"), "{e}");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

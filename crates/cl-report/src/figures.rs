@@ -557,8 +557,11 @@ mod tests {
     /// the directory, and the error names the figure.
     #[test]
     fn a_failed_png_leaves_no_temporary() {
-        let dir = std::env::temp_dir().join(format!("cl-report-png-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir_guard = tempfile::Builder::new()
+            .prefix("cl-report-png-")
+            .tempdir()
+            .unwrap();
+        let dir = dir_guard.path().join("scratch");
         std::fs::create_dir_all(&dir).unwrap();
         let err = render(
             &dir.join("figure"),
@@ -580,6 +583,5 @@ mod tests {
             .filter(|n| n.contains(".tmp-"))
             .collect();
         assert!(left.is_empty(), "temporaries left: {left:?}");
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

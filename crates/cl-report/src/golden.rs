@@ -181,7 +181,11 @@ mod tests {
         let text = std::fs::read_to_string(format!("{quick}/report.json")).unwrap();
         let report: Report = serde_json::from_str(&text).unwrap();
         assert_eq!(report.version, cl_experiment::report::REPORT_VERSION);
-        let dir = std::env::temp_dir().join(format!("cl-report-golden-{}", std::process::id()));
+        let dir_guard = tempfile::Builder::new()
+            .prefix("cl-report-golden-")
+            .tempdir()
+            .unwrap();
+        let dir = dir_guard.path().join("scratch");
         std::fs::create_dir_all(&dir).unwrap();
         let mut old: Value = serde_json::from_str(&text).unwrap();
         for (version, found) in [(json!(3), "version 3"), (Value::Null, "no version")] {
@@ -197,6 +201,5 @@ mod tests {
         }
         std::fs::write(dir.join("report.json"), &text).unwrap();
         assert_eq!(check(&report, &dir, true).unwrap(), dir.join("report.json"));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

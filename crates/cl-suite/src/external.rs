@@ -265,20 +265,22 @@ mod tests {
                "runs": [run(2028, 1.0), run(2030, 3.0)]})
     }
 
-    fn dir_with(name: &str, files: &[(&str, Value)]) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("cl-suite-external-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+    /// A scratch directory holding `files`, removed with the guard returned with it.
+    fn dir_with(name: &str, files: &[(&str, Value)]) -> (tempfile::TempDir, PathBuf) {
+        let guard = tempfile::Builder::new()
+            .prefix(&format!("cl-suite-external-{name}-"))
+            .tempdir()
+            .unwrap();
+        let dir = guard.path().to_path_buf();
         for (key, value) in files {
             std::fs::write(file_of(&dir, "toy", key), value.to_string()).unwrap();
         }
-        dir
+        (guard, dir)
     }
 
     #[test]
     fn a_valid_file_is_a_row_and_a_missing_one_is_absent_with_the_command() {
-        let dir = dir_with("valid", &[("ppo", file("sb3-ppo"))]);
+        let (_dir_guard, dir) = dir_with("valid", &[("ppo", file("sb3-ppo"))]);
         let (rows, absent) = rows_in(&dir, &expected()).unwrap();
         assert_eq!(rows.len(), 1);
         let r = &rows[0];
@@ -357,7 +359,7 @@ mod tests {
         for (name, break_it, says) in cases {
             let mut v = file("sb3-ppo");
             break_it(&mut v);
-            let dir = dir_with(name, &[("ppo", v)]);
+            let (_dir_guard, dir) = dir_with(name, &[("ppo", v)]);
             let e = rows_in(&dir, &expected()).unwrap_err().to_string();
             assert!(e.contains("toy-ppo.json"), "{name}: {e}");
             assert!(e.contains(says), "{name}: {e}");
@@ -368,14 +370,14 @@ mod tests {
     fn a_score_that_is_not_finite_or_a_file_that_is_not_json_is_refused() {
         let mut v = file("sb3-ppo");
         v["runs"][0]["tuning"][0] = json!(null);
-        let dir = dir_with("null", &[("ppo", v)]);
+        let (_dir_guard, dir) = dir_with("null", &[("ppo", v)]);
         assert!(
             rows_in(&dir, &expected())
                 .unwrap_err()
                 .to_string()
                 .contains("toy-ppo.json")
         );
-        let dir = dir_with("nan", &[]);
+        let (_dir_guard, dir) = dir_with("nan", &[]);
         std::fs::write(file_of(&dir, "toy", "dqn"), "{\"format\": ").unwrap();
         let e = rows_in(&dir, &expected()).unwrap_err().to_string();
         assert!(
@@ -386,7 +388,7 @@ mod tests {
             .to_string()
             .replacen("[1.0,2.0,3.0]", "[1e400,2.0,3.0]", 1);
         assert!(text.contains("1e400"), "{text}");
-        let dir = dir_with("inf", &[]);
+        let (_dir_guard, dir) = dir_with("inf", &[]);
         std::fs::write(file_of(&dir, "toy", "dqn"), text).unwrap();
         let e = rows_in(&dir, &expected()).unwrap_err().to_string();
         assert!(e.contains("toy-dqn.json"), "{e}");

@@ -14,12 +14,15 @@ fn cl_bench(args: &[&str]) -> (bool, String, String) {
     )
 }
 
-fn temp(name: &str, text: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("cl-bench-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
+/// A file `name` holding `text` in a scratch directory removed with the guard returned with it.
+fn temp(name: &str, text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix("cl-bench-cli-")
+        .tempdir()
+        .unwrap();
+    let p = guard.path().join(name);
     std::fs::write(&p, text).unwrap();
-    p
+    (guard, p)
 }
 
 #[test]
@@ -44,7 +47,11 @@ fn a_preset_gives_its_own_task_and_the_command_says_which() {
     let printed = BenchConfig::from_toml(&text).unwrap();
     assert_eq!(printed.task, Preset::SampleEfficient.task());
     assert_eq!(printed.learner, Preset::SampleEfficient.learner());
-    let dir = std::env::temp_dir().join(format!("cl-bench-preset-{}", std::process::id()));
+    let dir_guard = tempfile::Builder::new()
+        .prefix("cl-bench-preset-")
+        .tempdir()
+        .unwrap();
+    let dir = dir_guard.path().join("scratch");
     let out = dir.to_str().unwrap();
     let (ok, _, err) = cl_bench(&[
         "train",
@@ -68,7 +75,7 @@ fn a_preset_gives_its_own_task_and_the_command_says_which() {
         serde_json::from_value(train["config"]["task"].clone()).unwrap();
     assert_eq!(task, Preset::SampleEfficient.task());
     // With a configuration file, its task is kept and the command says it is not the preset's.
-    let config = temp("paper-task.toml", &cl_bench(&["config"]).1);
+    let (_config_guard, config) = temp("paper-task.toml", &cl_bench(&["config"]).1);
     let (ok, _, err) = cl_bench(&[
         "train",
         "--config",
@@ -88,7 +95,6 @@ fn a_preset_gives_its_own_task_and_the_command_says_which() {
         err.contains("task: the configuration's, not the paper's task with the fifth"),
         "{err}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -144,7 +150,7 @@ fn bad_configurations_fail_with_the_field_and_no_panic() {
     ];
     for (name, text, field) in cases {
         assert_ne!(text, good, "case {name} did not edit the configuration");
-        let p = temp(&format!("{name}.toml"), &text);
+        let (_p_guard, p) = temp(&format!("{name}.toml"), &text);
         let (ok, _, err) = cl_bench(&["tune-pid", "--config", p.to_str().unwrap()]);
         assert!(!ok, "case {name} succeeded");
         assert!(err.contains(field), "case {name}: {err}");
@@ -168,7 +174,11 @@ fn tune_pid_prints_the_ultimate_point_and_the_gains() {
 
 #[test]
 fn train_then_eval_round_trips_a_rule_set() {
-    let dir = std::env::temp_dir().join(format!("cl-bench-train-{}", std::process::id()));
+    let dir_guard = tempfile::Builder::new()
+        .prefix("cl-bench-train-")
+        .tempdir()
+        .unwrap();
+    let dir = dir_guard.path().join("scratch");
     let out = dir.to_str().unwrap();
     let (ok, text, err) = cl_bench(&[
         "train",
@@ -188,18 +198,21 @@ fn train_then_eval_round_trips_a_rule_set() {
     let (ok, text, err) = cl_bench(&["eval", rules.to_str().unwrap()]);
     assert!(ok, "{err}");
     assert!(text.contains("MSE"), "{text}");
-    let bad = temp(
+    let (_bad_guard, bad) = temp(
         "bad-rules.json",
         "{\"format\": \"cl-core/rules\", \"version\": 99}",
     );
     let (ok, _, err) = cl_bench(&["eval", bad.to_str().unwrap()]);
     assert!(!ok && !err.contains("panicked"), "{err}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn train_stopped_and_resumed_gives_the_uninterrupted_rule_set() {
-    let base = std::env::temp_dir().join(format!("cl-bench-resume-cli-{}", std::process::id()));
+    let base_guard = tempfile::Builder::new()
+        .prefix("cl-bench-resume-cli-")
+        .tempdir()
+        .unwrap();
+    let base = base_guard.path().join("scratch");
     let out = |name: &str| base.join(name).to_str().unwrap().to_string();
     let train = |dir: &str, extra: &[&str]| {
         let mut args = vec![
@@ -257,14 +270,17 @@ fn train_stopped_and_resumed_gives_the_uninterrupted_rule_set() {
         "{err}"
     );
     assert!(!err.contains("panicked"), "{err}");
-    std::fs::remove_dir_all(&base).unwrap();
 }
 
 /// `compact()` at its capacity: the rule set and `train.json` (timing fields aside) of a run stopped and resumed while
 /// it evicts are those of the uninterrupted run.
 #[test]
 fn a_compact_run_resumed_while_it_evicts_gives_the_uninterrupted_results() {
-    let base = std::env::temp_dir().join(format!("cl-bench-resume-compact-{}", std::process::id()));
+    let base_guard = tempfile::Builder::new()
+        .prefix("cl-bench-resume-compact-")
+        .tempdir()
+        .unwrap();
+    let base = base_guard.path().join("scratch");
     let out = |name: &str| base.join(name).to_str().unwrap().to_string();
     // The capacity (7 457 rules) is reached after about 11 600 iterations of the paper's task.
     let train = |dir: &str, extra: &[&str]| {
@@ -303,15 +319,18 @@ fn a_compact_run_resumed_while_it_evicts_gives_the_uninterrupted_results() {
         cl_experiment::report::without_timing(&v)
     };
     assert_eq!(result("whole"), result("sliced"));
-    std::fs::remove_dir_all(&base).unwrap();
 }
 
 #[test]
 fn bad_rule_sets_fail_clearly() {
-    let base = std::env::temp_dir().join(format!("cl-bench-rules-{}", std::process::id()));
+    let base_guard = tempfile::Builder::new()
+        .prefix("cl-bench-rules-")
+        .tempdir()
+        .unwrap();
+    let base = base_guard.path().join("scratch");
     let out = base.to_str().unwrap();
     let (_, good_cfg, _) = cl_bench(&["config"]);
-    let other = temp(
+    let (_other_guard, other) = temp(
         "other-problem.toml",
         &good_cfg.replacen("features = 22", "features = 10", 1),
     );
@@ -357,7 +376,7 @@ fn bad_rule_sets_fail_clearly() {
     ];
     for (name, body, needle) in cases {
         assert_ne!(body, text, "case {name} did not change the file");
-        let p = temp(&format!("r-{name}.json"), &body);
+        let (_p_guard, p) = temp(&format!("r-{name}.json"), &body);
         let (ok, _, err) = cl_bench(&["eval", p.to_str().unwrap()]);
         assert!(!ok, "case {name} was accepted");
         assert!(
@@ -372,7 +391,6 @@ fn bad_rule_sets_fail_clearly() {
         !ok && err.contains("another problem") && !err.contains("panicked"),
         "{err}"
     );
-    std::fs::remove_dir_all(&base).unwrap();
 }
 
 /// Runs `cl-bench args` with its standard output a pipe whose reader has already gone.
@@ -405,7 +423,11 @@ fn a_closed_standard_output_is_not_a_panic() {
 
 #[test]
 fn compare_refuses_bad_counts_and_a_bad_external_file_before_writing() {
-    let out = std::env::temp_dir().join(format!("cl-bench-cli-compare-{}", std::process::id()));
+    let out_guard = tempfile::Builder::new()
+        .prefix("cl-bench-cli-compare-")
+        .tempdir()
+        .unwrap();
+    let out = out_guard.path().join("scratch");
     let out = out.to_str().unwrap();
     for (args, needle) in [
         (
@@ -430,7 +452,7 @@ fn compare_refuses_bad_counts_and_a_bad_external_file_before_writing() {
         assert!(!ok && err.contains(needle), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{err}");
     }
-    let bad = temp(
+    let (_bad_guard, bad) = temp(
         "external.json",
         "{\"format\": \"cl-control/external-method/1\"}",
     );

@@ -41,12 +41,14 @@ fn cl_bench(args: &[&str]) -> (i32, String, String) {
     finish(cmd)
 }
 
-/// A fresh, empty scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cl-bench-out-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh, empty scratch directory for one test, removed with the guard returned with it.
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("cl-bench-out-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = guard.path().to_path_buf();
+    (guard, dir)
 }
 
 /// A short `train` into `out` with extra arguments.
@@ -84,7 +86,7 @@ type Edit = fn(String) -> String;
 
 #[test]
 fn values_that_would_abort_or_hang_later_are_refused_with_field_value_and_range() {
-    let dir = scratch("bounds");
+    let (_dir_guard, dir) = scratch("bounds");
     let cases: [(&str, Edit, &str, &str); 9] = [
         (
             "iterations",
@@ -167,12 +169,11 @@ fn values_that_would_abort_or_hang_later_are_refused_with_field_value_and_range(
             assert!(!out.exists(), "{name}: {command} touched the output");
         }
     }
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn flags_that_set_loop_bounds_are_refused_naming_the_flag() {
-    let dir = scratch("flags");
+    let (_dir_guard, dir) = scratch("flags");
     let out = dir.join("out");
     let o = out.to_str().unwrap();
     let (code, _, err) = cl_bench(&["train", "--iterations", "18446744073709551615", "--out", o]);
@@ -197,12 +198,11 @@ fn flags_that_set_loop_bounds_are_refused_naming_the_flag() {
     let (code, _, err) = cl_bench(&["train", "--name", &long, "--out", o]);
     assert!(code == 1 && err.contains("--name"), "{err}");
     assert!(!out.exists(), "a refused argument touched the output");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_refused_argument_deletes_nothing() {
-    let dir = scratch("nodelete");
+    let (_dir_guard, dir) = scratch("nodelete");
     let runs = dir.join("runs");
     fs::create_dir_all(&runs).unwrap();
     fs::write(runs.join("invocation.json"), "{}").unwrap();
@@ -221,12 +221,11 @@ fn a_refused_argument_deletes_nothing() {
         "the earlier run file was deleted"
     );
     assert!(runs.join("invocation.json").is_file());
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_run_whose_rule_set_cannot_be_written_fails_and_is_redone_on_resume() {
-    let dir = scratch("failedwrite");
+    let (_dir_guard, dir) = scratch("failedwrite");
     // A directory where the rule set goes makes its rename fail.
     let blocker = dir.join("runs").join("t-0.rules.json");
     fs::create_dir_all(&blocker).unwrap();
@@ -249,12 +248,11 @@ fn a_run_whose_rule_set_cannot_be_written_fails_and_is_redone_on_resume() {
     assert!(err.contains("t run 0: done"), "{err}");
     assert!(dir.join("runs/t-0.rules.json").is_file());
     assert!(!dir.join("runs/t-0.failed.json").exists());
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_write_past_the_file_size_limit_is_a_reported_error_not_a_signal() {
-    let dir = scratch("ulimit");
+    let (_dir_guard, dir) = scratch("ulimit");
     let mut cmd = Command::new("bash");
     cmd.arg("-c").arg(format!(
         "ulimit -f 64 && exec '{}' train --runs 1 --iterations 300 --name t --out '{}'",
@@ -267,12 +265,11 @@ fn a_write_past_the_file_size_limit_is_a_reported_error_not_a_signal() {
         err.contains("File too large") && err.contains("1 run(s) failed"),
         "{err}"
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn only_this_tools_files_are_removed_and_a_foreign_directory_needs_force() {
-    let dir = scratch("foreign");
+    let (_dir_guard, dir) = scratch("foreign");
     fs::write(dir.join("mine.txt"), "keep").unwrap();
     let (code, _, err) = train(&dir, &[]);
     assert_eq!(code, 1);
@@ -294,12 +291,11 @@ fn only_this_tools_files_are_removed_and_a_foreign_directory_needs_force() {
         assert!(runs.join(name).is_file(), "{name} was removed");
     }
     assert!(runs.join("t-0.json").is_file() && runs.join("t-0.rules.json").is_file());
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn resume_without_the_invocation_record_is_refused() {
-    let dir = scratch("noinvocation");
+    let (_dir_guard, dir) = scratch("noinvocation");
     let (code, _, err) = train(&dir, &[]);
     assert_eq!(code, 0, "{err}");
     fs::remove_file(dir.join("runs/invocation.json")).unwrap();
@@ -309,14 +305,14 @@ fn resume_without_the_invocation_record_is_refused() {
         err.contains("invocation.json") && err.contains("--resume"),
         "{err}"
     );
-    let (code, _, err) = train(&scratch("noinvocation-empty"), &["--resume"]);
+    let (_empty_guard, empty) = scratch("noinvocation-empty");
+    let (code, _, err) = train(&empty, &["--resume"]);
     assert!(code == 1 && err.contains("invocation.json"), "{err}");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_second_process_on_the_same_directory_fails_at_once_naming_the_holder() {
-    let dir = scratch("lock");
+    let (_dir_guard, dir) = scratch("lock");
     let mut holder = fs::OpenOptions::new()
         .create(true)
         .truncate(true)
@@ -339,12 +335,11 @@ fn a_second_process_on_the_same_directory_fails_at_once_naming_the_holder() {
     assert_eq!(code, 0, "{err}");
     let pid = fs::read_to_string(dir.join(".cl-bench.lock")).unwrap();
     assert!(pid.trim().parse::<u32>().is_ok(), "{pid}");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn stale_temporaries_are_removed_at_start() {
-    let dir = scratch("stale");
+    let (_dir_guard, dir) = scratch("stale");
     let (code, _, err) = train(&dir, &["--stop-after", "150"]);
     assert_eq!(code, 0, "{err}");
     let stale = [
@@ -360,7 +355,6 @@ fn stale_temporaries_are_removed_at_start() {
     for p in &stale {
         assert!(!p.exists(), "{} was kept", p.display());
     }
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The checkpoint of a stopped `train`, edited as JSON and sealed again with a valid checksum.
@@ -378,7 +372,7 @@ fn reseal(path: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
 
 #[test]
 fn a_hand_edited_checkpoint_is_refused_on_resume_instead_of_hanging() {
-    let dir = scratch("edited");
+    let (_dir_guard, dir) = scratch("edited");
     let (code, _, err) = train(&dir, &["--stop-after", "150"]);
     assert_eq!(code, 0, "{err}");
     let ck = dir.join("runs/t-0.checkpoint.json");
@@ -392,12 +386,11 @@ fn a_hand_edited_checkpoint_is_refused_on_resume_instead_of_hanging() {
         "{err}"
     );
     assert!(err.contains("-1e300") && err.len() < 800, "{err}");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_checkpoint_with_a_flipped_bit_is_refused_naming_the_file() {
-    let dir = scratch("flipped");
+    let (_dir_guard, dir) = scratch("flipped");
     let (code, _, err) = train(&dir, &["--stop-after", "150"]);
     assert_eq!(code, 0, "{err}");
     let ck = dir.join("runs/t-0.checkpoint.json");
@@ -416,12 +409,11 @@ fn a_checkpoint_with_a_flipped_bit_is_refused_naming_the_file() {
         err.contains("t-0.checkpoint.json") && err.contains("checksum mismatch"),
         "{err}"
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_kept_run_without_its_rule_set_is_done_again_on_resume() {
-    let dir = scratch("norules");
+    let (_dir_guard, dir) = scratch("norules");
     let (code, _, err) = train(&dir, &[]);
     assert_eq!(code, 0, "{err}");
     let rules = dir.join("runs/t-0.rules.json");
@@ -434,5 +426,4 @@ fn a_kept_run_without_its_rule_set_is_done_again_on_resume() {
         "{err}"
     );
     assert_eq!(fs::read(&rules).unwrap(), before, "the redone run differs");
-    fs::remove_dir_all(&dir).unwrap();
 }

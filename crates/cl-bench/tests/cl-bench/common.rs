@@ -1,6 +1,5 @@
 //! What the tests that run the `cl-bench` binary share.
 
-use std::fs;
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -22,10 +21,13 @@ pub fn run(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
     (code, err)
 }
 
-/// A fresh, empty scratch path for the test `name` of the subject `subject` (removed first if it exists).
-pub fn scratch(subject: &str, name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("cl-bench-{subject}-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    dir
+/// A fresh scratch path for the test `name` of the subject `subject`, not yet created, inside a temporary directory
+/// that is removed with the guard returned with it (when the test ends, pass or fail).
+pub fn scratch(subject: &str, name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("cl-bench-{subject}-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = guard.path().join(name);
+    (guard, dir)
 }

@@ -6,8 +6,11 @@ use std::time::Instant;
 
 #[test]
 fn an_external_method_named_like_a_harness_method_is_refused_before_training() {
-    let dir = std::env::temp_dir().join(format!("cl-bench-external-cli-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
+    let dir_guard = tempfile::Builder::new()
+        .prefix("cl-bench-external-cli-")
+        .tempdir()
+        .unwrap();
+    let dir = dir_guard.path().join("scratch");
     fs::create_dir_all(&dir).unwrap();
     let file = dir.join("cl.json");
     fs::write(
@@ -35,5 +38,4 @@ fn an_external_method_named_like_a_harness_method_is_refused_before_training() {
     );
     assert!(!out.join("comparison.json").exists());
     eprintln!("refused after {seconds:.1} s");
-    fs::remove_dir_all(&dir).unwrap();
 }

@@ -9,7 +9,7 @@ fn cl_bench(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
     crate::common::run(args, env)
 }
 
-fn scratch(name: &str) -> PathBuf {
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
     crate::common::scratch("owner", name)
 }
 
@@ -30,7 +30,7 @@ fn train(out: &Path, env: &[(&str, &str)]) -> (i32, String) {
 
 #[test]
 fn a_thread_count_from_the_environment_out_of_bounds_is_refused_before_any_file_is_touched() {
-    let dir = scratch("env");
+    let (_dir_guard, dir) = scratch("env");
     let (code, err) = train(&dir, &[]);
     assert_eq!(code, 0, "{err}");
     let run = dir.join("runs/t-0.json");
@@ -47,12 +47,11 @@ fn a_thread_count_from_the_environment_out_of_bounds_is_refused_before_any_file_
     }
     let (code, err) = train(&dir, &[("RAYON_NUM_THREADS", "1")]);
     assert_eq!(code, 0, "{err}");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_train_directory_is_refused_by_compare_naming_train() {
-    let dir = scratch("compare");
+    let (_dir_guard, dir) = scratch("compare");
     let (code, err) = train(&dir, &[]);
     assert_eq!(code, 0, "{err}");
     let out = dir.to_str().unwrap();
@@ -67,12 +66,11 @@ fn a_train_directory_is_refused_by_compare_naming_train() {
         assert!(dir.join("runs/t-0.json").is_file());
         assert!(dir.join("runs/t-0.rules.json").is_file());
     }
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_train_whose_runs_all_failed_says_that_no_run_finished() {
-    let dir = scratch("allfailed");
+    let (_dir_guard, dir) = scratch("allfailed");
     // A directory where the rule set goes makes its rename fail, so the only run fails.
     fs::create_dir_all(dir.join("runs/t-0.rules.json")).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_cl-bench"))
@@ -98,5 +96,4 @@ fn a_train_whose_runs_all_failed_says_that_no_run_finished() {
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(text.contains("no run finished"), "{text}");
     assert!(!text.contains("NaN"), "{text}");
-    fs::remove_dir_all(&dir).unwrap();
 }

@@ -33,7 +33,11 @@ fn stopped_reproduction(dir: &std::path::Path, invoked_as: Option<&str>) -> Stri
 
 #[test]
 fn the_resume_hint_names_the_command_that_ran() {
-    let base = std::env::temp_dir().join(format!("cl-bench-resume-hint-{}", std::process::id()));
+    let base_guard = tempfile::Builder::new()
+        .prefix("cl-bench-resume-hint-")
+        .tempdir()
+        .unwrap();
+    let base = base_guard.path().join("scratch");
     let direct = base.join("direct");
     let text = stopped_reproduction(&direct, None);
     let hint = format!(
@@ -60,5 +64,4 @@ fn the_resume_hint_names_the_command_that_ran() {
     );
     assert!(text.contains(&hint), "{text}");
     assert!(!text.contains("continue with: cl-bench"), "{text}");
-    let _ = std::fs::remove_dir_all(&base);
 }

@@ -9,7 +9,7 @@ fn cl_bench(args: &[&str]) -> (i32, String) {
     crate::common::run(args, &[])
 }
 
-fn scratch(name: &str) -> PathBuf {
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
     crate::common::scratch("sealed", name)
 }
 
@@ -31,14 +31,13 @@ fn train(out: &Path, extra: &[&str]) -> (i32, String) {
 
 /// Trains into a fresh `dir`, applies `edit` to its run files, resumes: the resume must fail naming `file`.
 fn resume_refuses(name: &str, edit: impl Fn(&Path), file: &str, reason: &str) {
-    let dir = scratch(name);
+    let (_dir_guard, dir) = scratch(name);
     let (code, err) = train(&dir, &[]);
     assert_eq!(code, 0, "{err}");
     edit(&dir.join("runs"));
     let (code, err) = train(&dir, &["--resume"]);
     assert_eq!(code, 1, "{name}: the edited run was kept: {err}");
     assert!(err.contains(file) && err.contains(reason), "{name}: {err}");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -87,8 +86,8 @@ fn a_truncated_or_changed_kept_rule_set_is_refused_on_resume() {
 
 #[test]
 fn another_learners_run_files_are_not_kept() {
-    let other = scratch("other");
-    let config = scratch("config-file");
+    let (_other_guard, other) = scratch("other");
+    let (_config_guard, config) = scratch("config-file");
     fs::create_dir_all(&config).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_cl-bench"))
         .arg("config")
@@ -100,7 +99,7 @@ fn another_learners_run_files_are_not_kept() {
     let c = toml.to_str().unwrap();
     let (code, err) = train(&other, &["--config", c, "--learner", "compact"]);
     assert_eq!(code, 0, "{err}");
-    let dir = scratch("mine");
+    let (_dir_guard, dir) = scratch("mine");
     let (code, err) = train(&dir, &["--config", c]);
     assert_eq!(code, 0, "{err}");
     for f in ["t-0.json", "t-0.rules.json"] {
@@ -112,7 +111,4 @@ fn another_learners_run_files_are_not_kept() {
         err.contains("t-0.json") && err.contains("another learner configuration"),
         "{err}"
     );
-    for d in [other, dir, config] {
-        fs::remove_dir_all(d).unwrap();
-    }
 }

@@ -22,7 +22,7 @@ fn spec(learners: usize, seeds: usize) -> String {
 
 #[test]
 fn a_sweep_of_too_many_cells_is_refused_naming_the_spec_and_the_limit() {
-    let dir = scratch("sweep-limits", "cells");
+    let (_dir_guard, dir) = scratch("sweep-limits", "cells");
     fs::create_dir_all(&dir).unwrap();
     let path = dir.join("big.toml");
     // Each field at its own limit: 1 000 learners × 10 000 master seeds.
@@ -51,5 +51,4 @@ fn a_sweep_of_too_many_cells_is_refused_naming_the_spec_and_the_limit() {
         assert!(err.contains(named), "{named} not in: {err}");
     }
     assert!(!err.contains("panicked") && !out.exists(), "{err}");
-    fs::remove_dir_all(&dir).unwrap();
 }

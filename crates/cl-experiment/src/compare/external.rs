@@ -262,17 +262,20 @@ mod tests {
         )
     }
 
-    fn write(name: &str, text: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("cl-bench-external-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join(name);
+    /// A file `name` holding `text` in a scratch directory removed with the guard returned with it.
+    fn write(name: &str, text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+        let guard = tempfile::Builder::new()
+            .prefix("cl-bench-external-")
+            .tempdir()
+            .unwrap();
+        let path = guard.path().join(name);
         std::fs::write(&path, text).unwrap();
-        path
+        (guard, path)
     }
 
     #[test]
     fn a_matching_file_is_read_and_a_mismatch_names_the_field() {
-        let ok = ExternalMethod::read(&write("ok.json", &file("[5, 6]", "[0.5, 1.0]"))).unwrap();
+        let ok = ExternalMethod::read(&write("ok.json", &file("[5, 6]", "[0.5, 1.0]")).1).unwrap();
         ok.check((&[5, 6], Some(&[0.5, 1.0])), (&[], None), &[])
             .unwrap();
         assert_eq!(ok.memory.count, 10);
@@ -291,19 +294,19 @@ mod tests {
     #[test]
     fn a_wrong_format_or_a_short_run_is_refused() {
         let bad = file("[5, 6]", "[0.5, 1.0]").replace(EXTERNAL_FORMAT, "other/1");
-        let e = ExternalMethod::read(&write("bad.json", &bad))
+        let e = ExternalMethod::read(&write("bad.json", &bad).1)
             .unwrap_err()
             .to_string();
         assert!(e.contains("`format`"), "{e}");
         let short = file("[5, 6]", "[0.5, 1.0]").replace("[2.0, 2.0]", "[2.0]");
-        let m = ExternalMethod::read(&write("short.json", &short)).unwrap();
+        let m = ExternalMethod::read(&write("short.json", &short).1).unwrap();
         let e = m
             .check((&[5, 6], Some(&[0.5, 1.0])), (&[], None), &[])
             .unwrap_err()
             .to_string();
         assert!(e.contains("curve[0].runs[0].mse"), "{e}");
         assert!(matches!(
-            ExternalMethod::read(&write("junk.json", "{")),
+            ExternalMethod::read(&write("junk.json", "{").1),
             Err(BenchError::Format { .. })
         ));
     }
@@ -318,7 +321,7 @@ mod tests {
                 &text[..text.len() - 1],
                 tuning.replace("[0.5]}", edit)
             );
-            ExternalMethod::read(&write("tuning.json", &text)).unwrap()
+            ExternalMethod::read(&write("tuning.json", &text).1).unwrap()
         };
         let ours = (
             (&[5u64, 6][..], Some(&[0.5, 1.0][..])),
@@ -357,7 +360,7 @@ mod tests {
             .to_string();
         assert!(e.contains("`method`") && e.contains("dqn"), "{e}");
         let zero = file("[5, 6]", "[0.5, 1.0]").replace("[1.0, 2.0]", "[0.0, 2.0]");
-        let e = ExternalMethod::read(&write("zero.json", &zero))
+        let e = ExternalMethod::read(&write("zero.json", &zero).1)
             .unwrap()
             .check(ours.0, ours.1, &[])
             .unwrap_err()

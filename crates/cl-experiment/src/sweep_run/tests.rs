@@ -14,10 +14,14 @@ name = "cl"
 preset = "recommended"
 "#;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sweep-run-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A fresh scratch path, not yet created, inside a directory removed with the guard returned with it.
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("sweep-run-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = guard.path().join(name);
+    (guard, dir)
 }
 
 /// A copy of the sweep directory `from` whose cell `file` is edited by `edit` (as JSON).
@@ -36,7 +40,7 @@ type Edit = fn(&mut serde_json::Value);
 #[test]
 fn statistics_that_refuse_a_learners_cells_name_the_learner_the_set_and_the_cells() {
     let spec = SweepSpec::from_toml(SPEC).unwrap();
-    let dir = scratch("statistics");
+    let (_dir_guard, dir) = scratch("statistics");
     run_shard(&spec, Shard::ALL, &dir, false, &Silent).unwrap();
     let mut results: Vec<CellResult> = ["cl-seed5.json", "cl-seed6.json"]
         .iter()
@@ -55,13 +59,12 @@ fn statistics_that_refuse_a_learners_cells_name_the_learner_the_set_and_the_cell
     ] {
         assert!(text.contains(named), "{named} not in: {text}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn tampered_cells_and_disagreeing_copies_are_refused_naming_the_files() {
     let spec = SweepSpec::from_toml(SPEC).unwrap();
-    let whole = scratch("whole");
+    let (_whole_guard, whole) = scratch("whole");
     run_shard(&spec, Shard::ALL, &whole, false, &Silent).unwrap();
     // A killed shard's temporary cell file is removed when the shard runs again.
     let stale = whole.join(CELLS_DIR).join(".cl-seed5.json.tmp-4242");
@@ -69,7 +72,7 @@ fn tampered_cells_and_disagreeing_copies_are_refused_naming_the_files() {
     run_shard(&spec, Shard::ALL, &whole, false, &Silent).unwrap();
     assert!(!stale.exists(), "a stale temporary survived the re-run");
     let file = "cl-seed5.json";
-    let copy = scratch("copy");
+    let (_copy_guard, copy) = scratch("copy");
     let cases: [(&str, &str, Edit); 7] = [
         ("negative", "runs[0].mse", |v| {
             v["runs"][0]["mse"] = (-1.0).into()
@@ -114,8 +117,6 @@ fn tampered_cells_and_disagreeing_copies_are_refused_naming_the_files() {
     copy_with(&whole, &copy, file, |v| v["wall_seconds"] = 1234.5.into());
     let a = merge_dirs(&[whole.clone(), copy.clone()]).unwrap();
     assert_eq!(a, merge_dirs(std::slice::from_ref(&whole)).unwrap());
-    std::fs::remove_dir_all(&whole).unwrap();
-    std::fs::remove_dir_all(&copy).unwrap();
 }
 
 #[test]
@@ -126,9 +127,9 @@ fn a_cell_stopped_at_a_checkpoint_resumes_into_the_uninterrupted_cell() {
             .replace("count = 2", "count = 1"),
     )
     .unwrap();
-    let whole = scratch("uninterrupted");
+    let (_whole_guard, whole) = scratch("uninterrupted");
     let files = run_shard(&spec, Shard::ALL, &whole, false, &Silent).unwrap();
-    let stopped = scratch("stopped");
+    let (_stopped_guard, stopped) = scratch("stopped");
     assert_eq!(
         run_cell(&spec, 0, &stopped, Some(1), &Silent).unwrap(),
         None
@@ -144,6 +145,4 @@ fn a_cell_stopped_at_a_checkpoint_resumes_into_the_uninterrupted_cell() {
         ..read_cell(p).unwrap()
     };
     assert_eq!(timeless(&resumed), timeless(&files[0]));
-    std::fs::remove_dir_all(&whole).unwrap();
-    std::fs::remove_dir_all(&stopped).unwrap();
 }

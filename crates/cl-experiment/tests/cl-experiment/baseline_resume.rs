@@ -36,8 +36,11 @@ where
     for _ in 0..ITERATIONS {
         whole.iterate().unwrap();
     }
-    let dir =
-        std::env::temp_dir().join(format!("cl-baseline-resume-{name}-{}", std::process::id()));
+    let dir_guard = tempfile::Builder::new()
+        .prefix(&format!("cl-baseline-resume-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = dir_guard.path().join("scratch");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("run.checkpoint.json");
     let mut run = Run::new(task, Values(agent(task)), REFERENCE_SEED).unwrap();
@@ -82,7 +85,6 @@ where
         .unwrap()
         .to_string();
     assert!(err.contains("`task`"), "{name}: {err}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

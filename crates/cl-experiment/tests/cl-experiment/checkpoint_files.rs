@@ -46,7 +46,11 @@ fn fixture() -> &'static Fixture {
         let task = Task::new(task_config()).unwrap();
         let learner = LearnerConfig::recommended();
         let protocol = protocol();
-        let dir = std::env::temp_dir().join(format!("cl-bench-ckfiles-{}", std::process::id()));
+        let dir_guard = tempfile::Builder::new()
+            .prefix("cl-bench-ckfiles-")
+            .tempdir()
+            .unwrap();
+        let dir = dir_guard.path().join("scratch");
         let progress = RunFiles::new(Some(dir.clone()));
         let options = RunOptions {
             stop_after: Some(150),
@@ -55,7 +59,6 @@ fn fixture() -> &'static Fixture {
         let o = run_protocol(&task, "cl", &learner, &protocol, options, &progress);
         assert_eq!(o.stopped, vec![0]);
         let text = std::fs::read_to_string(checkpoint_path(&dir, "cl", 0)).unwrap();
-        std::fs::remove_dir_all(&dir).unwrap();
         Fixture {
             task,
             learner,

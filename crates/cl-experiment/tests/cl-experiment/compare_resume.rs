@@ -8,11 +8,14 @@ use cl_experiment::compare::{
     comparison_without_timing, run_paths,
 };
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cl-compare-resume-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh, empty scratch directory, removed with the guard returned with it.
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("cl-compare-resume-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = guard.path().to_path_buf();
+    (guard, dir)
 }
 
 /// A small comparison: CL on the comparison's task and on its own, Q-learning at 1× and 5×, SARSA(λ) and the
@@ -77,7 +80,7 @@ fn flip_a_byte(path: &Path) {
 fn a_stopped_comparison_resumed_gives_the_uninterrupted_one() {
     let spec = spec();
     let whole = bytes(&compare(&spec, &[], &[]).unwrap());
-    let dir = scratch("stopped");
+    let (_dir_guard, dir) = scratch("stopped");
     // Every run stops at its first checkpoint (100 iterations, or 500 at 5×), its checkpoint saved.
     let e = compare_in(&spec, &[], &[], Some(&saving(&dir, Some(1)))).unwrap_err();
     assert!(e.to_string().contains("stopped after iteration"), "{e}");
@@ -100,7 +103,6 @@ fn a_stopped_comparison_resumed_gives_the_uninterrupted_one() {
     let again = compare_in(&spec, &[], &[], Some(&saving(&dir, None))).unwrap();
     same(&bytes(&again), &whole);
     assert!(removed.exists());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -108,7 +110,7 @@ fn a_corrupt_run_file_is_an_error_naming_it() {
     let mut spec = spec();
     spec.learners.retain(|m| m.name == CL || m.name == "q_1x");
     spec.runs = 1;
-    let dir = scratch("corrupt");
+    let (_dir_guard, dir) = scratch("corrupt");
     assert!(compare_in(&spec, &[], &[], Some(&saving(&dir, Some(1)))).is_err());
     let (_, partial) = run_paths(&dir, "q_1x", 0);
     flip_a_byte(&partial);
@@ -130,7 +132,6 @@ fn a_corrupt_run_file_is_an_error_naming_it() {
     std::fs::copy(&other, &done).unwrap();
     let e = compare_in(&spec, &[], &[], Some(&saving(&dir, None))).unwrap_err();
     assert!(e.to_string().contains("another learner"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Rewrites the sealed JSON file `path` through `edit`, sealed again.
@@ -148,7 +149,7 @@ fn a_run_file_of_an_earlier_version_is_an_error_naming_its_version() {
     let mut spec = spec();
     spec.learners.retain(|m| m.name == "q_1x");
     spec.runs = 1;
-    let dir = scratch("version");
+    let (_dir_guard, dir) = scratch("version");
     compare_in(&spec, &[], &[], Some(&saving(&dir, None))).unwrap();
     let (done, _) = run_paths(&dir, "q_1x", 0);
     // Version 1 kept the scores beside the figure, the tuning scores as `tuning_mse`.
@@ -184,5 +185,4 @@ fn a_run_file_of_an_earlier_version_is_an_error_naming_its_version() {
             && text.contains(&now),
         "{text}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }

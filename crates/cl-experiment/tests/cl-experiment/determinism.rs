@@ -148,8 +148,11 @@ fn a_diverging_run_is_reported_with_its_iteration_and_state() {
 fn a_diverging_run_keeps_the_other_runs_and_their_files() {
     let spec = tiny();
     let task = Task::new(spec.task.clone()).unwrap();
-    let dir = std::env::temp_dir().join(format!("cl-bench-diverge-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir_guard = tempfile::Builder::new()
+        .prefix("cl-bench-diverge-")
+        .tempdir()
+        .unwrap();
+    let dir = dir_guard.path().join("scratch");
     let progress = cl_experiment::run_files::RunFiles::new(Some(dir.clone()));
     let fault = FaultAt { run: 1, at: 123 };
     let outcome = run_protocol_on(
@@ -178,5 +181,4 @@ fn a_diverging_run_keeps_the_other_runs_and_their_files() {
     }
     let failed = std::fs::read_to_string(dir.join("cl-1.failed.json")).unwrap();
     assert!(failed.contains("iteration 123"), "{failed}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -23,12 +23,14 @@ use proptest::prelude::*;
 
 use crate::json_fuzz::{Mutation, cases, mutate, mutation};
 
-/// A scratch directory of this process for `name`, empty.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cl-file-fuzz-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh, empty scratch directory for `name`, removed with the guard returned with it.
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("cl-file-fuzz-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = guard.path().to_path_buf();
+    (guard, dir)
 }
 
 /// An edit of a file's JSON value, for the regression tests.
@@ -73,7 +75,7 @@ fn finished() -> &'static Finished {
     static F: OnceLock<Finished> = OnceLock::new();
     F.get_or_init(|| {
         let (task, learner) = (small_task(), LearnerConfig::recommended());
-        let dir = scratch("run-fixture");
+        let (_dir_guard, dir) = scratch("run-fixture");
         let options = RunOptions {
             keep_rules: true,
             ..RunOptions::default()
@@ -90,7 +92,6 @@ fn finished() -> &'static Finished {
         assert!(o.failed.is_empty(), "{:?}", o.failed);
         let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
         let (result, rules) = (read("train-0.json"), read("train-0.rules.json"));
-        std::fs::remove_dir_all(&dir).unwrap();
         Finished {
             task,
             learner,
@@ -126,7 +127,7 @@ fn usable(r: &RunResult, task: &Task) -> Result<(), String> {
 /// Writes the mutated run files into a fresh directory and resumes the protocol there.
 fn resume_mutated(result: &Mutation, rules: Option<&Mutation>) -> Result<(), TestCaseError> {
     let f = finished();
-    let dir = scratch("runs");
+    let (_dir_guard, dir) = scratch("runs");
     std::fs::write(dir.join("train-0.json"), mutate(&f.result, result, true)).unwrap();
     let rules_text = rules.map_or_else(|| f.rules.clone(), |m| mutate(&f.rules, m, false));
     std::fs::write(dir.join("train-0.rules.json"), rules_text).unwrap();
@@ -144,7 +145,6 @@ fn resume_mutated(result: &Mutation, rules: Option<&Mutation>) -> Result<(), Tes
         options,
         &files,
     );
-    std::fs::remove_dir_all(&dir).unwrap();
     if let Some(failed) = o.failed.first() {
         let named =
             failed.error.contains("train-0.json") || failed.error.contains("train-0.rules.json");
@@ -176,7 +176,7 @@ fn dqn() -> &'static (String, ExternalMethod) {
 /// Reads and checks a mutated external file against the comparison of the committed one.
 fn external_mutated(m: &Mutation) -> Result<(), TestCaseError> {
     let (text, ours) = dqn();
-    let dir = scratch("external");
+    let (_dir_guard, dir) = scratch("external");
     let path = dir.join("method.json");
     std::fs::write(&path, mutate(text, m, false)).unwrap();
     let tuning = ours.tuning.as_ref().unwrap();
@@ -188,7 +188,6 @@ fn external_mutated(m: &Mutation) -> Result<(), TestCaseError> {
         )
         .map(|()| e)
     });
-    std::fs::remove_dir_all(&dir).unwrap();
     match outcome {
         Err(e) => {
             let message = chain(&e);
@@ -240,12 +239,15 @@ name = "cl"
 preset = "recommended"
 "#;
 
-/// A finished sweep of [`SPEC`]: its directory (kept for the process), its report.
+/// A finished sweep of [`SPEC`]: its directory, its report. The directory is shared by the tests of the process, so
+/// it is not a scratch directory of one test: it lives in the tests' own directory under `target/` at a fixed path,
+/// replaced by every run.
 fn sweep() -> &'static (PathBuf, SweepReport) {
     static F: OnceLock<(PathBuf, SweepReport)> = OnceLock::new();
     F.get_or_init(|| {
         let spec = SweepSpec::from_toml(SPEC).unwrap();
-        let dir = scratch("sweep-fixture");
+        let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("file-fuzz-sweep-fixture");
+        let _ = std::fs::remove_dir_all(&dir);
         run_shard(&spec, Shard::ALL, &dir, false, &Silent).unwrap();
         let report = merge_dirs(std::slice::from_ref(&dir)).unwrap();
         (dir, report)
@@ -260,7 +262,7 @@ fn merge_mutated(m: &Mutation, which: bool, beside: bool) -> Result<(), TestCase
     } else {
         "cl-seed4.json"
     };
-    let dir = scratch("cells");
+    let (_dir_guard, dir) = scratch("cells");
     std::fs::create_dir_all(dir.join(CELLS_DIR)).unwrap();
     std::fs::copy(whole.join(SPEC_FILE), dir.join(SPEC_FILE)).unwrap();
     for f in ["cl-seed3.json", "cl-seed4.json"] {
@@ -278,7 +280,6 @@ fn merge_mutated(m: &Mutation, which: bool, beside: bool) -> Result<(), TestCase
         vec![dir.clone()]
     };
     let outcome = merge_dirs(&dirs);
-    std::fs::remove_dir_all(&dir).unwrap();
     match outcome {
         Err(e) => {
             let message = chain(&e);
@@ -359,7 +360,7 @@ fn the_unmutated_files_are_read_back() {
 #[test]
 fn a_changed_pid_in_the_first_cell_names_that_cell() {
     let (whole, _) = sweep();
-    let dir = scratch("first-pid");
+    let (_dir_guard, dir) = scratch("first-pid");
     std::fs::create_dir_all(dir.join(CELLS_DIR)).unwrap();
     std::fs::copy(whole.join(SPEC_FILE), dir.join(SPEC_FILE)).unwrap();
     for f in ["cl-seed3.json", "cl-seed4.json"] {
@@ -371,7 +372,6 @@ fn a_changed_pid_in_the_first_cell_names_that_cell() {
         std::fs::write(dir.join(CELLS_DIR).join(f), v.to_string()).unwrap();
     }
     let e = chain(&merge_dirs(std::slice::from_ref(&dir)).unwrap_err());
-    std::fs::remove_dir_all(&dir).unwrap();
     assert!(
         e.contains("cl-seed3.json") && e.contains("cl-seed4.json"),
         "{e}"
@@ -383,7 +383,7 @@ fn a_changed_pid_in_the_first_cell_names_that_cell() {
 #[test]
 fn a_cell_file_of_another_cell_is_refused_naming_the_file() {
     let (whole, _) = sweep();
-    let dir = scratch("renamed");
+    let (_dir_guard, dir) = scratch("renamed");
     std::fs::create_dir_all(dir.join(CELLS_DIR)).unwrap();
     std::fs::copy(whole.join(SPEC_FILE), dir.join(SPEC_FILE)).unwrap();
     for f in ["cl-seed3.json", "cl-seed4.json"] {
@@ -403,7 +403,6 @@ fn a_cell_file_of_another_cell_is_refused_naming_the_file() {
         let e = chain(&merge_dirs(&dirs).unwrap_err());
         assert!(e.contains(&file) && e.contains("master_seed"), "{e}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Found by `mutated_run_files_are_refused_naming_the_file_or_kept_valid`: a result file edited to a negative MSE and
@@ -424,7 +423,7 @@ fn a_kept_result_with_a_negative_mse_is_refused_naming_the_field() {
         let mut v: serde_json::Value =
             serde_json::from_str(&bench_base::checksum::unseal(&f.result).unwrap()).unwrap();
         edit(&mut v);
-        let dir = scratch("negative");
+        let (_dir_guard, dir) = scratch("negative");
         let text = bench_base::checksum::seal(&v.to_string());
         std::fs::write(dir.join("train-0.json"), text).unwrap();
         std::fs::write(dir.join("train-0.rules.json"), &f.rules).unwrap();
@@ -442,7 +441,6 @@ fn a_kept_result_with_a_negative_mse_is_refused_naming_the_field() {
             options,
             &files,
         );
-        std::fs::remove_dir_all(&dir).unwrap();
         let error = &o
             .failed
             .first()
@@ -477,7 +475,7 @@ fn a_result_file_of_another_version_is_refused_naming_both_versions() {
         if let Some(v) = version {
             old["version"] = v.into();
         }
-        let dir = scratch("old-version");
+        let (_dir_guard, dir) = scratch("old-version");
         let text = bench_base::checksum::seal(&old.to_string());
         std::fs::write(dir.join("train-0.json"), text).unwrap();
         std::fs::write(dir.join("train-0.rules.json"), &f.rules).unwrap();
@@ -489,7 +487,6 @@ fn a_result_file_of_another_version_is_refused_naming_both_versions() {
         let files = RunFiles::new(Some(dir.clone()));
         let cfg = run_protocol_config();
         let o = run_protocol(&f.task, "train", &f.learner, &cfg, options, &files);
-        std::fs::remove_dir_all(&dir).unwrap();
         let error = &o.failed.first().expect("an old file is not kept").error;
         let now = format!("reads version {}", cl_experiment::report::REPORT_VERSION);
         assert!(
@@ -505,7 +502,7 @@ fn a_result_file_of_another_version_is_refused_naming_both_versions() {
 fn an_external_row_that_would_show_wrong_is_refused_naming_the_field() {
     let (text, ours) = dqn();
     let tuning = ours.tuning.as_ref().unwrap();
-    let dir = scratch("external-row");
+    let (_dir_guard, dir) = scratch("external-row");
     let path = dir.join("method.json");
     let cases: [(&str, JsonEdit); 6] = [
         ("curve[8].steps", |v| v["curve"][8]["steps"] = 1.into()),
@@ -537,5 +534,4 @@ fn an_external_row_that_would_show_wrong_is_refused_naming_the_field() {
             "{field}: {e}"
         );
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -27,10 +27,14 @@ fn tiny() -> ReproduceSpec {
     spec
 }
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cl-bench-resume-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A fresh scratch path, not yet created, inside a directory removed with the guard returned with it.
+fn dir(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("cl-bench-resume-{name}-"))
+        .tempdir()
+        .unwrap();
+    let d = guard.path().join(name);
+    (guard, d)
 }
 
 /// The serialized run (timing fields aside) and its final rule set.
@@ -108,7 +112,7 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
             }
         }
         // Stop between two evaluations and between two reward windows, then again after a resume, then finish.
-        let d = dir(name);
+        let (_d_guard, d) = dir(name);
         let progress = RunFiles::new(Some(d.join("runs")));
         for (stop, every) in [(Some(250), 100), (Some(430), 0), (None, 150)] {
             let options = RunOptions {
@@ -147,7 +151,6 @@ fn a_resumed_run_is_bit_for_bit_the_uninterrupted_one() {
         };
         let again = run_protocol(&task, name, &learner, &spec.protocol, options, &progress);
         assert_eq!(canonical_all(&again), canonical_all(&whole));
-        std::fs::remove_dir_all(&d).unwrap();
     }
 }
 
@@ -159,7 +162,7 @@ fn an_interrupted_reproduction_resumes_to_the_same_report() {
             .unwrap()
     };
     let whole = reproduce_with(&spec, RunOptions::default(), &Silent).unwrap();
-    let d = dir("reproduce");
+    let (_d_guard, d) = dir("reproduce");
     let progress = RunFiles::new(Some(d.join("runs")));
     // Every run stops after 300 iterations with its checkpoint saved.
     let stop = RunOptions {
@@ -184,13 +187,12 @@ fn an_interrupted_reproduction_resumes_to_the_same_report() {
             assert_eq!(x.evaluation, y.evaluation);
         }
     }
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
 fn another_learners_kept_result_is_refused_on_resume() {
     let spec = tiny();
-    let d = dir("other-learner");
+    let (_d_guard, d) = dir("other-learner");
     let progress = RunFiles::new(Some(d.join("runs")));
     reproduce_with(&spec, RunOptions::default(), &progress).unwrap();
     // Run 0 of the second learner has run 0's seeds: only its learner configuration tells it from the first's.
@@ -218,5 +220,4 @@ fn another_learners_kept_result_is_refused_on_resume() {
         text.contains(&format!("{a}-0.json")) && text.contains("another learner configuration"),
         "another learner's result was kept: {text}"
     );
-    std::fs::remove_dir_all(&d).unwrap();
 }

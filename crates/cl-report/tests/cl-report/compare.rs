@@ -132,7 +132,11 @@ fn every_method_has_a_row_and_the_result_does_not_depend_on_the_thread_count() {
     let b = comparison_without_timing(serde_json::to_value(&two.comparison).unwrap());
     assert_eq!(a, b, "1 and 2 threads give the same comparison");
 
-    let dir = std::env::temp_dir().join(format!("cl-bench-compare-{}", std::process::id()));
+    let dir_guard = tempfile::Builder::new()
+        .prefix("cl-bench-compare-")
+        .tempdir()
+        .unwrap();
+    let dir = dir_guard.path().join("scratch");
     write_comparison(&dir, &one).unwrap();
     for f in [
         "comparison.json",
@@ -149,7 +153,6 @@ fn every_method_has_a_row_and_the_result_does_not_depend_on_the_thread_count() {
         md.contains("| tabular Q-learning, 20× budget | 2 |"),
         "{md}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -180,7 +183,11 @@ fn an_external_method_is_a_row_and_a_foreign_reference_set_is_refused() {
             runs.join(", ")
         )
     };
-    let dir = std::env::temp_dir().join(format!("cl-bench-compare-ext-{}", std::process::id()));
+    let dir_guard = tempfile::Builder::new()
+        .prefix("cl-bench-compare-ext-")
+        .tempdir()
+        .unwrap();
+    let dir = dir_guard.path().join("scratch");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("dqn.json");
     std::fs::write(&path, file(seeds)).unwrap();
@@ -206,7 +213,6 @@ fn an_external_method_is_a_row_and_a_foreign_reference_set_is_refused() {
     let foreign = ExternalMethod::read(&path).unwrap();
     let err = compare(&spec, &fixed, &[foreign]).unwrap_err().to_string();
     assert!(err.contains("test.reference_seeds"), "{err}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

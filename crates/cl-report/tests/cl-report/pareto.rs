@@ -28,19 +28,23 @@ overrides = {{ capacity = {{ max_rules = {capacity}, victim = "least_samples" }}
     )
 }
 
-fn sweep(name: &str, first: u64, capacity: usize) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cl-bench-pareto-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+/// A sweep run into a scratch directory removed with the guard returned with it.
+fn sweep(name: &str, first: u64, capacity: usize) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("cl-bench-pareto-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = guard.path().join(name);
     let spec = SweepSpec::from_toml(&spec(first, capacity)).unwrap();
     run_shard(&spec, Shard::ALL, &dir, false, &Silent).unwrap();
-    dir
+    (guard, dir)
 }
 
 #[test]
 fn sweeps_collect_into_points_that_round_trip_and_draw() {
     // The order-1 rules of the paper's task are 1 496: a capacity of 1 520 binds within 600 iterations.
-    let a = sweep("a", 3, 1_520);
-    let b = sweep("b", 7, 1_510);
+    let (_a_guard, a) = sweep("a", 3, 1_520);
+    let (_b_guard, b) = sweep("b", 7, 1_510);
     let data = pareto::collect(&[a.clone(), b.clone()]).unwrap();
     assert_eq!(data.paper, (PAPER_RULES, PAPER_RATIO));
     let names: Vec<&str> = data.points.iter().map(|p| p.name.as_str()).collect();
@@ -82,7 +86,4 @@ fn sweeps_collect_into_points_that_round_trip_and_draw() {
         err.contains("cl-bench/other") && err.contains("other.json"),
         "{err}"
     );
-    for dir in [a, b] {
-        let _ = std::fs::remove_dir_all(dir);
-    }
 }

@@ -23,10 +23,14 @@ name = "cl_paper"
 preset = "paper"
 "#;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cl-bench-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A fresh scratch path, not yet created, inside a directory removed with the guard returned with it.
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("cl-bench-sweep-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = guard.path().join(name);
+    (guard, dir)
 }
 
 /// A cell file without its timing field.
@@ -40,13 +44,14 @@ fn without_timing(path: &Path) -> serde_json::Value {
 #[test]
 fn four_shards_merged_equal_the_sweep_run_at_once() {
     let spec = SweepSpec::from_toml(SPEC).unwrap();
-    let whole = scratch("whole");
+    let (_whole_guard, whole) = scratch("whole");
     let cells = run_shard(&spec, Shard::ALL, &whole, false, &Silent).unwrap();
     assert_eq!(cells.len(), 6);
     let at_once = merge_dirs(std::slice::from_ref(&whole)).unwrap();
     write_sweep_report(&whole, &at_once).unwrap();
 
-    let shards: Vec<PathBuf> = (0..4).map(|i| scratch(&format!("shard{i}"))).collect();
+    let (_shard_guards, shards): (Vec<_>, Vec<PathBuf>) =
+        (0..4).map(|i| scratch(&format!("shard{i}"))).unzip();
     let mut sharded_cells = Vec::new();
     for (i, dir) in shards.iter().enumerate() {
         let shard = Shard::new(i, 4).unwrap();
@@ -56,7 +61,7 @@ fn four_shards_merged_equal_the_sweep_run_at_once() {
     // Merged in another order than the shards ran.
     let reversed: Vec<PathBuf> = shards.iter().rev().cloned().collect();
     let merged = merge_dirs(&reversed).unwrap();
-    let out = scratch("merged");
+    let (_out_guard, out) = scratch("merged");
     write_sweep_report(&out, &merged).unwrap();
     for file in ["report.json", "REPORT.md"] {
         let a = std::fs::read(whole.join(file)).unwrap();
@@ -79,15 +84,12 @@ fn four_shards_merged_equal_the_sweep_run_at_once() {
     // A shard missing from the merge is named, not skipped.
     let missing = merge_dirs(&shards[..3]).unwrap_err().to_string();
     assert!(missing.contains("missing"), "{missing}");
-    for d in shards.iter().chain([&whole, &out]) {
-        let _ = std::fs::remove_dir_all(d);
-    }
 }
 
 #[test]
 fn a_directory_of_another_sweep_is_refused_before_anything_runs() {
     let spec = SweepSpec::from_toml(SPEC).unwrap();
-    let dir = scratch("other");
+    let (_dir_guard, dir) = scratch("other");
     let one = Shard::new(0, 6).unwrap();
     run_shard(&spec, one, &dir, false, &Silent).unwrap();
     let other = SweepSpec::from_toml(&SPEC.replace("first = 11", "first = 12")).unwrap();
@@ -95,5 +97,4 @@ fn a_directory_of_another_sweep_is_refused_before_anything_runs() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("another sweep"), "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -13,10 +13,14 @@ use cl_suite::{Plan, SuiteReport, TaskResult, output, registry};
 use learning_task::{Case, LearningTask, SetName};
 use task_pendulum::{Balance, Pendulum};
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cl-suite-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A fresh scratch path, not yet created, inside a directory removed with the guard returned with it.
+fn dir(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("cl-suite-{name}-"))
+        .tempdir()
+        .unwrap();
+    let d = guard.path().join(name);
+    (guard, d)
 }
 
 fn golden() -> PathBuf {
@@ -27,7 +31,7 @@ fn golden() -> PathBuf {
 fn the_quick_suite_in_two_shards_merges_to_its_golden_copy() {
     let tasks = registry();
     let plan = Plan::new(true);
-    let (d0, d1, out) = (dir("shard0"), dir("shard1"), dir("merged"));
+    let ((_g0, d0), (_g1, d1), (_g2, out)) = (dir("shard0"), dir("shard1"), dir("merged"));
     for (i, d) in [(1, &d1), (0, &d0)] {
         output::run_shard(&tasks, &plan, Shard::new(i, 2).unwrap(), d).unwrap();
     }
@@ -40,14 +44,11 @@ fn the_quick_suite_in_two_shards_merges_to_its_golden_copy() {
         .unwrap()
         .to_string();
     assert!(missing.contains("missing"), "{missing}");
-    for d in [d0, d1, out] {
-        std::fs::remove_dir_all(d).unwrap();
-    }
 }
 
 #[test]
 fn the_golden_check_names_a_changed_number() {
-    let out = dir("changed");
+    let (_guard, out) = dir("changed");
     std::fs::create_dir_all(&out).unwrap();
     let text = std::fs::read_to_string(golden().join("suite.json")).unwrap();
     let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -59,7 +60,6 @@ fn the_golden_check_names_a_changed_number() {
         .unwrap()
         .to_string();
     assert!(err.contains("tasks[0].simple.mean_test"), "{err}");
-    std::fs::remove_dir_all(out).unwrap();
 }
 
 /// Every committed deep-RL file matches its task as the registry has it now (budget, checkpoints, cases, seeds):
@@ -188,7 +188,7 @@ fn a_stopped_cell_of_either_learning_baseline_resumes_exactly() {
         checkpoints(6_000, 3),
     )
     .unwrap();
-    let (whole, stopped) = (dir("whole"), dir("stopped"));
+    let ((_g0, whole), (_g1, stopped)) = (dir("whole"), dir("stopped"));
     for cell in grid.cells() {
         let straight = grid.run_cell(cell.index, &whole, None).unwrap().unwrap();
         assert_eq!(grid.run_cell(cell.index, &stopped, Some(1)).unwrap(), None);
@@ -199,9 +199,6 @@ fn a_stopped_cell_of_either_learning_baseline_resumes_exactly() {
             "{}: the resumed cell is the uninterrupted one",
             cell.agent
         );
-    }
-    for d in [whole, stopped] {
-        std::fs::remove_dir_all(d).unwrap();
     }
 }
 

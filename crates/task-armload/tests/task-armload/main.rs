@@ -222,7 +222,11 @@ where
     while whole.done() < iterations {
         whole.iterate().unwrap();
     }
-    let dir = std::env::temp_dir().join(format!("task-armload-{name}-{}", std::process::id()));
+    let dir_guard = tempfile::Builder::new()
+        .prefix(&format!("task-armload-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = dir_guard.path().join("scratch");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("run.checkpoint.json");
     let mut run = Run::new(task, agent(), 9).unwrap();
@@ -254,7 +258,6 @@ where
         .unwrap()
         .to_string();
     assert!(err.contains("`task`"), "{name}: {err}");
-    std::fs::remove_dir_all(&dir).unwrap();
     mean(&a.iter().map(|e| task.score(e)).collect::<Vec<_>>())
 }
 

@@ -51,11 +51,11 @@ macro_rules! stops_and_resumes {
         let p = protocol();
         let whole = run_protocol(task, name, spec, &p, RunOptions::default(), &Silent);
         assert!(whole.failed.is_empty(), "{name}: {:?}", whole.failed);
-        let dir = std::env::temp_dir().join(format!(
-            "task-pendulum-protocol-{name}-{}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir_guard = tempfile::Builder::new()
+            .prefix(&format!("task-pendulum-protocol-{name}-"))
+            .tempdir()
+            .unwrap();
+        let dir = dir_guard.path().join("scratch");
         std::fs::create_dir_all(&dir).unwrap();
         let files = RunFiles::new(Some(dir.clone()));
         let mut options = RunOptions {
@@ -89,7 +89,6 @@ macro_rules! stops_and_resumes {
             whole_runs,
             "{name}: the finished runs are kept"
         );
-        std::fs::remove_dir_all(&dir).unwrap();
         whole_runs
     }};
 }

@@ -24,10 +24,14 @@ fn grid(task: &Balance, seeds: Vec<u64>) -> Grid<'_, Balance> {
     Grid::new(task, agents, seeds, checkpoints(40_000, 4)).unwrap()
 }
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("task-pendulum-grid-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A fresh scratch path, not yet created, inside a directory removed with the guard returned with it.
+fn dir(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("task-pendulum-grid-{name}-"))
+        .tempdir()
+        .unwrap();
+    let d = guard.path().join(name);
+    (guard, d)
 }
 
 /// The number of checkpoints a running cell's file holds.
@@ -48,7 +52,7 @@ fn a_two_shard_sweep_of_any_agents_resumes_and_merges_to_the_unsharded_report() 
     let grid = grid(&task, vec![11, 12, 13]);
     let cells = grid.cells();
     assert_eq!(cells.len(), 6);
-    let (all, d0, d1) = (dir("all"), dir("0"), dir("1"));
+    let ((_g0, all), (_g1, d0), (_g2, d1)) = (dir("all"), dir("0"), dir("1"));
     let whole = grid.run_shard(Shard::ALL, &all).unwrap();
     assert_eq!(whole.len(), 6);
     // Shard 1 of 2 runs cells 1, 3, 5; its cell 1 stops after two checkpoints, then after a
@@ -96,9 +100,6 @@ fn a_two_shard_sweep_of_any_agents_resumes_and_merges_to_the_unsharded_report() 
         assert!(m.interval.lower <= m.point && m.point <= m.interval.upper);
     }
     refusals(&grid, &task, &all, &d0, &d1);
-    for d in [all, d0, d1] {
-        std::fs::remove_dir_all(d).unwrap();
-    }
 }
 
 /// The merge refuses a missing cell, two copies of a cell that differ and cells of another grid, naming the files.
@@ -113,7 +114,7 @@ fn refusals(grid: &Grid<'_, Balance>, task: &Balance, all: &Path, d0: &Path, d1:
         "{missing}"
     );
     // A copy of a cell, sealed again after one score was changed.
-    let bad = dir("bad");
+    let (_bad_guard, bad) = dir("bad");
     let cell = &grid.cells()[3];
     std::fs::create_dir_all(bad.join("cells")).unwrap();
     let text = std::fs::read_to_string(cell.path(d1)).unwrap();
@@ -133,7 +134,6 @@ fn refusals(grid: &Grid<'_, Balance>, task: &Balance, all: &Path, d0: &Path, d1:
     // An edit without the seal is refused as corrupt.
     std::fs::write(cell.path(&bad), text.replacen("0.", "1.", 1)).unwrap();
     assert!(err(&[all, &bad]).contains("sealed"));
-    std::fs::remove_dir_all(&bad).unwrap();
     let other = self::grid(task, vec![11, 12]);
     let foreign = other.merge(&[d0.to_path_buf()]).err().unwrap().to_string();
     assert!(
@@ -163,7 +163,7 @@ fn a_grid_refuses_repeated_agents_and_seeds_and_checkpoints_out_of_order() {
     assert!(err(vec![q("q")], vec![1], vec![20, 10]).contains("`at`"));
     let grid = Grid::new(&task, vec![q("q")], vec![1], vec![10]).unwrap();
     assert!(
-        grid.run_cell(1, &dir("none"), None)
+        grid.run_cell(1, &dir("none").1, None)
             .err()
             .unwrap()
             .to_string()
@@ -175,7 +175,7 @@ fn a_grid_refuses_repeated_agents_and_seeds_and_checkpoints_out_of_order() {
 fn a_shard_directory_is_locked_while_it_runs() {
     let task = Balance::new(Pendulum::standard()).unwrap();
     let grid = grid(&task, vec![11]);
-    let d = dir("locked");
+    let (_d_guard, d) = dir("locked");
     // Another writer holds the directory: the shard and a single cell are refused at once, naming it.
     let held = cl_experiment::outdir::DirLock::take(&d).unwrap();
     for e in [
@@ -197,5 +197,4 @@ fn a_shard_directory_is_locked_while_it_runs() {
     std::fs::write(&stale, "half").unwrap();
     assert_eq!(grid.run_shard(Shard::ALL, &d).unwrap().len(), 2);
     assert!(!stale.exists());
-    std::fs::remove_dir_all(&d).unwrap();
 }
