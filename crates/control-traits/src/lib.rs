@@ -4,6 +4,8 @@
 //! - [`Controller`]: chooses an action from an observation (a PID, a learner's greedy policy, a hand-written law).
 //! - [`Agent`]: a controller that also explores and learns from a [`Transition`], which says how the episode stands
 //!   after it ([`End`]: it goes on, it ended at a terminal state, or a time limit cut it).
+//! - [`integrator`]: the fixed-step schemes a plant integrates its dynamics with ([`integrator::Rk4`] and two lower
+//!   orders), one step of `ẋ = f(x)` each.
 //!
 //! Each trait has one job, few methods and its own error type. What a controller observes is the caller's choice:
 //! a plant's state, tracking errors against a reference, or a learner's discretized situation.
@@ -49,6 +51,8 @@
 //! ```
 
 use std::error::Error;
+
+pub mod integrator;
 
 /// A dynamical system sampled at a fixed control period.
 pub trait Plant {

@@ -3,9 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ParamError, SimError};
-use crate::integrator::{Integrator, Rk4};
 use crate::linear::Linearization;
 use crate::params::ArmParams;
+use control_traits::integrator::{Integrator, Rk4};
 
 /// Relative tolerance on `period / dt` being an integer.
 const PERIOD_TOLERANCE: f64 = 1e-9;

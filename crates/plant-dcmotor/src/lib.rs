@@ -59,15 +59,14 @@
 
 mod arm;
 mod error;
-mod integrator;
 mod linear;
 mod params;
 mod sampled;
 mod simulator;
 
 pub use arm::{Arm, ArmState, Torques};
+pub use control_traits::integrator::{Euler, Heun, Integrator, Rk4};
 pub use error::{ParamError, SimError};
-pub use integrator::{Euler, Heun, Integrator, Rk4};
 pub use linear::Linearization;
 pub use params::{ArmParams, MotorParams};
 pub use sampled::SampledArm;

@@ -2,9 +2,9 @@
 
 use crate::arm::{Arm, ArmState, Torques, step_count};
 use crate::error::SimError;
-use crate::integrator::{Integrator, Rk4};
 use crate::params::ArmParams;
 use crate::{CONTROL_PERIOD, DT};
+use control_traits::integrator::{Integrator, Rk4};
 
 /// An [`Arm`] with its state, clock, timing and integrator: one [`Simulator::step`] is one control period.
 ///

@@ -1,23 +1,11 @@
 //! The arm sampled at a fixed control period and integrated with the classical RK4 scheme.
 
 use control_traits::Plant;
+use control_traits::integrator::{Integrator, Rk4};
 
 use crate::error::{ParamError, StepError};
 use crate::params::TwoLinkParams;
 use crate::twolink::{TwoLink, TwoLinkState};
-
-/// One step of the classical fourth-order Runge–Kutta scheme for `ż = f(z)` (the input is held over the step).
-#[inline]
-fn rk4<const N: usize>(f: impl Fn(&[f64; N]) -> [f64; N], x: [f64; N], dt: f64) -> [f64; N] {
-    let axpy = |x: &[f64; N], h: f64, k: &[f64; N]| -> [f64; N] {
-        std::array::from_fn(|i| x[i] + h * k[i])
-    };
-    let k1 = f(&x);
-    let k2 = f(&axpy(&x, 0.5 * dt, &k1));
-    let k3 = f(&axpy(&x, 0.5 * dt, &k2));
-    let k4 = f(&axpy(&x, dt, &k3));
-    std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]))
-}
 
 /// A [`TwoLink`] arm whose joint torques are held for `period` seconds, integrated by `substeps` RK4 steps of
 /// `period / substeps`; each torque is saturated at its joint's limit once per period.
@@ -119,7 +107,7 @@ impl Plant for SampledTwoLink {
         let dt = self.period / f64::from(self.substeps);
         let mut z = state.to_array();
         for _ in 0..self.substeps {
-            z = rk4(|z| self.arm.derivative(z, tau), z, dt);
+            z = Rk4.step(|z| self.arm.derivative(z, tau), z, dt);
         }
         let next = TwoLinkState::from_array(z);
         if !next.is_finite() {

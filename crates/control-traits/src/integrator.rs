@@ -1,9 +1,9 @@
-//! Fixed-step explicit integrators, generic over the state dimension.
+//! Fixed-step explicit integrators, generic over the state dimension: the one RK4 step of the workspace's plants.
 //!
-//! The plant's dynamics ([`Arm::derivative`](crate::Arm::derivative)) is a pure function;
-//! an [`Integrator`] advances any such function `f(x) -> ẋ` by one step `dt`.
-//! [`Rk4`] (classical fourth-order Runge–Kutta) is the default; [`Heun`] (second order) and [`Euler`] (first order)
-//! are there to swap in and to check convergence orders against.
+//! A plant's dynamics is a pure function `f(x) -> ẋ` of its state (its input held over the step); an [`Integrator`]
+//! advances any such function by one step `dt`. [`Rk4`] (classical fourth-order Runge–Kutta) is the scheme every
+//! sampled plant steps with; [`Heun`] (second order) and [`Euler`] (first order) are there to swap in and to check
+//! convergence orders against.
 
 /// One fixed step of an explicit scheme for an autonomous system `ẋ = f(x)` (inputs are held over the step).
 pub trait Integrator {
@@ -12,8 +12,8 @@ pub trait Integrator {
 
     /// Whether the scheme is the classical fourth-order Runge–Kutta method, `false` unless a scheme says so.
     ///
-    /// A plant may then step with a kernel that writes the same scheme out for its own equations:
-    /// [`Arm::advance_with`](crate::Arm::advance_with) does (see its documentation).
+    /// A plant may then step with a kernel that writes the same scheme out for its own equations
+    /// (`plant_dcmotor::Arm::advance_with` does, see its documentation).
     /// Set it only for a scheme whose step equals [`Rk4`]'s up to rounding.
     const CLASSICAL_RK4: bool = false;
 
