@@ -1,5 +1,6 @@
 //! Unit tests of `arm`.
 
+use super::kernel::NearAngle;
 use super::*;
 
 #[test]
