@@ -26,9 +26,7 @@ with a Python that has ``cl_control`` and ``stable-baselines3`` installed (``doc
 from __future__ import annotations
 
 import argparse
-import importlib.metadata
 import json
-import platform
 import sys
 import time
 from pathlib import Path
@@ -37,6 +35,7 @@ from typing import Any, Callable
 import numpy as np
 
 import cl_control
+from cl_control.provenance import versions
 from cl_control import stats
 
 FORMAT = "cl-control/external-method/1"
@@ -290,24 +289,6 @@ def method_result(method: str, records: list[dict[str, Any]], args: argparse.Nam
         "curve": curve,
         "test_iqm_curve": iqm_curve,
         "versions": versions(),
-    }
-
-
-def versions() -> dict[str, str]:
-    """The versions of Python and the libraries that made the results."""
-    import gymnasium
-    import stable_baselines3
-    import torch
-
-    return {
-        "python": platform.python_version(),
-        "cl-control": importlib.metadata.version("cl-control"),
-        "stable-baselines3": stable_baselines3.__version__,
-        "torch": torch.__version__,
-        "gymnasium": gymnasium.__version__,
-        "numpy": np.__version__,
-        "torch_threads": str(torch.get_num_threads()),
-        "platform": platform.platform(),
     }
 
 

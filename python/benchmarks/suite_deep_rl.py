@@ -31,9 +31,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import importlib.metadata
 import json
-import platform
 import time
 from pathlib import Path
 from typing import Any, Callable, NamedTuple
@@ -41,6 +39,7 @@ from typing import Any, Callable, NamedTuple
 import numpy as np
 
 import cl_control
+from cl_control.provenance import versions
 
 FORMAT = "cl-control/suite-method/1"
 
@@ -451,24 +450,6 @@ def method_file(task: str, method: str, plan: Any, runs: Path) -> dict[str, Any]
                                 "evaluation_cpu_seconds", "versions")}
             for r in records
         ],
-    }
-
-
-def versions() -> dict[str, str]:
-    """The versions of Python and the libraries that made a run."""
-    import gymnasium
-    import stable_baselines3
-    import torch
-
-    return {
-        "python": platform.python_version(),
-        "cl-control": importlib.metadata.version("cl-control"),
-        "stable-baselines3": stable_baselines3.__version__,
-        "torch": torch.__version__,
-        "gymnasium": gymnasium.__version__,
-        "numpy": np.__version__,
-        "torch_threads": str(torch.get_num_threads()),
-        "platform": platform.platform(),
     }
 
 

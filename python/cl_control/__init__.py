@@ -18,6 +18,7 @@ crates.
 - :func:`tune_pid`, :func:`evaluate_pid` and :func:`replay`: the PID baseline and the Rust task's own evaluation loop.
 - :mod:`cl_control.stats`: the harness's evaluation statistics (IQM, mean, median, probability of improvement with
   stratified bootstrap intervals, the worst run, performance profiles, curves) for scores computed in Python.
+- :mod:`cl_control.provenance`: the versions of the software a benchmark's result file records.
 - :class:`ClError` and its subclasses: the Rust errors, with the same messages.
 
 >>> import gymnasium as gym

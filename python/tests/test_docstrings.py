@@ -7,7 +7,7 @@ import pytest
 
 import cl_control
 
-MODULES = ["cl_control", "cl_control.env", "cl_control.swingup", "cl_control.balance", "cl_control.suite", "cl_control.tracking", "cl_control.pid", "cl_control.arm", "cl_control.references", "cl_control.rules", "cl_control.stats"]
+MODULES = ["cl_control", "cl_control.env", "cl_control.swingup", "cl_control.balance", "cl_control.suite", "cl_control.tracking", "cl_control.pid", "cl_control.arm", "cl_control.references", "cl_control.rules", "cl_control.stats", "cl_control.provenance"]
 
 
 @pytest.mark.parametrize("name", MODULES)
