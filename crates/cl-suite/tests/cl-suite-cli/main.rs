@@ -41,11 +41,15 @@ fn ok(args: &[&str]) -> String {
     stdout
 }
 
-/// A fresh scratch directory for the test `name`.
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cl-suite-cli-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    d
+/// A fresh scratch path for the test `name`, not yet created, inside a directory removed with the guard returned
+/// with it.
+fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let guard = tempfile::Builder::new()
+        .prefix(&format!("cl-suite-cli-{name}-"))
+        .tempdir()
+        .unwrap();
+    let d = guard.path().join(name);
+    (guard, d)
 }
 
 fn json(path: &Path) -> Value {
@@ -64,7 +68,7 @@ fn leak(text: &str) -> &'static str {
 #[test]
 fn train_then_eval_scores_the_saved_rules_as_the_training_did_on_two_tasks() {
     for (task, iterations) in [("pendulum-swingup", "3000"), ("two-link", "2000")] {
-        let out = scratch(&format!("train-eval-{task}"));
+        let (_guard, out) = scratch(&format!("train-eval-{task}"));
         ok(&[
             "train",
             "--task",
@@ -101,7 +105,7 @@ fn run_zero_of_a_master_seed_is_the_quick_suites_cell_of_that_seed() {
         .find(|t| t["name"] == "pendulum-balance")
         .unwrap();
     for learner in ["cl-tuned", "q-tuned"] {
-        let out = scratch(&format!("cell-{learner}"));
+        let (_guard, out) = scratch(&format!("cell-{learner}"));
         ok(&[
             "train",
             "--task",
@@ -142,7 +146,7 @@ fn a_stopped_training_resumes_into_the_uninterrupted_ones_files() {
         ("cartpole-swingup", "sarsa-tuned"),
     ] {
         let (task, learner): (&'static str, &'static str) = (task, learner);
-        let (whole, sliced) = (
+        let ((_whole_guard, whole), (_sliced_guard, sliced)) = (
             scratch(&format!("whole-{task}")),
             scratch(&format!("sliced-{task}")),
         );
@@ -207,7 +211,7 @@ fn a_stopped_training_resumes_into_the_uninterrupted_ones_files() {
 
 #[test]
 fn a_tasks_quick_comparison_matches_its_section_of_the_committed_suite() {
-    let out = scratch("compare");
+    let (_guard, out) = scratch("compare");
     let said = ok(&[
         "compare",
         "--task",
@@ -230,7 +234,7 @@ fn a_tasks_quick_comparison_matches_its_section_of_the_committed_suite() {
 
 #[test]
 fn a_config_file_trains_its_own_learner_and_a_bad_one_is_refused() {
-    let out = scratch("config");
+    let (_guard, out) = scratch("config");
     fs::create_dir_all(&out).unwrap();
     let toml = out.join("mine.toml");
     let printed = ok(&["--help"]);
@@ -302,7 +306,7 @@ fn bad_tasks_learners_and_rule_files_are_refused_with_what_and_where() {
     let (code, _, err) = run(&["compare", "--task", "two-link", "--shard", "0/2", "--check"]);
     assert_eq!(code, 2, "{err}");
     // Rules learned on one task, evaluated on another: refused, naming the file and the task they fit.
-    let out = scratch("foreign");
+    let (_guard, out) = scratch("foreign");
     ok(&[
         "train",
         "--task",
