@@ -46,9 +46,10 @@ fn gamma_large<R: Rng + ?Sized>(a: f64, rng: &mut R) -> f64 {
 /// The accepted `w = 1 + c x > 0` of Marsaglia & Tsang's method, for d = a − 1/3 and c = 1/√(9d):
 /// then d · w³ follows Γ(a, 1).
 ///
-/// The log-acceptance test is written with `ln_1p` and the expansion of `1 − (1 + cx)³`,
-/// so that it keeps its relative accuracy at very large shapes, where `c x` is tiny.
-#[inline]
+/// Inlined into every draw: the squeeze accepts more than 98 % of the attempts at every shape, so the draw is
+/// one normal, one uniform and a few multiplications; the logarithmic test of the rest is out of line
+/// ([`log_accepts`]).
+#[inline(always)]
 fn marsaglia_tsang_w<R: Rng + ?Sized>(d: f64, c: f64, rng: &mut R) -> f64 {
     loop {
         let x = normal(rng);
@@ -60,15 +61,23 @@ fn marsaglia_tsang_w<R: Rng + ?Sized>(d: f64, c: f64, rng: &mut R) -> f64 {
         let u = open01(rng);
         let x2 = x * x;
         // The squeeze accepts almost every draw without a logarithm.
-        if u < 1.0 - 0.0331 * x2 * x2 {
-            return w;
-        }
-        // 1 − v + ln v, without cancellation: 1 − (1 + cx)³ = −cx (3 + cx (3 + cx)).
-        let one_minus_v = -cx * (3.0 + cx * (3.0 + cx));
-        if u.ln() < 0.5 * x2 + d * (one_minus_v + 3.0 * cx.ln_1p()) {
+        if u < 1.0 - 0.0331 * x2 * x2 || log_accepts(u, x2, cx, d) {
             return w;
         }
     }
+}
+
+/// The logarithmic acceptance test of [`marsaglia_tsang_w`] for an attempt the squeeze did not accept:
+/// ln u < x²/2 + d (1 − v + ln v), v = (1 + cx)³.
+///
+/// Written with `ln_1p` and the expansion of `1 − (1 + cx)³`, so that it keeps its relative accuracy at very
+/// large shapes, where `c x` is tiny.
+#[cold]
+#[inline(never)]
+fn log_accepts(u: f64, x2: f64, cx: f64, d: f64) -> bool {
+    // 1 − v + ln v, without cancellation: 1 − (1 + cx)³ = −cx (3 + cx (3 + cx)).
+    let one_minus_v = -cx * (3.0 + cx * (3.0 + cx));
+    u.ln() < 0.5 * x2 + d * (one_minus_v + 3.0 * cx.ln_1p())
 }
 
 /// χ²(f) for a finite `f > 0` (not checked here).
@@ -227,7 +236,9 @@ fn root_k2_f_over_chi_squared<const SQUARE: bool, R: Rng + ?Sized>(
 /// squared when `SQUARE`.
 ///
 /// Same draws and same stream as [`root_k2_f_over_chi_squared`]; the 1/n of equation 2 is folded into the scale.
-#[inline]
+///
+/// The table's path is inlined into the caller, the others (f = 1 and f above the table) are out of line.
+#[inline(always)]
 fn root_over_chi_squared_n<const SQUARE: bool, R: Rng + ?Sized>(
     n: u64,
     e2: f64,
@@ -238,10 +249,25 @@ fn root_over_chi_squared_n<const SQUARE: bool, R: Rng + ?Sized>(
     if (2..=TABLE_MAX_F).contains(&f) {
         let s = &SETUPS[f as usize];
         root_large::<SQUARE, R>(s, if mean { s.scale_mean } else { s.scale }, e2, rng)
-    } else if mean {
-        root_k2_f_over_chi_squared::<SQUARE, R>(f as f64, e2 / n as f64, rng)
     } else {
-        root_k2_f_over_chi_squared::<SQUARE, R>(f as f64, e2, rng)
+        root_off_table::<SQUARE, R>(n, e2, mean, rng)
+    }
+}
+
+/// [`root_over_chi_squared_n`] for f = n − 1 outside the table (f = 1, or f above [`TABLE_MAX_F`]): the set-up
+/// computed on the spot.
+#[inline(never)]
+fn root_off_table<const SQUARE: bool, R: Rng + ?Sized>(
+    n: u64,
+    e2: f64,
+    mean: bool,
+    rng: &mut R,
+) -> f64 {
+    let f = (n - 1) as f64;
+    if mean {
+        root_k2_f_over_chi_squared::<SQUARE, R>(f, e2 / n as f64, rng)
+    } else {
+        root_k2_f_over_chi_squared::<SQUARE, R>(f, e2, rng)
     }
 }
 

@@ -100,15 +100,18 @@ impl Learner {
                 let e = &self.store.rules()[c.rule as usize].est;
                 e.sample_mean(rng).unwrap_or(e.q())
             };
-            if mu > best_mu {
-                best = a;
-                best_mu = mu;
-                tied = 1;
-            } else if mu == best_mu {
+            if mu == best_mu {
+                // Rare (untried actions, or equal draws): the tie broken uniformly at random.
                 tied += 1;
                 if index(rng, tied as usize) == 0 {
                     best = a;
                 }
+            } else {
+                // Whether this draw is the highest so far is data, not pattern: selects, not a branch.
+                let higher = mu > best_mu;
+                best = if higher { a } else { best };
+                tied = if higher { 1 } else { tied };
+                best_mu = if higher { mu } else { best_mu };
             }
         }
         self.scratch.cands = cands;

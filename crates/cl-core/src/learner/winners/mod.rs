@@ -294,13 +294,17 @@ pub(super) fn choose<D: FnMut(&Estimate) -> f64>(
         Draws::Nothing => {}
         Draws::AmongTied => {
             for c in cands.iter_mut().filter(|c| c.ties >= 2) {
+                // The lowest draw so far in registers, kept by selects: which draw is lower is a coin flip that
+                // a branch would mispredict half of the time.
+                let (mut score, mut rule) = (c.score, c.rule);
                 for &id in &c.tied[..c.ties as usize] {
                     let s = draw(&rules[id as usize].est);
-                    if s < c.score {
-                        c.score = s;
-                        c.rule = id;
-                    }
+                    let lower = s < score;
+                    score = if lower { s } else { score };
+                    rule = if lower { id } else { rule };
                 }
+                c.score = score;
+                c.rule = rule;
             }
         }
         // One loop per winner rule, so that the lowest-dispersion loop tests nothing but the number of candidates.
