@@ -149,32 +149,30 @@ impl Learner {
         masks.clear();
         weights.clear();
         let hot = self.store.hot();
+        // The masks listed so far (a second union with the same mask only raises its weight).
+        let mut listed = [0u64; 4];
         for (i, &id1) in used.iter().enumerate() {
             let m1 = hot[id1 as usize].mask;
             for &id2 in &used[i + 1..] {
-                let m2 = hot[id2 as usize].mask;
-                let m = m1 | m2;
-                if m == m1
-                    || m == m2
-                    || present[usize::from(m >> 6)] & (1u64 << (m & 63)) != 0
-                    || !self.problem.combinable(m)
-                {
+                let m = m1 | hot[id2 as usize].mask;
+                let (word, bit) = (usize::from(m >> 6), 1u64 << (m & 63));
+                // A union equal to one of its two views is that view, whose mask is present.
+                if present[word] & bit != 0 || !self.problem.combinable(m) {
                     continue;
                 }
-                let w = if scale.is_some() {
-                    weight(id1) * weight(id2)
-                } else {
-                    0.0
-                };
-                match masks.iter().position(|&x| x == m) {
-                    Some(j) if scale.is_some() => weights[j] = weights[j].max(w),
-                    Some(_) => {}
-                    None => {
-                        masks.push(m);
-                        if scale.is_some() {
-                            weights.push(w);
+                if listed[word] & bit != 0 {
+                    if scale.is_some() {
+                        let w = weight(id1) * weight(id2);
+                        if let Some(j) = masks.iter().position(|&x| x == m) {
+                            weights[j] = weights[j].max(w);
                         }
                     }
+                    continue;
+                }
+                listed[word] |= bit;
+                masks.push(m);
+                if scale.is_some() {
+                    weights.push(weight(id1) * weight(id2));
                 }
             }
         }

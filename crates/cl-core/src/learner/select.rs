@@ -1,5 +1,7 @@
 //! Action selection in learning mode (equations 1–2, exploration) and the greedy evaluation policy.
 
+use std::hint::select_unpredictable;
+
 use cl_stats::Estimate;
 use rand::Rng;
 
@@ -109,9 +111,9 @@ impl Learner {
             } else {
                 // Whether this draw is the highest so far is data, not pattern: selects, not a branch.
                 let higher = mu > best_mu;
-                best = if higher { a } else { best };
-                tied = if higher { 1 } else { tied };
-                best_mu = if higher { mu } else { best_mu };
+                best = select_unpredictable(higher, a, best);
+                tied = select_unpredictable(higher, 1, tied);
+                best_mu = select_unpredictable(higher, mu, best_mu);
             }
         }
         self.scratch.cands = cands;

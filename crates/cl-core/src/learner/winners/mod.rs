@@ -130,8 +130,9 @@ pub(super) struct ActionWinner {
     pub(super) fallback_n: u32,
     /// Detector masks of the competing rules ([`WinnerRule::Maximal`]), a 256-bit set.
     pub(super) masks: [u64; 4],
-    /// The first tied rules at the highest order ([`WinnerRule::MostSpecific`]).
-    pub(super) tied: [u32; TIED],
+    /// The first tied rules at the highest order ([`WinnerRule::MostSpecific`]); the last entry is a sink that the
+    /// search from the highest order writes instead of branching (never read).
+    pub(super) tied: [u32; TIED + 1],
 }
 
 /// Tied rules remembered per action in the first pass of [`winners`]; more ties trigger a second pass.
@@ -168,7 +169,7 @@ impl ActionWinner {
         fallback: NONE,
         fallback_n: 0,
         masks: [0; 4],
-        tied: [NONE; TIED],
+        tied: [NONE; TIED + 1],
     };
 }
 
@@ -293,24 +294,42 @@ pub(super) fn choose<D: FnMut(&Estimate) -> f64>(
     match plan {
         Draws::Nothing => {}
         Draws::AmongTied => {
-            for c in cands.iter_mut().filter(|c| c.ties >= 2) {
+            each_with_choice(cands, |c| {
                 // The lowest draw so far in registers, kept by selects: which draw is lower is a coin flip that
                 // a branch would mispredict half of the time.
                 let (mut score, mut rule) = (c.score, c.rule);
                 for &id in &c.tied[..c.ties as usize] {
                     let s = draw(&rules[id as usize].est);
                     let lower = s < score;
-                    score = if lower { s } else { score };
-                    rule = if lower { id } else { rule };
+                    score = std::hint::select_unpredictable(lower, s, score);
+                    rule = std::hint::select_unpredictable(lower, id, rule);
                 }
                 c.score = score;
                 c.rule = rule;
-            }
+            });
         }
         // One loop per winner rule, so that the lowest-dispersion loop tests nothing but the number of candidates.
         Draws::OverCompetitors => with_winner_rule!(config.winner, R => {
             draw_pass(rules, comp, cands, draw, |c, m| R::candidate(c, m, all_detectors))
         }),
+    }
+}
+
+/// Calls `f` on the winner of each action with a choice (two candidates or more), in ascending action order.
+/// Which actions have one is gathered into a bit set first, 64 actions at a time, and the set's bits are then
+/// visited: the walk does not branch on each action, whose having a choice is data, not pattern.
+#[inline(always)]
+fn each_with_choice(cands: &mut [ActionWinner], mut f: impl FnMut(&mut ActionWinner)) {
+    for chunk in cands.chunks_mut(64) {
+        let mut bits = 0u64;
+        for (i, c) in chunk.iter().enumerate() {
+            bits |= u64::from(c.ties >= 2) << i;
+        }
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            f(&mut chunk[i]);
+        }
     }
 }
 

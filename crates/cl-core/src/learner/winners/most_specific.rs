@@ -1,6 +1,8 @@
 //! The most specific (highest-order) competing rule wins; the dispersion drawn from equation 1 breaks ties at that
 //! order. Its deterministic winners are also found straight from the store (`learner::specific`).
 
+use std::hint::select_unpredictable;
+
 use super::super::specific::{Specific, most_specific};
 use super::{ActionWinner, Competitor, Draws, TIED, WinnerSelection, competitor, track_fallback};
 use crate::store::{Hot, NONE, Store, order};
@@ -96,22 +98,23 @@ fn search_heads(
             let mut id = head;
             while id != NONE {
                 let h = &hot[id as usize];
-                if h.n >= min {
-                    // Orders come down, so an action's candidates are those of the first order it competes at.
-                    let c = &mut cands[usize::from(h.action)];
-                    if c.order == 0 {
-                        missing -= 1;
-                        c.rule = id;
-                        c.order = o;
-                        c.ties = 1;
-                        c.tied[0] = id;
-                    } else if c.order == o {
-                        if (c.ties as usize) < TIED {
-                            c.tied[c.ties as usize] = id;
-                        }
-                        c.ties += 1;
-                    }
-                }
+                // Orders come down, so an action's candidates are those of the first order it competes at: the
+                // rule is the action's first candidate, a tie at that order, or neither. Which is data, not
+                // pattern, so it is applied by selects (a rule that is neither writes the sink of `tied`).
+                let c = &mut cands[usize::from(h.action)];
+                let competes = h.n >= min;
+                let first = competes & (c.order == 0);
+                let tie = competes & (c.order == o);
+                let slot = select_unpredictable(
+                    first,
+                    0,
+                    select_unpredictable(tie, (c.ties as usize).min(TIED), TIED),
+                );
+                c.tied[slot] = id;
+                c.rule = select_unpredictable(first, id, c.rule);
+                c.order = select_unpredictable(first, o, c.order);
+                c.ties = select_unpredictable(first, 1, c.ties + u32::from(tie));
+                missing -= usize::from(first);
                 id = h.next;
             }
         }
