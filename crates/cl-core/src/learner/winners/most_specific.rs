@@ -98,26 +98,25 @@ fn search_heads(
             let mut id = head;
             while id != NONE {
                 let h = &hot[id as usize];
-                // Orders come down, so an action's candidates are those of the first order it competes at: the
-                // rule is the action's first candidate, a tie at that order, or neither. Which is data, not
-                // pattern, so it is applied by selects (a rule that is neither writes the sink of `tied`).
+                // Orders come down, so an action's candidates are those of the first order it competes at: a
+                // competing rule counts when its action has no candidate yet (order 0) or has its candidates at this
+                // order, that is when the action's order is not above this one. Whether it counts is data, not
+                // pattern, so it is applied by selects: a rule that does not count writes the sink of `tied`. An
+                // action without a candidate has no ties, so its first rule goes to `tied[0]`, the winner's place.
                 let c = &mut cands[usize::from(h.action)];
-                let competes = h.n >= min;
-                let first = competes & (c.order == 0);
-                let tie = competes & (c.order == o);
-                let slot = select_unpredictable(
-                    first,
-                    0,
-                    select_unpredictable(tie, (c.ties as usize).min(TIED), TIED),
-                );
+                let counts = (h.n >= min) & (c.order <= o);
+                missing -= usize::from(counts & (c.order == 0));
+                let slot = select_unpredictable(counts, (c.ties as usize).min(TIED), TIED);
                 c.tied[slot] = id;
-                c.rule = select_unpredictable(first, id, c.rule);
-                c.order = select_unpredictable(first, o, c.order);
-                c.ties = select_unpredictable(first, 1, c.ties + u32::from(tie));
-                missing -= usize::from(first);
+                c.ties += u32::from(counts);
+                c.order = select_unpredictable(counts, o, c.order);
                 id = h.next;
             }
         }
+    }
+    // The first candidate is the winner until the draws break its ties.
+    for c in cands.iter_mut() {
+        c.rule = c.tied[0];
     }
     if missing > 0 {
         for &(_, head) in heads {
