@@ -46,9 +46,9 @@ fn gamma_large<R: Rng + ?Sized>(a: f64, rng: &mut R) -> f64 {
 /// The accepted `w = 1 + c x > 0` of Marsaglia & Tsang's method, for d = a − 1/3 and c = 1/√(9d):
 /// then d · w³ follows Γ(a, 1).
 ///
-/// Inlined into every draw: the squeeze accepts more than 98 % of the attempts at every shape, so the draw is
-/// one normal, one uniform and a few multiplications; the logarithmic test of the rest is out of line
-/// ([`log_accepts`]).
+/// Inlined into every draw: the squeeze accepts most attempts (about 95 % of the learner's on the paper's task),
+/// so the draw is one normal, one uniform and a few multiplications; the logarithmic test of the rest is out of
+/// line ([`log_accepts`]).
 #[inline(always)]
 fn marsaglia_tsang_w<R: Rng + ?Sized>(d: f64, c: f64, rng: &mut R) -> f64 {
     loop {
