@@ -1,5 +1,7 @@
 //! Action selection in learning mode (equations 1–2, exploration) and the greedy evaluation policy.
 
+use std::hint::select_unpredictable;
+
 use cl_stats::Estimate;
 use rand::Rng;
 
@@ -100,15 +102,18 @@ impl Learner {
                 let e = &self.store.rules()[c.rule as usize].est;
                 e.sample_mean(rng).unwrap_or(e.q())
             };
-            if mu > best_mu {
-                best = a;
-                best_mu = mu;
-                tied = 1;
-            } else if mu == best_mu {
+            if mu == best_mu {
+                // Rare (untried actions, or equal draws): the tie broken uniformly at random.
                 tied += 1;
                 if index(rng, tied as usize) == 0 {
                     best = a;
                 }
+            } else {
+                // Whether this draw is the highest so far is data, not pattern: selects, not a branch.
+                let higher = mu > best_mu;
+                best = select_unpredictable(higher, a, best);
+                tied = select_unpredictable(higher, 1, tied);
+                best_mu = select_unpredictable(higher, mu, best_mu);
             }
         }
         self.scratch.cands = cands;

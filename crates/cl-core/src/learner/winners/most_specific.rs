@@ -1,6 +1,8 @@
 //! The most specific (highest-order) competing rule wins; the dispersion drawn from equation 1 breaks ties at that
 //! order. Its deterministic winners are also found straight from the store (`learner::specific`).
 
+use std::hint::select_unpredictable;
+
 use super::super::specific::{Specific, most_specific};
 use super::{ActionWinner, Competitor, Draws, TIED, WinnerSelection, competitor, track_fallback};
 use crate::store::{Hot, NONE, Store, order};
@@ -96,25 +98,25 @@ fn search_heads(
             let mut id = head;
             while id != NONE {
                 let h = &hot[id as usize];
-                if h.n >= min {
-                    // Orders come down, so an action's candidates are those of the first order it competes at.
-                    let c = &mut cands[usize::from(h.action)];
-                    if c.order == 0 {
-                        missing -= 1;
-                        c.rule = id;
-                        c.order = o;
-                        c.ties = 1;
-                        c.tied[0] = id;
-                    } else if c.order == o {
-                        if (c.ties as usize) < TIED {
-                            c.tied[c.ties as usize] = id;
-                        }
-                        c.ties += 1;
-                    }
-                }
+                // Orders come down, so an action's candidates are those of the first order it competes at: a
+                // competing rule counts when its action has no candidate yet (order 0) or has its candidates at this
+                // order, that is when the action's order is not above this one. Whether it counts is data, not
+                // pattern, so it is applied by selects: a rule that does not count writes the sink of `tied`. An
+                // action without a candidate has no ties, so its first rule goes to `tied[0]`, the winner's place.
+                let c = &mut cands[usize::from(h.action)];
+                let counts = (h.n >= min) & (c.order <= o);
+                missing -= usize::from(counts & (c.order == 0));
+                let slot = select_unpredictable(counts, (c.ties as usize).min(TIED), TIED);
+                c.tied[slot] = id;
+                c.ties += u32::from(counts);
+                c.order = select_unpredictable(counts, o, c.order);
                 id = h.next;
             }
         }
+    }
+    // The first candidate is the winner until the draws break its ties.
+    for c in cands.iter_mut() {
+        c.rule = c.tied[0];
     }
     if missing > 0 {
         for &(_, head) in heads {
