@@ -5,21 +5,26 @@ For each task and method, one run per master seed trains for exactly the task's 
 from the Rust suite, ``cl_control.suite_plan``) on the task's Gymnasium environment (``TASKS``), its episodes the
 Rust training run's of the seed (``reset(seed=s)``, then the environment's seeded next starts; a vectorised run's
 copy ``i`` follows seed ``s + i``). The hyperparameters are RL Baselines3 Zoo's tuned sets for the closest task
-(``ZOO``, ``CHOICE``: the set, its source and why it is the closest), the zoo's ``n_timesteps`` replaced by the
-suite's budget. The networks see each observation divided by its bound (the observation space's), so that every
-input lies in [-1, 1]; where the zoo's set normalises (``normalize: true``), a ``VecNormalize`` does so on top, and
-its statistics, frozen, feed the greedy policy.
+(``ZOO``; each task's ``choice``: the set, and why it is the closest), the zoo's ``n_timesteps`` replaced by the
+suite's budget. The paper's arm (``cl_control/ArmTracking-v0``) takes instead the arm comparison's own sets and
+episodes (``python/benchmarks/deep_rl.py``, ``ARM_SET``): episodes of 2 000 periods, the first on the reference the
+Rust training stream of seed ``s`` draws (``reset(seed=s)``), the next ones on references of the training
+distribution drawn by the environment's seeded generator. The networks see each observation divided by its bound
+(the observation space's), so that every input lies in [-1, 1]; where the zoo's set normalises (``normalize:
+true``), a ``VecNormalize`` does so on top, and its statistics, frozen, feed the greedy policy.
 
 After training, and at each of the suite's checkpoints, the network acts greedily (``deterministic=True``) on
 every held-out case; the actions it chooses are replayed through the Rust task's evaluation loop
-(``swingup_replay``, ``balance_replay``, ``tracking_replay``), so each score is computed by the code that scores the
-suite's other methods. At a checkpoint only the test cases are scored (the suite's curve); at the end both sets.
+(``swingup_replay``, ``balance_replay``, ``tracking_replay``; the arm's voltages through ``replay``, on the
+references of ``REFERENCE_SETS``), so each score is computed by the code that scores the suite's other methods. At
+a checkpoint only the test cases are scored (the suite's curve); at the end both sets.
 
 Each finished run is kept in ``<runs>/<task>-<method>-<seed>.json`` and reused (``--fresh`` retrains), so the
 runs can be sharded by ``--task``, ``--method`` and ``--seeds`` and a stopped benchmark resumes. Every invocation
 then rewrites ``<out>/<task>-<method>.json`` (format ``cl-control/suite-method/1``, documented in
 ``docs/results/suite/deep-rl/README.md``) for each task and method it was given, from every finished run of the
-suite's seeds. The Rust suite reads those files (``crates/cl-suite/src/external.rs``).
+suite's first master seeds without a gap (a kept run after a missing seed waits for it). The Rust suite reads
+those files (``crates/cl-suite/src/external.rs``).
 Not run in CI: it needs PyTorch. From the repository's root::
 
     python python/benchmarks/suite_deep_rl.py --task pendulum-balance --method ppo --seeds 2028
@@ -34,6 +39,7 @@ import hashlib
 import importlib.metadata
 import json
 import platform
+import sys
 import time
 from pathlib import Path
 from typing import Any, Callable, NamedTuple
@@ -41,6 +47,9 @@ from typing import Any, Callable, NamedTuple
 import numpy as np
 
 import cl_control
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from deep_rl import SETTINGS as ARM_SETTINGS  # noqa: E402  (the arm comparison's sets, beside this script)
 
 FORMAT = "cl-control/suite-method/1"
 
@@ -117,6 +126,22 @@ ZOO: dict[tuple[str, str], dict[str, Any]] = {
     },
 }
 
+#: The paper's arm takes the arm comparison's own sets (``deep_rl.SETTINGS``, docs/results/deep-rl/README.md) in
+#: that comparison's training episodes of ``ARM_EPISODE`` periods, so that the suite's rows of the arm are that
+#: comparison's methods, trained and scored at the suite's seeds and cases. ``ARM_SET`` names them in ``CHOICE``.
+ARM_SET = "the arm comparison"
+#: The arm comparison's training episode: 2 000 periods (``deep_rl.py --episode-steps``' default), PPO's rollout.
+ARM_EPISODE = 2_000
+SETS: dict[tuple[str, str], dict[str, Any]] = {
+    **ZOO,
+    **{(m, ARM_SET): {"episode_steps": ARM_EPISODE, **s} for m, s in ARM_SETTINGS.items()},
+}
+#: Where each collection of sets comes from, as a file's ``source`` gives it.
+ORIGIN = {
+    "zoo": "RL Baselines3 Zoo (DLR-RM/rl-baselines3-zoo), tuned hyperparameters",
+    ARM_SET: "the arm comparison's settings (python/benchmarks/deep_rl.py, docs/results/deep-rl/README.md)",
+}
+
 #: Keys of a zoo set that a discrete action space cannot take, left out with this reason.
 DROPPED = {
     "use_sde": "generalised state-dependent exploration (gSDE) is for continuous actions; the suite's are discrete",
@@ -133,8 +158,11 @@ class Task(NamedTuple):
     score: Callable[[list[int], tuple[str, int]], float]
     #: The number of cases of each held-out set.
     sets: Callable[[], dict[str, int]]
-    #: The zoo's task whose set each method takes, and why it is the closest.
+    #: The zoo's task whose set each method takes, and why it is the closest (``ARM_SET``: the arm comparison's).
     choice: dict[str, tuple[str, str]]
+    #: The reset options of held-out case ``index`` of set ``name`` (the arm names its references, the other
+    #: tasks their starts).
+    case: Callable[[str, int], dict[str, Any]] = lambda name, index: {"start": name, "index": index}
 
 
 def _swing(name: str) -> Callable[[list[int], tuple[str, int]], float]:
@@ -151,7 +179,24 @@ ACROBOT_DQN = (
     "the same values in this version: Acrobot-v1 is links under gravity driven by a discrete torque",
 )
 
+def _arm(actions: list[int], case: tuple[str, int]) -> float:
+    return cl_control.replay([ARM_VOLTS[a] for a in actions], case[0], index=case[1]).mse
+
+
+#: The arm's voltage of each action, V.
+ARM_VOLTS = cl_control.ArmTracking().voltages
+
 TASKS: dict[str, Task] = {
+    "arm": Task(
+        "cl_control/ArmTracking-v0",
+        _arm,
+        lambda: {name: count for name, (_, count) in cl_control.REFERENCE_SETS.items()},
+        {
+            m: (ARM_SET, "the paper's arm is the task the arm comparison set these for (its own deep-RL rows)")
+            for m in ("dqn", "ppo")
+        },
+        lambda name, index: {"reference": name, "index": index},
+    ),
     "pendulum-swingup": Task(
         "cl_control/PendulumSwingUp-v0",
         _swing("pendulum"),
@@ -224,16 +269,22 @@ NOT_SETTINGS = {"verbose", "seed", "device", "tensorboard_log", "_init_setup_mod
 
 
 def zoo_set(task: str, method: str) -> tuple[str, dict[str, Any], dict[str, str]]:
-    """The zoo's task, its set as used (the keys of ``DROPPED`` left out) and the keys left out with why."""
+    """The zoo's task (or ``ARM_SET``), its set as used (the keys of ``DROPPED`` left out) and the keys left out
+    with why."""
     zoo_task = TASKS[task].choice[method][0]
-    full = ZOO[(method, zoo_task)]
+    full = SETS[(method, zoo_task)]
     used = {k: v for k, v in full.items() if k not in DROPPED}
     return zoo_task, used, {k: DROPPED[k] for k in full if k in DROPPED}
 
 
+#: The keys of a set that shape the environment, not the algorithm: the zoo's vectorised copies and
+#: ``VecNormalize``, and the arm's training episode (``ArmTracking``'s ``steps``).
+ENVIRONMENT_KEYS = ("n_envs", "normalize", "episode_steps")
+
+
 def algorithm_arguments(used: dict[str, Any]) -> dict[str, Any]:
     """The algorithm's constructor arguments of a set (without the environment's keys)."""
-    return {k: v for k, v in used.items() if k not in ("n_envs", "normalize")}
+    return {k: v for k, v in used.items() if k not in ENVIRONMENT_KEYS}
 
 
 def effective_settings(method: str, used: dict[str, Any]) -> dict[str, Any]:
@@ -248,10 +299,12 @@ def effective_settings(method: str, used: dict[str, Any]) -> dict[str, Any]:
         for name, p in signature.parameters.items()
         if p.default is not inspect.Parameter.empty and name not in NOT_SETTINGS
     }
+    episode = {"episode_steps": used["episode_steps"]} if "episode_steps" in used else {}
     return {
         "policy": "MlpPolicy",
         "n_envs": used.get("n_envs", 1),
         "normalize": bool(used.get("normalize", False)),
+        **episode,
         **defaults,
         **algorithm_arguments(used),
     }
@@ -273,12 +326,14 @@ class Scaled:
         return observation / self.high
 
 
-def make_env(task: str):
-    """The task's environment with scaled observations (a function SB3's vectorisers call once per copy)."""
+def make_env(task: str, used: dict[str, Any]):
+    """The task's training environment with scaled observations (a function SB3's vectorisers call once per copy),
+    its episodes of ``used["episode_steps"]`` periods where the set gives them (the arm's)."""
     import gymnasium as gym
     from gymnasium.wrappers import TransformObservation
 
-    raw = gym.make(TASKS[task].env)
+    episode = {"steps": used["episode_steps"]} if "episode_steps" in used else {}
+    raw = gym.make(TASKS[task].env, **episode)
     scale = Scaled(raw.observation_space.high)
     space = gym.spaces.Box(-1.0, 1.0, shape=raw.observation_space.shape, dtype=np.float64)
     return TransformObservation(raw, scale, space)
@@ -290,7 +345,7 @@ def make_model(task: str, method: str, seed: int, used: dict[str, Any]):
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
-    venv = make_vec_env(lambda: make_env(task), n_envs=used.get("n_envs", 1), seed=seed)
+    venv = make_vec_env(lambda: make_env(task, used), n_envs=used.get("n_envs", 1), seed=seed)
     if used.get("normalize"):
         venv = VecNormalize(venv, gamma=used.get("gamma", 0.99))
     algorithm = {"dqn": DQN, "ppo": PPO}[method]
@@ -318,7 +373,7 @@ def scores(task: str, policy: Callable[[np.ndarray], np.ndarray], set_name: str)
 
     count = TASKS[task].sets()[set_name]
     envs = [gym.make(TASKS[task].env).unwrapped for _ in range(count)]
-    obs = [env.reset(options={"start": set_name, "index": j})[0] for j, env in enumerate(envs)]
+    obs = [env.reset(options=TASKS[task].case(set_name, j))[0] for j, env in enumerate(envs)]
     actions: list[list[int]] = [[] for _ in envs]
     active = list(range(count))
     while active:
@@ -359,7 +414,8 @@ def train_run(task: str, method: str, seed: int, plan_task: Any, used: dict[str,
     spent = {"cpu": 0.0, "wall": 0.0}
 
     class Checkpoints(BaseCallback):
-        """Scores the test cases at each checkpoint before the last; stops an on-policy run at the budget."""
+        """Scores the test cases at each checkpoint before the last; stops an on-policy run at the budget (a rollout
+        that ends exactly there is trained on, as the arm comparison's last one is)."""
 
         def _on_step(self) -> bool:
             n = self.num_timesteps
@@ -368,7 +424,7 @@ def train_run(task: str, method: str, seed: int, plan_task: Any, used: dict[str,
                 curve.append(scores(task, greedy(self.model, task), "test"))
                 spent["cpu"] += time.process_time() - cpu
                 spent["wall"] += time.perf_counter() - wall
-            return method == "dqn" or n < budget
+            return method == "dqn" or n < budget or n % (self.model.n_steps * self.model.n_envs) == 0
 
     cpu, wall = time.process_time(), time.perf_counter()
     model = make_model(task, method, seed, used)
@@ -411,14 +467,20 @@ def read_run(path: Path, key: str) -> dict[str, Any]:
 def method_file(task: str, method: str, plan: Any, runs: Path) -> dict[str, Any] | None:
     """The suite-method file of ``task`` and ``method`` from every kept run of the plan's seeds (None if none)."""
     plan_task = next(t for t in plan.tasks if t.name == task)
-    zoo_task, used, dropped = zoo_set(task, method)
+    zoo_task, used, _ = zoo_set(task, method)
     settings = effective_settings(method, used)
     key = settings_key(settings, plan_task.iterations)
-    records = [
-        read_run(run_path(runs, task, method, s), key)
-        for s in plan.seeds
-        if run_path(runs, task, method, s).exists()
-    ]
+    # The file holds the runs of the first master seeds, without a gap (the suite's rows are one run per master
+    # seed, the first ones): a kept run after a missing seed waits for it.
+    records = []
+    for s in plan.seeds:
+        if not run_path(runs, task, method, s).exists():
+            break
+        records.append(read_run(run_path(runs, task, method, s), key))
+    waiting = [s for s in plan.seeds[len(records):] if run_path(runs, task, method, s).exists()]
+    if waiting:
+        missing = plan.seeds[len(records)]
+        print(f"{task} {method}: the runs of seeds {waiting} wait for seed {missing}'s, not yet trained", flush=True)
     if not records:
         return None
     sets = TASKS[task].sets()
@@ -426,7 +488,7 @@ def method_file(task: str, method: str, plan: Any, runs: Path) -> dict[str, Any]
         "format": FORMAT,
         "task": task,
         "method": ROW[method],
-        "label": f"{LABELS[method]} ({zoo_task} set)",
+        "label": f"{LABELS[method]} ({zoo_task}{'' if zoo_task == ARM_SET else ' set'})",
         "env": TASKS[task].env,
         "iterations": plan_task.iterations,
         "checkpoints": plan_task.checkpoints,
@@ -434,15 +496,7 @@ def method_file(task: str, method: str, plan: Any, runs: Path) -> dict[str, Any]
         "seeds": [r["seed"] for r in records],
         "missing_seeds": [s for s in plan.seeds if s not in {r["seed"] for r in records}],
         "settings": settings,
-        "source": {
-            "collection": "RL Baselines3 Zoo (DLR-RM/rl-baselines3-zoo), tuned hyperparameters",
-            **ZOO_FILES[method],
-            "task": zoo_task,
-            "why": TASKS[task].choice[method][1],
-            "set": ZOO[(method, zoo_task)],
-            "left_out": dropped,
-            "replaced": {"n_timesteps": f"the suite's budget of {plan_task.iterations} periods"},
-        },
+        "source": source(task, method, plan_task.iterations),
         "observation": "each component divided by the observation space's bound, so that it lies in [-1, 1]",
         "memory": records[0]["memory"],
         "cpu_seconds_per_run": float(np.mean([r["cpu_seconds"] for r in records])),
@@ -451,6 +505,32 @@ def method_file(task: str, method: str, plan: Any, runs: Path) -> dict[str, Any]
                                 "evaluation_cpu_seconds", "versions")}
             for r in records
         ],
+    }
+
+
+def source(task: str, method: str, iterations: int) -> dict[str, Any]:
+    """Where the set of ``task`` and ``method`` comes from: the collection, its file and version, the task it was
+    set for, why it is the closest, the set as given there, what was left out or replaced."""
+    zoo_task, _, dropped = zoo_set(task, method)
+    why = TASKS[task].choice[method][1]
+    if zoo_task == ARM_SET:
+        return {
+            "collection": ORIGIN[ARM_SET],
+            "file": "python/benchmarks/deep_rl.py",
+            "task": "cl_control/ArmTracking-v0",
+            "why": why,
+            "set": SETS[(method, zoo_task)],
+            "left_out": dropped,
+            "replaced": {"seeds": "the suite's master seeds", "steps": f"the suite's budget of {iterations} periods"},
+        }
+    return {
+        "collection": ORIGIN["zoo"],
+        **ZOO_FILES[method],
+        "task": zoo_task,
+        "why": why,
+        "set": ZOO[(method, zoo_task)],
+        "left_out": dropped,
+        "replaced": {"n_timesteps": f"the suite's budget of {iterations} periods"},
     }
 
 
