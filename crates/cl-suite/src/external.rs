@@ -6,8 +6,9 @@
 //!
 //! A file is read only for the full plan: the quick suite's budgets are not the ones the runs were trained for, so
 //! the quick report has no deep-RL row (and CI needs no PyTorch). Each file is validated against the task before
-//! its row is added: its task, budget, checkpoints and case counts, its seeds (the plan's master seeds, each once)
-//! and every score finite; a task without a file lists the method as absent, with the command that makes it.
+//! its row is added: its task, budget, checkpoints and case counts, its seeds (the plan's first master seeds, in
+//! order, so that run `i` is master seed `i` as in every learner's row) and every score finite; a task without a
+//! file lists the method as absent, with the command that makes it.
 
 use std::path::{Path, PathBuf};
 
@@ -37,7 +38,7 @@ pub struct Expected<'a> {
     pub tuning: usize,
     /// The number of test cases.
     pub test: usize,
-    /// The master seeds a run may have.
+    /// The master seeds: the file's runs are those of the first ones, in order.
     pub seeds: &'a [u64],
 }
 
@@ -170,16 +171,20 @@ fn validate(file: &MethodFile, name: &str, e: &Expected<'_>) -> Result<(), Strin
     )?;
     check(!file.runs.is_empty(), "no run".into())?;
     for (i, run) in file.runs.iter().enumerate() {
+        let want = e.seeds.get(i).copied();
         check(
-            e.seeds.contains(&run.seed),
-            format!(
-                "run {i}'s seed {} is not a master seed of the suite ({:?})",
-                run.seed, e.seeds
-            ),
-        )?;
-        check(
-            file.runs[..i].iter().all(|r| r.seed != run.seed),
-            format!("seed {} has two runs", run.seed),
+            want == Some(run.seed),
+            match want {
+                Some(w) => format!(
+                    "run {i}'s seed {} is not the master seed {w}: the runs are those of the suite's first master \
+                     seeds ({:?}), in order",
+                    run.seed, e.seeds
+                ),
+                None => format!(
+                    "run {i} is beyond the suite's {} master seeds",
+                    e.seeds.len()
+                ),
+            },
         )?;
         let shapes = run.test.len() == e.test
             && run.tuning.len() == e.tuning
@@ -262,7 +267,7 @@ mod tests {
         json!({"format": EXTERNAL_FORMAT, "task": "toy", "method": method, "iterations": 100,
                "checkpoints": [50, 100], "cases": {"tuning": 2, "test": 3},
                "memory": {"count": 10, "bytes": 80, "kind": "weights"}, "label": "documentation only",
-               "runs": [run(2028, 1.0), run(2030, 3.0)]})
+               "runs": [run(2028, 1.0), run(2029, 3.0)]})
     }
 
     fn dir_with(name: &str, files: &[(&str, Value)]) -> PathBuf {
@@ -311,7 +316,7 @@ mod tests {
         f.runs[1].tuning[1] = f64::NAN;
         let e = validate(&f, "sb3-ppo", &expected()).unwrap_err();
         assert!(
-            e.contains("seed 2030 has a score that is not finite"),
+            e.contains("seed 2029 has a score that is not finite"),
             "{e}"
         );
     }
@@ -322,7 +327,7 @@ mod tests {
     /// Each broken field is refused with an error that names the file and says what is wrong.
     #[test]
     fn a_file_that_does_not_match_the_task_is_an_error_naming_it() {
-        let cases: [Broken; 10] = [
+        let cases: [Broken; 12] = [
             ("format", |v| v["format"] = json!("other/1"), "format"),
             ("task", |v| v["task"] = json!("other"), "task \"other\""),
             ("method", |v| v["method"] = json!("sb3-dqn"), "method"),
@@ -340,9 +345,29 @@ mod tests {
             (
                 "seed",
                 |v| v["runs"][0]["seed"] = json!(7),
-                "not a master seed",
+                "seed 7 is not the master seed 2028",
             ),
-            ("twice", |v| v["runs"][1]["seed"] = json!(2028), "two runs"),
+            (
+                "twice",
+                |v| v["runs"][1]["seed"] = json!(2028),
+                "seed 2028 is not the master seed 2029",
+            ),
+            (
+                "gap",
+                |v| v["runs"][1]["seed"] = json!(2030),
+                "first master seeds",
+            ),
+            (
+                "beyond",
+                |v| {
+                    let mut more = v["runs"][1].clone();
+                    for seed in [2030, 2031] {
+                        more["seed"] = json!(seed);
+                        v["runs"].as_array_mut().unwrap().push(more.clone());
+                    }
+                },
+                "run 3 is beyond the suite's 3 master seeds",
+            ),
             (
                 "shape",
                 |v| v["runs"][1]["tuning"] = json!([1.0]),

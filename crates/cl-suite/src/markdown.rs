@@ -5,7 +5,7 @@ use std::fmt::Write;
 use eval_stats::Estimate;
 
 use crate::entry::{FixedRow, TaskResult, mean};
-use crate::report::SuiteReport;
+use crate::report::{Cross, SuiteReport};
 
 fn interval(e: &Estimate) -> String {
     format!(
@@ -50,6 +50,23 @@ fn cross(s: &mut String, r: &SuiteReport) {
         c.bootstrap.resamples(),
         c.bootstrap.seed()
     );
+    tables(s, c);
+    if let Some(common) = &r.common {
+        let _ = writeln!(s, "## Across the tasks every method has\n");
+        let _ = writeln!(
+            s,
+            "Every method, over the {} tasks that every method has runs on ({}), each with its first runs there: on \
+             every one of those tasks the same number, the fewest it has on one of them (its runs of the first master \
+             seeds). Normalised and bootstrapped as above.\n",
+            common.tasks.len(),
+            common.tasks.join(", ")
+        );
+        tables(s, common);
+    }
+}
+
+/// The IQM table and the probability-of-improvement matrix of `c`.
+fn tables(s: &mut String, c: &Cross) {
     let _ = writeln!(
         s,
         "| method | runs per task | IQM of the normalised score |"
@@ -62,7 +79,8 @@ fn cross(s: &mut String, r: &SuiteReport) {
     if !c.left_out.is_empty() {
         let _ = writeln!(
             s,
-            "\nLeft out across tasks (absent on some task, see its section): {}.",
+            "\nLeft out across tasks (absent on some task, or with other numbers of runs on two tasks; see each \
+             task's section): {}.",
             c.left_out.join(", ")
         );
     }

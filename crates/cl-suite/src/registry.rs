@@ -56,11 +56,7 @@ pub fn registry() -> Vec<Box<dyn SuiteTask>> {
                 full: 50_000,
                 quick: 10_000,
             },
-            deep_rl: DeepRl::Elsewhere(
-                "the arm's DQN and PPO rows are those of its comparison (`cargo xtask compare`, docs/results/deep-rl: \
-                 5 seeds at the paper's 50 000 iterations, with that comparison's settings); the suite's deep-RL \
-                 benchmark trains the other tasks",
-            ),
+            deep_rl: DeepRl::Committed,
             presets: Presets {
                 cl: ClSetting {
                     gamma: 0.99,

@@ -4,7 +4,12 @@
 //! `(simple − cost) / (simple − reference)`, it is 0 at the task's simple baseline and 1 at its model-based
 //! reference, **higher is better** ([`eval_stats::normalise`]). The cross-task statistics are over the methods that
 //! every task has: the simple baseline and the reference (one run each), and each learner that runs on every task
-//! (one run per master seed).
+//! with the same number of runs (one per master seed): rliable's matrix of runs × tasks.
+//!
+//! Where a method is left out of them (absent on a task, or with fewer runs on one task than on another, as a
+//! committed deep-RL row may be), a second set, [`SuiteReport::common`], is over the tasks that every method has
+//! runs on, each method with the runs it has on all of them: its first `k` runs on each (the first `k` master
+//! seeds), `k` the fewest it has on one of those tasks.
 
 use bench_base::BenchError;
 use eval_stats::{Bootstrap, Estimate, ImprovementMatrix, Profile, Scores, Statistic, normalise};
@@ -71,6 +76,10 @@ pub struct SuiteReport {
     pub tasks: Vec<TaskResult>,
     /// Across tasks.
     pub cross: Cross,
+    /// Across the tasks every method has runs on, every method with its first runs there (absent when no method is
+    /// left out of [`SuiteReport::cross`], or no task has them all).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub common: Option<Cross>,
 }
 
 /// The method `name`'s costs on `task`, one per run: a fixed controller's one, a learner's one per master seed.
@@ -93,35 +102,64 @@ impl SuiteReport {
     /// [`BenchError::Statistics`] if a task's simple baseline and reference score the same, or a score is not finite.
     pub fn new(plan: &Plan, tasks: Vec<TaskResult>) -> Result<Self, BenchError> {
         let bootstrap = Bootstrap::new(plan.seeds[0]);
-        let mut names = vec![SIMPLE.to_string(), REFERENCE.to_string()];
-        let mut left_out = Vec::new();
+        let mut every = vec![SIMPLE.to_string(), REFERENCE.to_string()];
         for l in tasks.iter().flat_map(|t| &t.learners) {
-            if names.contains(&l.name) || left_out.contains(&l.name) {
-                continue;
-            }
-            // Across tasks a method needs the same number of runs on every task (a committed external method may
-            // have fewer seeds on some task than on another).
-            let runs = l.mean_test.len();
-            if tasks
-                .iter()
-                .all(|t| costs(t, &l.name).is_some_and(|c| c.len() == runs))
-            {
-                names.push(l.name.clone());
-            } else {
-                left_out.push(l.name.clone());
+            if !every.contains(&l.name) {
+                every.push(l.name.clone());
             }
         }
+        // Across tasks a method needs the same number of runs on every task (a committed external method may have
+        // fewer seeds on some task than on another).
+        let (names, left_out): (Vec<String>, Vec<String>) =
+            every.iter().cloned().partition(|name| {
+                let runs = costs(&tasks[0], name).map(|c| c.len());
+                runs.is_some()
+                    && tasks
+                        .iter()
+                        .all(|t| costs(t, name).map(|c| c.len()) == runs)
+            });
+        let all: Vec<&TaskResult> = tasks.iter().collect();
+        let cross = Cross::over(&all, &names, left_out, &bootstrap)?;
+        let shared: Vec<&TaskResult> = tasks
+            .iter()
+            .filter(|t| every.iter().all(|name| costs(t, name).is_some()))
+            .collect();
+        let common = if cross.left_out.is_empty() || shared.is_empty() {
+            None
+        } else {
+            Some(Cross::over(&shared, &every, Vec::new(), &bootstrap)?)
+        };
+        Ok(Self {
+            format: SUITE_FORMAT.into(),
+            version: SUITE_VERSION,
+            plan: plan.clone(),
+            cross,
+            common,
+            tasks,
+        })
+    }
+}
+
+impl Cross {
+    /// The statistics over `tasks` of the methods `names` (each of which every task has), each with its first `k`
+    /// runs on every task, `k` the fewest it has on one; `left_out` is recorded as given.
+    fn over(
+        tasks: &[&TaskResult],
+        names: &[String],
+        left_out: Vec<String>,
+        bootstrap: &Bootstrap,
+    ) -> Result<Self, BenchError> {
         let simple: Vec<f64> = tasks.iter().map(|t| t.simple.mean_test).collect();
         let reference: Vec<f64> = tasks.iter().map(|t| t.reference.mean_test).collect();
         let taus = taus();
         let mut methods = Vec::new();
         let mut matrices = Vec::new();
-        for name in &names {
+        for name in names {
             let per_task: Vec<Vec<f64>> = tasks
                 .iter()
                 .map(|t| costs(t, name).unwrap_or_default())
                 .collect();
-            let runs = per_task[0].len();
+            let runs = per_task.iter().map(Vec::len).min().unwrap_or(0);
             let rows: Vec<Vec<f64>> = (0..runs)
                 .map(|r| per_task.iter().map(|c| c[r]).collect())
                 .collect();
@@ -139,18 +177,12 @@ impl SuiteReport {
         }
         let improvement = bootstrap.improvement_matrix(&matrices)?;
         Ok(Self {
-            format: SUITE_FORMAT.into(),
-            version: SUITE_VERSION,
-            plan: plan.clone(),
-            cross: Cross {
-                tasks: tasks.iter().map(|t| t.name.clone()).collect(),
-                bootstrap,
-                taus,
-                methods,
-                left_out,
-                improvement,
-            },
-            tasks,
+            tasks: tasks.iter().map(|t| t.name.clone()).collect(),
+            bootstrap: *bootstrap,
+            taus,
+            methods,
+            left_out,
+            improvement,
         })
     }
 }
@@ -225,5 +257,95 @@ mod tests {
         let names: Vec<&str> = r.cross.methods.iter().map(|m| m.name.as_str()).collect();
         assert_eq!(names, [SIMPLE, REFERENCE, "both"]);
         assert_eq!(r.cross.left_out, ["uneven"]);
+        // Across the tasks every method has (both), each with its first runs: "uneven" with one on each task,
+        // its first; "both" with its two.
+        let common = r.common.expect("a method is left out");
+        assert_eq!(common.tasks, ["a", "b"]);
+        assert!(common.left_out.is_empty());
+        let names: Vec<&str> = common.methods.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, [SIMPLE, REFERENCE, "both", "uneven"]);
+        let normalised = |name: &str| {
+            common
+                .methods
+                .iter()
+                .find(|m| m.name == name)
+                .map(|m| m.normalised.clone())
+                .unwrap()
+        };
+        // Simple 1, reference 0: the normalised score is 1 − cost.
+        let close = |a: &[Vec<f64>], b: &[&[f64]]| {
+            a.len() == b.len()
+                && a.iter().zip(b).all(|(x, y)| {
+                    x.len() == y.len() && x.iter().zip(*y).all(|(p, q)| (p - q).abs() < 1e-12)
+                })
+        };
+        assert!(
+            close(&normalised("uneven"), &[&[0.8], &[0.9]]),
+            "{:?}",
+            normalised("uneven")
+        );
+        assert!(
+            close(&normalised("both"), &[&[0.5, 0.6], &[0.4, 0.3]]),
+            "{:?}",
+            normalised("both")
+        );
+        assert_eq!(common.improvement.matrix.len(), 4);
+        // The first set is the same with or without the second.
+        let first = Cross::over(
+            &r.tasks.iter().collect::<Vec<_>>(),
+            &[SIMPLE.into(), REFERENCE.into(), "both".into()],
+            vec!["uneven".into()],
+            &r.cross.bootstrap,
+        )
+        .unwrap();
+        assert_eq!(first, r.cross);
+    }
+
+    /// A method absent on a task is left out across all tasks; the second set is over the tasks that every method
+    /// has, and there is none when no method is left out.
+    #[test]
+    fn a_method_missing_on_a_task_is_across_the_tasks_that_have_it() {
+        let plan = Plan::new(true);
+        let tasks = vec![
+            task(
+                "a",
+                vec![learner("all", vec![0.5]), learner("some", vec![0.2])],
+            ),
+            task("b", vec![learner("all", vec![0.6])]),
+            task(
+                "c",
+                vec![learner("some", vec![0.3]), learner("all", vec![0.7])],
+            ),
+        ];
+        let r = SuiteReport::new(&plan, tasks.clone()).unwrap();
+        assert_eq!(r.cross.tasks, ["a", "b", "c"]);
+        assert_eq!(r.cross.left_out, ["some"]);
+        let common = r.common.unwrap();
+        assert_eq!(common.tasks, ["a", "c"]);
+        let names: Vec<&str> = common.methods.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, [SIMPLE, REFERENCE, "all", "some"]);
+        let all = &common.methods[2].normalised;
+        assert!(
+            (all[0][0] - 0.5).abs() < 1e-12 && (all[1][0] - 0.3).abs() < 1e-12,
+            "{all:?}"
+        );
+        // Every method on every task with the same runs: one set only.
+        let even: Vec<TaskResult> = tasks
+            .into_iter()
+            .map(|mut t| {
+                t.learners.retain(|l| l.name == "all");
+                t
+            })
+            .collect();
+        let r = SuiteReport::new(&plan, even).unwrap();
+        assert!(r.cross.left_out.is_empty() && r.common.is_none());
+        // No task that every method has: no second set.
+        let apart = vec![
+            task("a", vec![learner("x", vec![0.5])]),
+            task("b", vec![learner("y", vec![0.5])]),
+        ];
+        let r = SuiteReport::new(&plan, apart).unwrap();
+        assert_eq!(r.cross.left_out, ["x", "y"]);
+        assert!(r.common.is_none());
     }
 }

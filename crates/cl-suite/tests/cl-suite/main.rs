@@ -80,24 +80,13 @@ fn the_committed_deep_rl_files_match_their_tasks() {
             assert!(!row.mean_test.is_empty() && row.mean_test.len() <= full.seeds.len());
             assert_eq!(row.curve.len() as u64, full.checkpoints);
         }
-        // The paper's arm has none, saying where its deep-RL rows are; every other task has a committed file of each.
-        if task.name() == "arm" {
-            assert!(rows.is_empty());
-            assert!(
-                absent
-                    .iter()
-                    .all(|a| a.reason.contains("cargo xtask compare")),
-                "{:?}",
-                absent.iter().map(|a| &a.reason).collect::<Vec<_>>()
-            );
-        } else {
-            assert!(
-                absent.is_empty(),
-                "{}: {:?}",
-                task.name(),
-                absent.iter().map(|a| &a.reason).collect::<Vec<_>>()
-            );
-        }
+        // Every task, the paper's arm included, has a committed file of each.
+        assert!(
+            absent.is_empty(),
+            "{}: {:?}",
+            task.name(),
+            absent.iter().map(|a| &a.reason).collect::<Vec<_>>()
+        );
         // The quick plan reads none of them.
         let (rows, absent) = task.external(&Plan::new(true), &dir).unwrap();
         assert!(rows.is_empty() && absent.is_empty(), "{}", task.name());
@@ -150,7 +139,27 @@ fn the_full_results_with_the_deep_rl_rows_make_a_report() {
             !everywhere && runs.iter().any(Option::is_some),
             "{name}: {runs:?}"
         );
+        // Across the tasks every method has, each method is there with the fewest runs it has on one of them.
+        if let Some(common) = &report.common {
+            let m = common.methods.iter().find(|m| m.name == name).unwrap();
+            let on: Vec<usize> = tasks
+                .iter()
+                .filter(|t| common.tasks.contains(&t.name))
+                .map(|t| {
+                    t.learners
+                        .iter()
+                        .find(|l| l.name == name)
+                        .unwrap()
+                        .mean_test
+                        .len()
+                })
+                .collect();
+            let k = *on.iter().min().unwrap();
+            assert!(m.normalised.iter().all(|r| r.len() == k), "{name}: {on:?}");
+        }
     }
+    // The committed rows are on every task, so a method is left out only by its number of runs or a task without it.
+    assert_eq!(report.common.is_some(), !report.cross.left_out.is_empty());
 }
 
 #[test]
