@@ -52,13 +52,12 @@ fn cross(s: &mut String, r: &SuiteReport) {
     );
     tables(s, c);
     if let Some(common) = &r.common {
-        let _ = writeln!(s, "## Across the tasks every method has\n");
+        let _ = writeln!(s, "## Across tasks, with each method's first runs\n");
         let _ = writeln!(
             s,
-            "Every method, over the {} tasks that every method has runs on ({}), each with its first runs there: on \
-             every one of those tasks the same number, the fewest it has on one of them (its runs of the first master \
-             seeds). Normalised and bootstrapped as above.\n",
-            common.tasks.len(),
+            "Every method that runs on every task ({}), each with as many runs on every task: its first k there (the \
+             runs of the first k master seeds), k the fewest it has on one task. Normalised and bootstrapped as \
+             above.\n",
             common.tasks.join(", ")
         );
         tables(s, common);

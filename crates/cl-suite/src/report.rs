@@ -6,10 +6,10 @@
 //! every task has: the simple baseline and the reference (one run each), and each learner that runs on every task
 //! with the same number of runs (one per master seed): rliable's matrix of runs × tasks.
 //!
-//! Where a method is left out of them (absent on a task, or with fewer runs on one task than on another, as a
-//! committed deep-RL row may be), a second set, [`SuiteReport::common`], is over the tasks that every method has
-//! runs on, each method with the runs it has on all of them: its first `k` runs on each (the first `k` master
-//! seeds), `k` the fewest it has on one of those tasks.
+//! Where a method runs on every task but with fewer runs on one task than on another (as a committed deep-RL row
+//! may), a second set, [`SuiteReport::common`], has every method that runs on every task, each with as many runs on
+//! every task: its first `k` on each (the runs of the first `k` master seeds), `k` the fewest it has on one task. A
+//! method absent on some task (tabular Q where its table does not fit) is in neither set.
 
 use bench_base::BenchError;
 use eval_stats::{Bootstrap, Estimate, ImprovementMatrix, Profile, Scores, Statistic, normalise};
@@ -76,8 +76,8 @@ pub struct SuiteReport {
     pub tasks: Vec<TaskResult>,
     /// Across tasks.
     pub cross: Cross,
-    /// Across the tasks every method has runs on, every method with its first runs there (absent when no method is
-    /// left out of [`SuiteReport::cross`], or no task has them all).
+    /// Across tasks, every method that runs on every task with its first runs on each (absent when every such
+    /// method is in [`SuiteReport::cross`]); its `left_out` are the methods absent on some task.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub common: Option<Cross>,
 }
@@ -112,7 +112,7 @@ impl SuiteReport {
         // fewer seeds on some task than on another).
         let (names, left_out): (Vec<String>, Vec<String>) =
             every.iter().cloned().partition(|name| {
-                let runs = costs(&tasks[0], name).map(|c| c.len());
+                let runs = tasks.first().and_then(|t| costs(t, name)).map(|c| c.len());
                 runs.is_some()
                     && tasks
                         .iter()
@@ -120,14 +120,14 @@ impl SuiteReport {
             });
         let all: Vec<&TaskResult> = tasks.iter().collect();
         let cross = Cross::over(&all, &names, left_out, &bootstrap)?;
-        let shared: Vec<&TaskResult> = tasks
+        let (everywhere, absent): (Vec<String>, Vec<String>) = every
             .iter()
-            .filter(|t| every.iter().all(|name| costs(t, name).is_some()))
-            .collect();
-        let common = if cross.left_out.is_empty() || shared.is_empty() {
-            None
+            .cloned()
+            .partition(|name| tasks.iter().all(|t| costs(t, name).is_some()));
+        let common = if everywhere.len() > cross.methods.len() {
+            Some(Cross::over(&all, &everywhere, absent, &bootstrap)?)
         } else {
-            Some(Cross::over(&shared, &every, Vec::new(), &bootstrap)?)
+            None
         };
         Ok(Self {
             format: SUITE_FORMAT.into(),
@@ -257,8 +257,8 @@ mod tests {
         let names: Vec<&str> = r.cross.methods.iter().map(|m| m.name.as_str()).collect();
         assert_eq!(names, [SIMPLE, REFERENCE, "both"]);
         assert_eq!(r.cross.left_out, ["uneven"]);
-        // Across the tasks every method has (both), each with its first runs: "uneven" with one on each task,
-        // its first; "both" with its two.
+        // Every method on every task, each with its first runs: "uneven" with one on each task, its first; "both"
+        // with its two.
         let common = r.common.expect("a method is left out");
         assert_eq!(common.tasks, ["a", "b"]);
         assert!(common.left_out.is_empty());
@@ -301,45 +301,64 @@ mod tests {
         assert_eq!(first, r.cross);
     }
 
-    /// A method absent on a task is left out across all tasks; the second set is over the tasks that every method
-    /// has, and there is none when no method is left out.
+    /// A method absent on a task is in neither set; the second set is there only when a method that runs on every
+    /// task is left out of the first by its numbers of runs.
     #[test]
-    fn a_method_missing_on_a_task_is_across_the_tasks_that_have_it() {
+    fn a_method_missing_on_a_task_is_in_neither_set() {
         let plan = Plan::new(true);
         let tasks = vec![
             task(
                 "a",
-                vec![learner("all", vec![0.5]), learner("some", vec![0.2])],
+                vec![
+                    learner("all", vec![0.5]),
+                    learner("some", vec![0.2]),
+                    learner("uneven", vec![0.1, 0.2]),
+                ],
             ),
-            task("b", vec![learner("all", vec![0.6])]),
+            task(
+                "b",
+                vec![learner("all", vec![0.6]), learner("uneven", vec![0.3])],
+            ),
             task(
                 "c",
-                vec![learner("some", vec![0.3]), learner("all", vec![0.7])],
+                vec![
+                    learner("some", vec![0.3]),
+                    learner("all", vec![0.7]),
+                    learner("uneven", vec![0.4, 0.5]),
+                ],
             ),
         ];
         let r = SuiteReport::new(&plan, tasks.clone()).unwrap();
         assert_eq!(r.cross.tasks, ["a", "b", "c"]);
-        assert_eq!(r.cross.left_out, ["some"]);
+        assert_eq!(r.cross.left_out, ["some", "uneven"]);
         let common = r.common.unwrap();
-        assert_eq!(common.tasks, ["a", "c"]);
+        assert_eq!(common.tasks, ["a", "b", "c"]);
+        assert_eq!(common.left_out, ["some"]);
         let names: Vec<&str> = common.methods.iter().map(|m| m.name.as_str()).collect();
-        assert_eq!(names, [SIMPLE, REFERENCE, "all", "some"]);
-        let all = &common.methods[2].normalised;
+        assert_eq!(names, [SIMPLE, REFERENCE, "all", "uneven"]);
+        // Simple 1, reference 0: the normalised score is 1 − cost; "uneven" keeps its first run on each task.
+        let uneven = &common.methods[3].normalised;
+        let want = [0.9, 0.7, 0.6];
         assert!(
-            (all[0][0] - 0.5).abs() < 1e-12 && (all[1][0] - 0.3).abs() < 1e-12,
-            "{all:?}"
+            uneven.len() == 3
+                && uneven
+                    .iter()
+                    .zip(want)
+                    .all(|(r, w)| r.len() == 1 && (r[0] - w).abs() < 1e-12),
+            "{uneven:?}"
         );
-        // Every method on every task with the same runs: one set only.
+        // Without the uneven method, every method on every task is in the first set: no second.
         let even: Vec<TaskResult> = tasks
             .into_iter()
             .map(|mut t| {
-                t.learners.retain(|l| l.name == "all");
+                t.learners.retain(|l| l.name != "uneven");
                 t
             })
             .collect();
         let r = SuiteReport::new(&plan, even).unwrap();
-        assert!(r.cross.left_out.is_empty() && r.common.is_none());
-        // No task that every method has: no second set.
+        assert_eq!(r.cross.left_out, ["some"]);
+        assert!(r.common.is_none());
+        // No method on every task but the fixed ones: no second set either.
         let apart = vec![
             task("a", vec![learner("x", vec![0.5])]),
             task("b", vec![learner("y", vec![0.5])]),

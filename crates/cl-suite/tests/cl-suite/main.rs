@@ -139,27 +139,28 @@ fn the_full_results_with_the_deep_rl_rows_make_a_report() {
             !everywhere && runs.iter().any(Option::is_some),
             "{name}: {runs:?}"
         );
-        // Across the tasks every method has, each method is there with the fewest runs it has on one of them.
-        if let Some(common) = &report.common {
-            let m = common.methods.iter().find(|m| m.name == name).unwrap();
-            let on: Vec<usize> = tasks
-                .iter()
-                .filter(|t| common.tasks.contains(&t.name))
-                .map(|t| {
-                    t.learners
-                        .iter()
-                        .find(|l| l.name == name)
-                        .unwrap()
-                        .mean_test
-                        .len()
-                })
-                .collect();
-            let k = *on.iter().min().unwrap();
-            assert!(m.normalised.iter().all(|r| r.len() == k), "{name}: {on:?}");
+        // With each method's first runs, a method on every task is there with the fewest runs it has on one.
+        let on_every = runs.iter().all(Option::is_some);
+        let common = report.common.as_ref();
+        let in_common = common.and_then(|c| c.methods.iter().find(|m| m.name == name));
+        assert_eq!(
+            in_common.is_some(),
+            on_every && common.is_some(),
+            "{name}: {runs:?}"
+        );
+        assert!(
+            everywhere || !on_every || common.is_some(),
+            "{name}: {runs:?}"
+        );
+        if let Some(m) = in_common {
+            let k = runs.iter().flatten().min().copied().unwrap();
+            assert!(
+                m.normalised.iter().all(|r| r.len() == k),
+                "{name}: {runs:?}"
+            );
+            assert_eq!(m.normalised.len(), tasks.len());
         }
     }
-    // The committed rows are on every task, so a method is left out only by its number of runs or a task without it.
-    assert_eq!(report.common.is_some(), !report.cross.left_out.is_empty());
 }
 
 #[test]
