@@ -5,7 +5,7 @@ use std::fmt::Write;
 use eval_stats::Estimate;
 
 use crate::entry::{FixedRow, TaskResult, mean};
-use crate::report::SuiteReport;
+use crate::report::{Cross, SuiteReport};
 
 fn interval(e: &Estimate) -> String {
     format!(
@@ -50,6 +50,22 @@ fn cross(s: &mut String, r: &SuiteReport) {
         c.bootstrap.resamples(),
         c.bootstrap.seed()
     );
+    tables(s, c);
+    if let Some(common) = &r.common {
+        let _ = writeln!(s, "## Across tasks, with each method's first runs\n");
+        let _ = writeln!(
+            s,
+            "Every method that runs on every task ({}), each with as many runs on every task: its first k there (the \
+             runs of the first k master seeds), k the fewest it has on one task. Normalised and bootstrapped as \
+             above.\n",
+            common.tasks.join(", ")
+        );
+        tables(s, common);
+    }
+}
+
+/// The IQM table and the probability-of-improvement matrix of `c`.
+fn tables(s: &mut String, c: &Cross) {
     let _ = writeln!(
         s,
         "| method | runs per task | IQM of the normalised score |"
@@ -62,7 +78,8 @@ fn cross(s: &mut String, r: &SuiteReport) {
     if !c.left_out.is_empty() {
         let _ = writeln!(
             s,
-            "\nLeft out across tasks (absent on some task, see its section): {}.",
+            "\nLeft out across tasks (absent on some task, or with other numbers of runs on two tasks; see each \
+             task's section): {}.",
             c.left_out.join(", ")
         );
     }

@@ -80,24 +80,13 @@ fn the_committed_deep_rl_files_match_their_tasks() {
             assert!(!row.mean_test.is_empty() && row.mean_test.len() <= full.seeds.len());
             assert_eq!(row.curve.len() as u64, full.checkpoints);
         }
-        // The paper's arm has none, saying where its deep-RL rows are; every other task has a committed file of each.
-        if task.name() == "arm" {
-            assert!(rows.is_empty());
-            assert!(
-                absent
-                    .iter()
-                    .all(|a| a.reason.contains("cargo xtask compare")),
-                "{:?}",
-                absent.iter().map(|a| &a.reason).collect::<Vec<_>>()
-            );
-        } else {
-            assert!(
-                absent.is_empty(),
-                "{}: {:?}",
-                task.name(),
-                absent.iter().map(|a| &a.reason).collect::<Vec<_>>()
-            );
-        }
+        // Every task, the paper's arm included, has a committed file of each.
+        assert!(
+            absent.is_empty(),
+            "{}: {:?}",
+            task.name(),
+            absent.iter().map(|a| &a.reason).collect::<Vec<_>>()
+        );
         // The quick plan reads none of them.
         let (rows, absent) = task.external(&Plan::new(true), &dir).unwrap();
         assert!(rows.is_empty() && absent.is_empty(), "{}", task.name());
@@ -150,6 +139,27 @@ fn the_full_results_with_the_deep_rl_rows_make_a_report() {
             !everywhere && runs.iter().any(Option::is_some),
             "{name}: {runs:?}"
         );
+        // With each method's first runs, a method on every task is there with the fewest runs it has on one.
+        let on_every = runs.iter().all(Option::is_some);
+        let common = report.common.as_ref();
+        let in_common = common.and_then(|c| c.methods.iter().find(|m| m.name == name));
+        assert_eq!(
+            in_common.is_some(),
+            on_every && common.is_some(),
+            "{name}: {runs:?}"
+        );
+        assert!(
+            everywhere || !on_every || common.is_some(),
+            "{name}: {runs:?}"
+        );
+        if let Some(m) = in_common {
+            let k = runs.iter().flatten().min().copied().unwrap();
+            assert!(
+                m.normalised.iter().all(|r| r.len() == k),
+                "{name}: {runs:?}"
+            );
+            assert_eq!(m.normalised.len(), tasks.len());
+        }
     }
 }
 
