@@ -35,29 +35,14 @@ from typing import Any, Callable
 import numpy as np
 
 import cl_control
+from cl_control.deep_rl_settings import ARM
 from cl_control.provenance import versions
 from cl_control import stats
 
 FORMAT = "cl-control/external-method/1"
 
 #: The settings of each method; everything not listed is Stable-Baselines3's default (``defaults`` below).
-SETTINGS: dict[str, dict[str, Any]] = {
-    "dqn": {
-        "policy_kwargs": {"net_arch": [256, 256]},
-        "learning_rate": 1e-3,
-        "buffer_size": 50_000,
-        "batch_size": 64,
-        "train_freq": 4,
-        "target_update_interval": 1_000,
-        "exploration_initial_eps": 1.0,
-        "exploration_final_eps": 0.05,
-        "exploration_fraction": 0.2,
-        "gamma": 0.95,
-    },
-    # Stable-Baselines3's defaults except the rollout: 2 000 steps (one training episode) instead of 2 048, so that
-    # 50 000 steps are exactly 25 rollouts, and minibatches of 50 (the divisor of 2 000 nearest the default 64).
-    "ppo": {"n_steps": 2_000, "batch_size": 50},
-}
+SETTINGS: dict[str, dict[str, Any]] = ARM
 
 LABELS = {"dqn": "SB3 DQN (MLP 256x256)", "ppo": "SB3 PPO (MLP 64x64)"}
 

@@ -37,7 +37,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import sys
 import time
 from pathlib import Path
 from typing import Any, Callable, NamedTuple
@@ -45,10 +44,8 @@ from typing import Any, Callable, NamedTuple
 import numpy as np
 
 import cl_control
+from cl_control.deep_rl_settings import ARM as ARM_SETTINGS
 from cl_control.provenance import versions
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from deep_rl import SETTINGS as ARM_SETTINGS  # noqa: E402  (the arm comparison's sets, beside this script)
 
 FORMAT = "cl-control/suite-method/1"
 

@@ -19,6 +19,7 @@ crates.
 - :mod:`cl_control.stats`: the harness's evaluation statistics (IQM, mean, median, probability of improvement with
   stratified bootstrap intervals, the worst run, performance profiles, curves) for scores computed in Python.
 - :mod:`cl_control.provenance`: the versions of the software a benchmark's result file records.
+- :mod:`cl_control.deep_rl_settings`: the deep-RL hyperparameter sets of the benchmarks on the paper's arm.
 - :class:`ClError` and its subclasses: the Rust errors, with the same messages.
 
 >>> import gymnasium as gym
