@@ -2,7 +2,7 @@
 //! seeds and the checkpoints, from `cl_suite` itself, so that a run trained from Python has the same budget as the
 //! suite's learners on the same task.
 
-use cl_experiment::compare::checkpoints;
+use cl_compare::checkpoints;
 use cl_suite::{Plan, registry};
 use pyo3::prelude::*;
 

@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 /// Every library crate of the workspace, under `crates/`.
-pub const LIBRARY_CRATES: [&str; 25] = [
+pub const LIBRARY_CRATES: [&str; 29] = [
     "control-traits",
     "learning-task",
     "bench-base",
@@ -20,7 +20,10 @@ pub const LIBRARY_CRATES: [&str; 25] = [
     "ctrl-rhc",
     "rl-baselines",
     "arm-task",
+    "cl-results",
     "cl-experiment",
+    "cl-compare",
+    "cl-sweep",
     "cl-report",
     "cl-bench",
     "eval-stats",
@@ -35,7 +38,12 @@ pub const LIBRARY_CRATES: [&str; 25] = [
     "task-armload",
     "task-twolink",
     "cl-suite",
+    "test-support",
 ];
+
+/// The tests' support code shared by the harness crates: a `[dev-dependencies]` entry only, never published, so it
+/// comes from the workspace by `path` alone (publishing drops a dev-dependency without a version).
+pub const TEST_SUPPORT: &str = "test-support";
 
 /// The crates that depend on no other project crate.
 pub const LEAF_CRATES: [&str; 5] = [
@@ -76,19 +84,55 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "eval-stats",
             "rl-baselines",
         ],
+        // The run record and the report's types, beneath every experiment: no run is trained here.
+        "cl-results" => &["bench-base", "arm-task", "cl-core", "eval-stats"],
+        // The protocol, its agents and run files, the reproduction.
         "cl-experiment" => &[
             "bench-base",
             "arm-task",
+            "cl-results",
             "cl-core",
             "control-traits",
             "learning-task",
             "plant-dcmotor",
+            "eval-stats",
+            "rl-baselines",
+            TEST_SUPPORT,
+        ],
+        // The comparison of methods and the sweeps: each on the experiments, neither on the other.
+        "cl-compare" => &[
+            "bench-base",
+            "arm-task",
+            "cl-results",
+            "cl-experiment",
+            "cl-core",
+            "learning-task",
             "ctrl-pid",
             "eval-stats",
             "rl-baselines",
+            TEST_SUPPORT,
+        ],
+        "cl-sweep" => &[
+            "bench-base",
+            "arm-task",
+            "cl-results",
+            "cl-experiment",
+            "cl-core",
+            "learning-task",
+            "eval-stats",
+            TEST_SUPPORT,
         ],
         // The figures and Markdown: the only crate with `plotters` and the font.
-        "cl-report" => &["bench-base", "arm-task", "cl-experiment", "eval-stats"],
+        "cl-report" => &[
+            "bench-base",
+            "arm-task",
+            "cl-experiment",
+            "cl-compare",
+            "cl-sweep",
+            "eval-stats",
+        ],
+        // The tests' support code: the seal of the files its edits reach.
+        "test-support" => &["bench-base"],
         // A user's task on top of the harness, without the arm: `cl-experiment` in its tests and example only (they
         // use a baseline learner as a user's agent).
         "task-pendulum" => &[
@@ -97,6 +141,8 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "control-traits",
             "cl-core",
             "cl-experiment",
+            "cl-compare",
+            "cl-sweep",
             "rl-baselines",
         ],
         // The swing-up tasks of the suite: a user's task's dependencies, their plants and classical controllers.
@@ -106,6 +152,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "control-traits",
             "cl-core",
             "cl-experiment",
+            "cl-compare",
             "plant-pendulum",
             "plant-cartpole",
             "ctrl-swingup",
@@ -120,6 +167,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "cl-core",
             "arm-task",
             "cl-experiment",
+            "cl-compare",
             "plant-dcmotor",
             "ctrl-pid",
             "ctrl-rhc",
@@ -134,6 +182,7 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "cl-core",
             "arm-task",
             "cl-experiment",
+            "cl-compare",
             "plant-twolink",
             "ctrl-computed-torque",
             "ctrl-pid",
@@ -148,6 +197,8 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "cl-core",
             "arm-task",
             "cl-experiment",
+            "cl-compare",
+            "cl-sweep",
             "cl-report",
             "eval-stats",
             "rl-baselines",
@@ -163,6 +214,8 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
             "bench-base",
             "arm-task",
             "cl-experiment",
+            "cl-compare",
+            "cl-sweep",
             "cl-report",
             "cl-core",
         ],
@@ -173,15 +226,23 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
 
 /// Project crates a member may use in its tests and examples only (`[dev-dependencies]`): a user's task builds on
 /// `bench-base` and `learning-task`, and its tests run it through the experiments.
-pub const DEV_ONLY_DEPENDENCIES: [(&str, &str); 8] = [
+pub const DEV_ONLY_DEPENDENCIES: [(&str, &str); 16] = [
     ("task-pendulum", "cl-experiment"),
+    ("task-pendulum", "cl-compare"),
+    ("task-pendulum", "cl-sweep"),
     ("task-pendulum", "rl-baselines"),
     ("task-swingup", "cl-experiment"),
+    ("task-swingup", "cl-compare"),
     ("task-swingup", "rl-baselines"),
     ("task-armload", "cl-experiment"),
+    ("task-armload", "cl-compare"),
     ("task-armload", "rl-baselines"),
     ("task-twolink", "cl-experiment"),
+    ("task-twolink", "cl-compare"),
     ("task-twolink", "rl-baselines"),
+    ("cl-experiment", TEST_SUPPORT),
+    ("cl-compare", TEST_SUPPORT),
+    ("cl-sweep", TEST_SUPPORT),
 ];
 
 /// External crates confined to one project crate each, so the crates below them (and the Python package, which
@@ -194,11 +255,14 @@ pub const CONFINED_DEPENDENCIES: [(&str, &str); 4] = [
 ];
 
 /// The harness crates: their source files stay within [`MAX_FILE_LINES`] lines (the code map stays readable).
-pub const HARNESS_CRATES: [&str; 11] = [
+pub const HARNESS_CRATES: [&str; 14] = [
     "learning-task",
     "bench-base",
     "arm-task",
+    "cl-results",
     "cl-experiment",
+    "cl-compare",
+    "cl-sweep",
     "cl-report",
     "cl-bench",
     "task-pendulum",
@@ -359,7 +423,11 @@ pub fn check_manifest(manifest: &str, name: &str, text: &str, publishable: bool)
                 ));
             }
             let from_workspace = key.ends_with(".workspace") || value.contains("workspace = true");
-            if !(from_workspace || value.contains("path") && value.contains("version")) {
+            if dep == TEST_SUPPORT && !from_workspace {
+                fail(format!(
+                    "`{dep}` must come from the workspace (a path without a version)"
+                ));
+            } else if !(from_workspace || value.contains("path") && value.contains("version")) {
                 fail(format!(
                     "`{dep}` must come from the workspace, or carry both `path` and `version`"
                 ));
@@ -393,7 +461,16 @@ pub fn check(root: &Path) -> Result<Vec<Violation>> {
         .into_iter()
         .flatten()
     {
-        if LIBRARY_CRATES.contains(&key.as_str())
+        if key == TEST_SUPPORT {
+            if value.contains("version") {
+                violations.push(Violation {
+                    manifest: "Cargo.toml".into(),
+                    message: format!(
+                        "workspace dependency `{key}` is never published: a path without a version"
+                    ),
+                });
+            }
+        } else if LIBRARY_CRATES.contains(&key.as_str())
             && !(value.contains("path") && value.contains("version"))
         {
             violations.push(Violation {

@@ -1,4 +1,4 @@
-//! `cl-bench compare`: the command-line side of [`cl_experiment::compare`].
+//! `cl-bench compare`: the command-line side of [`cl_compare`].
 
 use crate::ProtocolFlags;
 use crate::stdout::say;
@@ -10,7 +10,7 @@ use clap::Args;
 use arm_task::limits::{MAX_ITERATIONS, MAX_RUNS};
 use bench_base::error::BenchError;
 use bench_base::read_text;
-use cl_experiment::compare::{
+use cl_compare::{
     CompareSpec, ExternalMethod, FixedMethod, Saving, compare_in, comparison_without_timing, tuning,
 };
 use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
@@ -283,11 +283,7 @@ fn same_version(kept: &serde_json::Value, path: &Path, writes: u32) -> Result<()
 }
 
 /// `--check`: fails unless `comparison` equals the golden `comparison.json` in `golden`, timing fields aside.
-fn check_golden(
-    golden: &Path,
-    out: &Path,
-    comparison: &cl_experiment::compare::Comparison,
-) -> Result<()> {
+fn check_golden(golden: &Path, out: &Path, comparison: &cl_compare::Comparison) -> Result<()> {
     let path = golden.join("comparison.json");
     let text = read_text(&path)?;
     let kept: serde_json::Value =

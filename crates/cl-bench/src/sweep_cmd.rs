@@ -1,5 +1,5 @@
-//! `cl-bench sweep`, `cl-bench merge` and `cl-bench pareto`: the command-line side of [`cl_experiment::sweep`] and
-//! [`cl_experiment::pareto`].
+//! `cl-bench sweep`, `cl-bench merge` and `cl-bench pareto`: the command-line side of [`cl_sweep::sweep`] and
+//! [`cl_sweep::pareto`].
 
 use crate::stdout::say;
 use std::path::PathBuf;
@@ -10,10 +10,10 @@ use clap::Args;
 use crate::progress::Progress;
 use bench_base::read_text;
 use cl_experiment::outdir::{Invocation, OpenMode, OutputDir};
-use cl_experiment::pareto;
-use cl_experiment::sweep::{Shard, SweepSpec};
-use cl_experiment::sweep_run::{merge_dirs, run_shard};
 use cl_report::write_sweep_report;
+use cl_sweep::pareto;
+use cl_sweep::sweep::{Shard, SweepSpec};
+use cl_sweep::sweep_run::{merge_dirs, run_shard};
 
 /// The arguments of `cl-bench sweep`.
 #[derive(Args)]

@@ -1,14 +1,16 @@
 //! Every agent as the one training loop ([`learning_task::Run`]) drives it: the CL learner ([`ClAgent`], whose
 //! percept is its situation), and any agent of detector values ([`Values`]: Q-learning, SARSA(λ), a user's agent),
-//! with what each keeps in memory ([`AgentMemory`]).
+//! with what each keeps in memory ([`AgentMemory`]); [`iterate`], one period of any agent's run with its failures as
+//! [`BenchError`]s.
 
+use bench_base::error::BenchError;
 use cl_core::ProblemError;
 use control_traits::{Agent, Controller, Transition};
-use learning_task::TaskAgent;
+use learning_task::{LearningTask, Run, StepError, TaskAgent};
 use rand::Rng;
 
 use crate::baseline_agents::{QAgent, SarsaAgent};
-use crate::compare::{Memory, MemoryKind};
+use crate::memory::{Memory, MemoryKind};
 use arm_task::control::ClAgent;
 
 /// An agent of detector values (a `control_traits::Agent<[f64], Action = usize>`) as the training loop drives it:
@@ -117,5 +119,31 @@ impl AgentMemory for SarsaAgent {
             count: self.learner().weights() as u64,
             bytes: self.learner().memory_bytes() as u64,
         }
+    }
+}
+
+/// One training iteration of run `label.1` of `label.0`, its failures as [`BenchError`]s.
+///
+/// # Errors
+/// [`BenchError::Diverged`] (the task's period failed, naming the run and the iteration), the perception's or the
+/// agent's error.
+pub fn iterate<T, A>(run: &mut Run<'_, T, A>, label: (&str, usize)) -> Result<(), BenchError>
+where
+    T: LearningTask,
+    A: TaskAgent,
+    BenchError: From<A::Error>,
+{
+    let iteration = run.done();
+    match run.iterate() {
+        Ok(_) => Ok(()),
+        Err(StepError::Plant(source)) => Err(BenchError::Diverged {
+            config: label.0.to_string(),
+            run: label.1,
+            iteration,
+            state: "the task's period failed".into(),
+            source: Box::new(source),
+        }),
+        Err(StepError::Observation(e)) => Err(e.into()),
+        Err(StepError::Controller(e)) => Err(e.into()),
     }
 }

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent_state::Resumable;
 use crate::agents::AgentMemory;
-use crate::compare::{Memory, MemoryKind};
+use crate::memory::{Memory, MemoryKind};
 
 /// One coordinate of the table: detector `detector`'s value in `n` uniform bins over `[lo, hi]`; values outside
 /// fall in the first or the last bin.

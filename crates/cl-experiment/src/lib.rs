@@ -1,9 +1,11 @@
 //! cl-experiment: the experiments of the reproduction of Agostini & Celaya, "Feasible control of complex systems using
-//! automatic learning" (ICINCO 2005), on the arm task of `arm-task`, and the same experiments on any task.
+//! automatic learning" (ICINCO 2005), on the arm task of `arm-task`, and the same protocol on any task.
 //!
 //! It runs the paper's protocol (section 4): independent training runs, evaluations at checkpoints, a report with the
-//! paper's numbers beside ours; and the studies beyond it: held-out reference sets, the comparison of methods, sweeps.
-//! It computes and stores runs; writing Markdown, figures and CSV is `cl-report`'s, the command line `cl-bench`'s.
+//! paper's numbers beside ours, and the agents it trains, saved and resumed exactly.
+//! It computes and stores runs; the comparison of methods is `cl-compare`'s, the sweeps `cl-sweep`'s, the report's
+//! types `cl-results`' (re-exported here under their old paths), writing Markdown, figures and CSV `cl-report`'s,
+//! the command line `cl-bench`'s.
 //!
 //! - [`protocol`]: training runs of any agent configuration on any task in parallel, checkpoints, divergence
 //!   handling ([`protocol::run_protocol`]), observed through progress [`protocol::Events`] and a
@@ -11,36 +13,24 @@
 //!   census, the rule file) is the agent's ([`protocol::ProtocolAgent`], [`protocol::AgentSpec`]).
 //! - [`checkpoint`]: the saved state of a protocol's run, to resume it bit for bit: its record around the run in
 //!   [`run_file`]'s format, sealed with `bench_base::checksum`.
-//! - [`held_out`]: the figures on the tuning and test reference sets, per-reference ratios to the PID with bootstrap intervals (`eval-stats`);
-//!   [`checkpoint_bands`]: the ratio to the PID at each checkpoint over every master seed's runs.
-//! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]); [`report`]: the report's types; [`stats`]: the spread of a sample.
-//! - [`compare`]: the comparison of methods (the ZN PID, CL, Q-learning, SARSA(λ), the fixed controllers, external methods),
-//!   with the learning baselines as agents ([`baseline_agents`]); [`binned_q`]: tabular Q-learning over bins of chosen
-//!   detectors, for any task; [`agents`]: every agent as the one training loop
-//!   (`learning_task::Run`) drives it; [`agent_state`] and [`run_file`]: a run of any agent on any task saved and
-//!   resumed exactly.
-//! - [`grid`]: the one sweep machinery (cells, shards, locked directories, resumable cells, merge) and its sweeps of
-//!   any agents on any task; [`sweep`]: grids of learner configurations × master seeds on the arm and their merged
-//!   report; [`sweep_run`]: running their shards on the grid's machinery, merging directories; [`pareto`]: the
-//!   rule-economy summary of sweeps.
+//! - [`reproduce`]: the whole reproduction ([`reproduce::reproduce`]).
+//! - [`agents`]: every agent as the one training loop (`learning_task::Run`) drives it, with the learning baselines
+//!   as agents ([`baseline_agents`]) and tabular Q-learning over bins of chosen detectors for any task
+//!   ([`binned_q`]); [`agent_state`] and [`run_file`]: a run of any agent on any task saved and resumed exactly.
 //! - [`outdir`]: the output directory, locked and cleaned of this tool's own files only.
+//! - From `cl-results`: [`report`], the report's types and the run record; [`memory`], what an agent keeps;
+//!   [`held_out`] and [`checkpoint_bands`], the figures on the reference sets and at the checkpoints; [`stats`], the
+//!   spread of a sample.
 
 pub mod agent_state;
 pub mod agents;
 pub mod baseline_agents;
 pub mod binned_q;
 pub mod checkpoint;
-pub mod checkpoint_bands;
-pub mod compare;
-pub mod grid;
-pub mod held_out;
 pub mod outdir;
-pub mod pareto;
 pub mod protocol;
-pub mod report;
 pub mod reproduce;
 pub mod run_file;
 pub mod run_files;
-pub mod stats;
-pub mod sweep;
-pub mod sweep_run;
+
+pub use cl_results::{checkpoint_bands, held_out, memory, report, stats};

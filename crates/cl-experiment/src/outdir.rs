@@ -102,7 +102,7 @@ pub struct OutputDir {
 }
 
 /// The exclusive lock of a directory (step 2 of the module documentation), held until it is dropped: what
-/// [`OutputDir`] takes, and what a grid's shard takes on its directory (`cl_experiment::grid`).
+/// [`OutputDir`] takes, and what a grid's shard takes on its directory (`cl_sweep::grid`).
 #[derive(Debug)]
 pub struct DirLock {
     _file: File,

@@ -1,6 +1,7 @@
 //! The saved state of a training run of any agent on any task ([`RunFile`]): the task it trains on, the iterations
 //! done, the task's episode and the agent, so that [`resume`] continues the run exactly; [`write_checkpoint`] and
-//! [`read_checkpoint`] keep it in a sealed file.
+//! [`read_checkpoint`] keep it in a sealed file; [`write_sealed`] and [`read_sealed`] keep any record so, checked
+//! against its format and version when read.
 //!
 //! A task is resumable ([`ResumableTask`]) when it names itself (its configuration) and saves and restores its
 //! episode; an agent when it is [`Resumable`] on that task.
@@ -9,6 +10,7 @@ use std::path::Path;
 
 pub use bench_base::ResumableTask;
 use learning_task::{Run, TaskAgent};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::agent_state::Resumable;
@@ -119,4 +121,48 @@ where
     let saved = serde_json::from_str(&json)
         .map_err(|e| BenchError::format(path, "not a run's checkpoint", e))?;
     resume(task, saved)
+}
+
+/// Writes `value` to `path` as pretty JSON, sealed with a checksum, atomically: the format of the comparison's
+/// saved runs and of a grid's cells.
+///
+/// # Errors
+/// [`BenchError::Format`] if it cannot be serialized, [`BenchError::Io`] if it cannot be written.
+pub fn write_sealed<V: Serialize>(path: &Path, value: &V) -> Result<(), BenchError> {
+    let json = serde_json::to_string_pretty(value)
+        .map_err(|e| BenchError::format(path, "cannot serialize", e))?;
+    bench_base::write_atomic(path, bench_base::checksum::seal(&json).as_bytes())
+}
+
+/// The sealed JSON file `path`, whose `format` field is `format` and whose `version` field is `version`; a file of
+/// another version is an error naming both versions, read before the rest of the file.
+///
+/// # Errors
+/// [`BenchError::Io`] if it cannot be read; [`BenchError::Format`] naming the file if its seal, its JSON, its
+/// format, its version or its content is wrong.
+pub fn read_sealed<V: DeserializeOwned>(
+    path: &Path,
+    format: &str,
+    version: u64,
+) -> Result<V, BenchError> {
+    let text = bench_base::read_text(path)?;
+    let json = bench_base::checksum::unseal(&text)
+        .map_err(|e| BenchError::format(path, "not a sealed file", e))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&json).map_err(|e| BenchError::format(path, "not JSON", e))?;
+    if value.get("format").and_then(|f| f.as_str()) != Some(format) {
+        return Err(BenchError::invalid(
+            path,
+            format!("not a file of format {format:?}"),
+        ));
+    }
+    let found = value.get("version").and_then(serde_json::Value::as_u64);
+    if found != Some(version) {
+        let found = found.map_or_else(|| "no version".to_string(), |v| format!("version {v}"));
+        return Err(BenchError::invalid(
+            path,
+            format!("{found} of {format:?}, but this build reads version {version}; remove it"),
+        ));
+    }
+    serde_json::from_value(value).map_err(|e| BenchError::format(path, "not of this version", e))
 }

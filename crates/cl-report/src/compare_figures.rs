@@ -11,9 +11,9 @@ use crate::figures::{DrawResult, FAMILY, PID_COLOR, legend, render};
 use arm_task::task::Evaluation;
 use bench_base::error::BenchError;
 
-use cl_experiment::compare::CL;
-use cl_experiment::compare::ZN_PID;
-use cl_experiment::compare::{Comparison, MethodResult, Origin};
+use cl_compare::CL;
+use cl_compare::ZN_PID;
+use cl_compare::{Comparison, MethodResult, Origin};
 
 /// Colours of the series, in order: the Okabe–Ito palette without its yellow, then five more, so that the
 /// comparison's learners and external methods each have their own.

@@ -4,8 +4,8 @@ use std::fmt::Write as _;
 
 use eval_stats::Estimate;
 
-use cl_experiment::compare::MemoryKind;
-use cl_experiment::compare::{Comparison, MethodResult, Origin};
+use cl_compare::MemoryKind;
+use cl_compare::{Comparison, MethodResult, Origin};
 
 /// `point [lower, upper]` with three decimals; `–` without an estimate.
 fn estimate(e: Option<&Estimate>) -> String {

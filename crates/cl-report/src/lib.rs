@@ -27,9 +27,9 @@ use std::path::{Path, PathBuf};
 
 use bench_base::error::BenchError;
 use bench_base::{write_atomic, write_json};
-use cl_experiment::compare::CompareOutcome;
-use cl_experiment::pareto::ParetoData;
-use cl_experiment::sweep::SweepReport;
+use cl_compare::CompareOutcome;
+use cl_sweep::pareto::ParetoData;
+use cl_sweep::sweep::SweepReport;
 
 pub use golden::{bless, check};
 pub use output::write_outputs;

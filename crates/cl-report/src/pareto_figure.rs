@@ -1,4 +1,4 @@
-//! The Pareto figure of [`cl_experiment::pareto`]: two panels (test-set IQM and mean ratio to the PID) against the mean
+//! The Pareto figure of [`cl_sweep::pareto`]: two panels (test-set IQM and mean ratio to the PID) against the mean
 //! number of rules, on log scales.
 
 use std::path::{Path, PathBuf};
@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use crate::figures::{DrawResult, FAMILY, render, series_color};
 use bench_base::error::BenchError;
-use cl_experiment::pareto::{ParetoData, SetFigures, front};
+use cl_sweep::pareto::{ParetoData, SetFigures, front};
 
 const NAMED: RGBColor = RGBColor(0, 90, 181);
 const VARIANT: RGBColor = RGBColor(90, 90, 90);
@@ -125,7 +125,7 @@ fn draw_points<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let full: Vec<&cl_experiment::pareto::ParetoPoint> = data
+    let full: Vec<&cl_sweep::pareto::ParetoPoint> = data
         .points
         .iter()
         .filter(|p| p.master_seeds.len() >= FRONT_MIN_SEEDS)

@@ -8,7 +8,7 @@ use arm_task::reference::SetName;
 use bench_base::error::BenchError;
 use cl_experiment::report::PaperFigures;
 use cl_experiment::stats::Spread;
-use cl_experiment::sweep::SweepReport;
+use cl_sweep::sweep::SweepReport;
 
 /// The Markdown sweep report: the test-set table with the paper's figure beside it, the tuning-set table, the Figure 2 reference.
 pub fn markdown(r: &SweepReport) -> String {

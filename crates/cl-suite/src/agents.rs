@@ -4,10 +4,10 @@
 
 use bench_base::BenchError;
 use bench_base::rng::BenchRng;
+use cl_compare::{Memory, MemoryKind};
 use cl_core::{Discretizer, Problem};
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::AgentMemory;
-use cl_experiment::compare::{Memory, MemoryKind};
 use control_traits::{Agent, Controller, End, Transition};
 use rand::SeedableRng;
 use rl_baselines::{

@@ -11,9 +11,9 @@
 use std::path::PathBuf;
 
 use bench_base::BenchError;
-use cl_experiment::grid::Shard;
 use cl_suite::train::{LearnerChoice, TrainReport, TrainRequest, learner_from_toml, read_rules};
 use cl_suite::{Plan, SuiteTask, comparison, registry};
+use cl_sweep::grid::Shard;
 
 /// The subcommands' names.
 pub const SUBCOMMANDS: [&str; 3] = ["train", "eval", "compare"];

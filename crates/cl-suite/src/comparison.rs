@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 
 use bench_base::BenchError;
-use cl_experiment::grid::Shard;
+use cl_sweep::grid::Shard;
 use serde::Serialize;
 use serde_json::Value;
 

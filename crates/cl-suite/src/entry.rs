@@ -4,10 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use bench_base::{BenchError, ProtocolTask};
+use cl_compare::{Memory, checkpoints};
 use cl_core::{Learner, Problem};
-use cl_experiment::compare::{Memory, checkpoints};
-use cl_experiment::grid::{Grid, GridAgent, GridReport, Shard};
 use cl_experiment::run_file::ResumableTask;
+use cl_sweep::grid::{Grid, GridAgent, GridReport, Shard};
 use learning_task::{Case, LearningTask, SetName};
 use serde::{Deserialize, Serialize};
 

@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 
 use bench_base::BenchError;
-use cl_experiment::compare::{Memory, MemoryKind};
+use cl_compare::{Memory, MemoryKind};
 use serde::Deserialize;
 
 use crate::entry::{Absent, LearnerRow, mean};

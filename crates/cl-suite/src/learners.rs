@@ -5,11 +5,11 @@
 //! a learner from.
 
 use bench_base::BenchError;
+use cl_compare::cl_agent;
 use cl_core::LearnerConfig;
 use cl_experiment::agents::Values;
-use cl_experiment::compare::cl_agent;
-use cl_experiment::grid::{GridAgent, agent};
 use cl_experiment::run_file::ResumableTask;
+use cl_sweep::grid::{GridAgent, agent};
 use serde::{Deserialize, Serialize};
 
 pub use crate::agents::{QParams, SarsaParams};

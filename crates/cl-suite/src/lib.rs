@@ -1,7 +1,7 @@
 //! cl-suite: the benchmark suite. On every task of the [`registry()`], the task's simple baseline, its model-based
 //! reference and its other classical controllers (fixed controllers, scored on the task's test cases) beside the
 //! learners: the CL presets, tabular Q-learning where the complete table fits, and SARSA(λ) with tile coding
-//! ([`agents`]), each trained through `cl_experiment::grid` under several master seeds, so that the suite runs by
+//! ([`agents`]), each trained through `cl_sweep::grid` under several master seeds, so that the suite runs by
 //! shards (`--shard I/N`, one Slurm array task each) and merges them like any grid. The [`report`] normalises every
 //! task's scores between its simple baseline (0) and its reference (1), higher is better, and summarizes the methods
 //! across tasks with rliable's statistics (`eval_stats`): the IQM over tasks × runs, the probability of improvement

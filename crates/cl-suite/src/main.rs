@@ -32,8 +32,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use bench_base::BenchError;
-use cl_experiment::grid::Shard;
 use cl_suite::{Plan, SuiteTask, output, registry, tune};
+use cl_sweep::grid::Shard;
 
 /// The parsed command line.
 #[derive(Default)]

@@ -9,8 +9,8 @@
 use std::path::{Path, PathBuf};
 
 use bench_base::BenchError;
-use cl_experiment::grid::Shard;
 use cl_report::{SuiteFigure, draw_suite};
+use cl_sweep::grid::Shard;
 use serde_json::Value;
 
 use crate::entry::{Plan, SuiteTask};

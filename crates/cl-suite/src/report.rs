@@ -189,7 +189,7 @@ impl Cross {
 
 #[cfg(test)]
 mod tests {
-    use cl_experiment::compare::{Memory, MemoryKind};
+    use cl_compare::{Memory, MemoryKind};
 
     use super::*;
     use crate::entry::{FixedRow, LearnerRow};

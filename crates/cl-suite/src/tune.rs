@@ -15,7 +15,7 @@ use control_traits::Controller;
 use learning_task::{Case, LearningTask, Period, SetName};
 use serde::{Deserialize, Serialize};
 
-use cl_experiment::grid::Shard;
+use cl_sweep::grid::Shard;
 
 use crate::entry::{Plan, SuiteTask, mean};
 use crate::learners::{Presets, Setting, cl_grid, q_grid, sarsa_grid};

@@ -3,8 +3,8 @@
 //!
 //! Run it with `cargo run --release -p task-pendulum --example balance [episodes]`.
 
+use cl_compare::cl_agent;
 use cl_core::LearnerConfig;
-use cl_experiment::compare::cl_agent;
 use learning_task::{Case, LearningTask, Run, SetName};
 use task_pendulum::{Balance, PERIODS, Pd, Pendulum};
 

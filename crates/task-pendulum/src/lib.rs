@@ -11,7 +11,7 @@
 //!
 //! As a [`LearningTask`] it runs through the harness as the arm does: [`learning_task::Run`] trains any agent on
 //! it, `cl_experiment::run_file` saves and resumes a run exactly ([`ResumableTask`]), and
-//! `cl_experiment::compare::drive` scores an agent on its sets at checkpoints, and `cl_experiment::protocol` runs the
+//! `cl_compare::drive` scores an agent on its sets at checkpoints, and `cl_experiment::protocol` runs the
 //! protocol on it ([`ProtocolTask`]: independent runs, evaluations at checkpoints, reward windows, checkpoint files
 //! and resume). The crate takes from the harness only `learning-task` and `bench-base` (the error type, the
 //! generator, [`ResumableTask`], [`ProtocolTask`]), nothing of the arm.

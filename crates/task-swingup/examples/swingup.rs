@@ -11,10 +11,10 @@
 mod table_q;
 
 use bench_base::error::BenchError;
+use cl_compare::cl_agent;
 use cl_core::LearnerConfig;
 use cl_experiment::agents::Values;
 use cl_experiment::binned_q::Bin;
-use cl_experiment::compare::cl_agent;
 use control_traits::Controller;
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
 use table_q::table_q;

@@ -4,7 +4,7 @@
 //! energy in swings and then balance. Each task is built from the harness's public API only (as
 //! `crates/task-pendulum` is), trains through [`learning_task::Run`], saves and resumes exactly through
 //! `cl_experiment::run_file` ([`bench_base::ResumableTask`]), and is scored against its classical
-//! controller from `ctrl-swingup` by `cl_experiment::compare::drive`.
+//! controller from `ctrl-swingup` by `cl_compare::drive`.
 //!
 //! - [`PendulumSwingUpTask`] (module [`pendulum`]): Gymnasium's `Pendulum-v1` rod (a 2 N·m limit against a gravity
 //!   torque of 5 N·m) from starts around hanging, five torques, Gymnasium's cost, the energy swing-up with an LQR

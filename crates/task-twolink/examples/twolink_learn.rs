@@ -7,9 +7,9 @@
 mod table_q;
 
 use arm_task::rng::run_seeds;
+use cl_compare::{checkpoints, cl_agent, drive};
 use cl_core::LearnerConfig;
 use cl_experiment::agents::Values;
-use cl_experiment::compare::{checkpoints, cl_agent, drive};
 use learning_task::{Run, SetName};
 use table_q::table_q;
 use task_twolink::{Fixed, TwoLinkTask};

@@ -16,7 +16,7 @@ use serde::de::DeserializeOwned;
 
 use crate::agent_state::Resumable;
 use crate::agents::{AgentMemory, Values};
-use crate::compare::Memory;
+use crate::memory::Memory;
 use crate::report::ClCensus;
 use arm_task::control::ClAgent;
 use bench_base::rng::{BenchRng, RunSeeds};

@@ -324,7 +324,7 @@ fn a_checkpoint_of_another_problem_is_refused() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: crate::json_fuzz::cases(64), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: test_support::json_fuzz::cases(64), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
@@ -356,8 +356,8 @@ proptest! {
     /// Edits of the checkpoint's JSON, sealed again, reach the checks behind the checksum: a checkpoint that passes
     /// them continues to the end of its run (or fails it with an error), within the time limit.
     #[test]
-    fn resealed_edited_checkpoints_are_refused_or_continue(m in crate::json_fuzz::mutation()) {
-        let text = crate::json_fuzz::mutate(&fixture().text, &m, true);
+    fn resealed_edited_checkpoints_are_refused_or_continue(m in test_support::json_fuzz::mutation()) {
+        let text = test_support::json_fuzz::mutate(&fixture().text, &m, true);
         let (send, receive) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
             let f = fixture();

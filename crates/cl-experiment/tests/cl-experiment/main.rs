@@ -3,11 +3,8 @@
 
 mod baseline_resume;
 mod checkpoint_files;
-mod compare_resume;
 mod config_fuzz;
 mod determinism;
 mod file_fuzz;
-mod json_fuzz;
 mod master_seeds;
 mod resume;
-mod sweep_fuzz;

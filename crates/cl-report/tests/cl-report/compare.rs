@@ -1,7 +1,7 @@
 //! The comparison end to end on a tiny protocol: every method has its row, the statistics are those of the runs,
 //! the results do not depend on the thread count, and the files are written.
 
-use cl_experiment::compare::{
+use cl_compare::{
     CL, CompareSpec, ExternalMethod, FixedMethod, MemoryKind, ZN_PID, compare,
     comparison_without_timing,
 };
@@ -18,7 +18,7 @@ fn tiny() -> CompareSpec {
     spec
 }
 
-fn run(spec: &CompareSpec, threads: usize) -> cl_experiment::compare::CompareOutcome {
+fn run(spec: &CompareSpec, threads: usize) -> cl_compare::CompareOutcome {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -217,7 +217,7 @@ fn an_external_method_is_a_row_and_a_foreign_reference_set_is_refused() {
 
 #[test]
 fn a_learner_on_its_own_task_must_share_the_comparisons_references() {
-    use cl_experiment::compare::Learning;
+    use cl_compare::Learning;
     let mut spec = tiny();
     spec.learners.retain(|l| l.name == "cl_sample_efficient");
     let Learning::ClOnTask(_, task) = &mut spec.learners[0].learning else {

@@ -3,10 +3,10 @@
 
 use std::path::PathBuf;
 
-use cl_experiment::pareto::{self, PAPER_RATIO, PAPER_RULES};
 use cl_experiment::protocol::Silent;
-use cl_experiment::sweep::{Shard, SweepSpec};
-use cl_experiment::sweep_run::run_shard;
+use cl_sweep::pareto::{self, PAPER_RATIO, PAPER_RULES};
+use cl_sweep::sweep::{Shard, SweepSpec};
+use cl_sweep::sweep_run::run_shard;
 
 fn spec(first: u64, capacity: usize) -> String {
     format!(

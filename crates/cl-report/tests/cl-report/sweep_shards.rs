@@ -4,9 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use cl_experiment::protocol::Silent;
-use cl_experiment::sweep::{Shard, SweepSpec};
-use cl_experiment::sweep_run::{merge_dirs, run_shard};
 use cl_report::write_sweep_report;
+use cl_sweep::sweep::{Shard, SweepSpec};
+use cl_sweep::sweep_run::{merge_dirs, run_shard};
 
 const SPEC: &str = r#"
 protocol = "quick"

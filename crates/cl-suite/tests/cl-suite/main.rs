@@ -3,13 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
+use cl_compare::checkpoints;
 use cl_experiment::agents::Values;
-use cl_experiment::compare::checkpoints;
-use cl_experiment::grid::{Grid, Shard, agent};
 use cl_suite::agents::{QParams, SarsaParams, TableQ, TileSarsa};
 use cl_suite::registry::ZeroTorque;
 use cl_suite::tune::{TuningReport, TuningView};
 use cl_suite::{Plan, SuiteReport, TaskResult, output, registry};
+use cl_sweep::grid::{Grid, Shard, agent};
 use learning_task::{Case, LearningTask, SetName};
 use task_pendulum::{Balance, Pendulum};
 

@@ -6,10 +6,10 @@ mod table_q;
 
 use arm_task::config::TaskConfig;
 use arm_task::rng::run_seeds;
+use cl_compare::{LearnerRun, MemoryKind, checkpoints, cl_agent, drive};
 use cl_core::LearnerConfig;
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::Values;
-use cl_experiment::compare::{LearnerRun, MemoryKind, checkpoints, cl_agent, drive};
 use cl_experiment::run_file::{self, ResumableTask, read_checkpoint, write_checkpoint};
 use control_traits::{Controller, End, Plant};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};

@@ -4,10 +4,10 @@
 
 use bench_base::error::BenchError;
 use bench_base::rng::{BenchRng, run_seeds};
+use cl_compare::{LearnerRun, Memory, MemoryKind, checkpoints, cl_agent, drive};
 use cl_core::LearnerConfig;
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::{AgentMemory, Values};
-use cl_experiment::compare::{LearnerRun, Memory, MemoryKind, checkpoints, cl_agent, drive};
 use cl_experiment::run_file::{self, read_checkpoint, write_checkpoint};
 use control_traits::{Agent, Controller, End, Transition};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};

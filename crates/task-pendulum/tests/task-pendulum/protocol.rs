@@ -3,9 +3,9 @@
 //! results of the uninterrupted runs; a second resume keeps the finished runs.
 
 use bench_base::error::BenchError;
+use cl_compare::Memory;
 use cl_core::LearnerConfig;
 use cl_experiment::agents::Values;
-use cl_experiment::compare::Memory;
 use cl_experiment::protocol::ProtocolConfig;
 use cl_experiment::protocol::{
     AgentFactory, CheckpointInterval, RunOptions, RunResult, Silent, run_protocol,

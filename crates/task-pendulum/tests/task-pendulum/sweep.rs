@@ -3,10 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
+use cl_compare::{checkpoints, cl_agent};
 use cl_core::LearnerConfig;
 use cl_experiment::agents::Values;
-use cl_experiment::compare::{checkpoints, cl_agent};
-use cl_experiment::grid::{Grid, Shard, agent};
+use cl_sweep::grid::{Grid, Shard, agent};
 use task_pendulum::{Balance, Pendulum};
 
 use super::TableQ;

@@ -8,10 +8,10 @@ use std::f64::consts::PI;
 
 use bench_base::error::BenchError;
 use bench_base::rng::run_seeds;
+use cl_compare::{LearnerRun, MemoryKind, checkpoints, cl_agent, drive};
 use cl_core::LearnerConfig;
 use cl_experiment::agent_state::Resumable;
 use cl_experiment::agents::Values;
-use cl_experiment::compare::{LearnerRun, MemoryKind, checkpoints, cl_agent, drive};
 use cl_experiment::run_file::{self, ResumableTask, read_checkpoint, write_checkpoint};
 use control_traits::{Controller, End};
 use learning_task::{Case, LearningTask, Run, SetName, TaskAgent};
