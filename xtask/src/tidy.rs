@@ -133,8 +133,8 @@ pub fn allowed_dependencies(krate: &str) -> &'static [&'static str] {
         ],
         // The tests' support code: the seal of the files its edits reach.
         "test-support" => &["bench-base"],
-        // A user's task on top of the harness, without the arm: `cl-experiment` in its tests and example only (they
-        // use a baseline learner as a user's agent).
+        // A user's task on top of the harness, without the arm: the experiments' crates in its tests and example only
+        // (they use a baseline learner as a user's agent).
         "task-pendulum" => &[
             "bench-base",
             "learning-task",
@@ -246,7 +246,7 @@ pub const DEV_ONLY_DEPENDENCIES: [(&str, &str); 16] = [
 ];
 
 /// External crates confined to one project crate each, so the crates below them (and the Python package, which
-/// depends on `arm-task` and `cl-experiment`) never compile them: the figures' and the command line's.
+/// depends on `arm-task`, `cl-experiment` and `cl-compare`) never compile them: the figures' and the command line's.
 pub const CONFINED_DEPENDENCIES: [(&str, &str); 4] = [
     ("plotters", "cl-report"),
     ("clap", "cl-bench"),

@@ -383,12 +383,8 @@ mod tests {
 
     /// A fresh scratch path, not yet created, inside a directory removed with the guard returned with it.
     fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
-        let guard = tempfile::Builder::new()
-            .prefix(&format!("outdir-{name}-"))
-            .tempdir()
-            .unwrap();
-        let dir = guard.path().join(name);
-        (guard, dir)
+        let (guard, dir) = test_support::scratch("outdir", name);
+        (guard, dir.join(name))
     }
 
     #[test]

@@ -10,12 +10,7 @@ use cl_compare::{
 
 /// A fresh, empty scratch directory, removed with the guard returned with it.
 fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let guard = tempfile::Builder::new()
-        .prefix(&format!("cl-compare-resume-{name}-"))
-        .tempdir()
-        .unwrap();
-    let dir = guard.path().to_path_buf();
-    (guard, dir)
+    test_support::scratch("cl-compare-resume", name)
 }
 
 /// A small comparison: CL on the comparison's task and on its own, Q-learning at 1× and 5×, SARSA(λ) and the

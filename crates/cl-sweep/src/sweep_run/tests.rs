@@ -16,12 +16,8 @@ preset = "recommended"
 
 /// A fresh scratch path, not yet created, inside a directory removed with the guard returned with it.
 fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let guard = tempfile::Builder::new()
-        .prefix(&format!("sweep-run-{name}-"))
-        .tempdir()
-        .unwrap();
-    let dir = guard.path().join(name);
-    (guard, dir)
+    let (guard, dir) = test_support::scratch("sweep-run", name);
+    (guard, dir.join(name))
 }
 
 /// A copy of the sweep directory `from` whose cell `file` is edited by `edit` (as JSON).
