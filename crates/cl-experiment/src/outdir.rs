@@ -102,7 +102,7 @@ pub struct OutputDir {
 }
 
 /// The exclusive lock of a directory (step 2 of the module documentation), held until it is dropped: what
-/// [`OutputDir`] takes, and what a grid's shard takes on its directory (`cl_experiment::grid`).
+/// [`OutputDir`] takes, and what a grid's shard takes on its directory (`cl_sweep::grid`).
 #[derive(Debug)]
 pub struct DirLock {
     _file: File,
@@ -383,12 +383,8 @@ mod tests {
 
     /// A fresh scratch path, not yet created, inside a directory removed with the guard returned with it.
     fn scratch(name: &str) -> (tempfile::TempDir, PathBuf) {
-        let guard = tempfile::Builder::new()
-            .prefix(&format!("outdir-{name}-"))
-            .tempdir()
-            .unwrap();
-        let dir = guard.path().join(name);
-        (guard, dir)
+        let (guard, dir) = test_support::scratch("outdir", name);
+        (guard, dir.join(name))
     }
 
     #[test]
