@@ -204,6 +204,23 @@ impl Store {
         NONE
     }
 
+    /// The rule with `action` in the list that starts at `head` of the view (`mask`, `key`), or [`NONE`], as
+    /// [`Store::in_list`]; first tried at slot `head + action`, where a view whose rules were stored together for
+    /// every action in order has it (the order-1 views of [`Learner::new`](crate::Learner::new)): that slot is the
+    /// rule if it holds this view's rule with `action`, found without following the list.
+    #[inline]
+    pub fn in_view(&self, head: u32, mask: u16, key: u64, action: u16) -> u32 {
+        let at = head as usize + usize::from(action);
+        if let (Some(h), Some(r)) = (self.hot.get(at), self.rules.get(at))
+            && h.mask == mask
+            && h.action == action
+            && r.key == key
+        {
+            return at as u32;
+        }
+        self.in_list(head, action)
+    }
+
     /// Inserts a rule (which must not exist) with empty statistics; returns its slot.
     pub fn insert(&mut self, mask: u16, key: u64, action: u16, step: u32) -> u32 {
         let rule = Rule {
@@ -539,5 +556,36 @@ mod tests {
         s.remove(ids[1]);
         assert!(s.live.is_empty());
         assert_eq!(s.head(3, 5), NONE);
+    }
+
+    /// `in_view` finds what `in_list` finds: in views stored together for every action (found at their place), and
+    /// after a removal and the reuse of the freed slot by another view (found by the list, or not at all).
+    #[test]
+    fn in_view_finds_the_rule_of_in_list() {
+        let mut s = Store::new(2);
+        for key in 0..3u64 {
+            for a in 0..4u16 {
+                s.insert(1, key, a, 0);
+            }
+        }
+        let check = |s: &Store| {
+            for key in 0..4u64 {
+                let head = s.head(1, key);
+                for a in 0..5u16 {
+                    assert_eq!(s.in_view(head, 1, key, a), s.in_list(head, a), "{key} {a}");
+                }
+            }
+        };
+        check(&s);
+        // Key 1 loses its action 2; the freed slot goes to key 3, action 2, right after key 1's action 1.
+        let gone = s.find(1, 1, 2);
+        s.remove(gone);
+        assert_eq!(s.insert(1, 3, 2, 0), gone);
+        check(&s);
+        assert_eq!(s.in_view(s.head(1, 1), 1, 1, 2), NONE);
+        assert_eq!(s.in_view(s.head(1, 3), 1, 3, 2), gone);
+        // Key 0 loses its action 0: its list starts at action 1, and `head + action` is past its rule.
+        s.remove(s.find(1, 0, 0));
+        check(&s);
     }
 }

@@ -269,8 +269,17 @@ impl Learner {
                 }
             }
         } else {
-            for &(_, head) in &self.cache.heads {
-                let id = self.store.in_list(head, a);
+            // An order-1 view holds a rule for every action, stored together in action order when the learner was
+            // made: its rule with `a` is looked for at its place first ([`Store::in_view`]) instead of following
+            // the list up to it, one dependent read per rule before it.
+            let key = self.cache.key.unwrap_or(0);
+            for &(m, head) in &self.cache.heads {
+                let id = if crate::store::order(m) == 1 {
+                    self.store
+                        .in_view(head, m, key & self.problem.key_bits(m), a)
+                } else {
+                    self.store.in_list(head, a)
+                };
                 if id != crate::store::NONE && !f(id) {
                     return;
                 }

@@ -95,28 +95,16 @@ fn search_heads(
             break;
         }
         for &(_, head) in heads.iter().filter(|&&(m, _)| order(m) == o) {
-            let mut id = head;
-            while id != NONE {
-                let h = &hot[id as usize];
-                // Orders come down, so an action's candidates are those of the first order it competes at: a
-                // competing rule counts when its action has no candidate yet (order 0) or has its candidates at this
-                // order, that is when the action's order is not above this one. Whether it counts is data, not
-                // pattern, so it is applied by selects: a rule that does not count writes the sink of `tied`. An
-                // action without a candidate has no ties, so its first rule goes to `tied[0]`, the winner's place.
-                let c = &mut cands[usize::from(h.action)];
-                let counts = (h.n >= min) & (c.order <= o);
-                missing -= usize::from(counts & (c.order == 0));
-                let slot = select_unpredictable(counts, (c.ties as usize).min(TIED), TIED);
-                c.tied[slot] = id;
-                c.ties += u32::from(counts);
-                c.order = select_unpredictable(counts, o, c.order);
-                id = h.next;
-            }
+            missing -= walk_view(hot, head, o, min, cands);
         }
     }
-    // The first candidate is the winner until the draws break its ties.
+    // The first candidate is the winner until the draws break its ties; in the same pass, whether some action has
+    // a choice, and whether some has more ties than remembered.
+    let (mut choice, mut over) = (false, false);
     for c in cands.iter_mut() {
         c.rule = c.tied[0];
+        choice |= c.ties >= 2;
+        over |= c.ties as usize > TIED;
     }
     if missing > 0 {
         for &(_, head) in heads {
@@ -131,7 +119,7 @@ fn search_heads(
             }
         }
     }
-    if cands.iter().any(|c| c.ties as usize > TIED) {
+    if over {
         // More ties than remembered: the draws walk the competing rules, listed in canonical order.
         for &(_, head) in heads {
             let mut id = head;
@@ -145,11 +133,37 @@ fn search_heads(
         }
         return Draws::OverCompetitors;
     }
-    if cands.iter().any(|c| c.ties >= 2) {
+    if choice {
         Draws::AmongTied
     } else {
         Draws::Nothing
     }
+}
+
+/// One view's list (from its first rule `head`, of order `o`) in [`search_heads`]; returns how many actions it
+/// gave their first candidate. Out of line, so that the walk keeps its few values in registers: inlined into the
+/// search, the loop spilled and reloaded a dozen of them per rule.
+#[inline(never)]
+fn walk_view(hot: &[Hot], head: u32, o: u32, min: u32, cands: &mut [ActionWinner]) -> usize {
+    let mut first = 0;
+    let mut id = head;
+    while id != NONE {
+        let h = &hot[id as usize];
+        // Orders come down, so an action's candidates are those of the first order it competes at: a competing
+        // rule counts when its action has no candidate yet (order 0) or has its candidates at this order, that is
+        // when the action's order is not above this one. Whether it counts is data, not pattern, so it is applied
+        // by selects: a rule that does not count writes the sink of `tied`. An action without a candidate has no
+        // ties, so its first rule goes to `tied[0]`, the winner's place.
+        let c = &mut cands[usize::from(h.action)];
+        let counts = (h.n >= min) & (c.order <= o);
+        first += usize::from(counts & (c.order == 0));
+        let slot = select_unpredictable(counts, (c.ties as usize).min(TIED), TIED);
+        c.tied[slot] = id;
+        c.ties += u32::from(counts);
+        c.order = select_unpredictable(counts, o, c.order);
+        id = h.next;
+    }
+    first
 }
 
 /// The active rule `id` (hot record `r`, order `o`), met in canonical order, as a candidate of its action: it
