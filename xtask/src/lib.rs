@@ -92,10 +92,12 @@ impl Command {
             Command::Compare => cl_bench_as(root, "compare", args),
             Command::Bench => cl_bench_as(root, "bench", args),
             Command::Tidy => {
-                let violations = tidy::check(root)?;
+                let mut violations = tidy::check(root)?;
+                violations.extend(tidy::feature_drift(root)?);
                 if violations.is_empty() {
                     println!(
-                        "tidy: dependency direction and manifests are as docs/architecture.md says"
+                        "tidy: dependency direction and manifests are as docs/architecture.md says; \
+                         the release build of `cargo xtask` resolves features as `cargo test --workspace` does"
                     );
                     Ok(())
                 } else {
@@ -111,12 +113,7 @@ impl Command {
                 &["pareto", "--data", PARETO_DATA, "--figure", PARETO_FIGURE],
                 args,
             ),
-            Command::Suite => cargo(
-                root,
-                &["run", "--release", "-p", "cl-suite", "--"],
-                args,
-                None,
-            ),
+            Command::Suite => run_binary(root, "cl-suite", &[], args, None),
         }
     }
 }
@@ -165,11 +162,7 @@ impl Command {
             ),
             Command::Suite => {
                 println!("usage: cargo xtask suite [options]\n\n{description}\n");
-                let text = cargo_output(
-                    root,
-                    &["run", "--release", "-p", "cl-suite", "--", "--help"],
-                )
-                .unwrap_or_default();
+                let text = binary_output(root, "cl-suite", &["--help"]).unwrap_or_default();
                 print!("{text}");
             }
             Command::Reproduce | Command::Compare | Command::Bench | Command::Pareto => {
@@ -188,9 +181,7 @@ impl Command {
 The options are those of `cl-bench {name}` (building it first if needed):
 "
                 );
-                let mut run = vec!["run", "--release", "-p", "cl-bench", "--"];
-                run.extend([name, "--help"]);
-                let text = cargo_output(root, &run)?;
+                let text = binary_output(root, "cl-bench", &[name, "--help"])?;
                 print!(
                     "{}",
                     text.replace(&format!("cl-bench {name}"), &format!("cargo xtask {name}"))
@@ -218,11 +209,10 @@ pub fn project_root() -> PathBuf {
         .to_path_buf()
 }
 
-/// `cargo run --release -p cl-bench -- <command…> <extra…>` from `root`; cargo shows its progress while it builds.
+/// `cl-bench <command…> <extra…>` from `root`, built first ([`release_binary`]); cargo shows its progress while it
+/// builds.
 fn cl_bench(root: &Path, command: &[&str], extra: &[String]) -> Result<()> {
-    let mut fixed = vec!["run", "--release", "-p", "cl-bench", "--"];
-    fixed.extend_from_slice(command);
-    cargo(root, &fixed, extra, None)
+    run_binary(root, "cl-bench", command, extra, None)
 }
 
 /// The environment variable that tells `cl-bench` the command that ran it, so that the hints it prints
@@ -231,9 +221,124 @@ pub const INVOKED_AS: &str = "CL_BENCH_INVOKED_AS";
 
 /// `cargo xtask <command> <extra…>` as `cl-bench <command> <extra…>`, with [`INVOKED_AS`] set to `cargo xtask <command>`.
 fn cl_bench_as(root: &Path, command: &str, extra: &[String]) -> Result<()> {
-    let fixed = ["run", "--release", "-p", "cl-bench", "--", command];
     let invoked = format!("cargo xtask {command}");
-    cargo(root, &fixed, extra, Some((INVOKED_AS, &invoked)))
+    run_binary(
+        root,
+        "cl-bench",
+        &[command],
+        extra,
+        Some((INVOKED_AS, &invoked)),
+    )
+}
+
+/// The feature of this crate that turns on, in the crates the libraries build, the features that the workspace's
+/// dev-dependencies turn on (xtask/Cargo.toml).
+pub const TEST_FEATURES: &str = "xtask/test-features";
+
+/// The arguments of the build of [`release_binary`]: the release profile, and the features resolved over the whole
+/// workspace with [`TEST_FEATURES`], as `cargo test --workspace --release` resolves them, so that its build serves
+/// here as it is and every binary shares one build of the libraries.
+pub fn release_build_args(bin: &str) -> Vec<&str> {
+    vec![
+        "build",
+        "--release",
+        "--workspace",
+        "--bin",
+        bin,
+        "--features",
+        TEST_FEATURES,
+        "--message-format=json-render-diagnostics",
+    ]
+}
+
+/// Builds the workspace's binary `bin` in the release profile ([`release_build_args`]) and returns its path.
+///
+/// `cargo run -p <bin>` would resolve the features of that package alone, without the dev-dependencies: a build
+/// of the libraries of its own, made again after every `cargo test --workspace --release`.
+///
+/// # Errors
+///
+/// When the build fails, or cargo names no executable for `bin`.
+pub fn release_binary(root: &Path, bin: &str) -> Result<PathBuf> {
+    let args = release_build_args(bin);
+    let messages = cargo_output(root, &args)?;
+    executable(&messages, bin)
+        .with_context(|| format!("`cargo {}` named no executable `{bin}`", args.join(" ")))
+}
+
+/// The path of the executable of the binary target `bin` among cargo's JSON messages `messages` (one per line).
+pub fn executable(messages: &str, bin: &str) -> Option<PathBuf> {
+    messages
+        .lines()
+        .filter(|line| line.contains(r#""reason":"compiler-artifact""#))
+        .filter_map(|line| json_string_after(line, r#""executable":"#))
+        .map(PathBuf::from)
+        .find(|path| path.file_stem().is_some_and(|stem| stem == bin))
+}
+
+/// The JSON string that follows `key` in `line`, unescaped; `None` if `key` is absent or not followed by a string.
+fn json_string_after(line: &str, key: &str) -> Option<String> {
+    let rest = line[line.find(key)? + key.len()..].strip_prefix('"')?;
+    let mut out = String::new();
+    let mut chars = rest.chars();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' => return Some(out),
+            '\\' => match chars.next()? {
+                'n' => out.push('\n'),
+                't' => out.push('\t'),
+                'r' => out.push('\r'),
+                'b' => out.push('\u{8}'),
+                'f' => out.push('\u{c}'),
+                'u' => {
+                    let hex: String = chars.by_ref().take(4).collect();
+                    out.push(char::from_u32(u32::from_str_radix(&hex, 16).ok()?)?);
+                }
+                other => out.push(other),
+            },
+            c => out.push(c),
+        }
+    }
+    None
+}
+
+/// Runs the workspace's binary `bin` with `fixed` then `extra` as its arguments, from `root`, after building it
+/// ([`release_binary`]), with `env` set if given.
+fn run_binary(
+    root: &Path,
+    bin: &str,
+    fixed: &[&str],
+    extra: &[String],
+    env: Option<(&str, &str)>,
+) -> Result<()> {
+    let path = release_binary(root, bin)?;
+    let mut command = std::process::Command::new(&path);
+    command.current_dir(root).args(fixed).args(extra);
+    if let Some((key, value)) = env {
+        command.env(key, value);
+    }
+    let status = command
+        .status()
+        .with_context(|| format!("could not start {}", path.display()))?;
+    if !status.success() {
+        bail!("`{bin} {}` failed ({status})", fixed.join(" "));
+    }
+    Ok(())
+}
+
+/// The standard output of the workspace's binary `bin` run with `args` from `root`, after building it.
+fn binary_output(root: &Path, bin: &str, args: &[&str]) -> Result<String> {
+    let path = release_binary(root, bin)?;
+    let out = std::process::Command::new(&path)
+        .current_dir(root)
+        .args(args)
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .with_context(|| format!("could not start {}", path.display()))?;
+    if !out.status.success() {
+        bail!("`{bin} {}` failed ({})", args.join(" "), out.status);
+    }
+    String::from_utf8(out.stdout).with_context(|| format!("the output of `{bin}` is not UTF-8"))
 }
 
 /// The standard output of `cargo <args…>` run from `root` (its standard error shown as it comes).
@@ -301,6 +406,33 @@ mod tests {
         assert!(wants_help(&strings(&["--quick", "-h"])));
         assert!(!wants_help(&strings(&["--", "--help"])));
         assert!(!wants_help(&strings(&["--quick"])));
+    }
+
+    #[test]
+    fn the_executable_is_found_among_cargo_messages() {
+        let messages = concat!(
+            r#"{"reason":"compiler-artifact","target":{"name":"cl_core"},"executable":null}"#,
+            "\n",
+            r#"{"reason":"compiler-artifact","target":{"name":"cl-suite"},"executable":"/t/release/cl-suite"}"#,
+            "\n",
+            r#"{"reason":"compiler-artifact","target":{"name":"cl-bench"},"executable":"/a \"b\"\\c/release/cl-bench"}"#,
+            "\n",
+            r#"{"reason":"build-finished","success":true}"#,
+        );
+        assert_eq!(
+            executable(messages, "cl-bench"),
+            Some(PathBuf::from(r#"/a "b"\c/release/cl-bench"#))
+        );
+        assert_eq!(
+            executable(messages, "cl-suite"),
+            Some(PathBuf::from("/t/release/cl-suite"))
+        );
+        assert_eq!(executable(messages, "xtask"), None);
+        assert_eq!(
+            json_string_after(r#"{"k":"\u00e9\n"}"#, r#""k":"#),
+            Some("é\n".to_owned())
+        );
+        assert_eq!(json_string_after(r#"{"k":"open"#, r#""k":"#), None);
     }
 
     #[test]
