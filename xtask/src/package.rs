@@ -14,20 +14,15 @@ usage: cargo xtask package [--allow-dirty] [--no-verify]
 Packages every publishable crate of the workspace (every member without `publish = false`, found from the
 workspace, not from a list) and runs the publishing dry run on them in dependency order
 (`cargo publish --workspace --dry-run`): each crate is packaged, its dependencies resolved against the crates
-packaged before it, and, unless --no-verify, built from its .crate alone (the dev profile without debug
-information). Then each .crate's file list must hold the licence file LICENSE. Nothing is uploaded. The dry
-run builds in target/publish-dry-run, emptied first, so that each run verifies the sources as they are now.
+packaged before it, and, unless --no-verify, built from its .crate alone. Then each .crate's file list must
+hold the licence file LICENSE. Nothing is uploaded. The dry run builds in target/publish-dry-run, emptied
+first, so that each run verifies the sources as they are now.
 
 options:
   --allow-dirty   package a work tree with uncommitted changes
   --no-verify     skip building each crate from its .crate
   -h, --help      this text
 ";
-
-/// The settings of the dev profile in the dry run's verification builds: a verification build is looked at only for
-/// whether it compiles, so it writes no debug information (a large part of a dev build's work) and no incremental
-/// state (each verified crate is built once).
-pub const VERIFY_PROFILE: [&str; 2] = ["profile.dev.debug=false", "profile.dev.incremental=false"];
 
 /// Runs the dry run from the workspace root `root` with the options `args`.
 ///
@@ -73,9 +68,6 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         "--target-dir",
         &target,
     ];
-    for setting in VERIFY_PROFILE {
-        publish.extend(["--config", setting]);
-    }
     publish.extend(passed.iter().copied());
     crate::cargo(root, &publish, &[], None)?;
     for name in &crates {
