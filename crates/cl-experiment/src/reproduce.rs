@@ -5,13 +5,11 @@
 
 use std::time::Instant;
 
-use rayon::prelude::*;
-
-use cl_core::LearnerConfig;
+use cl_core::{LearnerConfig, WinnerRule};
 
 use crate::checkpoint_bands::checkpoint_bands;
 use crate::held_out::{self, BootstrapRecord, SetReport};
-use crate::protocol::{Observer, ProtocolOutcome, RunOptions, run_protocol};
+use crate::protocol::{Configuration, Observer, ProtocolOutcome, RunOptions, run_protocols};
 use crate::report::{
     LearnerReport, PaperFigures, ProtocolSummary, REPORT_FORMAT, REPORT_VERSION, Report,
 };
@@ -107,7 +105,8 @@ pub fn store_name(name: &str, seed: u64, first: u64) -> String {
     }
 }
 
-/// Every configuration's runs under every master seed, in one parallel pool; the outcomes learner-major.
+/// Every configuration's runs under every master seed, in one parallel pool and one queue ([`run_protocols`]),
+/// the dearer configuration's runs first ([`run_cost`]); the outcomes learner-major.
 fn run_all(
     spec: &ReproduceSpec,
     task: &Task,
@@ -115,20 +114,42 @@ fn run_all(
     options: RunOptions,
     observer: &dyn Observer,
 ) -> Vec<ProtocolOutcome> {
-    let jobs: Vec<(usize, u64)> = (0..spec.learners.len())
-        .flat_map(|l| master_seeds.iter().map(move |&m| (l, m)))
-        .collect();
-    jobs.par_iter()
-        .map(|&(l, m)| {
-            let (name, learner) = &spec.learners[l];
-            let protocol = ProtocolConfig {
-                seed: m,
-                ..spec.protocol.clone()
-            };
-            let name = store_name(name, m, spec.protocol.seed);
-            run_protocol(task, &name, learner, &protocol, options, observer)
+    let jobs: Vec<(String, &LearnerConfig, ProtocolConfig)> = spec
+        .learners
+        .iter()
+        .flat_map(|(name, learner)| {
+            master_seeds.iter().map(move |&m| {
+                let protocol = ProtocolConfig {
+                    seed: m,
+                    ..spec.protocol.clone()
+                };
+                (store_name(name, m, spec.protocol.seed), learner, protocol)
+            })
         })
-        .collect()
+        .collect();
+    let configurations: Vec<Configuration<'_, LearnerConfig>> = jobs
+        .iter()
+        .map(|(name, learner, protocol)| Configuration {
+            name,
+            agent: *learner,
+            protocol,
+            cost: run_cost(learner, protocol),
+        })
+        .collect();
+    run_protocols(task, &configurations, options, observer)
+}
+
+/// The expected cost of one run of `learner` under `protocol`, only to start the dearer runs first (it changes no
+/// result): its iterations, times 1.5 under the paper's winner rule ([`WinnerRule::Dispersion`]), which draws
+/// equation 1 for every competing rule of an action where the others draw among a few tied rules or not at all.
+/// `LearnerConfig::paper()`'s run costs about 1.45 × `recommended()`'s on the paper's task
+/// (`docs/performance.md`).
+fn run_cost(learner: &LearnerConfig, protocol: &ProtocolConfig) -> f64 {
+    let per_iteration = match learner.selection.winner {
+        WinnerRule::Dispersion => 1.5,
+        _ => 1.0,
+    };
+    protocol.iterations as f64 * per_iteration
 }
 
 /// The protocol as the report records it.

@@ -10,8 +10,10 @@
 //! its rule file) are the agent's ([`ProtocolAgent`]). For the reproduction, the task is the arm's (one endless
 //! episode on an endless random reference) and the agent CL (a `LearnerConfig` is its [`AgentSpec`]).
 //!
-//! Runs execute in parallel with `rayon`; each run's randomness comes only from its own seeds ([`run_seeds`]),
-//! and results are collected in run order, so the outcome does not depend on the number of threads.
+//! Runs execute in parallel with `rayon`, taken one at a time from one queue by whichever thread is idle (the runs of
+//! several configurations from one queue, the dearest configuration's first: [`run_protocols`]); each run's
+//! randomness comes only from its own seeds ([`run_seeds`]), and results are collected in run order, so the outcome
+//! does not depend on the number of threads or on the order in which runs start.
 
 mod agent;
 mod observe;
@@ -25,6 +27,8 @@ pub use observe::{
 };
 use run::run_from;
 pub use run::{resume_run, train_run};
+
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use learning_task::{LearningTask, SetName, TaskAgent};
 use rayon::prelude::*;
@@ -90,32 +94,139 @@ where
     BenchError: From<T::EvalError>,
     T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
 {
-    let runs = Runs {
-        task,
+    let configuration = Configuration {
         name,
         agent,
         protocol,
-        options,
-        observer,
-        plants,
+        cost: 1.0,
     };
-    let results: Vec<Result<ResultOf<T, S>, Option<FailedRun>>> = (0..protocol.runs)
-        .into_par_iter()
-        .map(|k| runs.run(k))
-        .collect();
-    let mut outcome = ProtocolOutcome {
+    let mut outcomes = run_protocols_on(task, &[configuration], options, observer, plants);
+    outcomes.pop().unwrap_or(ProtocolOutcome {
         runs: Vec::new(),
         failed: Vec::new(),
         stopped: Vec::new(),
-    };
-    for (k, r) in results.into_iter().enumerate() {
+    })
+}
+
+/// One configuration of [`run_protocols`]: `protocol.runs` runs of the agent `agent` configures, stored and shown
+/// under `name`.
+#[derive(Clone, Copy, Debug)]
+pub struct Configuration<'a, S> {
+    /// The name its runs are stored and shown under.
+    pub name: &'a str,
+    /// The agent's configuration (CL: a `LearnerConfig`).
+    pub agent: &'a S,
+    /// Its protocol (its seed and number of runs).
+    pub protocol: &'a ProtocolConfig,
+    /// The expected cost of one of its runs, in a unit common to the configurations run together: the runs of the
+    /// dearer configurations start first, so that the threads run out of work together, each on one of the cheaper
+    /// runs. Only the order in which runs start depends on it, never a result.
+    pub cost: f64,
+}
+
+/// The protocols of several configurations on `task` in one parallel pool (the current rayon pool), as
+/// [`run_protocol`] runs each; the outcomes in the order of `configurations`.
+///
+/// Every run of every configuration is one job of a single queue, in decreasing order of
+/// [`Configuration::cost`] (then in the order of `configurations` and of the runs); each thread takes the next job
+/// when it is idle. A pool of n threads thus ends within one of the cheapest runs of the others, where one
+/// configuration after another, or a split of each configuration's runs between the threads, can leave a thread
+/// idle for one of the dearest.
+pub fn run_protocols<T, S>(
+    task: &T,
+    configurations: &[Configuration<'_, S>],
+    options: RunOptions,
+    observer: &dyn Observer<ResultOf<T, S>>,
+) -> Vec<ProtocolOutcome<ResultOf<T, S>>>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
+    run_protocols_on(task, configurations, options, observer, &TaskPeriods)
+}
+
+/// [`run_protocols`], each run stepping the periods `plants` chooses for it.
+fn run_protocols_on<T, S>(
+    task: &T,
+    configurations: &[Configuration<'_, S>],
+    options: RunOptions,
+    observer: &dyn Observer<ResultOf<T, S>>,
+    plants: &dyn RunPeriods<T>,
+) -> Vec<ProtocolOutcome<ResultOf<T, S>>>
+where
+    T: ProtocolTask,
+    S: AgentSpec<T>,
+    BenchError: From<T::EvalError>,
+    T::EvalError: From<<S::Agent as TaskAgent>::PolicyError>,
+{
+    let runs: Vec<Runs<'_, T, S>> = configurations
+        .iter()
+        .map(|c| Runs {
+            task,
+            name: c.name,
+            agent: c.agent,
+            protocol: c.protocol,
+            options,
+            observer,
+            plants,
+        })
+        .collect();
+    let mut jobs: Vec<(usize, usize)> = configurations
+        .iter()
+        .enumerate()
+        .flat_map(|(c, config)| (0..config.protocol.runs).map(move |k| (c, k)))
+        .collect();
+    // Stable: equal costs keep the configurations' order and the runs' order.
+    jobs.sort_by(|a, b| {
+        configurations[b.0]
+            .cost
+            .total_cmp(&configurations[a.0].cost)
+    });
+    let results = queued(jobs.len(), |j| {
+        let (c, k) = jobs[j];
+        runs[c].run(k)
+    });
+    let mut outcomes: Vec<ProtocolOutcome<ResultOf<T, S>>> = configurations
+        .iter()
+        .map(|_| ProtocolOutcome {
+            runs: Vec::new(),
+            failed: Vec::new(),
+            stopped: Vec::new(),
+        })
+        .collect();
+    let mut by_run: Vec<_> = jobs.into_iter().zip(results).collect();
+    by_run.sort_by_key(|&((c, k), _)| (c, k));
+    for ((c, k), r) in by_run {
+        let outcome = &mut outcomes[c];
         match r {
             Ok(run) => outcome.runs.push(run),
             Err(Some(f)) => outcome.failed.push(f),
             Err(None) => outcome.stopped.push(k),
         }
     }
-    outcome
+    outcomes
+}
+
+/// `job(0)`, …, `job(n − 1)` in the current rayon pool, started in that order from one queue: each of at most as
+/// many workers as the pool has threads takes the next index whenever it is idle. The results by index.
+fn queued<R: Send>(n: usize, job: impl Fn(usize) -> R + Sync) -> Vec<R> {
+    let next = AtomicUsize::new(0);
+    let workers = rayon::current_num_threads().clamp(1, n.max(1));
+    let mut done: Vec<(usize, R)> = (0..workers)
+        .into_par_iter()
+        .with_max_len(1)
+        .flat_map_iter(|_| {
+            std::iter::from_fn(|| {
+                let j = next.fetch_add(1, Ordering::Relaxed);
+                (j < n).then(|| (j, job(j)))
+            })
+            .collect::<Vec<_>>()
+        })
+        .collect();
+    done.sort_by_key(|&(j, _)| j);
+    done.into_iter().map(|(_, r)| r).collect()
 }
 
 /// The runs of one configuration's protocol: what each run needs.
