@@ -5,6 +5,8 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use cl_core::{LearnerConfig, WinnerRule};
 
 use crate::checkpoint_bands::checkpoint_bands;
@@ -191,7 +193,8 @@ fn set_report(
 
 /// Each learner's report (Figure 2 figures from the first master seed, held-out figures from all) and its first seed's outcome.
 ///
-/// `all` holds the outcomes learner-major, one per master seed.
+/// `all` holds the outcomes learner-major, one per master seed. The learners are summarized in parallel (each
+/// learner's statistics depend only on its own runs and the bootstrap's seed).
 fn summarize_learners(
     spec: &ReproduceSpec,
     task: &Task,
@@ -201,45 +204,79 @@ fn summarize_learners(
     all: Vec<ProtocolOutcome>,
     b: &eval_stats::Bootstrap,
 ) -> Result<(Vec<LearnerReport>, Vec<ProtocolOutcome>), BenchError> {
+    if master_seeds.is_empty() {
+        return Err(BenchError::config("--seeds", 0, "at least 1"));
+    }
+    let mut all = all.into_iter();
+    let per_learner: Vec<Vec<(u64, ProtocolOutcome)>> = spec
+        .learners
+        .iter()
+        .map(|_| {
+            master_seeds
+                .iter()
+                .copied()
+                .zip(all.by_ref().take(master_seeds.len()))
+                .collect()
+        })
+        .collect();
+    let summarized: Vec<Result<(LearnerReport, ProtocolOutcome), BenchError>> = spec
+        .learners
+        .par_iter()
+        .zip(per_learner)
+        .map(|((name, learner), per_seed)| {
+            summarize_learner(spec, task, name, learner, pid_mse, pid_sets, per_seed, b)
+        })
+        .collect();
     let mut outcomes = Vec::with_capacity(spec.learners.len());
     let mut learners = Vec::with_capacity(spec.learners.len());
-    let mut all = all.into_iter();
-    for (name, learner) in &spec.learners {
-        let mut per_seed: Vec<(u64, ProtocolOutcome)> = master_seeds
-            .iter()
-            .copied()
-            .zip(all.by_ref().take(master_seeds.len()))
-            .collect();
-        let sets = pid_sets
-            .iter()
-            .map(|(set, pid_set_mse)| set_report(task, *set, pid_set_mse, &per_seed, b))
-            .collect::<Result<_, _>>()?;
-        let bands = checkpoint_bands(
-            per_seed
-                .iter()
-                .flat_map(|(_, o)| o.runs.iter().map(|r| &r.summary)),
-            pid_mse,
-            b,
-        )?;
-        // The Figure 2 figures come from the first master seed.
-        if per_seed.is_empty() {
-            return Err(BenchError::config("--seeds", 0, "at least 1"));
-        }
-        let (_, first) = per_seed.swap_remove(0);
-        let mut report = LearnerReport::summarize(
-            name,
-            learner.clone(),
-            first.runs.iter().map(|r| r.summary.clone()).collect(),
-            first.failed.clone(),
-            pid_mse,
-            spec.protocol.acceptable_factor,
-        );
-        report.sets = sets;
-        report.checkpoint_bands = bands;
+    for s in summarized {
+        let (report, first) = s?;
         learners.push(report);
         outcomes.push(first);
     }
     Ok((learners, outcomes))
+}
+
+/// One learner's report and its first master seed's outcome, from its outcomes under every master seed
+/// (`per_seed`, in the order of the master seeds, at least one).
+#[allow(clippy::too_many_arguments)]
+fn summarize_learner(
+    spec: &ReproduceSpec,
+    task: &Task,
+    name: &str,
+    learner: &LearnerConfig,
+    pid_mse: f64,
+    pid_sets: &[(SetName, Vec<f64>)],
+    mut per_seed: Vec<(u64, ProtocolOutcome)>,
+    b: &eval_stats::Bootstrap,
+) -> Result<(LearnerReport, ProtocolOutcome), BenchError> {
+    let sets = pid_sets
+        .iter()
+        .map(|(set, pid_set_mse)| set_report(task, *set, pid_set_mse, &per_seed, b))
+        .collect::<Result<_, _>>()?;
+    let bands = checkpoint_bands(
+        per_seed
+            .iter()
+            .flat_map(|(_, o)| o.runs.iter().map(|r| &r.summary)),
+        pid_mse,
+        b,
+    )?;
+    // The Figure 2 figures come from the first master seed.
+    if per_seed.is_empty() {
+        return Err(BenchError::config("--seeds", 0, "at least 1"));
+    }
+    let (_, first) = per_seed.swap_remove(0);
+    let mut report = LearnerReport::summarize(
+        name,
+        learner.clone(),
+        first.runs.iter().map(|r| r.summary.clone()).collect(),
+        first.failed.clone(),
+        pid_mse,
+        spec.protocol.acceptable_factor,
+    );
+    report.sets = sets;
+    report.checkpoint_bands = bands;
+    Ok((report, first))
 }
 
 /// Runs the whole reproduction in the current rayon pool.

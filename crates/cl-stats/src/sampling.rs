@@ -150,16 +150,16 @@ const TABLE_MAX_F: u64 = 4095;
 
 /// [`Setup::of`] for f = 0 … [`TABLE_MAX_F`], computed once by the same expressions (so bit for bit the same);
 /// entries 0 and 1 are unused.
-static SETUPS: LazyLock<Box<[Setup]>> = LazyLock::new(|| {
-    (0..=TABLE_MAX_F)
-        .map(|f| {
-            if f >= 2 {
-                Setup::of(f as f64)
-            } else {
-                Setup::default()
-            }
-        })
-        .collect()
+///
+/// A fixed-size array, so that the index (checked against the table's range by the caller) needs no second check.
+static SETUPS: LazyLock<Box<[Setup; TABLE_MAX_F as usize + 1]>> = LazyLock::new(|| {
+    Box::new(std::array::from_fn(|f| {
+        if f >= 2 {
+            Setup::of(f as f64)
+        } else {
+            Setup::default()
+        }
+    }))
 });
 
 /// sqrt(k2 · scale / (2 d w³ / f)) = sqrt(k2 · scale) / (w √w) with `w` from the Marsaglia–Tsang draw of `s`,
