@@ -11,8 +11,6 @@
 //! The standard normal is `rand_distr`'s ziggurat; the uniforms are drawn on the open interval (0, 1).
 //! Both draws are exact: no approximation of the distributions is made at any `f`.
 
-use std::sync::LazyLock;
-
 use rand::Rng;
 use rand::distr::Open01;
 use rand_distr::{Distribution, StandardNormal};
@@ -117,7 +115,7 @@ fn chi_squared_positive<R: Rng + ?Sized>(f: f64, rng: &mut R) -> f64 {
 
 /// The set-up of Marsaglia & Tsang's draw for χ²(f), f ≥ 2: d = f/2 − 1/3, c = 1/√(9d),
 /// the scale f / (2d) of equation 1 and the scale f / (2d n) of equation 2 (n = f + 1).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 struct Setup {
     d: f64,
     c: f64,
@@ -129,38 +127,99 @@ impl Setup {
     /// The set-up for `f ≥ 2`, computed on the spot (two divisions and a square root).
     #[inline(always)]
     fn of(f: f64) -> Self {
+        let s = Self::unrooted(f);
+        Self {
+            c: s.c.sqrt(),
+            ..s
+        }
+    }
+
+    /// [`Setup::of`] in a constant: the same expressions, the square root by [`sqrt_const`] (bit for bit
+    /// `f64::sqrt`, which is correctly rounded).
+    const fn of_const(f: f64) -> Self {
+        let s = Self::unrooted(f);
+        Self {
+            c: sqrt_const(s.c),
+            ..s
+        }
+    }
+
+    /// The set-up for `f ≥ 2` with `c` still squared (c² = 1/(9d)).
+    #[inline(always)]
+    const fn unrooted(f: f64) -> Self {
         let a = 0.5 * f;
         let d = a - 1.0 / 3.0;
         let inv_d = 1.0 / d;
         let scale = 0.5 * f * inv_d;
         Self {
             d,
-            c: (inv_d * (1.0 / 9.0)).sqrt(),
+            c: inv_d * (1.0 / 9.0),
             scale,
             scale_mean: scale / (f + 1.0),
         }
     }
+
+    /// The unused entries of [`SETUPS`] (f = 0, 1).
+    const ZERO: Self = Self {
+        d: 0.0,
+        c: 0.0,
+        scale: 0.0,
+        scale_mean: 0.0,
+    };
 }
 
-/// Largest number of degrees of freedom whose [`Setup`] is precomputed (a table of 128 KiB, built on first use).
+/// The correctly rounded square root of a positive, normal, finite `x`, in a constant (`f64::sqrt` is not a
+/// `const fn`): ⌊√(m · 2⁵⁶)⌋ of the mantissa `m` (with the exponent made even) in integers, which has the 53 bits
+/// of the result and two more, rounded to nearest with the remainder as the sticky bit.
+const fn sqrt_const(x: f64) -> f64 {
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i64;
+    let mantissa = (bits & ((1u64 << 52) - 1)) | (1u64 << 52);
+    // x = m · 2^e with e even.
+    let mut e = biased - 1023 - 52;
+    let mut m = mantissa as u128;
+    if e & 1 != 0 {
+        m <<= 1;
+        e -= 1;
+    }
+    // √x = √(m · 2⁵⁶) · 2^(e/2 − 28), and ⌊√(m · 2⁵⁶)⌋ lies in [2⁵⁴, 2⁵⁵).
+    let big = m << 56;
+    let r = big.isqrt();
+    let exact = r * r == big;
+    let mut r53 = (r >> 2) as u64;
+    let low = (r & 3) as u64;
+    // To nearest, ties to even (a square root is never exactly halfway, but the rule is the general one).
+    if low > 2 || (low == 2 && (!exact || r53 & 1 == 1)) {
+        r53 += 1;
+    }
+    let mut exponent = e / 2 - 26;
+    if r53 == 1u64 << 53 {
+        r53 >>= 1;
+        exponent += 1;
+    }
+    f64::from_bits((((exponent + 52 + 1023) as u64) << 52) | (r53 & ((1u64 << 52) - 1)))
+}
+
+/// Largest number of degrees of freedom whose [`Setup`] is precomputed (a table of 128 KiB, computed at compile time).
 ///
 /// Most of the learner's rules have few samples (f = n − 1 small), but the ones that win most are sampled
 /// hundreds to thousands of times; above this the set-up is computed per draw (two divisions and a square root).
 const TABLE_MAX_F: u64 = 4095;
 
-/// [`Setup::of`] for f = 0 … [`TABLE_MAX_F`], computed once by the same expressions (so bit for bit the same);
-/// entries 0 and 1 are unused.
+/// [`Setup::of`] for f = 0 … [`TABLE_MAX_F`], computed at compile time by the same expressions
+/// ([`Setup::of_const`], so bit for bit the same); entries 0 and 1 are unused.
 ///
-/// A fixed-size array, so that the index (checked against the table's range by the caller) needs no second check.
-static SETUPS: LazyLock<Box<[Setup; TABLE_MAX_F as usize + 1]>> = LazyLock::new(|| {
-    Box::new(std::array::from_fn(|f| {
-        if f >= 2 {
-            Setup::of(f as f64)
-        } else {
-            Setup::default()
-        }
-    }))
-});
+/// A constant array, so that a draw reads its set-up at a fixed address, with no check of a lazy initialization,
+/// and the index (checked against the table's range by the caller) needs no second check.
+static SETUPS: [Setup; TABLE_MAX_F as usize + 1] = {
+    let mut table = [Setup::ZERO; TABLE_MAX_F as usize + 1];
+    let mut f = 2;
+    while f < table.len() {
+        table[f] = Setup::of_const(f as f64);
+        f += 1;
+    }
+    table
+};
 
 /// sqrt(k2 · scale / (2 d w³ / f)) = sqrt(k2 · scale) / (w √w) with `w` from the Marsaglia–Tsang draw of `s`,
 /// or its square `k2 · scale / w³` when `SQUARE` (no square root).
@@ -484,6 +543,33 @@ mod tests {
                     }
                     assert_eq!(a, b, "n {n}: the two consume the stream differently");
                 }
+            }
+        }
+    }
+
+    /// Every entry of the table is bit for bit the set-up computed at run time, and the constant square root is
+    /// `f64::sqrt` on every positive normal number tried (powers of two, their neighbours, a pseudo-random spread).
+    #[test]
+    fn the_constant_table_is_the_run_time_set_up() {
+        for (f, s) in SETUPS.iter().enumerate().skip(2) {
+            let t = Setup::of(f as f64);
+            let (a, b) = ([s.d, s.c, s.scale, s.scale_mean], [t.d, t.c, t.scale, t.scale_mean]);
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "f {f}");
+        }
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let spread = (0..200_000).map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            f64::from_bits((x & 0x7fef_ffff_ffff_ffff) | 0x0010_0000_0000_0000)
+        });
+        let edges = (-1022..1024).flat_map(|e| {
+            let p = 2f64.powi(e);
+            [p, f64::from_bits(p.to_bits() + 1), f64::from_bits(p.to_bits() - 1)]
+        });
+        for v in spread.chain(edges).chain([f64::MAX, f64::MIN_POSITIVE]) {
+            if v.is_normal() && v > 0.0 {
+                assert_eq!(sqrt_const(v).to_bits(), v.sqrt().to_bits(), "{v:e}");
             }
         }
     }
