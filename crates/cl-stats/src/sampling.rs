@@ -128,10 +128,7 @@ impl Setup {
     #[inline(always)]
     fn of(f: f64) -> Self {
         let s = Self::unrooted(f);
-        Self {
-            c: s.c.sqrt(),
-            ..s
-        }
+        Self { c: s.c.sqrt(), ..s }
     }
 
     /// [`Setup::of`] in a constant: the same expressions, the square root by [`sqrt_const`] (bit for bit
@@ -553,7 +550,10 @@ mod tests {
     fn the_constant_table_is_the_run_time_set_up() {
         for (f, s) in SETUPS.iter().enumerate().skip(2) {
             let t = Setup::of(f as f64);
-            let (a, b) = ([s.d, s.c, s.scale, s.scale_mean], [t.d, t.c, t.scale, t.scale_mean]);
+            let (a, b) = (
+                [s.d, s.c, s.scale, s.scale_mean],
+                [t.d, t.c, t.scale, t.scale_mean],
+            );
             assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "f {f}");
         }
         let mut x = 0x9e37_79b9_7f4a_7c15u64;
@@ -565,7 +565,11 @@ mod tests {
         });
         let edges = (-1022..1024).flat_map(|e| {
             let p = 2f64.powi(e);
-            [p, f64::from_bits(p.to_bits() + 1), f64::from_bits(p.to_bits() - 1)]
+            [
+                p,
+                f64::from_bits(p.to_bits() + 1),
+                f64::from_bits(p.to_bits() - 1),
+            ]
         });
         for v in spread.chain(edges).chain([f64::MAX, f64::MIN_POSITIVE]) {
             if v.is_normal() && v > 0.0 {
