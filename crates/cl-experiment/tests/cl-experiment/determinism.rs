@@ -4,7 +4,8 @@ use arm_task::task::Task;
 use bench_base::ProtocolConfig;
 use cl_core::LearnerConfig;
 use cl_experiment::protocol::{
-    Events, PeriodFn, RunOptions, RunPeriods, RunResult, RunStore, Silent, run_protocol_on,
+    Configuration, Events, PeriodFn, RunOptions, RunPeriods, RunResult, RunStore, Silent,
+    run_protocol, run_protocol_on, run_protocols,
 };
 use cl_experiment::report::FailedRun;
 use cl_experiment::report::without_timing;
@@ -86,6 +87,82 @@ fn report_is_the_same_with_1_and_2_threads() {
         one, two,
         "the serialized reports differ between 1 and 2 threads"
     );
+}
+
+/// The runs of each configuration, serialized without their timing fields.
+fn runs_text(outcome: &cl_experiment::protocol::ProtocolOutcome) -> Vec<String> {
+    outcome
+        .runs
+        .iter()
+        .map(|r| serde_json::to_string(&without_timing(&serde_json::to_value(r).unwrap())).unwrap())
+        .collect()
+}
+
+#[test]
+fn configurations_from_one_queue_give_each_protocol_alone() {
+    let spec = tiny();
+    let task = Task::new(spec.task.clone()).unwrap();
+    let (paper, recommended) = (LearnerConfig::paper(), LearnerConfig::recommended());
+    let other_seed = ProtocolConfig {
+        seed: 100,
+        runs: 2,
+        ..spec.protocol.clone()
+    };
+    let alone = [
+        run_protocol(
+            &task,
+            "a",
+            &recommended,
+            &spec.protocol,
+            RunOptions::default(),
+            &Silent,
+        ),
+        run_protocol(
+            &task,
+            "b",
+            &paper,
+            &other_seed,
+            RunOptions::default(),
+            &Silent,
+        ),
+    ];
+    // Whichever configuration starts first and whatever the number of threads.
+    for (costs, threads) in [
+        ([1.0, 2.0], 2),
+        ([2.0, 1.0], 2),
+        ([1.0, 1.0], 1),
+        ([1.0, 2.0], 3),
+    ] {
+        let configurations = [
+            Configuration {
+                name: "a",
+                agent: &recommended,
+                protocol: &spec.protocol,
+                cost: costs[0],
+            },
+            Configuration {
+                name: "b",
+                agent: &paper,
+                protocol: &other_seed,
+                cost: costs[1],
+            },
+        ];
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let together =
+            pool.install(|| run_protocols(&task, &configurations, RunOptions::default(), &Silent));
+        assert_eq!(together.len(), 2);
+        for (t, a) in together.iter().zip(&alone) {
+            assert_eq!(t.runs.len(), a.runs.len());
+            assert_eq!(
+                runs_text(t),
+                runs_text(a),
+                "costs {costs:?}, {threads} threads"
+            );
+        }
+    }
 }
 
 #[derive(Default)]
