@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
+pub mod features;
 pub mod package;
 pub mod tidy;
 
@@ -93,7 +94,7 @@ impl Command {
             Command::Bench => cl_bench_as(root, "bench", args),
             Command::Tidy => {
                 let mut violations = tidy::check(root)?;
-                violations.extend(tidy::feature_drift(root)?);
+                violations.extend(features::feature_drift(root)?);
                 if violations.is_empty() {
                     println!(
                         "tidy: dependency direction and manifests are as docs/architecture.md says; \
