@@ -301,7 +301,7 @@ pub fn compare_in(
     let fixed_runs = all_fixed
         .iter()
         .map(|m| {
-            let clock = train::ProcessClock::start();
+            let clock = train::CpuClock::process();
             let evaluated = m.evaluate(&task, SetName::Test)?;
             Ok((evaluated, clock.seconds()))
         })

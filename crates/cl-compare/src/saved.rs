@@ -33,7 +33,7 @@ use cl_experiment::run_file::{read_sealed, write_sealed};
 use cl_results::report::FailedRun;
 
 use super::CompareSpec;
-use super::train::{LearnerRun, RunClock, checkpoints, drive_from, train_saved};
+use super::train::{CpuClock, LearnerRun, checkpoints, drive_from, train_saved};
 
 /// Identifies a finished run's file of the comparison.
 pub const COMPARE_RUN_FORMAT: &str = "cl-bench/compare-run";
@@ -127,7 +127,7 @@ pub(super) type Go<'a> = (
     &'a [u64],
     SetName,
     Option<&'a RunSaving>,
-    &'a RunClock,
+    &'a CpuClock,
 );
 
 /// Trains the agent `make` builds on `task` as [`super::drive`] does, resuming from `saving`'s checkpoint file when

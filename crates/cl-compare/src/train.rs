@@ -62,48 +62,36 @@ pub fn process_cpu_seconds() -> Option<f64> {
     Some((user + system) as f64 / 100.0)
 }
 
-/// The clock of a step that may use every thread: the process's CPU time, or the wall clock where that cannot be read.
-pub(super) struct ProcessClock {
+/// A CPU-time clock: the CPU seconds its reader gives (the process's or the thread's), or the wall clock where
+/// they cannot be read.
+pub(super) struct CpuClock {
+    read: fn() -> Option<f64>,
     cpu: Option<f64>,
     wall: Instant,
 }
 
-impl ProcessClock {
-    /// Starts the clock.
-    pub(super) fn start() -> Self {
+impl CpuClock {
+    /// Starts a clock of the process's CPU time (a step that may use every thread).
+    pub(super) fn process() -> Self {
+        Self::start_with(process_cpu_seconds)
+    }
+
+    /// Starts a clock of this thread's CPU time (one run).
+    pub(super) fn thread() -> Self {
+        Self::start_with(thread_cpu_seconds)
+    }
+
+    fn start_with(read: fn() -> Option<f64>) -> Self {
         Self {
-            cpu: process_cpu_seconds(),
+            read,
+            cpu: read(),
             wall: Instant::now(),
         }
     }
 
-    /// Seconds since [`ProcessClock::start`]: the process's CPU time if it could be read at both ends, else wall time.
+    /// Seconds since the clock started: CPU time if it could be read at both ends, else wall time.
     pub(super) fn seconds(&self) -> f64 {
-        match (self.cpu, process_cpu_seconds()) {
-            (Some(a), Some(b)) => b - a,
-            _ => self.wall.elapsed().as_secs_f64(),
-        }
-    }
-}
-
-/// The clock of one run: its thread's CPU time, or the wall clock where that cannot be read.
-pub(super) struct RunClock {
-    cpu: Option<f64>,
-    wall: Instant,
-}
-
-impl RunClock {
-    /// Starts the clock.
-    pub(super) fn start() -> Self {
-        Self {
-            cpu: thread_cpu_seconds(),
-            wall: Instant::now(),
-        }
-    }
-
-    /// Seconds since [`RunClock::start`]: CPU time of this thread if it could be read at both ends, else wall time.
-    pub(super) fn seconds(&self) -> f64 {
-        match (self.cpu, thread_cpu_seconds()) {
+        match (self.cpu, (self.read)()) {
             (Some(a), Some(b)) => b - a,
             _ => self.wall.elapsed().as_secs_f64(),
         }
@@ -150,7 +138,7 @@ pub(super) fn train_saved(
     set: SetName,
     saving: Option<&RunSaving>,
 ) -> Result<LearnerRun, BenchError> {
-    let clock = RunClock::start();
+    let clock = CpuClock::thread();
     let seeds = run_seeds(master, k);
     let shared = Shared::of(cl);
     let label = (method.name.as_str(), k);
